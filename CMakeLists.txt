@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(symdock VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Deformation docking of free-floating symmetric adaptive space structures")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(SYMDOCK_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SYMDOCK_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SYMDOCK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+if(SYMDOCK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(GNUInstallDirs)
+include(cmake/SymdockLibrary.cmake)
+find_package(Eigen3 3.4 REQUIRED CONFIG)
+find_package(yaml-cpp REQUIRED CONFIG)
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(fmt REQUIRED CONFIG)
+find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvodes nvecserial sunmatrixdense sunlinsoldense)
+
+# Libraries, one way only: kinematics <- problems <- dynamics <- planner.
+add_subdirectory(kinematics)
+add_subdirectory(problems)
+foreach(_lib dynamics planner)  # later layers join once they have code
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${_lib}/CMakeLists.txt)
+    add_subdirectory(${_lib})
+  endif()
+endforeach()
+add_subdirectory(apps)
+
+if(SYMDOCK_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED CONFIG)
+  add_subdirectory(tests)
+endif()
+if(SYMDOCK_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED CONFIG)
+  add_subdirectory(benchmarks)
+endif()
+
+# Installed package: find_package(symdock) gives symdock::kinematics, symdock::problems, ...
+include(CMakePackageConfigHelpers)
+install(EXPORT symdockTargets NAMESPACE symdock:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/symdock)
+configure_package_config_file(cmake/symdockConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/symdockConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/symdock)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/symdockConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/symdockConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/symdockConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/symdock)

@@ -1,0 +1,19 @@
+# symdock_add_library(NAME <name> DEPS <targets...>)
+# One library per top-level folder: every .cpp in the folder is a source, the folder is the public
+# include root (#include "kinematics/chain.hpp" with the project root on the include path).
+function(symdock_add_library)
+  cmake_parse_arguments(ARG "" "NAME" "DEPS" ${ARGN})
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  file(GLOB _hdr CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.hpp)
+  add_library(symdock_${ARG_NAME} ${_src} ${_hdr})
+  add_library(symdock::${ARG_NAME} ALIAS symdock_${ARG_NAME})
+  set_target_properties(symdock_${ARG_NAME} PROPERTIES EXPORT_NAME ${ARG_NAME} POSITION_INDEPENDENT_CODE ON)
+  target_include_directories(symdock_${ARG_NAME} PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/symdock>)
+  target_compile_features(symdock_${ARG_NAME} PUBLIC cxx_std_20)
+  target_link_libraries(symdock_${ARG_NAME} PUBLIC ${ARG_DEPS})
+  install(TARGETS symdock_${ARG_NAME} EXPORT symdockTargets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(FILES ${_hdr} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/symdock/${ARG_NAME})
+endfunction()

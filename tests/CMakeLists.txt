@@ -1,0 +1,19 @@
+# One GoogleTest executable per tests/test_*.cpp, linked against every symdock library.
+include(GoogleTest)
+set(_libs)
+foreach(_lib kinematics problems dynamics planner)
+  if(TARGET symdock::${_lib})
+    list(APPEND _libs symdock::${_lib})
+  endif()
+endforeach()
+file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+foreach(_src ${_tests})
+  get_filename_component(_name ${_src} NAME_WE)
+  add_executable(${_name} ${_src})
+  target_link_libraries(${_name} PRIVATE ${_libs} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${_name} PRIVATE
+    SYMDOCK_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/problems"
+    SYMDOCK_BINARY="$<TARGET_FILE:symdock>")
+  add_dependencies(${_name} symdock)
+  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endforeach()
