@@ -27,6 +27,7 @@ find_package(yaml-cpp REQUIRED CONFIG)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(fmt REQUIRED CONFIG)
+find_package(Boost 1.74 REQUIRED CONFIG)  # header-only Boost.Math quadrature in kinematics
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvodes nvecserial sunmatrixdense sunlinsoldense)
 
 # Libraries, one way only: kinematics <- problems <- dynamics <- planner.

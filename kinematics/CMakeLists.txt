@@ -1,1 +1,1 @@
-symdock_add_library(NAME kinematics DEPS Eigen3::Eigen)
+symdock_add_library(NAME kinematics DEPS Eigen3::Eigen Boost::headers)
