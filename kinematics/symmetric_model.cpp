@@ -145,7 +145,8 @@ RateSolveInfo solveRate(const SymmetricData& data, const Vec2& v, RefVec qdot, c
   const double rad = std::hypot(0.5 * (g11 - g22), g12);
   RateSolveInfo info;
   info.sigma_max = std::sqrt(std::max(0.0, mean + rad));
-  info.sigma_min = std::sqrt(std::max(0.0, mean - rad));
+  // N = 1: J_v is 2 x 1 with the single singular value |J_v|.
+  info.sigma_min = (N == 1) ? info.sigma_max : std::sqrt(std::max(0.0, mean - rad));
 
   RateSolveMethod method = options.method;
   double lambda2 = 0.0;
@@ -169,7 +170,13 @@ RateSolveInfo solveRate(const SymmetricData& data, const Vec2& v, RefVec qdot, c
     qdot(1) = (-J(1, 0) * v.x() + J(0, 0) * v.y()) / det;
     return info;
   }
-  // qdot = J^T (J J^T + lambda^2 I)^{-1} v
+  if (N == 1 && lambda2 == 0.0) {  // Moore-Penrose for a 2 x 1 J: least squares (J^T J)^{-1} J^T v
+    const double jj = g11 + g22;
+    if (jj == 0.0) throw std::domain_error("solveRate: J_v is zero");
+    qdot(0) = (J(0, 0) * v.x() + J(1, 0) * v.y()) / jj;
+    return info;
+  }
+  // qdot = J^T (J J^T + lambda^2 I)^{-1} v  (= (J^T J + lambda^2 I)^{-1} J^T v, also for N = 1)
   const double a11 = g11 + lambda2, a22 = g22 + lambda2;
   const double det = a11 * a22 - g12 * g12;
   if (det == 0.0) throw std::domain_error("solveRate: J_v J_v^T is singular");

@@ -74,7 +74,7 @@ double jacobianDeterminant(const SymmetricData& data);
 enum class RateSolveMethod {
   Auto,           ///< exact inverse for N = 2, pseudo-inverse otherwise, damped near singularities
   Exact,          ///< J_v^{-1} (N = 2 only; throws otherwise)
-  PseudoInverse,  ///< J^T (J J^T)^{-1}, undamped
+  PseudoInverse,  ///< Moore-Penrose, undamped: J^T (J J^T)^{-1} (N >= 2); (J^T J)^{-1} J^T (N = 1)
   Damped,         ///< J^T (J J^T + lambda^2 I)^{-1} with lambda = RateSolveOptions::damping
 };
 
@@ -93,6 +93,7 @@ struct RateSolveInfo {
 };
 
 /// Joint rate qdot (size N) for the end A velocity v (reference frame). Requires computeJacobian().
+/// N = 1 (2 or 3 links) has one joint: only the component of v along J_v is produced (least squares).
 /// Throws std::invalid_argument for Exact with N != 2 or a size mismatch; std::domain_error when an
 /// undamped solve meets an exactly singular J_v.
 RateSolveInfo solveRate(const SymmetricData& data, const Vec2& v, RefVec qdot,
