@@ -1,1 +1,592 @@
 #include "problems/problem.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <initializer_list>
+#include <numbers>
+#include <set>
+#include <sstream>
+#include <unordered_map>
+
+namespace symdock {
+namespace {
+
+constexpr double kDegToRad = std::numbers::pi / 180.0;
+double degToRad(double deg) { return deg * kDegToRad; }
+double radToDeg(double rad) { return rad / kDegToRad; }
+// Slack for comparing converted degrees with their bounds (180 deg, 90 deg): a few ulps.
+constexpr double kAngleSlack = 1e-12;
+
+/// Messages are one line: newlines and tabs from YAML text or parser messages become spaces.
+std::string oneLine(std::string s) {
+  std::replace_if(s.begin(), s.end(), [](char c) { return c == '\n' || c == '\r' || c == '\t'; }, ' ');
+  return s;
+}
+
+[[noreturn]] void fail(const std::string& file, const std::string& field, const std::string& reason) {
+  throw ProblemError(oneLine(file), oneLine(field), oneLine(reason));
+}
+
+std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  std::ostringstream os;
+  os.precision(12);
+  os << v;
+  return os.str();
+}
+std::string deg(double rad) { return num(radToDeg(rad)); }
+
+std::string indexed(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
+std::string joined(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
+
+// ------------------------------------------------------------------------------------------------
+// Value rules: the single implementation, used by validate() and therefore by the loader.
+// ------------------------------------------------------------------------------------------------
+struct Rules {
+  std::string src;
+
+  void finite(double v, const std::string& field) const {
+    if (!std::isfinite(v)) fail(src, field, "must be finite, got " + num(v));
+  }
+  void positive(double v, const std::string& field) const {
+    finite(v, field);
+    if (v <= 0.0) fail(src, field, "must be > 0, got " + num(v));
+  }
+  void nonNegative(double v, const std::string& field) const {
+    finite(v, field);
+    if (v < 0.0) fail(src, field, "must be >= 0, got " + num(v));
+  }
+  /// An angle stored in radians whose file field is in degrees.
+  void finiteAngle(double rad, const std::string& field) const {
+    if (!std::isfinite(rad)) fail(src, field, "must be finite, got " + deg(rad) + " deg");
+  }
+  void vec2(const Vec2& v, const std::string& field) const {
+    finite(v.x(), indexed(field, 0));
+    finite(v.y(), indexed(field, 1));
+  }
+};
+
+/// Link rules live in kinematics validate(ChainModel); re-report its messages
+/// ("links[i].field: reason" or "chain: reason") with the problem's path.
+void validateChain(const Rules& r, const ChainModel& chain) {
+  try {
+    validate(chain);
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    const std::size_t colon = msg.find(": ");
+    if (colon != std::string::npos && msg.rfind("links[", 0) == 0) {
+      fail(r.src, "structure." + msg.substr(0, colon), msg.substr(colon + 2));
+    }
+    if (colon != std::string::npos && msg.rfind("chain", 0) == 0) {
+      fail(r.src, "structure.links", msg.substr(colon + 2));
+    }
+    fail(r.src, "structure.links", msg);
+  }
+}
+
+void validateJoints(const Rules& r, const JointSpec& j) {
+  const std::string base = "structure.joints.";
+  const double bound = std::numbers::pi + kAngleSlack;
+  const double lim[2] = {j.limit_min, j.limit_max};
+  for (std::size_t k = 0; k < 2; ++k) {
+    const std::string field = indexed(base + "limits_deg", k);
+    r.finiteAngle(lim[k], field);
+    if (std::abs(lim[k]) > bound) fail(r.src, field, "must be in [-180, 180] deg, got " + deg(lim[k]));
+  }
+  if (!(j.limit_min < j.limit_max)) {
+    fail(r.src, base + "limits_deg",
+         "min must be < max, got [" + deg(j.limit_min) + ", " + deg(j.limit_max) + "] deg");
+  }
+  r.positive(j.max_rate, base + "max_rate");
+  r.positive(j.max_accel, base + "max_accel");
+  if (j.max_torque) r.positive(*j.max_torque, base + "max_torque");
+  if (j.servo.mode != ServoSpec::Mode::Rate && j.servo.mode != ServoSpec::Mode::Position) {
+    fail(r.src, base + "servo.mode", "must be one of rate, position");
+  }
+  if (j.servo.kp) r.positive(*j.servo.kp, base + "servo.kp");
+  if (j.servo.kd) r.positive(*j.servo.kd, base + "servo.kd");
+}
+
+void validateInitial(const Rules& r, const InitialSpec& ini, const JointSpec& j, int n_links) {
+  const std::string field = "initial.joints_deg";
+  const Eigen::Index expected = n_links - 1;
+  if (ini.joints.size() != expected) {
+    fail(r.src, field,
+         "expected " + std::to_string(expected) + " values (n - 1 joints for " + std::to_string(n_links) +
+             " links), got " + std::to_string(ini.joints.size()));
+  }
+  for (Eigen::Index k = 0; k < ini.joints.size(); ++k) {
+    const std::string f = indexed(field, static_cast<std::size_t>(k));
+    const double q = ini.joints(k);
+    r.finiteAngle(q, f);
+    if (q < j.limit_min || q > j.limit_max) {
+      fail(r.src, f,
+           "must be within structure.joints.limits_deg [" + deg(j.limit_min) + ", " + deg(j.limit_max) +
+               "], got " + deg(q));
+    }
+  }
+  r.finiteAngle(ini.base_attitude, "initial.base_attitude_deg");
+}
+
+void validateTarget(const Rules& r, const TargetSpec& t) {
+  r.vec2(t.position, "target.position");
+  r.vec2(t.velocity, "target.velocity");
+  if (t.docking_axis) r.finiteAngle(*t.docking_axis, "target.docking_axis_deg");
+  const std::string tol = "target.axis_tolerance_deg";
+  r.finiteAngle(t.axis_tolerance, tol);
+  if (t.axis_tolerance <= 0.0 || t.axis_tolerance > 0.5 * std::numbers::pi + kAngleSlack) {
+    fail(r.src, tol, "must be in (0, 90] deg, got " + deg(t.axis_tolerance));
+  }
+  r.nonNegative(t.capture_speed_min, "target.capture_speed[0]");
+  r.finite(t.capture_speed_max, "target.capture_speed[1]");
+  if (!(t.capture_speed_min < t.capture_speed_max)) {
+    fail(r.src, "target.capture_speed",
+         "min must be < max, got [" + num(t.capture_speed_min) + ", " + num(t.capture_speed_max) + "]");
+  }
+  r.nonNegative(t.max_tangential_speed, "target.max_tangential_speed");
+  if (std::isnan(t.mass) || t.mass <= 0.0) {
+    fail(r.src, "target.mass", "must be > 0 or inf, got " + num(t.mass));
+  }
+}
+
+void validateControl(const Rules& r, const ControlSpec& c) {
+  r.positive(c.sampling_time, "control.sampling_time");
+  r.positive(c.speed, "control.speed");
+  r.positive(c.capture_tolerance, "control.capture_tolerance");
+  r.positive(c.time_limit, "control.time_limit");
+  r.nonNegative(c.noise.std, "control.noise.std");
+}
+
+double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+/// Twice the signed area (positive: counter-clockwise).
+double doubleSignedArea(const std::vector<Vec2>& v) {
+  double s = 0.0;
+  for (std::size_t k = 0; k < v.size(); ++k) s += cross(v[k], v[(k + 1) % v.size()]);
+  return s;
+}
+
+/// Convex, simple, non-degenerate; counter-clockwise too when `require_ccw` (the stored form). The
+/// loader runs it with require_ccw = false on the file's vertex order, so that vertex numbers in
+/// messages are the file's, before it reverses a clockwise polygon.
+void validatePolygon(const Rules& r, const Polygon& poly, const std::string& field, bool require_ccw) {
+  const std::vector<Vec2>& v = poly.vertices;
+  const std::size_t m = v.size();
+  if (m < 3) fail(r.src, field, "needs at least 3 vertices, got " + std::to_string(m));
+  for (std::size_t k = 0; k < m; ++k) r.vec2(v[k], indexed(field, k));
+  for (std::size_t k = 0; k < m; ++k) {
+    if ((v[(k + 1) % m] - v[k]).norm() == 0.0) {
+      fail(r.src, field, "vertices " + std::to_string(k) + " and " + std::to_string((k + 1) % m) + " coincide");
+    }
+  }
+  double extent = 0.0;
+  for (const Vec2& p : v) extent = std::max(extent, (p - v[0]).norm());
+  const double area2 = doubleSignedArea(v);
+  if (std::abs(area2) <= 1e-12 * extent * extent) fail(r.src, field, "is degenerate (zero area)");
+  if (require_ccw && area2 < 0.0) fail(r.src, field, "must be counter-clockwise, vertices are clockwise");
+  const double orientation = area2 > 0.0 ? 1.0 : -1.0;
+  double turning = 0.0;
+  for (std::size_t k = 0; k < m; ++k) {
+    const Vec2 e1 = v[k] - v[(k + m - 1) % m];
+    const Vec2 e2 = v[(k + 1) % m] - v[k];
+    const double c = orientation * cross(e1, e2);
+    if (c < -1e-12 * e1.norm() * e2.norm()) {
+      fail(r.src, field, "must be convex, turns the other way at vertex " + std::to_string(k));
+    }
+    if (c <= 1e-12 * e1.norm() * e2.norm()) {
+      fail(r.src, field, "is degenerate, vertex " + std::to_string(k) + " is collinear with its neighbours");
+    }
+    turning += std::atan2(c, e1.dot(e2));
+  }
+  // All left turns but winding more than once (a star) is not convex either.
+  if (std::abs(turning - 2.0 * std::numbers::pi) > 1e-6) {  // turning is orientation-corrected
+    fail(r.src, field, "must be convex and simple, its boundary winds " + num(turning / (2.0 * std::numbers::pi)) +
+                           " times");
+  }
+}
+
+void validateObstacles(const Rules& r, const std::vector<Obstacle>& obstacles) {
+  for (std::size_t i = 0; i < obstacles.size(); ++i) {
+    const Obstacle& o = obstacles[i];
+    const std::string base = indexed("obstacles", i);
+    if (o.kind == Obstacle::Kind::Circle) {
+      r.vec2(o.circle.center, base + ".circle.center");
+      r.positive(o.circle.radius, base + ".circle.radius");
+    } else if (o.kind == Obstacle::Kind::Polygon) {
+      validatePolygon(r, o.polygon, base + ".polygon", true);
+    } else {
+      fail(r.src, base, "must be a circle or a polygon");
+    }
+  }
+}
+
+void validatePlanning(const Rules& r, const PlanningSpec& p) {
+  if (p.objective != PlanningSpec::Objective::Time && p.objective != PlanningSpec::Objective::Impact) {
+    fail(r.src, "planning.objective", "must be one of time, impact");
+  }
+  r.positive(p.time_limit, "planning.time_limit");
+  r.nonNegative(p.clearance, "planning.clearance");
+}
+
+// ------------------------------------------------------------------------------------------------
+// Loader: structure and types of the YAML document; values are left to validate().
+// ------------------------------------------------------------------------------------------------
+std::string kindName(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "null";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a mapping";
+  return "'" + n.Scalar() + "'";
+}
+
+/// A YAML number: decimal (from_chars, general format) or inf/.inf/infinity/nan/.nan in any case,
+/// optionally signed. `out_of_range` reports a decimal beyond the range of double.
+std::optional<double> parseDouble(const std::string& text, bool& out_of_range) {
+  out_of_range = false;
+  std::string t = text;
+  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  bool negative = false;
+  if (!t.empty() && (t[0] == '+' || t[0] == '-')) {
+    negative = t[0] == '-';
+    t.erase(0, 1);
+  }
+  if (t == "inf" || t == ".inf" || t == "infinity") {
+    return negative ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+  }
+  if (t == "nan" || t == ".nan") return std::numeric_limits<double>::quiet_NaN();
+  if (t.empty() || t[0] == '+' || t[0] == '-') return std::nullopt;
+  double v = 0.0;
+  const char* end = t.data() + t.size();
+  const auto res = std::from_chars(t.data(), end, v, std::chars_format::general);
+  if (res.ptr != end) return std::nullopt;
+  if (res.ec == std::errc::result_out_of_range) out_of_range = true;
+  if (res.ec != std::errc()) return std::nullopt;
+  return negative ? -v : v;
+}
+
+class Loader {
+ public:
+  explicit Loader(std::string source) : src_(std::move(source)) {}
+
+  DockingProblem load(const std::string& text) {
+    std::vector<YAML::Node> docs;
+    try {
+      docs = YAML::LoadAll(text);
+    } catch (const YAML::ParserException& e) {
+      fail(src_, "yaml", where(e.mark) + ": " + e.msg);
+    } catch (const YAML::Exception& e) {
+      fail(src_, "yaml", e.what());
+    }
+    if (docs.empty() || docs[0].IsNull()) fail(src_, "yaml", "the document is empty, expected a mapping");
+    if (docs.size() > 1) fail(src_, "yaml", "expected one YAML document, got " + std::to_string(docs.size()));
+    const YAML::Node& root = docs[0];
+    if (!root.IsMap()) fail(src_, "yaml", "the top level must be a mapping, got " + kindName(root));
+
+    DockingProblem p;
+    p.source = src_;
+    try {
+      readRoot(root, p);
+    } catch (const YAML::Exception& e) {  // not expected: every access is checked first
+      fail(src_, "yaml", e.what());
+    }
+    try {
+      for (std::size_t i = 0; i < p.obstacles.size(); ++i) {
+        Polygon& poly = p.obstacles[i].polygon;
+        if (p.obstacles[i].kind != Obstacle::Kind::Polygon) continue;
+        validatePolygon(Rules{src_}, poly, indexed("obstacles", i) + ".polygon", false);
+        if (doubleSignedArea(poly.vertices) < 0.0) std::reverse(poly.vertices.begin(), poly.vertices.end());
+      }
+      validate(p);
+    } catch (const ProblemError& e) {
+      const auto it = marks_.find(e.field());
+      if (it == marks_.end()) throw;
+      fail(e.file(), e.field(), e.reason() + " (" + where(it->second) + ")");
+    }
+    return p;
+  }
+
+ private:
+  std::string src_;
+  std::unordered_map<std::string, YAML::Mark> marks_;  ///< field path -> position in the file
+
+  static std::string where(const YAML::Mark& m) {
+    if (m.is_null()) return "unknown position";
+    return "line " + std::to_string(m.line + 1) + ", column " + std::to_string(m.column + 1);
+  }
+  [[noreturn]] void failAt(const std::string& field, const std::string& reason, const YAML::Node& node) const {
+    fail(src_, field, reason + " (" + where(node.Mark()) + ")");
+  }
+
+  /// Checks that `node` is a mapping with string keys from `allowed`, each at most once.
+  void expectMap(const YAML::Node& node, const std::string& path, std::initializer_list<const char*> allowed) {
+    marks_.emplace(path, node.Mark());
+    if (!node.IsMap()) failAt(path, "expected a mapping, got " + kindName(node), node);
+    std::set<std::string> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar()) failAt(path, "keys must be plain names, got " + kindName(it->first), it->first);
+      const std::string key = it->first.Scalar();
+      const std::string field = joined(path, key);
+      if (std::none_of(allowed.begin(), allowed.end(), [&](const char* a) { return key == a; })) {
+        failAt(field, "unknown key", it->first);
+      }
+      if (!seen.insert(key).second) failAt(field, "duplicate key", it->first);
+    }
+  }
+
+  /// The value of `key` in a checked mapping; nullopt when absent or null (an error if required).
+  std::optional<YAML::Node> child(const YAML::Node& map, const std::string& path, const char* key, bool required) {
+    const YAML::Node n = map[key];
+    if (!n.IsDefined() || n.IsNull()) {
+      if (required) fail(src_, joined(path, key), "missing required field");
+      return std::nullopt;
+    }
+    marks_.emplace(joined(path, key), n.Mark());
+    return n;
+  }
+
+  double number(const YAML::Node& n, const std::string& path) {
+    marks_.emplace(path, n.Mark());
+    if (!n.IsScalar()) failAt(path, "expected a number, got " + kindName(n), n);
+    if (n.Tag() == "!" || n.Tag() == "tag:yaml.org,2002:str") {
+      failAt(path, "expected a number, got the string \"" + n.Scalar() + "\"", n);
+    }
+    bool out_of_range = false;
+    const std::optional<double> v = parseDouble(n.Scalar(), out_of_range);
+    if (out_of_range) failAt(path, "must be finite, got " + kindName(n) + " (outside the range of double)", n);
+    if (!v) failAt(path, "expected a number, got " + kindName(n), n);
+    return *v;
+  }
+  double angle(const YAML::Node& n, const std::string& path) { return degToRad(number(n, path)); }
+
+  std::string string(const YAML::Node& n, const std::string& path) {
+    if (!n.IsScalar()) failAt(path, "expected a string, got " + kindName(n), n);
+    return n.Scalar();
+  }
+
+  std::uint64_t unsignedInteger(const YAML::Node& n, const std::string& path) {
+    if (!n.IsScalar() || n.Tag() == "!") failAt(path, "expected a non-negative integer, got " + kindName(n), n);
+    std::string t = n.Scalar();
+    if (!t.empty() && t[0] == '+') t.erase(0, 1);
+    std::uint64_t v = 0;
+    const char* end = t.data() + t.size();
+    const auto res = std::from_chars(t.data(), end, v);
+    if (t.empty() || res.ptr != end || res.ec != std::errc()) {
+      failAt(path, "must be a non-negative integer (at most 2^64 - 1), got " + kindName(n), n);
+    }
+    return v;
+  }
+
+  template <class Enum>
+  Enum choice(const YAML::Node& n, const std::string& path,
+              std::initializer_list<std::pair<const char*, Enum>> options) {
+    const std::string s = string(n, path);
+    std::string names;
+    for (const auto& [name, value] : options) {
+      if (s == name) return value;
+      names += (names.empty() ? "" : ", ") + std::string(name);
+    }
+    failAt(path, "must be one of " + names + ", got '" + s + "'", n);
+  }
+
+  YAML::Node sequence(const YAML::Node& n, const std::string& path) {
+    if (!n.IsSequence()) failAt(path, "expected a list, got " + kindName(n), n);
+    return n;
+  }
+
+  /// A list of exactly two numbers.
+  std::pair<double, double> pair(const YAML::Node& n, const std::string& path, const char* what) {
+    sequence(n, path);
+    if (n.size() != 2) {
+      failAt(path, std::string("expected a list of 2 numbers ") + what + ", got " + std::to_string(n.size()) +
+                       " values", n);
+    }
+    return {number(n[0], indexed(path, 0)), number(n[1], indexed(path, 1))};
+  }
+  Vec2 point(const YAML::Node& n, const std::string& path) {
+    const auto [x, y] = pair(n, path, "[X, Y]");
+    return {x, y};
+  }
+
+  void readRoot(const YAML::Node& root, DockingProblem& p) {
+    expectMap(root, "", {"name", "structure", "initial", "target", "control", "obstacles", "planning"});
+    p.name = string(*child(root, "", "name", true), "name");
+    readStructure(*child(root, "", "structure", true), p);
+    readInitial(*child(root, "", "initial", true), p.initial);
+    readTarget(*child(root, "", "target", true), p.target);
+    readControl(*child(root, "", "control", true), p.control);
+    if (const auto obs = child(root, "", "obstacles", false)) readObstacles(*obs, p.obstacles);
+    if (const auto plan = child(root, "", "planning", false)) readPlanning(*plan, p.planning);
+  }
+
+  void readStructure(const YAML::Node& node, DockingProblem& p) {
+    const std::string path = "structure";
+    expectMap(node, path, {"links", "joints"});
+    const std::string lpath = path + ".links";
+    const YAML::Node links = sequence(*child(node, path, "links", true), lpath);
+    for (std::size_t i = 0; i < links.size(); ++i) {
+      const std::string ipath = indexed(lpath, i);
+      const YAML::Node ln = links[i];
+      expectMap(ln, ipath, {"length", "mass", "inertia", "com_from_a", "radius"});
+      Link link;
+      link.length = number(*child(ln, ipath, "length", true), ipath + ".length");
+      link.mass = number(*child(ln, ipath, "mass", true), ipath + ".mass");
+      link.inertia = number(*child(ln, ipath, "inertia", true), ipath + ".inertia");
+      link.com_from_a = number(*child(ln, ipath, "com_from_a", true), ipath + ".com_from_a");
+      if (const auto r = child(ln, ipath, "radius", false)) link.radius = number(*r, ipath + ".radius");
+      p.chain.links.push_back(link);
+    }
+
+    const std::string jpath = path + ".joints";
+    const YAML::Node jn = *child(node, path, "joints", true);
+    expectMap(jn, jpath, {"limits_deg", "max_rate", "max_accel", "max_torque", "servo"});
+    JointSpec& j = p.joints;
+    const auto [lo, hi] = pair(*child(jn, jpath, "limits_deg", true), jpath + ".limits_deg", "[min, max]");
+    j.limit_min = degToRad(lo);
+    j.limit_max = degToRad(hi);
+    j.max_rate = number(*child(jn, jpath, "max_rate", true), jpath + ".max_rate");
+    j.max_accel = number(*child(jn, jpath, "max_accel", true), jpath + ".max_accel");
+    if (const auto t = child(jn, jpath, "max_torque", false)) j.max_torque = number(*t, jpath + ".max_torque");
+    if (const auto s = child(jn, jpath, "servo", false)) {
+      const std::string spath = jpath + ".servo";
+      expectMap(*s, spath, {"mode", "kp", "kd"});
+      if (const auto m = child(*s, spath, "mode", false)) {
+        j.servo.mode = choice<ServoSpec::Mode>(*m, spath + ".mode",
+                                               {{"rate", ServoSpec::Mode::Rate}, {"position", ServoSpec::Mode::Position}});
+      }
+      if (const auto kp = child(*s, spath, "kp", false)) j.servo.kp = number(*kp, spath + ".kp");
+      if (const auto kd = child(*s, spath, "kd", false)) j.servo.kd = number(*kd, spath + ".kd");
+    }
+  }
+
+  void readInitial(const YAML::Node& node, InitialSpec& ini) {
+    const std::string path = "initial";
+    expectMap(node, path, {"joints_deg", "base_attitude_deg"});
+    const std::string qpath = path + ".joints_deg";
+    const YAML::Node q = sequence(*child(node, path, "joints_deg", true), qpath);
+    ini.joints.resize(static_cast<Eigen::Index>(q.size()));
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      ini.joints(static_cast<Eigen::Index>(k)) = angle(q[k], indexed(qpath, k));
+    }
+    if (const auto b = child(node, path, "base_attitude_deg", false)) {
+      ini.base_attitude = angle(*b, path + ".base_attitude_deg");
+    }
+  }
+
+  void readTarget(const YAML::Node& node, TargetSpec& t) {
+    const std::string path = "target";
+    expectMap(node, path,
+              {"position", "velocity", "docking_axis_deg", "axis_tolerance_deg", "capture_speed",
+               "max_tangential_speed", "mass"});
+    t.position = point(*child(node, path, "position", true), path + ".position");
+    if (const auto v = child(node, path, "velocity", false)) t.velocity = point(*v, path + ".velocity");
+    if (const auto a = child(node, path, "docking_axis_deg", false)) {
+      t.docking_axis = angle(*a, path + ".docking_axis_deg");
+    }
+    if (const auto a = child(node, path, "axis_tolerance_deg", false)) {
+      t.axis_tolerance = angle(*a, path + ".axis_tolerance_deg");
+    }
+    if (const auto c = child(node, path, "capture_speed", false)) {
+      const auto [lo, hi] = pair(*c, path + ".capture_speed", "[min, max]");
+      t.capture_speed_min = lo;
+      t.capture_speed_max = hi;
+    }
+    if (const auto v = child(node, path, "max_tangential_speed", false)) {
+      t.max_tangential_speed = number(*v, path + ".max_tangential_speed");
+    }
+    if (const auto m = child(node, path, "mass", false)) t.mass = number(*m, path + ".mass");
+  }
+
+  void readControl(const YAML::Node& node, ControlSpec& c) {
+    const std::string path = "control";
+    expectMap(node, path, {"sampling_time", "speed", "capture_tolerance", "time_limit", "noise"});
+    c.sampling_time = number(*child(node, path, "sampling_time", true), path + ".sampling_time");
+    c.speed = number(*child(node, path, "speed", true), path + ".speed");
+    c.capture_tolerance = number(*child(node, path, "capture_tolerance", true), path + ".capture_tolerance");
+    if (const auto t = child(node, path, "time_limit", false)) c.time_limit = number(*t, path + ".time_limit");
+    if (const auto n = child(node, path, "noise", false)) {
+      const std::string npath = path + ".noise";
+      expectMap(*n, npath, {"std", "seed"});
+      if (const auto s = child(*n, npath, "std", false)) c.noise.std = number(*s, npath + ".std");
+      if (const auto s = child(*n, npath, "seed", false)) c.noise.seed = unsignedInteger(*s, npath + ".seed");
+    }
+  }
+
+  void readObstacles(const YAML::Node& node, std::vector<Obstacle>& obstacles) {
+    const std::string path = "obstacles";
+    sequence(node, path);
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const std::string ipath = indexed(path, i);
+      const YAML::Node on = node[i];
+      expectMap(on, ipath, {"circle", "polygon"});
+      if (on.size() != 1) failAt(ipath, "must have exactly one of circle, polygon", on);
+      Obstacle o;
+      if (const auto c = child(on, ipath, "circle", false)) {
+        const std::string cpath = ipath + ".circle";
+        expectMap(*c, cpath, {"center", "radius"});
+        o.kind = Obstacle::Kind::Circle;
+        o.circle.center = point(*child(*c, cpath, "center", true), cpath + ".center");
+        o.circle.radius = number(*child(*c, cpath, "radius", true), cpath + ".radius");
+      } else if (const auto poly = child(on, ipath, "polygon", false)) {
+        const std::string ppath = ipath + ".polygon";
+        sequence(*poly, ppath);
+        o.kind = Obstacle::Kind::Polygon;
+        for (std::size_t k = 0; k < poly->size(); ++k) o.polygon.vertices.push_back(point((*poly)[k], indexed(ppath, k)));
+      } else {
+        failAt(ipath, "must have exactly one of circle, polygon (got null)", on);
+      }
+      obstacles.push_back(std::move(o));
+    }
+  }
+
+  void readPlanning(const YAML::Node& node, PlanningSpec& p) {
+    const std::string path = "planning";
+    expectMap(node, path, {"objective", "time_limit", "clearance"});
+    if (const auto o = child(node, path, "objective", false)) {
+      p.objective = choice<PlanningSpec::Objective>(
+          *o, path + ".objective", {{"time", PlanningSpec::Objective::Time}, {"impact", PlanningSpec::Objective::Impact}});
+    }
+    if (const auto t = child(node, path, "time_limit", false)) p.time_limit = number(*t, path + ".time_limit");
+    if (const auto c = child(node, path, "clearance", false)) p.clearance = number(*c, path + ".clearance");
+  }
+};
+
+}  // namespace
+
+DockingProblem loadProblem(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (!fs::exists(st)) fail(path, "<file>", "cannot read: no such file");
+  if (fs::is_directory(st)) fail(path, "<file>", "cannot read: is a directory");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "<file>", std::string("cannot read: ") + std::strerror(errno));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) fail(path, "<file>", "cannot read: read error");
+  return parseProblem(text.str(), path);
+}
+
+DockingProblem parseProblem(const std::string& yaml_text, const std::string& source) {
+  return Loader(source).load(yaml_text);
+}
+
+void validate(const DockingProblem& problem) {
+  const Rules r{problem.source.empty() ? std::string("<problem>") : problem.source};
+  if (problem.name.empty()) fail(r.src, "name", "must not be empty");
+  validateChain(r, problem.chain);
+  validateJoints(r, problem.joints);
+  validateInitial(r, problem.initial, problem.joints, problem.chain.numLinks());
+  validateTarget(r, problem.target);
+  validateControl(r, problem.control);
+  validateObstacles(r, problem.obstacles);
+  validatePlanning(r, problem.planning);
+}
+
+}  // namespace symdock

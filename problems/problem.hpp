@@ -110,6 +110,12 @@ struct DockingProblem {
   PlanningSpec planning;
 };
 
+/// File spelling of the enums ("rate", "position"; "time", "impact").
+inline const char* toString(ServoSpec::Mode m) { return m == ServoSpec::Mode::Rate ? "rate" : "position"; }
+inline const char* toString(PlanningSpec::Objective o) {
+  return o == PlanningSpec::Objective::Time ? "time" : "impact";
+}
+
 /// Reads and validates a problem file. Throws ProblemError (unreadable file: field "<file>").
 DockingProblem loadProblem(const std::string& path);
 /// Parses and validates YAML text; `source` names it in messages.
