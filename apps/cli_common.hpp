@@ -1,0 +1,57 @@
+// symdock CLI — shared plumbing: exit codes, atomic output files, error reporting.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace symdock::cli {
+
+/// Exit codes: stable, documented in the README. 0 only on success.
+enum ExitCode : int {
+  kExitSuccess = 0,
+  kExitInternal = 1,         ///< unexpected error (a bug): please report
+  kExitUsage = 2,            ///< bad command line
+  kExitProblem = 3,          ///< invalid or unreadable problem file
+  kExitOutput = 4,           ///< an output file or directory could not be written
+  kExitInfeasibleTarget = 5, ///< the target is outside the workspace (simulate, plan)
+  kExitSingular = 6,         ///< simulate: stopped by the singularity guard
+  kExitTimeout = 7,          ///< simulate: time limit reached without capture
+  kExitNoPath = 8,           ///< plan: no collision-free path found
+  kExitNlpFailed = 9,        ///< plan: trajectory optimisation failed
+  kExitValidationFailed = 10,///< plan: the optimised plan failed on the true dynamics
+  kExitSolver = 11,          ///< a numerical solver (integrator) failed
+};
+
+using Json = nlohmann::ordered_json;
+
+/// An error the CLI reports as one line and maps to an exit code.
+class CliError : public std::runtime_error {
+ public:
+  CliError(int code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  int code() const { return code_; }
+
+ private:
+  int code_;
+};
+
+/// Writes `content` to `path` atomically: a temporary file in the same directory, then rename.
+/// Nothing is left behind on failure. Throws CliError(kExitOutput) naming the path and the cause.
+void writeFileAtomic(const std::filesystem::path& path, const std::string& content);
+
+/// Checks up front that `path` can be created (its directory exists and is writable), so that long
+/// work does not run only to fail at the end. Throws CliError(kExitOutput).
+void checkWritable(const std::filesystem::path& path);
+
+/// Parses "X,Y" into two finite numbers. Throws CliError(kExitUsage) naming the option.
+std::pair<double, double> parsePair(const std::string& text, const std::string& option);
+
+/// Prints a progress line on stderr (stdout stays clean for --json).
+void progress(const std::string& line);
+
+/// Rounds a double for JSON output to `digits` significant digits (stable, readable numbers).
+double roundSig(double v, int digits = 10);
+
+}  // namespace symdock::cli

@@ -1,0 +1,18 @@
+// symdock CLI — subcommands. Each registers its options and returns the runner main() calls.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace symdock::cli {
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;  ///< returns the exit code; throws CliError / ProblemError on failure
+  bool json = false;         ///< --json given: errors are reported as a JSON object on stdout too
+};
+
+void addWorkspaceCommand(CLI::App& app, Command& command);
+
+}  // namespace symdock::cli
