@@ -59,7 +59,10 @@ void BM_SymmetricRate(benchmark::State& state) {
   state.SetComplexityN(n);
 }
 
-void BM_GeneralizedJacobian(benchmark::State& state) {
+using JacobianFn = void (*)(const FloatingChain&, FloatingData&, const RefVecConst&, PlanarJacobian&);
+
+/// J* of the true chain by `jacobian` (the O(n) form or the textbook O(n^2) one), then the solve.
+void generalizedRate(benchmark::State& state, JacobianFn jacobian) {
   const int n = static_cast<int>(state.range(0));
   const FloatingChain model(chainOf(n));
   FloatingData data(model);
@@ -67,27 +70,15 @@ void BM_GeneralizedJacobian(benchmark::State& state) {
   PlanarJacobian J(2, n - 1);
   VecX thetadot(n - 1);
   for (auto _ : state) {
-    generalizedJacobian(model, data, psi, J);
+    jacobian(model, data, psi, J);
     solve2(J, Vec2(0.03, -0.01), thetadot);
     benchmark::DoNotOptimize(thetadot.data());
   }
   state.SetComplexityN(n);
 }
 
-void BM_GeneralizedJacobianTextbook(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
-  const FloatingChain model(chainOf(n));
-  FloatingData data(model);
-  const VecX psi = posture(n);
-  PlanarJacobian J(2, n - 1);
-  VecX thetadot(n - 1);
-  for (auto _ : state) {
-    generalizedJacobianTextbook(model, data, psi, J);
-    solve2(J, Vec2(0.03, -0.01), thetadot);
-    benchmark::DoNotOptimize(thetadot.data());
-  }
-  state.SetComplexityN(n);
-}
+void BM_GeneralizedJacobian(benchmark::State& state) { generalizedRate(state, &generalizedJacobian); }
+void BM_GeneralizedJacobianTextbook(benchmark::State& state) { generalizedRate(state, &generalizedJacobianTextbook); }
 
 void BM_KinematicRhs(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));

@@ -3,6 +3,8 @@
 
 #include "kinematics/chain.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -43,6 +45,67 @@ inline ChainModel randomChain(int n, std::uint64_t seed, double asymmetry) {
       chain.links[static_cast<std::size_t>(j)] =
           Link{l * jitter(), m * jitter(), I * jitter(), 1.0 - a + 0.1 * asymmetry * (2.0 * U(rng) - 1.0), 0.01};
     }
+  }
+  return chain;
+}
+
+/// Mass distributions of the workspace and singularity tests.
+/// Table1: the paper's four links (SPEC §8), tiled cyclically for other n.
+/// Random: a seeded symmetric chain perturbed by ~2 % per link (nearly symmetric).
+/// Concentrated: even n >= 4: all mass in the middle pair with its CoM at the pair's outer ends
+/// (s_N = 0, so M_N = 0: flat top); n = 2: CoM near the outer ends (M_1 = 0.05, slender);
+/// odd: a heavy middle link.
+enum class Dist { Homogeneous, Table1, Random, Concentrated };
+
+inline const char* distName(Dist d) {
+  switch (d) {
+    case Dist::Homogeneous: return "Homogeneous";
+    case Dist::Table1: return "Table1";
+    case Dist::Random: return "Random";
+    case Dist::Concentrated: return "Concentrated";
+  }
+  return "?";
+}
+
+inline ChainModel makeChain(int n, Dist d, std::uint64_t seed) {
+  ChainModel chain;
+  chain.links.resize(static_cast<std::size_t>(n));
+  auto at = [&](int k) -> Link& { return chain.links[static_cast<std::size_t>(k)]; };
+  switch (d) {
+    case Dist::Homogeneous:
+      for (int k = 0; k < n; ++k) at(k) = Link{0.3, 1.0, 0.0075, 0.5, 0.02};
+      break;
+    case Dist::Table1: {
+      const ChainModel t = table1Chain();
+      for (int k = 0; k < n; ++k) at(k) = t.links[static_cast<std::size_t>(k % 4)];
+      break;
+    }
+    case Dist::Random: {
+      std::mt19937_64 rng(seed + static_cast<unsigned>(n));
+      std::uniform_real_distribution<double> U(0.0, 1.0);
+      for (int k = 0; k < (n + 1) / 2; ++k) {
+        const double l = 0.15 + 0.3 * U(rng), m = 0.3 + 1.7 * U(rng), I = m * l * l / 12.0 * (0.8 + 0.4 * U(rng));
+        const double a = (2 * k + 1 == n) ? 0.5 : 0.25 + 0.5 * U(rng);
+        auto jitter = [&](double v) { return v * (1.0 + 0.02 * (2.0 * U(rng) - 1.0)); };
+        at(k) = Link{jitter(l), jitter(m), jitter(I), std::clamp(a + 0.01 * (2.0 * U(rng) - 1.0), 0.0, 1.0), 0.02};
+        if (n - 1 - k != k) {
+          at(n - 1 - k) = Link{jitter(l), jitter(m), jitter(I), std::clamp(1.0 - a + 0.01 * (2.0 * U(rng) - 1.0), 0.0, 1.0), 0.02};
+        }
+      }
+      break;
+    }
+    case Dist::Concentrated:
+      for (int k = 0; k < n; ++k) at(k) = Link{0.3, 0.05, 0.0004, 0.5, 0.02};
+      if (n == 2) {
+        at(0) = Link{0.3, 1.0, 0.0075, 0.05, 0.02};
+        at(1) = Link{0.3, 1.0, 0.0075, 0.95, 0.02};
+      } else if (n % 2 == 0) {
+        at(n / 2 - 1) = Link{0.3, 1.0, 0.0075, 0.0, 0.02};
+        at(n / 2) = Link{0.3, 1.0, 0.0075, 1.0, 0.02};
+      } else {
+        at(n / 2) = Link{0.3, 2.0, 0.015, 0.5, 0.02};
+      }
+      break;
   }
   return chain;
 }

@@ -7,6 +7,8 @@
 #include <Eigen/SVD>
 #include <gtest/gtest.h>
 
+#include "chains.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -21,6 +23,9 @@
 #include <vector>
 
 using namespace symdock;
+using symdock::testing::Dist;
+using symdock::testing::distName;
+using symdock::testing::makeChain;
 
 // Counting global operator new (not under AddressSanitizer, which owns the allocator): the hot-path
 // functions must not allocate. Eigen's own heap storage goes through malloc and is not counted;
@@ -48,63 +53,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-enum class Dist { Homogeneous, Table1, Random, Concentrated };
-
-const char* distName(Dist d) {
-  switch (d) {
-    case Dist::Homogeneous: return "Homogeneous";
-    case Dist::Table1: return "Table1";
-    case Dist::Random: return "Random";
-    case Dist::Concentrated: return "Concentrated";
-  }
-  return "?";
-}
-
-/// The same families as test_workspace.cpp: Table1 (SPEC §8) tiled; Random seeded nearly
-/// symmetric; Concentrated: even n >= 4 with M_N = 0 (flat top), n = 2 slender, odd heavy middle.
-ChainModel makeChain(int n, Dist d) {
-  ChainModel chain;
-  chain.links.resize(static_cast<std::size_t>(n));
-  auto at = [&](int k) -> Link& { return chain.links[static_cast<std::size_t>(k)]; };
-  switch (d) {
-    case Dist::Homogeneous:
-      for (int k = 0; k < n; ++k) at(k) = Link{0.3, 1.0, 0.0075, 0.5, 0.02};
-      break;
-    case Dist::Table1: {
-      const std::array<Link, 4> t{Link{0.3, 1.235, 0.0272, 0.410, 0.02}, Link{0.3, 1.011, 0.0232, 0.5, 0.02},
-                                  Link{0.3, 1.168, 0.0255, 0.5, 0.02}, Link{0.3, 1.182, 0.0263, 0.573, 0.02}};
-      for (int k = 0; k < n; ++k) at(k) = t[static_cast<std::size_t>(k % 4)];
-      break;
-    }
-    case Dist::Random: {
-      std::mt19937_64 rng(2000 + static_cast<unsigned>(n));
-      std::uniform_real_distribution<double> U(0.0, 1.0);
-      for (int k = 0; k < (n + 1) / 2; ++k) {
-        const double l = 0.15 + 0.3 * U(rng), m = 0.3 + 1.7 * U(rng), I = m * l * l / 12.0 * (0.8 + 0.4 * U(rng));
-        const double a = (2 * k + 1 == n) ? 0.5 : 0.25 + 0.5 * U(rng);
-        auto jitter = [&](double v) { return v * (1.0 + 0.02 * (2.0 * U(rng) - 1.0)); };
-        at(k) = Link{jitter(l), jitter(m), jitter(I), std::clamp(a + 0.01 * (2.0 * U(rng) - 1.0), 0.0, 1.0), 0.02};
-        if (n - 1 - k != k) {
-          at(n - 1 - k) = Link{jitter(l), jitter(m), jitter(I), std::clamp(1.0 - a + 0.01 * (2.0 * U(rng) - 1.0), 0.0, 1.0), 0.02};
-        }
-      }
-      break;
-    }
-    case Dist::Concentrated:
-      for (int k = 0; k < n; ++k) at(k) = Link{0.3, 0.05, 0.0004, 0.5, 0.02};
-      if (n == 2) {
-        at(0) = Link{0.3, 1.0, 0.0075, 0.05, 0.02};
-        at(1) = Link{0.3, 1.0, 0.0075, 0.95, 0.02};
-      } else if (n % 2 == 0) {
-        at(n / 2 - 1) = Link{0.3, 1.0, 0.0075, 0.0, 0.02};
-        at(n / 2) = Link{0.3, 1.0, 0.0075, 1.0, 0.02};
-      } else {
-        at(n / 2) = Link{0.3, 2.0, 0.015, 0.5, 0.02};
-      }
-      break;
-  }
-  return chain;
-}
 
 /// q from half-chain angles phi without wrapping (independent of singularPosture): Eqs. 5-9 inverted.
 VecX qFromPhi(const SymmetricModel& model, const VecX& phi) {
@@ -127,7 +75,7 @@ class SingularityChain : public ::testing::TestWithParam<Param> {
  protected:
   void SetUp() override {
     n_ = std::get<0>(GetParam());
-    model_ = makeSymmetricModel(makeChain(n_, std::get<1>(GetParam())));
+    model_ = makeSymmetricModel(makeChain(n_, std::get<1>(GetParam()), 2000));
     scale_ = model_.total_length;
     flat_top_ = (model_.M.array() <= kFlatTopM).any();
   }
@@ -372,7 +320,7 @@ TEST(Singularity, HotPathsDoNotAllocate) {
   GTEST_SKIP() << "allocation counting is disabled under AddressSanitizer";
 #else
   for (int n : {4, 5, 12, 41}) {
-    const SymmetricModel m = makeSymmetricModel(makeChain(n, Dist::Table1));
+    const SymmetricModel m = makeSymmetricModel(makeChain(n, Dist::Table1, 2000));
     VecX q = VecX::LinSpaced(m.N, -1.0, 2.0);
     SymmetricData data(m);
     computeJacobian(m, data, q);
