@@ -14,5 +14,6 @@ struct Command {
 };
 
 void addWorkspaceCommand(CLI::App& app, Command& command);
+void addSimulateCommand(CLI::App& app, Command& command);
 
 }  // namespace symdock::cli

@@ -1,0 +1,456 @@
+#include "dynamics/controllers.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+namespace symdock {
+
+namespace {
+
+void checkPositive(const char* what, double v) {
+  if (!std::isfinite(v) || v <= 0.0) {
+    throw std::invalid_argument(std::string(what) + ": must be finite and > 0, got " + std::to_string(v));
+  }
+}
+
+double wrapPi(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }  // [-pi, pi]
+
+int jacobianColumns(ControllerKind kind, int n) {
+  return kind == ControllerKind::Conventional ? n - 1 : halfCount(n);
+}
+
+/// Appends the simulator's current state to the trace; the command recorded is the simulator's held
+/// command, i.e. the one of the interval ending now. Allocates (trace only, not the control step).
+void record(const Simulator& sim, const ChainModel& chain, const Vec2& target, DockingTrace& tr) {
+  const int n = sim.numLinks();
+  tr.t.push_back(sim.t());
+  tr.psi.push_back(sim.psi());
+  tr.theta.push_back(sim.theta());
+  Points2 P = sim.points();
+  tr.end_a.emplace_back(P.col(0));
+  tr.end_b.emplace_back(P.col(n));
+  VecX q(halfCount(n));
+  symmetricJoints(n, tr.theta.back(), q);
+  tr.frame_angle.push_back(modelFrameAngle(chain, P, q));
+  tr.points.push_back(std::move(P));
+  tr.v_a.push_back(sim.endAVelocity());
+  tr.command.push_back(sim.command());
+  tr.L.push_back(sim.angularMomentum());
+  tr.p.push_back(sim.linearMomentum());
+  tr.T.push_back(sim.kineticEnergy());
+  tr.W.push_back(sim.work());
+  tr.target.push_back(target);
+}
+
+/// Statistics over the whole trace that every result reports.
+void summarizeTrace(DockingResult& r, const Simulator& sim, const Vec2& target_now) {
+  const DockingTrace& tr = r.trace;
+  r.time = sim.t();
+  r.final_end_a = tr.end_a.back();
+  r.final_error = (target_now - r.final_end_a).norm();
+  r.final_joints = tr.theta.back();
+  r.final_base_attitude = tr.psi.back()(0) - tr.psi.front()(0);
+  r.initial_end_a = tr.end_a.front();
+  double rot = 0.0, Lmax = 0.0, pmax = 0.0, emax = 0.0;
+  for (std::size_t i = 0; i < tr.size(); ++i) {
+    rot = std::max(rot, std::abs(wrapPi(tr.frame_angle[i] - tr.frame_angle.front())));
+    Lmax = std::max(Lmax, std::abs(tr.L[i]));
+    pmax = std::max(pmax, tr.p[i].norm());
+    emax = std::max(emax, std::abs(tr.T[i] - tr.T.front() - tr.W[i]));
+  }
+  r.frame_rotation = rot;
+  r.max_angular_momentum = Lmax;
+  r.max_linear_momentum = pmax;
+  if (r.drive == Drive::Torque) r.energy_error = emax;
+}
+
+void checkInitialJoints(const ChainModel& chain, const VecX& theta) {
+  checkSize("initial_joints", theta.size(), chain.numJoints());
+  if (!theta.allFinite()) throw std::invalid_argument("initial_joints: non-finite angle");
+}
+
+}  // namespace
+
+const char* toString(ControllerKind kind) {
+  switch (kind) {
+    case ControllerKind::Symmetric: return "symmetric";
+    case ControllerKind::Semisymmetric: return "semisymmetric";
+    case ControllerKind::Conventional: return "conventional";
+  }
+  return "unknown";
+}
+
+std::optional<ControllerKind> parseControllerKind(std::string_view name) {
+  if (name == "symmetric") return ControllerKind::Symmetric;
+  if (name == "semisymmetric") return ControllerKind::Semisymmetric;
+  if (name == "conventional") return ControllerKind::Conventional;
+  return std::nullopt;
+}
+
+const char* toString(DockingStatus status) {
+  switch (status) {
+    case DockingStatus::Captured: return "captured";
+    case DockingStatus::Singular: return "singular";
+    case DockingStatus::Timeout: return "timeout";
+    case DockingStatus::Completed: return "completed";
+    case DockingStatus::SolverFailure: return "solver_failure";
+  }
+  return "unknown";
+}
+
+double planarSigmaMin(const PlanarJacobian& J) {
+  const double g11 = J.row(0).squaredNorm(), g22 = J.row(1).squaredNorm(), g12 = J.row(0).dot(J.row(1));
+  if (J.cols() == 1) return std::sqrt(g11 + g22);
+  const double mean = 0.5 * (g11 + g22);
+  const double rad = std::hypot(0.5 * (g11 - g22), g12);
+  return std::sqrt(std::max(0.0, mean - rad));
+}
+
+RateSolveInfo solvePlanarRate(const PlanarJacobian& J, const Vec2& v, RefVec x, const RateSolveOptions& options) {
+  const Eigen::Index m = J.cols();
+  if (m < 1) throw std::invalid_argument("solvePlanarRate: J has no columns");
+  checkSize("solvePlanarRate: x", x.size(), m);
+  const double g11 = J.row(0).squaredNorm(), g22 = J.row(1).squaredNorm(), g12 = J.row(0).dot(J.row(1));
+  const double mean = 0.5 * (g11 + g22);
+  const double rad = std::hypot(0.5 * (g11 - g22), g12);
+  RateSolveInfo info;
+  info.sigma_max = std::sqrt(std::max(0.0, mean + rad));
+  info.sigma_min = (m == 1) ? info.sigma_max : std::sqrt(std::max(0.0, mean - rad));
+
+  RateSolveMethod method = options.method;
+  double lambda2 = 0.0;
+  if (method == RateSolveMethod::Auto) {
+    if (info.sigma_min < options.sigma_threshold) {
+      const double r = info.sigma_min / options.sigma_threshold;
+      lambda2 = (1.0 - r * r) * options.damping * options.damping;
+    }
+  } else if (method == RateSolveMethod::Damped) {
+    lambda2 = options.damping * options.damping;
+  } else if (method == RateSolveMethod::Exact && m != 2) {
+    throw std::invalid_argument("solvePlanarRate: the exact inverse needs 2 columns, got " + std::to_string(m));
+  }
+  if (m == 1 && lambda2 == 0.0) {  // least squares (J^T J)^{-1} J^T v
+    const double jj = g11 + g22;
+    if (jj == 0.0) throw std::domain_error("solvePlanarRate: J is zero");
+    x(0) = (J(0, 0) * v.x() + J(1, 0) * v.y()) / jj;
+    return info;
+  }
+  // x = J^T (J J^T + lambda^2 I)^{-1} v: the right pseudo-inverse (the exact inverse for m = 2) when
+  // undamped.
+  const double a11 = g11 + lambda2, a22 = g22 + lambda2;
+  const double det = a11 * a22 - g12 * g12;
+  if (det == 0.0) throw std::domain_error("solvePlanarRate: J J^T is singular");
+  const double w1 = (a22 * v.x() - g12 * v.y()) / det;
+  const double w2 = (-g12 * v.x() + a11 * v.y()) / det;
+  x.noalias() = J.row(0).transpose() * w1 + J.row(1).transpose() * w2;
+  info.lambda = std::sqrt(lambda2);
+  return info;
+}
+
+DockingController::DockingController(const ChainModel& chain, const ControllerOptions& options)
+    : options_(options),
+      chain_(chain),
+      symmetric_(makeSymmetricModel(chain)),
+      floating_(chain),
+      sym_data_(symmetric_),
+      float_data_(floating_),
+      J_(2, jacobianColumns(options.kind, chain.numLinks())),
+      q_(VecX::Zero(halfCount(chain.numLinks()))),
+      qdot_(VecX::Zero(halfCount(chain.numLinks()))),
+      psi_(VecX::Zero(chain.numLinks())),
+      ev_sym_data_(symmetric_),
+      ev_float_data_(floating_),
+      ev_J_(2, jacobianColumns(options.kind, chain.numLinks())),
+      ev_q_(VecX::Zero(halfCount(chain.numLinks()))),
+      ev_theta_(VecX::Zero(chain.numJoints())) {
+  const double l = chain_.totalLength();
+  if (std::isnan(options.singular_threshold) || std::isinf(options.singular_threshold)) {
+    throw std::invalid_argument("ControllerOptions.singular_threshold: must be finite");
+  }
+  if (std::isnan(options.damping_threshold) || std::isinf(options.damping_threshold) || std::isnan(options.damping) ||
+      std::isinf(options.damping)) {
+    throw std::invalid_argument("ControllerOptions: damping_threshold and damping must be finite");
+  }
+  singular_threshold_ = options.singular_threshold < 0.0 ? kDefaultSingularFraction * l : options.singular_threshold;
+  solve_.method = RateSolveMethod::Auto;
+  solve_.sigma_threshold = options.damping_threshold >= 0.0 ? options.damping_threshold
+                           : singular_threshold_ > 0.0      ? singular_threshold_
+                                                            : kDefaultSingularFraction * l;
+  solve_.damping = options.damping >= 0.0 ? options.damping : solve_.sigma_threshold;
+  J_.setZero();
+  ev_J_.setZero();
+}
+
+ControlStepInfo DockingController::step(const Points2& sensed_points, const RefVecConst& theta, const Vec2& u,
+                                        RefVec thetadot) {
+  const int n = floating_.n;
+  checkSize("DockingController::step: sensed_points", sensed_points.cols(), n + 1);
+  checkSize("DockingController::step: theta", theta.size(), n - 1);
+  checkSize("DockingController::step: thetadot", thetadot.size(), n - 1);
+  ControlStepInfo out;
+  if (options_.kind == ControllerKind::Symmetric) {
+    // SPEC §6 / Eq. 43: qdot = J_v,sym(q)^{-1} R^T u in the measured reference frame.
+    symmetricJoints(n, theta, q_);
+    const double angle = modelFrameAngle(chain_, sensed_points, q_);
+    const Vec2 v_F = rotation(angle).transpose() * u;
+    computeJacobian(symmetric_, sym_data_, q_);
+    const RateSolveInfo info = solveRate(sym_data_, v_F, qdot_, solve_);
+    fullJoints(n, qdot_, thetadot);
+    out.sigma_min = info.sigma_min;
+    out.lambda = info.lambda;
+    return out;
+  }
+  // The generalized Jacobian needs the absolute angles: psi_1 from the sensed link 1 direction,
+  // the others from the encoders (J* only rotates with psi_1, so its singular values are exact).
+  const Vec2 link1 = sensed_points.col(1) - sensed_points.col(0);
+  absoluteAngles(std::atan2(link1.y(), link1.x()), theta, psi_);
+  RateSolveInfo info;
+  if (options_.kind == ControllerKind::Conventional) {
+    generalizedJacobian(floating_, float_data_, psi_, J_);
+    info = solvePlanarRate(J_, u, thetadot, solve_);
+  } else {
+    symmetricGeneralizedJacobian(floating_, float_data_, psi_, J_);
+    info = solvePlanarRate(J_, u, qdot_, solve_);
+    fullJoints(n, qdot_, thetadot);
+  }
+  out.sigma_min = info.sigma_min;
+  out.lambda = info.lambda;
+  return out;
+}
+
+double DockingController::sigmaMin(const RefVecConst& psi) {
+  const int n = floating_.n;
+  checkSize("DockingController::sigmaMin: psi", psi.size(), n);
+  switch (options_.kind) {
+    case ControllerKind::Symmetric:
+      jointAngles(psi, ev_theta_);
+      symmetricJoints(n, ev_theta_, ev_q_);
+      computeJacobian(symmetric_, ev_sym_data_, ev_q_);
+      return planarSigmaMin(ev_sym_data_.J_v);
+    case ControllerKind::Conventional:
+      generalizedJacobian(floating_, ev_float_data_, psi, ev_J_);
+      return planarSigmaMin(ev_J_);
+    case ControllerKind::Semisymmetric:
+      symmetricGeneralizedJacobian(floating_, ev_float_data_, psi, ev_J_);
+      return planarSigmaMin(ev_J_);
+  }
+  return 0.0;
+}
+
+double modelFrameAngle(const ChainModel& chain, const Points2& points, const RefVecConst& q) {
+  const int n = chain.numLinks();
+  checkSize("modelFrameAngle: q", q.size(), halfCount(n));
+  const double angle = measuredFrame(chain, points).angle;
+  // Even n: P_{N-1} - P_{N+1} = 2 l_N cos(phi_N) e_X with phi_N = q_N / 2 in the model frame.
+  if (n % 2 == 0 && std::cos(0.5 * q(q.size() - 1)) < 0.0) return wrapPi(angle + std::numbers::pi);
+  return angle;
+}
+
+double initialBaseAngle(const ChainModel& chain, const RefVecConst& theta, double frame_angle) {
+  checkSize("initialBaseAngle: theta", theta.size(), chain.numJoints());
+  VecX psi(chain.numLinks());
+  absoluteAngles(0.0, theta, psi);
+  Points2 P;
+  jointPositions(chain, psi, P);
+  VecX q(halfCount(chain.numLinks()));
+  symmetricJoints(chain.numLinks(), theta, q);
+  // Rotating the whole chain by -alpha rotates its reference frame by -alpha.
+  return frame_angle - modelFrameAngle(chain, P, q);
+}
+
+DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& controller, const DockingTask& task,
+                              const SimulatorOptions& simulator) {
+  validate(chain);
+  const int n = chain.numLinks();
+  checkInitialJoints(chain, task.initial_joints);
+  checkPositive("DockingTask.sampling_time", task.sampling_time);
+  checkPositive("DockingTask.speed", task.speed);
+  checkPositive("DockingTask.capture_tolerance", task.capture_tolerance);
+  checkPositive("DockingTask.time_limit", task.time_limit);
+  if (!(task.max_rate > 0.0)) throw std::invalid_argument("DockingTask.max_rate: must be > 0");
+  if (!std::isfinite(task.noise.std) || task.noise.std < 0.0) {
+    throw std::invalid_argument("DockingTask.noise.std: must be finite and >= 0");
+  }
+  if (task.trace_substeps < 1) throw std::invalid_argument("DockingTask.trace_substeps: must be >= 1");
+  if (!task.target_position.allFinite() || !task.target_velocity.allFinite() || !std::isfinite(task.initial_frame_angle)) {
+    throw std::invalid_argument("DockingTask: non-finite target or frame angle");
+  }
+
+  DockingController ctl(chain, controller);
+  const double threshold = ctl.singularThreshold();
+  SimulatorOptions so = simulator;
+  so.time_limit = std::numeric_limits<double>::infinity();  // the loop below owns the time limit
+  so.events.clear();
+  if (threshold > 0.0) {
+    // SPEC §6 singularity guard between samples: sigma_min(psi(t)) crosses the threshold.
+    so.events.push_back([&ctl, threshold](double, const RefVecConst& psi, const RefVecConst&, const FloatingData&) {
+      return ctl.sigmaMin(psi) - threshold;
+    });
+  }
+  Simulator sim(chain, so);
+  const VecX zero = VecX::Zero(n - 1);
+  sim.resetFromJoints(initialBaseAngle(chain, task.initial_joints, task.initial_frame_angle), task.initial_joints, zero);
+
+  DockingResult r;
+  r.controller = controller.kind;
+  r.drive = so.drive;
+  r.singular_threshold = threshold;
+  auto targetAt = [&task](double t) -> Vec2 { return task.target_position + task.target_velocity * t; };
+  record(sim, chain, targetAt(sim.t()), r.trace);
+
+  std::mt19937_64 rng(task.noise.seed);
+  std::normal_distribution<double> noise(0.0, task.noise.std > 0.0 ? task.noise.std : 1.0);
+  auto perturb = [&](double x) { return task.noise.std > 0.0 ? x + noise(rng) : x; };
+
+  // Preallocated per-sample buffers (the controller step itself does not allocate).
+  Points2 P(2, n + 1), sensed(2, n + 1);
+  VecX theta(n - 1), thetadot(n - 1);
+  const FloatingChain floating(chain);
+  FloatingData fdata(floating);
+  PlanarJacobian J_true(2, n - 1);
+  const double dT = task.sampling_time, V = task.speed;
+  const double t_eps = 1e-9 * std::max(1.0, task.time_limit);
+  bool stopped = false;
+  while (!stopped) {
+    const double t = sim.t();
+    const auto psi = sim.state().head(n);
+    jointPositions(chain, psi, P);
+    jointAngles(psi, theta);
+    for (Eigen::Index j = 0; j < P.cols(); ++j) {
+      sensed(0, j) = perturb(P(0, j));
+      sensed(1, j) = perturb(P(1, j));
+    }
+    DockingSample s;
+    s.t = t;
+    s.end_a = P.col(0);
+    s.end_a_sensed = sensed.col(0);
+    s.target = targetAt(t);
+    s.target_sensed = Vec2(perturb(s.target.x()), perturb(s.target.y()));
+    const Vec2 dP = s.target_sensed - s.end_a_sensed;
+    s.error = dP.norm();
+    ++r.samples;
+    if (task.on_sample) task.on_sample(t, s.error);
+    if (s.error < task.capture_tolerance) {  // SPEC §6: docking declared at the first such sample
+      r.status = DockingStatus::Captured;
+      r.message = "captured at a sample with |dP| below the capture tolerance";
+      r.sample_log.push_back(s);
+      break;
+    }
+    if (t >= task.time_limit - t_eps) {
+      r.status = DockingStatus::Timeout;
+      r.message = "time limit reached without capture";
+      r.sample_log.push_back(s);
+      break;
+    }
+    const double v = std::min(V, s.error / dT);
+    s.shortened = v < V;
+    const Vec2 u = dP / s.error * v;
+    const ControlStepInfo info = ctl.step(sensed, theta, u, thetadot);
+    s.sigma_min = info.sigma_min;
+    r.min_sigma = std::min(r.min_sigma, info.sigma_min);
+    if (threshold > 0.0 && info.sigma_min < threshold) {
+      r.status = DockingStatus::Singular;
+      r.message = "singularity guard: sigma_min below the threshold at a sample";
+      r.sample_log.push_back(s);
+      break;
+    }
+    const double peak = thetadot.cwiseAbs().maxCoeff();
+    if (peak > task.max_rate) {
+      thetadot *= task.max_rate / peak;
+      s.rate_limited = true;
+      ++r.rate_limited_samples;
+    }
+    s.speed = v;
+    s.wanted_velocity = u;
+    generalizedJacobian(floating, fdata, psi, J_true);
+    s.achieved_velocity.noalias() = J_true * thetadot;
+    const double hold = std::min(dT, task.time_limit - t);
+    s.hold = hold;
+    r.sample_log.push_back(s);
+    for (int k = 1; k <= task.trace_substeps; ++k) {
+      const double t_next = t + hold * static_cast<double>(k) / static_cast<double>(task.trace_substeps);
+      const StepStatus st = sim.advance(std::max(t_next - sim.t(), 1e-15), thetadot);
+      record(sim, chain, targetAt(sim.t()), r.trace);
+      if (st.status == SimStatus::Event) {
+        r.status = DockingStatus::Singular;
+        r.message = "singularity guard: sigma_min crossed the threshold between samples (root event)";
+        r.sample_log.back().hold = sim.t() - t;
+        stopped = true;
+        break;
+      }
+      if (st.status == SimStatus::Failure) {
+        r.status = DockingStatus::SolverFailure;
+        r.message = st.message;
+        r.sample_log.back().hold = sim.t() - t;
+        stopped = true;
+        break;
+      }
+    }
+  }
+
+  summarizeTrace(r, sim, targetAt(sim.t()));
+  // Speed ratio (paper Fig. 6b): full-length steps commanded at V_e, chord length of the true end A.
+  SpeedRatio& sr = r.speed_ratio;
+  double sum = 0.0;
+  sr.min = std::numeric_limits<double>::infinity();
+  sr.max = -std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k + 1 < r.sample_log.size(); ++k) {
+    const DockingSample& a = r.sample_log[k];
+    if (a.shortened || a.speed <= 0.0 || std::abs(a.hold - dT) > 1e-9 * dT) continue;
+    const double ratio = (r.sample_log[k + 1].end_a - a.end_a).norm() / dT / V;
+    sum += ratio;
+    sr.min = std::min(sr.min, ratio);
+    sr.max = std::max(sr.max, ratio);
+    ++sr.count;
+  }
+  if (sr.count > 0) {
+    sr.mean = sum / sr.count;
+  } else {
+    sr.min = sr.max = 0.0;
+  }
+  if (!std::isfinite(r.min_sigma)) r.min_sigma = 0.0;
+  return r;
+}
+
+DockingResult simulateOpenLoop(const ChainModel& chain, const OpenLoopTask& task, const SimulatorOptions& simulator) {
+  validate(chain);
+  const int n = chain.numLinks();
+  checkInitialJoints(chain, task.initial_joints);
+  checkSize("OpenLoopTask.rates", task.rates.size(), n - 1);
+  if (!task.rates.allFinite()) throw std::invalid_argument("OpenLoopTask.rates: non-finite rate");
+  checkPositive("OpenLoopTask.duration", task.duration);
+  checkPositive("OpenLoopTask.output_interval", task.output_interval);
+  if (!task.target_position.allFinite() || !task.target_velocity.allFinite() || !std::isfinite(task.initial_frame_angle)) {
+    throw std::invalid_argument("OpenLoopTask: non-finite target or frame angle");
+  }
+  SimulatorOptions so = simulator;
+  so.time_limit = std::numeric_limits<double>::infinity();
+  so.events.clear();
+  Simulator sim(chain, so);
+  sim.resetFromJoints(initialBaseAngle(chain, task.initial_joints, task.initial_frame_angle), task.initial_joints,
+                      VecX::Zero(n - 1));
+  DockingResult r;
+  r.drive = so.drive;
+  auto targetAt = [&task](double t) -> Vec2 { return task.target_position + task.target_velocity * t; };
+  record(sim, chain, targetAt(0.0), r.trace);
+  const long steps = std::max(1L, static_cast<long>(std::ceil(task.duration / task.output_interval - 1e-9)));
+  r.status = DockingStatus::Completed;
+  r.message = "open-loop replay completed";
+  for (long k = 1; k <= steps; ++k) {
+    const double t_next = std::min(task.duration, static_cast<double>(k) * task.output_interval);
+    const StepStatus st = sim.advance(std::max(t_next - sim.t(), 1e-15), task.rates);
+    record(sim, chain, targetAt(sim.t()), r.trace);
+    if (st.status == SimStatus::Failure) {
+      r.status = DockingStatus::SolverFailure;
+      r.message = st.message;
+      break;
+    }
+  }
+  summarizeTrace(r, sim, targetAt(sim.t()));
+  r.min_sigma = 0.0;
+  return r;
+}
+
+}  // namespace symdock
