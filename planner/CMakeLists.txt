@@ -1,0 +1,15 @@
+# Planner: OMPL (sampling) + Ipopt (trajectory optimisation) on top of kinematics and dynamics.
+find_package(ompl 1.5 REQUIRED)  # variables only (no imported target): wrap them
+find_package(Boost 1.74 REQUIRED COMPONENTS serialization filesystem system)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt>=3.11)
+
+# OMPL_INCLUDE_DIRS lists /usr/include itself; as -isystem it breaks libstdc++'s #include_next.
+set(_ompl_inc ${OMPL_INCLUDE_DIRS})
+list(REMOVE_ITEM _ompl_inc /usr/include /usr/include/eigen3)
+add_library(symdock_ompl INTERFACE)
+target_include_directories(symdock_ompl SYSTEM INTERFACE ${_ompl_inc})
+target_link_libraries(symdock_ompl INTERFACE ${OMPL_LIBRARIES} Boost::serialization Boost::filesystem Boost::system)
+install(TARGETS symdock_ompl EXPORT symdockTargets)
+
+symdock_add_library(NAME planner DEPS symdock::dynamics symdock::problems PRIVATE symdock_ompl PkgConfig::IPOPT)

@@ -1,0 +1,626 @@
+#include "planner/collocation.hpp"
+
+#include "kinematics/chain.hpp"
+#include "kinematics/inverse_kinematics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace symdock {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSpeedEps = 1e-6;  // [m/s] smoothing of |v_rel| (no docking axis)
+using MapVecConst = Eigen::Map<const VecX>;
+}  // namespace
+
+const char* toString(CollocationScheme s) {
+  return s == CollocationScheme::HermiteSimpson ? "hermite-simpson" : "trapezoidal";
+}
+
+const char* toString(OptimizationStatus s) {
+  switch (s) {
+    case OptimizationStatus::Converged: return "converged";
+    case OptimizationStatus::Infeasible: return "infeasible";
+    case OptimizationStatus::IterationLimit: return "iteration-limit";
+    case OptimizationStatus::Failed: return "failed";
+  }
+  return "unknown";
+}
+
+double structureInertia(const SymmetricModel& model, const SymmetricData& data, double* grad_q) {
+  const int N = model.N;
+  // Pass 1 (outer -> inner): r_i = P_{i-1} - s_i l_i e_i, P_i = P_{i-1} - l_i e_i, P_0 = p_A.
+  Vec2 P = data.p_A, R = Vec2::Zero();
+  double I = 0.0;
+  for (int i = 0; i < N; ++i) {
+    const Vec2 e(data.cos_phi(i), data.sin_phi(i));
+    const Vec2 r = P - model.s(i) * model.l(i) * e;
+    I += 2.0 * (model.I(i) + model.m(i) * r.squaredNorm());
+    R += model.m(i) * r;
+    P -= model.l(i) * e;
+  }
+  const bool odd = model.parity == Parity::Odd;
+  const double yN = P.y();  // middle link (odd): from P_N to its mirror, CoM (0, Y_N)
+  if (odd) I += model.I_mid + model.m_mid * yN * yN;
+  if (grad_q == nullptr) return I;
+  // Pass 2 (inner -> outer): dI/dphi_j = 4 [R . a_j - S_j . l_j e'_j - m_j s_j l_j r_j . e'_j]
+  //   + odd: 2 m_mid Y_N (M_j - 1) l_j cos phi_j,  a_j = dp_A/dphi_j = (-l_j sin, M_j l_j cos),
+  //   e'_j = (-sin, cos), S_j = sum_{i>j} m_i r_i.
+  Vec2 S = Vec2::Zero();
+  for (int j = N - 1; j >= 0; --j) {
+    const Vec2 e(data.cos_phi(j), data.sin_phi(j));
+    const Vec2 ep(-e.y(), e.x());
+    P += model.l(j) * e;  // P_{j-1}
+    const Vec2 r = P - model.s(j) * model.l(j) * e;
+    const Vec2 a(-model.l(j) * e.y(), model.Ml(j) * e.x());
+    double g = 4.0 * (R.dot(a) - model.l(j) * S.dot(ep) - model.m(j) * model.s(j) * model.l(j) * r.dot(ep));
+    if (odd) g += 2.0 * model.m_mid * yN * (model.Ml(j) - model.l(j)) * e.x();
+    grad_q[j] = g;
+    S += model.m(j) * r;
+  }
+  double acc = 0.0;  // dI/dq_k = c_k sum_{j<=k} dI/dphi_j
+  for (int k = 0; k < N; ++k) {
+    acc += grad_q[k];
+    grad_q[k] = model.c(k) * acc;
+  }
+  return I;
+}
+
+void velocityJacobianDerivative(const SymmetricModel& model, const SymmetricData& data, const RefVecConst& qdot,
+                                RefVec phidot, PlanarJacobian& dv_dq) {
+  const int N = model.N;
+  checkSize("velocityJacobianDerivative: qdot", qdot.size(), N);
+  checkSize("velocityJacobianDerivative: phidot", phidot.size(), N);
+  checkSize("velocityJacobianDerivative: dv_dq", dv_dq.cols(), N);
+  double acc = 0.0;
+  for (int j = N - 1; j >= 0; --j) {
+    acc += model.c(j) * qdot(j);
+    phidot(j) = acc;
+  }
+  double sx = 0.0, sy = 0.0;
+  for (int k = 0; k < N; ++k) {
+    sx += model.l(k) * data.cos_phi(k) * phidot(k);
+    sy += model.Ml(k) * data.sin_phi(k) * phidot(k);
+    dv_dq(0, k) = -model.c(k) * sx;
+    dv_dq(1, k) = -model.c(k) * sy;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+struct CollocationProblem::Work {
+  Work(const SymmetricModel& model, const CollisionModel& cm)
+      : term(model), dvdq(PlanarJacobian::Zero(2, model.N)), phidot(VecX::Zero(model.N)),
+        grad_I(VecX::Zero(model.N)), dvn_dq(VecX::Zero(model.N)), dvn_dqd(VecX::Zero(model.N)),
+        dvt_dq(VecX::Zero(model.N)), dvt_dqd(VecX::Zero(model.N)), dd2_dq(VecX::Zero(model.N)),
+        dd2_dqd(VecX::Zero(model.N)), dp_dq(VecX::Zero(model.N)), dp_dqd(VecX::Zero(model.N)), cdata(cm),
+        values(VecX::Zero(cm.numPairs())), grad(MatX::Zero(cm.numPairs(), model.N)), qc(VecX::Zero(model.N)) {}
+  SymmetricData term;
+  PlanarJacobian dvdq;
+  VecX phidot, grad_I;
+  Vec2 v = Vec2::Zero(), vrel = Vec2::Zero(), n = Vec2::Zero();
+  double vn = 0, vt = 0, cross = 0, d2 = 0, Ic = 0, w = 0, p = 0;
+  VecX dvn_dq, dvn_dqd, dvt_dq, dvt_dqd, dd2_dq, dd2_dqd, dp_dq, dp_dqd;
+  CollisionData cdata;
+  VecX values;
+  MatX grad;
+  VecX qc;
+};
+
+CollocationProblem::~CollocationProblem() = default;
+
+CollocationProblem::CollocationProblem(const DockingProblem& problem, const CollocationOptions& options,
+                                       const Trajectory& warm_start)
+    : problem_(problem), options_(options), model_(makeSymmetricModel(problem.chain)) {
+  N_ = model_.N;
+  K_ = options_.nodes;
+  if (K_ < 3) throw std::invalid_argument("CollocationProblem: nodes must be >= 3, got " + std::to_string(K_));
+  if (warm_start.empty()) throw std::invalid_argument("CollocationProblem: empty warm start");
+  checkSize("CollocationProblem: warm start dimension", warm_start.dimension(), N_);
+  if (options_.terminal_posture) checkSize("CollocationProblem: terminal_posture", options_.terminal_posture->size(), N_);
+  if (!(options_.min_duration > 0.0) || !(options_.min_duration < problem_.planning.time_limit)) {
+    throw std::invalid_argument("CollocationProblem: need 0 < min_duration < planning.time_limit");
+  }
+  if (options_.clearance_check_samples < 1) throw std::invalid_argument("CollocationProblem: clearance_check_samples must be >= 1");
+  for (const VecX& g : options_.goal_set) checkSize("CollocationProblem: goal_set posture", g.size(), N_);
+  q_start_.resize(N_);
+  checkSize("CollocationProblem: initial.joints", problem_.initial.joints.size(), model_.n_links - 1);
+  symmetricJoints(model_.n_links, problem_.initial.joints, q_start_);
+  has_axis_ = problem_.target.docking_axis.has_value();
+  axis_ = has_axis_ ? *problem_.target.docking_axis : 0.0;
+
+  collision_ = std::make_unique<CollisionModel>(problem_);
+  work_ = std::make_unique<Work>(model_, *collision_);
+  selectPairs(warm_start);
+
+  n_var_ = 1 + 3 * N_ * K_;
+  int row = 2 * N_ * (K_ - 1);
+  if (!options_.terminal_posture) {
+    row_pos_ = row;
+    row += 2;
+    if (has_axis_) row_align_ = row++;
+  }
+  if (!options_.terminal_rest) {
+    if (has_axis_) {
+      row_vn_ = row++;
+      row_vt_ = row++;
+    } else {
+      row_speed_ = row++;
+    }
+  }
+  row_clear_ = row;
+  n_clear_samples_ = active_pairs_.empty() ? 0 : (K_ - 1) + (options_.midpoint_clearance ? K_ - 1 : 0);
+  n_con_ = row + n_clear_samples_ * numActivePairs();
+
+  buildInitialGuess(warm_start);
+  jacobianPass(x0_.data(), [this](int r, int c, double) {
+    jac_rows_.push_back(r);
+    jac_cols_.push_back(c);
+  });
+  computeLowerBound(warm_start);
+}
+
+void CollocationProblem::selectPairs(const Trajectory& warm) {
+  active_pairs_.clear();
+  if (!options_.clearance_constraints || collision_->numPairs() == 0) return;
+  const int P = collision_->numPairs();
+  if (!std::isfinite(options_.pair_activation_distance)) {
+    for (int p = 0; p < P; ++p) active_pairs_.push_back(p);
+    return;
+  }
+  VecX lowest = VecX::Constant(P, kInf), values(P);
+  const double T = warm.duration();
+  for (int s = 0; s <= 2 * (K_ - 1); ++s) {
+    const VecX q = warm.position(T * s / (2.0 * (K_ - 1)));
+    pairClearances(*collision_, work_->cdata, q, values);
+    lowest = lowest.cwiseMin(values);
+  }
+  for (int p = 0; p < P; ++p) {
+    if (lowest(p) < options_.pair_activation_distance) active_pairs_.push_back(p);
+  }
+}
+
+void CollocationProblem::buildInitialGuess(const Trajectory& warm) {
+  x0_ = VecX::Zero(n_var_);
+  const double Tw = warm.duration();
+  x0_(0) = std::clamp(Tw, options_.min_duration, problem_.planning.time_limit);
+  VecX q(N_), qd(N_), qdd(N_);
+  for (int k = 0; k < K_; ++k) {
+    warm.evaluate(Tw * k / (K_ - 1.0), q, qd, qdd);
+    for (int j = 0; j < N_; ++j) {
+      x0_(qIndex(k, j)) = q(j);
+      x0_(qdIndex(k, j)) = qd(j);
+      x0_(uIndex(k, j)) = qdd(j);
+    }
+  }
+  VecX lo(n_var_), hi(n_var_);
+  variableBounds(lo, hi);
+  x0_ = x0_.cwiseMax(lo).cwiseMin(hi);
+}
+
+void CollocationProblem::variableBounds(RefVec lower, RefVec upper) const {
+  checkSize("variableBounds: lower", lower.size(), n_var_);
+  checkSize("variableBounds: upper", upper.size(), n_var_);
+  const JointSpec& js = problem_.joints;
+  lower(0) = options_.min_duration;
+  upper(0) = problem_.planning.time_limit;
+  for (int k = 0; k < K_; ++k) {
+    for (int j = 0; j < N_; ++j) {
+      lower(qIndex(k, j)) = js.limit_min;
+      upper(qIndex(k, j)) = js.limit_max;
+      lower(qdIndex(k, j)) = -js.max_rate;
+      upper(qdIndex(k, j)) = js.max_rate;
+      lower(uIndex(k, j)) = -js.max_accel;
+      upper(uIndex(k, j)) = js.max_accel;
+    }
+  }
+  for (int j = 0; j < N_; ++j) {
+    lower(qIndex(0, j)) = upper(qIndex(0, j)) = q_start_(j);
+    lower(qdIndex(0, j)) = upper(qdIndex(0, j)) = 0.0;
+    if (options_.terminal_posture) lower(qIndex(K_ - 1, j)) = upper(qIndex(K_ - 1, j)) = (*options_.terminal_posture)(j);
+    if (options_.terminal_rest) lower(qdIndex(K_ - 1, j)) = upper(qdIndex(K_ - 1, j)) = 0.0;
+  }
+}
+
+void CollocationProblem::constraintBounds(RefVec lower, RefVec upper) const {
+  checkSize("constraintBounds: lower", lower.size(), n_con_);
+  checkSize("constraintBounds: upper", upper.size(), n_con_);
+  lower.setZero();
+  upper.setZero();
+  const TargetSpec& t = problem_.target;
+  if (row_align_ >= 0) {
+    lower(row_align_) = std::cos(t.axis_tolerance);
+    upper(row_align_) = kInf;
+  }
+  if (row_vn_ >= 0) {
+    lower(row_vn_) = t.capture_speed_min;
+    upper(row_vn_) = t.capture_speed_max;
+  }
+  if (row_vt_ >= 0) {
+    lower(row_vt_) = -t.max_tangential_speed;
+    upper(row_vt_) = t.max_tangential_speed;
+  }
+  if (row_speed_ >= 0) {
+    // v_min = 0: no lower bound at all (|v|^2 >= 0 would be active at v = 0 with a zero gradient).
+    lower(row_speed_) = t.capture_speed_min > 0.0 ? t.capture_speed_min * t.capture_speed_min : -kInf;
+    upper(row_speed_) = t.capture_speed_max * t.capture_speed_max;
+  }
+  for (int r = row_clear_; r < n_con_; ++r) {
+    lower(r) = collision_->clearance;
+    upper(r) = kInf;
+  }
+}
+
+void CollocationProblem::terminalKinematics(const double* x) {
+  Work& W = *work_;
+  const MapVecConst q(x + qIndex(K_ - 1, 0), N_), qd(x + qdIndex(K_ - 1, 0), N_);
+  computeJacobian(model_, W.term, q);
+  W.v = W.term.J_v * qd;
+  W.vrel = W.v - problem_.target.velocity;
+  velocityJacobianDerivative(model_, W.term, qd, W.phidot, W.dvdq);
+  W.Ic = structureInertia(model_, W.term, W.grad_I.data());
+  const double inv_mT = std::isfinite(problem_.target.mass) ? 1.0 / problem_.target.mass : 0.0;
+  const Vec2& pA = W.term.p_A;
+  const Vec2& v = W.vrel;
+  if (has_axis_) {
+    // n = (cos alpha, sin alpha) constant: v_n = v.n, v_t = v.perp(n), d = p_A x n.
+    W.n = Vec2(std::cos(axis_), std::sin(axis_));
+    const Vec2 np = perp(W.n);
+    W.vn = v.dot(W.n);
+    W.vt = v.dot(np);
+    W.cross = pA.x() * W.n.y() - pA.y() * W.n.x();
+    W.d2 = W.cross * W.cross;
+    for (int k = 0; k < N_; ++k) {
+      W.dvn_dq(k) = W.n.dot(W.dvdq.col(k));
+      W.dvn_dqd(k) = W.n.dot(W.term.J_v.col(k));
+      W.dvt_dq(k) = np.dot(W.dvdq.col(k));
+      W.dvt_dqd(k) = np.dot(W.term.J_v.col(k));
+      const double dcross = W.n.y() * W.term.J_v(0, k) - W.n.x() * W.term.J_v(1, k);
+      W.dd2_dq(k) = 2.0 * W.cross * dcross;
+      W.dd2_dqd(k) = 0.0;
+    }
+  } else {
+    // The whole relative velocity is normal: v_n = |v|_eps = sqrt(|v|^2 + eps^2), v_t = 0, and
+    // d^2 = (p_A x v)^2 / |v|_eps^2 (lever arm of the line through end A along v).
+    const double eps2 = kSpeedEps * kSpeedEps;
+    const double s2 = v.squaredNorm() + eps2;
+    W.vn = std::sqrt(s2);
+    W.vt = 0.0;
+    W.n = v / W.vn;
+    const double z = pA.x() * v.y() - pA.y() * v.x();
+    W.cross = z / W.vn;
+    W.d2 = z * z / s2;
+    for (int k = 0; k < N_; ++k) {
+      const double ds2_dq = 2.0 * v.dot(W.dvdq.col(k)), ds2_dqd = 2.0 * v.dot(W.term.J_v.col(k));
+      const double dz_dq = W.term.J_v(0, k) * v.y() - W.term.J_v(1, k) * v.x() + pA.x() * W.dvdq(1, k) -
+                           pA.y() * W.dvdq(0, k);
+      const double dz_dqd = pA.x() * W.term.J_v(1, k) - pA.y() * W.term.J_v(0, k);
+      W.dvn_dq(k) = ds2_dq / (2.0 * W.vn);
+      W.dvn_dqd(k) = ds2_dqd / (2.0 * W.vn);
+      W.dvt_dq(k) = W.dvt_dqd(k) = 0.0;
+      W.dd2_dq(k) = 2.0 * z * dz_dq / s2 - z * z / (s2 * s2) * ds2_dq;
+      W.dd2_dqd(k) = 2.0 * z * dz_dqd / s2 - z * z / (s2 * s2) * ds2_dqd;
+    }
+  }
+  W.w = 1.0 / model_.total_mass + W.d2 / W.Ic + inv_mT;
+  W.p = W.vn / W.w;
+  for (int k = 0; k < N_; ++k) {
+    const double dw_dq = W.dd2_dq(k) / W.Ic - W.d2 / (W.Ic * W.Ic) * W.grad_I(k);
+    const double dw_dqd = W.dd2_dqd(k) / W.Ic;
+    W.dp_dq(k) = W.dvn_dq(k) / W.w - W.vn / (W.w * W.w) * dw_dq;
+    W.dp_dqd(k) = W.dvn_dqd(k) / W.w - W.vn / (W.w * W.w) * dw_dqd;
+  }
+}
+
+double CollocationProblem::physicalObjective(const double* x) {
+  if (problem_.planning.objective == PlanningSpec::Objective::Time) return x[0];
+  terminalKinematics(x);
+  return work_->p;
+}
+
+double CollocationProblem::objective(const double* x) {
+  if (problem_.planning.objective == PlanningSpec::Objective::Time) return x[0];
+  terminalKinematics(x);
+  const double r = work_->p / (problem_.target.capture_speed_max * model_.total_mass);
+  return r * r + options_.impact_time_weight * x[0] / problem_.planning.time_limit;
+}
+
+void CollocationProblem::objectiveGradient(const double* x, double* grad) {
+  std::fill(grad, grad + n_var_, 0.0);
+  if (problem_.planning.objective == PlanningSpec::Objective::Time) {
+    grad[0] = 1.0;
+    return;
+  }
+  terminalKinematics(x);
+  const double p_ref = problem_.target.capture_speed_max * model_.total_mass;
+  const double scale = 2.0 * work_->p / (p_ref * p_ref);  // d (p/p_ref)^2 = 2 p dp / p_ref^2
+  grad[0] = options_.impact_time_weight / problem_.planning.time_limit;
+  for (int j = 0; j < N_; ++j) {
+    grad[qIndex(K_ - 1, j)] = scale * work_->dp_dq(j);
+    grad[qdIndex(K_ - 1, j)] = scale * work_->dp_dqd(j);
+  }
+}
+
+void CollocationProblem::midpoint(const double* x, int k, RefVec qc) const {
+  const double h = x[0] / (K_ - 1);
+  for (int j = 0; j < N_; ++j) {
+    const double q0 = x[qIndex(k, j)], q1 = x[qIndex(k + 1, j)], v0 = x[qdIndex(k, j)], v1 = x[qdIndex(k + 1, j)];
+    qc(j) = options_.scheme == CollocationScheme::HermiteSimpson ? 0.5 * (q0 + q1) + h / 8.0 * (v0 - v1)
+                                                                 : q0 + h / 8.0 * (3.0 * v0 + v1);
+  }
+}
+
+void CollocationProblem::constraints(const double* x, double* g) {
+  const double T = x[0], h = T / (K_ - 1);
+  const bool hs = options_.scheme == CollocationScheme::HermiteSimpson;
+  for (int k = 0; k < K_ - 1; ++k) {
+    double* gq = g + 2 * N_ * k;
+    double* gv = gq + N_;
+    for (int j = 0; j < N_; ++j) {
+      const double q0 = x[qIndex(k, j)], q1 = x[qIndex(k + 1, j)];
+      const double v0 = x[qdIndex(k, j)], v1 = x[qdIndex(k + 1, j)];
+      const double u0 = x[uIndex(k, j)], u1 = x[uIndex(k + 1, j)];
+      gq[j] = q1 - q0 - 0.5 * h * (v0 + v1) - (hs ? h * h / 12.0 * (u0 - u1) : 0.0);
+      gv[j] = v1 - v0 - 0.5 * h * (u0 + u1);
+    }
+  }
+  if (row_pos_ >= 0 || row_align_ >= 0 || row_vn_ >= 0 || row_speed_ >= 0) {
+    terminalKinematics(x);
+    const Work& W = *work_;
+    if (row_pos_ >= 0) {
+      const Vec2 e = W.term.p_A - problem_.target.position - problem_.target.velocity * T;
+      g[row_pos_] = e.x();
+      g[row_pos_ + 1] = e.y();
+    }
+    if (row_align_ >= 0) g[row_align_] = std::cos(W.term.phi(0) - axis_);
+    if (row_vn_ >= 0) g[row_vn_] = W.vn;
+    if (row_vt_ >= 0) g[row_vt_] = W.vt;
+    if (row_speed_ >= 0) g[row_speed_] = W.vrel.squaredNorm();
+  }
+  if (n_clear_samples_ == 0) return;
+  Work& W = *work_;
+  const int P = numActivePairs();
+  int r = row_clear_;
+  for (int s = 0; s < n_clear_samples_; ++s) {
+    if (s < K_ - 1) {
+      pairClearances(*collision_, W.cdata, MapVecConst(x + qIndex(s + 1, 0), N_), W.values);
+    } else {
+      midpoint(x, s - (K_ - 1), W.qc);
+      pairClearances(*collision_, W.cdata, W.qc, W.values);
+    }
+    for (int p = 0; p < P; ++p) g[r++] = W.values(active_pairs_[static_cast<std::size_t>(p)]);
+  }
+}
+
+template <class Sink>
+void CollocationProblem::jacobianPass(const double* x, Sink&& sink) {
+  const double T = x[0], h = T / (K_ - 1), dh = 1.0 / (K_ - 1);
+  const bool hs = options_.scheme == CollocationScheme::HermiteSimpson;
+  for (int k = 0; k < K_ - 1; ++k) {
+    const int rq = 2 * N_ * k, rv = rq + N_;
+    for (int j = 0; j < N_; ++j) {
+      const double v0 = x[qdIndex(k, j)], v1 = x[qdIndex(k + 1, j)];
+      const double u0 = x[uIndex(k, j)], u1 = x[uIndex(k + 1, j)];
+      sink(rq + j, qIndex(k, j), -1.0);
+      sink(rq + j, qIndex(k + 1, j), 1.0);
+      sink(rq + j, qdIndex(k, j), -0.5 * h);
+      sink(rq + j, qdIndex(k + 1, j), -0.5 * h);
+      sink(rq + j, uIndex(k, j), hs ? -h * h / 12.0 : 0.0);
+      sink(rq + j, uIndex(k + 1, j), hs ? h * h / 12.0 : 0.0);
+      sink(rq + j, kTimeIndex, -0.5 * dh * (v0 + v1) - (hs ? h * dh / 6.0 * (u0 - u1) : 0.0));
+    }
+    for (int j = 0; j < N_; ++j) {
+      const double u0 = x[uIndex(k, j)], u1 = x[uIndex(k + 1, j)];
+      sink(rv + j, qdIndex(k, j), -1.0);
+      sink(rv + j, qdIndex(k + 1, j), 1.0);
+      sink(rv + j, uIndex(k, j), -0.5 * h);
+      sink(rv + j, uIndex(k + 1, j), -0.5 * h);
+      sink(rv + j, kTimeIndex, -0.5 * dh * (u0 + u1));
+    }
+  }
+  const int kq = qIndex(K_ - 1, 0), kv = qdIndex(K_ - 1, 0);
+  if (row_pos_ >= 0 || row_align_ >= 0 || row_vn_ >= 0 || row_speed_ >= 0) {
+    terminalKinematics(x);
+    const Work& W = *work_;
+    if (row_pos_ >= 0) {
+      for (int a = 0; a < 2; ++a) {
+        for (int j = 0; j < N_; ++j) sink(row_pos_ + a, kq + j, W.term.J_v(a, j));
+        sink(row_pos_ + a, kTimeIndex, -problem_.target.velocity(a));
+      }
+    }
+    if (row_align_ >= 0) {
+      const double s = -std::sin(W.term.phi(0) - axis_);
+      for (int j = 0; j < N_; ++j) sink(row_align_, kq + j, s * model_.c(j));
+    }
+    auto speedRow = [&](int row, const VecX& dq, const VecX& dqd) {
+      for (int j = 0; j < N_; ++j) sink(row, kq + j, dq(j));
+      for (int j = 0; j < N_; ++j) sink(row, kv + j, dqd(j));
+    };
+    if (row_vn_ >= 0) speedRow(row_vn_, W.dvn_dq, W.dvn_dqd);
+    if (row_vt_ >= 0) speedRow(row_vt_, W.dvt_dq, W.dvt_dqd);
+    if (row_speed_ >= 0) {
+      for (int j = 0; j < N_; ++j) sink(row_speed_, kq + j, 2.0 * W.vrel.dot(W.dvdq.col(j)));
+      for (int j = 0; j < N_; ++j) sink(row_speed_, kv + j, 2.0 * W.vrel.dot(W.term.J_v.col(j)));
+    }
+  }
+  if (n_clear_samples_ == 0) return;
+  Work& W = *work_;
+  const int P = numActivePairs();
+  int r = row_clear_;
+  for (int s = 0; s < n_clear_samples_; ++s) {
+    if (s < K_ - 1) {
+      const int k = s + 1;
+      pairClearances(*collision_, W.cdata, MapVecConst(x + qIndex(k, 0), N_), W.values, &W.grad);
+      for (int p = 0; p < P; ++p, ++r) {
+        const int pair = active_pairs_[static_cast<std::size_t>(p)];
+        for (int j = 0; j < N_; ++j) sink(r, qIndex(k, j), W.grad(pair, j));
+      }
+    } else {
+      const int k = s - (K_ - 1);
+      midpoint(x, k, W.qc);
+      pairClearances(*collision_, W.cdata, W.qc, W.values, &W.grad);
+      // dq_c / d(q_k, q_k+1, qd_k, qd_k+1) = (a, b, c, d) I; dq_c/dT per joint.
+      const double a = hs ? 0.5 : 1.0, b = hs ? 0.5 : 0.0, c = hs ? h / 8.0 : 3.0 * h / 8.0, d = hs ? -h / 8.0 : h / 8.0;
+      for (int p = 0; p < P; ++p, ++r) {
+        const int pair = active_pairs_[static_cast<std::size_t>(p)];
+        double dT = 0.0;
+        for (int j = 0; j < N_; ++j) sink(r, qIndex(k, j), a * W.grad(pair, j));
+        for (int j = 0; j < N_; ++j) sink(r, qIndex(k + 1, j), b * W.grad(pair, j));
+        for (int j = 0; j < N_; ++j) sink(r, qdIndex(k, j), c * W.grad(pair, j));
+        for (int j = 0; j < N_; ++j) sink(r, qdIndex(k + 1, j), d * W.grad(pair, j));
+        for (int j = 0; j < N_; ++j) {
+          const double v0 = x[qdIndex(k, j)], v1 = x[qdIndex(k + 1, j)];
+          dT += W.grad(pair, j) * (hs ? dh / 8.0 * (v0 - v1) : dh / 8.0 * (3.0 * v0 + v1));
+        }
+        sink(r, kTimeIndex, dT);
+      }
+    }
+  }
+}
+
+void CollocationProblem::jacobianValues(const double* x, double* values) {
+  std::size_t i = 0;
+  jacobianPass(x, [&](int, int, double v) { values[i++] = v; });
+}
+
+ContactState CollocationProblem::contact(const double* x) {
+  terminalKinematics(x);
+  const Work& W = *work_;
+  ContactState c;
+  c.normal_speed = W.vn;
+  c.tangential_speed = std::abs(W.vt);
+  c.relative_speed = W.vrel.norm();
+  c.impulse = W.p;
+  c.effective_inverse_mass = W.w;
+  c.inertia = W.Ic;
+  c.lever_arm = std::abs(W.cross);
+  c.axis_error = has_axis_ ? wrapAngle(W.term.phi(0) - axis_) : 0.0;
+  c.position_error = W.term.p_A - problem_.target.position - problem_.target.velocity * x[0];
+  return c;
+}
+
+double CollocationProblem::maxViolation(const double* x) {
+  VecX lo(n_var_), hi(n_var_), glo(n_con_), ghi(n_con_), g(n_con_);
+  variableBounds(lo, hi);
+  constraintBounds(glo, ghi);
+  constraints(x, g.data());
+  const MapVecConst z(x, n_var_);
+  double v = 0.0;
+  for (int i = 0; i < n_var_; ++i) v = std::max({v, lo(i) - z(i), z(i) - hi(i)});
+  for (int i = 0; i < n_con_; ++i) v = std::max({v, glo(i) - g(i), g(i) - ghi(i)});
+  return v;
+}
+
+Trajectory CollocationProblem::trajectory(const double* x) const {
+  VecX times(K_);
+  MatX q(N_, K_), qd(N_, K_), u(N_, K_);
+  for (int k = 0; k < K_; ++k) {
+    times(k) = (k == K_ - 1) ? x[0] : x[0] * k / (K_ - 1.0);
+    for (int j = 0; j < N_; ++j) {
+      q(j, k) = x[qIndex(k, j)];
+      qd(j, k) = x[qdIndex(k, j)];
+      u(j, k) = x[uIndex(k, j)];
+    }
+  }
+  const Interpolation interp =
+      options_.scheme == CollocationScheme::HermiteSimpson ? Interpolation::CubicHermite : Interpolation::Quadratic;
+  return Trajectory(std::move(times), std::move(q), std::move(qd), std::move(u), interp);
+}
+
+double CollocationProblem::minClearance(const Trajectory& traj, int samples_per_interval) const {
+  if (collision_->numPairs() == 0 || traj.empty()) return kInf;
+  CollisionData data(*collision_);
+  VecX q(N_), qd(N_), qdd(N_);
+  double lowest = kInf;
+  const VecX& t = traj.times();
+  for (Eigen::Index k = 0; k + 1 < t.size(); ++k) {
+    for (int s = 0; s <= samples_per_interval; ++s) {
+      traj.evaluate(t(k) + (t(k + 1) - t(k)) * s / samples_per_interval, q, qd, qdd);
+      lowest = std::min(lowest, postureClearance(*collision_, data, q));
+    }
+  }
+  return lowest;
+}
+
+void CollocationProblem::computeLowerBound(const Trajectory& warm) {
+  std::vector<VecX> goals = options_.goal_set;
+  const TargetSpec& tg = problem_.target;
+  const bool static_target = tg.velocity.norm() == 0.0;
+  if (!goals.empty()) {
+    lower_bound_scope_ = "goal set given by the caller";
+  } else if (options_.terminal_posture) {
+    goals.push_back(*options_.terminal_posture);
+    lower_bound_scope_ = "the terminal posture (certified for this NLP)";
+  } else if (N_ <= 2 && static_target) {
+    IkOptions ik;
+    ik.lower = VecX::Constant(N_, problem_.joints.limit_min);
+    ik.upper = VecX::Constant(N_, problem_.joints.limit_max);
+    ik.seed = q_start_;
+    goals = inverseKinematicsBranches(model_, tg.position, ik);
+    lower_bound_scope_ = "every IK branch inside the joint limits (certified for this NLP)";
+  } else {
+    goals.push_back(warm.position(warm.duration()));
+    lower_bound_scope_ = "the warm start's goal posture only (not certified over other goal postures)";
+  }
+  if (goals.empty()) {
+    lower_bound_ = kInf;
+    lower_bound_scope_ = "no goal posture inside the joint limits";
+    return;
+  }
+  const JointSpec& js = problem_.joints;
+  const double vrel_max = has_axis_ ? std::hypot(tg.capture_speed_max, tg.max_tangential_speed) : tg.capture_speed_max;
+  const double vA_max = tg.velocity.norm() + vrel_max;
+  SymmetricData data(model_);
+  double best = kInf;
+  for (const VecX& g : goals) {
+    VecX vf = VecX::Constant(N_, options_.terminal_rest ? 0.0 : js.max_rate);
+    if (!options_.terminal_rest && N_ <= 2) {
+      computeJacobian(model_, data, g);
+      if (N_ == 1) {
+        const double nJ = data.J_v.col(0).norm();
+        if (nJ > 0.0) vf(0) = std::min(vf(0), vA_max / nJ);
+      } else {
+        const Mat2 J = data.J_v;
+        const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
+        if (std::abs(det) > 1e-12) {  // rows of J^{-1} = [J11 -J01; -J10 J00] / det
+          vf(0) = std::min(vf(0), std::hypot(J(1, 1), J(0, 1)) / std::abs(det) * vA_max);
+          vf(1) = std::min(vf(1), std::hypot(J(1, 0), J(0, 0)) / std::abs(det) * vA_max);
+        }
+      }
+    }
+    double worst = 0.0;
+    for (int j = 0; j < N_; ++j) {
+      worst = std::max(worst, minimumJointTime(std::abs(g(j) - q_start_(j)), js.max_rate, js.max_accel, vf(j)));
+    }
+    best = std::min(best, worst);
+  }
+  lower_bound_ = best;
+}
+
+void CollocationProblem::fillResult(const double* x, OptimizationResult& result) {
+  result.duration = x[0];
+  result.objective = physicalObjective(x);
+  result.contact = contact(x);
+  result.lower_bound = lower_bound_;
+  result.max_constraint_violation = maxViolation(x);
+  if (problem_.joints.max_torque) {
+    result.message += (result.message.empty() ? "" : "; ") +
+                      std::string("joints.max_torque is not enforced (torque limits not transcribed)");
+  }
+  if (result.status == OptimizationStatus::Converged) {
+    result.trajectory = trajectory(x);
+    result.min_clearance = minClearance(result.trajectory, options_.clearance_check_samples);
+    if (result.min_clearance < 0.0) {  // penetration between samples or by an unselected pair
+      result.status = OptimizationStatus::Failed;
+      result.message += (result.message.empty() ? "" : "; ") + std::string("collision at fine resolution (clearance ") +
+                        std::to_string(result.min_clearance) + " m)";
+      result.trajectory = Trajectory();
+    }
+  } else {
+    result.trajectory = Trajectory();
+  }
+}
+
+}  // namespace symdock

@@ -1,0 +1,259 @@
+// symdock — direct collocation transcription of the docking trajectory problem (SPEC §7).
+// It knows nothing of any NLP solver (planner/ipopt_solver.hpp is the thin adapter).
+//
+// Continuous problem. The symmetric joint vector q(t) in R^N, t in [0, T], free final time T.
+// State x = (q, qdot), control u = qddot (a double integrator per joint), u PIECEWISE LINEAR in
+// time (u_k at the nodes, linear in between). Constraints:
+//   q(0) = q_start, qdot(0) = 0; limit_min <= q <= limit_max; |qdot_j| <= max_rate; |u_j| <= max_accel;
+//   end A at the (moving) target: p_A(q(T)) = target.position + target.velocity T;
+//   docking axis alpha given:  cos(phi_1(T) - alpha) >= cos(axis_tolerance)   (phi_1 = c^T q, Eq. 17),
+//                              v_n = v_rel . n in [v_min, v_max],  |v_rel . perp(n)| <= v_t,max,
+//                              with n = (cos alpha, sin alpha) (the end link's outward direction
+//                              at contact, i.e. the direction end A travels into the target);
+//   no docking axis:           |v_rel|^2 in [v_min^2, v_max^2] (smooth form of the speed window;
+//                              no lower bound when v_min = 0: it would be degenerate at v_rel = 0);
+//                              the whole relative velocity counts as normal (closing) speed:
+//                              v_n = |v_rel| (smoothed sqrt(|v_rel|^2 + 1e-12)), v_t = 0, n = v_rel/v_n;
+//   v_rel = J_v(q(T)) qdot(T) - target.velocity;
+//   clearance (planner/collision.hpp, every pair >= planning.clearance) at the nodes 1..K-1 AND at
+//   the interval midpoints of the interpolating spline (node 0 is the fixed start).
+//   Between these samples nothing is enforced; the result reports min_clearance measured on a
+//   fine resolution (clearance_check_samples per interval) with ALL pairs.
+// Torque limits (joints.max_torque) are NOT enforced by this transcription: the symmetric reduced
+// dynamics and its derivatives are not implemented here (OptimizationResult::message says so).
+//
+// Objectives (SPEC §7):
+//   Time:    f = T.
+//   Impact:  f = (p / p_ref)^2 + impact_time_weight * T / planning.time_limit, p = v_n / w >= 0
+//            (the square has the same minimisers as p on the feasible set, v_n >= v_min >= 0, and
+//            stays smooth where p -> 0: sqrt(|v_rel|^2 + eps^2) / w alone has curvature 1 / eps
+//            there; measured: homogeneous_12_link impact failed with p, converges with p^2),
+//            w = 1/M + d^2/I_c + 1/m_T, p_ref = v_max M (an upper bound of p, so f = O(1));
+//            I_c(q(T)) = sum over all links (I_i + m_i |r_i|^2) in the reference frame (CoM origin),
+//            d = |p_A x n| the lever arm of the line through end A along n about the CoM
+//            (n = docking axis, or v_rel / |v_rel| without an axis).
+//            The small T term regularises the otherwise flat directions (with v_min = 0, p -> 0
+//            has a continuum of minimisers; L-BFGS then wanders: measured 1000+ iterations with
+//            weight 1e-3 on homogeneous_12_link vs ~100 with 0.1). Exchange rate: 1 s of T is
+//            worth weight / time_limit of (p / p_ref)^2 (0.1, 60 s: 0.0017, i.e. ~0.4 % of p
+//            around p = 0.3 p_ref), so the impulse term dominates.
+//
+// Transcription (CollocationScheme), K nodes, h = T / (K - 1), per interval k = 0..K-2 and joint j:
+//   HermiteSimpson (compressed):  Dq = q_{k+1} - q_k - h/2 (qd_k + qd_{k+1}) - h^2/12 (u_k - u_{k+1})
+//                                 Dv = qd_{k+1} - qd_k - h/2 (u_k + u_{k+1})
+//     i.e. Simpson's rule with the Hermite midpoint qd_c = (qd_k + qd_{k+1})/2 + h/8 (u_k - u_{k+1})
+//     and u_c = (u_k + u_{k+1})/2. For this double integrator with piecewise-linear u it is EXACT:
+//     zero defects <=> the cubic Hermite spline through (q_k, qd_k) is the true trajectory, so the
+//     bounds on u hold everywhere, the rate bound at the nodes (between nodes qdot is quadratic and
+//     can exceed a node value by at most max_accel h / 16 with midpoints unchecked).
+//   Trapezoidal:                  Dq = q_{k+1} - q_k - h/2 (qd_k + qd_{k+1}),  Dv as above
+//     (second order; interpolation Interpolation::Quadratic). The Jacobian pattern is the same for
+//     both schemes (the h^2/12 entries are structural zeros for Trapezoidal).
+//   Default: compressed Hermite-Simpson. Measured (matunaga_four_link, K = 31): HS T = 4.3067 s in
+//   16 iterations, trapezoidal T = 4.3080 s in 17, same cost per iteration; HS is exact for the
+//   double integrator (no interpolation error to the tracker), separated HS would only add the
+//   midpoint variables without any accuracy gain here.
+// Clearance cost: every pair at 2K - 2 samples dominates the KKT size (homogeneous_12_link, 30
+// self pairs: 2163 rows, ~0.8-1.8 s; with pair_activation_distance = 0.2 m: 0.26-0.42 s).
+//
+// Decision vector z (size 1 + 3 N K), node k = 0..K-1, joint j = 0..N-1:
+//   z[0]                   = T [s]
+//   z[1 + 3 N k + j]       = q_{k,j}      [rad]
+//   z[1 + 3 N k + N + j]   = qdot_{k,j}   [rad/s]
+//   z[1 + 3 N k + 2 N + j] = u_{k,j}      [rad/s^2]
+// q_0 = q_start and qdot_0 = 0 are equal lower/upper variable bounds; so are q_{K-1} = posture and
+// qdot_{K-1} = 0 with the terminal_posture / terminal_rest options.
+//
+// Constraint rows g (fixed per problem, options and warm start), in this order:
+//   1. defects: for k = 0..K-2: Dq_k (N rows), Dv_k (N rows)                        [= 0]
+//   2. terminal (node K-1; omitted parts are not rows at all):
+//        position (2 rows, unless terminal_posture): p_A - p_T - v_T T               [= 0]
+//        alignment (1 row, docking axis, unless terminal_posture): cos(phi_1 - alpha) [>= cos tol]
+//        unless terminal_rest:  axis: v_n (1 row) [v_min, v_max], v_t (1 row) [-v_t,max, v_t,max]
+//                               no axis: |v_rel|^2 (1 row) [v_min^2, v_max^2]
+//   3. clearance: samples s = nodes 1..K-1, then (midpoint_clearance) midpoints 0..K-2; within a
+//      sample the active pairs in the CollisionModel order                           [>= clearance]
+// Jacobian nonzeros (fixed, emitted in row order):
+//   Dq_k,j: q_k,j  q_k+1,j  qd_k,j  qd_k+1,j  u_k,j  u_k+1,j  T;  Dv_k,j: qd_k,j qd_k+1,j u_k,j u_k+1,j T
+//   position rows: q_K-1 (N), T;  alignment: q_K-1 (N);  speed rows: q_K-1 (N), qd_K-1 (N)
+//   node clearance: q_k (N);  midpoint clearance: q_k, q_k+1, qd_k, qd_k+1 (4 N), T.
+// Infinite bounds are +-infinity (the adapter maps them to its own "infinity").
+#pragma once
+
+#include "kinematics/symmetric_model.hpp"
+#include "kinematics/types.hpp"
+#include "planner/collision.hpp"
+#include "planner/trajectory.hpp"
+#include "problems/problem.hpp"
+
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace symdock {
+
+enum class CollocationScheme { HermiteSimpson, Trapezoidal };
+const char* toString(CollocationScheme s);
+
+struct CollocationOptions {
+  int nodes = 31;  ///< K >= 3
+  CollocationScheme scheme = CollocationScheme::HermiteSimpson;
+  bool clearance_constraints = true;  ///< clearance rows for the CollisionModel pairs
+  bool midpoint_clearance = true;     ///< also at the interval midpoints
+  /// Pair selection (fixed per solve): keep a pair only when its clearance along the warm start
+  /// (nodes and midpoints) drops below this distance [m]; +infinity keeps every pair.
+  double pair_activation_distance = std::numeric_limits<double>::infinity();
+  /// Joint-space terminal condition q(T) = posture (size N) INSTEAD of the end-A position and
+  /// axis rows (tests with closed-form answers; a planner that fixed the goal branch).
+  std::optional<VecX> terminal_posture;
+  /// qdot(T) = 0 (rest-to-rest) instead of the capture-speed rows.
+  bool terminal_rest = false;
+  double impact_time_weight = 0.1;  ///< see the file comment
+  double min_duration = 1e-2;        ///< lower bound of T [s]
+  /// Goal postures for the certified lower bound on T (see timeLowerBound()). Empty: the
+  /// terminal posture if set; else for N <= 2 and a static target every IK branch inside the
+  /// joint limits; else the warm start's final posture.
+  std::vector<VecX> goal_set;
+  int clearance_check_samples = 20;  ///< per interval, for OptimizationResult::min_clearance
+};
+
+enum class OptimizationStatus { Converged, Infeasible, IterationLimit, Failed };
+const char* toString(OptimizationStatus s);
+
+/// Contact state at t = T (SPEC §7).
+struct ContactState {
+  double normal_speed = 0.0;      ///< v_n = v_rel . n [m/s] (positive: closing)
+  double tangential_speed = 0.0;  ///< |v_rel . perp(n)| [m/s]
+  double relative_speed = 0.0;    ///< |v_rel| [m/s]
+  double impulse = 0.0;           ///< p = v_n / w [N s]
+  double effective_inverse_mass = 0.0;  ///< w [1/kg]
+  double inertia = 0.0;           ///< I_c [kg m^2]
+  double lever_arm = 0.0;         ///< d [m]
+  double axis_error = 0.0;        ///< wrapped phi_1 - alpha [rad] (0 without an axis)
+  Vec2 position_error = Vec2::Zero();  ///< p_A(T) - (p_T + v_T T) [m]
+};
+
+struct OptimizationResult {
+  OptimizationStatus status = OptimizationStatus::Failed;
+  std::string message;
+  std::string ipopt_status;  ///< the solver's own return status name
+  int iterations = 0;
+  double time = 0.0;         ///< wall-clock solve time [s]
+  double max_constraint_violation = 0.0;  ///< unscaled, bounds and rows, at the returned point
+  double duration = 0.0;     ///< T [s] of the solution point (also reported when not converged)
+  Trajectory trajectory;     ///< EMPTY unless status == Converged: a failed solve is never a plan
+  double objective = 0.0;    ///< Time: T [s]; Impact: p [N s]
+  double lower_bound = 0.0;  ///< certified lower bound on T over the goal set (timeLowerBound())
+  ContactState contact;
+  double min_clearance = std::numeric_limits<double>::infinity();  ///< fine resolution, all pairs [m]
+};
+
+/// Structure inertia about the CoM with joints locked, I_c = sum_i (I_i + m_i |r_i|^2) over ALL
+/// links of the symmetric chain (half links twice, the odd middle link once) at posture q, and its
+/// gradient dI/dq (size N, may be null). O(N), no allocation apart from nothing. Requires
+/// computeJacobian(model, data, q) (uses data.phi, cos/sin, p_A).
+double structureInertia(const SymmetricModel& model, const SymmetricData& data, double* grad_q);
+
+/// d(J_v qdot)/dq (2 x N) at the posture of data (computeJacobian() first). O(N): with
+/// phidot_j = sum_{i>=j} c_i qdot_i,  d v_X/dq_k = -c_k sum_{j<=k} l_j cos(phi_j) phidot_j,
+/// d v_Y/dq_k = -c_k sum_{j<=k} M_j l_j sin(phi_j) phidot_j. `phidot` is a size-N scratch vector.
+void velocityJacobianDerivative(const SymmetricModel& model, const SymmetricData& data, const RefVecConst& qdot,
+                                RefVec phidot, PlanarJacobian& dv_dq);
+
+class CollocationProblem {
+ public:
+  /// \param warm_start  initial guess (any Trajectory of dimension N; typically
+  ///        PathProfile(waypoints, ...).sample(...)); also used to select pairs and for the
+  ///        default goal set. Throws std::invalid_argument on invalid options or sizes.
+  CollocationProblem(const DockingProblem& problem, const CollocationOptions& options, const Trajectory& warm_start);
+  ~CollocationProblem();
+  CollocationProblem(const CollocationProblem&) = delete;
+  CollocationProblem& operator=(const CollocationProblem&) = delete;
+
+  int numVariables() const { return n_var_; }
+  int numConstraints() const { return n_con_; }
+  int numJacobianNonzeros() const { return static_cast<int>(jac_rows_.size()); }
+  int numNodes() const { return K_; }
+  int dimension() const { return N_; }
+  int numActivePairs() const { return static_cast<int>(active_pairs_.size()); }
+  const std::vector<int>& activePairs() const { return active_pairs_; }
+  int clearanceRowBegin() const { return row_clear_; }  ///< first clearance row
+  const CollocationOptions& options() const { return options_; }
+  const DockingProblem& problem() const { return problem_; }
+  const SymmetricModel& model() const { return model_; }
+  const VecX& startPosture() const { return q_start_; }
+
+  // Index helpers of the layout (file comment).
+  static constexpr int kTimeIndex = 0;
+  int qIndex(int k, int j) const { return 1 + 3 * N_ * k + j; }
+  int qdIndex(int k, int j) const { return 1 + 3 * N_ * k + N_ + j; }
+  int uIndex(int k, int j) const { return 1 + 3 * N_ * k + 2 * N_ + j; }
+
+  void variableBounds(RefVec lower, RefVec upper) const;
+  void constraintBounds(RefVec lower, RefVec upper) const;
+  const VecX& initialGuess() const { return x0_; }
+  /// Row / column of every Jacobian nonzero (0-based), in the order jacobianValues() fills.
+  const std::vector<int>& jacobianRows() const { return jac_rows_; }
+  const std::vector<int>& jacobianCols() const { return jac_cols_; }
+
+  // Callbacks: no allocation; x has size numVariables().
+  double objective(const double* x);
+  void objectiveGradient(const double* x, double* grad);
+  void constraints(const double* x, double* g);
+  void jacobianValues(const double* x, double* values);
+
+  /// Physical objective: T [s] (Time) or p [N s] (Impact).
+  double physicalObjective(const double* x);
+  ContactState contact(const double* x);
+  /// Largest violation of variable bounds and constraint rows at x (unscaled).
+  double maxViolation(const double* x);
+  Trajectory trajectory(const double* x) const;
+  /// Smallest clearance over ALL pairs along the trajectory, samples_per_interval per interval.
+  double minClearance(const Trajectory& trajectory, int samples_per_interval) const;
+
+  /// Certified lower bound on T: min over goal postures g of max over joints j of
+  /// minimumJointTime(|g_j - q_start,j|, max_rate, max_accel, V_j(g)), where V_j(g) bounds the
+  /// terminal rate of joint j: 0 with terminal_rest; for N <= 2 (J_v invertible at g)
+  /// ||row_j(J_v(g)^+)|| (|v_T| + v_rel,max) with v_rel,max = hypot(v_max, v_t,max) (axis) or v_max;
+  /// otherwise max_rate. Each joint is an independent double integrator with the same box limits
+  /// as the NLP, so any trajectory ending at a posture of the goal set takes at least this long
+  /// (continuous-time limits; the discrete rate bound is checked at nodes only, see file comment).
+  /// It bounds the NLP's optimum over the WHOLE terminal set only when the goal set is that set
+  /// (terminal_posture, or every IK branch for N <= 2 with a static target); see lowerBoundScope().
+  double timeLowerBound() const { return lower_bound_; }
+  const std::string& lowerBoundScope() const { return lower_bound_scope_; }
+
+  /// Fills the solver-independent parts of a result at x (trajectory only when converged). A
+  /// converged result whose fine-resolution clearance is negative (a collision between samples,
+  /// or by a pair dropped by pair_activation_distance) is downgraded to Failed, without trajectory.
+  void fillResult(const double* x, OptimizationResult& result);
+
+ private:
+  struct Work;
+  template <class Sink> void jacobianPass(const double* x, Sink&& sink);
+  void terminalKinematics(const double* x);  ///< fills the terminal-node quantities in work_
+  void computeLowerBound(const Trajectory& warm_start);
+  void buildInitialGuess(const Trajectory& warm_start);
+  void selectPairs(const Trajectory& warm_start);
+  void midpoint(const double* x, int k, RefVec qc) const;
+
+  DockingProblem problem_;
+  CollocationOptions options_;
+  SymmetricModel model_;
+  std::unique_ptr<CollisionModel> collision_;  ///< null without clearance rows
+  std::vector<int> active_pairs_;
+  int N_ = 0, K_ = 0, n_var_ = 0, n_con_ = 0;
+  int row_pos_ = -1, row_align_ = -1, row_vn_ = -1, row_vt_ = -1, row_speed_ = -1, row_clear_ = -1;
+  int n_clear_samples_ = 0;
+  bool has_axis_ = false;
+  double axis_ = 0.0;
+  VecX q_start_, x0_;
+  std::vector<int> jac_rows_, jac_cols_;
+  double lower_bound_ = 0.0;
+  std::string lower_bound_scope_;
+  std::unique_ptr<Work> work_;
+};
+
+}  // namespace symdock

@@ -1,0 +1,236 @@
+// The only file that includes Ipopt (STYLE pattern 5).
+#include "planner/ipopt_solver.hpp"
+
+#include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
+#include <IpTNLP.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <stdexcept>
+
+namespace symdock {
+
+namespace {
+
+constexpr double kIpoptInf = 2e19;  // beyond nlp_lower/upper_bound_inf (1e19)
+
+double toIpopt(double b) {
+  if (b == std::numeric_limits<double>::infinity()) return kIpoptInf;
+  if (b == -std::numeric_limits<double>::infinity()) return -kIpoptInf;
+  return b;
+}
+
+const char* statusName(Ipopt::ApplicationReturnStatus s) {
+  using namespace Ipopt;
+  switch (s) {
+    case Solve_Succeeded: return "Solve_Succeeded";
+    case Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
+    case Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Search_Direction_Becomes_Too_Small: return "Search_Direction_Becomes_Too_Small";
+    case Diverging_Iterates: return "Diverging_Iterates";
+    case User_Requested_Stop: return "User_Requested_Stop";
+    case Feasible_Point_Found: return "Feasible_Point_Found";
+    case Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
+    case Restoration_Failed: return "Restoration_Failed";
+    case Error_In_Step_Computation: return "Error_In_Step_Computation";
+    case Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
+    case Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
+    case Invalid_Problem_Definition: return "Invalid_Problem_Definition";
+    case Invalid_Option: return "Invalid_Option";
+    case Invalid_Number_Detected: return "Invalid_Number_Detected";
+    case Unrecoverable_Exception: return "Unrecoverable_Exception";
+    case NonIpopt_Exception_Thrown: return "NonIpopt_Exception_Thrown";
+    case Insufficient_Memory: return "Insufficient_Memory";
+    case Internal_Error: return "Internal_Error";
+  }
+  return "Unknown";
+}
+
+/// TNLP over a CollocationProblem. Callbacks forward; the final point is kept for the result.
+class CollocationTNLP : public Ipopt::TNLP {
+ public:
+  explicit CollocationTNLP(CollocationProblem& p) : p_(p), x_final_(p.initialGuess()) {}
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
+                    IndexStyleEnum& index_style) override {
+    n = p_.numVariables();
+    m = p_.numConstraints();
+    nnz_jac_g = p_.numJacobianNonzeros();
+    nnz_h_lag = 0;  // limited-memory Hessian
+    index_style = C_STYLE;
+    return true;
+  }
+
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m, Ipopt::Number* g_l,
+                       Ipopt::Number* g_u) override {
+    VecX lo(n), hi(n), glo(m), ghi(m);
+    p_.variableBounds(lo, hi);
+    p_.constraintBounds(glo, ghi);
+    for (Ipopt::Index i = 0; i < n; ++i) {
+      x_l[i] = toIpopt(lo(i));
+      x_u[i] = toIpopt(hi(i));
+    }
+    for (Ipopt::Index i = 0; i < m; ++i) {
+      g_l[i] = toIpopt(glo(i));
+      g_u[i] = toIpopt(ghi(i));
+    }
+    return true;
+  }
+
+  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
+                          Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
+    if (init_z || init_lambda) return false;  // no multiplier warm start (warm_start_init_point = no)
+    if (init_x) {
+      const VecX& x0 = p_.initialGuess();
+      for (Ipopt::Index i = 0; i < n; ++i) x[i] = x0(i);
+    }
+    return true;
+  }
+
+  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& obj_value) override {
+    obj_value = p_.objective(x);
+    return std::isfinite(obj_value);
+  }
+  bool eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
+    p_.objectiveGradient(x, grad_f);
+    return true;
+  }
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
+    p_.constraints(x, g);
+    return true;
+  }
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index nele_jac, Ipopt::Index* iRow,
+                  Ipopt::Index* jCol, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      const auto& r = p_.jacobianRows();
+      const auto& c = p_.jacobianCols();
+      for (Ipopt::Index i = 0; i < nele_jac; ++i) {
+        iRow[i] = r[static_cast<std::size_t>(i)];
+        jCol[i] = c[static_cast<std::size_t>(i)];
+      }
+    } else {
+      p_.jacobianValues(x, values);
+    }
+    return true;
+  }
+  bool eval_h(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Number, Ipopt::Index, const Ipopt::Number*, bool,
+              Ipopt::Index, Ipopt::Index*, Ipopt::Index*, Ipopt::Number*) override {
+    return false;  // hessian_approximation = limited-memory
+  }
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
+                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    x_final_ = Eigen::Map<const VecX>(x, n);
+  }
+
+  const VecX& finalPoint() const { return x_final_; }
+
+ private:
+  CollocationProblem& p_;
+  VecX x_final_;
+};
+
+}  // namespace
+
+struct IpoptSolver::Impl {
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+};
+
+IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {
+  impl_->app = IpoptApplicationFactory();
+  Ipopt::OptionsList& o = *impl_->app->Options();
+  bool ok = true;
+  ok &= o.SetStringValue("sb", "yes");
+  ok &= o.SetIntegerValue("print_level", options_.print_level);
+  ok &= o.SetNumericValue("tol", options_.tol);
+  ok &= o.SetNumericValue("acceptable_tol", options_.acceptable_tol);
+  ok &= o.SetIntegerValue("max_iter", options_.max_iter);
+  ok &= o.SetNumericValue("max_cpu_time", options_.max_cpu_time);
+  ok &= o.SetNumericValue("constr_viol_tol", options_.constr_viol_tol);
+  ok &= o.SetStringValue("hessian_approximation", "limited-memory");
+  ok &= o.SetIntegerValue("limited_memory_max_history", options_.lbfgs_history);
+  ok &= o.SetStringValue("mu_strategy", options_.mu_strategy);
+  ok &= o.SetStringValue("linear_solver", "mumps");
+  if (options_.derivative_test) {
+    ok &= o.SetStringValue("derivative_test", "first-order");
+    ok &= o.SetNumericValue("derivative_test_tol", options_.derivative_test_tol);
+  }
+  if (!ok) throw std::runtime_error("IpoptSolver: Ipopt rejected an option");
+  const Ipopt::ApplicationReturnStatus st = impl_->app->Initialize();
+  if (st != Ipopt::Solve_Succeeded) {
+    throw std::runtime_error(std::string("IpoptSolver: Initialize failed: ") + statusName(st));
+  }
+}
+
+IpoptSolver::~IpoptSolver() = default;
+
+OptimizationResult IpoptSolver::solve(CollocationProblem& problem) {
+  ++solves_;
+  OptimizationResult result;
+  Ipopt::SmartPtr<CollocationTNLP> tnlp = new CollocationTNLP(problem);
+  const auto t0 = std::chrono::steady_clock::now();
+  Ipopt::ApplicationReturnStatus st = Ipopt::Internal_Error;
+  try {
+    st = impl_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
+  } catch (const std::exception& e) {
+    result.message = std::string("exception in Ipopt: ") + e.what();
+    st = Ipopt::NonIpopt_Exception_Thrown;
+  } catch (...) {
+    result.message = "unknown exception in Ipopt";
+    st = Ipopt::Unrecoverable_Exception;
+  }
+  result.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.ipopt_status = statusName(st);
+  const Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = impl_->app->Statistics();
+  result.iterations = IsValid(stats) ? stats->IterationCount() : 0;
+
+  const VecX x = tnlp->finalPoint();
+  const double violation = problem.maxViolation(x.data());
+  using namespace Ipopt;
+  switch (st) {
+    case Solve_Succeeded:
+    case Solved_To_Acceptable_Level:
+      if (violation <= options_.max_violation) {
+        result.status = OptimizationStatus::Converged;
+        if (st == Solved_To_Acceptable_Level) result.message = "solved to the acceptable level";
+      } else {
+        result.status = OptimizationStatus::Failed;
+        result.message = "Ipopt reported success but the constraint violation " + std::to_string(violation) +
+                         " exceeds " + std::to_string(options_.max_violation);
+      }
+      break;
+    case Infeasible_Problem_Detected:
+      result.status = OptimizationStatus::Infeasible;
+      result.message = "Ipopt converged to a point of local infeasibility";
+      break;
+    case Restoration_Failed:
+    case Search_Direction_Becomes_Too_Small:
+      result.status = violation > options_.max_violation ? OptimizationStatus::Infeasible : OptimizationStatus::Failed;
+      result.message = std::string(statusName(st)) + " at constraint violation " + std::to_string(violation);
+      break;
+    case Maximum_Iterations_Exceeded:
+    case Maximum_CpuTime_Exceeded:
+      result.status = OptimizationStatus::IterationLimit;
+      result.message = statusName(st);
+      break;
+    default:
+      result.status = OptimizationStatus::Failed;
+      if (result.message.empty()) result.message = statusName(st);
+      break;
+  }
+  problem.fillResult(x.data(), result);
+  return result;
+}
+
+OptimizationResult optimizeTrajectory(const DockingProblem& problem, const std::vector<VecX>& waypoints,
+                                      const CollocationOptions& options, IpoptSolver& solver) {
+  const SymmetricModel model = makeSymmetricModel(problem.chain);
+  const PathProfile profile(waypoints, VecX::Constant(model.N, problem.joints.max_rate),
+                            VecX::Constant(model.N, problem.joints.max_accel));
+  CollocationProblem nlp(problem, options, profile.sample(options.nodes, options.min_duration));
+  return solver.solve(nlp);
+}
+
+}  // namespace symdock

@@ -1,0 +1,82 @@
+// symdock — the thin Ipopt adapter of the collocation transcription (STYLE pattern 5).
+// This is the only place that knows Ipopt; the Ipopt headers stay in ipopt_solver.cpp (pimpl), so
+// callers link symdock::planner without Ipopt's include path.
+//
+// One IpoptApplication is created and initialised once per IpoptSolver and reused for every
+// solve (Ipopt's application set-up and option parsing are paid once; DEPENDENCIES.md trap 4).
+// Each solve hands Ipopt a fresh TNLP over the given CollocationProblem via OptimizeTNLP (never
+// ReOptimizeTNLP, which throws with a new TNLP object).
+//
+// Hessian: hessian_approximation = limited-memory (L-BFGS). The clearance rows come from
+// pairClearances(), which provides first derivatives only (and is only piecewise smooth), so an
+// exact Lagrangian Hessian is not available for the full problem. Measured (Release, K = 31,
+// tests/test_collocation.cpp HessianMemory): the time-optimal solves converge in 16 (matunaga),
+// 22-32 (homogeneous_12_link), 21 (obstacles_12_link) iterations; history 6 vs 20 gives the same
+// T and iteration counts within +-5, history 6 is cheaper per iteration -> default 6.
+// mu_strategy adaptive needs 30-50 % fewer iterations than monotone on the same problems.
+//
+// Status mapping (Ipopt ApplicationReturnStatus -> OptimizationStatus):
+//   Solve_Succeeded, Solved_To_Acceptable_Level            -> Converged (then re-checked: the
+//        unscaled max constraint violation must be <= IpoptOptions::max_violation, else Failed)
+//   Infeasible_Problem_Detected, Restoration_Failed (with infeasible end point),
+//   Search_Direction_Becomes_Too_Small with infeasible end point -> Infeasible
+//   Maximum_Iterations_Exceeded, Maximum_CpuTime_Exceeded   -> IterationLimit
+//   everything else (and exceptions)                        -> Failed
+// A non-converged result never carries a trajectory (OptimizationResult::trajectory is empty).
+#pragma once
+
+#include "planner/collocation.hpp"
+#include "planner/trajectory.hpp"
+#include "problems/problem.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace symdock {
+
+struct IpoptOptions {
+  double tol = 1e-8;                ///< Ipopt "tol"
+  double acceptable_tol = 1e-6;     ///< Ipopt "acceptable_tol"
+  int max_iter = 1000;              ///< Ipopt "max_iter"
+  double max_cpu_time = 30.0;       ///< Ipopt "max_cpu_time" [s] (a Numeric option)
+  double constr_viol_tol = 1e-7;    ///< Ipopt "constr_viol_tol" (unscaled)
+  int print_level = 0;              ///< Ipopt "print_level" (0: silent; "sb" = yes always)
+  int lbfgs_history = 6;            ///< Ipopt "limited_memory_max_history"
+  std::string mu_strategy = "adaptive";  ///< Ipopt "mu_strategy"
+  bool derivative_test = false;     ///< Ipopt "derivative_test" = first-order (debugging)
+  double derivative_test_tol = 1e-4;
+  /// A solve reported as converged is accepted only if the unscaled violation at the returned
+  /// point is at most this (bounds and rows).
+  double max_violation = 1e-6;
+};
+
+class IpoptSolver {
+ public:
+  /// Creates and initialises the one IpoptApplication. Throws std::runtime_error if Ipopt rejects
+  /// an option or fails to initialise.
+  explicit IpoptSolver(const IpoptOptions& options = {});
+  ~IpoptSolver();
+  IpoptSolver(const IpoptSolver&) = delete;
+  IpoptSolver& operator=(const IpoptSolver&) = delete;
+
+  /// Solves the transcription from problem.initialGuess(). Expected failures come back as a
+  /// status (never thrown); see the file comment.
+  OptimizationResult solve(CollocationProblem& problem);
+  const IpoptOptions& options() const { return options_; }
+  int solves() const { return solves_; }  ///< number of solve() calls on this application
+
+ private:
+  struct Impl;
+  IpoptOptions options_;
+  std::unique_ptr<Impl> impl_;
+  int solves_ = 0;
+};
+
+/// Convenience: warm start from a waypoint path (start .. goal, e.g. the OMPL stage's output),
+/// time-parameterised by PathProfile within the problem's rate and acceleration limits and
+/// sampled at options.nodes knots, then transcribed and solved.
+OptimizationResult optimizeTrajectory(const DockingProblem& problem, const std::vector<VecX>& waypoints,
+                                      const CollocationOptions& options, IpoptSolver& solver);
+
+}  // namespace symdock

@@ -1,0 +1,587 @@
+#include "planner/sampling.hpp"
+
+#include "kinematics/inverse_kinematics.hpp"
+#include "kinematics/symmetric_model.hpp"
+#include "kinematics/workspace.hpp"
+
+#include <ompl/base/Planner.h>
+#include <ompl/base/ProblemDefinition.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalStates.h>
+#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
+#include <ompl/base/samplers/InformedStateSampler.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
+#include <ompl/geometric/PathGeometric.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
+#include <ompl/geometric/planners/prm/PRM.h>
+#include <ompl/geometric/planners/prm/PRMstar.h>
+#include <ompl/geometric/planners/rrt/RRT.h>
+#include <ompl/geometric/planners/rrt/RRTConnect.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+namespace symdock {
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::uint64_t splitmix64(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+/// Seeds for the random sources of one planning call, in their (deterministic) order of creation.
+struct SeedSequence {
+  explicit SeedSequence(std::uint64_t s) : base(s) {}
+  std::uint32_t next() {
+    const auto v = static_cast<std::uint32_t>(splitmix64(base ^ splitmix64(++counter)) & 0xFFFFFFFFULL);
+    return v == 0 ? 1u : v;
+  }
+  std::uint64_t base;
+  std::uint64_t counter = 0;
+};
+
+Eigen::Map<const VecX> stateVector(const ob::State* s, int N) {
+  return {s->as<ob::RealVectorStateSpace::StateType>()->values, N};
+}
+
+/// The joint box. No default projection: none of the offered planners uses one, and OMPL's default
+/// (RealVectorRandomLinearProjectionEvaluator) keeps an Eigen matrix that crosses the library
+/// boundary: with -fsanitize=address Eigen's inline allocator (instantiated in this program) adds
+/// its own alignment offset (EIGEN_MALLOC_ALREADY_ALIGNED = 0 under ASan) while libompl, built
+/// without ASan, frees with std::free -> "free on address which was not malloc()-ed".
+class JointSpace : public ob::RealVectorStateSpace {
+ public:
+  using ob::RealVectorStateSpace::RealVectorStateSpace;
+  void registerProjections() override {}
+};
+
+/// Uniform sampler of the joint box with a locally seeded RNG.
+class SeededSampler : public ob::RealVectorStateSampler {
+ public:
+  SeededSampler(const ob::StateSpace* space, std::uint32_t seed) : ob::RealVectorStateSampler(space) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+/// Informed sampler by rejection over the (seeded) state sampler: no informed measure. Used for BIT*.
+class SeededRejectionSampler : public ob::InformedSampler {
+ public:
+  SeededRejectionSampler(const ob::ProblemDefinitionPtr& pdef, unsigned int max_calls)
+      : ob::InformedSampler(pdef, max_calls), base_(space_->allocStateSampler()) {}
+  bool sampleUniform(ob::State* s, const ob::Cost& max_cost) override {
+    for (unsigned i = 0; i < numIters_; ++i) {
+      base_->sampleUniform(s);
+      if (opt_->isCostBetterThan(heuristicSolnCost(s), max_cost)) return true;
+    }
+    return false;
+  }
+  bool sampleUniform(ob::State* s, const ob::Cost& min_cost, const ob::Cost& max_cost) override {
+    for (unsigned i = 0; i < numIters_; ++i) {
+      base_->sampleUniform(s);
+      const ob::Cost c = heuristicSolnCost(s);
+      if (opt_->isCostBetterThan(c, max_cost) && !opt_->isCostBetterThan(c, min_cost)) return true;
+    }
+    return false;
+  }
+  bool hasInformedMeasure() const override { return false; }
+  double getInformedMeasure(const ob::Cost&) const override { return space_->getMeasure(); }
+
+ private:
+  ob::StateSamplerPtr base_;
+};
+
+class SeededPathLength : public ob::PathLengthOptimizationObjective {
+ public:
+  using ob::PathLengthOptimizationObjective::PathLengthOptimizationObjective;
+  ob::InformedSamplerPtr allocInformedStateSampler(const ob::ProblemDefinitionPtr& pdef,
+                                                   unsigned int max_calls) const override {
+    return std::make_shared<SeededRejectionSampler>(pdef, max_calls);
+  }
+};
+
+/// A planner whose own RNG (goal bias, PRM expansion) is seeded locally.
+template <class P>
+class Seeded : public P {
+ public:
+  using P::P;
+  void seedLocal(std::uint32_t s) { this->rng_.setLocalSeed(s); }
+};
+
+class SeededSimplifier : public og::PathSimplifier {
+ public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, const ob::GoalPtr& goal, const ob::OptimizationObjectivePtr& obj,
+                   std::uint32_t seed)
+      : og::PathSimplifier(si, goal, obj) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+class OmplValidity : public ob::StateValidityChecker {
+ public:
+  OmplValidity(const ob::SpaceInformationPtr& si, std::shared_ptr<const StructureChecker> c)
+      : ob::StateValidityChecker(si), c_(std::move(c)) {}
+  bool isValid(const ob::State* s) const override { return c_->isValid(stateVector(s, c_->dimension())); }
+  double clearance(const ob::State* s) const override { return c_->certifiedRadius(stateVector(s, c_->dimension())); }
+
+ private:
+  std::shared_ptr<const StructureChecker> c_;
+};
+
+class OmplMotion : public ob::MotionValidator {
+ public:
+  OmplMotion(const ob::SpaceInformationPtr& si, std::shared_ptr<const StructureChecker> c)
+      : ob::MotionValidator(si), c_(std::move(c)) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    const int N = c_->dimension();
+    const bool ok = c_->checkMotion(stateVector(s1, N), stateVector(s2, N));
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
+    const int N = c_->dimension();
+    double f = 1.0;
+    const bool ok = c_->checkMotion(stateVector(s1, N), stateVector(s2, N), &f);
+    if (ok) {
+      ++valid_;
+    } else {
+      ++invalid_;
+      last.second = f;
+      if (last.first) si_->getStateSpace()->interpolate(s1, s2, f, last.first);
+    }
+    return ok;
+  }
+
+ private:
+  std::shared_ptr<const StructureChecker> c_;
+};
+
+/// Silences OMPL's console for its lifetime (restores the previous handler).
+class QuietOmpl {
+ public:
+  explicit QuietOmpl(bool on) : on_(on), previous_(ompl::msg::getOutputHandler()) {
+    if (on_) ompl::msg::noOutputHandler();
+  }
+  ~QuietOmpl() {
+    if (on_) ompl::msg::useOutputHandler(previous_);
+  }
+  QuietOmpl(const QuietOmpl&) = delete;
+  QuietOmpl& operator=(const QuietOmpl&) = delete;
+
+ private:
+  bool on_;
+  ompl::msg::OutputHandler* previous_;
+};
+
+const std::vector<std::string>& plannerNames() {
+  static const std::vector<std::string> names = {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"};
+  return names;
+}
+
+bool isOptimalPlanner(const std::string& name) {
+  return name == "RRTstar" || name == "BITstar" || name == "PRM" || name == "PRMstar";
+}
+
+[[noreturn]] void throwUnknownPlanner(const std::string& name) {
+  std::string list;
+  for (const auto& n : plannerNames()) list += (list.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("planJointPath: unknown planner \"" + name + "\" (known: " + list + ")");
+}
+
+ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si, const SamplingOptions& o,
+                           SeedSequence& seeds) {
+  if (name == "RRTConnect") {
+    auto p = std::make_shared<Seeded<og::RRTConnect>>(si);
+    p->seedLocal(seeds.next());
+    if (o.range > 0.0) p->setRange(o.range);
+    return p;
+  }
+  if (name == "RRT") {
+    auto p = std::make_shared<Seeded<og::RRT>>(si);
+    p->seedLocal(seeds.next());
+    if (o.range > 0.0) p->setRange(o.range);
+    return p;
+  }
+  if (name == "RRTstar") {
+    auto p = std::make_shared<Seeded<og::RRTstar>>(si);
+    p->seedLocal(seeds.next());
+    if (o.range > 0.0) p->setRange(o.range);
+    return p;
+  }
+  if (name == "BITstar") return std::make_shared<og::BITstar>(si);
+  if (name == "PRM") {
+    auto p = std::make_shared<Seeded<og::PRM>>(si);
+    p->seedLocal(seeds.next());
+    return p;
+  }
+  if (name == "PRMstar") {
+    auto p = std::make_shared<Seeded<og::PRMstar>>(si);
+    p->seedLocal(seeds.next());
+    return p;
+  }
+  throwUnknownPlanner(name);
+}
+
+std::string formatVec(const VecX& v) {
+  std::ostringstream os;
+  os.precision(4);
+  os << "(";
+  for (Eigen::Index i = 0; i < v.size(); ++i) os << (i ? ", " : "") << v(i);
+  os << ")";
+  return os.str();
+}
+
+double elapsed(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+// ---- StructureChecker ----------------------------------------------------------------------------
+
+StructureChecker::StructureChecker(const DockingProblem& problem, double singular_margin)
+    : StructureChecker(std::make_shared<const CollisionModel>(problem),
+                       VecX::Constant(halfCount(problem.chain.numLinks()), problem.joints.limit_min),
+                       VecX::Constant(halfCount(problem.chain.numLinks()), problem.joints.limit_max),
+                       0.0) {
+  if (!std::isfinite(singular_margin) || singular_margin < 0.0) {
+    throw std::invalid_argument("StructureChecker: singular_margin must be finite and >= 0, got " +
+                                std::to_string(singular_margin));
+  }
+  sigma_threshold_ = singular_margin * collision_->model.total_length;
+}
+
+StructureChecker::StructureChecker(std::shared_ptr<const CollisionModel> collision, VecX lower, VecX upper,
+                                   double sigma_threshold)
+    : collision_(std::move(collision)),
+      lower_(std::move(lower)),
+      upper_(std::move(upper)),
+      sigma_threshold_(sigma_threshold),
+      data_(*collision_),
+      scratch_(VecX::Zero(collision_->model.N)) {
+  const int N = collision_->model.N;
+  checkSize("StructureChecker: lower", lower_.size(), N);
+  checkSize("StructureChecker: upper", upper_.size(), N);
+  if ((lower_.array() > upper_.array()).any()) throw std::invalid_argument("StructureChecker: lower > upper");
+  if (!(sigma_threshold_ >= 0.0)) throw std::invalid_argument("StructureChecker: sigma_threshold must be >= 0");
+  sigma_lipschitz_ = collision_->model.c.norm();
+}
+
+bool StructureChecker::withinLimits(const RefVecConst& q) const {
+  for (Eigen::Index i = 0; i < q.size(); ++i) {
+    if (!(q(i) >= lower_(i) && q(i) <= upper_(i))) return false;  // NaN fails
+  }
+  return true;
+}
+
+namespace {
+/// sigma_min(J_v) from phi (Eq. 11): eigenvalues of the 2 x 2 Gram matrix J_v J_v^T.
+double sigmaFromPhi(const SymmetricModel& m, const VecX& phi) {
+  double sx = 0.0, sy = 0.0, g11 = 0.0, g22 = 0.0, g12 = 0.0;
+  for (int j = 0; j < m.N; ++j) {
+    sx += m.l(j) * std::sin(phi(j));
+    sy += m.Ml(j) * std::cos(phi(j));
+    const double jx = -m.c(j) * sx, jy = m.c(j) * sy;
+    g11 += jx * jx;
+    g22 += jy * jy;
+    g12 += jx * jy;
+  }
+  if (m.N == 1) return std::sqrt(g11 + g22);
+  const double mean = 0.5 * (g11 + g22), rad = std::hypot(0.5 * (g11 - g22), g12);
+  return std::sqrt(std::max(0.0, mean - rad));
+}
+}  // namespace
+
+double StructureChecker::sigmaMin(const RefVecConst& q) const {
+  computeChainGeometry(*collision_, data_, q, false);
+  return sigmaFromPhi(collision_->model, data_.phi);
+}
+
+double StructureChecker::certifiedRadius(const RefVecConst& q) const {
+  checkSize("StructureChecker: q", q.size(), dimension());
+  if (!withinLimits(q)) return -kInf;
+  const ClearanceSummary s = clearanceSummary(*collision_, data_, q);  // also fills data_.phi
+  const double c = collision_->clearance;
+  double r = std::min(s.obstacle - c, 0.5 * (s.self - c));
+  if (sigma_threshold_ > 0.0) {
+    r = std::min(r, (sigmaFromPhi(collision_->model, data_.phi) - sigma_threshold_) / sigma_lipschitz_);
+  }
+  return r;
+}
+
+bool StructureChecker::checkMotion(const RefVecConst& q1, const RefVecConst& q2, double* last_valid) const {
+  checkSize("StructureChecker::checkMotion: q2", q2.size(), dimension());
+  const double r1 = certifiedRadius(q1);
+  if (r1 < 0.0) {
+    if (last_valid) *last_valid = 0.0;
+    return false;
+  }
+  const double r2 = certifiedRadius(q2);
+  if (r2 < 0.0 && !last_valid) return false;
+  double D = 0.0;  // Lambda(q2 - q1), collision.hpp "Motion bound"
+  for (int j = 0; j < dimension(); ++j) D += collision_->lever_arm(j) * std::abs(q2(j) - q1(j));
+
+  struct Piece {
+    double a, b, ra, rb;
+    int depth;
+  };
+  constexpr int kMaxDepth = 70;
+  std::array<Piece, kMaxDepth + 4> stack;  // left-first bisection keeps <= depth + 2 pieces
+  int top = 0;
+  stack[static_cast<std::size_t>(top++)] = {0.0, 1.0, r1, r2, 0};
+  while (top > 0) {
+    const Piece p = stack[static_cast<std::size_t>(--top)];
+    if (p.rb >= 0.0 && p.ra + p.rb >= (p.b - p.a) * D) continue;  // the two balls cover [a, b]
+    bool fail = (p.b - p.a) * D < kMinCertifiedStep || p.depth >= kMaxDepth;
+    double rm = -kInf;
+    const double m = 0.5 * (p.a + p.b);
+    if (!fail) {
+      scratch_.noalias() = q1 + m * (q2 - q1);
+      rm = certifiedRadius(scratch_);
+      fail = rm < 0.0;
+    }
+    if (fail) {
+      if (last_valid) *last_valid = p.a;
+      return false;
+    }
+    stack[static_cast<std::size_t>(top++)] = {m, p.b, rm, p.rb, p.depth + 1};
+    stack[static_cast<std::size_t>(top++)] = {p.a, m, p.ra, rm, p.depth + 1};
+  }
+  return true;
+}
+
+std::string StructureChecker::whyInvalid(const RefVecConst& q) const {
+  checkSize("StructureChecker: q", q.size(), dimension());
+  std::ostringstream os;
+  for (int i = 0; i < dimension(); ++i) {
+    if (!(q(i) >= lower_(i) && q(i) <= upper_(i))) {
+      os << "joint " << i + 1 << " = " << q(i) << " rad outside its limits [" << lower_(i) << ", " << upper_(i) << "]";
+      return os.str();
+    }
+  }
+  int pair = -1;
+  const double c = postureClearance(*collision_, data_, q, &pair);
+  if (c < collision_->clearance) {
+    os << "clearance " << c << " m < " << collision_->clearance << " m (" << describePair(*collision_, pair) << ")";
+    return os.str();
+  }
+  const double sigma = sigmaMin(q);
+  if (sigma < sigma_threshold_) {
+    os << "sigma_min(J_v) " << sigma << " < " << sigma_threshold_ << " m/rad (near-singular posture)";
+    return os.str();
+  }
+  return {};
+}
+
+// ---- goals and planning --------------------------------------------------------------------------
+
+const char* toString(SamplingResult::Status status) {
+  switch (status) {
+    case SamplingResult::Status::Solved: return "solved";
+    case SamplingResult::Status::NoPath: return "no_path";
+    case SamplingResult::Status::InfeasibleTarget: return "infeasible_target";
+    case SamplingResult::Status::InvalidStart: return "invalid_start";
+  }
+  return "unknown";
+}
+
+std::vector<VecX> goalConfigurations(const DockingProblem& problem, const StructureChecker& checker,
+                                     const VecX& q_start, std::size_t max_states) {
+  const SymmetricModel& model = checker.collision().model;
+  checkSize("goalConfigurations: q_start", q_start.size(), model.N);
+  const Vec2 target = problem.target.position;
+  if (!insideWorkspace(model, target)) return {};
+  IkOptions base;
+  base.lower = checker.lower();
+  base.upper = checker.upper();
+  base.rng_seed = 1;
+  const auto phi1 = [&](const VecX& q) { return model.c.dot(q); };
+
+  std::vector<VecX> candidates;
+  const auto axis = problem.target.docking_axis;
+  const double tol = problem.target.axis_tolerance;
+  for (const VecX& q : inverseKinematicsBranches(model, target, base, 16)) {
+    if (!axis || std::abs(wrapAngle(phi1(q) - *axis)) <= tol) candidates.push_back(q);
+  }
+  if (axis) {
+    for (double f : {0.0, 0.5, -0.5, 0.9, -0.9}) {
+      IkOptions o = base;
+      o.end_angle = *axis + f * tol;
+      for (const VecX& q : inverseKinematicsBranches(model, target, o, 16)) {
+        if (std::abs(wrapAngle(phi1(q) - *axis)) <= tol) candidates.push_back(q);
+      }
+    }
+  }
+  std::vector<VecX> goals;
+  for (const VecX& q : candidates) {
+    if (!checker.isValid(q)) continue;
+    const bool duplicate =
+        std::any_of(goals.begin(), goals.end(), [&](const VecX& g) { return (g - q).cwiseAbs().maxCoeff() < 1e-6; });
+    if (!duplicate) goals.push_back(q);
+  }
+  std::stable_sort(goals.begin(), goals.end(), [&](const VecX& a, const VecX& b) {
+    return (a - q_start).norm() < (b - q_start).norm();
+  });
+  if (goals.size() > max_states) goals.resize(max_states);
+  return goals;
+}
+
+SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start, const SamplingOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const int N = halfCount(problem.chain.numLinks());
+  checkSize("planJointPath: q_start", q_start.size(), N);
+  if (!(options.time_limit > 0.0)) throw std::invalid_argument("planJointPath: time_limit must be > 0");
+  if (std::find(plannerNames().begin(), plannerNames().end(), options.planner) == plannerNames().end()) {
+    throwUnknownPlanner(options.planner);
+  }
+  if (options.max_goal_states == 0) throw std::invalid_argument("planJointPath: max_goal_states must be > 0");
+
+  SamplingResult result;
+  result.planner = options.planner;
+  auto checker = std::make_shared<StructureChecker>(problem, options.singular_margin);
+  const SymmetricModel& model = checker->collision().model;
+  const Vec2 target = problem.target.position;
+  auto finish = [&](SamplingResult::Status st, std::string msg) {
+    result.status = st;
+    result.message = std::move(msg);
+    result.time = elapsed(t0);
+    return result;
+  };
+
+  if (!insideWorkspace(model, target)) {
+    std::ostringstream os;
+    os << "target (" << target.x() << ", " << target.y() << ") m is outside the symmetric workspace of end A";
+    return finish(SamplingResult::Status::InfeasibleTarget, os.str());
+  }
+  if (!checker->isValid(q_start)) {
+    return finish(SamplingResult::Status::InvalidStart, "start " + formatVec(q_start) + " rad is invalid: " +
+                                                            checker->whyInvalid(q_start));
+  }
+  const std::vector<VecX> goals = goalConfigurations(problem, *checker, q_start, options.max_goal_states);
+  result.goal_states = goals.size();
+  if (goals.empty()) {
+    return finish(SamplingResult::Status::InfeasibleTarget,
+                  "no valid goal configuration: no inverse-kinematics solution of the target within the joint "
+                  "limits (and docking-axis tolerance) is collision-free with the required clearance and away "
+                  "from singular postures");
+  }
+
+  const QuietOmpl quiet(options.quiet);
+  SeedSequence seeds(options.seed);
+  auto space = std::make_shared<JointSpace>(static_cast<unsigned>(N));
+  ob::RealVectorBounds bounds(static_cast<unsigned>(N));
+  for (int i = 0; i < N; ++i) {
+    bounds.setLow(static_cast<unsigned>(i), checker->lower()(i));
+    bounds.setHigh(static_cast<unsigned>(i), checker->upper()(i));
+  }
+  space->setBounds(bounds);
+  space->setStateSamplerAllocator(
+      [&seeds](const ob::StateSpace* s) -> ob::StateSamplerPtr { return std::make_shared<SeededSampler>(s, seeds.next()); });
+  auto si = std::make_shared<ob::SpaceInformation>(space);
+  si->setStateValidityChecker(std::make_shared<OmplValidity>(si, checker));
+  si->setMotionValidator(std::make_shared<OmplMotion>(si, checker));
+  si->setup();
+
+  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
+  {
+    ob::State* s = si->allocState();
+    for (int i = 0; i < N; ++i) s->as<ob::RealVectorStateSpace::StateType>()->values[i] = q_start(i);
+    pdef->addStartState(s);
+    si->freeState(s);
+  }
+  auto goal = std::make_shared<ob::GoalStates>(si);
+  double lower_bound = kInf;
+  for (const VecX& g : goals) {
+    ob::State* s = si->allocState();
+    for (int i = 0; i < N; ++i) s->as<ob::RealVectorStateSpace::StateType>()->values[i] = g(i);
+    goal->addState(s);
+    si->freeState(s);
+    lower_bound = std::min(lower_bound, (g - q_start).norm());
+  }
+  pdef->setGoal(goal);
+  auto objective = std::make_shared<SeededPathLength>(si);
+  if (isOptimalPlanner(options.planner)) objective->setCostThreshold(ob::Cost(options.cost_threshold_factor * lower_bound));
+  pdef->setOptimizationObjective(objective);
+
+  ob::PlannerPtr planner = makePlanner(options.planner, si, options, seeds);
+  planner->setProblemDefinition(pdef);
+  planner->setup();
+  result.planner = planner->getName();
+
+  std::optional<ob::IterationTerminationCondition> iterations;
+  ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(options.time_limit);
+  if (options.max_iterations > 0) {
+    iterations.emplace(options.max_iterations);
+    ptc = ob::plannerOrTerminationCondition(ptc, *iterations);
+  }
+  const auto t_solve = std::chrono::steady_clock::now();
+  const ob::PlannerStatus status = planner->solve(ptc);
+  result.planning_time = elapsed(t_solve);
+  if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+    std::ostringstream os;
+    os << result.planner << " found no path within " << options.time_limit << " s";
+    if (options.max_iterations > 0) os << " / " << options.max_iterations << " iterations";
+    os << " (OMPL status: " << status.asString()
+       << "; " << goals.size() << " goal configurations)";
+    return finish(SamplingResult::Status::NoPath, os.str());
+  }
+
+  og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
+  if (options.simplify) {
+    og::PathGeometric simplified(path);
+    SeededSimplifier simplifier(si, goal, objective, seeds.next());
+    simplifier.simplifyMax(simplified);
+    if (simplified.check() && goal->isSatisfied(simplified.getStates().back())) path = simplified;
+  }
+  // Waypoints, interpolated on the certified segments (sub-segments of certified motions).
+  const auto q_of = [&](std::size_t k) -> VecX { return stateVector(path.getState(static_cast<unsigned>(k)), N); };
+  result.path.push_back(q_start);
+  for (std::size_t k = 1; k < path.getStateCount(); ++k) {
+    const VecX a = result.path.back(), b = q_of(k);
+    int pieces = 1;
+    if (options.resolution > 0.0) {
+      pieces = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / options.resolution)));
+    }
+    for (int i = 1; i < pieces; ++i) result.path.push_back(a + (b - a) * (static_cast<double>(i) / pieces));
+    result.path.push_back(b);
+  }
+  for (std::size_t k = 1; k < result.path.size(); ++k) result.path_length += (result.path[k] - result.path[k - 1]).norm();
+  result.goal = result.path.back();
+  std::ostringstream os;
+  os << result.planner << ": " << result.path.size() << " waypoints, joint path length " << result.path_length
+     << " rad, " << goals.size() << " goal configurations, planner " << result.planning_time << " s";
+  return finish(SamplingResult::Status::Solved, os.str());
+}
+
+bool setGlobalSeed(std::uint64_t seed) {
+  static std::mutex mutex;
+  static std::optional<std::uint32_t> set;
+  auto s32 = static_cast<std::uint32_t>(seed & 0xFFFFFFFFULL);
+  if (s32 == 0) s32 = 1;
+  const std::lock_guard<std::mutex> lock(mutex);
+  if (set) return *set == s32;
+  ompl::RNG::setSeed(s32);
+  set = s32;
+  return true;
+}
+
+}  // namespace symdock

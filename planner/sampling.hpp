@@ -1,0 +1,158 @@
+// symdock — the sampling stage of the planner (SPEC §7): a collision-free joint path q_start -> goal
+// with OMPL, before the trajectory optimiser adds time, rates and contact.
+//
+// Configuration space: q in R^N (the symmetric joint vector; for an even chain the last coordinate
+// is q_N itself, not phi_N), a box of the problem's joint limits. Geometry: planner/collision.hpp.
+//
+// A configuration is VALID when (1) it lies inside the joint limits, (2) every clearance pair is
+// >= the required clearance (problem.planning.clearance), self pairs included, and (3) the smallest
+// singular value of J_v is >= the singular threshold sigma_thr = singular_margin * l (l = total length;
+// SPEC §4: a margin from the Jacobian's singular set, where resolved-rate tracking stalls).
+//
+// Continuous motion certification (StructureChecker::checkMotion). For the straight joint motion
+// q -> q + dq, every point of the structure moves at most Lambda(dq) = sum_j lever_arm_j |dq_j|
+// (collision.hpp, "Motion bound"), so an obstacle clearance drops by at most Lambda, a self clearance
+// by at most 2 Lambda, and sigma_min(J_v) by at most sqrt(sum_i c_i^2) Lambda (Weyl: |d sigma_min| <=
+// ||dJ||_F, and column i of J_v moves at most c_i sum_{j<=i} l_j |d phi_j| <= c_i Lambda). Hence a
+// valid q certifies every q' with Lambda(q' - q) <= r(q), the certified radius
+//   r(q) = min(c_obs(q) - c_req, (c_self(q) - c_req) / 2, (sigma_min(q) - sigma_thr) / sqrt(sum c_i^2))
+// (r < 0: q is invalid). A segment [a, b] of the motion is certified when r(a) + r(b) >= Lambda(q_b -
+// q_a) (the two balls cover it); otherwise it is bisected (left half first) until every piece is
+// certified, a midpoint is invalid, or a piece is shorter than kMinCertifiedStep (then it is rejected:
+// conservative). Joint limits hold along a straight segment between two points inside the box.
+//
+// Goal region: the target position (target.position, in the reference frame at t = 0, which is the
+// reference frame of the symmetric model: under symmetric motion it does not rotate), plus, when
+// target.docking_axis is set, the end link's outward direction (cos phi_1, sin phi_1) within
+// target.axis_tolerance of the axis. Goal configurations are inverse-kinematics solutions inside the
+// joint limits (inverseKinematicsBranches: all position-only branches filtered by the axis tolerance,
+// plus solutions with end_angle = axis + {0, +-0.5, +-0.9} * tolerance), filtered by validity, as an
+// ompl::base::GoalStates. A target outside the symmetric workspace (insideWorkspace) is rejected
+// before any inverse kinematics or sampling; no valid goal configuration -> InfeasibleTarget as well.
+// A moving target (target.velocity) is planned for at its t = 0 position: timing is the optimiser's.
+//
+// Planners (SamplingOptions::planner): "RRTConnect" (default), "RRT", "RRTstar", "BITstar", "PRM",
+// "PRMstar". All use path length in joint space (Euclidean, rad) as the objective. The asymptotically
+// optimal ones (RRTstar, BITstar, PRM, PRMstar) would otherwise use the whole time limit: they get the
+// cost threshold cost_threshold_factor * (straight-line distance from the start to the nearest goal
+// configuration) and stop as soon as a path at least that good is found, or at time_limit.
+//
+// Reproducibility. OMPL draws the seed of every ompl::RNG instance from one process-wide seed
+// generator, so planning twice in one process with the same global seed does NOT repeat itself.
+// Here every random source of one planJointPath() call is seeded locally from options.seed (splitmix64
+// of seed and a per-call counter, ompl::RNG::setLocalSeed): the state samplers (a state sampler
+// allocator on the state space, also used by the valid-state and informed samplers), the planner's
+// own RNG (goal bias / PRM expansion) and the path simplifier's. BITstar samples through an informed
+// sampler that the objective allocates: the objective here returns a rejection sampler over the
+// seeded state sampler (no informed measure), so BIT* is seeded as well. Same options + same problem
+// -> the identical path, in the same process or another, PROVIDED the planner stops by its own
+// criterion (first solution for RRTConnect/RRT; the cost threshold for the optimal ones) or by
+// options.max_iterations rather than by the wall clock, and single-threaded. Exception: OMPL's PRM
+// checks for a solution in a second thread, so the size of its roadmap at termination (and with it
+// the path) may vary; PRM/PRMstar are reproducible only in their roadmap sampling sequence.
+// setGlobalSeed() seeds OMPL's global generator once (see its comment) for the other OMPL objects a
+// program may create.
+#pragma once
+
+#include "kinematics/types.hpp"
+#include "planner/collision.hpp"
+#include "problems/problem.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace symdock {
+
+/// Shortest motion piece [m of Lambda] the certifier bisects to before rejecting the motion.
+inline constexpr double kMinCertifiedStep = 1e-9;
+
+/// Validity of configurations and certified straight motions (see the file comment). Holds a
+/// CollisionData: one checker per thread. No allocation in isValid(), certifiedRadius(), checkMotion().
+class StructureChecker {
+ public:
+  /// Joint limits from problem.joints, clearance from problem.planning.clearance,
+  /// sigma_thr = singular_margin * total length. Throws std::invalid_argument for a negative margin.
+  StructureChecker(const DockingProblem& problem, double singular_margin);
+  StructureChecker(std::shared_ptr<const CollisionModel> collision, VecX lower, VecX upper, double sigma_threshold);
+
+  int dimension() const { return collision_->model.N; }
+  const CollisionModel& collision() const { return *collision_; }
+  const VecX& lower() const { return lower_; }
+  const VecX& upper() const { return upper_; }
+  double sigmaThreshold() const { return sigma_threshold_; }
+
+  bool withinLimits(const RefVecConst& q) const;
+  /// Smallest singular value of J_v at q [m/rad].
+  double sigmaMin(const RefVecConst& q) const;
+  /// r(q) of the file comment [m]; -infinity outside the joint limits; < 0 iff q is invalid.
+  double certifiedRadius(const RefVecConst& q) const;
+  bool isValid(const RefVecConst& q) const { return certifiedRadius(q) >= 0.0; }
+  /// Certifies the straight motion q1 -> q2 (both ends included). On failure, *last_valid (if given)
+  /// receives the fraction in [0, 1) up to which the motion is certified (0 when q1 is invalid).
+  bool checkMotion(const RefVecConst& q1, const RefVecConst& q2, double* last_valid = nullptr) const;
+  /// "" when valid, otherwise e.g. "joint 2 outside its limits", "clearance -0.01 m < 0.02 m (link 3
+  /// vs obstacle 1)", "sigma_min(J_v) 1e-5 < 0.003 m/rad (near-singular)". Allocates.
+  std::string whyInvalid(const RefVecConst& q) const;
+
+ private:
+  std::shared_ptr<const CollisionModel> collision_;
+  VecX lower_, upper_;
+  double sigma_threshold_ = 0.0;
+  double sigma_lipschitz_ = 1.0;  ///< sqrt(sum c_i^2)
+  mutable CollisionData data_;
+  mutable VecX scratch_;
+};
+
+struct SamplingOptions {
+  /// "RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"; anything else throws.
+  std::string planner = "RRTConnect";
+  std::uint64_t seed = 1;            ///< seeds every random source of the call (file comment)
+  double time_limit = 5.0;           ///< planner wall-clock budget [s] > 0
+  unsigned max_iterations = 0;       ///< > 0: also stop after this many termination checks (~iterations)
+  double singular_margin = 1e-3;     ///< sigma_min(J_v) >= singular_margin * total length [m/rad]
+  /// Optimal planners stop at a path no longer than this factor times the straight-line lower bound.
+  double cost_threshold_factor = 1.5;
+  double range = 0.0;                ///< planner step (RRT family) [rad]; 0: OMPL's default (0.2 x extent)
+  bool simplify = true;              ///< PathSimplifier::simplifyMax (shortcuts + B-spline smoothing), certified
+  /// Output resolution: consecutive waypoints differ by at most this in every joint [rad]; <= 0: no
+  /// interpolation (the planner's / simplifier's vertices only).
+  double resolution = 0.02;
+  std::size_t max_goal_states = 32;  ///< valid IK goal configurations handed to the planner
+  bool quiet = true;                 ///< silence OMPL's console output during the call
+};
+
+struct SamplingResult {
+  enum class Status { Solved, NoPath, InfeasibleTarget, InvalidStart };
+  Status status = Status::NoPath;
+  std::string message;
+  std::vector<VecX> path;    ///< q waypoints, start..goal (empty unless Solved)
+  double time = 0.0;         ///< wall-clock time of the whole call [s]
+  double planning_time = 0.0;  ///< of which the planner's solve() [s]
+  double path_length = 0.0;  ///< Euclidean joint-space length of `path` [rad]
+  std::string planner;       ///< the planner's name as OMPL reports it (BITstar: "kBITstar")
+  VecX goal;                 ///< the goal configuration reached (Solved), size N
+  std::size_t goal_states = 0;  ///< number of valid goal configurations
+};
+
+const char* toString(SamplingResult::Status status);
+
+/// The valid goal configurations of the problem's target (file comment), at most max_states, sorted
+/// by their distance to q_start. Empty when the target is outside the workspace or none is valid.
+std::vector<VecX> goalConfigurations(const DockingProblem& problem, const StructureChecker& checker,
+                                     const VecX& q_start, std::size_t max_states = 32);
+
+/// Plans a certified collision-free joint path from q_start (size N) to the problem's target.
+/// Caller mistakes (size of q_start, unknown planner name, non-positive time_limit) throw
+/// std::invalid_argument; every expected failure is a status with a message.
+SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start, const SamplingOptions& options = {});
+
+/// Seeds OMPL's process-wide generator (ompl::RNG::setSeed) the first time it is called, which must
+/// happen before any OMPL planner or sampler exists (DEPENDENCIES.md, trap 5). Later calls with the
+/// same seed return true and do nothing; a later call with a different seed changes nothing and
+/// returns false (OMPL cannot be re-seeded deterministically once it has produced seeds).
+/// planJointPath() does not depend on it (it seeds locally). Seeds are reduced to 32 bits (0 -> 1).
+bool setGlobalSeed(std::uint64_t seed);
+
+}  // namespace symdock
