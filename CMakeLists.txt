@@ -17,6 +17,9 @@ option(SYMDOCK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSaniti
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(SYMDOCK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Under ASan Eigen switches to its own aligned allocator; memory it hands to an uninstrumented
+  # library (OMPL) would then be freed with the wrong function. glibc's malloc is 16-byte aligned.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -100,55 +100,6 @@ const char* toString(DockingStatus status) {
   return "unknown";
 }
 
-double planarSigmaMin(const PlanarJacobian& J) {
-  const double g11 = J.row(0).squaredNorm(), g22 = J.row(1).squaredNorm(), g12 = J.row(0).dot(J.row(1));
-  if (J.cols() == 1) return std::sqrt(g11 + g22);
-  const double mean = 0.5 * (g11 + g22);
-  const double rad = std::hypot(0.5 * (g11 - g22), g12);
-  return std::sqrt(std::max(0.0, mean - rad));
-}
-
-RateSolveInfo solvePlanarRate(const PlanarJacobian& J, const Vec2& v, RefVec x, const RateSolveOptions& options) {
-  const Eigen::Index m = J.cols();
-  if (m < 1) throw std::invalid_argument("solvePlanarRate: J has no columns");
-  checkSize("solvePlanarRate: x", x.size(), m);
-  const double g11 = J.row(0).squaredNorm(), g22 = J.row(1).squaredNorm(), g12 = J.row(0).dot(J.row(1));
-  const double mean = 0.5 * (g11 + g22);
-  const double rad = std::hypot(0.5 * (g11 - g22), g12);
-  RateSolveInfo info;
-  info.sigma_max = std::sqrt(std::max(0.0, mean + rad));
-  info.sigma_min = (m == 1) ? info.sigma_max : std::sqrt(std::max(0.0, mean - rad));
-
-  RateSolveMethod method = options.method;
-  double lambda2 = 0.0;
-  if (method == RateSolveMethod::Auto) {
-    if (info.sigma_min < options.sigma_threshold) {
-      const double r = info.sigma_min / options.sigma_threshold;
-      lambda2 = (1.0 - r * r) * options.damping * options.damping;
-    }
-  } else if (method == RateSolveMethod::Damped) {
-    lambda2 = options.damping * options.damping;
-  } else if (method == RateSolveMethod::Exact && m != 2) {
-    throw std::invalid_argument("solvePlanarRate: the exact inverse needs 2 columns, got " + std::to_string(m));
-  }
-  if (m == 1 && lambda2 == 0.0) {  // least squares (J^T J)^{-1} J^T v
-    const double jj = g11 + g22;
-    if (jj == 0.0) throw std::domain_error("solvePlanarRate: J is zero");
-    x(0) = (J(0, 0) * v.x() + J(1, 0) * v.y()) / jj;
-    return info;
-  }
-  // x = J^T (J J^T + lambda^2 I)^{-1} v: the right pseudo-inverse (the exact inverse for m = 2) when
-  // undamped.
-  const double a11 = g11 + lambda2, a22 = g22 + lambda2;
-  const double det = a11 * a22 - g12 * g12;
-  if (det == 0.0) throw std::domain_error("solvePlanarRate: J J^T is singular");
-  const double w1 = (a22 * v.x() - g12 * v.y()) / det;
-  const double w2 = (-g12 * v.x() + a11 * v.y()) / det;
-  x.noalias() = J.row(0).transpose() * w1 + J.row(1).transpose() * w2;
-  info.lambda = std::sqrt(lambda2);
-  return info;
-}
-
 DockingController::DockingController(const ChainModel& chain, const ControllerOptions& options)
     : options_(options),
       chain_(chain),

@@ -87,14 +87,7 @@ struct ControlStepInfo {
   double lambda = 0.0;     ///< damping used (0: undamped)
 };
 
-/// Smallest singular value of a 2 x m planar Jacobian (m >= 1; for m = 1 its norm) [m/rad]. O(m).
-double planarSigmaMin(const PlanarJacobian& J);
-/// x = J^T (J J^T + lambda^2 I)^{-1} v for any 2 x m Jacobian with the semantics of solveRate()
-/// (RateSolveMethod::Auto: undamped right pseudo-inverse J^T (J J^T)^{-1}, which is the exact
-/// inverse for m = 2, variable damping below options.sigma_threshold; m = 1: least squares).
-/// No allocation. Throws std::invalid_argument on a size mismatch or RateSolveMethod::Exact with
-/// m != 2; std::domain_error for an undamped solve of an exactly singular J.
-RateSolveInfo solvePlanarRate(const PlanarJacobian& J, const Vec2& v, RefVec x, const RateSolveOptions& options);
+// planarSigmaMin() and solvePlanarRate() (kinematics/symmetric_model.hpp) serve all three controllers.
 
 /// One resolved-rate controller: constant models plus its preallocated workspace (STYLE pattern 1).
 /// Not thread-safe: one instance per simulation.

@@ -137,8 +137,19 @@ double jacobianDeterminant(const SymmetricData& data) {
 }
 
 RateSolveInfo solveRate(const SymmetricData& data, const Vec2& v, RefVec qdot, const RateSolveOptions& options) {
-  const auto& J = data.J_v;
+  return solvePlanarRate(data.J_v, v, qdot, options);
+}
+
+double planarSigmaMin(const PlanarJacobian& J) {
+  const double g11 = J.row(0).squaredNorm(), g22 = J.row(1).squaredNorm(), g12 = J.row(0).dot(J.row(1));
+  if (J.cols() == 1) return std::sqrt(g11 + g22);
+  const double mean = 0.5 * (g11 + g22);
+  return std::sqrt(std::max(0.0, mean - std::hypot(0.5 * (g11 - g22), g12)));
+}
+
+RateSolveInfo solvePlanarRate(const PlanarJacobian& J, const Vec2& v, RefVec qdot, const RateSolveOptions& options) {
   const Eigen::Index N = J.cols();
+  if (N < 1) throw std::invalid_argument("solveRate: J has no columns");
   checkSize("solveRate: qdot", qdot.size(), N);
   const double g11 = J.row(0).squaredNorm(), g22 = J.row(1).squaredNorm(), g12 = J.row(0).dot(J.row(1));
   const double mean = 0.5 * (g11 + g22);

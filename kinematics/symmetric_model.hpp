@@ -98,6 +98,11 @@ struct RateSolveInfo {
 /// undamped solve meets an exactly singular J_v.
 RateSolveInfo solveRate(const SymmetricData& data, const Vec2& v, RefVec qdot,
                         const RateSolveOptions& options = {});
+/// The same solve for any 2 x m planar Jacobian (m >= 1): the symmetric J_v, the generalized
+/// Jacobian J* (m = n-1) or its symmetric restriction. O(m), no allocation.
+RateSolveInfo solvePlanarRate(const PlanarJacobian& J, const Vec2& v, RefVec x, const RateSolveOptions& options = {});
+/// Smallest singular value of a 2 x m planar Jacobian (its norm for m = 1) [m/rad]. O(m).
+double planarSigmaMin(const PlanarJacobian& J);
 
 /// Joint positions P_0..P_N of the half chain in the reference frame (2 x (N+1)).
 void halfChainPoints(const SymmetricModel& model, const RefVecConst& q, Points2& points);
