@@ -15,5 +15,6 @@ struct Command {
 
 void addWorkspaceCommand(CLI::App& app, Command& command);
 void addSimulateCommand(CLI::App& app, Command& command);
+void addPlanCommand(CLI::App& app, Command& command);
 
 }  // namespace symdock::cli

@@ -31,9 +31,10 @@ int main(int argc, char** argv) {
   CLI::App app{"symdock: plans and validates deformation docking of free-floating symmetric adaptive structures"};
   app.set_version_flag("--version", "symdock 0.1.0");
   app.require_subcommand(1);
-  std::vector<Command> commands(2);
+  std::vector<Command> commands(3);
   addWorkspaceCommand(app, commands[0]);
   addSimulateCommand(app, commands[1]);
+  addPlanCommand(app, commands[2]);
 
   try {
     app.parse(argc, argv);

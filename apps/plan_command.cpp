@@ -1,0 +1,398 @@
+// `symdock plan PROBLEM [--objective time|impact] [--planner NAME] [--seed S] [--nodes K]
+//   [--target X,Y] [--out DIR] [--json]`: the three-stage planner of SPEC §7 (planner/plan.hpp):
+// OMPL sampling, Ipopt collocation, validation on the true free-floating dynamics. Prints a
+// summary (or one JSON object with --json) and, for a planned result, writes plan.json,
+// trajectory.csv and plan.svg into DIR. Exit code 0 only for status "planned".
+//
+// Output directory: checked before any work; the files are rendered first and then written
+// atomically, only when the status is "planned" (a failed plan leaves nothing behind; its JSON is
+// on stdout with --json). If a write fails, the files already written (and DIR, if this run
+// created it) are removed.
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "svg.hpp"
+
+#include "kinematics/symmetric_model.hpp"
+#include "kinematics/workspace.hpp"
+#include "planner/plan.hpp"
+#include "problems/problem.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace symdock::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+constexpr double kCsvStep = 0.02;  // [s] trajectory.csv resolution (plus t = T)
+
+struct PlanCliOptions {
+  std::string problem;
+  std::string objective;  // empty: the problem's planning.objective
+  std::string planner = "RRTConnect";
+  std::string seed = "1";
+  std::string nodes = "31";
+  std::string target;
+  std::string out;
+};
+
+const std::vector<std::string>& plannerNames() {
+  static const std::vector<std::string> names{"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"};
+  return names;
+}
+
+/// A non-negative decimal integer (no sign, no spaces), at most `max`.
+unsigned long long parseUnsigned(const std::string& text, const std::string& option, unsigned long long max) {
+  const bool digits = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+  unsigned long long v = 0;
+  bool ok = digits && text.size() <= 20;
+  if (ok) {
+    try {
+      v = std::stoull(text);
+    } catch (const std::exception&) {
+      ok = false;
+    }
+  }
+  if (!ok || v > max) {
+    throw CliError(kExitUsage, fmt::format("{}: expected an integer in [0, {}], got '{}'", option, max, text));
+  }
+  return v;
+}
+
+fs::path checkOutputDir(const std::string& text) {
+  fs::path out(text);
+  if (!out.has_filename()) out = out.parent_path();  // "dir/" -> "dir"
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out, ec)) {
+      throw CliError(kExitOutput, fmt::format("--out {}: exists and is not a directory", out.string()));
+    }
+    checkWritable(out / "plan.json");
+  } else {
+    checkWritable(out);  // its parent must exist and be writable
+  }
+  return out;
+}
+
+Json num(double v) { return std::isfinite(v) ? Json(roundSig(v)) : Json(nullptr); }
+
+Json planJson(const DockingProblem& problem, const PlanResult& r) {
+  Json j;
+  j["problem"] = problem.name;
+  j["status"] = toString(r.status);
+  j["message"] = r.message;
+  j["objective"] = toString(r.objective);
+  const bool converged = r.optimization && r.optimization->status == OptimizationStatus::Converged;
+  const OptimizationResult* o = r.optimization ? &*r.optimization : nullptr;
+  j["duration"] = converged ? num(o->duration) : Json(nullptr);
+  if (converged) {
+    j["contact"] = {{"normal_speed", num(o->contact.normal_speed)},
+                    {"tangential_speed", num(o->contact.tangential_speed)},
+                    {"impulse", num(o->contact.impulse)}};
+    j["min_clearance"] = num(o->min_clearance);
+  } else {
+    j["contact"] = nullptr;
+    j["min_clearance"] = nullptr;
+  }
+  j["lower_bound"] = r.lower_bound ? num(*r.lower_bound) : Json(nullptr);
+  j["lower_bound_scope"] = r.lower_bound_scope;
+  Json stages;
+  if (r.sampling) {
+    const SamplingResult& s = *r.sampling;
+    stages["sampling"] = {{"status", toString(s.status)},
+                          {"planner", s.planner},
+                          {"time", num(s.time)},
+                          {"path_length", num(s.path_length)},
+                          {"waypoints", s.path.size()},
+                          {"goal_states", s.goal_states}};
+  } else {
+    stages["sampling"] = nullptr;
+  }
+  if (o) {
+    stages["optimization"] = {{"status", toString(o->status)},
+                              {"iterations", o->iterations},
+                              {"time", num(o->time)},
+                              {"ipopt_status", o->ipopt_status},
+                              {"max_constraint_violation", num(o->max_constraint_violation)}};
+  } else {
+    stages["optimization"] = nullptr;
+  }
+  if (r.validation) {
+    const ValidationResult& v = *r.validation;
+    stages["validation"] = {{"status", toString(v.status)},
+                            {"time", num(v.time)},
+                            {"final_error", num(v.final_error)},
+                            {"normal_speed", num(v.normal_speed)},
+                            {"tangential_speed", num(v.tangential_speed)},
+                            {"impulse", num(v.impulse)},
+                            {"min_clearance", num(v.min_clearance)},
+                            {"frame_rotation_deg", num(v.frame_rotation * kRadToDeg)},
+                            {"max_tracking_error", num(v.max_tracking_error)}};
+  } else {
+    stages["validation"] = nullptr;
+  }
+  j["stages"] = stages;
+  j["total_time"] = num(r.total_time);
+  return j;
+}
+
+std::vector<double> sampleTimes(double T) {
+  std::vector<double> ts;
+  for (int k = 0; k * kCsvStep < T - 1e-9; ++k) ts.push_back(k * kCsvStep);
+  ts.push_back(T);
+  return ts;
+}
+
+std::string trajectoryCsv(const DockingProblem& problem, const Trajectory& traj) {
+  const SymmetricModel model = makeSymmetricModel(problem.chain);
+  SymmetricData data(model);
+  const int N = model.N;
+  std::string s = "t [s]";
+  for (int j = 1; j <= N; ++j) s += fmt::format(",q_{} [rad]", j);
+  for (int j = 1; j <= N; ++j) s += fmt::format(",qdot_{} [rad/s]", j);
+  for (int j = 1; j <= N; ++j) s += fmt::format(",qddot_{} [rad/s^2]", j);
+  s += ",end_a_x [m],end_a_y [m],v_a_x [m/s],v_a_y [m/s]\n";
+  VecX q(N), qd(N), qdd(N);
+  for (double t : sampleTimes(traj.duration())) {
+    traj.evaluate(t, q, qd, qdd);
+    computeJacobian(model, data, q);
+    const Vec2 v = data.J_v * qd;
+    s += fmt::format("{:.10g}", t);
+    for (const VecX* x : {&q, &qd, &qdd}) {
+      for (int j = 0; j < N; ++j) s += fmt::format(",{:.12g}", (*x)(j));
+    }
+    s += fmt::format(",{:.12g},{:.12g},{:.12g},{:.12g}\n", data.p_A.x(), data.p_A.y(), v.x(), v.y());
+  }
+  return s;
+}
+
+std::string planSvg(const DockingProblem& problem, const PlanResult& r) {
+  const SymmetricModel model = makeSymmetricModel(problem.chain);
+  const Trajectory& traj = r.optimization->trajectory;
+  const double T = traj.duration();
+  SvgPlot plot(900, 680, /*equal_aspect=*/true);
+  plot.setTitle(fmt::format("{}: {} plan, T = {:.3f} s, validation {}", problem.name, toString(r.objective), T,
+                            r.validation ? toString(r.validation->status) : "not run"));
+  plot.setXLabel("X [m] (reference frame at t = 0, origin at the CoM)");
+  plot.setYLabel("Y [m]");
+  const Points2 boundary = workspaceBoundary(model);
+  Eigen::Vector2d lo = boundary.rowwise().minCoeff(), hi = boundary.rowwise().maxCoeff();
+  const std::vector<double> ts = sampleTimes(T);
+  Points2 path(2, static_cast<Eigen::Index>(ts.size()));
+  for (std::size_t i = 0; i < ts.size(); ++i) path.col(static_cast<Eigen::Index>(i)) = endA(model, traj.position(ts[i]));
+  Points2 pts(2, model.n_links + 1);
+  std::vector<Points2> snaps;
+  const int kSnaps = 6;
+  for (int k = 0; k <= kSnaps; ++k) {
+    fullChainPoints(model, traj.position(T * k / kSnaps), pts);
+    snaps.push_back(pts);
+    lo = lo.cwiseMin(pts.rowwise().minCoeff());
+    hi = hi.cwiseMax(pts.rowwise().maxCoeff());
+  }
+  for (const Obstacle& o : problem.obstacles) {
+    if (o.kind == Obstacle::Kind::Circle) {
+      lo = lo.cwiseMin(o.circle.center - Vec2::Constant(o.circle.radius));
+      hi = hi.cwiseMax(o.circle.center + Vec2::Constant(o.circle.radius));
+    } else {
+      for (const Vec2& v : o.polygon.vertices) {
+        lo = lo.cwiseMin(v);
+        hi = hi.cwiseMax(v);
+      }
+    }
+  }
+  const double span = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  plot.setRange(lo.x() - 0.05 * span, hi.x() + 0.05 * span, lo.y() - 0.05 * span, hi.y() + 0.3 * span);
+  plot.polygon(boundary, Style{"#2a8a3e", 1.2, "none", 1.0, "7,4", 0.9}, "symmetric workspace boundary");
+  bool first = true;
+  for (const Obstacle& o : problem.obstacles) {
+    const Style st{"#7f1d1d", 1.2, "#c0392b", 0.35, "", 1.0};
+    const std::string legend = first ? "obstacles" : "";
+    if (o.kind == Obstacle::Kind::Circle) {
+      plot.circle(o.circle.center, o.circle.radius, st, legend);
+    } else {
+      Points2 P(2, static_cast<Eigen::Index>(o.polygon.vertices.size()));
+      for (std::size_t i = 0; i < o.polygon.vertices.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = o.polygon.vertices[i];
+      plot.polygon(P, st, legend);
+    }
+    first = false;
+  }
+  for (std::size_t k = 1; k + 1 < snaps.size(); ++k) {
+    plot.polyline(snaps[k], Style{"#7f8c8d", 1.2, "none", 1.0, "", 0.55},
+                  k == 1 ? fmt::format("planned structure every {:.2f} s", T / kSnaps) : "");
+  }
+  const Vec2 a0 = endA(model, r.q_start);
+  Points2 straight(2, 2);
+  straight.col(0) = a0;
+  straight.col(1) = problem.target.position;
+  plot.polyline(straight, Style{"#8e44ad", 1.2, "none", 1.0, "5,3", 1.0}, "straight resolved-rate path (Eq. 43)");
+  if (r.validation && r.validation->end_a.size() >= 2) {
+    const auto& ea = r.validation->end_a;
+    Points2 V(2, static_cast<Eigen::Index>(ea.size()));
+    for (std::size_t i = 0; i < ea.size(); ++i) V.col(static_cast<Eigen::Index>(i)) = ea[i];
+    plot.polyline(V, Style{"#1f5fa8", 1.0, "none", 1.0, "2,2", 1.0}, "validated end A path (true dynamics)");
+  }
+  plot.polyline(path, Style{"#e67e22", 2.0, "none", 1.0, "", 1.0}, "planned end A path");
+  plot.polyline(snaps.front(), Style{"#333333", 3.0, "none", 1.0, "", 1.0}, "initial posture");
+  plot.polyline(snaps.back(), Style{"#1f5fa8", 3.0, "none", 1.0, "", 1.0}, "posture at contact");
+  plot.marker(a0, "dot", 8, Style{"#e67e22", 1.5, "#e67e22", 1.0, "", 1.0}, "end A (docking end)");
+  plot.marker(Vec2::Zero(), "cross", 8, Style{"#555555", 1.2, "none", 1.0, "", 1.0}, "system CoM");
+  plot.marker(problem.target.position, "diamond", 12, Style{"#8e44ad", 2.0, "none", 1.0, "", 1.0}, "target");
+  return plot.render();
+}
+
+void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const PlanResult& r,
+                const std::optional<fs::path>& out) {
+  std::cout << fmt::format("symdock plan: {} ({})\n", problem.name, opt.problem);
+  std::cout << fmt::format("  status       {} ({})\n", toString(r.status), r.message);
+  std::cout << fmt::format("  objective    {}\n", toString(r.objective));
+  if (r.sampling) {
+    const SamplingResult& s = *r.sampling;
+    std::cout << fmt::format("  sampling     {} {}: {:.1f} ms, path length {:.3f} rad, {} goal states\n", s.planner,
+                             toString(s.status), 1e3 * s.time, s.path_length, s.goal_states);
+  }
+  if (r.optimization) {
+    const OptimizationResult& o = *r.optimization;
+    std::cout << fmt::format("  optimization {} ({}): {} iterations, {:.3f} s, max violation {:.2e}\n", toString(o.status),
+                             o.ipopt_status, o.iterations, o.time, o.max_constraint_violation);
+    if (o.status == OptimizationStatus::Converged) {
+      std::cout << fmt::format("  plan         T = {:.4f} s, lower bound {}\n", o.duration,
+                               r.lower_bound ? fmt::format("{:.4f} s", *r.lower_bound)
+                                             : fmt::format("none ({})", r.lower_bound_scope));
+      std::cout << fmt::format("  contact      v_n = {:.4f} m/s, v_t = {:.4f} m/s, impulse {:.5f} N s, min clearance {:.4f} m\n",
+                               o.contact.normal_speed, o.contact.tangential_speed, o.contact.impulse, o.min_clearance);
+    }
+  }
+  if (r.validation) {
+    const ValidationResult& v = *r.validation;
+    std::cout << fmt::format("  validation   {} at t = {:.3f} s, final error {:.3f} mm, v_n = {:.4f} m/s, impulse {:.5f} N s\n",
+                             toString(v.status), v.time, 1e3 * v.final_error, v.normal_speed, v.impulse);
+    std::cout << fmt::format("               min clearance {:.4f} m (true chain, certified), frame rotation {:.4f} deg, "
+                             "max tracking error {:.3f} mm\n",
+                             v.min_clearance, v.frame_rotation * kRadToDeg, 1e3 * v.max_tracking_error);
+  }
+  std::cout << fmt::format("  total time   {:.3f} s\n", r.total_time);
+  if (out) std::cout << fmt::format("  output       {}\n", out->string());
+}
+
+int exitCode(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Planned: return kExitSuccess;
+    case PlanStatus::InfeasibleTarget: return kExitInfeasibleTarget;
+    case PlanStatus::NoPath: return kExitNoPath;
+    case PlanStatus::NlpFailed: return kExitNlpFailed;
+    case PlanStatus::ValidationFailed: return kExitValidationFailed;
+  }
+  return kExitInternal;
+}
+
+void writeOutputs(const fs::path& out, const std::vector<std::pair<std::string, std::string>>& files) {
+  std::error_code ec;
+  const bool existed = fs::exists(out, ec);
+  if (!existed) {
+    fs::create_directory(out, ec);
+    if (ec) throw CliError(kExitOutput, fmt::format("cannot create {}: {}", out.string(), ec.message()));
+  }
+  std::vector<fs::path> written;
+  try {
+    for (const auto& [name, content] : files) {
+      writeFileAtomic(out / name, content);
+      written.push_back(out / name);
+    }
+  } catch (...) {
+    for (const fs::path& p : written) fs::remove(p, ec);
+    if (!existed) fs::remove(out, ec);
+    throw;
+  }
+}
+
+int runPlan(const PlanCliOptions& opt, bool json) {
+  // Command-line checks that need no problem first.
+  std::optional<PlanningSpec::Objective> objective;
+  if (!opt.objective.empty()) {
+    if (opt.objective == "time") {
+      objective = PlanningSpec::Objective::Time;
+    } else if (opt.objective == "impact") {
+      objective = PlanningSpec::Objective::Impact;
+    } else {
+      throw CliError(kExitUsage, fmt::format("--objective: expected time or impact, got '{}'", opt.objective));
+    }
+  }
+  const auto& names = plannerNames();
+  if (std::find(names.begin(), names.end(), opt.planner) == names.end()) {
+    throw CliError(kExitUsage, fmt::format("--planner: expected one of {}, got '{}'", fmt::format("{}", fmt::join(names, ", ")),
+                                           opt.planner));
+  }
+  const auto seed = parseUnsigned(opt.seed, "--seed", std::numeric_limits<std::uint64_t>::max());
+  const auto nodes = parseUnsigned(opt.nodes, "--nodes", 1000);
+  if (nodes < 3) throw CliError(kExitUsage, fmt::format("--nodes: expected an integer in [3, 1000], got '{}'", opt.nodes));
+  std::optional<Vec2> target;
+  if (!opt.target.empty()) {
+    const auto [x, y] = parsePair(opt.target, "--target");
+    target = Vec2(x, y);
+  }
+
+  DockingProblem problem = loadProblem(opt.problem);
+  if (target) problem.target.position = *target;
+  std::optional<fs::path> out;
+  if (!opt.out.empty()) out = checkOutputDir(opt.out);
+
+  PlanOptions po;
+  po.objective = objective.value_or(problem.planning.objective);
+  po.sampling.planner = opt.planner;
+  po.sampling.seed = seed;
+  po.collocation.nodes = static_cast<int>(nodes);
+  po.on_stage = [](int stage, const std::string& line) { progress(fmt::format("[{}/3] {}", stage, line)); };
+  const PlanResult r = plan(problem, po);
+
+  const Json j = planJson(problem, r);
+  if (out && r.status == PlanStatus::Planned) {
+    // Render everything first, then write each file atomically.
+    writeOutputs(*out, {{"plan.json", j.dump(2) + "\n"},
+                        {"trajectory.csv", trajectoryCsv(problem, r.optimization->trajectory)},
+                        {"plan.svg", planSvg(problem, r)}});
+  }
+  if (json) {
+    std::cout << j.dump(2) << '\n';
+  } else {
+    printHuman(problem, opt, r, out && r.status == PlanStatus::Planned ? out : std::nullopt);
+  }
+  if (r.status != PlanStatus::Planned) {
+    std::string m = r.message;
+    std::replace(m.begin(), m.end(), '\n', ' ');
+    std::cerr << fmt::format("symdock: plan: {}: {}", toString(r.status), m) << '\n';
+  }
+  return exitCode(r.status);
+}
+
+}  // namespace
+
+void addPlanCommand(CLI::App& app, Command& command) {
+  auto opt = std::make_shared<PlanCliOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "plan", "Plan a collision-free time- or impact-minimal docking trajectory and validate it on the true dynamics");
+  sub->add_option("problem", opt->problem, "Problem file (YAML)")->required();
+  sub->add_option("--objective", opt->objective, "time or impact (default: the problem's planning.objective)");
+  sub->add_option("--planner", opt->planner, "Sampling planner: RRTConnect (default), RRT, RRTstar, BITstar, PRM, PRMstar");
+  sub->add_option("--seed", opt->seed, "Seed of the sampling stage (default 1)");
+  sub->add_option("--nodes", opt->nodes, "Collocation nodes K >= 3 (default 31)");
+  sub->add_option("--target", opt->target, "X,Y: override the target position [m] (reference frame at t = 0)");
+  sub->add_option("--out", opt->out, "Write plan.json, trajectory.csv and plan.svg into this directory");
+  sub->add_flag("--json", command.json, "Print one JSON object on stdout");
+  command.app = sub;
+  command.run = [opt, &command] { return runPlan(*opt, command.json); };
+}
+
+}  // namespace symdock::cli

@@ -1,0 +1,139 @@
+// symdock — the three-stage planning pipeline. See plan.hpp.
+#include "planner/plan.hpp"
+
+#include "kinematics/chain.hpp"
+#include "kinematics/symmetric_model.hpp"
+#include "kinematics/workspace.hpp"
+#include "planner/trajectory.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+
+namespace symdock {
+
+namespace {
+// printf-style formatting (the planner library does not link fmt; GCC 12 has no std::format).
+[[gnu::format(printf, 1, 2)]] std::string strf(const char* f, ...) {
+  va_list a, b;
+  va_start(a, f);
+  va_copy(b, a);
+  const int len = std::vsnprintf(nullptr, 0, f, a);
+  va_end(a);
+  std::string s(static_cast<std::size_t>(len > 0 ? len : 0), '\0');
+  if (len > 0) std::vsnprintf(s.data(), s.size() + 1, f, b);
+  va_end(b);
+  return s;
+}
+}  // namespace
+
+const char* toString(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Planned: return "planned";
+    case PlanStatus::InfeasibleTarget: return "infeasible_target";
+    case PlanStatus::NoPath: return "no_path";
+    case PlanStatus::NlpFailed: return "nlp_failed";
+    case PlanStatus::ValidationFailed: return "validation_failed";
+  }
+  return "unknown";
+}
+
+PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  auto elapsed = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto report = [&options](int stage, const std::string& line) {
+    if (options.on_stage) options.on_stage(stage, line);
+  };
+
+  DockingProblem problem = problem_in;
+  problem.planning.objective = options.objective;
+  const SymmetricModel model = makeSymmetricModel(problem.chain);
+  PlanResult r;
+  r.objective = options.objective;
+  r.q_start = VecX(model.N);
+  symmetricJoints(model.n_links, problem.initial.joints, r.q_start);
+  r.lower_bound_scope = options.objective == PlanningSpec::Objective::Time ? "stage not run" : "time objective only";
+
+  auto finish = [&](PlanStatus status, std::string message) {
+    r.status = status;
+    r.message = std::move(message);
+    r.total_time = elapsed();
+    return r;
+  };
+
+  // Stage 1: sampling. insideWorkspace is checked first (planJointPath does it too, before any IK).
+  if (!insideWorkspace(model, problem.target.position)) {
+    report(1, "sampling: target outside the symmetric workspace, not planned");
+    return finish(PlanStatus::InfeasibleTarget, "the target is outside the symmetric workspace");
+  }
+  SamplingResult sr = planJointPath(problem, r.q_start, options.sampling);
+  r.sampling = sr;
+  switch (sr.status) {
+    case SamplingResult::Status::Solved:
+      report(1, strf("sampling: %s solved in %.1f ms, path length %.3f rad, %zu waypoints", sr.planner.c_str(),
+                     1e3 * sr.time, sr.path_length, sr.path.size()));
+      break;
+    case SamplingResult::Status::InfeasibleTarget:
+      report(1, strf("sampling: infeasible target (%s)", sr.message.c_str()));
+      return finish(PlanStatus::InfeasibleTarget, "infeasible target: " + sr.message);
+    case SamplingResult::Status::NoPath:
+    case SamplingResult::Status::InvalidStart:
+      report(1, strf("sampling: %s (%s)", toString(sr.status), sr.message.c_str()));
+      return finish(PlanStatus::NoPath, strf("no path (%s): %s", toString(sr.status), sr.message.c_str()));
+  }
+
+  // Stage 2: trajectory optimisation, warm-started from the path.
+  {
+    const PathProfile profile(sr.path, VecX::Constant(model.N, problem.joints.max_rate),
+                              VecX::Constant(model.N, problem.joints.max_accel));
+    CollocationProblem nlp(problem, options.collocation,
+                           profile.sample(options.collocation.nodes, options.collocation.min_duration));
+    IpoptSolver solver(options.ipopt);
+    OptimizationResult opt = solver.solve(nlp);
+    if (options.objective == PlanningSpec::Objective::Time) {
+      r.lower_bound_scope = nlp.lowerBoundScope();
+      if (nlp.lowerBoundScope().find("(certified for this NLP)") != std::string::npos && std::isfinite(opt.lower_bound)) {
+        r.lower_bound = opt.lower_bound;
+      }
+    }
+    r.optimization = std::move(opt);
+  }
+  const OptimizationResult& opt = *r.optimization;
+  if (opt.status != OptimizationStatus::Converged || opt.trajectory.empty()) {
+    report(2, strf("optimization: %s (%s) after %d iterations, %.2f s", toString(opt.status),
+                   opt.ipopt_status.c_str(), opt.iterations, opt.time));
+    return finish(PlanStatus::NlpFailed, strf("trajectory optimisation %s: %s", toString(opt.status), opt.message.c_str()));
+  }
+  report(2, strf("optimization: converged in %d iterations, %.2f s, T = %.3f s%s, impulse %.4g N s, "
+                 "min clearance %.4f m",
+                 opt.iterations, opt.time, opt.duration,
+                 r.lower_bound ? strf(" (lower bound %.3f s)", *r.lower_bound).c_str() : "",
+                 opt.contact.impulse, opt.min_clearance));
+
+  // Stage 3: validation on the true dynamics.
+  const auto tv = std::chrono::steady_clock::now();
+  r.validation = validatePlan(problem, opt.trajectory, options.validation);
+  const double tv_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tv).count();
+  const ValidationResult& v = *r.validation;
+  report(3, strf("validation: %s at t = %.2f s in %.2f s, final error %.2f mm, v_n = %.4f m/s, "
+                 "impulse %.4g N s, min clearance %.4f m, frame rotation %.4f deg",
+                 toString(v.status), v.time, tv_s, 1e3 * v.final_error, v.normal_speed, v.impulse,
+                 v.min_clearance, v.frame_rotation * 180.0 / 3.14159265358979323846));
+  if (v.status != DockingStatus::Captured) {
+    return finish(PlanStatus::ValidationFailed, strf("validation %s: %s", toString(v.status), v.message.c_str()));
+  }
+  if (v.min_clearance < 0.0) {
+    return finish(PlanStatus::ValidationFailed,
+                  strf("validation: collision along the true motion (clearance %.4f m)", v.min_clearance));
+  }
+  const double stol = options.speed_tolerance >= 0.0 ? options.speed_tolerance : 0.1 * problem.target.capture_speed_max;
+  if (v.normal_speed < problem.target.capture_speed_min - stol || v.normal_speed > problem.target.capture_speed_max + stol) {
+    return finish(PlanStatus::ValidationFailed,
+                  strf("validation: contact normal speed %.4f m/s outside the capture window [%g, %g] m/s",
+                       v.normal_speed, problem.target.capture_speed_min, problem.target.capture_speed_max));
+  }
+  return finish(PlanStatus::Planned, "planned and validated on the true dynamics");
+}
+
+}  // namespace symdock

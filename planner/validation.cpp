@@ -1,0 +1,201 @@
+// symdock — stage 3 of the planner: the plan flown on the true free-floating chain. See validation.hpp.
+#include "planner/validation.hpp"
+
+#include "kinematics/chain.hpp"
+#include "kinematics/symmetric_model.hpp"
+#include "planner/collision.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace symdock {
+
+namespace {
+
+double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+}  // namespace
+
+ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options) {
+  const ChainModel& chain = problem.chain;
+  validate(chain);
+  const SymmetricModel model = makeSymmetricModel(chain);
+  const int n = chain.numLinks(), N = model.N;
+  if (plan.empty() || plan.dimension() != N) {
+    throw std::invalid_argument("validatePlan: the trajectory is empty or not of the symmetric model's dimension");
+  }
+  if (!(options.gain > 0.0 && options.gain < 2.0)) throw std::invalid_argument("ValidationOptions.gain: must be in (0, 2)");
+  if (options.substeps < 1) throw std::invalid_argument("ValidationOptions.substeps: must be >= 1");
+  const double dT = problem.control.sampling_time;
+  const double T = plan.duration();
+  const double extra = options.extra_time >= 0.0 ? options.extra_time : std::max(2.0, 10.0 * dT);
+  const double t_end = T + extra;
+  const double tol = problem.control.capture_tolerance;
+  const double threshold =
+      options.singular_threshold >= 0.0 ? options.singular_threshold : kDefaultSingularFraction * model.total_length;
+  const double t_eps = 1e-9 * std::max(1.0, t_end);
+  const TargetSpec& target = problem.target;
+  auto targetAt = [&target](double t) -> Vec2 { return target.position + target.velocity * t; };
+
+  SimulatorOptions so = options.simulator;
+  so.events.clear();
+  so.time_limit = std::numeric_limits<double>::infinity();
+  Simulator sim(chain, so);
+  const VecX& theta0 = problem.initial.joints;
+  sim.resetFromJoints(initialBaseAngle(chain, theta0, 0.0), theta0, VecX::Zero(n - 1));
+
+  const CollisionModel cmodel(problem);
+  CollisionData cdata(cmodel);
+  SymmetricData sdata(model);
+  Points2 P(2, n + 1), Psym(2, n + 1), C(2, n);
+  VecX theta(n - 1), thetadot(n - 1), q(N), qdot(N), corr = VecX::Zero(N);
+
+  ValidationResult r;
+  double frame0 = 0.0;
+  bool first = true;
+  // Measures the true state: fills P, theta, q; returns the measured frame angle; updates the
+  // clearance bound, deviation, frame rotation and trace.
+  VecX psi_buf(n);
+  auto measureAt = [&](double t, const VecX& psi) -> double {
+    jointPositions(chain, psi, P);
+    jointAngles(psi, theta);
+    symmetricJoints(n, theta, q);
+    const double angle = modelFrameAngle(chain, P, q);
+    if (first) {
+      frame0 = angle;
+      first = false;
+    }
+    r.frame_rotation = std::max(r.frame_rotation, std::abs(wrap(angle - frame0)));
+    fullChainPoints(model, q, Psym);
+    const double delta = (P - Psym).colwise().norm().maxCoeff();
+    r.max_model_deviation = std::max(r.max_model_deviation, delta);
+    const ClearanceSummary cs = clearanceSummary(cmodel, cdata, q);
+    r.min_clearance = std::min({r.min_clearance, cs.obstacle - delta, cs.self - 2.0 * delta});
+    r.t.push_back(t);
+    r.end_a.push_back(P.col(0));
+    return angle;
+  };
+  auto measure = [&]() -> double {
+    psi_buf = sim.psi();
+    return measureAt(sim.t(), psi_buf);
+  };
+  // Feed-forward schedule of the plan plus the held feedback correction (see the file comment).
+  VecX qs(N), qds(N), qdds(N);
+  bool limited = false;
+  const RateSchedule schedule = [&](double tt, RefVec out) {
+    plan.evaluate(std::min(tt, T), qs, qds, qdds);
+    qds += corr;
+    fullJoints(n, qds, out);
+    const double peak = out.cwiseAbs().maxCoeff();
+    if (peak > problem.joints.max_rate) {
+      out *= problem.joints.max_rate / peak;
+      limited = true;
+    }
+  };
+  std::vector<double> breakpoints;
+
+  while (true) {
+    const double t = sim.t();
+    const double angle = measure();
+    ++r.samples;
+    r.time = t;
+    const Vec2 pA = P.col(0);
+    r.final_error = (targetAt(t) - pA).norm();
+    if (t <= T + t_eps) {
+      r.max_tracking_error = std::max(r.max_tracking_error, (endA(model, plan.position(std::min(t, T))) - pA).norm());
+    }
+    if (t >= T - t_eps && r.final_error < tol) {
+      r.status = DockingStatus::Captured;
+      r.message = "captured at a sample with |P_T - P_A| below the capture tolerance";
+      // Contact state of the true structure (impulse model of collocation.hpp).
+      const Vec2 v_rel = sim.endAVelocity() - target.velocity;
+      Vec2 nrm;
+      if (target.docking_axis) {
+        nrm = Vec2(std::cos(*target.docking_axis), std::sin(*target.docking_axis));
+        r.normal_speed = v_rel.dot(nrm);
+        r.tangential_speed = std::abs(v_rel.dot(Vec2(-nrm.y(), nrm.x())));
+      } else {
+        r.normal_speed = v_rel.norm();
+        r.tangential_speed = 0.0;
+        nrm = r.normal_speed > 0.0 ? Vec2(v_rel / r.normal_speed) : Vec2(1.0, 0.0);
+      }
+      linkCentres(chain, P, C);
+      const Vec2 rc = centreOfMass(chain, P);
+      double Ic = 0.0;
+      for (int i = 0; i < n; ++i) {
+        const Link& L = chain.links[static_cast<std::size_t>(i)];
+        Ic += L.inertia + L.mass * (C.col(i) - rc).squaredNorm();
+      }
+      const Vec2 arm = pA - rc;
+      const double d = std::abs(arm.x() * nrm.y() - arm.y() * nrm.x());
+      const double w = 1.0 / chain.totalMass() + d * d / Ic + (std::isfinite(target.mass) ? 1.0 / target.mass : 0.0);
+      r.impulse = r.normal_speed / w;
+      return r;
+    }
+    if (t >= t_end - t_eps) {
+      r.status = DockingStatus::Timeout;
+      r.message = "no capture within the plan's duration plus the extra feedback time";
+      return r;
+    }
+    computeJacobian(model, sdata, q);
+    const double sigma = planarSigmaMin(sdata.J_v);
+    if (threshold > 0.0 && sigma < threshold) {
+      r.status = DockingStatus::Singular;
+      r.message = "sigma_min(J_v) below the singular threshold at a sample";
+      return r;
+    }
+    const Mat2 R = rotation(angle);
+    double h = dT;
+    if (t < T - t_eps) {
+      // Within the plan: feed-forward qdot_plan(t) replayed smoothly, plus the held correction.
+      h = std::min(dT, T - t);
+      if (T - (t + h) < 1e-3 * dT) h = T - t;  // no sliver of a last hold
+      const Vec2 e = endA(model, plan.position(t)) - pA;
+      solveRate(sdata, Vec2(R.transpose() * e * (options.gain / dT)), corr);
+      breakpoints.clear();
+      for (Eigen::Index k = 0; k < plan.times().size(); ++k) {
+        const double tk = plan.times()(k);
+        if (tk > t + t_eps && tk < t + h - t_eps) breakpoints.push_back(tk);
+      }
+      limited = false;
+      const Trace tr = sim.replay(schedule, h, h / options.substeps, breakpoints);
+      if (limited) ++r.rate_limited_samples;
+      if (tr.status.status == SimStatus::Failure) {
+        r.status = DockingStatus::SolverFailure;
+        r.message = "integrator failure: " + tr.status.message;
+        r.time = sim.t();
+        return r;
+      }
+      for (std::size_t i = 1; i + 1 < tr.t.size(); ++i) measureAt(tr.t[i], tr.psi[i]);
+      continue;
+    } else {
+      h = std::min(dT, t_end - t);
+      const Vec2 dP = targetAt(t) - pA;
+      const double dist = dP.norm();
+      const double v = std::min(problem.control.speed, dist / dT);
+      solveRate(sdata, Vec2(R.transpose() * (dP / dist) * v), qdot);
+    }
+    fullJoints(n, qdot, thetadot);
+    const double peak = thetadot.cwiseAbs().maxCoeff();
+    if (peak > problem.joints.max_rate) {
+      thetadot *= problem.joints.max_rate / peak;
+      ++r.rate_limited_samples;
+    }
+    const double t_next = t + h;
+    for (int s = 1; s <= options.substeps; ++s) {
+      const double target_t = s == options.substeps ? t_next : t + h * s / options.substeps;
+      const StepStatus st = sim.advance(target_t - sim.t(), thetadot);
+      if (st.status == SimStatus::Failure) {
+        r.status = DockingStatus::SolverFailure;
+        r.message = "integrator failure: " + st.message;
+        r.time = sim.t();
+        return r;
+      }
+      if (s < options.substeps) measure();
+    }
+  }
+}
+
+}  // namespace symdock

@@ -1,0 +1,97 @@
+// symdock — stage 3 of the planner (SPEC §7 "Validation"): fly an optimised joint trajectory on the
+// TRUE asymmetric free-floating chain (dynamics/simulation.hpp) with a sampled-data tracker, and
+// report whether it docks, collision-free, within the capture window.
+//
+// Frames. The simulation's inertial frame has its origin at the system CoM and its axes along the
+// reference frame at t = 0 (initial frame angle 0: the frame the planner plans in, sampling.hpp),
+// so the planned end A position p_A(q(t)) of the symmetric model and the target are directly
+// inertial quantities. The initial state is the problem's initial joints theta(0) (possibly
+// asymmetric) at rest, psi_1 = initialBaseAngle(chain, theta(0), 0) — as simulateDocking() does.
+//
+// Tracker (sampled data, zero-order hold, dT = problem.control.sampling_time). At each sample t_k:
+//   measure the true joint points P_0..P_n and the encoder angles theta; q = symmetricJoints(theta)
+//   (mirrored joints averaged), R = rotation(modelFrameAngle(chain, P, q)) the measured reference frame;
+//   while t_k < T (the plan's duration), the hold is h = min(dT, T - t_k) (the last sample is at T
+//   exactly) and the joints are driven over [t_k, t_k + h) by
+//     qdot(t) = qdot_ff(t) + K J_v,sym(q(t_k))^+ R^T e   (the correction held: zero-order hold),
+//     qdot_ff(t) = qdot_plan(t), the planned rate replayed as a smooth schedule (Simulator::replay,
+//               the plan's knot times as breakpoints). The feedback is sampled; the feed-forward is
+//               the precomputed open-loop plan. Why not the zero-order-held average
+//               (q_plan(t_k + h) - q_plan(t_k)) / h: it reaches the planned positions but not the
+//               planned ARRIVAL VELOCITY, which is what the capture window and the impulse are
+//               about. Measured (kinematic drive): obstacles_12_link (time) plans v_n = 0, v_t =
+//               0.005 m/s; the held average arrived with v_n = -0.011, v_t = 0.034 m/s (outside the
+//               window); five_link_odd 0.050 m/s for a planned 0.030 m/s;
+//     e = p_A,plan(t_k) - P_0  (inertial), K = gain / dT with gain = 0.5 by default (half the
+//               position error removed per full hold: a dead-beat gain of 1 would overshoot under
+//               the frame rotation and model mismatch; 0.5 keeps the loop well damped). K uses dT,
+//               not the (possibly much shorter) last hold h: gain / h would turn a small error
+//               into a large arrival velocity at contact;
+//   from T on (zero-order hold), pure feedback toward the target (paper Eq. 43): qdot = J_v^+ R^T u, u = dP/|dP| v,
+//     v = min(V_e, |dP| / dT), dP = P_T(t_k) - P_0, for at most extra_time seconds;
+//   thetadot = fullJoints(qdot), scaled down uniformly when max |thetadot_j| > joints.max_rate.
+// Capture: |P_T(t_k) - P_0| < control.capture_tolerance AT A SAMPLE t_k >= T (the SPEC §6 sample
+// criterion; the plan arrives, i.e. makes contact, at T: an earlier sample inside the tolerance ball
+// is the approach, not the contact — an impact-minimal plan creeps the last millimetres). Singular: sigma_min(J_v,sym(q)) below
+// singular_threshold at a sample. Timeout: T + extra_time reached without capture.
+//
+// Contact (at the capture sample; the end A velocity is that of the held command arriving there):
+//   v_rel = v_A - v_T, n = docking axis (cos alpha, sin alpha) in the inertial frame, or v_rel/|v_rel|
+//   without an axis (then v_n = |v_rel|, v_t = 0); v_n = v_rel . n, v_t = |v_rel . perp(n)|;
+//   impulse p = v_n / w, w = 1/M + d^2/I_c + 1/m_T — the impulse model of the collocation contact
+//   (collocation.hpp), evaluated on the TRUE structure: I_c = sum_i (I_i + m_i |r_i - r_c|^2) over
+//   the true link CoMs, d = |(P_0 - r_c) x n| (r_c the system CoM).
+//
+// Clearance along the true motion. The obstacles are static in the inertial frame. At every sample
+// and substeps-1 points inside each hold, the symmetric posture q of the true joint angles gives
+// the CollisionModel clearances (obstacle pairs c_obs, self pairs c_self) of the symmetric
+// geometry fullChainPoints(q); delta = max_k |P_k,true - P_k,sym(q)| is how far the true joint points
+// are from that geometry (frame rotation and mirror asymmetry included). Every point of a capsule
+// core is a convex combination of its two joint points, so it is within delta of its symmetric
+// counterpart, hence the TRUE clearances are at least c_obs - delta and c_self - 2 delta. The
+// reported min_clearance is the minimum of that certified lower bound over the checked instants.
+#pragma once
+
+#include "dynamics/controllers.hpp"
+#include "dynamics/simulation.hpp"
+#include "kinematics/types.hpp"
+#include "planner/trajectory.hpp"
+#include "problems/problem.hpp"
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace symdock {
+
+struct ValidationOptions {
+  double gain = 0.5;          ///< feedback gain per sample: K = gain / dT [1/s], in (0, 2)
+  double extra_time = -1.0;   ///< pure-feedback time after T [s]; negative: max(2 s, 10 dT)
+  int substeps = 8;           ///< clearance checks per hold (>= 1)
+  double singular_threshold = -1.0;  ///< [m/rad]; negative: kDefaultSingularFraction * total length
+  SimulatorOptions simulator;        ///< drive (kinematic default, or torque), tolerances; events are replaced
+};
+
+struct ValidationResult {
+  DockingStatus status = DockingStatus::Timeout;  ///< Captured, Timeout, Singular or SolverFailure
+  std::string message;
+  double time = 0.0;            ///< time of the last sample (the capture sample when captured) [s]
+  double final_error = 0.0;     ///< true |P_T - P_0| at that sample [m]
+  double normal_speed = 0.0;    ///< v_n at the capture sample [m/s] (0 unless captured)
+  double tangential_speed = 0.0;///< |v_t| [m/s]
+  double impulse = 0.0;         ///< p = v_n / w [N s]
+  double min_clearance = std::numeric_limits<double>::infinity();  ///< certified lower bound, true chain [m]
+  double max_model_deviation = 0.0;  ///< max delta (file comment) [m]
+  double frame_rotation = 0.0;  ///< max |angle(t) - angle(0)| of the measured reference frame [rad]
+  double max_tracking_error = 0.0;  ///< max |p_A,plan(t_k) - P_0| over the samples t_k <= T [m]
+  int samples = 0;
+  int rate_limited_samples = 0;
+  std::vector<double> t;        ///< trace (samples and substeps)
+  std::vector<Vec2> end_a;      ///< true P_0 along the trace [m]
+};
+
+/// Flies `plan` (dimension N of the problem's symmetric model, non-empty) on the true chain; see the
+/// file comment. Throws std::invalid_argument for an empty/mismatched trajectory or invalid options.
+ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options = {});
+
+}  // namespace symdock

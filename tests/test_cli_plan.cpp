@@ -1,0 +1,135 @@
+// End-to-end tests of `symdock plan`: the JSON contract, output files, exit codes, one-line errors.
+#include "cli_runner.hpp"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+using symdock::testing::lineCount;
+using symdock::testing::readFile;
+using symdock::testing::runSymdock;
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const char* kTable1 = "problems/matunaga_four_link.yaml";
+
+fs::path scratchDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("symdock_plan_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void expectNumber(const json& j, const char* key) {
+  ASSERT_TRUE(j.contains(key)) << key;
+  EXPECT_TRUE(j[key].is_number()) << key << ": " << j[key].dump();
+}
+
+}  // namespace
+
+TEST(CliPlan, JsonContract) {
+  const auto r = runSymdock(std::string("plan ") + kTable1 + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "planned");
+  EXPECT_EQ(j["objective"], "time");
+  expectNumber(j, "duration");
+  ASSERT_TRUE(j["contact"].is_object());
+  for (const char* k : {"normal_speed", "tangential_speed", "impulse"}) expectNumber(j["contact"], k);
+  expectNumber(j, "min_clearance");
+  expectNumber(j, "lower_bound");  // N = 2, static target: certified
+  EXPECT_TRUE(j["lower_bound_scope"].is_string());
+  EXPECT_LE(j["lower_bound"].get<double>(), j["duration"].get<double>() + 1e-9);
+  expectNumber(j, "total_time");
+  const json& s = j["stages"];
+  ASSERT_TRUE(s["sampling"].is_object());
+  EXPECT_TRUE(s["sampling"]["planner"].is_string());
+  expectNumber(s["sampling"], "time");
+  expectNumber(s["sampling"], "path_length");
+  ASSERT_TRUE(s["optimization"].is_object());
+  EXPECT_TRUE(s["optimization"]["iterations"].is_number_integer());
+  expectNumber(s["optimization"], "time");
+  EXPECT_TRUE(s["optimization"]["ipopt_status"].is_string());
+  expectNumber(s["optimization"], "max_constraint_violation");
+  ASSERT_TRUE(s["validation"].is_object());
+  EXPECT_EQ(s["validation"]["status"], "captured");
+  for (const char* k : {"final_error", "normal_speed", "impulse", "min_clearance", "frame_rotation_deg"}) {
+    expectNumber(s["validation"], k);
+  }
+  EXPECT_LT(s["validation"]["final_error"].get<double>(), 0.005);
+  // One progress line per stage on stderr.
+  EXPECT_NE(r.err.find("[1/3] sampling"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("[2/3] optimization"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("[3/3] validation"), std::string::npos) << r.err;
+}
+
+TEST(CliPlan, OutWritesThreeFiles) {
+  const fs::path base = scratchDir("out");
+  const fs::path dir = base / "run";
+  const auto r = runSymdock(std::string("plan ") + kTable1 + " --objective impact --nodes 21 --out '" + dir.string() + "'");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(readFile(dir / "plan.json"));
+  EXPECT_EQ(j["status"], "planned");
+  EXPECT_EQ(j["objective"], "impact");
+  EXPECT_TRUE(j["lower_bound"].is_null());
+  const std::string csv = readFile(dir / "trajectory.csv");
+  ASSERT_FALSE(csv.empty());
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_EQ(header,
+            "t [s],q_1 [rad],q_2 [rad],qdot_1 [rad/s],qdot_2 [rad/s],qddot_1 [rad/s^2],qddot_2 [rad/s^2],"
+            "end_a_x [m],end_a_y [m],v_a_x [m/s],v_a_y [m/s]");
+  EXPECT_GT(lineCount(csv), 10);
+  const std::string svg = readFile(dir / "plan.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names.size(), 3u);  // no temporary files left
+  fs::remove_all(base);
+}
+
+TEST(CliPlan, BadOptionsExit2WithOneLine) {
+  for (const std::string args : {" --objective fastest", " --planner Dijkstra", " --nodes 2", " --nodes abc", " --seed -1"}) {
+    const auto r = runSymdock(std::string("plan ") + kTable1 + args);
+    EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << args << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << args;
+  }
+}
+
+TEST(CliPlan, UnwritableOutExits4AndLeavesNothing) {
+  const auto r = runSymdock(std::string("plan ") + kTable1 + " --out /nonexistent-dir/run");
+  EXPECT_EQ(r.code, 4);
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;  // refused before any stage ran
+  EXPECT_FALSE(fs::exists("/nonexistent-dir"));
+  const fs::path base = scratchDir("file");
+  const fs::path file = base / "not_a_dir";
+  std::ofstream(file) << "keep";
+  const auto f = runSymdock(std::string("plan ") + kTable1 + " --out '" + file.string() + "'");
+  EXPECT_EQ(f.code, 4);
+  EXPECT_EQ(lineCount(f.err), 1) << f.err;
+  EXPECT_EQ(readFile(file), "keep");
+  EXPECT_EQ(std::distance(fs::directory_iterator(base), fs::directory_iterator{}), 1);
+  fs::remove_all(base);
+}
+
+TEST(CliPlan, TargetOutsideExits5WithoutOptimiser) {
+  const fs::path base = scratchDir("far");
+  const fs::path dir = base / "run";
+  const auto r = runSymdock(std::string("plan ") + kTable1 + " --target 2.0,0.0 --json --out '" + dir.string() + "'");
+  EXPECT_EQ(r.code, 5) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "infeasible_target");
+  EXPECT_TRUE(j["stages"]["optimization"].is_null());
+  EXPECT_TRUE(j["stages"]["validation"].is_null());
+  EXPECT_TRUE(j["duration"].is_null());
+  EXPECT_FALSE(fs::exists(dir));  // a failed plan writes nothing
+  fs::remove_all(base);
+}

@@ -1,0 +1,109 @@
+// The three-stage planning pipeline (planner/plan.hpp): sampling -> collocation -> validation on
+// the true dynamics.
+#include "planner/plan.hpp"
+
+#include "kinematics/symmetric_model.hpp"
+#include "kinematics/workspace.hpp"
+#include "problems/problem.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+using namespace symdock;
+
+namespace {
+
+DockingProblem load(const std::string& name) { return loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + name + ".yaml"); }
+
+PlanOptions options(PlanningSpec::Objective objective, std::uint64_t seed = 1) {
+  PlanOptions o;
+  o.objective = objective;
+  o.sampling.seed = seed;
+  return o;
+}
+
+void expectPlanned(const DockingProblem& p, const PlanResult& r) {
+  ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
+  ASSERT_TRUE(r.sampling.has_value());
+  ASSERT_TRUE(r.optimization.has_value());
+  ASSERT_TRUE(r.validation.has_value());
+  EXPECT_EQ(r.sampling->status, SamplingResult::Status::Solved);
+  EXPECT_EQ(r.optimization->status, OptimizationStatus::Converged);
+  EXPECT_FALSE(r.optimization->trajectory.empty());
+  EXPECT_EQ(r.validation->status, DockingStatus::Captured) << r.validation->message;
+  EXPECT_LT(r.validation->final_error, p.control.capture_tolerance);
+  EXPECT_GE(r.validation->min_clearance, 0.0);
+  EXPECT_GT(r.total_time, 0.0);
+}
+
+}  // namespace
+
+TEST(Plan, MatunagaFourLinkEndToEnd) {
+  const DockingProblem p = load("matunaga_four_link");
+  const PlanResult r = plan(p, options(PlanningSpec::Objective::Time));
+  expectPlanned(p, r);
+  // N = 2 with a static target: the lower bound is certified over every IK branch, and T >= it.
+  ASSERT_TRUE(r.lower_bound.has_value()) << r.lower_bound_scope;
+  EXPECT_LE(*r.lower_bound, r.optimization->duration + 1e-9);
+  // The tracker flies the plan closely and arrives at T.
+  EXPECT_NEAR(r.validation->time, r.optimization->duration, 1e-9);
+  EXPECT_LT(r.validation->max_tracking_error, p.control.capture_tolerance);
+}
+
+TEST(Plan, Obstacles12LinkTimeClearanceAlongTrueMotion) {
+  const DockingProblem p = load("obstacles_12_link");
+  const PlanResult r = plan(p, options(PlanningSpec::Objective::Time));
+  expectPlanned(p, r);
+  // The certified lower bound of the true chain's clearance along the validated motion.
+  EXPECT_GE(r.validation->min_clearance, p.planning.clearance - 2e-3);
+  EXPECT_GE(r.optimization->min_clearance, p.planning.clearance - 1e-6);
+}
+
+TEST(Plan, SameSeedSamePlan) {
+  const DockingProblem p = load("matunaga_four_link");
+  const PlanResult a = plan(p, options(PlanningSpec::Objective::Time, 7));
+  const PlanResult b = plan(p, options(PlanningSpec::Objective::Time, 7));
+  ASSERT_EQ(a.status, PlanStatus::Planned) << a.message;
+  ASSERT_EQ(b.status, PlanStatus::Planned) << b.message;
+  EXPECT_EQ(a.optimization->duration, b.optimization->duration);  // bitwise
+  const Trajectory& ta = a.optimization->trajectory;
+  const Trajectory& tb = b.optimization->trajectory;
+  ASSERT_EQ(ta.numKnots(), tb.numKnots());
+  EXPECT_TRUE((ta.times().array() == tb.times().array()).all());
+  EXPECT_TRUE((ta.knotPositions().array() == tb.knotPositions().array()).all());
+  EXPECT_TRUE((ta.knotVelocities().array() == tb.knotVelocities().array()).all());
+  EXPECT_TRUE((ta.knotAccelerations().array() == tb.knotAccelerations().array()).all());
+  EXPECT_EQ(a.validation->final_error, b.validation->final_error);
+}
+
+TEST(Plan, TargetOutsideWorkspaceIsInfeasibleWithoutOptimiser) {
+  DockingProblem p = load("matunaga_four_link");
+  p.target.position = Vec2(2.0, 0.0);  // total length 1.2 m: far outside
+  ASSERT_FALSE(insideWorkspace(makeSymmetricModel(p.chain), p.target.position));
+  const PlanResult r = plan(p, options(PlanningSpec::Objective::Time));
+  EXPECT_EQ(r.status, PlanStatus::InfeasibleTarget);
+  EXPECT_STREQ(toString(r.status), "infeasible_target");
+  EXPECT_FALSE(r.optimization.has_value());
+  EXPECT_FALSE(r.validation.has_value());
+}
+
+TEST(Plan, ImpactObjectiveLowersImpulseFiveLinkOdd) {
+  const DockingProblem p = load("five_link_odd");
+  const PlanResult time = plan(p, options(PlanningSpec::Objective::Time));
+  const PlanResult impact = plan(p, options(PlanningSpec::Objective::Impact));
+  expectPlanned(p, time);
+  expectPlanned(p, impact);
+  EXPECT_LE(impact.optimization->contact.impulse, time.optimization->contact.impulse + 1e-9);
+  EXPECT_EQ(impact.objective, PlanningSpec::Objective::Impact);
+  EXPECT_FALSE(impact.lower_bound.has_value());
+}
+
+TEST(Plan, ValidationWithTorqueDriveCaptures) {
+  // The optional torque drive: joint rate servos (default gains) track the same commands.
+  const DockingProblem p = load("matunaga_four_link");
+  PlanOptions o = options(PlanningSpec::Objective::Time);
+  o.validation.simulator.drive = Drive::Torque;
+  const PlanResult r = plan(p, o);
+  expectPlanned(p, r);
+}
