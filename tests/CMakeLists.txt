@@ -21,5 +21,5 @@ endforeach()
 # find_package(symdock) from an installed tree (not under the sanitizer: the consumer is a plain build).
 if(NOT SYMDOCK_SANITIZE)
   add_test(NAME package_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(package_config PROPERTIES PASS_REGULAR_EXPRESSION "b = 0.3000 n = 4" TIMEOUT 300)
+  set_tests_properties(package_config PROPERTIES PASS_REGULAR_EXPRESSION "b = 0.3000 n = 4 T = 2.0000" TIMEOUT 300)
 endif()
