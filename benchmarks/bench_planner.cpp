@@ -14,8 +14,10 @@ namespace {
 
 void runPlan(benchmark::State& state, const std::string& file, PlanningSpec::Objective objective) {
   const DockingProblem problem = loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + file);
+  IpoptSolver solver(IpoptOptions{});  // one application for every iteration, as a service would
   PlanOptions options;
   options.objective = objective;
+  options.solver = &solver;
   PlanResult result;
   for (auto _ : state) {
     result = plan(problem, options);

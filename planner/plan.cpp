@@ -89,7 +89,10 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
                               VecX::Constant(model.N, problem.joints.max_accel));
     CollocationProblem nlp(problem, options.collocation,
                            profile.sample(options.collocation.nodes, options.collocation.min_duration));
-    IpoptSolver solver(options.ipopt);
+    // One IpoptApplication reused across plans when the caller provides it (MUMPS set-up is the
+    // fixed cost of a solve); otherwise one for this plan.
+    std::optional<IpoptSolver> own;
+    IpoptSolver& solver = options.solver ? *options.solver : own.emplace(options.ipopt);
     OptimizationResult opt = solver.solve(nlp);
     if (options.objective == PlanningSpec::Objective::Time) {
       r.lower_bound_scope = nlp.lowerBoundScope();

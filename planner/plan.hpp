@@ -37,7 +37,9 @@ struct PlanOptions {
   PlanningSpec::Objective objective = PlanningSpec::Objective::Time;
   SamplingOptions sampling;        ///< planner name, seed, ...
   CollocationOptions collocation;  ///< nodes, scheme, ...
-  IpoptOptions ipopt;
+  IpoptOptions ipopt;              ///< used when `solver` is null
+  /// An Ipopt application to reuse across plans (its own options apply); null: one per plan().
+  IpoptSolver* solver = nullptr;
   ValidationOptions validation;
   /// Tolerance on the capture window of the validated contact normal speed [m/s]; negative:
   /// 0.1 * target.capture_speed_max (zero-order hold of the last sample and the feedback change
