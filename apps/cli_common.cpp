@@ -49,22 +49,45 @@ void writeFileAtomic(const fs::path& path, const std::string& content) {
   }
 }
 
+fs::path checkOutputDir(const std::string& text, const std::string& probe_file) {
+  fs::path out(text);
+  if (!out.has_filename()) out = out.parent_path();  // "dir/" -> "dir"
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out, ec)) {
+      throw CliError(kExitOutput, fmt::format("--out {}: exists and is not a directory", out.string()));
+    }
+    checkWritable(out / probe_file);
+  } else {
+    checkWritable(out);  // its parent must exist and be writable
+  }
+  return out;
+}
+
+std::optional<double> finiteNumber(const std::string& text) {
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+double parseNumber(const std::string& text, const std::string& option) {
+  const auto v = finiteNumber(text);
+  if (!v) throw CliError(kExitUsage, fmt::format("{}: expected a finite number, got '{}'", option, text));
+  return *v;
+}
+
 std::pair<double, double> parsePair(const std::string& text, const std::string& option) {
   const auto comma = text.find(',');
-  if (comma == std::string::npos) throw CliError(kExitUsage, fmt::format("{}: expected X,Y, got '{}'", option, text));
-  auto num = [&](const std::string& s) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(s, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != s.size() || !std::isfinite(v))
-      throw CliError(kExitUsage, fmt::format("{}: expected X,Y with finite numbers, got '{}'", option, text));
-    return v;
-  };
-  return {num(text.substr(0, comma)), num(text.substr(comma + 1))};
+  const auto x = comma == std::string::npos ? std::nullopt : finiteNumber(text.substr(0, comma));
+  const auto y = comma == std::string::npos ? std::nullopt : finiteNumber(text.substr(comma + 1));
+  if (!x || !y) throw CliError(kExitUsage, fmt::format("{}: expected X,Y with finite numbers, got '{}'", option, text));
+  return {*x, *y};
 }
 
 void progress(const std::string& line) { std::cerr << line << '\n'; }
@@ -74,5 +97,13 @@ double roundSig(double v, int digits) {
   const double mag = std::pow(10.0, digits - 1 - static_cast<int>(std::floor(std::log10(std::abs(v)))));
   return std::round(v * mag) / mag;
 }
+
+Json vecJson(const VecX& v, double scale) {
+  Json a = Json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(roundSig(scale * v(i)));
+  return a;
+}
+
+Json pointJson(const Vec2& p) { return Json::array({roundSig(p.x()), roundSig(p.y())}); }
 
 }  // namespace symdock::cli

@@ -1,9 +1,12 @@
 // symdock CLI — shared plumbing: exit codes, atomic output files, error reporting.
 #pragma once
 
+#include "kinematics/types.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -45,6 +48,15 @@ void writeFileAtomic(const std::filesystem::path& path, const std::string& conte
 /// work does not run only to fail at the end. Throws CliError(kExitOutput).
 void checkWritable(const std::filesystem::path& path);
 
+/// Checks before long work that the output directory DIR can be created (its parent exists and is
+/// writable) or, when it exists, that `probe_file` can be written inside it. Returns DIR ("dir/" ->
+/// "dir"). Throws CliError(kExitOutput).
+std::filesystem::path checkOutputDir(const std::string& text, const std::string& probe_file);
+
+/// The whole of `text` as a finite double, or nothing.
+std::optional<double> finiteNumber(const std::string& text);
+/// finiteNumber() or CliError(kExitUsage) naming the option.
+double parseNumber(const std::string& text, const std::string& option);
 /// Parses "X,Y" into two finite numbers. Throws CliError(kExitUsage) naming the option.
 std::pair<double, double> parsePair(const std::string& text, const std::string& option);
 
@@ -53,5 +65,9 @@ void progress(const std::string& line);
 
 /// Rounds a double for JSON output to `digits` significant digits (stable, readable numbers).
 double roundSig(double v, int digits = 10);
+/// A vector as a JSON array of roundSig(scale * v_i).
+Json vecJson(const VecX& v, double scale = 1.0);
+/// A planar point as [X, Y].
+Json pointJson(const Vec2& p);
 
 }  // namespace symdock::cli

@@ -72,20 +72,6 @@ unsigned long long parseUnsigned(const std::string& text, const std::string& opt
   return v;
 }
 
-fs::path checkOutputDir(const std::string& text) {
-  fs::path out(text);
-  if (!out.has_filename()) out = out.parent_path();  // "dir/" -> "dir"
-  std::error_code ec;
-  if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out, ec)) {
-      throw CliError(kExitOutput, fmt::format("--out {}: exists and is not a directory", out.string()));
-    }
-    checkWritable(out / "plan.json");
-  } else {
-    checkWritable(out);  // its parent must exist and be writable
-  }
-  return out;
-}
 
 Json num(double v) { return std::isfinite(v) ? Json(roundSig(v)) : Json(nullptr); }
 
@@ -347,7 +333,7 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   DockingProblem problem = loadProblem(opt.problem);
   if (target) problem.target.position = *target;
   std::optional<fs::path> out;
-  if (!opt.out.empty()) out = checkOutputDir(opt.out);
+  if (!opt.out.empty()) out = checkOutputDir(opt.out, "plan.json");
 
   PlanOptions po;
   po.objective = objective.value_or(problem.planning.objective);

@@ -45,26 +45,7 @@ struct SimulateOptions {
   std::string out;
 };
 
-Json vecJson(const VecX& v, double scale = 1.0) {
-  Json a = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(roundSig(scale * v(i)));
-  return a;
-}
-Json pointJson(const Vec2& p) { return Json::array({roundSig(p.x()), roundSig(p.y())}); }
 
-double parseNumber(const std::string& text, const std::string& option) {
-  std::size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used == 0 || used != text.size() || !std::isfinite(v)) {
-    throw CliError(kExitUsage, fmt::format("{}: expected a finite number, got '{}'", option, text));
-  }
-  return v;
-}
 
 /// "R1,R2,..." with exactly `count` finite numbers [rad/s].
 VecX parseRates(const std::string& text, int count) {
@@ -79,17 +60,9 @@ VecX parseRates(const std::string& text, int count) {
   }
   VecX r(count);
   for (int i = 0; i < count; ++i) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(parts[static_cast<std::size_t>(i)], &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != parts[static_cast<std::size_t>(i)].size() || !std::isfinite(v)) {
-      throw CliError(kExitUsage, fmt::format("--joint-rates: expected finite numbers, got '{}'", text));
-    }
-    r(i) = v;
+    const auto v = finiteNumber(parts[static_cast<std::size_t>(i)]);
+    if (!v) throw CliError(kExitUsage, fmt::format("--joint-rates: expected finite numbers, got '{}'", text));
+    r(i) = *v;
   }
   return r;
 }
@@ -109,21 +82,6 @@ SimulatorOptions simulatorOptions(const DockingProblem& problem, Drive drive) {
   return so;
 }
 
-/// Checks before simulating that DIR can be created (or written when it exists).
-fs::path checkOutputDir(const std::string& text) {
-  fs::path out(text);
-  if (!out.has_filename()) out = out.parent_path();  // "dir/" -> "dir"
-  std::error_code ec;
-  if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out, ec)) {
-      throw CliError(kExitOutput, fmt::format("--out {}: exists and is not a directory", out.string()));
-    }
-    checkWritable(out / "summary.json");
-  } else {
-    checkWritable(out);  // its parent must exist and be writable
-  }
-  return out;
-}
 
 // ---------------------------------------------------------------------------------------------
 // Output files
@@ -345,7 +303,7 @@ int runSimulate(const SimulateOptions& opt, bool json) {
   VecX rates;
   if (open_loop) rates = parseRates(opt.joint_rates, n - 1);
   std::optional<fs::path> out;
-  if (!opt.out.empty()) out = checkOutputDir(opt.out);
+  if (!opt.out.empty()) out = checkOutputDir(opt.out, "summary.json");
 
   const SimulatorOptions sim_options = simulatorOptions(problem, drive);
   const std::string label = open_loop ? "open-loop" : toString(*kind);

@@ -28,12 +28,6 @@ struct WorkspaceOptions {
   std::string svg;
 };
 
-Json vecJson(const VecX& v) {
-  Json a = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(roundSig(v(i)));
-  return a;
-}
-Json pointJson(const Vec2& p) { return Json::array({roundSig(p.x()), roundSig(p.y())}); }
 
 /// The real chain's initial posture: joint positions in the reference frame measured at t = 0
 /// (which defines the inertial axes of the problem file), SPEC §2.
