@@ -2,8 +2,10 @@
 //   BM_SymmetricRate           J_v,sym + rate solve (Eq. 43): O(N), N = n/2 joints
 //   BM_GeneralizedJacobian     J* of the true chain, O(n) form, + damped pseudo-inverse solve
 //   BM_GeneralizedJacobianTextbook  J* via H and G (O(n^2)), + the same solve
+//   BM_ControllerStep/<kind>    one sampled controller step from sensed joint points (frame, q, J, solve)
 //   BM_KinematicRhs / BM_TorqueRhs  the right-hand sides CVODES integrates
 //   BM_Simulate60s             a whole 60 s kinematic-drive simulation of a sinusoidal joint motion
+#include "dynamics/controllers.hpp"
 #include "dynamics/multibody.hpp"
 #include "dynamics/simulation.hpp"
 #include "kinematics/symmetric_model.hpp"
@@ -80,6 +82,28 @@ void generalizedRate(benchmark::State& state, JacobianFn jacobian) {
 void BM_GeneralizedJacobian(benchmark::State& state) { generalizedRate(state, &generalizedJacobian); }
 void BM_GeneralizedJacobianTextbook(benchmark::State& state) { generalizedRate(state, &generalizedJacobianTextbook); }
 
+/// One sample of a docking controller (SPEC §6): measured frame, Jacobian, rate solve, mirroring.
+void controllerStep(benchmark::State& state, ControllerKind kind) {
+  const int n = static_cast<int>(state.range(0));
+  const ChainModel chain = chainOf(n);
+  ControllerOptions options;
+  options.kind = kind;
+  DockingController controller(chain, options);
+  const VecX psi = posture(n);
+  VecX theta(n - 1), thetadot(n - 1);
+  jointAngles(psi, theta);
+  Points2 points;
+  jointPositions(chain, psi, points);
+  for (auto _ : state) {
+    controller.step(points, theta, Vec2(0.03, -0.01), thetadot);
+    benchmark::DoNotOptimize(thetadot.data());
+  }
+  state.SetComplexityN(n);
+}
+void BM_ControllerStepSymmetric(benchmark::State& s) { controllerStep(s, ControllerKind::Symmetric); }
+void BM_ControllerStepSemisymmetric(benchmark::State& s) { controllerStep(s, ControllerKind::Semisymmetric); }
+void BM_ControllerStepConventional(benchmark::State& s) { controllerStep(s, ControllerKind::Conventional); }
+
 void BM_KinematicRhs(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const FloatingChain model(chainOf(n));
@@ -133,6 +157,9 @@ void BM_Simulate60s(benchmark::State& state) {
 BENCHMARK(BM_SymmetricRate)->RangeMultiplier(2)->Range(4, 256)->Complexity(benchmark::oN);
 BENCHMARK(BM_GeneralizedJacobian)->RangeMultiplier(2)->Range(4, 256)->Complexity(benchmark::oN);
 BENCHMARK(BM_GeneralizedJacobianTextbook)->RangeMultiplier(2)->Range(4, 256)->Complexity(benchmark::oNSquared);
+BENCHMARK(BM_ControllerStepSymmetric)->RangeMultiplier(2)->Range(4, 256)->Complexity(benchmark::oN);
+BENCHMARK(BM_ControllerStepSemisymmetric)->RangeMultiplier(2)->Range(4, 256)->Complexity(benchmark::oN);
+BENCHMARK(BM_ControllerStepConventional)->RangeMultiplier(2)->Range(4, 256)->Complexity(benchmark::oN);
 BENCHMARK(BM_KinematicRhs)->RangeMultiplier(2)->Range(4, 256)->Complexity(benchmark::oN);
 BENCHMARK(BM_TorqueRhs)->RangeMultiplier(2)->Range(4, 256)->Complexity();
 BENCHMARK(BM_Simulate60s)->Arg(4)->Arg(12)->Arg(41)->Unit(benchmark::kMillisecond);
