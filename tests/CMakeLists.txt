@@ -15,7 +15,7 @@ foreach(_src ${_tests})
     SYMDOCK_PROBLEMS_DIR="${PROJECT_SOURCE_DIR}/problems"
     SYMDOCK_BINARY="$<TARGET_FILE:symdock>")
   add_dependencies(${_name} symdock)
-  gtest_discover_tests(${_name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  gtest_discover_tests(${_name} NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
 
 # find_package(symdock) from an installed tree (not under the sanitizer: the consumer is a plain build).
