@@ -8,6 +8,7 @@
 #include "svg.hpp"
 
 #include "dynamics/controllers.hpp"
+#include "dynamics/problem_setup.hpp"
 #include "dynamics/simulation.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
@@ -72,15 +73,6 @@ std::string oneLine(std::string s) {
   return s;
 }
 
-SimulatorOptions simulatorOptions(const DockingProblem& problem, Drive drive) {
-  SimulatorOptions so;
-  so.drive = drive;
-  so.servo.mode = problem.joints.servo.mode == ServoSpec::Mode::Rate ? ServoMode::Rate : ServoMode::Position;
-  so.servo.kp = problem.joints.servo.kp;  // defaults from the Simulator when absent
-  so.servo.kd = problem.joints.servo.kd;
-  so.servo.max_torque = problem.joints.max_torque;
-  return so;
-}
 
 
 // ---------------------------------------------------------------------------------------------
@@ -319,18 +311,8 @@ int runSimulate(const SimulateOptions& opt, bool json) {
     task.target_velocity = problem.target.velocity;
     result = simulateOpenLoop(problem.chain, task, sim_options);
   } else {
-    DockingTask task;
-    task.initial_joints = problem.initial.joints;
-    task.initial_frame_angle = problem.initial.base_attitude;
-    task.target_position = problem.target.position;
-    task.target_velocity = problem.target.velocity;
-    task.sampling_time = problem.control.sampling_time;
-    task.speed = problem.control.speed;
-    task.capture_tolerance = problem.control.capture_tolerance;
+    DockingTask task = dockingTask(problem);
     task.time_limit = duration.value_or(problem.control.time_limit);
-    task.max_rate = problem.joints.max_rate;
-    task.noise.std = problem.control.noise.std;
-    task.noise.seed = problem.control.noise.seed;
     task.trace_substeps = 8;
     double next_progress = kProgressInterval;
     task.on_sample = [&next_progress](double t, double error) {

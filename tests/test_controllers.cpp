@@ -2,6 +2,7 @@
 #include "chains.hpp"
 
 #include "dynamics/controllers.hpp"
+#include "dynamics/problem_setup.hpp"
 #include "dynamics/multibody.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
@@ -45,22 +46,6 @@ const DockingProblem& table1Problem() {
   return p;
 }
 
-/// The CLI's mapping of a problem to the controller task.
-DockingTask taskOf(const DockingProblem& p) {
-  DockingTask t;
-  t.initial_joints = p.initial.joints;
-  t.initial_frame_angle = p.initial.base_attitude;
-  t.target_position = p.target.position;
-  t.target_velocity = p.target.velocity;
-  t.sampling_time = p.control.sampling_time;
-  t.speed = p.control.speed;
-  t.capture_tolerance = p.control.capture_tolerance;
-  t.time_limit = p.control.time_limit;
-  t.max_rate = p.joints.max_rate;
-  t.noise.std = p.control.noise.std;
-  t.noise.seed = p.control.noise.seed;
-  return t;
-}
 
 SimulatorOptions driveOptions(Drive drive) {
   SimulatorOptions so;
@@ -243,7 +228,7 @@ TEST_P(Table1Docking, CapturesTheTargetInsideTheEllipse) {
   const DockingProblem& p = table1Problem();
   const SymmetricModel model = makeSymmetricModel(p.chain);
   ASSERT_TRUE(insideEllipse(model, p.target.position));
-  const DockingTask task = taskOf(p);
+  const DockingTask task = dockingTask(p);
   const DockingResult r = simulateDocking(p.chain, controllerOf(kind), task, driveOptions(drive));
   ASSERT_EQ(r.status, DockingStatus::Captured) << r.message;
   EXPECT_LT(r.final_error, p.control.capture_tolerance);
@@ -302,8 +287,8 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Controllers, TorqueAndKinematicDrivesAgree) {
   const DockingProblem& p = table1Problem();
-  const DockingResult k = simulateDocking(p.chain, {}, taskOf(p), driveOptions(Drive::Kinematic));
-  const DockingResult t = simulateDocking(p.chain, {}, taskOf(p), driveOptions(Drive::Torque));
+  const DockingResult k = simulateDocking(p.chain, {}, dockingTask(p), driveOptions(Drive::Kinematic));
+  const DockingResult t = simulateDocking(p.chain, {}, dockingTask(p), driveOptions(Drive::Torque));
   ASSERT_EQ(k.status, DockingStatus::Captured);
   ASSERT_EQ(t.status, DockingStatus::Captured);
   EXPECT_EQ(k.samples, t.samples);
@@ -318,7 +303,7 @@ TEST(Controllers, SymmetricChainDoesNotRotateAndAimsExactly) {
   const ChainModel chain = makeSymmetricModel(symdock::testing::table1Chain()).symmetricChain();
   const SymmetricModel model = makeSymmetricModel(chain);
   ASSERT_EQ(model.asymmetry.mass, 0.0);
-  DockingTask task = taskOf(table1Problem());
+  DockingTask task = dockingTask(table1Problem());
   double deviation_04 = 0.0;
   for (double dT : {0.4, 0.1}) {
     task.sampling_time = dT;
@@ -357,8 +342,8 @@ TEST(Controllers, SymmetricSpeedRatioShowsTheAsymmetry) {
   // Same task on the real chain and on its symmetric model: only the asymmetry differs.
   const DockingProblem& p = table1Problem();
   const ChainModel sym = makeSymmetricModel(p.chain).symmetricChain();
-  const DockingResult real = simulateDocking(p.chain, {}, taskOf(p));
-  const DockingResult ideal = simulateDocking(sym, {}, taskOf(p));
+  const DockingResult real = simulateDocking(p.chain, {}, dockingTask(p));
+  const DockingResult ideal = simulateDocking(sym, {}, dockingTask(p));
   ASSERT_EQ(real.status, DockingStatus::Captured);
   ASSERT_EQ(ideal.status, DockingStatus::Captured);
   EXPECT_LT(instantaneousSpeedError(ideal), 1e-9);
@@ -375,7 +360,7 @@ TEST(Controllers, TargetOutsideTheWorkspaceEndsCleanly) {
   for (const Vec2& target : {Vec2(0.7, 0.1), Vec2(0.0, 0.3), Vec2(-0.1, 0.5)}) {
     ASSERT_FALSE(insideWorkspace(model, target));
     for (ControllerKind k : {ControllerKind::Symmetric, ControllerKind::Semisymmetric}) {
-      DockingTask task = taskOf(p);
+      DockingTask task = dockingTask(p);
       task.target_position = target;
       task.time_limit = 40.0;
       DockingResult r;
@@ -396,7 +381,7 @@ TEST(Controllers, SingularityGuardFiresNearTheBoundary) {
   const Vec2 target(0.605, 0.0);
   ASSERT_FALSE(insideWorkspace(model, target));
   for (ControllerKind k : {ControllerKind::Symmetric, ControllerKind::Semisymmetric, ControllerKind::Conventional}) {
-    DockingTask task = taskOf(p);
+    DockingTask task = dockingTask(p);
     task.target_position = target;
     const DockingResult r = simulateDocking(p.chain, controllerOf(k), task);
     ASSERT_EQ(r.status, DockingStatus::Singular) << toString(k) << ": " << r.message;
@@ -411,7 +396,7 @@ TEST(Controllers, SingularityGuardFiresNearTheBoundary) {
     for (const VecX& cmd : r.trace.command) ASSERT_LE(cmd.cwiseAbs().maxCoeff(), p.joints.max_rate * (1.0 + 1e-12));
   }
   // Without the guard the same run does not stop as singular.
-  DockingTask task = taskOf(p);
+  DockingTask task = dockingTask(p);
   task.target_position = target;
   task.time_limit = 20.0;
   ControllerOptions off;
@@ -424,7 +409,7 @@ TEST(Controllers, MovingTargetIsCaptured) {
   // Eq. 43 has no feed-forward: the end lags the target by |v_T| dT = 2 mm < 5 mm tolerance.
   const DockingProblem& p = table1Problem();
   for (ControllerKind k : {ControllerKind::Symmetric, ControllerKind::Conventional}) {
-    DockingTask task = taskOf(p);
+    DockingTask task = dockingTask(p);
     task.target_position = Vec2(0.45, 0.12);
     task.target_velocity = Vec2(0.003, -0.004);
     const DockingResult r = simulateDocking(p.chain, controllerOf(k), task);
@@ -438,7 +423,7 @@ TEST(Controllers, MovingTargetIsCaptured) {
 
 TEST(Controllers, AsymmetricInitialPostureDocks) {
   const DockingProblem& p = table1Problem();
-  DockingTask task = taskOf(p);
+  DockingTask task = dockingTask(p);
   task.initial_joints << -100.0 * kDeg, 135.0 * kDeg, -130.0 * kDeg;
   for (ControllerKind k : {ControllerKind::Symmetric, ControllerKind::Semisymmetric, ControllerKind::Conventional}) {
     const DockingResult r = simulateDocking(p.chain, controllerOf(k), task);
@@ -456,7 +441,7 @@ TEST(Controllers, AsymmetricInitialPostureDocks) {
 TEST(Controllers, OddChainDocks) {
   const DockingProblem p = loadProblem(SYMDOCK_PROBLEMS_DIR "/five_link_odd.yaml");
   for (ControllerKind k : {ControllerKind::Symmetric, ControllerKind::Semisymmetric, ControllerKind::Conventional}) {
-    const DockingResult r = simulateDocking(p.chain, controllerOf(k), taskOf(p));
+    const DockingResult r = simulateDocking(p.chain, controllerOf(k), dockingTask(p));
     ASSERT_EQ(r.status, DockingStatus::Captured) << toString(k) << ": " << r.message;
     expectMomentumFree(r, 1e-9);
   }
@@ -464,7 +449,7 @@ TEST(Controllers, OddChainDocks) {
 
 TEST(Controllers, NoiseIsSeededAndStillDocks) {
   const DockingProblem& p = table1Problem();
-  DockingTask task = taskOf(p);
+  DockingTask task = dockingTask(p);
   task.noise.std = 0.001;
   task.noise.seed = 42;
   const DockingResult a = simulateDocking(p.chain, {}, task);
@@ -490,7 +475,7 @@ TEST(Controllers, NoiseIsSeededAndStillDocks) {
 
 TEST(Controllers, RateLimitScalesTheWholeCommand) {
   const DockingProblem& p = table1Problem();
-  DockingTask task = taskOf(p);
+  DockingTask task = dockingTask(p);
   task.max_rate = 0.05;  // rad/s: well below the ~0.15 rad/s the task needs
   const DockingResult r = simulateDocking(p.chain, {}, task);
   ASSERT_EQ(r.status, DockingStatus::Captured) << r.message;
@@ -508,7 +493,7 @@ TEST(Controllers, RateLimitScalesTheWholeCommand) {
 
 TEST(Controllers, TimeLimitGivesTimeout) {
   const DockingProblem& p = table1Problem();
-  DockingTask task = taskOf(p);
+  DockingTask task = dockingTask(p);
   task.time_limit = 3.0;
   const DockingResult r = simulateDocking(p.chain, {}, task);
   EXPECT_EQ(r.status, DockingStatus::Timeout);
@@ -540,13 +525,13 @@ TEST(Controllers, OpenLoopReplay) {
 
 TEST(Controllers, InvalidInputsThrow) {
   const DockingProblem& p = table1Problem();
-  DockingTask task = taskOf(p);
+  DockingTask task = dockingTask(p);
   task.sampling_time = 0.0;
   EXPECT_THROW(simulateDocking(p.chain, {}, task), std::invalid_argument);
-  task = taskOf(p);
+  task = dockingTask(p);
   task.initial_joints = VecX::Zero(2);
   EXPECT_THROW(simulateDocking(p.chain, {}, task), std::invalid_argument);
-  task = taskOf(p);
+  task = dockingTask(p);
   task.noise.std = -1.0;
   EXPECT_THROW(simulateDocking(p.chain, {}, task), std::invalid_argument);
 }

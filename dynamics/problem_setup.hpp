@@ -1,0 +1,20 @@
+// symdock — a docking problem file (problems/) turned into the dynamics' option structs: one mapping
+// used by the CLI, the planner's validation and the tests.
+#pragma once
+
+#include "dynamics/controllers.hpp"
+#include "dynamics/simulation.hpp"
+#include "problems/problem.hpp"
+
+namespace symdock {
+
+/// The controller task of a problem (SPEC §6): initial joints and frame angle (initial.*), target
+/// position and velocity, control.{sampling_time, speed, capture_tolerance, time_limit, noise} and
+/// joints.max_rate. trace_substeps and on_sample keep their defaults.
+DockingTask dockingTask(const DockingProblem& problem);
+
+/// Simulator options for `drive` with the problem's joint servo (structure.joints.servo: mode and
+/// gains, the Simulator's defaults where absent) and torque limit (joints.max_torque).
+SimulatorOptions simulatorOptions(const DockingProblem& problem, Drive drive);
+
+}  // namespace symdock
