@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -88,6 +89,11 @@ std::pair<double, double> parsePair(const std::string& text, const std::string& 
   const auto y = comma == std::string::npos ? std::nullopt : finiteNumber(text.substr(comma + 1));
   if (!x || !y) throw CliError(kExitUsage, fmt::format("{}: expected X,Y with finite numbers, got '{}'", option, text));
   return {*x, *y};
+}
+
+std::string oneLine(std::string s) {
+  std::replace(s.begin(), s.end(), '\n', ' ');
+  return s;
 }
 
 void progress(const std::string& line) { std::cerr << line << '\n'; }

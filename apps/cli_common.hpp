@@ -60,6 +60,9 @@ double parseNumber(const std::string& text, const std::string& option);
 /// Parses "X,Y" into two finite numbers. Throws CliError(kExitUsage) naming the option.
 std::pair<double, double> parsePair(const std::string& text, const std::string& option);
 
+/// `s` with its line breaks replaced by spaces: error reports stay one line.
+std::string oneLine(std::string s);
+
 /// Prints a progress line on stderr (stdout stays clean for --json).
 void progress(const std::string& line);
 

@@ -13,7 +13,8 @@ using namespace symdock::cli;
 
 namespace {
 
-int report(const Command& cmd, int code, const std::string& message) {
+int report(const Command& cmd, int code, const std::string& text) {
+  const std::string message = oneLine(text);  // the error contract: one line, whatever the source
   std::cerr << "symdock: error: " << message << '\n';
   if (cmd.json) {
     Json j;

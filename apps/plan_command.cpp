@@ -356,9 +356,7 @@ int runPlan(const PlanCliOptions& opt, bool json) {
     printHuman(problem, opt, r, out && r.status == PlanStatus::Planned ? out : std::nullopt);
   }
   if (r.status != PlanStatus::Planned) {
-    std::string m = r.message;
-    std::replace(m.begin(), m.end(), '\n', ' ');
-    std::cerr << fmt::format("symdock: plan: {}: {}", toString(r.status), m) << '\n';
+    std::cerr << oneLine(fmt::format("symdock: plan: {}: {}", toString(r.status), r.message)) << '\n';
   }
   return exitCode(r.status);
 }

@@ -68,11 +68,6 @@ VecX parseRates(const std::string& text, int count) {
   return r;
 }
 
-std::string oneLine(std::string s) {
-  std::replace(s.begin(), s.end(), '\n', ' ');
-  return s;
-}
-
 
 
 // ---------------------------------------------------------------------------------------------
