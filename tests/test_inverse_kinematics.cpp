@@ -438,14 +438,11 @@ TEST(ClosedFormN2Degenerate, RejectsOtherN) {
   EXPECT_THROW(inverseKinematicsAll(m4, Vec2(std::nan(""), 0.1)), std::invalid_argument);
 }
 
-TEST(ClosedFormN2Degenerate, SecondMassFactorZero) {
-  // Even chain, link 2's CoM at its outer end (link 3 mirrored): s_2 = 0, so M_2 = s_2 rho_2 = 0.
-  ChainModel chain = makeChain({ChainKind::Homogeneous, 4});
-  chain.links[1].com_from_a = 0.0;
-  chain.links[2].com_from_a = 1.0;
-  const SymmetricModel m = makeSymmetricModel(chain);
-  ASSERT_EQ(m.M(1), 0.0);
-  std::mt19937_64 rng(53);
+/// Round trips q -> endA -> inverseKinematicsAll at 20 random q: every branch finite with a residual
+/// below 1e-10, q among them, and as many branches as the brute-force scan of the equation that
+/// eliminates angle `eliminated` (0 or 1) finds.
+static void expectClosedFormRoundTrips(const SymmetricModel& m, std::uint64_t seed, int eliminated) {
+  std::mt19937_64 rng(seed);
   for (int trial = 0; trial < 20; ++trial) {
     const VecX q = randomJoints(rng, 2);
     const Vec2 target = endA(m, q);
@@ -455,8 +452,18 @@ TEST(ClosedFormN2Degenerate, SecondMassFactorZero) {
       EXPECT_LT(residual(m, s, target), 1e-10);
     }
     EXPECT_TRUE(contains(m, sols, q));
-    EXPECT_EQ(static_cast<int>(sols.size()), bruteForceCount(m, target, 0));
+    EXPECT_EQ(static_cast<int>(sols.size()), bruteForceCount(m, target, eliminated)) << "trial " << trial;
   }
+}
+
+TEST(ClosedFormN2Degenerate, SecondMassFactorZero) {
+  // Even chain, link 2's CoM at its outer end (link 3 mirrored): s_2 = 0, so M_2 = s_2 rho_2 = 0.
+  ChainModel chain = makeChain({ChainKind::Homogeneous, 4});
+  chain.links[1].com_from_a = 0.0;
+  chain.links[2].com_from_a = 1.0;
+  const SymmetricModel m = makeSymmetricModel(chain);
+  ASSERT_EQ(m.M(1), 0.0);
+  expectClosedFormRoundTrips(m, 53, 0);
   EXPECT_TRUE(inverseKinematicsAll(m, Vec2(0.0, m.ellipseB() + 0.01)).empty());
 }
 
@@ -466,18 +473,7 @@ TEST(ClosedFormN2Degenerate, FirstMassFactorZeroUsesTheOtherElimination) {
   m.M(0) = 0.0;
   m.Ml(0) = 0.0;
   ASSERT_GT(m.M(1), 0.0);
-  std::mt19937_64 rng(59);
-  for (int trial = 0; trial < 20; ++trial) {
-    const VecX q = randomJoints(rng, 2);
-    const Vec2 target = endA(m, q);
-    const std::vector<VecX> sols = inverseKinematicsAll(m, target);
-    for (const VecX& s : sols) {
-      ASSERT_TRUE(s.allFinite());
-      EXPECT_LT(residual(m, s, target), 1e-10);
-    }
-    EXPECT_TRUE(contains(m, sols, q));
-    EXPECT_EQ(static_cast<int>(sols.size()), bruteForceCount(m, target, 1));
-  }
+  expectClosedFormRoundTrips(m, 59, 1);
 }
 
 TEST(ClosedFormN2Degenerate, BothMassFactorsZeroFallsBack) {
