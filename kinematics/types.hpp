@@ -23,6 +23,7 @@ using Points2 = Eigen::Matrix<double, 2, Eigen::Dynamic>;
 
 using RefVecConst = Eigen::Ref<const VecX>;
 using RefVec = Eigen::Ref<VecX>;
+using RefMat = Eigen::Ref<MatX>;
 
 enum class Parity { Even, Odd };
 

@@ -107,6 +107,10 @@ struct CollocationProblem::Work {
   VecX values;
   MatX grad;
   VecX qc;
+  // Torque rows (allocated only with a torque limit).
+  std::unique_ptr<SymmetricDynamicsData> tdata;
+  VecX tau, qdc, uc;
+  MatX dtau_dq, dtau_dqd, dtau_du;
 };
 
 CollocationProblem::~CollocationProblem() = default;
@@ -152,7 +156,19 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
   }
   row_clear_ = row;
   n_clear_samples_ = active_pairs_.empty() ? 0 : (K_ - 1) + (options_.midpoint_clearance ? K_ - 1 : 0);
-  n_con_ = row + n_clear_samples_ * numActivePairs();
+  row += n_clear_samples_ * numActivePairs();
+  dynamics_ = std::make_unique<SymmetricDynamics>(model_);
+  if (problem_.joints.max_torque && options_.torque_constraints) {
+    row_torque_ = row;
+    n_torque_samples_ = K_ + (options_.torque_midpoints ? K_ - 1 : 0);
+    row += n_torque_samples_ * N_;
+    Work& W = *work_;
+    W.tdata = std::make_unique<SymmetricDynamicsData>(*dynamics_);
+    W.tau = W.qdc = W.uc = VecX::Zero(N_);
+    W.dtau_dq = W.dtau_dqd = W.dtau_du = MatX::Zero(N_, N_);
+  }
+  if (!(options_.torque_tolerance >= 0.0)) throw std::invalid_argument("CollocationProblem: torque_tolerance must be >= 0");
+  n_con_ = row;
 
   buildInitialGuess(warm_start);
   jacobianPass(x0_.data(), [this](int r, int c, double) {
@@ -247,9 +263,14 @@ void CollocationProblem::constraintBounds(RefVec lower, RefVec upper) const {
     lower(row_speed_) = t.capture_speed_min > 0.0 ? t.capture_speed_min * t.capture_speed_min : -kInf;
     upper(row_speed_) = t.capture_speed_max * t.capture_speed_max;
   }
-  for (int r = row_clear_; r < n_con_; ++r) {
+  const int clear_end = row_clear_ + n_clear_samples_ * numActivePairs();
+  for (int r = row_clear_; r < clear_end; ++r) {
     lower(r) = collision_->clearance;
     upper(r) = kInf;
+  }
+  for (int r = 0; r < numTorqueRows(); ++r) {
+    lower(row_torque_ + r) = -1.0;
+    upper(row_torque_ + r) = 1.0;
   }
 }
 
@@ -352,6 +373,16 @@ void CollocationProblem::midpoint(const double* x, int k, RefVec qc) const {
   }
 }
 
+void CollocationProblem::midpointRates(const double* x, int k, RefVec qdc, RefVec uc) const {
+  const double h = x[0] / (K_ - 1);
+  const bool hs = options_.scheme == CollocationScheme::HermiteSimpson;
+  for (int j = 0; j < N_; ++j) {
+    const double v0 = x[qdIndex(k, j)], v1 = x[qdIndex(k + 1, j)], u0 = x[uIndex(k, j)], u1 = x[uIndex(k + 1, j)];
+    qdc(j) = 0.5 * (v0 + v1) + (hs ? h / 8.0 * (u0 - u1) : 0.0);
+    uc(j) = 0.5 * (u0 + u1);
+  }
+}
+
 void CollocationProblem::constraints(const double* x, double* g) {
   const double T = x[0], h = T / (K_ - 1);
   const bool hs = options_.scheme == CollocationScheme::HermiteSimpson;
@@ -379,7 +410,6 @@ void CollocationProblem::constraints(const double* x, double* g) {
     if (row_vt_ >= 0) g[row_vt_] = W.vt;
     if (row_speed_ >= 0) g[row_speed_] = W.vrel.squaredNorm();
   }
-  if (n_clear_samples_ == 0) return;
   Work& W = *work_;
   const int P = numActivePairs();
   int r = row_clear_;
@@ -391,6 +421,20 @@ void CollocationProblem::constraints(const double* x, double* g) {
       pairClearances(*collision_, W.cdata, W.qc, W.values);
     }
     for (int p = 0; p < P; ++p) g[r++] = W.values(active_pairs_[static_cast<std::size_t>(p)]);
+  }
+  if (row_torque_ < 0) return;
+  const double inv_tau = 1.0 / *problem_.joints.max_torque;
+  r = row_torque_;
+  for (int s = 0; s < n_torque_samples_; ++s) {
+    if (s < K_) {
+      symmetricTorques(*dynamics_, *W.tdata, MapVecConst(x + qIndex(s, 0), N_), MapVecConst(x + qdIndex(s, 0), N_),
+                       MapVecConst(x + uIndex(s, 0), N_), W.tau);
+    } else {
+      midpoint(x, s - K_, W.qc);
+      midpointRates(x, s - K_, W.qdc, W.uc);
+      symmetricTorques(*dynamics_, *W.tdata, W.qc, W.qdc, W.uc, W.tau);
+    }
+    for (int j = 0; j < N_; ++j) g[r++] = W.tau(j) * inv_tau;
   }
 }
 
@@ -445,7 +489,6 @@ void CollocationProblem::jacobianPass(const double* x, Sink&& sink) {
       for (int j = 0; j < N_; ++j) sink(row_speed_, kv + j, 2.0 * W.vrel.dot(W.term.J_v.col(j)));
     }
   }
-  if (n_clear_samples_ == 0) return;
   Work& W = *work_;
   const int P = numActivePairs();
   int r = row_clear_;
@@ -475,6 +518,50 @@ void CollocationProblem::jacobianPass(const double* x, Sink&& sink) {
           dT += W.grad(pair, j) * (hs ? dh / 8.0 * (v0 - v1) : dh / 8.0 * (3.0 * v0 + v1));
         }
         sink(r, kTimeIndex, dT);
+      }
+    }
+  }
+  if (row_torque_ < 0) return;
+  const double inv_tau = 1.0 / *problem_.joints.max_torque;
+  r = row_torque_;
+  for (int s = 0; s < n_torque_samples_; ++s) {
+    if (s < K_) {
+      const int k = s;
+      symmetricTorqueDerivatives(*dynamics_, *W.tdata, MapVecConst(x + qIndex(k, 0), N_),
+                                 MapVecConst(x + qdIndex(k, 0), N_), MapVecConst(x + uIndex(k, 0), N_), W.tau,
+                                 W.dtau_dq, W.dtau_dqd, W.dtau_du);
+      for (int i = 0; i < N_; ++i, ++r) {
+        for (int j = 0; j < N_; ++j) sink(r, qIndex(k, j), inv_tau * W.dtau_dq(i, j));
+        for (int j = 0; j < N_; ++j) sink(r, qdIndex(k, j), inv_tau * W.dtau_dqd(i, j));
+        for (int j = 0; j < N_; ++j) sink(r, uIndex(k, j), inv_tau * W.dtau_du(i, j));
+      }
+    } else {
+      const int k = s - K_;
+      midpoint(x, k, W.qc);
+      midpointRates(x, k, W.qdc, W.uc);
+      symmetricTorqueDerivatives(*dynamics_, *W.tdata, W.qc, W.qdc, W.uc, W.tau, W.dtau_dq, W.dtau_dqd, W.dtau_du);
+      // Midpoint state as linear maps of the node variables (file comment), scalar per joint:
+      //   q_c: (a, b) on q_k, q_k+1, (c, d) on qd_k, qd_k+1;  qd_c: 1/2 on qd_k, qd_k+1, (e, -e) on u_k, u_k+1;
+      //   u_c: 1/2 on u_k, u_k+1;  d q_c/dT = dqc_dT_j, d qd_c/dT = dqdc_dT_j.
+      const double a = hs ? 0.5 : 1.0, b = hs ? 0.5 : 0.0, c = hs ? h / 8.0 : 3.0 * h / 8.0, d = hs ? -h / 8.0 : h / 8.0;
+      const double e = hs ? h / 8.0 : 0.0;
+      for (int i = 0; i < N_; ++i, ++r) {
+        const auto Aq = W.dtau_dq.row(i), Av = W.dtau_dqd.row(i), Au = W.dtau_du.row(i);
+        double dT = 0.0;
+        for (int j = 0; j < N_; ++j) sink(r, qIndex(k, j), inv_tau * a * Aq(j));
+        for (int j = 0; j < N_; ++j) sink(r, qIndex(k + 1, j), inv_tau * b * Aq(j));
+        for (int j = 0; j < N_; ++j) sink(r, qdIndex(k, j), inv_tau * (c * Aq(j) + 0.5 * Av(j)));
+        for (int j = 0; j < N_; ++j) sink(r, qdIndex(k + 1, j), inv_tau * (d * Aq(j) + 0.5 * Av(j)));
+        for (int j = 0; j < N_; ++j) sink(r, uIndex(k, j), inv_tau * (e * Av(j) + 0.5 * Au(j)));
+        for (int j = 0; j < N_; ++j) sink(r, uIndex(k + 1, j), inv_tau * (-e * Av(j) + 0.5 * Au(j)));
+        for (int j = 0; j < N_; ++j) {
+          const double v0 = x[qdIndex(k, j)], v1 = x[qdIndex(k + 1, j)];
+          const double u0 = x[uIndex(k, j)], u1 = x[uIndex(k + 1, j)];
+          const double dqc_dT = hs ? dh / 8.0 * (v0 - v1) : dh / 8.0 * (3.0 * v0 + v1);
+          const double dqdc_dT = hs ? dh / 8.0 * (u0 - u1) : 0.0;
+          dT += Aq(j) * dqc_dT + Av(j) * dqdc_dT;
+        }
+        sink(r, kTimeIndex, inv_tau * dT);
       }
     }
   }
@@ -544,6 +631,22 @@ double CollocationProblem::minClearance(const Trajectory& traj, int samples_per_
   return lowest;
 }
 
+double CollocationProblem::peakTorque(const Trajectory& traj, int samples_per_interval) const {
+  if (traj.empty()) return 0.0;
+  SymmetricDynamicsData data(*dynamics_);
+  VecX q(N_), qd(N_), qdd(N_), tau(N_);
+  double peak = 0.0;
+  const VecX& t = traj.times();
+  for (Eigen::Index k = 0; k + 1 < t.size(); ++k) {
+    for (int s = 0; s <= samples_per_interval; ++s) {
+      traj.evaluate(t(k) + (t(k + 1) - t(k)) * s / samples_per_interval, q, qd, qdd);
+      symmetricTorques(*dynamics_, data, q, qd, qdd, tau);
+      peak = std::max(peak, data.tau_full.cwiseAbs().maxCoeff());
+    }
+  }
+  return peak;
+}
+
 void CollocationProblem::computeLowerBound(const Trajectory& warm) {
   std::vector<VecX> goals = options_.goal_set;
   const TargetSpec& tg = problem_.target;
@@ -605,19 +708,21 @@ void CollocationProblem::fillResult(const double* x, OptimizationResult& result)
   result.contact = contact(x);
   result.lower_bound = lower_bound_;
   result.max_constraint_violation = maxViolation(x);
-  if (problem_.joints.max_torque) {
-    result.message += (result.message.empty() ? "" : "; ") +
-                      std::string("joints.max_torque is not enforced (torque limits not transcribed)");
-  }
+  const auto append = [&](const std::string& text) { result.message += (result.message.empty() ? "" : "; ") + text; };
+  if (problem_.joints.max_torque && !options_.torque_constraints) append("joints.max_torque is not enforced (torque rows disabled)");
   if (result.status == OptimizationStatus::Converged) {
     result.trajectory = trajectory(x);
     result.min_clearance = minClearance(result.trajectory, options_.clearance_check_samples);
+    result.peak_torque = peakTorque(result.trajectory, options_.clearance_check_samples);
     if (result.min_clearance < 0.0) {  // penetration between samples or by an unselected pair
       result.status = OptimizationStatus::Failed;
-      result.message += (result.message.empty() ? "" : "; ") + std::string("collision at fine resolution (clearance ") +
-                        std::to_string(result.min_clearance) + " m)";
-      result.trajectory = Trajectory();
+      append("collision at fine resolution (clearance " + std::to_string(result.min_clearance) + " m)");
+    } else if (row_torque_ >= 0 && result.peak_torque > *problem_.joints.max_torque * (1.0 + options_.torque_tolerance)) {
+      result.status = OptimizationStatus::Failed;
+      append("torque limit exceeded between samples (peak " + std::to_string(result.peak_torque) + " N m > " +
+             std::to_string(*problem_.joints.max_torque) + " N m)");
     }
+    if (result.status != OptimizationStatus::Converged) result.trajectory = Trajectory();
   } else {
     result.trajectory = Trajectory();
   }

@@ -19,8 +19,15 @@
 //   the interval midpoints of the interpolating spline (node 0 is the fixed start).
 //   Between these samples nothing is enforced; the result reports min_clearance measured on a
 //   fine resolution (clearance_check_samples per interval) with ALL pairs.
-// Torque limits (joints.max_torque) are NOT enforced by this transcription: the symmetric reduced
-// dynamics and its derivatives are not implemented here (OptimizationResult::message says so).
+//   torque (joints.max_torque given, torque_constraints): |tau_j| <= max_torque for the symmetric
+//   torques tau_1..tau_N (mirrored joints carry the same torque) of the exactly symmetric chain's true
+//   free-floating dynamics (dynamics/symmetric_dynamics.hpp, SPEC §5 under the symmetric motion of
+//   §2), at the nodes 0..K-1 with (q_k, qd_k, u_k) AND (torque_midpoints) at the interval midpoints
+//   with the scheme's midpoint state (HS: q_c above, qd_c = (qd_k + qd_k+1)/2 + h/8 (u_k - u_k+1),
+//   u_c = (u_k + u_k+1)/2; trapezoidal: q_c = q_k + h/8 (3 qd_k + qd_k+1), qd_c = (qd_k + qd_k+1)/2,
+//   u_c likewise). The result reports the peak |tau| over ALL joints on a fine resolution
+//   (OptimizationResult::peak_torque); a converged result whose peak exceeds the limit by more than
+//   torque_tolerance (relative) is downgraded to Failed, like a collision between samples.
 //
 // Objectives (SPEC §7):
 //   Time:    f = T.
@@ -73,13 +80,17 @@
 //                               no axis: |v_rel|^2 (1 row) [v_min^2, v_max^2]
 //   3. clearance: samples s = nodes 1..K-1, then (midpoint_clearance) midpoints 0..K-2; within a
 //      sample the active pairs in the CollisionModel order                           [>= clearance]
+//   4. torque (max_torque given and torque_constraints): samples s = nodes 0..K-1, then
+//      (torque_midpoints) midpoints 0..K-2; within a sample tau_1..tau_N / max_torque     [-1, 1]
 // Jacobian nonzeros (fixed, emitted in row order):
 //   Dq_k,j: q_k,j  q_k+1,j  qd_k,j  qd_k+1,j  u_k,j  u_k+1,j  T;  Dv_k,j: qd_k,j qd_k+1,j u_k,j u_k+1,j T
 //   position rows: q_K-1 (N), T;  alignment: q_K-1 (N);  speed rows: q_K-1 (N), qd_K-1 (N)
 //   node clearance: q_k (N);  midpoint clearance: q_k, q_k+1, qd_k, qd_k+1 (4 N), T.
+//   node torque: q_k, qd_k, u_k (3 N);  midpoint torque: q_k, q_k+1, qd_k, qd_k+1, u_k, u_k+1 (6 N), T.
 // Infinite bounds are +-infinity (the adapter maps them to its own "infinity").
 #pragma once
 
+#include "dynamics/symmetric_dynamics.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/types.hpp"
 #include "planner/collision.hpp"
@@ -117,6 +128,11 @@ struct CollocationOptions {
   /// joint limits; else the warm start's final posture.
   std::vector<VecX> goal_set;
   int clearance_check_samples = 20;  ///< per interval, for OptimizationResult::min_clearance
+  bool torque_constraints = true;    ///< torque rows when joints.max_torque is given
+  bool torque_midpoints = true;      ///< also at the interval midpoints
+  /// A converged result whose fine-resolution peak torque exceeds max_torque (1 + torque_tolerance)
+  /// is downgraded to Failed (the rows hold at the samples only).
+  double torque_tolerance = 0.02;
 };
 
 enum class OptimizationStatus { Converged, Infeasible, IterationLimit, Failed };
@@ -148,6 +164,9 @@ struct OptimizationResult {
   double lower_bound = 0.0;  ///< certified lower bound on T over the goal set (timeLowerBound())
   ContactState contact;
   double min_clearance = std::numeric_limits<double>::infinity();  ///< fine resolution, all pairs [m]
+  /// Largest |tau_j| over all n - 1 joints of the symmetric chain's true dynamics along the returned
+  /// trajectory, clearance_check_samples per interval [N m] (0 without a trajectory).
+  double peak_torque = 0.0;
 };
 
 /// Structure inertia about the CoM with joints locked, I_c = sum_i (I_i + m_i |r_i|^2) over ALL
@@ -180,6 +199,8 @@ class CollocationProblem {
   int numActivePairs() const { return static_cast<int>(active_pairs_.size()); }
   const std::vector<int>& activePairs() const { return active_pairs_; }
   int clearanceRowBegin() const { return row_clear_; }  ///< first clearance row
+  int torqueRowBegin() const { return row_torque_; }    ///< first torque row (-1: none)
+  int numTorqueRows() const { return n_torque_samples_ * N_; }
   const CollocationOptions& options() const { return options_; }
   const DockingProblem& problem() const { return problem_; }
   const SymmetricModel& model() const { return model_; }
@@ -212,6 +233,9 @@ class CollocationProblem {
   Trajectory trajectory(const double* x) const;
   /// Smallest clearance over ALL pairs along the trajectory, samples_per_interval per interval.
   double minClearance(const Trajectory& trajectory, int samples_per_interval) const;
+  /// Largest |tau_j| over all joints (symmetric chain, dynamics/symmetric_dynamics.hpp) along the
+  /// trajectory, samples_per_interval per interval [N m].
+  double peakTorque(const Trajectory& trajectory, int samples_per_interval) const;
 
   /// Certified lower bound on T: min over goal postures g of max over joints j of
   /// minimumJointTime(|g_j - q_start,j|, max_rate, max_accel, V_j(g)), where V_j(g) bounds the
@@ -238,15 +262,19 @@ class CollocationProblem {
   void buildInitialGuess(const Trajectory& warm_start);
   void selectPairs(const Trajectory& warm_start);
   void midpoint(const double* x, int k, RefVec qc) const;
+  /// Midpoint rate and acceleration of interval k for the torque rows (file comment).
+  void midpointRates(const double* x, int k, RefVec qdc, RefVec uc) const;
 
   DockingProblem problem_;
   CollocationOptions options_;
   SymmetricModel model_;
   std::unique_ptr<CollisionModel> collision_;  ///< null without clearance rows
+  std::unique_ptr<SymmetricDynamics> dynamics_;  ///< of the symmetric chain (torque rows, peak torque)
   std::vector<int> active_pairs_;
   int N_ = 0, K_ = 0, n_var_ = 0, n_con_ = 0;
   int row_pos_ = -1, row_align_ = -1, row_vn_ = -1, row_vt_ = -1, row_speed_ = -1, row_clear_ = -1;
   int n_clear_samples_ = 0;
+  int row_torque_ = -1, n_torque_samples_ = 0;
   bool has_axis_ = false;
   double axis_ = 0.0;
   VecX q_start_, x0_;

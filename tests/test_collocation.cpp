@@ -81,10 +81,10 @@ VecX randomPoint(const CollocationProblem& nlp, std::mt19937_64& rng) {
 
 void printResult(const char* what, const OptimizationResult& r) {
   std::printf("[ result   ] %s: %s (%s) it=%d time=%.3f s T=%.4f s obj=%.6g LB=%.4f viol=%.2e vn=%.4f vt=%.4f p=%.5f "
-              "clear=%.4f %s\n",
+              "clear=%.4f tau=%.4f %s\n",
               what, toString(r.status), r.ipopt_status.c_str(), r.iterations, r.time, r.duration, r.objective,
               r.lower_bound, r.max_constraint_violation, r.contact.normal_speed, r.contact.tangential_speed,
-              r.contact.impulse, r.min_clearance, r.message.c_str());
+              r.contact.impulse, r.min_clearance, r.peak_torque, r.message.c_str());
 }
 
 }  // namespace
@@ -214,6 +214,7 @@ struct DerivCase {
   CollocationScheme scheme;
   PlanningSpec::Objective objective;
   bool rest;
+  double max_torque = 0.0;  ///< > 0: set joints.max_torque (torque rows)
 };
 
 class CollocationDerivatives : public ::testing::TestWithParam<DerivCase> {};
@@ -223,6 +224,7 @@ TEST_P(CollocationDerivatives, JacobianAndGradientMatchFiniteDifferences) {
   DockingProblem p = loadProblem(problemPath(c.problem));
   p.planning.objective = c.objective;
   p.target.velocity = Vec2(0.004, -0.002);  // moving target: exercises the T column of the position rows
+  if (c.max_torque > 0.0) p.joints.max_torque = c.max_torque;
   CollocationOptions opt;
   opt.nodes = 7;
   opt.scheme = c.scheme;
@@ -233,6 +235,12 @@ TEST_P(CollocationDerivatives, JacobianAndGradientMatchFiniteDifferences) {
   if (std::string(c.problem) == "obstacles_12_link") {
     ASSERT_GT(nlp.numActivePairs(), 0);
     ASSERT_GT(m, nlp.clearanceRowBegin());
+  }
+  if (p.joints.max_torque) {  // nodes and midpoints, N rows each, the last rows
+    ASSERT_EQ(nlp.numTorqueRows(), (2 * opt.nodes - 1) * nlp.dimension());
+    ASSERT_EQ(nlp.torqueRowBegin() + nlp.numTorqueRows(), m);
+  } else {
+    ASSERT_EQ(nlp.torqueRowBegin(), -1);
   }
   // The pattern has no duplicates and stays inside the matrix.
   std::set<std::pair<int, int>> seen;
@@ -294,7 +302,10 @@ INSTANTIATE_TEST_SUITE_P(
                       DerivCase{"homogeneous_12_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Impact, false},
                       DerivCase{"homogeneous_12_link", CollocationScheme::Trapezoidal, PlanningSpec::Objective::Time, true},
                       DerivCase{"obstacles_12_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Impact, false},
-                      DerivCase{"obstacles_12_link", CollocationScheme::Trapezoidal, PlanningSpec::Objective::Time, false}));
+                      DerivCase{"obstacles_12_link", CollocationScheme::Trapezoidal, PlanningSpec::Objective::Time, false},
+                      DerivCase{"matunaga_four_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.3},
+                      DerivCase{"homogeneous_12_link", CollocationScheme::Trapezoidal, PlanningSpec::Objective::Impact, false, 0.5},
+                      DerivCase{"obstacles_12_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, true, 0.5}));
 
 // ------------------------------------------------------------------------------------------------
 // Solves
@@ -335,6 +346,9 @@ void expectValidPlan(const DockingProblem& p, const OptimizationResult& r) {
     EXPECT_GE(q.minCoeff(), p.joints.limit_min - tol);
     EXPECT_LE(qd.cwiseAbs().maxCoeff(), p.joints.max_rate + p.joints.max_accel * h / 16.0 + tol);
     EXPECT_LE(qdd.cwiseAbs().maxCoeff(), p.joints.max_accel + 1e-5);
+  }
+  if (p.joints.max_torque) {
+    EXPECT_LE(r.peak_torque, *p.joints.max_torque * 1.02);
   }
   // Starts at the initial posture at rest.
   r.trajectory.evaluate(0.0, q, qd, qdd);
@@ -399,6 +413,37 @@ TEST_P(ShippedProblem, ConvergesToAValidPlan) {
 INSTANTIATE_TEST_SUITE_P(Problems, ShippedProblem,
                          ::testing::Values("matunaga_four_link", "five_link_odd", "homogeneous_12_link",
                                            "obstacles_12_link"));
+
+// Torque limits (SPEC §7): a limit of half the peak torque of the unconstrained time-optimal plan
+// binds: the plan gets slower, the symmetric chain's true-dynamics torques (all joints) stay within
+// the limit at every node and midpoint to the solver tolerance, and within torque_tolerance between.
+TEST(CollocationSolve, TorqueLimitBindsAndHolds) {
+  DockingProblem p = loadProblem(problemPath("matunaga_four_link"));
+  ASSERT_FALSE(p.joints.max_torque.has_value());
+  IpoptSolver solver;
+  const OptimizationResult unlimited = solveProblem(p, solver);
+  printResult("matunaga_four_link no torque limit", unlimited);
+  ASSERT_EQ(unlimited.status, OptimizationStatus::Converged) << unlimited.message;
+  ASSERT_GT(unlimited.peak_torque, 0.0);
+  const double limit = 0.5 * unlimited.peak_torque;
+  p.joints.max_torque = limit;
+  const OptimizationResult r = solveProblem(p, solver);
+  printResult("matunaga_four_link half the torque", r);
+  expectValidPlan(p, r);
+  EXPECT_GT(r.duration, 1.01 * unlimited.duration);
+  EXPECT_GE(r.duration, r.lower_bound);  // the bound ignores torque: still a bound
+  EXPECT_LE(r.peak_torque, 1.02 * limit);
+  EXPECT_GT(r.peak_torque, 0.9 * limit);  // the limit is active
+  const SymmetricDynamics dyn(makeSymmetricModel(p.chain));
+  SymmetricDynamicsData data(dyn);
+  const int N = dyn.N, K = r.trajectory.numKnots();
+  VecX q(N), qd(N), qdd(N), tau(N);
+  for (int k = 0; k < K; ++k) {
+    r.trajectory.evaluate(r.trajectory.times()(k), q, qd, qdd);
+    symmetricTorques(dyn, data, q, qd, qdd, tau);
+    EXPECT_LE(data.tau_full.cwiseAbs().maxCoeff(), limit * (1.0 + 1e-6)) << "node " << k;
+  }
+}
 
 TEST(CollocationSolve, ImpactObjectiveLowersTheImpulse) {
   // five_link_odd: capture window [0.005, 0.03] m/s on |v_rel| (no docking axis).
