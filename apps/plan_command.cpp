@@ -1,5 +1,5 @@
 // `symdock plan PROBLEM [--objective time|impact] [--planner NAME] [--seed S] [--nodes K]
-//   [--target X,Y] [--out DIR] [--json]`: the three-stage planner of SPEC §7 (planner/plan.hpp):
+//   [--target X,Y] [--drive kinematic|torque] [--out DIR] [--json]`: the three-stage planner of SPEC §7 (planner/plan.hpp):
 // OMPL sampling, Ipopt collocation, validation on the true free-floating dynamics. Prints a
 // summary (or one JSON object with --json) and, for a planned result, writes plan.json,
 // trajectory.csv and plan.svg into DIR. Exit code 0 only for status "planned".
@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "svg.hpp"
 
+#include "dynamics/problem_setup.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
 #include "planner/plan.hpp"
@@ -46,6 +47,7 @@ struct PlanCliOptions {
   std::string seed = "1";
   std::string nodes = "31";
   std::string target;
+  std::string drive = "kinematic";
   std::string out;
 };
 
@@ -75,7 +77,7 @@ unsigned long long parseUnsigned(const std::string& text, const std::string& opt
 
 Json num(double v) { return std::isfinite(v) ? Json(roundSig(v)) : Json(nullptr); }
 
-Json planJson(const DockingProblem& problem, const PlanResult& r) {
+Json planJson(const DockingProblem& problem, const PlanResult& r, const std::string& drive) {
   Json j;
   j["problem"] = problem.name;
   j["status"] = toString(r.status);
@@ -112,7 +114,9 @@ Json planJson(const DockingProblem& problem, const PlanResult& r) {
                               {"iterations", o->iterations},
                               {"time", num(o->time)},
                               {"ipopt_status", o->ipopt_status},
-                              {"max_constraint_violation", num(o->max_constraint_violation)}};
+                              {"max_constraint_violation", num(o->max_constraint_violation)},
+                              {"peak_torque", converged ? num(o->peak_torque) : Json(nullptr)},
+                              {"max_torque", problem.joints.max_torque ? num(*problem.joints.max_torque) : Json(nullptr)}};
   } else {
     stages["optimization"] = nullptr;
   }
@@ -131,6 +135,17 @@ Json planJson(const DockingProblem& problem, const PlanResult& r) {
     stages["validation"] = nullptr;
   }
   j["stages"] = stages;
+  if (r.resolved_rate) {
+    const ResolvedRateComparison& c = *r.resolved_rate;
+    j["resolved_rate"] = {{"status", toString(c.status)},
+                          {"time", num(c.time)},
+                          {"final_error", num(c.final_error)},
+                          {"min_clearance", num(c.min_clearance)},
+                          {"first_unsafe_time", c.first_unsafe_time ? num(*c.first_unsafe_time) : Json(nullptr)}};
+  } else {
+    j["resolved_rate"] = nullptr;
+  }
+  j["drive"] = drive;
   j["total_time"] = num(r.total_time);
   return j;
 }
@@ -220,10 +235,14 @@ std::string planSvg(const DockingProblem& problem, const PlanResult& r) {
                   k == 1 ? fmt::format("planned structure every {:.2f} s", T / kSnaps) : "");
   }
   const Vec2 a0 = endA(model, r.q_start);
-  Points2 straight(2, 2);
-  straight.col(0) = a0;
-  straight.col(1) = problem.target.position;
-  plot.polyline(straight, Style{"#8e44ad", 1.2, "none", 1.0, "5,3", 1.0}, "straight resolved-rate path (Eq. 43)");
+  if (r.resolved_rate && r.resolved_rate->end_a.size() >= 2) {
+    const ResolvedRateComparison& c = *r.resolved_rate;
+    Points2 V(2, static_cast<Eigen::Index>(c.end_a.size()));
+    for (std::size_t i = 0; i < c.end_a.size(); ++i) V.col(static_cast<Eigen::Index>(i)) = c.end_a[i];
+    plot.polyline(V, Style{"#8e44ad", 1.2, "none", 1.0, "5,3", 1.0},
+                  c.min_clearance < 0.0 ? fmt::format("resolved-rate (Eq. 43): collides at {:.1f} s", *c.first_unsafe_time)
+                                        : fmt::format("resolved-rate (Eq. 43): {} {:.1f} s", toString(c.status), c.time));
+  }
   if (r.validation && r.validation->end_a.size() >= 2) {
     const auto& ea = r.validation->end_a;
     Points2 V(2, static_cast<Eigen::Index>(ea.size()));
@@ -259,6 +278,9 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
                                              : fmt::format("none ({})", r.lower_bound_scope));
       std::cout << fmt::format("  contact      v_n = {:.4f} m/s, v_t = {:.4f} m/s, impulse {:.5f} N s, min clearance {:.4f} m\n",
                                o.contact.normal_speed, o.contact.tangential_speed, o.contact.impulse, o.min_clearance);
+      std::cout << fmt::format("  torque       peak {:.4f} N m{}\n", o.peak_torque,
+                               problem.joints.max_torque ? fmt::format(" (limit {:g} N m)", *problem.joints.max_torque)
+                                                         : std::string(" (no limit)"));
     }
   }
   if (r.validation) {
@@ -268,6 +290,13 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
     std::cout << fmt::format("               min clearance {:.4f} m (true chain, certified), frame rotation {:.4f} deg, "
                              "max tracking error {:.3f} mm\n",
                              v.min_clearance, v.frame_rotation * kRadToDeg, 1e3 * v.max_tracking_error);
+  }
+  if (r.resolved_rate) {
+    const ResolvedRateComparison& c = *r.resolved_rate;
+    std::cout << fmt::format("  comparison   resolved-rate control {} at t = {:.3f} s, final error {:.3f} mm, "
+                             "min clearance {:.4f} m{}\n",
+                             toString(c.status), c.time, 1e3 * c.final_error, c.min_clearance,
+                             c.first_unsafe_time ? fmt::format(" (unsafe from t = {:.2f} s)", *c.first_unsafe_time) : "");
   }
   std::cout << fmt::format("  total time   {:.3f} s\n", r.total_time);
   if (out) std::cout << fmt::format("  output       {}\n", out->string());
@@ -324,6 +353,10 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   const auto seed = parseUnsigned(opt.seed, "--seed", std::numeric_limits<std::uint64_t>::max());
   const auto nodes = parseUnsigned(opt.nodes, "--nodes", 1000);
   if (nodes < 3) throw CliError(kExitUsage, fmt::format("--nodes: expected an integer in [3, 1000], got '{}'", opt.nodes));
+  if (opt.drive != "kinematic" && opt.drive != "torque") {
+    throw CliError(kExitUsage, fmt::format("--drive: expected kinematic or torque, got '{}'", opt.drive));
+  }
+  const Drive drive = opt.drive == "torque" ? Drive::Torque : Drive::Kinematic;
   std::optional<Vec2> target;
   if (!opt.target.empty()) {
     const auto [x, y] = parsePair(opt.target, "--target");
@@ -340,10 +373,11 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   po.sampling.planner = opt.planner;
   po.sampling.seed = seed;
   po.collocation.nodes = static_cast<int>(nodes);
+  po.validation.simulator = simulatorOptions(problem, drive);
   po.on_stage = [](int stage, const std::string& line) { progress(fmt::format("[{}/3] {}", stage, line)); };
   const PlanResult r = plan(problem, po);
 
-  const Json j = planJson(problem, r);
+  const Json j = planJson(problem, r, opt.drive);
   if (out && r.status == PlanStatus::Planned) {
     // Render everything first, then write each file atomically.
     writeOutputs(*out, {{"plan.json", j.dump(2) + "\n"},
@@ -373,6 +407,9 @@ void addPlanCommand(CLI::App& app, Command& command) {
   sub->add_option("--seed", opt->seed, "Seed of the sampling stage (default 1)");
   sub->add_option("--nodes", opt->nodes, "Collocation nodes K >= 3 (default 31)");
   sub->add_option("--target", opt->target, "X,Y: override the target position [m] (reference frame at t = 0)");
+  sub->add_option("--drive", opt->drive,
+                  "Validation and comparison drive: kinematic (default: joints follow the commanded rates) or torque "
+                  "(joint servos, limited by joints.max_torque)");
   sub->add_option("--out", opt->out, "Write plan.json, trajectory.csv and plan.svg into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;

@@ -168,6 +168,9 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
     W.dtau_dq = W.dtau_dqd = W.dtau_du = MatX::Zero(N_, N_);
   }
   if (!(options_.torque_tolerance >= 0.0)) throw std::invalid_argument("CollocationProblem: torque_tolerance must be >= 0");
+  if (!(options_.torque_headroom >= 0.0 && options_.torque_headroom < 1.0)) {
+    throw std::invalid_argument("CollocationProblem: torque_headroom must be in [0, 1)");
+  }
   n_con_ = row;
 
   buildInitialGuess(warm_start);
@@ -423,7 +426,7 @@ void CollocationProblem::constraints(const double* x, double* g) {
     for (int p = 0; p < P; ++p) g[r++] = W.values(active_pairs_[static_cast<std::size_t>(p)]);
   }
   if (row_torque_ < 0) return;
-  const double inv_tau = 1.0 / *problem_.joints.max_torque;
+  const double inv_tau = 1.0 / torqueBound();
   r = row_torque_;
   for (int s = 0; s < n_torque_samples_; ++s) {
     if (s < K_) {
@@ -522,7 +525,7 @@ void CollocationProblem::jacobianPass(const double* x, Sink&& sink) {
     }
   }
   if (row_torque_ < 0) return;
-  const double inv_tau = 1.0 / *problem_.joints.max_torque;
+  const double inv_tau = 1.0 / torqueBound();
   r = row_torque_;
   for (int s = 0; s < n_torque_samples_; ++s) {
     if (s < K_) {
@@ -717,10 +720,10 @@ void CollocationProblem::fillResult(const double* x, OptimizationResult& result)
     if (result.min_clearance < 0.0) {  // penetration between samples or by an unselected pair
       result.status = OptimizationStatus::Failed;
       append("collision at fine resolution (clearance " + std::to_string(result.min_clearance) + " m)");
-    } else if (row_torque_ >= 0 && result.peak_torque > *problem_.joints.max_torque * (1.0 + options_.torque_tolerance)) {
+    } else if (row_torque_ >= 0 && result.peak_torque > torqueBound() * (1.0 + options_.torque_tolerance)) {
       result.status = OptimizationStatus::Failed;
       append("torque limit exceeded between samples (peak " + std::to_string(result.peak_torque) + " N m > " +
-             std::to_string(*problem_.joints.max_torque) + " N m)");
+             std::to_string(torqueBound()) + " N m)");
     }
     if (result.status != OptimizationStatus::Converged) result.trajectory = Trajectory();
   } else {

@@ -19,7 +19,7 @@
 //   the interval midpoints of the interpolating spline (node 0 is the fixed start).
 //   Between these samples nothing is enforced; the result reports min_clearance measured on a
 //   fine resolution (clearance_check_samples per interval) with ALL pairs.
-//   torque (joints.max_torque given, torque_constraints): |tau_j| <= max_torque for the symmetric
+//   torque (joints.max_torque given, torque_constraints): |tau_j| <= (1 - torque_headroom) max_torque for the symmetric
 //   torques tau_1..tau_N (mirrored joints carry the same torque) of the exactly symmetric chain's true
 //   free-floating dynamics (dynamics/symmetric_dynamics.hpp, SPEC §5 under the symmetric motion of
 //   §2), at the nodes 0..K-1 with (q_k, qd_k, u_k) AND (torque_midpoints) at the interval midpoints
@@ -81,7 +81,8 @@
 //   3. clearance: samples s = nodes 1..K-1, then (midpoint_clearance) midpoints 0..K-2; within a
 //      sample the active pairs in the CollisionModel order                           [>= clearance]
 //   4. torque (max_torque given and torque_constraints): samples s = nodes 0..K-1, then
-//      (torque_midpoints) midpoints 0..K-2; within a sample tau_1..tau_N / max_torque     [-1, 1]
+//      (torque_midpoints) midpoints 0..K-2; within a sample tau_1..tau_N / tau_max       [-1, 1]
+//      with tau_max = (1 - torque_headroom) max_torque
 // Jacobian nonzeros (fixed, emitted in row order):
 //   Dq_k,j: q_k,j  q_k+1,j  qd_k,j  qd_k+1,j  u_k,j  u_k+1,j  T;  Dv_k,j: qd_k,j qd_k+1,j u_k,j u_k+1,j T
 //   position rows: q_K-1 (N), T;  alignment: q_K-1 (N);  speed rows: q_K-1 (N), qd_K-1 (N)
@@ -129,9 +130,13 @@ struct CollocationOptions {
   std::vector<VecX> goal_set;
   int clearance_check_samples = 20;  ///< per interval, for OptimizationResult::min_clearance
   bool torque_constraints = true;    ///< torque rows when joints.max_torque is given
+  /// The rows bound |tau| by (1 - torque_headroom) max_torque: the rest is left to the tracker's
+  /// feedback (measured: at 0 headroom the saturated servos of the torque drive lag and then
+  /// overshoot the capture window, matunaga_four_link at half its free peak torque: v_n 0.034 > 0.03).
+  double torque_headroom = 0.1;
   bool torque_midpoints = true;      ///< also at the interval midpoints
-  /// A converged result whose fine-resolution peak torque exceeds max_torque (1 + torque_tolerance)
-  /// is downgraded to Failed (the rows hold at the samples only).
+  /// A converged result whose fine-resolution peak torque exceeds tau_max (1 + torque_tolerance),
+  /// tau_max = (1 - torque_headroom) max_torque, is downgraded to Failed (the rows hold at the samples only).
   double torque_tolerance = 0.02;
 };
 
@@ -201,6 +206,8 @@ class CollocationProblem {
   int clearanceRowBegin() const { return row_clear_; }  ///< first clearance row
   int torqueRowBegin() const { return row_torque_; }    ///< first torque row (-1: none)
   int numTorqueRows() const { return n_torque_samples_ * N_; }
+  /// tau_max = (1 - torque_headroom) max_torque of the torque rows [N m] (requires joints.max_torque).
+  double torqueBound() const { return (1.0 - options_.torque_headroom) * *problem_.joints.max_torque; }
   const CollocationOptions& options() const { return options_; }
   const DockingProblem& problem() const { return problem_; }
   const SymmetricModel& model() const { return model_; }

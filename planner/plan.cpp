@@ -56,6 +56,13 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   r.lower_bound_scope = options.objective == PlanningSpec::Objective::Time ? "stage not run" : "time objective only";
 
   auto finish = [&](PlanStatus status, std::string message) {
+    if (options.compare_resolved_rate && status != PlanStatus::InfeasibleTarget) {
+      r.resolved_rate = compareResolvedRate(problem, options.validation.simulator);
+      const ResolvedRateComparison& c = *r.resolved_rate;
+      report(3, strf("comparison: resolved-rate control %s at t = %.2f s, final error %.2f mm, min clearance %.4f m%s",
+                     toString(c.status), c.time, 1e3 * c.final_error, c.min_clearance,
+                     c.first_unsafe_time ? strf(" (unsafe from t = %.2f s)", *c.first_unsafe_time).c_str() : ""));
+    }
     r.status = status;
     r.message = std::move(message);
     r.total_time = elapsed();

@@ -12,6 +12,9 @@
 //                     (a collision), or its contact normal speed is outside the capture window
 //                     [v_min - speed_tolerance, v_max + speed_tolerance];
 //   Planned           otherwise.
+// Comparison (PlanOptions::compare_resolved_rate): once the pipeline ends with any status but
+// InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
+// comparison (validation.hpp compareResolvedRate); it never changes the status.
 // Stages that did not run are std::nullopt. Determinism: with a sampler that stops by its own
 // criterion (RRTConnect, RRT; sampling.hpp), the same options give the identical plan (Ipopt and the
 // simulation are deterministic).
@@ -41,6 +44,9 @@ struct PlanOptions {
   /// An Ipopt application to reuse across plans (its own options apply); null: one per plan().
   IpoptSolver* solver = nullptr;
   ValidationOptions validation;
+  /// Also fly the symmetric resolved-rate controller (validation.hpp compareResolvedRate, with
+  /// validation.simulator) for comparison, whenever the target is inside the workspace.
+  bool compare_resolved_rate = true;
   /// Tolerance on the capture window of the validated contact normal speed [m/s]; negative:
   /// 0.1 * target.capture_speed_max (zero-order hold of the last sample and the feedback change
   /// the arrival speed slightly from the plan's).
@@ -57,6 +63,7 @@ struct PlanResult {
   std::optional<SamplingResult> sampling;
   std::optional<OptimizationResult> optimization;
   std::optional<ValidationResult> validation;
+  std::optional<ResolvedRateComparison> resolved_rate;  ///< the baseline (compare_resolved_rate)
   /// Certified lower bound on T (time objective, when certified for the NLP's whole terminal set:
   /// CollocationProblem::lowerBoundScope() says "certified for this NLP"); std::nullopt otherwise.
   std::optional<double> lower_bound;

@@ -1,6 +1,7 @@
 // symdock — stage 3 of the planner: the plan flown on the true free-floating chain. See validation.hpp.
 #include "planner/validation.hpp"
 
+#include "dynamics/problem_setup.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "planner/collision.hpp"
@@ -16,7 +17,48 @@ namespace {
 
 double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
+/// Certified lower bound of the true chain's clearance at joint positions P with symmetric joints q
+/// (file comment: the symmetric geometry's clearances minus the deviation delta, twice for self
+/// pairs). Psym is scratch (2 x (n+1)); *delta receives max_k |P_k - P_k,sym(q)|.
+double clearanceBound(const SymmetricModel& model, const CollisionModel& cmodel, CollisionData& cdata, const Points2& P,
+                      const VecX& q, Points2& Psym, double* delta) {
+  fullChainPoints(model, q, Psym);
+  *delta = (P - Psym).colwise().norm().maxCoeff();
+  const ClearanceSummary cs = clearanceSummary(cmodel, cdata, q);
+  return std::min(cs.obstacle - *delta, cs.self - 2.0 * *delta);
+}
+
 }  // namespace
+
+ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator) {
+  const ChainModel& chain = problem.chain;
+  const SymmetricModel model = makeSymmetricModel(chain);
+  const int n = chain.numLinks(), N = model.N;
+  DockingTask task = dockingTask(problem);
+  // The planner's frame: obstacles and target are given in the reference frame at t = 0, which
+  // validatePlan() also makes the inertial frame.
+  task.initial_frame_angle = 0.0;
+  const DockingResult d = simulateDocking(chain, ControllerOptions{}, task, simulator);
+  ResolvedRateComparison r;
+  r.status = d.status;
+  r.message = d.message;
+  r.time = d.time;
+  r.final_error = d.final_error;
+  const CollisionModel cmodel(problem);
+  CollisionData cdata(cmodel);
+  Points2 Psym(2, n + 1);
+  VecX q(N);
+  for (std::size_t i = 0; i < d.trace.size(); ++i) {
+    symmetricJoints(n, d.trace.theta[i], q);
+    double delta = 0.0;
+    const double c = clearanceBound(model, cmodel, cdata, d.trace.points[i], q, Psym, &delta);
+    if (c < 0.0 && !r.first_unsafe_time) r.first_unsafe_time = d.trace.t[i];
+    r.min_clearance = std::min(r.min_clearance, c);
+    r.t.push_back(d.trace.t[i]);
+    r.end_a.push_back(d.trace.end_a[i]);
+  }
+  return r;
+}
 
 ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options) {
   const ChainModel& chain = problem.chain;
@@ -68,11 +110,9 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
       first = false;
     }
     r.frame_rotation = std::max(r.frame_rotation, std::abs(wrap(angle - frame0)));
-    fullChainPoints(model, q, Psym);
-    const double delta = (P - Psym).colwise().norm().maxCoeff();
+    double delta = 0.0;
+    r.min_clearance = std::min(r.min_clearance, clearanceBound(model, cmodel, cdata, P, q, Psym, &delta));
     r.max_model_deviation = std::max(r.max_model_deviation, delta);
-    const ClearanceSummary cs = clearanceSummary(cmodel, cdata, q);
-    r.min_clearance = std::min({r.min_clearance, cs.obstacle - delta, cs.self - 2.0 * delta});
     r.t.push_back(t);
     r.end_a.push_back(P.col(0));
     return angle;

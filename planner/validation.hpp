@@ -59,6 +59,7 @@
 #include "problems/problem.hpp"
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -93,5 +94,25 @@ struct ValidationResult {
 /// Flies `plan` (dimension N of the problem's symmetric model, non-empty) on the true chain; see the
 /// file comment. Throws std::invalid_argument for an empty/mismatched trajectory or invalid options.
 ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options = {});
+
+/// The baseline a plan is compared with: the symmetric resolved-rate controller (SPEC §6, Eq. 43),
+/// blind to obstacles, flown from the same start on the true chain with the problem's control
+/// settings (dockingTask()), and the clearance bound of the file comment along its trace.
+struct ResolvedRateComparison {
+  DockingStatus status = DockingStatus::Timeout;  ///< of simulateDocking (captured, singular, timeout, ...)
+  std::string message;
+  double time = 0.0;         ///< capture / stop time [s]
+  double final_error = 0.0;  ///< true |P_T - P_A| then [m]
+  /// Certified lower bound of the true clearance over the trace [m] (negative: a collision cannot
+  /// be excluded; with the small model deviation of a symmetric motion, it is a collision).
+  double min_clearance = std::numeric_limits<double>::infinity();
+  std::optional<double> first_unsafe_time;  ///< first trace time with a negative bound [s]
+  std::vector<double> t;     ///< trace times [s]
+  std::vector<Vec2> end_a;   ///< true P_0 along the trace [m]
+};
+
+/// Runs the comparison (simulator: drive, servo, tolerances; its events and time limit are the
+/// controller's). Throws std::invalid_argument for invalid inputs.
+ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator = {});
 
 }  // namespace symdock

@@ -64,6 +64,13 @@ TEST(CliPlan, JsonContract) {
     expectNumber(s["validation"], k);
   }
   EXPECT_LT(s["validation"]["final_error"].get<double>(), 0.005);
+  expectNumber(s["optimization"], "peak_torque");
+  EXPECT_TRUE(s["optimization"]["max_torque"].is_null());  // Table 1 has no torque limit
+  EXPECT_EQ(j["drive"], "kinematic");
+  ASSERT_TRUE(j["resolved_rate"].is_object());
+  EXPECT_EQ(j["resolved_rate"]["status"], "captured");
+  for (const char* k : {"time", "final_error", "min_clearance"}) expectNumber(j["resolved_rate"], k);
+  EXPECT_TRUE(j["resolved_rate"]["first_unsafe_time"].is_null());
   // One progress line per stage on stderr.
   EXPECT_NE(r.err.find("[1/3] sampling"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("[2/3] optimization"), std::string::npos) << r.err;
@@ -96,7 +103,8 @@ TEST(CliPlan, OutWritesThreeFiles) {
 }
 
 TEST(CliPlan, BadOptionsExit2WithOneLine) {
-  for (const std::string args : {" --objective fastest", " --planner Dijkstra", " --nodes 2", " --nodes abc", " --seed -1"}) {
+  for (const std::string args :
+       {" --objective fastest", " --planner Dijkstra", " --nodes 2", " --nodes abc", " --seed -1", " --drive wheels"}) {
     const auto r = runSymdock(std::string("plan ") + kTable1 + args);
     EXPECT_EQ(r.code, 2) << args << ": " << r.err;
     EXPECT_EQ(lineCount(r.err), 1) << args << ": " << r.err;
@@ -130,6 +138,22 @@ TEST(CliPlan, TargetOutsideExits5WithoutOptimiser) {
   EXPECT_TRUE(j["stages"]["optimization"].is_null());
   EXPECT_TRUE(j["stages"]["validation"].is_null());
   EXPECT_TRUE(j["duration"].is_null());
+  EXPECT_TRUE(j["resolved_rate"].is_null());
   EXPECT_FALSE(fs::exists(dir));  // a failed plan writes nothing
   fs::remove_all(base);
+}
+
+// The blocked problem on the torque drive: the plan goes around the obstacle, the comparison reports
+// where resolved-rate control becomes unsafe, and the drive is in the JSON.
+TEST(CliPlan, BlockedProblemComparisonAndTorqueDrive) {
+  const std::string problem = std::string(SYMDOCK_PROBLEMS_DIR) + "/blocked_four_link.yaml";
+  const auto r = runSymdock("plan " + problem + " --drive torque --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "planned");
+  EXPECT_EQ(j["drive"], "torque");
+  EXPECT_GE(j["stages"]["validation"]["min_clearance"].get<double>(), 0.0);
+  EXPECT_LT(j["resolved_rate"]["min_clearance"].get<double>(), 0.0);
+  expectNumber(j["resolved_rate"], "first_unsafe_time");
+  EXPECT_NE(r.err.find("[3/3] comparison: resolved-rate control"), std::string::npos) << r.err;
 }

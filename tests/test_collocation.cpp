@@ -348,7 +348,7 @@ void expectValidPlan(const DockingProblem& p, const OptimizationResult& r) {
     EXPECT_LE(qdd.cwiseAbs().maxCoeff(), p.joints.max_accel + 1e-5);
   }
   if (p.joints.max_torque) {
-    EXPECT_LE(r.peak_torque, *p.joints.max_torque * 1.02);
+    EXPECT_LE(r.peak_torque, (1.0 - CollocationOptions{}.torque_headroom) * *p.joints.max_torque * 1.02);
   }
   // Starts at the initial posture at rest.
   r.trajectory.evaluate(0.0, q, qd, qdd);
@@ -416,7 +416,8 @@ INSTANTIATE_TEST_SUITE_P(Problems, ShippedProblem,
 
 // Torque limits (SPEC §7): a limit of half the peak torque of the unconstrained time-optimal plan
 // binds: the plan gets slower, the symmetric chain's true-dynamics torques (all joints) stay within
-// the limit at every node and midpoint to the solver tolerance, and within torque_tolerance between.
+// the bound tau_max = (1 - headroom) limit at every node and midpoint to the solver tolerance, and
+// within torque_tolerance between.
 TEST(CollocationSolve, TorqueLimitBindsAndHolds) {
   DockingProblem p = loadProblem(problemPath("matunaga_four_link"));
   ASSERT_FALSE(p.joints.max_torque.has_value());
@@ -432,8 +433,9 @@ TEST(CollocationSolve, TorqueLimitBindsAndHolds) {
   expectValidPlan(p, r);
   EXPECT_GT(r.duration, 1.01 * unlimited.duration);
   EXPECT_GE(r.duration, r.lower_bound);  // the bound ignores torque: still a bound
-  EXPECT_LE(r.peak_torque, 1.02 * limit);
-  EXPECT_GT(r.peak_torque, 0.9 * limit);  // the limit is active
+  const double bound = (1.0 - CollocationOptions{}.torque_headroom) * limit;
+  EXPECT_LE(r.peak_torque, 1.02 * bound);
+  EXPECT_GT(r.peak_torque, 0.9 * bound);  // the bound is active
   const SymmetricDynamics dyn(makeSymmetricModel(p.chain));
   SymmetricDynamicsData data(dyn);
   const int N = dyn.N, K = r.trajectory.numKnots();
@@ -441,7 +443,7 @@ TEST(CollocationSolve, TorqueLimitBindsAndHolds) {
   for (int k = 0; k < K; ++k) {
     r.trajectory.evaluate(r.trajectory.times()(k), q, qd, qdd);
     symmetricTorques(dyn, data, q, qd, qdd, tau);
-    EXPECT_LE(data.tau_full.cwiseAbs().maxCoeff(), limit * (1.0 + 1e-6)) << "node " << k;
+    EXPECT_LE(data.tau_full.cwiseAbs().maxCoeff(), bound * (1.0 + 1e-6)) << "node " << k;
   }
 }
 

@@ -86,6 +86,7 @@ TEST(Plan, TargetOutsideWorkspaceIsInfeasibleWithoutOptimiser) {
   EXPECT_STREQ(toString(r.status), "infeasible_target");
   EXPECT_FALSE(r.optimization.has_value());
   EXPECT_FALSE(r.validation.has_value());
+  EXPECT_FALSE(r.resolved_rate.has_value());
 }
 
 TEST(Plan, ImpactObjectiveLowersImpulseFiveLinkOdd) {
@@ -106,4 +107,41 @@ TEST(Plan, ValidationWithTorqueDriveCaptures) {
   o.validation.simulator.drive = Drive::Torque;
   const PlanResult r = plan(p, o);
   expectPlanned(p, r);
+}
+
+// An obstacle on the straight line: resolved-rate control (Eq. 43) flies end A through it, the plan
+// goes around it and is collision-free along the true motion.
+TEST(Plan, BlockedFourLinkGoesAroundWhereResolvedRateCollides) {
+  const DockingProblem p = load("blocked_four_link");
+  ASSERT_EQ(p.obstacles.size(), 1u);
+  const PlanResult r = plan(p, options(PlanningSpec::Objective::Time));
+  expectPlanned(p, r);
+  ASSERT_TRUE(r.resolved_rate.has_value());
+  const ResolvedRateComparison& c = *r.resolved_rate;
+  EXPECT_LT(c.min_clearance, -0.02);  // a capsule of radius 0.02 m crosses a circle of radius 0.025 m
+  ASSERT_TRUE(c.first_unsafe_time.has_value());
+  EXPECT_GT(*c.first_unsafe_time, 0.0);
+  EXPECT_EQ(c.t.size(), c.end_a.size());
+  // The same start: the comparison's first end A point is the plan's.
+  EXPECT_LT((c.end_a.front() - r.validation->end_a.front()).norm(), 1e-12);
+  // The obstacle-free bound still bounds the detour.
+  ASSERT_TRUE(r.lower_bound.has_value());
+  EXPECT_GT(r.optimization->duration, *r.lower_bound * 1.05);
+}
+
+// Torque limits end to end: half the peak torque of the unconstrained plan, planned with the default
+// headroom and validated on the torque drive whose servos saturate at the full limit.
+TEST(Plan, TorqueLimitedPlanValidatesOnTheTorqueDrive) {
+  DockingProblem p = load("matunaga_four_link");
+  const PlanResult free = plan(p, options(PlanningSpec::Objective::Time));
+  ASSERT_EQ(free.status, PlanStatus::Planned) << free.message;
+  const double limit = 0.5 * free.optimization->peak_torque;
+  p.joints.max_torque = limit;
+  PlanOptions o = options(PlanningSpec::Objective::Time);
+  o.validation.simulator.drive = Drive::Torque;
+  o.validation.simulator.servo.max_torque = limit;
+  const PlanResult r = plan(p, o);
+  expectPlanned(p, r);
+  EXPECT_LE(r.optimization->peak_torque, 1.02 * (1.0 - o.collocation.torque_headroom) * limit);
+  EXPECT_GT(r.optimization->duration, 1.01 * free.optimization->duration);
 }

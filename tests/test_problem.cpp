@@ -270,7 +270,8 @@ INSTANTIATE_TEST_SUITE_P(Files, ShippedProblem,
                                            ShippedCase{"five_link_odd.yaml", 5},
                                            ShippedCase{"homogeneous_12_link.yaml", 12},
                                            ShippedCase{"chain_41_link.yaml", 41},
-                                           ShippedCase{"obstacles_12_link.yaml", 12}),
+                                           ShippedCase{"obstacles_12_link.yaml", 12},
+                                           ShippedCase{"blocked_four_link.yaml", 4}),
                          [](const auto& info) {
                            std::string s = info.param.file;
                            return s.substr(0, s.find('.'));
