@@ -3,10 +3,12 @@
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
+#include "planner/trajectory.hpp"
 
 #include <ompl/base/Planner.h>
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/SpaceInformation.h>
+#include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/goals/GoalStates.h>
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/samplers/InformedStateSampler.h>
@@ -16,7 +18,6 @@
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/geometric/planners/prm/PRM.h>
-#include <ompl/geometric/planners/prm/PRMstar.h>
 #include <ompl/geometric/planners/rrt/RRT.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
@@ -127,6 +128,73 @@ class Seeded : public P {
   void seedLocal(std::uint32_t s) { this->rng_.setLocalSeed(s); }
 };
 
+/// PRM / PRM* with a single-threaded, count-based solve() (file comment, "Reproducibility"). The
+/// start/goal handling and the solution check mirror OMPL 1.5's PRM::solve() and checkForSolution();
+/// the roadmap primitives (growRoadmap, expandRoadmap, addMilestone, maybeConstructSolution) are PRM's.
+class SerialPRM : public og::PRM {
+ public:
+  SerialPRM(const ob::SpaceInformationPtr& si, bool star, std::uint32_t seed) : og::PRM(si, star) {
+    if (star) {  // as og::PRMstar's constructor
+      setName("PRMstar");
+      params_.remove("max_nearest_neighbors");
+    }
+    rng_.setLocalSeed(seed);
+  }
+
+  ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override {
+    checkValidity();
+    auto* goal = dynamic_cast<ob::GoalSampleableRegion*>(pdef_->getGoal().get());
+    if (goal == nullptr) return ob::PlannerStatus::UNRECOGNIZED_GOAL_TYPE;
+    while (const ob::State* st = pis_.nextStart()) startM_.push_back(addMilestone(si_->cloneState(st)));
+    if (startM_.empty()) return ob::PlannerStatus::INVALID_START;
+    if (!goal->couldSample()) return ob::PlannerStatus::INVALID_GOAL;
+    if (goal->maxSampleCount() > goalM_.size() || goalM_.empty()) {
+      const ob::State* st = goalM_.empty() ? pis_.nextGoal(ptc) : pis_.nextGoal();
+      if (st != nullptr) goalM_.push_back(addMilestone(si_->cloneState(st)));
+      if (goalM_.empty()) return ob::PlannerStatus::INVALID_GOAL;
+    }
+    if (!sampler_) sampler_ = si_->allocValidStateSampler();
+    if (!simpleSampler_) simpleSampler_ = si_->allocStateSampler();
+    std::vector<ob::State*> work(kBounceSteps);
+    si_->allocStates(work);
+
+    // One round: the outer condition at every call (a time limit interrupts a round; an iteration
+    // limit counts these calls), and a call budget: the same sequence of calls for the same seed.
+    unsigned long calls = 0, budget = 0;
+    const ob::PlannerTerminationCondition round([&] { return ptc() || ++calls > budget; });
+    addedNewSolution_ = false;
+    bestCost_ = opt_->infiniteCost();
+    ob::PathPtr solution;
+    for (;;) {
+      // PRM::checkForSolution(): goal states not yet in the roadmap (all at once here), then the best
+      // start-goal path; true when it meets the objective's cost threshold.
+      while (goal->maxSampleCount() > goalM_.size()) {
+        const ob::State* st = pis_.nextGoal();
+        if (st == nullptr) break;
+        goalM_.push_back(addMilestone(si_->cloneState(st)));
+      }
+      addedNewSolution_ = maybeConstructSolution(startM_, goalM_, solution);
+      if (addedNewSolution_ || ptc()) break;
+      calls = 0;
+      budget = 2 * kPrmRoundCalls;
+      growRoadmap(round, work[0]);
+      calls = 0;
+      budget = kPrmRoundCalls;
+      expandRoadmap(round, work);
+    }
+    si_->freeStates(work);
+    if (!solution) return ob::PlannerStatus::TIMEOUT;  // no approximate solutions (planJointPath: NoPath)
+    ob::PlannerSolution psol(solution);
+    psol.setPlannerName(getName());
+    psol.setOptimized(opt_, bestCost_, addedNewSolution_);
+    pdef_->addSolutionPath(psol);
+    return ob::PlannerStatus::EXACT_SOLUTION;
+  }
+
+ private:
+  static constexpr std::size_t kBounceSteps = 5;  ///< magic::MAX_RANDOM_BOUNCE_STEPS of PRM.cpp
+};
+
 class SeededSimplifier : public og::PathSimplifier {
  public:
   SeededSimplifier(const ob::SpaceInformationPtr& si, const ob::GoalPtr& goal, const ob::OptimizationObjectivePtr& obj,
@@ -228,16 +296,8 @@ ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPt
     return p;
   }
   if (name == "BITstar") return std::make_shared<og::BITstar>(si);
-  if (name == "PRM") {
-    auto p = std::make_shared<Seeded<og::PRM>>(si);
-    p->seedLocal(seeds.next());
-    return p;
-  }
-  if (name == "PRMstar") {
-    auto p = std::make_shared<Seeded<og::PRMstar>>(si);
-    p->seedLocal(seeds.next());
-    return p;
-  }
+  if (name == "PRM") return std::make_shared<SerialPRM>(si, false, seeds.next());
+  if (name == "PRMstar") return std::make_shared<SerialPRM>(si, true, seeds.next());
   throwUnknownPlanner(name);
 }
 
@@ -252,6 +312,24 @@ std::string formatVec(const VecX& v) {
 
 double elapsed(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// T(goals) of the file comment ("Moving target"): rest-to-rest time of the slowest joint to the
+/// quickest goal configuration [s].
+double arrivalTime(const JointSpec& joints, const VecX& q_start, const std::vector<VecX>& goals) {
+  double best = kInf;
+  for (const VecX& g : goals) {
+    const double D = (g - q_start).cwiseAbs().maxCoeff();
+    best = std::min(best, minimumJointTime(D, joints.max_rate, joints.max_accel, 0.0));
+  }
+  return best;
+}
+
+std::string formatPoint(const Vec2& p) {
+  std::ostringstream os;
+  os.precision(4);
+  os << "(" << p.x() << ", " << p.y() << ")";
+  return os.str();
 }
 
 }  // namespace
@@ -406,9 +484,13 @@ const char* toString(SamplingResult::Status status) {
 
 std::vector<VecX> goalConfigurations(const DockingProblem& problem, const StructureChecker& checker,
                                      const VecX& q_start, std::size_t max_states) {
+  return goalConfigurationsAt(problem, checker, q_start, problem.target.position, max_states);
+}
+
+std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const StructureChecker& checker,
+                                       const VecX& q_start, const Vec2& target, std::size_t max_states) {
   const SymmetricModel& model = checker.collision().model;
   checkSize("goalConfigurations: q_start", q_start.size(), model.N);
-  const Vec2 target = problem.target.position;
   if (!insideWorkspace(model, target)) return {};
   IkOptions base;
   base.lower = checker.lower();
@@ -460,6 +542,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   auto checker = std::make_shared<StructureChecker>(problem, options.singular_margin);
   const SymmetricModel& model = checker->collision().model;
   const Vec2 target = problem.target.position;
+  result.goal_position = target;
   auto finish = [&](SamplingResult::Status st, std::string msg) {
     result.status = st;
     result.message = std::move(msg);
@@ -476,14 +559,66 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
     return finish(SamplingResult::Status::InvalidStart, "start " + formatVec(q_start) + " rad is invalid: " +
                                                             checker->whyInvalid(q_start));
   }
-  const std::vector<VecX> goals = goalConfigurations(problem, *checker, q_start, options.max_goal_states);
-  result.goal_states = goals.size();
+  std::vector<VecX> goals = goalConfigurations(problem, *checker, q_start, options.max_goal_states);
   if (goals.empty()) {
     return finish(SamplingResult::Status::InfeasibleTarget,
                   "no valid goal configuration: no inverse-kinematics solution of the target within the joint "
                   "limits (and docking-axis tolerance) is collision-free with the required clearance and away "
                   "from singular postures");
   }
+  // Moving target: the goal region at the predicted position p(t_arr) (file comment). The t = 0 goals
+  // above are the first iterate; a static target keeps them as they are.
+  std::string moving_note;
+  const Vec2 velocity = problem.target.velocity;
+  if (velocity.x() != 0.0 || velocity.y() != 0.0) {
+    double best_residual = kInf, t = 0.0;
+    std::vector<VecX> at_t = goals;
+    std::string stop;
+    int evaluations = 1;
+    bool converged = false;
+    for (;;) {
+      const double t_next = arrivalTime(problem.joints, q_start, at_t);
+      const double residual = std::abs(t_next - t);
+      if (residual < best_residual) {  // the most self-consistent valid iterate so far
+        best_residual = residual;
+        result.goal_time = t;
+        result.goal_position = target + velocity * t;
+        goals = at_t;
+      }
+      if (residual <= kArrivalTimeTolerance) {
+        converged = true;
+        break;
+      }
+      if (evaluations >= kMaxArrivalIterations) break;
+      t = t_next;
+      const Vec2 p = target + velocity * t;
+      std::ostringstream os;
+      os << "the predicted position " << formatPoint(p) << " m at t = " << t << " s ";
+      if (!insideWorkspace(model, p)) {
+        stop = os.str() + "is outside the symmetric workspace";
+        break;
+      }
+      at_t = goalConfigurationsAt(problem, *checker, q_start, p, options.max_goal_states);
+      ++evaluations;
+      if (at_t.empty()) {
+        stop = os.str() + "has no valid goal configuration";
+        break;
+      }
+    }
+    std::ostringstream os;
+    os << "moving target planned at " << formatPoint(result.goal_position) << " m, its position at t = "
+       << result.goal_time << " s (estimated arrival";
+    if (converged) {
+      os << ", converged after " << evaluations << " goal regions)";
+    } else if (!stop.empty()) {
+      os << " not converged: " << stop << "; best valid estimate, |T - t| = " << best_residual << " s)";
+    } else {
+      os << " not converged after " << evaluations << " goal regions; best estimate, |T - t| = " << best_residual
+         << " s)";
+    }
+    moving_note = os.str();
+  }
+  result.goal_states = goals.size();
 
   const QuietOmpl quiet(options.quiet);
   SeedSequence seeds(options.seed);
@@ -542,6 +677,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
     if (options.max_iterations > 0) os << " / " << options.max_iterations << " iterations";
     os << " (OMPL status: " << status.asString()
        << "; " << goals.size() << " goal configurations)";
+    if (!moving_note.empty()) os << "; " << moving_note;
     return finish(SamplingResult::Status::NoPath, os.str());
   }
 
@@ -569,6 +705,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   std::ostringstream os;
   os << result.planner << ": " << result.path.size() << " waypoints, joint path length " << result.path_length
      << " rad, " << goals.size() << " goal configurations, planner " << result.planning_time << " s";
+  if (!moving_note.empty()) os << "; " << moving_note;
   return finish(SamplingResult::Status::Solved, os.str());
 }
 

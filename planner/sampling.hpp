@@ -29,7 +29,23 @@
 // plus solutions with end_angle = axis + {0, +-0.5, +-0.9} * tolerance), filtered by validity, as an
 // ompl::base::GoalStates. A target outside the symmetric workspace (insideWorkspace) is rejected
 // before any inverse kinematics or sampling; no valid goal configuration -> InfeasibleTarget as well.
-// A moving target (target.velocity) is planned for at its t = 0 position: timing is the optimiser's.
+//
+// Moving target (target.velocity != 0). Its position in that frame is p(t) = target.position +
+// target.velocity * t, so the goal region is built at p(t_arr), the predicted position at an estimated
+// arrival time t_arr. t_arr is the fixed point of t -> T(goals at p(t)), where T(goals) = min over the
+// goal configurations g of minimumJointTime(max_j |g_j - q_start,j|, max_rate, max_accel, 0): each
+// joint a double integrator with the problem's box limits, rest to rest (docking closes at a few cm/s,
+// so the terminal joint rates are small), along the straight joint line, the slowest joint deciding
+// (the same limits for every joint: the largest displacement is the slowest). It bounds from below
+// the duration of any motion to those goals that starts and ends at rest, so the detour of the
+// planned path is not in it; the optimiser still owns the timing (when it arrives later, its docking
+// pose differs from p(t_arr) by velocity * delay, a small correction of a nearby goal region). The
+// iteration starts at t = 0 and stops when |T - t| <= kArrivalTimeTolerance, after
+// kMaxArrivalIterations, or when p(t) leaves the workspace (insideWorkspace) or has no valid goal
+// configuration; then the iterate with the smallest |T - t| is used and the message says so. The
+// time and position planned for are SamplingResult::goal_time / goal_position (0 and target.position
+// for a static target, whose handling is unchanged). The workspace and goal checks that make a target
+// infeasible are those of the t = 0 position.
 //
 // Planners (SamplingOptions::planner): "RRTConnect" (default), "RRT", "RRTstar", "BITstar", "PRM",
 // "PRMstar". All use path length in joint space (Euclidean, rad) as the objective. The asymptotically
@@ -47,9 +63,18 @@
 // seeded state sampler (no informed measure), so BIT* is seeded as well. Same options + same problem
 // -> the identical path, in the same process or another, PROVIDED the planner stops by its own
 // criterion (first solution for RRTConnect/RRT; the cost threshold for the optimal ones) or by
-// options.max_iterations rather than by the wall clock, and single-threaded. Exception: OMPL's PRM
-// checks for a solution in a second thread, so the size of its roadmap at termination (and with it
-// the path) may vary; PRM/PRMstar are reproducible only in their roadmap sampling sequence.
+// options.max_iterations rather than by the wall clock, and single-threaded. OMPL's own PRM::solve()
+// is not: it grows the roadmap while a second thread looks for a solution every millisecond, so the
+// roadmap at termination (and the path) depend on thread timing. "PRM" and "PRMstar" therefore run
+// a subclass of og::PRM (PRM(si, true) for the star strategy, named "PRMstar" as OMPL's) whose
+// solve() is single-threaded: it alternates rounds of roadmap construction whose length is a count of
+// termination-condition calls, not time (growRoadmap for 2 kPrmRoundCalls calls, then expandRoadmap
+// for kPrmRoundCalls: PRM's 2:1 grow/expand ratio), with the check PRM's solution thread makes (goal
+// states not yet in the roadmap, then maybeConstructSolution: a start-goal path of the same component
+// by A*). It stops at the first check whose path meets the cost threshold (as OMPL's PRM does), else
+// keeps the best path and continues until the outer termination condition, which is evaluated at
+// every call inside a round as well (so options.max_iterations counts roughly roadmap iterations, as
+// for the other planners, and a time limit interrupts a round). No approximate solutions.
 // setGlobalSeed() seeds OMPL's global generator once (see its comment) for the other OMPL objects a
 // program may create.
 #pragma once
@@ -67,6 +92,12 @@ namespace symdock {
 
 /// Shortest motion piece [m of Lambda] the certifier bisects to before rejecting the motion.
 inline constexpr double kMinCertifiedStep = 1e-9;
+/// Termination-condition calls of one expandRoadmap() round of the serial PRM (growRoadmap: twice).
+inline constexpr unsigned kPrmRoundCalls = 32;
+/// Moving target: the arrival-time fixed point stops when estimate and time differ by at most this [s] ...
+inline constexpr double kArrivalTimeTolerance = 1e-3;
+/// ... or after this many goal-region evaluations.
+inline constexpr int kMaxArrivalIterations = 12;
 
 /// Validity of configurations and certified straight motions (see the file comment). Holds a
 /// CollisionData: one checker per thread. No allocation in isValid(), certifiedRadius(), checkMotion().
@@ -134,6 +165,11 @@ struct SamplingResult {
   std::string planner;       ///< the planner's name as OMPL reports it (BITstar: "kBITstar")
   VecX goal;                 ///< the goal configuration reached (Solved), size N
   std::size_t goal_states = 0;  ///< number of valid goal configurations
+  /// Time [s] at which the goal region's target position is predicted (file comment, "Moving target"):
+  /// the estimated arrival time; 0 for a static target (and before the goal region is built).
+  double goal_time = 0.0;
+  /// The target position the goal region is built at [m]: target.position + target.velocity * goal_time.
+  Vec2 goal_position = Vec2::Zero();
 };
 
 const char* toString(SamplingResult::Status status);
@@ -142,6 +178,10 @@ const char* toString(SamplingResult::Status status);
 /// by their distance to q_start. Empty when the target is outside the workspace or none is valid.
 std::vector<VecX> goalConfigurations(const DockingProblem& problem, const StructureChecker& checker,
                                      const VecX& q_start, std::size_t max_states = 32);
+/// The same for end A at `target` instead of problem.target.position (e.g. a moving target's predicted
+/// position); the docking axis and its tolerance are still the problem's.
+std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const StructureChecker& checker,
+                                       const VecX& q_start, const Vec2& target, std::size_t max_states = 32);
 
 /// Plans a certified collision-free joint path from q_start (size N) to the problem's target.
 /// Caller mistakes (size of q_start, unknown planner name, non-positive time_limit) throw

@@ -5,12 +5,14 @@
 #include "kinematics/chain.hpp"
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/symmetric_model.hpp"
+#include "planner/trajectory.hpp"
 #include "problems/problem.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <numbers>
 #include <random>
@@ -93,6 +95,18 @@ DockingProblem blockedStraightLine() {
   }
   ADD_FAILURE() << "no blocking disc found";
   return shipped;
+}
+
+/// FNV-1a over the bytes of every waypoint: printed, so that runs in separate processes can be compared.
+std::uint64_t pathHash(const std::vector<VecX>& path) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const VecX& q : path) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(q.data());
+    for (std::size_t i = 0; i < sizeof(double) * static_cast<std::size_t>(q.size()); ++i) {
+      h = (h ^ bytes[i]) * 0x100000001b3ULL;
+    }
+  }
+  return h;
 }
 
 double pathDistance(const std::vector<VecX>& a, const std::vector<VecX>& b) {
@@ -328,10 +342,47 @@ TEST_P(SameSeed, GivesTheIdenticalPathInOneProcess) {
   ASSERT_EQ(a.path.size(), b.path.size());
   for (std::size_t k = 0; k < a.path.size(); ++k) EXPECT_EQ(a.path[k], b.path[k]) << "waypoint " << k;
   std::cout << "[ timing   ] " << o.planner << " 2000 iterations: solve " << a.planning_time << " s / "
-            << b.planning_time << " s, length " << a.path_length << " rad\n";
+            << b.planning_time << " s, length " << a.path_length << " rad, " << a.path.size()
+            << " waypoints, path hash " << std::hex << pathHash(a.path) << std::dec << "\n";
 }
 
-INSTANTIATE_TEST_SUITE_P(Planners, SameSeed, ::testing::Values("RRTConnect", "RRTstar", "BITstar"));
+// PRM and PRMstar: OMPL's PRM::solve() checks for a solution in a second thread; SerialPRM does not.
+INSTANTIATE_TEST_SUITE_P(Planners, SameSeed, ::testing::Values("RRTConnect", "RRTstar", "BITstar", "PRM", "PRMstar"));
+
+TEST(Sampling, SerialPrmStopsAtTheCostThresholdReproducibly) {
+  // Without an iteration limit: PRM / PRM* must stop by their own criterion (a path within the cost
+  // threshold), long before the generous time limit, with the same path each time; another seed gives
+  // a valid path too.
+  const DockingProblem p = blockedStraightLine();
+  const VecX q0 = startOf(p);
+  const StructureChecker checker(p, 1e-3);
+  for (const char* planner : {"PRM", "PRMstar"}) {
+    SamplingOptions o;
+    o.planner = planner;
+    o.seed = 9;
+    o.time_limit = 60.0;
+    o.cost_threshold_factor = 3.5;  // reachable here (1.5 is not: see SameSeed)
+    const SamplingResult a = planJointPath(p, q0, o);
+    const SamplingResult b = planJointPath(p, q0, o);
+    ASSERT_EQ(a.status, SamplingResult::Status::Solved) << planner << ": " << a.message;
+    ASSERT_EQ(b.status, SamplingResult::Status::Solved) << planner << ": " << b.message;
+    EXPECT_EQ(a.planner, planner);
+    EXPECT_LT(a.planning_time, 10.0) << planner;
+    ASSERT_EQ(a.path.size(), b.path.size()) << planner;
+    for (std::size_t k = 0; k < a.path.size(); ++k) EXPECT_EQ(a.path[k], b.path[k]) << planner << " waypoint " << k;
+    expectAtGoal(p, a);
+    expectPathValid(checker, a.path);
+    o.seed = 10;
+    const SamplingResult c = planJointPath(p, q0, o);
+    ASSERT_EQ(c.status, SamplingResult::Status::Solved) << planner << ": " << c.message;
+    expectAtGoal(p, c);
+    expectPathValid(checker, c.path);
+    std::cout << "[ timing   ] obstacles_12_link + blocking disc " << planner << " to the cost threshold: solve "
+              << a.planning_time << " s / " << b.planning_time << " s, length " << a.path_length << " rad, path hash "
+              << std::hex << pathHash(a.path) << std::dec << "; seed 10: solve " << c.planning_time << " s, length "
+              << c.path_length << " rad\n";
+  }
+}
 
 TEST(Sampling, DifferentSeedsExploreDifferently) {
   const DockingProblem p = blockedStraightLine();
@@ -444,3 +495,50 @@ TEST(Sampling, GoalWalledOffBySingularWallGivesNoPath) {
   EXPECT_EQ(r.status, SamplingResult::Status::NoPath) << r.message;
 }
 
+
+TEST(Sampling, StaticTargetIsPlannedAtItsPosition) {
+  const DockingProblem p = load("matunaga_four_link.yaml");
+  const SamplingResult r = planJointPath(p, startOf(p), SamplingOptions{});
+  ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
+  EXPECT_EQ(r.goal_time, 0.0);
+  EXPECT_EQ(r.goal_position, p.target.position);
+  EXPECT_EQ(r.message.find("moving target"), std::string::npos);
+}
+
+TEST(Sampling, MovingTargetIsPlannedAtItsPredictedArrivalPosition) {
+  DockingProblem p = load("matunaga_four_link.yaml");
+  p.target.velocity = Vec2(-0.01, 0.004);  // inwards: p(t) stays in the workspace
+  const VecX q0 = startOf(p);
+  const SymmetricModel model = makeSymmetricModel(p.chain);
+  const SamplingResult r = planJointPath(p, q0, SamplingOptions{});
+  ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
+  EXPECT_GT(r.goal_time, 0.0);
+  const Vec2 predicted = p.target.position + p.target.velocity * r.goal_time;
+  EXPECT_LT((r.goal_position - predicted).norm(), 1e-15);
+  EXPECT_LT((endA(model, r.path.back()) - predicted).norm(), 1e-8);
+  EXPECT_NE(r.message.find("converged"), std::string::npos) << r.message;
+  // goal_time is the fixed point: the rest-to-rest time to the goal region at goal_position.
+  const StructureChecker checker(p, 1e-3);
+  const std::vector<VecX> goals = goalConfigurationsAt(p, checker, q0, r.goal_position);
+  ASSERT_FALSE(goals.empty());
+  double T = 1e300;
+  for (const VecX& g : goals) {
+    T = std::min(T, minimumJointTime((g - q0).cwiseAbs().maxCoeff(), p.joints.max_rate, p.joints.max_accel, 0.0));
+  }
+  EXPECT_NEAR(T, r.goal_time, kArrivalTimeTolerance);
+  expectPathValid(checker, r.path);
+  std::cout << "[ timing   ] moving target: " << r.message << "\n";
+}
+
+TEST(Sampling, MovingTargetLeavingTheWorkspaceFallsBackToTheBestValidEstimate) {
+  DockingProblem p = load("matunaga_four_link.yaml");
+  p.target.velocity = Vec2(0.05, 0.0);  // outwards, 0.05 m from the reach: gone within ~1 s
+  const SymmetricModel model = makeSymmetricModel(p.chain);
+  const SamplingResult r = planJointPath(p, startOf(p), SamplingOptions{});
+  ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
+  EXPECT_NE(r.message.find("outside the symmetric workspace"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("best valid estimate"), std::string::npos) << r.message;
+  EXPECT_EQ(r.goal_time, 0.0);  // the only valid iterate
+  EXPECT_EQ(r.goal_position, p.target.position);
+  EXPECT_LT((endA(model, r.path.back()) - p.target.position).norm(), 1e-8);
+}
