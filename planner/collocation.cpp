@@ -719,6 +719,7 @@ void CollocationProblem::fillResult(const double* x, OptimizationResult& result)
     result.peak_torque = peakTorque(result.trajectory, options_.clearance_check_samples);
     if (result.min_clearance < 0.0) {  // penetration between samples or by an unselected pair
       result.status = OptimizationStatus::Failed;
+      result.collision_between_samples = true;
       append("collision at fine resolution (clearance " + std::to_string(result.min_clearance) + " m)");
     } else if (row_torque_ >= 0 && result.peak_torque > torqueBound() * (1.0 + options_.torque_tolerance)) {
       result.status = OptimizationStatus::Failed;

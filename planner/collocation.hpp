@@ -172,6 +172,9 @@ struct OptimizationResult {
   /// Largest |tau_j| over all n - 1 joints of the symmetric chain's true dynamics along the returned
   /// trajectory, clearance_check_samples per interval [N m] (0 without a trajectory).
   double peak_torque = 0.0;
+  /// The fine-resolution check found a collision (status downgraded to Failed): between samples, or
+  /// by a pair that pair_activation_distance left out (a re-solve with every pair can fix the latter).
+  bool collision_between_samples = false;
 };
 
 /// Structure inertia about the CoM with joints locked, I_c = sum_i (I_i + m_i |r_i|^2) over ALL

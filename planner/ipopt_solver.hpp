@@ -42,7 +42,11 @@ struct IpoptOptions {
   double max_cpu_time = 30.0;       ///< Ipopt "max_cpu_time" [s] (a Numeric option)
   double constr_viol_tol = 1e-7;    ///< Ipopt "constr_viol_tol" (unscaled)
   int print_level = 0;              ///< Ipopt "print_level" (0: silent; "sb" = yes always)
-  int lbfgs_history = 6;            ///< Ipopt "limited_memory_max_history"
+  /// Ipopt "limited_memory_max_history". Measured (plan(), pairs within 0.25 m): 6 (Ipopt's default)
+  /// leaves homogeneous_12_link --objective impact at the 1000-iteration limit; 12 converges in 327
+  /// iterations, 20 in 262 but slower per iteration (5.9 s vs 6.7 s); the other shipped problems
+  /// are within +-15 % of each other for 6, 12 and 20.
+  int lbfgs_history = 12;
   std::string mu_strategy = "adaptive";  ///< Ipopt "mu_strategy"
   bool derivative_test = false;     ///< Ipopt "derivative_test" = first-order (debugging)
   double derivative_test_tol = 1e-4;

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
+#include <limits>
 
 namespace symdock {
 
@@ -101,6 +102,18 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     std::optional<IpoptSolver> own;
     IpoptSolver& solver = options.solver ? *options.solver : own.emplace(options.ipopt);
     OptimizationResult opt = solver.solve(nlp);
+    if (opt.collision_between_samples && std::isfinite(options.collocation.pair_activation_distance)) {
+      report(2, strf("optimization: collision at fine resolution with the pairs selected within %g m; re-solving "
+                     "with every pair", options.collocation.pair_activation_distance));
+      CollocationOptions all = options.collocation;
+      all.pair_activation_distance = std::numeric_limits<double>::infinity();
+      CollocationProblem nlp_all(problem, all, profile.sample(all.nodes, all.min_duration));
+      const double first_time = opt.time;
+      const int first_iterations = opt.iterations;
+      opt = solver.solve(nlp_all);
+      opt.time += first_time;
+      opt.iterations += first_iterations;
+    }
     if (options.objective == PlanningSpec::Objective::Time) {
       r.lower_bound_scope = nlp.lowerBoundScope();
       if (nlp.lowerBoundScope().find("(certified for this NLP)") != std::string::npos && std::isfinite(opt.lower_bound)) {

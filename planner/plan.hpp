@@ -16,8 +16,8 @@
 // InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
 // comparison (validation.hpp compareResolvedRate); it never changes the status.
 // Stages that did not run are std::nullopt. Determinism: with a sampler that stops by its own
-// criterion (RRTConnect, RRT; sampling.hpp), the same options give the identical plan (Ipopt and the
-// simulation are deterministic).
+// criterion (sampling.hpp: the first solution, or the cost threshold) or by max_iterations, the same
+// options give the identical plan (Ipopt and the simulation are deterministic).
 #pragma once
 
 #include "planner/collocation.hpp"
@@ -39,7 +39,15 @@ const char* toString(PlanStatus s);
 struct PlanOptions {
   PlanningSpec::Objective objective = PlanningSpec::Objective::Time;
   SamplingOptions sampling;        ///< planner name, seed, ...
-  CollocationOptions collocation;  ///< nodes, scheme, ...
+  /// nodes, scheme, ...; pair_activation_distance 0.25 m by default here (the clearance rows of the
+  /// pairs that come within 0.25 m along the warm start; measured: obstacles_12_link impact 13.3 s
+  /// with every pair, 1.3 s with these). A result that collides at fine resolution with that
+  /// selection is re-solved once with every pair.
+  CollocationOptions collocation = [] {
+    CollocationOptions c;
+    c.pair_activation_distance = 0.25;
+    return c;
+  }();
   IpoptOptions ipopt;              ///< used when `solver` is null
   /// An Ipopt application to reuse across plans (its own options apply); null: one per plan().
   IpoptSolver* solver = nullptr;

@@ -8,7 +8,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 using namespace symdock;
 
@@ -144,4 +146,23 @@ TEST(Plan, TorqueLimitedPlanValidatesOnTheTorqueDrive) {
   expectPlanned(p, r);
   EXPECT_LE(r.optimization->peak_torque, 1.02 * (1.0 - o.collocation.torque_headroom) * limit);
   EXPECT_GT(r.optimization->duration, 1.01 * free.optimization->duration);
+}
+
+// The pair selection of the clearance rows (pair_activation_distance) is a heuristic: with no pair
+// selected the optimiser cuts through the obstacle of blocked_four_link, the fine-resolution check
+// catches it, and plan() re-solves once with every pair.
+TEST(Plan, CollisionByAnUnselectedPairIsReSolvedWithEveryPair) {
+  const DockingProblem p = load("blocked_four_link");
+  PlanOptions o = options(PlanningSpec::Objective::Time);
+  o.collocation.pair_activation_distance = 1e-9;  // the warm start keeps more than this: no rows
+  std::vector<std::string> lines;
+  o.on_stage = [&lines](int, const std::string& line) { lines.push_back(line); };
+  const PlanResult r = plan(p, o);
+  expectPlanned(p, r);
+  EXPECT_FALSE(r.optimization->collision_between_samples);
+  EXPECT_GE(r.optimization->min_clearance, p.planning.clearance - 1e-3);
+  const bool resolved = std::any_of(lines.begin(), lines.end(), [](const std::string& l) {
+    return l.find("re-solving with every pair") != std::string::npos;
+  });
+  EXPECT_TRUE(resolved);
 }
