@@ -1,6 +1,10 @@
-// Scenario benchmarks of the three-stage planner (SPEC §7): wall time end to end on one core, with
-// the plan's quality as counters: planned (1/0), T [s], the certified lower bound and the gap to it
-// (time objective), Ipopt iterations, the validated final error [m] and contact impulse [N s].
+// Scenario benchmarks of the three-stage planner (SPEC §7): wall time end to end on one core (the
+// resolved-rate comparison is not timed), with the plan's quality as counters: planned (1/0), T [s],
+// the certified lower bound and the gap to it (time objective), Ipopt iterations, the validated
+// final error [m], contact impulse [N s] and peak joint torque [N m]; and the scenario comparison
+// against resolved-rate control (Eq. 43) flown on the same true dynamics: rr_captured (1/0),
+// rr_time_s (its capture or stop time) and rr_clearance_m (its certified minimum clearance; < 0:
+// it collides).
 #include "planner/plan.hpp"
 #include "problems/problem.hpp"
 
@@ -12,12 +16,18 @@ using namespace symdock;
 
 namespace {
 
-void runPlan(benchmark::State& state, const std::string& file, PlanningSpec::Objective objective) {
-  const DockingProblem problem = loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + file);
+void runPlan(benchmark::State& state, const std::string& file, PlanningSpec::Objective objective,
+             double torque_fraction = 0.0) {
+  DockingProblem problem = loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + file);
   IpoptSolver solver(IpoptOptions{});  // one application for every iteration, as a service would
   PlanOptions options;
   options.objective = objective;
   options.solver = &solver;
+  options.compare_resolved_rate = false;
+  if (torque_fraction > 0.0) {  // a torque limit at this fraction of the unlimited plan's peak torque
+    const PlanResult free = plan(problem, options);
+    if (free.optimization) problem.joints.max_torque = torque_fraction * free.optimization->peak_torque;
+  }
   PlanResult result;
   for (auto _ : state) {
     result = plan(problem, options);
@@ -34,6 +44,11 @@ void runPlan(benchmark::State& state, const std::string& file, PlanningSpec::Obj
     state.counters["gap_pct"] = 100.0 * (result.optimization->duration / *result.lower_bound - 1.0);
   }
   if (result.validation) state.counters["final_error_m"] = result.validation->final_error;
+  if (result.optimization) state.counters["peak_torque_Nm"] = result.optimization->peak_torque;
+  const ResolvedRateComparison rr = compareResolvedRate(problem, options.validation.simulator);
+  state.counters["rr_captured"] = rr.status == DockingStatus::Captured ? 1.0 : 0.0;
+  state.counters["rr_time_s"] = rr.time;
+  state.counters["rr_clearance_m"] = rr.min_clearance;
 }
 
 void BM_PlanTable1Time(benchmark::State& s) { runPlan(s, "matunaga_four_link.yaml", PlanningSpec::Objective::Time); }
@@ -42,6 +57,11 @@ void BM_PlanFiveLinkTime(benchmark::State& s) { runPlan(s, "five_link_odd.yaml",
 void BM_PlanObstacles12Time(benchmark::State& s) { runPlan(s, "obstacles_12_link.yaml", PlanningSpec::Objective::Time); }
 void BM_PlanObstacles12Impact(benchmark::State& s) { runPlan(s, "obstacles_12_link.yaml", PlanningSpec::Objective::Impact); }
 void BM_PlanHomogeneous12Time(benchmark::State& s) { runPlan(s, "homogeneous_12_link.yaml", PlanningSpec::Objective::Time); }
+void BM_PlanHomogeneous12Impact(benchmark::State& s) { runPlan(s, "homogeneous_12_link.yaml", PlanningSpec::Objective::Impact); }
+void BM_PlanBlockedTime(benchmark::State& s) { runPlan(s, "blocked_four_link.yaml", PlanningSpec::Objective::Time); }
+void BM_PlanTable1HalfTorque(benchmark::State& s) {
+  runPlan(s, "matunaga_four_link.yaml", PlanningSpec::Objective::Time, 0.5);
+}
 
 }  // namespace
 
@@ -51,3 +71,6 @@ BENCHMARK(BM_PlanFiveLinkTime)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PlanObstacles12Time)->Unit(benchmark::kMillisecond)->Iterations(2);
 BENCHMARK(BM_PlanObstacles12Impact)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PlanHomogeneous12Time)->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_PlanHomogeneous12Impact)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanBlockedTime)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanTable1HalfTorque)->Unit(benchmark::kMillisecond)->Iterations(3);
