@@ -2,9 +2,11 @@
 
 #include "kinematics/chain.hpp"
 #include "kinematics/inverse_kinematics.hpp"
+#include "planner/lower_bound.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 
@@ -667,8 +669,22 @@ void CollocationProblem::computeLowerBound(const Trajectory& warm) {
     goals = inverseKinematicsBranches(model_, tg.position, ik);
     lower_bound_scope_ = "every IK branch inside the joint limits (certified for this NLP)";
   } else {
-    goals.push_back(warm.position(warm.duration()));
-    lower_bound_scope_ = "the warm start's goal posture only (not certified over other goal postures)";
+    // N > 2 (or a moving target): the goal set is a manifold; a branch-and-bound proof bounds the
+    // Chebyshev distance to all of it (planner/lower_bound.hpp), every joint with the terminal rate
+    // bound max_rate (0 rest-to-rest).
+    ChebyshevBoundOptions bo;
+    bo.max_seconds = options_.lower_bound_seconds;
+    const TimeLowerBound tb = certifiedTimeLowerBound(model_, q_start_, dockingGoalSet(problem_), problem_.joints.max_rate,
+                                                      problem_.joints.max_accel,
+                                                      options_.terminal_rest ? 0.0 : problem_.joints.max_rate, bo);
+    lower_bound_ = tb.time;
+    char gap[64];
+    std::snprintf(gap, sizeof gap, "distance gap %.2g %%", 100.0 * (1.0 - tb.distance.lower / tb.distance.upper));
+    lower_bound_scope_ = std::string("every goal posture inside the joint limits, by a branch-and-bound proof, ") +
+                         (tb.distance.empty ? "no goal posture" : tb.certified ? gap : "proof budget exhausted") +
+                         " (certified for this NLP)";
+    (void)warm;
+    return;
   }
   if (goals.empty()) {
     lower_bound_ = kInf;

@@ -126,8 +126,11 @@ struct CollocationOptions {
   double min_duration = 1e-2;        ///< lower bound of T [s]
   /// Goal postures for the certified lower bound on T (see timeLowerBound()). Empty: the
   /// terminal posture if set; else for N <= 2 and a static target every IK branch inside the
-  /// joint limits; else the warm start's final posture.
+  /// joint limits; else the whole goal manifold by branch and bound (planner/lower_bound.hpp).
   std::vector<VecX> goal_set;
+  /// Wall-clock budget of the branch-and-bound lower bound (N > 2 or a moving target) [s]: a proof
+  /// that runs out still gives a valid, looser bound (planner/lower_bound.hpp).
+  double lower_bound_seconds = 2.0;
   int clearance_check_samples = 20;  ///< per interval, for OptimizationResult::min_clearance
   bool torque_constraints = true;    ///< torque rows when joints.max_torque is given
   /// The rows bound |tau| by (1 - torque_headroom) max_torque: the rest is left to the tracker's
@@ -254,8 +257,11 @@ class CollocationProblem {
   /// otherwise max_rate. Each joint is an independent double integrator with the same box limits
   /// as the NLP, so any trajectory ending at a posture of the goal set takes at least this long
   /// (continuous-time limits; the discrete rate bound is checked at nodes only, see file comment).
-  /// It bounds the NLP's optimum over the WHOLE terminal set only when the goal set is that set
-  /// (terminal_posture, or every IK branch for N <= 2 with a static target); see lowerBoundScope().
+  /// It bounds the NLP's optimum over the WHOLE terminal set when the goal set is that set
+  /// (terminal_posture, or every IK branch for N <= 2 with a static target). Otherwise (N > 2, or a
+  /// moving target) it is minimumJointTime(d_lo, max_rate, max_accel, V) with d_lo a PROVEN lower
+  /// bound of the Chebyshev distance from q_start to the whole goal manifold (every joint with
+  /// V = max_rate, or 0 with terminal_rest; planner/lower_bound.hpp). See lowerBoundScope().
   double timeLowerBound() const { return lower_bound_; }
   const std::string& lowerBoundScope() const { return lower_bound_scope_; }
 

@@ -389,6 +389,11 @@ TEST(CollocationSolve, ClosedFormRestToRest) {
 // obstacles: impact with a docking axis).
 class ShippedProblem : public ::testing::TestWithParam<const char*> {};
 
+std::string nlpScope(const DockingProblem& p) {
+  const CollocationOptions opt;
+  return CollocationProblem(p, opt, straightWarmStart(p, opt.nodes)).lowerBoundScope();
+}
+
 TEST_P(ShippedProblem, ConvergesToAValidPlan) {
   const DockingProblem p = loadProblem(problemPath(GetParam()));
   IpoptSolver solver;
@@ -401,11 +406,11 @@ TEST_P(ShippedProblem, ConvergesToAValidPlan) {
   expectValidPlan(p, r);
   if (p.planning.objective == PlanningSpec::Objective::Time) {
     EXPECT_NEAR(r.objective, r.duration, 1e-12);
-    // For N = 2 the bound covers every IK branch: it is a true bound on this NLP's optimum (up
-    // to the between-node rate overshoot, at most a h / 16 / v relative).
-    if (makeSymmetricModel(p.chain).N <= 2) {
-      EXPECT_GE(r.duration, r.lower_bound * (1.0 - 2e-3));
-    }
+    // The bound covers the whole goal set (every IK branch for N = 2, the branch-and-bound proof
+    // over the goal manifold for N > 2): a true bound on this NLP's optimum (up to the between-node
+    // rate overshoot, at most a h / 16 / v relative).
+    EXPECT_NE(nlpScope(p).find("(certified for this NLP)"), std::string::npos);
+    EXPECT_GE(r.duration, r.lower_bound * (1.0 - 2e-3));
   }
   EXPECT_GE(r.min_clearance, p.planning.clearance - 2e-3);
 }
