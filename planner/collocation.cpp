@@ -669,17 +669,22 @@ void CollocationProblem::computeLowerBound(const Trajectory& warm) {
     goals = inverseKinematicsBranches(model_, tg.position, ik);
     lower_bound_scope_ = "every IK branch inside the joint limits (certified for this NLP)";
   } else {
-    // N > 2 (or a moving target): the goal set is a manifold; a branch-and-bound proof bounds the
-    // Chebyshev distance to all of it (planner/lower_bound.hpp), every joint with the terminal rate
-    // bound max_rate (0 rest-to-rest).
+    // N > 2 (or a moving target): the goal set is a manifold. A branch-and-bound proof over all of
+    // it (planner/lower_bound.hpp): the Chebyshev distance, raised by the coupling of terminal
+    // posture and rates through the capture window (rest-to-rest: every terminal rate 0).
     ChebyshevBoundOptions bo;
     bo.max_seconds = options_.lower_bound_seconds;
-    const TimeLowerBound tb = certifiedTimeLowerBound(model_, q_start_, dockingGoalSet(problem_), problem_.joints.max_rate,
-                                                      problem_.joints.max_accel,
-                                                      options_.terminal_rest ? 0.0 : problem_.joints.max_rate, bo);
+    const GoalSet goal = dockingGoalSet(problem_);
+    const JointSpec& js = problem_.joints;
+    const TimeLowerBound tb =
+        options_.terminal_rest
+            ? certifiedTimeLowerBound(model_, q_start_, goal, js.max_rate, js.max_accel, 0.0, bo)
+            : certifiedTimeLowerBoundWithContact(model_, q_start_, goal, js.max_rate, js.max_accel,
+                                                 dockingCaptureSet(problem_), bo);
     lower_bound_ = tb.time;
     char gap[64];
-    std::snprintf(gap, sizeof gap, "distance gap %.2g %%", 100.0 * (1.0 - tb.distance.lower / tb.distance.upper));
+    const double rel = tb.contact ? 1.0 - tb.time / tb.upper : 1.0 - tb.distance.lower / tb.distance.upper;
+    std::snprintf(gap, sizeof gap, "%s gap %.2g %%", tb.contact ? "relaxation" : "distance", 100.0 * rel);
     lower_bound_scope_ = std::string("every goal posture inside the joint limits, by a branch-and-bound proof, ") +
                          (tb.distance.empty ? "no goal posture" : tb.certified ? gap : "proof budget exhausted") +
                          " (certified for this NLP)";

@@ -259,9 +259,10 @@ class CollocationProblem {
   /// (continuous-time limits; the discrete rate bound is checked at nodes only, see file comment).
   /// It bounds the NLP's optimum over the WHOLE terminal set when the goal set is that set
   /// (terminal_posture, or every IK branch for N <= 2 with a static target). Otherwise (N > 2, or a
-  /// moving target) it is minimumJointTime(d_lo, max_rate, max_accel, V) with d_lo a PROVEN lower
-  /// bound of the Chebyshev distance from q_start to the whole goal manifold (every joint with
-  /// V = max_rate, or 0 with terminal_rest; planner/lower_bound.hpp). See lowerBoundScope().
+  /// moving target) a branch-and-bound proof over the whole goal manifold (planner/lower_bound.hpp):
+  /// certifiedTimeLowerBoundWithContact (per-joint reachable (displacement, rate) sets coupled by
+  /// J_v(q(T)) qdot(T) - v_T in the capture window), or with terminal_rest the Chebyshev-distance
+  /// bound with terminal rate 0. Budget lower_bound_seconds. See lowerBoundScope().
   double timeLowerBound() const { return lower_bound_; }
   const std::string& lowerBoundScope() const { return lower_bound_scope_; }
 

@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cstdint>
+#include <cstdio>
+#include <memory>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -57,6 +60,30 @@ inline void sinInterval(double a, double b, double& lo, double& hi) {
   hi = std::min(1.0, hi + kTrigInflation);
 }
 
+/// cosInterval() and sinInterval() from the endpoint values cos a, sin a, cos b, sin b.
+inline void trigIntervals(double a, double b, double ca, double sa, double cb, double sb, double& clo, double& chi,
+                          double& slo, double& shi) {
+  if (!(b - a < kTwoPi)) {
+    clo = slo = -1.0;
+    chi = shi = 1.0;
+    return;
+  }
+  clo = std::min(ca, cb);
+  chi = std::max(ca, cb);
+  slo = std::min(sa, sb);
+  shi = std::max(sa, sb);
+  if (std::ceil(a / kTwoPi) * kTwoPi <= b) chi = 1.0;
+  if (kPi + std::ceil((a - kPi) / kTwoPi) * kTwoPi <= b) clo = -1.0;
+  if (kHalfPi + std::ceil((a - kHalfPi) / kTwoPi) * kTwoPi <= b) shi = 1.0;
+  if (-kHalfPi + std::ceil((a + kHalfPi) / kTwoPi) * kTwoPi <= b) slo = -1.0;
+  clo = std::max(-1.0, clo - kTrigInflation);
+  chi = std::min(1.0, chi + kTrigInflation);
+  slo = std::max(-1.0, slo - kTrigInflation);
+  shi = std::min(1.0, shi + kTrigInflation);
+}
+
+inline double norm2(double x, double y) { return std::sqrt(x * x + y * y); }
+
 /// Solves the symmetric positive (semi)definite m x m system (m = 2 or 3) A y = r by a Cholesky
 /// factorisation with a relative diagonal shift; false when it breaks down.
 bool solveSmall(int m, double A[3][3], const double r[3], double y[3]) {
@@ -86,6 +113,97 @@ bool solveSmall(int m, double A[3][3], const double r[3], double y[3]) {
     y[i] = s / L[i][i];
   }
   return true;
+}
+
+/// Smallest v in [-m, m], m = min(V, A t), with x_max(v, t) >= D (closed form, plain rounding);
+/// +inf when D > x_max(m, t). x_max is nondecreasing in v (file comment).
+double rateLowerRoot(double D, double t, double V, double A) {
+  const double At = A * t, m = std::min(V, At);
+  if (D <= doubleIntegratorMaxDisplacement(-m, t, V, A)) return -m;
+  if (D > doubleIntegratorMaxDisplacement(m, t, V, A)) return kInf;
+  const double vb = 2.0 * V - At;  // triangular profiles for v <= vb, trapezoidal above
+  double v;
+  if (At <= V || (vb > -m && D <= doubleIntegratorMaxDisplacement(vb, t, V, A))) {
+    v = At - std::sqrt(std::max(0.0, 2.0 * At * At - 4.0 * A * D));
+  } else {
+    v = V - std::sqrt(std::max(0.0, 2.0 * A * V * t - V * V - 2.0 * A * D));
+  }
+  return std::clamp(v, -m, m);
+}
+
+/// A breakpoint direction of zonotopeSeparation() and its sort key.
+struct BreakDir {
+  double key, x, y;
+};
+
+/// Pseudo-angle of (x, y) in [0, 4), monotone in the polar angle (no trigonometry).
+inline double pseudoAngle(double x, double y) {
+  const double r = std::abs(x) + std::abs(y);
+  if (!(r > 0.0)) return 0.0;
+  if (y >= 0.0) return x >= 0.0 ? y / r : 1.0 - x / r;
+  return x < 0.0 ? 2.0 - y / r : 3.0 + x / r;
+}
+
+/// max over unit w of F(w) = w . y0 - sum_k |w . g_k| (2-D), i.e. the signed distance from the
+/// origin to the zonotope y0 + sum_k [-1, 1] g_k (positive outside), and the maximiser w. Exact
+/// up to rounding: F is linear on each arc between the breakpoints w . g_k = 0 (w = +-perp(g_k)),
+/// so the maximum is at a breakpoint or at the direction of the arc's vertex; every candidate is
+/// evaluated exactly. O(G^2); dirs is scratch (no trigonometry).
+double zonotopeSeparation(const Vec2& y0, const Vec2* g, int G, Vec2& w_best, std::vector<BreakDir>& dirs) {
+  auto F = [&](double wx, double wy) {
+    double f = wx * y0.x() + wy * y0.y();
+    for (int k = 0; k < G; ++k) f -= std::abs(wx * g[k].x() + wy * g[k].y());
+    return f;
+  };
+  double best = -kInf;
+  auto consider = [&](double wx, double wy) {
+    const double f = F(wx, wy);
+    if (f > best) {
+      best = f;
+      w_best = Vec2(wx, wy);
+    }
+  };
+  const double n0 = y0.norm();
+  if (n0 > 0.0) {
+    consider(y0.x() / n0, y0.y() / n0);
+  } else {
+    consider(1.0, 0.0);
+  }
+  dirs.clear();
+  for (int k = 0; k < G; ++k) {
+    const double nk = g[k].norm();
+    if (!(nk > 0.0)) continue;
+    const double dx = -g[k].y() / nk, dy = g[k].x() / nk;
+    dirs.push_back({pseudoAngle(dx, dy), dx, dy});
+    dirs.push_back({pseudoAngle(-dx, -dy), -dx, -dy});
+  }
+  std::sort(dirs.begin(), dirs.end(), [](const BreakDir& a, const BreakDir& b) { return a.key < b.key; });
+  const std::size_t na = dirs.size();
+  for (std::size_t i = 0; i < na; ++i) {
+    const BreakDir& a = dirs[i];
+    const BreakDir& b = dirs[i + 1 < na ? i + 1 : 0];
+    consider(a.x, a.y);
+    // A direction inside the arc from a to b (counter-clockwise).
+    double mx, my;
+    if (a.x * b.y - a.y * b.x > 0.0) {
+      mx = a.x + b.x;
+      my = a.y + b.y;
+    } else {  // an arc of pi or more (or a repeated breakpoint): a rotated by 90 degrees
+      mx = -a.y;
+      my = a.x;
+    }
+    Vec2 yv = y0;
+    for (int k = 0; k < G; ++k) {
+      if (mx * g[k].x() + my * g[k].y() >= 0.0) {
+        yv -= g[k];
+      } else {
+        yv += g[k];
+      }
+    }
+    const double nv = yv.norm();
+    if (nv > 0.0) consider(yv.x() / nv, yv.y() / nv);
+  }
+  return best;
 }
 
 enum class Trial { Excluded, Found, Unresolved, Capped };
@@ -562,6 +680,952 @@ class Solver {
     return false;
   }
 
+  // ---- Contact search (certifiedTimeLowerBoundWithContact, file comment "Terminal rates") ----
+
+  struct ContactSetup {
+    double V = 0.0, A = 0.0;  ///< joint rate and acceleration limits
+    Vec2 vT = Vec2::Zero();   ///< target velocity
+    CaptureSet cap;           ///< v_rel window
+    double t_floor = 0.0;     ///< proven lower bound on T (every box starts from it)
+    double t_cap = kInf;      ///< initial drop threshold (no witness yet)
+    bool moving = false;
+    double t_win_lo = 0.0, t_win_hi = 0.0;  ///< arrival window of the target segment (moving)
+  };
+
+  struct ContactOutcome {
+    double lower = 0.0;  ///< proven: no arrival before it (relaxation)
+    double upper = kInf; ///< best witness time of the relaxation (+inf: none)
+    VecX witness, witness_rates;
+    std::size_t boxes = 0;
+    int witnesses = 0;
+    bool certified = false, capped = false, memory = false, stuck = false, stalled = false;
+  };
+
+  void setContact(const ContactSetup& s) {
+    cs_ = s;
+    const std::size_t n = static_cast<std::size_t>(N_);
+    for (auto* v : {&vlo_, &vhi_, &Jmx_, &Jmy_, &Jrx_, &Jry_, &smid_, &srad_, &cmid_, &crad_, &pvlo_, &pvhi_, &par_lo_, &par_hi_,
+                    &scos_, &ssin_, &Jcx_, &Jcy_, &sP_, &sa_, &su_, &ss_, &sg_, &sb_, &sbeta_, &sE1_, &sE2_, &flo_, &fhi_, &jlo_, &jhi_,
+                    &jDlo_, &jDhi_, &fc_, &fr_, &fslo_, &fshi_, &fclo_, &fchi_, &Dc_, &Dr_, &eca_, &esa_, &ecb_, &esb_}) {
+      v->assign(n, 0.0);
+    }
+    gens_.assign(n + 2, Vec2::Zero());
+    ang_.reserve(2 * n + 8);
+  }
+
+  /// Dual certificate for direction w (file comment): min over J in the enclosure and qd in the
+  /// rate box of w . (J qd), a sum of exact per-joint bilinear minima, exceeds the support of the
+  /// capture set v_T + C in direction w. Outward rounding on every term.
+  bool certificate(const Vec2& w) const {
+    const double ax = std::abs(w.x()), ay = std::abs(w.y());
+    double L = 0.0, mag = 0.0;
+    for (int k = 0; k < N_; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      const double a = w.x() * Jmx_[kk] + w.y() * Jmy_[kk];
+      const double b = ax * Jrx_[kk] + ay * Jry_[kk] + 4.0 * kEps * (ax * std::abs(Jmx_[kk]) + ay * std::abs(Jmy_[kk]));
+      const double p1 = (a - b) * vlo_[kk], p2 = (a - b) * vhi_[kk], p3 = (a + b) * vlo_[kk], p4 = (a + b) * vhi_[kk];
+      L += std::min(std::min(p1, p2), std::min(p3, p4));
+      mag += (std::abs(a) + b) * std::max(std::abs(vlo_[kk]), std::abs(vhi_[kk]));
+    }
+    const CaptureSet& cp = cs_.cap;
+    const Vec2 c = cs_.vT + cp.center;
+    const double sup = w.dot(c) + std::abs(w.dot(cp.g1)) + std::abs(w.dot(cp.g2)) + cp.radius * w.norm() * (1.0 + 8.0 * kEps);
+    const double smag = std::abs(w.x() * c.x()) + std::abs(w.y() * c.y()) + cp.g1.norm() + cp.g2.norm() + cp.radius;
+    const double err = 8.0 * (N_ + 8) * kEps * (mag + smag) + 1e-300;
+    return L - err > sup;
+  }
+
+  /// Is the posture q (exactly) compatible with arrival at time t: some rates in the per-joint
+  /// terminal-rate intervals at its displacements with J_v(q) qd - v_T in the capture set? (Witness
+  /// side: plain floating point.) Uses data_, pvlo_, pvhi_.
+  bool pointFeasible(const VecX& q, double t) {
+    const int N = N_;
+    Vec2 y0 = -(cs_.vT + cs_.cap.center);
+    int G = 0;
+    for (int j = 0; j < N; ++j) {
+      const std::size_t jj = static_cast<std::size_t>(j);
+      const double D = q(j) - q0_(j);
+      if (!doubleIntegratorTerminalRates(D, D, t, cs_.V, cs_.A, pvlo_[jj], pvhi_[jj])) return false;
+      const Vec2 Jk(data_.J_v(0, j), data_.J_v(1, j));
+      y0 += Jk * (0.5 * (pvlo_[jj] + pvhi_[jj]));
+      const double h = 0.5 * (pvhi_[jj] - pvlo_[jj]);
+      if (h > 0.0) gens_[static_cast<std::size_t>(G++)] = Jk * h;
+    }
+    if (cs_.cap.g1.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cs_.cap.g1;
+    if (cs_.cap.g2.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cs_.cap.g2;
+    Vec2 w;
+    return zonotopeSeparation(y0, gens_.data(), G, w, ang_) <= cs_.cap.radius;
+  }
+
+  /// Terminal rates realising pointFeasible(q, t) (the nearest point of the rate zonotope to the
+  /// capture set is not needed: any qd in the box with J qd - v_T in C; here the centred choice
+  /// projected by a few alternating steps). Only for reporting.
+  VecX pointRates(const VecX& q, double t) {
+    computeJacobian(model_, data_, q);
+    VecX qd = VecX::Zero(N_);
+    if (!pointFeasible(q, t)) return qd;
+    for (int j = 0; j < N_; ++j) qd(j) = 0.5 * (pvlo_[static_cast<std::size_t>(j)] + pvhi_[static_cast<std::size_t>(j)]);
+    for (int it = 0; it < 200; ++it) {  // alternating projections: rate box <-> {J qd - v_T in disc around the centre}
+      const Vec2 v = data_.J_v * qd - cs_.vT - cs_.cap.center;
+      const double r = cs_.cap.radius + cs_.cap.g1.norm() + cs_.cap.g2.norm();
+      if (v.norm() <= r) break;
+      const Vec2 dv = v * (1.0 - r / v.norm());
+      const Mat2 JJ = data_.J_v * data_.J_v.transpose() + 1e-12 * Mat2::Identity();
+      const double det = JJ(0, 0) * JJ(1, 1) - JJ(0, 1) * JJ(1, 0);
+      const Vec2 y((JJ(1, 1) * dv.x() - JJ(0, 1) * dv.y()) / det, (JJ(0, 0) * dv.y() - JJ(1, 0) * dv.x()) / det);
+      qd -= data_.J_v.transpose() * y;
+      for (int j = 0; j < N_; ++j) {
+        qd(j) = std::clamp(qd(j), pvlo_[static_cast<std::size_t>(j)], pvhi_[static_cast<std::size_t>(j)]);
+      }
+    }
+    return qd;
+  }
+
+  /// Smallest t (to 1e-10 relative) with pointFeasible(q, t), +inf beyond t_cap. The plain joint
+  /// distance bound max_j minimumJointTime(|q_j - q0_j|, V, A, V) is where the search starts.
+  double pointTime(const VecX& q, double t_cap) {
+    computeJacobian(model_, data_, q);
+    double lo = 0.0;
+    for (int j = 0; j < N_; ++j) lo = std::max(lo, minimumJointTime(std::abs(q(j) - q0_(j)), cs_.V, cs_.A, cs_.V));
+    if (pointFeasible(q, lo)) return lo;
+    double hi = std::max(1.25 * lo, lo + 0.05);
+    while (!pointFeasible(q, hi)) {
+      lo = hi;
+      hi *= 2.0;
+      if (!(hi <= t_cap)) return kInf;
+    }
+    for (int it = 0; it < 80 && hi - lo > 1e-10 * hi; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      if (pointFeasible(q, mid)) {
+        hi = mid;
+      } else {
+        lo = mid;
+      }
+    }
+    return hi;
+  }
+
+  /// Witness time of a goal posture q: pointTime for a static target; for a moving target the
+  /// arrival time tau at which end A meets the target, if q can arrive by then (else +inf).
+  double witnessTime(const VecX& q, double t_cap) {
+    const double tp = pointTime(q, t_cap);
+    if (!cs_.moving || !std::isfinite(tp)) return tp;
+    forwardKinematics(model_, data_, q);
+    const double vv = cs_.vT.squaredNorm();
+    const double tau = (data_.p_A - goal_position_).dot(cs_.vT) / vv;
+    if (!(tau >= cs_.t_win_lo && tau <= cs_.t_win_hi)) return kInf;
+    return tp <= tau ? tau : kInf;
+  }
+
+  /// Local descent of the witness time over G: random steps projected back onto G.
+  void descendTime(VecX& g, double& T, double t_cap, int iterations) {
+    double sigma = 0.05;
+    std::uint64_t state = 0x9E3779B97F4A7C15ull;
+    auto uni = [&] {  // splitmix64
+      state += 0x9E3779B97F4A7C15ull;
+      std::uint64_t z = state;
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      z ^= z >> 31;
+      return static_cast<double>(z >> 11) * 0x1.0p-53 * 2.0 - 1.0;
+    };
+    VecX cand(N_);
+    for (int it = 0; it < iterations && sigma > 1e-5; ++it) {
+      for (int k = 0; k < N_; ++k) cand(k) = g(k) + sigma * uni();
+      cubeBounds(kInf);
+      if (project(cand, 40)) {
+        const double Tc = witnessTime(cand, t_cap);
+        if (Tc < T) {
+          T = Tc;
+          g = cand;
+          sigma = std::min(0.3, sigma * 1.6);
+          continue;
+        }
+      }
+      sigma *= 0.7;
+    }
+  }
+
+  /// vlo(D) at time t and a subgradient (file comment: vlo is convex, nondecreasing). False when D
+  /// is beyond reach or the slope is ill-conditioned (near the reach limit).
+  bool rateLowerSlope(double D, double t, double& v, double& s) const {
+    const double V = cs_.V, A = cs_.A, At = A * t, m = std::min(V, At);
+    const double dmax = doubleIntegratorMaxDisplacement(m, t, V, A);
+    if (!(D < dmax * (1.0 - 1e-9))) return false;
+    if (D <= doubleIntegratorMaxDisplacement(-m, t, V, A)) {
+      v = -m;
+      s = 0.0;
+      return true;
+    }
+    const double vb = 2.0 * V - At;
+    double arg, k;
+    if (At <= V || (vb > -m && D <= doubleIntegratorMaxDisplacement(vb, t, V, A))) {
+      arg = 2.0 * At * At - 4.0 * A * D;
+      k = 2.0 * A;
+      if (!(arg > 1e-6 * (At * At + V * V))) return false;
+      v = At - std::sqrt(arg);
+    } else {
+      arg = 2.0 * A * V * t - V * V - 2.0 * A * D;
+      k = A;
+      if (!(arg > 1e-6 * (At * At + V * V))) return false;
+      v = V - std::sqrt(arg);
+    }
+    s = k / std::sqrt(arg);
+    v = std::max(v, -m);
+    return true;
+  }
+
+  // ---- Link-angle (phi) space contact search (file comment "Terminal rates") ----
+  // A box is [flo_, fhi_] in phi = (phi_1..phi_N), phi_i = sum_{j>=i} c_j q_j, i.e. c_j q_j =
+  // phi_j - phi_{j+1} (phi_{N+1} = 0). endA and J_v are sums of per-link terms, so every link-angle
+  // uncertainty enters once (in q boxes it accumulates along the chain).
+
+  /// q bounds of every joint: the goal's joint box (NOT capped by the posture periods: a period
+  /// copy has the same endA and J_v but other displacements, hence other rate intervals) within
+  /// reach of the threshold.
+  void phiJointBounds(double Dmax) {
+    for (int j = 0; j < N_; ++j) {
+      const std::size_t jj = static_cast<std::size_t>(j);
+      const double pad = 1e-9 * (1.0 + Dmax) + 4.0 * kEps * std::abs(q0_(j));
+      jlo_[jj] = std::max(goal_lo_(j), q0_(j) - Dmax - pad);
+      jhi_[jj] = std::min(goal_hi_(j), q0_(j) + Dmax + pad);
+      const double round = 4.0 * kEps * (std::abs(jlo_[jj]) + std::abs(jhi_[jj]) + std::abs(q0_(j)));
+      jDlo_[jj] = jlo_[jj] - q0_(j) - round;  // displacement bounds of every feasible posture
+      jDhi_[jj] = jhi_[jj] - q0_(j) + round;
+    }
+  }
+
+  /// Bounds consistency of the chain c_j q_j = phi_j - phi_{j+1}, q_j in [jlo_, jhi_], and the
+  /// axis slabs on phi_1. False: empty.
+  bool phiContract() {
+    const int N = N_;
+    for (int pass = 0; pass < 2; ++pass) {
+      double nlo = 0.0, nhi = 0.0;  // phi_{N+1} = 0
+      for (int i = N - 1; i >= 0; --i) {
+        const std::size_t ii = static_cast<std::size_t>(i);
+        const double ci = model_.c(i);
+        const double lo = nlo + ci * jlo_[ii], hi = nhi + ci * jhi_[ii];
+        const double pad = 4.0 * kEps * (std::abs(nlo) + std::abs(nhi) + ci * (std::abs(jlo_[ii]) + std::abs(jhi_[ii])));
+        flo_[ii] = std::max(flo_[ii], lo - pad);
+        fhi_[ii] = std::min(fhi_[ii], hi + pad);
+        if (!(flo_[ii] <= fhi_[ii])) return false;
+        nlo = flo_[ii];
+        nhi = fhi_[ii];
+      }
+      for (int i = 0; i + 1 < N; ++i) {
+        const std::size_t ii = static_cast<std::size_t>(i);
+        const double ci = model_.c(i);
+        const double lo = flo_[ii] - ci * jhi_[ii], hi = fhi_[ii] - ci * jlo_[ii];
+        const double pad = 4.0 * kEps * (std::abs(flo_[ii]) + std::abs(fhi_[ii]) + ci * (std::abs(jlo_[ii]) + std::abs(jhi_[ii])));
+        flo_[ii + 1] = std::max(flo_[ii + 1], lo - pad);
+        fhi_[ii + 1] = std::min(fhi_[ii + 1], hi + pad);
+        if (!(flo_[ii + 1] <= fhi_[ii + 1])) return false;
+      }
+    }
+    if (has_axis_) {
+      const double m = kPhiInflation * (1.0 + std::abs(flo_[0]) + std::abs(fhi_[0]) + std::abs(alpha_));
+      const double kmin = std::ceil((flo_[0] - m - alpha_ - atol_) / kTwoPi);
+      const double kmax = std::floor((fhi_[0] + m - alpha_ + atol_) / kTwoPi);
+      if (kmin > kmax) return false;
+      if (kmin == kmax) {
+        flo_[0] = std::max(flo_[0], alpha_ - atol_ + kTwoPi * kmin - m);
+        fhi_[0] = std::min(fhi_[0], alpha_ + atol_ + kTwoPi * kmin + m);
+        if (!(flo_[0] <= fhi_[0])) return false;
+      }
+    }
+    return true;
+  }
+
+  /// Centre, radii, trig values and intervals, J_v(c), endA(c), joint displacement intervals, and
+  /// the J_v enclosure (Jm, Jr) of the phi box.
+  void phiSetup() {
+    const int N = N_;
+    double sx = 0.0, sy = 0.0, rx = 0.0, ry = 0.0, lmag = 0.0, X = model_.l_star, Y = 0.0;
+    for (int i = 0; i < N; ++i) {
+      const std::size_t ii = static_cast<std::size_t>(i);
+      fc_[ii] = flo_[ii] + 0.5 * (fhi_[ii] - flo_[ii]);
+      fr_[ii] = 0.5 * (fhi_[ii] - flo_[ii]) * (1.0 + 1e-12) + kPhiInflation * (1.0 + std::abs(flo_[ii]) + std::abs(fhi_[ii]));
+      scos_[ii] = std::cos(fc_[ii]);
+      ssin_[ii] = std::sin(fc_[ii]);
+      const double a = fc_[ii] - fr_[ii], b = fc_[ii] + fr_[ii];
+      eca_[ii] = std::cos(a);
+      esa_[ii] = std::sin(a);
+      ecb_[ii] = std::cos(b);
+      esb_[ii] = std::sin(b);
+      trigIntervals(a, b, eca_[ii], esa_[ii], ecb_[ii], esb_[ii], fclo_[ii], fchi_[ii], fslo_[ii], fshi_[ii]);
+      const double lk = model_.l(i), Mk = model_.Ml(i), ck = model_.c(i);
+      X += lk * scos_[ii];
+      Y += Mk * ssin_[ii];
+      sx += lk * ssin_[ii];
+      sy += Mk * scos_[ii];
+      Jcx_[ii] = -ck * sx;
+      Jcy_[ii] = ck * sy;
+      // Enclosure of J_v over the box (exact per-link intervals).
+      smid_[ii] = 0.5 * (fslo_[ii] + fshi_[ii]);
+      srad_[ii] = 0.5 * (fshi_[ii] - fslo_[ii]) + kTrigInflation;
+      cmid_[ii] = 0.5 * (fclo_[ii] + fchi_[ii]);
+      crad_[ii] = 0.5 * (fchi_[ii] - fclo_[ii]) + kTrigInflation;
+      lmag += lk + std::abs(Mk);
+    }
+    spA_ = Vec2(X, Y);
+    double mx = 0.0, my = 0.0;
+    rx = ry = 0.0;
+    double acc = 0.0;
+    for (int k = 0; k < N; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      const double lk = model_.l(k), Mk = model_.Ml(k), ck = model_.c(k);
+      mx += lk * smid_[kk];
+      rx += lk * srad_[kk];
+      my += Mk * cmid_[kk];
+      ry += std::abs(Mk) * crad_[kk];
+      acc += lk + std::abs(Mk);
+      const double round = 8.0 * (k + 2) * kEps * acc;
+      Jmx_[kk] = -ck * mx;
+      Jrx_[kk] = ck * (rx + round);
+      Jmy_[kk] = ck * my;
+      Jry_[kk] = ck * (ry + round);
+    }
+    (void)lmag;
+    for (int j = 0; j < N; ++j) {
+      const std::size_t jj = static_cast<std::size_t>(j);
+      const double nc = j + 1 < N ? fc_[jj + 1] : 0.0, nr = j + 1 < N ? fr_[jj + 1] : 0.0;
+      const double cj = model_.c(j);
+      Dc_[jj] = (fc_[jj] - nc) / cj - q0_(j);
+      Dr_[jj] = (fr_[jj] + nr) / cj * (1.0 + 1e-12) + 8.0 * kEps * (std::abs(fc_[jj]) + std::abs(nc) + std::abs(q0_(j)) + 1.0) / cj;
+    }
+  }
+
+  /// Position tests of the phi box: the natural interval extension of endA, the centred linear
+  /// form (zonotope directions, with contraction of the box), and the exact per-link support
+  /// function along Frank-Wolfe directions. False: no goal posture in the box. phiSetup() first.
+  bool phiPosition() {
+    const int N = N_;
+    double sum_r = 0.0;
+    for (int i = 0; i < N; ++i) sum_r += fr_[static_cast<std::size_t>(i)];
+    const double margin = kMarginFactor * (scale_ * (1.0 + sum_r) + target_mag_);
+    {
+      double xlo = model_.l_star, xhi = model_.l_star, ylo = 0.0, yhi = 0.0;
+      for (int k = 0; k < N; ++k) {
+        const std::size_t kk = static_cast<std::size_t>(k);
+        const double lk = model_.l(k), Mk = model_.Ml(k);
+        xlo += lk * fclo_[kk];
+        xhi += lk * fchi_[kk];
+        ylo += Mk >= 0.0 ? Mk * fslo_[kk] : Mk * fshi_[kk];
+        yhi += Mk >= 0.0 ? Mk * fshi_[kk] : Mk * fslo_[kk];
+      }
+      const double hx = std::abs(s_.x()) + tol_p_ + margin, hy = std::abs(s_.y()) + tol_p_ + margin;
+      if (xlo > p_mid_.x() + hx || xhi < p_mid_.x() - hx || ylo > p_mid_.y() + hy || yhi < p_mid_.y() - hy) return false;
+    }
+    // Exact support function (per link) along Frank-Wolfe directions towards the target: the
+    // maximum of ax cos phi + ay sin phi over [a, b] is |(ax, ay)| when its direction lies in the
+    // arc (a conservative cross-product test), else the larger end value.
+    {
+      Vec2 wpt = spA_;
+      Vec2 dir = p_mid_ - spA_;
+      for (int it = 0; it < phi_fw_rounds_; ++it) {
+        const double nd = dir.norm();
+        if (!(nd > 1e-12 * scale_)) break;
+        const double ux = dir.x() / nd, uy = dir.y() / nd;
+        double bound = ux * model_.l_star, sx = model_.l_star, sy = 0.0;
+        for (int i = 0; i < N; ++i) {
+          const std::size_t ii = static_cast<std::size_t>(i);
+          const double ax = ux * model_.l(i), ay = uy * model_.Ml(i);
+          const double A = norm2(ax, ay);
+          const double W = 2.0 * fr_[ii];
+          bool inside = true;
+          if (A > 0.0 && W < kTwoPi) {
+            const double dx = ax / A, dy = ay / A, tol = 1e-12;
+            const double c1 = eca_[ii] * dy - esa_[ii] * dx;  // cross(e(a), d)
+            const double c2 = dx * esb_[ii] - dy * ecb_[ii];  // cross(d, e(b))
+            inside = W < kPi ? (c1 >= -tol && c2 >= -tol) : !(c1 < -tol && c2 < -tol);
+          }
+          const double va = ax * eca_[ii] + ay * esa_[ii], vb = ax * ecb_[ii] + ay * esb_[ii];
+          bound += (inside ? A : std::max(va, vb)) + A * 1e-13;
+          if (inside && A > 0.0) {
+            sx += model_.l(i) * (ax / A);
+            sy += model_.Ml(i) * (ay / A);
+          } else if (va >= vb) {
+            sx += model_.l(i) * eca_[ii];
+            sy += model_.Ml(i) * esa_[ii];
+          } else {
+            sx += model_.l(i) * ecb_[ii];
+            sy += model_.Ml(i) * esb_[ii];
+          }
+        }
+        const double tmin = ux * p_mid_.x() + uy * p_mid_.y() - std::abs(ux * s_.x() + uy * s_.y()) -
+                            tol_p_ * (std::abs(ux) + std::abs(uy)) - margin;
+        if (bound < tmin) return false;
+        const Vec2 sp(sx, sy);
+        if (it == 0) {
+          wpt = sp;
+        } else {
+          const Vec2 dsw = sp - wpt;
+          const double den = dsw.squaredNorm();
+          if (den > 0.0) wpt += std::clamp((p_mid_ - wpt).dot(dsw) / den, 0.0, 1.0) * dsw;
+        }
+        dir = p_mid_ - wpt;
+      }
+    }
+    // Centred linear form: endA(c) + sum_i Gi dphi_i + e, Gi = (-l_i sin c_i, Ml_i cos c_i).
+    double ex = 0.0, ey = 0.0;
+    for (int i = 0; i < N; ++i) {
+      const std::size_t ii = static_cast<std::size_t>(i);
+      const double h2 = 0.5 * fr_[ii] * fr_[ii];
+      // Taylor remainder, or |cos phi - cos c| + |sin c| r (both values in the interval)
+      ex += model_.l(i) * std::min(h2 * std::max(std::abs(fclo_[ii]), std::abs(fchi_[ii])), (fchi_[ii] - fclo_[ii]) + fr_[ii]);
+      ey += std::abs(model_.Ml(i)) * std::min(h2 * std::max(std::abs(fslo_[ii]), std::abs(fshi_[ii])), (fshi_[ii] - fslo_[ii]) + fr_[ii]);
+    }
+    const Vec2 e0 = spA_ - p_mid_;
+    dirs_.clear();
+    dirs_.push_back({1.0, 0.0, 0.0});
+    dirs_.push_back({0.0, 1.0, 0.0});
+    const double sn = s_.norm();
+    if (sn > 0.0) dirs_.push_back({-s_.y() / sn, s_.x() / sn, 0.0});
+    for (int i = 0; i < N; ++i) {
+      const std::size_t ii = static_cast<std::size_t>(i);
+      const double gx = -model_.l(i) * ssin_[ii], gy = model_.Ml(i) * scos_[ii];
+      const double nrm = norm2(gx, gy);
+      if (nrm > 1e-12 * scale_) dirs_.push_back({-gy / nrm, gx / nrm, 0.0});
+    }
+    for (int i = 0; i < N; ++i) {
+      ylo_[static_cast<std::size_t>(i)] = -fr_[static_cast<std::size_t>(i)];
+      yhi_[static_cast<std::size_t>(i)] = fr_[static_cast<std::size_t>(i)];
+    }
+    for (const auto& u : dirs_) {
+      const double ue = u[0] * e0.x() + u[1] * e0.y();
+      const double h = std::abs(u[0]) * (ex + tol_p_ + margin) + std::abs(u[1]) * (ey + tol_p_ + margin) +
+                       std::abs(u[0] * s_.x() + u[1] * s_.y());
+      const double Tlo = -ue - h, Thi = -ue + h;
+      double Slo = 0.0, Shi = 0.0;
+      for (int i = 0; i < N; ++i) {
+        const std::size_t ii = static_cast<std::size_t>(i);
+        const double a = -u[0] * model_.l(i) * ssin_[ii] + u[1] * model_.Ml(i) * scos_[ii];
+        Slo += std::min(a * ylo_[ii], a * yhi_[ii]);
+        Shi += std::max(a * ylo_[ii], a * yhi_[ii]);
+      }
+      if (Slo > Thi || Shi < Tlo) return false;
+      for (int i = 0; i < N; ++i) {
+        const std::size_t ii = static_cast<std::size_t>(i);
+        const double a = -u[0] * model_.l(i) * ssin_[ii] + u[1] * model_.Ml(i) * scos_[ii];
+        if (!(std::abs(a) > 1e-12 * scale_)) continue;
+        const double t1 = std::min(a * ylo_[ii], a * yhi_[ii]), t2 = std::max(a * ylo_[ii], a * yhi_[ii]);
+        const double rest_lo = Slo - t1, rest_hi = Shi - t2;
+        const double zlo = Tlo - rest_hi - margin, zhi = Thi - rest_lo + margin;
+        double nlo = (a > 0.0 ? zlo : zhi) / a, nhi = (a > 0.0 ? zhi : zlo) / a;
+        nlo -= 4.0 * kEps * std::abs(nlo);
+        nhi += 4.0 * kEps * std::abs(nhi);
+        if (nlo > ylo_[ii]) ylo_[ii] = nlo;
+        if (nhi < yhi_[ii]) yhi_[ii] = nhi;
+        if (!(ylo_[ii] <= yhi_[ii])) return false;
+      }
+    }
+    for (int i = 0; i < N; ++i) {
+      const std::size_t ii = static_cast<std::size_t>(i);
+      const double ulp = 4.0 * kEps * (std::abs(fc_[ii]) + fr_[ii]);
+      flo_[ii] = std::max(flo_[ii], fc_[ii] + ylo_[ii] - ulp);
+      fhi_[ii] = std::min(fhi_[ii], fc_[ii] + yhi_[ii] + ulp);
+      if (!(flo_[ii] <= fhi_[ii])) return false;
+    }
+    return true;
+  }
+
+  /// Rate intervals vlo_, vhi_ of every joint over the phi box at time t (phiSetup() first).
+  bool phiRateIntervals(double t) {
+    for (int j = 0; j < N_; ++j) {
+      const std::size_t jj = static_cast<std::size_t>(j);
+      if (!doubleIntegratorTerminalRates(std::max(Dc_[jj] - Dr_[jj], jDlo_[jj]), std::min(Dc_[jj] + Dr_[jj], jDhi_[jj]), t, cs_.V,
+                                         cs_.A, vlo_[jj], vhi_[jj])) {
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// The centred velocity test (file comment, (b)): a PROVEN lower bound of
+  ///   min over phi in the box with endA(phi) on the target of
+  ///     sum_j min_{v in V_j(d_j(phi), t)} w(phi) . J_j(phi) v - sigma_C(w(phi)),
+  /// w(phi) = w + (beta . dphi) perp(w), beta = 0 (k0 < 0) or keeping w(phi) . J_k0(phi) = 0 to first
+  /// order. Positive: no arrival by t from the box. vlo_, vhi_: the box rate intervals at t.
+  double phiSmoothMargin(double t, const Vec2& w, int k0) {
+    const int N = N_;
+    const std::size_t n = static_cast<std::size_t>(N);
+    const double V = cs_.V, A = cs_.A, At = A * t, m = std::min(V, At);
+    const double scale = V * t + At * t + V * V / A;
+    const double vm = std::sqrt(32.0 * kEps * A * (scale + 10.0)) + 16.0 * kEps * (V + At);
+    const Vec2 wp(-w.y(), w.x());
+    // Per link: s'_i(c), amplitudes; per joint: a_j(c), b_j(c) (prefix sums of per-link terms).
+    double sa = 0.0, sb = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const int ii = static_cast<int>(i);
+      const double li = model_.l(ii), Mi = model_.Ml(ii), ci = model_.c(ii);
+      sP_[i] = -w.x() * li * scos_[i] - w.y() * Mi * ssin_[i];  // s'_i(c_i)
+      const double Ai = norm2(w.x() * li, w.y() * Mi) * (1.0 + 4.0 * kEps);
+      const double Api = norm2(wp.x() * li, wp.y() * Mi) * (1.0 + 4.0 * kEps);
+      sE2_[i] = 0.5 * Ai * fr_[i] * fr_[i];
+      sE1_[i] = Api * fr_[i];
+      sa += -w.x() * li * ssin_[i] + w.y() * Mi * scos_[i];
+      sb += -wp.x() * li * ssin_[i] + wp.y() * Mi * scos_[i];
+      sa_[i] = ci * sa;
+      sb_[i] = ci * sb;
+    }
+    double taum = 0.0;
+    const bool rot = k0 >= 0 && std::abs(sb_[static_cast<std::size_t>(k0)]) > 1e-9 * scale_;
+    for (std::size_t i = 0; i < n; ++i) {
+      sbeta_[i] = 0.0;
+      if (rot && i <= static_cast<std::size_t>(k0)) {
+        sbeta_[i] = -model_.c(k0) * sP_[i] / sb_[static_cast<std::size_t>(k0)];
+        taum += std::abs(sbeta_[i]) * fr_[i];
+      }
+    }
+    double K0 = 0.0, R = 0.0, mag = 0.0;
+    double e2 = 0.0, e1 = 0.0;  // prefix sums over the links i <= j
+    for (std::size_t j = 0; j < n; ++j) {
+      const int jj = static_cast<int>(j);
+      const double cj = model_.c(jj);
+      e2 += sE2_[j];
+      e1 += sE1_[j];
+      // Linear coefficients G_ji = [i <= j] c_j s'_i + beta_i b_j.
+      double lin = 0.0;
+      for (std::size_t i = 0; i < n; ++i) {
+        const double G = (i <= j ? cj * sP_[i] : 0.0) + sbeta_[i] * sb_[j];
+        lin += std::abs(G) * fr_[i];
+      }
+      const double e = cj * e2 + taum * cj * e1;
+      const double a = sa_[j];
+      const double Da = (lin + e) * (1.0 + 1e-12) + 1e-14 * std::abs(a);
+      su_[j] = 0.0;
+      ss_[j] = 0.0;
+      const int sgn = a - Da > 0.0 ? 1 : a + Da < 0.0 ? -1 : 0;
+      if (sgn == 0) {
+        const double p1 = (a - Da) * vlo_[j], p2 = (a - Da) * vhi_[j], p3 = (a + Da) * vlo_[j], p4 = (a + Da) * vhi_[j];
+        const double mn = std::min(std::min(p1, p2), std::min(p3, p4));
+        K0 += mn;
+        mag += (std::abs(a) + Da) * std::max(std::abs(vlo_[j]), std::abs(vhi_[j]));
+        continue;
+      }
+      const double Dlo = Dc_[j] - Dr_[j], Dhi = Dc_[j] + Dr_[j], Dc = Dc_[j];
+      const double dmax = doubleIntegratorMaxDisplacement(m, t, V, A);
+      double u = 0.0, sl = 0.0, urange = 0.0;
+      bool tangent;
+      if (sgn > 0) {
+        tangent = rateLowerSlope(Dc, t, u, sl);
+        if (tangent) {
+          const double uhi = std::min(m, rateLowerRoot(std::min(Dhi, dmax), t, V, A)) + vm;
+          u -= vm;
+          urange = std::max(uhi - u, u - vlo_[j]) + vm;
+        }
+      } else {
+        tangent = rateLowerSlope(-Dc, t, u, sl);
+        if (tangent) {
+          u = -u + vm;
+          const double ulo = -std::min(m, rateLowerRoot(std::min(-Dlo, dmax), t, V, A)) - vm;
+          urange = std::max(vhi_[j] - u, u - ulo) + vm;
+        }
+      }
+      if (tangent && sl * Dr_[j] > std::max(0.0, urange)) tangent = false;  // steeper than the range
+      if (!tangent) {
+        u = sgn > 0 ? vlo_[j] : vhi_[j];
+        sl = 0.0;
+        urange = 0.0;
+      }
+      urange = std::max(0.0, urange);
+      K0 += a * u;
+      su_[j] = u;
+      ss_[j] = tangent ? a * sl / cj : 0.0;  // d d_j / d phi_j = 1 / c_j, d d_j / d phi_{j+1} = -1 / c_j
+      const double r2 = std::abs(u) * e + Da * urange + (tangent ? std::abs(a) * 1e-6 * sl * Dr_[j] : 0.0);
+      R += r2;
+      mag += std::abs(a * u) + std::abs(u) * Da;
+    }
+    const CaptureSet& cp = cs_.cap;
+    const Vec2 c0 = cs_.vT + cp.center;
+    const double wn = w.norm();
+    double sig = w.dot(c0) + cp.radius * wn * (1.0 + 8.0 * kEps), ssig = wp.dot(c0), Rsig = 0.0;
+    for (const Vec2* gi : {&cp.g1, &cp.g2}) {
+      const double x = w.dot(*gi), yv = wp.dot(*gi);
+      sig += std::abs(x);
+      if (std::abs(x) > taum * std::abs(yv)) {
+        ssig += (x > 0.0 ? yv : -yv);
+      } else {
+        Rsig += taum * std::abs(yv);
+      }
+    }
+    Rsig += cp.radius * wn * 0.5 * taum * taum;
+    // Gradient in phi: g_i = s'_i sum_{j>=i} su_j c_j + beta_i (sum_j su_j b_j - s_sigma) + ss_i - ss_{i-1}.
+    double sub = 0.0;
+    for (std::size_t j = 0; j < n; ++j) sub += su_[j] * sb_[j];
+    double suffix = 0.0;
+    for (int i = N - 1; i >= 0; --i) {
+      const std::size_t ii = static_cast<std::size_t>(i);
+      suffix += su_[ii] * model_.c(i);
+      sg_[ii] = sP_[ii] * suffix + sbeta_[ii] * (sub - ssig) + ss_[ii] - (i > 0 ? ss_[ii - 1] : 0.0);
+    }
+    // Position constraint: lambda . (endA(phi) - p) = 0, linear part sum_i lambda . G_i dphi_i,
+    // remainder sum_i hypot(lx l_i, ly Ml_i) r_i^2 / 2.
+    const Vec2 dp = p_mid_ - spA_;
+    auto yBound = [&](const Vec2& lam) {
+      double b = lam.dot(dp) - std::abs(lam.dot(s_)) - tol_p_ * (std::abs(lam.x()) + std::abs(lam.y()));
+      for (std::size_t i = 0; i < n; ++i) {
+        const int ii = static_cast<int>(i);
+        const double gx = -model_.l(ii) * ssin_[i], gy = model_.Ml(ii) * scos_[i];
+        b -= std::abs(sg_[i] - lam.x() * gx - lam.y() * gy) * fr_[i];
+        b -= 0.5 * norm2(lam.x() * model_.l(ii), lam.y() * model_.Ml(ii)) * fr_[i] * fr_[i] * (1.0 + 1e-12);
+      }
+      return b;
+    };
+    Vec2 best_lam = Vec2::Zero();
+    double best = yBound(best_lam);
+    {
+      Vec2 lam = Vec2::Zero();
+      for (int round = 0; round < 3; ++round) {
+        double M00 = 0.0, M01 = 0.0, M11 = 0.0, b0 = 0.0, b1 = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+          const int ii = static_cast<int>(i);
+          const double gx = -model_.l(ii) * ssin_[i], gy = model_.Ml(ii) * scos_[i];
+          double wk = fr_[i];
+          if (round > 0) {
+            const double res = std::abs(sg_[i] - lam.x() * gx - lam.y() * gy);
+            wk = fr_[i] / std::max(res, 1e-9 * (std::abs(sg_[i]) + 1e-12));
+          }
+          M00 += wk * gx * gx;
+          M01 += wk * gx * gy;
+          M11 += wk * gy * gy;
+          b0 += wk * gx * sg_[i];
+          b1 += wk * gy * sg_[i];
+        }
+        const double det = M00 * M11 - M01 * M01;
+        if (!(det > 1e-18 * (M00 * M11 + 1e-300))) break;
+        lam = Vec2((M11 * b0 - M01 * b1) / det, (M00 * b1 - M01 * b0) / det);
+        const double b = yBound(lam);
+        if (b > best) {
+          best = b;
+          best_lam = lam;
+        }
+      }
+    }
+    double gmag = 0.0;
+    for (std::size_t i = 0; i < n; ++i) gmag += std::abs(sg_[i]) * fr_[i];
+    const double err = 1e-11 * (1.0 + mag + R + gmag + best_lam.norm() * (scale_ + target_mag_) + std::abs(sig) +
+                                (std::abs(ssig) + std::abs(sub)) * taum);
+    const double margin = K0 + best - R - Rsig - sig - err;
+    return margin;
+  }
+
+  /// Velocity test of the phi box at time t: interval certificate, then the centred one.
+  bool phiVelocityExcludes(double t) {
+    if (!phiRateIntervals(t)) return true;
+    setWindow(t);  // the position term of the centred test: arrivals by t
+    const int N = N_;
+    const CaptureSet& cp = cs_.cap;
+    Vec2 y0 = -(cs_.vT + cp.center);
+    int G = 0;
+    for (int k = 0; k < N; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      const double ctr = 0.5 * (vlo_[kk] + vhi_[kk]), h = 0.5 * (vhi_[kk] - vlo_[kk]);
+      y0 += Vec2(Jmx_[kk], Jmy_[kk]) * ctr;
+      if (h > 0.0) gens_[static_cast<std::size_t>(G++)] = Vec2(Jmx_[kk], Jmy_[kk]) * h;
+    }
+    if (cp.g1.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g1;
+    if (cp.g2.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g2;
+    const double F = zonotopeSeparation(y0, gens_.data(), G, w_last_, ang_);
+    if (F > cp.radius && certificate(w_last_)) return true;
+    // Direction of the exact point problem at the centre.
+    y0 = -(cs_.vT + cp.center);
+    G = 0;
+    Vec2 w = w_last_;
+    bool ok = true;
+    for (int j = 0; j < N; ++j) {
+      const std::size_t jj = static_cast<std::size_t>(j);
+      double a, b;
+      if (!doubleIntegratorTerminalRates(Dc_[jj], Dc_[jj], t, cs_.V, cs_.A, a, b)) {
+        ok = false;
+        break;
+      }
+      const Vec2 Jk(Jcx_[jj], Jcy_[jj]);
+      y0 += Jk * (0.5 * (a + b));
+      if (b > a) gens_[static_cast<std::size_t>(G++)] = Jk * (0.5 * (b - a));
+    }
+    if (ok) {
+      if (cp.g1.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g1;
+      if (cp.g2.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g2;
+      const double Fc = zonotopeSeparation(y0, gens_.data(), G, w, ang_);
+      if (!(Fc > cp.radius)) return false;  // the centre is feasible
+    }
+    if (phiSmoothMargin(t, w, -1) > 0.0) return true;
+    int k0 = -1;
+    double best = 0.3;
+    for (int k = 0; k < N; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      const double nJ = norm2(Jcx_[kk], Jcy_[kk]);
+      if (!(nJ > 0.0) || !(vhi_[kk] > vlo_[kk])) continue;
+      const double ratio = std::abs(w.x() * Jcx_[kk] + w.y() * Jcy_[kk]) / nJ;
+      if (ratio < best) {
+        best = ratio;
+        k0 = k;
+      }
+    }
+    return k0 >= 0 && phiSmoothMargin(t, w, k0) > 0.0;
+  }
+
+  /// Lower bound of the phi box (contracted in place): false when excluded (no goal posture) or
+  /// dropped (its bound reaches thr_); else lb is PROVEN (no arrival before lb from the box) and
+  /// split is the link angle to bisect.
+  bool phiEvaluate(double parent_lb, double& lb, int& split) {
+    setWindow(thr_);  // arrivals after thr_ need no proof (the box is dropped there)
+    for (int pass = 0; pass < 4; ++pass) {
+      for (int i = 0; i < N_; ++i) w_old_[static_cast<std::size_t>(i)] = fhi_[static_cast<std::size_t>(i)] - flo_[static_cast<std::size_t>(i)];
+      if (!phiContract()) return false;
+      phiSetup();
+      if (!phiPosition()) return false;
+      double shrink = 0.0;
+      for (int i = 0; i < N_; ++i) {
+        const std::size_t ii = static_cast<std::size_t>(i);
+        if (w_old_[ii] > 0.0) shrink = std::max(shrink, 1.0 - (fhi_[ii] - flo_[ii]) / w_old_[ii]);
+      }
+      if (shrink < 0.2) break;
+    }
+    if (!phiContract()) return false;
+    phiSetup();
+    const double V = cs_.V, A = cs_.A;
+    double tdist = 0.0;
+    for (int j = 0; j < N_; ++j) {
+      const std::size_t jj = static_cast<std::size_t>(j);
+      const double dmin = std::max({0.0, std::max(Dc_[jj] - Dr_[jj], jDlo_[jj]), -std::min(Dc_[jj] + Dr_[jj], jDhi_[jj])});
+      tdist = std::max(tdist, minimumJointTime(dmin, V, A, V));
+    }
+    tdist *= 1.0 - 1e-12;
+    double t_lo = std::max(parent_lb, tdist);
+    if (t_lo >= thr_) return false;
+    const double tol = std::max(1e-12, 0.25 * options_.relative_gap * thr_);
+    if (phiVelocityExcludes(thr_)) return false;
+    double t_fail = thr_;
+    if (t_fail - t_lo > tol) {
+      const double probe = t_lo + tol;
+      if (phiVelocityExcludes(probe)) {
+        t_lo = probe;
+        while (t_fail - t_lo > tol) {
+          const double mid = 0.5 * (t_lo + t_fail);
+          if (phiVelocityExcludes(mid)) {
+            t_lo = mid;
+          } else {
+            t_fail = mid;
+          }
+        }
+      } else {
+        t_fail = probe;
+      }
+    }
+    lb = t_lo;
+    // Split: the widest link angle (measured: as good as gain-weighted rules, and cheaper).
+    split = -1;
+    double best = 0.0;
+    for (int i = 0; i < N_; ++i) {
+      const double width = fhi_[static_cast<std::size_t>(i)] - flo_[static_cast<std::size_t>(i)];
+      if (width > best) {
+        best = width;
+        split = i;
+      }
+    }
+    return true;
+  }
+
+  /// Best-first branch and bound over phi boxes (file comment "Terminal rates", stage 3): witness /
+  /// T_w the best witness so far (T_w = +inf: none). Boxes in a pool with a free list, a binary heap
+  /// on (lb, deeper first); no allocation per box once the pool has grown.
+  ContactOutcome phiSearch(const VecX& witness, double T_w, std::size_t max_boxes, double gap) {
+    ContactOutcome out;
+    const int N = N_;
+    const std::size_t n = static_cast<std::size_t>(N);
+    thr_ = std::isfinite(T_w) ? T_w : cs_.t_cap;
+    if (std::isfinite(T_w)) {
+      out.upper = T_w;
+      out.witness = witness;
+    }
+    const std::size_t stride = 2 * n + 3;
+    const std::size_t max_slots = std::max<std::size_t>(4096, static_cast<std::size_t>(96e6 / (8.0 * stride)));
+    std::vector<double> pool;
+    std::vector<std::uint32_t> free_slots;
+    struct Item {
+      double lb;
+      int depth;
+      std::uint32_t slot;
+    };
+    auto worse = [](const Item& a, const Item& b) { return a.lb > b.lb || (a.lb == b.lb && a.depth < b.depth); };
+    std::vector<Item> heap;
+    pool.reserve(std::min<std::size_t>(max_slots, 65536) * stride);
+    heap.reserve(std::min<std::size_t>(max_slots, 65536));
+    double stuck = kInf;
+    auto push = [&](double lb, int depth, int split) {
+      std::uint32_t slot;
+      if (!free_slots.empty()) {
+        slot = free_slots.back();
+        free_slots.pop_back();
+      } else {
+        if (pool.size() / stride >= max_slots) {
+          stuck = std::min(stuck, lb);
+          out.memory = true;
+          return;
+        }
+        slot = static_cast<std::uint32_t>(pool.size() / stride);
+        pool.resize(pool.size() + stride);
+      }
+      double* p = pool.data() + slot * stride;
+      for (std::size_t k = 0; k < n; ++k) {
+        p[k] = flo_[k];
+        p[n + k] = fhi_[k];
+      }
+      p[2 * n] = lb;
+      p[2 * n + 1] = depth;
+      p[2 * n + 2] = split;
+      heap.push_back({lb, depth, slot});
+      std::push_heap(heap.begin(), heap.end(), worse);
+    };
+    const double Dmax = doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr_), thr_, cs_.V, cs_.A);
+    phiJointBounds(Dmax);
+    {
+      double lo = 0.0, hi = 0.0;
+      for (int i = N - 1; i >= 0; --i) {
+        const std::size_t ii = static_cast<std::size_t>(i);
+        lo += model_.c(i) * jlo_[ii];
+        hi += model_.c(i) * jhi_[ii];
+        const double pad = 1e-12 * (1.0 + std::abs(lo) + std::abs(hi));
+        flo_[ii] = lo - pad;
+        fhi_[ii] = hi + pad;
+      }
+    }
+    const std::size_t start_boxes = boxes;
+    {
+      double lb = 0.0;
+      int split = 0;
+      ++boxes;
+      if (phiEvaluate(cs_.t_floor, lb, split)) push(lb, 0, split);
+    }
+    const int project_every = std::max(2, N / 2);
+    bool budget = false;
+    std::size_t pops = 0;
+    while (!heap.empty()) {
+      const Item top = heap.front();
+      if (top.lb >= stuck) break;
+      if (top.lb >= thr_ || top.lb >= (1.0 - gap) * thr_) break;
+      if (boxes - start_boxes >= max_boxes || ((++pops & 7) == 0 && timeUp())) {
+        budget = true;
+        break;
+      }
+      if (boxes - start_boxes > kStallBoxes && !(top.lb > cs_.t_floor)) {  // no progress at all: give up early
+        out.stalled = true;
+        break;
+      }
+      std::pop_heap(heap.begin(), heap.end(), worse);
+      heap.pop_back();
+      const double* p = pool.data() + top.slot * stride;
+      for (std::size_t k = 0; k < n; ++k) {
+        par_lo_[k] = p[k];
+        par_hi_[k] = p[n + k];
+      }
+      const int split = static_cast<int>(p[2 * n + 2]);
+      free_slots.push_back(top.slot);
+      if (top.depth % project_every == 0 || top.depth < 2) {
+        for (int j = 0; j < N; ++j) {
+          const std::size_t jj = static_cast<std::size_t>(j);
+          const double a = 0.5 * (par_lo_[jj] + par_hi_[jj]);
+          const double b = j + 1 < N ? 0.5 * (par_lo_[jj + 1] + par_hi_[jj + 1]) : 0.0;
+          x_(j) = (a - b) / model_.c(j);
+        }
+        cubeBounds(kInf);
+        if (project(x_, 30)) {
+          const double Tw = witnessTime(x_, cs_.t_cap);
+          if (Tw < thr_) {
+            thr_ = Tw;
+            out.upper = Tw;
+            out.witness = x_;
+            ++out.witnesses;
+          }
+        }
+      }
+      if (top.lb >= thr_) continue;
+      bool tiny = true;
+      for (std::size_t k = 0; k < n; ++k) {
+        if (par_hi_[k] - par_lo_[k] > 1e-11 * (1.0 + std::abs(par_lo_[k]))) tiny = false;
+      }
+      if (tiny || split < 0) {
+        stuck = std::min(stuck, top.lb);
+        out.stuck = true;
+        continue;
+      }
+      const std::size_t sk = static_cast<std::size_t>(split);
+      const double mid = 0.5 * (par_lo_[sk] + par_hi_[sk]);
+      for (int child = 0; child < 2; ++child) {
+        for (std::size_t k = 0; k < n; ++k) {
+          flo_[k] = par_lo_[k];
+          fhi_[k] = par_hi_[k];
+        }
+        if (child == 0) {
+          fhi_[sk] = mid;
+        } else {
+          flo_[sk] = mid;
+        }
+        ++boxes;
+        double lb = 0.0;
+        int sp = 0;
+        if (phiEvaluate(top.lb, lb, sp)) push(lb, top.depth + 1, sp);
+      }
+    }
+    double lower = std::min(thr_, stuck);
+    if (!heap.empty()) lower = std::min(lower, heap.front().lb);
+    out.lower = lower;
+    out.capped = budget;
+    out.boxes = boxes - start_boxes;
+    out.certified = std::isfinite(out.upper) && lower >= (1.0 - gap) * out.upper;
+    if (out.witness.size() == N) out.witness_rates = pointRates(out.witness, out.upper);
+    return out;
+  }
+
+  static constexpr int phi_fw_rounds_ = 6;  ///< Frank-Wolfe directions of the support test
+  /// The search stops when its bound has not left the floor after this many boxes (measured:
+  /// N = 6 leaves it after ~1000 boxes; N >= 12 not within 250000).
+  static constexpr std::size_t kStallBoxes = 20000;
+
+  double contactCap() const { return cs_.t_cap; }
+
+  /// Moving target: the target segment of the arrival times [t_win_lo, min(t, t_win_hi)] (only
+  /// arrivals before the bound being proven matter). No-op for a static target.
+  void setWindow(double t) {
+    if (!cs_.moving) return;
+    const double a = cs_.t_win_lo, b = std::max(a, std::min(t, cs_.t_win_hi));
+    p_mid_ = goal_position_ + 0.5 * (a + b) * cs_.vT;
+    s_ = 0.5 * (b - a) * cs_.vT;
+    target_mag_ = std::abs(p_mid_.x()) + std::abs(p_mid_.y()) + std::abs(s_.x()) + std::abs(s_.y()) + tol_p_;
+  }
+  /// The proven bound of one phi box (testing hook): +inf when excluded, thr when dropped.
+  double phiBoxBound(const VecX& lo, const VecX& hi, double thr) {
+    thr_ = thr;
+    phiJointBounds(doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr), thr, cs_.V, cs_.A));
+    for (int i = 0; i < N_; ++i) {
+      flo_[static_cast<std::size_t>(i)] = lo(i);
+      fhi_[static_cast<std::size_t>(i)] = hi(i);
+    }
+    double lb = 0.0;
+    int split = 0;
+    return phiEvaluate(cs_.t_floor, lb, split) ? lb : kInf;
+  }
+
+  Vec2 goal_position_ = Vec2::Zero();  ///< p_T (moving-target witness time)
+  VecX goal_lo_, goal_hi_;             ///< the goal's joint limits (may be infinite)
+
+ private:
+  ContactSetup cs_;
+  double thr_ = kInf;
+  Vec2 w_last_ = Vec2(1.0, 0.0);
+  std::vector<double> vlo_, vhi_, Jmx_, Jmy_, Jrx_, Jry_, smid_, srad_, cmid_, crad_, pvlo_, pvhi_, par_lo_, par_hi_;
+  std::vector<Vec2> gens_;
+  std::vector<BreakDir> ang_;
+  // Centred test.
+  std::vector<double> scos_, ssin_, Jcx_, Jcy_, sP_, sa_, su_, ss_, sg_, sb_, sbeta_, sE1_, sE2_;
+  std::vector<double> flo_, fhi_, jlo_, jhi_, jDlo_, jDhi_, fc_, fr_, fslo_, fshi_, fclo_, fchi_, Dc_, Dr_;
+  std::vector<double> eca_, esa_, ecb_, esb_;  ///< cos, sin at the (inflated) ends of every link-angle interval
+  Vec2 spA_ = Vec2::Zero();  ///< endA at the box centre
+
+ public:
+
  private:
   /// Distance (inf-norm) of p from the target set S + [-e, e]^2 [m] (0 inside).
   double positionError(const Vec2& p) const {
@@ -848,6 +1912,28 @@ class Solver {
 
 bool finite(const Vec2& v) { return std::isfinite(v.x()) && std::isfinite(v.y()); }
 
+/// The joint box of G with the infinite sides capped by the posture periods (file comment). Returns
+/// the first joint with an empty range, or -1.
+int cappedJointBox(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal, VecX& lo, VecX& hi) {
+  lo = goal.lower;
+  hi = goal.upper;
+  for (int k = 0; k < model.N; ++k) {
+    const double P = kTwoPi / model.c(k);
+    const bool inf_lo = std::isinf(lo(k)) && lo(k) < 0.0, inf_hi = std::isinf(hi(k)) && hi(k) > 0.0;
+    if (inf_lo && inf_hi) {
+      lo(k) = q_start(k) - 0.5 * P;
+      hi(k) = q_start(k) + 0.5 * P;
+    } else if (inf_hi) {
+      hi(k) = std::max(q_start(k), lo(k)) + P;
+    } else if (inf_lo) {
+      lo(k) = std::min(q_start(k), hi(k)) - P;
+    }
+    if (!(lo(k) <= hi(k)) || !std::isfinite(lo(k)) || !std::isfinite(hi(k))) return k;
+  }
+  return -1;
+}
+
+
 }  // namespace
 
 GoalSet dockingGoalSet(const DockingProblem& problem) {
@@ -905,22 +1991,9 @@ ChebyshevBound goalChebyshevDistance(const SymmetricModel& model, const VecX& q_
     return out;
   };
   // Box with the infinite sides capped by the posture periods (file comment).
-  VecX lo = goal.lower, hi = goal.upper;
-  for (int k = 0; k < N; ++k) {
-    const double P = kTwoPi / model.c(k);
-    const bool inf_lo = std::isinf(lo(k)) && lo(k) < 0.0, inf_hi = std::isinf(hi(k)) && hi(k) > 0.0;
-    if (inf_lo && inf_hi) {
-      lo(k) = q_start(k) - 0.5 * P;
-      hi(k) = q_start(k) + 0.5 * P;
-    } else if (inf_hi) {
-      hi(k) = std::max(q_start(k), lo(k)) + P;
-    } else if (inf_lo) {
-      lo(k) = std::min(q_start(k), hi(k)) - P;
-    }
-    if (!(lo(k) <= hi(k)) || !std::isfinite(lo(k)) || !std::isfinite(hi(k))) {
-      return emptySet("joint " + std::to_string(k + 1) + " has an empty range");
-    }
-  }
+  VecX lo, hi;
+  const int bad = cappedJointBox(model, q_start, goal, lo, hi);
+  if (bad >= 0) return emptySet("joint " + std::to_string(bad + 1) + " has an empty range");
   if (goal.axis && goal.axis_tolerance < 0.0) return emptySet("negative axis tolerance");
   Vec2 p_mid = goal.position, half = Vec2::Zero();
   if (moving) {
@@ -1079,6 +2152,178 @@ TimeLowerBound certifiedTimeLowerBound(const SymmetricModel& model, const VecX& 
     g.t_min = T;
   }
   return out;
+}
+
+double doubleIntegratorMaxDisplacement(double v, double t, double max_rate, double max_accel) {
+  const double V = max_rate, A = max_accel;
+  const double p = 0.5 * (v + A * t);  // peak of the triangular profile min(A s, v + A (t - s))
+  if (p <= V) return (2.0 * p * p - v * v) / (2.0 * A);
+  return (2.0 * V * V - v * v) / (2.0 * A) + V * (t - (2.0 * V - v) / A);
+}
+
+bool doubleIntegratorTerminalRates(double D_lo, double D_hi, double t, double max_rate, double max_accel, double& v_lo,
+                                   double& v_hi) {
+  const double V = max_rate, A = max_accel;
+  t = std::max(0.0, t);
+  const double At = A * t, m = std::min(V, At);
+  const double mo = m * (1.0 + 4.0 * kEps);
+  const double scale = std::abs(D_lo) + std::abs(D_hi) + V * t + At * t + V * V / A;
+  const double xm = 16.0 * kEps * scale;  // rounding of x_max and of the branch tests
+  const double dmax = doubleIntegratorMaxDisplacement(m, t, V, A);
+  if (!(D_lo <= D_hi) || D_lo > dmax + xm || D_hi < -dmax - xm) return false;
+  // The roots are sqrt(arg) with |arg| <= 4 A scale, arg rounded by a few eps: |error| <= sqrt(32 eps A scale).
+  const double vm = std::sqrt(32.0 * kEps * A * scale) + 16.0 * kEps * (V + At);
+  const double r1 = std::min(m, rateLowerRoot(D_lo - xm, t, V, A));
+  const double r2 = std::min(m, rateLowerRoot(-D_hi - xm, t, V, A));
+  v_lo = std::max(-mo, r1 - vm);
+  v_hi = std::min(mo, -r2 + vm);
+  return v_lo <= v_hi;
+}
+
+CaptureSet captureDisc(double v_rel_max) {
+  CaptureSet c;
+  c.radius = v_rel_max;
+  return c;
+}
+
+CaptureSet dockingCaptureSet(const DockingProblem& problem) {
+  const TargetSpec& t = problem.target;
+  CaptureSet c;
+  if (t.docking_axis) {
+    const Vec2 n(std::cos(*t.docking_axis), std::sin(*t.docking_axis)), tn(-n.y(), n.x());
+    c.center = 0.5 * (t.capture_speed_min + t.capture_speed_max) * n;
+    c.g1 = 0.5 * (t.capture_speed_max - t.capture_speed_min) * n;
+    c.g2 = t.max_tangential_speed * tn;
+  } else {
+    c.radius = t.capture_speed_max;  // |v_rel| >= capture_speed_min dropped (a relaxation)
+  }
+  return c;
+}
+
+namespace {
+
+void checkCapture(const CaptureSet& capture) {
+  if (!finite(capture.center) || !finite(capture.g1) || !finite(capture.g2) || !std::isfinite(capture.radius) ||
+      !(capture.radius >= 0.0)) {
+    throw std::invalid_argument("certifiedTimeLowerBoundWithContact: capture set must be finite, radius >= 0");
+  }
+}
+
+/// The solver of the contact search: arrival window [max(t_min, t_floor), t_max] for a moving
+/// target (null when it is empty), drop threshold t_cap without a witness.
+std::unique_ptr<Solver> makeContactSolver(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal,
+                                          double max_rate, double max_accel, const CaptureSet& capture, double t_floor,
+                                          const ChebyshevBoundOptions& options) {
+  VecX lo, hi;
+  if (cappedJointBox(model, q_start, goal, lo, hi) >= 0) return nullptr;
+  const bool moving = goal.velocity.x() != 0.0 || goal.velocity.y() != 0.0;
+  Solver::ContactSetup cs;
+  cs.V = max_rate;
+  cs.A = max_accel;
+  cs.vT = goal.velocity;
+  cs.cap = capture;
+  cs.t_floor = t_floor;
+  cs.moving = moving;
+  Vec2 p_mid = goal.position, half = Vec2::Zero();
+  if (moving) {
+    cs.t_win_lo = std::max(goal.t_min, t_floor);
+    cs.t_win_hi = goal.t_max;
+    if (!(cs.t_win_lo <= cs.t_win_hi)) return nullptr;
+    p_mid = goal.position + 0.5 * (cs.t_win_lo + cs.t_win_hi) * goal.velocity;
+    half = 0.5 * (cs.t_win_hi - cs.t_win_lo) * goal.velocity;
+    cs.t_cap = goal.t_max;
+  } else {
+    cs.t_cap = std::max(1e3, 100.0 * t_floor);
+  }
+  auto solver = std::make_unique<Solver>(model, q_start, lo, hi, goal, p_mid, half, options);
+  solver->goal_position_ = goal.position;
+  solver->goal_lo_ = goal.lower;
+  solver->goal_hi_ = goal.upper;
+  solver->setContact(cs);
+  return solver;
+}
+
+}  // namespace
+
+TimeLowerBound certifiedTimeLowerBoundWithContact(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal,
+                                                  double max_rate, double max_accel, const CaptureSet& capture,
+                                                  const ChebyshevBoundOptions& options) {
+  minimumJointTime(0.0, max_rate, max_accel, max_rate);  // validates the limits
+  checkCapture(capture);
+  const auto t0 = std::chrono::steady_clock::now();
+  // Stage 1: the distance bound (terminal rate max_rate), exactly certifiedTimeLowerBound() with the
+  // same options (so the result is never below it); the contact search gets what is left.
+  TimeLowerBound out = certifiedTimeLowerBound(model, q_start, goal, max_rate, max_accel, max_rate, options);
+  out.distance_time = out.time;
+  if (!std::isfinite(out.time) || out.distance.empty) return out;
+  const std::unique_ptr<Solver> sp = makeContactSolver(model, q_start, goal, max_rate, max_accel, capture, out.time, options);
+  if (!sp) {
+    out.time = kInf;
+    out.message = "T_lo exceeds t_max: no arrival within the window";
+    return out;
+  }
+  Solver& solver = *sp;
+  if (options.max_seconds < 1e7) {
+    solver.deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                               std::chrono::duration<double>(options.max_seconds));
+  }
+  const double t_cap = solver.contactCap();
+  // Stage 2: a witness (the distance witness, improved by a local descent of its arrival time).
+  VecX g = out.distance.witness;
+  double Tw = kInf;
+  if (g.size() == model.N) {
+    Tw = solver.witnessTime(g, t_cap);
+    solver.descendTime(g, Tw, t_cap, 60 + 20 * model.N);
+  }
+  // Stage 3: the best-first branch and bound.
+  const std::size_t used = out.distance.boxes;
+  const std::size_t left = options.max_boxes > used ? options.max_boxes - used : 64;
+  const Solver::ContactOutcome oc = solver.phiSearch(g, Tw, std::max<std::size_t>(64, left), options.relative_gap);
+  out.time = std::max(out.time, oc.lower);
+  out.contact = true;
+  out.upper = oc.upper;
+  out.witness = oc.witness;
+  out.witness_rates = oc.witness_rates;
+  out.contact_boxes = oc.boxes;
+  out.certified = oc.certified;
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "contact bound %.6g s (distance bound %.6g s), relaxation witness %.6g s, %zu boxes",
+                out.time, out.distance_time, oc.upper, oc.boxes);
+  out.message = std::string(buf) +
+                (oc.certified ? ": certified"
+                              : oc.capped ? (solver.timed_out ? ": time limit (bound proven)" : ": box budget (bound proven)")
+                              : oc.memory ? ": box memory cap (bound proven)"
+                              : oc.stuck  ? ": unresolved tiny box (bound proven)"
+                              : oc.stalled ? ": no progress within the first boxes, stopped (bound proven)"
+                                          : ": not certified (bound proven)");
+  return out;
+}
+
+TimeLowerBound certifiedTimeLowerBoundWithContact(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal,
+                                                  double max_rate, double max_accel, double v_rel_max,
+                                                  const ChebyshevBoundOptions& options) {
+  return certifiedTimeLowerBoundWithContact(model, q_start, goal, max_rate, max_accel, captureDisc(v_rel_max), options);
+}
+
+double relaxedArrivalTime(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal, double max_rate,
+                          double max_accel, const CaptureSet& capture, const VecX& posture, double t_cap) {
+  minimumJointTime(0.0, max_rate, max_accel, max_rate);
+  checkCapture(capture);
+  checkSize("relaxedArrivalTime: q_start", q_start.size(), model.N);
+  checkSize("relaxedArrivalTime: posture", posture.size(), model.N);
+  const std::unique_ptr<Solver> sp = makeContactSolver(model, q_start, goal, max_rate, max_accel, capture, 0.0, {});
+  return sp ? sp->pointTime(posture, t_cap) : kInf;
+}
+
+double contactBoxBound(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal, double max_rate,
+                       double max_accel, const CaptureSet& capture, const VecX& phi_lo, const VecX& phi_hi, double t_cap) {
+  minimumJointTime(0.0, max_rate, max_accel, max_rate);
+  checkCapture(capture);
+  checkSize("contactBoxBound: q_start", q_start.size(), model.N);
+  checkSize("contactBoxBound: phi_lo", phi_lo.size(), model.N);
+  checkSize("contactBoxBound: phi_hi", phi_hi.size(), model.N);
+  const std::unique_ptr<Solver> sp = makeContactSolver(model, q_start, goal, max_rate, max_accel, capture, 0.0, {});
+  return sp ? sp->phiBoxBound(phi_lo, phi_hi, t_cap) : kInf;
 }
 
 }  // namespace symdock

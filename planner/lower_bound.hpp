@@ -70,6 +70,79 @@
 // minimumJointTime(d_lo, ...). For a moving target S depends on the arrival time: the bound is first
 // computed with t in [0, t_max] and then re-computed with t in [T_lo, t_max] (sound: T >= T_lo is
 // proven) until T_lo stops growing; T_lo > t_max proves infeasibility within t_max.
+//
+// Terminal rates (certifiedTimeLowerBoundWithContact). The bound above lets every joint arrive at
+// max_rate, but at contact end A must move with the target: v_rel = J_v(q(T)) qdot(T) - v_T in the
+// capture set C (SPEC §7; with a docking axis alpha, n = (cos alpha, sin alpha): v_rel . n in
+// [v_min, v_max] and |v_rel . perp(n)| <= v_t,max, a rectangle; without: the disc |v_rel| <= v_max,
+// the lower speed v_min dropped). Relaxation (every NLP constraint is kept or dropped: path joint
+// limits, clearance, torque, the v_min annulus): each joint is an independent double integrator
+// from rest, |qdot| <= v, |qddot| <= a, and
+//   T_relax = inf { t : exists q in G (end A at the target at time t), qd with
+//                   (q_j - q0_j, qd_j) in R(t) for all j, J_v(q) qd - v_T in C }.
+// Reachable set R(t) of (displacement x, rate w) at time t from rest: |w| <= m = min(v, a t) and
+// x_min(w, t) <= x <= x_max(w, t), x_min(w, t) = -x_max(-w, t), where x_max integrates the pointwise
+// largest admissible rate profile u(s) = min(a s, w + a (t - s), v) (every admissible profile ending
+// at w lies below all three): with p = (w + a t) / 2,
+//   p <= v:  x_max = (2 p^2 - w^2) / (2 a)                              (triangular)
+//   p >  v:  x_max = (2 v^2 - w^2) / (2 a) + v (t - (2 v - w) / a)        (trapezoidal).
+// x_max is concave and nondecreasing in w (dx/dw = (a t - w) / (2 a), resp. (v - w) / a), so R(t) is
+// convex and the rates compatible with a displacement interval [D_lo, D_hi] form the interval
+// [w_lo, w_hi]: w_lo(D_lo) = the smallest w with x_max(w) >= D_lo (closed form a t - sqrt(2 a^2 t^2 -
+// 4 a D) on the triangular branch, v - sqrt(2 a v t - v^2 - 2 a D) on the trapezoidal one, -m below
+// x_max(-m)), w_hi(D_hi) = -w_lo(-D_hi); empty when D_lo > x_max(m) or D_hi < -x_max(m)
+// (doubleIntegratorTerminalRates(), outward by ~sqrt(eps) near the reach limit). w_lo is convex and
+// nondecreasing in D (the inverse of a concave increasing function), w_hi concave. Waiting at rest
+// first shows R(t') within R(t) for t' <= t: infeasibility at t proves it for every earlier arrival.
+// Method: stage 1 is certifiedTimeLowerBound(..., terminal rate max_rate) with the same options
+// (T_dist, the floor; its witness starts the upper side). Stage 2: a witness of the relaxation, the
+// distance witness improved by a random local descent of its arrival time over G (projection onto
+// G; the arrival time of a posture: bisection on t of the exact point test, the 2-D distance from
+// v_T + C to the zonotope J_v(q) prod [w_lo(d_j), w_hi(d_j)]). Stage 3: a best-first branch and bound
+// over boxes in LINK-ANGLE space phi_i = sum_{j>=i} c_j q_j (c_j q_j = phi_j - phi_{j+1}): endA and
+// J_v are sums of per-link terms, so a link-angle uncertainty enters once (q boxes accumulate it
+// along the chain; measured: at the homogeneous_12_link witness a q box of radius 0.04 rad bounds
+// 9.4 % below its arrival time, a phi box 0.9 %). Per box:
+//   position: bounds consistency of the chain (q_j in the joint box within reach of the threshold;
+//     UNcapped by the posture periods: a period copy has other displacements, hence other rates),
+//     the axis slabs on phi_1, the natural interval extension of endA, the centred linear form with
+//     per-link Taylor remainders (zonotope directions, contraction) and the exact per-link support
+//     function along Frank-Wolfe directions (t-independent; moving target: the segment of the
+//     arrival times [max(t_min, T_dist), thr]);
+//   a PROVEN box bound lb: the largest t (bisection from the parent's bound to 0.25 relative_gap thr)
+//     at which the velocity test excludes the box (no arrival by t), at least the parent's bound and
+//     the time for the smallest displacement of the box. Velocity test at t, for a direction w:
+//       (a) interval certificate: min over J in the enclosure of J_v over the box (exact per-link
+//           sin/cos ranges) and qd in the box rate intervals of w . (J qd) (per-joint bilinear minima
+//           over the four corners) above the support of v_T + C;
+//       (b) centred certificate (second order): with w(phi) = w + (beta . dphi) perp(w), a_j(phi) =
+//           w(phi) . J_j(phi) = a_j(c) + G_j . dphi + e_j (|e_j| <= c_j sum_{i<=j} (A_i r_i^2 / 2 +
+//           tau_max A'_i r_i), per-link amplitudes A_i), a joint whose a_j keeps its sign over the box
+//           contributes a_j(phi) w_lo(d_j) (or w_hi) >= a_j(c) (w_lo(d_c) + w_lo'(d_c)(d_j - d_c)) +
+//           w_lo(d_c) G_j . dphi - remainders (convexity of w_lo: the tangent lies below), the others
+//           their interval minimum; the capture support sigma_C(w(phi)) is bounded above likewise; the
+//           resulting linear form in dphi is minimised over the box subject to endA(phi) on the target
+//           (Lagrange multipliers lambda for the linearised position, weighted least squares + IRLS,
+//           and lambda = 0; per-link position remainders). w: the maximiser of the exact point problem
+//           at the box centre (the 2-D zonotope distance, exact by its breakpoints); beta = 0, then
+//           beta keeping w(phi) perpendicular to J_k(phi) to first order for the "edge" joint k
+//           (|w . J_k(c)| smallest: the nearest zonotope point lies on its edge, whose kink would
+//           otherwise cost first order). Positive margin (after 1e-11 relative rounding pads) =
+//           excluded.
+//   Split: the widest link angle. Children start from the parent's bound; boxes reaching the
+//   threshold thr (the best witness time) are dropped; box centres are projected onto G every
+//   max(2, N/2) levels for witnesses. Result: min(thr, smallest open lb) (>= T_dist), certified when
+//   it reaches (1 - relative_gap) thr. Budget: stage 1 as certifiedTimeLowerBound; stages 2-3 get the
+//   rest of max_seconds / max_boxes (deadline from the call); the box memory is capped at 96 MB; the
+//   search also stops when its bound has not left T_dist after 20000 boxes.
+// Measured (Release, one core, default options): homogeneous_12_link (N = 6) 3.0761 s (distance
+// bound 2.3302 s) in 0.3-0.45 s, 24647 boxes, certified; NLP optimum 3.0932 s (gap 0.55 %).
+// obstacles_12_link (axis) 3.9125 s (NLP 3.9350 s) in 0.35-0.5 s. five_link_odd, matunaga_four_link
+// (N = 2): within 0.2 % of the NLP. Random N = 3..5 chains (static, axis, moving): 0.2-0.6 % below
+// the NLP, < 0.25 s. N = 7: certified in 2-3 s; N = 8 partly; N >= 10 little gain within seconds
+// (chain_41_link, N = 20: no gain, the distance bound is returned).
+// Caveat: the bound is for continuous-time limits; the transcription checks |qdot| <= v at the
+// nodes only (between nodes it may exceed v by a h / 16, planner/collocation.hpp).
 #pragma once
 
 #include "kinematics/symmetric_model.hpp"
@@ -137,10 +210,19 @@ struct TimeLowerBound {
   /// PROVEN lower bound on the arrival time T [s] of any trajectory within the limits from rest at
   /// q_start into G (+inf: G empty, or T_lo > t_max for a moving target).
   double time = 0.0;
-  bool certified = false;   ///< distance.certified of the last distance bound
+  /// distance.certified of the last distance bound; with contact: the contact search met its gap
+  /// (time >= (1 - relative_gap) upper).
+  bool certified = false;
   ChebyshevBound distance;  ///< the last distance bound (arrival window [t_lo, t_max])
   int iterations = 0;       ///< distance bounds computed (1 for a static target)
   std::string message;
+  // certifiedTimeLowerBoundWithContact() only:
+  bool contact = false;         ///< the contact search ran (time >= distance_time)
+  double distance_time = 0.0;   ///< the distance-only bound (terminal rate max_rate)
+  double upper = std::numeric_limits<double>::infinity();  ///< best witness time of the relaxation [s]
+  VecX witness;                 ///< its goal posture (empty: none)
+  VecX witness_rates;           ///< terminal rates near it (reporting only: projected onto a disc enclosing C)
+  std::size_t contact_boxes = 0;  ///< boxes of the contact search
 };
 
 /// T_lo = minimumJointTime(d_lo, max_rate, max_accel, terminal_rate) (file comment), iterated over
@@ -150,5 +232,57 @@ struct TimeLowerBound {
 TimeLowerBound certifiedTimeLowerBound(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal,
                                        double max_rate, double max_accel, double terminal_rate,
                                        const ChebyshevBoundOptions& options = {});
+
+/// x_max(v, t): the largest displacement a double integrator (|qdot| <= max_rate, |qddot| <=
+/// max_accel) starting at rest reaches at time t with final rate v (file comment, "Terminal
+/// rates"); requires |v| <= min(max_rate, max_accel t). Plain floating point.
+double doubleIntegratorMaxDisplacement(double v, double t, double max_rate, double max_accel);
+
+/// The terminal rates v with (D, v) in R(t) for some displacement D in [D_lo, D_hi]: the interval
+/// [v_lo, v_hi] (outward-rounded: by ~1e-15 relative, up to ~sqrt(eps) ~ 1e-7 near the reach limit
+/// x_max(m), where the ends have a square-root branch point); false when it is (proven) empty.
+bool doubleIntegratorTerminalRates(double D_lo, double D_hi, double t, double max_rate, double max_accel, double& v_lo,
+                                   double& v_hi);
+
+/// The capture set C of v_rel = J_v(q(T)) qdot(T) - v_T: center + [-1, 1] g1 + [-1, 1] g2 + disc(radius).
+struct CaptureSet {
+  Vec2 center = Vec2::Zero();  ///< [m/s]
+  Vec2 g1 = Vec2::Zero(), g2 = Vec2::Zero();  ///< zonotope generators [m/s]
+  double radius = 0.0;         ///< [m/s], >= 0
+};
+/// The disc |v_rel| <= v_rel_max.
+CaptureSet captureDisc(double v_rel_max);
+/// The capture window of a problem as the NLP states it (planner/collocation.hpp): with a docking
+/// axis the rectangle v_n in [capture_speed_min, capture_speed_max], |v_t| <= max_tangential_speed;
+/// without, the disc |v_rel| <= capture_speed_max (the lower speed is dropped: a relaxation).
+CaptureSet dockingCaptureSet(const DockingProblem& problem);
+
+/// The contact-aware bound (file comment, "Terminal rates"): T_lo >= the distance bound
+/// certifiedTimeLowerBound(..., terminal_rate = max_rate, options) (stage 1, computed first with the
+/// same options, so never below it), raised by the terminal-rate / capture-velocity branch and
+/// bound in the rest of the budget. Sound for any trajectory from rest at q_start within the rate
+/// and acceleration limits that arrives in G with v_rel in `capture`. Not for rest-to-rest (use
+/// certifiedTimeLowerBound with terminal_rate 0). Throws like certifiedTimeLowerBound() and on a
+/// non-finite capture set or a negative radius.
+TimeLowerBound certifiedTimeLowerBoundWithContact(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal,
+                                                  double max_rate, double max_accel, const CaptureSet& capture,
+                                                  const ChebyshevBoundOptions& options = {});
+/// The same with the disc |v_rel| <= v_rel_max.
+TimeLowerBound certifiedTimeLowerBoundWithContact(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal,
+                                                  double max_rate, double max_accel, double v_rel_max,
+                                                  const ChebyshevBoundOptions& options = {});
+
+/// Diagnostics and tests of the contact bound. relaxedArrivalTime: the smallest t (bisection to
+/// 1e-10 relative; +inf beyond t_cap) at which the goal posture `posture` passes the relaxation's
+/// point test (rates in the per-joint intervals with J_v qd - v_T in `capture`); an upper bound of
+/// T_relax when posture is in G. contactBoxBound: the PROVEN bound of the link-angle box
+/// [phi_lo, phi_hi] (phi_i = sum_{j>=i} c_j q_j) of the contact search with drop threshold t_cap:
+/// no arrival before it from any goal posture in the box; +inf when the box is excluded (no goal
+/// posture) or its bound reaches t_cap. Static target, or a moving one with arrivals in
+/// [t_min, t_max]. Both throw like certifiedTimeLowerBoundWithContact() and on size mismatches.
+double relaxedArrivalTime(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal, double max_rate,
+                          double max_accel, const CaptureSet& capture, const VecX& posture, double t_cap = 1e3);
+double contactBoxBound(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal, double max_rate,
+                       double max_accel, const CaptureSet& capture, const VecX& phi_lo, const VecX& phi_hi, double t_cap);
 
 }  // namespace symdock
