@@ -28,6 +28,40 @@ constexpr double kTrigInflation = 1e-15;  // outward, on every sin/cos bound
 constexpr double kPhiInflation = 1e-12;   // relative to the magnitudes summed into phi_i
 constexpr double kMarginFactor = 1e-11;   // relative to l (1 + sum r) + |target|: the enclosures
 
+/// Natural interval extension of Eq. 2 (X in l* + sum l_i [cos phi_i], Y in sum M_i l_i [sin phi_i])
+/// from per-link cos/sin intervals: false when that box misses the target box p_mid +- (|s| + pad)
+/// in either coordinate (no goal posture), true otherwise.
+bool intervalEndAMeets(const SymmetricModel& model, const std::vector<double>& clo, const std::vector<double>& chi,
+                       const std::vector<double>& slo, const std::vector<double>& shi, const Vec2& p_mid, const Vec2& s,
+                       double pad) {
+  double xlo = model.l_star, xhi = model.l_star, ylo = 0.0, yhi = 0.0;
+  for (int k = 0; k < model.N; ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    const double lk = model.l(k), Mk = model.Ml(k);
+    xlo += lk * clo[kk];
+    xhi += lk * chi[kk];
+    ylo += Mk >= 0.0 ? Mk * slo[kk] : Mk * shi[kk];
+    yhi += Mk >= 0.0 ? Mk * shi[kk] : Mk * slo[kk];
+  }
+  const double hx = std::abs(s.x()) + pad, hy = std::abs(s.y()) + pad;
+  return !(xlo > p_mid.x() + hx || xhi < p_mid.x() - hx || ylo > p_mid.y() + hy || yhi < p_mid.y() - hy);
+}
+
+/// Hull consistency of one term a y (a != 0) of a linear form whose terms sum to [Slo, Shi] (this
+/// term's own range included) and must meet [Tlo, Thi] (+- margin): narrows [ylo, yhi] outward-rounded;
+/// false when it becomes empty (or NaN).
+bool contractTerm(double a, double Slo, double Shi, double Tlo, double Thi, double margin, double& ylo, double& yhi) {
+  const double t1 = std::min(a * ylo, a * yhi), t2 = std::max(a * ylo, a * yhi);
+  const double rest_lo = Slo - t1, rest_hi = Shi - t2;
+  const double zlo = Tlo - rest_hi - margin, zhi = Thi - rest_lo + margin;
+  double nlo = (a > 0.0 ? zlo : zhi) / a, nhi = (a > 0.0 ? zhi : zlo) / a;
+  nlo -= 4.0 * kEps * std::abs(nlo);
+  nhi += 4.0 * kEps * std::abs(nhi);
+  if (nlo > ylo) ylo = nlo;
+  if (nhi < yhi) yhi = nhi;
+  return ylo <= yhi;
+}
+
 /// Outward bounds of cos over [a, b].
 inline void cosInterval(double a, double b, double& lo, double& hi) {
   if (!(b - a < kTwoPi)) {
@@ -1003,19 +1037,7 @@ class Solver {
     double sum_r = 0.0;
     for (int i = 0; i < N; ++i) sum_r += fr_[static_cast<std::size_t>(i)];
     const double margin = kMarginFactor * (scale_ * (1.0 + sum_r) + target_mag_);
-    {
-      double xlo = model_.l_star, xhi = model_.l_star, ylo = 0.0, yhi = 0.0;
-      for (int k = 0; k < N; ++k) {
-        const std::size_t kk = static_cast<std::size_t>(k);
-        const double lk = model_.l(k), Mk = model_.Ml(k);
-        xlo += lk * fclo_[kk];
-        xhi += lk * fchi_[kk];
-        ylo += Mk >= 0.0 ? Mk * fslo_[kk] : Mk * fshi_[kk];
-        yhi += Mk >= 0.0 ? Mk * fshi_[kk] : Mk * fslo_[kk];
-      }
-      const double hx = std::abs(s_.x()) + tol_p_ + margin, hy = std::abs(s_.y()) + tol_p_ + margin;
-      if (xlo > p_mid_.x() + hx || xhi < p_mid_.x() - hx || ylo > p_mid_.y() + hy || yhi < p_mid_.y() - hy) return false;
-    }
+    if (!intervalEndAMeets(model_, fclo_, fchi_, fslo_, fshi_, p_mid_, s_, tol_p_ + margin)) return false;
     // Exact support function (per link) along Frank-Wolfe directions towards the target: the
     // maximum of ax cos phi + ay sin phi over [a, b] is |(ax, ay)| when its direction lies in the
     // arc (a conservative cross-product test), else the larger end value.
@@ -1108,15 +1130,7 @@ class Solver {
         const std::size_t ii = static_cast<std::size_t>(i);
         const double a = -u[0] * model_.l(i) * ssin_[ii] + u[1] * model_.Ml(i) * scos_[ii];
         if (!(std::abs(a) > 1e-12 * scale_)) continue;
-        const double t1 = std::min(a * ylo_[ii], a * yhi_[ii]), t2 = std::max(a * ylo_[ii], a * yhi_[ii]);
-        const double rest_lo = Slo - t1, rest_hi = Shi - t2;
-        const double zlo = Tlo - rest_hi - margin, zhi = Thi - rest_lo + margin;
-        double nlo = (a > 0.0 ? zlo : zhi) / a, nhi = (a > 0.0 ? zhi : zlo) / a;
-        nlo -= 4.0 * kEps * std::abs(nlo);
-        nhi += 4.0 * kEps * std::abs(nhi);
-        if (nlo > ylo_[ii]) ylo_[ii] = nlo;
-        if (nhi < yhi_[ii]) yhi_[ii] = nhi;
-        if (!(ylo_[ii] <= yhi_[ii])) return false;
+        if (!contractTerm(a, Slo, Shi, Tlo, Thi, margin, ylo_[ii], yhi_[ii])) return false;
       }
     }
     for (int i = 0; i < N; ++i) {
@@ -1773,19 +1787,7 @@ class Solver {
     }
     const double margin = kMarginFactor * (scale_ * (1.0 + sum_r) + target_mag_);
     // Natural interval extension (tight for large boxes): X in l* + sum l_i [cos phi_i], Y likewise.
-    {
-      double xlo = model_.l_star, xhi = model_.l_star, ylo = 0.0, yhi = 0.0;
-      for (int k = 0; k < N; ++k) {
-        const std::size_t kk = static_cast<std::size_t>(k);
-        const double lk = model_.l(k), Mk = model_.Ml(k);
-        xlo += lk * clo_[kk];
-        xhi += lk * chi_[kk];
-        ylo += Mk >= 0.0 ? Mk * slo_[kk] : Mk * shi_[kk];
-        yhi += Mk >= 0.0 ? Mk * shi_[kk] : Mk * slo_[kk];
-      }
-      const double hx = std::abs(s_.x()) + tol_p_ + margin, hy = std::abs(s_.y()) + tol_p_ + margin;
-      if (xlo > p_mid_.x() + hx || xhi < p_mid_.x() - hx || ylo > p_mid_.y() + hy || yhi < p_mid_.y() - hy) return false;
-    }
+    if (!intervalEndAMeets(model_, clo_, chi_, slo_, shi_, p_mid_, s_, tol_p_ + margin)) return false;
     const double ex = X - p_mid_.x(), ey = Y - p_mid_.y();
     const double wx = Rx + tol_p_ + margin, wy = Ry + tol_p_ + margin;
     // Directions: the axes, the normal of the target segment, the normals of the generators.
@@ -1853,15 +1855,7 @@ class Solver {
         const std::size_t kk = static_cast<std::size_t>(k);
         const double a = u[0] * Jxc_[kk] + u[1] * Jyc_[kk] + mu * model_.c(k);
         if (!(std::abs(a) > jtiny)) continue;
-        const double t1 = a * ylo_[kk], t2 = a * yhi_[kk];
-        const double rest_lo = Slo - std::min(t1, t2), rest_hi = Shi - std::max(t1, t2);
-        const double zlo = Tlo - rest_hi - m, zhi = Thi - rest_lo + m;
-        double nlo = (a > 0.0 ? zlo : zhi) / a, nhi = (a > 0.0 ? zhi : zlo) / a;
-        nlo -= 4.0 * kEps * std::abs(nlo);
-        nhi += 4.0 * kEps * std::abs(nhi);
-        if (nlo > ylo_[kk]) ylo_[kk] = nlo;
-        if (nhi < yhi_[kk]) yhi_[kk] = nhi;
-        if (!(ylo_[kk] <= yhi_[kk])) return false;
+        if (!contractTerm(a, Slo, Shi, Tlo, Thi, m, ylo_[kk], yhi_[kk])) return false;
       }
     }
     for (int k = 0; k < N; ++k) {
