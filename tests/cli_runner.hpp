@@ -1,13 +1,17 @@
 // Runs the symdock binary for end-to-end CLI tests: exit code, stdout and stderr.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <iterator>
 #include <sys/wait.h>
+#include <unistd.h>
 
 namespace symdock::testing {
 
@@ -44,6 +48,29 @@ inline int lineCount(const std::string& s) {
   int n = 0;
   for (char c : s) n += (c == '\n');
   return n;
+}
+
+/// A fresh, empty scratch directory <tmp>/symdock_<tag>_test_<pid>_<name>.
+inline std::filesystem::path scratchDir(const std::string& tag, const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("symdock_" + tag + "_test_" + std::to_string(::getpid()) + "_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+/// `symdock <command> --out FILE` where FILE is an existing regular file: refused with exit code 4
+/// and one error line before any work; the file is left untouched and nothing else is created.
+inline void expectOutFileRefused(const std::string& command) {
+  const auto base = scratchDir("out_file", "file");
+  const auto file = base / "not_a_dir";
+  std::ofstream(file) << "keep";
+  const RunResult f = runSymdock(command + " --out '" + file.string() + "'");
+  EXPECT_EQ(f.code, 4) << command;
+  EXPECT_EQ(lineCount(f.err), 1) << f.err;
+  EXPECT_EQ(readFile(file), "keep");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(base), std::filesystem::directory_iterator{}), 1);
+  std::filesystem::remove_all(base);
 }
 
 }  // namespace symdock::testing

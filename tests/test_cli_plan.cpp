@@ -20,12 +20,7 @@ namespace {
 
 const char* kTable1 = "problems/matunaga_four_link.yaml";
 
-fs::path scratchDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("symdock_plan_test_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratchDir(const std::string& name) { return symdock::testing::scratchDir("plan", name); }
 
 void expectNumber(const json& j, const char* key) {
   ASSERT_TRUE(j.contains(key)) << key;
@@ -117,15 +112,8 @@ TEST(CliPlan, UnwritableOutExits4AndLeavesNothing) {
   EXPECT_EQ(r.code, 4);
   EXPECT_EQ(lineCount(r.err), 1) << r.err;  // refused before any stage ran
   EXPECT_FALSE(fs::exists("/nonexistent-dir"));
-  const fs::path base = scratchDir("file");
-  const fs::path file = base / "not_a_dir";
-  std::ofstream(file) << "keep";
-  const auto f = runSymdock(std::string("plan ") + kTable1 + " --out '" + file.string() + "'");
-  EXPECT_EQ(f.code, 4);
-  EXPECT_EQ(lineCount(f.err), 1) << f.err;
-  EXPECT_EQ(readFile(file), "keep");
-  EXPECT_EQ(std::distance(fs::directory_iterator(base), fs::directory_iterator{}), 1);
-  fs::remove_all(base);
+  // An existing regular file is not a directory: refused before any work, left untouched.
+  symdock::testing::expectOutFileRefused(std::string("plan ") + kTable1);
 }
 
 TEST(CliPlan, TargetOutsideExits5WithoutOptimiser) {

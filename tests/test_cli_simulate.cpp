@@ -20,12 +20,7 @@ namespace {
 
 const char* kTable1 = "problems/matunaga_four_link.yaml";
 
-fs::path scratchDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("symdock_sim_test_" + std::to_string(::getpid()) + "_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+fs::path scratchDir(const std::string& name) { return symdock::testing::scratchDir("sim", name); }
 
 /// The Table 1 problem with its target replaced (written into `dir`).
 fs::path table1WithTarget(const fs::path& dir, const std::string& target) {
@@ -180,16 +175,8 @@ TEST(CliSimulate, UnwritableOutLeavesNothing) {
   EXPECT_EQ(lineCount(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("/nonexistent-dir/run"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists("/nonexistent-dir"));
-  // An existing regular file is not a directory: refused before simulating, left untouched.
-  const fs::path base = scratchDir("file");
-  const fs::path file = base / "not_a_dir";
-  std::ofstream(file) << "keep";
-  const auto f = runSymdock(std::string("simulate ") + kTable1 + " --out '" + file.string() + "'");
-  EXPECT_EQ(f.code, 4);
-  EXPECT_EQ(lineCount(f.err), 1) << f.err;
-  EXPECT_EQ(readFile(file), "keep");
-  EXPECT_EQ(std::distance(fs::directory_iterator(base), fs::directory_iterator{}), 1);
-  fs::remove_all(base);
+  // An existing regular file is not a directory: refused before any work, left untouched.
+  symdock::testing::expectOutFileRefused(std::string("simulate ") + kTable1);
 }
 
 TEST(CliSimulate, BadProblemExits3) {

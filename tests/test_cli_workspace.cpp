@@ -14,13 +14,7 @@ using symdock::testing::readFile;
 using symdock::testing::runSymdock;
 namespace fs = std::filesystem;
 
-namespace {
-fs::path scratchDir() {
-  const fs::path d = fs::temp_directory_path() / ("symdock_ws_test_" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d;
-}
-}  // namespace
+using symdock::testing::scratchDir;
 
 TEST(CliWorkspace, JsonContractOnTable1) {
   const auto r = runSymdock("workspace problems/matunaga_four_link.yaml --json");
@@ -60,7 +54,7 @@ TEST(CliWorkspace, TargetOverrideOutsideWorkspace) {
 }
 
 TEST(CliWorkspace, HumanSummaryAndSvg) {
-  const fs::path svg = scratchDir() / "ws.svg";
+  const fs::path svg = scratchDir("ws", "svg") / "ws.svg";
   const auto r = runSymdock("workspace problems/five_link_odd.yaml --svg '" + svg.string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("ellipse"), std::string::npos);
@@ -92,7 +86,7 @@ TEST(CliWorkspace, MissingProblemFile) {
 }
 
 TEST(CliWorkspace, InvalidProblemNamesTheField) {
-  const fs::path dir = scratchDir();
+  const fs::path dir = scratchDir("ws", "invalid");
   std::string yaml = readFile(SYMDOCK_PROBLEMS_DIR "/matunaga_four_link.yaml");
   const auto pos = yaml.find("mass: 1.011");
   ASSERT_NE(pos, std::string::npos);

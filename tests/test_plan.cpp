@@ -2,6 +2,7 @@
 // the true dynamics.
 #include "planner/plan.hpp"
 
+#include "dynamics/problem_setup.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
 #include "problems/problem.hpp"
@@ -140,8 +141,7 @@ TEST(Plan, TorqueLimitedPlanValidatesOnTheTorqueDrive) {
   const double limit = 0.5 * free.optimization->peak_torque;
   p.joints.max_torque = limit;
   PlanOptions o = options(PlanningSpec::Objective::Time);
-  o.validation.simulator.drive = Drive::Torque;
-  o.validation.simulator.servo.max_torque = limit;
+  o.validation.simulator = simulatorOptions(p, Drive::Torque);  // servos saturate at joints.max_torque
   const PlanResult r = plan(p, o);
   expectPlanned(p, r);
   EXPECT_LE(r.optimization->peak_torque, 1.02 * (1.0 - o.collocation.torque_headroom) * limit);
