@@ -180,7 +180,7 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
     jac_rows_.push_back(r);
     jac_cols_.push_back(c);
   });
-  computeLowerBound(warm_start);
+  computeLowerBound();
 }
 
 void CollocationProblem::selectPairs(const Trajectory& warm) {
@@ -652,7 +652,7 @@ double CollocationProblem::peakTorque(const Trajectory& traj, int samples_per_in
   return peak;
 }
 
-void CollocationProblem::computeLowerBound(const Trajectory& warm) {
+void CollocationProblem::computeLowerBound() {
   std::vector<VecX> goals = options_.goal_set;
   const TargetSpec& tg = problem_.target;
   const bool static_target = tg.velocity.norm() == 0.0;
@@ -661,6 +661,7 @@ void CollocationProblem::computeLowerBound(const Trajectory& warm) {
   } else if (options_.terminal_posture) {
     goals.push_back(*options_.terminal_posture);
     lower_bound_scope_ = "the terminal posture (certified for this NLP)";
+    lower_bound_certified_ = true;
   } else if (N_ <= 2 && static_target) {
     IkOptions ik;
     ik.lower = VecX::Constant(N_, problem_.joints.limit_min);
@@ -668,6 +669,7 @@ void CollocationProblem::computeLowerBound(const Trajectory& warm) {
     ik.seed = q_start_;
     goals = inverseKinematicsBranches(model_, tg.position, ik);
     lower_bound_scope_ = "every IK branch inside the joint limits (certified for this NLP)";
+    lower_bound_certified_ = true;
   } else {
     // N > 2 (or a moving target): the goal set is a manifold. A branch-and-bound proof over all of
     // it (planner/lower_bound.hpp): the Chebyshev distance, raised by the coupling of terminal
@@ -688,7 +690,7 @@ void CollocationProblem::computeLowerBound(const Trajectory& warm) {
     lower_bound_scope_ = std::string("every goal posture inside the joint limits, by a branch-and-bound proof, ") +
                          (tb.distance.empty ? "no goal posture" : tb.certified ? gap : "proof budget exhausted") +
                          " (certified for this NLP)";
-    (void)warm;
+    lower_bound_certified_ = true;
     return;
   }
   if (goals.empty()) {

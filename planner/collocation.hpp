@@ -265,6 +265,9 @@ class CollocationProblem {
   /// bound with terminal rate 0. Budget lower_bound_seconds. See lowerBoundScope().
   double timeLowerBound() const { return lower_bound_; }
   const std::string& lowerBoundScope() const { return lower_bound_scope_; }
+  /// timeLowerBound() bounds this NLP's optimum over its whole terminal set (every case but a
+  /// caller-given goal_set, whose completeness the problem cannot know).
+  bool lowerBoundCertified() const { return lower_bound_certified_; }
 
   /// Fills the solver-independent parts of a result at x (trajectory only when converged). A
   /// converged result whose fine-resolution clearance is negative (a collision between samples,
@@ -275,7 +278,7 @@ class CollocationProblem {
   struct Work;
   template <class Sink> void jacobianPass(const double* x, Sink&& sink);
   void terminalKinematics(const double* x);  ///< fills the terminal-node quantities in work_
-  void computeLowerBound(const Trajectory& warm_start);
+  void computeLowerBound();
   void buildInitialGuess(const Trajectory& warm_start);
   void selectPairs(const Trajectory& warm_start);
   void midpoint(const double* x, int k, RefVec qc) const;
@@ -298,6 +301,7 @@ class CollocationProblem {
   std::vector<int> jac_rows_, jac_cols_;
   double lower_bound_ = 0.0;
   std::string lower_bound_scope_;
+  bool lower_bound_certified_ = false;
   std::unique_ptr<Work> work_;
 };
 

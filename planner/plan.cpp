@@ -116,7 +116,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     }
     if (options.objective == PlanningSpec::Objective::Time) {
       r.lower_bound_scope = nlp.lowerBoundScope();
-      if (nlp.lowerBoundScope().find("(certified for this NLP)") != std::string::npos && std::isfinite(opt.lower_bound)) {
+      if (nlp.lowerBoundCertified() && std::isfinite(opt.lower_bound)) {
         r.lower_bound = opt.lower_bound;
       }
     }

@@ -73,7 +73,7 @@ struct PlanResult {
   std::optional<ValidationResult> validation;
   std::optional<ResolvedRateComparison> resolved_rate;  ///< the baseline (compare_resolved_rate)
   /// Certified lower bound on T (time objective, when certified for the NLP's whole terminal set:
-  /// CollocationProblem::lowerBoundScope() says "certified for this NLP"); std::nullopt otherwise.
+  /// CollocationProblem::lowerBoundCertified()); std::nullopt otherwise.
   std::optional<double> lower_bound;
   std::string lower_bound_scope;                 ///< the scope text (or why there is none)
   double total_time = 0.0;                       ///< wall clock of plan() [s]

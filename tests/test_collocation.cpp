@@ -389,9 +389,9 @@ TEST(CollocationSolve, ClosedFormRestToRest) {
 // obstacles: impact with a docking axis).
 class ShippedProblem : public ::testing::TestWithParam<const char*> {};
 
-std::string nlpScope(const DockingProblem& p) {
+bool nlpCertified(const DockingProblem& p) {
   const CollocationOptions opt;
-  return CollocationProblem(p, opt, straightWarmStart(p, opt.nodes)).lowerBoundScope();
+  return CollocationProblem(p, opt, straightWarmStart(p, opt.nodes)).lowerBoundCertified();
 }
 
 TEST_P(ShippedProblem, ConvergesToAValidPlan) {
@@ -409,7 +409,7 @@ TEST_P(ShippedProblem, ConvergesToAValidPlan) {
     // The bound covers the whole goal set (every IK branch for N = 2, the branch-and-bound proof
     // over the goal manifold for N > 2): a true bound on this NLP's optimum (up to the between-node
     // rate overshoot, at most a h / 16 / v relative).
-    EXPECT_NE(nlpScope(p).find("(certified for this NLP)"), std::string::npos);
+    EXPECT_TRUE(nlpCertified(p));
     EXPECT_GE(r.duration, r.lower_bound * (1.0 - 2e-3));
   }
   EXPECT_GE(r.min_clearance, p.planning.clearance - 2e-3);
