@@ -2,6 +2,9 @@
 
 #include "kinematics/chain.hpp"
 #include "kinematics/inverse_kinematics.hpp"
+#include "planner/box_search.hpp"
+#include "planner/interval.hpp"
+#include "planner/reachable_set.hpp"
 #include "planner/trajectory.hpp"
 
 #include <algorithm>
@@ -19,14 +22,7 @@ namespace symdock {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = std::numbers::pi;
-constexpr double kTwoPi = 2.0 * std::numbers::pi;
-constexpr double kHalfPi = 0.5 * std::numbers::pi;
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-constexpr double kTrigInflation = 1e-15;  // outward, on every sin/cos bound
-constexpr double kPhiInflation = 1e-12;   // relative to the magnitudes summed into phi_i
-constexpr double kMarginFactor = 1e-11;   // relative to l (1 + sum r) + |target|: the enclosures
+using namespace lb;  // interval arithmetic, reachable sets, box search (planner/*.hpp)
 
 /// Natural interval extension of Eq. 2 (X in l* + sum l_i [cos phi_i], Y in sum M_i l_i [sin phi_i])
 /// from per-link cos/sin intervals: false when that box misses the target box p_mid +- (|s| + pad)
@@ -45,75 +41,6 @@ bool intervalEndAMeets(const SymmetricModel& model, const std::vector<double>& c
   }
   const double hx = std::abs(s.x()) + pad, hy = std::abs(s.y()) + pad;
   return !(xlo > p_mid.x() + hx || xhi < p_mid.x() - hx || ylo > p_mid.y() + hy || yhi < p_mid.y() - hy);
-}
-
-/// Hull consistency of one term a y (a != 0) of a linear form whose terms sum to [Slo, Shi] (this
-/// term's own range included) and must meet [Tlo, Thi] (+- margin): narrows [ylo, yhi] outward-rounded;
-/// false when it becomes empty (or NaN).
-bool contractTerm(double a, double Slo, double Shi, double Tlo, double Thi, double margin, double& ylo, double& yhi) {
-  const double t1 = std::min(a * ylo, a * yhi), t2 = std::max(a * ylo, a * yhi);
-  const double rest_lo = Slo - t1, rest_hi = Shi - t2;
-  const double zlo = Tlo - rest_hi - margin, zhi = Thi - rest_lo + margin;
-  double nlo = (a > 0.0 ? zlo : zhi) / a, nhi = (a > 0.0 ? zhi : zlo) / a;
-  nlo -= 4.0 * kEps * std::abs(nlo);
-  nhi += 4.0 * kEps * std::abs(nhi);
-  if (nlo > ylo) ylo = nlo;
-  if (nhi < yhi) yhi = nhi;
-  return ylo <= yhi;
-}
-
-/// Outward bounds of cos over [a, b].
-inline void cosInterval(double a, double b, double& lo, double& hi) {
-  if (!(b - a < kTwoPi)) {
-    lo = -1.0;
-    hi = 1.0;
-    return;
-  }
-  const double ca = std::cos(a), cb = std::cos(b);
-  lo = std::min(ca, cb);
-  hi = std::max(ca, cb);
-  if (std::ceil(a / kTwoPi) * kTwoPi <= b) hi = 1.0;                 // a maximum 2 pi k inside
-  if (kPi + std::ceil((a - kPi) / kTwoPi) * kTwoPi <= b) lo = -1.0;  // a minimum pi + 2 pi k inside
-  lo = std::max(-1.0, lo - kTrigInflation);
-  hi = std::min(1.0, hi + kTrigInflation);
-}
-
-/// Outward bounds of sin over [a, b].
-inline void sinInterval(double a, double b, double& lo, double& hi) {
-  if (!(b - a < kTwoPi)) {
-    lo = -1.0;
-    hi = 1.0;
-    return;
-  }
-  const double sa = std::sin(a), sb = std::sin(b);
-  lo = std::min(sa, sb);
-  hi = std::max(sa, sb);
-  if (kHalfPi + std::ceil((a - kHalfPi) / kTwoPi) * kTwoPi <= b) hi = 1.0;
-  if (-kHalfPi + std::ceil((a + kHalfPi) / kTwoPi) * kTwoPi <= b) lo = -1.0;
-  lo = std::max(-1.0, lo - kTrigInflation);
-  hi = std::min(1.0, hi + kTrigInflation);
-}
-
-/// cosInterval() and sinInterval() from the endpoint values cos a, sin a, cos b, sin b.
-inline void trigIntervals(double a, double b, double ca, double sa, double cb, double sb, double& clo, double& chi,
-                          double& slo, double& shi) {
-  if (!(b - a < kTwoPi)) {
-    clo = slo = -1.0;
-    chi = shi = 1.0;
-    return;
-  }
-  clo = std::min(ca, cb);
-  chi = std::max(ca, cb);
-  slo = std::min(sa, sb);
-  shi = std::max(sa, sb);
-  if (std::ceil(a / kTwoPi) * kTwoPi <= b) chi = 1.0;
-  if (kPi + std::ceil((a - kPi) / kTwoPi) * kTwoPi <= b) clo = -1.0;
-  if (kHalfPi + std::ceil((a - kHalfPi) / kTwoPi) * kTwoPi <= b) shi = 1.0;
-  if (-kHalfPi + std::ceil((a + kHalfPi) / kTwoPi) * kTwoPi <= b) slo = -1.0;
-  clo = std::max(-1.0, clo - kTrigInflation);
-  chi = std::min(1.0, chi + kTrigInflation);
-  slo = std::max(-1.0, slo - kTrigInflation);
-  shi = std::min(1.0, shi + kTrigInflation);
 }
 
 inline double norm2(double x, double y) { return std::sqrt(x * x + y * y); }
@@ -147,22 +74,6 @@ bool solveSmall(int m, double A[3][3], const double r[3], double y[3]) {
     y[i] = s / L[i][i];
   }
   return true;
-}
-
-/// Smallest v in [-m, m], m = min(V, A t), with x_max(v, t) >= D (closed form, plain rounding);
-/// +inf when D > x_max(m, t). x_max is nondecreasing in v (file comment).
-double rateLowerRoot(double D, double t, double V, double A) {
-  const double At = A * t, m = std::min(V, At);
-  if (D <= doubleIntegratorMaxDisplacement(-m, t, V, A)) return -m;
-  if (D > doubleIntegratorMaxDisplacement(m, t, V, A)) return kInf;
-  const double vb = 2.0 * V - At;  // triangular profiles for v <= vb, trapezoidal above
-  double v;
-  if (At <= V || (vb > -m && D <= doubleIntegratorMaxDisplacement(vb, t, V, A))) {
-    v = At - std::sqrt(std::max(0.0, 2.0 * At * At - 4.0 * A * D));
-  } else {
-    v = V - std::sqrt(std::max(0.0, 2.0 * A * V * t - V * V - 2.0 * A * D));
-  }
-  return std::clamp(v, -m, m);
 }
 
 /// A breakpoint direction of zonotopeSeparation() and its sort key.
@@ -277,8 +188,6 @@ class Solver {
     dp_done_.reserve(level_cells);
     dp_w_.reserve(level_cells);
     cand_.reserve(n);
-    stride_ = 2 * n + 1;
-    stack_.reserve((n * 64 + 16) * stride_);
     x_ = VecX::Zero(N_);
     step_ = VecX::Zero(N_);
     pb_lo_ = VecX::Zero(N_);
@@ -429,99 +338,83 @@ class Solver {
     }
   }
 
-  /// Depth-first exclusion proof of C(d) ∩ box.
-  Trial trial(double d, std::size_t box_limit, std::chrono::steady_clock::time_point trial_deadline) {
-    stack_.clear();
-    stack_.resize(stride_);
-    for (int k = 0; k < N_; ++k) {
-      stack_[static_cast<std::size_t>(k)] = std::max(box_lo_(k), q0_(k) - d);
-      stack_[static_cast<std::size_t>(N_ + k)] = std::min(box_hi_(k), q0_(k) + d);
-    }
-    stack_[2 * static_cast<std::size_t>(N_)] = 0.0;
-    const int project_every = std::max(2, N_ / 2);
-    hull_delta_ = std::max(1e-9, options_.relative_gap * d / 40.0);
-    while (!stack_.empty()) {
-      const std::size_t top = stack_.size() - stride_;
-      for (int k = 0; k < N_; ++k) {
-        lo_[static_cast<std::size_t>(k)] = stack_[top + static_cast<std::size_t>(k)];
-        hi_[static_cast<std::size_t>(k)] = stack_[top + static_cast<std::size_t>(N_ + k)];
-      }
-      const int depth = static_cast<int>(stack_[top + 2 * static_cast<std::size_t>(N_)]);
-      stack_.resize(top);
-      ++boxes;
-      if (boxes > box_limit || ((boxes & 15) == 0 && (timeUp() || std::chrono::steady_clock::now() > trial_deadline))) {
-        return Trial::Capped;
-      }
-      if (!processBox()) continue;      // the cheap tests: centred forms, contraction, axis
-      if (hullExcludes(hullDelta())) continue;  // the support DP, sliced by phi_1
+  /// Depth-first exclusion proof of C(d) ∩ box (the engine of planner/box_search.hpp, this
+  /// evaluator): boxes are tested when created, projected onto G when taken.
+  struct TrialEvaluator {
+    Solver& s;
+    double d;
+    int project_every;
+    Trial result = Trial::Excluded;
+    bool evaluate(double* lo, double* hi, BoxNode& node) { return s.evaluateJointBox(lo, hi, node); }
+    bool finished(const BoxNode&, std::size_t) const { return false; }
+    BoxVisit visit(const double* lo, const double* hi, const BoxNode& node) {
+      const int N = s.N_;
       bool tiny = true;
-      for (int k = 0; k < N_; ++k) {
-        const std::size_t kk = static_cast<std::size_t>(k);
-        if (hi_[kk] - lo_[kk] > 1e-11 * (1.0 + std::abs(lo_[kk]))) tiny = false;
-      }
-      if (tiny || (depth > 0 && depth % project_every == 0)) {
-        cubeBounds(d);
-        for (int k = 0; k < N_; ++k) {
-          x_(k) = 0.5 * (lo_[static_cast<std::size_t>(k)] + hi_[static_cast<std::size_t>(k)]);
-        }
-        if (project(x_, 30)) {
-          found = x_;
-          return Trial::Found;
-        }
-        if (tiny) {  // G may touch the box from just outside the cube: project without the cube
-          cubeBounds(kInf);
-          for (int k = 0; k < N_; ++k) {
-            x_(k) = 0.5 * (lo_[static_cast<std::size_t>(k)] + hi_[static_cast<std::size_t>(k)]);
-          }
-          if (project(x_, 30)) {
-            found = x_;
-            return Trial::Found;
+      for (int k = 0; k < N; ++k) tiny = tiny && !(hi[k] - lo[k] > 1e-11 * (1.0 + std::abs(lo[k])));
+      if (tiny || (node.depth > 0 && node.depth % project_every == 0)) {
+        // G may touch a tiny box from just outside the cube: then also project without the cube.
+        for (const double cube : {d, tiny ? kInf : -1.0}) {
+          if (cube < 0.0) break;
+          s.cubeBounds(cube);
+          for (int k = 0; k < N; ++k) s.x_(k) = 0.5 * (lo[k] + hi[k]);
+          if (s.project(s.x_, 30)) {
+            s.found = s.x_;
+            result = Trial::Found;
+            return BoxVisit::Stop;
           }
         }
       }
-      if (tiny) return Trial::Unresolved;
-      int split = -1;
-      double best = -1.0;
-      for (int k = 0; k < N_; ++k) {
-        const std::size_t kk = static_cast<std::size_t>(k);
-        const double w = hi_[kk] - lo_[kk];
-        const double score = w * (sens_[kk] + 1e-6 * scale_);
-        if (w > 0.0 && score > best) {
-          best = score;
-          split = k;
-        }
-      }
-      const std::size_t sk = static_cast<std::size_t>(split);
-      const double mid = 0.5 * (lo_[sk] + hi_[sk]);
-      // Two children; the one nearer q0 along the split coordinate is processed first.
-      const bool lower_first = std::abs(q0_(split) - 0.5 * (lo_[sk] + mid)) <= std::abs(q0_(split) - 0.5 * (mid + hi_[sk]));
-      for (int child = 0; child < 2; ++child) {
-        const bool is_lower = (child == 0) != lower_first;  // pushed first = processed second
-        const std::size_t at = stack_.size();
-        stack_.resize(at + stride_);
-        for (int k = 0; k < N_; ++k) {
-          const std::size_t kk = static_cast<std::size_t>(k);
-          stack_[at + kk] = lo_[kk];
-          stack_[at + static_cast<std::size_t>(N_) + kk] = hi_[kk];
-        }
-        if (is_lower) {
-          stack_[at + static_cast<std::size_t>(N_) + sk] = mid;
-        } else {
-          stack_[at + sk] = mid;
-        }
-        stack_[at + 2 * static_cast<std::size_t>(N_)] = depth + 1;
+      if (!tiny) return BoxVisit::Expand;
+      result = Trial::Unresolved;
+      return BoxVisit::Stop;
+    }
+  };
+
+  /// The tests of one joint box (contracted in place): false when excluded; else the split (the
+  /// widest dimension scaled by its sensitivity) and the child nearer q0 first.
+  bool evaluateJointBox(double* lo, double* hi, BoxNode& node) {
+    std::copy(lo, lo + N_, lo_.begin());
+    std::copy(hi, hi + N_, hi_.begin());
+    if (!processBox() || hullExcludes(hullDelta())) return false;  // centred forms, axis; the support DP
+    std::copy(lo_.begin(), lo_.end(), lo);
+    std::copy(hi_.begin(), hi_.end(), hi);
+    double best = -1.0;
+    node.split = -1;
+    for (int k = 0; k < N_; ++k) {
+      const double w = hi[k] - lo[k], score = w * (sens_[static_cast<std::size_t>(k)] + 1e-6 * scale_);
+      if (w > 0.0 && score > best) {
+        best = score;
+        node.split = k;
       }
     }
-    return Trial::Excluded;
+    if (node.split >= 0) {
+      const int k = node.split;
+      const double mid = 0.5 * (lo[k] + hi[k]);
+      node.lower_first = std::abs(q0_(k) - 0.5 * (lo[k] + mid)) <= std::abs(q0_(k) - 0.5 * (mid + hi[k]));
+    }
+    return true;
+  }
+
+  Trial trial(double d, std::size_t box_limit, std::chrono::steady_clock::time_point trial_deadline) {
+    for (int k = 0; k < N_; ++k) {
+      pb_lo_(k) = std::max(box_lo_(k), q0_(k) - d);
+      pb_hi_(k) = std::min(box_hi_(k), q0_(k) + d);
+    }
+    const VecX root_lo = pb_lo_, root_hi = pb_hi_;
+    hull_delta_ = std::max(1e-9, options_.relative_gap * d / 40.0);
+    TrialEvaluator ev{*this, d, std::max(2, N_ / 2)};
+    const SearchEnd end = dfs_.run(root_lo.data(), root_hi.data(), 0.0, ev, box_limit, std::min(trial_deadline, deadline));
+    boxes += dfs_.boxes();
+    if (end == SearchEnd::Budget) {
+      if (std::chrono::steady_clock::now() > deadline) timed_out = true;
+      return Trial::Capped;
+    }
+    return end == SearchEnd::Stopped ? ev.result : Trial::Excluded;
   }
 
   std::size_t hull_calls = 0;  ///< support-function dynamic programmes run
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
   bool timed_out = false;
-  bool timeUp() {
-    if (!timed_out && std::chrono::steady_clock::now() > deadline) timed_out = true;
-    return timed_out;
-  }
 
   /// Support bounds of u . endA over the box lo_, hi_ sliced by the end link's angle phi_1, by
   /// dynamic programming along the chain from the base (phi_N) outwards on a grid of step delta in
@@ -880,35 +773,6 @@ class Solver {
     }
   }
 
-  /// vlo(D) at time t and a subgradient (file comment: vlo is convex, nondecreasing). False when D
-  /// is beyond reach or the slope is ill-conditioned (near the reach limit).
-  bool rateLowerSlope(double D, double t, double& v, double& s) const {
-    const double V = cs_.V, A = cs_.A, At = A * t, m = std::min(V, At);
-    const double dmax = doubleIntegratorMaxDisplacement(m, t, V, A);
-    if (!(D < dmax * (1.0 - 1e-9))) return false;
-    if (D <= doubleIntegratorMaxDisplacement(-m, t, V, A)) {
-      v = -m;
-      s = 0.0;
-      return true;
-    }
-    const double vb = 2.0 * V - At;
-    double arg, k;
-    if (At <= V || (vb > -m && D <= doubleIntegratorMaxDisplacement(vb, t, V, A))) {
-      arg = 2.0 * At * At - 4.0 * A * D;
-      k = 2.0 * A;
-      if (!(arg > 1e-6 * (At * At + V * V))) return false;
-      v = At - std::sqrt(arg);
-    } else {
-      arg = 2.0 * A * V * t - V * V - 2.0 * A * D;
-      k = A;
-      if (!(arg > 1e-6 * (At * At + V * V))) return false;
-      v = V - std::sqrt(arg);
-    }
-    s = k / std::sqrt(arg);
-    v = std::max(v, -m);
-    return true;
-  }
-
   // ---- Link-angle (phi) space contact search (file comment "Terminal rates") ----
   // A box is [flo_, fhi_] in phi = (phi_1..phi_N), phi_i = sum_{j>=i} c_j q_j, i.e. c_j q_j =
   // phi_j - phi_{j+1} (phi_{N+1} = 0). endA and J_v are sums of per-link terms, so every link-angle
@@ -986,7 +850,7 @@ class Solver {
       esa_[ii] = std::sin(a);
       ecb_[ii] = std::cos(b);
       esb_[ii] = std::sin(b);
-      trigIntervals(a, b, eca_[ii], esa_[ii], ecb_[ii], esb_[ii], fclo_[ii], fchi_[ii], fslo_[ii], fshi_[ii]);
+      trigRanges(a, b, eca_[ii], esa_[ii], ecb_[ii], esb_[ii], fclo_[ii], fchi_[ii], fslo_[ii], fshi_[ii]);
       const double lk = model_.l(i), Mk = model_.Ml(i), ck = model_.c(i);
       X += lk * scos_[ii];
       Y += Mk * ssin_[ii];
@@ -1165,7 +1029,7 @@ class Solver {
     const std::size_t n = static_cast<std::size_t>(N);
     const double V = cs_.V, A = cs_.A, At = A * t, m = std::min(V, At);
     const double scale = V * t + At * t + V * V / A;
-    const double vm = std::sqrt(32.0 * kEps * A * (scale + 10.0)) + 16.0 * kEps * (V + At);
+    const double vm = rateRootError(t, V, A, scale + 10.0);
     const Vec2 wp(-w.y(), w.x());
     // Per link: s'_i(c), amplitudes; per joint: a_j(c), b_j(c) (prefix sums of per-link terms).
     double sa = 0.0, sb = 0.0;
@@ -1222,14 +1086,14 @@ class Solver {
       double u = 0.0, sl = 0.0, urange = 0.0;
       bool tangent;
       if (sgn > 0) {
-        tangent = rateLowerSlope(Dc, t, u, sl);
+        tangent = rateLowerSlope(Dc, t, V, A, u, sl);
         if (tangent) {
           const double uhi = std::min(m, rateLowerRoot(std::min(Dhi, dmax), t, V, A)) + vm;
           u -= vm;
           urange = std::max(uhi - u, u - vlo_[j]) + vm;
         }
       } else {
-        tangent = rateLowerSlope(-Dc, t, u, sl);
+        tangent = rateLowerSlope(-Dc, t, V, A, u, sl);
         if (tangent) {
           u = -u + vm;
           const double ulo = -std::min(m, rateLowerRoot(std::min(-Dlo, dmax), t, V, A)) - vm;
@@ -1442,153 +1306,84 @@ class Solver {
     return true;
   }
 
+  /// The best-first evaluator of the contact search: phiEvaluate() on creation; when taken, the
+  /// box centre is projected onto G for witnesses (every max(2, N/2) levels) and tiny boxes stop.
+  struct ContactEvaluator {
+    Solver& s;
+    ContactOutcome& out;
+    double gap;
+    int project_every;
+    double stuck = kInf;  ///< the smallest bound of a box that could not be split
+    bool evaluate(double* lo, double* hi, BoxNode& node) {
+      std::copy(lo, lo + s.N_, s.flo_.begin());
+      std::copy(hi, hi + s.N_, s.fhi_.begin());
+      if (!s.phiEvaluate(node.key, node.key, node.split)) return false;
+      std::copy(s.flo_.begin(), s.flo_.end(), lo);
+      std::copy(s.fhi_.begin(), s.fhi_.end(), hi);
+      return true;
+    }
+    bool finished(const BoxNode& top, std::size_t boxes) {
+      if (top.key >= stuck || top.key >= s.thr_ || top.key >= (1.0 - gap) * s.thr_) return true;
+      out.stalled = boxes > kStallBoxes && !(top.key > s.cs_.t_floor);  // no progress at all: give up early
+      return out.stalled;
+    }
+    BoxVisit visit(const double* lo, const double* hi, const BoxNode& node) {
+      const int N = s.N_;
+      if (node.depth % project_every == 0 || node.depth < 2) {
+        for (int j = 0; j < N; ++j) {
+          const double b = j + 1 < N ? 0.5 * (lo[j + 1] + hi[j + 1]) : 0.0;
+          s.x_(j) = (0.5 * (lo[j] + hi[j]) - b) / s.model_.c(j);
+        }
+        s.cubeBounds(kInf);
+        if (s.project(s.x_, 30)) {
+          const double Tw = s.witnessTime(s.x_, s.cs_.t_cap);
+          if (Tw < s.thr_) {
+            s.thr_ = out.upper = Tw;
+            out.witness = s.x_;
+            ++out.witnesses;
+          }
+        }
+      }
+      if (node.key >= s.thr_) return BoxVisit::Drop;
+      bool tiny = true;
+      for (int k = 0; k < N; ++k) tiny = tiny && !(hi[k] - lo[k] > 1e-11 * (1.0 + std::abs(lo[k])));
+      if (!tiny && node.split >= 0) return BoxVisit::Expand;
+      stuck = std::min(stuck, node.key);
+      out.stuck = true;
+      return BoxVisit::Drop;
+    }
+  };
+
   /// Best-first branch and bound over phi boxes (file comment "Terminal rates", stage 3): witness /
-  /// T_w the best witness so far (T_w = +inf: none). Boxes in a pool with a free list, a binary heap
-  /// on (lb, deeper first); no allocation per box once the pool has grown.
+  /// T_w the best witness so far (T_w = +inf: none).
   ContactOutcome phiSearch(const VecX& witness, double T_w, std::size_t max_boxes, double gap) {
     ContactOutcome out;
     const int N = N_;
-    const std::size_t n = static_cast<std::size_t>(N);
     thr_ = std::isfinite(T_w) ? T_w : cs_.t_cap;
     if (std::isfinite(T_w)) {
       out.upper = T_w;
       out.witness = witness;
     }
-    const std::size_t stride = 2 * n + 3;
-    const std::size_t max_slots = std::max<std::size_t>(4096, static_cast<std::size_t>(96e6 / (8.0 * stride)));
-    std::vector<double> pool;
-    std::vector<std::uint32_t> free_slots;
-    struct Item {
-      double lb;
-      int depth;
-      std::uint32_t slot;
-    };
-    auto worse = [](const Item& a, const Item& b) { return a.lb > b.lb || (a.lb == b.lb && a.depth < b.depth); };
-    std::vector<Item> heap;
-    pool.reserve(std::min<std::size_t>(max_slots, 65536) * stride);
-    heap.reserve(std::min<std::size_t>(max_slots, 65536));
-    double stuck = kInf;
-    auto push = [&](double lb, int depth, int split) {
-      std::uint32_t slot;
-      if (!free_slots.empty()) {
-        slot = free_slots.back();
-        free_slots.pop_back();
-      } else {
-        if (pool.size() / stride >= max_slots) {
-          stuck = std::min(stuck, lb);
-          out.memory = true;
-          return;
-        }
-        slot = static_cast<std::uint32_t>(pool.size() / stride);
-        pool.resize(pool.size() + stride);
-      }
-      double* p = pool.data() + slot * stride;
-      for (std::size_t k = 0; k < n; ++k) {
-        p[k] = flo_[k];
-        p[n + k] = fhi_[k];
-      }
-      p[2 * n] = lb;
-      p[2 * n + 1] = depth;
-      p[2 * n + 2] = split;
-      heap.push_back({lb, depth, slot});
-      std::push_heap(heap.begin(), heap.end(), worse);
-    };
-    const double Dmax = doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr_), thr_, cs_.V, cs_.A);
-    phiJointBounds(Dmax);
-    {
-      double lo = 0.0, hi = 0.0;
-      for (int i = N - 1; i >= 0; --i) {
-        const std::size_t ii = static_cast<std::size_t>(i);
-        lo += model_.c(i) * jlo_[ii];
-        hi += model_.c(i) * jhi_[ii];
-        const double pad = 1e-12 * (1.0 + std::abs(lo) + std::abs(hi));
-        flo_[ii] = lo - pad;
-        fhi_[ii] = hi + pad;
-      }
+    phiJointBounds(doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr_), thr_, cs_.V, cs_.A));
+    double lo = 0.0, hi = 0.0;
+    for (int i = N - 1; i >= 0; --i) {  // the root box: the chain sums of the joint bounds
+      const std::size_t ii = static_cast<std::size_t>(i);
+      lo += model_.c(i) * jlo_[ii];
+      hi += model_.c(i) * jhi_[ii];
+      const double pad = 1e-12 * (1.0 + std::abs(lo) + std::abs(hi));
+      par_lo_[ii] = lo - pad;
+      par_hi_[ii] = hi + pad;
     }
-    const std::size_t start_boxes = boxes;
-    {
-      double lb = 0.0;
-      int split = 0;
-      ++boxes;
-      if (phiEvaluate(cs_.t_floor, lb, split)) push(lb, 0, split);
-    }
-    const int project_every = std::max(2, N / 2);
-    bool budget = false;
-    std::size_t pops = 0;
-    while (!heap.empty()) {
-      const Item top = heap.front();
-      if (top.lb >= stuck) break;
-      if (top.lb >= thr_ || top.lb >= (1.0 - gap) * thr_) break;
-      if (boxes - start_boxes >= max_boxes || ((++pops & 7) == 0 && timeUp())) {
-        budget = true;
-        break;
-      }
-      if (boxes - start_boxes > kStallBoxes && !(top.lb > cs_.t_floor)) {  // no progress at all: give up early
-        out.stalled = true;
-        break;
-      }
-      std::pop_heap(heap.begin(), heap.end(), worse);
-      heap.pop_back();
-      const double* p = pool.data() + top.slot * stride;
-      for (std::size_t k = 0; k < n; ++k) {
-        par_lo_[k] = p[k];
-        par_hi_[k] = p[n + k];
-      }
-      const int split = static_cast<int>(p[2 * n + 2]);
-      free_slots.push_back(top.slot);
-      if (top.depth % project_every == 0 || top.depth < 2) {
-        for (int j = 0; j < N; ++j) {
-          const std::size_t jj = static_cast<std::size_t>(j);
-          const double a = 0.5 * (par_lo_[jj] + par_hi_[jj]);
-          const double b = j + 1 < N ? 0.5 * (par_lo_[jj + 1] + par_hi_[jj + 1]) : 0.0;
-          x_(j) = (a - b) / model_.c(j);
-        }
-        cubeBounds(kInf);
-        if (project(x_, 30)) {
-          const double Tw = witnessTime(x_, cs_.t_cap);
-          if (Tw < thr_) {
-            thr_ = Tw;
-            out.upper = Tw;
-            out.witness = x_;
-            ++out.witnesses;
-          }
-        }
-      }
-      if (top.lb >= thr_) continue;
-      bool tiny = true;
-      for (std::size_t k = 0; k < n; ++k) {
-        if (par_hi_[k] - par_lo_[k] > 1e-11 * (1.0 + std::abs(par_lo_[k]))) tiny = false;
-      }
-      if (tiny || split < 0) {
-        stuck = std::min(stuck, top.lb);
-        out.stuck = true;
-        continue;
-      }
-      const std::size_t sk = static_cast<std::size_t>(split);
-      const double mid = 0.5 * (par_lo_[sk] + par_hi_[sk]);
-      for (int child = 0; child < 2; ++child) {
-        for (std::size_t k = 0; k < n; ++k) {
-          flo_[k] = par_lo_[k];
-          fhi_[k] = par_hi_[k];
-        }
-        if (child == 0) {
-          fhi_[sk] = mid;
-        } else {
-          flo_[sk] = mid;
-        }
-        ++boxes;
-        double lb = 0.0;
-        int sp = 0;
-        if (phiEvaluate(top.lb, lb, sp)) push(lb, top.depth + 1, sp);
-      }
-    }
-    double lower = std::min(thr_, stuck);
-    if (!heap.empty()) lower = std::min(lower, heap.front().lb);
-    out.lower = lower;
-    out.capped = budget;
-    out.boxes = boxes - start_boxes;
-    out.certified = std::isfinite(out.upper) && lower >= (1.0 - gap) * out.upper;
+    BoxSearch search(N, SearchOrder::BestFirst);
+    ContactEvaluator ev{*this, out, gap, std::max(2, N / 2)};
+    const SearchEnd end = search.run(par_lo_.data(), par_hi_.data(), cs_.t_floor, ev, max_boxes, deadline);
+    out.lower = std::min({thr_, ev.stuck, search.openKey()});
+    out.capped = end == SearchEnd::Budget && !search.memoryCapped();
+    out.memory = search.memoryCapped();
+    if (out.capped && std::chrono::steady_clock::now() > deadline) timed_out = true;
+    out.boxes = search.boxes();
+    boxes += out.boxes;
+    out.certified = std::isfinite(out.upper) && out.lower >= (1.0 - gap) * out.upper;
     if (out.witness.size() == N) out.witness_rates = pointRates(out.witness, out.upper);
     return out;
   }
@@ -1736,8 +1531,8 @@ class Solver {
       const double m = kPhiInflation * (1.0 + mag);
       cphi_[ii] = std::cos(acc_c);
       sphi_[ii] = std::sin(acc_c);
-      cosInterval(acc_lo - m, acc_hi + m, clo_[ii], chi_[ii]);
-      sinInterval(acc_lo - m, acc_hi + m, slo_[ii], shi_[ii]);
+      cosRange(acc_lo - m, acc_hi + m, clo_[ii], chi_[ii]);
+      sinRange(acc_lo - m, acc_hi + m, slo_[ii], shi_[ii]);
     }
     // Per-link affine forms (file comment): for link i, cos phi_i = cos phi_i(c) - sin phi_i(c) delta_i
     // + e with |e| <= rho_i^2 / 2 max|cos| over the phi_i interval (Taylor), delta_i = phi_i - phi_i(c)
@@ -1897,8 +1692,7 @@ class Solver {
   std::vector<double> dp_cs_;                   ///< cos, sin at every cell centre
   std::vector<char> dp_done_;                   ///< settled phi_1 slices
   std::vector<Vec2> dp_w_;                      ///< per slice: Frank-Wolfe point of its hull
-  std::size_t stride_ = 0;
-  std::vector<double> stack_;  ///< DFS boxes: lo (N), hi (N), depth
+  BoxSearch dfs_{N_, SearchOrder::DepthFirst};  ///< the trials' depth-first search
   SymmetricData data_;
   VecX x_, step_, pb_lo_, pb_hi_;
   std::vector<char> frozen_;
@@ -2062,7 +1856,7 @@ ChebyshevBound goalChebyshevDistance(const SymmetricModel& model, const VecX& q_
       budget_out = true;
       break;
     }
-    const std::size_t limit = solver.boxes + std::max<std::size_t>(left / 2, std::min<std::size_t>(left, 64));
+    const std::size_t limit = std::max<std::size_t>(left / 2, std::min<std::size_t>(left, 64));
     first = false;
     ++out.trials;
     auto trial_deadline = std::chrono::steady_clock::time_point::max();
@@ -2146,32 +1940,6 @@ TimeLowerBound certifiedTimeLowerBound(const SymmetricModel& model, const VecX& 
     g.t_min = T;
   }
   return out;
-}
-
-double doubleIntegratorMaxDisplacement(double v, double t, double max_rate, double max_accel) {
-  const double V = max_rate, A = max_accel;
-  const double p = 0.5 * (v + A * t);  // peak of the triangular profile min(A s, v + A (t - s))
-  if (p <= V) return (2.0 * p * p - v * v) / (2.0 * A);
-  return (2.0 * V * V - v * v) / (2.0 * A) + V * (t - (2.0 * V - v) / A);
-}
-
-bool doubleIntegratorTerminalRates(double D_lo, double D_hi, double t, double max_rate, double max_accel, double& v_lo,
-                                   double& v_hi) {
-  const double V = max_rate, A = max_accel;
-  t = std::max(0.0, t);
-  const double At = A * t, m = std::min(V, At);
-  const double mo = m * (1.0 + 4.0 * kEps);
-  const double scale = std::abs(D_lo) + std::abs(D_hi) + V * t + At * t + V * V / A;
-  const double xm = 16.0 * kEps * scale;  // rounding of x_max and of the branch tests
-  const double dmax = doubleIntegratorMaxDisplacement(m, t, V, A);
-  if (!(D_lo <= D_hi) || D_lo > dmax + xm || D_hi < -dmax - xm) return false;
-  // The roots are sqrt(arg) with |arg| <= 4 A scale, arg rounded by a few eps: |error| <= sqrt(32 eps A scale).
-  const double vm = std::sqrt(32.0 * kEps * A * scale) + 16.0 * kEps * (V + At);
-  const double r1 = std::min(m, rateLowerRoot(D_lo - xm, t, V, A));
-  const double r2 = std::min(m, rateLowerRoot(-D_hi - xm, t, V, A));
-  v_lo = std::max(-mo, r1 - vm);
-  v_hi = std::min(mo, -r2 + vm);
-  return v_lo <= v_hi;
 }
 
 CaptureSet captureDisc(double v_rel_max) {
@@ -2269,10 +2037,9 @@ TimeLowerBound certifiedTimeLowerBoundWithContact(const SymmetricModel& model, c
     Tw = solver.witnessTime(g, t_cap);
     solver.descendTime(g, Tw, t_cap, 60 + 20 * model.N);
   }
-  // Stage 3: the best-first branch and bound.
-  const std::size_t used = out.distance.boxes;
-  const std::size_t left = options.max_boxes > used ? options.max_boxes - used : 64;
-  const Solver::ContactOutcome oc = solver.phiSearch(g, Tw, std::max<std::size_t>(64, left), options.relative_gap);
+  // Stage 3: the best-first branch and bound (its own box budget).
+  const Solver::ContactOutcome oc =
+      solver.phiSearch(g, Tw, std::max<std::size_t>(1, options.max_contact_boxes), options.relative_gap);
   out.time = std::max(out.time, oc.lower);
   out.contact = true;
   out.upper = oc.upper;

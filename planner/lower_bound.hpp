@@ -147,6 +147,7 @@
 
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/types.hpp"
+#include "planner/reachable_set.hpp"
 #include "problems/problem.hpp"
 
 #include <cstddef>
@@ -174,14 +175,19 @@ GoalSet dockingGoalSet(const DockingProblem& problem);
 struct ChebyshevBoundOptions {
   double relative_gap = 0.005;  ///< stop when d_lo >= (1 - relative_gap) d_hi
   double absolute_gap = 1e-9;   ///< ... or when d_hi - d_lo <= absolute_gap [rad]
-  /// Total boxes over all trials. Each trial may use half of what is left, so a trial that hits
-  /// its share leaves room for easier trials below it: the result is then not certified, but
-  /// `lower` is still proven.
-  std::size_t max_boxes = 2'000'000;
-  /// Wall-clock limit [s] (checked every 16 boxes; each trial may use half of the time left),
-  /// same effect as the box budget. It makes the tightness (never the soundness) of an uncertified
-  /// result depend on the machine. >= 1e7: no limit.
-  double max_seconds = 10.0;
+  /// Boxes of the distance bound, over all trials (deterministic: the same result on any machine).
+  /// Each trial may use half of what is left, so a trial that hits its share leaves room for
+  /// easier trials below it: the result is then not certified, but `lower` is still proven.
+  /// Default: ~4x what the hardest measured trial needs (homogeneous_12_link with a docking axis
+  /// 2.5 rad off its free optimum: 5187 boxes; chain_41_link, N = 20: 587); ~30 s if exhausted at N = 20.
+  std::size_t max_boxes = 40'000;
+  /// Boxes of the contact search (certifiedTimeLowerBoundWithContact, stage 3; deterministic).
+  /// Default: ~4x what the shipped N = 6 problems need to certify (~25000 boxes, ~0.4 s).
+  std::size_t max_contact_boxes = 100'000;
+  /// Optional wall-clock limit [s] on top of the box budgets (checked before every bisection; each
+  /// distance trial may use half of the time left). It makes the tightness (never the soundness)
+  /// of an uncertified result depend on the machine. >= 1e7 (the default): no limit.
+  double max_seconds = 1e7;
 };
 
 struct ChebyshevBound {
@@ -233,16 +239,7 @@ TimeLowerBound certifiedTimeLowerBound(const SymmetricModel& model, const VecX& 
                                        double max_rate, double max_accel, double terminal_rate,
                                        const ChebyshevBoundOptions& options = {});
 
-/// x_max(v, t): the largest displacement a double integrator (|qdot| <= max_rate, |qddot| <=
-/// max_accel) starting at rest reaches at time t with final rate v (file comment, "Terminal
-/// rates"); requires |v| <= min(max_rate, max_accel t). Plain floating point.
-double doubleIntegratorMaxDisplacement(double v, double t, double max_rate, double max_accel);
-
-/// The terminal rates v with (D, v) in R(t) for some displacement D in [D_lo, D_hi]: the interval
-/// [v_lo, v_hi] (outward-rounded: by ~1e-15 relative, up to ~sqrt(eps) ~ 1e-7 near the reach limit
-/// x_max(m), where the ends have a square-root branch point); false when it is (proven) empty.
-bool doubleIntegratorTerminalRates(double D_lo, double D_hi, double t, double max_rate, double max_accel, double& v_lo,
-                                   double& v_hi);
+// doubleIntegratorMaxDisplacement(), doubleIntegratorTerminalRates(): planner/reachable_set.hpp.
 
 /// The capture set C of v_rel = J_v(q(T)) qdot(T) - v_T: center + [-1, 1] g1 + [-1, 1] g2 + disc(radius).
 struct CaptureSet {

@@ -789,6 +789,8 @@ TEST(ContactBound, BelowTheNlpOptimumOnTheShippedProblems) {
     const double secs = seconds(t0);
     const TimeLowerBound old = certifiedTimeLowerBound(L.model, L.q0, g, js.max_rate, js.max_accel, js.max_rate);
     EXPECT_TRUE(T.contact);
+    EXPECT_TRUE(T.certified) << T.message;  // within the default box budgets
+    EXPECT_LE(T.contact_boxes, ChebyshevBoundOptions{}.max_contact_boxes / 2);
     EXPECT_GE(T.time, old.time - 1e-12);
     EXPECT_GE(T.time, T.distance_time);
     EXPECT_LE(T.time, T.upper);
@@ -891,8 +893,10 @@ TEST(ContactBound, AtLeastTheDistanceBound) {
     const VecX g = (q0 + randomPosture(rng, N, -1.0, 1.0)).cwiseMax(-kLimit).cwiseMin(kLimit);
     const ContactCase cc = makeCase(rng, model, g, c % 4);
     ChebyshevBoundOptions opt;
-    opt.max_seconds = 2.0;
+    opt.max_contact_boxes = 20'000;  // a deterministic budget (no clock)
     const TimeLowerBound T = certifiedTimeLowerBoundWithContact(model, q0, cc.goal, v, a, cc.capture, opt);
+    EXPECT_LE(T.contact_boxes, opt.max_contact_boxes);
+    EXPECT_LE(T.distance.boxes, opt.max_boxes);
     const TimeLowerBound old = certifiedTimeLowerBound(model, q0, cc.goal, v, a, v, opt);
     SCOPED_TRACE("case " + std::to_string(c) + " (" + cc.kind + ", N = " + std::to_string(N) + "): " + T.message);
     EXPECT_GE(T.time, T.distance_time);
@@ -933,8 +937,9 @@ TEST(ContactBound, NeverAboveTheArrivalTimeOfAnyGoalPosture) {
     const int kinds[3] = {0, 1, 3};
     const ContactCase cc = makeCase(rng, model, g, kinds[c % 3]);
     ChebyshevBoundOptions opt;
-    opt.max_seconds = 2.0;
+    opt.max_contact_boxes = 20'000;
     const TimeLowerBound T = certifiedTimeLowerBoundWithContact(model, q0, cc.goal, v, a, cc.capture, opt);
+    EXPECT_LE(T.contact_boxes, opt.max_contact_boxes);
     SCOPED_TRACE("case " + std::to_string(c) + " (" + cc.kind + ", N = " + std::to_string(N) + "): " + T.message);
     IkOptions ik;
     ik.lower = cc.goal.lower.cwiseMax(VecX::Constant(N, -3.0 * kPi));
@@ -964,16 +969,20 @@ TEST(ContactBound, NeverAboveTheArrivalTimeOfAnyGoalPosture) {
   EXPECT_GT(postures, 500);
 }
 
-// Timing report of the long chain (N = 20): the contact search is allowed to run out of budget;
+// Report of the long chain (N = 20): the contact search is allowed to run out of budget;
 // the bound stays proven and at least the distance bound.
 TEST(ContactBound, Chain41LinkReport) {
   const Loaded L = loadShipped("chain_41_link");
   const GoalSet g = dockingGoalSet(L.problem);
   ChebyshevBoundOptions opt;
-  opt.max_seconds = 2.0;
   const auto t0 = std::chrono::steady_clock::now();
   const TimeLowerBound T = certifiedTimeLowerBoundWithContact(L.model, L.q0, g, L.problem.joints.max_rate,
                                                               L.problem.joints.max_accel, dockingCaptureSet(L.problem), opt);
+  // The default budgets bound the work deterministically (measured: 587 distance boxes; the contact
+  // search stops at its no-progress limit of 20000 boxes).
+  EXPECT_LE(T.distance.boxes, opt.max_boxes);
+  EXPECT_LE(T.contact_boxes, opt.max_contact_boxes);
+  EXPECT_TRUE(T.distance.certified);
   std::printf("[chain_41_link] contact bound %.4f s (distance bound %.4f s, witness %.4f s), %zu boxes, %.3f s\n  %s\n", T.time,
               T.distance_time, T.upper, T.contact_boxes, seconds(t0), T.message.c_str());
   EXPECT_GE(T.time, T.distance_time);

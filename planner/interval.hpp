@@ -1,0 +1,40 @@
+// symdock — outward-rounded interval arithmetic of the certified lower bound (planner/lower_bound.hpp,
+// SPEC §2 forward kinematics, §7 goal set): sin/cos ranges of an angle interval, hull consistency of
+// one term of a linear form, and the docking-axis slabs alpha + [-tol, tol] + 2 pi Z.
+// Rounding: every returned bound is pushed outward so that it encloses the exact real range of the
+// floating-point inputs (sin/cos ends by kTrigInflation = 1e-15, far above the <= 1 ulp error of
+// std::sin/std::cos; quotients by 4 eps relative). Internal to the planner (namespace lb).
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+namespace symdock::lb {
+
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+inline constexpr double kPi = std::numbers::pi;
+inline constexpr double kTwoPi = 2.0 * std::numbers::pi;
+inline constexpr double kEps = std::numeric_limits<double>::epsilon();
+inline constexpr double kTrigInflation = 1e-15;  ///< outward, on every sin/cos bound
+inline constexpr double kPhiInflation = 1e-12;   ///< relative to the magnitudes summed into an angle
+inline constexpr double kMarginFactor = 1e-11;   ///< relative to l (1 + sum r) + |target|: the enclosures
+
+/// Outward bounds [lo, hi] of cos over the angle interval [a, b] (a <= b; width >= 2 pi: [-1, 1]).
+void cosRange(double a, double b, double& lo, double& hi);
+/// Outward bounds [lo, hi] of sin over [a, b].
+void sinRange(double a, double b, double& lo, double& hi);
+/// Both, from the end values ca = cos a, sa = sin a, cb = cos b, sb = sin b (computed by the caller).
+void trigRanges(double a, double b, double ca, double sa, double cb, double sb, double& clo, double& chi, double& slo,
+                double& shi);
+
+/// Hull consistency of one term a y (a != 0) of a linear form whose terms sum to [Slo, Shi] (this
+/// term's own range included) and must meet [Tlo, Thi] (+- margin): narrows [ylo, yhi], outward by
+/// 4 eps relative; false when it becomes empty (or NaN).
+bool contractTerm(double a, double Slo, double Shi, double Tlo, double Thi, double margin, double& ylo, double& yhi);
+
+/// The slabs alpha + 2 pi k + [-tol, tol] (k integer) meeting [lo, hi]: k in [kmin, kmax] (exact
+/// floor/ceil; the caller pads lo, hi outward). False when none does.
+bool axisSlabs(double lo, double hi, double alpha, double tol, double& kmin, double& kmax);
+
+}  // namespace symdock::lb

@@ -1,0 +1,273 @@
+// Tests of the pieces of the certified lower bound (planner/lower_bound.hpp): the outward-rounded
+// interval arithmetic (planner/interval.hpp) against dense sampling, the double-integrator
+// reachable sets (planner/reachable_set.hpp) against their definitions, and the box-search engine
+// (planner/box_search.hpp) on toy evaluators with known answers. Budgets are asserted in boxes.
+#include "planner/box_search.hpp"
+#include "planner/interval.hpp"
+#include "planner/reachable_set.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <vector>
+
+using namespace symdock;
+using namespace symdock::lb;
+
+namespace {
+
+double uniform(std::mt19937_64& rng, double a, double b) {
+  return a + (b - a) * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+}
+
+}  // namespace
+
+// Enclosure (every sampled value inside), tightness (the sampled extremes within the sampling
+// error of the bounds) and agreement of the three forms, for widths from 0 to beyond 2 pi.
+TEST(LowerBoundInterval, TrigRangesEncloseDenseSamples) {
+  std::mt19937_64 rng(11);
+  for (int c = 0; c < 2000; ++c) {
+    const double a = uniform(rng, -20.0, 20.0);
+    const double w = c % 5 == 0 ? 0.0 : std::pow(10.0, uniform(rng, -8.0, 0.9));
+    const double b = a + w;
+    double clo, chi, slo, shi;
+    cosRange(a, b, clo, chi);
+    sinRange(a, b, slo, shi);
+    double c2lo, c2hi, s2lo, s2hi;
+    trigRanges(a, b, std::cos(a), std::sin(a), std::cos(b), std::sin(b), c2lo, c2hi, s2lo, s2hi);
+    EXPECT_EQ(clo, c2lo);
+    EXPECT_EQ(chi, c2hi);
+    EXPECT_EQ(slo, s2lo);
+    EXPECT_EQ(shi, s2hi);
+    const int M = 2000;
+    double cmin = 2.0, cmax = -2.0, smin = 2.0, smax = -2.0;
+    for (int m = 0; m <= M; ++m) {
+      const double x = m == M ? b : a + w * m / M;
+      cmin = std::min(cmin, std::cos(x));
+      cmax = std::max(cmax, std::cos(x));
+      smin = std::min(smin, std::sin(x));
+      smax = std::max(smax, std::sin(x));
+    }
+    ASSERT_LE(clo, cmin) << a << " " << b;
+    ASSERT_GE(chi, cmax) << a << " " << b;
+    ASSERT_LE(slo, smin) << a << " " << b;
+    ASSERT_GE(shi, smax) << a << " " << b;
+    const double step = w / M, tol = 0.5 * step * step + 1e-14;  // sampling error near an extremum
+    EXPECT_LE(cmin - clo, tol);
+    EXPECT_LE(chi - cmax, tol);
+    EXPECT_LE(smin - slo, tol);
+    EXPECT_LE(shi - smax, tol);
+    EXPECT_GE(clo, -1.0);
+    EXPECT_LE(chi, 1.0);
+  }
+  double lo, hi;
+  cosRange(0.0, 7.0, lo, hi);  // wider than 2 pi
+  EXPECT_EQ(lo, -1.0);
+  EXPECT_EQ(hi, 1.0);
+  sinRange(1.0, 1.0 + std::numbers::pi, lo, hi);  // contains pi / 2
+  EXPECT_EQ(hi, 1.0);
+}
+
+// Rounding direction: a point interval gets a strictly wider enclosure (outward by
+// kTrigInflation), except where it is clamped to [-1, 1].
+TEST(LowerBoundInterval, OutwardRounding) {
+  std::mt19937_64 rng(12);
+  for (int c = 0; c < 1000; ++c) {
+    const double a = uniform(rng, -10.0, 10.0);
+    double lo, hi;
+    cosRange(a, a, lo, hi);
+    EXPECT_LT(lo, std::cos(a));
+    EXPECT_GT(hi, std::cos(a));
+    EXPECT_NEAR(hi - lo, 2.0 * kTrigInflation, 1e-16);
+    const long double cl = std::cos(static_cast<long double>(a));  // the real value, more precisely
+    EXPECT_LE(static_cast<long double>(lo), cl);
+    EXPECT_GE(static_cast<long double>(hi), cl);
+  }
+  double lo, hi;
+  cosRange(0.0, 0.0, lo, hi);
+  EXPECT_EQ(hi, 1.0);  // clamped
+}
+
+// contractTerm keeps every feasible y (sampled), narrows when it can and proves emptiness. The
+// margin (the callers pass >= 1e-11 of the magnitudes) covers the rounding of the sums Slo, Shi.
+TEST(LowerBoundInterval, ContractTermKeepsEveryFeasibleValue) {
+  std::mt19937_64 rng(13);
+  int narrowed = 0, empty = 0;
+  for (int c = 0; c < 3000; ++c) {
+    const double a = uniform(rng, 0.1, 3.0) * (c % 2 ? -1.0 : 1.0);
+    double ylo = uniform(rng, -2.0, 0.0), yhi = uniform(rng, 0.0, 2.0);
+    const double rlo = uniform(rng, -1.0, 0.0), rhi = uniform(rng, 0.0, 1.0);  // the other terms
+    const double Tlo = uniform(rng, -4.0, 4.0), Thi = Tlo + uniform(rng, 0.0, 1.0);
+    const double Slo = rlo + std::min(a * ylo, a * yhi), Shi = rhi + std::max(a * ylo, a * yhi);
+    const double y0lo = ylo, y0hi = yhi;
+    const bool ok = contractTerm(a, Slo, Shi, Tlo, Thi, 1e-12, ylo, yhi);
+    if (!ok) ++empty;
+    if (ok && (ylo > y0lo || yhi < y0hi)) ++narrowed;
+    for (int m = 0; m <= 200; ++m) {  // y feasible: a y + r in [Tlo, Thi] for some r in [rlo, rhi]
+      const double y = m == 200 ? y0hi : y0lo + (y0hi - y0lo) * m / 200.0;
+      const bool feasible = a * y + rhi >= Tlo && a * y + rlo <= Thi;
+      if (feasible) {
+        ASSERT_TRUE(ok) << c;
+        ASSERT_GE(y, ylo) << c;
+        ASSERT_LE(y, yhi) << c;
+      }
+    }
+  }
+  EXPECT_GT(narrowed, 500);
+  EXPECT_GT(empty, 100);
+}
+
+TEST(LowerBoundInterval, AxisSlabs) {
+  double kmin, kmax;
+  EXPECT_TRUE(axisSlabs(-0.1, 0.1, 0.0, 0.05, kmin, kmax));
+  EXPECT_EQ(kmin, 0.0);
+  EXPECT_EQ(kmax, 0.0);
+  EXPECT_FALSE(axisSlabs(0.2, 0.3, 0.0, 0.05, kmin, kmax));
+  EXPECT_TRUE(axisSlabs(-0.1, 4.0 * kPi + 0.1, 0.0, 0.05, kmin, kmax));
+  EXPECT_EQ(kmin, 0.0);
+  EXPECT_EQ(kmax, 2.0);
+  EXPECT_TRUE(axisSlabs(2.0 * kPi - 0.01, 2.0 * kPi + 0.01, 0.0, 0.0, kmin, kmax));
+  EXPECT_EQ(kmin, 1.0);
+}
+
+// x_max against the integral of the pointwise largest rate profile min(a s, w + a (t - s), v).
+TEST(LowerBoundReachableSet, MaxDisplacementIsTheLargestProfile) {
+  std::mt19937_64 rng(21);
+  for (int c = 0; c < 500; ++c) {
+    const double V = uniform(rng, 0.1, 2.0), A = uniform(rng, 0.05, 1.0), t = uniform(rng, 0.0, 10.0);
+    const double m = std::min(V, A * t), w = uniform(rng, -m, m);
+    const int M = 20000;
+    double x = 0.0;
+    for (int k = 0; k < M; ++k) {
+      const double s = (k + 0.5) * t / M;
+      x += std::min({A * s, w + A * (t - s), V}) * t / M;
+    }
+    EXPECT_NEAR(doubleIntegratorMaxDisplacement(w, t, V, A), x, 1e-6 * (1.0 + V * t));
+  }
+}
+
+// w_lo = rateLowerRoot inverts x_max; its slope (rateLowerSlope) matches finite differences; the
+// terminal-rate interval contains [w_lo(D_lo), w_hi(D_hi)] and is empty beyond the reach.
+TEST(LowerBoundReachableSet, RateRootsSlopesAndIntervals) {
+  std::mt19937_64 rng(22);
+  int slopes = 0;
+  for (int c = 0; c < 2000; ++c) {
+    const double V = uniform(rng, 0.1, 2.0), A = uniform(rng, 0.05, 1.0), t = uniform(rng, 0.1, 10.0);
+    const double m = std::min(V, A * t);
+    const double dmax = doubleIntegratorMaxDisplacement(m, t, V, A);
+    const double D = uniform(rng, -dmax, dmax);
+    const double w = rateLowerRoot(D, t, V, A);
+    ASSERT_TRUE(std::isfinite(w));
+    if (w > -m) {
+      EXPECT_NEAR(doubleIntegratorMaxDisplacement(w, t, V, A), D, 1e-9 * (1.0 + dmax));
+    }
+    EXPECT_GE(doubleIntegratorMaxDisplacement(std::min(m, w + 1e-7), t, V, A), D - 1e-12);
+    double v, s;
+    if (rateLowerSlope(D, t, V, A, v, s)) {
+      EXPECT_NEAR(v, w, 1e-9);
+      const double h = 1e-7 * (1.0 + dmax);
+      if (D + h < dmax * (1.0 - 1e-6) && v > -m + 1e-6) {
+        const double fd = (rateLowerRoot(D + h, t, V, A) - rateLowerRoot(D - h, t, V, A)) / (2.0 * h);
+        EXPECT_NEAR(s, fd, 1e-4 * (1.0 + std::abs(s)));
+        ++slopes;
+      }
+    }
+    double lo, hi;
+    const double D2 = std::min(dmax, D + uniform(rng, 0.0, 0.5));
+    ASSERT_TRUE(doubleIntegratorTerminalRates(D, D2, t, V, A, lo, hi));
+    EXPECT_LE(lo, w);
+    EXPECT_GE(hi, -rateLowerRoot(-D2, t, V, A));
+    EXPECT_GE(lo, -m * (1.0 + 1e-15));
+    EXPECT_LE(hi, m * (1.0 + 1e-15));
+    EXPECT_FALSE(doubleIntegratorTerminalRates(dmax * 1.001 + 1e-9, dmax * 1.01 + 1e-9, t, V, A, lo, hi));
+  }
+  EXPECT_GT(slopes, 1000);
+  EXPECT_EQ(rateLowerRoot(1e9, 1.0, 1.0, 1.0), kInf);
+}
+
+namespace {
+
+/// Best-first toy: the minimum of f(x) = 1 + sum_k (x_k - z_k)^2 over a box, with the exact
+/// interval minimum of f as the key and the value at the centre as the upper side.
+struct ToyMin {
+  std::vector<double> z;
+  double upper = kInf;
+  double tol = 1e-6;
+  bool evaluate(double* lo, double* hi, BoxNode& node) {
+    double f = 1.0, w = 0.0;
+    node.split = -1;
+    for (std::size_t k = 0; k < z.size(); ++k) {
+      const double d = std::max({0.0, lo[k] - z[k], z[k] - hi[k]});
+      f += d * d;
+      if (hi[k] - lo[k] > w) {
+        w = hi[k] - lo[k];
+        node.split = static_cast<int>(k);
+      }
+    }
+    node.key = std::max(node.key, f);
+    return node.key < upper;
+  }
+  bool finished(const BoxNode& top, std::size_t) const { return top.key >= upper - tol; }
+  BoxVisit visit(const double* lo, const double* hi, const BoxNode& node) {
+    double f = 1.0;
+    for (std::size_t k = 0; k < z.size(); ++k) f += std::pow(0.5 * (lo[k] + hi[k]) - z[k], 2);
+    upper = std::min(upper, f);
+    return node.key >= upper ? BoxVisit::Drop : BoxVisit::Expand;
+  }
+};
+
+/// Depth-first toy: records the boxes in the order they are taken, to depth 2.
+struct ToyOrder {
+  bool lower_first = true;
+  std::vector<double> taken;
+  bool evaluate(double*, double*, BoxNode& node) {
+    node.split = node.depth < 2 ? 0 : -1;
+    node.lower_first = lower_first;
+    return true;
+  }
+  bool finished(const BoxNode&, std::size_t) const { return false; }
+  BoxVisit visit(const double* lo, const double*, const BoxNode&) {
+    taken.push_back(lo[0]);
+    return BoxVisit::Expand;
+  }
+};
+
+}  // namespace
+
+TEST(LowerBoundBoxSearch, BestFirstFindsTheKnownMinimum) {
+  ToyMin ev{{0.3, -0.2, 0.77}};
+  const double lo[3] = {-1.0, -1.0, -1.0}, hi[3] = {1.0, 1.0, 1.0};
+  BoxSearch search(3, SearchOrder::BestFirst);
+  EXPECT_EQ(search.run(lo, hi, 0.0, ev, 100000), SearchEnd::Finished);
+  EXPECT_LE(search.openKey(), 1.0);  // a proven lower bound
+  EXPECT_GE(std::min(search.openKey(), ev.upper), 1.0 - 1e-6 - 1e-12);
+  EXPECT_LE(ev.upper - 1.0, 1e-6);
+  const std::size_t boxes = search.boxes();
+  ToyMin again{{0.3, -0.2, 0.77}};
+  search.run(lo, hi, 0.0, again, 100000);
+  EXPECT_EQ(search.boxes(), boxes);  // deterministic
+  // A budget: at most max_boxes evaluations (a box is bisected only with room for both children),
+  // and the open boxes still give a proven bound.
+  ToyMin capped{{0.3, -0.2, 0.77}, kInf, 1e-12};
+  EXPECT_EQ(search.run(lo, hi, 0.0, capped, 25), SearchEnd::Budget);
+  EXPECT_EQ(search.boxes(), 25u);
+  EXPECT_LE(search.openKey(), 1.0);
+}
+
+TEST(LowerBoundBoxSearch, DepthFirstOrderAndExhaustion) {
+  const double lo[1] = {0.0}, hi[1] = {1.0};
+  BoxSearch search(1, SearchOrder::DepthFirst);
+  ToyOrder ev;
+  EXPECT_EQ(search.run(lo, hi, 0.0, ev, 1000), SearchEnd::Exhausted);
+  EXPECT_EQ(search.boxes(), 7u);
+  EXPECT_EQ(ev.taken, (std::vector<double>{0.0, 0.0, 0.0, 0.25, 0.5, 0.5, 0.75}));
+  ToyOrder rev;
+  rev.lower_first = false;
+  search.run(lo, hi, 0.0, rev, 1000);
+  EXPECT_EQ(rev.taken, (std::vector<double>{0.0, 0.5, 0.75, 0.5, 0.0, 0.25, 0.0}));
+  ToyOrder cut;
+  EXPECT_EQ(search.run(lo, hi, 0.0, cut, 3), SearchEnd::Budget);
+  EXPECT_EQ(search.boxes(), 3u);
+}
