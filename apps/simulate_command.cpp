@@ -286,6 +286,12 @@ int runSimulate(const SimulateOptions& opt, bool json) {
   if (!open_loop && !opt.joint_rates.empty()) throw CliError(kExitUsage, "--joint-rates is only for --controller open-loop");
 
   const DockingProblem problem = loadProblem(opt.problem);
+  // The same cap as control.time_limit (problem.hpp, plausible::kMaxSamples): no run of hours.
+  if (duration && *duration > plausible::kMaxSamples * problem.control.sampling_time) {
+    throw CliError(kExitUsage, fmt::format("--duration: must be <= {:g} samples of control.sampling_time = {:g} s, got '{}'",
+                                           plausible::kMaxSamples, plausible::kMaxSamples * problem.control.sampling_time,
+                                           opt.duration));
+  }
   const int n = problem.chain.numLinks();
   VecX rates;
   if (open_loop) rates = parseRates(opt.joint_rates, n - 1);

@@ -72,6 +72,30 @@ struct Rules {
     finite(v.x(), indexed(field, 0));
     finite(v.y(), indexed(field, 1));
   }
+  /// A plausible range (problem.hpp, namespace plausible); `unit` is appended to the interval.
+  void within(double v, const Range& range, const std::string& field, const std::string& unit) const {
+    finite(v, field);
+    if (!range.contains(v)) fail(src, field, "must be in " + interval(range) + unit + ", got " + num(v));
+  }
+  /// The same for an angle stored in radians whose file field and range are in degrees.
+  void withinDeg(double rad, const Range& range_deg, const std::string& field) const {
+    finiteAngle(rad, field);
+    const Range r{degToRad(range_deg.min) - kAngleSlack, degToRad(range_deg.max) + kAngleSlack};
+    if (!r.contains(rad)) fail(src, field, "must be in " + interval(range_deg) + " deg, got " + deg(rad));
+  }
+  /// A point of the problem's space: both coordinates within +-kMaxPositionLengths L.
+  void position(const Vec2& v, const std::string& field, double total_length) const {
+    vec2(v, field);
+    const double bound = plausible::kMaxPositionLengths * total_length;
+    for (int k = 0; k < 2; ++k) {
+      if (std::abs(v(k)) > bound) {
+        fail(src, indexed(field, static_cast<std::size_t>(k)),
+             "must be within +-" + num(plausible::kMaxPositionLengths) + " L = +-" + num(bound) + " m (L = " +
+                 num(total_length) + " m, the structure's total length), got " + num(v(k)));
+      }
+    }
+  }
+  static std::string interval(const Range& r) { return "[" + num(r.min) + ", " + num(r.max) + "]"; }
 };
 
 /// Link rules live in kinematics validate(ChainModel); re-report its messages
@@ -90,9 +114,61 @@ void validateChain(const Rules& r, const ChainModel& chain) {
     }
     fail(r.src, "structure.links", msg);
   }
+  const std::size_t n = chain.links.size();
+  if (n > static_cast<std::size_t>(plausible::kMaxLinks)) {
+    fail(r.src, "structure.links",
+         "needs at most " + std::to_string(plausible::kMaxLinks) + " links, got " + std::to_string(n));
+  }
+  std::size_t lightest = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Link& k = chain.links[i];
+    const std::string base = indexed("structure.links", i) + ".";
+    r.within(k.length, plausible::kLinkLength, base + "length", " m");
+    r.within(k.mass, plausible::kLinkMass, base + "mass", " kg");
+    const double ml2 = k.mass * k.length * k.length;
+    const Range inertia{plausible::kInertiaRatio.min * ml2, plausible::kInertiaRatio.max * ml2};
+    if (!inertia.contains(k.inertia)) {
+      fail(r.src, base + "inertia",
+           "must be in " + Rules::interval(plausible::kInertiaRatio) + " x m l^2 = " + Rules::interval(inertia) +
+               " kg m^2, got " + num(k.inertia));
+    }
+    const Range radius{0.0, plausible::kRadiusRatio.max * k.length};
+    if (!radius.contains(k.radius)) {
+      fail(r.src, base + "radius",
+           "must be in [0, " + num(plausible::kRadiusRatio.max) + " x length] = " + Rules::interval(radius) +
+               " m, got " + num(k.radius));
+    }
+    if (k.mass < chain.links[lightest].mass) lightest = i;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double m = chain.links[i].mass, m_min = chain.links[lightest].mass;
+    if (m > plausible::kMaxMassRatio * m_min) {
+      fail(r.src, indexed("structure.links", i) + ".mass",
+           "must be at most " + num(plausible::kMaxMassRatio) + " x the lightest link's (links[" +
+               std::to_string(lightest) + "], " + num(m_min) + " kg), got " + num(m) + " kg");
+    }
+  }
 }
 
-void validateJoints(const Rules& r, const JointSpec& j) {
+/// A servo gain, checked as its time constant tau (plausible::kServoTimeConstant) for the chain's
+/// inertia scale J: rate-mode kp = J / tau, position-mode kp = J / tau^2, kd = 2 J / tau.
+enum class Gain { RateKp, PositionKp, Kd };
+void servoGain(const Rules& r, double gain, Gain kind, double J, const std::string& field) {
+  r.positive(gain, field);
+  const Range tau = plausible::kServoTimeConstant;
+  const char* formula = kind == Gain::RateKp ? "J / kp" : kind == Gain::PositionKp ? "sqrt(J / kp)" : "2 J / kd";
+  const char* unit = kind == Gain::PositionKp ? "N m/rad" : "N m s/rad";
+  const double c = kind == Gain::Kd ? 2.0 * J : J;
+  const Range g = kind == Gain::PositionKp ? Range{c / (tau.max * tau.max), c / (tau.min * tau.min)}
+                                           : Range{c / tau.max, c / tau.min};
+  if (!g.contains(gain)) {
+    fail(r.src, field,
+         "must be in " + Rules::interval(g) + " " + unit + " (a servo time constant " + formula + " in " +
+             Rules::interval(tau) + " s; J = " + num(J) + " kg m^2, the chain's inertia scale), got " + num(gain));
+  }
+}
+
+void validateJoints(const Rules& r, const JointSpec& j, const ChainModel& chain) {
   const std::string base = "structure.joints.";
   const double bound = std::numbers::pi + kAngleSlack;
   const double lim[2] = {j.limit_min, j.limit_max};
@@ -106,13 +182,20 @@ void validateJoints(const Rules& r, const JointSpec& j) {
          "min must be < max, got [" + deg(j.limit_min) + ", " + deg(j.limit_max) + "] deg");
   }
   r.positive(j.max_rate, base + "max_rate");
+  r.within(j.max_rate, plausible::kJointRate, base + "max_rate", " rad/s");
   r.positive(j.max_accel, base + "max_accel");
-  if (j.max_torque) r.positive(*j.max_torque, base + "max_torque");
+  r.within(j.max_accel, plausible::kJointAccel, base + "max_accel", " rad/s^2");
+  if (j.max_torque) {
+    r.positive(*j.max_torque, base + "max_torque");
+    r.within(*j.max_torque, plausible::kJointTorque, base + "max_torque", " N m");
+  }
   if (j.servo.mode != ServoSpec::Mode::Rate && j.servo.mode != ServoSpec::Mode::Position) {
     fail(r.src, base + "servo.mode", "must be one of rate, position");
   }
-  if (j.servo.kp) r.positive(*j.servo.kp, base + "servo.kp");
-  if (j.servo.kd) r.positive(*j.servo.kd, base + "servo.kd");
+  const double J = servoInertiaScale(chain);
+  const bool position = j.servo.mode == ServoSpec::Mode::Position;
+  if (j.servo.kp) servoGain(r, *j.servo.kp, position ? Gain::PositionKp : Gain::RateKp, J, base + "servo.kp");
+  if (j.servo.kd) servoGain(r, *j.servo.kd, Gain::Kd, J, base + "servo.kd");  // used by the position servo
 }
 
 void validateInitial(const Rules& r, const InitialSpec& ini, const JointSpec& j, int n_links) {
@@ -133,36 +216,70 @@ void validateInitial(const Rules& r, const InitialSpec& ini, const JointSpec& j,
                "], got " + deg(q));
     }
   }
-  r.finiteAngle(ini.base_attitude, "initial.base_attitude_deg");
+  r.withinDeg(ini.base_attitude, plausible::kAttitudeDeg, "initial.base_attitude_deg");
 }
 
-void validateTarget(const Rules& r, const TargetSpec& t) {
-  r.vec2(t.position, "target.position");
+void validateTarget(const Rules& r, const TargetSpec& t, double total_length) {
+  r.position(t.position, "target.position", total_length);
   r.vec2(t.velocity, "target.velocity");
-  if (t.docking_axis) r.finiteAngle(*t.docking_axis, "target.docking_axis_deg");
+  if (t.velocity.norm() > plausible::kMaxSpeed) {
+    fail(r.src, "target.velocity",
+         "its norm must be <= " + num(plausible::kMaxSpeed) + " m/s, got " + num(t.velocity.norm()) + " m/s");
+  }
+  if (t.docking_axis) r.withinDeg(*t.docking_axis, plausible::kAttitudeDeg, "target.docking_axis_deg");
   const std::string tol = "target.axis_tolerance_deg";
   r.finiteAngle(t.axis_tolerance, tol);
   if (t.axis_tolerance <= 0.0 || t.axis_tolerance > 0.5 * std::numbers::pi + kAngleSlack) {
     fail(r.src, tol, "must be in (0, 90] deg, got " + deg(t.axis_tolerance));
   }
+  const Range speed{0.0, plausible::kMaxSpeed};
   r.nonNegative(t.capture_speed_min, "target.capture_speed[0]");
+  r.within(t.capture_speed_min, speed, "target.capture_speed[0]", " m/s");
   r.finite(t.capture_speed_max, "target.capture_speed[1]");
+  r.within(t.capture_speed_max, speed, "target.capture_speed[1]", " m/s");
   if (!(t.capture_speed_min < t.capture_speed_max)) {
     fail(r.src, "target.capture_speed",
          "min must be < max, got [" + num(t.capture_speed_min) + ", " + num(t.capture_speed_max) + "]");
   }
   r.nonNegative(t.max_tangential_speed, "target.max_tangential_speed");
+  r.within(t.max_tangential_speed, speed, "target.max_tangential_speed", " m/s");
   if (std::isnan(t.mass) || t.mass <= 0.0) {
     fail(r.src, "target.mass", "must be > 0 or inf, got " + num(t.mass));
   }
+  if (!std::isinf(t.mass) && !plausible::kTargetMass.contains(t.mass)) {
+    fail(r.src, "target.mass", "must be in " + Rules::interval(plausible::kTargetMass) + " kg or inf, got " + num(t.mass));
+  }
 }
 
-void validateControl(const Rules& r, const ControlSpec& c) {
+/// A time limit [s] that the closed loop (or a validation flight) covers sample by sample.
+void sampledTime(const Rules& r, double t, double sampling_time, const std::string& field) {
+  const double max = plausible::kMaxSamples * sampling_time;
+  if (t > max) {
+    fail(r.src, field,
+         "must be <= " + num(plausible::kMaxSamples) + " samples of control.sampling_time = " + num(max) + " s, got " +
+             num(t));
+  }
+}
+
+void validateControl(const Rules& r, const ControlSpec& c, double total_length) {
   r.positive(c.sampling_time, "control.sampling_time");
+  r.within(c.sampling_time, plausible::kSamplingTime, "control.sampling_time", " s");
   r.positive(c.speed, "control.speed");
+  r.within(c.speed, plausible::kControlSpeed, "control.speed", " m/s");
   r.positive(c.capture_tolerance, "control.capture_tolerance");
+  const Range tolerance{plausible::kMinCaptureTolerance, total_length};
+  if (!tolerance.contains(c.capture_tolerance)) {
+    fail(r.src, "control.capture_tolerance",
+         "must be in [" + num(tolerance.min) + " m, L] = " + Rules::interval(tolerance) +
+             " m (L the structure's total length), got " + num(c.capture_tolerance));
+  }
   r.positive(c.time_limit, "control.time_limit");
+  sampledTime(r, c.time_limit, c.sampling_time, "control.time_limit");
   r.nonNegative(c.noise.std, "control.noise.std");
+  if (c.noise.std > total_length) {
+    fail(r.src, "control.noise.std",
+         "must be in [0, L] = [0, " + num(total_length) + "] m (L the structure's total length), got " + num(c.noise.std));
+  }
 }
 
 double cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -181,6 +298,10 @@ void validatePolygon(const Rules& r, const Polygon& poly, const std::string& fie
   const std::vector<Vec2>& v = poly.vertices;
   const std::size_t m = v.size();
   if (m < 3) fail(r.src, field, "needs at least 3 vertices, got " + std::to_string(m));
+  if (m > plausible::kMaxPolygonVertices) {
+    fail(r.src, field,
+         "needs at most " + std::to_string(plausible::kMaxPolygonVertices) + " vertices, got " + std::to_string(m));
+  }
   for (std::size_t k = 0; k < m; ++k) r.vec2(v[k], indexed(field, k));
   for (std::size_t k = 0; k < m; ++k) {
     if ((v[(k + 1) % m] - v[k]).norm() == 0.0) {
@@ -213,27 +334,46 @@ void validatePolygon(const Rules& r, const Polygon& poly, const std::string& fie
   }
 }
 
-void validateObstacles(const Rules& r, const std::vector<Obstacle>& obstacles) {
+void validateObstacles(const Rules& r, const std::vector<Obstacle>& obstacles, double total_length) {
+  if (obstacles.size() > plausible::kMaxObstacles) {
+    fail(r.src, "obstacles",
+         "at most " + std::to_string(plausible::kMaxObstacles) + " obstacles, got " + std::to_string(obstacles.size()));
+  }
+  const double far = plausible::kMaxPositionLengths * total_length;
   for (std::size_t i = 0; i < obstacles.size(); ++i) {
     const Obstacle& o = obstacles[i];
     const std::string base = indexed("obstacles", i);
     if (o.kind == Obstacle::Kind::Circle) {
-      r.vec2(o.circle.center, base + ".circle.center");
+      r.position(o.circle.center, base + ".circle.center", total_length);
       r.positive(o.circle.radius, base + ".circle.radius");
+      if (o.circle.radius > far) {
+        fail(r.src, base + ".circle.radius",
+             "must be <= " + num(plausible::kMaxPositionLengths) + " L = " + num(far) + " m (L = " + num(total_length) +
+                 " m, the structure's total length), got " + num(o.circle.radius));
+      }
     } else if (o.kind == Obstacle::Kind::Polygon) {
       validatePolygon(r, o.polygon, base + ".polygon", true);
+      for (std::size_t k = 0; k < o.polygon.vertices.size(); ++k) {
+        r.position(o.polygon.vertices[k], indexed(base + ".polygon", k), total_length);
+      }
     } else {
       fail(r.src, base, "must be a circle or a polygon");
     }
   }
 }
 
-void validatePlanning(const Rules& r, const PlanningSpec& p) {
+void validatePlanning(const Rules& r, const PlanningSpec& p, double total_length, double sampling_time) {
   if (p.objective != PlanningSpec::Objective::Time && p.objective != PlanningSpec::Objective::Impact) {
     fail(r.src, "planning.objective", "must be one of time, impact");
   }
   r.positive(p.time_limit, "planning.time_limit");
+  r.within(p.time_limit, plausible::kPlanningTimeLimit, "planning.time_limit", " s");
+  sampledTime(r, p.time_limit, sampling_time, "planning.time_limit");  // the validation flight
   r.nonNegative(p.clearance, "planning.clearance");
+  if (p.clearance > total_length) {
+    fail(r.src, "planning.clearance",
+         "must be in [0, L] = [0, " + num(total_length) + "] m (L the structure's total length), got " + num(p.clearance));
+  }
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -581,12 +721,29 @@ void validate(const DockingProblem& problem) {
   const Rules r{problem.source.empty() ? std::string("<problem>") : problem.source};
   if (problem.name.empty()) fail(r.src, "name", "must not be empty");
   validateChain(r, problem.chain);
-  validateJoints(r, problem.joints);
+  const double L = problem.chain.totalLength();  // finite and > 0 once the chain is valid
+  validateJoints(r, problem.joints, problem.chain);
   validateInitial(r, problem.initial, problem.joints, problem.chain.numLinks());
-  validateTarget(r, problem.target);
-  validateControl(r, problem.control);
-  validateObstacles(r, problem.obstacles);
-  validatePlanning(r, problem.planning);
+  validateTarget(r, problem.target, L);
+  validateControl(r, problem.control, L);
+  validateObstacles(r, problem.obstacles, L);
+  validatePlanning(r, problem.planning, L, problem.control.sampling_time);
+}
+
+double servoInertiaScale(const ChainModel& chain) {
+  // trace(H) = sum_k (W_kk + I_k), W_kk = l_k^2 sum_i m_i A_ik^2 with A_ik = B_ik - b_k (SPEC §5).
+  // sum_i m_i B_ik = M b_k gives sum_i m_i A_ik^2 = m_k a_k^2 + sum_{i>k} m_i - M b_k^2.
+  const double M = chain.totalMass();
+  double tail = 0.0;  // sum_{i>k} m_i
+  double J = 0.0;
+  for (std::size_t k = chain.links.size(); k-- > 0;) {
+    const Link& lk = chain.links[k];
+    const double b = (lk.mass * lk.com_from_a + tail) / M;
+    const double w = lk.mass * lk.com_from_a * lk.com_from_a + tail - M * b * b;
+    J += lk.length * lk.length * std::max(w, 0.0) + lk.inertia;
+    tail += lk.mass;
+  }
+  return J;
 }
 
 }  // namespace symdock

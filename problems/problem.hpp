@@ -10,6 +10,7 @@
 #include "kinematics/chain.hpp"
 #include "kinematics/types.hpp"
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -30,6 +31,74 @@ class ProblemError : public std::runtime_error {
  private:
   std::string file_, field_, reason_;
 };
+
+/// A closed interval [min, max] of plausible values.
+struct Range {
+  double min;
+  double max;
+  constexpr bool contains(double v) const { return v >= min && v <= max; }  ///< false for NaN
+};
+
+/// Plausible ranges of the problem fields (issue 8), checked by validate(): a problem outside them
+/// is rejected as a ProblemError, so that no validated problem can overflow a computation or keep
+/// a stage (simulation, sampling, optimisation, validation flight) busy for hours. Each range is
+/// far wider than any real structure needs and than every shipped problem (problems/*.yaml) uses;
+/// the README's "Plausible ranges" table cites these names. SI units; L = the structure's total
+/// length (sum of the link lengths), J = its inertia scale (servoInertiaScale()).
+namespace plausible {
+/// structure.links: number of links n. 41 is the largest shipped; every stage costs O(n) to O(n^3).
+inline constexpr int kMinLinks = 2;
+inline constexpr int kMaxLinks = 1001;
+/// structure.links[i].length [m]: from a 1 mm link to a 1 km truss (shipped: 0.1 - 0.3 m).
+inline constexpr Range kLinkLength{1e-3, 1e3};
+/// structure.links[i].mass [kg] (shipped: 0.49 - 1.24 kg).
+inline constexpr Range kLinkMass{1e-3, 1e6};
+/// Heaviest over lightest link mass: beyond it the mass matrix is too ill-conditioned to trust.
+inline constexpr double kMaxMassRatio = 1e4;
+/// structure.links[i].inertia / (m_i l_i^2): a slender rod is 1/12, a ring of diameter l 1/4
+/// (shipped: 0.08 - 0.25). The lower end allows point-mass-like links, the upper a link whose mass
+/// sits far off its axis.
+inline constexpr Range kInertiaRatio{1e-6, 10.0};
+/// structure.links[i].radius / l_i: a capsule thicker than its own length is not a link.
+inline constexpr Range kRadiusRatio{0.0, 1.0};
+/// structure.joints.max_rate [rad/s]: 0.006 deg/s to 570 deg/s (shipped: 0.5).
+inline constexpr Range kJointRate{1e-4, 10.0};
+/// structure.joints.max_accel [rad/s^2] (shipped: 0.2).
+inline constexpr Range kJointAccel{1e-4, 100.0};
+/// structure.joints.max_torque [N m] (shipped: 2).
+inline constexpr Range kJointTorque{1e-6, 1e9};
+/// structure.joints.servo gains as servo time constants [s], tau = J / kp (rate mode; kp in
+/// N m s/rad), tau = sqrt(J / kp) (position mode; kp in N m/rad) and tau = 2 J / kd (position mode
+/// kd): the dynamics' default gains use tau = 0.01 s (dynamics/simulation.hpp). Faster servos make
+/// the torque drive too stiff to integrate, slower ones do not move the joints.
+inline constexpr Range kServoTimeConstant{1e-6, 1e3};
+/// initial.base_attitude_deg, target.docking_axis_deg [deg]: one turn either way.
+inline constexpr Range kAttitudeDeg{-360.0, 360.0};
+/// target.position, obstacle centres and vertices: |X|, |Y| <= this times L.
+inline constexpr double kMaxPositionLengths = 100.0;
+/// target.velocity (its norm), target.capture_speed, target.max_tangential_speed, control.speed
+/// [m/s]: docking happens at cm/s (shipped: 0 - 0.03 m/s).
+inline constexpr double kMaxSpeed = 10.0;
+/// control.speed V_e [m/s]: at least 1 um/s.
+inline constexpr Range kControlSpeed{1e-6, kMaxSpeed};
+/// target.mass [kg] when finite ("inf" is allowed: an immovable target).
+inline constexpr Range kTargetMass{1e-3, 1e12};
+/// control.sampling_time dT [s]: 1 kHz to 0.1 Hz vision (shipped: 0.4).
+inline constexpr Range kSamplingTime{1e-3, 10.0};
+/// control.time_limit and planning.time_limit, as a number of samples of control.sampling_time:
+/// the closed loop and the plan's validation flight take one control step per sample.
+inline constexpr double kMaxSamples = 1e6;
+/// control.capture_tolerance [m]: at least 1 um, at most L.
+inline constexpr double kMinCaptureTolerance = 1e-6;
+/// planning.time_limit [s]: the longest manoeuvre the optimiser may plan (shipped: 60); above the
+/// collocation's 0.01 s minimum duration.
+inline constexpr Range kPlanningTimeLimit{0.1, 3600.0};
+/// obstacles: at most this many, each polygon with at most this many vertices.
+inline constexpr std::size_t kMaxObstacles = 1000;
+inline constexpr std::size_t kMaxPolygonVertices = 1000;
+/// control.noise.std and planning.clearance are in [0, L] (shipped: 0 and 0.01 - 0.02 m);
+/// obstacles[i].circle.radius in (0, kMaxPositionLengths L].
+}  // namespace plausible
 
 /// Joint servo of the torque drive (dynamics issue): PD on rate or on position.
 struct ServoSpec {
@@ -70,10 +139,10 @@ struct NoiseSpec {
 };
 
 struct ControlSpec {
-  double sampling_time = 0.4;       ///< dT [s] > 0
+  double sampling_time = 0.4;       ///< dT [s], plausible::kSamplingTime
   double speed = 0.03;              ///< V_e [m/s] > 0
   double capture_tolerance = 0.005; ///< [m] > 0
-  double time_limit = 120.0;        ///< [s] > 0, closed-loop simulation limit
+  double time_limit = 120.0;        ///< [s] > 0 and <= kMaxSamples dT, closed-loop simulation limit
   NoiseSpec noise;
 };
 
@@ -94,7 +163,7 @@ struct Obstacle {
 struct PlanningSpec {
   enum class Objective { Time, Impact };
   Objective objective = Objective::Time;
-  double time_limit = 60.0;  ///< [s] > 0
+  double time_limit = 60.0;  ///< [s] longest manoeuvre, plausible::kPlanningTimeLimit
   double clearance = 0.01;   ///< [m] >= 0
 };
 
@@ -122,5 +191,9 @@ DockingProblem loadProblem(const std::string& path);
 DockingProblem parseProblem(const std::string& yaml_text, const std::string& source);
 /// Re-validates a problem built in code (the same rules as the loader). Throws ProblemError.
 void validate(const DockingProblem& problem);
+
+/// J = trace of the chain's mass matrix H(psi) of SPEC §5 (posture-independent; the dynamics'
+/// FloatingChain::inertia_scale, which scales its default servo gains) [kg m^2]. O(n).
+double servoInertiaScale(const ChainModel& chain);
 
 }  // namespace symdock

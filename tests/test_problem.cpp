@@ -1,4 +1,5 @@
 // Problem files: loading, unit conversion, the shipped problems and every validation rule.
+#include "dynamics/multibody.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "problems/problem.hpp"
@@ -12,6 +13,7 @@
 #include <numbers>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace symdock {
 namespace {
@@ -715,6 +717,267 @@ TEST(ProblemValidate, MessagesNameTheSourceOrAPlaceholder) {
   } catch (const ProblemError& e) {
     EXPECT_EQ(e.file(), "<problem>");
     EXPECT_EQ(std::string(e.what()), "<problem>: control.speed: must be > 0, got 0");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Plausible ranges (problem.hpp, namespace plausible): each limit passes, just outside fails
+// ---------------------------------------------------------------------------------------------
+
+DockingProblem inlineProblem() { return parseProblem(kValid, "inline.yaml"); }
+/// The same without servo gains: their range scales with the chain's inertia (tested separately).
+DockingProblem inlineProblemDefaultServo() {
+  DockingProblem p = inlineProblem();
+  p.joints.servo.kp.reset();
+  p.joints.servo.kd.reset();
+  return p;
+}
+
+/// A value slightly beyond a limit: away from zero for an upper limit, towards it for a lower one.
+double above(double v) { return v + 0.01 * std::abs(v); }
+double below(double v) { return v - 0.01 * std::abs(v); }
+
+enum class Limits { Both, MaxOnly };
+
+/// Applies `set` to a copy of `base` with each end of `range` (accepted) and just beyond it
+/// (rejected on `field`). MaxOnly: range.min is only a valid value, not a limit. A lower limit 0 is
+/// the sign rule's, tested with the other rules above.
+template <class Setter>
+void expectRange(const DockingProblem& base, const Range& range, const std::string& field, Setter set,
+                 Limits limits = Limits::Both) {
+  for (const double ok : {range.min, range.max}) {
+    DockingProblem p = base;
+    set(p, ok);
+    EXPECT_NO_THROW(validate(p)) << field << " = " << ok;
+  }
+  std::vector<double> bad = {above(range.max)};
+  if (limits == Limits::Both && range.min != 0.0) bad.push_back(below(range.min));
+  for (const double v : bad) {
+    DockingProblem p = base;
+    set(p, v);
+    expectValidateError(p, field);
+  }
+}
+
+/// Link i with length l, mass m, a rod's inertia m l^2 / 12 and no capsule radius.
+void setLink(DockingProblem& p, std::size_t i, double l, double m) {
+  Link& k = p.chain.links[i];
+  k.length = l;
+  k.mass = m;
+  k.inertia = m * l * l / 12.0;
+  k.radius = 0.0;
+}
+
+TEST(ProblemRanges, TheShippedProblemsAreWellInside) {
+  for (const char* f : {"matunaga_four_link.yaml", "five_link_odd.yaml", "homogeneous_12_link.yaml", "chain_41_link.yaml",
+                        "obstacles_12_link.yaml", "blocked_four_link.yaml"}) {
+    EXPECT_NO_THROW(loadProblem(kDir + "/" + f)) << f;
+  }
+}
+
+TEST(ProblemRanges, NumberOfLinks) {
+  for (const int n : {plausible::kMaxLinks, plausible::kMaxLinks + 1}) {
+    DockingProblem p = inlineProblemDefaultServo();
+    p.chain.links.assign(static_cast<std::size_t>(n), Link{0.3, 1.0, 0.0075, 0.5, 0.0});
+    p.initial.joints = VecX::Constant(n - 1, 0.01);
+    if (n <= plausible::kMaxLinks) {
+      EXPECT_NO_THROW(validate(p));
+    } else {
+      expectValidateError(p, "structure.links");
+    }
+  }
+}
+
+TEST(ProblemRanges, LinkLengthAndMass) {
+  const DockingProblem base = inlineProblemDefaultServo();
+  expectRange(base, plausible::kLinkLength, "structure.links[1].length", [](DockingProblem& p, double l) {
+    setLink(p, 1, l, 1.0);
+  });
+  // Every link at once (the mass ratio stays 1; the target stays within 100 L).
+  expectRange(base, plausible::kLinkMass, "structure.links[0].mass", [](DockingProblem& p, double m) {
+    for (std::size_t i = 0; i < 4; ++i) setLink(p, i, 0.3, m);
+  });
+  const ProblemError e = expectError(edit("{length: 0.3, mass: 1.0", "{length: 2000, mass: 1.0"), "structure.links[1].length");
+  EXPECT_NE(e.reason().find("[0.001, 1000] m"), std::string::npos) << e.reason();
+}
+
+TEST(ProblemRanges, MassRatio) {
+  const DockingProblem base = inlineProblemDefaultServo();
+  const Range ratio{0.0, plausible::kMaxMassRatio};  // heaviest / lightest
+  for (const double r : {ratio.max, above(ratio.max)}) {
+    DockingProblem p = base;
+    for (std::size_t i = 0; i < 4; ++i) setLink(p, i, 0.3, 1.0);
+    setLink(p, 2, 0.3, r);
+    if (r <= ratio.max) {
+      EXPECT_NO_THROW(validate(p));
+    } else {
+      expectValidateError(p, "structure.links[2].mass");
+    }
+  }
+}
+
+TEST(ProblemRanges, InertiaAndRadiusRelativeToTheLink) {
+  const DockingProblem base = inlineProblem();
+  const Link& k = base.chain.links[2];
+  const double ml2 = k.mass * k.length * k.length;
+  expectRange(base, Range{plausible::kInertiaRatio.min * ml2, plausible::kInertiaRatio.max * ml2},
+              "structure.links[2].inertia", [](DockingProblem& p, double I) { p.chain.links[2].inertia = I; });
+  expectRange(base, Range{0.0, plausible::kRadiusRatio.max * k.length}, "structure.links[2].radius",
+              [](DockingProblem& p, double r) { p.chain.links[2].radius = r; });
+}
+
+TEST(ProblemRanges, JointRatesAccelerationsTorques) {
+  const DockingProblem base = inlineProblem();
+  expectRange(base, plausible::kJointRate, "structure.joints.max_rate",
+              [](DockingProblem& p, double v) { p.joints.max_rate = v; });
+  expectRange(base, plausible::kJointAccel, "structure.joints.max_accel",
+              [](DockingProblem& p, double v) { p.joints.max_accel = v; });
+  expectRange(base, plausible::kJointTorque, "structure.joints.max_torque",
+              [](DockingProblem& p, double v) { p.joints.max_torque = v; });
+  expectError(edit("max_rate: 0.5", "max_rate: 1e300"), "structure.joints.max_rate");
+}
+
+TEST(ProblemRanges, ServoGainsAsTimeConstants) {
+  const DockingProblem base = inlineProblem();
+  // The inertia scale is the dynamics' (trace of H).
+  const double J = servoInertiaScale(base.chain);
+  EXPECT_NEAR(J, FloatingChain(base.chain).inertia_scale, 1e-12 * J);
+  const DockingProblem chain41 = loadProblem(kDir + "/chain_41_link.yaml");
+  EXPECT_NEAR(servoInertiaScale(chain41.chain), FloatingChain(chain41.chain).inertia_scale,
+              1e-12 * FloatingChain(chain41.chain).inertia_scale);
+  const Range tau = plausible::kServoTimeConstant;
+  expectRange(base, Range{J / tau.max, J / tau.min}, "structure.joints.servo.kp",
+              [](DockingProblem& p, double v) { p.joints.servo.kp = v; });
+  expectRange(base, Range{2.0 * J / tau.max, 2.0 * J / tau.min}, "structure.joints.servo.kd",
+              [](DockingProblem& p, double v) { p.joints.servo.kd = v; });
+  DockingProblem position = base;
+  position.joints.servo.mode = ServoSpec::Mode::Position;
+  expectRange(position, Range{J / (tau.max * tau.max), J / (tau.min * tau.min)}, "structure.joints.servo.kp",
+              [](DockingProblem& p, double v) { p.joints.servo.kp = v; });
+  const ProblemError e = expectError(edit("kp: 50", "kp: 1e12"), "structure.joints.servo.kp");
+  EXPECT_NE(e.reason().find("time constant"), std::string::npos) << e.reason();
+}
+
+TEST(ProblemRanges, Attitudes) {
+  const DockingProblem base = inlineProblem();
+  const Range turn{plausible::kAttitudeDeg.min * kDeg, plausible::kAttitudeDeg.max * kDeg};
+  expectRange(base, turn, "initial.base_attitude_deg", [](DockingProblem& p, double v) { p.initial.base_attitude = v; });
+  expectRange(base, turn, "target.docking_axis_deg", [](DockingProblem& p, double v) { p.target.docking_axis = v; });
+  expectError(edit("docking_axis_deg: 0", "docking_axis_deg: 1e300"), "target.docking_axis_deg");
+  EXPECT_NO_THROW(parseProblem(edit("base_attitude_deg: 0", "base_attitude_deg: -360"), "x"));
+}
+
+TEST(ProblemRanges, PositionsWithinAHundredStructureLengths) {
+  const DockingProblem base = inlineProblem();
+  const double far = plausible::kMaxPositionLengths * base.chain.totalLength();
+  const Range span{-far, far};
+  expectRange(base, span, "target.position[0]", [](DockingProblem& p, double v) { p.target.position.x() = v; });
+  expectRange(base, span, "target.position[1]", [](DockingProblem& p, double v) { p.target.position.y() = v; });
+  expectRange(base, span, "obstacles[0].circle.center[1]",
+              [](DockingProblem& p, double v) { p.obstacles[0].circle.center.y() = v; });
+  expectRange(
+      base, Range{0.1, far}, "obstacles[0].circle.radius",
+      [](DockingProblem& p, double v) { p.obstacles[0].circle.radius = v; }, Limits::MaxOnly);
+  expectRange(
+      base, Range{0.0, far}, "obstacles[1].polygon[2][0]",
+      [](DockingProblem& p, double v) {
+        p.obstacles[1].polygon.vertices = {Vec2(-0.9, -0.5), Vec2(-0.7, -0.5), Vec2(v, -0.3)};  // counter-clockwise
+      },
+      Limits::MaxOnly);
+  // The example: a target at (1e300, 0).
+  const ProblemError e = expectError(edit("position: [0.55, 0.0]", "position: [1e300, 0.0]"), "target.position[0]");
+  EXPECT_NE(e.reason().find("total length"), std::string::npos) << e.reason();
+  expectError(edit("center: [0.0, 0.8]", "center: [0.0, -1e6]"), "obstacles[0].circle.center[1]");
+}
+
+TEST(ProblemRanges, Speeds) {
+  const DockingProblem base = inlineProblem();
+  const Range speed{0.0, plausible::kMaxSpeed};
+  expectRange(base, plausible::kControlSpeed, "control.speed", [](DockingProblem& p, double v) { p.control.speed = v; });
+  expectRange(
+      base, Range{0.04, plausible::kMaxSpeed}, "target.capture_speed[1]",
+      [](DockingProblem& p, double v) { p.target.capture_speed_max = v; }, Limits::MaxOnly);
+  expectRange(base, speed, "target.max_tangential_speed",
+              [](DockingProblem& p, double v) { p.target.max_tangential_speed = v; });
+  DockingProblem p = base;
+  p.target.capture_speed_min = above(plausible::kMaxSpeed);
+  expectValidateError(p, "target.capture_speed[0]");
+  // |velocity| <= kMaxSpeed: (6, 8) m/s is exactly 10 m/s.
+  p = base;
+  p.target.velocity = Vec2(6.0, 8.0);
+  EXPECT_NO_THROW(validate(p));
+  p.target.velocity = Vec2(6.0, 8.01);
+  expectValidateError(p, "target.velocity");
+  expectError(edit("speed: 0.03", "speed: 1e-300"), "control.speed");
+}
+
+TEST(ProblemRanges, TargetMass) {
+  const DockingProblem base = inlineProblem();
+  expectRange(base, plausible::kTargetMass, "target.mass", [](DockingProblem& p, double v) { p.target.mass = v; });
+  EXPECT_NO_THROW(parseProblem(edit("mass: inf", "mass: .inf"), "x"));
+}
+
+TEST(ProblemRanges, SamplingAndTimeLimits) {
+  const DockingProblem base = inlineProblem();  // time_limit 120 s: at most 1.2e5 samples at 1 ms
+  expectRange(base, plausible::kSamplingTime, "control.sampling_time",
+              [](DockingProblem& p, double v) { p.control.sampling_time = v; });
+  expectRange(
+      base, Range{1e-9, plausible::kMaxSamples * 0.4}, "control.time_limit",
+      [](DockingProblem& p, double v) { p.control.time_limit = v; }, Limits::MaxOnly);
+  // The examples: 1e308 s (an overflowing step) and 1e-300 s (a loop of 1e302 samples).
+  expectError(edit("sampling_time: 0.4", "sampling_time: 1e308"), "control.sampling_time");
+  expectError(edit("sampling_time: 0.4", "sampling_time: 1e-300"), "control.sampling_time");
+  const ProblemError e = expectError(edit("  time_limit: 120", "  time_limit: 1e7"), "control.time_limit");
+  EXPECT_NE(e.reason().find("samples"), std::string::npos) << e.reason();
+}
+
+TEST(ProblemRanges, PlanningTimeLimit) {
+  const DockingProblem base = inlineProblem();
+  expectRange(base, plausible::kPlanningTimeLimit, "planning.time_limit",
+              [](DockingProblem& p, double v) { p.planning.time_limit = v; });
+  DockingProblem fast = base;  // 1 kHz sampling: at most 1e6 samples = 1000 s of validation flight
+  fast.control.sampling_time = plausible::kSamplingTime.min;
+  expectRange(fast, Range{plausible::kPlanningTimeLimit.min, plausible::kMaxSamples * plausible::kSamplingTime.min},
+              "planning.time_limit", [](DockingProblem& p, double v) { p.planning.time_limit = v; });
+  expectError(edit("time_limit: 60", "time_limit: 0.005"), "planning.time_limit");
+}
+
+TEST(ProblemRanges, TolerancesNoiseClearanceRelativeToTheStructure) {
+  const DockingProblem base = inlineProblem();
+  const double L = base.chain.totalLength();
+  expectRange(base, Range{plausible::kMinCaptureTolerance, L}, "control.capture_tolerance",
+              [](DockingProblem& p, double v) { p.control.capture_tolerance = v; });
+  expectRange(base, Range{0.0, L}, "control.noise.std", [](DockingProblem& p, double v) { p.control.noise.std = v; });
+  expectRange(base, Range{0.0, L}, "planning.clearance", [](DockingProblem& p, double v) { p.planning.clearance = v; });
+}
+
+TEST(ProblemRanges, ObstacleAndVertexCounts) {
+  const DockingProblem base = inlineProblem();
+  Obstacle far;
+  far.circle.center = Vec2(50.0, 50.0);
+  far.circle.radius = 0.1;
+  for (const std::size_t n : {plausible::kMaxObstacles, plausible::kMaxObstacles + 1}) {
+    DockingProblem p = base;
+    p.obstacles.assign(n, far);
+    if (n <= plausible::kMaxObstacles) {
+      EXPECT_NO_THROW(validate(p));
+    } else {
+      expectValidateError(p, "obstacles");
+    }
+  }
+  for (const std::size_t m : {plausible::kMaxPolygonVertices, plausible::kMaxPolygonVertices + 1}) {
+    DockingProblem p = base;
+    std::vector<Vec2>& v = p.obstacles[1].polygon.vertices;
+    v.clear();
+    for (std::size_t k = 0; k < m; ++k) {
+      const double a = 2.0 * std::numbers::pi * static_cast<double>(k) / static_cast<double>(m);
+      v.push_back(Vec2(-5.0 + std::cos(a), std::sin(a)));
+    }
+    if (m <= plausible::kMaxPolygonVertices) {
+      EXPECT_NO_THROW(validate(p));
+    } else {
+      expectValidateError(p, "obstacles[1].polygon");
+    }
   }
 }
 
