@@ -336,32 +336,21 @@ std::string formatPoint(const Vec2& p) {
 
 // ---- StructureChecker ----------------------------------------------------------------------------
 
-StructureChecker::StructureChecker(const DockingProblem& problem, double singular_margin)
+StructureChecker::StructureChecker(const DockingProblem& problem)
     : StructureChecker(std::make_shared<const CollisionModel>(problem),
                        VecX::Constant(halfCount(problem.chain.numLinks()), problem.joints.limit_min),
-                       VecX::Constant(halfCount(problem.chain.numLinks()), problem.joints.limit_max),
-                       0.0) {
-  if (!std::isfinite(singular_margin) || singular_margin < 0.0) {
-    throw std::invalid_argument("StructureChecker: singular_margin must be finite and >= 0, got " +
-                                std::to_string(singular_margin));
-  }
-  sigma_threshold_ = singular_margin * collision_->model.total_length;
-}
+                       VecX::Constant(halfCount(problem.chain.numLinks()), problem.joints.limit_max)) {}
 
-StructureChecker::StructureChecker(std::shared_ptr<const CollisionModel> collision, VecX lower, VecX upper,
-                                   double sigma_threshold)
+StructureChecker::StructureChecker(std::shared_ptr<const CollisionModel> collision, VecX lower, VecX upper)
     : collision_(std::move(collision)),
       lower_(std::move(lower)),
       upper_(std::move(upper)),
-      sigma_threshold_(sigma_threshold),
       data_(*collision_),
       scratch_(VecX::Zero(collision_->model.N)) {
   const int N = collision_->model.N;
   checkSize("StructureChecker: lower", lower_.size(), N);
   checkSize("StructureChecker: upper", upper_.size(), N);
   if ((lower_.array() > upper_.array()).any()) throw std::invalid_argument("StructureChecker: lower > upper");
-  if (!(sigma_threshold_ >= 0.0)) throw std::invalid_argument("StructureChecker: sigma_threshold must be >= 0");
-  sigma_lipschitz_ = collision_->model.c.norm();
 }
 
 bool StructureChecker::withinLimits(const RefVecConst& q) const {
@@ -397,13 +386,9 @@ double StructureChecker::sigmaMin(const RefVecConst& q) const {
 double StructureChecker::certifiedRadius(const RefVecConst& q) const {
   checkSize("StructureChecker: q", q.size(), dimension());
   if (!withinLimits(q)) return -kInf;
-  const ClearanceSummary s = clearanceSummary(*collision_, data_, q);  // also fills data_.phi
+  const ClearanceSummary s = clearanceSummary(*collision_, data_, q);
   const double c = collision_->clearance;
-  double r = std::min(s.obstacle - c, 0.5 * (s.self - c));
-  if (sigma_threshold_ > 0.0) {
-    r = std::min(r, (sigmaFromPhi(collision_->model, data_.phi) - sigma_threshold_) / sigma_lipschitz_);
-  }
-  return r;
+  return std::min(s.obstacle - c, 0.5 * (s.self - c));
 }
 
 bool StructureChecker::checkMotion(const RefVecConst& q1, const RefVecConst& q2, double* last_valid) const {
@@ -462,11 +447,6 @@ std::string StructureChecker::whyInvalid(const RefVecConst& q) const {
     os << "clearance " << c << " m < " << collision_->clearance << " m (" << describePair(*collision_, pair) << ")";
     return os.str();
   }
-  const double sigma = sigmaMin(q);
-  if (sigma < sigma_threshold_) {
-    os << "sigma_min(J_v) " << sigma << " < " << sigma_threshold_ << " m/rad (near-singular posture)";
-    return os.str();
-  }
   return {};
 }
 
@@ -483,14 +463,20 @@ const char* toString(SamplingResult::Status status) {
 }
 
 std::vector<VecX> goalConfigurations(const DockingProblem& problem, const StructureChecker& checker,
-                                     const VecX& q_start, std::size_t max_states) {
-  return goalConfigurationsAt(problem, checker, q_start, problem.target.position, max_states);
+                                     const VecX& q_start, std::size_t max_states, double goal_singular_margin) {
+  return goalConfigurationsAt(problem, checker, q_start, problem.target.position, max_states, goal_singular_margin);
 }
 
 std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const StructureChecker& checker,
-                                       const VecX& q_start, const Vec2& target, std::size_t max_states) {
+                                       const VecX& q_start, const Vec2& target, std::size_t max_states,
+                                       double goal_singular_margin) {
   const SymmetricModel& model = checker.collision().model;
   checkSize("goalConfigurations: q_start", q_start.size(), model.N);
+  if (!std::isfinite(goal_singular_margin) || goal_singular_margin < 0.0) {
+    throw std::invalid_argument("goalConfigurations: goal_singular_margin must be finite and >= 0, got " +
+                                std::to_string(goal_singular_margin));
+  }
+  const double sigma_goal = goal_singular_margin * model.total_length;
   if (!insideWorkspace(model, target)) return {};
   IkOptions base;
   base.lower = checker.lower();
@@ -515,7 +501,7 @@ std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const Stru
   }
   std::vector<VecX> goals;
   for (const VecX& q : candidates) {
-    if (!checker.isValid(q)) continue;
+    if (!checker.isValid(q) || checker.sigmaMin(q) < sigma_goal) continue;
     const bool duplicate =
         std::any_of(goals.begin(), goals.end(), [&](const VecX& g) { return (g - q).cwiseAbs().maxCoeff() < 1e-6; });
     if (!duplicate) goals.push_back(q);
@@ -539,7 +525,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
 
   SamplingResult result;
   result.planner = options.planner;
-  auto checker = std::make_shared<StructureChecker>(problem, options.singular_margin);
+  auto checker = std::make_shared<StructureChecker>(problem);
   const SymmetricModel& model = checker->collision().model;
   const Vec2 target = problem.target.position;
   result.goal_position = target;
@@ -559,7 +545,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
     return finish(SamplingResult::Status::InvalidStart, "start " + formatVec(q_start) + " rad is invalid: " +
                                                             checker->whyInvalid(q_start));
   }
-  std::vector<VecX> goals = goalConfigurations(problem, *checker, q_start, options.max_goal_states);
+  std::vector<VecX> goals = goalConfigurations(problem, *checker, q_start, options.max_goal_states, options.goal_singular_margin);
   if (goals.empty()) {
     return finish(SamplingResult::Status::InfeasibleTarget,
                   "no valid goal configuration: no inverse-kinematics solution of the target within the joint "
@@ -598,7 +584,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
         stop = os.str() + "is outside the symmetric workspace";
         break;
       }
-      at_t = goalConfigurationsAt(problem, *checker, q_start, p, options.max_goal_states);
+      at_t = goalConfigurationsAt(problem, *checker, q_start, p, options.max_goal_states, options.goal_singular_margin);
       ++evaluations;
       if (at_t.empty()) {
         stop = os.str() + "has no valid goal configuration";

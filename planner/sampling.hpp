@@ -4,18 +4,27 @@
 // Configuration space: q in R^N (the symmetric joint vector; for an even chain the last coordinate
 // is q_N itself, not phi_N), a box of the problem's joint limits. Geometry: planner/collision.hpp.
 //
-// A configuration is VALID when (1) it lies inside the joint limits, (2) every clearance pair is
-// >= the required clearance (problem.planning.clearance), self pairs included, and (3) the smallest
-// singular value of J_v is >= the singular threshold sigma_thr = singular_margin * l (l = total length;
-// SPEC §4: a margin from the Jacobian's singular set, where resolved-rate tracking stalls).
+// A configuration is VALID when (1) it lies inside the joint limits and (2) every clearance pair is
+// >= the required clearance (problem.planning.clearance), self pairs included. Singular postures of
+// J_v are NOT invalid (SPEC §7): the singular set (det(J_v J_v^T) = 0, SPEC §4) is a hypersurface
+// of joint space, so any margin around it cuts joint space into disjoint regions, and for many
+// targets the only inverse-kinematics branch inside the joint limits lies across it. A joint
+// trajectory through a singular posture is feasible; end A's velocity loses one direction for an
+// instant, which only the tracker's feedback has to survive (validation.hpp, damped feedback).
+//
+// Goal postures keep a margin: sigma_min(J_v(g)) >= goal_singular_margin * l (SamplingOptions; l =
+// total length). At the goal, and only there, the plan needs J_v: the capture-speed rows prescribe
+// end A's velocity through J_v(q(T)) qdot(T) (collocation.hpp), and after T the tracker's pure
+// feedback (Eq. 43, validation.hpp) must move end A in every direction to close the residual error,
+// under a singularity guard that stops a flight at a near-singular sample. A singular goal would make
+// both ill-posed; a margin of 1e-3 l removes only a thin band of the goal manifold.
 //
 // Continuous motion certification (StructureChecker::checkMotion). For the straight joint motion
 // q -> q + dq, every point of the structure moves at most Lambda(dq) = sum_j lever_arm_j |dq_j|
-// (collision.hpp, "Motion bound"), so an obstacle clearance drops by at most Lambda, a self clearance
-// by at most 2 Lambda, and sigma_min(J_v) by at most sqrt(sum_i c_i^2) Lambda (Weyl: |d sigma_min| <=
-// ||dJ||_F, and column i of J_v moves at most c_i sum_{j<=i} l_j |d phi_j| <= c_i Lambda). Hence a
-// valid q certifies every q' with Lambda(q' - q) <= r(q), the certified radius
-//   r(q) = min(c_obs(q) - c_req, (c_self(q) - c_req) / 2, (sigma_min(q) - sigma_thr) / sqrt(sum c_i^2))
+// (collision.hpp, "Motion bound"), so an obstacle clearance drops by at most Lambda and a self
+// clearance by at most 2 Lambda. Hence a valid q certifies every q' with Lambda(q' - q) <= r(q), the
+// certified radius
+//   r(q) = min(c_obs(q) - c_req, (c_self(q) - c_req) / 2)
 // (r < 0: q is invalid). A segment [a, b] of the motion is certified when r(a) + r(b) >= Lambda(q_b -
 // q_a) (the two balls cover it); otherwise it is bisected (left half first) until every piece is
 // certified, a midpoint is invalid, or a piece is shorter than kMinCertifiedStep (then it is rejected:
@@ -27,7 +36,8 @@
 // target.axis_tolerance of the axis. Goal configurations are inverse-kinematics solutions inside the
 // joint limits (inverseKinematicsBranches: all position-only branches filtered by the axis tolerance,
 // plus solutions with end_angle = axis + {0, +-0.5, +-0.9} * tolerance), filtered by validity, as an
-// ompl::base::GoalStates. A target outside the symmetric workspace (insideWorkspace) is rejected
+// ompl::base::GoalStates; they also keep the goal singular margin above. A target outside the
+// symmetric workspace (insideWorkspace) is rejected
 // before any inverse kinematics or sampling; no valid goal configuration -> InfeasibleTarget as well.
 //
 // Moving target (target.velocity != 0). Its position in that frame is p(t) = target.position +
@@ -98,24 +108,24 @@ inline constexpr unsigned kPrmRoundCalls = 32;
 inline constexpr double kArrivalTimeTolerance = 1e-3;
 /// ... or after this many goal-region evaluations.
 inline constexpr int kMaxArrivalIterations = 12;
+/// Default goal singular margin: sigma_min(J_v(g)) >= 1e-3 x total length [m/rad] (file comment).
+inline constexpr double kGoalSingularMargin = 1e-3;
 
 /// Validity of configurations and certified straight motions (see the file comment). Holds a
 /// CollisionData: one checker per thread. No allocation in isValid(), certifiedRadius(), checkMotion().
 class StructureChecker {
  public:
-  /// Joint limits from problem.joints, clearance from problem.planning.clearance,
-  /// sigma_thr = singular_margin * total length. Throws std::invalid_argument for a negative margin.
-  StructureChecker(const DockingProblem& problem, double singular_margin);
-  StructureChecker(std::shared_ptr<const CollisionModel> collision, VecX lower, VecX upper, double sigma_threshold);
+  /// Joint limits from problem.joints, clearance from problem.planning.clearance.
+  explicit StructureChecker(const DockingProblem& problem);
+  StructureChecker(std::shared_ptr<const CollisionModel> collision, VecX lower, VecX upper);
 
   int dimension() const { return collision_->model.N; }
   const CollisionModel& collision() const { return *collision_; }
   const VecX& lower() const { return lower_; }
   const VecX& upper() const { return upper_; }
-  double sigmaThreshold() const { return sigma_threshold_; }
 
   bool withinLimits(const RefVecConst& q) const;
-  /// Smallest singular value of J_v at q [m/rad].
+  /// Smallest singular value of J_v at q [m/rad] (not part of validity; used for goal postures).
   double sigmaMin(const RefVecConst& q) const;
   /// r(q) of the file comment [m]; -infinity outside the joint limits; < 0 iff q is invalid.
   double certifiedRadius(const RefVecConst& q) const;
@@ -124,14 +134,12 @@ class StructureChecker {
   /// receives the fraction in [0, 1) up to which the motion is certified (0 when q1 is invalid).
   bool checkMotion(const RefVecConst& q1, const RefVecConst& q2, double* last_valid = nullptr) const;
   /// "" when valid, otherwise e.g. "joint 2 outside its limits", "clearance -0.01 m < 0.02 m (link 3
-  /// vs obstacle 1)", "sigma_min(J_v) 1e-5 < 0.003 m/rad (near-singular)". Allocates.
+  /// vs obstacle 1)". Allocates.
   std::string whyInvalid(const RefVecConst& q) const;
 
  private:
   std::shared_ptr<const CollisionModel> collision_;
   VecX lower_, upper_;
-  double sigma_threshold_ = 0.0;
-  double sigma_lipschitz_ = 1.0;  ///< sqrt(sum c_i^2)
   mutable CollisionData data_;
   mutable VecX scratch_;
 };
@@ -142,7 +150,9 @@ struct SamplingOptions {
   std::uint64_t seed = 1;            ///< seeds every random source of the call (file comment)
   double time_limit = 5.0;           ///< planner wall-clock budget [s] > 0
   unsigned max_iterations = 0;       ///< > 0: also stop after this many termination checks (~iterations)
-  double singular_margin = 1e-3;     ///< sigma_min(J_v) >= singular_margin * total length [m/rad]
+  /// Goal postures only: sigma_min(J_v(g)) >= goal_singular_margin * total length [m/rad] (file
+  /// comment); the path itself may cross the singular set.
+  double goal_singular_margin = kGoalSingularMargin;
   /// Optimal planners stop at a path no longer than this factor times the straight-line lower bound.
   double cost_threshold_factor = 1.5;
   double range = 0.0;                ///< planner step (RRT family) [rad]; 0: OMPL's default (0.2 x extent)
@@ -175,13 +185,16 @@ struct SamplingResult {
 const char* toString(SamplingResult::Status status);
 
 /// The valid goal configurations of the problem's target (file comment), at most max_states, sorted
-/// by their distance to q_start. Empty when the target is outside the workspace or none is valid.
+/// by their distance to q_start: valid postures with sigma_min(J_v) >= goal_singular_margin * l.
+/// Empty when the target is outside the workspace or none qualifies.
 std::vector<VecX> goalConfigurations(const DockingProblem& problem, const StructureChecker& checker,
-                                     const VecX& q_start, std::size_t max_states = 32);
+                                     const VecX& q_start, std::size_t max_states = 32,
+                                     double goal_singular_margin = kGoalSingularMargin);
 /// The same for end A at `target` instead of problem.target.position (e.g. a moving target's predicted
 /// position); the docking axis and its tolerance are still the problem's.
 std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const StructureChecker& checker,
-                                       const VecX& q_start, const Vec2& target, std::size_t max_states = 32);
+                                       const VecX& q_start, const Vec2& target, std::size_t max_states = 32,
+                                       double goal_singular_margin = kGoalSingularMargin);
 
 /// Plans a certified collision-free joint path from q_start (size N) to the problem's target.
 /// Caller mistakes (size of q_start, unknown planner name, non-positive time_limit) throw

@@ -73,7 +73,7 @@ Obstacle circle(const Vec2& c, double r) {
 DockingProblem blockedStraightLine() {
   const DockingProblem shipped = loadProblem(kDir + "/obstacles_12_link.yaml");
   const VecX q0 = startOf(shipped);
-  const StructureChecker free_checker(shipped, 1e-3);
+  const StructureChecker free_checker(shipped);
   const std::vector<VecX> free_goals = goalConfigurations(shipped, free_checker, q0);
   const SymmetricModel model = makeSymmetricModel(shipped.chain);
   for (double f : {0.5, 0.4, 0.6, 0.3, 0.7}) {
@@ -83,7 +83,7 @@ DockingProblem blockedStraightLine() {
       for (double t : {0.5, 0.25, 0.75}) {
         DockingProblem p = shipped;
         p.obstacles.push_back(circle((1 - t) * pts.col(k) + t * pts.col(k + 1), 0.03));
-        const StructureChecker checker(p, 1e-3);
+        const StructureChecker checker(p);
         if (!checker.isValid(q0)) continue;
         const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
         if (goals.empty()) continue;
@@ -127,10 +127,9 @@ TEST(Sampling, GlobalSeedIsSetOnce) {
 
 TEST(StructureChecker, ValidityAndCertifiedRadius) {
   const DockingProblem p = load("obstacles_12_link.yaml");
-  const StructureChecker checker(p, 1e-3);
+  const StructureChecker checker(p);
   const int N = checker.dimension();
   EXPECT_EQ(N, 6);
-  EXPECT_NEAR(checker.sigmaThreshold(), 1e-3 * 3.0, 1e-15);
   const VecX q0 = startOf(p);
   EXPECT_TRUE(checker.isValid(q0)) << checker.whyInvalid(q0);
   EXPECT_EQ(checker.whyInvalid(q0), "");
@@ -138,12 +137,12 @@ TEST(StructureChecker, ValidityAndCertifiedRadius) {
   out(2) = 3.0;  // beyond 170 deg
   EXPECT_FALSE(checker.isValid(out));
   EXPECT_NE(checker.whyInvalid(out).find("joint 3"), std::string::npos);
-  // The stretched posture q = 0 is singular (SPEC §4): invalid by the singular margin.
+  // The stretched posture q = 0 is singular (SPEC §4) and collision-free: valid (SPEC §7, singular
+  // postures are not obstacles).
   VecX straight = VecX::Zero(N);
   EXPECT_LT(checker.sigmaMin(straight), 1e-12);
-  EXPECT_FALSE(checker.isValid(straight));
+  EXPECT_TRUE(checker.isValid(straight)) << checker.whyInvalid(straight);
   EXPECT_THROW(checker.isValid(VecX::Zero(N + 1)), std::invalid_argument);
-  EXPECT_THROW(StructureChecker(p, -1.0), std::invalid_argument);
 
   // Every q' with Lambda(q' - q) <= r(q) is valid (the ball the radius certifies).
   const CollisionModel& cm = checker.collision();
@@ -170,7 +169,7 @@ TEST(StructureChecker, ValidityAndCertifiedRadius) {
 
 TEST(StructureChecker, CertifiedMotionsHaveNoInvalidSampleAt1e4) {
   const DockingProblem p = load("obstacles_12_link.yaml");
-  const StructureChecker checker(p, 1e-3);
+  const StructureChecker checker(p);
   const int N = checker.dimension();
   std::mt19937_64 rng(8);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -203,23 +202,36 @@ TEST(StructureChecker, CertifiedMotionsHaveNoInvalidSampleAt1e4) {
   }
   EXPECT_GE(certified, 40);
   EXPECT_GT(rejected, 0);
-  // A motion through a known invalid posture is rejected: the straight (singular) posture.
-  VecX a = VecX::Constant(N, 0.3), b = VecX::Constant(N, -0.3);
-  if (checker.isValid(a) && checker.isValid(b)) {
-    EXPECT_FALSE(checker.checkMotion(a, b));
-  }
+}
+
+// SPEC §7: the singular set of J_v is a hypersurface, not an obstacle. A straight motion through the
+// stretched (singular) posture, on which det(J_v J_v^T) and det J_v change sign, is certified.
+TEST(StructureChecker, MotionsThroughTheSingularSetAreCertified) {
+  const DockingProblem p = load("matunaga_four_link.yaml");
+  const StructureChecker checker(p);
+  const SymmetricModel model = makeSymmetricModel(p.chain);
+  SymmetricData data(model);
+  const VecX a = VecX::Constant(2, 0.3), b = VecX::Constant(2, -0.3);
+  const auto det = [&](const VecX& q) {
+    computeJacobian(model, data, q);
+    return data.J_v(0, 0) * data.J_v(1, 1) - data.J_v(0, 1) * data.J_v(1, 0);
+  };
+  EXPECT_LT(det(a) * det(b), 0.0);  // opposite sides of the fold
+  EXPECT_LT(checker.sigmaMin(VecX::Zero(2)), 1e-12);
+  EXPECT_TRUE(checker.checkMotion(a, b));
 }
 
 TEST(Sampling, GoalConfigurationsReachTheTargetAndAreValid) {
   for (const char* name : {"matunaga_four_link.yaml", "obstacles_12_link.yaml"}) {
     const DockingProblem p = load(name);
-    const StructureChecker checker(p, 1e-3);
+    const StructureChecker checker(p);
     const VecX q0 = startOf(p);
     const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
     ASSERT_FALSE(goals.empty()) << name;
     const SymmetricModel model = makeSymmetricModel(p.chain);
     for (const VecX& g : goals) {
       EXPECT_TRUE(checker.isValid(g)) << name;
+      EXPECT_GE(checker.sigmaMin(g), kGoalSingularMargin * model.total_length) << name;  // the goal margin
       EXPECT_LT((endA(model, g) - p.target.position).norm(), 1e-8) << name;
       if (p.target.docking_axis) {
         EXPECT_LE(std::abs(wrapAngle(model.c.dot(g) - *p.target.docking_axis)), p.target.axis_tolerance + 1e-12);
@@ -242,7 +254,7 @@ TEST(Sampling, ShippedProblemsSolvedCollisionFree) {
               << " goal states\n";
     EXPECT_EQ(r.path.front(), startOf(p));
     expectAtGoal(p, r);
-    const StructureChecker checker(p, o.singular_margin);
+    const StructureChecker checker(p);
     expectPathValid(checker, r.path);
     for (std::size_t k = 1; k < r.path.size(); ++k) {
       EXPECT_LE((r.path[k] - r.path[k - 1]).cwiseAbs().maxCoeff(), o.resolution + 1e-12);
@@ -254,7 +266,7 @@ TEST(Sampling, ShippedProblemsSolvedCollisionFree) {
 
 TEST(Sampling, EveryPlannerNameWorks) {
   const DockingProblem p = load("matunaga_four_link.yaml");
-  const StructureChecker checker(p, 1e-3);
+  const StructureChecker checker(p);
   for (const char* planner : {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"}) {
     SamplingOptions o;
     o.planner = planner;
@@ -280,7 +292,7 @@ TEST(Sampling, EveryPlannerNameWorks) {
 
 TEST(Sampling, ObstacleProblemWithOptimalPlanners) {
   const DockingProblem p = load("obstacles_12_link.yaml");
-  const StructureChecker checker(p, 1e-3);
+  const StructureChecker checker(p);
   for (const char* planner : {"RRTstar", "BITstar"}) {
     SamplingOptions o;
     o.planner = planner;
@@ -297,7 +309,7 @@ TEST(Sampling, ObstacleProblemWithOptimalPlanners) {
 TEST(Sampling, BlockedStraightLineNeedsSearch) {
   const DockingProblem p = blockedStraightLine();
   const VecX q0 = startOf(p);
-  const StructureChecker checker(p, 1e-3);
+  const StructureChecker checker(p);
   ASSERT_TRUE(checker.isValid(q0));
   const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
   ASSERT_FALSE(goals.empty());
@@ -355,7 +367,7 @@ TEST(Sampling, SerialPrmStopsAtTheCostThresholdReproducibly) {
   // a valid path too.
   const DockingProblem p = blockedStraightLine();
   const VecX q0 = startOf(p);
-  const StructureChecker checker(p, 1e-3);
+  const StructureChecker checker(p);
   for (const char* planner : {"PRM", "PRMstar"}) {
     SamplingOptions o;
     o.planner = planner;
@@ -437,12 +449,12 @@ TEST(Sampling, InvalidStart) {
   EXPECT_EQ(r2.status, SamplingResult::Status::InvalidStart) << r2.message;
 }
 
-TEST(Sampling, GoalWalledOffBySingularWallGivesNoPath) {
-  // A provably blocked problem. For N = 2, J_v is square and det(J_v) is continuous; a valid
-  // posture has sigma_min(J_v) >= the singular threshold > 0, so det(J_v) keeps its sign along every
-  // certified path: the singular set with its margin is a wall. Pick a target with inverse-kinematics
-  // branches of both signs and put a disc on link 1 of every branch of the start's sign: the valid
-  // goals all lie behind the wall.
+TEST(Sampling, GoalsAcrossTheSingularSetArePlannedThroughIt) {
+  // SPEC §7: the singular set is not an obstacle. For N = 2, J_v is square and det(J_v) is
+  // continuous, so a path from the start to a posture with the other sign of det(J_v) crosses the
+  // singular set. Pick a target with inverse-kinematics branches of both signs and put a disc on
+  // link 1 of every branch of the start's sign: every valid goal lies across the fold (with a
+  // singular margin in the validity rule, as before issue 8, this problem had no path).
   const DockingProblem base = load("matunaga_four_link.yaml");
   const SymmetricModel model = makeSymmetricModel(base.chain);
   const VecX q0 = startOf(base);
@@ -473,7 +485,7 @@ TEST(Sampling, GoalWalledOffBySingularWallGivesNoPath) {
         }
       }
       if (behind == 0 || p.obstacles.empty()) continue;
-      const StructureChecker checker(p, 1e-3);
+      const StructureChecker checker(p);
       if (!checker.isValid(q0)) continue;
       const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
       if (goals.empty()) continue;
@@ -482,19 +494,20 @@ TEST(Sampling, GoalWalledOffBySingularWallGivesNoPath) {
       built = all_behind;
     }
   }
-  ASSERT_TRUE(built) << "no target with goals only behind the singular wall";
+  ASSERT_TRUE(built) << "no target with goals only across the singular set";
   SamplingOptions o;
-  o.time_limit = 0.02;  // tiny
-  SamplingResult r = planJointPath(p, q0, o);
-  EXPECT_EQ(r.status, SamplingResult::Status::NoPath) << r.message;
-  EXPECT_STREQ(toString(r.status), "no_path");
-  EXPECT_TRUE(r.path.empty());
-  EXPECT_GT(r.goal_states, 0u);
-  o.time_limit = 0.5;  // blocked, not just slow
-  r = planJointPath(p, q0, o);
-  EXPECT_EQ(r.status, SamplingResult::Status::NoPath) << r.message;
+  o.max_iterations = 20000;  // a count budget; RRTConnect stops at its first solution
+  o.time_limit = 60.0;
+  const SamplingResult r = planJointPath(p, q0, o);
+  ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
+  expectAtGoal(p, r);
+  const StructureChecker checker(p);
+  expectPathValid(checker, r.path);
+  EXPECT_LT(det(r.path.back()) * s0, 0.0);
+  bool crossed = false;
+  for (std::size_t k = 1; k < r.path.size(); ++k) crossed = crossed || det(r.path[k - 1]) * det(r.path[k]) <= 0.0;
+  EXPECT_TRUE(crossed);
 }
-
 
 TEST(Sampling, StaticTargetIsPlannedAtItsPosition) {
   const DockingProblem p = load("matunaga_four_link.yaml");
@@ -518,7 +531,7 @@ TEST(Sampling, MovingTargetIsPlannedAtItsPredictedArrivalPosition) {
   EXPECT_LT((endA(model, r.path.back()) - predicted).norm(), 1e-8);
   EXPECT_NE(r.message.find("converged"), std::string::npos) << r.message;
   // goal_time is the fixed point: the rest-to-rest time to the goal region at goal_position.
-  const StructureChecker checker(p, 1e-3);
+  const StructureChecker checker(p);
   const std::vector<VecX> goals = goalConfigurationsAt(p, checker, q0, r.goal_position);
   ASSERT_FALSE(goals.empty());
   double T = 1e300;
