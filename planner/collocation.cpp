@@ -131,6 +131,12 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
   }
   if (options_.clearance_check_samples < 1) throw std::invalid_argument("CollocationProblem: clearance_check_samples must be >= 1");
   for (const VecX& g : options_.goal_set) checkSize("CollocationProblem: goal_set posture", g.size(), N_);
+  if (options_.capture_window) {
+    const Vec2 w = *options_.capture_window;
+    if (!(w.x() >= 0.0 && w.x() < w.y() && std::isfinite(w.y()))) {
+      throw std::invalid_argument("CollocationProblem: capture_window must satisfy 0 <= v_min < v_max < inf");
+    }
+  }
   q_start_.resize(N_);
   checkSize("CollocationProblem: initial.joints", problem_.initial.joints.size(), model_.n_links - 1);
   symmetricJoints(model_.n_links, problem_.initial.joints, q_start_);
@@ -255,9 +261,11 @@ void CollocationProblem::constraintBounds(RefVec lower, RefVec upper) const {
     lower(row_align_) = std::cos(t.axis_tolerance);
     upper(row_align_) = kInf;
   }
+  const double v_min = options_.capture_window ? options_.capture_window->x() : t.capture_speed_min;
+  const double v_max = options_.capture_window ? options_.capture_window->y() : t.capture_speed_max;
   if (row_vn_ >= 0) {
-    lower(row_vn_) = t.capture_speed_min;
-    upper(row_vn_) = t.capture_speed_max;
+    lower(row_vn_) = v_min;
+    upper(row_vn_) = v_max;
   }
   if (row_vt_ >= 0) {
     lower(row_vt_) = -t.max_tangential_speed;
@@ -265,8 +273,11 @@ void CollocationProblem::constraintBounds(RefVec lower, RefVec upper) const {
   }
   if (row_speed_ >= 0) {
     // v_min = 0: no lower bound at all (|v|^2 >= 0 would be active at v = 0 with a zero gradient).
-    lower(row_speed_) = t.capture_speed_min > 0.0 ? t.capture_speed_min * t.capture_speed_min : -kInf;
-    upper(row_speed_) = t.capture_speed_max * t.capture_speed_max;
+    // Scaled by the user's v_max^2 (speedRowScale()): the solver's absolute tolerance on this row
+    // is then relative to the window (unscaled, 1e-8 m^2/s^2 is 1 % of a 1 mm/s window's v^2).
+    const double s2 = speedRowScale();
+    lower(row_speed_) = v_min > 0.0 ? v_min * v_min / s2 : -kInf;
+    upper(row_speed_) = v_max * v_max / s2;
   }
   const int clear_end = row_clear_ + n_clear_samples_ * numActivePairs();
   for (int r = row_clear_; r < clear_end; ++r) {
@@ -413,7 +424,7 @@ void CollocationProblem::constraints(const double* x, double* g) {
     if (row_align_ >= 0) g[row_align_] = std::cos(W.term.phi(0) - axis_);
     if (row_vn_ >= 0) g[row_vn_] = W.vn;
     if (row_vt_ >= 0) g[row_vt_] = W.vt;
-    if (row_speed_ >= 0) g[row_speed_] = W.vrel.squaredNorm();
+    if (row_speed_ >= 0) g[row_speed_] = W.vrel.squaredNorm() / speedRowScale();
   }
   Work& W = *work_;
   const int P = numActivePairs();
@@ -490,8 +501,9 @@ void CollocationProblem::jacobianPass(const double* x, Sink&& sink) {
     if (row_vn_ >= 0) speedRow(row_vn_, W.dvn_dq, W.dvn_dqd);
     if (row_vt_ >= 0) speedRow(row_vt_, W.dvt_dq, W.dvt_dqd);
     if (row_speed_ >= 0) {
-      for (int j = 0; j < N_; ++j) sink(row_speed_, kq + j, 2.0 * W.vrel.dot(W.dvdq.col(j)));
-      for (int j = 0; j < N_; ++j) sink(row_speed_, kv + j, 2.0 * W.vrel.dot(W.term.J_v.col(j)));
+      const double s2 = speedRowScale();
+      for (int j = 0; j < N_; ++j) sink(row_speed_, kq + j, 2.0 * W.vrel.dot(W.dvdq.col(j)) / s2);
+      for (int j = 0; j < N_; ++j) sink(row_speed_, kv + j, 2.0 * W.vrel.dot(W.term.J_v.col(j)) / s2);
     }
   }
   Work& W = *work_;

@@ -77,7 +77,8 @@
 //        position (2 rows, unless terminal_posture): p_A - p_T - v_T T               [= 0]
 //        alignment (1 row, docking axis, unless terminal_posture): cos(phi_1 - alpha) [>= cos tol]
 //        unless terminal_rest:  axis: v_n (1 row) [v_min, v_max], v_t (1 row) [-v_t,max, v_t,max]
-//                               no axis: |v_rel|^2 (1 row) [v_min^2, v_max^2]
+//                               no axis: |v_rel|^2 / v_s^2 (1 row) [v_min^2, v_max^2] / v_s^2,
+//                                 v_s = target.capture_speed_max (scaling, speedRowScale())
 //   3. clearance: samples s = nodes 1..K-1, then (midpoint_clearance) midpoints 0..K-2; within a
 //      sample the active pairs in the CollisionModel order                           [>= clearance]
 //   4. torque (max_torque given and torque_constraints): samples s = nodes 0..K-1, then
@@ -122,6 +123,10 @@ struct CollocationOptions {
   std::optional<VecX> terminal_posture;
   /// qdot(T) = 0 (rest-to-rest) instead of the capture-speed rows.
   bool terminal_rest = false;
+  /// The speed rows' window [v_min, v_max] [m/s] instead of target.capture_speed: the planned window,
+  /// a margin inside the user's (plan.hpp). The lower bound, the impulse scale p_ref and the
+  /// tangential row keep the target's own values (a bound for the wider window bounds this NLP too).
+  std::optional<Vec2> capture_window;
   double impact_time_weight = 0.1;  ///< see the file comment
   double min_duration = 1e-2;        ///< lower bound of T [s]
   /// Goal postures for the certified lower bound on T (see timeLowerBound()). Empty: the
@@ -282,6 +287,8 @@ class CollocationProblem {
   void buildInitialGuess(const Trajectory& warm_start);
   void selectPairs(const Trajectory& warm_start);
   void midpoint(const double* x, int k, RefVec qc) const;
+  /// v_s^2 of the no-axis speed row (file comment) [m^2/s^2].
+  double speedRowScale() const { return problem_.target.capture_speed_max * problem_.target.capture_speed_max; }
   /// Midpoint rate and acceleration of interval k for the torque rows (file comment).
   void midpointRates(const double* x, int k, RefVec qdc, RefVec uc) const;
 

@@ -11,6 +11,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <limits>
+#include <stdexcept>
 
 namespace symdock {
 
@@ -55,6 +56,10 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   r.q_start = VecX(model.N);
   symmetricJoints(model.n_links, problem.initial.joints, r.q_start);
   r.lower_bound_scope = options.objective == PlanningSpec::Objective::Time ? "stage not run" : "time objective only";
+  if (!(options.window_margin >= 0.0 && options.window_margin < 0.5)) {
+    throw std::invalid_argument("PlanOptions.window_margin: must be in [0, 0.5)");
+  }
+  if (options.max_window_replans < 0) throw std::invalid_argument("PlanOptions.max_window_replans: must be >= 0");
 
   auto finish = [&](PlanStatus status, std::string message) {
     if (options.compare_resolved_rate && status != PlanStatus::InfeasibleTarget) {
@@ -91,70 +96,96 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       return finish(PlanStatus::NoPath, strf("no path (%s): %s", toString(sr.status), sr.message.c_str()));
   }
 
-  // Stage 2: trajectory optimisation, warm-started from the path.
-  {
-    const PathProfile profile(sr.path, VecX::Constant(model.N, problem.joints.max_rate),
-                              VecX::Constant(model.N, problem.joints.max_accel));
-    CollocationProblem nlp(problem, options.collocation,
-                           profile.sample(options.collocation.nodes, options.collocation.min_duration));
-    // One IpoptApplication reused across plans when the caller provides it (MUMPS set-up is the
-    // fixed cost of a solve); otherwise one for this plan.
-    std::optional<IpoptSolver> own;
-    IpoptSolver& solver = options.solver ? *options.solver : own.emplace(options.ipopt);
-    OptimizationResult opt = solver.solve(nlp);
-    if (opt.collision_between_samples && std::isfinite(options.collocation.pair_activation_distance)) {
-      report(2, strf("optimization: collision at fine resolution with the pairs selected within %g m; re-solving "
-                     "with every pair", options.collocation.pair_activation_distance));
-      CollocationOptions all = options.collocation;
-      all.pair_activation_distance = std::numeric_limits<double>::infinity();
-      CollocationProblem nlp_all(problem, all, profile.sample(all.nodes, all.min_duration));
-      const double first_time = opt.time;
-      const int first_iterations = opt.iterations;
-      opt = solver.solve(nlp_all);
-      opt.time += first_time;
-      opt.iterations += first_iterations;
-    }
-    if (options.objective == PlanningSpec::Objective::Time) {
-      r.lower_bound_scope = nlp.lowerBoundScope();
-      if (nlp.lowerBoundCertified() && std::isfinite(opt.lower_bound)) {
-        r.lower_bound = opt.lower_bound;
+  // Stages 2 and 3: the optimiser plans inside the planned window (plan.hpp "Capture window"), the
+  // tracker flies it; at most one re-plan with the window tightened by the measured deviation.
+  const TargetSpec& tg = problem.target;
+  const double width = tg.capture_speed_max - tg.capture_speed_min;
+  const bool signed_speed = tg.docking_axis.has_value() || tg.capture_speed_min > 0.0;
+  double margin_lo = signed_speed ? options.window_margin * width : 0.0;
+  double margin_hi = options.window_margin * width;
+  const PathProfile profile(sr.path, VecX::Constant(model.N, problem.joints.max_rate),
+                            VecX::Constant(model.N, problem.joints.max_accel));
+  std::optional<IpoptSolver> own;
+  IpoptSolver& solver = options.solver ? *options.solver : own.emplace(options.ipopt);
+  for (int attempt = 0;; ++attempt) {
+    const Vec2 window(tg.capture_speed_min + margin_lo, tg.capture_speed_max - margin_hi);
+    r.planned_window = window;
+    r.window_replans = attempt;
+    CollocationOptions copt = options.collocation;
+    copt.capture_window = window;
+    // Stage 2: trajectory optimisation, warm-started from the path.
+    {
+      CollocationProblem nlp(problem, copt, profile.sample(copt.nodes, copt.min_duration));
+      // One IpoptApplication reused across plans when the caller provides it (MUMPS set-up is the
+      // fixed cost of a solve); otherwise one for this plan.
+      OptimizationResult opt = solver.solve(nlp);
+      if (opt.collision_between_samples && std::isfinite(copt.pair_activation_distance)) {
+        report(2, strf("optimization: collision at fine resolution with the pairs selected within %g m; re-solving "
+                       "with every pair", copt.pair_activation_distance));
+        CollocationOptions all = copt;
+        all.pair_activation_distance = std::numeric_limits<double>::infinity();
+        CollocationProblem nlp_all(problem, all, profile.sample(all.nodes, all.min_duration));
+        const double first_time = opt.time;
+        const int first_iterations = opt.iterations;
+        opt = solver.solve(nlp_all);
+        opt.time += first_time;
+        opt.iterations += first_iterations;
+        r.resolved_all_pairs = true;
       }
+      if (options.objective == PlanningSpec::Objective::Time) {
+        r.lower_bound_scope = nlp.lowerBoundScope();
+        if (nlp.lowerBoundCertified() && std::isfinite(opt.lower_bound)) {
+          r.lower_bound = opt.lower_bound;
+        }
+      }
+      if (r.optimization) {  // a re-plan: the totals count both solves
+        opt.time += r.optimization->time;
+        opt.iterations += r.optimization->iterations;
+      }
+      r.optimization = std::move(opt);
     }
-    r.optimization = std::move(opt);
-  }
-  const OptimizationResult& opt = *r.optimization;
-  if (opt.status != OptimizationStatus::Converged || opt.trajectory.empty()) {
-    report(2, strf("optimization: %s (%s) after %d iterations, %.2f s", toString(opt.status),
-                   opt.ipopt_status.c_str(), opt.iterations, opt.time));
-    return finish(PlanStatus::NlpFailed, strf("trajectory optimisation %s: %s", toString(opt.status), opt.message.c_str()));
-  }
-  report(2, strf("optimization: converged in %d iterations, %.2f s, T = %.3f s%s, impulse %.4g N s, "
-                 "min clearance %.4f m",
-                 opt.iterations, opt.time, opt.duration,
-                 r.lower_bound ? strf(" (lower bound %.3f s)", *r.lower_bound).c_str() : "",
-                 opt.contact.impulse, opt.min_clearance));
+    const OptimizationResult& opt = *r.optimization;
+    if (opt.status != OptimizationStatus::Converged || opt.trajectory.empty()) {
+      report(2, strf("optimization: %s (%s) after %d iterations, %.2f s", toString(opt.status),
+                     opt.ipopt_status.c_str(), opt.iterations, opt.time));
+      return finish(PlanStatus::NlpFailed,
+                    strf("trajectory optimisation %s: %s", toString(opt.status), opt.message.c_str()));
+    }
+    report(2, strf("optimization: converged in %d iterations, %.2f s, T = %.3f s%s, v_n = %.5f m/s in the planned "
+                   "window [%.5f, %.5f] m/s, impulse %.4g N s, min clearance %.4f m",
+                   opt.iterations, opt.time, opt.duration,
+                   r.lower_bound ? strf(" (lower bound %.3f s)", *r.lower_bound).c_str() : "",
+                   opt.contact.normal_speed, window.x(), window.y(), opt.contact.impulse, opt.min_clearance));
 
-  // Stage 3: validation on the true dynamics.
-  const auto tv = std::chrono::steady_clock::now();
-  r.validation = validatePlan(problem, opt.trajectory, options.validation);
-  const double tv_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tv).count();
-  const ValidationResult& v = *r.validation;
-  report(3, strf("validation: %s at t = %.2f s in %.2f s, final error %.2f mm, v_n = %.4f m/s, "
-                 "impulse %.4g N s, min clearance %.4f m, frame rotation %.4f deg",
-                 toString(v.status), v.time, tv_s, 1e3 * v.final_error, v.normal_speed, v.impulse,
-                 v.min_clearance, v.frame_rotation * 180.0 / 3.14159265358979323846));
-  if (v.status != DockingStatus::Captured) {
-    return finish(PlanStatus::ValidationFailed, strf("validation %s: %s", toString(v.status), v.message.c_str()));
-  }
-  if (v.min_clearance < 0.0) {
-    return finish(PlanStatus::ValidationFailed,
-                  strf("validation: collision along the true motion (clearance %.4f m)", v.min_clearance));
-  }
-  const double stol = options.speed_tolerance >= 0.0 ? options.speed_tolerance : 0.1 * problem.target.capture_speed_max;
-  if (v.normal_speed < problem.target.capture_speed_min - stol || v.normal_speed > problem.target.capture_speed_max + stol) {
-    return finish(PlanStatus::ValidationFailed,
-                  strf("validation: contact normal speed %.4f m/s outside the capture window [%g, %g] m/s",
-                       v.normal_speed, problem.target.capture_speed_min, problem.target.capture_speed_max));
+    // Stage 3: validation on the true dynamics.
+    const auto tv = std::chrono::steady_clock::now();
+    r.validation = validatePlan(problem, opt.trajectory, options.validation);
+    const double tv_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tv).count();
+    const ValidationResult& v = *r.validation;
+    report(3, strf("validation: %s at t = %.2f s in %.2f s, final error %.2f mm, v_n = %.5f m/s, "
+                   "impulse %.4g N s, min clearance %.4f m, frame rotation %.4f deg, min sigma %.3g m/rad",
+                   toString(v.status), v.time, tv_s, 1e3 * v.final_error, v.normal_speed, v.impulse,
+                   v.min_clearance, v.frame_rotation * 180.0 / 3.14159265358979323846, v.min_sigma));
+    if (v.status != DockingStatus::Captured) {
+      return finish(PlanStatus::ValidationFailed, strf("validation %s: %s", toString(v.status), v.message.c_str()));
+    }
+    if (v.min_clearance < 0.0) {
+      return finish(PlanStatus::ValidationFailed,
+                    strf("validation: collision along the true motion (clearance %.4f m)", v.min_clearance));
+    }
+    const bool below = v.normal_speed < tg.capture_speed_min, above = v.normal_speed > tg.capture_speed_max;
+    if (!below && !above) break;
+    // The flight left the user's window: the tracker's deviation from the plan's contact speed.
+    const double delta = v.normal_speed - opt.contact.normal_speed;
+    if (below) margin_lo = std::max(margin_lo, -delta) + options.window_margin * width;
+    if (above) margin_hi = std::max(margin_hi, delta) + options.window_margin * width;
+    const std::string miss = strf("validation: contact normal speed %.5f m/s outside the capture window [%g, %g] m/s",
+                                  v.normal_speed, tg.capture_speed_min, tg.capture_speed_max);
+    if (attempt >= options.max_window_replans || margin_lo + margin_hi >= width) {
+      return finish(PlanStatus::ValidationFailed, miss);
+    }
+    report(3, strf("%s (planned %.5f m/s): re-planning in [%.5f, %.5f] m/s", miss.c_str(), opt.contact.normal_speed,
+                   tg.capture_speed_min + margin_lo, tg.capture_speed_max - margin_hi));
   }
   return finish(PlanStatus::Planned, "planned and validated on the true dynamics");
 }

@@ -9,9 +9,21 @@
 //   NoPath            sampling found no path (NoPath, or an invalid start configuration);
 //   NlpFailed         the optimiser did not converge (its result is kept for the report, never a plan);
 //   ValidationFailed  the true-dynamics flight did not capture, or its certified clearance is < 0
-//                     (a collision), or its contact normal speed is outside the capture window
-//                     [v_min - speed_tolerance, v_max + speed_tolerance];
-//   Planned           otherwise.
+//                     (a collision), or its contact normal speed is outside the user's capture window
+//                     [v_min, v_max] (target.capture_speed, no tolerance) after the re-plan below;
+//   Planned           otherwise: "planned" means FLOWN inside the window.
+// Capture window (SPEC §7: a time-optimal plan rides the window's edge, and the flight's closing
+// speed differs from the plan's by the tracker's deviation delta). The optimiser plans inside the
+// planned window [v_min + m_lo, v_max - m_hi] (CollocationOptions::capture_window), with
+// m_hi = window_margin (v_max - v_min) and m_lo the same when v_n is signed (a docking axis, or
+// v_min > 0; without an axis and with v_min = 0, v_n = |v_rel| >= v_min always, m_lo = 0). The
+// tracker's terminal hold (validation.hpp) keeps delta at the level of the true chain's mismatch
+// (measured: 0.5-3 % of v_n on the four-link problems). When the flight still lands outside the
+// window, delta = v_n,flown - v_n,planned is measured and the plan is re-solved (at most
+// max_window_replans times) with the violated side's margin raised to max(m, |delta|) +
+// window_margin (v_max - v_min); it fails when the margins would close the window. The reported
+// lower bound is the one for the USER's window (CollocationProblem computes it from the target's
+// own window), so the gap includes the cost of the margin.
 // Comparison (PlanOptions::compare_resolved_rate): once the pipeline ends with any status but
 // InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
 // comparison (validation.hpp compareResolvedRate); it never changes the status.
@@ -55,10 +67,10 @@ struct PlanOptions {
   /// Also fly the symmetric resolved-rate controller (validation.hpp compareResolvedRate, with
   /// validation.simulator) for comparison, whenever the target is inside the workspace.
   bool compare_resolved_rate = true;
-  /// Tolerance on the capture window of the validated contact normal speed [m/s]; negative:
-  /// 0.1 * target.capture_speed_max (zero-order hold of the last sample and the feedback change
-  /// the arrival speed slightly from the plan's).
-  double speed_tolerance = -1.0;
+  /// Margin of the planned window as a fraction of the user's window width (file comment), in [0, 0.5).
+  double window_margin = 0.05;
+  /// Re-plans with a tightened window when the flight's v_n leaves the user's window (file comment).
+  int max_window_replans = 1;
   /// Called when a stage finishes: (stage 1..3, one-line summary). May be empty.
   std::function<void(int stage, const std::string& line)> on_stage;
 };
@@ -76,6 +88,12 @@ struct PlanResult {
   /// CollocationProblem::lowerBoundCertified()); std::nullopt otherwise.
   std::optional<double> lower_bound;
   std::string lower_bound_scope;                 ///< the scope text (or why there is none)
+  /// The speed window [v_min, v_max] the returned plan was optimised in (file comment) [m/s].
+  Vec2 planned_window = Vec2::Zero();
+  int window_replans = 0;       ///< re-plans after a flight outside the window (0 or 1)
+  /// The optimiser re-solved with every clearance pair (a pair left out by the activation distance
+  /// collided at fine resolution).
+  bool resolved_all_pairs = false;
   double total_time = 0.0;                       ///< wall clock of plan() [s]
 };
 

@@ -78,6 +78,12 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
   const double threshold =
       options.singular_threshold >= 0.0 ? options.singular_threshold : kDefaultSingularFraction * model.total_length;
   const double t_eps = 1e-9 * std::max(1.0, t_end);
+  // Feedback within the plan: variable-damping least squares with sigma_0 = lambda_0 (file comment).
+  if (!(options.feedback_damping > 0.0)) throw std::invalid_argument("ValidationOptions.feedback_damping: must be > 0");
+  RateSolveOptions feedback_solve;
+  feedback_solve.method = RateSolveMethod::Auto;
+  feedback_solve.sigma_threshold = options.feedback_damping * model.total_length;
+  feedback_solve.damping = options.feedback_damping * model.total_length;
   const TargetSpec& target = problem.target;
   auto targetAt = [&target](double t) -> Vec2 { return target.position + target.velocity * t; };
 
@@ -124,9 +130,14 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
   // Feed-forward schedule of the plan plus the held feedback correction (see the file comment).
   VecX qs(N), qds(N), qdds(N);
   bool limited = false;
+  // The correction's profile over the current hold [hold_t0, hold_t0 + hold_h): held (1), or, over
+  // the final hold ending at T, the ramp 2 (1 - s / h) (file comment, "Terminal hold").
+  double hold_t0 = 0.0, hold_h = 1.0;
+  bool ramp = false;
   const RateSchedule schedule = [&](double tt, RefVec out) {
     plan.evaluate(std::min(tt, T), qs, qds, qdds);
-    qds += corr;
+    const double w = ramp ? std::max(0.0, 2.0 * (1.0 - (tt - hold_t0) / hold_h)) : 1.0;
+    qds += w * corr;
     fullJoints(n, qds, out);
     const double peak = out.cwiseAbs().maxCoeff();
     if (peak > problem.joints.max_rate) {
@@ -180,12 +191,6 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
       return r;
     }
     computeJacobian(model, sdata, q);
-    const double sigma = planarSigmaMin(sdata.J_v);
-    if (threshold > 0.0 && sigma < threshold) {
-      r.status = DockingStatus::Singular;
-      r.message = "sigma_min(J_v) below the singular threshold at a sample";
-      return r;
-    }
     const Mat2 R = rotation(angle);
     double h = dT;
     if (t < T - t_eps) {
@@ -193,13 +198,18 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
       h = std::min(dT, T - t);
       if (T - (t + h) < 1e-3 * dT) h = T - t;  // no sliver of a last hold
       const Vec2 e = endA(model, plan.position(t)) - pA;
-      solveRate(sdata, Vec2(R.transpose() * e * (options.gain / dT)), corr);
+      const RateSolveInfo info = solveRate(sdata, Vec2(R.transpose() * e * (options.gain / dT)), corr, feedback_solve);
+      r.min_sigma = std::min(r.min_sigma, info.sigma_min);
+      if (info.lambda > 0.0) ++r.damped_samples;
       breakpoints.clear();
       for (Eigen::Index k = 0; k < plan.times().size(); ++k) {
         const double tk = plan.times()(k);
         if (tk > t + t_eps && tk < t + h - t_eps) breakpoints.push_back(tk);
       }
       limited = false;
+      hold_t0 = t;
+      hold_h = h;
+      ramp = options.terminal_ramp && t + h >= T - t_eps;
       const Trace tr = sim.replay(schedule, h, h / options.substeps, breakpoints);
       if (limited) ++r.rate_limited_samples;
       if (tr.status.status == SimStatus::Failure) {
@@ -211,6 +221,14 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
       for (std::size_t i = 1; i + 1 < tr.t.size(); ++i) measureAt(tr.t[i], tr.psi[i]);
       continue;
     } else {
+      // Pure feedback after T: the singularity guard applies (the goal keeps a margin, sampling.hpp).
+      const double sigma = planarSigmaMin(sdata.J_v);
+      r.min_sigma = std::min(r.min_sigma, sigma);
+      if (threshold > 0.0 && sigma < threshold) {
+        r.status = DockingStatus::Singular;
+        r.message = "sigma_min(J_v) below the singular threshold at a sample after the plan's duration";
+        return r;
+      }
       h = std::min(dT, t_end - t);
       const Vec2 dP = targetAt(t) - pA;
       const double dist = dP.norm();

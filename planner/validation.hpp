@@ -22,18 +22,38 @@
 //               about. Measured (kinematic drive): obstacles_12_link (time) plans v_n = 0, v_t =
 //               0.005 m/s; the held average arrived with v_n = -0.011, v_t = 0.034 m/s (outside the
 //               window); five_link_odd 0.050 m/s for a planned 0.030 m/s;
+//     J_v,sym(q)^+ is the variable-damping least-squares inverse J^T (J J^T + lambda^2 I)^{-1} with
+//               lambda^2 = (1 - (sigma/sigma_0)^2) lambda_0^2 below sigma_0 = lambda_0 = feedback_damping l
+//               (l the total length; undamped above sigma_0; Nakamura & Hanafusa). A planned path may
+//               cross the singular set of J_v (sampling.hpp, SPEC §7), where sigma_min -> 0; with
+//               sigma_0 = lambda_0 the gain of the inverse, sigma / (sigma^2 + lambda^2), is sigma /
+//               lambda_0^2 <= 1 / lambda_0 below sigma_0 and 1 / sigma <= 1 / lambda_0 above, so the
+//               feedback rate is bounded everywhere: |K J^+ R^T e| <= K |e| / lambda_0 (continuous at
+//               sigma_0). The default 0.04 l (0.048 m/rad for Table 1) keeps the correction of a 5 mm
+//               error below 0.13 rad/s at the fold and leaves postures with sigma_min >= 0.04 l
+//               (measured: the Table 1 plan's smallest is 0.2 m/rad) undamped;
 //     e = p_A,plan(t_k) - P_0  (inertial), K = gain / dT with gain = 0.5 by default (half the
 //               position error removed per full hold: a dead-beat gain of 1 would overshoot under
 //               the frame rotation and model mismatch; 0.5 keeps the loop well damped). K uses dT,
 //               not the (possibly much shorter) last hold h: gain / h would turn a small error
 //               into a large arrival velocity at contact;
+//   Terminal hold (terminal_ramp, default on): over the last hold [t_k, T] the correction is not
+//     held but ramped down, corr(t) = 2 (1 - (t - t_k) / h) corr_k: the same displacement as the
+//     held correction, and zero correction rate at T. A held correction arrives at contact as an
+//     extra end A velocity of K e_k (about 1.25 / s x a few mm = several mm/s: more than a whole
+//     soft-docking window of 1 mm/s); ramped, the contact velocity is the plan's, up to the mismatch
+//     of the true chain (asymmetry, frame rotation) in the feed-forward. The position error is
+//     still corrected, so the sample at T lands within the tolerance; its normal component shifts
+//     the contact instant, not the closing speed;
 //   from T on (zero-order hold), pure feedback toward the target (paper Eq. 43): qdot = J_v^+ R^T u, u = dP/|dP| v,
 //     v = min(V_e, |dP| / dT), dP = P_T(t_k) - P_0, for at most extra_time seconds;
 //   thetadot = fullJoints(qdot), scaled down uniformly when max |thetadot_j| > joints.max_rate.
 // Capture: |P_T(t_k) - P_0| < control.capture_tolerance AT A SAMPLE t_k >= T (the SPEC §6 sample
 // criterion; the plan arrives, i.e. makes contact, at T: an earlier sample inside the tolerance ball
-// is the approach, not the contact — an impact-minimal plan creeps the last millimetres). Singular: sigma_min(J_v,sym(q)) below
-// singular_threshold at a sample. Timeout: T + extra_time reached without capture.
+// is the approach, not the contact — an impact-minimal plan creeps the last millimetres). Singular:
+// sigma_min(J_v,sym(q)) below singular_threshold at a sample t_k >= T (the pure-feedback phase; before
+// T the planned trajectory may cross the singular set and the damped feedback stays bounded there).
+// Timeout: T + extra_time reached without capture.
 //
 // Contact (at the capture sample; the end A velocity is that of the held command arriving there):
 //   v_rel = v_A - v_T, n = docking axis (cos alpha, sin alpha) in the inertial frame, or v_rel/|v_rel|
@@ -69,7 +89,10 @@ struct ValidationOptions {
   double gain = 0.5;          ///< feedback gain per sample: K = gain / dT [1/s], in (0, 2)
   double extra_time = -1.0;   ///< pure-feedback time after T [s]; negative: max(2 s, 10 dT)
   int substeps = 8;           ///< clearance checks per hold (>= 1)
-  double singular_threshold = -1.0;  ///< [m/rad]; negative: kDefaultSingularFraction * total length
+  double singular_threshold = -1.0;  ///< [m/rad], guard after T; negative: kDefaultSingularFraction * total length
+  /// Damping of the feedback within the plan: sigma_0 = lambda_0 = feedback_damping * total length [m/rad] (> 0).
+  double feedback_damping = 0.04;
+  bool terminal_ramp = true;  ///< the final hold's correction ramps to zero at T (file comment)
   SimulatorOptions simulator;        ///< drive (kinematic default, or torque), tolerances; events are replaced
 };
 
@@ -87,6 +110,9 @@ struct ValidationResult {
   double max_tracking_error = 0.0;  ///< max |p_A,plan(t_k) - P_0| over the samples t_k <= T [m]
   int samples = 0;
   int rate_limited_samples = 0;
+  /// Smallest sigma_min(J_v,sym) at the samples [m/rad] (before T: where the path crosses the fold, ~0).
+  double min_sigma = std::numeric_limits<double>::infinity();
+  int damped_samples = 0;       ///< samples before T whose feedback was damped (sigma_min < sigma_0)
   std::vector<double> t;        ///< trace (samples and substeps)
   std::vector<Vec2> end_a;      ///< true P_0 along the trace [m]
 };

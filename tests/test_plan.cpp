@@ -3,6 +3,7 @@
 #include "planner/plan.hpp"
 
 #include "dynamics/problem_setup.hpp"
+#include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
 #include "problems/problem.hpp"
@@ -37,7 +38,21 @@ void expectPlanned(const DockingProblem& p, const PlanResult& r) {
   EXPECT_EQ(r.validation->status, DockingStatus::Captured) << r.validation->message;
   EXPECT_LT(r.validation->final_error, p.control.capture_tolerance);
   EXPECT_GE(r.validation->min_clearance, 0.0);
+  // "planned" means flown inside the USER's capture window, with no tolerance (plan.hpp).
+  EXPECT_GE(r.validation->normal_speed, p.target.capture_speed_min);
+  EXPECT_LE(r.validation->normal_speed, p.target.capture_speed_max);
+  // The optimiser's contact speed lies in the planned window, itself inside the user's.
+  EXPECT_GE(r.planned_window.x(), p.target.capture_speed_min);
+  EXPECT_LE(r.planned_window.y(), p.target.capture_speed_max);
+  EXPECT_GE(r.optimization->contact.normal_speed, r.planned_window.x() - 1e-7);
+  EXPECT_LE(r.optimization->contact.normal_speed, r.planned_window.y() + 1e-7);
   EXPECT_GT(r.total_time, 0.0);
+}
+
+double jacobianDet(const SymmetricModel& model, const VecX& q) {
+  SymmetricData d(model);
+  computeJacobian(model, d, q);
+  return d.J_v(0, 0) * d.J_v(1, 1) - d.J_v(0, 1) * d.J_v(1, 0);
 }
 
 }  // namespace
@@ -161,8 +176,96 @@ TEST(Plan, CollisionByAnUnselectedPairIsReSolvedWithEveryPair) {
   expectPlanned(p, r);
   EXPECT_FALSE(r.optimization->collision_between_samples);
   EXPECT_GE(r.optimization->min_clearance, p.planning.clearance - 1e-3);
-  const bool resolved = std::any_of(lines.begin(), lines.end(), [](const std::string& l) {
+  EXPECT_TRUE(r.resolved_all_pairs);
+  const bool reported = std::any_of(lines.begin(), lines.end(), [](const std::string& l) {
     return l.find("re-solving with every pair") != std::string::npos;
   });
-  EXPECT_TRUE(resolved);
+  EXPECT_TRUE(reported);
 }
+
+// Issue 8, part 1: a four-link structure (not Table 1) whose target's only inverse-kinematics branch
+// inside the joint limits lies across the fold of J_v (SPEC §4, §7). The plan crosses the singular
+// set, validates on the true dynamics, and its T is within 2 % of the certified bound; resolved-rate
+// control (Eq. 43) reaches the target only by driving a joint beyond its limit.
+TEST(Plan, FoldCrossingTargetIsPlannedWhereResolvedRateLeavesTheJointLimits) {
+  const DockingProblem p = load("fold_four_link");
+  const SymmetricModel model = makeSymmetricModel(p.chain);
+  VecX q0(model.N);
+  symmetricJoints(model.n_links, p.initial.joints, q0);
+  const double s0 = jacobianDet(model, q0);
+  IkOptions ik;
+  ik.lower = VecX::Constant(model.N, p.joints.limit_min);
+  ik.upper = VecX::Constant(model.N, p.joints.limit_max);
+  const std::vector<VecX> branches = inverseKinematicsBranches(model, p.target.position, ik);
+  ASSERT_FALSE(branches.empty());
+  for (const VecX& g : branches) EXPECT_LT(jacobianDet(model, g) * s0, 0.0) << "a branch on the start's side";
+
+  for (const auto objective : {PlanningSpec::Objective::Time, PlanningSpec::Objective::Impact}) {
+    const PlanResult r = plan(p, options(objective));
+    expectPlanned(p, r);
+    // The planned trajectory crosses det J_v = 0, and the flight passes the fold (sigma_min ~ 0 at
+    // some sample) without the singular guard stopping it.
+    const Trajectory& traj = r.optimization->trajectory;
+    bool crossed = false;
+    for (int k = 1; k <= 400; ++k) {
+      const double t0 = traj.duration() * (k - 1) / 400.0, t1 = traj.duration() * k / 400.0;
+      crossed = crossed || jacobianDet(model, traj.position(t0)) * jacobianDet(model, traj.position(t1)) <= 0.0;
+    }
+    EXPECT_TRUE(crossed);
+    EXPECT_LT(r.validation->min_sigma, 0.05 * model.total_length);
+    EXPECT_GT(r.validation->damped_samples, 0);
+    if (objective == PlanningSpec::Objective::Time) {
+      ASSERT_TRUE(r.lower_bound.has_value()) << r.lower_bound_scope;
+      EXPECT_LE(*r.lower_bound, r.optimization->duration + 1e-9);
+      EXPECT_LE(r.optimization->duration, 1.02 * *r.lower_bound);
+    }
+  }
+
+  // symdock simulate's controller on the same task: it docks only through joint angles beyond the
+  // limits (joint 2 bends past 170 deg; never singular on the way).
+  const DockingResult d = simulateDocking(p.chain, ControllerOptions{}, dockingTask(p),
+                                          simulatorOptions(p, Drive::Kinematic));
+  EXPECT_NE(d.status, DockingStatus::Singular);
+  double excursion = 0.0;
+  for (const VecX& theta : d.trace.theta) {
+    excursion = std::max({excursion, (theta.array() - p.joints.limit_max).maxCoeff(),
+                          (p.joints.limit_min - theta.array()).maxCoeff()});
+  }
+  EXPECT_GT(excursion, 10.0 * 3.14159265358979323846 / 180.0);  // measured: 35 deg beyond
+}
+
+// Issue 8, part 2: soft-docking windows. "planned" means flown inside the user's window on the true
+// asymmetric dynamics with the problem's sampling time (expectPlanned), for both objectives; the
+// time objective stays within 2 % of the bound for the user's window.
+class SoftDocking : public ::testing::TestWithParam<std::tuple<const char*, double, double>> {};
+
+TEST_P(SoftDocking, FlownInsideTheWindow) {
+  const auto [name, v_min, v_max] = GetParam();
+  DockingProblem p = load(name);
+  p.target.capture_speed_min = v_min;
+  p.target.capture_speed_max = v_max;
+  for (const auto objective : {PlanningSpec::Objective::Time, PlanningSpec::Objective::Impact}) {
+    const PlanResult r = plan(p, options(objective));
+    expectPlanned(p, r);
+    EXPECT_LE(r.window_replans, 1);
+    if (objective == PlanningSpec::Objective::Time) {
+      ASSERT_TRUE(r.lower_bound.has_value()) << r.lower_bound_scope;
+      EXPECT_LE(*r.lower_bound, r.optimization->duration + 1e-9);
+      EXPECT_LE(r.optimization->duration, 1.02 * *r.lower_bound);
+    }
+  }
+}
+
+std::string windowName(const ::testing::TestParamInfo<SoftDocking::ParamType>& info) {
+  const auto [name, v_min, v_max] = info.param;
+  return std::string(name) + "_" + std::to_string(static_cast<int>(v_min * 1e4)) + "_" +
+         std::to_string(static_cast<int>(v_max * 1e4)) + "_tenths_mm_s";
+}
+INSTANTIATE_TEST_SUITE_P(Windows, SoftDocking,
+                         ::testing::Combine(::testing::Values("matunaga_four_link", "fold_four_link"),
+                                            ::testing::Values(0.0), ::testing::Values(1e-3, 2e-3)),
+                         windowName);
+INSTANTIATE_TEST_SUITE_P(NarrowWindow, SoftDocking,
+                         ::testing::Combine(::testing::Values("matunaga_four_link", "fold_four_link"),
+                                            ::testing::Values(0.5e-3), ::testing::Values(1e-3)),
+                         windowName);
