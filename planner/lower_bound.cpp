@@ -168,26 +168,15 @@ class Solver {
     target_mag_ = std::abs(p_mid_.x()) + std::abs(p_mid_.y()) + std::abs(s_.x()) + std::abs(s_.y()) + tol_p_;
     feas_tol_ = 1e-12 * std::max(1.0, model.total_length);
     const std::size_t n = static_cast<std::size_t>(N_);
-    for (auto* v : {&rho_, &c_, &r_, &cphi_, &sphi_, &clo_, &chi_, &slo_, &shi_, &Jxc_, &Jyc_, &ylo_, &yhi_, &sens_, &w_old_,
-                    &lo_, &hi_}) {
+    for (auto* v : {&w_old_, &ylo_, &yhi_, &vlo_, &vhi_, &Jmx_, &Jmy_, &Jrx_, &Jry_, &smid_, &srad_, &cmid_, &crad_, &pvlo_,
+                    &pvhi_, &par_lo_, &par_hi_, &scos_, &ssin_, &Jcx_, &Jcy_, &sP_, &sa_, &su_, &ss_, &sg_, &sb_, &sbeta_,
+                    &sE1_, &sE2_, &flo_, &fhi_, &jlo_, &jhi_, &jDlo_, &jDhi_, &fc_, &fr_, &fslo_, &fshi_, &fclo_, &fchi_,
+                    &Dc_, &Dr_, &eca_, &esa_, &ecb_, &esb_}) {
       v->assign(n, 0.0);
     }
-    dirs_.reserve(n + 3 + 45);
-    slab_any_ = has_axis_;
-    for (auto* v : {&dp_plo_, &dp_phi_, &dp_o_}) v->assign(n, 0.0);
-    dp_M_.assign(n, 0);
-    dp_off_.assign(n, 0);
-    // Grid sizes: delta >= hull_rel_ * mean(c_k w_k) gives at most N^2 / hull_rel_ + 2 N cells in
-    // all and N / hull_rel_ + 2 in one level (sum_i width(Phi_i) <= N sum_k c_k w_k).
-    const std::size_t level_cells = static_cast<std::size_t>(n / hull_rel_) + 8;
-    const std::size_t all_cells = std::min(kMaxCells, n * level_cells + 8);
-    dp_arg_.reserve(all_cells);
-    dp_cs_.reserve(2 * all_cells);
-    for (auto* v : {&dp_a_, &dp_b_}) v->reserve(level_cells);
-    dp_dq_.reserve(level_cells);
-    dp_done_.reserve(level_cells);
-    dp_w_.reserve(level_cells);
-    cand_.reserve(n);
+    dirs_.reserve(n + 3);
+    gens_.assign(n + 2, Vec2::Zero());
+    ang_.reserve(2 * n + 8);
     x_ = VecX::Zero(N_);
     step_ = VecX::Zero(N_);
     pb_lo_ = VecX::Zero(N_);
@@ -338,25 +327,28 @@ class Solver {
     }
   }
 
-  /// Depth-first exclusion proof of C(d) ∩ box (the engine of planner/box_search.hpp, this
-  /// evaluator): boxes are tested when created, projected onto G when taken.
+  /// One distance trial: is C(d) ∩ box free of goal postures? A depth-first search over link-angle
+  /// boxes (file comment), the position tests on creation, projections onto G when taken.
   struct TrialEvaluator {
     Solver& s;
     double d;
     int project_every;
     Trial result = Trial::Excluded;
-    bool evaluate(double* lo, double* hi, BoxNode& node) { return s.evaluateJointBox(lo, hi, node); }
+    bool evaluate(double* lo, double* hi, BoxNode& node) {
+      if (!s.loadAndTest(lo, hi)) return false;
+      s.storeBox(lo, hi);
+      node.split = s.widestLink();
+      return true;
+    }
     bool finished(const BoxNode&, std::size_t) const { return false; }
     BoxVisit visit(const double* lo, const double* hi, const BoxNode& node) {
-      const int N = s.N_;
-      bool tiny = true;
-      for (int k = 0; k < N; ++k) tiny = tiny && !(hi[k] - lo[k] > 1e-11 * (1.0 + std::abs(lo[k])));
+      const bool tiny = Solver::tinyBox(s.N_, lo, hi);
       if (tiny || (node.depth > 0 && node.depth % project_every == 0)) {
         // G may touch a tiny box from just outside the cube: then also project without the cube.
         for (const double cube : {d, tiny ? kInf : -1.0}) {
           if (cube < 0.0) break;
           s.cubeBounds(cube);
-          for (int k = 0; k < N; ++k) s.x_(k) = 0.5 * (lo[k] + hi[k]);
+          s.centrePosture(lo, hi);
           if (s.project(s.x_, 30)) {
             s.found = s.x_;
             result = Trial::Found;
@@ -370,40 +362,15 @@ class Solver {
     }
   };
 
-  /// The tests of one joint box (contracted in place): false when excluded; else the split (the
-  /// widest dimension scaled by its sensitivity) and the child nearer q0 first.
-  bool evaluateJointBox(double* lo, double* hi, BoxNode& node) {
-    std::copy(lo, lo + N_, lo_.begin());
-    std::copy(hi, hi + N_, hi_.begin());
-    if (!processBox() || hullExcludes(hullDelta())) return false;  // centred forms, axis; the support DP
-    std::copy(lo_.begin(), lo_.end(), lo);
-    std::copy(hi_.begin(), hi_.end(), hi);
-    double best = -1.0;
-    node.split = -1;
-    for (int k = 0; k < N_; ++k) {
-      const double w = hi[k] - lo[k], score = w * (sens_[static_cast<std::size_t>(k)] + 1e-6 * scale_);
-      if (w > 0.0 && score > best) {
-        best = score;
-        node.split = k;
-      }
-    }
-    if (node.split >= 0) {
-      const int k = node.split;
-      const double mid = 0.5 * (lo[k] + hi[k]);
-      node.lower_first = std::abs(q0_(k) - 0.5 * (lo[k] + mid)) <= std::abs(q0_(k) - 0.5 * (mid + hi[k]));
-    }
-    return true;
-  }
-
   Trial trial(double d, std::size_t box_limit, std::chrono::steady_clock::time_point trial_deadline) {
-    for (int k = 0; k < N_; ++k) {
-      pb_lo_(k) = std::max(box_lo_(k), q0_(k) - d);
-      pb_hi_(k) = std::min(box_hi_(k), q0_(k) + d);
+    for (int j = 0; j < N_; ++j) {  // C(d) ∩ box, outward
+      const double pad = 4.0 * kEps * (1.0 + std::abs(q0_(j)) + d);
+      jlo_[static_cast<std::size_t>(j)] = std::max(box_lo_(j), q0_(j) - d) - pad;
+      jhi_[static_cast<std::size_t>(j)] = std::min(box_hi_(j), q0_(j) + d) + pad;
     }
-    const VecX root_lo = pb_lo_, root_hi = pb_hi_;
-    hull_delta_ = std::max(1e-9, options_.relative_gap * d / 40.0);
+    rootBox();
     TrialEvaluator ev{*this, d, std::max(2, N_ / 2)};
-    const SearchEnd end = dfs_.run(root_lo.data(), root_hi.data(), 0.0, ev, box_limit, std::min(trial_deadline, deadline));
+    const SearchEnd end = dfs_.run(par_lo_.data(), par_hi_.data(), 0.0, ev, box_limit, std::min(trial_deadline, deadline));
     boxes += dfs_.boxes();
     if (end == SearchEnd::Budget) {
       if (std::chrono::steady_clock::now() > deadline) timed_out = true;
@@ -412,200 +379,79 @@ class Solver {
     return end == SearchEnd::Stopped ? ev.result : Trial::Excluded;
   }
 
-  std::size_t hull_calls = 0;  ///< support-function dynamic programmes run
+  // ---- Link-angle boxes: shared by the distance trials and the contact search ----
+
+  /// The root box par_lo_, par_hi_: the chain sums phi_i = sum_{j>=i} c_j q_j of the joint bounds jlo_, jhi_.
+  void rootBox() {
+    double lo = 0.0, hi = 0.0;
+    for (int i = N_ - 1; i >= 0; --i) {
+      const std::size_t ii = static_cast<std::size_t>(i);
+      lo += model_.c(i) * jlo_[ii];
+      hi += model_.c(i) * jhi_[ii];
+      const double pad = 1e-12 * (1.0 + std::abs(lo) + std::abs(hi));
+      par_lo_[ii] = lo - pad;
+      par_hi_[ii] = hi + pad;
+    }
+  }
+
+  /// Loads the box into flo_, fhi_ and runs testBox().
+  bool loadAndTest(const double* lo, const double* hi) {
+    std::copy(lo, lo + N_, flo_.begin());
+    std::copy(hi, hi + N_, fhi_.begin());
+    return testBox();
+  }
+  /// The position tests of the box flo_, fhi_ with contraction (chain consistency, axis slabs,
+  /// phiPosition) until it shrinks by less than 20 %; then phiSetup() of the result. False: no
+  /// goal posture in the box.
+  bool testBox() {
+    for (int pass = 0; pass < 4; ++pass) {
+      for (std::size_t i = 0; i < flo_.size(); ++i) w_old_[i] = fhi_[i] - flo_[i];
+      if (!phiContract()) return false;
+      phiSetup();
+      if (!phiPosition()) return false;
+      double shrink = 0.0;
+      for (std::size_t i = 0; i < flo_.size(); ++i) {
+        if (w_old_[i] > 0.0) shrink = std::max(shrink, 1.0 - (fhi_[i] - flo_[i]) / w_old_[i]);
+      }
+      if (shrink < 0.2) break;
+    }
+    if (!phiContract()) return false;
+    phiSetup();
+    return true;
+  }
+  void storeBox(double* lo, double* hi) const {
+    std::copy(flo_.begin(), flo_.end(), lo);
+    std::copy(fhi_.begin(), fhi_.end(), hi);
+  }
+  /// The split: the widest link angle (measured: as good as gain-weighted rules, and cheaper).
+  int widestLink() const {
+    int split = -1;
+    double best = 0.0;
+    for (int i = 0; i < N_; ++i) {
+      const double width = fhi_[static_cast<std::size_t>(i)] - flo_[static_cast<std::size_t>(i)];
+      if (width > best) {
+        best = width;
+        split = i;
+      }
+    }
+    return split;
+  }
+  static bool tinyBox(int N, const double* lo, const double* hi) {
+    for (int k = 0; k < N; ++k) {
+      if (hi[k] - lo[k] > 1e-11 * (1.0 + std::abs(lo[k]))) return false;
+    }
+    return true;
+  }
+  /// x_ = the posture at the centre of a link-angle box (c_j q_j = phi_j - phi_{j+1}).
+  void centrePosture(const double* lo, const double* hi) {
+    for (int j = 0; j < N_; ++j) {
+      const double b = j + 1 < N_ ? 0.5 * (lo[j + 1] + hi[j + 1]) : 0.0;
+      x_(j) = (0.5 * (lo[j] + hi[j]) - b) / model_.c(j);
+    }
+  }
+
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
   bool timed_out = false;
-
-  /// Support bounds of u . endA over the box lo_, hi_ sliced by the end link's angle phi_1, by
-  /// dynamic programming along the chain from the base (phi_N) outwards on a grid of step delta in
-  /// each phi_i (file comment, "hull test"). On return dp_a_[m], m < dp_M_[0], bounds
-  /// max { u . endA(q) : q in the box, phi_1(q) in cell m = [dp_o_[0] + m delta, ... + delta] }
-  /// (-inf: no such q); the grids are kept for traceback().
-  void supportSlices(double ux, double uy, double delta) {
-    ++hull_calls;
-    const int N = N_;
-    double acc_lo = 0.0, acc_hi = 0.0;
-    for (int i = N - 1; i >= 0; --i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      acc_lo += model_.c(i) * lo_[ii];
-      acc_hi += model_.c(i) * hi_[ii];
-      dp_plo_[ii] = acc_lo;
-      dp_phi_[ii] = acc_hi;
-    }
-    std::size_t off = 0;
-    int max_m = 1;
-    for (int i = 0; i < N; ++i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      dp_o_[ii] = dp_plo_[ii] - 0.5 * delta - 4.0 * kEps * (std::abs(dp_plo_[ii]) + 1.0);
-      dp_M_[ii] = static_cast<int>(std::ceil((dp_phi_[ii] - dp_plo_[ii]) / delta)) + 2;
-      dp_off_[ii] = off;
-      off += static_cast<std::size_t>(dp_M_[ii]);
-      max_m = std::max(max_m, dp_M_[ii]);
-    }
-    if (dp_arg_.size() < off) dp_arg_.resize(off);
-    if (dp_cs_.size() < 2 * off) dp_cs_.resize(2 * off);
-    if (dp_a_.size() < static_cast<std::size_t>(max_m)) {
-      dp_a_.resize(static_cast<std::size_t>(max_m));
-      dp_b_.resize(static_cast<std::size_t>(max_m));
-      dp_dq_.resize(static_cast<std::size_t>(max_m));
-    }
-    const double cd = std::cos(delta), sd = std::sin(delta);
-    // Upper bound of h_i(phi) = ux l_i cos phi + uy M_i l_i sin phi over each cell of level i
-    // (value at the centre + Lipschitz constant A_i times delta / 2, outward rounding pads).
-    auto cellMax = [&](int i, double* out) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      const double ax = ux * model_.l(i), ay = uy * model_.Ml(i);
-      const double A = std::hypot(ax, ay);
-      const double o = dp_o_[ii];
-      const int M = dp_M_[ii];
-      const double pad = A * (0.5 * delta * (1.0 + 1e-9) + 1e-12 + 8.0 * kEps * (std::abs(o) + M * delta));
-      double* cs = dp_cs_.data() + 2 * dp_off_[ii];
-      double cc = 0.0, ss = 0.0;
-      for (int m = 0; m < M; ++m) {
-        if ((m & 127) == 0) {  // re-anchor the rotation recurrence
-          const double ph = o + (m + 0.5) * delta;
-          cc = std::cos(ph);
-          ss = std::sin(ph);
-        } else {
-          const double nc = cc * cd - ss * sd;
-          ss = ss * cd + cc * sd;
-          cc = nc;
-        }
-        out[m] = ax * cc + ay * ss + pad;
-        cs[2 * m] = cc;
-        cs[2 * m + 1] = ss;
-      }
-    };
-    constexpr double kNegInf = -std::numeric_limits<double>::infinity();
-    double* prev = dp_b_.data();
-    double* cur = dp_a_.data();
-    // Levels N-1 (base) .. 0 (end link): level i from level i+1, phi_{i+1} = phi_i - c_i q_i.
-    if (N % 2 == 1) std::swap(prev, cur);  // N - 1 swaps follow: level 0 ends in dp_a_
-    cellMax(N - 1, prev);
-    int* dq = dp_dq_.data();
-    for (int i = N - 2; i >= 0; --i) {
-      const std::size_t ii = static_cast<std::size_t>(i), ip = ii + 1;
-      const double c = model_.c(i), a = lo_[ii], b = hi_[ii];
-      const int Mp = dp_M_[ip], M = dp_M_[ii];
-      const int lo_off = static_cast<int>(std::floor((dp_o_[ii] - c * b - dp_o_[ip]) / delta - 1e-6));
-      const int hi_off = static_cast<int>(std::ceil((dp_o_[ii] + delta - c * a - dp_o_[ip]) / delta + 1e-6)) - 1;
-      cellMax(i, cur);
-      int head = 0, tail = 0, next = 0;
-      int* arg = dp_arg_.data() + dp_off_[ii];
-      for (int m = 0; m < M; ++m) {
-        const int wlo = std::max(0, m + lo_off), whi = std::min(Mp - 1, m + hi_off);
-        if (next < wlo) next = wlo;
-        for (; next <= whi; ++next) {
-          while (tail > head && prev[dq[tail - 1]] <= prev[next]) --tail;
-          dq[tail++] = next;
-        }
-        while (tail > head && dq[head] < wlo) ++head;
-        if (tail > head && prev[dq[head]] > kNegInf) {
-          cur[m] += prev[dq[head]];
-          arg[m] = dq[head];
-        } else {
-          cur[m] = kNegInf;
-          arg[m] = -1;
-        }
-      }
-      std::swap(prev, cur);
-    }
-    // prev == dp_a_ now holds level 0.
-    const double extra = ux * model_.l_star + 1e-11 * scale_ * (1.0 + N * delta);
-    for (int m = 0; m < dp_M_[0]; ++m) prev[m] += extra;
-  }
-
-  /// endA at the cell centres of a maximiser traced back from cell m of level 0.
-  Vec2 traceback(int m) const {
-    double X = model_.l_star, Y = 0.0;
-    for (int i = 0; i < N_ && m >= 0; ++i) {
-      const std::size_t at = dp_off_[static_cast<std::size_t>(i)] + static_cast<std::size_t>(m);
-      X += model_.l(i) * dp_cs_[2 * at];
-      Y += model_.Ml(i) * dp_cs_[2 * at + 1];
-      if (i + 1 < N_) m = dp_arg_[at];
-    }
-    return {X, Y};
-  }
-
-  double hullDelta() const {
-    double w = 0.0;
-    for (int k = 0; k < N_; ++k) w += model_.c(k) * (hi_[static_cast<std::size_t>(k)] - lo_[static_cast<std::size_t>(k)]);
-    return std::max(hull_delta_, hull_rel_ * w / N_);
-  }
-
-  /// Hull test of the box lo_, hi_, slice by slice of phi_1: a slice is settled when some direction
-  /// u has min over the target set of u . t above its support bound (or it misses the axis slabs);
-  /// the box is excluded when every slice is. Directions: Frank-Wolfe per slice (a point w_m of
-  /// the hull of the slice's support points moves towards the target), each round using the
-  /// direction target - w_m of the open slice nearest to the target.
-  bool hullExcludes(double delta) {
-    const int N = N_;
-    double total = 0.0, acc_w = 0.0;  // cap the grid size (a coarser grid is as sound, only weaker)
-    for (int i = N - 1; i >= 0; --i) {
-      acc_w += model_.c(i) * (hi_[static_cast<std::size_t>(i)] - lo_[static_cast<std::size_t>(i)]);
-      total += acc_w / delta + 4.0;
-    }
-    if (total > static_cast<double>(kMaxCells)) delta *= 1.01 * total / static_cast<double>(kMaxCells);
-    forwardKinematics(model_, data_, Eigen::Map<const VecX>(c_.data(), N));
-    Vec2 dir = p_mid_ - data_.p_A;
-    const double tmargin = kMarginFactor * (scale_ + target_mag_);
-    const double tiny = 1e-12 * scale_;
-    int open = -1;  // unsettled slices (-1: not yet counted)
-    for (int it = 0; it < hull_rounds_; ++it) {
-      const double nd = dir.norm();
-      if (!(nd > tiny)) return false;
-      const double ux = dir.x() / nd, uy = dir.y() / nd;
-      supportSlices(ux, uy, delta);
-      const int M0 = dp_M_[0];
-      if (open < 0) {  // first round: slices outside the axis slabs are settled
-        if (dp_done_.size() < static_cast<std::size_t>(M0)) {
-          dp_done_.resize(static_cast<std::size_t>(M0));
-          dp_w_.resize(static_cast<std::size_t>(M0));
-        }
-        open = 0;
-        for (int m = 0; m < M0; ++m) {
-          bool out = false;
-          if (slab_any_) {
-            const double x = dp_o_[0] + m * delta;
-            const double tol = atol_ + kPhiInflation * (1.0 + std::abs(x) + std::abs(alpha_));
-            const double klo = std::ceil((x - alpha_ - tol) / kTwoPi), khi = (x + delta - alpha_ + tol) / kTwoPi;
-            out = !(klo <= khi);
-          }
-          dp_done_[static_cast<std::size_t>(m)] = out ? 1 : 0;
-          if (!out) ++open;
-        }
-      }
-      const double tmin = ux * p_mid_.x() + uy * p_mid_.y() - std::abs(ux * s_.x() + uy * s_.y()) -
-                          tol_p_ * (std::abs(ux) + std::abs(uy)) - tmargin;
-      double nearest = std::numeric_limits<double>::infinity();
-      for (int m = 0; m < M0; ++m) {
-        const std::size_t mm = static_cast<std::size_t>(m);
-        if (dp_done_[mm]) continue;
-        if (!(dp_a_[mm] >= tmin)) {  // settled (also -inf)
-          dp_done_[mm] = 1;
-          --open;
-          continue;
-        }
-        const Vec2 sp = traceback(m);
-        Vec2& w = dp_w_[mm];
-        if (it == 0) {
-          w = sp;
-        } else {
-          const Vec2 dsw = sp - w;
-          const double den = dsw.squaredNorm();
-          if (den > 0.0) w += std::clamp((p_mid_ - w).dot(dsw) / den, 0.0, 1.0) * dsw;
-        }
-        const Vec2 v = p_mid_ - w;
-        const double dv = v.norm();
-        if (dv < nearest) {
-          nearest = dv;
-          dir = v;
-        }
-      }
-      if (open == 0) return true;
-    }
-    return false;
-  }
 
   // ---- Contact search (certifiedTimeLowerBoundWithContact, file comment "Terminal rates") ----
 
@@ -628,17 +474,7 @@ class Solver {
     bool certified = false, capped = false, memory = false, stuck = false, stalled = false;
   };
 
-  void setContact(const ContactSetup& s) {
-    cs_ = s;
-    const std::size_t n = static_cast<std::size_t>(N_);
-    for (auto* v : {&vlo_, &vhi_, &Jmx_, &Jmy_, &Jrx_, &Jry_, &smid_, &srad_, &cmid_, &crad_, &pvlo_, &pvhi_, &par_lo_, &par_hi_,
-                    &scos_, &ssin_, &Jcx_, &Jcy_, &sP_, &sa_, &su_, &ss_, &sg_, &sb_, &sbeta_, &sE1_, &sE2_, &flo_, &fhi_, &jlo_, &jhi_,
-                    &jDlo_, &jDhi_, &fc_, &fr_, &fslo_, &fshi_, &fclo_, &fchi_, &Dc_, &Dr_, &eca_, &esa_, &ecb_, &esb_}) {
-      v->assign(n, 0.0);
-    }
-    gens_.assign(n + 2, Vec2::Zero());
-    ang_.reserve(2 * n + 8);
-  }
+  void setContact(const ContactSetup& s) { cs_ = s; }
 
   /// Dual certificate for direction w (file comment): min over J in the enclosure and qd in the
   /// rate box of w . (J qd), a sum of exact per-joint bilinear minima, exceeds the support of the
@@ -822,10 +658,9 @@ class Solver {
     }
     if (has_axis_) {
       const double m = kPhiInflation * (1.0 + std::abs(flo_[0]) + std::abs(fhi_[0]) + std::abs(alpha_));
-      const double kmin = std::ceil((flo_[0] - m - alpha_ - atol_) / kTwoPi);
-      const double kmax = std::floor((fhi_[0] + m - alpha_ + atol_) / kTwoPi);
-      if (kmin > kmax) return false;
-      if (kmin == kmax) {
+      double kmin, kmax;
+      if (!axisSlabs(flo_[0] - m, fhi_[0] + m, alpha_, atol_, kmin, kmax)) return false;
+      if (kmin == kmax) {  // one slab: contract phi_1 to it
         flo_[0] = std::max(flo_[0], alpha_ - atol_ + kTwoPi * kmin - m);
         fhi_[0] = std::min(fhi_[0], alpha_ + atol_ + kTwoPi * kmin + m);
         if (!(flo_[0] <= fhi_[0])) return false;
@@ -838,7 +673,7 @@ class Solver {
   /// the J_v enclosure (Jm, Jr) of the phi box.
   void phiSetup() {
     const int N = N_;
-    double sx = 0.0, sy = 0.0, rx = 0.0, ry = 0.0, lmag = 0.0, X = model_.l_star, Y = 0.0;
+    double sx = 0.0, sy = 0.0, X = model_.l_star, Y = 0.0;
     for (int i = 0; i < N; ++i) {
       const std::size_t ii = static_cast<std::size_t>(i);
       fc_[ii] = flo_[ii] + 0.5 * (fhi_[ii] - flo_[ii]);
@@ -863,11 +698,9 @@ class Solver {
       srad_[ii] = 0.5 * (fshi_[ii] - fslo_[ii]) + kTrigInflation;
       cmid_[ii] = 0.5 * (fclo_[ii] + fchi_[ii]);
       crad_[ii] = 0.5 * (fchi_[ii] - fclo_[ii]) + kTrigInflation;
-      lmag += lk + std::abs(Mk);
     }
     spA_ = Vec2(X, Y);
-    double mx = 0.0, my = 0.0;
-    rx = ry = 0.0;
+    double mx = 0.0, my = 0.0, rx = 0.0, ry = 0.0;
     double acc = 0.0;
     for (int k = 0; k < N; ++k) {
       const std::size_t kk = static_cast<std::size_t>(k);
@@ -883,7 +716,6 @@ class Solver {
       Jmy_[kk] = ck * my;
       Jry_[kk] = ck * (ry + round);
     }
-    (void)lmag;
     for (int j = 0; j < N; ++j) {
       const std::size_t jj = static_cast<std::size_t>(j);
       const double nc = j + 1 < N ? fc_[jj + 1] : 0.0, nr = j + 1 < N ? fr_[jj + 1] : 0.0;
@@ -1249,20 +1081,7 @@ class Solver {
   /// split is the link angle to bisect.
   bool phiEvaluate(double parent_lb, double& lb, int& split) {
     setWindow(thr_);  // arrivals after thr_ need no proof (the box is dropped there)
-    for (int pass = 0; pass < 4; ++pass) {
-      for (int i = 0; i < N_; ++i) w_old_[static_cast<std::size_t>(i)] = fhi_[static_cast<std::size_t>(i)] - flo_[static_cast<std::size_t>(i)];
-      if (!phiContract()) return false;
-      phiSetup();
-      if (!phiPosition()) return false;
-      double shrink = 0.0;
-      for (int i = 0; i < N_; ++i) {
-        const std::size_t ii = static_cast<std::size_t>(i);
-        if (w_old_[ii] > 0.0) shrink = std::max(shrink, 1.0 - (fhi_[ii] - flo_[ii]) / w_old_[ii]);
-      }
-      if (shrink < 0.2) break;
-    }
-    if (!phiContract()) return false;
-    phiSetup();
+    if (!testBox()) return false;
     const double V = cs_.V, A = cs_.A;
     double tdist = 0.0;
     for (int j = 0; j < N_; ++j) {
@@ -1293,16 +1112,7 @@ class Solver {
       }
     }
     lb = t_lo;
-    // Split: the widest link angle (measured: as good as gain-weighted rules, and cheaper).
-    split = -1;
-    double best = 0.0;
-    for (int i = 0; i < N_; ++i) {
-      const double width = fhi_[static_cast<std::size_t>(i)] - flo_[static_cast<std::size_t>(i)];
-      if (width > best) {
-        best = width;
-        split = i;
-      }
-    }
+    split = widestLink();
     return true;
   }
 
@@ -1318,22 +1128,18 @@ class Solver {
       std::copy(lo, lo + s.N_, s.flo_.begin());
       std::copy(hi, hi + s.N_, s.fhi_.begin());
       if (!s.phiEvaluate(node.key, node.key, node.split)) return false;
-      std::copy(s.flo_.begin(), s.flo_.end(), lo);
-      std::copy(s.fhi_.begin(), s.fhi_.end(), hi);
+      s.storeBox(lo, hi);
       return true;
     }
     bool finished(const BoxNode& top, std::size_t boxes) {
-      if (top.key >= stuck || top.key >= s.thr_ || top.key >= (1.0 - gap) * s.thr_) return true;
+      // Aim at 0.9 of the gap: a margin so that a better witness found late does not loosen the bound.
+      if (top.key >= stuck || top.key >= s.thr_ || top.key >= (1.0 - 0.9 * gap) * s.thr_) return true;
       out.stalled = boxes > kStallBoxes && !(top.key > s.cs_.t_floor);  // no progress at all: give up early
       return out.stalled;
     }
     BoxVisit visit(const double* lo, const double* hi, const BoxNode& node) {
-      const int N = s.N_;
       if (node.depth % project_every == 0 || node.depth < 2) {
-        for (int j = 0; j < N; ++j) {
-          const double b = j + 1 < N ? 0.5 * (lo[j + 1] + hi[j + 1]) : 0.0;
-          s.x_(j) = (0.5 * (lo[j] + hi[j]) - b) / s.model_.c(j);
-        }
+        s.centrePosture(lo, hi);
         s.cubeBounds(kInf);
         if (s.project(s.x_, 30)) {
           const double Tw = s.witnessTime(s.x_, s.cs_.t_cap);
@@ -1345,9 +1151,7 @@ class Solver {
         }
       }
       if (node.key >= s.thr_) return BoxVisit::Drop;
-      bool tiny = true;
-      for (int k = 0; k < N; ++k) tiny = tiny && !(hi[k] - lo[k] > 1e-11 * (1.0 + std::abs(lo[k])));
-      if (!tiny && node.split >= 0) return BoxVisit::Expand;
+      if (!Solver::tinyBox(s.N_, lo, hi) && node.split >= 0) return BoxVisit::Expand;
       stuck = std::min(stuck, node.key);
       out.stuck = true;
       return BoxVisit::Drop;
@@ -1365,15 +1169,7 @@ class Solver {
       out.witness = witness;
     }
     phiJointBounds(doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr_), thr_, cs_.V, cs_.A));
-    double lo = 0.0, hi = 0.0;
-    for (int i = N - 1; i >= 0; --i) {  // the root box: the chain sums of the joint bounds
-      const std::size_t ii = static_cast<std::size_t>(i);
-      lo += model_.c(i) * jlo_[ii];
-      hi += model_.c(i) * jhi_[ii];
-      const double pad = 1e-12 * (1.0 + std::abs(lo) + std::abs(hi));
-      par_lo_[ii] = lo - pad;
-      par_hi_[ii] = hi + pad;
-    }
+    rootBox();
     BoxSearch search(N, SearchOrder::BestFirst);
     ContactEvaluator ev{*this, out, gap, std::max(2, N / 2)};
     const SearchEnd end = search.run(par_lo_.data(), par_hi_.data(), cs_.t_floor, ev, max_boxes, deadline);
@@ -1450,220 +1246,6 @@ class Solver {
     return p - q;
   }
 
-  /// Exclusion / contraction of the box lo_, hi_ (in place). False: the box holds no goal posture.
-  bool processBox() {
-    for (int pass = 0; pass < 4; ++pass) {
-      for (int k = 0; k < N_; ++k) {
-        const std::size_t kk = static_cast<std::size_t>(k);
-        if (!(lo_[kk] <= hi_[kk])) return false;
-        w_old_[kk] = hi_[kk] - lo_[kk];
-      }
-      if (!axisPass()) return false;
-      if (!positionPass()) return false;
-      double shrink = 0.0;
-      for (int k = 0; k < N_; ++k) {
-        const std::size_t kk = static_cast<std::size_t>(k);
-        if (w_old_[kk] > 0.0) shrink = std::max(shrink, 1.0 - (hi_[kk] - lo_[kk]) / w_old_[kk]);
-      }
-      if (shrink < 0.25) break;
-    }
-    return true;
-  }
-
-  /// phi_1 = c^T q in alpha + [-tol, tol] + 2 pi Z: exclusion and (one slab) contraction.
-  bool axisPass() {
-    slab_ok_ = false;
-    if (!has_axis_) return true;
-    double Slo = 0.0, Shi = 0.0, mag = 0.0;
-    for (int k = 0; k < N_; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      const double ck = model_.c(k);
-      Slo += ck * lo_[kk];
-      Shi += ck * hi_[kk];
-      mag += ck * std::max(std::abs(lo_[kk]), std::abs(hi_[kk]));
-    }
-    const double m = kPhiInflation * (1.0 + mag + std::abs(alpha_));
-    Slo -= m;
-    Shi += m;
-    const double kmin = std::ceil((Slo - alpha_ - atol_) / kTwoPi);
-    const double kmax = std::floor((Shi - alpha_ + atol_) / kTwoPi);
-    slab_ok_ = false;
-    if (kmin > kmax) return false;
-    if (kmin < kmax) return true;  // two or more slabs overlap: no contraction
-    const double Tlo = alpha_ - atol_ + kTwoPi * kmin - m, Thi = alpha_ + atol_ + kTwoPi * kmin + m;
-    slab_ok_ = true;
-    slab_mid_ = alpha_ + kTwoPi * kmin;
-    slab_half_ = atol_ + 2.0 * m;
-    for (int k = 0; k < N_; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      const double ck = model_.c(k);
-      const double rest_lo = Slo - ck * lo_[kk], rest_hi = Shi - ck * hi_[kk];
-      double nlo = (Tlo - rest_hi) / ck, nhi = (Thi - rest_lo) / ck;
-      nlo -= 4.0 * kEps * std::abs(nlo) + m;
-      nhi += 4.0 * kEps * std::abs(nhi) + m;
-      lo_[kk] = std::max(lo_[kk], nlo);
-      hi_[kk] = std::min(hi_[kk], nhi);
-      if (!(lo_[kk] <= hi_[kk])) return false;
-    }
-    return true;
-  }
-
-  /// Centred form of endA over the box: exclusion by separating directions of the 2-D zonotope,
-  /// then contraction along each direction. Fills sens_.
-  bool positionPass() {
-    const int N = N_;
-    double sum_r = 0.0;
-    for (int k = 0; k < N; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      c_[kk] = lo_[kk] + 0.5 * (hi_[kk] - lo_[kk]);
-      r_[kk] = 0.5 * (hi_[kk] - lo_[kk]) * (1.0 + 1e-12) + 4.0 * kEps * std::max(std::abs(lo_[kk]), std::abs(hi_[kk]));
-      sum_r += r_[kk];
-    }
-    // phi at the centre and its (exact, inflated) intervals, inner to outer.
-    double acc_c = 0.0, acc_lo = 0.0, acc_hi = 0.0, mag = 0.0;
-    for (int i = N - 1; i >= 0; --i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      const double ci = model_.c(i);
-      acc_c += ci * c_[ii];
-      acc_lo += ci * lo_[ii];
-      acc_hi += ci * hi_[ii];
-      mag += ci * std::max(std::abs(lo_[ii]), std::abs(hi_[ii]));
-      const double m = kPhiInflation * (1.0 + mag);
-      cphi_[ii] = std::cos(acc_c);
-      sphi_[ii] = std::sin(acc_c);
-      cosRange(acc_lo - m, acc_hi + m, clo_[ii], chi_[ii]);
-      sinRange(acc_lo - m, acc_hi + m, slo_[ii], shi_[ii]);
-    }
-    // Per-link affine forms (file comment): for link i, cos phi_i = cos phi_i(c) - sin phi_i(c) delta_i
-    // + e with |e| <= rho_i^2 / 2 max|cos| over the phi_i interval (Taylor), delta_i = phi_i - phi_i(c)
-    // in [-rho_i, rho_i], rho_i = sum_{j>=i} c_j r_j; or the constant form (interval midpoint,
-    // half-width), whichever error is smaller; sin likewise. The linear parts give the generators
-    // G_k = c_k sum_{i<=k} (Taylor links' slopes) (= J_v(c) when every link is Taylor, Eq. 11).
-    double X = model_.l_star, Y = 0.0, Rx = 0.0, Ry = 0.0;
-    {
-      double rho = 0.0;
-      for (int i = N - 1; i >= 0; --i) {
-        rho += model_.c(i) * r_[static_cast<std::size_t>(i)];
-        rho_[static_cast<std::size_t>(i)] = rho;
-      }
-    }
-    double gx = 0.0, gy = 0.0, kx = 0.0, ky = 0.0;
-    for (int k = 0; k < N; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      const double lk = model_.l(k), Mk = model_.Ml(k), ck = model_.c(k), Ma = std::abs(Mk);
-      const double half_rho2 = 0.5 * rho_[kk] * rho_[kk];
-      const double ecx_t = half_rho2 * std::max(std::abs(clo_[kk]), std::abs(chi_[kk]));
-      const double ecx_c = 0.5 * (chi_[kk] - clo_[kk]);
-      if (ecx_t <= ecx_c) {  // X: Taylor
-        X += lk * cphi_[kk];
-        Rx += lk * ecx_t;
-        gx += lk * sphi_[kk];
-        kx += lk * rho_[kk];
-      } else {
-        X += lk * 0.5 * (clo_[kk] + chi_[kk]);
-        Rx += lk * ecx_c;
-        kx += lk;
-      }
-      const double esy_t = half_rho2 * std::max(std::abs(slo_[kk]), std::abs(shi_[kk]));
-      const double esy_c = 0.5 * (shi_[kk] - slo_[kk]);
-      if (esy_t <= esy_c) {  // Y: Taylor
-        Y += Mk * sphi_[kk];
-        Ry += Ma * esy_t;
-        gy += Mk * cphi_[kk];
-        ky += Ma * rho_[kk];
-      } else {
-        Y += Mk * 0.5 * (slo_[kk] + shi_[kk]);
-        Ry += Ma * esy_c;
-        ky += Ma;
-      }
-      Jxc_[kk] = -ck * gx;
-      Jyc_[kk] = ck * gy;
-      sens_[kk] = std::abs(Jxc_[kk]) + std::abs(Jyc_[kk]) + ck * (kx + ky);
-    }
-    const double margin = kMarginFactor * (scale_ * (1.0 + sum_r) + target_mag_);
-    // Natural interval extension (tight for large boxes): X in l* + sum l_i [cos phi_i], Y likewise.
-    if (!intervalEndAMeets(model_, clo_, chi_, slo_, shi_, p_mid_, s_, tol_p_ + margin)) return false;
-    const double ex = X - p_mid_.x(), ey = Y - p_mid_.y();
-    const double wx = Rx + tol_p_ + margin, wy = Ry + tol_p_ + margin;
-    // Directions: the axes, the normal of the target segment, the normals of the generators.
-    dirs_.clear();
-    dirs_.push_back({1.0, 0.0, 0.0});
-    dirs_.push_back({0.0, 1.0, 0.0});
-    const double sn = s_.norm();
-    if (sn > 0.0) dirs_.push_back({-s_.y() / sn, s_.x() / sn, 0.0});
-    const double jtiny = 1e-12 * scale_;
-    for (int k = 0; k < N; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      const double n = std::hypot(Jxc_[kk], Jyc_[kk]);
-      if (n > jtiny) dirs_.push_back({-Jyc_[kk] / n, Jxc_[kk] / n, 0.0});
-    }
-    // Axis slab (one slab overlaps the box): phi_1(c) + c^T y in slab, exact. The 3-D directions
-    // (u, mu) are the facet normals of the zonotope with generators r_k (J_k(c), L c_k).
-    double ea = 0.0, ah = 0.0;
-    if (slab_ok_) {
-      ea = acc_c - slab_mid_;
-      ah = slab_half_ + kPhiInflation * (1.0 + mag);
-      cand_.clear();
-      for (int k = 0; k < N; ++k) cand_.push_back(k);
-      constexpr int kMaxCandidates = 10;
-      if (N > kMaxCandidates) {
-        auto weight = [&](int k) {
-          const std::size_t kk = static_cast<std::size_t>(k);
-          return r_[kk] * (std::abs(Jxc_[kk]) + std::abs(Jyc_[kk]) + scale_ * model_.c(k));
-        };
-        std::nth_element(cand_.begin(), cand_.begin() + kMaxCandidates, cand_.end(),
-                         [&](int a, int b) { return weight(a) > weight(b); });
-        cand_.resize(kMaxCandidates);
-      }
-      for (std::size_t i = 0; i < cand_.size(); ++i) {
-        for (std::size_t j = i + 1; j < cand_.size(); ++j) {
-          const std::size_t a = static_cast<std::size_t>(cand_[i]), b = static_cast<std::size_t>(cand_[j]);
-          const double ga[3] = {Jxc_[a], Jyc_[a], scale_ * model_.c(cand_[i])};
-          const double gb[3] = {Jxc_[b], Jyc_[b], scale_ * model_.c(cand_[j])};
-          const double n[3] = {ga[1] * gb[2] - ga[2] * gb[1], ga[2] * gb[0] - ga[0] * gb[2], ga[0] * gb[1] - ga[1] * gb[0]};
-          const double nn = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-          if (nn > jtiny * scale_) dirs_.push_back({n[0] / nn, n[1] / nn, scale_ * n[2] / nn});
-        }
-      }
-    }
-    for (int k = 0; k < N; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      ylo_[kk] = -r_[kk];
-      yhi_[kk] = r_[kk];
-    }
-    for (const auto& u : dirs_) {
-      const double mu = u[2];
-      const double ue = u[0] * ex + u[1] * ey + mu * ea;
-      const double h = std::abs(u[0]) * wx + std::abs(u[1]) * wy + std::abs(u[0] * s_.x() + u[1] * s_.y()) + std::abs(mu) * ah;
-      const double Tlo = -ue - h, Thi = -ue + h;
-      double Slo = 0.0, Shi = 0.0;
-      for (int k = 0; k < N; ++k) {
-        const std::size_t kk = static_cast<std::size_t>(k);
-        const double a = u[0] * Jxc_[kk] + u[1] * Jyc_[kk] + mu * model_.c(k);
-        const double t1 = a * ylo_[kk], t2 = a * yhi_[kk];
-        Slo += std::min(t1, t2);
-        Shi += std::max(t1, t2);
-      }
-      if (Slo > Thi || Shi < Tlo) return false;
-      const double m = margin * (1.0 + std::abs(mu));
-      for (int k = 0; k < N; ++k) {
-        const std::size_t kk = static_cast<std::size_t>(k);
-        const double a = u[0] * Jxc_[kk] + u[1] * Jyc_[kk] + mu * model_.c(k);
-        if (!(std::abs(a) > jtiny)) continue;
-        if (!contractTerm(a, Slo, Shi, Tlo, Thi, m, ylo_[kk], yhi_[kk])) return false;
-      }
-    }
-    for (int k = 0; k < N; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      const double nlo = c_[kk] + ylo_[kk], nhi = c_[kk] + yhi_[kk];
-      const double ulp = 4.0 * kEps * (std::abs(c_[kk]) + r_[kk]);
-      lo_[kk] = std::max(lo_[kk], nlo - ulp);
-      hi_[kk] = std::min(hi_[kk], nhi + ulp);
-      if (!(lo_[kk] <= hi_[kk])) return false;
-    }
-    return true;
-  }
-
   const SymmetricModel& model_;
   int N_;
   VecX q0_, box_lo_, box_hi_;
@@ -1673,25 +1255,8 @@ class Solver {
   bool has_axis_ = false;
   double alpha_ = 0.0, atol_ = 0.0;
   double scale_ = 0.0, target_mag_ = 0.0, feas_tol_ = 0.0;
-  std::vector<double> rho_, c_, r_, cphi_, sphi_, clo_, chi_, slo_, shi_, Jxc_, Jyc_, ylo_, yhi_, sens_, w_old_, lo_, hi_;
-  std::vector<std::array<double, 3>> dirs_;  ///< (u_X, u_Y, mu): multipliers of the X, Y, phi_1 rows
-  std::vector<int> cand_;
-  bool slab_ok_ = false;  ///< exactly one axis slab overlaps the current box
-  double slab_mid_ = 0.0, slab_half_ = 0.0;
-  // Support DP (hull test).
-  static constexpr std::size_t kMaxCells = 1'000'000;  ///< per DP (delta grows beyond)
-  static constexpr double hull_rel_ = 0.02;  ///< grid step relative to the mean c_k-weighted joint width
-  static constexpr int hull_rounds_ = 12;    ///< directions per hull test at most
-  bool slab_any_ = false;                    ///< the axis condition is active
-  double hull_delta_ = 1e-4;                 ///< smallest grid step of the current trial [rad]
-  std::vector<double> dp_plo_, dp_phi_, dp_o_;  ///< per level: phi_i range and grid origin
-  std::vector<int> dp_M_;                       ///< per level: cells
-  std::vector<std::size_t> dp_off_;             ///< per level: offset into dp_arg_, dp_cs_
-  std::vector<double> dp_a_, dp_b_;             ///< the two DP value rows (level 0 ends in dp_a_)
-  std::vector<int> dp_arg_, dp_dq_;             ///< argmax per cell (traceback); deque
-  std::vector<double> dp_cs_;                   ///< cos, sin at every cell centre
-  std::vector<char> dp_done_;                   ///< settled phi_1 slices
-  std::vector<Vec2> dp_w_;                      ///< per slice: Frank-Wolfe point of its hull
+  std::vector<double> w_old_, ylo_, yhi_;
+  std::vector<std::array<double, 3>> dirs_;  ///< (u_X, u_Y, unused): directions of the centred position test
   BoxSearch dfs_{N_, SearchOrder::DepthFirst};  ///< the trials' depth-first search
   SymmetricData data_;
   VecX x_, step_, pb_lo_, pb_hi_;
@@ -1797,7 +1362,6 @@ ChebyshevBound goalChebyshevDistance(const SymmetricModel& model, const VecX& q_
   auto finish = [&] {
     out.boxes = solver.boxes;
     out.projections = solver.projections;
-    out.support_programs = solver.hull_calls;
     return out;
   };
 
@@ -1846,7 +1410,9 @@ ChebyshevBound goalChebyshevDistance(const SymmetricModel& model, const VecX& q_
       d = d_box;
     } else {
       if (d_lo >= (1.0 - gap) * ub || ub - d_lo <= options.absolute_gap) break;
-      d = (first || ub - d_lo <= 4.0 * gap * ub) ? (1.0 - gap) * ub : 0.5 * (d_lo + ub);
+      // Trials aim at a quarter of the gap (cheap with link-angle boxes): the bound is then usually
+      // well inside the target, so a better witness found on the way does not loosen it.
+      d = (first || ub - d_lo <= 4.0 * gap * ub) ? (1.0 - 0.25 * gap) * ub : 0.5 * (d_lo + ub);
       d = std::max(d, d_lo + 0.5 * options.absolute_gap);
     }
     // Budget: every trial may use half of what is left (a capped trial still leaves room for

@@ -17,47 +17,42 @@
 //   d_lo is PROVEN: the cube C(d_lo) = { q : ||q - q_start||_inf <= d_lo } intersected with the joint
 //          box contains no point of G.
 // Method: bisection on d in [d_lo, d_hi]; each trial d is settled by a depth-first branch and bound
-// over the box C(d) ∩ [lower, upper]. A sub-box B (centre c, radii r, phi_i - phi_i(c) in
-// [-rho_i, rho_i], rho_i = sum_{j>=i} c_j r_j; the phi_i intervals are exact, phi is linear in q)
-// is excluded by, in this order:
-//   1. the axis condition, a union of slabs c^T q in alpha + [-tol, tol] + 2 pi Z (exact, Eq. 17);
-//      it also contracts B (interval hull consistency) when one slab meets it;
-//   2. per-link affine forms of Eq. 2: cos phi_i = cos phi_i(c) - sin phi_i(c) (phi_i - phi_i(c)) + e,
-//      |e| <= rho_i^2 / 2 max|cos| over the interval (Taylor), or the interval's midpoint and
-//      half-width, whichever error is smaller (sin likewise). The linear parts are a 2-D zonotope
-//      endA(c) + sum_k G_k (q_k - c_k) (G = J_v(c) of Eq. 11 when every link is Taylor) plus an
-//      error box; B is excluded when a separating direction exists among the generator normals
-//      (exact for a 2-D zonotope), and with an axis among the facet normals of the 3-D zonotope
-//      (G_k, c_k). The same slabs contract B on every coordinate; also the natural interval
-//      extension X in l* + sum l_i [cos phi_i], Y in sum M_i l_i [sin phi_i];
-//   3. the hull test, a support function by dynamic programming along the chain: for a direction u,
-//      u . endA(q) = u_X l* + sum_i h_i(phi_i), h_i(phi) = u_X l_i cos phi + u_Y M_i l_i sin phi, and
-//      phi_i = phi_{i+1} + c_i q_i, so V_N(phi) = h_N(phi), V_i(phi) = h_i(phi) + max over q_i in
-//      [lo_i, hi_i] of V_{i+1}(phi - c_i q_i) is a one-variable recursion. On a grid of step delta
-//      per phi_i (cell bound: centre value + |(u_X l_i, u_Y M_i l_i)| delta / 2, windows widened to
-//      every touched cell, sliding maxima: O(cells)) V_1 bounds max u . endA over B for each cell
-//      ("slice") of phi_1. A slice is settled when min over the target set of u . t exceeds its
-//      bound (or it misses the axis slabs); B is excluded when every slice is. Directions: per-slice
-//      Frank-Wolfe steps towards the target on the traced-back support points, at most 12 per box;
-//      delta = max(relative_gap d / 40, 0.02 mean_k c_k (hi_k - lo_k)). Slicing by phi_1 makes this
-//      a non-convex test: the image of a large cube is a curved band whose hull contains the target
-//      (measured: without slices chain_41_link stalls at d_lo = 0.6 d_hi, with them it certifies);
-//   An undecided box is bisected along its widest dimension scaled by its sensitivity (|G_k| plus
-// the growth of the affine errors with r_k); a projected Gauss-Newton projection onto G inside C(d)
-// from the box centre (every max(2, N/2) levels, and for boxes narrower than 1e-11) finds goal
-// postures: a found posture settles the trial (d >= d*, d_hi decreases).
-// Floating point: every enclosure, slab, contraction and DP cell is inflated outward by about
-// 1e-11 relative to the magnitudes involved (l, the radii, the target) or 1e-12 relative to the
-// summed angles, far above the rounding of the O(N) sums (N eps); sin/cos bounds by 1e-15.
+// (planner/box_search.hpp) over boxes in LINK-ANGLE space phi_i = sum_{j>=i} c_j q_j (c_j q_j =
+// phi_j - phi_{j+1}, phi_{N+1} = 0): endA is a sum of per-link terms, so every link-angle
+// uncertainty enters once (the same boxes and position tests as the contact search below). The
+// root box holds the chain sums of C(d) ∩ [lower, upper]; a box is excluded (and contracted) by:
+//   1. bounds consistency of the chain: q_j = (phi_j - phi_{j+1}) / c_j within C(d) ∩ [lower, upper]
+//      (forward and backward along the chain), and the axis slabs phi_1 in alpha + [-tol, tol] + 2 pi Z
+//      (exact, Eq. 17; one slab meeting the box contracts phi_1 to it);
+//   2. the natural interval extension X in l* + sum l_i [cos phi_i], Y in sum M_i l_i [sin phi_i]
+//      (exact per-link sin/cos ranges, planner/interval.hpp);
+//   3. the exact per-link support function along Frank-Wolfe directions towards the target (the
+//      maximum of u_X l_i cos phi + u_Y M_i l_i sin phi over an interval: the amplitude when its
+//      direction lies in the arc, else the larger end value), 6 directions per box;
+//   4. the centred linear form endA(c) + sum_i G_i (phi_i - c_i) + e, G_i = (-l_i sin c_i, M_i l_i
+//      cos c_i), per-link error min(Taylor r_i^2 / 2 max|cos|, interval width + r_i): B is
+//      excluded when the axes, the target segment's normal or a generator normal separates it from
+//      the target, and the same slabs contract every phi_i (hull consistency).
+//   Tests 1-4 repeat while the box shrinks by >= 20 %. An undecided box is bisected along its widest
+// link angle; a projected Gauss-Newton projection onto G inside C(d) from the box centre (every
+// max(2, N/2) levels, and for boxes narrower than 1e-11) finds goal postures: a found posture settles
+// the trial (d >= d*, d_hi decreases). (A joint-space engine with a sliced support dynamic
+// programme was replaced by this one: measured on every shipped problem and the random chains of
+// tests/test_lower_bound.cpp, it certifies the same gaps with fewer boxes, e.g. chain_41_link 261
+// instead of 587 boxes at the same d_lo.)
+// Floating point: every enclosure, slab and contraction is inflated outward by about 1e-11 relative
+// to the magnitudes involved (l, the radii, the target) or 1e-12 relative to the summed angles, far
+// above the rounding of the O(N) sums (N eps); sin/cos bounds by 1e-15 (planner/interval.hpp).
 // d_hi starts from a projection of q_start onto G (or inverseKinematics() with restarts) followed by a
-// local descent of the inf-norm (re-projection into shrinking cubes). The first trial is
-// (1 - relative_gap) d_hi (typically the only one), then bisection. Budget: each trial may use half
-// of the boxes and of the time left, so a trial that runs out leaves room for easier trials below
-// it and an uncertified result still carries a useful proven d_lo. No allocation per box: the DFS
-// stack and the DP grids are reserved once (grid sizes are bounded by N^2 / 0.02 cells).
-// Measured (Release, one core): homogeneous_12_link (N = 6) 41 boxes, 3 ms; chain_41_link (N = 20)
-// 587 boxes, 0.4 s; both to the 0.5 % gap. Random folded chains with N ~ 20 can exhaust the default
-// 10 s (then uncertified, gaps of ~5-20 % measured); N <= 8: typically < 0.3 s.
+// local descent of the inf-norm (re-projection into shrinking cubes). Trials aim at a quarter of the
+// gap: the first is (1 - relative_gap / 4) d_hi (typically the only one), then bisection; the result
+// is certified when d_lo >= (1 - relative_gap) d_hi. Budget: max_boxes boxes over all trials, each
+// trial at most half of what is left, so a trial that runs out leaves room for easier trials below
+// it and an uncertified result still carries a useful proven d_lo. The box count makes the result
+// identical on any machine (the optional max_seconds does not).
+// Measured (Release, one core, relative_gap 0.5 %): homogeneous_12_link (N = 6) 35 boxes, < 1 ms;
+// chain_41_link (N = 20) 623 boxes, 10 ms; the docking axis 2.5 rad off the free optimum of
+// homogeneous_12_link: 3 boxes.
 //
 // Unbounded joints: an infinite side of the box is replaced by q_start,j +- the posture period
 // P_j = 2 pi / c_j (and by +- P_j / 2 when both sides are infinite): every goal posture has a
@@ -132,15 +127,16 @@
 //   Split: the widest link angle. Children start from the parent's bound; boxes reaching the
 //   threshold thr (the best witness time) are dropped; box centres are projected onto G every
 //   max(2, N/2) levels for witnesses. Result: min(thr, smallest open lb) (>= T_dist), certified when
-//   it reaches (1 - relative_gap) thr. Budget: stage 1 as certifiedTimeLowerBound; stages 2-3 get the
-//   rest of max_seconds / max_boxes (deadline from the call); the box memory is capped at 96 MB; the
-//   search also stops when its bound has not left T_dist after 20000 boxes.
-// Measured (Release, one core, default options): homogeneous_12_link (N = 6) 3.0761 s (distance
-// bound 2.3302 s) in 0.3-0.45 s, 24647 boxes, certified; NLP optimum 3.0932 s (gap 0.55 %).
-// obstacles_12_link (axis) 3.9125 s (NLP 3.9350 s) in 0.35-0.5 s. five_link_odd, matunaga_four_link
-// (N = 2): within 0.2 % of the NLP. Random N = 3..5 chains (static, axis, moving): 0.2-0.6 % below
-// the NLP, < 0.25 s. N = 7: certified in 2-3 s; N = 8 partly; N >= 10 little gain within seconds
-// (chain_41_link, N = 20: no gain, the distance bound is returned).
+//   it reaches (1 - relative_gap) thr; the search aims at 0.9 relative_gap (a margin, so that a
+//   late better witness does not leave the bound at the edge of the gap). Budget: stage 1 as
+//   certifiedTimeLowerBound; stage 3 at most max_contact_boxes boxes (deterministic); the box memory
+//   is capped at 96 MB; the search also stops when its bound has not left T_dist after 20000 boxes.
+// Measured (Release, one core, default options): homogeneous_12_link (N = 6) 3.0776 s (distance
+// bound 2.3346 s), 25405 boxes, ~0.35 s, certified; NLP optimum 3.0932 s (gap 0.50 %).
+// obstacles_12_link (axis) 3.9145 s (NLP 3.9350 s), 23571 boxes, ~0.4 s. five_link_odd,
+// matunaga_four_link (N = 2): within 0.2 % of the NLP, < 10 boxes. Random N = 3..5 chains (static,
+// axis, moving): 0.2-0.6 % below the NLP. N >= 10 little gain (chain_41_link, N = 20: no gain
+// within the 20000-box no-progress limit, ~0.45 s; the distance bound 1.2310 s is returned).
 // Caveat: the bound is for continuous-time limits; the transcription checks |qdot| <= v at the
 // nodes only (between nodes it may exceed v by a h / 16, planner/collocation.hpp).
 #pragma once
@@ -201,14 +197,14 @@ struct ChebyshevBound {
   std::size_t boxes = 0;   ///< boxes processed over all trials
   int trials = 0;          ///< bisection trials (exclusion proofs attempted)
   int projections = 0;     ///< local projections onto G attempted
-  std::size_t support_programs = 0;  ///< support dynamic programmes run (hull tests)
+  std::size_t support_programs = 0;  ///< always 0 (kept for compatibility: the joint-space support DP is gone)
   std::string message;     ///< what happened (gap, cap hit, unresolved box, ...)
 };
 
 /// Bounds d* = min_{g in G} ||g - q_start||_inf (file comment). Throws std::invalid_argument on size
 /// mismatches, non-finite q_start / target / tolerances, negative tolerances, t_min > t_max (moving
 /// target) or invalid options (relative_gap not in (0, 1), absolute_gap < 0, max_boxes = 0,
-/// max_seconds <= 0). Allocates O(N^2) once per call; nothing per box.
+/// max_seconds <= 0). Allocates O(N) once per call and the box pool (no allocation per box once grown).
 ChebyshevBound goalChebyshevDistance(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal,
                                      const ChebyshevBoundOptions& options = {});
 
