@@ -89,7 +89,10 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, const std::str
   if (converged) {
     j["contact"] = {{"normal_speed", num(o->contact.normal_speed)},
                     {"tangential_speed", num(o->contact.tangential_speed)},
-                    {"impulse", num(o->contact.impulse)}};
+                    {"impulse", num(o->contact.impulse)},
+                    {"window", {num(problem.target.capture_speed_min), num(problem.target.capture_speed_max)}},
+                    {"planned_window", {num(r.planned_window.x()), num(r.planned_window.y())}},
+                    {"window_replans", r.window_replans}};
     j["min_clearance"] = num(o->min_clearance);
   } else {
     j["contact"] = nullptr;
@@ -130,7 +133,9 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, const std::str
                             {"impulse", num(v.impulse)},
                             {"min_clearance", num(v.min_clearance)},
                             {"frame_rotation_deg", num(v.frame_rotation * kRadToDeg)},
-                            {"max_tracking_error", num(v.max_tracking_error)}};
+                            {"max_tracking_error", num(v.max_tracking_error)},
+                            {"min_sigma", num(v.min_sigma)},
+                            {"damped_samples", v.damped_samples}};
   } else {
     stages["validation"] = nullptr;
   }
@@ -276,8 +281,11 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
       std::cout << fmt::format("  plan         T = {:.4f} s, lower bound {}\n", o.duration,
                                r.lower_bound ? fmt::format("{:.4f} s", *r.lower_bound)
                                              : fmt::format("none ({})", r.lower_bound_scope));
-      std::cout << fmt::format("  contact      v_n = {:.4f} m/s, v_t = {:.4f} m/s, impulse {:.5f} N s, min clearance {:.4f} m\n",
+      std::cout << fmt::format("  contact      v_n = {:.5f} m/s, v_t = {:.5f} m/s, impulse {:.5f} N s, min clearance {:.4f} m\n",
                                o.contact.normal_speed, o.contact.tangential_speed, o.contact.impulse, o.min_clearance);
+      std::cout << fmt::format("  window       [{:g}, {:g}] m/s, planned in [{:.5f}, {:.5f}] m/s{}\n",
+                               problem.target.capture_speed_min, problem.target.capture_speed_max, r.planned_window.x(),
+                               r.planned_window.y(), r.window_replans ? " (re-planned after a flight outside)" : "");
       std::cout << fmt::format("  torque       peak {:.4f} N m{}\n", o.peak_torque,
                                problem.joints.max_torque ? fmt::format(" (limit {:g} N m)", *problem.joints.max_torque)
                                                          : std::string(" (no limit)"));
@@ -285,11 +293,13 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
   }
   if (r.validation) {
     const ValidationResult& v = *r.validation;
-    std::cout << fmt::format("  validation   {} at t = {:.3f} s, final error {:.3f} mm, v_n = {:.4f} m/s, impulse {:.5f} N s\n",
+    std::cout << fmt::format("  validation   {} at t = {:.3f} s, final error {:.3f} mm, v_n = {:.5f} m/s, impulse {:.5f} N s\n",
                              toString(v.status), v.time, 1e3 * v.final_error, v.normal_speed, v.impulse);
     std::cout << fmt::format("               min clearance {:.4f} m (true chain, certified), frame rotation {:.4f} deg, "
                              "max tracking error {:.3f} mm\n",
                              v.min_clearance, v.frame_rotation * kRadToDeg, 1e3 * v.max_tracking_error);
+    std::cout << fmt::format("               min sigma(J_v) {:.4g} m/rad, {} damped feedback samples\n", v.min_sigma,
+                             v.damped_samples);
   }
   if (r.resolved_rate) {
     const ResolvedRateComparison& c = *r.resolved_rate;

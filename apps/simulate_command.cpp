@@ -218,6 +218,7 @@ Json summaryJson(const DockingProblem& problem, const std::string& label, const 
                  {"D", roundSig(dockingMeasure(model, problem.target.position))},
                  {"inside_workspace", insideWorkspace(model, problem.target.position)}};
   j["rate_limited_samples"] = r.rate_limited_samples;
+  j["joint_limit_excursion_deg"] = roundSig(jointLimitExcursion(problem, r.trace.theta) * kRadToDeg);
   if (r.controller) {
     j["min_sigma"] = roundSig(r.min_sigma);
     j["singular_threshold"] = roundSig(r.singular_threshold);
@@ -250,7 +251,8 @@ void printHuman(const DockingProblem& problem, const SimulateOptions& opt, const
                            r.frame_rotation * kRadToDeg, r.final_base_attitude);
   std::vector<std::string> joints;
   for (Eigen::Index i = 0; i < r.final_joints.size(); ++i) joints.push_back(fmt::format("{:.2f}", r.final_joints(i) * kRadToDeg));
-  std::cout << fmt::format("  joints       final [{}] deg\n", fmt::join(joints, ", "));
+  std::cout << fmt::format("  joints       final [{}] deg, beyond the limits by up to {:.2f} deg\n", fmt::join(joints, ", "),
+                           j["joint_limit_excursion_deg"].get<double>());
   std::cout << fmt::format("  momentum     max |L| = {:.3e} kg m^2/s, max |p| = {:.3e} kg m/s\n", r.max_angular_momentum,
                            r.max_linear_momentum);
   if (r.energy_error) std::cout << fmt::format("  energy       max |T - T0 - W| = {:.3e} J\n", *r.energy_error);

@@ -1,5 +1,7 @@
 #include "dynamics/problem_setup.hpp"
 
+#include <algorithm>
+
 namespace symdock {
 
 DockingTask dockingTask(const DockingProblem& problem) {
@@ -26,6 +28,16 @@ SimulatorOptions simulatorOptions(const DockingProblem& problem, Drive drive) {
   options.servo.kd = problem.joints.servo.kd;
   options.servo.max_torque = problem.joints.max_torque;
   return options;
+}
+
+double jointLimitExcursion(const DockingProblem& problem, const std::vector<VecX>& theta) {
+  double excursion = 0.0;
+  for (const VecX& th : theta) {
+    for (Eigen::Index j = 0; j < th.size(); ++j) {
+      excursion = std::max({excursion, th(j) - problem.joints.limit_max, problem.joints.limit_min - th(j)});
+    }
+  }
+  return excursion;
 }
 
 }  // namespace symdock

@@ -17,4 +17,9 @@ DockingTask dockingTask(const DockingProblem& problem);
 /// gains, the Simulator's defaults where absent) and torque limit (joints.max_torque).
 SimulatorOptions simulatorOptions(const DockingProblem& problem, Drive drive);
 
+/// How far the joints went beyond the problem's limits [limit_min, limit_max] over a trace: the
+/// largest max(theta_j - limit_max, limit_min - theta_j, 0) over joints and trace points [rad]
+/// (0: within the limits throughout). Resolved-rate control does not know the limits (SPEC §6).
+double jointLimitExcursion(const DockingProblem& problem, const std::vector<VecX>& theta);
+
 }  // namespace symdock

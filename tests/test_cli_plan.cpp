@@ -38,6 +38,14 @@ TEST(CliPlan, JsonContract) {
   expectNumber(j, "duration");
   ASSERT_TRUE(j["contact"].is_object());
   for (const char* k : {"normal_speed", "tangential_speed", "impulse"}) expectNumber(j["contact"], k);
+  // The planned window lies inside the user's, the plan's v_n inside the planned window.
+  ASSERT_EQ(j["contact"]["window"].size(), 2u);
+  ASSERT_EQ(j["contact"]["planned_window"].size(), 2u);
+  EXPECT_EQ(j["contact"]["window"][1].get<double>(), 0.03);
+  EXPECT_GE(j["contact"]["planned_window"][0].get<double>(), j["contact"]["window"][0].get<double>());
+  EXPECT_LT(j["contact"]["planned_window"][1].get<double>(), j["contact"]["window"][1].get<double>());
+  EXPECT_LE(j["contact"]["normal_speed"].get<double>(), j["contact"]["planned_window"][1].get<double>() + 1e-9);
+  EXPECT_TRUE(j["contact"]["window_replans"].is_number_integer());
   expectNumber(j, "min_clearance");
   expectNumber(j, "lower_bound");  // N = 2, static target: certified
   EXPECT_TRUE(j["lower_bound_scope"].is_string());
@@ -55,9 +63,13 @@ TEST(CliPlan, JsonContract) {
   expectNumber(s["optimization"], "max_constraint_violation");
   ASSERT_TRUE(s["validation"].is_object());
   EXPECT_EQ(s["validation"]["status"], "captured");
-  for (const char* k : {"final_error", "normal_speed", "impulse", "min_clearance", "frame_rotation_deg"}) {
+  for (const char* k : {"final_error", "normal_speed", "impulse", "min_clearance", "frame_rotation_deg", "min_sigma"}) {
     expectNumber(s["validation"], k);
   }
+  EXPECT_TRUE(s["validation"]["damped_samples"].is_number_integer());
+  // Flown inside the user's window.
+  EXPECT_GE(s["validation"]["normal_speed"].get<double>(), 0.0);
+  EXPECT_LE(s["validation"]["normal_speed"].get<double>(), 0.03);
   EXPECT_LT(s["validation"]["final_error"].get<double>(), 0.005);
   expectNumber(s["optimization"], "peak_torque");
   EXPECT_TRUE(s["optimization"]["max_torque"].is_null());  // Table 1 has no torque limit
@@ -144,4 +156,20 @@ TEST(CliPlan, BlockedProblemComparisonAndTorqueDrive) {
   EXPECT_LT(j["resolved_rate"]["min_clearance"].get<double>(), 0.0);
   expectNumber(j["resolved_rate"], "first_unsafe_time");
   EXPECT_NE(r.err.find("[3/3] comparison: resolved-rate control"), std::string::npos) << r.err;
+}
+
+// Issue 8: the fold-crossing target plans (exit 0) and its flight passes sigma_min ~ 0 with damped
+// feedback; `symdock simulate` on the same file docks only beyond the joint limits.
+TEST(CliPlan, FoldCrossingTargetPlansWhereSimulateLeavesTheLimits) {
+  const auto r = runSymdock("plan problems/fold_four_link.yaml --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "planned");
+  EXPECT_GT(j["stages"]["validation"]["damped_samples"].get<int>(), 0);
+  EXPECT_LE(j["duration"].get<double>(), 1.02 * j["lower_bound"].get<double>());
+  const auto s = runSymdock("simulate problems/fold_four_link.yaml --json");
+  ASSERT_EQ(s.code, 0) << s.err;  // captured ...
+  const json k = json::parse(s.out);
+  EXPECT_EQ(k["status"], "captured");
+  EXPECT_GT(k["joint_limit_excursion_deg"].get<double>(), 10.0);  // ... 35.5 deg beyond the 170 deg limit
 }

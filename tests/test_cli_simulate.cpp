@@ -86,6 +86,8 @@ TEST(CliSimulate, JsonContract) {
   EXPECT_LT(j["max_linear_momentum"].get<double>(), 1e-9);
   EXPECT_GT(j["frame_rotation_deg"].get<double>(), 0.0);
   EXPECT_LT(j["frame_rotation_deg"].get<double>(), 2.0);
+  ASSERT_TRUE(j["joint_limit_excursion_deg"].is_number());
+  EXPECT_EQ(j["joint_limit_excursion_deg"].get<double>(), 0.0);  // Table 1 stays within +-170 deg
   EXPECT_EQ(lineCount(r.err), 0) << r.err;  // a short run: no progress lines
 }
 

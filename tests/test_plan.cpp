@@ -226,12 +226,7 @@ TEST(Plan, FoldCrossingTargetIsPlannedWhereResolvedRateLeavesTheJointLimits) {
   const DockingResult d = simulateDocking(p.chain, ControllerOptions{}, dockingTask(p),
                                           simulatorOptions(p, Drive::Kinematic));
   EXPECT_NE(d.status, DockingStatus::Singular);
-  double excursion = 0.0;
-  for (const VecX& theta : d.trace.theta) {
-    excursion = std::max({excursion, (theta.array() - p.joints.limit_max).maxCoeff(),
-                          (p.joints.limit_min - theta.array()).maxCoeff()});
-  }
-  EXPECT_GT(excursion, 10.0 * 3.14159265358979323846 / 180.0);  // measured: 35 deg beyond
+  EXPECT_GT(jointLimitExcursion(p, d.trace.theta), 10.0 * 3.14159265358979323846 / 180.0);  // measured: 35.5 deg
 }
 
 // Issue 8, part 2: soft-docking windows. "planned" means flown inside the user's window on the true
