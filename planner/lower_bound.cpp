@@ -4,6 +4,7 @@
 #include "kinematics/inverse_kinematics.hpp"
 #include "planner/box_search.hpp"
 #include "planner/interval.hpp"
+#include "planner/link_box.hpp"
 #include "planner/reachable_set.hpp"
 #include "planner/trajectory.hpp"
 
@@ -24,26 +25,6 @@ namespace {
 
 using namespace lb;  // interval arithmetic, reachable sets, box search (planner/*.hpp)
 
-/// Natural interval extension of Eq. 2 (X in l* + sum l_i [cos phi_i], Y in sum M_i l_i [sin phi_i])
-/// from per-link cos/sin intervals: false when that box misses the target box p_mid +- (|s| + pad)
-/// in either coordinate (no goal posture), true otherwise.
-bool intervalEndAMeets(const SymmetricModel& model, const std::vector<double>& clo, const std::vector<double>& chi,
-                       const std::vector<double>& slo, const std::vector<double>& shi, const Vec2& p_mid, const Vec2& s,
-                       double pad) {
-  double xlo = model.l_star, xhi = model.l_star, ylo = 0.0, yhi = 0.0;
-  for (int k = 0; k < model.N; ++k) {
-    const std::size_t kk = static_cast<std::size_t>(k);
-    const double lk = model.l(k), Mk = model.Ml(k);
-    xlo += lk * clo[kk];
-    xhi += lk * chi[kk];
-    ylo += Mk >= 0.0 ? Mk * slo[kk] : Mk * shi[kk];
-    yhi += Mk >= 0.0 ? Mk * shi[kk] : Mk * slo[kk];
-  }
-  const double hx = std::abs(s.x()) + pad, hy = std::abs(s.y()) + pad;
-  return !(xlo > p_mid.x() + hx || xhi < p_mid.x() - hx || ylo > p_mid.y() + hy || yhi < p_mid.y() - hy);
-}
-
-inline double norm2(double x, double y) { return std::sqrt(x * x + y * y); }
 
 /// Solves the symmetric positive (semi)definite m x m system (m = 2 or 3) A y = r by a Cholesky
 /// factorisation with a relative diagonal shift; false when it breaks down.
@@ -154,27 +135,15 @@ double zonotopeSeparation(const Vec2& y0, const Vec2* g, int G, Vec2& w_best, st
 enum class Trial { Excluded, Found, Unresolved, Capped };
 
 /// The branch and bound of the file comment. All work arrays are allocated once here.
-class Solver {
+class Solver : public LinkBox {
  public:
   Solver(const SymmetricModel& model, const VecX& q0, const VecX& box_lo, const VecX& box_hi, const GoalSet& goal,
          const Vec2& p_mid, const Vec2& half_segment, const ChebyshevBoundOptions& options)
-      : model_(model), N_(model.N), q0_(q0), box_lo_(box_lo), box_hi_(box_hi), p_mid_(p_mid), s_(half_segment),
-        tol_p_(goal.position_tolerance), options_(options), data_(model) {
-    has_axis_ = goal.axis.has_value() && goal.axis_tolerance < kPi;
-    alpha_ = goal.axis.value_or(0.0);
-    atol_ = goal.axis_tolerance;
-    scale_ = std::abs(model.l_star);
-    for (int i = 0; i < N_; ++i) scale_ += model.l(i) + std::abs(model.Ml(i));
-    target_mag_ = std::abs(p_mid_.x()) + std::abs(p_mid_.y()) + std::abs(s_.x()) + std::abs(s_.y()) + tol_p_;
+      : LinkBox(model, q0, p_mid, half_segment, goal.position_tolerance, goal.axis, goal.axis_tolerance),
+        box_lo_(box_lo), box_hi_(box_hi), options_(options), data_(model) {
     feas_tol_ = 1e-12 * std::max(1.0, model.total_length);
     const std::size_t n = static_cast<std::size_t>(N_);
-    for (auto* v : {&w_old_, &ylo_, &yhi_, &vlo_, &vhi_, &Jmx_, &Jmy_, &Jrx_, &Jry_, &smid_, &srad_, &cmid_, &crad_, &pvlo_,
-                    &pvhi_, &par_lo_, &par_hi_, &scos_, &ssin_, &Jcx_, &Jcy_, &sP_, &sa_, &su_, &ss_, &sg_, &sb_, &sbeta_,
-                    &sE1_, &sE2_, &flo_, &fhi_, &jlo_, &jhi_, &jDlo_, &jDhi_, &fc_, &fr_, &fslo_, &fshi_, &fclo_, &fchi_,
-                    &Dc_, &Dr_, &eca_, &esa_, &ecb_, &esb_}) {
-      v->assign(n, 0.0);
-    }
-    dirs_.reserve(n + 3);
+    for (auto* v : {&vlo_, &vhi_, &pvlo_, &pvhi_, &sP_, &sa_, &su_, &ss_, &sg_, &sb_, &sbeta_, &sE1_, &sE2_}) v->assign(n, 0.0);
     gens_.assign(n + 2, Vec2::Zero());
     ang_.reserve(2 * n + 8);
     x_ = VecX::Zero(N_);
@@ -348,7 +317,7 @@ class Solver {
         for (const double cube : {d, tiny ? kInf : -1.0}) {
           if (cube < 0.0) break;
           s.cubeBounds(cube);
-          s.centrePosture(lo, hi);
+          s.centrePosture(lo, hi, s.x_);
           if (s.project(s.x_, 30)) {
             s.found = s.x_;
             result = Trial::Found;
@@ -377,77 +346,6 @@ class Solver {
       return Trial::Capped;
     }
     return end == SearchEnd::Stopped ? ev.result : Trial::Excluded;
-  }
-
-  // ---- Link-angle boxes: shared by the distance trials and the contact search ----
-
-  /// The root box par_lo_, par_hi_: the chain sums phi_i = sum_{j>=i} c_j q_j of the joint bounds jlo_, jhi_.
-  void rootBox() {
-    double lo = 0.0, hi = 0.0;
-    for (int i = N_ - 1; i >= 0; --i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      lo += model_.c(i) * jlo_[ii];
-      hi += model_.c(i) * jhi_[ii];
-      const double pad = 1e-12 * (1.0 + std::abs(lo) + std::abs(hi));
-      par_lo_[ii] = lo - pad;
-      par_hi_[ii] = hi + pad;
-    }
-  }
-
-  /// Loads the box into flo_, fhi_ and runs testBox().
-  bool loadAndTest(const double* lo, const double* hi) {
-    std::copy(lo, lo + N_, flo_.begin());
-    std::copy(hi, hi + N_, fhi_.begin());
-    return testBox();
-  }
-  /// The position tests of the box flo_, fhi_ with contraction (chain consistency, axis slabs,
-  /// phiPosition) until it shrinks by less than 20 %; then phiSetup() of the result. False: no
-  /// goal posture in the box.
-  bool testBox() {
-    for (int pass = 0; pass < 4; ++pass) {
-      for (std::size_t i = 0; i < flo_.size(); ++i) w_old_[i] = fhi_[i] - flo_[i];
-      if (!phiContract()) return false;
-      phiSetup();
-      if (!phiPosition()) return false;
-      double shrink = 0.0;
-      for (std::size_t i = 0; i < flo_.size(); ++i) {
-        if (w_old_[i] > 0.0) shrink = std::max(shrink, 1.0 - (fhi_[i] - flo_[i]) / w_old_[i]);
-      }
-      if (shrink < 0.2) break;
-    }
-    if (!phiContract()) return false;
-    phiSetup();
-    return true;
-  }
-  void storeBox(double* lo, double* hi) const {
-    std::copy(flo_.begin(), flo_.end(), lo);
-    std::copy(fhi_.begin(), fhi_.end(), hi);
-  }
-  /// The split: the widest link angle (measured: as good as gain-weighted rules, and cheaper).
-  int widestLink() const {
-    int split = -1;
-    double best = 0.0;
-    for (int i = 0; i < N_; ++i) {
-      const double width = fhi_[static_cast<std::size_t>(i)] - flo_[static_cast<std::size_t>(i)];
-      if (width > best) {
-        best = width;
-        split = i;
-      }
-    }
-    return split;
-  }
-  static bool tinyBox(int N, const double* lo, const double* hi) {
-    for (int k = 0; k < N; ++k) {
-      if (hi[k] - lo[k] > 1e-11 * (1.0 + std::abs(lo[k]))) return false;
-    }
-    return true;
-  }
-  /// x_ = the posture at the centre of a link-angle box (c_j q_j = phi_j - phi_{j+1}).
-  void centrePosture(const double* lo, const double* hi) {
-    for (int j = 0; j < N_; ++j) {
-      const double b = j + 1 < N_ ? 0.5 * (lo[j + 1] + hi[j + 1]) : 0.0;
-      x_(j) = (0.5 * (lo[j] + hi[j]) - b) / model_.c(j);
-    }
   }
 
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
@@ -609,10 +507,7 @@ class Solver {
     }
   }
 
-  // ---- Link-angle (phi) space contact search (file comment "Terminal rates") ----
-  // A box is [flo_, fhi_] in phi = (phi_1..phi_N), phi_i = sum_{j>=i} c_j q_j, i.e. c_j q_j =
-  // phi_j - phi_{j+1} (phi_{N+1} = 0). endA and J_v are sums of per-link terms, so every link-angle
-  // uncertainty enters once (in q boxes it accumulates along the chain).
+  // ---- Link-angle boxes of the contact search (file comment "Terminal rates") ----
 
   /// q bounds of every joint: the goal's joint box (NOT capped by the posture periods: a period
   /// copy has the same endA and J_v but other displacements, hence other rate intervals) within
@@ -627,216 +522,6 @@ class Solver {
       jDlo_[jj] = jlo_[jj] - q0_(j) - round;  // displacement bounds of every feasible posture
       jDhi_[jj] = jhi_[jj] - q0_(j) + round;
     }
-  }
-
-  /// Bounds consistency of the chain c_j q_j = phi_j - phi_{j+1}, q_j in [jlo_, jhi_], and the
-  /// axis slabs on phi_1. False: empty.
-  bool phiContract() {
-    const int N = N_;
-    for (int pass = 0; pass < 2; ++pass) {
-      double nlo = 0.0, nhi = 0.0;  // phi_{N+1} = 0
-      for (int i = N - 1; i >= 0; --i) {
-        const std::size_t ii = static_cast<std::size_t>(i);
-        const double ci = model_.c(i);
-        const double lo = nlo + ci * jlo_[ii], hi = nhi + ci * jhi_[ii];
-        const double pad = 4.0 * kEps * (std::abs(nlo) + std::abs(nhi) + ci * (std::abs(jlo_[ii]) + std::abs(jhi_[ii])));
-        flo_[ii] = std::max(flo_[ii], lo - pad);
-        fhi_[ii] = std::min(fhi_[ii], hi + pad);
-        if (!(flo_[ii] <= fhi_[ii])) return false;
-        nlo = flo_[ii];
-        nhi = fhi_[ii];
-      }
-      for (int i = 0; i + 1 < N; ++i) {
-        const std::size_t ii = static_cast<std::size_t>(i);
-        const double ci = model_.c(i);
-        const double lo = flo_[ii] - ci * jhi_[ii], hi = fhi_[ii] - ci * jlo_[ii];
-        const double pad = 4.0 * kEps * (std::abs(flo_[ii]) + std::abs(fhi_[ii]) + ci * (std::abs(jlo_[ii]) + std::abs(jhi_[ii])));
-        flo_[ii + 1] = std::max(flo_[ii + 1], lo - pad);
-        fhi_[ii + 1] = std::min(fhi_[ii + 1], hi + pad);
-        if (!(flo_[ii + 1] <= fhi_[ii + 1])) return false;
-      }
-    }
-    if (has_axis_) {
-      const double m = kPhiInflation * (1.0 + std::abs(flo_[0]) + std::abs(fhi_[0]) + std::abs(alpha_));
-      double kmin, kmax;
-      if (!axisSlabs(flo_[0] - m, fhi_[0] + m, alpha_, atol_, kmin, kmax)) return false;
-      if (kmin == kmax) {  // one slab: contract phi_1 to it
-        flo_[0] = std::max(flo_[0], alpha_ - atol_ + kTwoPi * kmin - m);
-        fhi_[0] = std::min(fhi_[0], alpha_ + atol_ + kTwoPi * kmin + m);
-        if (!(flo_[0] <= fhi_[0])) return false;
-      }
-    }
-    return true;
-  }
-
-  /// Centre, radii, trig values and intervals, J_v(c), endA(c), joint displacement intervals, and
-  /// the J_v enclosure (Jm, Jr) of the phi box.
-  void phiSetup() {
-    const int N = N_;
-    double sx = 0.0, sy = 0.0, X = model_.l_star, Y = 0.0;
-    for (int i = 0; i < N; ++i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      fc_[ii] = flo_[ii] + 0.5 * (fhi_[ii] - flo_[ii]);
-      fr_[ii] = 0.5 * (fhi_[ii] - flo_[ii]) * (1.0 + 1e-12) + kPhiInflation * (1.0 + std::abs(flo_[ii]) + std::abs(fhi_[ii]));
-      scos_[ii] = std::cos(fc_[ii]);
-      ssin_[ii] = std::sin(fc_[ii]);
-      const double a = fc_[ii] - fr_[ii], b = fc_[ii] + fr_[ii];
-      eca_[ii] = std::cos(a);
-      esa_[ii] = std::sin(a);
-      ecb_[ii] = std::cos(b);
-      esb_[ii] = std::sin(b);
-      trigRanges(a, b, eca_[ii], esa_[ii], ecb_[ii], esb_[ii], fclo_[ii], fchi_[ii], fslo_[ii], fshi_[ii]);
-      const double lk = model_.l(i), Mk = model_.Ml(i), ck = model_.c(i);
-      X += lk * scos_[ii];
-      Y += Mk * ssin_[ii];
-      sx += lk * ssin_[ii];
-      sy += Mk * scos_[ii];
-      Jcx_[ii] = -ck * sx;
-      Jcy_[ii] = ck * sy;
-      // Enclosure of J_v over the box (exact per-link intervals).
-      smid_[ii] = 0.5 * (fslo_[ii] + fshi_[ii]);
-      srad_[ii] = 0.5 * (fshi_[ii] - fslo_[ii]) + kTrigInflation;
-      cmid_[ii] = 0.5 * (fclo_[ii] + fchi_[ii]);
-      crad_[ii] = 0.5 * (fchi_[ii] - fclo_[ii]) + kTrigInflation;
-    }
-    spA_ = Vec2(X, Y);
-    double mx = 0.0, my = 0.0, rx = 0.0, ry = 0.0;
-    double acc = 0.0;
-    for (int k = 0; k < N; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      const double lk = model_.l(k), Mk = model_.Ml(k), ck = model_.c(k);
-      mx += lk * smid_[kk];
-      rx += lk * srad_[kk];
-      my += Mk * cmid_[kk];
-      ry += std::abs(Mk) * crad_[kk];
-      acc += lk + std::abs(Mk);
-      const double round = 8.0 * (k + 2) * kEps * acc;
-      Jmx_[kk] = -ck * mx;
-      Jrx_[kk] = ck * (rx + round);
-      Jmy_[kk] = ck * my;
-      Jry_[kk] = ck * (ry + round);
-    }
-    for (int j = 0; j < N; ++j) {
-      const std::size_t jj = static_cast<std::size_t>(j);
-      const double nc = j + 1 < N ? fc_[jj + 1] : 0.0, nr = j + 1 < N ? fr_[jj + 1] : 0.0;
-      const double cj = model_.c(j);
-      Dc_[jj] = (fc_[jj] - nc) / cj - q0_(j);
-      Dr_[jj] = (fr_[jj] + nr) / cj * (1.0 + 1e-12) + 8.0 * kEps * (std::abs(fc_[jj]) + std::abs(nc) + std::abs(q0_(j)) + 1.0) / cj;
-    }
-  }
-
-  /// Position tests of the phi box: the natural interval extension of endA, the centred linear
-  /// form (zonotope directions, with contraction of the box), and the exact per-link support
-  /// function along Frank-Wolfe directions. False: no goal posture in the box. phiSetup() first.
-  bool phiPosition() {
-    const int N = N_;
-    double sum_r = 0.0;
-    for (int i = 0; i < N; ++i) sum_r += fr_[static_cast<std::size_t>(i)];
-    const double margin = kMarginFactor * (scale_ * (1.0 + sum_r) + target_mag_);
-    if (!intervalEndAMeets(model_, fclo_, fchi_, fslo_, fshi_, p_mid_, s_, tol_p_ + margin)) return false;
-    // Exact support function (per link) along Frank-Wolfe directions towards the target: the
-    // maximum of ax cos phi + ay sin phi over [a, b] is |(ax, ay)| when its direction lies in the
-    // arc (a conservative cross-product test), else the larger end value.
-    {
-      Vec2 wpt = spA_;
-      Vec2 dir = p_mid_ - spA_;
-      for (int it = 0; it < phi_fw_rounds_; ++it) {
-        const double nd = dir.norm();
-        if (!(nd > 1e-12 * scale_)) break;
-        const double ux = dir.x() / nd, uy = dir.y() / nd;
-        double bound = ux * model_.l_star, sx = model_.l_star, sy = 0.0;
-        for (int i = 0; i < N; ++i) {
-          const std::size_t ii = static_cast<std::size_t>(i);
-          const double ax = ux * model_.l(i), ay = uy * model_.Ml(i);
-          const double A = norm2(ax, ay);
-          const double W = 2.0 * fr_[ii];
-          bool inside = true;
-          if (A > 0.0 && W < kTwoPi) {
-            const double dx = ax / A, dy = ay / A, tol = 1e-12;
-            const double c1 = eca_[ii] * dy - esa_[ii] * dx;  // cross(e(a), d)
-            const double c2 = dx * esb_[ii] - dy * ecb_[ii];  // cross(d, e(b))
-            inside = W < kPi ? (c1 >= -tol && c2 >= -tol) : !(c1 < -tol && c2 < -tol);
-          }
-          const double va = ax * eca_[ii] + ay * esa_[ii], vb = ax * ecb_[ii] + ay * esb_[ii];
-          bound += (inside ? A : std::max(va, vb)) + A * 1e-13;
-          if (inside && A > 0.0) {
-            sx += model_.l(i) * (ax / A);
-            sy += model_.Ml(i) * (ay / A);
-          } else if (va >= vb) {
-            sx += model_.l(i) * eca_[ii];
-            sy += model_.Ml(i) * esa_[ii];
-          } else {
-            sx += model_.l(i) * ecb_[ii];
-            sy += model_.Ml(i) * esb_[ii];
-          }
-        }
-        const double tmin = ux * p_mid_.x() + uy * p_mid_.y() - std::abs(ux * s_.x() + uy * s_.y()) -
-                            tol_p_ * (std::abs(ux) + std::abs(uy)) - margin;
-        if (bound < tmin) return false;
-        const Vec2 sp(sx, sy);
-        if (it == 0) {
-          wpt = sp;
-        } else {
-          const Vec2 dsw = sp - wpt;
-          const double den = dsw.squaredNorm();
-          if (den > 0.0) wpt += std::clamp((p_mid_ - wpt).dot(dsw) / den, 0.0, 1.0) * dsw;
-        }
-        dir = p_mid_ - wpt;
-      }
-    }
-    // Centred linear form: endA(c) + sum_i Gi dphi_i + e, Gi = (-l_i sin c_i, Ml_i cos c_i).
-    double ex = 0.0, ey = 0.0;
-    for (int i = 0; i < N; ++i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      const double h2 = 0.5 * fr_[ii] * fr_[ii];
-      // Taylor remainder, or |cos phi - cos c| + |sin c| r (both values in the interval)
-      ex += model_.l(i) * std::min(h2 * std::max(std::abs(fclo_[ii]), std::abs(fchi_[ii])), (fchi_[ii] - fclo_[ii]) + fr_[ii]);
-      ey += std::abs(model_.Ml(i)) * std::min(h2 * std::max(std::abs(fslo_[ii]), std::abs(fshi_[ii])), (fshi_[ii] - fslo_[ii]) + fr_[ii]);
-    }
-    const Vec2 e0 = spA_ - p_mid_;
-    dirs_.clear();
-    dirs_.push_back({1.0, 0.0, 0.0});
-    dirs_.push_back({0.0, 1.0, 0.0});
-    const double sn = s_.norm();
-    if (sn > 0.0) dirs_.push_back({-s_.y() / sn, s_.x() / sn, 0.0});
-    for (int i = 0; i < N; ++i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      const double gx = -model_.l(i) * ssin_[ii], gy = model_.Ml(i) * scos_[ii];
-      const double nrm = norm2(gx, gy);
-      if (nrm > 1e-12 * scale_) dirs_.push_back({-gy / nrm, gx / nrm, 0.0});
-    }
-    for (int i = 0; i < N; ++i) {
-      ylo_[static_cast<std::size_t>(i)] = -fr_[static_cast<std::size_t>(i)];
-      yhi_[static_cast<std::size_t>(i)] = fr_[static_cast<std::size_t>(i)];
-    }
-    for (const auto& u : dirs_) {
-      const double ue = u[0] * e0.x() + u[1] * e0.y();
-      const double h = std::abs(u[0]) * (ex + tol_p_ + margin) + std::abs(u[1]) * (ey + tol_p_ + margin) +
-                       std::abs(u[0] * s_.x() + u[1] * s_.y());
-      const double Tlo = -ue - h, Thi = -ue + h;
-      double Slo = 0.0, Shi = 0.0;
-      for (int i = 0; i < N; ++i) {
-        const std::size_t ii = static_cast<std::size_t>(i);
-        const double a = -u[0] * model_.l(i) * ssin_[ii] + u[1] * model_.Ml(i) * scos_[ii];
-        Slo += std::min(a * ylo_[ii], a * yhi_[ii]);
-        Shi += std::max(a * ylo_[ii], a * yhi_[ii]);
-      }
-      if (Slo > Thi || Shi < Tlo) return false;
-      for (int i = 0; i < N; ++i) {
-        const std::size_t ii = static_cast<std::size_t>(i);
-        const double a = -u[0] * model_.l(i) * ssin_[ii] + u[1] * model_.Ml(i) * scos_[ii];
-        if (!(std::abs(a) > 1e-12 * scale_)) continue;
-        if (!contractTerm(a, Slo, Shi, Tlo, Thi, margin, ylo_[ii], yhi_[ii])) return false;
-      }
-    }
-    for (int i = 0; i < N; ++i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      const double ulp = 4.0 * kEps * (std::abs(fc_[ii]) + fr_[ii]);
-      flo_[ii] = std::max(flo_[ii], fc_[ii] + ylo_[ii] - ulp);
-      fhi_[ii] = std::min(fhi_[ii], fc_[ii] + yhi_[ii] + ulp);
-      if (!(flo_[ii] <= fhi_[ii])) return false;
-    }
-    return true;
   }
 
   /// Rate intervals vlo_, vhi_ of every joint over the phi box at time t (phiSetup() first).
@@ -1139,7 +824,7 @@ class Solver {
     }
     BoxVisit visit(const double* lo, const double* hi, const BoxNode& node) {
       if (node.depth % project_every == 0 || node.depth < 2) {
-        s.centrePosture(lo, hi);
+        s.centrePosture(lo, hi, s.x_);
         s.cubeBounds(kInf);
         if (s.project(s.x_, 30)) {
           const double Tw = s.witnessTime(s.x_, s.cs_.t_cap);
@@ -1184,7 +869,6 @@ class Solver {
     return out;
   }
 
-  static constexpr int phi_fw_rounds_ = 6;  ///< Frank-Wolfe directions of the support test
   /// The search stops when its bound has not left the floor after this many boxes (measured:
   /// N = 6 leaves it after ~1000 boxes; N >= 12 not within 250000).
   static constexpr std::size_t kStallBoxes = 20000;
@@ -1198,7 +882,7 @@ class Solver {
     const double a = cs_.t_win_lo, b = std::max(a, std::min(t, cs_.t_win_hi));
     p_mid_ = goal_position_ + 0.5 * (a + b) * cs_.vT;
     s_ = 0.5 * (b - a) * cs_.vT;
-    target_mag_ = std::abs(p_mid_.x()) + std::abs(p_mid_.y()) + std::abs(s_.x()) + std::abs(s_.y()) + tol_p_;
+    updateTarget();
   }
   /// The proven bound of one phi box (testing hook): +inf when excluded, thr when dropped.
   double phiBoxBound(const VecX& lo, const VecX& hi, double thr) {
@@ -1220,14 +904,11 @@ class Solver {
   ContactSetup cs_;
   double thr_ = kInf;
   Vec2 w_last_ = Vec2(1.0, 0.0);
-  std::vector<double> vlo_, vhi_, Jmx_, Jmy_, Jrx_, Jry_, smid_, srad_, cmid_, crad_, pvlo_, pvhi_, par_lo_, par_hi_;
+  std::vector<double> vlo_, vhi_, pvlo_, pvhi_;
   std::vector<Vec2> gens_;
   std::vector<BreakDir> ang_;
   // Centred test.
-  std::vector<double> scos_, ssin_, Jcx_, Jcy_, sP_, sa_, su_, ss_, sg_, sb_, sbeta_, sE1_, sE2_;
-  std::vector<double> flo_, fhi_, jlo_, jhi_, jDlo_, jDhi_, fc_, fr_, fslo_, fshi_, fclo_, fchi_, Dc_, Dr_;
-  std::vector<double> eca_, esa_, ecb_, esb_;  ///< cos, sin at the (inflated) ends of every link-angle interval
-  Vec2 spA_ = Vec2::Zero();  ///< endA at the box centre
+  std::vector<double> sP_, sa_, su_, ss_, sg_, sb_, sbeta_, sE1_, sE2_;
 
  public:
 
@@ -1246,17 +927,9 @@ class Solver {
     return p - q;
   }
 
-  const SymmetricModel& model_;
-  int N_;
-  VecX q0_, box_lo_, box_hi_;
-  Vec2 p_mid_, s_;
-  double tol_p_;
+  VecX box_lo_, box_hi_;
   ChebyshevBoundOptions options_;
-  bool has_axis_ = false;
-  double alpha_ = 0.0, atol_ = 0.0;
-  double scale_ = 0.0, target_mag_ = 0.0, feas_tol_ = 0.0;
-  std::vector<double> w_old_, ylo_, yhi_;
-  std::vector<std::array<double, 3>> dirs_;  ///< (u_X, u_Y, unused): directions of the centred position test
+  double feas_tol_ = 0.0;
   BoxSearch dfs_{N_, SearchOrder::DepthFirst};  ///< the trials' depth-first search
   SymmetricData data_;
   VecX x_, step_, pb_lo_, pb_hi_;

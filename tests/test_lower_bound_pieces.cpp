@@ -1,8 +1,14 @@
 // Tests of the pieces of the certified lower bound (planner/lower_bound.hpp): the outward-rounded
 // interval arithmetic (planner/interval.hpp) against dense sampling, the double-integrator
 // reachable sets (planner/reachable_set.hpp) against their definitions, and the box-search engine
-// (planner/box_search.hpp) on toy evaluators with known answers. Budgets are asserted in boxes.
+// (planner/box_search.hpp) on toy evaluators with known answers, and the link-angle position
+// evaluator (planner/link_box.hpp) around goal postures. Budgets are asserted in boxes.
 #include "planner/box_search.hpp"
+
+#include "chains.hpp"
+#include "kinematics/chain.hpp"
+#include "kinematics/symmetric_model.hpp"
+#include "planner/link_box.hpp"
 #include "planner/interval.hpp"
 #include "planner/reachable_set.hpp"
 
@@ -10,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -270,4 +277,52 @@ TEST(LowerBoundBoxSearch, DepthFirstOrderAndExhaustion) {
   ToyOrder cut;
   EXPECT_EQ(search.run(lo, hi, 0.0, cut, 3), SearchEnd::Budget);
   EXPECT_EQ(search.boxes(), 3u);
+}
+
+// The position evaluator (planner/link_box.hpp): a link-angle box around a goal posture is never
+// excluded and keeps it through every contraction; boxes of a target beyond the reach are excluded.
+TEST(LowerBoundLinkBox, NeverExcludesAGoalPostureAndExcludesFarTargets) {
+  std::mt19937_64 rng(31);
+  int kept = 0, excluded = 0;
+  for (int c = 0; c < 300; ++c) {
+    const int N = 1 + static_cast<int>(rng() % 7);
+    const int n = 2 * N + static_cast<int>(rng() % 2);
+    const SymmetricModel model = makeSymmetricModel(symdock::testing::makeChain(n, static_cast<symdock::testing::Dist>(rng() % 4), rng() % 100));
+    VecX q0(N), g(N);
+    for (int k = 0; k < N; ++k) {
+      q0(k) = uniform(rng, -1.5, 1.5);
+      g(k) = q0(k) + uniform(rng, -1.0, 1.0);
+    }
+    std::optional<double> axis;
+    const double phi1 = model.c.dot(g);
+    if (c % 3 == 0) axis = phi1 + uniform(rng, -0.05, 0.05);
+    const Vec2 target = endA(model, g);
+    LinkBox box(model, q0, target, Vec2::Zero(), c % 2 ? 1e-3 : 0.0, axis, 0.06);
+    for (int j = 0; j < N; ++j) {
+      box.jlo_[static_cast<std::size_t>(j)] = -4.0;
+      box.jhi_[static_cast<std::size_t>(j)] = 4.0;
+    }
+    std::vector<double> phi(static_cast<std::size_t>(N)), lo(phi.size()), hi(phi.size());
+    for (int i = N - 1; i >= 0; --i) phi[static_cast<std::size_t>(i)] = model.c(i) * g(i) + (i + 1 < N ? phi[static_cast<std::size_t>(i) + 1] : 0.0);
+    const double r = std::pow(10.0, uniform(rng, -6.0, 0.0));
+    for (std::size_t i = 0; i < phi.size(); ++i) {
+      lo[i] = phi[i] - r * uniform(rng, 0.0, 1.0);
+      hi[i] = phi[i] + r * uniform(rng, 0.0, 1.0);
+    }
+    ASSERT_TRUE(box.loadAndTest(lo.data(), hi.data())) << c;
+    for (std::size_t i = 0; i < phi.size(); ++i) {
+      ASSERT_LE(box.flo_[i], phi[i]) << c;
+      ASSERT_GE(box.fhi_[i], phi[i]) << c;
+    }
+    ++kept;
+    LinkBox far(model, q0, Vec2(2.0 * model.total_length, 0.0), Vec2::Zero(), 0.0, std::nullopt, 0.0);
+    for (int j = 0; j < N; ++j) {
+      far.jlo_[static_cast<std::size_t>(j)] = -4.0;
+      far.jhi_[static_cast<std::size_t>(j)] = 4.0;
+    }
+    far.rootBox();
+    if (!far.loadAndTest(far.par_lo_.data(), far.par_hi_.data())) ++excluded;
+  }
+  EXPECT_EQ(kept, 300);
+  EXPECT_EQ(excluded, 300);
 }
