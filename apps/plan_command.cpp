@@ -146,7 +146,8 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, const std::str
                           {"time", num(c.time)},
                           {"final_error", num(c.final_error)},
                           {"min_clearance", num(c.min_clearance)},
-                          {"first_unsafe_time", c.first_unsafe_time ? num(*c.first_unsafe_time) : Json(nullptr)}};
+                          {"first_unsafe_time", c.first_unsafe_time ? num(*c.first_unsafe_time) : Json(nullptr)},
+                          {"joint_limit_excursion_deg", num(c.joint_limit_excursion * kRadToDeg)}};
   } else {
     j["resolved_rate"] = nullptr;
   }
@@ -307,6 +308,10 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
                              "min clearance {:.4f} m{}\n",
                              toString(c.status), c.time, 1e3 * c.final_error, c.min_clearance,
                              c.first_unsafe_time ? fmt::format(" (unsafe from t = {:.2f} s)", *c.first_unsafe_time) : "");
+    if (c.joint_limit_excursion > 0.0) {
+      std::cout << fmt::format("               its joints went up to {:.2f} deg beyond their limits\n",
+                               c.joint_limit_excursion * kRadToDeg);
+    }
   }
   std::cout << fmt::format("  total time   {:.3f} s\n", r.total_time);
   if (out) std::cout << fmt::format("  output       {}\n", out->string());

@@ -65,9 +65,12 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     if (options.compare_resolved_rate && status != PlanStatus::InfeasibleTarget) {
       r.resolved_rate = compareResolvedRate(problem, options.validation.simulator);
       const ResolvedRateComparison& c = *r.resolved_rate;
-      report(3, strf("comparison: resolved-rate control %s at t = %.2f s, final error %.2f mm, min clearance %.4f m%s",
+      report(3, strf("comparison: resolved-rate control %s at t = %.2f s, final error %.2f mm, min clearance %.4f m%s%s",
                      toString(c.status), c.time, 1e3 * c.final_error, c.min_clearance,
-                     c.first_unsafe_time ? strf(" (unsafe from t = %.2f s)", *c.first_unsafe_time).c_str() : ""));
+                     c.first_unsafe_time ? strf(" (unsafe from t = %.2f s)", *c.first_unsafe_time).c_str() : "",
+                     c.joint_limit_excursion > 0.0
+                         ? strf(", joints up to %.2f deg beyond their limits", c.joint_limit_excursion * 180.0 / 3.14159265358979323846).c_str()
+                         : ""));
     }
     r.status = status;
     r.message = std::move(message);

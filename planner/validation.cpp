@@ -44,6 +44,7 @@ ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const 
   r.message = d.message;
   r.time = d.time;
   r.final_error = d.final_error;
+  r.joint_limit_excursion = jointLimitExcursion(problem, d.trace.theta);
   const CollisionModel cmodel(problem);
   CollisionData cdata(cmodel);
   Points2 Psym(2, n + 1);

@@ -133,6 +133,9 @@ struct ResolvedRateComparison {
   /// be excluded; with the small model deviation of a symmetric motion, it is a collision).
   double min_clearance = std::numeric_limits<double>::infinity();
   std::optional<double> first_unsafe_time;  ///< first trace time with a negative bound [s]
+  /// How far its joints went beyond the problem's limits (jointLimitExcursion; the controller does
+  /// not know them) [rad]; 0 within the limits.
+  double joint_limit_excursion = 0.0;
   std::vector<double> t;     ///< trace times [s]
   std::vector<Vec2> end_a;   ///< true P_0 along the trace [m]
 };

@@ -171,5 +171,7 @@ TEST(CliPlan, FoldCrossingTargetPlansWhereSimulateLeavesTheLimits) {
   ASSERT_EQ(s.code, 0) << s.err;  // captured ...
   const json k = json::parse(s.out);
   EXPECT_EQ(k["status"], "captured");
-  EXPECT_GT(k["joint_limit_excursion_deg"].get<double>(), 10.0);  // ... 35.5 deg beyond the 170 deg limit
+  EXPECT_GT(k["joint_limit_excursion_deg"].get<double>(), 10.0);  // ... 47.9 deg beyond the 170 deg limit
+  EXPECT_NEAR(j["resolved_rate"]["joint_limit_excursion_deg"].get<double>(), k["joint_limit_excursion_deg"].get<double>(),
+              1e-9);  // plan's comparison flies the same controller
 }
