@@ -4,6 +4,7 @@
 #include "kinematics/inverse_kinematics.hpp"
 #include "planner/box_search.hpp"
 #include "planner/interval.hpp"
+#include "planner/contact_box.hpp"
 #include "planner/link_box.hpp"
 #include "planner/reachable_set.hpp"
 #include "planner/trajectory.hpp"
@@ -57,95 +58,17 @@ bool solveSmall(int m, double A[3][3], const double r[3], double y[3]) {
   return true;
 }
 
-/// A breakpoint direction of zonotopeSeparation() and its sort key.
-struct BreakDir {
-  double key, x, y;
-};
-
-/// Pseudo-angle of (x, y) in [0, 4), monotone in the polar angle (no trigonometry).
-inline double pseudoAngle(double x, double y) {
-  const double r = std::abs(x) + std::abs(y);
-  if (!(r > 0.0)) return 0.0;
-  if (y >= 0.0) return x >= 0.0 ? y / r : 1.0 - x / r;
-  return x < 0.0 ? 2.0 - y / r : 3.0 + x / r;
-}
-
-/// max over unit w of F(w) = w . y0 - sum_k |w . g_k| (2-D), i.e. the signed distance from the
-/// origin to the zonotope y0 + sum_k [-1, 1] g_k (positive outside), and the maximiser w. Exact
-/// up to rounding: F is linear on each arc between the breakpoints w . g_k = 0 (w = +-perp(g_k)),
-/// so the maximum is at a breakpoint or at the direction of the arc's vertex; every candidate is
-/// evaluated exactly. O(G^2); dirs is scratch (no trigonometry).
-double zonotopeSeparation(const Vec2& y0, const Vec2* g, int G, Vec2& w_best, std::vector<BreakDir>& dirs) {
-  auto F = [&](double wx, double wy) {
-    double f = wx * y0.x() + wy * y0.y();
-    for (int k = 0; k < G; ++k) f -= std::abs(wx * g[k].x() + wy * g[k].y());
-    return f;
-  };
-  double best = -kInf;
-  auto consider = [&](double wx, double wy) {
-    const double f = F(wx, wy);
-    if (f > best) {
-      best = f;
-      w_best = Vec2(wx, wy);
-    }
-  };
-  const double n0 = y0.norm();
-  if (n0 > 0.0) {
-    consider(y0.x() / n0, y0.y() / n0);
-  } else {
-    consider(1.0, 0.0);
-  }
-  dirs.clear();
-  for (int k = 0; k < G; ++k) {
-    const double nk = g[k].norm();
-    if (!(nk > 0.0)) continue;
-    const double dx = -g[k].y() / nk, dy = g[k].x() / nk;
-    dirs.push_back({pseudoAngle(dx, dy), dx, dy});
-    dirs.push_back({pseudoAngle(-dx, -dy), -dx, -dy});
-  }
-  std::sort(dirs.begin(), dirs.end(), [](const BreakDir& a, const BreakDir& b) { return a.key < b.key; });
-  const std::size_t na = dirs.size();
-  for (std::size_t i = 0; i < na; ++i) {
-    const BreakDir& a = dirs[i];
-    const BreakDir& b = dirs[i + 1 < na ? i + 1 : 0];
-    consider(a.x, a.y);
-    // A direction inside the arc from a to b (counter-clockwise).
-    double mx, my;
-    if (a.x * b.y - a.y * b.x > 0.0) {
-      mx = a.x + b.x;
-      my = a.y + b.y;
-    } else {  // an arc of pi or more (or a repeated breakpoint): a rotated by 90 degrees
-      mx = -a.y;
-      my = a.x;
-    }
-    Vec2 yv = y0;
-    for (int k = 0; k < G; ++k) {
-      if (mx * g[k].x() + my * g[k].y() >= 0.0) {
-        yv -= g[k];
-      } else {
-        yv += g[k];
-      }
-    }
-    const double nv = yv.norm();
-    if (nv > 0.0) consider(yv.x() / nv, yv.y() / nv);
-  }
-  return best;
-}
-
 enum class Trial { Excluded, Found, Unresolved, Capped };
 
 /// The branch and bound of the file comment. All work arrays are allocated once here.
-class Solver : public LinkBox {
+class Solver : public ContactBox {
  public:
   Solver(const SymmetricModel& model, const VecX& q0, const VecX& box_lo, const VecX& box_hi, const GoalSet& goal,
          const Vec2& p_mid, const Vec2& half_segment, const ChebyshevBoundOptions& options)
-      : LinkBox(model, q0, p_mid, half_segment, goal.position_tolerance, goal.axis, goal.axis_tolerance),
-        box_lo_(box_lo), box_hi_(box_hi), options_(options), data_(model) {
+      : ContactBox(model, q0, p_mid, half_segment, goal, options.relative_gap),
+        box_lo_(box_lo), box_hi_(box_hi), options_(options) {
     feas_tol_ = 1e-12 * std::max(1.0, model.total_length);
     const std::size_t n = static_cast<std::size_t>(N_);
-    for (auto* v : {&vlo_, &vhi_, &pvlo_, &pvhi_, &sP_, &sa_, &su_, &ss_, &sg_, &sb_, &sbeta_, &sE1_, &sE2_}) v->assign(n, 0.0);
-    gens_.assign(n + 2, Vec2::Zero());
-    ang_.reserve(2 * n + 8);
     x_ = VecX::Zero(N_);
     step_ = VecX::Zero(N_);
     pb_lo_ = VecX::Zero(N_);
@@ -353,16 +276,6 @@ class Solver : public LinkBox {
 
   // ---- Contact search (certifiedTimeLowerBoundWithContact, file comment "Terminal rates") ----
 
-  struct ContactSetup {
-    double V = 0.0, A = 0.0;  ///< joint rate and acceleration limits
-    Vec2 vT = Vec2::Zero();   ///< target velocity
-    CaptureSet cap;           ///< v_rel window
-    double t_floor = 0.0;     ///< proven lower bound on T (every box starts from it)
-    double t_cap = kInf;      ///< initial drop threshold (no witness yet)
-    bool moving = false;
-    double t_win_lo = 0.0, t_win_hi = 0.0;  ///< arrival window of the target segment (moving)
-  };
-
   struct ContactOutcome {
     double lower = 0.0;  ///< proven: no arrival before it (relaxation)
     double upper = kInf; ///< best witness time of the relaxation (+inf: none)
@@ -371,112 +284,6 @@ class Solver : public LinkBox {
     int witnesses = 0;
     bool certified = false, capped = false, memory = false, stuck = false, stalled = false;
   };
-
-  void setContact(const ContactSetup& s) { cs_ = s; }
-
-  /// Dual certificate for direction w (file comment): min over J in the enclosure and qd in the
-  /// rate box of w . (J qd), a sum of exact per-joint bilinear minima, exceeds the support of the
-  /// capture set v_T + C in direction w. Outward rounding on every term.
-  bool certificate(const Vec2& w) const {
-    const double ax = std::abs(w.x()), ay = std::abs(w.y());
-    double L = 0.0, mag = 0.0;
-    for (int k = 0; k < N_; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      const double a = w.x() * Jmx_[kk] + w.y() * Jmy_[kk];
-      const double b = ax * Jrx_[kk] + ay * Jry_[kk] + 4.0 * kEps * (ax * std::abs(Jmx_[kk]) + ay * std::abs(Jmy_[kk]));
-      const double p1 = (a - b) * vlo_[kk], p2 = (a - b) * vhi_[kk], p3 = (a + b) * vlo_[kk], p4 = (a + b) * vhi_[kk];
-      L += std::min(std::min(p1, p2), std::min(p3, p4));
-      mag += (std::abs(a) + b) * std::max(std::abs(vlo_[kk]), std::abs(vhi_[kk]));
-    }
-    const CaptureSet& cp = cs_.cap;
-    const Vec2 c = cs_.vT + cp.center;
-    const double sup = w.dot(c) + std::abs(w.dot(cp.g1)) + std::abs(w.dot(cp.g2)) + cp.radius * w.norm() * (1.0 + 8.0 * kEps);
-    const double smag = std::abs(w.x() * c.x()) + std::abs(w.y() * c.y()) + cp.g1.norm() + cp.g2.norm() + cp.radius;
-    const double err = 8.0 * (N_ + 8) * kEps * (mag + smag) + 1e-300;
-    return L - err > sup;
-  }
-
-  /// Is the posture q (exactly) compatible with arrival at time t: some rates in the per-joint
-  /// terminal-rate intervals at its displacements with J_v(q) qd - v_T in the capture set? (Witness
-  /// side: plain floating point.) Uses data_, pvlo_, pvhi_.
-  bool pointFeasible(const VecX& q, double t) {
-    const int N = N_;
-    Vec2 y0 = -(cs_.vT + cs_.cap.center);
-    int G = 0;
-    for (int j = 0; j < N; ++j) {
-      const std::size_t jj = static_cast<std::size_t>(j);
-      const double D = q(j) - q0_(j);
-      if (!doubleIntegratorTerminalRates(D, D, t, cs_.V, cs_.A, pvlo_[jj], pvhi_[jj])) return false;
-      const Vec2 Jk(data_.J_v(0, j), data_.J_v(1, j));
-      y0 += Jk * (0.5 * (pvlo_[jj] + pvhi_[jj]));
-      const double h = 0.5 * (pvhi_[jj] - pvlo_[jj]);
-      if (h > 0.0) gens_[static_cast<std::size_t>(G++)] = Jk * h;
-    }
-    if (cs_.cap.g1.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cs_.cap.g1;
-    if (cs_.cap.g2.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cs_.cap.g2;
-    Vec2 w;
-    return zonotopeSeparation(y0, gens_.data(), G, w, ang_) <= cs_.cap.radius;
-  }
-
-  /// Terminal rates realising pointFeasible(q, t) (the nearest point of the rate zonotope to the
-  /// capture set is not needed: any qd in the box with J qd - v_T in C; here the centred choice
-  /// projected by a few alternating steps). Only for reporting.
-  VecX pointRates(const VecX& q, double t) {
-    computeJacobian(model_, data_, q);
-    VecX qd = VecX::Zero(N_);
-    if (!pointFeasible(q, t)) return qd;
-    for (int j = 0; j < N_; ++j) qd(j) = 0.5 * (pvlo_[static_cast<std::size_t>(j)] + pvhi_[static_cast<std::size_t>(j)]);
-    for (int it = 0; it < 200; ++it) {  // alternating projections: rate box <-> {J qd - v_T in disc around the centre}
-      const Vec2 v = data_.J_v * qd - cs_.vT - cs_.cap.center;
-      const double r = cs_.cap.radius + cs_.cap.g1.norm() + cs_.cap.g2.norm();
-      if (v.norm() <= r) break;
-      const Vec2 dv = v * (1.0 - r / v.norm());
-      const Mat2 JJ = data_.J_v * data_.J_v.transpose() + 1e-12 * Mat2::Identity();
-      const double det = JJ(0, 0) * JJ(1, 1) - JJ(0, 1) * JJ(1, 0);
-      const Vec2 y((JJ(1, 1) * dv.x() - JJ(0, 1) * dv.y()) / det, (JJ(0, 0) * dv.y() - JJ(1, 0) * dv.x()) / det);
-      qd -= data_.J_v.transpose() * y;
-      for (int j = 0; j < N_; ++j) {
-        qd(j) = std::clamp(qd(j), pvlo_[static_cast<std::size_t>(j)], pvhi_[static_cast<std::size_t>(j)]);
-      }
-    }
-    return qd;
-  }
-
-  /// Smallest t (to 1e-10 relative) with pointFeasible(q, t), +inf beyond t_cap. The plain joint
-  /// distance bound max_j minimumJointTime(|q_j - q0_j|, V, A, V) is where the search starts.
-  double pointTime(const VecX& q, double t_cap) {
-    computeJacobian(model_, data_, q);
-    double lo = 0.0;
-    for (int j = 0; j < N_; ++j) lo = std::max(lo, minimumJointTime(std::abs(q(j) - q0_(j)), cs_.V, cs_.A, cs_.V));
-    if (pointFeasible(q, lo)) return lo;
-    double hi = std::max(1.25 * lo, lo + 0.05);
-    while (!pointFeasible(q, hi)) {
-      lo = hi;
-      hi *= 2.0;
-      if (!(hi <= t_cap)) return kInf;
-    }
-    for (int it = 0; it < 80 && hi - lo > 1e-10 * hi; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      if (pointFeasible(q, mid)) {
-        hi = mid;
-      } else {
-        lo = mid;
-      }
-    }
-    return hi;
-  }
-
-  /// Witness time of a goal posture q: pointTime for a static target; for a moving target the
-  /// arrival time tau at which end A meets the target, if q can arrive by then (else +inf).
-  double witnessTime(const VecX& q, double t_cap) {
-    const double tp = pointTime(q, t_cap);
-    if (!cs_.moving || !std::isfinite(tp)) return tp;
-    forwardKinematics(model_, data_, q);
-    const double vv = cs_.vT.squaredNorm();
-    const double tau = (data_.p_A - goal_position_).dot(cs_.vT) / vv;
-    if (!(tau >= cs_.t_win_lo && tau <= cs_.t_win_hi)) return kInf;
-    return tp <= tau ? tau : kInf;
-  }
 
   /// Local descent of the witness time over G: random steps projected back onto G.
   void descendTime(VecX& g, double& T, double t_cap, int iterations) {
@@ -505,300 +312,6 @@ class Solver : public LinkBox {
       }
       sigma *= 0.7;
     }
-  }
-
-  // ---- Link-angle boxes of the contact search (file comment "Terminal rates") ----
-
-  /// q bounds of every joint: the goal's joint box (NOT capped by the posture periods: a period
-  /// copy has the same endA and J_v but other displacements, hence other rate intervals) within
-  /// reach of the threshold.
-  void phiJointBounds(double Dmax) {
-    for (int j = 0; j < N_; ++j) {
-      const std::size_t jj = static_cast<std::size_t>(j);
-      const double pad = 1e-9 * (1.0 + Dmax) + 4.0 * kEps * std::abs(q0_(j));
-      jlo_[jj] = std::max(goal_lo_(j), q0_(j) - Dmax - pad);
-      jhi_[jj] = std::min(goal_hi_(j), q0_(j) + Dmax + pad);
-      const double round = 4.0 * kEps * (std::abs(jlo_[jj]) + std::abs(jhi_[jj]) + std::abs(q0_(j)));
-      jDlo_[jj] = jlo_[jj] - q0_(j) - round;  // displacement bounds of every feasible posture
-      jDhi_[jj] = jhi_[jj] - q0_(j) + round;
-    }
-  }
-
-  /// Rate intervals vlo_, vhi_ of every joint over the phi box at time t (phiSetup() first).
-  bool phiRateIntervals(double t) {
-    for (int j = 0; j < N_; ++j) {
-      const std::size_t jj = static_cast<std::size_t>(j);
-      if (!doubleIntegratorTerminalRates(std::max(Dc_[jj] - Dr_[jj], jDlo_[jj]), std::min(Dc_[jj] + Dr_[jj], jDhi_[jj]), t, cs_.V,
-                                         cs_.A, vlo_[jj], vhi_[jj])) {
-        return false;
-      }
-    }
-    return true;
-  }
-
-  /// The centred velocity test (file comment, (b)): a PROVEN lower bound of
-  ///   min over phi in the box with endA(phi) on the target of
-  ///     sum_j min_{v in V_j(d_j(phi), t)} w(phi) . J_j(phi) v - sigma_C(w(phi)),
-  /// w(phi) = w + (beta . dphi) perp(w), beta = 0 (k0 < 0) or keeping w(phi) . J_k0(phi) = 0 to first
-  /// order. Positive: no arrival by t from the box. vlo_, vhi_: the box rate intervals at t.
-  double phiSmoothMargin(double t, const Vec2& w, int k0) {
-    const int N = N_;
-    const std::size_t n = static_cast<std::size_t>(N);
-    const double V = cs_.V, A = cs_.A, At = A * t, m = std::min(V, At);
-    const double scale = V * t + At * t + V * V / A;
-    const double vm = rateRootError(t, V, A, scale + 10.0);
-    const Vec2 wp(-w.y(), w.x());
-    // Per link: s'_i(c), amplitudes; per joint: a_j(c), b_j(c) (prefix sums of per-link terms).
-    double sa = 0.0, sb = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const int ii = static_cast<int>(i);
-      const double li = model_.l(ii), Mi = model_.Ml(ii), ci = model_.c(ii);
-      sP_[i] = -w.x() * li * scos_[i] - w.y() * Mi * ssin_[i];  // s'_i(c_i)
-      const double Ai = norm2(w.x() * li, w.y() * Mi) * (1.0 + 4.0 * kEps);
-      const double Api = norm2(wp.x() * li, wp.y() * Mi) * (1.0 + 4.0 * kEps);
-      sE2_[i] = 0.5 * Ai * fr_[i] * fr_[i];
-      sE1_[i] = Api * fr_[i];
-      sa += -w.x() * li * ssin_[i] + w.y() * Mi * scos_[i];
-      sb += -wp.x() * li * ssin_[i] + wp.y() * Mi * scos_[i];
-      sa_[i] = ci * sa;
-      sb_[i] = ci * sb;
-    }
-    double taum = 0.0;
-    const bool rot = k0 >= 0 && std::abs(sb_[static_cast<std::size_t>(k0)]) > 1e-9 * scale_;
-    for (std::size_t i = 0; i < n; ++i) {
-      sbeta_[i] = 0.0;
-      if (rot && i <= static_cast<std::size_t>(k0)) {
-        sbeta_[i] = -model_.c(k0) * sP_[i] / sb_[static_cast<std::size_t>(k0)];
-        taum += std::abs(sbeta_[i]) * fr_[i];
-      }
-    }
-    double K0 = 0.0, R = 0.0, mag = 0.0;
-    double e2 = 0.0, e1 = 0.0;  // prefix sums over the links i <= j
-    for (std::size_t j = 0; j < n; ++j) {
-      const int jj = static_cast<int>(j);
-      const double cj = model_.c(jj);
-      e2 += sE2_[j];
-      e1 += sE1_[j];
-      // Linear coefficients G_ji = [i <= j] c_j s'_i + beta_i b_j.
-      double lin = 0.0;
-      for (std::size_t i = 0; i < n; ++i) {
-        const double G = (i <= j ? cj * sP_[i] : 0.0) + sbeta_[i] * sb_[j];
-        lin += std::abs(G) * fr_[i];
-      }
-      const double e = cj * e2 + taum * cj * e1;
-      const double a = sa_[j];
-      const double Da = (lin + e) * (1.0 + 1e-12) + 1e-14 * std::abs(a);
-      su_[j] = 0.0;
-      ss_[j] = 0.0;
-      const int sgn = a - Da > 0.0 ? 1 : a + Da < 0.0 ? -1 : 0;
-      if (sgn == 0) {
-        const double p1 = (a - Da) * vlo_[j], p2 = (a - Da) * vhi_[j], p3 = (a + Da) * vlo_[j], p4 = (a + Da) * vhi_[j];
-        const double mn = std::min(std::min(p1, p2), std::min(p3, p4));
-        K0 += mn;
-        mag += (std::abs(a) + Da) * std::max(std::abs(vlo_[j]), std::abs(vhi_[j]));
-        continue;
-      }
-      const double Dlo = Dc_[j] - Dr_[j], Dhi = Dc_[j] + Dr_[j], Dc = Dc_[j];
-      const double dmax = doubleIntegratorMaxDisplacement(m, t, V, A);
-      double u = 0.0, sl = 0.0, urange = 0.0;
-      bool tangent;
-      if (sgn > 0) {
-        tangent = rateLowerSlope(Dc, t, V, A, u, sl);
-        if (tangent) {
-          const double uhi = std::min(m, rateLowerRoot(std::min(Dhi, dmax), t, V, A)) + vm;
-          u -= vm;
-          urange = std::max(uhi - u, u - vlo_[j]) + vm;
-        }
-      } else {
-        tangent = rateLowerSlope(-Dc, t, V, A, u, sl);
-        if (tangent) {
-          u = -u + vm;
-          const double ulo = -std::min(m, rateLowerRoot(std::min(-Dlo, dmax), t, V, A)) - vm;
-          urange = std::max(vhi_[j] - u, u - ulo) + vm;
-        }
-      }
-      if (tangent && sl * Dr_[j] > std::max(0.0, urange)) tangent = false;  // steeper than the range
-      if (!tangent) {
-        u = sgn > 0 ? vlo_[j] : vhi_[j];
-        sl = 0.0;
-        urange = 0.0;
-      }
-      urange = std::max(0.0, urange);
-      K0 += a * u;
-      su_[j] = u;
-      ss_[j] = tangent ? a * sl / cj : 0.0;  // d d_j / d phi_j = 1 / c_j, d d_j / d phi_{j+1} = -1 / c_j
-      const double r2 = std::abs(u) * e + Da * urange + (tangent ? std::abs(a) * 1e-6 * sl * Dr_[j] : 0.0);
-      R += r2;
-      mag += std::abs(a * u) + std::abs(u) * Da;
-    }
-    const CaptureSet& cp = cs_.cap;
-    const Vec2 c0 = cs_.vT + cp.center;
-    const double wn = w.norm();
-    double sig = w.dot(c0) + cp.radius * wn * (1.0 + 8.0 * kEps), ssig = wp.dot(c0), Rsig = 0.0;
-    for (const Vec2* gi : {&cp.g1, &cp.g2}) {
-      const double x = w.dot(*gi), yv = wp.dot(*gi);
-      sig += std::abs(x);
-      if (std::abs(x) > taum * std::abs(yv)) {
-        ssig += (x > 0.0 ? yv : -yv);
-      } else {
-        Rsig += taum * std::abs(yv);
-      }
-    }
-    Rsig += cp.radius * wn * 0.5 * taum * taum;
-    // Gradient in phi: g_i = s'_i sum_{j>=i} su_j c_j + beta_i (sum_j su_j b_j - s_sigma) + ss_i - ss_{i-1}.
-    double sub = 0.0;
-    for (std::size_t j = 0; j < n; ++j) sub += su_[j] * sb_[j];
-    double suffix = 0.0;
-    for (int i = N - 1; i >= 0; --i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      suffix += su_[ii] * model_.c(i);
-      sg_[ii] = sP_[ii] * suffix + sbeta_[ii] * (sub - ssig) + ss_[ii] - (i > 0 ? ss_[ii - 1] : 0.0);
-    }
-    // Position constraint: lambda . (endA(phi) - p) = 0, linear part sum_i lambda . G_i dphi_i,
-    // remainder sum_i hypot(lx l_i, ly Ml_i) r_i^2 / 2.
-    const Vec2 dp = p_mid_ - spA_;
-    auto yBound = [&](const Vec2& lam) {
-      double b = lam.dot(dp) - std::abs(lam.dot(s_)) - tol_p_ * (std::abs(lam.x()) + std::abs(lam.y()));
-      for (std::size_t i = 0; i < n; ++i) {
-        const int ii = static_cast<int>(i);
-        const double gx = -model_.l(ii) * ssin_[i], gy = model_.Ml(ii) * scos_[i];
-        b -= std::abs(sg_[i] - lam.x() * gx - lam.y() * gy) * fr_[i];
-        b -= 0.5 * norm2(lam.x() * model_.l(ii), lam.y() * model_.Ml(ii)) * fr_[i] * fr_[i] * (1.0 + 1e-12);
-      }
-      return b;
-    };
-    Vec2 best_lam = Vec2::Zero();
-    double best = yBound(best_lam);
-    {
-      Vec2 lam = Vec2::Zero();
-      for (int round = 0; round < 3; ++round) {
-        double M00 = 0.0, M01 = 0.0, M11 = 0.0, b0 = 0.0, b1 = 0.0;
-        for (std::size_t i = 0; i < n; ++i) {
-          const int ii = static_cast<int>(i);
-          const double gx = -model_.l(ii) * ssin_[i], gy = model_.Ml(ii) * scos_[i];
-          double wk = fr_[i];
-          if (round > 0) {
-            const double res = std::abs(sg_[i] - lam.x() * gx - lam.y() * gy);
-            wk = fr_[i] / std::max(res, 1e-9 * (std::abs(sg_[i]) + 1e-12));
-          }
-          M00 += wk * gx * gx;
-          M01 += wk * gx * gy;
-          M11 += wk * gy * gy;
-          b0 += wk * gx * sg_[i];
-          b1 += wk * gy * sg_[i];
-        }
-        const double det = M00 * M11 - M01 * M01;
-        if (!(det > 1e-18 * (M00 * M11 + 1e-300))) break;
-        lam = Vec2((M11 * b0 - M01 * b1) / det, (M00 * b1 - M01 * b0) / det);
-        const double b = yBound(lam);
-        if (b > best) {
-          best = b;
-          best_lam = lam;
-        }
-      }
-    }
-    double gmag = 0.0;
-    for (std::size_t i = 0; i < n; ++i) gmag += std::abs(sg_[i]) * fr_[i];
-    const double err = 1e-11 * (1.0 + mag + R + gmag + best_lam.norm() * (scale_ + target_mag_) + std::abs(sig) +
-                                (std::abs(ssig) + std::abs(sub)) * taum);
-    const double margin = K0 + best - R - Rsig - sig - err;
-    return margin;
-  }
-
-  /// Velocity test of the phi box at time t: interval certificate, then the centred one.
-  bool phiVelocityExcludes(double t) {
-    if (!phiRateIntervals(t)) return true;
-    setWindow(t);  // the position term of the centred test: arrivals by t
-    const int N = N_;
-    const CaptureSet& cp = cs_.cap;
-    Vec2 y0 = -(cs_.vT + cp.center);
-    int G = 0;
-    for (int k = 0; k < N; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      const double ctr = 0.5 * (vlo_[kk] + vhi_[kk]), h = 0.5 * (vhi_[kk] - vlo_[kk]);
-      y0 += Vec2(Jmx_[kk], Jmy_[kk]) * ctr;
-      if (h > 0.0) gens_[static_cast<std::size_t>(G++)] = Vec2(Jmx_[kk], Jmy_[kk]) * h;
-    }
-    if (cp.g1.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g1;
-    if (cp.g2.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g2;
-    const double F = zonotopeSeparation(y0, gens_.data(), G, w_last_, ang_);
-    if (F > cp.radius && certificate(w_last_)) return true;
-    // Direction of the exact point problem at the centre.
-    y0 = -(cs_.vT + cp.center);
-    G = 0;
-    Vec2 w = w_last_;
-    bool ok = true;
-    for (int j = 0; j < N; ++j) {
-      const std::size_t jj = static_cast<std::size_t>(j);
-      double a, b;
-      if (!doubleIntegratorTerminalRates(Dc_[jj], Dc_[jj], t, cs_.V, cs_.A, a, b)) {
-        ok = false;
-        break;
-      }
-      const Vec2 Jk(Jcx_[jj], Jcy_[jj]);
-      y0 += Jk * (0.5 * (a + b));
-      if (b > a) gens_[static_cast<std::size_t>(G++)] = Jk * (0.5 * (b - a));
-    }
-    if (ok) {
-      if (cp.g1.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g1;
-      if (cp.g2.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g2;
-      const double Fc = zonotopeSeparation(y0, gens_.data(), G, w, ang_);
-      if (!(Fc > cp.radius)) return false;  // the centre is feasible
-    }
-    if (phiSmoothMargin(t, w, -1) > 0.0) return true;
-    int k0 = -1;
-    double best = 0.3;
-    for (int k = 0; k < N; ++k) {
-      const std::size_t kk = static_cast<std::size_t>(k);
-      const double nJ = norm2(Jcx_[kk], Jcy_[kk]);
-      if (!(nJ > 0.0) || !(vhi_[kk] > vlo_[kk])) continue;
-      const double ratio = std::abs(w.x() * Jcx_[kk] + w.y() * Jcy_[kk]) / nJ;
-      if (ratio < best) {
-        best = ratio;
-        k0 = k;
-      }
-    }
-    return k0 >= 0 && phiSmoothMargin(t, w, k0) > 0.0;
-  }
-
-  /// Lower bound of the phi box (contracted in place): false when excluded (no goal posture) or
-  /// dropped (its bound reaches thr_); else lb is PROVEN (no arrival before lb from the box) and
-  /// split is the link angle to bisect.
-  bool phiEvaluate(double parent_lb, double& lb, int& split) {
-    setWindow(thr_);  // arrivals after thr_ need no proof (the box is dropped there)
-    if (!testBox()) return false;
-    const double V = cs_.V, A = cs_.A;
-    double tdist = 0.0;
-    for (int j = 0; j < N_; ++j) {
-      const std::size_t jj = static_cast<std::size_t>(j);
-      const double dmin = std::max({0.0, std::max(Dc_[jj] - Dr_[jj], jDlo_[jj]), -std::min(Dc_[jj] + Dr_[jj], jDhi_[jj])});
-      tdist = std::max(tdist, minimumJointTime(dmin, V, A, V));
-    }
-    tdist *= 1.0 - 1e-12;
-    double t_lo = std::max(parent_lb, tdist);
-    if (t_lo >= thr_) return false;
-    const double tol = std::max(1e-12, 0.25 * options_.relative_gap * thr_);
-    if (phiVelocityExcludes(thr_)) return false;
-    double t_fail = thr_;
-    if (t_fail - t_lo > tol) {
-      const double probe = t_lo + tol;
-      if (phiVelocityExcludes(probe)) {
-        t_lo = probe;
-        while (t_fail - t_lo > tol) {
-          const double mid = 0.5 * (t_lo + t_fail);
-          if (phiVelocityExcludes(mid)) {
-            t_lo = mid;
-          } else {
-            t_fail = mid;
-          }
-        }
-      } else {
-        t_fail = probe;
-      }
-    }
-    lb = t_lo;
-    split = widestLink();
-    return true;
   }
 
   /// The best-first evaluator of the contact search: phiEvaluate() on creation; when taken, the
@@ -873,46 +386,6 @@ class Solver : public LinkBox {
   /// N = 6 leaves it after ~1000 boxes; N >= 12 not within 250000).
   static constexpr std::size_t kStallBoxes = 20000;
 
-  double contactCap() const { return cs_.t_cap; }
-
-  /// Moving target: the target segment of the arrival times [t_win_lo, min(t, t_win_hi)] (only
-  /// arrivals before the bound being proven matter). No-op for a static target.
-  void setWindow(double t) {
-    if (!cs_.moving) return;
-    const double a = cs_.t_win_lo, b = std::max(a, std::min(t, cs_.t_win_hi));
-    p_mid_ = goal_position_ + 0.5 * (a + b) * cs_.vT;
-    s_ = 0.5 * (b - a) * cs_.vT;
-    updateTarget();
-  }
-  /// The proven bound of one phi box (testing hook): +inf when excluded, thr when dropped.
-  double phiBoxBound(const VecX& lo, const VecX& hi, double thr) {
-    thr_ = thr;
-    phiJointBounds(doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr), thr, cs_.V, cs_.A));
-    for (int i = 0; i < N_; ++i) {
-      flo_[static_cast<std::size_t>(i)] = lo(i);
-      fhi_[static_cast<std::size_t>(i)] = hi(i);
-    }
-    double lb = 0.0;
-    int split = 0;
-    return phiEvaluate(cs_.t_floor, lb, split) ? lb : kInf;
-  }
-
-  Vec2 goal_position_ = Vec2::Zero();  ///< p_T (moving-target witness time)
-  VecX goal_lo_, goal_hi_;             ///< the goal's joint limits (may be infinite)
-
- private:
-  ContactSetup cs_;
-  double thr_ = kInf;
-  Vec2 w_last_ = Vec2(1.0, 0.0);
-  std::vector<double> vlo_, vhi_, pvlo_, pvhi_;
-  std::vector<Vec2> gens_;
-  std::vector<BreakDir> ang_;
-  // Centred test.
-  std::vector<double> sP_, sa_, su_, ss_, sg_, sb_, sbeta_, sE1_, sE2_;
-
- public:
-
- private:
   /// Distance (inf-norm) of p from the target set S + [-e, e]^2 [m] (0 inside).
   double positionError(const Vec2& p) const {
     const Vec2 r = residual(p);
@@ -931,7 +404,6 @@ class Solver : public LinkBox {
   ChebyshevBoundOptions options_;
   double feas_tol_ = 0.0;
   BoxSearch dfs_{N_, SearchOrder::DepthFirst};  ///< the trials' depth-first search
-  SymmetricData data_;
   VecX x_, step_, pb_lo_, pb_hi_;
   std::vector<char> frozen_;
 };
@@ -1218,7 +690,7 @@ std::unique_ptr<Solver> makeContactSolver(const SymmetricModel& model, const Vec
   VecX lo, hi;
   if (cappedJointBox(model, q_start, goal, lo, hi) >= 0) return nullptr;
   const bool moving = goal.velocity.x() != 0.0 || goal.velocity.y() != 0.0;
-  Solver::ContactSetup cs;
+  ContactSetup cs;
   cs.V = max_rate;
   cs.A = max_accel;
   cs.vT = goal.velocity;
@@ -1240,7 +712,7 @@ std::unique_ptr<Solver> makeContactSolver(const SymmetricModel& model, const Vec
   solver->goal_position_ = goal.position;
   solver->goal_lo_ = goal.lower;
   solver->goal_hi_ = goal.upper;
-  solver->setContact(cs);
+  solver->cs_ = cs;
   return solver;
 }
 
@@ -1268,7 +740,7 @@ TimeLowerBound certifiedTimeLowerBoundWithContact(const SymmetricModel& model, c
     solver.deadline = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                std::chrono::duration<double>(options.max_seconds));
   }
-  const double t_cap = solver.contactCap();
+  const double t_cap = solver.cs_.t_cap;
   // Stage 2: a witness (the distance witness, improved by a local descent of its arrival time).
   VecX g = out.distance.witness;
   double Tw = kInf;

@@ -8,6 +8,7 @@
 #include "chains.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
+#include "planner/contact_box.hpp"
 #include "planner/link_box.hpp"
 #include "planner/interval.hpp"
 #include "planner/reachable_set.hpp"
@@ -325,4 +326,33 @@ TEST(LowerBoundLinkBox, NeverExcludesAGoalPostureAndExcludesFarTargets) {
   }
   EXPECT_EQ(kept, 300);
   EXPECT_EQ(excluded, 300);
+}
+
+// The 2-D zonotope distance of the velocity tests (planner/contact_box.hpp) against a dense scan
+// of directions: F(w) = w . y0 - sum |w . g_k| maximised over unit w.
+TEST(LowerBoundContactBox, ZonotopeSeparationIsTheMaximumOverDirections) {
+  std::mt19937_64 rng(41);
+  std::vector<BreakDir> scratch;
+  for (int c = 0; c < 300; ++c) {
+    const int G = static_cast<int>(rng() % 6);
+    std::vector<Vec2> g(static_cast<std::size_t>(G) + 1);
+    for (auto& v : g) v = Vec2(uniform(rng, -1.0, 1.0), uniform(rng, -1.0, 1.0));
+    const Vec2 y0(uniform(rng, -3.0, 3.0), uniform(rng, -3.0, 3.0));
+    Vec2 w;
+    const double F = zonotopeSeparation(y0, g.data(), G, w, scratch);
+    auto f = [&](double a) {
+      const Vec2 u(std::cos(a), std::sin(a));
+      double v = u.dot(y0);
+      for (int k = 0; k < G; ++k) v -= std::abs(u.dot(g[static_cast<std::size_t>(k)]));
+      return v;
+    };
+    double best = -kInf;
+    for (int m = 0; m < 20000; ++m) best = std::max(best, f(2.0 * kPi * m / 20000.0));
+    EXPECT_GE(F, best - 1e-12) << c;
+    double lip = y0.norm();  // F is Lipschitz in the angle with this constant (kinks at the breakpoints)
+    for (int k = 0; k < G; ++k) lip += g[static_cast<std::size_t>(k)].norm();
+    EXPECT_LE(F, best + lip * kPi / 20000.0) << c;  // the scan's resolution
+    EXPECT_NEAR(w.norm(), 1.0, 1e-12);
+    EXPECT_NEAR(f(std::atan2(w.y(), w.x())), F, 1e-12);
+  }
 }

@@ -1,0 +1,99 @@
+// symdock — the velocity evaluator of the contact search (planner/lower_bound.hpp, "Terminal rates";
+// SPEC §7 capture window): on a link-angle box (planner/link_box.hpp) and an arrival time t, the
+// interval certificate (a) and the centred second-order certificate (b) that no goal posture in
+// the box can be reached by t with J_v qd - v_T in the capture set, from the per-joint reachable
+// rate intervals (planner/reachable_set.hpp); the box bound (bisection on t); and the exact point
+// test of one posture (the witness side, plain floating point). Internal to the planner.
+#pragma once
+
+#include "kinematics/symmetric_model.hpp"
+#include "planner/link_box.hpp"
+#include "planner/lower_bound.hpp"
+
+#include <vector>
+
+namespace symdock::lb {
+
+/// A breakpoint direction of zonotopeSeparation() and its sort key.
+struct BreakDir {
+  double key, x, y;
+};
+
+/// max over unit w of w . y0 - sum_k |w . g_k| (2-D): the signed distance from the origin to the
+/// zonotope y0 + sum_k [-1, 1] g_k (positive outside), and the maximiser w_best. Exact up to
+/// rounding (F is linear between the breakpoints w . g_k = 0). O(G^2); dirs is scratch.
+double zonotopeSeparation(const Vec2& y0, const Vec2* g, int G, Vec2& w_best, std::vector<BreakDir>& dirs);
+
+struct ContactSetup {
+  double V = 0.0, A = 0.0;  ///< joint rate and acceleration limits
+  Vec2 vT = Vec2::Zero();   ///< target velocity
+  CaptureSet cap;           ///< v_rel window
+  double t_floor = 0.0;     ///< proven lower bound on T (every box starts from it)
+  double t_cap = kInf;      ///< initial drop threshold (no witness yet)
+  bool moving = false;
+  double t_win_lo = 0.0, t_win_hi = 0.0;  ///< arrival window of the target segment (moving)
+};
+
+class ContactBox : public LinkBox {
+ public:
+  ContactBox(const SymmetricModel& model, const VecX& q0, const Vec2& p_mid, const Vec2& half_segment, const GoalSet& goal,
+             double relative_gap);
+
+  /// Dual certificate for direction w (file comment): min over J in the enclosure and qd in the
+  /// rate box of w . (J qd), a sum of exact per-joint bilinear minima, exceeds the support of the
+  /// capture set v_T + C in direction w. Outward rounding on every term.
+  bool certificate(const Vec2& w) const;
+  /// Is the posture q (exactly) compatible with arrival at time t: some rates in the per-joint
+  /// terminal-rate intervals at its displacements with J_v(q) qd - v_T in the capture set? (Witness
+  /// side: plain floating point.) Uses data_, pvlo_, pvhi_.
+  bool pointFeasible(const VecX& q, double t);
+  /// Terminal rates realising pointFeasible(q, t) (the nearest point of the rate zonotope to the
+  /// capture set is not needed: any qd in the box with J qd - v_T in C; here the centred choice
+  /// projected by a few alternating steps). Only for reporting.
+  VecX pointRates(const VecX& q, double t);
+  /// Smallest t (to 1e-10 relative) with pointFeasible(q, t), +inf beyond t_cap. The plain joint
+  /// distance bound max_j minimumJointTime(|q_j - q0_j|, V, A, V) is where the search starts.
+  double pointTime(const VecX& q, double t_cap);
+  /// Witness time of a goal posture q: pointTime for a static target; for a moving target the
+  /// arrival time tau at which end A meets the target, if q can arrive by then (else +inf).
+  double witnessTime(const VecX& q, double t_cap);
+  /// q bounds of every joint: the goal's joint box (NOT capped by the posture periods: a period
+  /// copy has the same endA and J_v but other displacements, hence other rate intervals) within
+  /// reach of the threshold.
+  void phiJointBounds(double Dmax);
+  /// Rate intervals vlo_, vhi_ of every joint over the phi box at time t (phiSetup() first).
+  bool phiRateIntervals(double t);
+  /// The centred velocity test (file comment, (b)): a PROVEN lower bound of
+  ///   min over phi in the box with endA(phi) on the target of
+  ///     sum_j min_{v in V_j(d_j(phi), t)} w(phi) . J_j(phi) v - sigma_C(w(phi)),
+  /// w(phi) = w + (beta . dphi) perp(w), beta = 0 (k0 < 0) or keeping w(phi) . J_k0(phi) = 0 to first
+  /// order. Positive: no arrival by t from the box. vlo_, vhi_: the box rate intervals at t.
+  double phiSmoothMargin(double t, const Vec2& w, int k0);
+  /// Velocity test of the phi box at time t: interval certificate, then the centred one.
+  bool phiVelocityExcludes(double t);
+  /// Lower bound of the phi box (contracted in place): false when excluded (no goal posture) or
+  /// dropped (its bound reaches thr_); else lb is PROVEN (no arrival before lb from the box) and
+  /// split is the link angle to bisect.
+  bool phiEvaluate(double parent_lb, double& lb, int& split);
+  /// Moving target: the target segment of the arrival times [t_win_lo, min(t, t_win_hi)] (only
+  /// arrivals before the bound being proven matter). No-op for a static target.
+  void setWindow(double t);
+  /// The proven bound of one phi box (testing hook): +inf when excluded, thr when dropped.
+  double phiBoxBound(const VecX& lo, const VecX& hi, double thr);
+
+  ContactSetup cs_;
+  double thr_ = kInf;                  ///< drop threshold: boxes whose bound reaches it need no proof
+  Vec2 goal_position_ = Vec2::Zero();  ///< p_T (moving-target witness time)
+  VecX goal_lo_, goal_hi_;             ///< the goal's joint limits (may be infinite)
+  SymmetricData data_;
+
+ private:
+  double relative_gap_;
+  Vec2 w_last_ = Vec2(1.0, 0.0);
+  std::vector<double> vlo_, vhi_, pvlo_, pvhi_;
+  std::vector<Vec2> gens_;
+  std::vector<BreakDir> ang_;
+  std::vector<double> sP_, sa_, su_, ss_, sg_, sb_, sbeta_, sE1_, sE2_;  ///< the centred test
+};
+
+}  // namespace symdock::lb
