@@ -112,6 +112,16 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, const std::str
   } else {
     stages["sampling"] = nullptr;
   }
+  if (r.bound) {
+    const TimeBound& b = *r.bound;
+    stages["bound"] = {{"status", toString(b.status)},
+                       {"value", num(b.value)},
+                       {"scope", b.scope},
+                       {"time", num(b.time)},
+                       {"boxes", b.boxes}};
+  } else {
+    stages["bound"] = nullptr;
+  }
   if (o) {
     stages["optimization"] = {{"status", toString(o->status)},
                               {"iterations", o->iterations},
@@ -273,6 +283,10 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
     const SamplingResult& s = *r.sampling;
     std::cout << fmt::format("  sampling     {} {}: {:.1f} ms, path length {:.3f} rad, {} goal states\n", s.planner,
                              toString(s.status), 1e3 * s.time, s.path_length, s.goal_states);
+  }
+  if (r.bound) {
+    std::cout << fmt::format("  bound        {}: T >= {:.4f} s, {} boxes, {:.1f} ms ({})\n", toString(r.bound->status),
+                             r.bound->value, r.bound->boxes, 1e3 * r.bound->time, r.bound->scope);
   }
   if (r.optimization) {
     const OptimizationResult& o = *r.optimization;

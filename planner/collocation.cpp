@@ -1,8 +1,7 @@
 #include "planner/collocation.hpp"
 
 #include "kinematics/chain.hpp"
-#include "kinematics/inverse_kinematics.hpp"
-#include "planner/lower_bound.hpp"
+#include "kinematics/inverse_kinematics.hpp"  // wrapAngle
 
 #include <algorithm>
 #include <cmath>
@@ -130,7 +129,6 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
     throw std::invalid_argument("CollocationProblem: need 0 < min_duration < planning.time_limit");
   }
   if (options_.clearance_check_samples < 1) throw std::invalid_argument("CollocationProblem: clearance_check_samples must be >= 1");
-  for (const VecX& g : options_.goal_set) checkSize("CollocationProblem: goal_set posture", g.size(), N_);
   if (options_.capture_window) {
     const Vec2 w = *options_.capture_window;
     if (!(w.x() >= 0.0 && w.x() < w.y() && std::isfinite(w.y()))) {
@@ -186,7 +184,6 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
     jac_rows_.push_back(r);
     jac_cols_.push_back(c);
   });
-  computeLowerBound();
 }
 
 void CollocationProblem::selectPairs(const Trajectory& warm) {
@@ -664,87 +661,10 @@ double CollocationProblem::peakTorque(const Trajectory& traj, int samples_per_in
   return peak;
 }
 
-void CollocationProblem::computeLowerBound() {
-  std::vector<VecX> goals = options_.goal_set;
-  const TargetSpec& tg = problem_.target;
-  const bool static_target = tg.velocity.norm() == 0.0;
-  if (!goals.empty()) {
-    lower_bound_scope_ = "goal set given by the caller";
-  } else if (options_.terminal_posture) {
-    goals.push_back(*options_.terminal_posture);
-    lower_bound_scope_ = "the terminal posture (certified for this NLP)";
-    lower_bound_certified_ = true;
-  } else if (N_ <= 2 && static_target) {
-    IkOptions ik;
-    ik.lower = VecX::Constant(N_, problem_.joints.limit_min);
-    ik.upper = VecX::Constant(N_, problem_.joints.limit_max);
-    ik.seed = q_start_;
-    goals = inverseKinematicsBranches(model_, tg.position, ik);
-    lower_bound_scope_ = "every IK branch inside the joint limits (certified for this NLP)";
-    lower_bound_certified_ = true;
-  } else {
-    // N > 2 (or a moving target): the goal set is a manifold. A branch-and-bound proof over all of
-    // it (planner/lower_bound.hpp): the Chebyshev distance, raised by the coupling of terminal
-    // posture and rates through the capture window (rest-to-rest: every terminal rate 0).
-    ChebyshevBoundOptions bo;
-    bo.max_seconds = options_.lower_bound_seconds;
-    const GoalSet goal = dockingGoalSet(problem_);
-    const JointSpec& js = problem_.joints;
-    const TimeLowerBound tb =
-        options_.terminal_rest
-            ? certifiedTimeLowerBound(model_, q_start_, goal, js.max_rate, js.max_accel, 0.0, bo)
-            : certifiedTimeLowerBoundWithContact(model_, q_start_, goal, js.max_rate, js.max_accel,
-                                                 dockingCaptureSet(problem_), bo);
-    lower_bound_ = tb.time;
-    char gap[64];
-    const double rel = tb.contact ? 1.0 - tb.time / tb.upper : 1.0 - tb.distance.lower / tb.distance.upper;
-    std::snprintf(gap, sizeof gap, "%s gap %.2g %%", tb.contact ? "relaxation" : "distance", 100.0 * rel);
-    lower_bound_scope_ = std::string("every goal posture inside the joint limits, by a branch-and-bound proof, ") +
-                         (tb.distance.empty ? "no goal posture" : tb.certified ? gap : "proof budget exhausted") +
-                         " (certified for this NLP)";
-    lower_bound_certified_ = true;
-    return;
-  }
-  if (goals.empty()) {
-    lower_bound_ = kInf;
-    lower_bound_scope_ = "no goal posture inside the joint limits";
-    return;
-  }
-  const JointSpec& js = problem_.joints;
-  const double vrel_max = has_axis_ ? std::hypot(tg.capture_speed_max, tg.max_tangential_speed) : tg.capture_speed_max;
-  const double vA_max = tg.velocity.norm() + vrel_max;
-  SymmetricData data(model_);
-  double best = kInf;
-  for (const VecX& g : goals) {
-    VecX vf = VecX::Constant(N_, options_.terminal_rest ? 0.0 : js.max_rate);
-    if (!options_.terminal_rest && N_ <= 2) {
-      computeJacobian(model_, data, g);
-      if (N_ == 1) {
-        const double nJ = data.J_v.col(0).norm();
-        if (nJ > 0.0) vf(0) = std::min(vf(0), vA_max / nJ);
-      } else {
-        const Mat2 J = data.J_v;
-        const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
-        if (std::abs(det) > 1e-12) {  // rows of J^{-1} = [J11 -J01; -J10 J00] / det
-          vf(0) = std::min(vf(0), std::hypot(J(1, 1), J(0, 1)) / std::abs(det) * vA_max);
-          vf(1) = std::min(vf(1), std::hypot(J(1, 0), J(0, 0)) / std::abs(det) * vA_max);
-        }
-      }
-    }
-    double worst = 0.0;
-    for (int j = 0; j < N_; ++j) {
-      worst = std::max(worst, minimumJointTime(std::abs(g(j) - q_start_(j)), js.max_rate, js.max_accel, vf(j)));
-    }
-    best = std::min(best, worst);
-  }
-  lower_bound_ = best;
-}
-
 void CollocationProblem::fillResult(const double* x, OptimizationResult& result) {
   result.duration = x[0];
   result.objective = physicalObjective(x);
   result.contact = contact(x);
-  result.lower_bound = lower_bound_;
   result.max_constraint_violation = maxViolation(x);
   const auto append = [&](const std::string& text) { result.message += (result.message.empty() ? "" : "; ") + text; };
   if (problem_.joints.max_torque && !options_.torque_constraints) append("joints.max_torque is not enforced (torque rows disabled)");

@@ -124,18 +124,11 @@ struct CollocationOptions {
   /// qdot(T) = 0 (rest-to-rest) instead of the capture-speed rows.
   bool terminal_rest = false;
   /// The speed rows' window [v_min, v_max] [m/s] instead of target.capture_speed: the planned window,
-  /// a margin inside the user's (plan.hpp). The lower bound, the impulse scale p_ref and the
-  /// tangential row keep the target's own values (a bound for the wider window bounds this NLP too).
+  /// a margin inside the user's (plan.hpp). The impulse scale p_ref and the tangential row keep
+  /// the target's own values (and so does the lower bound on T, planner/time_bound.hpp).
   std::optional<Vec2> capture_window;
   double impact_time_weight = 0.1;  ///< see the file comment
   double min_duration = 1e-2;        ///< lower bound of T [s]
-  /// Goal postures for the certified lower bound on T (see timeLowerBound()). Empty: the
-  /// terminal posture if set; else for N <= 2 and a static target every IK branch inside the
-  /// joint limits; else the whole goal manifold by branch and bound (planner/lower_bound.hpp).
-  std::vector<VecX> goal_set;
-  /// Wall-clock budget of the branch-and-bound lower bound (N > 2 or a moving target) [s]: a proof
-  /// that runs out still gives a valid, looser bound (planner/lower_bound.hpp).
-  double lower_bound_seconds = 2.0;
   int clearance_check_samples = 20;  ///< per interval, for OptimizationResult::min_clearance
   bool torque_constraints = true;    ///< torque rows when joints.max_torque is given
   /// The rows bound |tau| by (1 - torque_headroom) max_torque: the rest is left to the tracker's
@@ -174,7 +167,6 @@ struct OptimizationResult {
   double duration = 0.0;     ///< T [s] of the solution point (also reported when not converged)
   Trajectory trajectory;     ///< EMPTY unless status == Converged: a failed solve is never a plan
   double objective = 0.0;    ///< Time: T [s]; Impact: p [N s]
-  double lower_bound = 0.0;  ///< certified lower bound on T over the goal set (timeLowerBound())
   ContactState contact;
   double min_clearance = std::numeric_limits<double>::infinity();  ///< fine resolution, all pairs [m]
   /// Largest |tau_j| over all n - 1 joints of the symmetric chain's true dynamics along the returned
@@ -255,25 +247,6 @@ class CollocationProblem {
   /// trajectory, samples_per_interval per interval [N m].
   double peakTorque(const Trajectory& trajectory, int samples_per_interval) const;
 
-  /// Certified lower bound on T: min over goal postures g of max over joints j of
-  /// minimumJointTime(|g_j - q_start,j|, max_rate, max_accel, V_j(g)), where V_j(g) bounds the
-  /// terminal rate of joint j: 0 with terminal_rest; for N <= 2 (J_v invertible at g)
-  /// ||row_j(J_v(g)^+)|| (|v_T| + v_rel,max) with v_rel,max = hypot(v_max, v_t,max) (axis) or v_max;
-  /// otherwise max_rate. Each joint is an independent double integrator with the same box limits
-  /// as the NLP, so any trajectory ending at a posture of the goal set takes at least this long
-  /// (continuous-time limits; the discrete rate bound is checked at nodes only, see file comment).
-  /// It bounds the NLP's optimum over the WHOLE terminal set when the goal set is that set
-  /// (terminal_posture, or every IK branch for N <= 2 with a static target). Otherwise (N > 2, or a
-  /// moving target) a branch-and-bound proof over the whole goal manifold (planner/lower_bound.hpp):
-  /// certifiedTimeLowerBoundWithContact (per-joint reachable (displacement, rate) sets coupled by
-  /// J_v(q(T)) qdot(T) - v_T in the capture window), or with terminal_rest the Chebyshev-distance
-  /// bound with terminal rate 0. Budget lower_bound_seconds. See lowerBoundScope().
-  double timeLowerBound() const { return lower_bound_; }
-  const std::string& lowerBoundScope() const { return lower_bound_scope_; }
-  /// timeLowerBound() bounds this NLP's optimum over its whole terminal set (every case but a
-  /// caller-given goal_set, whose completeness the problem cannot know).
-  bool lowerBoundCertified() const { return lower_bound_certified_; }
-
   /// Fills the solver-independent parts of a result at x (trajectory only when converged). A
   /// converged result whose fine-resolution clearance is negative (a collision between samples,
   /// or by a pair dropped by pair_activation_distance) is downgraded to Failed, without trajectory.
@@ -283,7 +256,6 @@ class CollocationProblem {
   struct Work;
   template <class Sink> void jacobianPass(const double* x, Sink&& sink);
   void terminalKinematics(const double* x);  ///< fills the terminal-node quantities in work_
-  void computeLowerBound();
   void buildInitialGuess(const Trajectory& warm_start);
   void selectPairs(const Trajectory& warm_start);
   void midpoint(const double* x, int k, RefVec qc) const;
@@ -306,9 +278,6 @@ class CollocationProblem {
   double axis_ = 0.0;
   VecX q_start_, x0_;
   std::vector<int> jac_rows_, jac_cols_;
-  double lower_bound_ = 0.0;
-  std::string lower_bound_scope_;
-  bool lower_bound_certified_ = false;
   std::unique_ptr<Work> work_;
 };
 

@@ -99,6 +99,19 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       return finish(PlanStatus::NoPath, strf("no path (%s): %s", toString(sr.status), sr.message.c_str()));
   }
 
+  // The bound stage: once, for the time objective, for the user's window (time_bound.hpp).
+  if (options.objective == PlanningSpec::Objective::Time) {
+    TimeBoundOptions bo;
+    bo.search = options.bound;
+    bo.terminal_rest = options.collocation.terminal_rest;
+    bo.terminal_posture = options.collocation.terminal_posture;
+    r.bound = certifyTimeLowerBound(problem, r.q_start, bo);
+    r.lower_bound_scope = r.bound->scope;
+    if (std::isfinite(r.bound->value)) r.lower_bound = r.bound->value;
+    report(2, strf("bound: T >= %.4f s (%s), %zu boxes, %.3f s", r.bound->value, toString(r.bound->status),
+                   r.bound->boxes, r.bound->time));
+  }
+
   // Stages 2 and 3: the optimiser plans inside the planned window (plan.hpp "Capture window"), the
   // tracker flies it; at most one re-plan with the window tightened by the measured deviation.
   const TargetSpec& tg = problem.target;
@@ -134,12 +147,6 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
         opt.time += first_time;
         opt.iterations += first_iterations;
         r.resolved_all_pairs = true;
-      }
-      if (options.objective == PlanningSpec::Objective::Time) {
-        r.lower_bound_scope = nlp.lowerBoundScope();
-        if (nlp.lowerBoundCertified() && std::isfinite(opt.lower_bound)) {
-          r.lower_bound = opt.lower_bound;
-        }
       }
       if (r.optimization) {  // a re-plan: the totals count both solves
         opt.time += r.optimization->time;

@@ -1,5 +1,7 @@
 // symdock — the three-stage planning pipeline of SPEC §7:
 //   1. sampling     (planner/sampling.hpp): a certified collision-free joint path start -> goal;
+//      bound        (planner/time_bound.hpp, time objective only, once per plan): the certified
+//                   lower bound on T for the user's capture window, reported with stage 2;
 //   2. optimization (planner/collocation.hpp + ipopt_solver.hpp): the time- or impact-minimal
 //                   trajectory, warm-started from the path (PathProfile at options.collocation.nodes);
 //   3. validation   (planner/validation.hpp): the trajectory flown on the true asymmetric dynamics.
@@ -35,6 +37,7 @@
 #include "planner/collocation.hpp"
 #include "planner/ipopt_solver.hpp"
 #include "planner/sampling.hpp"
+#include "planner/time_bound.hpp"
 #include "planner/validation.hpp"
 #include "problems/problem.hpp"
 
@@ -61,6 +64,9 @@ struct PlanOptions {
     return c;
   }();
   IpoptOptions ipopt;              ///< used when `solver` is null
+  /// Box budgets of the lower-bound proof (time_bound.hpp; terminal_rest / terminal_posture follow
+  /// `collocation`).
+  ChebyshevBoundOptions bound;
   /// An Ipopt application to reuse across plans (its own options apply); null: one per plan().
   IpoptSolver* solver = nullptr;
   ValidationOptions validation;
@@ -84,10 +90,11 @@ struct PlanResult {
   std::optional<OptimizationResult> optimization;
   std::optional<ValidationResult> validation;
   std::optional<ResolvedRateComparison> resolved_rate;  ///< the baseline (compare_resolved_rate)
-  /// Certified lower bound on T (time objective, when certified for the NLP's whole terminal set:
-  /// CollocationProblem::lowerBoundCertified()); std::nullopt otherwise.
+  std::optional<TimeBound> bound;                ///< the bound stage (time objective only)
+  /// bound->value when the stage ran and found a goal posture (a proven lower bound on T for the
+  /// user's window, in every bound status); std::nullopt otherwise.
   std::optional<double> lower_bound;
-  std::string lower_bound_scope;                 ///< the scope text (or why there is none)
+  std::string lower_bound_scope;                 ///< bound->scope (or why there is none)
   /// The speed window [v_min, v_max] the returned plan was optimised in (file comment) [m/s].
   Vec2 planned_window = Vec2::Zero();
   int window_replans = 0;       ///< re-plans after a flight outside the window (0 or 1)

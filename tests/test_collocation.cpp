@@ -6,6 +6,7 @@
 #include "planner/collision.hpp"
 #include "planner/collocation.hpp"
 #include "planner/ipopt_solver.hpp"
+#include "planner/time_bound.hpp"
 #include "planner/trajectory.hpp"
 #include "problems/problem.hpp"
 
@@ -80,10 +81,10 @@ VecX randomPoint(const CollocationProblem& nlp, std::mt19937_64& rng) {
 }
 
 void printResult(const char* what, const OptimizationResult& r) {
-  std::printf("[ result   ] %s: %s (%s) it=%d time=%.3f s T=%.4f s obj=%.6g LB=%.4f viol=%.2e vn=%.4f vt=%.4f p=%.5f "
+  std::printf("[ result   ] %s: %s (%s) it=%d time=%.3f s T=%.4f s obj=%.6g viol=%.2e vn=%.4f vt=%.4f p=%.5f "
               "clear=%.4f tau=%.4f %s\n",
               what, toString(r.status), r.ipopt_status.c_str(), r.iterations, r.time, r.duration, r.objective,
-              r.lower_bound, r.max_constraint_violation, r.contact.normal_speed, r.contact.tangential_speed,
+              r.max_constraint_violation, r.contact.normal_speed, r.contact.tangential_speed,
               r.contact.impulse, r.min_clearance, r.peak_torque, r.message.c_str());
 }
 
@@ -376,10 +377,15 @@ TEST(CollocationSolve, ClosedFormRestToRest) {
     const OptimizationResult r = solver.solve(nlp);
     printResult(("closed form D=" + std::to_string(D)).c_str(), r);
     ASSERT_EQ(r.status, OptimizationStatus::Converged) << r.message;
-    EXPECT_NEAR(r.lower_bound, T_star, 1e-12);
+    TimeBoundOptions bo;
+    bo.terminal_posture = goal;
+    bo.terminal_rest = true;
+    const TimeBound lb = certifyTimeLowerBound(p, startPosture(p), bo);
+    EXPECT_EQ(lb.status, TimeBound::Status::Certified);
+    EXPECT_NEAR(lb.value, T_star, 1e-12);
     EXPECT_NEAR(r.duration, T_star, 0.01 * T_star);
-    EXPECT_GE(r.duration, r.lower_bound * (1.0 - 1e-6));  // triangular: the rate bound is inactive
-    EXPECT_LE(r.duration, 1.02 * r.lower_bound);
+    EXPECT_GE(r.duration, lb.value * (1.0 - 1e-6));  // triangular: the rate bound is inactive
+    EXPECT_LE(r.duration, 1.02 * lb.value);
     EXPECT_LT((r.trajectory.position(r.duration) - goal).norm(), 1e-8);
     EXPECT_LT(r.trajectory.velocity(r.duration).norm(), 1e-8);
   }
@@ -389,10 +395,6 @@ TEST(CollocationSolve, ClosedFormRestToRest) {
 // obstacles: impact with a docking axis).
 class ShippedProblem : public ::testing::TestWithParam<const char*> {};
 
-bool nlpCertified(const DockingProblem& p) {
-  const CollocationOptions opt;
-  return CollocationProblem(p, opt, straightWarmStart(p, opt.nodes)).lowerBoundCertified();
-}
 
 TEST_P(ShippedProblem, ConvergesToAValidPlan) {
   const DockingProblem p = loadProblem(problemPath(GetParam()));
@@ -408,9 +410,10 @@ TEST_P(ShippedProblem, ConvergesToAValidPlan) {
     EXPECT_NEAR(r.objective, r.duration, 1e-12);
     // The bound covers the whole goal set (every IK branch for N = 2, the branch-and-bound proof
     // over the goal manifold for N > 2): a true bound on this NLP's optimum (up to the between-node
-    // rate overshoot, at most a h / 16 / v relative).
-    EXPECT_TRUE(nlpCertified(p));
-    EXPECT_GE(r.duration, r.lower_bound * (1.0 - 2e-3));
+    // rate overshoot, at most a h / 16 / v relative), certified within its box budget.
+    const TimeBound lb = certifyTimeLowerBound(p, startPosture(p));
+    EXPECT_EQ(lb.status, TimeBound::Status::Certified) << lb.scope;
+    EXPECT_GE(r.duration, lb.value * (1.0 - 2e-3));
   }
   EXPECT_GE(r.min_clearance, p.planning.clearance - 2e-3);
 }
@@ -437,7 +440,7 @@ TEST(CollocationSolve, TorqueLimitBindsAndHolds) {
   printResult("matunaga_four_link half the torque", r);
   expectValidPlan(p, r);
   EXPECT_GT(r.duration, 1.01 * unlimited.duration);
-  EXPECT_GE(r.duration, r.lower_bound);  // the bound ignores torque: still a bound
+  EXPECT_GE(r.duration, certifyTimeLowerBound(p, startPosture(p)).value);  // the bound ignores torque: still a bound
   const double bound = (1.0 - CollocationOptions{}.torque_headroom) * limit;
   EXPECT_LE(r.peak_torque, 1.02 * bound);
   EXPECT_GT(r.peak_torque, 0.9 * bound);  // the bound is active

@@ -6,6 +6,7 @@
 // arrival time of a goal posture inside it, the bound against the time-optimal NLP (shipped problems
 // and random chains) and against the distance bound. No timing asserts (timings are printed only).
 #include "planner/lower_bound.hpp"
+#include "planner/time_bound.hpp"
 
 #include "chains.hpp"
 #include "planner/collocation.hpp"
@@ -814,10 +815,9 @@ TEST(ContactBound, BelowTheNlpOptimumOnTheShippedProblems) {
                 name, T.time, old.time, T.upper, T.contact_boxes, secs, Tnlp, 100.0 * (1.0 - T.time / Tnlp), T.message.c_str());
     EXPECT_LE(T.time, Tnlp * (1.0 + 1e-6));
     if (L.model.N <= 2) {  // the NLP's own bound over every IK branch (J_v^-1 terminal rates)
-      const PathProfile prof({L.q0, goals.front()}, VecX::Constant(L.model.N, js.max_rate), VecX::Constant(L.model.N, js.max_accel));
-      const CollocationProblem nlp(L.problem, opt, prof.sample(opt.nodes, 1e-2));
-      std::printf("  per-branch bound %.4f s\n", nlp.timeLowerBound());
-      EXPECT_GE(T.time, (1.0 - 0.005) * nlp.timeLowerBound());
+      const double per_branch = certifyTimeLowerBound(L.problem, L.q0).value;
+      std::printf("  per-branch bound %.4f s\n", per_branch);
+      EXPECT_GE(T.time, (1.0 - 0.005) * per_branch);
     }
     if (std::string(name) == "homogeneous_12_link") {
       EXPECT_TRUE(T.certified) << T.message;
