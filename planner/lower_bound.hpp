@@ -94,16 +94,12 @@
 // distance witness improved by a random local descent of its arrival time over G (projection onto
 // G; the arrival time of a posture: bisection on t of the exact point test, the 2-D distance from
 // v_T + C to the zonotope J_v(q) prod [w_lo(d_j), w_hi(d_j)]). Stage 3: a best-first branch and bound
-// over boxes in LINK-ANGLE space phi_i = sum_{j>=i} c_j q_j (c_j q_j = phi_j - phi_{j+1}): endA and
-// J_v are sums of per-link terms, so a link-angle uncertainty enters once (q boxes accumulate it
-// along the chain; measured: at the homogeneous_12_link witness a q box of radius 0.04 rad bounds
-// 9.4 % below its arrival time, a phi box 0.9 %). Per box:
-//   position: bounds consistency of the chain (q_j in the joint box within reach of the threshold;
-//     UNcapped by the posture periods: a period copy has other displacements, hence other rates),
-//     the axis slabs on phi_1, the natural interval extension of endA, the centred linear form with
-//     per-link Taylor remainders (zonotope directions, contraction) and the exact per-link support
-//     function along Frank-Wolfe directions (t-independent; moving target: the segment of the
-//     arrival times [max(t_min, T_dist), thr]);
+// (planner/box_search.hpp) over the same link-angle boxes as the distance trials (measured: at the
+// homogeneous_12_link witness a q box of radius 0.04 rad bounds 9.4 % below its arrival time, a phi
+// box 0.9 %). Per box (planner/link_box.hpp, planner/contact_box.hpp):
+//   position: tests 1-4 of the distance method, with q_j in the joint box within reach of the
+//     threshold (UNcapped by the posture periods: a period copy has other displacements, hence other
+//     rates) and, for a moving target, the target segment of the arrival times [max(t_min, T_dist), thr];
 //   a PROVEN box bound lb: the largest t (bisection from the parent's bound to 0.25 relative_gap thr)
 //     at which the velocity test excludes the box (no arrival by t), at least the parent's bound and
 //     the time for the smallest displacement of the box. Velocity test at t, for a direction w:
