@@ -1,5 +1,6 @@
 #include "problems/problem.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -411,22 +412,43 @@ std::optional<double> parseDouble(const std::string& text, bool& out_of_range) {
   return negative ? -v : v;
 }
 
+/// An EventHandler that only lets the parser run (counting documents).
+struct IgnoreEvents : YAML::EventHandler {
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 class Loader {
  public:
   explicit Loader(std::string source) : src_(std::move(source)) {}
 
   DockingProblem load(const std::string& text) {
-    std::vector<YAML::Node> docs;
+    YAML::Node root;
+    std::size_t documents = 0;
     try {
-      docs = YAML::LoadAll(text);
+      // Not YAML::LoadAll: yaml-cpp 0.7 loops forever there on some invalid input, e.g. ",z" (a
+      // null document returned again and again; fixed upstream after 0.7, jbeder/yaml-cpp#1319;
+      // tests/fuzz/regressions/timeout-yaml-loadall-comma.yaml). Load reads the first document;
+      // the parser then looks for a second one, at most once.
+      root = YAML::Load(text);
+      std::istringstream in(text);
+      YAML::Parser parser(in);
+      IgnoreEvents ignore;
+      while (documents < 2 && parser.HandleNextDocument(ignore)) ++documents;
     } catch (const YAML::ParserException& e) {
       fail(src_, "yaml", where(e.mark) + ": " + e.msg);
     } catch (const YAML::Exception& e) {
       fail(src_, "yaml", e.what());
     }
-    if (docs.empty() || docs[0].IsNull()) fail(src_, "yaml", "the document is empty, expected a mapping");
-    if (docs.size() > 1) fail(src_, "yaml", "expected one YAML document, got " + std::to_string(docs.size()));
-    const YAML::Node& root = docs[0];
+    if (documents == 0 || root.IsNull()) fail(src_, "yaml", "the document is empty, expected a mapping");
+    if (documents > 1) fail(src_, "yaml", "expected one YAML document, got more");
     if (!root.IsMap()) fail(src_, "yaml", "the top level must be a mapping, got " + kindName(root));
 
     DockingProblem p;

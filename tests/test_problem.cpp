@@ -609,6 +609,12 @@ TEST(ProblemRules, DocumentShape) {
   expectError("# only a comment\n", "yaml");
   expectError("- a\n- b\n", "yaml");
   expectError(kValid + "---\nname: second\n", "yaml");
+  expectError(kValid + "---\n", "yaml");
+}
+
+TEST(ProblemRules, InputsThatHangYamlCppLoadAll) {
+  // yaml-cpp 0.7's LoadAll never returns on these (tests/fuzz/regressions/): the loader must not use it.
+  for (const char* text : {",z", ",", ",\n", "\n,\n    "}) expectError(text, "yaml");
 }
 
 TEST(ProblemRules, UnreadableFile) {
