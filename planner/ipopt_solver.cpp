@@ -153,12 +153,14 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   ok &= o.SetIntegerValue("limited_memory_max_history", options_.lbfgs_history);
   ok &= o.SetStringValue("mu_strategy", options_.mu_strategy);
   ok &= o.SetStringValue("linear_solver", "mumps");
+  ok &= o.SetIntegerValue("mumps_mem_percent", options_.mumps_mem_percent);
   if (options_.derivative_test) {
     ok &= o.SetStringValue("derivative_test", "first-order");
     ok &= o.SetNumericValue("derivative_test_tol", options_.derivative_test_tol);
   }
   if (!ok) throw std::runtime_error("IpoptSolver: Ipopt rejected an option");
-  const Ipopt::ApplicationReturnStatus st = impl_->app->Initialize();
+  // An empty options-file name: no stray "ipopt.opt" in the working directory changes a plan.
+  const Ipopt::ApplicationReturnStatus st = impl_->app->Initialize("");
   if (st != Ipopt::Solve_Succeeded) {
     throw std::runtime_error(std::string("IpoptSolver: Initialize failed: ") + statusName(st));
   }

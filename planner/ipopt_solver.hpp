@@ -48,6 +48,11 @@ struct IpoptOptions {
   /// are within +-15 % of each other for 6, 12 and 20.
   int lbfgs_history = 12;
   std::string mu_strategy = "adaptive";  ///< Ipopt "mu_strategy"
+  /// Ipopt "mumps_mem_percent": MUMPS's workspace beyond its own estimate [%] (Ipopt's default
+  /// 1000 allocates 10x the estimate at every factorization; when a factorization runs out, Ipopt
+  /// raises it and refactors). Measured, chain_41_link (N = 20), 15 iterations: 3.8 s CPU with
+  /// 1000 (1.0 s of it system time: page faults), 2.5 s with 100.
+  int mumps_mem_percent = 100;
   bool derivative_test = false;     ///< Ipopt "derivative_test" = first-order (debugging)
   double derivative_test_tol = 1e-4;
   /// A solve reported as converged is accepted only if the unscaled violation at the returned
