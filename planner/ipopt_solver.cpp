@@ -160,7 +160,7 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   }
   if (!ok) throw std::runtime_error("IpoptSolver: Ipopt rejected an option");
   // An empty options-file name: no stray "ipopt.opt" in the working directory changes a plan.
-  const Ipopt::ApplicationReturnStatus st = impl_->app->Initialize("");
+  const Ipopt::ApplicationReturnStatus st = impl_->app->Initialize(options_.options_file);
   if (st != Ipopt::Solve_Succeeded) {
     throw std::runtime_error(std::string("IpoptSolver: Initialize failed: ") + statusName(st));
   }

@@ -53,6 +53,9 @@ struct IpoptOptions {
   /// raises it and refactors). Measured, chain_41_link (N = 20), 15 iterations: 3.8 s CPU with
   /// 1000 (1.0 s of it system time: page faults), 2.5 s with 100.
   int mumps_mem_percent = 100;
+  /// An Ipopt options file read after the options above (they can be overridden there, e.g. for
+  /// print_timing_statistics); "" (the default): none, not even an "ipopt.opt" in the working directory.
+  std::string options_file;
   bool derivative_test = false;     ///< Ipopt "derivative_test" = first-order (debugging)
   double derivative_test_tol = 1e-4;
   /// A solve reported as converged is accepted only if the unscaled violation at the returned
