@@ -87,8 +87,59 @@ void BM_PlanFoldSoftNarrowTime(benchmark::State& s) {
   runPlan(s, "fold_four_link.yaml", PlanningSpec::Objective::Time, 0.0, Window{0.5e-3, 1e-3});
 }
 
+/// A homogeneous, exactly symmetric 2N-link chain scaled from homogeneous_12_link: total length 3 m,
+/// uniform rods of 1 kg, the same total curvature of the start arch (-220 deg over the 2N - 1
+/// joints) and the same target; obstacle-free.
+DockingProblem homogeneousChain(int N) {
+  DockingProblem p = loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/homogeneous_12_link.yaml");
+  const int n = 2 * N;
+  const double l = 3.0 / n;
+  p.name = "homogeneous_" + std::to_string(n) + "_link";
+  p.chain.links.assign(static_cast<std::size_t>(n), Link{});
+  for (Link& L : p.chain.links) {
+    L.length = l;
+    L.mass = 1.0;
+    L.inertia = l * l / 12.0;
+    L.com_from_a = 0.5;
+    L.radius = 0.02 * l / 0.25;
+  }
+  p.initial.joints = VecX::Constant(n - 1, -220.0 / (n - 1) * 3.14159265358979323846 / 180.0);
+  validate(p);
+  return p;
+}
+
+/// Scaling table (issue 9): N = state.range(0) controlled joints, time objective, wall time per
+/// stage (s), Ipopt iterations, time per iteration, NLP size and Jacobian nonzeros.
+void BM_PlanScaling(benchmark::State& state) {
+  const DockingProblem problem = homogeneousChain(static_cast<int>(state.range(0)));
+  IpoptSolver solver(IpoptOptions{});
+  PlanOptions options;
+  options.solver = &solver;
+  options.compare_resolved_rate = false;
+  PlanResult r;
+  for (auto _ : state) {
+    r = plan(problem, options);
+    benchmark::DoNotOptimize(r.total_time);
+  }
+  state.counters["planned"] = r.status == PlanStatus::Planned ? 1.0 : 0.0;
+  if (r.sampling) state.counters["sampling_s"] = r.sampling->time;
+  if (r.bound) state.counters["bound_s"] = r.bound->time;
+  if (r.optimization) {
+    const OptimizationResult& o = *r.optimization;
+    state.counters["optimization_s"] = o.time;
+    state.counters["ipopt_iter"] = o.iterations;
+    state.counters["s_per_iter"] = o.iterations > 0 ? o.time / o.iterations : 0.0;
+    state.counters["variables"] = o.variables;
+    state.counters["rows"] = o.constraints;
+    state.counters["jac_nnz"] = o.jacobian_nonzeros;
+    state.counters["T_s"] = o.duration;
+  }
+  if (r.lower_bound && r.optimization) state.counters["gap_pct"] = 100.0 * (r.optimization->duration / *r.lower_bound - 1.0);
+}
+
 }  // namespace
 
+BENCHMARK(BM_PlanScaling)->Arg(2)->Arg(6)->Arg(10)->Arg(20)->Arg(35)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PlanTable1Time)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_PlanTable1Impact)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PlanFiveLinkTime)->Unit(benchmark::kMillisecond)->Iterations(3);

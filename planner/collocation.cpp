@@ -663,6 +663,9 @@ double CollocationProblem::peakTorque(const Trajectory& traj, int samples_per_in
 
 void CollocationProblem::fillResult(const double* x, OptimizationResult& result) {
   result.duration = x[0];
+  result.variables = n_var_;
+  result.constraints = n_con_;
+  result.jacobian_nonzeros = numJacobianNonzeros();
   result.objective = physicalObjective(x);
   result.contact = contact(x);
   result.max_constraint_violation = maxViolation(x);

@@ -162,6 +162,9 @@ struct OptimizationResult {
   std::string message;
   std::string ipopt_status;  ///< the solver's own return status name
   int iterations = 0;
+  int variables = 0;            ///< NLP size: decision variables, constraint rows, Jacobian nonzeros
+  int constraints = 0;
+  int jacobian_nonzeros = 0;
   double time = 0.0;         ///< wall-clock solve time [s]
   double max_constraint_violation = 0.0;  ///< unscaled, bounds and rows, at the returned point
   double duration = 0.0;     ///< T [s] of the solution point (also reported when not converged)
