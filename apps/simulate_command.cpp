@@ -288,10 +288,11 @@ int runSimulate(const SimulateOptions& opt, bool json) {
   if (!open_loop && !opt.joint_rates.empty()) throw CliError(kExitUsage, "--joint-rates is only for --controller open-loop");
 
   const DockingProblem problem = loadProblem(opt.problem);
-  // The same cap as control.time_limit (problem.hpp, plausible::kMaxSamples): no run of hours.
-  if (duration && *duration > plausible::kMaxSamples * problem.control.sampling_time) {
+  // The same cap as control.time_limit (problem.hpp, plausible::maxSamples): no run of hours.
+  const double max_samples = plausible::maxSamples(problem.chain.numLinks());
+  if (duration && *duration > max_samples * problem.control.sampling_time) {
     throw CliError(kExitUsage, fmt::format("--duration: must be <= {:g} samples of control.sampling_time = {:g} s, got '{}'",
-                                           plausible::kMaxSamples, plausible::kMaxSamples * problem.control.sampling_time,
+                                           max_samples, max_samples * problem.control.sampling_time,
                                            opt.duration));
   }
   const int n = problem.chain.numLinks();

@@ -253,16 +253,18 @@ void validateTarget(const Rules& r, const TargetSpec& t, double total_length) {
 }
 
 /// A time limit [s] that the closed loop (or a validation flight) covers sample by sample.
-void sampledTime(const Rules& r, double t, double sampling_time, const std::string& field) {
-  const double max = plausible::kMaxSamples * sampling_time;
+void sampledTime(const Rules& r, double t, double sampling_time, int n_links, const std::string& field) {
+  const double samples = plausible::maxSamples(n_links);
+  const double max = samples * sampling_time;
   if (t > max) {
     fail(r.src, field,
-         "must be <= " + num(plausible::kMaxSamples) + " samples of control.sampling_time = " + num(max) + " s, got " +
-             num(t));
+         "must be <= " + num(samples) + " samples of control.sampling_time = " + num(max) + " s (at most " +
+             num(plausible::kMaxSamples) + " samples and " + num(plausible::kMaxLinkSamples) +
+             " samples x links), got " + num(t));
   }
 }
 
-void validateControl(const Rules& r, const ControlSpec& c, double total_length) {
+void validateControl(const Rules& r, const ControlSpec& c, double total_length, int n_links) {
   r.positive(c.sampling_time, "control.sampling_time");
   r.within(c.sampling_time, plausible::kSamplingTime, "control.sampling_time", " s");
   r.positive(c.speed, "control.speed");
@@ -275,7 +277,7 @@ void validateControl(const Rules& r, const ControlSpec& c, double total_length) 
              " m (L the structure's total length), got " + num(c.capture_tolerance));
   }
   r.positive(c.time_limit, "control.time_limit");
-  sampledTime(r, c.time_limit, c.sampling_time, "control.time_limit");
+  sampledTime(r, c.time_limit, c.sampling_time, n_links, "control.time_limit");
   r.nonNegative(c.noise.std, "control.noise.std");
   if (c.noise.std > total_length) {
     fail(r.src, "control.noise.std",
@@ -363,13 +365,13 @@ void validateObstacles(const Rules& r, const std::vector<Obstacle>& obstacles, d
   }
 }
 
-void validatePlanning(const Rules& r, const PlanningSpec& p, double total_length, double sampling_time) {
+void validatePlanning(const Rules& r, const PlanningSpec& p, double total_length, double sampling_time, int n_links) {
   if (p.objective != PlanningSpec::Objective::Time && p.objective != PlanningSpec::Objective::Impact) {
     fail(r.src, "planning.objective", "must be one of time, impact");
   }
   r.positive(p.time_limit, "planning.time_limit");
   r.within(p.time_limit, plausible::kPlanningTimeLimit, "planning.time_limit", " s");
-  sampledTime(r, p.time_limit, sampling_time, "planning.time_limit");  // the validation flight
+  sampledTime(r, p.time_limit, sampling_time, n_links, "planning.time_limit");  // the validation flight
   r.nonNegative(p.clearance, "planning.clearance");
   if (p.clearance > total_length) {
     fail(r.src, "planning.clearance",
@@ -747,9 +749,10 @@ void validate(const DockingProblem& problem) {
   validateJoints(r, problem.joints, problem.chain);
   validateInitial(r, problem.initial, problem.joints, problem.chain.numLinks());
   validateTarget(r, problem.target, L);
-  validateControl(r, problem.control, L);
+  const int n = problem.chain.numLinks();
+  validateControl(r, problem.control, L, n);
   validateObstacles(r, problem.obstacles, L);
-  validatePlanning(r, problem.planning, L, problem.control.sampling_time);
+  validatePlanning(r, problem.planning, L, problem.control.sampling_time, n);
 }
 
 double servoInertiaScale(const ChainModel& chain) {

@@ -16,6 +16,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace symdock {
@@ -46,9 +47,11 @@ struct Range {
 /// the README's "Plausible ranges" table cites these names. SI units; L = the structure's total
 /// length (sum of the link lengths), J = its inertia scale (servoInertiaScale()).
 namespace plausible {
-/// structure.links: number of links n. 41 is the largest shipped; every stage costs O(n) to O(n^3).
+/// structure.links: number of links n. 41 is the largest shipped; every stage costs O(n) to O(n^3),
+/// and the torque drive's integration slows down sharply beyond ~100 links (measured, Release:
+/// 10 samples take 0.13 s at n = 101, 35 s at n = 151, 74 s at n = 201).
 inline constexpr int kMinLinks = 2;
-inline constexpr int kMaxLinks = 1001;
+inline constexpr int kMaxLinks = 101;
 /// structure.links[i].length [m]: from a 1 mm link to a 1 km truss (shipped: 0.1 - 0.3 m).
 inline constexpr Range kLinkLength{1e-3, 1e3};
 /// structure.links[i].mass [kg] (shipped: 0.49 - 1.24 kg).
@@ -71,7 +74,8 @@ inline constexpr Range kJointTorque{1e-6, 1e9};
 /// N m s/rad), tau = sqrt(J / kp) (position mode; kp in N m/rad) and tau = 2 J / kd (position mode
 /// kd): the dynamics' default gains use tau = 0.01 s (dynamics/simulation.hpp). Faster servos make
 /// the torque drive too stiff to integrate, slower ones do not move the joints.
-inline constexpr Range kServoTimeConstant{1e-6, 1e3};
+/// (measured on Table 1: position servos at 1e-5 s take ~100x longer, at 1e-6 s CVODES fails).
+inline constexpr Range kServoTimeConstant{1e-4, 1e3};
 /// initial.base_attitude_deg, target.docking_axis_deg [deg]: one turn either way.
 inline constexpr Range kAttitudeDeg{-360.0, 360.0};
 /// target.position, obstacle centres and vertices: |X|, |Y| <= this times L.
@@ -86,8 +90,14 @@ inline constexpr Range kTargetMass{1e-3, 1e12};
 /// control.sampling_time dT [s]: 1 kHz to 0.1 Hz vision (shipped: 0.4).
 inline constexpr Range kSamplingTime{1e-3, 10.0};
 /// control.time_limit and planning.time_limit, as a number of samples of control.sampling_time:
-/// the closed loop and the plan's validation flight take one control step per sample.
+/// the closed loop and the plan's validation flight take one control step per sample, whose cost
+/// grows with n. At most kMaxSamples samples and kMaxLinkSamples samples x links (maxSamples()).
 inline constexpr double kMaxSamples = 1e6;
+inline constexpr double kMaxLinkSamples = 1e7;
+/// The most samples a time limit may span for a chain of n links: min(kMaxSamples, kMaxLinkSamples / n).
+inline constexpr double maxSamples(int n_links) {
+  return n_links > 0 && kMaxLinkSamples / n_links < kMaxSamples ? kMaxLinkSamples / n_links : kMaxSamples;
+}
 /// control.capture_tolerance [m]: at least 1 um, at most L.
 inline constexpr double kMinCaptureTolerance = 1e-6;
 /// planning.time_limit [s]: the longest manoeuvre the optimiser may plan (shipped: 60); above the
@@ -183,6 +193,12 @@ struct DockingProblem {
 inline const char* toString(ServoSpec::Mode m) { return m == ServoSpec::Mode::Rate ? "rate" : "position"; }
 inline const char* toString(PlanningSpec::Objective o) {
   return o == PlanningSpec::Objective::Time ? "time" : "impact";
+}
+/// Inverse of toString(PlanningSpec::Objective); std::nullopt for any other spelling.
+inline std::optional<PlanningSpec::Objective> parseObjective(std::string_view name) {
+  if (name == "time") return PlanningSpec::Objective::Time;
+  if (name == "impact") return PlanningSpec::Objective::Impact;
+  return std::nullopt;
 }
 
 /// Reads and validates a problem file. Throws ProblemError (unreadable file: field "<file>").

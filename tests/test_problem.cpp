@@ -935,6 +935,20 @@ TEST(ProblemRanges, SamplingAndTimeLimits) {
   expectError(edit("sampling_time: 0.4", "sampling_time: 1e-300"), "control.sampling_time");
   const ProblemError e = expectError(edit("  time_limit: 120", "  time_limit: 1e7"), "control.time_limit");
   EXPECT_NE(e.reason().find("samples"), std::string::npos) << e.reason();
+  // Longer chains: at most kMaxLinkSamples samples x links.
+  EXPECT_DOUBLE_EQ(plausible::maxSamples(4), plausible::kMaxSamples);
+  EXPECT_DOUBLE_EQ(plausible::maxSamples(41), plausible::kMaxLinkSamples / 41.0);
+  const DockingProblem chain41 = loadProblem(kDir + "/chain_41_link.yaml");
+  expectRange(
+      chain41, Range{1.0, plausible::maxSamples(41) * chain41.control.sampling_time}, "control.time_limit",
+      [](DockingProblem& p, double v) { p.control.time_limit = v; }, Limits::MaxOnly);
+  expectRange(
+      chain41, Range{1.0, plausible::maxSamples(41) * 0.001}, "planning.time_limit",
+      [](DockingProblem& p, double v) {
+        p.planning.time_limit = v;
+        p.control.sampling_time = 0.001;  // 1e7 / 41 samples of 1 ms: 243.9 s < 3600 s
+      },
+      Limits::MaxOnly);
 }
 
 TEST(ProblemRanges, PlanningTimeLimit) {
