@@ -23,6 +23,20 @@ void differences(const In& x, Out&& out) {
 
 }  // namespace
 
+const char* toString(Drive drive) {
+  switch (drive) {
+    case Drive::Kinematic: return "kinematic";
+    case Drive::Torque: return "torque";
+  }
+  return "unknown";
+}
+
+std::optional<Drive> parseDrive(std::string_view name) {
+  if (name == "kinematic") return Drive::Kinematic;
+  if (name == "torque") return Drive::Torque;
+  return std::nullopt;
+}
+
 const char* toString(SimStatus s) {
   switch (s) {
     case SimStatus::Reached: return "reached";

@@ -24,11 +24,16 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace symdock {
 
 enum class Drive { Kinematic, Torque };
+/// "kinematic", "torque".
+const char* toString(Drive drive);
+/// Inverse of toString(); std::nullopt for any other spelling.
+std::optional<Drive> parseDrive(std::string_view name);
 enum class ServoMode {
   Rate,      ///< tau = kp (thetadot_ref - thetadot)                                   kp [N m s/rad]
   Position,  ///< tau = kp (theta_ref - theta) + kd (thetadot_ref - thetadot)     kp [N m/rad], kd [N m s/rad]

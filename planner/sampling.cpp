@@ -260,11 +260,6 @@ class QuietOmpl {
   ompl::msg::OutputHandler* previous_;
 };
 
-const std::vector<std::string>& plannerNames() {
-  static const std::vector<std::string> names = {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"};
-  return names;
-}
-
 bool isOptimalPlanner(const std::string& name) {
   return name == "RRTstar" || name == "BITstar" || name == "PRM" || name == "PRMstar";
 }
@@ -333,6 +328,11 @@ std::string formatPoint(const Vec2& p) {
 }
 
 }  // namespace
+
+const std::vector<std::string>& plannerNames() {
+  static const std::vector<std::string> names = {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"};
+  return names;
+}
 
 // ---- StructureChecker ----------------------------------------------------------------------------
 

@@ -145,7 +145,7 @@ class StructureChecker {
 };
 
 struct SamplingOptions {
-  /// "RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"; anything else throws.
+  /// One of plannerNames(): "RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"; anything else throws.
   std::string planner = "RRTConnect";
   std::uint64_t seed = 1;            ///< seeds every random source of the call (file comment)
   double time_limit = 5.0;           ///< planner wall-clock budget [s] > 0
@@ -183,6 +183,8 @@ struct SamplingResult {
 };
 
 const char* toString(SamplingResult::Status status);
+/// The names SamplingOptions::planner accepts, the default first.
+const std::vector<std::string>& plannerNames();
 
 /// The valid goal configurations of the problem's target (file comment), at most max_states, sorted
 /// by their distance to q_start: valid postures with sigma_min(J_v) >= goal_singular_margin * l.
