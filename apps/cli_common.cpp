@@ -1,6 +1,9 @@
 #include "cli_common.hpp"
 
+#include "dynamics/simulation.hpp"
+
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -50,21 +53,6 @@ void writeFileAtomic(const fs::path& path, const std::string& content) {
   }
 }
 
-fs::path checkOutputDir(const std::string& text, const std::string& probe_file) {
-  fs::path out(text);
-  if (!out.has_filename()) out = out.parent_path();  // "dir/" -> "dir"
-  std::error_code ec;
-  if (fs::exists(out, ec)) {
-    if (!fs::is_directory(out, ec)) {
-      throw CliError(kExitOutput, fmt::format("--out {}: exists and is not a directory", out.string()));
-    }
-    checkWritable(out / probe_file);
-  } else {
-    checkWritable(out);  // its parent must exist and be writable
-  }
-  return out;
-}
-
 std::optional<double> finiteNumber(const std::string& text) {
   std::size_t used = 0;
   double v = 0.0;
@@ -77,19 +65,64 @@ std::optional<double> finiteNumber(const std::string& text) {
   return v;
 }
 
-double parseNumber(const std::string& text, const std::string& option) {
-  const auto v = finiteNumber(text);
-  if (!v) throw CliError(kExitUsage, fmt::format("{}: expected a finite number, got '{}'", option, text));
-  return *v;
+std::optional<Vec2> finitePoint(const std::string& text) {
+  const auto comma = text.find(',');
+  if (comma == std::string::npos) return std::nullopt;
+  const auto x = finiteNumber(text.substr(0, comma));
+  const auto y = finiteNumber(text.substr(comma + 1));
+  if (!x || !y) return std::nullopt;
+  return Vec2(*x, *y);
 }
 
-std::pair<double, double> parsePair(const std::string& text, const std::string& option) {
-  const auto comma = text.find(',');
-  const auto x = comma == std::string::npos ? std::nullopt : finiteNumber(text.substr(0, comma));
-  const auto y = comma == std::string::npos ? std::nullopt : finiteNumber(text.substr(comma + 1));
-  if (!x || !y) throw CliError(kExitUsage, fmt::format("{}: expected X,Y with finite numbers, got '{}'", option, text));
-  return {*x, *y};
+CLI::Validator decimalUnsigned() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 20 &&
+                            std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
+        bool fits = digits;
+        if (digits) {
+          try {
+            (void)std::stoull(text);
+          } catch (const std::exception&) {
+            fits = false;
+          }
+        }
+        if (!fits) return fmt::format("expected a non-negative decimal integer, got '{}'", text);
+        text.erase(0, std::min(text.find_first_not_of('0'), text.size() - 1));  // "010" -> "10", "00" -> "0"
+        return std::string();
+      },
+      "");
 }
+
+CLI::Validator positiveFinite() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const auto v = finiteNumber(text);
+        return v && *v > 0.0 ? std::string() : fmt::format("expected a finite number > 0, got '{}'", text);
+      },
+      "POSITIVE");
+}
+
+CLI::Validator pointXY() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return finitePoint(text) ? std::string() : fmt::format("expected X,Y with finite numbers, got '{}'", text);
+      },
+      "X,Y");
+}
+
+CLI::Validator oneOf(const std::vector<std::string>& names) {
+  const std::string list = fmt::format("{}", fmt::join(names, ", "));
+  return CLI::Validator(
+      [names, list](std::string& text) -> std::string {
+        return std::find(names.begin(), names.end(), text) != names.end()
+                   ? std::string()
+                   : fmt::format("expected one of {}, got '{}'", list, text);
+      },
+      "{" + fmt::format("{}", fmt::join(names, "|")) + "}");
+}
+
+std::vector<std::string> driveNames() { return {toString(Drive::Kinematic), toString(Drive::Torque)}; }
 
 std::string oneLine(std::string s) {
   std::replace(s.begin(), s.end(), '\n', ' ');

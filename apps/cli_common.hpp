@@ -1,14 +1,18 @@
-// symdock CLI — shared plumbing: exit codes, atomic output files, error reporting.
+// symdock CLI — shared plumbing: exit codes, atomic output files, error reporting, option
+// validators, JSON number helpers.
 #pragma once
 
 #include "kinematics/types.hpp"
 
+#include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace symdock::cli {
 
@@ -30,6 +34,8 @@ enum ExitCode : int {
 
 using Json = nlohmann::ordered_json;
 
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+
 /// An error the CLI reports as one line and maps to an exit code.
 class CliError : public std::runtime_error {
  public:
@@ -48,17 +54,24 @@ void writeFileAtomic(const std::filesystem::path& path, const std::string& conte
 /// work does not run only to fail at the end. Throws CliError(kExitOutput).
 void checkWritable(const std::filesystem::path& path);
 
-/// Checks before long work that the output directory DIR can be created (its parent exists and is
-/// writable) or, when it exists, that `probe_file` can be written inside it. Returns DIR ("dir/" ->
-/// "dir"). Throws CliError(kExitOutput).
-std::filesystem::path checkOutputDir(const std::string& text, const std::string& probe_file);
-
 /// The whole of `text` as a finite double, or nothing.
 std::optional<double> finiteNumber(const std::string& text);
-/// finiteNumber() or CliError(kExitUsage) naming the option.
-double parseNumber(const std::string& text, const std::string& option);
-/// Parses "X,Y" into two finite numbers. Throws CliError(kExitUsage) naming the option.
-std::pair<double, double> parsePair(const std::string& text, const std::string& option);
+/// "X,Y" as a point; nothing unless both are finite numbers.
+std::optional<Vec2> finitePoint(const std::string& text);
+
+// CLI11 checks (Option::check): a bad value is a CLI::ValidationError, reported by main() as one
+// line with exit code kExitUsage. The checks see the text before CLI11 converts it.
+/// A decimal integer without sign or spaces that fits in 64 bits (CLI11 alone takes "-1", "0x10"
+/// and reads "010" as octal). Use it with Option::transform: it drops leading zeros.
+CLI::Validator decimalUnsigned();
+/// A finite number > 0.
+CLI::Validator positiveFinite();
+/// "X,Y" with two finite numbers (finitePoint()).
+CLI::Validator pointXY();
+/// One of `names` (the library's spellings), listed in --help and in the error.
+CLI::Validator oneOf(const std::vector<std::string>& names);
+/// The spellings of --drive: toString(Drive) of every drive (parseDrive() reads them).
+std::vector<std::string> driveNames();
 
 /// `s` with its line breaks replaced by spaces: error reports stay one line.
 std::string oneLine(std::string s);

@@ -13,10 +13,10 @@ using namespace symdock::cli;
 
 namespace {
 
-int report(const Command& cmd, int code, const std::string& text) {
+int report(bool json, int code, const std::string& text) {
   const std::string message = oneLine(text);  // the error contract: one line, whatever the source
   std::cerr << "symdock: error: " << message << '\n';
-  if (cmd.json) {
+  if (json) {
     Json j;
     j["status"] = "error";
     j["exit_code"] = code;
@@ -40,19 +40,23 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int r = app.exit(e);
-    return r == 0 ? kExitSuccess : kExitUsage;
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version: printed by CLI11
+    // A bad command line (including the options' checks): the same one-line report as every other
+    // error, with the JSON object too when --json was among the arguments CLI11 had read.
+    bool json = false;
+    for (const Command& cmd : commands) json = json || cmd.app->count("--json") > 0;
+    return report(json, kExitUsage, e.what());
   }
   for (const Command& cmd : commands) {
     if (!cmd.app->parsed()) continue;
     try {
       return cmd.run();
     } catch (const CliError& e) {
-      return report(cmd, e.code(), e.what());
+      return report(cmd.json, e.code(), e.what());
     } catch (const ProblemError& e) {
-      return report(cmd, kExitProblem, e.what());
+      return report(cmd.json, kExitProblem, e.what());
     } catch (const std::exception& e) {
-      return report(cmd, kExitInternal, fmt::format("internal error: {}", e.what()));
+      return report(cmd.json, kExitInternal, fmt::format("internal error: {}", e.what()));
     }
   }
   return kExitUsage;

@@ -7,26 +7,27 @@
 // Output directory: checked before any work; the files are rendered first and then written
 // atomically, only when the status is "planned" (a failed plan leaves nothing behind; its JSON is
 // on stdout with --json). If a write fails, the files already written (and DIR, if this run
-// created it) are removed.
+// created it) are removed (OutputSet).
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "output_set.hpp"
 #include "svg.hpp"
 
 #include "dynamics/problem_setup.hpp"
+#include "dynamics/simulation.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
 #include "planner/plan.hpp"
+#include "planner/sampling.hpp"
 #include "problems/problem.hpp"
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <iostream>
-#include <limits>
 #include <memory>
-#include <numbers>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,47 +38,23 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kCsvStep = 0.02;  // [s] trajectory.csv resolution (plus t = T)
+constexpr int kMaxNodes = 1000;    // --nodes upper bound
 
 struct PlanCliOptions {
   std::string problem;
   std::string objective;  // empty: the problem's planning.objective
-  std::string planner = "RRTConnect";
-  std::string seed = "1";
-  std::string nodes = "31";
+  std::string planner = plannerNames().front();
+  std::uint64_t seed = 1;
+  int nodes = 31;
   std::string target;
-  std::string drive = "kinematic";
+  std::string drive = toString(Drive::Kinematic);
   std::string out;
 };
 
-const std::vector<std::string>& plannerNames() {
-  static const std::vector<std::string> names{"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"};
-  return names;
-}
-
-/// A non-negative decimal integer (no sign, no spaces), at most `max`.
-unsigned long long parseUnsigned(const std::string& text, const std::string& option, unsigned long long max) {
-  const bool digits = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) { return c >= '0' && c <= '9'; });
-  unsigned long long v = 0;
-  bool ok = digits && text.size() <= 20;
-  if (ok) {
-    try {
-      v = std::stoull(text);
-    } catch (const std::exception&) {
-      ok = false;
-    }
-  }
-  if (!ok || v > max) {
-    throw CliError(kExitUsage, fmt::format("{}: expected an integer in [0, {}], got '{}'", option, max, text));
-  }
-  return v;
-}
-
-
 Json num(double v) { return std::isfinite(v) ? Json(roundSig(v)) : Json(nullptr); }
 
-Json planJson(const DockingProblem& problem, const PlanResult& r, const std::string& drive) {
+Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
   Json j;
   j["problem"] = problem.name;
   j["status"] = toString(r.status);
@@ -161,7 +138,7 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, const std::str
   } else {
     j["resolved_rate"] = nullptr;
   }
-  j["drive"] = drive;
+  j["drive"] = toString(drive);
   j["total_time"] = num(r.total_time);
   return j;
 }
@@ -206,7 +183,8 @@ std::string planSvg(const DockingProblem& problem, const PlanResult& r) {
   plot.setXLabel("X [m] (reference frame at t = 0, origin at the CoM)");
   plot.setYLabel("Y [m]");
   const Points2 boundary = workspaceBoundary(model);
-  Eigen::Vector2d lo = boundary.rowwise().minCoeff(), hi = boundary.rowwise().maxCoeff();
+  BoundingBox box;
+  box.add(boundary);
   const std::vector<double> ts = sampleTimes(T);
   Points2 path(2, static_cast<Eigen::Index>(ts.size()));
   for (std::size_t i = 0; i < ts.size(); ++i) path.col(static_cast<Eigen::Index>(i)) = endA(model, traj.position(ts[i]));
@@ -216,22 +194,16 @@ std::string planSvg(const DockingProblem& problem, const PlanResult& r) {
   for (int k = 0; k <= kSnaps; ++k) {
     fullChainPoints(model, traj.position(T * k / kSnaps), pts);
     snaps.push_back(pts);
-    lo = lo.cwiseMin(pts.rowwise().minCoeff());
-    hi = hi.cwiseMax(pts.rowwise().maxCoeff());
+    box.add(pts);
   }
   for (const Obstacle& o : problem.obstacles) {
     if (o.kind == Obstacle::Kind::Circle) {
-      lo = lo.cwiseMin(o.circle.center - Vec2::Constant(o.circle.radius));
-      hi = hi.cwiseMax(o.circle.center + Vec2::Constant(o.circle.radius));
+      box.addCircle(o.circle.center, o.circle.radius);
     } else {
-      for (const Vec2& v : o.polygon.vertices) {
-        lo = lo.cwiseMin(v);
-        hi = hi.cwiseMax(v);
-      }
+      for (const Vec2& v : o.polygon.vertices) box.add(v);
     }
   }
-  const double span = std::max(hi.x() - lo.x(), hi.y() - lo.y());
-  plot.setRange(lo.x() - 0.05 * span, hi.x() + 0.05 * span, lo.y() - 0.05 * span, hi.y() + 0.3 * span);
+  box.applyWithLegendRoom(plot);
   plot.polygon(boundary, Style{"#2a8a3e", 1.2, "none", 1.0, "7,4", 0.9}, "symmetric workspace boundary");
   bool first = true;
   for (const Obstacle& o : problem.obstacles) {
@@ -240,9 +212,7 @@ std::string planSvg(const DockingProblem& problem, const PlanResult& r) {
     if (o.kind == Obstacle::Kind::Circle) {
       plot.circle(o.circle.center, o.circle.radius, st, legend);
     } else {
-      Points2 P(2, static_cast<Eigen::Index>(o.polygon.vertices.size()));
-      for (std::size_t i = 0; i < o.polygon.vertices.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = o.polygon.vertices[i];
-      plot.polygon(P, st, legend);
+      plot.polygon(toPoints(o.polygon.vertices), st, legend);
     }
     first = false;
   }
@@ -253,17 +223,12 @@ std::string planSvg(const DockingProblem& problem, const PlanResult& r) {
   const Vec2 a0 = endA(model, r.q_start);
   if (r.resolved_rate && r.resolved_rate->end_a.size() >= 2) {
     const ResolvedRateComparison& c = *r.resolved_rate;
-    Points2 V(2, static_cast<Eigen::Index>(c.end_a.size()));
-    for (std::size_t i = 0; i < c.end_a.size(); ++i) V.col(static_cast<Eigen::Index>(i)) = c.end_a[i];
-    plot.polyline(V, Style{"#8e44ad", 1.2, "none", 1.0, "5,3", 1.0},
+    plot.polyline(toPoints(c.end_a), Style{"#8e44ad", 1.2, "none", 1.0, "5,3", 1.0},
                   c.min_clearance < 0.0 ? fmt::format("resolved-rate (Eq. 43): collides at {:.1f} s", *c.first_unsafe_time)
                                         : fmt::format("resolved-rate (Eq. 43): {} {:.1f} s", toString(c.status), c.time));
   }
   if (r.validation && r.validation->end_a.size() >= 2) {
-    const auto& ea = r.validation->end_a;
-    Points2 V(2, static_cast<Eigen::Index>(ea.size()));
-    for (std::size_t i = 0; i < ea.size(); ++i) V.col(static_cast<Eigen::Index>(i)) = ea[i];
-    plot.polyline(V, Style{"#1f5fa8", 1.0, "none", 1.0, "2,2", 1.0}, "validated end A path (true dynamics)");
+    plot.polyline(toPoints(r.validation->end_a), Style{"#1f5fa8", 1.0, "none", 1.0, "2,2", 1.0}, "validated end A path (true dynamics)");
   }
   plot.polyline(path, Style{"#e67e22", 2.0, "none", 1.0, "", 1.0}, "planned end A path");
   plot.polyline(snaps.front(), Style{"#333333", 3.0, "none", 1.0, "", 1.0}, "initial posture");
@@ -342,81 +307,40 @@ int exitCode(PlanStatus s) {
   return kExitInternal;
 }
 
-void writeOutputs(const fs::path& out, const std::vector<std::pair<std::string, std::string>>& files) {
-  std::error_code ec;
-  const bool existed = fs::exists(out, ec);
-  if (!existed) {
-    fs::create_directory(out, ec);
-    if (ec) throw CliError(kExitOutput, fmt::format("cannot create {}: {}", out.string(), ec.message()));
-  }
-  std::vector<fs::path> written;
-  try {
-    for (const auto& [name, content] : files) {
-      writeFileAtomic(out / name, content);
-      written.push_back(out / name);
-    }
-  } catch (...) {
-    for (const fs::path& p : written) fs::remove(p, ec);
-    if (!existed) fs::remove(out, ec);
-    throw;
-  }
-}
-
 int runPlan(const PlanCliOptions& opt, bool json) {
-  // Command-line checks that need no problem first.
-  std::optional<PlanningSpec::Objective> objective;
-  if (!opt.objective.empty()) {
-    if (opt.objective == "time") {
-      objective = PlanningSpec::Objective::Time;
-    } else if (opt.objective == "impact") {
-      objective = PlanningSpec::Objective::Impact;
-    } else {
-      throw CliError(kExitUsage, fmt::format("--objective: expected time or impact, got '{}'", opt.objective));
-    }
-  }
-  const auto& names = plannerNames();
-  if (std::find(names.begin(), names.end(), opt.planner) == names.end()) {
-    throw CliError(kExitUsage, fmt::format("--planner: expected one of {}, got '{}'", fmt::format("{}", fmt::join(names, ", ")),
-                                           opt.planner));
-  }
-  const auto seed = parseUnsigned(opt.seed, "--seed", std::numeric_limits<std::uint64_t>::max());
-  const auto nodes = parseUnsigned(opt.nodes, "--nodes", 1000);
-  if (nodes < 3) throw CliError(kExitUsage, fmt::format("--nodes: expected an integer in [3, 1000], got '{}'", opt.nodes));
-  if (opt.drive != "kinematic" && opt.drive != "torque") {
-    throw CliError(kExitUsage, fmt::format("--drive: expected kinematic or torque, got '{}'", opt.drive));
-  }
-  const Drive drive = opt.drive == "torque" ? Drive::Torque : Drive::Kinematic;
-  std::optional<Vec2> target;
-  if (!opt.target.empty()) {
-    const auto [x, y] = parsePair(opt.target, "--target");
-    target = Vec2(x, y);
-  }
+  // The options are checked by CLI11 (addPlanCommand): these parse.
+  const std::optional<PlanningSpec::Objective> objective =
+      opt.objective.empty() ? std::nullopt : parseObjective(opt.objective);
+  const Drive drive = parseDrive(opt.drive).value();
+  const std::optional<Vec2> target = opt.target.empty() ? std::nullopt : finitePoint(opt.target);
 
   DockingProblem problem = loadProblem(opt.problem);
   if (target) problem.target.position = *target;
-  std::optional<fs::path> out;
-  if (!opt.out.empty()) out = checkOutputDir(opt.out, "plan.json");
+  std::optional<OutputSet> out;
+  if (!opt.out.empty()) out = OutputSet::directory(opt.out, "plan.json");
 
   PlanOptions po;
   po.objective = objective.value_or(problem.planning.objective);
   po.sampling.planner = opt.planner;
-  po.sampling.seed = seed;
-  po.collocation.nodes = static_cast<int>(nodes);
+  po.sampling.seed = opt.seed;
+  po.collocation.nodes = opt.nodes;
   po.validation.simulator = simulatorOptions(problem, drive);
   po.on_stage = [](int stage, const std::string& line) { progress(fmt::format("[{}/3] {}", stage, line)); };
   const PlanResult r = plan(problem, po);
 
-  const Json j = planJson(problem, r, opt.drive);
-  if (out && r.status == PlanStatus::Planned) {
+  const Json j = planJson(problem, r, drive);
+  const bool write = out && r.status == PlanStatus::Planned;
+  if (write) {
     // Render everything first, then write each file atomically.
-    writeOutputs(*out, {{"plan.json", j.dump(2) + "\n"},
-                        {"trajectory.csv", trajectoryCsv(problem, r.optimization->trajectory)},
-                        {"plan.svg", planSvg(problem, r)}});
+    out->add("plan.json", j.dump(2) + "\n");
+    out->add("trajectory.csv", trajectoryCsv(problem, r.optimization->trajectory));
+    out->add("plan.svg", planSvg(problem, r));
+    out->commit();
   }
   if (json) {
     std::cout << j.dump(2) << '\n';
   } else {
-    printHuman(problem, opt, r, out && r.status == PlanStatus::Planned ? out : std::nullopt);
+    printHuman(problem, opt, r, write ? std::optional<fs::path>(out->dir()) : std::nullopt);
   }
   if (r.status != PlanStatus::Planned) {
     std::cerr << oneLine(fmt::format("symdock: plan: {}: {}", toString(r.status), r.message)) << '\n';
@@ -431,14 +355,20 @@ void addPlanCommand(CLI::App& app, Command& command) {
   CLI::App* sub = app.add_subcommand(
       "plan", "Plan a collision-free time- or impact-minimal docking trajectory and validate it on the true dynamics");
   sub->add_option("problem", opt->problem, "Problem file (YAML)")->required();
-  sub->add_option("--objective", opt->objective, "time or impact (default: the problem's planning.objective)");
-  sub->add_option("--planner", opt->planner, "Sampling planner: RRTConnect (default), RRT, RRTstar, BITstar, PRM, PRMstar");
-  sub->add_option("--seed", opt->seed, "Seed of the sampling stage (default 1)");
-  sub->add_option("--nodes", opt->nodes, "Collocation nodes K >= 3 (default 31)");
-  sub->add_option("--target", opt->target, "X,Y: override the target position [m] (reference frame at t = 0)");
+  sub->add_option("--objective", opt->objective, "time or impact (default: the problem's planning.objective)")
+      ->check(oneOf({toString(PlanningSpec::Objective::Time), toString(PlanningSpec::Objective::Impact)}));
+  sub->add_option("--planner", opt->planner, "Sampling planner: RRTConnect (default), RRT, RRTstar, BITstar, PRM, PRMstar")
+      ->check(oneOf(plannerNames()));
+  sub->add_option("--seed", opt->seed, "Seed of the sampling stage (default 1)")->transform(decimalUnsigned());
+  sub->add_option("--nodes", opt->nodes, fmt::format("Collocation nodes K in [3, {}] (default 31)", kMaxNodes))
+      ->transform(decimalUnsigned())
+      ->check(CLI::Range(3, kMaxNodes));
+  sub->add_option("--target", opt->target, "X,Y: override the target position [m] (reference frame at t = 0)")
+      ->check(pointXY());
   sub->add_option("--drive", opt->drive,
                   "Validation and comparison drive: kinematic (default: joints follow the commanded rates) or torque "
-                  "(joint servos, limited by joints.max_torque)");
+                  "(joint servos, limited by joints.max_torque)")
+      ->check(oneOf(driveNames()));
   sub->add_option("--out", opt->out, "Write plan.json, trajectory.csv and plan.svg into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;

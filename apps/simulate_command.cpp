@@ -5,6 +5,7 @@
 // optionally writes summary.json, trace.csv, trace.svg and speed.svg (paper Fig. 6) into DIR.
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "output_set.hpp"
 #include "svg.hpp"
 
 #include "dynamics/controllers.hpp"
@@ -22,7 +23,6 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
-#include <numbers>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -34,19 +34,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 constexpr double kProgressInterval = 10.0;  // [s] of simulated time between progress lines
+
+constexpr const char* kOpenLoop = "open-loop";  // --controller: no controller, constant joint rates
 
 struct SimulateOptions {
   std::string problem;
-  std::string controller = "symmetric";
-  std::string drive = "kinematic";
+  std::string controller = toString(ControllerKind::Symmetric);
+  std::string drive = toString(Drive::Kinematic);
   std::string joint_rates;
-  std::string duration;
+  std::optional<double> duration;
   std::string out;
 };
-
-
 
 /// "R1,R2,..." with exactly `count` finite numbers [rad/s].
 VecX parseRates(const std::string& text, int count) {
@@ -67,8 +66,6 @@ VecX parseRates(const std::string& text, int count) {
   }
   return r;
 }
-
-
 
 // ---------------------------------------------------------------------------------------------
 // Output files
@@ -93,18 +90,12 @@ std::string traceCsv(const DockingResult& r) {
   return s;
 }
 
-Points2 pathOf(const std::vector<Vec2>& v) {
-  Points2 P(2, static_cast<Eigen::Index>(v.size()));
-  for (std::size_t i = 0; i < v.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = v[i];
-  return P;
-}
-
 std::string traceSvg(const DockingProblem& problem, const std::string& label, const DockingResult& r) {
   const DockingTrace& tr = r.trace;
   const SymmetricModel model = makeSymmetricModel(problem.chain);
   SvgPlot plot(900, 640, /*equal_aspect=*/true);
-  plot.setTitle(fmt::format("{}: {} ({} drive), {} at t = {:.2f} s", problem.name, label,
-                            r.drive == Drive::Torque ? "torque" : "kinematic", toString(r.status), r.time));
+  plot.setTitle(fmt::format("{}: {} ({} drive), {} at t = {:.2f} s", problem.name, label, toString(r.drive),
+                            toString(r.status), r.time));
   plot.setXLabel("X [m] (inertial, reference frame at t = 0)");
   plot.setYLabel("Y [m]");
   // The docking ellipse of the symmetric model (SPEC §3) in the reference frame measured at t = 0.
@@ -112,13 +103,13 @@ std::string traceSvg(const DockingProblem& problem, const std::string& label, co
   Points2 ellipse = ellipsePolygon(innerEllipse(model), 360);
   for (Eigen::Index i = 0; i < ellipse.cols(); ++i) ellipse.col(i) = R0 * ellipse.col(i);
   // Data range with head room above for the legend.
-  Eigen::Vector2d lo = ellipse.rowwise().minCoeff(), hi = ellipse.rowwise().maxCoeff();
+  BoundingBox box;
+  box.add(ellipse);
   for (std::size_t i = 0; i < tr.size(); ++i) {
-    lo = lo.cwiseMin(tr.points[i].rowwise().minCoeff()).cwiseMin(tr.target[i]);
-    hi = hi.cwiseMax(tr.points[i].rowwise().maxCoeff()).cwiseMax(tr.target[i]);
+    box.add(tr.points[i]);
+    box.add(tr.target[i]);
   }
-  const double span = std::max(hi.x() - lo.x(), hi.y() - lo.y());
-  plot.setRange(lo.x() - 0.05 * span, hi.x() + 0.05 * span, lo.y() - 0.05 * span, hi.y() + 0.3 * span);
+  box.applyWithLegendRoom(plot);
   plot.polygon(ellipse, Style{"#2a8a3e", 1.2, "none", 1.0, "7,4", 0.9}, "docking ellipse at t = 0 (Eq. 40 corr.)");
   // Snapshots every few seconds (at most ~8).
   const double t_end = tr.t.back();
@@ -132,8 +123,8 @@ std::string traceSvg(const DockingProblem& problem, const std::string& label, co
     first = false;
     next += every;
   }
-  plot.polyline(pathOf(tr.end_b), Style{"#95a5a6", 1.0, "none", 1.0, "3,3", 1.0}, "end B path");
-  plot.polyline(pathOf(tr.end_a), Style{"#e67e22", 2.0, "none", 1.0, "", 1.0}, "end A path");
+  plot.polyline(toPoints(tr.end_b), Style{"#95a5a6", 1.0, "none", 1.0, "3,3", 1.0}, "end B path");
+  plot.polyline(toPoints(tr.end_a), Style{"#e67e22", 2.0, "none", 1.0, "", 1.0}, "end A path");
   plot.polyline(tr.points.front(), Style{"#333333", 3.0, "none", 1.0, "", 1.0}, "initial posture");
   plot.polyline(tr.points.back(), Style{"#1f5fa8", 3.0, "none", 1.0, "", 1.0}, "final posture");
   for (const Points2* P : {&tr.points.front(), &tr.points.back()}) {
@@ -142,7 +133,7 @@ std::string traceSvg(const DockingProblem& problem, const std::string& label, co
   plot.marker(tr.end_a.front(), "dot", 8, Style{"#e67e22", 1.5, "#e67e22", 1.0, "", 1.0}, "end A (docking end)");
   plot.marker(Vec2::Zero(), "cross", 8, Style{"#555555", 1.2, "none", 1.0, "", 1.0}, "system CoM");
   const bool moving = (tr.target.back() - tr.target.front()).norm() > 1e-12;
-  if (moving) plot.polyline(pathOf(tr.target), Style{"#8e44ad", 1.2, "none", 1.0, "5,3", 1.0}, "target path");
+  if (moving) plot.polyline(toPoints(tr.target), Style{"#8e44ad", 1.2, "none", 1.0, "5,3", 1.0}, "target path");
   plot.marker(tr.target.back(), "diamond", 12, Style{"#8e44ad", 2.0, "none", 1.0, "", 1.0}, "target");
   return plot.render();
 }
@@ -151,8 +142,7 @@ std::string speedSvg(const DockingProblem& problem, const std::string& label, co
   const DockingTrace& tr = r.trace;
   const double Ve = problem.control.speed;
   SvgPlot plot(900, 440, /*equal_aspect=*/false);
-  plot.setTitle(fmt::format("{}: end A speed, {} ({} drive)", problem.name, label,
-                            r.drive == Drive::Torque ? "torque" : "kinematic"));
+  plot.setTitle(fmt::format("{}: end A speed, {} ({} drive)", problem.name, label, toString(r.drive)));
   plot.setXLabel("t [s]");
   plot.setYLabel("speed [m/s]");
   Points2 inst(2, static_cast<Eigen::Index>(tr.size()));
@@ -192,7 +182,7 @@ Json summaryJson(const DockingProblem& problem, const std::string& label, const 
   j["problem"] = problem.name;
   j["status"] = toString(r.status);
   j["controller"] = label;
-  j["drive"] = r.drive == Drive::Torque ? "torque" : "kinematic";
+  j["drive"] = toString(r.drive);
   j["time"] = roundSig(r.time);
   j["final_error"] = roundSig(r.final_error);
   j["samples"] = r.samples;
@@ -234,7 +224,7 @@ void printHuman(const DockingProblem& problem, const SimulateOptions& opt, const
                 const Json& j, const std::optional<fs::path>& out) {
   std::cout << fmt::format("symdock simulate: {} ({})\n", problem.name, opt.problem);
   std::cout << fmt::format("  controller   {}, {} drive, dT = {:g} s, V_e = {:g} m/s, tolerance {:g} m\n", label,
-                           r.drive == Drive::Torque ? "torque" : "kinematic", problem.control.sampling_time,
+                           toString(r.drive), problem.control.sampling_time,
                            problem.control.speed, problem.control.capture_tolerance);
   std::cout << fmt::format("  target       ({:.4f}, {:.4f}) m, velocity ({:g}, {:g}) m/s, D = {:.4f}\n",
                            problem.target.position.x(), problem.target.position.y(), problem.target.velocity.x(),
@@ -264,25 +254,12 @@ void printHuman(const DockingProblem& problem, const SimulateOptions& opt, const
 }
 
 int runSimulate(const SimulateOptions& opt, bool json) {
-  // Command-line checks that need no problem first, then the problem, then the rest.
-  const bool open_loop = opt.controller == "open-loop";
-  std::optional<ControllerKind> kind;
-  if (!open_loop) {
-    kind = parseControllerKind(opt.controller);
-    if (!kind) {
-      throw CliError(kExitUsage, fmt::format("--controller: expected symmetric, semisymmetric, conventional or open-loop, got '{}'",
-                                             opt.controller));
-    }
-  }
-  if (opt.drive != "kinematic" && opt.drive != "torque") {
-    throw CliError(kExitUsage, fmt::format("--drive: expected kinematic or torque, got '{}'", opt.drive));
-  }
-  const Drive drive = opt.drive == "torque" ? Drive::Torque : Drive::Kinematic;
-  std::optional<double> duration;
-  if (!opt.duration.empty()) {
-    duration = parseNumber(opt.duration, "--duration");
-    if (*duration <= 0.0) throw CliError(kExitUsage, fmt::format("--duration: must be > 0, got '{}'", opt.duration));
-  }
+  // CLI11 checked the spellings and numbers (addSimulateCommand); the combinations, then the
+  // problem, then what depends on it.
+  const std::optional<ControllerKind> kind = parseControllerKind(opt.controller);
+  const bool open_loop = !kind;  // opt.controller == kOpenLoop
+  const Drive drive = parseDrive(opt.drive).value();
+  const std::optional<double>& duration = opt.duration;
   if (open_loop && opt.joint_rates.empty()) throw CliError(kExitUsage, "--controller open-loop needs --joint-rates R1,R2,..");
   if (open_loop && !duration) throw CliError(kExitUsage, "--controller open-loop needs --duration S");
   if (!open_loop && !opt.joint_rates.empty()) throw CliError(kExitUsage, "--joint-rates is only for --controller open-loop");
@@ -291,18 +268,18 @@ int runSimulate(const SimulateOptions& opt, bool json) {
   // The same cap as control.time_limit (problem.hpp, plausible::maxSamples): no run of hours.
   const double max_samples = plausible::maxSamples(problem.chain.numLinks());
   if (duration && *duration > max_samples * problem.control.sampling_time) {
-    throw CliError(kExitUsage, fmt::format("--duration: must be <= {:g} samples of control.sampling_time = {:g} s, got '{}'",
+    throw CliError(kExitUsage, fmt::format("--duration: must be <= {:g} samples of control.sampling_time = {:g} s, got '{:g}'",
                                            max_samples, max_samples * problem.control.sampling_time,
-                                           opt.duration));
+                                           *duration));
   }
   const int n = problem.chain.numLinks();
   VecX rates;
   if (open_loop) rates = parseRates(opt.joint_rates, n - 1);
-  std::optional<fs::path> out;
-  if (!opt.out.empty()) out = checkOutputDir(opt.out, "summary.json");
+  std::optional<OutputSet> out;
+  if (!opt.out.empty()) out = OutputSet::directory(opt.out, "summary.json");
 
   const SimulatorOptions sim_options = simulatorOptions(problem, drive);
-  const std::string label = open_loop ? "open-loop" : toString(*kind);
+  const std::string label = open_loop ? kOpenLoop : toString(*kind);
   DockingResult result;
   if (open_loop) {
     OpenLoopTask task;
@@ -325,7 +302,7 @@ int runSimulate(const SimulateOptions& opt, bool json) {
       while (next_progress <= t + 1e-9) next_progress += kProgressInterval;
     };
     ControllerOptions co;
-    co.kind = *kind;
+    co.kind = kind.value();
     result = simulateDocking(problem.chain, co, task, sim_options);
   }
   if (result.status == DockingStatus::SolverFailure) {
@@ -337,22 +314,16 @@ int runSimulate(const SimulateOptions& opt, bool json) {
   Json j = summaryJson(problem, label, result, target_now, model);
   if (out) {
     // Render everything first, then create DIR and write each file atomically.
-    const std::string summary = j.dump(2) + "\n";
-    const std::string csv = traceCsv(result);
-    const std::string trace_svg = traceSvg(problem, label, result);
-    const std::string speed_svg = speedSvg(problem, label, result);
-    std::error_code ec;
-    fs::create_directory(*out, ec);
-    if (ec) throw CliError(kExitOutput, fmt::format("cannot create {}: {}", out->string(), ec.message()));
-    writeFileAtomic(*out / "summary.json", summary);
-    writeFileAtomic(*out / "trace.csv", csv);
-    writeFileAtomic(*out / "trace.svg", trace_svg);
-    writeFileAtomic(*out / "speed.svg", speed_svg);
+    out->add("summary.json", j.dump(2) + "\n");
+    out->add("trace.csv", traceCsv(result));
+    out->add("trace.svg", traceSvg(problem, label, result));
+    out->add("speed.svg", speedSvg(problem, label, result));
+    out->commit();
   }
   if (json) {
     std::cout << j.dump(2) << '\n';
   } else {
-    printHuman(problem, opt, label, result, j, out);
+    printHuman(problem, opt, label, result, j, out ? std::optional<fs::path>(out->dir()) : std::nullopt);
   }
   switch (result.status) {
     case DockingStatus::Captured:
@@ -379,11 +350,15 @@ void addSimulateCommand(CLI::App& app, Command& command) {
   CLI::App* sub = app.add_subcommand(
       "simulate", "Fly the docking controller (Eq. 43) or an open-loop joint-rate replay on the true free-floating chain");
   sub->add_option("problem", opt->problem, "Problem file (YAML)")->required();
-  sub->add_option("--controller", opt->controller, "symmetric (default), semisymmetric, conventional or open-loop");
-  sub->add_option("--drive", opt->drive, "kinematic (default: joints follow the commanded rates) or torque (joint servos)");
+  sub->add_option("--controller", opt->controller, "symmetric (default), semisymmetric, conventional or open-loop")
+      ->check(oneOf({toString(ControllerKind::Symmetric), toString(ControllerKind::Semisymmetric),
+                     toString(ControllerKind::Conventional), kOpenLoop}));
+  sub->add_option("--drive", opt->drive, "kinematic (default: joints follow the commanded rates) or torque (joint servos)")
+      ->check(oneOf(driveNames()));
   sub->add_option("--joint-rates", opt->joint_rates, "Open loop: n-1 comma-separated constant joint rates [rad/s]");
   sub->add_option("--duration", opt->duration,
-                  "Simulated time [s]: required for open-loop; overrides control.time_limit for closed loop");
+                  "Simulated time [s]: required for open-loop; overrides control.time_limit for closed loop")
+      ->check(positiveFinite());
   sub->add_option("--out", opt->out, "Write summary.json, trace.csv, trace.svg and speed.svg into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;

@@ -229,4 +229,31 @@ std::string SvgPlot::render() const {
   return s;
 }
 
+Points2 toPoints(const std::vector<Vec2>& points) {
+  Points2 P(2, static_cast<Eigen::Index>(points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) P.col(static_cast<Eigen::Index>(i)) = points[i];
+  return P;
+}
+
+void BoundingBox::add(const Vec2& p) {
+  lo_ = lo_.cwiseMin(p);
+  hi_ = hi_.cwiseMax(p);
+}
+
+void BoundingBox::add(const Points2& points) {
+  if (points.cols() == 0) return;
+  lo_ = lo_.cwiseMin(points.rowwise().minCoeff());
+  hi_ = hi_.cwiseMax(points.rowwise().maxCoeff());
+}
+
+void BoundingBox::addCircle(const Vec2& centre, double radius) {
+  add(Vec2(centre - Vec2::Constant(radius)));
+  add(Vec2(centre + Vec2::Constant(radius)));
+}
+
+void BoundingBox::applyWithLegendRoom(SvgPlot& plot) const {
+  const double span = std::max(hi_.x() - lo_.x(), hi_.y() - lo_.y());
+  plot.setRange(lo_.x() - 0.05 * span, hi_.x() + 0.05 * span, lo_.y() - 0.05 * span, hi_.y() + 0.3 * span);
+}
+
 }  // namespace symdock::cli

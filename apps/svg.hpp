@@ -72,4 +72,23 @@ class SvgPlot {
 /// Escapes &, <, > and quotes for SVG text.
 std::string xmlEscape(const std::string& s);
 
+/// The points as the columns of a 2 x n matrix (a path for SvgPlot::polyline / polygon).
+Points2 toPoints(const std::vector<Vec2>& points);
+
+/// The axis-aligned box around the data of a plot, grown by add().
+class BoundingBox {
+ public:
+  void add(const Vec2& p);
+  void add(const Points2& points);
+  /// The box around a circle.
+  void addCircle(const Vec2& centre, double radius);
+
+  /// Sets the plot's range to this box with margins of 5 % of its larger side s on three sides and
+  /// 30 % of s above it, head room for the legend.
+  void applyWithLegendRoom(SvgPlot& plot) const;
+
+ private:
+  Vec2 lo_ = Vec2::Constant(1e300), hi_ = Vec2::Constant(-1e300);
+};
+
 }  // namespace symdock::cli

@@ -2,6 +2,7 @@
 // workspace and ellipse, the docking measure D and the singular set of a problem (SPEC §2-4).
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "output_set.hpp"
 #include "svg.hpp"
 
 #include "kinematics/singularity.hpp"
@@ -13,9 +14,11 @@
 #include <fmt/ranges.h>
 
 #include <array>
+#include <string>
+#include <vector>
 #include <iostream>
+#include <filesystem>
 #include <memory>
-#include <numbers>
 #include <optional>
 
 namespace symdock::cli {
@@ -28,6 +31,19 @@ struct WorkspaceOptions {
   std::string svg;
 };
 
+/// What the workspace command computes for a problem and a target.
+struct WorkspaceReport {
+  SymmetricModel model;
+  WorkspaceSummary ws;
+  Ellipse ellipse;
+  Points2 structure;  ///< the real chain's initial posture in the reference frame
+  Vec2 model_end_a;
+  double det = 0.0;
+  SingularityInfo sing;
+  Vec2 target;
+  double D = 0.0;
+  bool in_ellipse = false, in_ws = false;
+};
 
 /// The real chain's initial posture: joint positions in the reference frame measured at t = 0
 /// (which defines the inertial axes of the problem file), SPEC §2.
@@ -73,71 +89,65 @@ std::string renderSvg(const DockingProblem& problem, const SymmetricModel& model
   return plot.render();
 }
 
-int runWorkspace(const WorkspaceOptions& opt, bool json) {
-  const DockingProblem problem = loadProblem(opt.problem);
-  if (!opt.svg.empty()) checkWritable(opt.svg);
-  Vec2 target = problem.target.position;
-  if (!opt.target.empty()) {
-    const auto [x, y] = parsePair(opt.target, "--target");
-    target = Vec2(x, y);
-  }
-
-  const SymmetricModel model = makeSymmetricModel(problem.chain);
-  const WorkspaceSummary ws = summarizeWorkspace(model);
-  const Ellipse ellipse = innerEllipse(model);
-
+WorkspaceReport computeReport(const DockingProblem& problem, const Vec2& target) {
+  WorkspaceReport w;
+  w.model = makeSymmetricModel(problem.chain);
+  const SymmetricModel& model = w.model;
+  w.ws = summarizeWorkspace(model);
+  w.ellipse = innerEllipse(model);
   VecX q(model.N);
   symmetricJoints(model.n_links, problem.initial.joints, q);
-  const Points2 structure = initialPointsInFrame(problem);
-  const Vec2 model_end_a = endA(model, q);
+  w.structure = initialPointsInFrame(problem);
+  w.model_end_a = endA(model, q);
   SymmetricData data(model);
   computeJacobian(model, data, q);
-  const double det = jacobianDeterminant(data);
-  const SingularityInfo sing = classifySingularity(model, q);
+  w.det = jacobianDeterminant(data);
+  w.sing = classifySingularity(model, q);
+  w.target = target;
+  w.D = dockingMeasure(model, target);
+  w.in_ellipse = insideEllipse(model, target);
+  w.in_ws = insideWorkspace(model, target);
+  return w;
+}
 
-  const double D = dockingMeasure(model, target);
-  const bool in_ellipse = insideEllipse(model, target);
-  const bool in_ws = insideWorkspace(model, target);
+/// The --json contract of `symdock workspace` (README).
+Json workspaceJson(const DockingProblem& problem, const WorkspaceReport& w, const std::string& svg) {
+  const SymmetricModel& model = w.model;
+  Json j;
+  j["problem"] = problem.name;
+  j["model"] = {{"links", model.n_links},
+                {"N", model.N},
+                {"parity", toString(model.parity)},
+                {"total_mass", roundSig(model.total_mass)},
+                {"total_length", roundSig(model.total_length)},
+                {"l_star", roundSig(model.l_star)},
+                {"rho", vecJson(model.rho)},
+                {"M", vecJson(model.M)},
+                {"c", vecJson(model.c)},
+                {"asymmetry",
+                 {{"mass", roundSig(model.asymmetry.mass)},
+                  {"com", roundSig(model.asymmetry.com)},
+                  {"inertia", roundSig(model.asymmetry.inertia)},
+                  {"length", roundSig(model.asymmetry.length)}}}};
+  j["ellipse"] = {{"a", roundSig(w.ellipse.a)}, {"b", roundSig(w.ellipse.b)}, {"area", roundSig(w.ellipse.area())}};
+  j["workspace"] = {{"area", roundSig(w.ws.area)},
+                    {"ellipse_ratio", roundSig(w.ws.ellipse_ratio)},
+                    {"x_range", Json::array({roundSig(w.ws.x_min), roundSig(w.ws.x_max)})},
+                    {"y_max", roundSig(w.ws.y_max)}};
+  j["initial"] = {{"end_a", pointJson(w.structure.col(0))},
+                  {"model_end_a", pointJson(w.model_end_a)},
+                  {"jacobian_det", roundSig(w.det)},
+                  {"singularity", toString(w.sing.kind)}};
+  j["target"] = {{"position", pointJson(w.target)},
+                 {"D", roundSig(w.D)},
+                 {"inside_ellipse", w.in_ellipse},
+                 {"inside_workspace", w.in_ws}};
+  if (!svg.empty()) j["svg"] = svg;
+  return j;
+}
 
-  if (!opt.svg.empty()) {
-    writeFileAtomic(opt.svg, renderSvg(problem, model, structure, target, in_ws));
-  }
-
-  if (json) {
-    Json j;
-    j["problem"] = problem.name;
-    j["model"] = {{"links", model.n_links},
-                  {"N", model.N},
-                  {"parity", toString(model.parity)},
-                  {"total_mass", roundSig(model.total_mass)},
-                  {"total_length", roundSig(model.total_length)},
-                  {"l_star", roundSig(model.l_star)},
-                  {"rho", vecJson(model.rho)},
-                  {"M", vecJson(model.M)},
-                  {"c", vecJson(model.c)},
-                  {"asymmetry",
-                   {{"mass", roundSig(model.asymmetry.mass)},
-                    {"com", roundSig(model.asymmetry.com)},
-                    {"inertia", roundSig(model.asymmetry.inertia)},
-                    {"length", roundSig(model.asymmetry.length)}}}};
-    j["ellipse"] = {{"a", roundSig(ellipse.a)}, {"b", roundSig(ellipse.b)}, {"area", roundSig(ellipse.area())}};
-    j["workspace"] = {{"area", roundSig(ws.area)},
-                      {"ellipse_ratio", roundSig(ws.ellipse_ratio)},
-                      {"x_range", Json::array({roundSig(ws.x_min), roundSig(ws.x_max)})},
-                      {"y_max", roundSig(ws.y_max)}};
-    j["initial"] = {{"end_a", pointJson(structure.col(0))},
-                    {"model_end_a", pointJson(model_end_a)},
-                    {"jacobian_det", roundSig(det)},
-                    {"singularity", toString(sing.kind)}};
-    j["target"] = {{"position", pointJson(target)},
-                   {"D", roundSig(D)},
-                   {"inside_ellipse", in_ellipse},
-                   {"inside_workspace", in_ws}};
-    if (!opt.svg.empty()) j["svg"] = opt.svg;
-    std::cout << j.dump(2) << '\n';
-    return kExitSuccess;
-  }
-
+void printHuman(const DockingProblem& problem, const WorkspaceOptions& opt, const WorkspaceReport& w) {
+  const SymmetricModel& model = w.model;
   auto pct = [](double v) { return fmt::format("{:.1f} %", 100.0 * v); };
   auto vec = [](const VecX& v) {
     std::vector<std::string> parts;
@@ -152,14 +162,33 @@ int runWorkspace(const WorkspaceOptions& opt, bool json) {
   }
   std::cout << fmt::format("  asymmetry  mass {}, inertia {}, CoM {} of a link length, length {}\n", pct(model.asymmetry.mass),
                            pct(model.asymmetry.inertia), pct(model.asymmetry.com), pct(model.asymmetry.length));
-  std::cout << fmt::format("  ellipse    a = {:.4f} m, b = {:.4f} m, area = {:.5f} m^2\n", ellipse.a, ellipse.b, ellipse.area());
+  std::cout << fmt::format("  ellipse    a = {:.4f} m, b = {:.4f} m, area = {:.5f} m^2\n", w.ellipse.a, w.ellipse.b,
+                           w.ellipse.area());
   std::cout << fmt::format("  workspace  area = {:.5f} m^2, ellipse/workspace = {:.4f}, X in [{:.4f}, {:.4f}] m, |Y| <= {:.4f} m\n",
-                           ws.area, ws.ellipse_ratio, ws.x_min, ws.x_max, ws.y_max);
-  std::cout << fmt::format("  initial    end A = ({:.4f}, {:.4f}) m, det(J_v J_v^T) = {:.4e} m^4, {}\n", structure(0, 0),
-                           structure(1, 0), det, toString(sing.kind));
-  std::cout << fmt::format("  target     ({:.4f}, {:.4f}) m: D = {:.4f}, inside ellipse: {}, inside workspace: {}\n", target.x(),
-                           target.y(), D, in_ellipse ? "yes" : "no", in_ws ? "yes" : "no");
+                           w.ws.area, w.ws.ellipse_ratio, w.ws.x_min, w.ws.x_max, w.ws.y_max);
+  std::cout << fmt::format("  initial    end A = ({:.4f}, {:.4f}) m, det(J_v J_v^T) = {:.4e} m^4, {}\n", w.structure(0, 0),
+                           w.structure(1, 0), w.det, toString(w.sing.kind));
+  std::cout << fmt::format("  target     ({:.4f}, {:.4f}) m: D = {:.4f}, inside ellipse: {}, inside workspace: {}\n",
+                           w.target.x(), w.target.y(), w.D, w.in_ellipse ? "yes" : "no", w.in_ws ? "yes" : "no");
   if (!opt.svg.empty()) std::cout << fmt::format("  plot       {}\n", opt.svg);
+}
+
+int runWorkspace(const WorkspaceOptions& opt, bool json) {
+  const DockingProblem problem = loadProblem(opt.problem);
+  std::optional<OutputSet> out;
+  if (!opt.svg.empty()) out = OutputSet::file(opt.svg);
+  const Vec2 target = opt.target.empty() ? problem.target.position : finitePoint(opt.target).value();  // checked by CLI11
+
+  const WorkspaceReport w = computeReport(problem, target);
+  if (out) {
+    out->add(std::filesystem::path(opt.svg).filename().string(), renderSvg(problem, w.model, w.structure, target, w.in_ws));
+    out->commit();
+  }
+  if (json) {
+    std::cout << workspaceJson(problem, w, opt.svg).dump(2) << '\n';
+  } else {
+    printHuman(problem, opt, w);
+  }
   return kExitSuccess;
 }
 
@@ -169,7 +198,7 @@ void addWorkspaceCommand(CLI::App& app, Command& command) {
   auto opt = std::make_shared<WorkspaceOptions>();
   CLI::App* sub = app.add_subcommand("workspace", "Symmetric model, closed-form workspace, ellipse, docking measure D");
   sub->add_option("problem", opt->problem, "Problem file (YAML)")->required();
-  sub->add_option("--target", opt->target, "Target X,Y in metres (overrides the problem's target)");
+  sub->add_option("--target", opt->target, "Target X,Y in metres (overrides the problem's target)")->check(pointXY());
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   sub->add_option("--svg", opt->svg, "Write a plot of the workspace, ellipse, fold image and structure");
   command.app = sub;

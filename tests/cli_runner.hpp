@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +11,7 @@
 #include <sstream>
 #include <string>
 #include <iterator>
+#include <vector>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -71,6 +73,31 @@ inline void expectOutFileRefused(const std::string& command) {
   EXPECT_EQ(readFile(file), "keep");
   EXPECT_EQ(std::distance(std::filesystem::directory_iterator(base), std::filesystem::directory_iterator{}), 1);
   std::filesystem::remove_all(base);
+}
+
+/// OutputSet's rollback: `symdock <command> --json --out DIR` into an existing DIR in which the output
+/// file `blocked` is a directory, so that writing it fails after the files before it were written.
+/// Exit code 4, the last stderr line (earlier ones are progress) and the JSON error name the blocked
+/// path; every file this run wrote is removed again, and what DIR held before is left untouched.
+inline void expectOutputRollback(const std::string& command, const std::string& blocked) {
+  namespace fs = std::filesystem;
+  const auto dir = scratchDir("rollback", blocked);
+  fs::create_directory(dir / blocked);
+  std::ofstream(dir / "keep.txt") << "keep";
+  const RunResult r = runSymdock(command + " --json --out '" + dir.string() + "'");
+  EXPECT_EQ(r.code, 4) << command << "\n" << r.err;
+  ASSERT_FALSE(r.err.empty()) << command;
+  const std::string last = r.err.substr(r.err.rfind('\n', r.err.size() - 2) + 1);
+  EXPECT_EQ(last.rfind("symdock: error: ", 0), 0u) << r.err;
+  EXPECT_NE(last.find((dir / blocked).string()), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("\"exit_code\": 4"), std::string::npos) << r.out;
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(names, (std::vector<std::string>{"keep.txt", blocked})) << command;
+  EXPECT_TRUE(fs::is_empty(dir / blocked));
+  EXPECT_EQ(readFile(dir / "keep.txt"), "keep");
+  fs::remove_all(dir);
 }
 
 }  // namespace symdock::testing

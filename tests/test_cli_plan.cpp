@@ -111,12 +111,30 @@ TEST(CliPlan, OutWritesThreeFiles) {
 
 TEST(CliPlan, BadOptionsExit2WithOneLine) {
   for (const std::string args :
-       {" --objective fastest", " --planner Dijkstra", " --nodes 2", " --nodes abc", " --seed -1", " --drive wheels"}) {
+       {" --objective fastest", " --planner Dijkstra", " --nodes 2", " --nodes abc", " --seed -1", " --drive wheels",
+        " --nodes 1001", " --nodes 99999999999", " --nodes 0x10", " --seed=-1", " --seed 0x10", " --seed 1.5",
+        " --seed 18446744073709551616", " --target 0.5", " --target a,b"}) {
     const auto r = runSymdock(std::string("plan ") + kTable1 + args);
     EXPECT_EQ(r.code, 2) << args << ": " << r.err;
     EXPECT_EQ(lineCount(r.err), 1) << args << ": " << r.err;
+    EXPECT_EQ(r.err.rfind("symdock: error: ", 0), 0u) << args << ": " << r.err;
     EXPECT_TRUE(r.out.empty()) << args;
   }
+  // --json: the CLI11 error is a JSON object on stdout as well.
+  const auto r = runSymdock(std::string("plan ") + kTable1 + " --nodes 2 --json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("--nodes"), std::string::npos) << r.err;
+  EXPECT_EQ(json::parse(r.out)["exit_code"], 2);
+  const auto help = runSymdock("plan --help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("--nodes"), std::string::npos);
+}
+
+// A write that fails half-way (plan.svg is a directory): plan.json and trajectory.csv, already
+// written, are removed again (OutputSet's rollback).
+TEST(CliPlan, FailedWriteRollsBackTheOutputSet) {
+  symdock::testing::expectOutputRollback(std::string("plan ") + kTable1, "plan.svg");
 }
 
 TEST(CliPlan, UnwritableOutExits4AndLeavesNothing) {

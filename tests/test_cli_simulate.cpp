@@ -157,7 +157,8 @@ TEST(CliSimulate, BadCommandLines) {
         base + " --controller open-loop --joint-rates 0.1,abc,0.3 --duration 2",
         base + " --controller open-loop --joint-rates 0.1,,0.3 --duration 2",
         base + " --controller open-loop --joint-rates 0.1,0.2,0.3", base + " --drive magnetic",
-        base + " --duration -1", base + " --duration soon", base + " --joint-rates 0.1,0.2,0.3"}) {
+        base + " --duration -1", base + " --duration soon", base + " --duration inf", base + " --duration=0",
+        base + " --joint-rates 0.1,0.2,0.3", base + " --drive"}) {
     const auto r = runSymdock(args);
     EXPECT_EQ(r.code, 2) << args;
     EXPECT_EQ(lineCount(r.err), 1) << args << "\n" << r.err;
@@ -179,6 +180,12 @@ TEST(CliSimulate, UnwritableOutLeavesNothing) {
   EXPECT_FALSE(fs::exists("/nonexistent-dir"));
   // An existing regular file is not a directory: refused before any work, left untouched.
   symdock::testing::expectOutFileRefused(std::string("simulate ") + kTable1);
+}
+
+// A write that fails half-way (trace.svg is a directory): summary.json and trace.csv, already
+// written, are removed again (OutputSet's rollback); the directory's other contents stay.
+TEST(CliSimulate, FailedWriteRollsBackTheOutputSet) {
+  symdock::testing::expectOutputRollback(std::string("simulate ") + kTable1, "trace.svg");
 }
 
 TEST(CliSimulate, BadProblemExits3) {

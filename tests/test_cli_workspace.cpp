@@ -75,6 +75,18 @@ TEST(CliWorkspace, UnwritableSvgFailsCleanly) {
   EXPECT_FALSE(fs::exists("/nonexistent-dir/ws.svg"));
 }
 
+TEST(CliWorkspace, SvgOntoADirectoryIsRefused) {
+  const fs::path dir = scratchDir("ws", "svg_dir");
+  fs::create_directory(dir / "ws.svg");
+  const auto r = runSymdock("workspace problems/matunaga_four_link.yaml --svg '" + (dir / "ws.svg").string() + "'");
+  EXPECT_EQ(r.code, 4);
+  EXPECT_EQ(lineCount(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("ws.svg"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_empty(dir / "ws.svg"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator{}), 1);
+  fs::remove_all(dir);
+}
+
 TEST(CliWorkspace, MissingProblemFile) {
   const auto r = runSymdock("workspace problems/no_such_file.yaml --json");
   EXPECT_EQ(r.code, 3);
