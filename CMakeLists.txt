@@ -13,9 +13,19 @@ endif()
 option(SYMDOCK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SYMDOCK_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SYMDOCK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# libFuzzer targets of tests/fuzz (clang only; scripts/fuzz configures build-fuzz/ with it): every
+# library is compiled with ASan + UBSan (as SYMDOCK_SANITIZE) and -fsanitize=fuzzer-no-link, the
+# fuzz targets are linked with -fsanitize=fuzzer,address,undefined.
+option(SYMDOCK_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; implies the sanitizers)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
-if(SYMDOCK_SANITIZE)
+if(SYMDOCK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "SYMDOCK_FUZZ needs clang (CXX=clang++), got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+if(SYMDOCK_SANITIZE OR SYMDOCK_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   # Under ASan Eigen switches to its own aligned allocator; memory it hands to an uninstrumented
   # library (OMPL) would then be freed with the wrong function. glibc's malloc is 16-byte aligned.
@@ -47,6 +57,10 @@ if(SYMDOCK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED CONFIG)
   add_subdirectory(tests)
+endif()
+if(SYMDOCK_FUZZ)
+  enable_testing()
+  add_subdirectory(tests/fuzz)
 endif()
 if(SYMDOCK_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)

@@ -1,0 +1,20 @@
+# libFuzzer targets (SYMDOCK_FUZZ=ON with clang; see the top-level CMakeLists.txt for the flags).
+# tests/fuzz/run.sh holds the fuzzer's options; scripts/fuzz configures + builds build-fuzz/ and
+# calls it. ctest -L fuzz: replay the regression inputs, then fuzz for 60 s.
+set(_libs)
+foreach(_lib kinematics problems dynamics planner)
+  if(TARGET symdock::${_lib})
+    list(APPEND _libs symdock::${_lib})
+  endif()
+endforeach()
+add_executable(fuzz_problem fuzz_problem.cpp)
+target_link_libraries(fuzz_problem PRIVATE ${_libs})
+target_compile_options(fuzz_problem PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_problem PRIVATE -fsanitize=fuzzer)
+
+set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run.sh)
+add_test(NAME fuzz_problem_regressions COMMAND ${_run} $<TARGET_FILE:fuzz_problem> 0 ${CMAKE_CURRENT_BINARY_DIR}/findings)
+add_test(NAME fuzz_problem_60s COMMAND ${_run} $<TARGET_FILE:fuzz_problem> 60 ${CMAKE_CURRENT_BINARY_DIR}/findings)
+set_tests_properties(fuzz_problem_regressions PROPERTIES LABELS fuzz TIMEOUT 600)
+# 60 s of fuzzing + the replay + one slow last input (-timeout) and the sanitizers' exit.
+set_tests_properties(fuzz_problem_60s PROPERTIES LABELS fuzz TIMEOUT 300 DEPENDS fuzz_problem_regressions)
