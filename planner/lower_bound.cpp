@@ -3,20 +3,18 @@
 #include "kinematics/chain.hpp"
 #include "kinematics/inverse_kinematics.hpp"
 #include "planner/box_search.hpp"
-#include "planner/interval.hpp"
 #include "planner/contact_box.hpp"
+#include "planner/interval.hpp"
 #include "planner/link_box.hpp"
 #include "planner/reachable_set.hpp"
 #include "planner/trajectory.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
-#include <cmath>
-#include <numbers>
 #include <stdexcept>
 #include <vector>
 
@@ -24,8 +22,7 @@ namespace symdock {
 
 namespace {
 
-using namespace lb;  // interval arithmetic, reachable sets, box search (planner/*.hpp)
-
+using namespace lb;  // interval arithmetic, reachable sets, box search, the evaluators (planner/*.hpp)
 
 /// Solves the symmetric positive (semi)definite m x m system (m = 2 or 3) A y = r by a Cholesky
 /// factorisation with a relative diagonal shift; false when it breaks down.
@@ -60,7 +57,9 @@ bool solveSmall(int m, double A[3][3], const double r[3], double y[3]) {
 
 enum class Trial { Excluded, Found, Unresolved, Capped };
 
-/// The branch and bound of the file comment. All work arrays are allocated once here.
+/// The searches of the file comment on top of the evaluators (planner/link_box.hpp: position,
+/// planner/contact_box.hpp: velocity): the projection onto G, the distance trials (depth-first)
+/// and the contact search (best-first). All work arrays are allocated once here.
 class Solver : public ContactBox {
  public:
   Solver(const SymmetricModel& model, const VecX& q0, const VecX& box_lo, const VecX& box_hi, const GoalSet& goal,
