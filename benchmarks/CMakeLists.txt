@@ -1,10 +1,5 @@
 # One Google Benchmark program per benchmarks/bench_*.cpp. Not run by ctest: speed is measured here only.
-set(_libs)
-foreach(_lib kinematics problems dynamics planner)
-  if(TARGET symdock::${_lib})
-    list(APPEND _libs symdock::${_lib})
-  endif()
-endforeach()
+symdock_libraries(_libs)
 file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(_src ${_benches})
   get_filename_component(_name ${_src} NAME_WE)

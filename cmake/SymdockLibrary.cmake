@@ -17,3 +17,15 @@ function(symdock_add_library)
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
   install(FILES ${_hdr} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/symdock/${ARG_NAME})
 endfunction()
+
+# symdock_libraries(<out_var>): the symdock library targets defined so far, in dependency order
+# (the apps, tests, benchmarks and fuzz targets link them all).
+function(symdock_libraries out_var)
+  set(_libs)
+  foreach(_lib kinematics problems dynamics planner)
+    if(TARGET symdock::${_lib})
+      list(APPEND _libs symdock::${_lib})
+    endif()
+  endforeach()
+  set(${out_var} ${_libs} PARENT_SCOPE)
+endfunction()

@@ -1,11 +1,6 @@
 # One GoogleTest executable per tests/test_*.cpp, linked against every symdock library.
 include(GoogleTest)
-set(_libs)
-foreach(_lib kinematics problems dynamics planner)
-  if(TARGET symdock::${_lib})
-    list(APPEND _libs symdock::${_lib})
-  endif()
-endforeach()
+symdock_libraries(_libs)
 file(GLOB _tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(_src ${_tests})
   get_filename_component(_name ${_src} NAME_WE)

@@ -1,12 +1,7 @@
 # libFuzzer targets (SYMDOCK_FUZZ=ON with clang; see the top-level CMakeLists.txt for the flags).
 # tests/fuzz/run.sh holds the fuzzer's options; scripts/fuzz configures + builds build-fuzz/ and
 # calls it. ctest -L fuzz: replay the regression inputs, then fuzz for 60 s.
-set(_libs)
-foreach(_lib kinematics problems dynamics planner)
-  if(TARGET symdock::${_lib})
-    list(APPEND _libs symdock::${_lib})
-  endif()
-endforeach()
+symdock_libraries(_libs)
 add_executable(fuzz_problem fuzz_problem.cpp)
 target_link_libraries(fuzz_problem PRIVATE ${_libs})
 target_compile_options(fuzz_problem PRIVATE -fsanitize=fuzzer)
