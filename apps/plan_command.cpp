@@ -75,8 +75,8 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
     j["contact"] = nullptr;
     j["min_clearance"] = nullptr;
   }
-  j["lower_bound"] = r.lower_bound ? num(*r.lower_bound) : Json(nullptr);
-  j["lower_bound_scope"] = r.lower_bound_scope;
+  j["lower_bound"] = r.lowerBound() ? num(*r.lowerBound()) : Json(nullptr);
+  j["lower_bound_scope"] = r.lowerBoundScope();
   Json stages;
   if (r.sampling) {
     const SamplingResult& s = *r.sampling;
@@ -259,8 +259,8 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
                              o.ipopt_status, o.iterations, o.time, o.max_constraint_violation);
     if (o.status == OptimizationStatus::Converged) {
       std::cout << fmt::format("  plan         T = {:.4f} s, lower bound {}\n", o.duration,
-                               r.lower_bound ? fmt::format("{:.4f} s", *r.lower_bound)
-                                             : fmt::format("none ({})", r.lower_bound_scope));
+                               r.lowerBound() ? fmt::format("{:.4f} s", *r.lowerBound())
+                                              : fmt::format("none ({})", r.lowerBoundScope()));
       std::cout << fmt::format("  contact      v_n = {:.5f} m/s, v_t = {:.5f} m/s, impulse {:.5f} N s, min clearance {:.4f} m\n",
                                o.contact.normal_speed, o.contact.tangential_speed, o.contact.impulse, o.min_clearance);
       std::cout << fmt::format("  window       [{:g}, {:g}] m/s, planned in [{:.5f}, {:.5f}] m/s{}\n",

@@ -48,9 +48,9 @@ void runPlan(benchmark::State& state, const std::string& file, PlanningSpec::Obj
     state.counters["ipopt_iter"] = result.optimization->iterations;
     state.counters["impulse_Ns"] = result.optimization->contact.impulse;
   }
-  if (result.lower_bound && result.optimization) {
-    state.counters["lower_bound_s"] = *result.lower_bound;
-    state.counters["gap_pct"] = 100.0 * (result.optimization->duration / *result.lower_bound - 1.0);
+  if (result.lowerBound() && result.optimization) {
+    state.counters["lower_bound_s"] = *result.lowerBound();
+    state.counters["gap_pct"] = 100.0 * (result.optimization->duration / *result.lowerBound() - 1.0);
   }
   if (result.validation) {
     state.counters["final_error_m"] = result.validation->final_error;
@@ -134,7 +134,7 @@ void BM_PlanScaling(benchmark::State& state) {
     state.counters["jac_nnz"] = o.jacobian_nonzeros;
     state.counters["T_s"] = o.duration;
   }
-  if (r.lower_bound && r.optimization) state.counters["gap_pct"] = 100.0 * (r.optimization->duration / *r.lower_bound - 1.0);
+  if (r.lowerBound() && r.optimization) state.counters["gap_pct"] = 100.0 * (r.optimization->duration / *r.lowerBound() - 1.0);
 }
 
 }  // namespace

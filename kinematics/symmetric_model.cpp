@@ -136,6 +136,12 @@ double jacobianDeterminant(const SymmetricData& data) {
   return xx * yy - xy * xy;
 }
 
+double squareJacobianDeterminant(const SymmetricData& data) {
+  const PlanarJacobian& J = data.J_v;
+  if (J.cols() != 2) throw std::invalid_argument("squareJacobianDeterminant: needs N = 2, got N = " + std::to_string(J.cols()));
+  return J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
+}
+
 RateSolveInfo solveRate(const SymmetricData& data, const Vec2& v, RefVec qdot, const RateSolveOptions& options) {
   return solvePlanarRate(data.J_v, v, qdot, options);
 }

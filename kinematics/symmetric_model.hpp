@@ -70,6 +70,9 @@ void poseJacobian(const SymmetricModel& model, const SymmetricData& data, PoseJa
 
 /// det(J_v J_v^T) = |J_X|^2 |J_Y|^2 - (J_X . J_Y)^2 (Eq. 35 corrected). Requires computeJacobian().
 double jacobianDeterminant(const SymmetricData& data);
+/// N = 2: the signed det J_v (its square is jacobianDeterminant()); the sign tells the side of the
+/// fold (SPEC §4). Requires computeJacobian(); throws std::invalid_argument for N != 2.
+double squareJacobianDeterminant(const SymmetricData& data);
 
 enum class RateSolveMethod {
   Auto,           ///< exact inverse for N = 2, pseudo-inverse otherwise, damped near singularities

@@ -55,7 +55,6 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   r.objective = options.objective;
   r.q_start = VecX(model.N);
   symmetricJoints(model.n_links, problem.initial.joints, r.q_start);
-  r.lower_bound_scope = options.objective == PlanningSpec::Objective::Time ? "stage not run" : "time objective only";
   if (!(options.window_margin >= 0.0 && options.window_margin < 0.5)) {
     throw std::invalid_argument("PlanOptions.window_margin: must be in [0, 0.5)");
   }
@@ -106,8 +105,6 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     bo.terminal_rest = options.collocation.terminal_rest;
     bo.terminal_posture = options.collocation.terminal_posture;
     r.bound = certifyTimeLowerBound(problem, r.q_start, bo);
-    r.lower_bound_scope = r.bound->scope;
-    if (std::isfinite(r.bound->value)) r.lower_bound = r.bound->value;
     report(2, strf("bound: T >= %.4f s (%s), %zu boxes, %.3f s", r.bound->value, toString(r.bound->status),
                    r.bound->boxes, r.bound->time));
   }
@@ -164,7 +161,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     report(2, strf("optimization: converged in %d iterations, %.2f s, T = %.3f s%s, v_n = %.5f m/s in the planned "
                    "window [%.5f, %.5f] m/s, impulse %.4g N s, min clearance %.4f m",
                    opt.iterations, opt.time, opt.duration,
-                   r.lower_bound ? strf(" (lower bound %.3f s)", *r.lower_bound).c_str() : "",
+                   r.lowerBound() ? strf(" (lower bound %.3f s)", *r.lowerBound()).c_str() : "",
                    opt.contact.normal_speed, window.x(), window.y(), opt.contact.impulse, opt.min_clearance));
 
     // Stage 3: validation on the true dynamics.

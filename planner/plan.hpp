@@ -41,6 +41,7 @@
 #include "planner/validation.hpp"
 #include "problems/problem.hpp"
 
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <string>
@@ -93,8 +94,14 @@ struct PlanResult {
   std::optional<TimeBound> bound;                ///< the bound stage (time objective only)
   /// bound->value when the stage ran and found a goal posture (a proven lower bound on T for the
   /// user's window, in every bound status); std::nullopt otherwise.
-  std::optional<double> lower_bound;
-  std::string lower_bound_scope;                 ///< bound->scope (or why there is none)
+  std::optional<double> lowerBound() const {
+    return bound && std::isfinite(bound->value) ? std::optional<double>(bound->value) : std::nullopt;
+  }
+  /// bound->scope, or why there is none.
+  std::string lowerBoundScope() const {
+    if (bound) return bound->scope;
+    return objective == PlanningSpec::Objective::Time ? "stage not run" : "time objective only";
+  }
   /// The speed window [v_min, v_max] the returned plan was optimised in (file comment) [m/s].
   Vec2 planned_window = Vec2::Zero();
   int window_replans = 0;       ///< re-plans after a flight outside the window (0 or 1)

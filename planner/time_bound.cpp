@@ -38,7 +38,7 @@ double enumeratedBound(const DockingProblem& problem, const SymmetricModel& mode
         if (nJ > 0.0) vf(0) = std::min(vf(0), vA_max / nJ);
       } else {
         const Mat2 J = data.J_v;
-        const double det = J(0, 0) * J(1, 1) - J(0, 1) * J(1, 0);
+        const double det = squareJacobianDeterminant(data);
         if (std::abs(det) > 1e-12) {  // rows of J^{-1} = [J11 -J01; -J10 J00] / det
           vf(0) = std::min(vf(0), std::hypot(J(1, 1), J(0, 1)) / std::abs(det) * vA_max);
           vf(1) = std::min(vf(1), std::hypot(J(1, 0), J(0, 0)) / std::abs(det) * vA_max);

@@ -52,7 +52,7 @@ void expectPlanned(const DockingProblem& p, const PlanResult& r) {
 double jacobianDet(const SymmetricModel& model, const VecX& q) {
   SymmetricData d(model);
   computeJacobian(model, d, q);
-  return d.J_v(0, 0) * d.J_v(1, 1) - d.J_v(0, 1) * d.J_v(1, 0);
+  return squareJacobianDeterminant(d);
 }
 
 }  // namespace
@@ -62,8 +62,8 @@ TEST(Plan, MatunagaFourLinkEndToEnd) {
   const PlanResult r = plan(p, options(PlanningSpec::Objective::Time));
   expectPlanned(p, r);
   // N = 2 with a static target: the lower bound is certified over every IK branch, and T >= it.
-  ASSERT_TRUE(r.lower_bound.has_value()) << r.lower_bound_scope;
-  EXPECT_LE(*r.lower_bound, r.optimization->duration + 1e-9);
+  ASSERT_TRUE(r.lowerBound().has_value()) << r.lowerBoundScope();
+  EXPECT_LE(*r.lowerBound(), r.optimization->duration + 1e-9);
   // The tracker flies the plan closely and arrives at T.
   EXPECT_NEAR(r.validation->time, r.optimization->duration, 1e-9);
   EXPECT_LT(r.validation->max_tracking_error, p.control.capture_tolerance);
@@ -115,7 +115,7 @@ TEST(Plan, ImpactObjectiveLowersImpulseFiveLinkOdd) {
   expectPlanned(p, impact);
   EXPECT_LE(impact.optimization->contact.impulse, time.optimization->contact.impulse + 1e-9);
   EXPECT_EQ(impact.objective, PlanningSpec::Objective::Impact);
-  EXPECT_FALSE(impact.lower_bound.has_value());
+  EXPECT_FALSE(impact.lowerBound().has_value());
 }
 
 TEST(Plan, ValidationWithTorqueDriveCaptures) {
@@ -143,8 +143,8 @@ TEST(Plan, BlockedFourLinkGoesAroundWhereResolvedRateCollides) {
   // The same start: the comparison's first end A point is the plan's.
   EXPECT_LT((c.end_a.front() - r.validation->end_a.front()).norm(), 1e-12);
   // The obstacle-free bound still bounds the detour.
-  ASSERT_TRUE(r.lower_bound.has_value());
-  EXPECT_GT(r.optimization->duration, *r.lower_bound * 1.05);
+  ASSERT_TRUE(r.lowerBound().has_value());
+  EXPECT_GT(r.optimization->duration, *r.lowerBound() * 1.05);
 }
 
 // Torque limits end to end: half the peak torque of the unconstrained plan, planned with the default
@@ -215,9 +215,9 @@ TEST(Plan, FoldCrossingTargetIsPlannedWhereResolvedRateLeavesTheJointLimits) {
     EXPECT_LT(r.validation->min_sigma, 0.05 * model.total_length);
     EXPECT_GT(r.validation->damped_samples, 0);
     if (objective == PlanningSpec::Objective::Time) {
-      ASSERT_TRUE(r.lower_bound.has_value()) << r.lower_bound_scope;
-      EXPECT_LE(*r.lower_bound, r.optimization->duration + 1e-9);
-      EXPECT_LE(r.optimization->duration, 1.02 * *r.lower_bound);
+      ASSERT_TRUE(r.lowerBound().has_value()) << r.lowerBoundScope();
+      EXPECT_LE(*r.lowerBound(), r.optimization->duration + 1e-9);
+      EXPECT_LE(r.optimization->duration, 1.02 * *r.lowerBound());
     }
   }
 
@@ -244,9 +244,9 @@ TEST_P(SoftDocking, FlownInsideTheWindow) {
     expectPlanned(p, r);
     EXPECT_LE(r.window_replans, 1);
     if (objective == PlanningSpec::Objective::Time) {
-      ASSERT_TRUE(r.lower_bound.has_value()) << r.lower_bound_scope;
-      EXPECT_LE(*r.lower_bound, r.optimization->duration + 1e-9);
-      EXPECT_LE(r.optimization->duration, 1.02 * *r.lower_bound);
+      ASSERT_TRUE(r.lowerBound().has_value()) << r.lowerBoundScope();
+      EXPECT_LE(*r.lowerBound(), r.optimization->duration + 1e-9);
+      EXPECT_LE(r.optimization->duration, 1.02 * *r.lowerBound());
     }
   }
 }

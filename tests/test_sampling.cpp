@@ -214,7 +214,7 @@ TEST(StructureChecker, MotionsThroughTheSingularSetAreCertified) {
   const VecX a = VecX::Constant(2, 0.3), b = VecX::Constant(2, -0.3);
   const auto det = [&](const VecX& q) {
     computeJacobian(model, data, q);
-    return data.J_v(0, 0) * data.J_v(1, 1) - data.J_v(0, 1) * data.J_v(1, 0);
+    return squareJacobianDeterminant(data);
   };
   EXPECT_LT(det(a) * det(b), 0.0);  // opposite sides of the fold
   EXPECT_LT(checker.sigmaMin(VecX::Zero(2)), 1e-12);
@@ -462,7 +462,7 @@ TEST(Sampling, GoalsAcrossTheSingularSetArePlannedThroughIt) {
   const auto det = [&](const VecX& q) {
     SymmetricData d(model);
     computeJacobian(model, d, q);
-    return d.J_v(0, 0) * d.J_v(1, 1) - d.J_v(0, 1) * d.J_v(1, 0);
+    return squareJacobianDeterminant(d);
   };
   const double s0 = det(q0);
   ASSERT_NE(s0, 0.0);

@@ -151,6 +151,13 @@ TEST_P(SymmetricChainTest, DeterminantIsGramDeterminant) {
     computeJacobian(m, d, randomJoints(m.N, rng));
     const Mat2 G = d.J_v * d.J_v.transpose();
     EXPECT_NEAR(jacobianDeterminant(d), G.determinant(), 1e-12 * G.squaredNorm() + 1e-300);
+    if (m.N == 2) {  // the signed det J_v: its square is det(J J^T), its value the square matrix's
+      const double s = squareJacobianDeterminant(d);
+      EXPECT_NEAR(s * s, G.determinant(), 1e-12 * G.squaredNorm() + 1e-300);
+      EXPECT_NEAR(s, Mat2(d.J_v).determinant(), 1e-14 * d.J_v.squaredNorm());
+    } else {
+      EXPECT_THROW(squareJacobianDeterminant(d), std::invalid_argument);
+    }
   }
 }
 
