@@ -1,5 +1,7 @@
 #include "planner/collocation.hpp"
 
+#include "planner/collocation_work.hpp"
+
 #include "kinematics/chain.hpp"
 #include "kinematics/inverse_kinematics.hpp"  // wrapAngle
 
@@ -91,29 +93,6 @@ void velocityJacobianDerivative(const SymmetricModel& model, const SymmetricData
 }
 
 // ---------------------------------------------------------------------------------------------
-struct CollocationProblem::Work {
-  Work(const SymmetricModel& model, const CollisionModel& cm)
-      : term(model), dvdq(PlanarJacobian::Zero(2, model.N)), phidot(VecX::Zero(model.N)),
-        grad_I(VecX::Zero(model.N)), dvn_dq(VecX::Zero(model.N)), dvn_dqd(VecX::Zero(model.N)),
-        dvt_dq(VecX::Zero(model.N)), dvt_dqd(VecX::Zero(model.N)), dd2_dq(VecX::Zero(model.N)),
-        dd2_dqd(VecX::Zero(model.N)), dp_dq(VecX::Zero(model.N)), dp_dqd(VecX::Zero(model.N)), cdata(cm),
-        values(VecX::Zero(cm.numPairs())), grad(MatX::Zero(cm.numPairs(), model.N)), qc(VecX::Zero(model.N)) {}
-  SymmetricData term;
-  PlanarJacobian dvdq;
-  VecX phidot, grad_I;
-  Vec2 v = Vec2::Zero(), vrel = Vec2::Zero(), n = Vec2::Zero();
-  double vn = 0, vt = 0, cross = 0, d2 = 0, Ic = 0, w = 0, p = 0;
-  VecX dvn_dq, dvn_dqd, dvt_dq, dvt_dqd, dd2_dq, dd2_dqd, dp_dq, dp_dqd;
-  CollisionData cdata;
-  VecX values;
-  MatX grad;
-  VecX qc;
-  // Torque rows (allocated only with a torque limit).
-  std::unique_ptr<SymmetricDynamicsData> tdata;
-  VecX tau, qdc, uc;
-  MatX dtau_dq, dtau_dqd, dtau_du;
-};
-
 CollocationProblem::~CollocationProblem() = default;
 
 CollocationProblem::CollocationProblem(const DockingProblem& problem, const CollocationOptions& options,
@@ -288,8 +267,11 @@ void CollocationProblem::constraintBounds(RefVec lower, RefVec upper) const {
 }
 
 void CollocationProblem::terminalKinematics(const double* x) {
+  terminalKinematicsAt(MapVecConst(x + qIndex(K_ - 1, 0), N_), MapVecConst(x + qdIndex(K_ - 1, 0), N_));
+}
+
+void CollocationProblem::terminalKinematicsAt(const RefVecConst& q, const RefVecConst& qd) {
   Work& W = *work_;
-  const MapVecConst q(x + qIndex(K_ - 1, 0), N_), qd(x + qdIndex(K_ - 1, 0), N_);
   computeJacobian(model_, W.term, q);
   W.v = W.term.J_v * qd;
   W.vrel = W.v - problem_.target.velocity;

@@ -232,6 +232,14 @@ class CollocationProblem {
   const std::vector<int>& jacobianRows() const { return jac_rows_; }
   const std::vector<int>& jacobianCols() const { return jac_cols_; }
 
+  /// The Lagrangian Hessian sigma grad^2 f + sum_r lambda_r grad^2 g_r: its lower triangle
+  /// (row >= col), each entry once, in a fixed order (built on the first call, planner/collocation_hessian.cpp).
+  const std::vector<int>& hessianRows();
+  const std::vector<int>& hessianCols();
+  int numHessianNonzeros() { return static_cast<int>(hessianRows().size()); }
+  /// Its values at (x, sigma, lambda) in that order (lambda: numConstraints() multipliers). No allocation.
+  void hessianValues(const double* x, double sigma, const double* lambda, double* values);
+
   // Callbacks: no allocation; x has size numVariables().
   double objective(const double* x);
   void objectiveGradient(const double* x, double* grad);
@@ -257,8 +265,15 @@ class CollocationProblem {
 
  private:
   struct Work;
+  struct HessianWork;
   template <class Sink> void jacobianPass(const double* x, Sink&& sink);
+  template <class Sink> void hessianPass(const double* x, double sigma, const double* lambda, Sink&& sink);
+  void buildHessianStructure();
+  /// Terminal block (q_K-1, qd_K-1) of the Lagrangian Hessian into hess_->H (2N x 2N).
+  void terminalHessian(const double* x, double sigma, const double* lambda);
+  bool hasTerminalBlock() const;
   void terminalKinematics(const double* x);  ///< fills the terminal-node quantities in work_
+  void terminalKinematicsAt(const RefVecConst& q, const RefVecConst& qd);
   void buildInitialGuess(const Trajectory& warm_start);
   void selectPairs(const Trajectory& warm_start);
   void midpoint(const double* x, int k, RefVec qc) const;
@@ -282,6 +297,7 @@ class CollocationProblem {
   VecX q_start_, x0_;
   std::vector<int> jac_rows_, jac_cols_;
   std::unique_ptr<Work> work_;
+  std::unique_ptr<HessianWork> hess_;  ///< built by the first Hessian call
 };
 
 }  // namespace symdock

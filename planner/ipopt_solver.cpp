@@ -51,14 +51,14 @@ const char* statusName(Ipopt::ApplicationReturnStatus s) {
 /// TNLP over a CollocationProblem. Callbacks forward; the final point is kept for the result.
 class CollocationTNLP : public Ipopt::TNLP {
  public:
-  explicit CollocationTNLP(CollocationProblem& p) : p_(p), x_final_(p.initialGuess()) {}
+  CollocationTNLP(CollocationProblem& p, bool exact_hessian) : p_(p), exact_hessian_(exact_hessian), x_final_(p.initialGuess()) {}
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
     n = p_.numVariables();
     m = p_.numConstraints();
     nnz_jac_g = p_.numJacobianNonzeros();
-    nnz_h_lag = 0;  // limited-memory Hessian
+    nnz_h_lag = exact_hessian_ ? p_.numHessianNonzeros() : 0;  // 0: limited-memory
     index_style = C_STYLE;
     return true;
   }
@@ -115,9 +115,20 @@ class CollocationTNLP : public Ipopt::TNLP {
     }
     return true;
   }
-  bool eval_h(Ipopt::Index, const Ipopt::Number*, bool, Ipopt::Number, Ipopt::Index, const Ipopt::Number*, bool,
-              Ipopt::Index, Ipopt::Index*, Ipopt::Index*, Ipopt::Number*) override {
-    return false;  // hessian_approximation = limited-memory
+  bool eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index,
+              const Ipopt::Number* lambda, bool, Ipopt::Index nele_hess, Ipopt::Index* iRow, Ipopt::Index* jCol,
+              Ipopt::Number* values) override {
+    if (values == nullptr) {
+      const auto& r = p_.hessianRows();
+      const auto& c = p_.hessianCols();
+      for (Ipopt::Index i = 0; i < nele_hess; ++i) {
+        iRow[i] = r[static_cast<std::size_t>(i)];
+        jCol[i] = c[static_cast<std::size_t>(i)];
+      }
+    } else {
+      p_.hessianValues(x, obj_factor, lambda, values);
+    }
+    return true;
   }
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
                          const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
@@ -129,6 +140,7 @@ class CollocationTNLP : public Ipopt::TNLP {
 
  private:
   CollocationProblem& p_;
+  bool exact_hessian_;
   VecX x_final_;
 };
 
@@ -149,7 +161,7 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   ok &= o.SetIntegerValue("max_iter", options_.max_iter);
   ok &= o.SetNumericValue("max_cpu_time", options_.max_cpu_time);
   ok &= o.SetNumericValue("constr_viol_tol", options_.constr_viol_tol);
-  ok &= o.SetStringValue("hessian_approximation", "limited-memory");
+  ok &= o.SetStringValue("hessian_approximation", options_.exact_hessian ? "exact" : "limited-memory");
   ok &= o.SetIntegerValue("limited_memory_max_history", options_.lbfgs_history);
   ok &= o.SetStringValue("mu_strategy", options_.mu_strategy);
   ok &= o.SetStringValue("linear_solver", "mumps");
@@ -171,7 +183,7 @@ IpoptSolver::~IpoptSolver() = default;
 OptimizationResult IpoptSolver::solve(CollocationProblem& problem) {
   ++solves_;
   OptimizationResult result;
-  Ipopt::SmartPtr<CollocationTNLP> tnlp = new CollocationTNLP(problem);
+  Ipopt::SmartPtr<CollocationTNLP> tnlp = new CollocationTNLP(problem, options_.exact_hessian);
   const auto t0 = std::chrono::steady_clock::now();
   Ipopt::ApplicationReturnStatus st = Ipopt::Internal_Error;
   try {

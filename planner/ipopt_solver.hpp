@@ -47,6 +47,9 @@ struct IpoptOptions {
   /// iterations, 20 in 262 but slower per iteration (5.9 s vs 6.7 s); the other shipped problems
   /// are within +-15 % of each other for 6, 12 and 20.
   int lbfgs_history = 12;
+  /// true: Ipopt's hessian_approximation = exact with CollocationProblem::hessianValues() (the
+  /// default); false: limited-memory (L-BFGS, lbfgs_history). See the file comment for measurements.
+  bool exact_hessian = true;
   std::string mu_strategy = "adaptive";  ///< Ipopt "mu_strategy"
   /// Ipopt "mumps_mem_percent": MUMPS's workspace beyond its own estimate [%] (Ipopt's default
   /// 1000 allocates 10x the estimate at every factorization; when a factorization runs out, Ipopt

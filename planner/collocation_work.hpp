@@ -1,0 +1,71 @@
+// symdock — INTERNAL: the preallocated workspaces of CollocationProblem (planner/collocation.hpp),
+// shared by collocation.cpp (values, Jacobian) and collocation_hessian.cpp (Lagrangian Hessian).
+// Not part of the public API: include only from those two files.
+#pragma once
+
+#include "planner/collocation.hpp"
+
+#include <array>
+#include <memory>
+#include <vector>
+
+namespace symdock {
+
+struct CollocationProblem::Work {
+  Work(const SymmetricModel& model, const CollisionModel& cm)
+      : term(model), dvdq(PlanarJacobian::Zero(2, model.N)), phidot(VecX::Zero(model.N)),
+        grad_I(VecX::Zero(model.N)), dvn_dq(VecX::Zero(model.N)), dvn_dqd(VecX::Zero(model.N)),
+        dvt_dq(VecX::Zero(model.N)), dvt_dqd(VecX::Zero(model.N)), dd2_dq(VecX::Zero(model.N)),
+        dd2_dqd(VecX::Zero(model.N)), dp_dq(VecX::Zero(model.N)), dp_dqd(VecX::Zero(model.N)), cdata(cm),
+        values(VecX::Zero(cm.numPairs())), grad(MatX::Zero(cm.numPairs(), model.N)), qc(VecX::Zero(model.N)) {}
+  SymmetricData term;
+  PlanarJacobian dvdq;
+  VecX phidot, grad_I;
+  Vec2 v = Vec2::Zero(), vrel = Vec2::Zero(), n = Vec2::Zero();
+  double vn = 0, vt = 0, cross = 0, d2 = 0, Ic = 0, w = 0, p = 0;
+  VecX dvn_dq, dvn_dqd, dvt_dq, dvt_dqd, dd2_dq, dd2_dqd, dp_dq, dp_dqd;
+  CollisionData cdata;
+  VecX values;
+  MatX grad;
+  VecX qc;
+  // Torque rows (allocated only with a torque limit).
+  std::unique_ptr<SymmetricDynamicsData> tdata;
+  VecX tau, qdc, uc;
+  MatX dtau_dq, dtau_dqd, dtau_du;
+};
+
+/// Workspace of the Lagrangian Hessian (collocation_hessian.cpp). A "block" is one function of a
+/// few local variables z (the terminal node's (q, qdot), one clearance sample's q, one torque
+/// sample's (q, qdot, u)); z is linear in the decision variables with coefficients affine in T:
+/// z_i = sum over its terms of a(T) x_g, da = da/dT constant.
+struct CollocationProblem::HessianWork {
+  struct Term {
+    int g = 0;        ///< decision-variable index
+    double a = 0.0;   ///< dz_i / dx_g at the current T
+    double da = 0.0;  ///< d^2 z_i / (dx_g dT)
+  };
+  static constexpr int kMaxTerms = 4;
+
+  HessianWork(int N, int max_local, const CollisionModel* active_model);
+
+  std::vector<int> rows, cols;  ///< the structure: unique lower-triangle entries (row >= col)
+  std::vector<int> slot;        ///< structure slot of every emission of hessianPass(), in order
+
+  // One block: local Hessian H (m x m), local gradient G, T-derivative t of z, its terms.
+  int m = 0;
+  MatX H;
+  VecX G, Gp, Gm, t, Ht, z, zp;
+  std::vector<std::array<Term, kMaxTerms>> terms;
+  std::vector<int> nterms;
+
+  // Terminal block: prefix sums of the forward kinematics' second and third derivatives.
+  VecX SXc, SYs, TXs, TYc;
+
+  // Clearance samples: the active pairs only, in the constraint rows' order.
+  std::unique_ptr<CollisionModel> active;
+  std::unique_ptr<CollisionData> adata;
+  VecX avalues, lam;
+  MatX agrad;
+};
+
+}  // namespace symdock
