@@ -1,5 +1,12 @@
+# The commands (every apps/*.cpp but the two mains) as one object library, linked into `symdock`
+# (main.cpp) and, when MPI is found, into `symdock-mpi` (mpi_main.cpp: bench and montecarlo split
+# over MPI ranks). Link and compile requirements of the commands go on symdock_cli.
 file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(symdock ${_src})
+list(REMOVE_ITEM _src ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_SOURCE_DIR}/mpi_main.cpp)
 symdock_libraries(_libs)
-target_link_libraries(symdock PRIVATE ${_libs} CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+add_library(symdock_cli OBJECT ${_src})
+target_link_libraries(symdock_cli PUBLIC ${_libs} CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(symdock_cli PRIVATE symdock_ompl)  # bench: OMPL's version for its benchmark logs (ompl/config.h)
+add_executable(symdock main.cpp)
+target_link_libraries(symdock PRIVATE symdock_cli)
 install(TARGETS symdock RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
