@@ -42,6 +42,11 @@ find_package(CLI11 REQUIRED CONFIG)
 find_package(fmt REQUIRED CONFIG)
 find_package(Boost 1.74 REQUIRED CONFIG)  # header-only Boost.Math quadrature in kinematics
 find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvodes nvecserial sunmatrixdense sunlinsoldense)
+# symdock export / verify: HDF5 (serial, with the high-level H5LT API) and OpenSSL's libcrypto (SHA-256).
+enable_language(C)  # FindHDF5 test-compiles a C program
+set(HDF5_PREFER_PARALLEL OFF)
+find_package(HDF5 1.10 REQUIRED COMPONENTS C HL)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 
 # Libraries, one way only: kinematics <- problems <- dynamics <- planner.
 add_subdirectory(kinematics)

@@ -10,3 +10,7 @@ target_link_libraries(symdock_cli PRIVATE symdock_ompl)  # bench: OMPL's version
 add_executable(symdock main.cpp)
 target_link_libraries(symdock PRIVATE symdock_cli)
 install(TARGETS symdock RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# export / verify (issue 10): the hdf5 format (Debian's libhdf5, with its H5LT high-level API) and
+# the problem file's SHA-256 (OpenSSL's libcrypto, EVP).
+target_link_libraries(symdock_cli PUBLIC HDF5::HDF5 ${HDF5_HL_LIBRARIES} OpenSSL::Crypto)

@@ -30,6 +30,9 @@ enum ExitCode : int {
   kExitNlpFailed = 9,        ///< plan: trajectory optimisation failed
   kExitValidationFailed = 10,///< plan: the optimised plan failed on the true dynamics
   kExitSolver = 11,          ///< a numerical solver (integrator) failed
+  kExitCrc = 12,             ///< verify: CRC mismatch or corrupt export file (also a wrong schema version)
+  kExitLimits = 13,          ///< export, verify: a sample beyond a joint, rate, acceleration or torque limit
+  kExitReplay = 14,          ///< verify --problem: the replay misses the capture tolerance or window
 };
 
 using Json = nlohmann::ordered_json;

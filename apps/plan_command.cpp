@@ -2,7 +2,9 @@
 //   [--target X,Y] [--drive kinematic|torque] [--out DIR] [--json]`: the three-stage planner of SPEC §7 (planner/plan.hpp):
 // OMPL sampling, Ipopt collocation, validation on the true free-floating dynamics. Prints a
 // summary (or one JSON object with --json) and, for a planned result, writes plan.json,
-// trajectory.csv and plan.svg into DIR. Exit code 0 only for status "planned".
+// trajectory.csv, plan.svg, plan_data.json (the knots at full precision and the validation trace,
+// versioned: what `symdock export` reads, export_table.hpp) and problem.yaml (the problem file's
+// bytes, whose SHA-256 plan_data.json records) into DIR. Exit code 0 only for status "planned".
 //
 // Output directory: checked before any work; the files are rendered first and then written
 // atomically, only when the status is "planned" (a failed plan leaves nothing behind; its JSON is
@@ -10,6 +12,7 @@
 // created it) are removed (OutputSet).
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "export_table.hpp"
 #include "output_set.hpp"
 #include "svg.hpp"
 
@@ -296,6 +299,26 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
   if (out) std::cout << fmt::format("  output       {}\n", out->string());
 }
 
+/// plan_data.json (export_table.hpp) for a planned result.
+std::string planData(const DockingProblem& problem, const std::string& problem_bytes, const PlanCliOptions& opt,
+                     const PlanResult& r, const Json& j, Drive drive) {
+  PlanData d;
+  d.problem_name = problem.name;
+  d.problem_sha256 = sha256Hex(problem_bytes);
+  d.objective = toString(r.objective);
+  d.planner = opt.planner;
+  d.seed = opt.seed;
+  d.nodes = opt.nodes;
+  d.drive = toString(drive);
+  if (!opt.target.empty()) d.target_override = problem.target.position;
+  d.trajectory = r.optimization->trajectory;
+  d.validation = j["stages"]["validation"];
+  d.trace_t = r.validation->t;
+  d.trace_end_a = r.validation->end_a;
+  d.trace_base_attitude = r.validation->base_attitude;
+  return planDataJson(d);
+}
+
 int exitCode(PlanStatus s) {
   switch (s) {
     case PlanStatus::Planned: return kExitSuccess;
@@ -314,7 +337,9 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   const Drive drive = parseDrive(opt.drive).value();
   const std::optional<Vec2> target = opt.target.empty() ? std::nullopt : finitePoint(opt.target);
 
-  DockingProblem problem = loadProblem(opt.problem);
+  // The bytes are read once: problem.yaml in DIR and its SHA-256 are exactly what was planned.
+  const std::string problem_bytes = readBytes(opt.problem, kExitProblem);
+  DockingProblem problem = parseProblem(problem_bytes, opt.problem);
   if (target) problem.target.position = *target;
   std::optional<OutputSet> out;
   if (!opt.out.empty()) out = OutputSet::directory(opt.out, "plan.json");
@@ -335,6 +360,8 @@ int runPlan(const PlanCliOptions& opt, bool json) {
     out->add("plan.json", j.dump(2) + "\n");
     out->add("trajectory.csv", trajectoryCsv(problem, r.optimization->trajectory));
     out->add("plan.svg", planSvg(problem, r));
+    out->add(kPlanDataFile, planData(problem, problem_bytes, opt, r, j, drive));
+    out->add(kPlanProblemFile, problem_bytes);
     out->commit();
   }
   if (json) {
@@ -369,7 +396,7 @@ void addPlanCommand(CLI::App& app, Command& command) {
                   "Validation and comparison drive: kinematic (default: joints follow the commanded rates) or torque "
                   "(joint servos, limited by joints.max_torque)")
       ->check(oneOf(driveNames()));
-  sub->add_option("--out", opt->out, "Write plan.json, trajectory.csv and plan.svg into this directory");
+  sub->add_option("--out", opt->out, "Write plan.json, trajectory.csv, plan.svg, plan_data.json and problem.yaml into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;
   command.run = [opt, &command] { return runPlan(*opt, command.json); };

@@ -122,6 +122,7 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
     r.max_model_deviation = std::max(r.max_model_deviation, delta);
     r.t.push_back(t);
     r.end_a.push_back(P.col(0));
+    r.base_attitude.push_back(psi(0));
     return angle;
   };
   auto measure = [&]() -> double {

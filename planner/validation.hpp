@@ -115,6 +115,7 @@ struct ValidationResult {
   int damped_samples = 0;       ///< samples before T whose feedback was damped (sigma_min < sigma_0)
   std::vector<double> t;        ///< trace (samples and substeps)
   std::vector<Vec2> end_a;      ///< true P_0 along the trace [m]
+  std::vector<double> base_attitude;  ///< true psi_1 (link 1's absolute angle, inertial) along the trace [rad]
 };
 
 /// Flies `plan` (dimension N of the problem's symmetric model, non-empty) on the true chain; see the

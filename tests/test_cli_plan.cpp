@@ -105,7 +105,9 @@ TEST(CliPlan, OutWritesThreeFiles) {
   EXPECT_NE(svg.find("</svg>"), std::string::npos);
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
-  EXPECT_EQ(names.size(), 3u);  // no temporary files left
+  std::sort(names.begin(), names.end());
+  // plan_data.json and problem.yaml are what `symdock export` reads (test_cli_export.cpp); no temporary files left.
+  EXPECT_EQ(names, (std::vector<std::string>{"plan.json", "plan.svg", "plan_data.json", "problem.yaml", "trajectory.csv"}));
   fs::remove_all(base);
 }
 
