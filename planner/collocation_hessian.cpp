@@ -28,7 +28,8 @@
 //     Ipopt needs the curvature only for its step, the KKT conditions use the exact gradients.
 //     Only the active pairs are evaluated (a copy of the collision model restricted to them).
 // Step of the central differences: 6e-6 (1 + |z|) (about the cube root of the machine epsilon:
-// truncation and rounding errors balance near 1e-11 relative). tests/test_collocation_hessian.cpp
+// truncation and rounding errors balance near 1e-11 relative); 1e-8 (1 + |z|) for the impact
+// objective (kObjectiveFdStep below). tests/test_collocation_hessian.cpp
 // checks every part against differences of jacobianValues() / objectiveGradient().
 #include "planner/collocation.hpp"
 
@@ -44,6 +45,11 @@ namespace symdock {
 namespace {
 using MapVecConst = Eigen::Map<const VecX>;
 constexpr double kFdStep = 6e-6;
+// The impact objective's step is smaller: without a docking axis, |v_rel| is smoothed at 1e-6 m/s
+// (collocation.cpp, kSpeedEps) and the impact minimiser sits at v_rel -> 0, inside that scale; a
+// 6e-6 step in qd straddles it. Measured, homogeneous_12_link impact: 1000 iterations without
+// convergence at 6e-6, 198 at 1e-8 (rounding error ~1e-8 relative of the gradient).
+constexpr double kObjectiveFdStep = 1e-8;
 double fdStep(double z) { return kFdStep * (1.0 + std::abs(z)); }
 }  // namespace
 
@@ -118,8 +124,8 @@ void CollocationProblem::terminalHessian(const double* x, double sigma, const do
     }
   }
   if (problem_.planning.objective != PlanningSpec::Objective::Impact || sigma == 0.0) return;
-  // sigma d2f: central differences of the analytic gradient of f over (q, qd) of node K-1.
   const double p_ref = problem_.target.capture_speed_max * model_.total_mass;
+  // sigma d2f: central differences of the analytic gradient of f over (q, qd) of node K-1.
   S.z.head(N) = q;
   S.z.segment(N, N) = qd;
   auto gradient = [&](VecX& out) {
@@ -129,7 +135,7 @@ void CollocationProblem::terminalHessian(const double* x, double sigma, const do
     out.segment(N, N) = scale * W.dp_dqd;
   };
   for (int c = 0; c < 2 * N; ++c) {
-    const double e = fdStep(S.z(c));
+    const double e = kObjectiveFdStep * (1.0 + std::abs(S.z(c)));
     S.zp.head(2 * N) = S.z.head(2 * N);
     S.zp(c) += e;
     gradient(S.Gp);
