@@ -11,6 +11,17 @@ add_executable(symdock main.cpp)
 target_link_libraries(symdock PRIVATE symdock_cli)
 install(TARGETS symdock RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# symdock-mpi (optional: OpenMPI's libopenmpi-dev). MPI comes FIRST on the link line: Debian's
+# sequential MUMPS (libdmumps_seq, linked through Ipopt's pkg-config) exports stub MPI_Init and
+# MPI_Comm_rank, and whichever library comes first in the executable's DT_NEEDED order wins.
+set(MPI_CXX_SKIP_MPICXX TRUE)  # the C API only (no deprecated C++ bindings)
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  add_executable(symdock-mpi mpi_main.cpp)
+  target_link_libraries(symdock-mpi PRIVATE MPI::MPI_CXX symdock_cli)
+  install(TARGETS symdock-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+
 # export / verify (issue 10): the hdf5 format (Debian's libhdf5, with its H5LT high-level API) and
 # the problem file's SHA-256 (OpenSSL's libcrypto, EVP).
 target_link_libraries(symdock_cli PUBLIC HDF5::HDF5 ${HDF5_HL_LIBRARIES} OpenSSL::Crypto)
