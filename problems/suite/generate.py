@@ -96,32 +96,33 @@ def main():
           TABLE1, W, {"position": [0.40, 0.05]})
     write("t1_right_near_ellipse", f"{T1}, the paper's target (0.55, 0): inside the ellipse, near its edge (D = 0.16).",
           TABLE1, W, {"position": [0.55, 0.0]})
-    write("t1_left_inner", f"{T1}, target left of the centre (end A must swing across the CoM).",
+    write("t1_mirror_side", f"{T1}, a target on end B's side (X < 0). Under symmetric motion end B is end A's\n"
+          "mirror image, so end A can reach X = 0 only where it meets end B: no symmetric motion docks here,\n"
+          "and resolved-rate control stalls. Every method must fail cleanly (infeasible_target, not_captured).",
           TABLE1, W, {"position": [-0.35, -0.05]})
-    write("t1_left_near_ellipse", f"{T1}, target left of the centre, near the ellipse.",
-          TABLE1, W, {"position": [-0.52, 0.10]})
+    write("t1_below_near_ellipse", f"{T1}, target below the centre (Y < 0), near the ellipse.",
+          TABLE1, W, {"position": [0.52, -0.10]})
     write("t1_band_upper_right", f"{T1}, target between the docking ellipse and the workspace boundary\n"
           "(outside the ellipse: the symmetric model gives no guarantee there, SPEC section 3).",
           TABLE1, W, {"position": [0.42, 0.205]})
-    write("t1_band_lower_left", f"{T1}, target between the ellipse and the boundary, left and below.",
-          TABLE1, W, {"position": [-0.42, -0.205]})
+    write("t1_band_lower_right", f"{T1}, target between the ellipse and the boundary, below the centre.",
+          TABLE1, W, {"position": [0.42, -0.205]})
     write("t1_near_centre", f"{T1}, target close to the system CoM (small |P|, end A passes near the centre).",
           TABLE1, W, {"position": [0.08, 0.18]})
     write("t1_asym_initial", f"{T1}, asymmetric initial posture (-100, 135, -140) deg: the symmetric model\n"
           "sees its mirrored average; the start is off the symmetric manifold.",
           TABLE1, [-100, 135, -140], {"position": [0.50, 0.05]})
-    write("t1_asym_initial_left", f"{T1}, asymmetric initial posture, target on the left.",
-          TABLE1, [-135, 110, -100], {"position": [-0.45, 0.05]})
+    write("t1_asym_initial_below", f"{T1}, asymmetric initial posture (-135, 110, -100) deg, target below the centre.",
+          TABLE1, [-135, 110, -100], {"position": [0.45, -0.12]})
     # --- contact: soft docking, axis, moving targets, finite target mass ----------------------
     write("t1_soft_docking", f"{T1}, soft-docking window [0.5, 1] mm/s.",
           TABLE1, W, {"position": [0.55, 0.0], "capture_speed": [0.0005, 0.001]})
-    write("t1_soft_docking_axis", f"{T1}, a docking axis (0 deg, 8 deg tolerance) and a window [5, 12] mm/s.",
-          TABLE1, W, {"position": [0.50, 0.0], "docking_axis_deg": 0, "axis_tolerance_deg": 8,
-                      "capture_speed": [0.005, 0.012], "max_tangential_speed": 0.005})
+    write("t1_soft_docking_mid", f"{T1}, a capture window [5, 12] mm/s: a lower bound on the closing speed too.",
+          TABLE1, W, {"position": [0.50, 0.0], "capture_speed": [0.005, 0.012], "max_tangential_speed": 0.005})
     write("t1_moving_target", f"{T1}, a target drifting at (-2, 1) mm/s.",
           TABLE1, W, {"position": [0.52, -0.02], "velocity": [-0.002, 0.001]})
-    write("t1_moving_target_left", f"{T1}, a target on the left drifting at (1, -1.5) mm/s.",
-          TABLE1, W, {"position": [-0.45, 0.08], "velocity": [0.001, -0.0015]})
+    write("t1_moving_target_below", f"{T1}, a target below the centre drifting at (1, 1.5) mm/s.",
+          TABLE1, W, {"position": [0.42, -0.15], "velocity": [0.001, 0.0015]})
     write("t1_light_target_impact", f"{T1}, a free 5 kg target (finite mass in the impulse), impact objective.",
           TABLE1, W, {"position": [0.50, 0.05], "mass": 5.0},
           planning={"objective": "impact", "time_limit": 60, "clearance": 0.01})
@@ -142,21 +143,23 @@ def main():
     write("fold_right", "The fold structure of problems/fold_four_link.yaml (heavy middle links): the target's only\n"
           "IK branch inside the limits lies across the singular set of J_v.",
           FOLD, W, {"position": [0.16, 0.26]})
-    write("fold_left", "The fold structure with the mirrored target (-0.16, 0.26).",
-          FOLD, W, {"position": [-0.16, 0.26]})
+    write("fold_near_centre", "The fold structure with a target close to the CoM, above it.",
+          FOLD, W, {"position": [0.10, 0.22]})
     # --- odd five-link ----------------------------------------------------------------------
     odd_init = [-120, 60, 60, -120]
     write("odd5_right", "The odd five-link chain of problems/five_link_odd.yaml, torque-limited (2 N m).",
           ODD5, odd_init, {"position": [0.50, 0.10]}, joints={"max_torque": 2.0, "servo": {"mode": "rate", "kp": 50}})
-    write("odd5_left_obstacle", "The odd five-link chain, target on the left behind a circular obstacle.",
-          ODD5, odd_init, {"position": [-0.45, 0.05]},
-          obstacles=[{"circle": {"center": [-0.10, -0.30], "radius": 0.05}}])
+    write("odd5_below_obstacle", "The odd five-link chain, target below the centre behind a small circular obstacle on\n"
+          "the straight line from end A's start (0.375, -0.107) m.",
+          ODD5, odd_init, {"position": [0.48, -0.10]},
+          obstacles=[{"circle": {"center": [0.30, -0.32], "radius": 0.04}}])
     # --- six and eight links ----------------------------------------------------------------
     six = rods(6, 0.25, 1.0, scatter=0.10, seed=6)
     write("asym6_right", "Six 0.25 m rods with a 10 % build scatter in mass and inertia (strongly asymmetric).",
           six, arch(6, 150), {"position": [0.62, 0.05]})
-    write("asym6_left_noise", "The asymmetric six-link chain, target on the left, 2 mm sensor noise.",
-          six, [-40, -25, -30, -20, -35], {"position": [-0.60, 0.15]}, control={"noise": {"std": 0.002, "seed": 1}})
+    write("asym6_below_noise", "The asymmetric six-link chain from an asymmetric posture, target below the centre,\n"
+          "2 mm sensor noise.",
+          six, [-40, -25, -30, -20, -35], {"position": [0.55, -0.25]}, control={"noise": {"std": 0.002, "seed": 1}})
     eight = rods(8, 0.2, 0.8, scatter=0.03, seed=8)
     write("chain8_obstacles", "Eight 0.2 m rods (3 % scatter) with a circle and a triangle near the target.",
           eight, arch(8, 140), {"position": [0.70, -0.15], "docking_axis_deg": 0, "axis_tolerance_deg": 15},
