@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -274,6 +275,8 @@ TEST_F(CliExport, CcsdsAemKeywordsAndQuaternions) {
   const std::size_t d0 = aem.find("\nDATA_START\n") + 12, d1 = aem.find("\nDATA_STOP\n");
   ASSERT_LT(d0, d1);
   const std::string data = aem.substr(d0, d1 + 1 - d0);
+  int cols = 0;
+  const std::vector<double> table = csvTable(readFile(file("csv")), &cols);
   std::istringstream in(data);
   std::string line;
   int n = 0;
@@ -288,6 +291,10 @@ TEST_F(CliExport, CcsdsAemKeywordsAndQuaternions) {
     if (n == 1) {
       EXPECT_EQ(epoch, "2026-12-17T12:00:00.020000000");
     }
+    // The csv row's base attitude psi_1 and its rate: q = (0, 0, sin(psi/2), cos(psi/2)), deg/s.
+    const std::size_t row = static_cast<std::size_t>(n * cols);
+    EXPECT_NEAR(2.0 * std::atan2(q3, qc), table[row + 15], 1e-14) << line;
+    EXPECT_NEAR(wz, table[row + 16] * 180.0 / M_PI, 1e-12) << line;
     ++n;
   }
   EXPECT_EQ(n, results_["csv"]["sample_count"]);
@@ -371,6 +378,62 @@ TEST_F(CliExport, LimitViolationsAreExit13NamingJointTimeAndLimit) {
   EXPECT_NE(v.err.find("max_accel"), std::string::npos) << v.err;
   EXPECT_NE(v.err.find("limit 0.1 rad/s^2"), std::string::npos) << v.err;
   EXPECT_EQ(json::parse(v.out)["exit_code"], 13);
+}
+
+TEST(CliExportTorque, TheOddFiveLinkPlanKeepsItsTorqueLimitAndATighterOneIsExit13) {
+  // five_link_odd has max_torque 2 N m and a middle link: the planner keeps 10 % headroom.
+  const fs::path base = symdock::testing::scratchDir("export", "torque");
+  const RunResult p = runSymdock("plan problems/five_link_odd.yaml --out '" + (base / "plan").string() + "'");
+  ASSERT_EQ(p.code, 0) << p.err;
+  const RunResult e = runSymdock("export '" + (base / "plan").string() + "' --format json --retime --json");
+  ASSERT_EQ(e.code, 0) << e.err;
+  const json j = json::parse(e.out);
+  EXPECT_EQ(j["joint_count"], 4);
+  EXPECT_EQ(j["columns"], 1 + 4 * 4 + 4);
+  const double peak = j["peaks"]["torque"];
+  EXPECT_GT(peak, 0.0);
+  EXPECT_LE(peak, 0.9 * 2.0 * 1.02);  // the planner's rows: 90 % of the limit, 2 % tolerance at fine resolution
+  const json x = json::parse(readFile(base / "plan" / "export.json"));
+  double table_peak = 0.0;
+  for (int k = 1; k <= 4; ++k) {
+    for (const json& v : x["data"]["tau_" + std::to_string(k)]) table_peak = std::max(table_peak, std::abs(v.get<double>()));
+  }
+  EXPECT_LE(table_peak, peak / (j["time_scale"].get<double>() * j["time_scale"].get<double>()) * (1 + 1e-12));
+  EXPECT_GT(table_peak, 0.9 * peak / (j["time_scale"].get<double>() * j["time_scale"].get<double>()));
+  // The problem with max_torque at 90 % of that peak: the export names the torque limit.
+  const fs::path dir = base / "plan";
+  std::string yaml = readFile(dir / "problem.yaml");
+  const auto at = yaml.find("max_torque: ");
+  ASSERT_NE(at, std::string::npos);
+  const auto end = yaml.find_first_of(" \n#", at + 12);
+  char limit[32];
+  std::snprintf(limit, sizeof limit, "%.6g", 0.9 * table_peak);
+  yaml.replace(at, end - at, std::string("max_torque: ") + limit);
+  writeFile(dir / "problem.yaml", yaml);
+  json d = json::parse(readFile(dir / "plan_data.json"));
+  d["problem"]["sha256"] = sha256(dir / "problem.yaml");
+  writeFile(dir / "plan_data.json", d.dump());
+  const RunResult t = runSymdock("export '" + dir.string() + "' --format csv --out '" + (base / "t.csv").string() + "'");
+  EXPECT_EQ(t.code, 13) << t.err;
+  EXPECT_NE(t.err.find("torque |tau| (max_torque)"), std::string::npos) << t.err;
+  EXPECT_NE(t.err.find(std::string("limit ") + limit + " N m"), std::string::npos) << t.err;
+  EXPECT_FALSE(fs::exists(base / "t.csv"));
+  fs::remove_all(base);
+}
+
+TEST_F(CliExport, Ros2EffortIsTheCsvTorqueColumns) {
+  int cols = 0;
+  const std::vector<double> table = csvTable(readFile(file("csv")), &cols);
+  const json y = json::parse(runSymdock("verify '" + file("ros2").string() + "' --json").out);
+  EXPECT_EQ(y["crc_checked"]["field"], "content_crc32");
+  // ros2 effort of the second point = the csv's tau_1..3 of row 1 (the YAML text at %.17g).
+  const std::string yaml = readFile(file("ros2"));
+  const auto second = yaml.find("effort: [", yaml.find("effort: [") + 1);
+  ASSERT_NE(second, std::string::npos);
+  char expect[128];
+  std::snprintf(expect, sizeof expect, "effort: [%.17g, %.17g, %.17g]", table[static_cast<std::size_t>(cols + 10)],
+                table[static_cast<std::size_t>(cols + 11)], table[static_cast<std::size_t>(cols + 12)]);
+  EXPECT_EQ(yaml.substr(second, std::strlen(expect)), expect);
 }
 
 TEST_F(CliExport, ReplayWithTheProblemReportsEndAErrorAndContactSpeed) {
