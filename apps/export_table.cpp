@@ -15,6 +15,7 @@
 #include <ctime>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <sstream>
 
 namespace symdock::cli {
@@ -305,7 +306,19 @@ SampleTable sampleTable(const DockingProblem& problem, const PlanData& d, double
   }
   ts.push_back(T);
   VecX q(N), qd(N), qdd(N), tau(N), th(J), thd(J), thdd(J);
+  // The flight's end A and psi_1 as the plan's own kinematics plus the flight's deviation from them
+  // (tracking error, frame rotation, asymmetry), which varies slowly and is interpolated linearly in
+  // the trace: end_a = p_A(q(t)) + e(t), psi_1 = c^T q(t) + pi + r(t) (phi_1 = c^T q, SPEC §2), so
+  // base_rate = c^T qdot(t) + r'(t) is exact for the plan's part (0 at rest, not a trace slope).
   const TraceInterp interp{d.trace_t};
+  std::vector<Vec2> e_res;
+  std::vector<double> r_res;
+  for (std::size_t i = 0; i < d.trace_t.size(); ++i) {
+    d.trajectory.evaluate(std::min(d.trace_t[i], T0), q, qd, qdd);
+    e_res.push_back(d.trace_end_a[i] - endA(model, q));
+    const double raw = d.trace_base_attitude[i] - model.c.dot(q);
+    r_res.push_back(i == 0 ? raw : r_res.back() + std::remainder(raw - r_res.back(), 2.0 * std::numbers::pi));
+  }
   for (const double t : ts) {
     const double tp = t == T ? T0 : std::min(t / scale, T0);  // the plan's own time
     d.trajectory.evaluate(tp, q, qd, qdd);
@@ -320,13 +333,12 @@ SampleTable sampleTable(const DockingProblem& problem, const PlanData& d, double
       for (int j = 0; j < J; ++j) tab.data.push_back((*v)(j));
     }
     for (int j = 0; j < J; ++j) tab.data.push_back(dd.tau_full(j));
-    const Vec2 a = interp.value(d.trace_end_a, tp, static_cast<Vec2*>(nullptr));
-    double base_rate = 0.0;
+    const Vec2 a = endA(model, q) + interp.value(e_res, tp, static_cast<Vec2*>(nullptr));
+    double r_rate = 0.0;
     // At T the left-hand slope (the flight before contact), elsewhere the right-hand one.
-    const double tb = t == T ? std::nextafter(T0, 0.0) : tp;
-    interp.value(d.trace_base_attitude, tb, &base_rate);
-    base_rate /= scale;
-    const double base = interp.value(d.trace_base_attitude, tp, static_cast<double*>(nullptr));
+    interp.value(r_res, t == T ? std::nextafter(T0, 0.0) : tp, &r_rate);
+    const double base = model.c.dot(q) + interp.value(r_res, tp, static_cast<double*>(nullptr));
+    const double base_rate = model.c.dot(qd) + r_rate / scale;
     tab.data.push_back(a.x());
     tab.data.push_back(a.y());
     tab.data.push_back(base);

@@ -11,8 +11,10 @@
 //   end_a_x, end_a_y [m], base_attitude [rad], base_rate [rad/s]
 // q, qdot, qddot come from Trajectory::evaluate on the plan's collocation knots (the optimiser's own
 // cubic Hermite interpolant). end_a and base_attitude (psi_1, the absolute angle of link 1) are the
-// validation flight's on the true dynamics, linearly interpolated in its trace (samples and
-// substeps); base_rate is the slope of that interpolant (the right-hand one, the left-hand one at T).
+// validation flight's on the true dynamics: the plan's own kinematics at t plus the flight's
+// deviation from them, linearly interpolated in its trace (samples and substeps):
+// end_a = p_A(q(t)) + e(t), psi_1 = c^T q(t) + r(t) (phi_1 = c^T q, SPEC §2; r holds the pi and
+// the frame rotation), base_rate = c^T qdot(t) + r'(t) (r' the right-hand slope, left-hand at T).
 // CRC: CRC-32/ISO-HDLC (boost::crc_32_type) over the table as little-endian IEEE-754 float64,
 // row-major: exactly the csv data rows, whose %.17g text parses back to the same doubles.
 #pragma once

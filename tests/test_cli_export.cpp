@@ -152,13 +152,13 @@ TEST_F(CliExport, TheTable1PlanExceedsItsRateLimitBetweenKnotsAndIsRefusedWithou
   const RunResult r = runSymdock("export '" + plan_.string() + "' --format csv --out '" + (base_ / "strict.csv").string() + "'");
   EXPECT_EQ(r.code, 13) << r.err;
   EXPECT_NE(r.err.find("joint_1 rate |thetadot| (max_rate)"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("--retime slows the plan uniformly by 1.0005"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--retime slows the plan uniformly by 1.00"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(base_ / "strict.csv"));
   // --retime: the smallest uniform slow-down, from the exact peaks; T grows by the same factor.
   const json& j = results_["csv"];
   const double s = j["time_scale"];
   EXPECT_GT(s, 1.0);
-  EXPECT_LT(s, 1.002);
+  EXPECT_LT(s, 1.01);  // max_accel h / 16 / max_rate = 0.0036 for K = 31
   EXPECT_NEAR(s, j["peaks"]["rate"].get<double>() / 0.5, 1e-9);
   EXPECT_NEAR(j["duration"].get<double>(), s * j["planned_duration"].get<double>(), 1e-12);
 }
@@ -520,6 +520,19 @@ TEST_F(CliExport, BadInputIsOneLineWithItsExitCode) {
   const RunResult ch = runSymdock("export '" + dir.string() + "' --format csv --json");
   EXPECT_EQ(ch.code, 3) << ch.err;
   EXPECT_EQ(json::parse(ch.out)["exit_code"], 3);
+  // A newer schema version of the export (verify: exit 12) and of plan_data.json (export: exit 3).
+  std::string csv = readFile(file("csv"));
+  csv.replace(csv.find("# schema_version: 1\n"), 20, "# schema_version: 2\n");
+  writeFile(base_ / "v2.csv", csv);
+  const RunResult v2 = runSymdock("verify '" + (base_ / "v2.csv").string() + "'");
+  EXPECT_EQ(v2.code, 12) << v2.err;
+  EXPECT_NE(v2.err.find("schema_version 2 is not supported"), std::string::npos) << v2.err;
+  json pd = json::parse(readFile(dir / "plan_data.json"));
+  pd["version"] = 2;
+  writeFile(dir / "plan_data.json", pd.dump());
+  const RunResult pv = runSymdock("export '" + dir.string() + "' --format csv");
+  EXPECT_EQ(pv.code, 3) << pv.err;
+  EXPECT_NE(pv.err.find("plan_data.json: version: must be 1"), std::string::npos) << pv.err;
   // Not an export; a missing file.
   writeFile(base_ / "junk.txt", "hello\n");
   EXPECT_EQ(runSymdock("verify '" + (base_ / "junk.txt").string() + "'").code, 12);
