@@ -22,5 +22,7 @@ void addVerifyCommand(CLI::App& app, Command& command);
 // Campaigns (issue 11): bench_command.cpp, montecarlo_command.cpp; also registered by symdock-mpi (mpi_main.cpp).
 void addBenchCommand(CLI::App& app, Command& command);
 void addMontecarloCommand(CLI::App& app, Command& command);
+/// `symdock view`: view_command.cpp.
+void addViewCommand(CLI::App& app, Command& command);
 
 }  // namespace symdock::cli

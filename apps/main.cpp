@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   CLI::App app{"symdock: plans and validates deformation docking of free-floating symmetric adaptive structures"};
   app.set_version_flag("--version", "symdock 0.1.0");
   app.require_subcommand(1);
-  std::vector<Command> commands(7);  // fixed size: each run lambda keeps a reference to its Command
+  std::vector<Command> commands(8);  // fixed size: each run lambda keeps a reference to its Command
   addWorkspaceCommand(app, commands[0]);
   addSimulateCommand(app, commands[1]);
   addPlanCommand(app, commands[2]);
@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   addExportCommand(app, commands[4]);
   addVerifyCommand(app, commands[5]);
   addMontecarloCommand(app, commands[6]);
+  addViewCommand(app, commands[7]);
 
   try {
     app.parse(argc, argv);

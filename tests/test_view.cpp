@@ -1,0 +1,94 @@
+// `symdock view`: one self-contained HTML file for a plan or a campaign directory, checked in a real
+// browser (Debian's chromium headless driven by playwright-core: tests/view/run.sh, check.js): no
+// console errors, the slider moves the structure, play advances the time, a click on a run shows it.
+// The screenshots are kept in the test's working directory (view_plan.png, view_montecarlo.png).
+#include "cli_runner.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+namespace fs = std::filesystem;
+using symdock::testing::readFile;
+using symdock::testing::runSymdock;
+using symdock::testing::scratchDir;
+
+namespace {
+
+const std::string kProblems = SYMDOCK_PROBLEMS_DIR;
+const std::string kRunSh = std::string(SYMDOCK_PROBLEMS_DIR) + "/../tests/view/run.sh";
+
+struct Browser {
+  int code = -1;
+  nlohmann::json result;
+  std::string out;
+};
+
+Browser check(const fs::path& page, const std::string& kind, const fs::path& shot) {
+  const fs::path log = fs::temp_directory_path() / ("symdock_view_" + std::to_string(::getpid()) + ".log");
+  const int rc = std::system(("'" + kRunSh + "' '" + page.string() + "' " + kind + " '" + shot.string() + "' >'" + log.string() +
+                              "' 2>&1").c_str());
+  Browser b;
+  b.code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  b.out = readFile(log);
+  fs::remove(log);
+  if (b.code == 0) b.result = nlohmann::json::parse(b.out.substr(b.out.rfind('{')));
+  return b;
+}
+
+/// Self-contained: no external script, style, image or font.
+void expectSelfContained(const std::string& html) {
+  EXPECT_EQ(html.find("<script src"), std::string::npos);
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  for (std::size_t pos = html.find("url("); pos != std::string::npos; pos = html.find("url(", pos + 1)) {
+    EXPECT_EQ(html.substr(pos, 5), "url(#") << html.substr(pos, 40);  // only references inside the page
+  }
+}
+
+}  // namespace
+
+TEST(View, PlanPageInABrowser) {
+  const fs::path d = scratchDir("view", "plan");
+  const auto p = runSymdock("plan '" + kProblems + "/blocked_four_link.yaml' --out '" + (d / "plan").string() + "'");
+  ASSERT_EQ(p.code, 0) << p.err;
+  const auto v = runSymdock("view '" + (d / "plan").string() + "' --json");
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_EQ(nlohmann::json::parse(v.out)["kind"], "plan");
+  const std::string html = readFile(d / "plan" / "view.html");
+  expectSelfContained(html);
+  const Browser b = check(d / "plan" / "view.html", "plan", fs::current_path() / "view_plan.png");
+  if (b.code == 77) GTEST_SKIP() << b.out;
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_TRUE(b.result["errors"].empty()) << b.out;
+  EXPECT_TRUE(b.result["structure_moved"].get<bool>()) << b.out;
+  EXPECT_TRUE(b.result["play_advanced"].get<bool>()) << b.out;
+  EXPECT_EQ(b.result["points"], 5);  // the four-link chain's joint points
+  EXPECT_TRUE(fs::exists(fs::current_path() / "view_plan.png"));
+  fs::remove_all(d);
+}
+
+TEST(View, CampaignPageInABrowser) {
+  const fs::path d = scratchDir("view", "campaign");
+  const auto m = runSymdock("montecarlo '" + kProblems + "/matunaga_four_link.yaml' --runs 12 --out '" + (d / "mc").string() + "'");
+  ASSERT_EQ(m.code, 0) << m.err;
+  ASSERT_EQ(runSymdock("view '" + (d / "mc").string() + "' --out '" + (d / "mc.html").string() + "'").code, 0);
+  expectSelfContained(readFile(d / "mc.html"));
+  const Browser b = check(d / "mc.html", "campaign", fs::current_path() / "view_montecarlo.png");
+  if (b.code == 77) GTEST_SKIP() << b.out;
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_TRUE(b.result["errors"].empty()) << b.out;
+  EXPECT_EQ(b.result["rows"], 12);
+  EXPECT_TRUE(b.result["detail_changed"].get<bool>());
+  EXPECT_EQ(b.result["charts"], 5);  // four histograms and the scatter
+  fs::remove_all(d);
+}
+
+TEST(View, Refusals) {
+  EXPECT_EQ(runSymdock("view no/such/dir").code, 2);
+  const fs::path d = scratchDir("view", "refuse");
+  EXPECT_EQ(runSymdock("view '" + d.string() + "'").code, 2);  // neither a plan nor a campaign
+  fs::remove_all(d);
+}
