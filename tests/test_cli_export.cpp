@@ -107,6 +107,31 @@ json csvMeta(const std::string& csv, const std::string& key) {
 
 void writeFile(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
+/// The csv text with its data rows replaced by `table` (%.17g) and its crc32 line re-signed.
+std::string resignedCsv(const std::string& csv, const std::vector<double>& table, int cols) {
+  std::string out;
+  std::istringstream in(csv);
+  std::string line;
+  std::size_t k = 0;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (line.rfind("# crc32: ", 0) == 0) line = "# crc32: \"" + crcHex(crcOfDoubles(table)) + "\"";
+    if (line.rfind("# ", 0) != 0) {
+      if (!header) {
+        line.clear();
+        for (int c = 0; c < cols; ++c) {
+          char b[40];
+          std::snprintf(b, sizeof b, "%s%.17g", c ? "," : "", table[k++]);
+          line += b;
+        }
+      }
+      header = false;
+    }
+    out += line + "\n";
+  }
+  return out;
+}
+
 /// The Table 1 plan and its six exports, made once for the suite.
 class CliExport : public ::testing::Test {
  protected:
@@ -468,26 +493,7 @@ TEST_F(CliExport, ATamperedTableWithARecomputedCrcFailsTheReplayWithExit14) {
   int cols = 0;
   std::vector<double> table = csvTable(csv, &cols);
   for (std::size_t i = 2; i < table.size(); i += static_cast<std::size_t>(cols)) table[i] += 0.05;  // theta_2
-  std::string out;
-  std::istringstream in(csv);
-  std::string line;
-  std::size_t k = 0;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (line.rfind("# crc32: ", 0) == 0) line = "# crc32: \"" + crcHex(crcOfDoubles(table)) + "\"";
-    if (line.rfind("# ", 0) != 0) {
-      if (!header) {
-        line.clear();
-        for (int c = 0; c < cols; ++c) {
-          char b[40];
-          std::snprintf(b, sizeof b, "%s%.17g", c ? "," : "", table[k++]);
-          line += b;
-        }
-      }
-      header = false;
-    }
-    out += line + "\n";
-  }
+  const std::string out = resignedCsv(csv, table, cols);
   writeFile(base_ / "slow.csv", out);
   ASSERT_EQ(runSymdock("verify '" + (base_ / "slow.csv").string() + "'").code, 0);
   const RunResult r = runSymdock("verify '" + (base_ / "slow.csv").string() + "' --problem " + kTable1 + " --json");
@@ -496,6 +502,18 @@ TEST_F(CliExport, ATamperedTableWithARecomputedCrcFailsTheReplayWithExit14) {
   EXPECT_EQ(j["status"], "replay_failed");
   EXPECT_GT(j["replay"]["tracked"]["error_at_T"].get<double>(), 0.005);
   EXPECT_NE(r.err.find("tracked replay"), std::string::npos) << r.err;
+}
+
+TEST_F(CliExport, ATimeOffTheFixedPeriodIsExit12EvenWithAValidCrc) {
+  const std::string csv = readFile(file("csv"));
+  int cols = 0;
+  std::vector<double> table = csvTable(csv, &cols);
+  table[static_cast<std::size_t>(10 * cols)] += 1e-6;  // t of sample 11
+  writeFile(base_ / "late.csv", resignedCsv(csv, table, cols));
+  const RunResult r = runSymdock("verify '" + (base_ / "late.csv").string() + "'");
+  EXPECT_EQ(r.code, 12) << r.err;
+  EXPECT_NE(r.err.find("sample 11 at t = 0.20000"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("not the fixed period 0.02"), std::string::npos) << r.err;
 }
 
 TEST_F(CliExport, BadInputIsOneLineWithItsExitCode) {
