@@ -458,6 +458,15 @@ std::string renderHdf5(const Json& meta, const SampleTable& tab) {
   const int count = tab.rows();
   h5check(H5LTset_attribute_int(f, "/", "sample_count", &count, 1), "sample_count attribute");
   h5check(H5LTset_attribute_int(f, "/", "joint_count", &J, 1), "joint_count attribute");
+  // The most used metadata fields as plain attributes too (h5dump -A shows them); "metadata" has all.
+  const std::pair<const char*, std::string> strings[] = {
+      {"problem", meta["problem"]["name"].get<std::string>()},   {"problem_sha256", meta["problem"]["sha256"].get<std::string>()},
+      {"objective", meta["objective"].get<std::string>()},       {"planner", meta["planner"].get<std::string>()},
+      {"created", meta["created"].get<std::string>()},           {"epoch", meta["epoch"].get<std::string>()},
+      {"symdock_version", meta["symdock_version"].get<std::string>()}};
+  for (const auto& [key, value] : strings) h5check(H5LTset_attribute_string(f, "/", key, value.c_str()), key);
+  const double scale = meta["time_scale"].get<double>();
+  h5check(H5LTset_attribute_double(f, "/", "time_scale", &scale, 1), "time_scale attribute");
   h5check(H5LTset_attribute_string(f, "/", "metadata", meta.dump().c_str()), "metadata attribute");
   h5check(H5Fflush(f, H5F_SCOPE_GLOBAL), "H5Fflush");
   const ssize_t size = H5Fget_file_image(f, nullptr, 0);
