@@ -164,6 +164,8 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   ok &= o.SetStringValue("hessian_approximation", options_.exact_hessian ? "exact" : "limited-memory");
   ok &= o.SetIntegerValue("limited_memory_max_history", options_.lbfgs_history);
   ok &= o.SetStringValue("mu_strategy", options_.mu_strategy);
+  ok &= o.SetNumericValue("mu_init", options_.mu_init);
+  ok &= o.SetIntegerValue("mumps_pivot_order", options_.mumps_pivot_order);
   ok &= o.SetStringValue("linear_solver", "mumps");
   ok &= o.SetIntegerValue("mumps_mem_percent", options_.mumps_mem_percent);
   if (options_.derivative_test) {

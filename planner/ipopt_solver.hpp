@@ -7,13 +7,18 @@
 // Each solve hands Ipopt a fresh TNLP over the given CollocationProblem via OptimizeTNLP (never
 // ReOptimizeTNLP, which throws with a new TNLP object).
 //
-// Hessian: hessian_approximation = limited-memory (L-BFGS). The clearance rows come from
-// pairClearances(), which provides first derivatives only (and is only piecewise smooth), so an
-// exact Lagrangian Hessian is not available for the full problem. Measured (Release, K = 31,
-// tests/test_collocation.cpp HessianMemory): the time-optimal solves converge in 16 (matunaga),
-// 22-32 (homogeneous_12_link), 21 (obstacles_12_link) iterations; history 6 vs 20 gives the same
-// T and iteration counts within +-5, history 6 is cheaper per iteration -> default 6.
-// mu_strategy adaptive needs 30-50 % fewer iterations than monotone on the same problems.
+// Hessian: hessian_approximation = exact by default, from CollocationProblem::hessianValues()
+// (planner/collocation_hessian.cpp); limited-memory (L-BFGS) with IpoptOptions::exact_hessian = false.
+// With L-BFGS every iteration pays for the low-rank correction's 2 x history + 1 extra back-solves
+// with the KKT factor (callgrind, Table 1: 78 % of all instructions in MUMPS under
+// LowRankAugSystemSolver); the exact Hessian needs one factorization and a few back-solves, and
+// fewer iterations (matunaga time 18 -> 13, impact 59 -> 35; five_link impact 63 -> 12;
+// obstacles_12 impact 144 -> 36; tests/test_collocation_hessian.cpp prints them).
+// Barrier: with the exact Hessian, mu_strategy monotone from mu_init = 1e-3 (the warm start is
+// close) and MUMPS's PORD ordering (mumps_pivot_order 4) measured best over the shipped problems
+// (plan(), both objectives): the adaptive quality-function oracle costs extra back-solves per
+// iteration and needed 220 iterations on homogeneous_12_link impact (monotone 1e-3: 89) and 29 on
+// chain_41_link time (22); PORD factors the N = 20 KKT about 1.6x faster than the automatic choice.
 //
 // Status mapping (Ipopt ApplicationReturnStatus -> OptimizationStatus):
 //   Solve_Succeeded, Solved_To_Acceptable_Level            -> Converged (then re-checked: the
@@ -50,7 +55,9 @@ struct IpoptOptions {
   /// true: Ipopt's hessian_approximation = exact with CollocationProblem::hessianValues() (the
   /// default); false: limited-memory (L-BFGS, lbfgs_history). See the file comment for measurements.
   bool exact_hessian = true;
-  std::string mu_strategy = "adaptive";  ///< Ipopt "mu_strategy"
+  std::string mu_strategy = "monotone";  ///< Ipopt "mu_strategy" (file comment)
+  double mu_init = 1e-3;                 ///< Ipopt "mu_init"
+  int mumps_pivot_order = 4;             ///< Ipopt "mumps_pivot_order" (4: PORD; 7: MUMPS chooses)
   /// Ipopt "mumps_mem_percent": MUMPS's workspace beyond its own estimate [%] (Ipopt's default
   /// 1000 allocates 10x the estimate at every factorization; when a factorization runs out, Ipopt
   /// raises it and refactors). Measured, chain_41_link (N = 20), 15 iterations: 3.8 s CPU with
