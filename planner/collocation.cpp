@@ -169,7 +169,7 @@ void CollocationProblem::selectPairs(const Trajectory& warm) {
   active_pairs_.clear();
   if (!options_.clearance_constraints || collision_->numPairs() == 0) return;
   const int P = collision_->numPairs();
-  if (!std::isfinite(options_.pair_activation_distance)) {
+  if (!std::isfinite(options_.pair_activation_distance) && !std::isfinite(options_.pair_activation_self_fraction)) {
     for (int p = 0; p < P; ++p) active_pairs_.push_back(p);
     return;
   }
@@ -181,7 +181,15 @@ void CollocationProblem::selectPairs(const Trajectory& warm) {
     lowest = lowest.cwiseMin(values);
   }
   for (int p = 0; p < P; ++p) {
-    if (lowest(p) < options_.pair_activation_distance) active_pairs_.push_back(p);
+    const CollisionPair& pair = collision_->pairs[static_cast<std::size_t>(p)];
+    double limit = options_.pair_activation_distance;
+    if (pair.kind == CollisionPair::Kind::SelfLinks && std::isfinite(options_.pair_activation_self_fraction)) {
+      const auto& links = problem_.chain.links;
+      const double shorter = std::min(links[static_cast<std::size_t>(pair.link)].length,
+                                      links[static_cast<std::size_t>(pair.other)].length);
+      limit = std::min(limit, options_.pair_activation_self_fraction * shorter);
+    }
+    if (lowest(p) < limit) active_pairs_.push_back(p);
   }
 }
 

@@ -118,6 +118,13 @@ struct CollocationOptions {
   /// Pair selection (fixed per solve): keep a pair only when its clearance along the warm start
   /// (nodes and midpoints) drops below this distance [m]; +infinity keeps every pair.
   double pair_activation_distance = std::numeric_limits<double>::infinity();
+  /// Self pairs scale with the links: a self pair is kept only when its warm-start clearance drops
+  /// below min(pair_activation_distance, pair_activation_self_fraction x its shorter link's length).
+  /// A chain of short links has every pair (k, k+2) within a few centimetres yet far from touching
+  /// (it must fold through ~150 deg): measured, a 101-link chain of 0.05 m rods keeps 1.86 M Jacobian
+  /// nonzeros at 0.25 m and does not converge in 30 s; with 0.5 link lengths 18 k and 33 iterations.
+  /// +infinity: off (obstacle pairs always use pair_activation_distance alone).
+  double pair_activation_self_fraction = std::numeric_limits<double>::infinity();
   /// Joint-space terminal condition q(T) = posture (size N) INSTEAD of the end-A position and
   /// axis rows (tests with closed-form answers; a planner that fixed the goal branch).
   std::optional<VecX> terminal_posture;
