@@ -57,11 +57,13 @@ struct PlanOptions {
   SamplingOptions sampling;        ///< planner name, seed, ...
   /// nodes, scheme, ...; pair_activation_distance 0.25 m by default here (the clearance rows of the
   /// pairs that come within 0.25 m along the warm start; measured: obstacles_12_link impact 13.3 s
-  /// with every pair, 1.3 s with these). A result that collides at fine resolution with that
+  /// with every pair, 1.3 s with these), self pairs within 0.5 of their shorter link's length
+  /// (collocation.hpp). A result that collides at fine resolution with that
   /// selection is re-solved once with every pair.
   CollocationOptions collocation = [] {
     CollocationOptions c;
     c.pair_activation_distance = 0.25;
+    c.pair_activation_self_fraction = 0.5;  // self pairs: within half the shorter link's length
     return c;
   }();
   IpoptOptions ipopt;              ///< used when `solver` is null
