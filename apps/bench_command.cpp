@@ -123,7 +123,7 @@ std::string runOne(const std::vector<DockingProblem>& problems, const RunSpec& s
     c.insert(c.end(), {toString(r.status), planned ? "1" : "0", planned ? "" : toString(r.status),
                        v ? cell(v->time) : "", v ? cell(v->final_error) : "", captured ? cell(v->normal_speed) : "",
                        captured ? cell(v->tangential_speed) : "", captured ? cell(v->impulse) : "",
-                       v ? cell(v->min_clearance) : "", v ? "0" : ""});
+                       v ? cell(v->min_clearance) : "", ""});  // joint excursion: not measured on the plan's flight
     if (r.sampling) {
       const SamplingResult& s = *r.sampling;
       c.insert(c.end(), {toString(s.status), cell(s.path_length), std::to_string(s.path.size()),
