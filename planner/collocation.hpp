@@ -134,6 +134,10 @@ struct CollocationOptions {
   /// a margin inside the user's (plan.hpp). The impulse scale p_ref and the tangential row keep
   /// the target's own values (and so does the lower bound on T, planner/time_bound.hpp).
   std::optional<Vec2> capture_window;
+  /// Include the clearance rows' curvature in the Lagrangian Hessian (differences of their analytic
+  /// gradients, planner/collocation_hessian.cpp). Off by default: measured cheaper at equal or
+  /// fewer iterations on the shipped problems (file comment there); the rows' gradients are exact either way.
+  bool clearance_curvature = false;
   double impact_time_weight = 0.1;  ///< see the file comment
   double min_duration = 1e-2;        ///< lower bound of T [s]
   int clearance_check_samples = 20;  ///< per interval, for OptimizationResult::min_clearance

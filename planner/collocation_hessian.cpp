@@ -27,6 +27,11 @@
 //     (SPEC §7, planner/collision.hpp): at a switch of witnesses the difference straddles the kink;
 //     Ipopt needs the curvature only for its step, the KKT conditions use the exact gradients.
 //     Only the active pairs are evaluated (a copy of the collision model restricted to them).
+//     The clearance curvature is OFF by default (CollocationOptions::clearance_curvature): its
+//     midpoint blocks are dense in (q_k, q_k+1, qd_k, qd_k+1), (4N)^2 / 2 entries each, and their
+//     differences cost 2N clearance evaluations per sample. Measured (plan(), same T and statuses):
+//     chain_101_link 27.8 -> 12.6 s CPU, obstacles_12_link impact 0.82 -> 0.46 s; iteration counts
+//     equal on 11 of the 14 shipped cases, blocked_four_link time 27 -> 40 but impact 54 -> 31.
 // Step of the central differences: 6e-6 (1 + |z|) (about the cube root of the machine epsilon:
 // truncation and rounding errors balance near 1e-11 relative); 1e-8 (1 + |z|) for the impact
 // objective (kObjectiveFdStep below). tests/test_collocation_hessian.cpp
@@ -239,7 +244,7 @@ void CollocationProblem::hessianPass(const double* x, double sigma, const double
     pairClearances(*S.active, *S.adata, qs, S.avalues, &S.agrad);
     out.head(N).noalias() = S.agrad.transpose() * S.lam;
   };
-  for (int s = 0; s < n_clear_samples_; ++s, r += P) {
+  for (int s = 0; s < (options_.clearance_curvature ? n_clear_samples_ : 0); ++s, r += P) {
     const bool node = s < K_ - 1;
     const int k = node ? s + 1 : s - (K_ - 1);
     for (int p = 0; p < P; ++p) S.lam(p) = lambda[r + p];

@@ -2,7 +2,7 @@
 // central differences of the analytic first derivatives (jacobianValues, objectiveGradient):
 //   H(:, c) ~ (grad L(x + h e_c) - grad L(x - h e_c)) / 2h,  grad L = sigma grad f + J^T lambda,
 // dense, including the zeros outside the declared structure, at random points and multipliers, for
-// every chain size the suite uses (N = 2, 2 odd, 6, 20), both schemes, both objectives, clearance
+// every chain size the suite uses (N = 2, 2 odd, 6, 20, 50), both schemes, both objectives, clearance
 // (self pairs and obstacles) and torque rows. Then solves with the exact Hessian against L-BFGS.
 #include "planner/collocation.hpp"
 #include "planner/ipopt_solver.hpp"
@@ -31,6 +31,7 @@ struct HessCase {
   double max_torque = 0.0;  ///< > 0: joints.max_torque (torque rows)
   int nodes = 7;
   bool no_axis = false;     ///< drop the docking axis (the |v_rel|^2 speed row)
+  bool clearance_curvature = true;  ///< CollocationOptions::clearance_curvature
 };
 
 class CollocationHessian : public ::testing::TestWithParam<HessCase> {};
@@ -61,8 +62,11 @@ TEST_P(CollocationHessian, MatchesDifferencesOfTheFirstDerivatives) {
   opt.nodes = c.nodes;
   opt.scheme = c.scheme;
   opt.terminal_rest = c.rest;
+  opt.clearance_curvature = c.clearance_curvature;
   CollocationProblem nlp(p, opt, straightWarmStart(p, opt.nodes));
   const int n = nlp.numVariables(), m = nlp.numConstraints();
+  const int clear_begin = nlp.clearanceRowBegin();
+  const int clear_end = nlp.torqueRowBegin() >= 0 ? nlp.torqueRowBegin() : m;
   const int nnz = nlp.numHessianNonzeros();
   // Lower triangle, each entry once, inside the matrix.
   std::set<std::pair<int, int>> seen;
@@ -79,6 +83,11 @@ TEST_P(CollocationHessian, MatchesDifferencesOfTheFirstDerivatives) {
     const VecX x = randomPoint(nlp, rng);
     VecX lambda(m);
     for (int r = 0; r < m; ++r) lambda(r) = gauss(rng);
+    // Without the clearance curvature the Hessian is that of the Lagrangian with the clearance
+    // rows' multipliers at zero: compare against exactly that.
+    if (!c.clearance_curvature) {
+      for (int r = clear_begin; r < clear_end; ++r) lambda(r) = 0.0;
+    }
     const double sigma = U(rng);
     VecX values(nnz);
     nlp.hessianValues(x.data(), sigma, lambda.data(), values.data());
@@ -109,9 +118,9 @@ TEST_P(CollocationHessian, MatchesDifferencesOfTheFirstDerivatives) {
       }
     }
     EXPECT_LE(worst_outside, tol) << "nonzero second derivative outside the declared structure";
-    std::printf("[ hessian  ] %s %s %s%s%s N=%d K=%d: n=%d nnz(H)=%d max rel err %.2e, outside %.2e\n", c.problem,
+    std::printf("[ hessian  ] %s %s %s%s%s%s N=%d K=%d: n=%d nnz(H)=%d max rel err %.2e, outside %.2e\n", c.problem,
                 toString(c.scheme), toString(c.objective), c.max_torque > 0 ? " torque" : "", c.no_axis ? " no-axis" : "",
-                nlp.dimension(), c.nodes, n, nnz, worst, worst_outside);
+                c.clearance_curvature ? "" : " (no clearance curvature)", nlp.dimension(), c.nodes, n, nnz, worst, worst_outside);
   }
 }
 
@@ -131,7 +140,11 @@ INSTANTIATE_TEST_SUITE_P(
         HessCase{"homogeneous_12_link", CollocationScheme::Trapezoidal, PlanningSpec::Objective::Impact, false, 0.5},
         HessCase{"obstacles_12_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, true, 0.5},
         HessCase{"chain_41_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Impact, false, 0.0, 4},
-        HessCase{"chain_41_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.0, 4, true}));
+        HessCase{"chain_41_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.0, 4, true},
+        // The default: no clearance curvature (obstacle and self pairs present).
+        HessCase{"obstacles_12_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Impact, false, 0.5, 7, false, false},
+        HessCase{"chain_41_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.0, 4, true, false},
+        HessCase{"chain_101_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.0, 3, false, false}));
 
 // The exact Hessian and L-BFGS solve the same NLP from the same warm start. It is nonconvex: the
 // exact Hessian may find a different local optimum, and on these problems it is never a worse one
