@@ -77,9 +77,10 @@ std::vector<std::pair<std::size_t, std::string>> runCampaign(const std::string& 
 /// Ipopt's linear solver is not. Debian's sequential MUMPS 5.5.1 keeps the state of its load module
 /// (dmumps_load) in Fortran module variables, i.e. process globals: two factorizations at once crash
 /// (SIGSEGV in dmumps_upper_predict, seen with `bench --jobs 2`). The flights (CVODES, one context per
-/// simulation) and OMPL's sampling (locally seeded RNGs, planner/sampling.hpp) run in parallel. MPI
-/// ranks are processes and need no lock. (The narrower fix is a lock around Ipopt's OptimizeNLP in
-/// planner/ipopt_solver.cpp.)
+/// simulation) run in parallel. Under the lock OMPL is never entered from two threads either: its
+/// random sources are seeded per call (planner/sampling.hpp), but QuietOmpl swaps OMPL's process-wide
+/// output handler, a benign race at worst. MPI ranks are processes and need no lock. (The narrower
+/// fix is a lock around Ipopt's OptimizeNLP in planner/ipopt_solver.cpp.)
 std::mutex& planMutex();
 
 // ---------------------------------------------------------------------------------------------
