@@ -83,6 +83,10 @@ void BM_PlanTable1Soft1mmTime(benchmark::State& s) {
 void BM_PlanTable1Soft1mmImpact(benchmark::State& s) {
   runPlan(s, "matunaga_four_link.yaml", PlanningSpec::Objective::Impact, 0.0, Window{0.0, 1e-3});
 }
+// Issue 9: the long chains (N = 20; N = 50 with two obstacles).
+void BM_PlanChain41Time(benchmark::State& s) { runPlan(s, "chain_41_link.yaml", PlanningSpec::Objective::Time); }
+void BM_PlanChain41Impact(benchmark::State& s) { runPlan(s, "chain_41_link.yaml", PlanningSpec::Objective::Impact); }
+void BM_PlanChain101Time(benchmark::State& s) { runPlan(s, "chain_101_link.yaml", PlanningSpec::Objective::Time); }
 void BM_PlanFoldSoftNarrowTime(benchmark::State& s) {
   runPlan(s, "fold_four_link.yaml", PlanningSpec::Objective::Time, 0.0, Window{0.5e-3, 1e-3});
 }
@@ -123,7 +127,11 @@ void BM_PlanScaling(benchmark::State& state) {
   }
   state.counters["planned"] = r.status == PlanStatus::Planned ? 1.0 : 0.0;
   if (r.sampling) state.counters["sampling_s"] = r.sampling->time;
-  if (r.bound) state.counters["bound_s"] = r.bound->time;
+  if (r.bound) {
+    state.counters["bound_s"] = r.bound->time;
+    state.counters["bound_boxes"] = static_cast<double>(r.bound->boxes);
+  }
+  if (r.validation) state.counters["validated"] = r.validation->status == DockingStatus::Captured ? 1.0 : 0.0;
   if (r.optimization) {
     const OptimizationResult& o = *r.optimization;
     state.counters["optimization_s"] = o.time;
@@ -132,6 +140,7 @@ void BM_PlanScaling(benchmark::State& state) {
     state.counters["variables"] = o.variables;
     state.counters["rows"] = o.constraints;
     state.counters["jac_nnz"] = o.jacobian_nonzeros;
+    state.counters["hess_nnz"] = o.hessian_nonzeros;
     state.counters["T_s"] = o.duration;
   }
   if (r.lowerBound() && r.optimization) state.counters["gap_pct"] = 100.0 * (r.optimization->duration / *r.lowerBound() - 1.0);
@@ -153,3 +162,6 @@ BENCHMARK(BM_PlanFoldCrossingTime)->Unit(benchmark::kMillisecond)->Iterations(3)
 BENCHMARK(BM_PlanTable1Soft1mmTime)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PlanTable1Soft1mmImpact)->Unit(benchmark::kMillisecond)->Iterations(3);
 BENCHMARK(BM_PlanFoldSoftNarrowTime)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanChain41Time)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanChain41Impact)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanChain101Time)->Unit(benchmark::kMillisecond)->Iterations(1);

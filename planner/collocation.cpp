@@ -656,6 +656,7 @@ void CollocationProblem::fillResult(const double* x, OptimizationResult& result)
   result.variables = n_var_;
   result.constraints = n_con_;
   result.jacobian_nonzeros = numJacobianNonzeros();
+  result.hessian_nonzeros = hess_ ? static_cast<int>(hess_->rows.size()) : 0;
   result.objective = physicalObjective(x);
   result.contact = contact(x);
   result.max_constraint_violation = maxViolation(x);

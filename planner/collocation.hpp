@@ -176,6 +176,7 @@ struct OptimizationResult {
   int variables = 0;            ///< NLP size: decision variables, constraint rows, Jacobian nonzeros
   int constraints = 0;
   int jacobian_nonzeros = 0;
+  int hessian_nonzeros = 0;     ///< lower triangle of the Lagrangian Hessian (0 with L-BFGS)
   double time = 0.0;         ///< wall-clock solve time [s]
   double max_constraint_violation = 0.0;  ///< unscaled, bounds and rows, at the returned point
   double duration = 0.0;     ///< T [s] of the solution point (also reported when not converged)
