@@ -48,6 +48,15 @@ const char* statusName(Ipopt::ApplicationReturnStatus s) {
   return "Unknown";
 }
 
+/// A sparsity pattern (row and column of every nonzero) into Ipopt's index arrays.
+void copyPattern(const std::vector<int>& rows, const std::vector<int>& cols, Ipopt::Index n, Ipopt::Index* iRow,
+                 Ipopt::Index* jCol) {
+  for (Ipopt::Index i = 0; i < n; ++i) {
+    iRow[i] = rows[static_cast<std::size_t>(i)];
+    jCol[i] = cols[static_cast<std::size_t>(i)];
+  }
+}
+
 /// TNLP over a CollocationProblem. Callbacks forward; the final point is kept for the result.
 class CollocationTNLP : public Ipopt::TNLP {
  public:
@@ -104,12 +113,7 @@ class CollocationTNLP : public Ipopt::TNLP {
   bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index nele_jac, Ipopt::Index* iRow,
                   Ipopt::Index* jCol, Ipopt::Number* values) override {
     if (values == nullptr) {
-      const auto& r = p_.jacobianRows();
-      const auto& c = p_.jacobianCols();
-      for (Ipopt::Index i = 0; i < nele_jac; ++i) {
-        iRow[i] = r[static_cast<std::size_t>(i)];
-        jCol[i] = c[static_cast<std::size_t>(i)];
-      }
+      copyPattern(p_.jacobianRows(), p_.jacobianCols(), nele_jac, iRow, jCol);
     } else {
       p_.jacobianValues(x, values);
     }
@@ -119,12 +123,7 @@ class CollocationTNLP : public Ipopt::TNLP {
               const Ipopt::Number* lambda, bool, Ipopt::Index nele_hess, Ipopt::Index* iRow, Ipopt::Index* jCol,
               Ipopt::Number* values) override {
     if (values == nullptr) {
-      const auto& r = p_.hessianRows();
-      const auto& c = p_.hessianCols();
-      for (Ipopt::Index i = 0; i < nele_hess; ++i) {
-        iRow[i] = r[static_cast<std::size_t>(i)];
-        jCol[i] = c[static_cast<std::size_t>(i)];
-      }
+      copyPattern(p_.hessianRows(), p_.hessianCols(), nele_hess, iRow, jCol);
     } else {
       p_.hessianValues(x, obj_factor, lambda, values);
     }
