@@ -1,5 +1,7 @@
 #include "planner/trajectory.hpp"
 
+#include "dynamics/symmetric_dynamics.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -75,6 +77,104 @@ VecX Trajectory::acceleration(double t) const {
   VecX q(dimension()), v(dimension()), a(dimension());
   evaluate(t, q, v, a);
   return a;
+}
+
+TrajectoryPeaks Trajectory::peaks() const {
+  if (empty()) throw std::logic_error("Trajectory::peaks: empty trajectory");
+  const Eigen::Index N = q_.rows(), K = times_.size();
+  TrajectoryPeaks p;
+  p.rate = VecX::Zero(N);
+  p.rate_time = VecX::Zero(N);
+  p.accel = VecX::Zero(N);
+  p.accel_time = VecX::Zero(N);
+  p.position_min = q_.rowwise().minCoeff();
+  p.position_max = q_.rowwise().maxCoeff();
+  auto rate = [&p](Eigen::Index j, double v, double t) {
+    if (std::abs(v) > p.rate(j)) p.rate(j) = std::abs(v), p.rate_time(j) = t;
+  };
+  auto accel = [&p](Eigen::Index j, double a, double t) {
+    if (std::abs(a) > p.accel(j)) p.accel(j) = std::abs(a), p.accel_time(j) = t;
+  };
+  auto position = [&p](Eigen::Index j, double x) {
+    p.position_min(j) = std::min(p.position_min(j), x);
+    p.position_max(j) = std::max(p.position_max(j), x);
+  };
+  for (Eigen::Index k = 0; k + 1 < K; ++k) {
+    const double t0 = times_(k), h = times_(k + 1) - t0;
+    for (Eigen::Index j = 0; j < N; ++j) {
+      const double q0 = q_(j, k), q1 = q_(j, k + 1), v0 = qdot_(j, k), v1 = qdot_(j, k + 1);
+      rate(j, v0, t0);
+      rate(j, v1, times_(k + 1));
+      if (interpolation_ == Interpolation::CubicHermite) {
+        const double d = q1 - q0;
+        const double a0 = 6.0 * d / (h * h) - (4.0 * v0 + 2.0 * v1) / h;   // qddot(t_k+)
+        const double a1 = -6.0 * d / (h * h) + (2.0 * v0 + 4.0 * v1) / h;  // qddot(t_k+1-)
+        accel(j, a0, t0);
+        accel(j, a1, times_(k + 1));
+        // qdot(s) = v0 + a0 h s + (a1 - a0) h s^2 / 2: its extremum where qddot vanishes.
+        if ((a0 > 0.0 && a1 < 0.0) || (a0 < 0.0 && a1 > 0.0)) {
+          const double s = a0 / (a0 - a1);
+          rate(j, v0 + h * s * (a0 + 0.5 * (a1 - a0) * s), t0 + s * h);
+        }
+        // q(s) = q0 + v0 h s + a0 h^2 s^2 / 2 + (a1 - a0) h^2 s^3 / 6: extremes where qdot(s) = 0,
+        // A s^2 + B s + C = 0 with A = (a1 - a0) h / 2, B = a0 h, C = v0.
+        const double A = 0.5 * (a1 - a0) * h, B = a0 * h, C = v0;
+        auto at = [&](double s) {
+          if (s > 0.0 && s < 1.0) position(j, q0 + h * s * (v0 + h * s * (0.5 * a0 + (a1 - a0) * s / 6.0)));
+        };
+        if (A == 0.0) {
+          if (B != 0.0) at(-C / B);
+        } else {
+          const double disc = B * B - 4.0 * A * C;
+          if (disc >= 0.0) {
+            const double r = -0.5 * (B + std::copysign(std::sqrt(disc), B));  // no cancellation
+            if (r != 0.0) {
+              at(r / A);
+              at(C / r);
+            } else {
+              at(0.0);
+            }
+          }
+        }
+      } else {
+        const double a = (v1 - v0) / h;
+        accel(j, a, t0);
+        position(j, q0 + 0.5 * h * (v0 + v1));  // the left limit at t_k+1 (q_k+1 unless a defect remains)
+        if (a != 0.0) {
+          const double tau = -v0 / a;
+          if (tau > 0.0 && tau < h) position(j, q0 + 0.5 * v0 * tau);
+        }
+      }
+    }
+  }
+  return p;
+}
+
+Trajectory Trajectory::timeScaled(double s) const {
+  if (empty()) throw std::logic_error("Trajectory::timeScaled: empty trajectory");
+  if (!(s >= 1.0) || !std::isfinite(s)) {
+    throw std::invalid_argument("Trajectory::timeScaled: the factor must be finite and >= 1, got " + std::to_string(s));
+  }
+  return Trajectory(times_ * s, q_, qdot_ / s, qddot_ / (s * s), interpolation_);
+}
+
+double peakTorque(const SymmetricDynamics& dynamics, const Trajectory& trajectory, int samples_per_interval) {
+  if (trajectory.empty()) return 0.0;
+  if (samples_per_interval < 1) throw std::invalid_argument("peakTorque: samples_per_interval must be >= 1");
+  const int N = trajectory.dimension();
+  checkSize("peakTorque: trajectory dimension", N, dynamics.N);
+  SymmetricDynamicsData data(dynamics);
+  VecX q(N), qd(N), qdd(N), tau(N);
+  double peak = 0.0;
+  const VecX& t = trajectory.times();
+  for (Eigen::Index k = 0; k + 1 < t.size(); ++k) {
+    for (int i = 0; i <= samples_per_interval; ++i) {
+      trajectory.evaluate(t(k) + (t(k + 1) - t(k)) * i / samples_per_interval, q, qd, qdd);
+      symmetricTorques(dynamics, data, q, qd, qdd, tau);
+      peak = std::max(peak, data.tau_full.cwiseAbs().maxCoeff());
+    }
+  }
+  return peak;
 }
 
 // --------------------------------------------------------------------------------------------

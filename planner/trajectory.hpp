@@ -6,6 +6,18 @@
 //   PathProfile  — the warm-start time parameterisation of a joint-space waypoint path (the OMPL
 //                  stage's output): a trapezoidal velocity profile along the path's arc length.
 // Units: seconds, radians, rad/s, rad/s^2. Vectors are 0-based: q(i-1) is the paper's theta_i.
+//
+// Exact peaks (Trajectory::peaks, SPEC §7: |q_dot| and |q_ddot| within their limits on the whole
+// trajectory, not only at the knots). Per interval [t_k, t_k+1] of length h, s = (t - t_k) / h:
+//   CubicHermite: qddot is linear in s, so |qddot| peaks at an end (one-sided values
+//     a_k+ = 6 (q_k+1 - q_k) / h^2 - (4 qd_k + 2 qd_k+1) / h, a_k+1- = -6 (q_k+1 - q_k) / h^2 + (2 qd_k + 4 qd_k+1) / h);
+//     qdot is quadratic, so |qdot| peaks at an end or at s* = a_k+ / (a_k+ - a_k+1-) when qddot
+//     changes sign inside; q is cubic, with extremes at the ends or where the quadratic qdot vanishes.
+//   Quadratic: qddot = (qd_k+1 - qd_k) / h constant, qdot linear (peaks at the knots), q extremes at
+//     the ends or at tau = -qd_k / qddot.
+// Time scaling (Trajectory::timeScaled): q_s(t) = q(t / s): knot times s t_k, qdot_k / s,
+// qddot_k / s^2. Both interpolants commute with it exactly (the Hermite tangents qdot_k h are
+// unchanged), so peaks scale by 1 / s and 1 / s^2; positions do not move.
 #pragma once
 
 #include "kinematics/types.hpp"
@@ -28,6 +40,20 @@ enum class Interpolation {
 };
 
 const char* toString(Interpolation i);
+
+/// Exact extreme values of a trajectory's interpolant over [0, T], per joint (each size N; file comment).
+struct TrajectoryPeaks {
+  VecX rate;          ///< max_t |qdot_j(t)| [rad/s]
+  VecX rate_time;     ///< a time where it is reached [s]
+  VecX accel;         ///< max_t |qddot_j(t)|, one-sided values at the knots [rad/s^2]
+  VecX accel_time;    ///< [s]
+  VecX position_min;  ///< min_t q_j(t) [rad]
+  VecX position_max;  ///< max_t q_j(t) [rad]
+  double maxRate() const { return rate.size() ? rate.maxCoeff() : 0.0; }
+  double maxAccel() const { return accel.size() ? accel.maxCoeff() : 0.0; }
+};
+
+struct SymmetricDynamics;
 
 /// A joint trajectory on [0, T]. Evaluation outside [0, T] clamps t (the structure is at rest or
 /// coasting is not modelled: callers should not rely on extrapolation).
@@ -56,6 +82,13 @@ class Trajectory {
   VecX position(double t) const;
   VecX velocity(double t) const;
   VecX acceleration(double t) const;
+
+  /// The exact peaks of the interpolant (file comment). Throws std::logic_error when empty.
+  TrajectoryPeaks peaks() const;
+  /// The same motion slowed uniformly by s >= 1 (file comment): duration s T, rates / s,
+  /// accelerations / s^2. Throws std::invalid_argument unless s >= 1 and finite (a faster plan
+  /// would leave the limits it was planned within), std::logic_error when empty.
+  Trajectory timeScaled(double s) const;
 
  private:
   VecX times_;
@@ -106,5 +139,12 @@ class PathProfile {
 ///     v_p >  v:  (2 v - v_final) / a + (D - (2 v^2 - v_final^2) / (2 a)) / v   (trapezoidal)
 /// For v_final = 0: 2 sqrt(D/a) and D/v + v/a. Throws std::invalid_argument on invalid input.
 double minimumJointTime(double D, double v, double a, double v_final);
+
+/// Largest |tau_j| over all n - 1 joints of the symmetric chain's true free-floating dynamics
+/// (dynamics/symmetric_dynamics.hpp, SPEC §5) along the trajectory, at samples_per_interval + 1
+/// evenly spaced points of every interval (both ends included) [N m]; 0 for an empty trajectory.
+/// No gravity: under timeScaled(s) every torque scales exactly by 1 / s^2.
+/// Throws std::invalid_argument for samples_per_interval < 1 or a dimension other than dynamics' N.
+double peakTorque(const SymmetricDynamics& dynamics, const Trajectory& trajectory, int samples_per_interval);
 
 }  // namespace symdock
