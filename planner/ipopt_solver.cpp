@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <mutex>
 #include <stdexcept>
 
 namespace symdock {
@@ -188,6 +189,11 @@ OptimizationResult IpoptSolver::solve(CollocationProblem& problem) {
   const auto t0 = std::chrono::steady_clock::now();
   Ipopt::ApplicationReturnStatus st = Ipopt::Internal_Error;
   try {
+    // Debian's sequential MUMPS (5.5) is not thread-safe: two factorizations at once crash
+    // (reproduced with `symdock bench --jobs 2`). One solve at a time per process; everything
+    // else in plan() runs in parallel.
+    static std::mutex mumps_mutex;
+    const std::lock_guard<std::mutex> lock(mumps_mutex);
     st = impl_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   } catch (const std::exception& e) {
     result.message = std::string("exception in Ipopt: ") + e.what();

@@ -28,6 +28,8 @@
 //   Maximum_Iterations_Exceeded, Maximum_CpuTime_Exceeded   -> IterationLimit
 //   everything else (and exceptions)                        -> Failed
 // A non-converged result never carries a trajectory (OptimizationResult::trajectory is empty).
+// Threads: IpoptSolver objects may live in several threads; their solves are serialised by one
+// process-wide mutex because Debian's sequential MUMPS is not thread-safe.
 #pragma once
 
 #include "planner/collocation.hpp"
