@@ -11,6 +11,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 
 namespace symdock {
@@ -40,6 +41,28 @@ const char* toString(PlanStatus s) {
   }
   return "unknown";
 }
+
+double retimeFactor(const TrajectoryPeaks& peaks, double peak_torque, const JointSpec& joints) {
+  double s = std::max({1.0, peaks.maxRate() / joints.max_rate, std::sqrt(peaks.maxAccel() / joints.max_accel)});
+  if (joints.max_torque) s = std::max(s, std::sqrt(peak_torque / *joints.max_torque));
+  return s > 1.0 ? s * (1.0 + 1e-12) : 1.0;
+}
+
+namespace {
+/// The collocation decision vector (collocation.hpp layout) of a trajectory on nlp's K nodes.
+VecX decisionVector(const CollocationProblem& nlp, const Trajectory& tr) {
+  VecX x(nlp.numVariables());
+  x(CollocationProblem::kTimeIndex) = tr.duration();
+  for (int k = 0; k < nlp.numNodes(); ++k) {
+    for (int j = 0; j < nlp.dimension(); ++j) {
+      x(nlp.qIndex(k, j)) = tr.knotPositions()(j, k);
+      x(nlp.qdIndex(k, j)) = tr.knotVelocities()(j, k);
+      x(nlp.uIndex(k, j)) = tr.knotAccelerations()(j, k);
+    }
+  }
+  return x;
+}
+}  // namespace
 
 PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -116,6 +139,10 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   const bool signed_speed = tg.docking_axis.has_value() || tg.capture_speed_min > 0.0;
   double margin_lo = signed_speed ? options.window_margin * width : 0.0;
   double margin_hi = options.window_margin * width;
+  // Retiming changes v_n (v_n / s for a static target): after a retimed v_n left the planned window,
+  // the optimiser's window is narrowed by 1.1 times that shift so that the re-solved, retimed plan
+  // lands inside the planned window (plan.hpp "Retiming").
+  double retime_lo = 0.0, retime_hi = 0.0;
   const PathProfile profile(sr.path, VecX::Constant(model.N, problem.joints.max_rate),
                             VecX::Constant(model.N, problem.joints.max_accel));
   std::optional<IpoptSolver> own;
@@ -123,24 +150,25 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   for (int attempt = 0;; ++attempt) {
     const Vec2 window(tg.capture_speed_min + margin_lo, tg.capture_speed_max - margin_hi);
     r.planned_window = window;
-    r.window_replans = attempt;
+    r.window_replans = attempt - r.retime_replans;
     CollocationOptions copt = options.collocation;
-    copt.capture_window = window;
+    copt.capture_window = Vec2(window.x() + retime_lo, window.y() - retime_hi);
     // Stage 2: trajectory optimisation, warm-started from the path.
+    std::unique_ptr<CollocationProblem> nlp =
+        std::make_unique<CollocationProblem>(problem, copt, profile.sample(copt.nodes, copt.min_duration));
     {
-      CollocationProblem nlp(problem, copt, profile.sample(copt.nodes, copt.min_duration));
       // One IpoptApplication reused across plans when the caller provides it (MUMPS set-up is the
       // fixed cost of a solve); otherwise one for this plan.
-      OptimizationResult opt = solver.solve(nlp);
+      OptimizationResult opt = solver.solve(*nlp);
       if (opt.collision_between_samples && std::isfinite(copt.pair_activation_distance)) {
         report(2, strf("optimization: collision at fine resolution with the pairs selected within %g m; re-solving "
                        "with every pair", copt.pair_activation_distance));
         CollocationOptions all = copt;
         all.pair_activation_distance = std::numeric_limits<double>::infinity();
-        CollocationProblem nlp_all(problem, all, profile.sample(all.nodes, all.min_duration));
+        nlp = std::make_unique<CollocationProblem>(problem, all, profile.sample(all.nodes, all.min_duration));
         const double first_time = opt.time;
         const int first_iterations = opt.iterations;
-        opt = solver.solve(nlp_all);
+        opt = solver.solve(*nlp);
         opt.time += first_time;
         opt.iterations += first_iterations;
         r.resolved_all_pairs = true;
@@ -151,18 +179,48 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       }
       r.optimization = std::move(opt);
     }
-    const OptimizationResult& opt = *r.optimization;
+    OptimizationResult& opt = *r.optimization;
     if (opt.status != OptimizationStatus::Converged || opt.trajectory.empty()) {
+      r.retime_factor = 1.0;
       report(2, strf("optimization: %s (%s) after %d iterations, %.2f s", toString(opt.status),
                      opt.ipopt_status.c_str(), opt.iterations, opt.time));
       return finish(PlanStatus::NlpFailed,
                     strf("trajectory optimisation %s: %s", toString(opt.status), opt.message.c_str()));
     }
-    report(2, strf("optimization: converged in %d iterations, %.2f s, T = %.3f s%s, v_n = %.5f m/s in the planned "
+    // Retiming (plan.hpp): the exact peaks of the optimiser's interpolant within every joint limit.
+    const double v_n_solved = opt.contact.normal_speed, violation_solved = opt.max_constraint_violation;
+    r.retime_factor = retimeFactor(opt.trajectory.peaks(), opt.peak_torque, problem.joints);
+    if (r.retime_factor > 1.0) {
+      opt.trajectory = opt.trajectory.timeScaled(r.retime_factor);
+      const VecX x = decisionVector(*nlp, opt.trajectory);
+      opt.duration = opt.trajectory.duration();
+      opt.objective = nlp->physicalObjective(x.data());
+      opt.contact = nlp->contact(x.data());
+      opt.max_constraint_violation = nlp->maxViolation(x.data());
+      opt.peak_torque = nlp->peakTorque(opt.trajectory, nlp->options().clearance_check_samples);  // = peak / s^2
+    }
+    // The retimed contact speed must still lie in the planned window (to the optimiser's own
+    // constraint violation); when the retiming moved it out, re-solve once with the optimiser's
+    // window narrowed by the shift (plan.hpp).
+    const double v_n = opt.contact.normal_speed, tol = std::max(violation_solved, 1e-9);
+    if ((v_n < window.x() - tol || v_n > window.y() + tol) && std::abs(v_n - v_n_solved) > tol &&
+        r.retime_replans == 0) {
+      const double shift = 1.1 * std::abs(v_n - v_n_solved) + tol;
+      if (v_n < window.x()) retime_lo += shift;
+      if (v_n > window.y()) retime_hi += shift;
+      if (window.x() + retime_lo < window.y() - retime_hi) {
+        report(2, strf("optimization: retimed by %.9f, v_n = %.6f m/s left the planned window [%.6f, %.6f] m/s; "
+                       "re-solving with the optimiser's window [%.6f, %.6f] m/s", r.retime_factor, v_n, window.x(),
+                       window.y(), window.x() + retime_lo, window.y() - retime_hi));
+        ++r.retime_replans;
+        continue;
+      }
+    }
+    report(2, strf("optimization: converged in %d iterations, %.2f s, T = %.3f s%s, retimed by %.9f, v_n = %.5f m/s in the planned "
                    "window [%.5f, %.5f] m/s, impulse %.4g N s, min clearance %.4f m",
                    opt.iterations, opt.time, opt.duration,
                    r.lowerBound() ? strf(" (lower bound %.3f s)", *r.lowerBound()).c_str() : "",
-                   opt.contact.normal_speed, window.x(), window.y(), opt.contact.impulse, opt.min_clearance));
+                   r.retime_factor, opt.contact.normal_speed, window.x(), window.y(), opt.contact.impulse, opt.min_clearance));
 
     // Stage 3: validation on the true dynamics.
     const auto tv = std::chrono::steady_clock::now();
@@ -188,7 +246,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     if (above) margin_hi = std::max(margin_hi, delta) + options.window_margin * width;
     const std::string miss = strf("validation: contact normal speed %.5f m/s outside the capture window [%g, %g] m/s",
                                   v.normal_speed, tg.capture_speed_min, tg.capture_speed_max);
-    if (attempt >= options.max_window_replans || margin_lo + margin_hi >= width) {
+    if (attempt - r.retime_replans >= options.max_window_replans || margin_lo + margin_hi >= width) {
       return finish(PlanStatus::ValidationFailed, miss);
     }
     report(3, strf("%s (planned %.5f m/s): re-planning in [%.5f, %.5f] m/s", miss.c_str(), opt.contact.normal_speed,

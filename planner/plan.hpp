@@ -26,6 +26,25 @@
 // window_margin (v_max - v_min); it fails when the margins would close the window. The reported
 // lower bound is the one for the USER's window (CollocationProblem computes it from the target's
 // own window), so the gap includes the cost of the margin.
+// Retiming (SPEC §7: the limits hold on the whole trajectory). The collocation bounds qdot at the
+// knots only (between them the spline's quadratic rate can exceed a knot value by max_accel h / 16,
+// collocation.hpp) and Ipopt keeps bounds only to ~1e-8 relative (measured: accelerations 5e-8
+// over max_accel). After a converged solve the trajectory is therefore slowed uniformly
+// (Trajectory::timeScaled) by retimeFactor() of its exact peaks (Trajectory::peaks) and of the
+// collocation's fine-resolution peak torque (the free-floating torques have no gravity: they
+// scale exactly by 1 / s^2). Everything downstream (validation, T, contact state, the optimisation
+// stage's constraint violation, the lower-bound gap) refers to the retimed plan: T grows by s,
+// v_n (stationary target) drops by 1 / s, the geometry and the clearance do not change. When the
+// retimed contact speed leaves the planned window by more than the solution's own constraint
+// violation, and because of the retiming (v_n at the window's lower edge, e.g. the impact objective
+// or a soft-docking window), the optimiser's window (CollocationOptions::capture_window) is narrowed
+// on that side by 1.1 times the shift (plus that violation) and the plan re-solved once, so that the re-solved,
+// retimed v_n lands inside the planned window (retime_replans; the flight's re-plan budget is
+// separate; PlanResult::planned_window stays the window the retimed plan must meet).
+// How large s gets: with |u| <= a at the knots and |qdot| <= v there, the quadratic rate of an
+// interval exceeds its knot values by at most a h / 4 (u going from +a to -a), so
+// s <= 1 + max_accel h / (4 max_rate) up to Ipopt's relaxation (measured 1.0000 - 1.0115 on the
+// shipped problems).
 // Comparison (PlanOptions::compare_resolved_rate): once the pipeline ends with any status but
 // InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
 // comparison (validation.hpp compareResolvedRate); it never changes the status.
@@ -107,11 +126,23 @@ struct PlanResult {
   /// The speed window [v_min, v_max] the returned plan was optimised in (file comment) [m/s].
   Vec2 planned_window = Vec2::Zero();
   int window_replans = 0;       ///< re-plans after a flight outside the window (0 or 1)
+  /// The uniform slow-down s >= 1 applied to the optimiser's solution (file comment, retimeFactor);
+  /// 1 when its exact peaks were within the limits (or no converged solution).
+  double retime_factor = 1.0;
+  int retime_replans = 0;       ///< re-plans after a retimed contact speed left the planned window (0 or 1)
   /// The optimiser re-solved with every clearance pair (a pair left out by the activation distance
   /// collided at fine resolution).
   bool resolved_all_pairs = false;
   double total_time = 0.0;                       ///< wall clock of plan() [s]
 };
+
+/// The smallest uniform slow-down that brings a trajectory within the joint limits (file comment):
+/// s = max(1, rate / max_rate, sqrt(accel / max_accel), sqrt(torque / max_torque) when a torque
+/// limit is given) times (1 + 1e-12) against round-off, and exactly 1 when every peak is within
+/// its limit. Positions cannot be retimed: they are not part of it.
+/// \param peaks        Trajectory::peaks() of the trajectory
+/// \param peak_torque  its largest |tau| (peakTorque, or OptimizationResult::peak_torque) [N m]
+double retimeFactor(const TrajectoryPeaks& peaks, double peak_torque, const JointSpec& joints);
 
 /// Runs the pipeline (file comment). Expected failures are statuses; caller mistakes (unknown
 /// sampling planner, nodes < 3, ...) throw std::invalid_argument.

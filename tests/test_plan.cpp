@@ -3,6 +3,7 @@
 #include "planner/plan.hpp"
 
 #include "dynamics/problem_setup.hpp"
+#include "dynamics/symmetric_dynamics.hpp"
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
@@ -27,6 +28,31 @@ PlanOptions options(PlanningSpec::Objective objective, std::uint64_t seed = 1) {
   return o;
 }
 
+/// The exact peaks of the planned trajectory (Trajectory::peaks: between the knots too) and its
+/// fine-resolution torque peak within every joint limit, to the export's 1e-9 relative (plan.hpp
+/// "Retiming"); T is the retimed trajectory's.
+void expectWithinLimits(const DockingProblem& p, const PlanResult& r) {
+  ASSERT_TRUE(r.optimization.has_value());
+  const Trajectory& tr = r.optimization->trajectory;
+  ASSERT_FALSE(tr.empty());
+  const TrajectoryPeaks pk = tr.peaks();
+  EXPECT_LE(pk.maxRate(), p.joints.max_rate * (1 + 1e-9)) << "retime factor " << r.retime_factor;
+  EXPECT_LE(pk.maxAccel(), p.joints.max_accel * (1 + 1e-9)) << "retime factor " << r.retime_factor;
+  EXPECT_GE(pk.position_min.minCoeff(), p.joints.limit_min - 1e-9 * std::abs(p.joints.limit_min));
+  EXPECT_LE(pk.position_max.maxCoeff(), p.joints.limit_max + 1e-9 * std::abs(p.joints.limit_max));
+  if (p.joints.max_torque) {
+    EXPECT_LE(r.optimization->peak_torque, *p.joints.max_torque * (1 + 1e-9));
+    const SymmetricDynamics dyn(makeSymmetricModel(p.chain));
+    EXPECT_NEAR(peakTorque(dyn, tr, 20), r.optimization->peak_torque, 1e-12 * r.optimization->peak_torque);
+  }
+  // s <= 1 + max_accel h / (4 max_rate) (plan.hpp "Retiming"; h of the optimiser's solution) plus
+  // Ipopt's bound relaxation.
+  const double h = tr.duration() / r.retime_factor / (tr.numKnots() - 1);
+  EXPECT_GE(r.retime_factor, 1.0);
+  EXPECT_LE(r.retime_factor, 1.0 + p.joints.max_accel * h / (4.0 * p.joints.max_rate) + 1e-6);
+  EXPECT_EQ(r.optimization->duration, tr.duration());
+}
+
 void expectPlanned(const DockingProblem& p, const PlanResult& r) {
   ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
   ASSERT_TRUE(r.sampling.has_value());
@@ -47,6 +73,7 @@ void expectPlanned(const DockingProblem& p, const PlanResult& r) {
   EXPECT_GE(r.optimization->contact.normal_speed, r.planned_window.x() - 1e-7);
   EXPECT_LE(r.optimization->contact.normal_speed, r.planned_window.y() + 1e-7);
   EXPECT_GT(r.total_time, 0.0);
+  expectWithinLimits(p, r);
 }
 
 double jacobianDet(const SymmetricModel& model, const VecX& q) {
@@ -68,6 +95,29 @@ TEST(Plan, MatunagaFourLinkEndToEnd) {
   EXPECT_NEAR(r.validation->time, r.optimization->duration, 1e-9);
   EXPECT_LT(r.validation->max_tracking_error, p.control.capture_tolerance);
 }
+
+// The optimiser bounds the rates at the knots only; plan() retimes its solution uniformly so that
+// the exact peaks (between the knots too) are within the limits (expectPlanned checks them to 1e-9
+// relative). The Table 1 solution exceeds max_rate between the knots (measured s = 1.0011), so the
+// retimed T is s times the optimiser's and still above the certified lower bound.
+class PlanRetiming : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(PlanRetiming, ExactPeaksWithinTheLimitsAfterPlan) {
+  const DockingProblem p = load(GetParam());
+  const PlanResult r = plan(p, options(PlanningSpec::Objective::Time));
+  expectPlanned(p, r);
+  if (r.lowerBound()) {
+    EXPECT_LE(*r.lowerBound(), r.optimization->duration);
+  }
+  // The retimed contact speed (stationary target: v_n / s) is the optimiser's report and lies in
+  // the planned window (expectPlanned), and the validation flies the retimed plan to T.
+  EXPECT_NEAR(r.validation->time, r.optimization->duration, 1e-9);
+  if (std::string(GetParam()) == "matunaga_four_link") {
+    EXPECT_GT(r.retime_factor, 1.0);
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Problems, PlanRetiming,
+                         ::testing::Values("matunaga_four_link", "homogeneous_12_link", "obstacles_12_link"));
 
 TEST(Plan, Obstacles12LinkTimeClearanceAlongTrueMotion) {
   const DockingProblem p = load("obstacles_12_link");
