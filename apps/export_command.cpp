@@ -29,7 +29,6 @@ struct ExportCliOptions {
   double rate = 50.0;
   std::string out;
   std::string epoch;
-  bool retime = false;
 };
 
 /// The problem stored in PLAN_DIR, checked against the hash plan_data.json recorded.
@@ -60,21 +59,21 @@ int runExport(const ExportCliOptions& opt, bool json) {
     epoch = formatIso8601(e.first, e.second);
   }
 
-  const TimeScale ts = planTimeScale(problem, data);
-  const double scale = opt.retime ? ts.scale : 1.0;
-  progress(fmt::format("export: sampling {} at {:g} Hz (T = {:.4f} s{})", problem.name, opt.rate, scale * data.trajectory.duration(),
-                       scale > 1.0 ? fmt::format(", retimed by {:.9f} from {:.4f} s", scale, data.trajectory.duration()) : ""));
-  const SampleTable table = sampleTable(problem, data, opt.rate, scale);
+  progress(fmt::format("export: sampling {} at {:g} Hz (T = {:.4f} s)", problem.name, opt.rate, data.trajectory.duration()));
+  const SampleTable table = sampleTable(problem, data, opt.rate);
   const Limits limits = limitsOf(problem);
   if (const auto violation = checkLimits(table, limits)) {
-    const bool retime_helps = !opt.retime && ts.scale > 1.0 && !checkLimits(sampleTable(problem, data, opt.rate, ts.scale), limits);
+    // A plan now respects its limits on the whole trajectory (plan.hpp "Retiming"); one written
+    // before the planner retimed may not between its knots: re-planning is the fix.
     throw CliError(kExitLimits, fmt::format("{}: not exported: {}{}", opt.plan_dir, *violation,
-                                            retime_helps ? fmt::format("; --retime slows the plan uniformly by {:.9f} (T {:.4f} -> {:.4f} s) "
-                                                                       "to bring every sample within its limits",
-                                                                       ts.scale, data.trajectory.duration(), ts.scale * data.trajectory.duration())
-                                                         : std::string()));
+                                            data.retime_factor ? std::string()
+                                                               : fmt::format("; {} has no retime_factor: it was written before "
+                                                                             "`symdock plan` retimed its plans to their limits, "
+                                                                             "re-run `symdock plan --out`",
+                                                                             kPlanDataFile)));
   }
-  Json meta = exportMetadata(problem, data, table, opt.rate, opt.format, created, epoch, scale);
+  const PlanPeaks peaks = planPeaks(problem, data);
+  Json meta = exportMetadata(problem, data, table, opt.rate, opt.format, created, epoch);
   progress(fmt::format("export: {} samples x {} columns within every limit, writing {}", table.rows(), table.cols(), opt.format));
   const std::string bytes = renderExport(opt.format, meta, table);
   out.add(out_path.filename().string(), bytes);
@@ -96,9 +95,9 @@ int runExport(const ExportCliOptions& opt, bool json) {
     j["joint_count"] = table.joints;
     j["duration"] = table.at(table.rows() - 1, 0);
     j["planned_duration"] = data.trajectory.duration();
-    j["time_scale"] = scale;
-    j["peaks"] = {{"rate", roundSig(ts.peak_rate)}, {"acceleration", roundSig(ts.peak_accel)},
-                  {"torque", limits.torque ? Json(roundSig(ts.peak_torque)) : Json(nullptr)}};
+    j["time_scale"] = meta["time_scale"];
+    j["peaks"] = {{"rate", roundSig(peaks.rate)}, {"acceleration", roundSig(peaks.accel)},
+                  {"torque", limits.torque ? Json(roundSig(peaks.torque)) : Json(nullptr)}};
     j["crc32"] = crcHex(table.crc());
     j["limits"] = limitsJson(limits);
     j["epoch"] = epoch;
@@ -108,10 +107,9 @@ int runExport(const ExportCliOptions& opt, bool json) {
     std::cout << fmt::format("symdock export: {} ({}) -> {}\n", problem.name, opt.plan_dir, out_path.string());
     std::cout << fmt::format("  format   {}, {} samples at {:g} Hz (period {:g} s, the last at T = {:.4f} s)\n", opt.format,
                              table.rows(), opt.rate, 1.0 / opt.rate, table.at(table.rows() - 1, 0));
-    if (scale > 1.0) {
-      std::cout << fmt::format("  retimed  by {:.9f}: planned T = {:.4f} s, peaks between the knots {:.9g} rad/s, {:.9g} rad/s^2\n", scale,
-                               data.trajectory.duration(), ts.peak_rate, ts.peak_accel);
-    }
+    std::cout << fmt::format("  peaks    {:.9g} rad/s, {:.9g} rad/s^2{} (exact, between the knots; retimed by the planner by {:.9f})\n",
+                             peaks.rate, peaks.accel, limits.torque ? fmt::format(", {:.6g} N m", peaks.torque) : std::string(),
+                             meta["time_scale"].get<double>());
     std::cout << fmt::format("  table    {} columns: t, {} joints x (theta, thetadot, thetaddot, tau), end A, base attitude and rate\n",
                              table.cols(), table.joints);
     std::cout << fmt::format("  limits   every sample within [{:g}, {:g}] deg, {:g} rad/s, {:g} rad/s^2{} (tolerance {:g} relative)\n",
@@ -146,9 +144,6 @@ void addExportCommand(CLI::App& app, Command& command) {
   sub->add_option("--out", opt->out, "Output file (default PLAN_DIR/export.<ext>)");
   sub->add_option("--epoch", opt->epoch, "UTC epoch of t = 0 for the ccsds-aem epochs, ISO 8601 (default: the creation time)")
       ->check(iso8601());
-  sub->add_flag("--retime", opt->retime,
-                "Slow the plan uniformly by the smallest factor >= 1 that brings its exact rate, acceleration and torque "
-                "peaks between the knots within the limits (recorded as time_scale); without it a violation is exit 13");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;
   command.run = [opt, &command] { return runExport(*opt, command.json); };

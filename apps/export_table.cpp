@@ -3,6 +3,7 @@
 #include "dynamics/symmetric_dynamics.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
+#include "planner/collocation.hpp"
 
 #include <boost/crc.hpp>
 #include <fmt/format.h>
@@ -100,6 +101,7 @@ std::string planDataJson(const PlanData& d) {
   j["drive"] = d.drive;
   j["target_override"] = d.target_override ? Json{d.target_override->x(), d.target_override->y()} : Json(nullptr);
   j["interpolation"] = toString(tr.interpolation());
+  if (d.retime_factor) j["retime_factor"] = *d.retime_factor;
   Json knots;
   knots["t"] = std::vector<double>(tr.times().data(), tr.times().data() + tr.times().size());
   knots["q"] = matJson(tr.knotPositions());
@@ -149,6 +151,13 @@ PlanData readPlanData(const fs::path& dir) {
     d.seed = j.at("seed").get<std::uint64_t>();
     d.nodes = j.at("nodes").get<int>();
     d.validation = j.at("validation");
+    if (j.contains("retime_factor")) {
+      const Json& rf = j["retime_factor"];
+      if (!rf.is_number() || !(rf.get<double>() >= 1.0) || !std::isfinite(rf.get<double>())) {
+        bad(file, "retime_factor", "must be a finite number >= 1");
+      }
+      d.retime_factor = rf.get<double>();
+    }
     const Json& to = j.at("target_override");
     if (!to.is_null()) d.target_override = Vec2(to.at(0).get<double>(), to.at(1).get<double>());
     if (j.at("interpolation").get<std::string>() != toString(Interpolation::CubicHermite)) {
@@ -246,43 +255,19 @@ std::vector<Column> tableColumns(int J) {
   return c;
 }
 
-TimeScale planTimeScale(const DockingProblem& problem, const PlanData& d) {
-  const SymmetricModel model = makeSymmetricModel(problem.chain);
-  const int N = model.N, n = problem.chain.numLinks();
-  const Trajectory& tr = d.trajectory;
-  const SymmetricDynamics dyn(model);
-  SymmetricDynamicsData dd(dyn);
-  VecX q(N), qd(N), qdd(N), qd1(N), qdd1(N), tau(N);
-  TimeScale ts;
-  for (int k = 0; k + 1 < tr.numKnots(); ++k) {
-    const double t0 = tr.times()(k), t1 = tr.times()(k + 1);
-    tr.evaluate(t0, q, qd, qdd);
-    tr.evaluate(std::nextafter(t1, t0), q, qd1, qdd1);  // interval k's right end
-    ts.peak_rate = std::max({ts.peak_rate, qd.cwiseAbs().maxCoeff(), qd1.cwiseAbs().maxCoeff()});
-    ts.peak_accel = std::max({ts.peak_accel, qdd.cwiseAbs().maxCoeff(), qdd1.cwiseAbs().maxCoeff()});
-    for (int j = 0; j < N; ++j) {  // qddot is linear on the interval: qdot's extremum where it vanishes
-      if (qdd(j) * qdd1(j) < 0.0) {
-        const double s = qdd(j) / (qdd(j) - qdd1(j));
-        tr.evaluate(t0 + s * (t1 - t0), q, qd, qdd);
-        ts.peak_rate = std::max(ts.peak_rate, std::abs(qd(j)));
-        tr.evaluate(t0, q, qd, qdd);
-      }
-    }
-    if (problem.joints.max_torque) {
-      for (int i = 0; i <= 64; ++i) {
-        tr.evaluate(i == 64 ? std::nextafter(t1, t0) : t0 + (t1 - t0) * i / 64.0, q, qd, qdd);
-        symmetricTorques(dyn, dd, q, qd, qdd, tau);
-        ts.peak_torque = std::max(ts.peak_torque, dd.tau_full.head(n - 1).cwiseAbs().maxCoeff());
-      }
-    }
+PlanPeaks planPeaks(const DockingProblem& problem, const PlanData& d) {
+  const TrajectoryPeaks p = d.trajectory.peaks();
+  PlanPeaks out;
+  out.rate = p.maxRate();
+  out.accel = p.maxAccel();
+  if (problem.joints.max_torque) {
+    out.torque = peakTorque(SymmetricDynamics(makeSymmetricModel(problem.chain)), d.trajectory,
+                            CollocationOptions{}.clearance_check_samples);
   }
-  double s = std::max({1.0, ts.peak_rate / problem.joints.max_rate, std::sqrt(ts.peak_accel / problem.joints.max_accel)});
-  if (problem.joints.max_torque) s = std::max(s, std::sqrt(ts.peak_torque / *problem.joints.max_torque));
-  ts.scale = s > 1.0 ? s * (1.0 + 1e-12) : 1.0;
-  return ts;
+  return out;
 }
 
-SampleTable sampleTable(const DockingProblem& problem, const PlanData& d, double rate, double scale) {
+SampleTable sampleTable(const DockingProblem& problem, const PlanData& d, double rate) {
   const int n = problem.chain.numLinks();
   const int J = n - 1;
   const SymmetricModel model = makeSymmetricModel(problem.chain);
@@ -296,8 +281,7 @@ SampleTable sampleTable(const DockingProblem& problem, const PlanData& d, double
   SampleTable tab;
   tab.joints = J;
   tab.columns = tableColumns(J);
-  const double T0 = d.trajectory.duration();
-  const double T = scale == 1.0 ? T0 : scale * T0;
+  const double T = d.trajectory.duration();
   std::vector<double> ts;
   for (long k = 0;; ++k) {
     const double t = static_cast<double>(k) / rate;
@@ -314,16 +298,14 @@ SampleTable sampleTable(const DockingProblem& problem, const PlanData& d, double
   std::vector<Vec2> e_res;
   std::vector<double> r_res;
   for (std::size_t i = 0; i < d.trace_t.size(); ++i) {
-    d.trajectory.evaluate(std::min(d.trace_t[i], T0), q, qd, qdd);
+    d.trajectory.evaluate(std::min(d.trace_t[i], T), q, qd, qdd);
     e_res.push_back(d.trace_end_a[i] - endA(model, q));
     const double raw = d.trace_base_attitude[i] - model.c.dot(q);
     r_res.push_back(i == 0 ? raw : r_res.back() + std::remainder(raw - r_res.back(), 2.0 * std::numbers::pi));
   }
   for (const double t : ts) {
-    const double tp = t == T ? T0 : std::min(t / scale, T0);  // the plan's own time
+    const double tp = std::min(t, T);
     d.trajectory.evaluate(tp, q, qd, qdd);
-    qd /= scale;
-    qdd /= scale * scale;
     fullJoints(n, q, th);
     fullJoints(n, qd, thd);
     fullJoints(n, qdd, thdd);
@@ -336,9 +318,9 @@ SampleTable sampleTable(const DockingProblem& problem, const PlanData& d, double
     const Vec2 a = endA(model, q) + interp.value(e_res, tp, static_cast<Vec2*>(nullptr));
     double r_rate = 0.0;
     // At T the left-hand slope (the flight before contact), elsewhere the right-hand one.
-    interp.value(r_res, t == T ? std::nextafter(T0, 0.0) : tp, &r_rate);
+    interp.value(r_res, t == T ? std::nextafter(T, 0.0) : tp, &r_rate);
     const double base = model.c.dot(q) + interp.value(r_res, tp, static_cast<double*>(nullptr));
-    const double base_rate = model.c.dot(qd) + r_rate / scale;
+    const double base_rate = model.c.dot(qd) + r_rate;
     tab.data.push_back(a.x());
     tab.data.push_back(a.y());
     tab.data.push_back(base);
@@ -421,7 +403,7 @@ std::optional<std::string> checkLimits(const SampleTable& tab, const Limits& l) 
 }
 
 Json exportMetadata(const DockingProblem& problem, const PlanData& d, const SampleTable& tab, double rate,
-                    const std::string& format, const std::string& created, const std::string& epoch, double time_scale) {
+                    const std::string& format, const std::string& created, const std::string& epoch) {
   Json m;
   m["schema"] = kExportSchema;
   m["schema_version"] = kExportVersion;
@@ -436,7 +418,7 @@ Json exportMetadata(const DockingProblem& problem, const PlanData& d, const Samp
   m["target"] = {problem.target.position.x(), problem.target.position.y()};
   m["duration"] = tab.at(tab.rows() - 1, 0);
   m["planned_duration"] = d.trajectory.duration();
-  m["time_scale"] = time_scale;
+  m["time_scale"] = d.retime_factor.value_or(1.0);  // the planner's retime factor: the export never retimes
   m["rate"] = rate;
   m["sample_period"] = 1.0 / rate;
   m["sample_count"] = tab.rows();

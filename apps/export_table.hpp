@@ -49,7 +49,10 @@ struct PlanData {
   std::uint64_t seed = 0;
   int nodes = 0;
   std::optional<Vec2> target_override;  ///< plan --target X,Y (the problem file's target otherwise) [m]
-  Trajectory trajectory;          ///< the collocation knots, CubicHermite
+  Trajectory trajectory;          ///< the collocation knots, CubicHermite (retimed by the planner)
+  /// The planner's uniform slow-down (PlanResult::retime_factor, plan.hpp); absent in files written
+  /// before the planner retimed (their plans may exceed their limits between the knots).
+  std::optional<double> retime_factor;
   Json validation;                ///< the plan's validation summary (plan.json's stages.validation)
   std::vector<double> trace_t;    ///< validation flight trace [s]
   std::vector<Vec2> trace_end_a;  ///< [m], inertial
@@ -100,22 +103,15 @@ std::vector<Column> tableColumns(int joints);
 /// "joint_1".."joint_J".
 std::vector<std::string> jointNames(int joints);
 
-/// Samples `data` at `rate` Hz (file comment), the plan slowed uniformly by time_scale >= 1
-/// (planTimeScale(); 1: as planned): q'(t) = q(t / s), rates / s, accelerations and torques / s^2
-/// (no gravity: the free-floating torques scale exactly), the validation trace at t / s.
-/// Throws CliError(kExitInternal) if a value is not finite.
-SampleTable sampleTable(const DockingProblem& problem, const PlanData& data, double rate, double time_scale = 1.0);
+/// Samples `data` at `rate` Hz (file comment). Throws CliError(kExitInternal) if a value is not finite.
+SampleTable sampleTable(const DockingProblem& problem, const PlanData& data, double rate);
 
-/// The plan's exact peaks between the knots and the smallest uniform slow-down that brings them
-/// within the limits (export --retime). Per interval of the cubic Hermite spline: |qdot| at both
-/// ends and at the root of the linear qddot; |qddot| at both ends (one-sided); |tau| at 64 points
-/// (when max_torque is given). s = max(1, rate peak / max_rate, sqrt(accel peak / max_accel),
-/// sqrt(torque peak / max_torque)) (1 + 1e-12). Time scaling cannot move a position: that stays exit 13.
-struct TimeScale {
-  double scale = 1.0;
-  double peak_rate = 0.0, peak_accel = 0.0, peak_torque = 0.0;  ///< of the plan as planned
+/// The plan's exact peaks between the knots (planner/trajectory.hpp Trajectory::peaks) and its peak
+/// joint torque computed as the collocation does (peakTorque, clearance_check_samples per interval).
+struct PlanPeaks {
+  double rate = 0.0, accel = 0.0, torque = 0.0;
 };
-TimeScale planTimeScale(const DockingProblem& problem, const PlanData& data);
+PlanPeaks planPeaks(const DockingProblem& problem, const PlanData& data);
 
 /// The limits a table is checked against (from the problem; in the metadata as "limits").
 struct Limits {
@@ -134,8 +130,7 @@ std::optional<std::string> checkLimits(const SampleTable& table, const Limits& l
 /// The metadata object of every format (README "symdock export": field names are a contract).
 /// `created` is the ISO 8601 UTC creation time; crc32 is the table's.
 Json exportMetadata(const DockingProblem& problem, const PlanData& data, const SampleTable& table, double rate,
-                    const std::string& format, const std::string& created, const std::string& epoch,
-                    double time_scale);
+                    const std::string& format, const std::string& created, const std::string& epoch);
 
 /// Current UTC time as "YYYY-MM-DDTHH:MM:SS.mmmZ".
 std::string utcNow();

@@ -108,6 +108,8 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
                               {"time", num(o->time)},
                               {"ipopt_status", o->ipopt_status},
                               {"max_constraint_violation", num(o->max_constraint_violation)},
+                              {"retime_factor", converged ? Json(r.retime_factor) : Json(nullptr)},
+                              {"retime_replans", r.retime_replans},
                               {"peak_torque", converged ? num(o->peak_torque) : Json(nullptr)},
                               {"max_torque", problem.joints.max_torque ? num(*problem.joints.max_torque) : Json(nullptr)}};
   } else {
@@ -264,6 +266,9 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
       std::cout << fmt::format("  plan         T = {:.4f} s, lower bound {}\n", o.duration,
                                r.lowerBound() ? fmt::format("{:.4f} s", *r.lowerBound())
                                               : fmt::format("none ({})", r.lowerBoundScope()));
+      std::cout << fmt::format("  retimed      by {:.9f} (T x s, rates / s, accelerations and torques / s^2: the exact peaks "
+                               "within the joint limits){}\n",
+                               r.retime_factor, r.retime_replans ? ", re-planned once to keep v_n in the planned window" : "");
       std::cout << fmt::format("  contact      v_n = {:.5f} m/s, v_t = {:.5f} m/s, impulse {:.5f} N s, min clearance {:.4f} m\n",
                                o.contact.normal_speed, o.contact.tangential_speed, o.contact.impulse, o.min_clearance);
       std::cout << fmt::format("  window       [{:g}, {:g}] m/s, planned in [{:.5f}, {:.5f}] m/s{}\n",
@@ -312,6 +317,7 @@ std::string planData(const DockingProblem& problem, const std::string& problem_b
   d.drive = toString(drive);
   if (!opt.target.empty()) d.target_override = problem.target.position;
   d.trajectory = r.optimization->trajectory;
+  d.retime_factor = r.retime_factor;
   d.validation = j["stages"]["validation"];
   d.trace_t = r.validation->t;
   d.trace_end_a = r.validation->end_a;

@@ -142,7 +142,7 @@ class CliExport : public ::testing::Test {
     ASSERT_EQ(p.code, 0) << p.err;
     for (const std::string& f : kFormats) {
       const RunResult r =
-          runSymdock("export '" + plan_.string() + "' --format " + f + " --retime --epoch 2026-12-17T12:00:00Z --json");
+          runSymdock("export '" + plan_.string() + "' --format " + f + " --epoch 2026-12-17T12:00:00Z --json");
       ASSERT_EQ(r.code, 0) << f << "\n" << r.err;
       results_[f] = json::parse(r.out);
     }
@@ -171,21 +171,37 @@ TEST_F(CliExport, PlanDirHoldsVersionedKnotsAndTheProblemBytes) {
   EXPECT_EQ(d["validation_trace"]["t"].size(), d["validation_trace"]["base_attitude"].size());
 }
 
-TEST_F(CliExport, TheTable1PlanExceedsItsRateLimitBetweenKnotsAndIsRefusedWithoutRetime) {
-  // The collocation bounds the rates at the knots only; the cubic Hermite's quadratic rate peaks
-  // between them (planner/collocation.hpp: up to max_accel h / 16). The export samples it exactly.
-  const RunResult r = runSymdock("export '" + plan_.string() + "' --format csv --out '" + (base_ / "strict.csv").string() + "'");
-  EXPECT_EQ(r.code, 13) << r.err;
-  EXPECT_NE(r.err.find("joint_1 rate |thetadot| (max_rate)"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("--retime slows the plan uniformly by 1.00"), std::string::npos) << r.err;
-  EXPECT_FALSE(fs::exists(base_ / "strict.csv"));
-  // --retime: the smallest uniform slow-down, from the exact peaks; T grows by the same factor.
+TEST_F(CliExport, TheTable1PlanIsWithinItsLimitsBetweenKnotsAndAnUnretimedOneIsExit13) {
+  // The collocation bounds the rates at the knots only (planner/collocation.hpp: between them the
+  // cubic Hermite's quadratic rate can exceed them by max_accel h / 16); plan() retimes the solution
+  // (planner/plan.hpp), so the default export of a fresh plan passes the 1e-9 check (SetUpTestSuite).
   const json& j = results_["csv"];
-  const double s = j["time_scale"];
-  EXPECT_GT(s, 1.0);
-  EXPECT_LT(s, 1.01);  // max_accel h / 16 / max_rate = 0.0036 for K = 31
-  EXPECT_NEAR(s, j["peaks"]["rate"].get<double>() / 0.5, 1e-9);
-  EXPECT_NEAR(j["duration"].get<double>(), s * j["planned_duration"].get<double>(), 1e-12);
+  const json d = json::parse(readFile(plan_ / "plan_data.json"));
+  const json pj = json::parse(readFile(plan_ / "plan.json"));
+  const double s = d["retime_factor"];
+  EXPECT_EQ(j["time_scale"].get<double>(), s);  // the planner's factor: the export never retimes
+  EXPECT_EQ(pj["stages"]["optimization"]["retime_factor"].get<double>(), s);
+  EXPECT_GT(s, 1.0);    // measured 1.00108: the optimiser's rate peaks between the knots
+  EXPECT_LT(s, 1.015);  // at most 1 + max_accel h / (4 max_rate) = 1.0145 for K = 31 (planner/plan.hpp)
+  EXPECT_LE(j["peaks"]["rate"].get<double>(), 0.5 * (1 + 1e-9));
+  EXPECT_LE(j["peaks"]["acceleration"].get<double>(), 0.2 * (1 + 1e-9));
+  EXPECT_EQ(j["duration"].get<double>(), j["planned_duration"].get<double>());
+  // The optimiser's own solution (the knots un-retimed, as plan_data.json files before the planner
+  // retimed): beyond max_rate between the knots, exit 13, with the advice to re-plan.
+  const fs::path old = base_ / "unretimed";
+  fs::create_directories(old);
+  fs::copy_file(plan_ / "problem.yaml", old / "problem.yaml", fs::copy_options::overwrite_existing);
+  json u = d;
+  u.erase("retime_factor");
+  for (json& t : u["knots"]["t"]) t = t.get<double>() / s;
+  for (json& k : u["knots"]["qdot"]) for (json& v : k) v = v.get<double>() * s;
+  for (json& k : u["knots"]["u"]) for (json& v : k) v = v.get<double>() * s * s;
+  writeFile(old / "plan_data.json", u.dump());
+  const RunResult r = runSymdock("export '" + old.string() + "' --format csv");
+  EXPECT_EQ(r.code, 13) << r.err;
+  EXPECT_NE(r.err.find("max_rate"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("re-run `symdock plan --out`"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(old / "export.csv"));
 }
 
 TEST_F(CliExport, CrcIsTheSameInEveryFormatAndRecomputedFromTheCsvText) {
@@ -410,7 +426,7 @@ TEST(CliExportTorque, TheOddFiveLinkPlanKeepsItsTorqueLimitAndATighterOneIsExit1
   const fs::path base = symdock::testing::scratchDir("export", "torque");
   const RunResult p = runSymdock("plan problems/five_link_odd.yaml --out '" + (base / "plan").string() + "'");
   ASSERT_EQ(p.code, 0) << p.err;
-  const RunResult e = runSymdock("export '" + (base / "plan").string() + "' --format json --retime --json");
+  const RunResult e = runSymdock("export '" + (base / "plan").string() + "' --format json --json");
   ASSERT_EQ(e.code, 0) << e.err;
   const json j = json::parse(e.out);
   EXPECT_EQ(j["joint_count"], 4);
@@ -423,8 +439,9 @@ TEST(CliExportTorque, TheOddFiveLinkPlanKeepsItsTorqueLimitAndATighterOneIsExit1
   for (int k = 1; k <= 4; ++k) {
     for (const json& v : x["data"]["tau_" + std::to_string(k)]) table_peak = std::max(table_peak, std::abs(v.get<double>()));
   }
-  EXPECT_LE(table_peak, peak / (j["time_scale"].get<double>() * j["time_scale"].get<double>()) * (1 + 1e-12));
-  EXPECT_GT(table_peak, 0.9 * peak / (j["time_scale"].get<double>() * j["time_scale"].get<double>()));
+  // peaks.torque is the plan's, sampled as the collocation samples it (20 points per interval).
+  EXPECT_LE(table_peak, 1.001 * peak);
+  EXPECT_GT(table_peak, 0.9 * peak);
   // The problem with max_torque at 90 % of that peak: the export names the torque limit.
   const fs::path dir = base / "plan";
   std::string yaml = readFile(dir / "problem.yaml");
@@ -528,7 +545,7 @@ TEST_F(CliExport, BadInputIsOneLineWithItsExitCode) {
   EXPECT_EQ(symdock::testing::lineCount(nodir.err), 1) << nodir.err;
   // An unwritable --out: exit 4 before any work, nothing left.
   const RunResult out =
-      runSymdock("export '" + plan_.string() + "' --format hdf5 --retime --out '" + (base_ / "no" / "x.h5").string() + "'");
+      runSymdock("export '" + plan_.string() + "' --format hdf5 --out '" + (base_ / "no" / "x.h5").string() + "'");
   EXPECT_EQ(out.code, 4) << out.err;
   EXPECT_FALSE(fs::exists(base_ / "no"));
   // A problem.yaml changed after planning: exit 3.
@@ -564,7 +581,7 @@ TEST_F(CliExport, BadInputIsOneLineWithItsExitCode) {
 
 TEST_F(CliExport, RateAndOutOptions) {
   const fs::path p = base_ / "ten.csv";
-  const RunResult r = runSymdock("export '" + plan_.string() + "' --format csv --retime --rate 10 --out '" + p.string() + "' --json");
+  const RunResult r = runSymdock("export '" + plan_.string() + "' --format csv --rate 10 --out '" + p.string() + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
   const double T = j["duration"];

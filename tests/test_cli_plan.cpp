@@ -72,6 +72,11 @@ TEST(CliPlan, JsonContract) {
   EXPECT_LE(s["validation"]["normal_speed"].get<double>(), 0.03);
   EXPECT_LT(s["validation"]["final_error"].get<double>(), 0.005);
   expectNumber(s["optimization"], "peak_torque");
+  // The uniform slow-down that brought the exact peaks within the limits (planner/plan.hpp).
+  expectNumber(s["optimization"], "retime_factor");
+  EXPECT_GE(s["optimization"]["retime_factor"].get<double>(), 1.0);
+  EXPECT_LT(s["optimization"]["retime_factor"].get<double>(), 1.01);
+  EXPECT_EQ(s["optimization"]["retime_replans"], 0);
   EXPECT_TRUE(s["optimization"]["max_torque"].is_null());  // Table 1 has no torque limit
   EXPECT_EQ(j["drive"], "kinematic");
   ASSERT_TRUE(j["resolved_rate"].is_object());
