@@ -636,19 +636,7 @@ double CollocationProblem::minClearance(const Trajectory& traj, int samples_per_
 }
 
 double CollocationProblem::peakTorque(const Trajectory& traj, int samples_per_interval) const {
-  if (traj.empty()) return 0.0;
-  SymmetricDynamicsData data(*dynamics_);
-  VecX q(N_), qd(N_), qdd(N_), tau(N_);
-  double peak = 0.0;
-  const VecX& t = traj.times();
-  for (Eigen::Index k = 0; k + 1 < t.size(); ++k) {
-    for (int s = 0; s <= samples_per_interval; ++s) {
-      traj.evaluate(t(k) + (t(k + 1) - t(k)) * s / samples_per_interval, q, qd, qdd);
-      symmetricTorques(*dynamics_, data, q, qd, qdd, tau);
-      peak = std::max(peak, data.tau_full.cwiseAbs().maxCoeff());
-    }
-  }
-  return peak;
+  return symdock::peakTorque(*dynamics_, traj, samples_per_interval);
 }
 
 void CollocationProblem::fillResult(const double* x, OptimizationResult& result) {

@@ -52,7 +52,8 @@
 //     and u_c = (u_k + u_{k+1})/2. For this double integrator with piecewise-linear u it is EXACT:
 //     zero defects <=> the cubic Hermite spline through (q_k, qd_k) is the true trajectory, so the
 //     bounds on u hold everywhere, the rate bound at the nodes (between nodes qdot is quadratic and
-//     can exceed a node value by at most max_accel h / 16 with midpoints unchecked).
+//     can exceed a node value by at most max_accel h / 4: u from +a to -a across the interval; plan()
+//     retimes the result to its exact peaks, planner/plan.hpp).
 //   Trapezoidal:                  Dq = q_{k+1} - q_k - h/2 (qd_k + qd_{k+1}),  Dv as above
 //     (second order; interpolation Interpolation::Quadratic). The Jacobian pattern is the same for
 //     both schemes (the h^2/12 entries are structural zeros for Trapezoidal).

@@ -134,7 +134,7 @@
 // axis, moving): 0.2-0.6 % below the NLP. N >= 10 little gain (chain_41_link, N = 20: no gain
 // within the 20000-box no-progress limit, ~0.45 s; the distance bound 1.2310 s is returned).
 // Caveat: the bound is for continuous-time limits; the transcription checks |qdot| <= v at the
-// nodes only (between nodes it may exceed v by a h / 16, planner/collocation.hpp).
+// nodes only (between nodes it may exceed v by a h / 4, planner/collocation.hpp; plan() retimes).
 #pragma once
 
 #include "kinematics/symmetric_model.hpp"

@@ -27,7 +27,7 @@
 // lower bound is the one for the USER's window (CollocationProblem computes it from the target's
 // own window), so the gap includes the cost of the margin.
 // Retiming (SPEC §7: the limits hold on the whole trajectory). The collocation bounds qdot at the
-// knots only (between them the spline's quadratic rate can exceed a knot value by max_accel h / 16,
+// knots only (between them the spline's quadratic rate can exceed a knot value by max_accel h / 4,
 // collocation.hpp) and Ipopt keeps bounds only to ~1e-8 relative (measured: accelerations 5e-8
 // over max_accel). After a converged solve the trajectory is therefore slowed uniformly
 // (Trajectory::timeScaled) by retimeFactor() of its exact peaks (Trajectory::peaks) and of the

@@ -284,7 +284,8 @@ void expectValidPlan(const DockingProblem& p, const OptimizationResult& r) {
     EXPECT_LE(v2, t.capture_speed_max * t.capture_speed_max + 1e-7);
   }
   // Limits along the interpolated trajectory: q and qddot exactly (up to the solver tolerance);
-  // qdot can exceed its node values between nodes by at most max_accel h / 16 (collocation.hpp).
+  // qdot can exceed its node values between nodes by up to max_accel h / 4 (u from +a to -a,
+  // collocation.hpp; plan() retimes); these solutions stay within a h / 16, which is asserted.
   const SymmetricModel model = makeSymmetricModel(p.chain);
   const double h = r.duration / (r.trajectory.numKnots() - 1);
   VecX q(model.N), qd(model.N), qdd(model.N);
@@ -357,7 +358,7 @@ TEST_P(ShippedProblem, ConvergesToAValidPlan) {
     EXPECT_NEAR(r.objective, r.duration, 1e-12);
     // The bound covers the whole goal set (every IK branch for N = 2, the branch-and-bound proof
     // over the goal manifold for N > 2): a true bound on this NLP's optimum (up to the between-node
-    // rate overshoot, at most a h / 16 / v relative), certified within its box budget.
+    // rate overshoot, up to a h / 4 / v relative), certified within its box budget.
     const TimeBound lb = certifyTimeLowerBound(p, startPosture(p));
     EXPECT_EQ(lb.status, TimeBound::Status::Certified) << lb.scope;
     EXPECT_GE(r.duration, lb.value * (1.0 - 2e-3));
