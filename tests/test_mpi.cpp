@@ -58,7 +58,13 @@ std::string withoutColumns(const std::string& csv, const std::vector<std::string
 }
 
 std::string mpirun(const std::string& args) {
-  return "mpirun --allow-run-as-root --oversubscribe -n 2 '" + kMpiBinary.string() + "' " + args;
+  // Under `scripts/test --sanitize` the ranks keep AddressSanitizer and UBSan but not LeakSanitizer:
+  // OpenMPI 4.1 leaves its own and its dlclose'd MCA components' allocations behind at
+  // MPI_Finalize (measured: ~14 kB in ompi_op_base_op_select and "<unknown module>" frames, which
+  // no suppression file can name). Without a sanitizer the variable is ignored.
+  std::string env;
+  if (const char* asan = std::getenv("ASAN_OPTIONS")) env = "-x ASAN_OPTIONS='" + std::string(asan) + ":detect_leaks=0' ";
+  return "mpirun --allow-run-as-root --oversubscribe -n 2 " + env + "'" + kMpiBinary.string() + "' " + args;
 }
 
 }  // namespace
