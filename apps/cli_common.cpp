@@ -145,4 +145,28 @@ Json vecJson(const VecX& v, double scale) {
 
 Json pointJson(const Vec2& p) { return Json::array({roundSig(p.x()), roundSig(p.y())}); }
 
+int planExitCode(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Planned: return kExitSuccess;
+    case PlanStatus::InfeasibleTarget: return kExitInfeasibleTarget;
+    case PlanStatus::NoPath: return kExitNoPath;
+    case PlanStatus::NlpFailed: return kExitNlpFailed;
+    case PlanStatus::ValidationFailed: return kExitValidationFailed;
+  }
+  return kExitInternal;
+}
+
+int reportError(const std::string& program, bool json, int code, const std::string& text) {
+  const std::string message = oneLine(text);  // the error contract: one line, whatever the source
+  std::cerr << program << ": error: " << message << '\n';
+  if (json) {
+    Json j;
+    j["status"] = "error";
+    j["exit_code"] = code;
+    j["error"] = message;
+    std::cout << j.dump(2) << '\n';
+  }
+  return code;
+}
+
 }  // namespace symdock::cli

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "kinematics/types.hpp"
+#include "planner/plan.hpp"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -75,6 +76,13 @@ CLI::Validator pointXY();
 CLI::Validator oneOf(const std::vector<std::string>& names);
 /// The spellings of --drive: toString(Drive) of every drive (parseDrive() reads them).
 std::vector<std::string> driveNames();
+
+/// The exit code of a plan status (0 only for Planned): plan and montecarlo's nominal plan.
+int planExitCode(PlanStatus s);
+
+/// Reports an error as one line on stderr ("<program>: error: ..."), and with --json also as
+/// {"status": "error", "exit_code", "error"} on stdout; returns `code`. Both mains use it.
+int reportError(const std::string& program, bool json, int code, const std::string& text);
 
 /// `s` with its line breaks replaced by spaces: error reports stay one line.
 std::string oneLine(std::string s);

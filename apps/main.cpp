@@ -13,18 +13,7 @@ using namespace symdock::cli;
 
 namespace {
 
-int report(bool json, int code, const std::string& text) {
-  const std::string message = oneLine(text);  // the error contract: one line, whatever the source
-  std::cerr << "symdock: error: " << message << '\n';
-  if (json) {
-    Json j;
-    j["status"] = "error";
-    j["exit_code"] = code;
-    j["error"] = message;
-    std::cout << j.dump(2) << '\n';
-  }
-  return code;
-}
+int report(bool json, int code, const std::string& text) { return reportError("symdock", json, code, text); }
 
 }  // namespace
 

@@ -492,17 +492,6 @@ std::string scatterSvg(const CsvTable& t) {
   return plot.render();
 }
 
-int planExit(PlanStatus s) {
-  switch (s) {
-    case PlanStatus::Planned: return kExitSuccess;
-    case PlanStatus::InfeasibleTarget: return kExitInfeasibleTarget;
-    case PlanStatus::NoPath: return kExitNoPath;
-    case PlanStatus::NlpFailed: return kExitNlpFailed;
-    case PlanStatus::ValidationFailed: return kExitValidationFailed;
-  }
-  return kExitInternal;
-}
-
 struct MonteCarloOptions {
   std::string problem;
   int runs = 100;
@@ -525,7 +514,7 @@ int runMonteCarlo(const MonteCarloOptions& opt, bool json) {
   po.compare_resolved_rate = false;
   const PlanResult plan_result = plan(nominal, po);
   if (plan_result.status != PlanStatus::Planned) {
-    throw CliError(planExit(plan_result.status),
+    throw CliError(planExitCode(plan_result.status),
                    fmt::format("montecarlo: the nominal plan failed ({}): {}", toString(plan_result.status), plan_result.message));
   }
   const Trajectory& traj = plan_result.optimization->trajectory;

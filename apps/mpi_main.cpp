@@ -72,16 +72,7 @@ class MpiDistribution : public Distribution {
 
 int report(bool json, bool root, int code, const std::string& text) {
   if (!root) return code;  // every rank reaches the same verdict; rank 0 reports it
-  const std::string message = oneLine(text);
-  std::cerr << "symdock-mpi: error: " << message << '\n';
-  if (json) {
-    Json j;
-    j["status"] = "error";
-    j["exit_code"] = code;
-    j["error"] = message;
-    std::cout << j.dump(2) << '\n';
-  }
-  return code;
+  return reportError("symdock-mpi", json, code, text);
 }
 
 int runMain(int argc, char** argv) {

@@ -325,17 +325,6 @@ std::string planData(const DockingProblem& problem, const std::string& problem_b
   return planDataJson(d);
 }
 
-int exitCode(PlanStatus s) {
-  switch (s) {
-    case PlanStatus::Planned: return kExitSuccess;
-    case PlanStatus::InfeasibleTarget: return kExitInfeasibleTarget;
-    case PlanStatus::NoPath: return kExitNoPath;
-    case PlanStatus::NlpFailed: return kExitNlpFailed;
-    case PlanStatus::ValidationFailed: return kExitValidationFailed;
-  }
-  return kExitInternal;
-}
-
 int runPlan(const PlanCliOptions& opt, bool json) {
   // The options are checked by CLI11 (addPlanCommand): these parse.
   const std::optional<PlanningSpec::Objective> objective =
@@ -378,7 +367,7 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   if (r.status != PlanStatus::Planned) {
     std::cerr << oneLine(fmt::format("symdock: plan: {}: {}", toString(r.status), r.message)) << '\n';
   }
-  return exitCode(r.status);
+  return planExitCode(r.status);
 }
 
 }  // namespace
