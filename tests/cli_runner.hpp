@@ -46,6 +46,25 @@ inline RunResult runSymdock(const std::string& args, const std::filesystem::path
   return r;
 }
 
+/// The lines of a text (no line breaks).
+inline std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string l;
+  while (std::getline(ss, l)) out.push_back(l);
+  return out;
+}
+
+/// The comma-separated cells of one csv line (a trailing comma gives a last empty cell).
+inline std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream ss(line);
+  std::string c;
+  while (std::getline(ss, c, ',')) out.push_back(c);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
 inline int lineCount(const std::string& s) {
   int n = 0;
   for (char c : s) n += (c == '\n');

@@ -17,7 +17,9 @@
 #include <vector>
 
 namespace fs = std::filesystem;
+using symdock::testing::cells;
 using symdock::testing::lineCount;
+using symdock::testing::lines;
 using symdock::testing::readFile;
 using symdock::testing::runSymdock;
 using symdock::testing::scratchDir;
@@ -27,23 +29,6 @@ namespace {
 const std::string kSuite = std::string(SYMDOCK_PROBLEMS_DIR) + "/suite/";
 // Two quick four-link problems: one without noise (3 + 2 K runs), one with sensor noise (3 K + 2 K).
 const std::string kTwo = kSuite + "t1_right_inner.yaml " + kSuite + "t1_noisy_sensor.yaml";
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  std::string l;
-  while (std::getline(ss, l)) out.push_back(l);
-  return out;
-}
-
-std::vector<std::string> cells(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string c;
-  while (std::getline(ss, c, ',')) out.push_back(c);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
 
 /// results.csv without its last two columns (sampling_time, compute_time: wall clocks).
 std::string withoutComputeTimes(const std::string& csv) {

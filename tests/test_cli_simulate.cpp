@@ -12,6 +12,7 @@
 #include <vector>
 
 using symdock::testing::lineCount;
+using symdock::testing::lines;
 using symdock::testing::readFile;
 using symdock::testing::runSymdock;
 namespace fs = std::filesystem;
@@ -39,14 +40,6 @@ void expectPoint(const nlohmann::json& j, const char* key) {
   ASSERT_TRUE(j[key].is_array()) << key;
   ASSERT_EQ(j[key].size(), 2u) << key;
   EXPECT_TRUE(j[key][0].is_number() && j[key][1].is_number()) << key;
-}
-
-std::vector<std::string> lines(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  std::string line;
-  while (std::getline(ss, line)) out.push_back(line);
-  return out;
 }
 
 }  // namespace

@@ -14,7 +14,9 @@
 #include <vector>
 
 namespace fs = std::filesystem;
+using symdock::testing::cells;
 using symdock::testing::lineCount;
+using symdock::testing::lines;
 using symdock::testing::readFile;
 using symdock::testing::runSymdock;
 using symdock::testing::scratchDir;
@@ -22,23 +24,6 @@ using symdock::testing::scratchDir;
 namespace {
 
 const std::string kProblem = std::string(SYMDOCK_PROBLEMS_DIR) + "/matunaga_four_link.yaml";
-
-std::vector<std::string> lines(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  std::string l;
-  while (std::getline(ss, l)) out.push_back(l);
-  return out;
-}
-
-std::vector<std::string> cells(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream ss(line);
-  std::string c;
-  while (std::getline(ss, c, ',')) out.push_back(c);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
 
 /// The line without its last cell (compute_time, a wall clock).
 std::string dropLast(const std::string& line) { return line.substr(0, line.rfind(',')); }
