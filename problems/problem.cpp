@@ -252,13 +252,17 @@ void validateTarget(const Rules& r, const TargetSpec& t, double total_length) {
   }
 }
 
-/// A time limit [s] that the closed loop (or a validation flight) covers sample by sample.
-void sampledTime(const Rules& r, double t, double sampling_time, int n_links, const std::string& field) {
+/// A time limit [s] that the closed loop (or a validation flight) covers sample by sample, the
+/// shortest hold being dT (1 - w) under the sampling jitter w (validated before).
+void sampledTime(const Rules& r, double t, const ControlSpec& c, int n_links, const std::string& field) {
   const double samples = plausible::maxSamples(n_links);
-  const double max = samples * sampling_time;
+  const double w = c.sampling_jitter.half_width;
+  const double max = samples * (w > 0.0 ? c.sampling_time * (1.0 - w) : c.sampling_time);
   if (t > max) {
     fail(r.src, field,
-         "must be <= " + num(samples) + " samples of control.sampling_time = " + num(max) + " s (at most " +
+         "must be <= " + num(samples) + " samples of " +
+             (w > 0.0 ? "the shortest hold control.sampling_time (1 - sampling_jitter.half_width)" : "control.sampling_time") +
+             " = " + num(max) + " s (at most " +
              num(plausible::kMaxSamples) + " samples and " + num(plausible::kMaxLinkSamples) +
              " samples x links), got " + num(t));
   }
@@ -276,12 +280,23 @@ void validateControl(const Rules& r, const ControlSpec& c, double total_length, 
          "must be in [" + num(tolerance.min) + " m, L] = " + Rules::interval(tolerance) +
              " m (L the structure's total length), got " + num(c.capture_tolerance));
   }
+  r.within(c.sampling_jitter.half_width, plausible::kSamplingJitter, "control.sampling_jitter.half_width", " (of dT)");
   r.positive(c.time_limit, "control.time_limit");
-  sampledTime(r, c.time_limit, c.sampling_time, n_links, "control.time_limit");
+  sampledTime(r, c.time_limit, c, n_links, "control.time_limit");
   r.nonNegative(c.noise.std, "control.noise.std");
   if (c.noise.std > total_length) {
     fail(r.src, "control.noise.std",
          "must be in [0, L] = [0, " + num(total_length) + "] m (L the structure's total length), got " + num(c.noise.std));
+  }
+  // Encoder bias of the closed loops (issue 11), per joint.
+  if (c.encoder_bias.size() != 0 && c.encoder_bias.size() != n_links - 1) {
+    fail(r.src, "control.encoder_bias_deg",
+         "expected one value or " + std::to_string(n_links - 1) + " values (n - 1 joints for " + std::to_string(n_links) +
+             " links), got " + std::to_string(c.encoder_bias.size()));
+  }
+  for (Eigen::Index k = 0; k < c.encoder_bias.size(); ++k) {
+    const std::string f = indexed("control.encoder_bias_deg", static_cast<std::size_t>(k));
+    r.withinDeg(c.encoder_bias(k), plausible::kEncoderBiasDeg, f);
   }
 }
 
@@ -365,13 +380,13 @@ void validateObstacles(const Rules& r, const std::vector<Obstacle>& obstacles, d
   }
 }
 
-void validatePlanning(const Rules& r, const PlanningSpec& p, double total_length, double sampling_time, int n_links) {
+void validatePlanning(const Rules& r, const PlanningSpec& p, double total_length, const ControlSpec& control, int n_links) {
   if (p.objective != PlanningSpec::Objective::Time && p.objective != PlanningSpec::Objective::Impact) {
     fail(r.src, "planning.objective", "must be one of time, impact");
   }
   r.positive(p.time_limit, "planning.time_limit");
   r.within(p.time_limit, plausible::kPlanningTimeLimit, "planning.time_limit", " s");
-  sampledTime(r, p.time_limit, sampling_time, n_links, "planning.time_limit");  // the validation flight
+  sampledTime(r, p.time_limit, control, n_links, "planning.time_limit");  // the validation flight
   r.nonNegative(p.clearance, "planning.clearance");
   if (p.clearance > total_length) {
     fail(r.src, "planning.clearance",
@@ -584,7 +599,7 @@ class Loader {
     readStructure(*child(root, "", "structure", true), p);
     readInitial(*child(root, "", "initial", true), p.initial);
     readTarget(*child(root, "", "target", true), p.target);
-    readControl(*child(root, "", "control", true), p.control);
+    readControl(*child(root, "", "control", true), p.control, std::max<std::size_t>(p.chain.links.size(), 1) - 1);
     if (const auto obs = child(root, "", "obstacles", false)) readObstacles(*obs, p.obstacles);
     if (const auto plan = child(root, "", "planning", false)) readPlanning(*plan, p.planning);
   }
@@ -667,9 +682,10 @@ class Loader {
     if (const auto m = child(node, path, "mass", false)) t.mass = number(*m, path + ".mass");
   }
 
-  void readControl(const YAML::Node& node, ControlSpec& c) {
+  void readControl(const YAML::Node& node, ControlSpec& c, std::size_t n_joints) {
     const std::string path = "control";
-    expectMap(node, path, {"sampling_time", "speed", "capture_tolerance", "time_limit", "noise"});
+    expectMap(node, path,
+              {"sampling_time", "speed", "capture_tolerance", "time_limit", "noise", "encoder_bias_deg", "sampling_jitter"});
     c.sampling_time = number(*child(node, path, "sampling_time", true), path + ".sampling_time");
     c.speed = number(*child(node, path, "speed", true), path + ".speed");
     c.capture_tolerance = number(*child(node, path, "capture_tolerance", true), path + ".capture_tolerance");
@@ -679,6 +695,27 @@ class Loader {
       expectMap(*n, npath, {"std", "seed"});
       if (const auto s = child(*n, npath, "std", false)) c.noise.std = number(*s, npath + ".std");
       if (const auto s = child(*n, npath, "seed", false)) c.noise.seed = unsignedInteger(*s, npath + ".seed");
+    }
+    if (const auto b = child(node, path, "encoder_bias_deg", false)) {
+      const std::string bpath = path + ".encoder_bias_deg";
+      if (b->IsScalar()) {  // one bias for every joint; its messages point at the scalar
+        c.encoder_bias = VecX::Constant(static_cast<Eigen::Index>(n_joints), angle(*b, bpath));
+        for (std::size_t k = 0; k < n_joints; ++k) marks_.emplace(indexed(bpath, k), b->Mark());
+      } else {
+        if (sequence(*b, bpath).size() == 0) failAt(bpath, "expected one value or a list of n - 1 values, got []", *b);
+        c.encoder_bias.resize(static_cast<Eigen::Index>(b->size()));
+        for (std::size_t k = 0; k < b->size(); ++k) {
+          c.encoder_bias(static_cast<Eigen::Index>(k)) = angle((*b)[k], indexed(bpath, k));
+        }
+      }
+    }
+    if (const auto j = child(node, path, "sampling_jitter", false)) {
+      const std::string jpath = path + ".sampling_jitter";
+      expectMap(*j, jpath, {"half_width", "seed"});
+      if (const auto w = child(*j, jpath, "half_width", false)) {
+        c.sampling_jitter.half_width = number(*w, jpath + ".half_width");
+      }
+      if (const auto s = child(*j, jpath, "seed", false)) c.sampling_jitter.seed = unsignedInteger(*s, jpath + ".seed");
     }
   }
 
@@ -752,7 +789,7 @@ void validate(const DockingProblem& problem) {
   const int n = problem.chain.numLinks();
   validateControl(r, problem.control, L, n);
   validateObstacles(r, problem.obstacles, L);
-  validatePlanning(r, problem.planning, L, problem.control.sampling_time, n);
+  validatePlanning(r, problem.planning, L, problem.control, n);
 }
 
 double servoInertiaScale(const ChainModel& chain) {

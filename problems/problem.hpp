@@ -9,6 +9,7 @@
 
 #include "kinematics/chain.hpp"
 #include "kinematics/types.hpp"
+#include "problems/sampling_jitter.hpp"
 
 #include <cstddef>
 #include <cstdint>
@@ -108,6 +109,11 @@ inline constexpr std::size_t kMaxObstacles = 1000;
 inline constexpr std::size_t kMaxPolygonVertices = 1000;
 /// control.noise.std and planning.clearance are in [0, L] (shipped: 0 and 0.01 - 0.02 m);
 /// obstacles[i].circle.radius in (0, kMaxPositionLengths L].
+/// control.encoder_bias_deg [deg] per joint: a constant offset of an encoder that still works
+/// (beyond 10 deg an offset is a mounting fault, not a bias; shipped: none).
+inline constexpr Range kEncoderBiasDeg{-10.0, 10.0};
+/// control.sampling_jitter.half_width (relative to dT): [0, kMaxSamplingJitter], holds in [0.5, 1.5] dT.
+inline constexpr Range kSamplingJitter{0.0, kMaxSamplingJitter};
 }  // namespace plausible
 
 /// Joint servo of the torque drive (dynamics issue): PD on rate or on position.
@@ -152,8 +158,15 @@ struct ControlSpec {
   double sampling_time = 0.4;       ///< dT [s], plausible::kSamplingTime
   double speed = 0.03;              ///< V_e [m/s] > 0
   double capture_tolerance = 0.005; ///< [m] > 0
-  double time_limit = 120.0;        ///< [s] > 0 and <= kMaxSamples dT, closed-loop simulation limit
+  double time_limit = 120.0;        ///< [s] > 0 and <= kMaxSamples dT (1 - w), closed-loop simulation limit
   NoiseSpec noise;
+  /// Constant encoder offsets b [rad] (control.encoder_bias_deg: a list of n - 1 values or one for
+  /// every joint): the resolved-rate controller and the plan's tracker read theta + b, the truth is
+  /// theta (SPEC §6; step 1 of dynamics/controllers.hpp). Empty: none.
+  VecX encoder_bias;
+  /// Per-sample jitter of the holds, dT (1 + x_k) (control.sampling_jitter {half_width, seed};
+  /// problems/sampling_jitter.hpp). Default: none.
+  JitterOptions sampling_jitter;
 };
 
 struct Circle {
