@@ -225,6 +225,15 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
     throw std::invalid_argument("DockingTask.noise.std: must be finite and >= 0");
   }
   if (task.trace_substeps < 1) throw std::invalid_argument("DockingTask.trace_substeps: must be >= 1");
+  const bool biased = task.encoder_bias.size() > 0;
+  if (biased) {
+    checkSize("DockingTask.encoder_bias", task.encoder_bias.size(), n - 1);
+    if (!task.encoder_bias.allFinite()) throw std::invalid_argument("DockingTask.encoder_bias: non-finite bias");
+  }
+  if (!task.sampling_jitter.valid()) {
+    throw std::invalid_argument("DockingTask.sampling_jitter.half_width: must be in [0, " + std::to_string(kMaxSamplingJitter) +
+                                "], got " + std::to_string(task.sampling_jitter.half_width));
+  }
   if (!task.target_position.allFinite() || !task.target_velocity.allFinite() || !std::isfinite(task.initial_frame_angle)) {
     throw std::invalid_argument("DockingTask: non-finite target or frame angle");
   }
@@ -255,9 +264,11 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
   std::normal_distribution<double> noise(0.0, task.noise.std > 0.0 ? task.noise.std : 1.0);
   auto perturb = [&](double x) { return task.noise.std > 0.0 ? x + noise(rng) : x; };
 
+  JitterSequence jitter(task.sampling_jitter);  // step 7: the hold factors 1 + x_k
+
   // Preallocated per-sample buffers (the controller step itself does not allocate).
   Points2 P(2, n + 1), sensed(2, n + 1);
-  VecX theta(n - 1), thetadot(n - 1);
+  VecX theta(n - 1), theta_sensed(n - 1), thetadot(n - 1);
   const FloatingChain floating(chain);
   FloatingData fdata(floating);
   PlanarJacobian J_true(2, n - 1);
@@ -269,6 +280,11 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
     const auto psi = sim.state().head(n);
     jointPositions(chain, psi, P);
     jointAngles(psi, theta);
+    if (biased) {
+      theta_sensed = theta + task.encoder_bias;  // step 1: the encoders read theta + b
+    } else {
+      theta_sensed = theta;
+    }
     for (Eigen::Index j = 0; j < P.cols(); ++j) {
       sensed(0, j) = perturb(P(0, j));
       sensed(1, j) = perturb(P(1, j));
@@ -298,7 +314,7 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
     const double v = std::min(V, s.error / dT);
     s.shortened = v < V;
     const Vec2 u = dP / s.error * v;
-    const ControlStepInfo info = ctl.step(sensed, theta, u, thetadot);
+    const ControlStepInfo info = ctl.step(sensed, theta_sensed, u, thetadot);
     s.sigma_min = info.sigma_min;
     r.min_sigma = std::min(r.min_sigma, info.sigma_min);
     if (threshold > 0.0 && info.sigma_min < threshold) {
@@ -317,7 +333,8 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
     s.wanted_velocity = u;
     generalizedJacobian(floating, fdata, psi, J_true);
     s.achieved_velocity.noalias() = J_true * thetadot;
-    const double hold = std::min(dT, task.time_limit - t);
+    s.hold_factor = jitter.next();
+    const double hold = std::min(dT * s.hold_factor, task.time_limit - t);  // never beyond the time limit
     s.hold = hold;
     r.sample_log.push_back(s);
     for (int k = 1; k <= task.trace_substeps; ++k) {
@@ -349,8 +366,9 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
   sr.max = -std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k + 1 < r.sample_log.size(); ++k) {
     const DockingSample& a = r.sample_log[k];
-    if (a.shortened || a.speed <= 0.0 || std::abs(a.hold - dT) > 1e-9 * dT) continue;
-    const double ratio = (r.sample_log[k + 1].end_a - a.end_a).norm() / dT / V;
+    const double full = dT * a.hold_factor;  // the hold not cut by the time limit or a stop
+    if (a.shortened || a.speed <= 0.0 || std::abs(a.hold - full) > 1e-9 * dT) continue;
+    const double ratio = (r.sample_log[k + 1].end_a - a.end_a).norm() / full / V;
     sum += ratio;
     sr.min = std::min(sr.min, ratio);
     sr.max = std::max(sr.max, ratio);

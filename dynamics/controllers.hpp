@@ -5,7 +5,13 @@
 // Sampled data with zero-order hold. Every dT seconds (DockingTask::sampling_time):
 //   1. measure (inertial frame, origin at the CoM): the joint points P_0..P_n and the target P_T,
 //      each coordinate with optional Gaussian noise N(0, noise.std^2) (std::mt19937_64 seeded with
-//      noise.seed: the same seed gives the same run); joint angles theta from the encoders (exact);
+//      noise.seed: the same seed gives the same run); joint angles from the encoders, theta + b with
+//      the constant encoder bias b (DockingTask::encoder_bias; none by default). The bias reaches
+//      only what the controller computes from the encoders (q = symmetricJoints(theta + b) and the
+//      frame's orientation for the symmetric controller, psi_2..psi_n for the others); the vision
+//      points, the truth and every reported metric are unbiased. The joint servos of the torque
+//      drive are not biased: a servo whose reference starts at its own encoder reading and
+//      integrates the commanded rates sees a constant offset cancel in theta_ref - theta;
 //   2. dP = P_T - P_E (P_E = sensed P_0). Capture: |dP| < capture_tolerance AT A SAMPLE. This is the
 //      declared capture criterion (SPEC §6); there is no continuous capture event, so `time` is a
 //      sample time and the reported final error is the true |P_T - P_A| at that sample;
@@ -24,7 +30,10 @@
 //      between samples (an O(n) EventFunction): stop, status Singular;
 //   6. joint-rate limit: if max_j |thetadot_j| > max_rate, the whole command is scaled down uniformly
 //      (the direction of end A is kept; counted in rate_limited_samples);
-//   7. hold the command for dT (or up to the time limit), recording the trace every dT / trace_substeps.
+//   7. hold the command for h_k = min(dT (1 + x_k), time left), recording the trace every h_k /
+//      trace_substeps; x_k is the per-sample sampling-time jitter (DockingTask::sampling_jitter,
+//      problems/sampling_jitter.hpp; x_k = 0 by default). The controller itself uses the nominal dT
+//      (step 3); the last hold ends exactly at the time limit.
 // Time limit reached at a sample without capture: status Timeout.
 //
 // Frames. The inertial frame has its origin at the system CoM and its axes along the measured
@@ -43,6 +52,7 @@
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/types.hpp"
+#include "problems/sampling_jitter.hpp"
 
 #include <cstdint>
 #include <functional>
@@ -151,6 +161,11 @@ struct DockingTask {
   double time_limit = 120.0;        ///< [s] > 0
   double max_rate = std::numeric_limits<double>::infinity();  ///< joint-rate limit [rad/s] > 0
   NoiseOptions noise;
+  /// Constant encoder bias b (n-1) [rad], or empty (none): the controller reads theta + b (file
+  /// comment, step 1). Finite.
+  VecX encoder_bias;
+  /// Per-sample hold jitter: the hold of sample k is dT (1 + x_k) (file comment, step 7).
+  JitterOptions sampling_jitter;
   int trace_substeps = 8;           ///< trace entries per sample (>= 1)
   /// Called after every sample with (t [s], |dP| [m]) (e.g. CLI progress). May be empty.
   std::function<void(double t, double error)> on_sample;
@@ -190,6 +205,9 @@ struct DockingSample {
   bool rate_limited = false;      ///< the command was scaled down by max_rate
   double sigma_min = 0.0;         ///< of the controller's Jacobian [m/rad]
   double hold = 0.0;              ///< duration the command was held [s] (0 at the last sample)
+  /// The sample's jitter factor 1 + x_k: hold = dT (1 + x_k) unless cut by the time limit or a stop
+  /// (1 without jitter, and at the last sample).
+  double hold_factor = 1.0;
   /// J*(psi_k) thetadot_k: the end A velocity the (rate-limited) command gives the true chain under
   /// exact joint tracking, i.e. the kinematic drive's velocity at the start of the hold [m/s].
   /// Compare with the wanted u = dP / |dP| v (zero at the last sample).
@@ -228,8 +246,8 @@ struct DockingResult {
   double time = 0.0;         ///< capture / stop / end time [s]
   double final_error = 0.0;  ///< true |P_T(time) - P_A(time)| [m]
   int samples = 0;           ///< controller samples taken (including the capture sample)
-  /// |P_A(k+1) - P_A(k)| / dT / V_e (true positions) over the full-length steps commanded at
-  /// v = V_e, i.e. the steps before the final shortened approach.
+  /// |P_A(k+1) - P_A(k)| / (dT (1 + x_k)) / V_e (true positions) over the full-length steps
+  /// commanded at v = V_e, i.e. the steps before the final shortened approach.
   SpeedRatio speed_ratio;
   double frame_rotation = 0.0;  ///< max |angle(t) - angle(0)| of the reference frame (modelFrameAngle, true points) [rad]
   Vec2 initial_end_a = Vec2::Zero(), final_end_a = Vec2::Zero();  ///< [m]

@@ -17,6 +17,8 @@ DockingTask dockingTask(const DockingProblem& problem) {
   task.max_rate = problem.joints.max_rate;
   task.noise.std = problem.control.noise.std;
   task.noise.seed = problem.control.noise.seed;
+  task.encoder_bias = problem.control.encoder_bias;
+  task.sampling_jitter = problem.control.sampling_jitter;
   return task;
 }
 

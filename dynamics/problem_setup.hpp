@@ -9,8 +9,8 @@
 namespace symdock {
 
 /// The controller task of a problem (SPEC §6): initial joints and frame angle (initial.*), target
-/// position and velocity, control.{sampling_time, speed, capture_tolerance, time_limit, noise} and
-/// joints.max_rate. trace_substeps and on_sample keep their defaults.
+/// position and velocity, control.{sampling_time, speed, capture_tolerance, time_limit, noise,
+/// encoder_bias, sampling_jitter} and joints.max_rate. trace_substeps and on_sample keep their defaults.
 DockingTask dockingTask(const DockingProblem& problem);
 
 /// Simulator options for `drive` with the problem's joint servo (structure.joints.servo: mode and
