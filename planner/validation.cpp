@@ -5,6 +5,7 @@
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "planner/collision.hpp"
+#include "problems/sampling_jitter.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -85,6 +86,15 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
   feedback_solve.method = RateSolveMethod::Auto;
   feedback_solve.sigma_threshold = options.feedback_damping * model.total_length;
   feedback_solve.damping = options.feedback_damping * model.total_length;
+  // Sensor errors (issue 11): the encoders read theta + b; the holds are dT (1 + x_k).
+  const VecX& bias = problem.control.encoder_bias;
+  const bool biased = bias.size() > 0;
+  if (biased && bias.size() != n - 1) throw std::invalid_argument("validatePlan: control.encoder_bias: expected n - 1 values");
+  if (biased && !bias.allFinite()) throw std::invalid_argument("validatePlan: control.encoder_bias: non-finite bias");
+  if (!problem.control.sampling_jitter.valid()) {
+    throw std::invalid_argument("validatePlan: control.sampling_jitter.half_width: must be in [0, 0.5]");
+  }
+  JitterSequence jitter(problem.control.sampling_jitter);
   const TargetSpec& target = problem.target;
   auto targetAt = [&target](double t) -> Vec2 { return target.position + target.velocity * t; };
 
@@ -100,8 +110,11 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
   SymmetricData sdata(model);
   Points2 P(2, n + 1), Psym(2, n + 1), C(2, n);
   VecX theta(n - 1), thetadot(n - 1), q(N), qdot(N), corr = VecX::Zero(N);
+  VecX theta_enc(n - 1), q_enc(N);  // what the encoders read, and its symmetric joints
 
   ValidationResult r;
+  // At most one sample per shortest hold dT (1 - w), plus the first and the last.
+  r.sample_t.reserve(static_cast<std::size_t>(t_end / (dT * (1.0 - problem.control.sampling_jitter.half_width))) + 3);
   double frame0 = 0.0;
   bool first = true;
   // Measures the true state: fills P, theta, q; returns the measured frame angle; updates the
@@ -151,7 +164,17 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
 
   while (true) {
     const double t = sim.t();
-    const double angle = measure();
+    double angle = measure();  // the truth: P (vision), theta, q, and the metrics
+    r.sample_t.push_back(t);
+    // The tracker's encoder reading theta + b: its q and, through q, the measured frame's orientation
+    // (modelFrameAngle). Without a bias, exactly the true q and angle.
+    if (biased) {
+      theta_enc = theta + bias;
+      symmetricJoints(n, theta_enc, q_enc);
+      angle = modelFrameAngle(chain, P, q_enc);
+    } else {
+      q_enc = q;
+    }
     ++r.samples;
     r.time = t;
     const Vec2 pA = P.col(0);
@@ -192,12 +215,14 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
       r.message = "no capture within the plan's duration plus the extra feedback time";
       return r;
     }
-    computeJacobian(model, sdata, q);
+    computeJacobian(model, sdata, q_enc);
     const Mat2 R = rotation(angle);
-    double h = dT;
+    const double hold = dT * jitter.next();  // this sample's hold before the cuts below
+    double h = hold;
     if (t < T - t_eps) {
-      // Within the plan: feed-forward qdot_plan(t) replayed smoothly, plus the held correction.
-      h = std::min(dT, T - t);
+      // Within the plan: feed-forward qdot_plan(t) replayed smoothly, plus the held correction. The
+      // hold is cut at T (the last sample is at T exactly, with or without jitter).
+      h = std::min(hold, T - t);
       if (T - (t + h) < 1e-3 * dT) h = T - t;  // no sliver of a last hold
       const Vec2 e = endA(model, plan.position(t)) - pA;
       const RateSolveInfo info = solveRate(sdata, Vec2(R.transpose() * e * (options.gain / dT)), corr, feedback_solve);
@@ -231,7 +256,7 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
         r.message = "sigma_min(J_v) below the singular threshold at a sample after the plan's duration";
         return r;
       }
-      h = std::min(dT, t_end - t);
+      h = std::min(hold, t_end - t);
       const Vec2 dP = targetAt(t) - pA;
       const double dist = dP.norm();
       const double v = std::min(problem.control.speed, dist / dT);

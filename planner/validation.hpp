@@ -9,10 +9,15 @@
 // asymmetric) at rest, psi_1 = initialBaseAngle(chain, theta(0), 0) — as simulateDocking() does.
 //
 // Tracker (sampled data, zero-order hold, dT = problem.control.sampling_time). At each sample t_k:
-//   measure the true joint points P_0..P_n and the encoder angles theta; q = symmetricJoints(theta)
-//   (mirrored joints averaged), R = rotation(modelFrameAngle(chain, P, q)) the measured reference frame;
-//   while t_k < T (the plan's duration), the hold is h = min(dT, T - t_k) (the last sample is at T
-//   exactly) and the joints are driven over [t_k, t_k + h) by
+//   measure the true joint points P_0..P_n and the encoder angles theta + b (b = control.encoder_bias,
+//   a constant offset per joint, none by default; the truth, the clearance, the contact state and
+//   every metric use the true theta); q = symmetricJoints(theta + b) (mirrored joints averaged, so the
+//   estimate is off by the mean of the mirrored biases), R = rotation(modelFrameAngle(chain, P, q)) the
+//   measured reference frame (q only decides its orientation for even n); the hold's nominal length
+//   is dT (1 + x_k), x_k the per-sample jitter of control.sampling_jitter (problems/sampling_jitter.hpp,
+//   x_k = 0 by default); while t_k < T (the plan's duration), the hold is h = min(dT (1 + x_k), T - t_k)
+//   (a remainder below 1e-3 dT joins it: the last sample is at T exactly, with or without jitter) and
+//   the joints are driven over [t_k, t_k + h) by
 //     qdot(t) = qdot_ff(t) + K J_v,sym(q(t_k))^+ R^T e   (the correction held: zero-order hold),
 //     qdot_ff(t) = qdot_plan(t), the planned rate replayed as a smooth schedule (Simulator::replay,
 //               the plan's knot times as breakpoints). The feedback is sampled; the feed-forward is
@@ -34,9 +39,10 @@
 //               (measured: the Table 1 plan's smallest is 0.2 m/rad) undamped;
 //     e = p_A,plan(t_k) - P_0  (inertial), K = gain / dT with gain = 0.5 by default (half the
 //               position error removed per full hold: a dead-beat gain of 1 would overshoot under
-//               the frame rotation and model mismatch; 0.5 keeps the loop well damped). K uses dT,
-//               not the (possibly much shorter) last hold h: gain / h would turn a small error
-//               into a large arrival velocity at contact;
+//               the frame rotation and model mismatch; 0.5 keeps the loop well damped). K uses the
+//               nominal dT, neither the (possibly much shorter) last hold h nor the jittered one (the
+//               tracker does not know its jitter): gain / h would turn a small error into a large
+//               arrival velocity at contact;
 //   Terminal hold (terminal_ramp, default on): over the last hold [t_k, T] the correction is not
 //     held but ramped down, corr(t) = 2 (1 - (t - t_k) / h) corr_k: the same displacement as the
 //     held correction, and zero correction rate at T. A held correction arrives at contact as an
@@ -46,7 +52,8 @@
 //     still corrected, so the sample at T lands within the tolerance; its normal component shifts
 //     the contact instant, not the closing speed;
 //   from T on (zero-order hold), pure feedback toward the target (paper Eq. 43): qdot = J_v^+ R^T u, u = dP/|dP| v,
-//     v = min(V_e, |dP| / dT), dP = P_T(t_k) - P_0, for at most extra_time seconds;
+//     v = min(V_e, |dP| / dT), dP = P_T(t_k) - P_0, for at most extra_time seconds (holds
+//     min(dT (1 + x_k), T + extra_time - t_k));
 //   thetadot = fullJoints(qdot), scaled down uniformly when max |thetadot_j| > joints.max_rate.
 // Capture: |P_T(t_k) - P_0| < control.capture_tolerance AT A SAMPLE t_k >= T (the SPEC §6 sample
 // criterion; the plan arrives, i.e. makes contact, at T: an earlier sample inside the tolerance ball
@@ -109,6 +116,7 @@ struct ValidationResult {
   double frame_rotation = 0.0;  ///< max |angle(t) - angle(0)| of the measured reference frame [rad]
   double max_tracking_error = 0.0;  ///< max |p_A,plan(t_k) - P_0| over the samples t_k <= T [m]
   int samples = 0;
+  std::vector<double> sample_t;  ///< the sample times t_k [s], one per sample
   int rate_limited_samples = 0;
   /// Smallest sigma_min(J_v,sym) at the samples [m/rad] (before T: where the path crosses the fold, ~0).
   double min_sigma = std::numeric_limits<double>::infinity();
