@@ -11,19 +11,28 @@
 //   com              uniform 0.01        absolute, per link: com_from_a + x, clamped to [0, 1]
 //   initial_joints_deg gaussian 0.5, 3   per joint [deg], clamped to the joint limits
 //   target_velocity  gaussian 0.0005, 3  per axis [m/s], added to target.velocity
-//   sampling_time    uniform 0.02        relative, per RUN: dT (1 + x) (a rate error, not per-sample jitter)
+//   sampling_time    uniform 0.02        relative, per RUN: control.sampling_time (1 + x), the nominal dT that
+//                                        the controllers know and hold for (a clock-rate error)
 //   servo_gain       gaussian 0.1, 3     relative: kp, kd (1 + x), or the default gains' bandwidth (torque drive)
 //   torque_limit     gaussian 0.05, 3    relative: max_torque (1 + x) (torque drive, when the problem has one)
 //   sensor_noise     0.0005              std of the sensed end A and target [m] (control.noise.std), a
 //                                        fresh noise seed per run
 //   drive            kinematic           or torque
+//   encoder_bias_deg gaussian 0.1, 3     per joint [deg]: a constant encoder offset b_j, added to the
+//                                        problem's control.encoder_bias_deg; the controllers read theta + b
+//                                        (SPEC §6, controllers.hpp step 1), the truth stays theta; bound <= 10 deg
+//   sampling_jitter  uniform 0.05        relative, per SAMPLE: the hold of sample k is dT (1 + x_k), x_k ~
+//                                        U(-H, H) drawn from a fresh jitter seed per run (replaces the
+//                                        problem's control.sampling_jitter; uniform or none)
 // Relative scatters must keep factors positive: K S <= 0.5 and H <= 0.5.
 //
 // Reproducibility: run r's draws come from boost::random::mt19937_64 seeded by std::seed_seq{seed
 // (two 32-bit halves), r (two halves)}, in a fixed order (per link: mass, inertia, com; per joint;
-// target vx, vy; dT; servo; torque; noise seed), with Boost.Random's distributions, whose algorithms
-// are Boost's (std::normal_distribution differs between standard libraries). So row r depends only on
-// (seed, r) and the Boost version: any split of the runs (threads, MPI ranks) gives identical rows.
+// target vx, vy; dT; servo; torque; noise seed; per joint encoder bias; jitter seed: the last two were
+// appended, so the earlier draws keep their values for given (seed, r)), with Boost.Random's
+// distributions, whose algorithms are Boost's (std::normal_distribution differs between standard
+// libraries). So row r depends only on (seed, r) and the Boost version: any split of the runs
+// (threads, MPI ranks) gives identical rows.
 #include "campaign_common.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -116,6 +125,8 @@ struct Dispersions {
   Scatter torque_limit = Scatter::gaussian(0.05);
   double sensor_noise = 0.0005;
   Drive drive = Drive::Kinematic;
+  Scatter encoder_bias_deg = Scatter::gaussian(0.1);
+  Scatter sampling_jitter = Scatter::uniform(0.05);
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -206,7 +217,9 @@ Dispersions loadDispersions(const std::string& file) {
       {"target_velocity", {&d.target_velocity, false}},
       {"sampling_time", {&d.sampling_time, true}},
       {"servo_gain", {&d.servo_gain, true}},
-      {"torque_limit", {&d.torque_limit, true}}};
+      {"torque_limit", {&d.torque_limit, true}},
+      {"encoder_bias_deg", {&d.encoder_bias_deg, false}},
+      {"sampling_jitter", {&d.sampling_jitter, true}}};
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
     if (const auto it = scatters.find(k); it != scatters.end()) {
@@ -223,7 +236,7 @@ Dispersions loadDispersions(const std::string& file) {
     } else {
       fail(file, k,
            "unknown key (expected mass, inertia, com, initial_joints_deg, target_velocity, sampling_time, servo_gain, "
-           "torque_limit, sensor_noise, drive)",
+           "torque_limit, sensor_noise, drive, encoder_bias_deg, sampling_jitter)",
            kv.first);
     }
   }
@@ -232,6 +245,15 @@ Dispersions loadDispersions(const std::string& file) {
   if (bound(d.com) > 0.5) fail(file, "com", "scatter bound must be <= 0.5 (of the link length)", root["com"]);
   if (bound(d.initial_joints_deg) > 90.0) fail(file, "initial_joints_deg", "scatter bound must be <= 90 deg", root["initial_joints_deg"]);
   if (bound(d.target_velocity) > 1.0) fail(file, "target_velocity", "scatter bound must be <= 1 m/s", root["target_velocity"]);
+  if (bound(d.encoder_bias_deg) > plausible::kEncoderBiasDeg.max) {
+    fail(file, "encoder_bias_deg",
+         fmt::format("scatter bound must be <= {:g} deg (control.encoder_bias_deg)", plausible::kEncoderBiasDeg.max),
+         root["encoder_bias_deg"]);
+  }
+  if (d.sampling_jitter.kind == Scatter::Kind::Gaussian) {
+    fail(file, "sampling_jitter.distribution", "must be uniform or none (the per-sample jitter x_k ~ U(-H, H))",
+         root["sampling_jitter"]["distribution"]);
+  }
   return d;
 }
 
@@ -245,7 +267,9 @@ Json dispersionsJson(const Dispersions& d) {
           {"servo_gain", d.servo_gain.json()},
           {"torque_limit", d.torque_limit.json()},
           {"sensor_noise", d.sensor_noise},
-          {"drive", toString(d.drive)}};
+          {"drive", toString(d.drive)},
+          {"encoder_bias_deg", d.encoder_bias_deg.json()},
+          {"sampling_jitter", d.sampling_jitter.json()}};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -279,6 +303,13 @@ Draw drawRun(const DockingProblem& nominal, const Dispersions& disp, std::uint64
   const double torque = 1.0 + disp.torque_limit.draw(eng);
   p.control.noise.std = disp.sensor_noise;
   p.control.noise.seed = eng();
+  // Appended draws (file comment): encoder bias per joint (added to the problem's), the jitter seed.
+  const Eigen::Index joints = p.initial.joints.size();
+  if (p.control.encoder_bias.size() == 0) p.control.encoder_bias = VecX::Zero(joints);
+  const bool biased = disp.encoder_bias_deg.kind != Scatter::Kind::None || nominal.control.encoder_bias.size() > 0;
+  for (Eigen::Index j = 0; j < joints; ++j) p.control.encoder_bias(j) += disp.encoder_bias_deg.draw(eng) / kRadToDeg;
+  p.control.sampling_jitter.half_width = disp.sampling_jitter.half_width;  // 0 for none
+  p.control.sampling_jitter.seed = eng();
   if (p.joints.max_torque) *p.joints.max_torque *= torque;
   d.simulator = simulatorOptions(p, disp.drive);
   if (d.simulator.servo.kp) {
@@ -294,6 +325,9 @@ Draw drawRun(const DockingProblem& nominal, const Dispersions& disp, std::uint64
   d.cells.insert(d.cells.end(), {cell(p.target.velocity.x()), cell(p.target.velocity.y()), cell(p.control.sampling_time),
                                  cell(servo), p.joints.max_torque ? cell(*p.joints.max_torque) : "",
                                  std::to_string(p.control.noise.seed)});
+  for (Eigen::Index j = 0; j < joints; ++j) d.cells.push_back(cell(p.control.encoder_bias(j) * kRadToDeg));
+  d.cells.push_back(std::to_string(p.control.sampling_jitter.seed));
+  if (!biased) p.control.encoder_bias.resize(0);  // no bias at all: the unbiased flight, bit for bit
   return d;
 }
 
@@ -316,6 +350,8 @@ std::string header(const DockingProblem& p) {
   for (int i = 1; i <= p.chain.numLinks(); ++i) h += fmt::format(",mass_{0} [kg],inertia_{0} [kg m^2],com_{0}", i);
   for (int j = 1; j < p.chain.numLinks(); ++j) h += fmt::format(",theta0_{} [deg]", j);
   h += ",target_vx [m/s],target_vy [m/s],sampling_time [s],servo_gain_factor,max_torque [N m],noise_seed";
+  for (int j = 1; j < p.chain.numLinks(); ++j) h += fmt::format(",encoder_bias_{} [deg]", j);
+  h += ",jitter_seed";
   for (const std::string& m : methodNames()) {
     for (const std::string& c : resultColumns()) h += "," + m + "_" + c;
   }

@@ -1,6 +1,7 @@
 // `symdock montecarlo`: row counts, run r's draws depending only on (seed, r) (--jobs 1 vs 2, a
 // shorter campaign is a prefix, another seed differs), the summary's Wilson intervals against the
-// closed form and its percentiles against the rows, the dispersion file's validation.
+// closed form and its percentiles against the rows, the dispersion file's validation, the encoder
+// bias and sampling-jitter dispersions (appended draws: the earlier columns keep their values).
 #include "cli_runner.hpp"
 
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -140,15 +142,18 @@ TEST(MonteCarlo, DispersionFileValidation) {
   std::ofstream(d / "none.yaml") << "mass: {distribution: none}\ninertia: {distribution: none}\ncom: {distribution: none}\n"
                                     "initial_joints_deg: {distribution: none}\ntarget_velocity: {distribution: none}\n"
                                     "sampling_time: {distribution: none}\nservo_gain: {distribution: none}\n"
-                                    "torque_limit: {distribution: none}\nsensor_noise: 0\n";
+                                    "torque_limit: {distribution: none}\nsensor_noise: 0\nencoder_bias_deg: {distribution: none}\n"
+                                    "sampling_jitter: {distribution: none}\n";
   const auto r = runSymdock("montecarlo '" + kProblem + "' --runs 3 --dispersions '" + (d / "none.yaml").string() + "' --out '" +
                             (d / "none").string() + "'");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto rows = lines(readFile(d / "none" / "runs.csv"));
   ASSERT_EQ(rows.size(), 4u);
-  // Identical apart from the run index, the noise seed (drawn, unused at std 0) and the compute time.
+  // Identical apart from the run index, the noise and jitter seeds (drawn, unused at std 0 and half
+  // width 0) and the compute time.
   auto core = [&](const std::string& row) {
     auto c = cells(row);
+    c.erase(c.begin() + static_cast<long>(columnIndex(rows[0], "jitter_seed")));
     c.erase(c.begin() + static_cast<long>(columnIndex(rows[0], "noise_seed")));
     c.erase(c.begin());
     c.pop_back();
@@ -160,5 +165,92 @@ TEST(MonteCarlo, DispersionFileValidation) {
   EXPECT_EQ(core(rows[1]), core(rows[3]));
   EXPECT_EQ(runSymdock("montecarlo '" + kProblem + "' --runs 0").code, 2);
   EXPECT_EQ(runSymdock("montecarlo '" + kProblem + "'").code, 2);  // --runs is required
+  fs::remove_all(d);
+}
+
+TEST(MonteCarlo, EncoderBiasAndSamplingJitter) {
+  const fs::path d = scratchDir("montecarlo", "sensor_errors");
+  std::ofstream(d / "on.yaml") << "encoder_bias_deg: {distribution: uniform, half_width: 2}\n"
+                                  "sampling_jitter: {distribution: uniform, half_width: 0.3}\n";
+  std::ofstream(d / "off.yaml") << "encoder_bias_deg: {distribution: none}\nsampling_jitter: {distribution: none}\n";
+  auto run = [&](const std::string& disp, const std::string& extra, const std::string& out) {
+    return runSymdock("montecarlo '" + kProblem + "' --dispersions '" + (d / disp).string() + "' " + extra + " --out '" +
+                      (d / out).string() + "'");
+  };
+  const auto on = run("on.yaml", "--runs 12 --jobs 2 --json", "on");
+  const auto on1 = run("on.yaml", "--runs 5 --jobs 1", "on1");
+  const auto off = run("off.yaml", "--runs 12", "off");
+  const auto dflt = runSymdock("montecarlo '" + kProblem + "' --runs 12 --json --out '" + (d / "default").string() + "'");
+  for (const auto* r : {&on, &on1, &off, &dflt}) ASSERT_EQ(r->code, 0) << r->err;
+  const auto ron = lines(readFile(d / "on" / "runs.csv")), ron1 = lines(readFile(d / "on1" / "runs.csv"));
+  const auto roff = lines(readFile(d / "off" / "runs.csv"));
+  ASSERT_EQ(ron.size(), 13u);
+  ASSERT_EQ(ron1.size(), 6u);
+  ASSERT_EQ(roff.size(), 13u);
+  // The columns: one bias per joint, then the jitter seed, after the noise seed.
+  const std::string& h = ron[0];
+  const std::size_t noise = columnIndex(h, "noise_seed"), jitter = columnIndex(h, "jitter_seed");
+  EXPECT_EQ(columnIndex(h, "encoder_bias_1"), noise + 1);
+  EXPECT_EQ(columnIndex(h, "encoder_bias_3"), noise + 3);
+  EXPECT_EQ(jitter, noise + 4);
+  EXPECT_EQ(cells(h)[noise + 1], "encoder_bias_1 [deg]");
+  // A split of the runs gives identical rows (run r depends only on (seed, r)).
+  for (std::size_t i = 0; i < ron1.size(); ++i) EXPECT_EQ(dropLast(ron[i]), dropLast(ron1[i])) << i;
+  std::set<std::string> biases, seeds;
+  bool tracker_differs = false, resolved_rate_differs = false;
+  const std::size_t tracker_err = columnIndex(h, "tracker_final_error"), rr_err = columnIndex(h, "resolved_rate_final_error");
+  for (std::size_t i = 1; i < ron.size(); ++i) {
+    const auto a = cells(ron[i]), b = cells(roff[i]);
+    // The drawn parameters before the appended draws are the same with and without them.
+    for (std::size_t k = 0; k <= noise; ++k) EXPECT_EQ(a[k], b[k]) << i << " " << cells(h)[k];
+    for (std::size_t j = 1; j <= 3; ++j) {
+      const double bias = std::stod(a[noise + j]);
+      EXPECT_LE(std::abs(bias), 2.0);
+      biases.insert(a[noise + j]);
+      EXPECT_EQ(b[noise + j], "0");
+    }
+    seeds.insert(a[jitter]);
+    tracker_differs = tracker_differs || a[tracker_err] != b[tracker_err];
+    resolved_rate_differs = resolved_rate_differs || a[rr_err] != b[rr_err];
+    EXPECT_EQ(a[columnIndex(h, "tracker_status")], "captured") << i;
+    EXPECT_EQ(a[columnIndex(h, "resolved_rate_status")], "captured") << i;
+  }
+  EXPECT_EQ(biases.size(), 36u);
+  EXPECT_EQ(seeds.size(), 12u);
+  EXPECT_TRUE(tracker_differs);  // the flights see them
+  EXPECT_TRUE(resolved_rate_differs);
+  // The summary's effective dispersions, and the defaults.
+  const auto j = nlohmann::json::parse(on.out);
+  EXPECT_EQ(j["dispersions"]["encoder_bias_deg"]["distribution"], "uniform");
+  EXPECT_EQ(j["dispersions"]["encoder_bias_deg"]["half_width"], 2.0);
+  EXPECT_EQ(j["dispersions"]["sampling_jitter"]["half_width"], 0.3);
+  const auto jd = nlohmann::json::parse(dflt.out);
+  EXPECT_EQ(jd["dispersions"]["encoder_bias_deg"]["distribution"], "gaussian");
+  EXPECT_EQ(jd["dispersions"]["encoder_bias_deg"]["sigma"], 0.1);
+  EXPECT_EQ(jd["dispersions"]["encoder_bias_deg"]["truncate"], 3.0);
+  EXPECT_EQ(jd["dispersions"]["sampling_jitter"]["distribution"], "uniform");
+  EXPECT_EQ(jd["dispersions"]["sampling_jitter"]["half_width"], 0.05);
+
+  // Bad values name the field.
+  struct Case {
+    std::string yaml, field;
+  };
+  const std::vector<Case> bad = {
+      {"sampling_jitter: {distribution: gaussian, sigma: 0.01}\n", "sampling_jitter.distribution"},
+      {"sampling_jitter: {distribution: uniform, half_width: 0.6}\n", "sampling_jitter.half_width"},
+      {"sampling_jitter: {distribution: uniform, half_width: -0.1}\n", "sampling_jitter.half_width"},
+      {"encoder_bias_deg: {distribution: gaussian, sigma: 5, truncate: 3}\n", "encoder_bias_deg"},
+      {"encoder_bias_deg: {distribution: uniform, half_width: 11}\n", "encoder_bias_deg"},
+      {"encoder_bias_deg: 0.1\n", "encoder_bias_deg"},
+      {"encoder_bias: {distribution: none}\n", "encoder_bias"},
+  };
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const fs::path f = d / ("bad" + std::to_string(i) + ".yaml");
+    std::ofstream(f) << bad[i].yaml;
+    const auto r = runSymdock("montecarlo '" + kProblem + "' --runs 2 --dispersions '" + f.string() + "'");
+    EXPECT_EQ(r.code, 3) << bad[i].yaml << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(": " + bad[i].field + ": "), std::string::npos) << r.err;
+  }
   fs::remove_all(d);
 }
