@@ -143,7 +143,18 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
   n_clear_samples_ = active_pairs_.empty() ? 0 : (K_ - 1) + (options_.midpoint_clearance ? K_ - 1 : 0);
   row += n_clear_samples_ * numActivePairs();
   dynamics_ = std::make_unique<SymmetricDynamics>(model_);
-  if (problem_.joints.max_torque && options_.torque_constraints) {
+  if (!(options_.torque_activation_fraction >= 0.0)) {
+    throw std::invalid_argument("CollocationProblem: torque_activation_fraction must be >= 0");
+  }
+  if (!(options_.torque_tolerance >= 0.0)) throw std::invalid_argument("CollocationProblem: torque_tolerance must be >= 0");
+  if (!(options_.torque_headroom >= 0.0 && options_.torque_headroom < 1.0)) {
+    throw std::invalid_argument("CollocationProblem: torque_headroom must be in [0, 1)");
+  }
+  torque_deferred_ = problem_.joints.max_torque && options_.torque_constraints &&
+                     options_.torque_activation_fraction > 0.0 &&
+                     peakTorque(warm_start, options_.clearance_check_samples) <
+                         options_.torque_activation_fraction * torqueBound();
+  if (problem_.joints.max_torque && options_.torque_constraints && !torque_deferred_) {
     row_torque_ = row;
     n_torque_samples_ = K_ + (options_.torque_midpoints ? K_ - 1 : 0);
     row += n_torque_samples_ * N_;
@@ -151,10 +162,6 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
     W.tdata = std::make_unique<SymmetricDynamicsData>(*dynamics_);
     W.tau = W.qdc = W.uc = VecX::Zero(N_);
     W.dtau_dq = W.dtau_dqd = W.dtau_du = MatX::Zero(N_, N_);
-  }
-  if (!(options_.torque_tolerance >= 0.0)) throw std::invalid_argument("CollocationProblem: torque_tolerance must be >= 0");
-  if (!(options_.torque_headroom >= 0.0 && options_.torque_headroom < 1.0)) {
-    throw std::invalid_argument("CollocationProblem: torque_headroom must be in [0, 1)");
   }
   n_con_ = row;
 
@@ -662,6 +669,11 @@ void CollocationProblem::fillResult(const double* x, OptimizationResult& result)
       result.status = OptimizationStatus::Failed;
       append("torque limit exceeded between samples (peak " + std::to_string(result.peak_torque) + " N m > " +
              std::to_string(torqueBound()) + " N m)");
+    } else if (torque_deferred_ && result.peak_torque > torqueBound()) {
+      result.status = OptimizationStatus::Failed;
+      result.torque_rows_needed = true;
+      append("torque limit exceeded without the torque rows (peak " + std::to_string(result.peak_torque) +
+             " N m > " + std::to_string(torqueBound()) + " N m)");
     }
     if (result.status != OptimizationStatus::Converged) result.trajectory = Trajectory();
   } else {

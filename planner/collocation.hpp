@@ -151,6 +151,14 @@ struct CollocationOptions {
   /// A converged result whose fine-resolution peak torque exceeds tau_max (1 + torque_tolerance),
   /// tau_max = (1 - torque_headroom) max_torque, is downgraded to Failed (the rows hold at the samples only).
   double torque_tolerance = 0.02;
+  /// Torque rows only where they can bind (like the pair activation): when the warm start's
+  /// fine-resolution peak torque is below torque_activation_fraction x tau_max the rows are left
+  /// out, and the converged result's fine-resolution peak is checked against tau_max instead; a
+  /// result above it is downgraded to Failed with torque_rows_needed set, and the caller re-solves
+  /// with the rows (plan() does, once). 0 (default): the rows are always there when a limit is given.
+  /// Measured: five_link_odd (max_torque 2 N m, planned peak 0.03 N m) 326 M -> 177 M instructions
+  /// per plan; the rows were 1152 of 2212 Jacobian nonzeros and most of the Hessian's cost.
+  double torque_activation_fraction = 0.0;
 };
 
 enum class OptimizationStatus { Converged, Infeasible, IterationLimit, Failed };
@@ -191,6 +199,9 @@ struct OptimizationResult {
   /// The fine-resolution check found a collision (status downgraded to Failed): between samples, or
   /// by a pair that pair_activation_distance left out (a re-solve with every pair can fix the latter).
   bool collision_between_samples = false;
+  /// The torque rows were left out (CollocationOptions::torque_activation_fraction) and the
+  /// fine-resolution peak exceeds tau_max (status downgraded to Failed): re-solve with the rows.
+  bool torque_rows_needed = false;
 };
 
 /// Structure inertia about the CoM with joints locked, I_c = sum_i (I_i + m_i |r_i|^2) over ALL
@@ -225,6 +236,9 @@ class CollocationProblem {
   int clearanceRowBegin() const { return row_clear_; }  ///< first clearance row
   int torqueRowBegin() const { return row_torque_; }    ///< first torque row (-1: none)
   int numTorqueRows() const { return n_torque_samples_ * N_; }
+  /// A torque limit is given and enforced, but its rows were left out because the warm start's
+  /// peak torque is far below it (CollocationOptions::torque_activation_fraction).
+  bool torqueRowsDeferred() const { return torque_deferred_; }
   /// tau_max = (1 - torque_headroom) max_torque of the torque rows [N m] (requires joints.max_torque).
   double torqueBound() const { return (1.0 - options_.torque_headroom) * *problem_.joints.max_torque; }
   const CollocationOptions& options() const { return options_; }
@@ -305,6 +319,7 @@ class CollocationProblem {
   int row_pos_ = -1, row_align_ = -1, row_vn_ = -1, row_vt_ = -1, row_speed_ = -1, row_clear_ = -1;
   int n_clear_samples_ = 0;
   int row_torque_ = -1, n_torque_samples_ = 0;
+  bool torque_deferred_ = false;
   bool has_axis_ = false;
   double axis_ = 0.0;
   VecX q_start_, x0_;

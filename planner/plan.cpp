@@ -160,18 +160,29 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       // One IpoptApplication reused across plans when the caller provides it (MUMPS set-up is the
       // fixed cost of a solve); otherwise one for this plan.
       OptimizationResult opt = solver.solve(*nlp);
-      if (opt.collision_between_samples && std::isfinite(copt.pair_activation_distance)) {
-        report(2, strf("optimization: collision at fine resolution with the pairs selected within %g m; re-solving "
-                       "with every pair", copt.pair_activation_distance));
+      // At most one re-solve with every row the activation left out: a pair that collided at fine
+      // resolution, or the torque rows when the peak torque came out above the limit.
+      const bool pairs = opt.collision_between_samples && std::isfinite(copt.pair_activation_distance);
+      if (pairs || opt.torque_rows_needed) {
         CollocationOptions all = copt;
-        all.pair_activation_distance = std::numeric_limits<double>::infinity();
+        if (pairs) {
+          report(2, strf("optimization: collision at fine resolution with the pairs selected within %g m; re-solving "
+                         "with every pair", copt.pair_activation_distance));
+          all.pair_activation_distance = std::numeric_limits<double>::infinity();
+          r.resolved_all_pairs = true;
+        }
+        if (opt.torque_rows_needed) {
+          report(2, strf("optimization: peak torque %.4g N m above the limit without the torque rows; re-solving with "
+                         "them", opt.peak_torque));
+          all.torque_activation_fraction = 0.0;
+          r.resolved_torque_rows = true;
+        }
         nlp = std::make_unique<CollocationProblem>(problem, all, profile.sample(all.nodes, all.min_duration));
         const double first_time = opt.time;
         const int first_iterations = opt.iterations;
         opt = solver.solve(*nlp);
         opt.time += first_time;
         opt.iterations += first_iterations;
-        r.resolved_all_pairs = true;
       }
       if (r.optimization) {  // a re-plan: the totals count both solves
         opt.time += r.optimization->time;

@@ -78,11 +78,14 @@ struct PlanOptions {
   /// pairs that come within 0.25 m along the warm start; measured: obstacles_12_link impact 13.3 s
   /// with every pair, 1.3 s with these), self pairs within 0.5 of their shorter link's length
   /// (collocation.hpp). A result that collides at fine resolution with that
-  /// selection is re-solved once with every pair.
+  /// selection is re-solved once with every pair. The torque rows are there when the warm start's
+  /// peak torque reaches half of the limit; a result above the limit without them is re-solved once
+  /// with them.
   CollocationOptions collocation = [] {
     CollocationOptions c;
     c.pair_activation_distance = 0.25;
     c.pair_activation_self_fraction = 0.5;  // self pairs: within half the shorter link's length
+    c.torque_activation_fraction = 0.5;     // torque rows when the warm start reaches half the limit
     return c;
   }();
   IpoptOptions ipopt;              ///< used when `solver` is null
@@ -133,6 +136,9 @@ struct PlanResult {
   /// The optimiser re-solved with every clearance pair (a pair left out by the activation distance
   /// collided at fine resolution).
   bool resolved_all_pairs = false;
+  /// The optimiser re-solved with the torque rows (left out by the activation, the peak torque
+  /// came out above the limit).
+  bool resolved_torque_rows = false;
   double total_time = 0.0;                       ///< wall clock of plan() [s]
 };
 

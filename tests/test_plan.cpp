@@ -213,6 +213,50 @@ TEST(Plan, TorqueLimitedPlanValidatesOnTheTorqueDrive) {
   EXPECT_GT(r.optimization->duration, 1.01 * free.optimization->duration);
 }
 
+// The torque rows' activation (CollocationOptions::torque_activation_fraction): with the rows left
+// out whatever the warm start (a huge fraction), the time-optimal solution of the half-torque
+// problem exceeds the limit; the fine-resolution check catches it and plan() re-solves once with
+// the rows, reaching the same plan as with the rows from the start.
+TEST(Plan, TorqueAboveTheLimitWithoutTheRowsIsReSolvedWithThem) {
+  DockingProblem p = load("matunaga_four_link");
+  const PlanResult free = plan(p, options(PlanningSpec::Objective::Time));
+  ASSERT_EQ(free.status, PlanStatus::Planned) << free.message;
+  p.joints.max_torque = 0.5 * free.optimization->peak_torque;
+  PlanOptions o = options(PlanningSpec::Objective::Time);
+  o.collocation.torque_activation_fraction = 1e9;
+  const PlanResult r = plan(p, o);
+  expectPlanned(p, r);
+  EXPECT_TRUE(r.resolved_torque_rows);
+  EXPECT_FALSE(r.resolved_all_pairs);
+  EXPECT_LE(r.optimization->peak_torque, 1.02 * (1.0 - o.collocation.torque_headroom) * *p.joints.max_torque);
+  o.collocation.torque_activation_fraction = 0.0;  // the rows from the start
+  const PlanResult with_rows = plan(p, o);
+  expectPlanned(p, with_rows);
+  EXPECT_FALSE(with_rows.resolved_torque_rows);
+  EXPECT_NEAR(r.optimization->duration, with_rows.optimization->duration, 1e-6 * with_rows.optimization->duration);
+}
+
+// five_link_odd's 2 N m limit is 60 times its planned peak: the default activation leaves the rows
+// out (no re-solve), and the plan is still within the limit, checked at fine resolution.
+TEST(Plan, FarTorqueLimitNeedsNoRows) {
+  const DockingProblem p = load("five_link_odd");
+  ASSERT_TRUE(p.joints.max_torque.has_value());
+  const PlanOptions o = options(PlanningSpec::Objective::Time);
+  const PlanResult r = plan(p, o);
+  expectPlanned(p, r);
+  EXPECT_FALSE(r.resolved_torque_rows);
+  EXPECT_LT(r.optimization->peak_torque, 0.1 * *p.joints.max_torque);
+  const CollocationProblem nlp(p, o.collocation, r.optimization->trajectory);
+  EXPECT_TRUE(nlp.torqueRowsDeferred());
+  EXPECT_EQ(nlp.torqueRowBegin(), -1);
+  CollocationOptions always = o.collocation;
+  always.torque_activation_fraction = 0.0;
+  const CollocationProblem with_rows(p, always, r.optimization->trajectory);
+  EXPECT_FALSE(with_rows.torqueRowsDeferred());
+  EXPECT_GT(with_rows.numTorqueRows(), 0);
+  EXPECT_EQ(with_rows.numConstraints(), nlp.numConstraints() + with_rows.numTorqueRows());
+}
+
 // The pair selection of the clearance rows (pair_activation_distance) is a heuristic: with no pair
 // selected the optimiser cuts through the obstacle of blocked_four_link, the fine-resolution check
 // catches it, and plan() re-solves once with every pair.
