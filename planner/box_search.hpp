@@ -10,8 +10,14 @@
 //       node.lower_first (depth-first: the lower child is taken first); false: discard the box.
 //   bool finished(const BoxNode& top, std::size_t boxes) -- before taking the best box: stop now
 //       (it stays open, see openKey()).
-//   BoxVisit visit(const double* lo, const double* hi, const BoxNode& node) -- the box just taken:
-//       Expand (bisect at the midpoint of node.split), Drop, or Stop (end the search).
+//   BoxVisit visit(const double* lo, const double* hi, BoxNode& node) -- the box just taken:
+//       Expand (bisect at the midpoint of node.split), Drop, Stop (end the search), or Requeue
+//       (best-first: node.key was raised, put the box back unexpanded).
+//   optional, best-first: bool refine(double* lo, double* hi, BoxNode& node) -- evaluate may leave
+//       a key coarse (node.coarse: a valid bound that more work would raise; when the search
+//       certifies, every box below the finishing level is expanded whatever its key, and the work
+//       is wasted). When the budget ends the search, the open boxes are refined smallest key
+//       first until the smallest is not coarse (visit can also refine and Requeue on the way).
 // Order: DepthFirst (the last box created first: a stack; children pushed so that the
 // lower_first one is taken first) or BestFirst (smallest key first, deeper first on ties).
 // Budgets: at most max_boxes evaluations (deterministic), an optional wall-clock deadline (checked before
@@ -33,9 +39,10 @@ struct BoxNode {
   int depth = 0;
   int split = -1;
   bool lower_first = true;
+  bool coarse = false;  ///< the key is a valid but unrefined bound (see refine above)
 };
 
-enum class BoxVisit { Expand, Drop, Stop };
+enum class BoxVisit { Expand, Drop, Stop, Requeue };
 enum class SearchEnd { Exhausted, Finished, Stopped, Budget };
 enum class SearchOrder { DepthFirst, BestFirst };
 
@@ -72,10 +79,13 @@ class BoxSearch {
     if (ev.evaluate(lo_.data(), hi_.data(), root)) push(lo_.data(), hi_.data(), root);
     while (!heap_.empty()) {
       const Item top = heap_.front();
-      const BoxNode node = nodeAt(top.slot);
+      BoxNode node = nodeAt(top.slot);
       // Best-first: nothing below a box the memory cap lost can be proven.
       if ((order_ == SearchOrder::BestFirst && node.key >= lost_) || ev.finished(node, boxes_)) return SearchEnd::Finished;
-      if (boxes_ + 2 > max_boxes || (clock && Clock::now() > deadline)) return SearchEnd::Budget;  // room for both children
+      if (boxes_ + 2 > max_boxes || (clock && Clock::now() > deadline)) {  // room for both children
+        if constexpr (requires(double* p, BoxNode& b) { ev.refine(p, p, b); }) refineOpen(ev);
+        return SearchEnd::Budget;
+      }
       std::pop_heap(heap_.begin(), heap_.end(), worse_);
       heap_.pop_back();
       free_.push_back(top.slot);
@@ -84,6 +94,10 @@ class BoxSearch {
       std::copy(p + n_, p + 2 * n_, hi_.begin());
       const BoxVisit v = ev.visit(lo_.data(), hi_.data(), node);
       if (v == BoxVisit::Stop) return SearchEnd::Stopped;
+      if (v == BoxVisit::Requeue) {
+        push(lo_.data(), hi_.data(), node);
+        continue;
+      }
       if (v == BoxVisit::Drop || node.split < 0) continue;
       const std::size_t k = static_cast<std::size_t>(node.split);
       const double mid = 0.5 * (lo_[k] + hi_[k]);
@@ -118,6 +132,26 @@ class BoxSearch {
 
  private:
   static constexpr double kNone = std::numeric_limits<double>::infinity();
+
+  /// Best-first: refine the coarse keys, smallest first, until the smallest key is refined.
+  template <class Evaluator>
+  void refineOpen(Evaluator& ev) {
+    while (order_ == SearchOrder::BestFirst && !heap_.empty()) {
+      const Item top = heap_.front();
+      BoxNode node = nodeAt(top.slot);
+      if (!node.coarse) return;
+      std::pop_heap(heap_.begin(), heap_.end(), worse_);
+      heap_.pop_back();
+      free_.push_back(top.slot);
+      const double* p = pool_.data() + top.slot * stride();
+      std::copy(p, p + n_, lo_.begin());
+      std::copy(p + n_, p + 2 * n_, hi_.begin());
+      if (ev.refine(lo_.data(), hi_.data(), node)) {
+        node.coarse = false;
+        push(lo_.data(), hi_.data(), node);
+      }
+    }
+  }
   struct Item {
     double order;  // best-first: the key; depth-first: minus the creation count
     int depth;
@@ -134,8 +168,9 @@ class BoxSearch {
     BoxNode b;
     b.key = p[0];
     b.depth = static_cast<int>(p[1]);
-    b.split = static_cast<int>(p[2]) >> 1;
+    b.split = static_cast<int>(p[2]) >> 2;
     b.lower_first = (static_cast<int>(p[2]) & 1) != 0;
+    b.coarse = (static_cast<int>(p[2]) & 2) != 0;
     return b;
   }
   void push(const double* lo, const double* hi, const BoxNode& b) {
@@ -157,7 +192,7 @@ class BoxSearch {
     std::copy(hi, hi + n_, p + n_);
     p[2 * n_] = b.key;
     p[2 * n_ + 1] = b.depth;
-    p[2 * n_ + 2] = b.split * 2 + (b.lower_first ? 1 : 0);
+    p[2 * n_ + 2] = b.split * 4 + (b.coarse ? 2 : 0) + (b.lower_first ? 1 : 0);
     const double order = order_ == SearchOrder::BestFirst ? b.key : -static_cast<double>(++seq_);
     heap_.push_back({order, b.depth, slot});
     std::push_heap(heap_.begin(), heap_.end(), worse_);

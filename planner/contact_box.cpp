@@ -23,62 +23,67 @@ inline double pseudoAngle(double x, double y) {
 
 /// max over unit w of F(w) = w . y0 - sum_k |w . g_k| (2-D), i.e. the signed distance from the
 /// origin to the zonotope y0 + sum_k [-1, 1] g_k (positive outside), and the maximiser w. Exact
-/// up to rounding: F is linear on each arc between the breakpoints w . g_k = 0 (w = +-perp(g_k)),
-/// so the maximum is at a breakpoint or at the direction of the arc's vertex; every candidate is
-/// evaluated exactly. O(G^2); dirs is scratch (no trigonometry).
+/// up to rounding. The breakpoints w . g_k = 0 (w = +-perp(g_k)) cut the circle into arcs on which
+/// every sign s_k = sign(w . g_k) is constant, so F(w) = w . y_arc with y_arc = y0 - sum_k s_k g_k:
+/// its maximum over the arc is |y_arc| when y_arc's direction lies in the arc, else at an end (a
+/// breakpoint, where both neighbouring arcs give F exactly). Walking the sorted breakpoints
+/// counter-clockwise changes one sign per breakpoint, so y_arc is updated in O(1): O(G log G) in
+/// all (it was O(G^2) with every candidate re-evaluated; measured 5.4k -> ~0.9k instructions at G = 8).
+/// w . g_k turns positive when w passes -perp(g_k) and negative when it passes +perp(g_k)
+/// (perp = rotation by +90 degrees). dirs is scratch (no trigonometry).
 double zonotopeSeparation(const Vec2& y0, const Vec2* g, int G, Vec2& w_best, std::vector<BreakDir>& dirs) {
-  auto F = [&](double wx, double wy) {
+  double best = -kInf;
+  {
+    const double n0 = y0.norm();
+    const double wx = n0 > 0.0 ? y0.x() / n0 : 1.0, wy = n0 > 0.0 ? y0.y() / n0 : 0.0;
     double f = wx * y0.x() + wy * y0.y();
     for (int k = 0; k < G; ++k) f -= std::abs(wx * g[k].x() + wy * g[k].y());
-    return f;
-  };
-  double best = -kInf;
-  auto consider = [&](double wx, double wy) {
-    const double f = F(wx, wy);
-    if (f > best) {
-      best = f;
-      w_best = Vec2(wx, wy);
-    }
-  };
-  const double n0 = y0.norm();
-  if (n0 > 0.0) {
-    consider(y0.x() / n0, y0.y() / n0);
-  } else {
-    consider(1.0, 0.0);
+    best = f;
+    w_best = Vec2(wx, wy);
   }
   dirs.clear();
   for (int k = 0; k < G; ++k) {
     const double nk = g[k].norm();
     if (!(nk > 0.0)) continue;
-    const double dx = -g[k].y() / nk, dy = g[k].x() / nk;
-    dirs.push_back({pseudoAngle(dx, dy), dx, dy});
-    dirs.push_back({pseudoAngle(-dx, -dy), -dx, -dy});
+    const double dx = -g[k].y() / nk, dy = g[k].x() / nk;  // perp(g_k) / |g_k|
+    dirs.push_back({pseudoAngle(dx, dy), dx, dy, k, -1});    // passing +perp: w . g_k turns negative
+    dirs.push_back({pseudoAngle(-dx, -dy), -dx, -dy, k, 1}); // passing -perp: turns positive
   }
-  std::sort(dirs.begin(), dirs.end(), [](const BreakDir& a, const BreakDir& b) { return a.key < b.key; });
   const std::size_t na = dirs.size();
+  if (na == 0) return best;
+  std::sort(dirs.begin(), dirs.end(), [](const BreakDir& a, const BreakDir& b) { return a.key < b.key; });
+  // The arc that wraps around to dirs[0] contains w = (1, -0) (pseudo-angle 4^-): there
+  // sign(w . g_k) = sign(g_x), or sign(-g_y) when g_x = 0, exactly (the sign of perp(g_k)'s y is
+  // that of g_x, so this agrees with the sorted breakpoints).
+  Vec2 yv = y0;
+  for (int k = 0; k < G; ++k) {
+    if (!(g[k].squaredNorm() > 0.0)) continue;
+    const bool pos = g[k].x() > 0.0 || (g[k].x() == 0.0 && g[k].y() < 0.0);
+    yv -= pos ? g[k] : -g[k];
+  }
   for (std::size_t i = 0; i < na; ++i) {
     const BreakDir& a = dirs[i];
+    // At the breakpoint a: F(a) = a . y of either neighbouring arc.
+    const double fa = a.x * yv.x() + a.y * yv.y();
+    if (fa > best) {
+      best = fa;
+      w_best = Vec2(a.x, a.y);
+    }
+    yv -= (a.after > 0 ? 2.0 : -2.0) * g[a.k];  // s_k: -after -> after
+    // The arc from a to b (counter-clockwise): its vertex direction, if inside.
     const BreakDir& b = dirs[i + 1 < na ? i + 1 : 0];
-    consider(a.x, a.y);
-    // A direction inside the arc from a to b (counter-clockwise).
-    double mx, my;
-    if (a.x * b.y - a.y * b.x > 0.0) {
-      mx = a.x + b.x;
-      my = a.y + b.y;
-    } else {  // an arc of pi or more (or a repeated breakpoint): a rotated by 90 degrees
-      mx = -a.y;
-      my = a.x;
-    }
-    Vec2 yv = y0;
-    for (int k = 0; k < G; ++k) {
-      if (mx * g[k].x() + my * g[k].y() >= 0.0) {
-        yv -= g[k];
-      } else {
-        yv += g[k];
-      }
-    }
     const double nv = yv.norm();
-    if (nv > 0.0) consider(yv.x() / nv, yv.y() / nv);
+    if (!(nv > best)) continue;
+    const double wx = yv.x() / nv, wy = yv.y() / nv;
+    // Arcs span at most pi (the breakpoints come in antipodal pairs): pi only when every generator
+    // is parallel, 0 between repeated breakpoints (parallel generators; nothing inside).
+    const double ca = a.x * wy - a.y * wx, cb = wx * b.y - wy * b.x;  // cross(a, w), cross(w, b)
+    const double cab = a.x * b.y - a.y * b.x, dab = a.x * b.x + a.y * b.y;
+    const bool inside = cab > 0.0 ? (ca >= 0.0 && cb >= 0.0) : (dab < 0.0 && ca >= 0.0);
+    if (inside) {
+      best = nv;
+      w_best = Vec2(wx, wy);
+    }
   }
   return best;
 }
@@ -152,10 +157,13 @@ VecX ContactBox::pointRates(const VecX& q, double t) {
   return qd;
 }
 
-double ContactBox::pointTime(const VecX& q, double t_cap) {
+double ContactBox::pointTime(const VecX& q, double t_cap, double t_improve) {
   computeJacobian(model_, data_, q);
   double lo = 0.0;
   for (int j = 0; j < N_; ++j) lo = std::max(lo, minimumJointTime(std::abs(q(j) - q0_(j)), cs_.V, cs_.A, cs_.V));
+  // Feasibility is monotone in t (waiting at rest first: R(t') within R(t) for t' <= t), so a
+  // posture infeasible at t_improve has its time above it: one test instead of the bisection.
+  if (std::isfinite(t_improve) && (lo >= t_improve || !pointFeasible(q, t_improve))) return kInf;
   if (pointFeasible(q, lo)) return lo;
   double hi = std::max(1.25 * lo, lo + 0.05);
   while (!pointFeasible(q, hi)) {
@@ -174,8 +182,8 @@ double ContactBox::pointTime(const VecX& q, double t_cap) {
   return hi;
 }
 
-double ContactBox::witnessTime(const VecX& q, double t_cap) {
-  const double tp = pointTime(q, t_cap);
+double ContactBox::witnessTime(const VecX& q, double t_cap, double t_improve) {
+  const double tp = pointTime(q, t_cap, t_improve);
   if (!cs_.moving || !std::isfinite(tp)) return tp;
   forwardKinematics(model_, data_, q);
   const double vv = cs_.vT.squaredNorm();
@@ -412,7 +420,9 @@ bool ContactBox::phiVelocityExcludes(double t) {
     const double Fc = zonotopeSeparation(y0, gens_.data(), G, w, ang_);
     if (!(Fc > cp.radius)) return false;  // the centre is feasible
   }
-  if (phiSmoothMargin(t, w, -1) > 0.0) return true;
+  // The centred test with the direction rotating with the edge joint k0 (if any), then without
+  // rotation: either excludes. The rotating one first: measured on homogeneous_12_link it excludes
+  // 4x as often, so the second test runs less often (the decision is the same in either order).
   int k0 = -1;
   double best = 0.3;
   for (int k = 0; k < N; ++k) {
@@ -425,10 +435,12 @@ bool ContactBox::phiVelocityExcludes(double t) {
       k0 = k;
     }
   }
-  return k0 >= 0 && phiSmoothMargin(t, w, k0) > 0.0;
+  if (k0 >= 0 && phiSmoothMargin(t, w, k0) > 0.0) return true;
+  return phiSmoothMargin(t, w, -1) > 0.0;
 }
 
-bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split) {
+bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, bool refine, bool* coarse) {
+  if (coarse != nullptr) *coarse = false;
   setWindow(thr_);  // arrivals after thr_ need no proof (the box is dropped there)
   if (!testBox()) return false;
   const double V = cs_.V, A = cs_.A;
@@ -441,13 +453,29 @@ bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split) {
   tdist *= 1.0 - 1e-12;
   double t_lo = std::max(parent_lb, tdist);
   if (t_lo >= thr_) return false;
+  split = widestLink();
+  // A box whose bound reaches the aim is never expanded (the search finishes first), so its bound
+  // need not be refined beyond it: one velocity test at the aim instead of a bisection up to thr_.
+  // A box below the aim will be expanded whatever its bound (the search cannot finish before), so
+  // without `refine` its bound is only the probe's (coarse); BoxSearch refines the open boxes'
+  // bounds when the budget ends the search (their minimum is then the result). Measured on
+  // homogeneous_12_link: 4.5 -> 1.5 velocity tests per box, the same boxes and the same value.
+  const double t_aim = aimTime();
+  if (t_lo >= t_aim || phiVelocityExcludes(t_aim)) {
+    lb = std::max(t_lo, t_aim);
+    return true;
+  }
   const double tol = std::max(1e-12, 0.25 * relative_gap_ * thr_);
-  if (phiVelocityExcludes(thr_)) return false;
-  double t_fail = thr_;
+  double t_fail = t_aim;
   if (t_fail - t_lo > tol) {
     const double probe = t_lo + tol;
     if (phiVelocityExcludes(probe)) {
       t_lo = probe;
+      if (!refine) {
+        if (coarse != nullptr) *coarse = t_fail - t_lo > tol;
+        lb = t_lo;
+        return true;
+      }
       while (t_fail - t_lo > tol) {
         const double mid = 0.5 * (t_lo + t_fail);
         if (phiVelocityExcludes(mid)) {
@@ -461,7 +489,6 @@ bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split) {
     }
   }
   lb = t_lo;
-  split = widestLink();
   return true;
 }
 
@@ -481,7 +508,7 @@ double ContactBox::phiBoxBound(const VecX& lo, const VecX& hi, double thr) {
   }
   double lb = 0.0;
   int split = 0;
-  return phiEvaluate(cs_.t_floor, lb, split) ? lb : kInf;
+  return phiEvaluate(cs_.t_floor, lb, split, true) ? lb : kInf;
 }
 
 }  // namespace symdock::lb

@@ -17,11 +17,13 @@ namespace symdock::lb {
 /// A breakpoint direction of zonotopeSeparation() and its sort key.
 struct BreakDir {
   double key, x, y;
+  int k;      ///< the generator
+  int after;  ///< sign of w . g_k just counter-clockwise of this breakpoint (+1 or -1)
 };
 
 /// max over unit w of w . y0 - sum_k |w . g_k| (2-D): the signed distance from the origin to the
 /// zonotope y0 + sum_k [-1, 1] g_k (positive outside), and the maximiser w_best. Exact up to
-/// rounding (F is linear between the breakpoints w . g_k = 0). O(G^2); dirs is scratch.
+/// rounding (F is linear between the breakpoints w . g_k = 0). O(G log G); dirs is scratch.
 double zonotopeSeparation(const Vec2& y0, const Vec2* g, int G, Vec2& w_best, std::vector<BreakDir>& dirs);
 
 struct ContactSetup {
@@ -53,10 +55,12 @@ class ContactBox : public LinkBox {
   VecX pointRates(const VecX& q, double t);
   /// Smallest t (to 1e-10 relative) with pointFeasible(q, t), +inf beyond t_cap. The plain joint
   /// distance bound max_j minimumJointTime(|q_j - q0_j|, V, A, V) is where the search starts.
-  double pointTime(const VecX& q, double t_cap);
+  /// t_improve: only a time below it is wanted; +inf (one test) when q is infeasible there.
+  double pointTime(const VecX& q, double t_cap, double t_improve = kInf);
   /// Witness time of a goal posture q: pointTime for a static target; for a moving target the
   /// arrival time tau at which end A meets the target, if q can arrive by then (else +inf).
-  double witnessTime(const VecX& q, double t_cap);
+  /// t_improve as for pointTime (a result >= t_improve may come back as +inf).
+  double witnessTime(const VecX& q, double t_cap, double t_improve = kInf);
   /// q bounds of every joint: the goal's joint box (NOT capped by the posture periods: a period
   /// copy has the same endA and J_v but other displacements, hence other rate intervals) within
   /// reach of the threshold.
@@ -73,8 +77,15 @@ class ContactBox : public LinkBox {
   bool phiVelocityExcludes(double t);
   /// Lower bound of the phi box (contracted in place): false when excluded (no goal posture) or
   /// dropped (its bound reaches thr_); else lb is PROVEN (no arrival before lb from the box) and
-  /// split is the link angle to bisect.
-  bool phiEvaluate(double parent_lb, double& lb, int& split);
+  /// split is the link angle to bisect. A box at or above aimTime() gets lb = max(parent, aim) (it
+  /// is never expanded); below it, lb is bisected to 0.25 relative_gap thr_ when `refine`, else it
+  /// is the parent's bound or one tolerance above it, and *coarse (if given) says whether the
+  /// bisection would have raised it.
+  bool phiEvaluate(double parent_lb, double& lb, int& split, bool refine = true, bool* coarse = nullptr);
+  /// The level the best-first search aims at, (1 - 0.9 relative_gap) thr_: it finishes when every
+  /// open box's bound reaches it (0.9: a margin, so that a witness found late, which lowers thr_,
+  /// does not leave the bound at the edge of the gap).
+  double aimTime() const { return (1.0 - 0.9 * relative_gap_) * thr_; }
   /// Moving target: the target segment of the arrival times [t_win_lo, min(t, t_win_hi)] (only
   /// arrivals before the bound being proven matter). No-op for a static target.
   void setWindow(double t);

@@ -301,7 +301,7 @@ class Solver : public ContactBox {
       for (int k = 0; k < N_; ++k) cand(k) = g(k) + sigma * uni();
       cubeBounds(kInf);
       if (project(cand, 40)) {
-        const double Tc = witnessTime(cand, t_cap);
+        const double Tc = witnessTime(cand, t_cap, T);
         if (Tc < T) {
           T = Tc;
           g = cand;
@@ -318,28 +318,44 @@ class Solver : public ContactBox {
   struct ContactEvaluator {
     Solver& s;
     ContactOutcome& out;
-    double gap;
     int project_every;
+    std::size_t refine_after;  ///< boxes after which coarse bounds are refined when taken (visit)
     double stuck = kInf;  ///< the smallest bound of a box that could not be split
+    std::size_t seen = 0; ///< boxes evaluated so far (from finished())
     bool evaluate(double* lo, double* hi, BoxNode& node) {
       std::copy(lo, lo + s.N_, s.flo_.begin());
       std::copy(hi, hi + s.N_, s.fhi_.begin());
-      if (!s.phiEvaluate(node.key, node.key, node.split)) return false;
+      if (!s.phiEvaluate(node.key, node.key, node.split, false, &node.coarse)) return false;
+      s.storeBox(lo, hi);
+      return true;
+    }
+    /// The bisected bound of a box evaluated coarsely (BoxSearch, when the budget ends the search).
+    bool refine(double* lo, double* hi, BoxNode& node) {
+      std::copy(lo, lo + s.N_, s.flo_.begin());
+      std::copy(hi, hi + s.N_, s.fhi_.begin());
+      if (!s.phiEvaluate(node.key, node.key, node.split, true)) return false;
+      node.coarse = false;
       s.storeBox(lo, hi);
       return true;
     }
     bool finished(const BoxNode& top, std::size_t boxes) {
-      // Aim at 0.9 of the gap: a margin so that a better witness found late does not loosen the bound.
-      if (top.key >= stuck || top.key >= s.thr_ || top.key >= (1.0 - 0.9 * gap) * s.thr_) return true;
+      seen = boxes;
+      if (top.key >= stuck || top.key >= s.thr_ || top.key >= s.aimTime()) return true;
       out.stalled = boxes > kStallBoxes && !(top.key > s.cs_.t_floor);  // no progress at all: give up early
       return out.stalled;
     }
-    BoxVisit visit(const double* lo, const double* hi, const BoxNode& node) {
+    BoxVisit visit(double* lo, double* hi, BoxNode& node) {
+      // Past half the budget the search may end by it, and then its result is the smallest open
+      // bound: from there on boxes are expanded in the order of their refined bounds.
+      if (node.coarse && seen > refine_after) {
+        if (!refine(lo, hi, node)) return BoxVisit::Drop;
+        return BoxVisit::Requeue;
+      }
       if (node.depth % project_every == 0 || node.depth < 2) {
         s.centrePosture(lo, hi, s.x_);
         s.cubeBounds(kInf);
         if (s.project(s.x_, 30)) {
-          const double Tw = s.witnessTime(s.x_, s.cs_.t_cap);
+          const double Tw = s.witnessTime(s.x_, s.cs_.t_cap, s.thr_);
           if (Tw < s.thr_) {
             s.thr_ = out.upper = Tw;
             out.witness = s.x_;
@@ -368,7 +384,7 @@ class Solver : public ContactBox {
     phiJointBounds(doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr_), thr_, cs_.V, cs_.A));
     rootBox();
     BoxSearch search(N, SearchOrder::BestFirst);
-    ContactEvaluator ev{*this, out, gap, std::max(2, N / 2)};
+    ContactEvaluator ev{*this, out, std::max(2, N / 2), max_boxes / 2};
     const SearchEnd end = search.run(par_lo_.data(), par_hi_.data(), cs_.t_floor, ev, max_boxes, deadline);
     out.lower = std::min({thr_, ev.stuck, search.openKey()});
     out.capped = end == SearchEnd::Budget && !search.memoryCapped();

@@ -329,14 +329,27 @@ TEST(LowerBoundLinkBox, NeverExcludesAGoalPostureAndExcludesFarTargets) {
 }
 
 // The 2-D zonotope distance of the velocity tests (planner/contact_box.hpp) against a dense scan
-// of directions: F(w) = w . y0 - sum |w . g_k| maximised over unit w.
+// of directions: F(w) = w . y0 - sum |w . g_k| maximised over unit w. Also the degenerate sets the
+// sorted-breakpoint walk must get right: parallel and antiparallel generators (repeated
+// breakpoints, arcs of pi), zero generators and generators along the axes (breakpoints at
+// pseudo-angle 0, where the walk starts).
 TEST(LowerBoundContactBox, ZonotopeSeparationIsTheMaximumOverDirections) {
   std::mt19937_64 rng(41);
   std::vector<BreakDir> scratch;
-  for (int c = 0; c < 300; ++c) {
-    const int G = static_cast<int>(rng() % 6);
+  for (int c = 0; c < 600; ++c) {
+    const int G = static_cast<int>(rng() % 11);
     std::vector<Vec2> g(static_cast<std::size_t>(G) + 1);
     for (auto& v : g) v = Vec2(uniform(rng, -1.0, 1.0), uniform(rng, -1.0, 1.0));
+    for (std::size_t k = 0; k < g.size() && c >= 300; ++k) {
+      const int kind = static_cast<int>(rng() % 5);
+      if (kind == 0 && k > 0) g[k] = uniform(rng, -2.0, 2.0) * g[k - 1];  // parallel or antiparallel
+      if (kind == 1) g[k] = Vec2::Zero();
+      if (kind == 2) g[k] = Vec2(0.0, uniform(rng, -1.0, 1.0));  // breakpoints at (+-1, 0)
+      if (kind == 3) g[k] = Vec2(uniform(rng, -1.0, 1.0), 0.0);
+    }
+    if (c >= 500) {  // every generator parallel: two breakpoints, arcs of pi
+      for (std::size_t k = 1; k < g.size(); ++k) g[k] = uniform(rng, -2.0, 2.0) * g[0];
+    }
     const Vec2 y0(uniform(rng, -3.0, 3.0), uniform(rng, -3.0, 3.0));
     Vec2 w;
     const double F = zonotopeSeparation(y0, g.data(), G, w, scratch);
