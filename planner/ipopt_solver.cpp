@@ -168,6 +168,7 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   ok &= o.SetIntegerValue("mumps_pivot_order", options_.mumps_pivot_order);
   ok &= o.SetStringValue("linear_solver", "mumps");
   ok &= o.SetIntegerValue("mumps_mem_percent", options_.mumps_mem_percent);
+  ok &= o.SetIntegerValue("min_refinement_steps", options_.min_refinement_steps);
   if (options_.derivative_test) {
     ok &= o.SetStringValue("derivative_test", "first-order");
     ok &= o.SetNumericValue("derivative_test_tol", options_.derivative_test_tol);

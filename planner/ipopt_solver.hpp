@@ -65,6 +65,13 @@ struct IpoptOptions {
   /// raises it and refactors). Measured, chain_41_link (N = 20), 15 iterations: 3.8 s CPU with
   /// 1000 (1.0 s of it system time: page faults), 2.5 s with 100.
   int mumps_mem_percent = 100;
+  /// Ipopt "min_refinement_steps": iterative refinement steps after every back-solve even when the
+  /// residual is already small (Ipopt's default 1). With the exact Hessian the first solve is
+  /// accurate; measured over the six small shipped problems, both objectives: the same iterations
+  /// and T, 10-20 % fewer instructions per plan (Table 1 time 102 M -> 84 M, five_link_odd 179 M
+  /// -> 161 M; MUMPS's per-call overhead dominates such small systems). Refinement still runs
+  /// when the residual test asks for it (max_refinement_steps stays 10).
+  int min_refinement_steps = 0;
   /// An Ipopt options file read after the options above (they can be overridden there, e.g. for
   /// print_timing_statistics); "" (the default): none, not even an "ipopt.opt" in the working directory.
   std::string options_file;
