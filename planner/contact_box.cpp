@@ -439,7 +439,7 @@ bool ContactBox::phiVelocityExcludes(double t) {
   return phiSmoothMargin(t, w, -1) > 0.0;
 }
 
-bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, bool refine, bool* coarse) {
+bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, BoundWork work, bool* coarse) {
   if (coarse != nullptr) *coarse = false;
   setWindow(thr_);  // arrivals after thr_ need no proof (the box is dropped there)
   if (!testBox()) return false;
@@ -457,9 +457,10 @@ bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, bool refi
   // A box whose bound reaches the aim is never expanded (the search finishes first), so its bound
   // need not be refined beyond it: one velocity test at the aim instead of a bisection up to thr_.
   // A box below the aim will be expanded whatever its bound (the search cannot finish before), so
-  // without `refine` its bound is only the probe's (coarse); BoxSearch refines the open boxes'
-  // bounds when the budget ends the search (their minimum is then the result). Measured on
-  // homogeneous_12_link: 4.5 -> 1.5 velocity tests per box, the same boxes and the same value.
+  // short of BoundWork::Bisect its bound stays coarse (the parent's, or one probe above it);
+  // BoxSearch refines the open boxes' bounds when the budget ends the search (their minimum is
+  // then the result). Measured on homogeneous_12_link: 4.5 -> 1.0 velocity tests per box, the
+  // same value.
   const double t_aim = aimTime();
   if (t_lo >= t_aim || phiVelocityExcludes(t_aim)) {
     lb = std::max(t_lo, t_aim);
@@ -467,11 +468,16 @@ bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, bool refi
   }
   const double tol = std::max(1e-12, 0.25 * relative_gap_ * thr_);
   double t_fail = t_aim;
+  if (work == BoundWork::None) {
+    if (coarse != nullptr) *coarse = t_fail - t_lo > tol;
+    lb = t_lo;
+    return true;
+  }
   if (t_fail - t_lo > tol) {
     const double probe = t_lo + tol;
     if (phiVelocityExcludes(probe)) {
       t_lo = probe;
-      if (!refine) {
+      if (work == BoundWork::Probe) {
         if (coarse != nullptr) *coarse = t_fail - t_lo > tol;
         lb = t_lo;
         return true;
@@ -508,7 +514,7 @@ double ContactBox::phiBoxBound(const VecX& lo, const VecX& hi, double thr) {
   }
   double lb = 0.0;
   int split = 0;
-  return phiEvaluate(cs_.t_floor, lb, split, true) ? lb : kInf;
+  return phiEvaluate(cs_.t_floor, lb, split, BoundWork::Bisect) ? lb : kInf;
 }
 
 }  // namespace symdock::lb

@@ -75,13 +75,15 @@ class ContactBox : public LinkBox {
   double phiSmoothMargin(double t, const Vec2& w, int k0);
   /// Velocity test of the phi box at time t: interval certificate, then the centred one.
   bool phiVelocityExcludes(double t);
+  /// How much work phiEvaluate() spends on the bound of a box below the aim: bisect it to 0.25
+  /// relative_gap thr_, one probe a tolerance above the parent's bound, or none (the parent's).
+  enum class BoundWork { Bisect, Probe, None };
   /// Lower bound of the phi box (contracted in place): false when excluded (no goal posture) or
   /// dropped (its bound reaches thr_); else lb is PROVEN (no arrival before lb from the box) and
   /// split is the link angle to bisect. A box at or above aimTime() gets lb = max(parent, aim) (it
-  /// is never expanded); below it, lb is bisected to 0.25 relative_gap thr_ when `refine`, else it
-  /// is the parent's bound or one tolerance above it, and *coarse (if given) says whether the
-  /// bisection would have raised it.
-  bool phiEvaluate(double parent_lb, double& lb, int& split, bool refine = true, bool* coarse = nullptr);
+  /// is never expanded); below it, `work` says how far lb is refined, and *coarse (if given) whether
+  /// a bisection could still raise it.
+  bool phiEvaluate(double parent_lb, double& lb, int& split, BoundWork work = BoundWork::Bisect, bool* coarse = nullptr);
   /// The level the best-first search aims at, (1 - 0.9 relative_gap) thr_: it finishes when every
   /// open box's bound reaches it (0.9: a margin, so that a witness found late, which lowers thr_,
   /// does not leave the bound at the edge of the gap).

@@ -71,9 +71,9 @@ class LinkBox {
   std::vector<double> eca_, esa_, ecb_, esb_;  ///< cos, sin at the (inflated) ends of every link-angle interval
   std::vector<double> scos_, ssin_, Jcx_, Jcy_, smid_, srad_, cmid_, crad_, Jmx_, Jmy_, Jrx_, Jry_;
   Vec2 spA_ = Vec2::Zero();  ///< endA at the box centre
+  int phi_fw_rounds_ = 6;    ///< Frank-Wolfe directions of the support test
 
  private:
-  static constexpr int phi_fw_rounds_ = 6;  ///< Frank-Wolfe directions of the support test
   std::vector<double> w_old_, ylo_, yhi_;
   std::vector<std::array<double, 3>> dirs_;  ///< directions of the centred linear form
 };

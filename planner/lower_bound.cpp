@@ -322,10 +322,15 @@ class Solver : public ContactBox {
     std::size_t refine_after;  ///< boxes after which coarse bounds are refined when taken (visit)
     double stuck = kInf;  ///< the smallest bound of a box that could not be split
     std::size_t seen = 0; ///< boxes evaluated so far (from finished())
+    bool progressed = false;  ///< every open bound has been above the floor (from finished())
     bool evaluate(double* lo, double* hi, BoxNode& node) {
       std::copy(lo, lo + s.N_, s.flo_.begin());
       std::copy(hi, hi + s.N_, s.fhi_.begin());
-      if (!s.phiEvaluate(node.key, node.key, node.split, false, &node.coarse)) return false;
+      // Probes raise the bounds above the floor, which is all the stall test below watches; once
+      // every open bound is above it (the smallest never decreases: children start from their
+      // parent's), the bounds below the aim need no work until the budget may end the search.
+      const BoundWork work = progressed ? BoundWork::None : BoundWork::Probe;
+      if (!s.phiEvaluate(node.key, node.key, node.split, work, &node.coarse)) return false;
       s.storeBox(lo, hi);
       return true;
     }
@@ -333,20 +338,20 @@ class Solver : public ContactBox {
     bool refine(double* lo, double* hi, BoxNode& node) {
       std::copy(lo, lo + s.N_, s.flo_.begin());
       std::copy(hi, hi + s.N_, s.fhi_.begin());
-      if (!s.phiEvaluate(node.key, node.key, node.split, true)) return false;
+      if (!s.phiEvaluate(node.key, node.key, node.split, BoundWork::Bisect)) return false;
       node.coarse = false;
       s.storeBox(lo, hi);
       return true;
     }
     bool finished(const BoxNode& top, std::size_t boxes) {
       seen = boxes;
+      progressed = progressed || top.key > s.cs_.t_floor;
       if (top.key >= stuck || top.key >= s.thr_ || top.key >= s.aimTime()) return true;
       out.stalled = boxes > kStallBoxes && !(top.key > s.cs_.t_floor);  // no progress at all: give up early
       return out.stalled;
     }
     BoxVisit visit(double* lo, double* hi, BoxNode& node) {
-      // Past half the budget the search may end by it, and then its result is the smallest open
-      // bound: from there on boxes are expanded in the order of their refined bounds.
+      // Past refine_after the search may end by the budget (kRefineAfter).
       if (node.coarse && seen > refine_after) {
         if (!refine(lo, hi, node)) return BoxVisit::Drop;
         return BoxVisit::Requeue;
@@ -384,8 +389,14 @@ class Solver : public ContactBox {
     phiJointBounds(doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr_), thr_, cs_.V, cs_.A));
     rootBox();
     BoxSearch search(N, SearchOrder::BestFirst);
-    ContactEvaluator ev{*this, out, std::max(2, N / 2), max_boxes / 2};
+    // The support test (Frank-Wolfe directions) rarely excludes a box of the contact search (the
+    // boxes follow the goal manifold; measured on homogeneous_12_link 140 of 38.6k tests): left
+    // out here, 10 % fewer instructions for 26 more boxes.
+    const int fw_saved = phi_fw_rounds_;
+    phi_fw_rounds_ = 0;
+    ContactEvaluator ev{*this, out, std::max(2, N / 2), kRefineAfter * max_boxes / 10};
     const SearchEnd end = search.run(par_lo_.data(), par_hi_.data(), cs_.t_floor, ev, max_boxes, deadline);
+    phi_fw_rounds_ = fw_saved;
     out.lower = std::min({thr_, ev.stuck, search.openKey()});
     out.capped = end == SearchEnd::Budget && !search.memoryCapped();
     out.memory = search.memoryCapped();
@@ -397,6 +408,13 @@ class Solver : public ContactBox {
     return out;
   }
 
+  /// Past this many tenths of the box budget the contact search may end by the budget, and its
+  /// result is then the smallest open bound: from there on the coarse bounds are refined when their
+  /// box is taken, so that the expansion follows refined bounds. Measured (homogeneous 2N-link
+  /// chains, 100k boxes, budget-ended): N = 7 / 8 bound 2.758 / 2.377 s in 1.29 / 1.32 s with 3,
+  /// 2.735 / 2.360 s in 1.09 / 1.11 s with 5, and 2.782 / 2.387 s in 2.1 s refining every box; the
+  /// shipped N = 6 problems certify within 26k boxes, before it.
+  static constexpr std::size_t kRefineAfter = 3;
   /// The search stops when its bound has not left the floor after this many boxes (measured:
   /// N = 6 leaves it after ~1000 boxes; N >= 12 not within 250000).
   static constexpr std::size_t kStallBoxes = 20000;

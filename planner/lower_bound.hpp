@@ -97,12 +97,18 @@
 // (planner/box_search.hpp) over the same link-angle boxes as the distance trials (measured: at the
 // homogeneous_12_link witness a q box of radius 0.04 rad bounds 9.4 % below its arrival time, a phi
 // box 0.9 %). Per box (planner/link_box.hpp, planner/contact_box.hpp):
-//   position: tests 1-4 of the distance method, with q_j in the joint box within reach of the
+//   position: tests 1, 2 and 4 of the distance method (the support test 3 rarely excludes a box
+//     that follows the goal manifold: left out), with q_j in the joint box within reach of the
 //     threshold (UNcapped by the posture periods: a period copy has other displacements, hence other
 //     rates) and, for a moving target, the target segment of the arrival times [max(t_min, T_dist), thr];
-//   a PROVEN box bound lb: the largest t (bisection from the parent's bound to 0.25 relative_gap thr)
-//     at which the velocity test excludes the box (no arrival by t), at least the parent's bound and
-//     the time for the smallest displacement of the box. Velocity test at t, for a direction w:
+//   a PROVEN box bound lb, at least the parent's bound and the time for the smallest displacement
+//     of the box: the aim (1 - 0.9 relative_gap) thr when the velocity test excludes the box at
+//     the aim (no arrival by then; the box is never expanded), else the parent's bound, raised by
+//     one probe (0.25 relative_gap thr above it) until every open bound has left the floor, and
+//     bisected between there and the aim (to 0.25 relative_gap thr) only past 3/10 of the box
+//     budget or when the budget ends the search (BoxSearch refines the open boxes then): a box
+//     below the aim is expanded whatever its bound when the search certifies, so the bisection
+//     only matters when the budget ends it. Velocity test at t, for a direction w:
 //       (a) interval certificate: min over J in the enclosure of J_v over the box (exact per-link
 //           sin/cos ranges) and qd in the box rate intervals of w . (J qd) (per-joint bilinear minima
 //           over the four corners) above the support of v_T + C;
@@ -128,8 +134,9 @@
 //   certifiedTimeLowerBound; stage 3 at most max_contact_boxes boxes (deterministic); the box memory
 //   is capped at 96 MB; the search also stops when its bound has not left T_dist after 20000 boxes.
 // Measured (Release, one core, default options): homogeneous_12_link (N = 6) 3.0776 s (distance
-// bound 2.3346 s), 25405 boxes, ~0.35 s, certified; NLP optimum 3.0932 s (gap 0.50 %).
-// obstacles_12_link (axis) 3.9145 s (NLP 3.9350 s), 23571 boxes, ~0.4 s. five_link_odd,
+// bound 2.3346 s), 25042 boxes, 1.04 G instructions (~0.12 s; 4.06 G before the aim, the coarse
+// bounds and the O(G log G) zonotope distance), certified; NLP optimum 3.0932 s (gap 0.50 %).
+// obstacles_12_link (axis) 3.9145 s (NLP 3.9350 s), 22498 boxes, 0.98 G instructions. five_link_odd,
 // matunaga_four_link (N = 2): within 0.2 % of the NLP, < 10 boxes. Random N = 3..5 chains (static,
 // axis, moving): 0.2-0.6 % below the NLP. N >= 10 little gain (chain_41_link, N = 20: no gain
 // within the 20000-box no-progress limit, ~0.45 s; the distance bound 1.2310 s is returned).
