@@ -110,6 +110,8 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
                               {"max_constraint_violation", num(o->max_constraint_violation)},
                               {"retime_factor", converged ? Json(r.retime_factor) : Json(nullptr)},
                               {"retime_replans", r.retime_replans},
+                              {"resolved_all_pairs", r.resolved_all_pairs},
+                              {"resolved_torque_rows", r.resolved_torque_rows},
                               {"peak_torque", converged ? num(o->peak_torque) : Json(nullptr)},
                               {"max_torque", problem.joints.max_torque ? num(*problem.joints.max_torque) : Json(nullptr)}};
   } else {

@@ -77,6 +77,8 @@ TEST(CliPlan, JsonContract) {
   EXPECT_GE(s["optimization"]["retime_factor"].get<double>(), 1.0);
   EXPECT_LT(s["optimization"]["retime_factor"].get<double>(), 1.01);
   EXPECT_EQ(s["optimization"]["retime_replans"], 0);
+  EXPECT_EQ(s["optimization"]["resolved_all_pairs"], false);
+  EXPECT_EQ(s["optimization"]["resolved_torque_rows"], false);
   EXPECT_TRUE(s["optimization"]["max_torque"].is_null());  // Table 1 has no torque limit
   EXPECT_EQ(j["drive"], "kinematic");
   ASSERT_TRUE(j["resolved_rate"].is_object());
