@@ -86,12 +86,7 @@ class BoxSearch {
         if constexpr (requires(double* p, BoxNode& b) { ev.refine(p, p, b); }) refineOpen(ev);
         return SearchEnd::Budget;
       }
-      std::pop_heap(heap_.begin(), heap_.end(), worse_);
-      heap_.pop_back();
-      free_.push_back(top.slot);
-      const double* p = pool_.data() + top.slot * stride();
-      std::copy(p, p + n_, lo_.begin());
-      std::copy(p + n_, p + 2 * n_, hi_.begin());
+      popTop();
       const BoxVisit v = ev.visit(lo_.data(), hi_.data(), node);
       if (v == BoxVisit::Stop) return SearchEnd::Stopped;
       if (v == BoxVisit::Requeue) {
@@ -133,6 +128,16 @@ class BoxSearch {
  private:
   static constexpr double kNone = std::numeric_limits<double>::infinity();
 
+  /// Removes the top of the queue into lo_, hi_ (its slot is free again).
+  void popTop() {
+    const std::uint32_t slot = heap_.front().slot;
+    std::pop_heap(heap_.begin(), heap_.end(), worse_);
+    heap_.pop_back();
+    free_.push_back(slot);
+    const double* p = pool_.data() + slot * stride();
+    std::copy(p, p + n_, lo_.begin());
+    std::copy(p + n_, p + 2 * n_, hi_.begin());
+  }
   /// Best-first: refine the coarse keys, smallest first, until the smallest key is refined.
   template <class Evaluator>
   void refineOpen(Evaluator& ev) {
@@ -140,12 +145,7 @@ class BoxSearch {
       const Item top = heap_.front();
       BoxNode node = nodeAt(top.slot);
       if (!node.coarse) return;
-      std::pop_heap(heap_.begin(), heap_.end(), worse_);
-      heap_.pop_back();
-      free_.push_back(top.slot);
-      const double* p = pool_.data() + top.slot * stride();
-      std::copy(p, p + n_, lo_.begin());
-      std::copy(p + n_, p + 2 * n_, hi_.begin());
+      popTop();
       if (ev.refine(lo_.data(), hi_.data(), node)) {
         node.coarse = false;
         push(lo_.data(), hi_.data(), node);
