@@ -68,7 +68,7 @@ bool LinkBox::loadAndTest(const double* lo, const double* hi) {
   return testBox();
 }
 bool LinkBox::testBox() {
-  for (int pass = 0; pass < 4; ++pass) {
+  for (int pass = 0; pass < position_passes_; ++pass) {
     for (std::size_t i = 0; i < flo_.size(); ++i) w_old_[i] = fhi_[i] - flo_[i];
     if (!phiContract()) return false;
     phiSetup();

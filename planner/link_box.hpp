@@ -33,8 +33,9 @@ class LinkBox {
   void rootBox();
   /// Loads [lo, hi] into flo_, fhi_ and runs testBox().
   bool loadAndTest(const double* lo, const double* hi);
-  /// The position tests of flo_, fhi_ with contraction, repeated while the box shrinks by >= 20 %:
-  /// phiContract(), phiPosition(); then phiSetup() of the result. False: no goal posture in it.
+  /// The position tests of flo_, fhi_ with contraction, repeated while the box shrinks by >= 20 %
+  /// (at most position_passes_ times): phiContract(), phiPosition(); then phiSetup() of the
+  /// result. False: no goal posture in it.
   bool testBox();
   void storeBox(double* lo, double* hi) const;  ///< flo_, fhi_ into [lo, hi]
   int widestLink() const;                      ///< the split: the widest link angle (-1: a point)
@@ -72,6 +73,7 @@ class LinkBox {
   std::vector<double> scos_, ssin_, Jcx_, Jcy_, smid_, srad_, cmid_, crad_, Jmx_, Jmy_, Jrx_, Jry_;
   Vec2 spA_ = Vec2::Zero();  ///< endA at the box centre
   int phi_fw_rounds_ = 6;    ///< Frank-Wolfe directions of the support test
+  int position_passes_ = 4;  ///< testBox(): at most this many contract-and-test passes
 
  private:
   std::vector<double> w_old_, ylo_, yhi_;

@@ -392,11 +392,16 @@ class Solver : public ContactBox {
     // The support test (Frank-Wolfe directions) rarely excludes a box of the contact search (the
     // boxes follow the goal manifold; measured on homogeneous_12_link 140 of 38.6k tests): left
     // out here, 10 % fewer instructions for 26 more boxes.
-    const int fw_saved = phi_fw_rounds_;
+    // One contract-and-test pass per box: the boxes are halved anyway, and the repeated passes
+    // cost more than the boxes they save (homogeneous_12_link: 26174 instead of 25042 boxes,
+    // 12 % fewer instructions).
+    const int fw_saved = phi_fw_rounds_, passes_saved = position_passes_;
     phi_fw_rounds_ = 0;
+    position_passes_ = 1;
     ContactEvaluator ev{*this, out, std::max(2, N / 2), kRefineAfter * max_boxes / 10};
     const SearchEnd end = search.run(par_lo_.data(), par_hi_.data(), cs_.t_floor, ev, max_boxes, deadline);
     phi_fw_rounds_ = fw_saved;
+    position_passes_ = passes_saved;
     out.lower = std::min({thr_, ev.stuck, search.openKey()});
     out.capped = end == SearchEnd::Budget && !search.memoryCapped();
     out.memory = search.memoryCapped();
