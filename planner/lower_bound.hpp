@@ -134,9 +134,9 @@
 //   certifiedTimeLowerBound; stage 3 at most max_contact_boxes boxes (deterministic); the box memory
 //   is capped at 96 MB; the search also stops when its bound has not left T_dist after 20000 boxes.
 // Measured (Release, one core, default options): homogeneous_12_link (N = 6) 3.0776 s (distance
-// bound 2.3346 s), 25042 boxes, 1.04 G instructions (~0.12 s; 4.06 G before the aim, the coarse
+// bound 2.3346 s), 26152 boxes, 0.93 G instructions (~0.1 s; 4.06 G before the aim, the coarse
 // bounds and the O(G log G) zonotope distance), certified; NLP optimum 3.0932 s (gap 0.50 %).
-// obstacles_12_link (axis) 3.9145 s (NLP 3.9350 s), 22498 boxes, 0.98 G instructions. five_link_odd,
+// obstacles_12_link (axis) 3.9145 s (NLP 3.9350 s), 23408 boxes, 0.89 G instructions. five_link_odd,
 // matunaga_four_link (N = 2): within 0.2 % of the NLP, < 10 boxes. Random N = 3..5 chains (static,
 // axis, moving): 0.2-0.6 % below the NLP. N >= 10 little gain (chain_41_link, N = 20: no gain
 // within the 20000-box no-progress limit, ~0.45 s; the distance bound 1.2310 s is returned).
