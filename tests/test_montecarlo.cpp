@@ -54,6 +54,23 @@ double type7(std::vector<double> v, double p) {
   return v[lo] + (h - lo) * (v[hi] - v[lo]);
 }
 
+/// A dispersion file and the field its one-line error must name.
+struct BadDispersion {
+  std::string yaml, field;
+};
+
+/// Each bad file is refused with exit 3 and one line naming its field (files written into d).
+void expectRejected(const fs::path& d, const std::vector<BadDispersion>& bad) {
+  for (std::size_t i = 0; i < bad.size(); ++i) {
+    const fs::path f = d / ("bad" + std::to_string(i) + ".yaml");
+    std::ofstream(f) << bad[i].yaml;
+    const auto r = runSymdock("montecarlo '" + kProblem + "' --runs 2 --dispersions '" + f.string() + "'");
+    EXPECT_EQ(r.code, 3) << bad[i].yaml << r.err;
+    EXPECT_EQ(lineCount(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(": " + bad[i].field + ": "), std::string::npos) << r.err;
+  }
+}
+
 }  // namespace
 
 TEST(MonteCarlo, DrawsDependOnlyOnSeedAndRun) {
@@ -114,10 +131,7 @@ TEST(MonteCarlo, DrawsDependOnlyOnSeedAndRun) {
 
 TEST(MonteCarlo, DispersionFileValidation) {
   const fs::path d = scratchDir("montecarlo", "dispersions");
-  struct Case {
-    std::string yaml, field;
-  };
-  const std::vector<Case> bad = {
+  const std::vector<BadDispersion> bad = {
       {"mass: {distribution: gaussian, sigma: -0.1}\n", "mass.sigma"},
       {"mass: {distribution: gaussian, sigma: 0.3, truncate: 3}\n", "mass"},
       {"inertia: {distribution: uniform}\n", "inertia.half_width"},
@@ -128,14 +142,7 @@ TEST(MonteCarlo, DispersionFileValidation) {
       {"servo_gain: {distribution: gaussian, sigma: 0.1, half_width: 2}\n", "servo_gain.half_width"},
       {"target_velocity: {distribution: gaussian, sigma: 0.1, truncate: 20}\n", "target_velocity.truncate"},
   };
-  for (std::size_t i = 0; i < bad.size(); ++i) {
-    const fs::path f = d / ("bad" + std::to_string(i) + ".yaml");
-    std::ofstream(f) << bad[i].yaml;
-    const auto r = runSymdock("montecarlo '" + kProblem + "' --runs 2 --dispersions '" + f.string() + "'");
-    EXPECT_EQ(r.code, 3) << bad[i].yaml << r.err;
-    EXPECT_EQ(lineCount(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(": " + bad[i].field + ": "), std::string::npos) << r.err;
-  }
+  expectRejected(d, bad);
   // An empty file means every default; no dispersion at all repeats the nominal flight in every run.
   std::ofstream(d / "empty.yaml") << "";
   EXPECT_EQ(runSymdock("montecarlo '" + kProblem + "' --runs 2 --dispersions '" + (d / "empty.yaml").string() + "'").code, 0);
@@ -232,10 +239,7 @@ TEST(MonteCarlo, EncoderBiasAndSamplingJitter) {
   EXPECT_EQ(jd["dispersions"]["sampling_jitter"]["half_width"], 0.05);
 
   // Bad values name the field.
-  struct Case {
-    std::string yaml, field;
-  };
-  const std::vector<Case> bad = {
+  const std::vector<BadDispersion> bad = {
       {"sampling_jitter: {distribution: gaussian, sigma: 0.01}\n", "sampling_jitter.distribution"},
       {"sampling_jitter: {distribution: uniform, half_width: 0.6}\n", "sampling_jitter.half_width"},
       {"sampling_jitter: {distribution: uniform, half_width: -0.1}\n", "sampling_jitter.half_width"},
@@ -244,13 +248,6 @@ TEST(MonteCarlo, EncoderBiasAndSamplingJitter) {
       {"encoder_bias_deg: 0.1\n", "encoder_bias_deg"},
       {"encoder_bias: {distribution: none}\n", "encoder_bias"},
   };
-  for (std::size_t i = 0; i < bad.size(); ++i) {
-    const fs::path f = d / ("bad" + std::to_string(i) + ".yaml");
-    std::ofstream(f) << bad[i].yaml;
-    const auto r = runSymdock("montecarlo '" + kProblem + "' --runs 2 --dispersions '" + f.string() + "'");
-    EXPECT_EQ(r.code, 3) << bad[i].yaml << r.err;
-    EXPECT_EQ(lineCount(r.err), 1) << r.err;
-    EXPECT_NE(r.err.find(": " + bad[i].field + ": "), std::string::npos) << r.err;
-  }
+  expectRejected(d, bad);
   fs::remove_all(d);
 }
