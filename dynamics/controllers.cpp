@@ -211,6 +211,17 @@ double initialBaseAngle(const ChainModel& chain, const RefVecConst& theta, doubl
   return frame_angle - modelFrameAngle(chain, P, q);
 }
 
+void checkSensorErrors(const std::string& where, const VecX& encoder_bias, const JitterOptions& jitter, Eigen::Index joints) {
+  if (encoder_bias.size() > 0) {
+    checkSize((where + ".encoder_bias").c_str(), encoder_bias.size(), joints);
+    if (!encoder_bias.allFinite()) throw std::invalid_argument(where + ".encoder_bias: non-finite bias");
+  }
+  if (!jitter.valid()) {
+    throw std::invalid_argument(where + ".sampling_jitter.half_width: must be in [0, " + std::to_string(kMaxSamplingJitter) +
+                                "], got " + std::to_string(jitter.half_width));
+  }
+}
+
 DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& controller, const DockingTask& task,
                               const SimulatorOptions& simulator) {
   validate(chain);
@@ -225,15 +236,8 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
     throw std::invalid_argument("DockingTask.noise.std: must be finite and >= 0");
   }
   if (task.trace_substeps < 1) throw std::invalid_argument("DockingTask.trace_substeps: must be >= 1");
+  checkSensorErrors("DockingTask", task.encoder_bias, task.sampling_jitter, n - 1);
   const bool biased = task.encoder_bias.size() > 0;
-  if (biased) {
-    checkSize("DockingTask.encoder_bias", task.encoder_bias.size(), n - 1);
-    if (!task.encoder_bias.allFinite()) throw std::invalid_argument("DockingTask.encoder_bias: non-finite bias");
-  }
-  if (!task.sampling_jitter.valid()) {
-    throw std::invalid_argument("DockingTask.sampling_jitter.half_width: must be in [0, " + std::to_string(kMaxSamplingJitter) +
-                                "], got " + std::to_string(task.sampling_jitter.half_width));
-  }
   if (!task.target_position.allFinite() || !task.target_velocity.allFinite() || !std::isfinite(task.initial_frame_angle)) {
     throw std::invalid_argument("DockingTask: non-finite target or frame angle");
   }

@@ -266,6 +266,11 @@ struct DockingResult {
 /// Flies `task` with the controller on the true chain. `simulator` selects the drive, integrator,
 /// tolerances and servo (its time_limit and events are replaced). Never throws for an unreachable
 /// target (it ends Timeout or Singular); throws std::invalid_argument for invalid inputs.
+/// The sensor-error settings of a closed loop, checked once for both loops (simulateDocking and the
+/// plan's tracker): encoder_bias empty or `joints` finite values, jitter valid
+/// (problems/sampling_jitter.hpp). Throws std::invalid_argument naming `where` (e.g. "DockingTask").
+void checkSensorErrors(const std::string& where, const VecX& encoder_bias, const JitterOptions& jitter, Eigen::Index joints);
+
 DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& controller, const DockingTask& task,
                               const SimulatorOptions& simulator = {});
 

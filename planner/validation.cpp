@@ -88,12 +88,8 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
   feedback_solve.damping = options.feedback_damping * model.total_length;
   // Sensor errors (issue 11): the encoders read theta + b; the holds are dT (1 + x_k).
   const VecX& bias = problem.control.encoder_bias;
+  checkSensorErrors("validatePlan: control", bias, problem.control.sampling_jitter, n - 1);
   const bool biased = bias.size() > 0;
-  if (biased && bias.size() != n - 1) throw std::invalid_argument("validatePlan: control.encoder_bias: expected n - 1 values");
-  if (biased && !bias.allFinite()) throw std::invalid_argument("validatePlan: control.encoder_bias: non-finite bias");
-  if (!problem.control.sampling_jitter.valid()) {
-    throw std::invalid_argument("validatePlan: control.sampling_jitter.half_width: must be in [0, 0.5]");
-  }
   JitterSequence jitter(problem.control.sampling_jitter);
   const TargetSpec& target = problem.target;
   auto targetAt = [&target](double t) -> Vec2 { return target.position + target.velocity * t; };
