@@ -13,8 +13,9 @@
 //   BoxVisit visit(const double* lo, const double* hi, BoxNode& node) -- the box just taken:
 //       Expand (bisect at the midpoint of node.split), Drop, Stop (end the search), or Requeue
 //       (best-first: node.key was raised, put the box back unexpanded).
-//   optional, best-first: bool refine(double* lo, double* hi, BoxNode& node) -- evaluate may leave
-//       a key coarse (node.coarse: a valid bound that more work would raise; when the search
+//   optional, best-first: bool refine(double* lo, double* hi, BoxNode& node) -- raises a coarse key
+//       and clears node.coarse; false: discard. evaluate may leave a key coarse (node.coarse: a
+//       valid bound that more work would raise; when the search
 //       certifies, every box below the finishing level is expanded whatever its key, and the work
 //       is wasted). When the budget ends the search, the open boxes are refined smallest key
 //       first until the smallest is not coarse (visit can also refine and Requeue on the way).
@@ -146,10 +147,7 @@ class BoxSearch {
       BoxNode node = nodeAt(top.slot);
       if (!node.coarse) return;
       popTop();
-      if (ev.refine(lo_.data(), hi_.data(), node)) {
-        node.coarse = false;
-        push(lo_.data(), hi_.data(), node);
-      }
+      if (ev.refine(lo_.data(), hi_.data(), node)) push(lo_.data(), hi_.data(), node);
     }
   }
   struct Item {

@@ -28,7 +28,7 @@ inline double pseudoAngle(double x, double y) {
 /// its maximum over the arc is |y_arc| when y_arc's direction lies in the arc, else at an end (a
 /// breakpoint, where both neighbouring arcs give F exactly). Walking the sorted breakpoints
 /// counter-clockwise changes one sign per breakpoint, so y_arc is updated in O(1): O(G log G) in
-/// all (it was O(G^2) with every candidate re-evaluated; measured 5.4k -> ~0.9k instructions at G = 8).
+/// all (it was O(G^2) with every candidate re-evaluated; measured 5.4k -> 1.8k instructions a call at G = 8).
 /// w . g_k turns positive when w passes -perp(g_k) and negative when it passes +perp(g_k)
 /// (perp = rotation by +90 degrees). dirs is scratch (no trigonometry).
 double zonotopeSeparation(const Vec2& y0, const Vec2* g, int G, Vec2& w_best, std::vector<BreakDir>& dirs) {
@@ -459,8 +459,8 @@ bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, BoundWork
   // A box below the aim will be expanded whatever its bound (the search cannot finish before), so
   // short of BoundWork::Bisect its bound stays coarse (the parent's, or one probe above it);
   // BoxSearch refines the open boxes' bounds when the budget ends the search (their minimum is
-  // then the result). Measured on homogeneous_12_link: 4.5 -> 1.0 velocity tests per box, the
-  // same value.
+  // then the result). Measured on homogeneous_12_link: 4.5 velocity tests per box -> about 1 (one
+  // at the aim, and a probe in the first ~1000 boxes), the same value.
   const double t_aim = aimTime();
   if (t_lo >= t_aim || phiVelocityExcludes(t_aim)) {
     lb = std::max(t_lo, t_aim);

@@ -323,26 +323,23 @@ class Solver : public ContactBox {
     double stuck = kInf;  ///< the smallest bound of a box that could not be split
     std::size_t seen = 0; ///< boxes evaluated so far (from finished())
     bool progressed = false;  ///< every open bound has been above the floor (from finished())
-    bool evaluate(double* lo, double* hi, BoxNode& node) {
+    /// phiEvaluate() of [lo, hi] (contracted in place), node.key the parent's bound on entry.
+    bool bound(double* lo, double* hi, BoxNode& node, BoundWork work) {
       std::copy(lo, lo + s.N_, s.flo_.begin());
       std::copy(hi, hi + s.N_, s.fhi_.begin());
-      // Probes raise the bounds above the floor, which is all the stall test below watches; once
-      // every open bound is above it (the smallest never decreases: children start from their
-      // parent's), the bounds below the aim need no work until the budget may end the search.
-      const BoundWork work = progressed ? BoundWork::None : BoundWork::Probe;
       if (!s.phiEvaluate(node.key, node.key, node.split, work, &node.coarse)) return false;
       s.storeBox(lo, hi);
       return true;
     }
-    /// The bisected bound of a box evaluated coarsely (BoxSearch, when the budget ends the search).
-    bool refine(double* lo, double* hi, BoxNode& node) {
-      std::copy(lo, lo + s.N_, s.flo_.begin());
-      std::copy(hi, hi + s.N_, s.fhi_.begin());
-      if (!s.phiEvaluate(node.key, node.key, node.split, BoundWork::Bisect)) return false;
-      node.coarse = false;
-      s.storeBox(lo, hi);
-      return true;
+    bool evaluate(double* lo, double* hi, BoxNode& node) {
+      // Probes raise the bounds above the floor, which is all the stall test below watches; once
+      // every open bound is above it (the smallest never decreases: children start from their
+      // parent's), the bounds below the aim need no work until the budget may end the search.
+      return bound(lo, hi, node, progressed ? BoundWork::None : BoundWork::Probe);
     }
+    /// The bisected bound of a box evaluated coarsely (BoxSearch, when the budget ends the search;
+    /// visit past refine_after). Clears node.coarse.
+    bool refine(double* lo, double* hi, BoxNode& node) { return bound(lo, hi, node, BoundWork::Bisect); }
     bool finished(const BoxNode& top, std::size_t boxes) {
       seen = boxes;
       progressed = progressed || top.key > s.cs_.t_floor;
@@ -393,8 +390,8 @@ class Solver : public ContactBox {
     // boxes follow the goal manifold; measured on homogeneous_12_link 140 of 38.6k tests): left
     // out here, 10 % fewer instructions for 26 more boxes.
     // One contract-and-test pass per box: the boxes are halved anyway, and the repeated passes
-    // cost more than the boxes they save (homogeneous_12_link: 26174 instead of 25042 boxes,
-    // 12 % fewer instructions).
+    // cost more than the boxes they save (homogeneous_12_link: 26152 instead of 25042 boxes,
+    // 1.04 G -> 0.93 G instructions).
     const int fw_saved = phi_fw_rounds_, passes_saved = position_passes_;
     phi_fw_rounds_ = 0;
     position_passes_ = 1;
