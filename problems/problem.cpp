@@ -257,7 +257,7 @@ void validateTarget(const Rules& r, const TargetSpec& t, double total_length) {
 void sampledTime(const Rules& r, double t, const ControlSpec& c, int n_links, const std::string& field) {
   const double samples = plausible::maxSamples(n_links);
   const double w = c.sampling_jitter.half_width;
-  const double max = samples * (w > 0.0 ? c.sampling_time * (1.0 - w) : c.sampling_time);
+  const double max = samples * (c.sampling_time * (1.0 - w));
   if (t > max) {
     fail(r.src, field,
          "must be <= " + num(samples) + " samples of " +
