@@ -48,10 +48,8 @@ set(HDF5_PREFER_PARALLEL OFF)
 find_package(HDF5 1.10 REQUIRED COMPONENTS C HL)
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 
-# Libraries, one way only: kinematics <- problems <- dynamics <- planner.
-add_subdirectory(kinematics)
-add_subdirectory(problems)
-foreach(_lib dynamics planner)  # later layers join once they have code
+# Libraries, one way only: kinematics <- problems <- dynamics <- planner <- handoff <- campaign.
+foreach(_lib kinematics problems dynamics planner handoff campaign)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${_lib}/CMakeLists.txt)
     add_subdirectory(${_lib})
   endif()

@@ -16,9 +16,10 @@
 #include "campaign_common.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "output_set.hpp"
+#include "handoff/output_set.hpp"
 #include "svg.hpp"
 
+#include "dynamics/contact.hpp"
 #include "dynamics/controllers.hpp"
 #include "dynamics/problem_setup.hpp"
 #include "dynamics/simulation.hpp"
@@ -100,7 +101,7 @@ std::string runOne(const std::vector<DockingProblem>& problems, const RunSpec& s
     const bool captured = d.status == DockingStatus::Captured;
     const double clearance = traceClearance(problem, d.trace.points, d.trace.theta);
     const double excursion = jointLimitExcursion(problem, d.trace.theta) * kRadToDeg;
-    const ContactState cs = captured ? contactState(problem, d.trace.points.back(), d.trace.v_a.back()) : ContactState{};
+    const ContactState cs = captured ? contactState(problem.chain, problem.target, d.trace.points.back(), d.trace.v_a.back()) : ContactState{};
     const std::string failure = failureOf(problem, captured, clearance, excursion / kRadToDeg, cs.normal_speed);
     c.insert(c.end(), {toString(d.status), failure.empty() ? "1" : "0", failure, cell(d.time), cell(d.final_error),
                        captured ? cell(cs.normal_speed) : "", captured ? cell(cs.tangential_speed) : "",

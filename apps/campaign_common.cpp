@@ -71,7 +71,7 @@ std::optional<OutputSet> campaignOutput(const std::string& out, const std::strin
   }
   if (dist.anyRank(static_cast<bool>(error))) {
     if (error) std::rethrow_exception(error);
-    throw CliError(kExitOutput, "rank 0 cannot write the output directory");
+    throw OutputError("rank 0 cannot write the output directory");
   }
   return set;
 }
@@ -241,35 +241,6 @@ Interval wilsonInterval(std::size_t k, std::size_t n, double confidence) {
 
 // ---------------------------------------------------------------------------------------------
 
-ContactState contactState(const DockingProblem& problem, const Points2& P, const Vec2& v_a) {
-  const ChainModel& chain = problem.chain;
-  const TargetSpec& target = problem.target;
-  const Vec2 v_rel = v_a - target.velocity;
-  ContactState s;
-  Vec2 nrm;
-  if (target.docking_axis) {
-    nrm = Vec2(std::cos(*target.docking_axis), std::sin(*target.docking_axis));
-    s.normal_speed = v_rel.dot(nrm);
-    s.tangential_speed = std::abs(v_rel.dot(Vec2(-nrm.y(), nrm.x())));
-  } else {
-    s.normal_speed = v_rel.norm();
-    nrm = s.normal_speed > 0.0 ? Vec2(v_rel / s.normal_speed) : Vec2(1.0, 0.0);
-  }
-  Points2 C(2, chain.numLinks());
-  linkCentres(chain, P, C);
-  const Vec2 rc = centreOfMass(chain, P);
-  double Ic = 0.0;
-  for (int i = 0; i < chain.numLinks(); ++i) {
-    const Link& L = chain.links[static_cast<std::size_t>(i)];
-    Ic += L.inertia + L.mass * (C.col(i) - rc).squaredNorm();
-  }
-  const Vec2 arm = P.col(0) - rc;
-  const double d = std::abs(arm.x() * nrm.y() - arm.y() * nrm.x());
-  const double w = 1.0 / chain.totalMass() + d * d / Ic + (std::isfinite(target.mass) ? 1.0 / target.mass : 0.0);
-  s.impulse = s.normal_speed / w;
-  return s;
-}
-
 double traceClearance(const DockingProblem& problem, const std::vector<Points2>& points, const std::vector<VecX>& theta) {
   const CollisionModel cmodel(problem);
   if (cmodel.numPairs() == 0) return std::numeric_limits<double>::infinity();
@@ -298,13 +269,13 @@ std::vector<std::string> expandSuite(const std::vector<std::string>& args) {
       for (const auto& e : fs::directory_iterator(a, ec)) {
         if (e.is_regular_file() && e.path().extension() == ".yaml") here.push_back(e.path().string());
       }
-      if (here.empty()) throw CliError(kExitUsage, fmt::format("SUITE {}: no *.yaml problem files in this folder", a));
+      if (here.empty()) throw UsageError(fmt::format("SUITE {}: no *.yaml problem files in this folder", a));
       std::sort(here.begin(), here.end());
       files.insert(files.end(), here.begin(), here.end());
     } else if (fs::exists(a, ec)) {
       files.push_back(a);
     } else {
-      throw CliError(kExitUsage, fmt::format("SUITE {}: no such file or folder", a));
+      throw UsageError(fmt::format("SUITE {}: no such file or folder", a));
     }
   }
   return files;

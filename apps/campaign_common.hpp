@@ -10,7 +10,7 @@
 // rank does not have. The one column that differs from run to run is the compute time.
 #pragma once
 
-#include "output_set.hpp"
+#include "handoff/output_set.hpp"
 
 #include "kinematics/types.hpp"
 #include "problems/problem.hpp"
@@ -27,10 +27,6 @@
 #include <vector>
 
 namespace symdock::cli {
-
-/// Exit code of a campaign stopped by Ctrl-C (SIGINT) or SIGTERM after writing complete files of the
-/// runs done (12-14 are export/verify's, cli_common.hpp).
-inline constexpr int kExitInterrupted = 15;
 
 /// Where a campaign's runs execute. The default is this process alone; symdock-mpi installs an MPI
 /// implementation (mpi_main.cpp) before the command runs.
@@ -55,7 +51,7 @@ void setDistribution(std::unique_ptr<Distribution> d);
 
 /// `--out DIR` of a campaign: OutputSet::directory(out, probe_file) checked on rank 0 only (the one that
 /// writes), its outcome agreed by every rank: the error is rethrown on rank 0 and reported as
-/// CliError(kExitOutput) on the others, so that no rank enters the campaign alone. Empty `out`: none.
+/// OutputError on the others, so that no rank enters the campaign alone. Empty `out`: none.
 std::optional<OutputSet> campaignOutput(const std::string& out, const std::string& probe_file);
 
 /// The indices 0..count-1 this rank runs: i % size == rank (round robin, so that the expensive
@@ -127,15 +123,6 @@ Interval wilsonInterval(std::size_t k, std::size_t n, double confidence = 0.95);
 // ---------------------------------------------------------------------------------------------
 // Flight measurements
 
-/// Contact state at the capture instant, the impulse model of planner/validation.cpp (collocation.hpp):
-/// with a docking axis a, v_n = v_rel . (cos a, sin a) and v_t = |v_rel . (-sin a, cos a)|, else
-/// v_n = |v_rel|, v_t = 0; impulse p = v_n / w, w = 1/M + d^2/I_c + 1/m_T (d: lever arm of end A about
-/// the CoM along the normal). v_rel = end A velocity - target velocity. P: the true joint points.
-struct ContactState {
-  double normal_speed = 0.0, tangential_speed = 0.0, impulse = 0.0;
-};
-ContactState contactState(const DockingProblem& problem, const Points2& P, const Vec2& v_a);
-
 /// Certified lower bound of the true chain's clearance over a trace of joint points and joint angles
 /// (planner/validation.cpp's bound: the symmetric geometry's clearances at q = symmetricJoints(theta)
 /// minus the deviation delta = max_k |P_k - P_k,sym(q)|, twice for self pairs); +inf without pairs.
@@ -143,7 +130,7 @@ ContactState contactState(const DockingProblem& problem, const Points2& P, const
 double traceClearance(const DockingProblem& problem, const std::vector<Points2>& points, const std::vector<VecX>& theta);
 
 /// The problem files of SUITE arguments: a file as is, a folder's *.yaml files sorted by name
-/// (not recursive). Throws CliError(kExitUsage) for a missing path or an empty folder.
+/// (not recursive). Throws UsageError for a missing path or an empty folder.
 std::vector<std::string> expandSuite(const std::vector<std::string>& args);
 
 }  // namespace symdock::cli

@@ -19,40 +19,6 @@ namespace symdock::cli {
 
 namespace fs = std::filesystem;
 
-void checkWritable(const fs::path& path) {
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw CliError(kExitOutput, fmt::format("cannot write {}: directory {} does not exist", path.string(), dir.string()));
-  if (fs::is_directory(path, ec)) throw CliError(kExitOutput, fmt::format("cannot write {}: it is a directory", path.string()));
-  if (::access(dir.c_str(), W_OK) != 0) {
-    throw CliError(kExitOutput, fmt::format("cannot write {}: {}", path.string(), std::strerror(errno)));
-  }
-}
-
-void writeFileAtomic(const fs::path& path, const std::string& content) {
-  checkWritable(path);
-  std::random_device rd;
-  const fs::path tmp = path.string() + fmt::format(".tmp-{:08x}", rd());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw CliError(kExitOutput, fmt::format("cannot write {}: {}", path.string(), std::strerror(errno)));
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw CliError(kExitOutput, fmt::format("cannot write {}: write failed", path.string()));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignore;
-    fs::remove(tmp, ignore);
-    throw CliError(kExitOutput, fmt::format("cannot write {}: {}", path.string(), ec.message()));
-  }
-}
-
 std::optional<double> finiteNumber(const std::string& text) {
   std::size_t used = 0;
   double v = 0.0;
@@ -145,7 +111,7 @@ Json vecJson(const VecX& v, double scale) {
 
 Json pointJson(const Vec2& p) { return Json::array({roundSig(p.x()), roundSig(p.y())}); }
 
-int planExitCode(PlanStatus s) {
+ExitCode planExitCode(PlanStatus s) {
   switch (s) {
     case PlanStatus::Planned: return kExitSuccess;
     case PlanStatus::InfeasibleTarget: return kExitInfeasibleTarget;
@@ -157,7 +123,7 @@ int planExitCode(PlanStatus s) {
 }
 
 int reportError(const std::string& program, bool json, int code, const std::string& text) {
-  const std::string message = oneLine(text);  // the error contract: one line, whatever the source
+  const std::string message = printable(oneLine(text));  // the error contract: one printable line, whatever the source
   std::cerr << program << ": error: " << message << '\n';
   if (json) {
     Json j;

@@ -9,7 +9,7 @@ namespace symdock::cli {
 
 struct Command {
   CLI::App* app = nullptr;
-  std::function<int()> run;  ///< returns the exit code; throws CliError / ProblemError on failure
+  std::function<int()> run;  ///< returns the exit code; throws an Error (problems/errors.hpp) on failure
   bool json = false;         ///< --json given: errors are reported as a JSON object on stdout too
 };
 

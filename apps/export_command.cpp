@@ -7,7 +7,7 @@
 #include "commands.hpp"
 #include "export_formats.hpp"
 #include "export_table.hpp"
-#include "output_set.hpp"
+#include "handoff/output_set.hpp"
 
 #include <fmt/format.h>
 
@@ -37,7 +37,7 @@ DockingProblem storedProblem(const fs::path& dir, const PlanData& data) {
   const std::string bytes = readBytes(file, kExitProblem);
   const std::string sha = sha256Hex(bytes);
   if (sha != data.problem_sha256) {
-    throw CliError(kExitProblem, fmt::format("{}: SHA-256 {} is not the planned problem's {} (the file was changed after "
+    throw Error(kExitProblem, fmt::format("{}: SHA-256 {} is not the planned problem's {} (the file was changed after "
                                              "`symdock plan`)", file.string(), sha, data.problem_sha256));
   }
   DockingProblem problem = parseProblem(bytes, file.string());
@@ -65,7 +65,7 @@ int runExport(const ExportCliOptions& opt, bool json) {
   if (const auto violation = checkLimits(table, limits)) {
     // A plan now respects its limits on the whole trajectory (plan.hpp "Retiming"); one written
     // before the planner retimed may not between its knots: re-planning is the fix.
-    throw CliError(kExitLimits, fmt::format("{}: not exported: {}{}", opt.plan_dir, *violation,
+    throw LimitsError(fmt::format("{}: not exported: {}{}", opt.plan_dir, *violation,
                                             data.retime_factor ? std::string()
                                                                : fmt::format("; {} has no retime_factor: it was written before "
                                                                              "`symdock plan` retimed its plans to their limits, "

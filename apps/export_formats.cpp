@@ -23,10 +23,9 @@ constexpr const char* kRos2MetaPrefix = "# symdock-metadata: ";
 constexpr const char* kAemMetaPrefix = "COMMENT symdock-metadata ";
 constexpr const char* kCMetaBegin = "/* symdock-metadata\n";
 constexpr std::size_t kAemChunk = 180;  // JSON characters per COMMENT line (KVN lines stay short)
-constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 [[noreturn]] void corrupt(const std::string& path, const std::string& why) {
-  throw CliError(kExitCrc, fmt::format("{}: corrupt export: {}", path, why));
+  throw CorruptError(fmt::format("{}: corrupt export: {}", path, why));
 }
 
 std::string g17(double v) { return fmt::format("{:.17g}", v); }
@@ -351,7 +350,7 @@ std::string renderRos2(Json meta, const SampleTable& tab) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
-  if (!out.good()) throw CliError(kExitInternal, fmt::format("internal error: yaml-cpp: {}", out.GetLastError()));
+  if (!out.good()) throw InternalError(fmt::format("internal error: yaml-cpp: {}", out.GetLastError()));
   return std::string(kRos2MetaPrefix) + meta.dump() + "\n# trajectory_msgs/msg/JointTrajectory\n" + out.c_str() + "\n";
 }
 
@@ -406,7 +405,7 @@ struct H5Handle {
 };
 
 void h5check(herr_t status, const char* what) {
-  if (status < 0) throw CliError(kExitInternal, fmt::format("internal error: HDF5: {} failed", what));
+  if (status < 0) throw InternalError(fmt::format("internal error: HDF5: {} failed", what));
 }
 
 std::string renderHdf5(const Json& meta, const SampleTable& tab) {
@@ -470,9 +469,9 @@ std::string renderHdf5(const Json& meta, const SampleTable& tab) {
   h5check(H5LTset_attribute_string(f, "/", "metadata", meta.dump().c_str()), "metadata attribute");
   h5check(H5Fflush(f, H5F_SCOPE_GLOBAL), "H5Fflush");
   const ssize_t size = H5Fget_file_image(f, nullptr, 0);
-  if (size <= 0) throw CliError(kExitInternal, "internal error: HDF5: H5Fget_file_image failed");
+  if (size <= 0) throw InternalError("internal error: HDF5: H5Fget_file_image failed");
   std::string bytes(static_cast<std::size_t>(size), '\0');
-  if (H5Fget_file_image(f, bytes.data(), bytes.size()) != size) throw CliError(kExitInternal, "internal error: HDF5: H5Fget_file_image failed");
+  if (H5Fget_file_image(f, bytes.data(), bytes.size()) != size) throw InternalError("internal error: HDF5: H5Fget_file_image failed");
   return bytes;
 }
 
@@ -543,12 +542,12 @@ ExportFile readHdf5(const std::string& path, const std::string& bytes) {
 std::string aemDataLine(const std::string& epoch, double psi, double rate) {
   // Planar rotation about Z (the structure's normal) by psi: q = (0, 0, sin(psi/2); cos(psi/2)).
   return fmt::format("{} {} {} {} {} {} {} {}\n", epoch, g17(0.0), g17(0.0), g17(std::sin(0.5 * psi)),
-                     g17(std::cos(0.5 * psi)), g17(0.0), g17(0.0), g17(rate * kDegPerRad));
+                     g17(std::cos(0.5 * psi)), g17(0.0), g17(0.0), g17(rate * kRadToDeg));
 }
 
 std::pair<std::int64_t, std::int64_t> epochOf(const Json& meta) {
   const auto e = parseIso8601(meta["epoch"].get<std::string>());
-  if (!e) throw CliError(kExitInternal, "internal error: metadata.epoch is not ISO 8601");
+  if (!e) throw InternalError("internal error: metadata.epoch is not ISO 8601");
   return *e;
 }
 
@@ -622,7 +621,7 @@ ExportFile readAem(const std::string& path, const std::string& bytes) {
     const Json m = parseMetaJson(path, json);
     const std::string want = m.value("content_crc32", "");
     if (want != crcHex(crc32(data))) {
-      throw CliError(kExitCrc, fmt::format("{} (ccsds-aem): CRC mismatch: metadata content_crc32 = {}, computed from the file's data {}",
+      throw CorruptError(fmt::format("{} (ccsds-aem): CRC mismatch: metadata content_crc32 = {}, computed from the file's data {}",
                                            path, want.empty() ? "(missing)" : want, crcHex(crc32(data))));
     }
   }
@@ -657,7 +656,7 @@ ExportFile readAem(const std::string& path, const std::string& bytes) {
     std::vector<double> row(static_cast<std::size_t>(f.table.cols()), 0.0);
     row[0] = t;
     row[static_cast<std::size_t>(f.table.colBase())] = 2.0 * std::atan2(v[2], v[3]);
-    row[static_cast<std::size_t>(f.table.colBase()) + 1] = v[6] / kDegPerRad;
+    row[static_cast<std::size_t>(f.table.colBase()) + 1] = v[6] / kRadToDeg;
     f.table.data.insert(f.table.data.end(), row.begin(), row.end());
   }
   f.content_crc = crc32(data);
@@ -688,7 +687,7 @@ std::string renderExport(const std::string& format, Json meta, const SampleTable
   if (format == "ros2") return renderRos2(std::move(meta), table);
   if (format == "hdf5") return renderHdf5(meta, table);
   if (format == "ccsds-aem") return renderAem(std::move(meta), table);
-  throw CliError(kExitUsage, fmt::format("unknown format {}", format));
+  throw UsageError(fmt::format("unknown format {}", format));
 }
 
 ExportFile readExport(const std::string& path, const std::string& bytes) {

@@ -50,7 +50,7 @@ struct ExportFile {
   bool joints = true;            ///< positions/rates/accelerations present (limits, replay)
 };
 
-/// Detects the format from the bytes and parses it. Throws CliError(kExitCrc) when the content is
+/// Detects the format from the bytes and parses it. Throws CorruptError when the content is
 /// corrupt or not a symdock export, naming the cause (line, field).
 ExportFile readExport(const std::string& path, const std::string& bytes);
 

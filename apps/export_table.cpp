@@ -36,7 +36,7 @@ Json matJson(const MatX& m) {  // K knots as rows: [[x_1..x_N] per knot]
 }
 
 [[noreturn]] void bad(const fs::path& file, const std::string& field, const std::string& why) {
-  throw CliError(kExitProblem, fmt::format("{}: {}: {}", file.string(), field, why));
+  throw Error(kExitProblem, fmt::format("{}: {}: {}", file.string(), field, why));
 }
 
 std::vector<double> numbers(const fs::path& file, const Json& j, const std::string& field) {
@@ -126,9 +126,9 @@ std::string planDataJson(const PlanData& d) {
 PlanData readPlanData(const fs::path& dir) {
   const fs::path file = dir / kPlanDataFile;
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw CliError(kExitUsage, fmt::format("{}: not a directory (a `symdock plan --out` directory)", dir.string()));
+  if (!fs::is_directory(dir, ec)) throw UsageError(fmt::format("{}: not a directory (a `symdock plan --out` directory)", dir.string()));
   if (!fs::exists(file, ec)) {
-    throw CliError(kExitUsage, fmt::format("{}: no {} (not written by `symdock plan --out` of this version)", dir.string(), kPlanDataFile));
+    throw UsageError(fmt::format("{}: no {} (not written by `symdock plan --out` of this version)", dir.string(), kPlanDataFile));
   }
   Json j;
   try {
@@ -202,7 +202,7 @@ std::string sha256Hex(const std::string& bytes) {
   unsigned char md[EVP_MAX_MD_SIZE];
   unsigned int len = 0;
   if (EVP_Digest(bytes.data(), bytes.size(), md, &len, EVP_sha256(), nullptr) != 1) {
-    throw CliError(kExitInternal, "internal error: OpenSSL EVP_Digest(SHA-256) failed");
+    throw InternalError("internal error: OpenSSL EVP_Digest(SHA-256) failed");
   }
   std::string hex;
   for (unsigned int i = 0; i < len; ++i) hex += fmt::format("{:02x}", md[i]);
@@ -228,9 +228,9 @@ std::uint32_t crc32Doubles(const std::vector<double>& values) {
 
 std::string crcHex(std::uint32_t crc) { return fmt::format("0x{:08x}", crc); }
 
-std::string readBytes(const fs::path& path, int code) {
+std::string readBytes(const fs::path& path, ExitCode code) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw CliError(code, fmt::format("{}: cannot be read", path.string()));
+  if (!in) throw Error(code, fmt::format("{}: cannot be read", path.string()));
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -273,7 +273,7 @@ SampleTable sampleTable(const DockingProblem& problem, const PlanData& d, double
   const SymmetricModel model = makeSymmetricModel(problem.chain);
   const int N = model.N;
   if (d.trajectory.dimension() != N) {
-    throw CliError(kExitProblem, fmt::format("{}: the plan has {} symmetric joints, the problem {}", kPlanDataFile,
+    throw Error(kExitProblem, fmt::format("{}: the plan has {} symmetric joints, the problem {}", kPlanDataFile,
                                              d.trajectory.dimension(), N));
   }
   const SymmetricDynamics dyn(model);
@@ -327,7 +327,7 @@ SampleTable sampleTable(const DockingProblem& problem, const PlanData& d, double
     tab.data.push_back(base_rate);
   }
   for (double v : tab.data) {
-    if (!std::isfinite(v)) throw CliError(kExitInternal, "internal error: a sample is not finite");
+    if (!std::isfinite(v)) throw InternalError("internal error: a sample is not finite");
   }
   return tab;
 }
@@ -360,7 +360,7 @@ Limits limitsFromJson(const Json& j) {
     if (!j.at("torque").is_null()) l.torque = j.at("torque").get<double>();
     return l;
   } catch (const Json::exception& e) {
-    throw CliError(kExitCrc, fmt::format("metadata.limits: malformed ({})", e.what()));
+    throw CorruptError(fmt::format("metadata.limits: malformed ({})", e.what()));
   }
 }
 

@@ -61,7 +61,7 @@ struct PlanData {
 
 /// plan_data.json's text for a planned result.
 std::string planDataJson(const PlanData& data);
-/// Reads DIR/plan_data.json and checks schema and version; throws CliError(kExitProblem) naming the
+/// Reads DIR/plan_data.json and checks schema and version; throws Error(kExitProblem) naming the
 /// file and the field for a missing/invalid file, or kExitUsage when DIR has no plan data.
 PlanData readPlanData(const std::filesystem::path& dir);
 
@@ -73,8 +73,8 @@ std::uint32_t crc32(const std::string& bytes);
 std::uint32_t crc32Doubles(const std::vector<double>& values);
 /// "0x%08x".
 std::string crcHex(std::uint32_t crc);
-/// The file's bytes; throws CliError(code) naming it when it cannot be read.
-std::string readBytes(const std::filesystem::path& path, int code);
+/// The file's bytes; throws Error(code) naming it when it cannot be read.
+std::string readBytes(const std::filesystem::path& path, ExitCode code);
 
 struct Column {
   std::string name, unit;
@@ -103,7 +103,7 @@ std::vector<Column> tableColumns(int joints);
 /// "joint_1".."joint_J".
 std::vector<std::string> jointNames(int joints);
 
-/// Samples `data` at `rate` Hz (file comment). Throws CliError(kExitInternal) if a value is not finite.
+/// Samples `data` at `rate` Hz (file comment). Throws InternalError if a value is not finite.
 SampleTable sampleTable(const DockingProblem& problem, const PlanData& data, double rate);
 
 /// The plan's exact peaks between the knots (planner/trajectory.hpp Trajectory::peaks) and its peak
@@ -119,7 +119,7 @@ struct Limits {
   std::optional<double> torque;
 };
 Limits limitsOf(const DockingProblem& problem);
-Limits limitsFromJson(const Json& j);  ///< metadata "limits"; throws CliError(kExitCrc) if malformed
+Limits limitsFromJson(const Json& j);  ///< metadata "limits"; throws CorruptError if malformed
 Json limitsJson(const Limits& l);
 
 /// The first sample beyond a limit by more than kLimitTolerance relative (worst of all checks), as

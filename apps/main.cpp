@@ -45,10 +45,8 @@ int main(int argc, char** argv) {
     if (!cmd.app->parsed()) continue;
     try {
       return cmd.run();
-    } catch (const CliError& e) {
+    } catch (const Error& e) {
       return report(cmd.json, e.code(), e.what());
-    } catch (const ProblemError& e) {
-      return report(cmd.json, kExitProblem, e.what());
     } catch (const std::exception& e) {
       return report(cmd.json, kExitInternal, fmt::format("internal error: {}", e.what()));
     }

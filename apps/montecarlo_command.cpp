@@ -36,9 +36,10 @@
 #include "campaign_common.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "output_set.hpp"
+#include "handoff/output_set.hpp"
 #include "svg.hpp"
 
+#include "dynamics/contact.hpp"
 #include "dynamics/controllers.hpp"
 #include "dynamics/problem_setup.hpp"
 #include "dynamics/simulation.hpp"
@@ -383,7 +384,7 @@ std::string runOne(const DockingProblem& nominal, const Trajectory& plan_traj, c
   {
     const bool cap = rr.status == DockingStatus::Captured;
     const double clearance = traceClearance(p, rr.trace.points, rr.trace.theta);
-    const ContactState cs = cap ? contactState(p, rr.trace.points.back(), rr.trace.v_a.back()) : ContactState{};
+    const ContactState cs = cap ? contactState(p.chain, p.target, rr.trace.points.back(), rr.trace.v_a.back()) : ContactState{};
     const bool docked = cap && clearance >= 0.0 && jointLimitExcursion(p, rr.trace.theta) <= 1e-9 && inWindow(p, cs.normal_speed);
     c.insert(c.end(), {toString(rr.status), cap ? "1" : "0", docked ? "1" : "0", cell(rr.time), cell(rr.final_error),
                        cap ? cell(cs.normal_speed) : "", cap ? cell(cs.tangential_speed) : "", cap ? cell(cs.impulse) : "",
@@ -550,7 +551,7 @@ int runMonteCarlo(const MonteCarloOptions& opt, bool json) {
   po.compare_resolved_rate = false;
   const PlanResult plan_result = plan(nominal, po);
   if (plan_result.status != PlanStatus::Planned) {
-    throw CliError(planExitCode(plan_result.status),
+    throw Error(planExitCode(plan_result.status),
                    fmt::format("montecarlo: the nominal plan failed ({}): {}", toString(plan_result.status), plan_result.message));
   }
   const Trajectory& traj = plan_result.optimization->trajectory;

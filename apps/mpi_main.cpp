@@ -99,10 +99,8 @@ int runMain(int argc, char** argv) {
     // waits for ever in a collective.
     try {
       return cmd.run();
-    } catch (const CliError& e) {
+    } catch (const Error& e) {
       return report(cmd.json, root, e.code(), e.what());
-    } catch (const ProblemError& e) {
-      return report(cmd.json, root, kExitProblem, e.what());
     } catch (const std::exception& e) {
       report(cmd.json, root, kExitInternal, fmt::format("internal error: {}", e.what()));
       MPI_Abort(MPI_COMM_WORLD, kExitInternal);

@@ -13,7 +13,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "export_table.hpp"
-#include "output_set.hpp"
+#include "handoff/output_set.hpp"
 #include "svg.hpp"
 
 #include "dynamics/problem_setup.hpp"

@@ -5,7 +5,7 @@
 // optionally writes summary.json, trace.csv, trace.svg and speed.svg (paper Fig. 6) into DIR.
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "output_set.hpp"
+#include "handoff/output_set.hpp"
 #include "svg.hpp"
 
 #include "dynamics/controllers.hpp"
@@ -55,13 +55,13 @@ VecX parseRates(const std::string& text, int count) {
   while (std::getline(ss, item, ',')) parts.push_back(item);
   if (!text.empty() && text.back() == ',') parts.emplace_back();
   if (static_cast<int>(parts.size()) != count) {
-    throw CliError(kExitUsage, fmt::format("--joint-rates: expected {} comma-separated rates (one per joint), got {} in '{}'",
+    throw UsageError(fmt::format("--joint-rates: expected {} comma-separated rates (one per joint), got {} in '{}'",
                                            count, parts.size(), text));
   }
   VecX r(count);
   for (int i = 0; i < count; ++i) {
     const auto v = finiteNumber(parts[static_cast<std::size_t>(i)]);
-    if (!v) throw CliError(kExitUsage, fmt::format("--joint-rates: expected finite numbers, got '{}'", text));
+    if (!v) throw UsageError(fmt::format("--joint-rates: expected finite numbers, got '{}'", text));
     r(i) = *v;
   }
   return r;
@@ -260,15 +260,15 @@ int runSimulate(const SimulateOptions& opt, bool json) {
   const bool open_loop = !kind;  // opt.controller == kOpenLoop
   const Drive drive = parseDrive(opt.drive).value();
   const std::optional<double>& duration = opt.duration;
-  if (open_loop && opt.joint_rates.empty()) throw CliError(kExitUsage, "--controller open-loop needs --joint-rates R1,R2,..");
-  if (open_loop && !duration) throw CliError(kExitUsage, "--controller open-loop needs --duration S");
-  if (!open_loop && !opt.joint_rates.empty()) throw CliError(kExitUsage, "--joint-rates is only for --controller open-loop");
+  if (open_loop && opt.joint_rates.empty()) throw UsageError("--controller open-loop needs --joint-rates R1,R2,..");
+  if (open_loop && !duration) throw UsageError("--controller open-loop needs --duration S");
+  if (!open_loop && !opt.joint_rates.empty()) throw UsageError("--joint-rates is only for --controller open-loop");
 
   const DockingProblem problem = loadProblem(opt.problem);
   // The same cap as control.time_limit (problem.hpp, plausible::maxSamples): no run of hours.
   const double max_samples = plausible::maxSamples(problem.chain.numLinks());
   if (duration && *duration > max_samples * problem.control.sampling_time) {
-    throw CliError(kExitUsage, fmt::format("--duration: must be <= {:g} samples of control.sampling_time = {:g} s, got '{:g}'",
+    throw UsageError(fmt::format("--duration: must be <= {:g} samples of control.sampling_time = {:g} s, got '{:g}'",
                                            max_samples, max_samples * problem.control.sampling_time,
                                            *duration));
   }
@@ -306,7 +306,7 @@ int runSimulate(const SimulateOptions& opt, bool json) {
     result = simulateDocking(problem.chain, co, task, sim_options);
   }
   if (result.status == DockingStatus::SolverFailure) {
-    throw CliError(kExitSolver, oneLine(fmt::format("integrator failed at t = {:.4f} s: {}", result.time, result.message)));
+    throw SolverError(oneLine(fmt::format("integrator failed at t = {:.4f} s: {}", result.time, result.message)));
   }
 
   const SymmetricModel model = makeSymmetricModel(problem.chain);

@@ -11,6 +11,7 @@
 #include "export_formats.hpp"
 #include "export_table.hpp"
 
+#include "dynamics/contact.hpp"
 #include "dynamics/controllers.hpp"
 #include "dynamics/problem_setup.hpp"
 #include "dynamics/simulation.hpp"
@@ -40,18 +41,6 @@ struct Contact {
   double time = 0.0, final_error = 0.0, normal_speed = 0.0, tangential_speed = 0.0;
 };
 
-/// v_n, v_t of a relative velocity (planner/validation.hpp "Contact").
-void contactSpeeds(const TargetSpec& target, const Vec2& v_rel, Contact& c) {
-  if (target.docking_axis) {
-    const Vec2 n(std::cos(*target.docking_axis), std::sin(*target.docking_axis));
-    c.normal_speed = v_rel.dot(n);
-    c.tangential_speed = std::abs(v_rel.x() * -n.y() + v_rel.y() * n.x());
-  } else {
-    c.normal_speed = v_rel.norm();
-    c.tangential_speed = 0.0;
-  }
-}
-
 /// The joint rates of the table replayed open loop on the true chain (kinematic drive) from the
 /// problem's initial posture: the rate between samples is the cubic Hermite through (thetadot_k,
 /// thetaddot_k). End A error and contact speed at T.
@@ -79,12 +68,14 @@ Contact openLoop(const DockingProblem& problem, const SampleTable& tab) {
   };
   const double T = times.back();
   const Trace trace = sim.replay(schedule, T, T, times);
-  if (trace.status.status == SimStatus::Failure) throw CliError(kExitSolver, fmt::format("open-loop replay: {}", trace.status.message));
+  if (trace.status.status == SimStatus::Failure) throw SolverError(fmt::format("open-loop replay: {}", trace.status.message));
   Contact c;
   c.time = sim.t();
   const Vec2 target = problem.target.position + problem.target.velocity * c.time;
   c.final_error = (sim.endA() - target).norm();
-  contactSpeeds(problem.target, sim.endAVelocity() - problem.target.velocity, c);
+  const ContactState contact = contactState(problem.chain, problem.target, sim.points(), sim.endAVelocity());
+  c.normal_speed = contact.normal_speed;
+  c.tangential_speed = contact.tangential_speed;
   return c;
 }
 
@@ -121,45 +112,45 @@ int runVerify(const VerifyCliOptions& opt, bool json) {
   const Json& m = f.meta;
   const std::string where = fmt::format("{} ({})", opt.file, f.format);
   if (m.value("schema", "") != kExportSchema || !m.contains("schema_version") || !m["schema_version"].is_number_integer()) {
-    throw CliError(kExitCrc, fmt::format("{}: metadata.schema is not \"{}\" with a schema_version", where, kExportSchema));
+    throw CorruptError(fmt::format("{}: metadata.schema is not \"{}\" with a schema_version", where, kExportSchema));
   }
   if (m["schema_version"].get<int>() != kExportVersion) {
-    throw CliError(kExitCrc, fmt::format("{}: schema_version {} is not supported (this symdock reads version {})", where,
+    throw CorruptError(fmt::format("{}: schema_version {} is not supported (this symdock reads version {})", where,
                                          m["schema_version"].get<int>(), kExportVersion));
   }
   // CRC.
   const std::string expected = m.value(f.content_crc_key, "");
   const std::string computed = crcHex(f.content_crc);
   if (expected != computed) {
-    throw CliError(kExitCrc, fmt::format("{}: CRC mismatch: metadata {} = {}, computed from the file's data {}", where,
+    throw CorruptError(fmt::format("{}: CRC mismatch: metadata {} = {}, computed from the file's data {}", where,
                                          f.content_crc_key, expected.empty() ? "(missing)" : expected, computed));
   }
   // Sizes and times.
   const SampleTable& tab = f.table;
   const int rows = tab.rows();
   if (rows != m.value("sample_count", -1)) {
-    throw CliError(kExitCrc, fmt::format("{}: {} samples, metadata.sample_count {}", where, rows, m.value("sample_count", -1)));
+    throw CorruptError(fmt::format("{}: {} samples, metadata.sample_count {}", where, rows, m.value("sample_count", -1)));
   }
-  if (rows < 2) throw CliError(kExitCrc, fmt::format("{}: fewer than 2 samples", where));
+  if (rows < 2) throw CorruptError(fmt::format("{}: fewer than 2 samples", where));
   const double period = m.value("sample_period", 0.0), duration = m.value("duration", 0.0);
   // csv, json, c-header, hdf5 times are k / rate exactly; ros2 and ccsds-aem round to 1 ns.
   const double tol = std::max(1e-9 * period, 2e-9);
-  if (tab.at(0, 0) != 0.0) throw CliError(kExitCrc, fmt::format("{}: the first sample is at t = {:.17g} s, not 0", where, tab.at(0, 0)));
+  if (tab.at(0, 0) != 0.0) throw CorruptError(fmt::format("{}: the first sample is at t = {:.17g} s, not 0", where, tab.at(0, 0)));
   for (int r = 1; r < rows; ++r) {
     const double dt = tab.at(r, 0) - tab.at(r - 1, 0);
     const bool last = r == rows - 1;
     if (!(dt > 0.0) || dt > period + tol || (!last && std::abs(dt - period) > tol)) {
-      throw CliError(kExitCrc, fmt::format("{}: sample {} at t = {:.17g} s: interval {:.17g} s, not the fixed period {:.17g} s{}",
+      throw CorruptError(fmt::format("{}: sample {} at t = {:.17g} s: interval {:.17g} s, not the fixed period {:.17g} s{}",
                                            where, r + 1, tab.at(r, 0), dt, period, dt > 0.0 ? "" : " (time not increasing)"));
     }
   }
   if (std::abs(tab.at(rows - 1, 0) - duration) > tol) {
-    throw CliError(kExitCrc, fmt::format("{}: the last sample is at t = {:.17g} s, not T = {:.17g} s", where, tab.at(rows - 1, 0), duration));
+    throw CorruptError(fmt::format("{}: the last sample is at t = {:.17g} s, not T = {:.17g} s", where, tab.at(rows - 1, 0), duration));
   }
   // Limits.
   if (f.joints) {
     if (const auto violation = checkLimits(tab, limitsFromJson(m.value("limits", Json())))) {
-      throw CliError(kExitLimits, fmt::format("{}: {}", where, *violation));
+      throw LimitsError(fmt::format("{}: {}", where, *violation));
     }
   }
   progress(fmt::format("verify: {} {} samples, {} {} ok, times ok{}", f.format, rows, f.content_crc_key, computed,
@@ -189,14 +180,14 @@ int runVerify(const VerifyCliOptions& opt, bool json) {
     const std::string sha = sha256Hex(pbytes);
     const std::string want = m.value("problem", Json::object()).value("sha256", "");
     if (sha != want) {
-      throw CliError(kExitProblem, fmt::format("{}: SHA-256 {} is not the exported plan's problem ({})", opt.problem, sha, want));
+      throw Error(kExitProblem, fmt::format("{}: SHA-256 {} is not the exported plan's problem ({})", opt.problem, sha, want));
     }
     problem = parseProblem(pbytes, opt.problem);
     if (m.contains("target") && m["target"].is_array() && m["target"].size() == 2) {
       problem.target.position = Vec2(m["target"][0].get<double>(), m["target"][1].get<double>());
     }
     if (problem.chain.numLinks() - 1 != tab.joints) {
-      throw CliError(kExitProblem, fmt::format("{}: {} joints, the export {}", opt.problem, problem.chain.numLinks() - 1, tab.joints));
+      throw Error(kExitProblem, fmt::format("{}: {} joints, the export {}", opt.problem, problem.chain.numLinks() - 1, tab.joints));
     }
     if (!f.joints) {
       replay_line = fmt::format("not possible: {} carries the attitude only (problem hash matches)", f.format);
@@ -205,7 +196,7 @@ int runVerify(const VerifyCliOptions& opt, bool json) {
       progress("verify: replaying on the true dynamics (kinematic drive): open loop, then with the tracker");
       open = openLoop(problem, tab);
       flown = tracked(problem, tab);
-      if (flown->status == DockingStatus::SolverFailure) throw CliError(kExitSolver, fmt::format("tracked replay: {}", flown->message));
+      if (flown->status == DockingStatus::SolverFailure) throw SolverError(fmt::format("tracked replay: {}", flown->message));
       const TargetSpec& tg = problem.target;
       // The plan docks AT T: the tracked flight must capture at the sample at T (validatePlan's
       // pure-feedback phase after T would otherwise creep in at V_e and hide a wrong table).

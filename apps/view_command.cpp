@@ -13,7 +13,7 @@
 #include "campaign_common.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "output_set.hpp"
+#include "handoff/output_set.hpp"
 
 #include "dynamics/problem_setup.hpp"
 #include "kinematics/symmetric_model.hpp"
@@ -43,7 +43,7 @@ constexpr std::size_t kMaxFrames = 400;
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
-  if (!in) throw CliError(kExitUsage, fmt::format("{}: cannot read", p.string()));
+  if (!in) throw UsageError(fmt::format("{}: cannot read", p.string()));
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -76,7 +76,7 @@ Json planData(const fs::path& dir) {
   const DockingProblem problem = loadProblem((dir / "problem.yaml").string());
   const Json plan = Json::parse(slurp(dir / "plan.json"));  // ordered: the file's field order
   const std::vector<std::string> lines = csvLines(slurp(dir / "trajectory.csv"));
-  if (lines.size() < 2) throw CliError(kExitUsage, fmt::format("{}: no trajectory rows", (dir / "trajectory.csv").string()));
+  if (lines.size() < 2) throw UsageError(fmt::format("{}: no trajectory rows", (dir / "trajectory.csv").string()));
   const std::vector<std::string> head = splitCsv(lines.front());
   const SymmetricModel model = makeSymmetricModel(problem.chain);
   const int N = model.N;
@@ -84,7 +84,7 @@ Json planData(const fs::path& dir) {
     for (std::size_t i = 0; i < head.size(); ++i) {
       if (head[i].rfind(name + " [", 0) == 0) return i;
     }
-    throw CliError(kExitUsage, fmt::format("trajectory.csv: no column {}", name));
+    throw UsageError(fmt::format("trajectory.csv: no column {}", name));
   };
   const std::size_t c_t = col("t"), c_q = col("q_1"), c_vx = col("v_a_x"), c_vy = col("v_a_y");
   const std::size_t c_ax = col("end_a_x"), c_ay = col("end_a_y");
@@ -153,7 +153,7 @@ Json planData(const fs::path& dir) {
 Json campaignData(const fs::path& dir) {
   const bool bench = fs::exists(dir / "results.csv");
   const std::vector<std::string> lines = csvLines(slurp(dir / (bench ? "results.csv" : "runs.csv")));
-  if (lines.empty()) throw CliError(kExitUsage, fmt::format("{}: empty campaign file", dir.string()));
+  if (lines.empty()) throw UsageError(fmt::format("{}: empty campaign file", dir.string()));
   Json j;
   j["kind"] = bench ? "bench" : "montecarlo";
   j["header"] = splitCsv(lines.front());
@@ -287,15 +287,15 @@ struct ViewOptions {
 int runView(const ViewOptions& opt, bool json) {
   const fs::path dir(opt.dir);
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw CliError(kExitUsage, fmt::format("{}: not a directory", opt.dir));
+  if (!fs::is_directory(dir, ec)) throw UsageError(fmt::format("{}: not a directory", opt.dir));
   const bool is_plan = fs::exists(dir / "plan.json") && fs::exists(dir / "trajectory.csv");
   const bool is_campaign = fs::exists(dir / "results.csv") || fs::exists(dir / "runs.csv");
   if (!is_plan && !is_campaign) {
-    throw CliError(kExitUsage, fmt::format("{}: neither a plan directory (plan.json, trajectory.csv, problem.yaml) nor a campaign "
+    throw UsageError(fmt::format("{}: neither a plan directory (plan.json, trajectory.csv, problem.yaml) nor a campaign "
                                            "directory (results.csv or runs.csv)", opt.dir));
   }
   if (is_plan && !fs::exists(dir / "problem.yaml")) {
-    throw CliError(kExitUsage, fmt::format("{}: problem.yaml missing (written by symdock plan --out)", opt.dir));
+    throw UsageError(fmt::format("{}: problem.yaml missing (written by symdock plan --out)", opt.dir));
   }
   const fs::path out = opt.out.empty() ? dir / "view.html" : fs::path(opt.out);
   OutputSet set = OutputSet::file(out);

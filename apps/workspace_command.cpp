@@ -2,7 +2,7 @@
 // workspace and ellipse, the docking measure D and the singular set of a problem (SPEC §2-4).
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "output_set.hpp"
+#include "handoff/output_set.hpp"
 #include "svg.hpp"
 
 #include "kinematics/singularity.hpp"

@@ -107,7 +107,7 @@ DockingProblem homogeneousChain(int N) {
     L.com_from_a = 0.5;
     L.radius = 0.02 * l / 0.25;
   }
-  p.initial.joints = VecX::Constant(n - 1, -220.0 / (n - 1) * 3.14159265358979323846 / 180.0);
+  p.initial.joints = VecX::Constant(n - 1, -220.0 / (n - 1) * kDegToRad);
   validate(p);
   return p;
 }

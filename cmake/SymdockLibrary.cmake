@@ -22,7 +22,7 @@ endfunction()
 # (the apps, tests, benchmarks and fuzz targets link them all).
 function(symdock_libraries out_var)
   set(_libs)
-  foreach(_lib kinematics problems dynamics planner)
+  foreach(_lib kinematics problems dynamics planner handoff campaign)
     if(TARGET symdock::${_lib})
       list(APPEND _libs symdock::${_lib})
     endif()

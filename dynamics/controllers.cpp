@@ -15,7 +15,6 @@ void checkPositive(const char* what, double v) {
   }
 }
 
-double wrapPi(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }  // [-pi, pi]
 
 int jacobianColumns(ControllerKind kind, int n) {
   return kind == ControllerKind::Conventional ? n - 1 : halfCount(n);
@@ -55,7 +54,7 @@ void summarizeTrace(DockingResult& r, const Simulator& sim, const Vec2& target_n
   r.initial_end_a = tr.end_a.front();
   double rot = 0.0, Lmax = 0.0, pmax = 0.0, emax = 0.0;
   for (std::size_t i = 0; i < tr.size(); ++i) {
-    rot = std::max(rot, std::abs(wrapPi(tr.frame_angle[i] - tr.frame_angle.front())));
+    rot = std::max(rot, std::abs(wrapAngle(tr.frame_angle[i] - tr.frame_angle.front())));
     Lmax = std::max(Lmax, std::abs(tr.L[i]));
     pmax = std::max(pmax, tr.p[i].norm());
     emax = std::max(emax, std::abs(tr.T[i] - tr.T.front() - tr.W[i]));
@@ -195,7 +194,7 @@ double modelFrameAngle(const ChainModel& chain, const Points2& points, const Ref
   checkSize("modelFrameAngle: q", q.size(), halfCount(n));
   const double angle = measuredFrame(chain, points).angle;
   // Even n: P_{N-1} - P_{N+1} = 2 l_N cos(phi_N) e_X with phi_N = q_N / 2 in the model frame.
-  if (n % 2 == 0 && std::cos(0.5 * q(q.size() - 1)) < 0.0) return wrapPi(angle + std::numbers::pi);
+  if (n % 2 == 0 && std::cos(0.5 * q(q.size() - 1)) < 0.0) return wrapAngle(angle + std::numbers::pi);
   return angle;
 }
 

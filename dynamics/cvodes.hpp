@@ -7,6 +7,7 @@
 #pragma once
 
 #include "kinematics/types.hpp"
+#include "problems/errors.hpp"
 
 #include <exception>
 #include <functional>
@@ -17,10 +18,9 @@
 namespace symdock {
 
 /// A failed SUNDIALS call: what() = "<call> failed: <FLAG_NAME> (<flag>)[: <CVODES message>]".
-class CvodesError : public std::runtime_error {
+class CvodesError : public SolverError {
  public:
-  CvodesError(const std::string& call, int flag, const std::string& what)
-      : std::runtime_error(what), call_(call), flag_(flag) {}
+  CvodesError(const std::string& call, int flag, const std::string& what) : SolverError(what), call_(call), flag_(flag) {}
   const std::string& call() const { return call_; }
   int flag() const { return flag_; }
 

@@ -431,12 +431,6 @@ class Solver {
 
 }  // namespace
 
-double wrapAngle(double angle) {
-  double r = std::remainder(angle, kTwoPi);  // exact, in [-pi, pi]
-  if (r <= -kPi) r += kTwoPi;
-  return r;
-}
-
 void jointsFromPhi(const SymmetricModel& model, const RefVecConst& phi, RefVec q) {
   const int N = model.N;
   checkSize("jointsFromPhi: phi", phi.size(), N);

@@ -28,9 +28,6 @@
 
 namespace symdock {
 
-/// Wraps an angle into (-pi, pi] [rad]. Exact for multiples of pi (pi -> pi, -pi -> pi).
-double wrapAngle(double angle);
-
 /// Joint vector q (size N) of the half-chain angles phi (size N), canonical form:
 ///   q_i = wrapAngle(phi_i - phi_{i+1}) for i < N (period 2 pi, wrapping keeps the posture);
 ///   q_N = phi_N / c_N with phi_N first wrapped into (-pi, pi]: odd chains q_N in (-pi, pi],

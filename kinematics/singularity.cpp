@@ -14,11 +14,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-double wrapAngle(double x) {  // to (-pi, pi]
-  double w = std::remainder(x, 2.0 * kPi);
-  if (w <= -kPi) w += 2.0 * kPi;
-  return w;
-}
 
 inline double effectiveM(const SymmetricModel& model, Eigen::Index i) {
   const double M = model.M(i);

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
@@ -35,6 +36,18 @@ inline void checkSize(const char* what, Eigen::Index actual, Eigen::Index expect
     throw std::invalid_argument(std::string(what) + ": expected size " + std::to_string(expected) +
                                 ", got " + std::to_string(actual));
   }
+}
+
+/// Degrees per radian and radians per degree: the one conversion (file fields ending in _deg,
+/// printed angles).
+inline constexpr double kRadToDeg = 180.0 / std::numbers::pi;
+inline constexpr double kDegToRad = std::numbers::pi / 180.0;
+
+/// `angle` wrapped to (-pi, pi] (std::remainder is exact; -pi maps to +pi).
+inline double wrapAngle(double angle) {
+  double r = std::remainder(angle, 2.0 * std::numbers::pi);
+  if (r <= -std::numbers::pi) r += 2.0 * std::numbers::pi;
+  return r;
 }
 
 /// Perpendicular of a planar vector (rotation by +90 degrees).

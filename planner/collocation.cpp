@@ -3,7 +3,6 @@
 #include "planner/collocation_work.hpp"
 
 #include "kinematics/chain.hpp"
-#include "kinematics/inverse_kinematics.hpp"  // wrapAngle
 
 #include <algorithm>
 #include <cmath>
@@ -583,10 +582,10 @@ void CollocationProblem::jacobianValues(const double* x, double* values) {
   jacobianPass(x, [&](int, int, double v) { values[i++] = v; });
 }
 
-ContactState CollocationProblem::contact(const double* x) {
+TerminalState CollocationProblem::contact(const double* x) {
   terminalKinematics(x);
   const Work& W = *work_;
-  ContactState c;
+  TerminalState c;
   c.normal_speed = W.vn;
   c.tangential_speed = std::abs(W.vt);
   c.relative_speed = W.vrel.norm();

@@ -93,6 +93,7 @@
 // Infinite bounds are +-infinity (the adapter maps them to its own "infinity").
 #pragma once
 
+#include "dynamics/contact.hpp"
 #include "dynamics/symmetric_dynamics.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/types.hpp"
@@ -164,16 +165,10 @@ struct CollocationOptions {
 enum class OptimizationStatus { Converged, Infeasible, IterationLimit, Failed };
 const char* toString(OptimizationStatus s);
 
-/// Contact state at t = T (SPEC §7).
-struct ContactState {
-  double normal_speed = 0.0;      ///< v_n = v_rel . n [m/s] (positive: closing)
-  double tangential_speed = 0.0;  ///< |v_rel . perp(n)| [m/s]
-  double relative_speed = 0.0;    ///< |v_rel| [m/s]
-  double impulse = 0.0;           ///< p = v_n / w [N s]
-  double effective_inverse_mass = 0.0;  ///< w [1/kg]
-  double inertia = 0.0;           ///< I_c [kg m^2]
-  double lever_arm = 0.0;         ///< d [m]
-  double axis_error = 0.0;        ///< wrapped phi_1 - alpha [rad] (0 without an axis)
+/// The contact state at t = T (dynamics/contact.hpp, on the symmetric model) and how far the
+/// terminal posture is from the target.
+struct TerminalState : ContactState {
+  double axis_error = 0.0;             ///< wrapped phi_1 - alpha [rad] (0 without an axis)
   Vec2 position_error = Vec2::Zero();  ///< p_A(T) - (p_T + v_T T) [m]
 };
 
@@ -191,7 +186,7 @@ struct OptimizationResult {
   double duration = 0.0;     ///< T [s] of the solution point (also reported when not converged)
   Trajectory trajectory;     ///< EMPTY unless status == Converged: a failed solve is never a plan
   double objective = 0.0;    ///< Time: T [s]; Impact: p [N s]
-  ContactState contact;
+  TerminalState contact;
   double min_clearance = std::numeric_limits<double>::infinity();  ///< fine resolution, all pairs [m]
   /// Largest |tau_j| over all n - 1 joints of the symmetric chain's true dynamics along the returned
   /// trajectory, clearance_check_samples per interval [N m] (0 without a trajectory).
@@ -275,7 +270,7 @@ class CollocationProblem {
 
   /// Physical objective: T [s] (Time) or p [N s] (Impact).
   double physicalObjective(const double* x);
-  ContactState contact(const double* x);
+  TerminalState contact(const double* x);
   /// Largest violation of variable bounds and constraint rows at x (unscaled).
   double maxViolation(const double* x);
   Trajectory trajectory(const double* x) const;

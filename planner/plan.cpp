@@ -91,7 +91,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
                      toString(c.status), c.time, 1e3 * c.final_error, c.min_clearance,
                      c.first_unsafe_time ? strf(" (unsafe from t = %.2f s)", *c.first_unsafe_time).c_str() : "",
                      c.joint_limit_excursion > 0.0
-                         ? strf(", joints up to %.2f deg beyond their limits", c.joint_limit_excursion * 180.0 / 3.14159265358979323846).c_str()
+                         ? strf(", joints up to %.2f deg beyond their limits", c.joint_limit_excursion * kRadToDeg).c_str()
                          : ""));
     }
     r.status = status;
@@ -241,7 +241,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     report(3, strf("validation: %s at t = %.2f s in %.2f s, final error %.2f mm, v_n = %.5f m/s, "
                    "impulse %.4g N s, min clearance %.4f m, frame rotation %.4f deg, min sigma %.3g m/rad",
                    toString(v.status), v.time, tv_s, 1e3 * v.final_error, v.normal_speed, v.impulse,
-                   v.min_clearance, v.frame_rotation * 180.0 / 3.14159265358979323846, v.min_sigma));
+                   v.min_clearance, v.frame_rotation * kRadToDeg, v.min_sigma));
     if (v.status != DockingStatus::Captured) {
       return finish(PlanStatus::ValidationFailed, strf("validation %s: %s", toString(v.status), v.message.c_str()));
     }

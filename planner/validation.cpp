@@ -1,6 +1,7 @@
 // symdock — stage 3 of the planner: the plan flown on the true free-floating chain. See validation.hpp.
 #include "planner/validation.hpp"
 
+#include "dynamics/contact.hpp"
 #include "dynamics/problem_setup.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
@@ -16,7 +17,6 @@ namespace symdock {
 
 namespace {
 
-double wrap(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
 /// Certified lower bound of the true chain's clearance at joint positions P with symmetric joints q
 /// (file comment: the symmetric geometry's clearances minus the deviation delta, twice for self
@@ -104,7 +104,7 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
   const CollisionModel cmodel(problem);
   CollisionData cdata(cmodel);
   SymmetricData sdata(model);
-  Points2 P(2, n + 1), Psym(2, n + 1), C(2, n);
+  Points2 P(2, n + 1), Psym(2, n + 1);
   VecX theta(n - 1), thetadot(n - 1), q(N), qdot(N), corr = VecX::Zero(N);
   VecX theta_enc(n - 1), q_enc(N);  // what the encoders read, and its symmetric joints
 
@@ -125,7 +125,7 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
       frame0 = angle;
       first = false;
     }
-    r.frame_rotation = std::max(r.frame_rotation, std::abs(wrap(angle - frame0)));
+    r.frame_rotation = std::max(r.frame_rotation, std::abs(wrapAngle(angle - frame0)));
     double delta = 0.0;
     r.min_clearance = std::min(r.min_clearance, clearanceBound(model, cmodel, cdata, P, q, Psym, &delta));
     r.max_model_deviation = std::max(r.max_model_deviation, delta);
@@ -181,29 +181,10 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
     if (t >= T - t_eps && r.final_error < tol) {
       r.status = DockingStatus::Captured;
       r.message = "captured at a sample with |P_T - P_A| below the capture tolerance";
-      // Contact state of the true structure (impulse model of collocation.hpp).
-      const Vec2 v_rel = sim.endAVelocity() - target.velocity;
-      Vec2 nrm;
-      if (target.docking_axis) {
-        nrm = Vec2(std::cos(*target.docking_axis), std::sin(*target.docking_axis));
-        r.normal_speed = v_rel.dot(nrm);
-        r.tangential_speed = std::abs(v_rel.dot(Vec2(-nrm.y(), nrm.x())));
-      } else {
-        r.normal_speed = v_rel.norm();
-        r.tangential_speed = 0.0;
-        nrm = r.normal_speed > 0.0 ? Vec2(v_rel / r.normal_speed) : Vec2(1.0, 0.0);
-      }
-      linkCentres(chain, P, C);
-      const Vec2 rc = centreOfMass(chain, P);
-      double Ic = 0.0;
-      for (int i = 0; i < n; ++i) {
-        const Link& L = chain.links[static_cast<std::size_t>(i)];
-        Ic += L.inertia + L.mass * (C.col(i) - rc).squaredNorm();
-      }
-      const Vec2 arm = pA - rc;
-      const double d = std::abs(arm.x() * nrm.y() - arm.y() * nrm.x());
-      const double w = 1.0 / chain.totalMass() + d * d / Ic + (std::isfinite(target.mass) ? 1.0 / target.mass : 0.0);
-      r.impulse = r.normal_speed / w;
+      const ContactState c = contactState(chain, target, P, sim.endAVelocity());
+      r.normal_speed = c.normal_speed;
+      r.tangential_speed = c.tangential_speed;
+      r.impulse = c.impulse;
       return r;
     }
     if (t >= t_end - t_eps) {

@@ -19,7 +19,6 @@
 namespace symdock {
 namespace {
 
-constexpr double kDegToRad = std::numbers::pi / 180.0;
 double degToRad(double deg) { return deg * kDegToRad; }
 double radToDeg(double rad) { return rad / kDegToRad; }
 // Slack for comparing converted degrees with their bounds (180 deg, 90 deg): a few ulps.

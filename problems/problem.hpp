@@ -9,6 +9,7 @@
 
 #include "kinematics/chain.hpp"
 #include "kinematics/types.hpp"
+#include "problems/errors.hpp"
 #include "problems/sampling_jitter.hpp"
 
 #include <cstddef>
@@ -21,18 +22,6 @@
 #include <vector>
 
 namespace symdock {
-
-class ProblemError : public std::runtime_error {
- public:
-  ProblemError(const std::string& file, const std::string& field, const std::string& reason)
-      : std::runtime_error(file + ": " + field + ": " + reason), file_(file), field_(field), reason_(reason) {}
-  const std::string& file() const { return file_; }
-  const std::string& field() const { return field_; }    ///< e.g. "structure.links[2].mass"
-  const std::string& reason() const { return reason_; }
-
- private:
-  std::string file_, field_, reason_;
-};
 
 /// A closed interval [min, max] of plausible values.
 struct Range {
@@ -125,8 +114,8 @@ struct ServoSpec {
 };
 
 struct JointSpec {
-  double limit_min = -170.0 * 3.14159265358979323846 / 180.0;  ///< [rad], from limits_deg[0]
-  double limit_max = 170.0 * 3.14159265358979323846 / 180.0;   ///< [rad], from limits_deg[1]
+  double limit_min = -170.0 * kDegToRad;  ///< [rad], from limits_deg[0]
+  double limit_max = 170.0 * kDegToRad;   ///< [rad], from limits_deg[1]
   double max_rate = 0.5;                                      ///< [rad/s] > 0
   double max_accel = 0.2;                                     ///< [rad/s^2] > 0
   std::optional<double> max_torque;                           ///< [N m] > 0
@@ -142,7 +131,7 @@ struct TargetSpec {
   Vec2 position = Vec2::Zero();  ///< [m] inertial frame: origin at the CoM, axes = reference frame at t = 0
   Vec2 velocity = Vec2::Zero();  ///< [m/s] constant
   std::optional<double> docking_axis;  ///< [rad] from docking_axis_deg
-  double axis_tolerance = 5.0 * 3.14159265358979323846 / 180.0;  ///< [rad] from axis_tolerance_deg
+  double axis_tolerance = 5.0 * kDegToRad;  ///< [rad] from axis_tolerance_deg
   double capture_speed_min = 0.0;   ///< [m/s] normal closing speed window at contact
   double capture_speed_max = 0.03;  ///< [m/s]
   double max_tangential_speed = 0.005;  ///< [m/s]

@@ -5,6 +5,7 @@
 // digit or byte gives exit 12, limits give exit 13, the replay exit 14. The consumers are installed
 // by scripts/setup (and `npm ci` in tests/consumers by scripts/test): a missing one FAILS the test.
 #include "cli_runner.hpp"
+#include "kinematics/types.hpp"
 
 #include <boost/crc.hpp>
 #include <gtest/gtest.h>
@@ -224,8 +225,8 @@ TEST_F(CliExport, CrcIsTheSameInEveryFormatAndRecomputedFromTheCsvText) {
     EXPECT_EQ(table[static_cast<std::size_t>(r * cols + 1)], table[static_cast<std::size_t>(r * cols + 3)]);
   }
   // Initial posture (-120, 120, -120) deg, end A at the problem's start, base rate finite.
-  EXPECT_NEAR(table[1], -120.0 * M_PI / 180.0, 1e-9);
-  EXPECT_NEAR(table[2], 120.0 * M_PI / 180.0, 1e-9);
+  EXPECT_NEAR(table[1], -120.0 * symdock::kDegToRad, 1e-9);
+  EXPECT_NEAR(table[2], 120.0 * symdock::kDegToRad, 1e-9);
   EXPECT_NEAR(table[13], 0.2991558747, 1e-6);
   // The last end A sample is the validation flight's at T: within the 5 mm capture tolerance of the target.
   const std::size_t last = static_cast<std::size_t>((rows - 1) * cols);
@@ -335,7 +336,7 @@ TEST_F(CliExport, CcsdsAemKeywordsAndQuaternions) {
     // The csv row's base attitude psi_1 and its rate: q = (0, 0, sin(psi/2), cos(psi/2)), deg/s.
     const std::size_t row = static_cast<std::size_t>(n * cols);
     EXPECT_NEAR(2.0 * std::atan2(q3, qc), table[row + 15], 1e-14) << line;
-    EXPECT_NEAR(wz, table[row + 16] * 180.0 / M_PI, 1e-12) << line;
+    EXPECT_NEAR(wz, table[row + 16] * symdock::kRadToDeg, 1e-12) << line;
     ++n;
   }
   EXPECT_EQ(n, results_["csv"]["sample_count"]);

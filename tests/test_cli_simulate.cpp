@@ -1,5 +1,6 @@
 // End-to-end tests of `symdock simulate`: the JSON contract, output files, exit codes, one-line errors.
 #include "cli_runner.hpp"
+#include "kinematics/types.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -198,7 +199,7 @@ TEST(CliSimulate, OpenLoopReplay) {
   EXPECT_NEAR(j["time"].get<double>(), 2.0, 1e-12);
   EXPECT_LT(j["max_angular_momentum"].get<double>(), 1e-9);
   EXPECT_LT(j["max_linear_momentum"].get<double>(), 1e-9);
-  EXPECT_NEAR(j["final_joints_deg"][0].get<double>(), -120.0 - 0.2 * 180.0 / 3.141592653589793, 1e-6);
+  EXPECT_NEAR(j["final_joints_deg"][0].get<double>(), -120.0 - 0.2 * symdock::kRadToDeg, 1e-6);
   EXPECT_TRUE(j["speed_ratio"]["mean"].is_null());  // no controller samples
   EXPECT_EQ(j["samples"], 0);
 }

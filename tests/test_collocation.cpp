@@ -423,6 +423,21 @@ TEST(CollocationSolve, ImpactObjectiveLowersTheImpulse) {
   EXPECT_NEAR(ri.contact.effective_inverse_mass,
               1.0 / model.total_mass + ri.contact.lever_arm * ri.contact.lever_arm / ri.contact.inertia, 1e-12);
   EXPECT_NEAR(ri.contact.impulse, ri.contact.normal_speed / ri.contact.effective_inverse_mass, 1e-12);
+  // The collocation's differentiable contact is the one contact model (dynamics/contact.hpp) on the
+  // symmetric chain at the terminal posture and end A velocity (the returned trajectory's terminal
+  // knot agrees with the solver's point to ~1e-8 relative).
+  const double T = ri.trajectory.duration();
+  VecX q(model.N), qd(model.N), qdd(model.N);
+  ri.trajectory.evaluate(T, q, qd, qdd);
+  SymmetricData sd(model);
+  computeJacobian(model, sd, q);
+  Points2 P(2, model.n_links + 1);
+  fullChainPoints(model, q, P);
+  const ContactState c = contactState(model.symmetricChain(), p.target, P, sd.J_v * qd);
+  EXPECT_NEAR(c.normal_speed, ri.contact.normal_speed, 1e-6 * ri.contact.normal_speed);
+  EXPECT_NEAR(c.inertia, ri.contact.inertia, 1e-6 * ri.contact.inertia);
+  EXPECT_NEAR(c.lever_arm, ri.contact.lever_arm, 1e-6 * ri.contact.lever_arm);
+  EXPECT_NEAR(c.impulse, ri.contact.impulse, 1e-6 * ri.contact.impulse);
 }
 
 TEST(CollocationSolve, CollisionFreeAtFineResolution) {

@@ -39,7 +39,6 @@ extern "C" void* malloc(std::size_t size) {
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 const DockingProblem& table1Problem() {
   static const DockingProblem p = loadProblem(SYMDOCK_PROBLEMS_DIR "/matunaga_four_link.yaml");
@@ -137,7 +136,7 @@ TEST(Controllers, StepSigmaMatchesEventSigmaAndJacobians) {
   const FloatingChain fc(chain);
   FloatingData fd(fc);
   VecX theta(3);
-  theta << -100.0 * kDeg, 130.0 * kDeg, -95.0 * kDeg;
+  theta << -100.0 * kDegToRad, 130.0 * kDegToRad, -95.0 * kDegToRad;
   VecX psi(4);
   absoluteAngles(0.3, theta, psi);
   Points2 P;
@@ -208,7 +207,7 @@ TEST(Controllers, StepAndGuardDoNotAllocate) {
 TEST(Controllers, InitialFrameIsTheInertialFrame) {
   const ChainModel chain = symdock::testing::table1Chain();
   VecX theta(3);
-  theta << -110.0 * kDeg, 125.0 * kDeg, -130.0 * kDeg;
+  theta << -110.0 * kDegToRad, 125.0 * kDegToRad, -130.0 * kDegToRad;
   for (double angle : {0.0, 0.7}) {
     VecX psi(4);
     absoluteAngles(initialBaseAngle(chain, theta, angle), theta, psi);
@@ -259,9 +258,9 @@ TEST_P(Table1Docking, CapturesTheTargetInsideTheEllipse) {
       EXPECT_LT(instantaneousSpeedError(r), 1e-9);
     }
     EXPECT_NEAR(r.speed_ratio.mean, 1.0, 0.03);
-    EXPECT_GT(r.frame_rotation, 1.0 * kDeg);  // asymmetric joint motion turns the structure
+    EXPECT_GT(r.frame_rotation, 1.0 * kDegToRad);  // asymmetric joint motion turns the structure
   } else {
-    EXPECT_LT(r.frame_rotation, 2.0 * kDeg);  // (nearly) symmetric motion hardly turns it
+    EXPECT_LT(r.frame_rotation, 2.0 * kDegToRad);  // (nearly) symmetric motion hardly turns it
     const double mirror_tol = drive == Drive::Kinematic ? 1e-7 : 1e-3;  // servo lags differ per joint
     for (const VecX& th : r.trace.theta) ASSERT_NEAR(th(0), th(2), mirror_tol);  // mirrored joints
   }
@@ -309,7 +308,7 @@ TEST(Controllers, SymmetricChainDoesNotRotateAndAimsExactly) {
     task.sampling_time = dT;
     const DockingResult r = simulateDocking(chain, {}, task);
     ASSERT_EQ(r.status, DockingStatus::Captured) << r.message;
-    EXPECT_LT(r.frame_rotation, 1e-9 * kDeg);
+    EXPECT_LT(r.frame_rotation, 1e-9 * kDegToRad);
     expectMomentumFree(r, 1e-9);
     // Every held command points exactly at the target at speed v (exact kinematics).
     for (const DockingSample& s : r.sample_log) {
@@ -424,7 +423,7 @@ TEST(Controllers, MovingTargetIsCaptured) {
 TEST(Controllers, AsymmetricInitialPostureDocks) {
   const DockingProblem& p = table1Problem();
   DockingTask task = dockingTask(p);
-  task.initial_joints << -100.0 * kDeg, 135.0 * kDeg, -130.0 * kDeg;
+  task.initial_joints << -100.0 * kDegToRad, 135.0 * kDegToRad, -130.0 * kDegToRad;
   for (ControllerKind k : {ControllerKind::Symmetric, ControllerKind::Semisymmetric, ControllerKind::Conventional}) {
     const DockingResult r = simulateDocking(p.chain, controllerOf(k), task);
     ASSERT_EQ(r.status, DockingStatus::Captured) << toString(k) << ": " << r.message;

@@ -61,7 +61,7 @@ std::string caseName(const testing::TestParamInfo<CaseParam>& info) {
 /// A symmetric "W/M" zig-zag posture q0 (the paper's (-120, 120, -120) deg for four links).
 VecX zigzagQ(int N) {
   VecX q(N);
-  for (int i = 0; i < N; ++i) q(i) = (i % 2 == 0 ? -1.0 : 1.0) * 120.0 * kPi / 180.0;
+  for (int i = 0; i < N; ++i) q(i) = (i % 2 == 0 ? -1.0 : 1.0) * 120.0 * kDegToRad;
   return q;
 }
 

@@ -34,7 +34,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-const double kLimit = 170.0 * kPi / 180.0;
+const double kLimit = 170.0 * kDegToRad;
 
 std::string problemPath(const std::string& name) { return std::string(SYMDOCK_PROBLEMS_DIR) + "/" + name + ".yaml"; }
 
@@ -230,7 +230,7 @@ TEST(ChebyshevBound, AxisConstraintRaisesTheBound) {
   for (double offset : {0.0, 0.6, -1.2, 2.5}) {
     GoalSet ga = g;
     ga.axis = phi1 + offset;
-    ga.axis_tolerance = 5.0 * kPi / 180.0;
+    ga.axis_tolerance = 5.0 * kDegToRad;
     const ChebyshevBound b = goalChebyshevDistance(L.model, L.q0, ga);
     SCOPED_TRACE("axis offset " + std::to_string(offset) + ": " + b.message);
     EXPECT_TRUE(b.certified);
@@ -851,7 +851,7 @@ TEST(ContactBound, BelowTheNlpOptimumOnRandomChains) {
         p.target.position = endA(model, qt);
         if (axis) {
           p.target.docking_axis = wrapAngle(model.c.dot(qt) + uniform(rng, -0.1, 0.1));
-          p.target.axis_tolerance = 10.0 * kPi / 180.0;
+          p.target.axis_tolerance = 10.0 * kDegToRad;
         }
         if (moving) {  // qt docks at t* (the target moves by ~2-5 cm meanwhile)
           p.target.velocity = Vec2(uniform(rng, -0.015, 0.015), uniform(rng, -0.015, 0.015));

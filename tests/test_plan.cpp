@@ -320,7 +320,7 @@ TEST(Plan, FoldCrossingTargetIsPlannedWhereResolvedRateLeavesTheJointLimits) {
   const DockingResult d = simulateDocking(p.chain, ControllerOptions{}, dockingTask(p),
                                           simulatorOptions(p, Drive::Kinematic));
   EXPECT_NE(d.status, DockingStatus::Singular);
-  EXPECT_GT(jointLimitExcursion(p, d.trace.theta), 10.0 * 3.14159265358979323846 / 180.0);  // measured: 47.9 deg
+  EXPECT_GT(jointLimitExcursion(p, d.trace.theta), 10.0 * kDegToRad);  // measured: 47.9 deg
 }
 
 // Issue 8, part 2: soft-docking windows. "planned" means flown inside the user's window on the true

@@ -19,7 +19,6 @@ namespace symdock {
 namespace {
 
 const std::string kDir = SYMDOCK_PROBLEMS_DIR;
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 // A small valid problem; the rule tests change one thing in it.
 const std::string kValid = R"(name: inline
@@ -147,8 +146,8 @@ TEST(ProblemFiles, MatunagaFourLinkIsTable1) {
     EXPECT_DOUBLE_EQ(k.com_from_a, a[i]);
     EXPECT_DOUBLE_EQ(k.radius, 0.02);
   }
-  EXPECT_NEAR(p.joints.limit_min, -170.0 * kDeg, 1e-15);
-  EXPECT_NEAR(p.joints.limit_max, 170.0 * kDeg, 1e-15);
+  EXPECT_NEAR(p.joints.limit_min, -170.0 * kDegToRad, 1e-15);
+  EXPECT_NEAR(p.joints.limit_max, 170.0 * kDegToRad, 1e-15);
   EXPECT_DOUBLE_EQ(p.joints.max_rate, 0.5);
   EXPECT_DOUBLE_EQ(p.joints.max_accel, 0.2);
   ASSERT_EQ(p.initial.joints.size(), 3);
@@ -183,7 +182,7 @@ TEST(ProblemFiles, DefaultsOfOptionalFields) {
   EXPECT_EQ(p.initial.base_attitude, 0.0);
   EXPECT_EQ(p.target.velocity, Vec2::Zero());
   EXPECT_FALSE(p.target.docking_axis.has_value());
-  EXPECT_NEAR(p.target.axis_tolerance, 5.0 * kDeg, 1e-15);
+  EXPECT_NEAR(p.target.axis_tolerance, 5.0 * kDegToRad, 1e-15);
   EXPECT_EQ(p.target.capture_speed_min, 0.0);
   EXPECT_EQ(p.target.capture_speed_max, 0.03);
   EXPECT_EQ(p.target.max_tangential_speed, 0.005);
@@ -331,7 +330,7 @@ TEST(ProblemFiles, ObstaclesAreStoredCounterClockwise) {
   EXPECT_NEAR(area2, 2.0 * 0.2 * 0.2, 1e-12);  // positive: counter-clockwise
   EXPECT_EQ(p.planning.objective, PlanningSpec::Objective::Impact);
   EXPECT_NEAR(*p.target.docking_axis, 0.0, 0.0);
-  EXPECT_NEAR(p.target.axis_tolerance, 10.0 * kDeg, 1e-15);
+  EXPECT_NEAR(p.target.axis_tolerance, 10.0 * kDegToRad, 1e-15);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -866,7 +865,7 @@ TEST(ProblemRanges, ServoGainsAsTimeConstants) {
 
 TEST(ProblemRanges, Attitudes) {
   const DockingProblem base = inlineProblem();
-  const Range turn{plausible::kAttitudeDeg.min * kDeg, plausible::kAttitudeDeg.max * kDeg};
+  const Range turn{plausible::kAttitudeDeg.min * kDegToRad, plausible::kAttitudeDeg.max * kDegToRad};
   expectRange(base, turn, "initial.base_attitude_deg", [](DockingProblem& p, double v) { p.initial.base_attitude = v; });
   expectRange(base, turn, "target.docking_axis_deg", [](DockingProblem& p, double v) { p.target.docking_axis = v; });
   expectError(edit("docking_axis_deg: 0", "docking_axis_deg: 1e300"), "target.docking_axis_deg");

@@ -26,13 +26,12 @@ using namespace symdock;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180.0;
 
 /// A bias of the Table 1 structure's three joints [rad] from degrees.
 VecX degrees(double a, double b, double c) {
   VecX v(3);
   v << a, b, c;
-  return v * kDeg;
+  return v * kDegToRad;
 }
 
 /// The Table 1 problem file's text; its `control:` section is the last one, so appending
@@ -145,7 +144,7 @@ TEST(SensorErrorFields, DefaultsAndSpellings) {
 
   const DockingProblem scalar = table1("  encoder_bias_deg: 0.5\n  sampling_jitter: {half_width: 0.1, seed: 42}\n");
   ASSERT_EQ(scalar.control.encoder_bias.size(), 3);
-  for (int j = 0; j < 3; ++j) EXPECT_DOUBLE_EQ(scalar.control.encoder_bias(j), 0.5 * kDeg);
+  for (int j = 0; j < 3; ++j) EXPECT_DOUBLE_EQ(scalar.control.encoder_bias(j), 0.5 * kDegToRad);
   EXPECT_EQ(scalar.control.sampling_jitter.half_width, 0.1);
   EXPECT_EQ(scalar.control.sampling_jitter.seed, 42u);
   const DockingTask task = dockingTask(scalar);
@@ -155,8 +154,8 @@ TEST(SensorErrorFields, DefaultsAndSpellings) {
 
   const DockingProblem list = table1("  encoder_bias_deg: [0.1, -0.2, 10]\n  sampling_jitter: {half_width: 0.5}\n");
   ASSERT_EQ(list.control.encoder_bias.size(), 3);
-  EXPECT_DOUBLE_EQ(list.control.encoder_bias(1), -0.2 * kDeg);
-  EXPECT_DOUBLE_EQ(list.control.encoder_bias(2), 10.0 * kDeg);
+  EXPECT_DOUBLE_EQ(list.control.encoder_bias(1), -0.2 * kDegToRad);
+  EXPECT_DOUBLE_EQ(list.control.encoder_bias(2), 10.0 * kDegToRad);
   EXPECT_EQ(list.control.sampling_jitter.seed, 1u);
 }
 

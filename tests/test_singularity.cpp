@@ -368,7 +368,7 @@ TEST(Singularity, Table1InitialPostureIsRegular) {
                  {0.3, 1.168, 0.0255, 0.5, 0.02}, {0.3, 1.182, 0.0263, 0.573, 0.02}};
   const SymmetricModel m = makeSymmetricModel(chain);
   VecX theta(3);
-  theta << -120.0 * kPi / 180.0, 120.0 * kPi / 180.0, -120.0 * kPi / 180.0;
+  theta << -120.0 * kDegToRad, 120.0 * kDegToRad, -120.0 * kDegToRad;
   VecX q(2);
   symmetricJoints(4, theta, q);
   const SingularityInfo info = classifySingularity(m, q);

@@ -42,7 +42,7 @@ TEST(SymmetricModel, Table1MatchesSpecSection8) {
 
 TEST(SymmetricModel, PaperInitialPostureIsAW) {
   const SymmetricModel m = makeSymmetricModel(table1Chain());
-  const Eigen::Vector2d q(-120.0 * std::numbers::pi / 180.0, 120.0 * std::numbers::pi / 180.0);
+  const Eigen::Vector2d q(-120.0 * kDegToRad, 120.0 * kDegToRad);
   SymmetricData d(m);
   forwardKinematics(m, d, q);
   EXPECT_NEAR(d.phi(1), std::numbers::pi / 3.0, 1e-15);
