@@ -37,7 +37,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "handoff/output_set.hpp"
-#include "svg.hpp"
+#include "handoff/svg.hpp"
 
 #include "dynamics/contact.hpp"
 #include "dynamics/controllers.hpp"

@@ -14,7 +14,7 @@
 #include "commands.hpp"
 #include "export_table.hpp"
 #include "handoff/output_set.hpp"
-#include "svg.hpp"
+#include "handoff/svg.hpp"
 
 #include "dynamics/problem_setup.hpp"
 #include "dynamics/simulation.hpp"

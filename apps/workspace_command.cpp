@@ -3,7 +3,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "handoff/output_set.hpp"
-#include "svg.hpp"
+#include "handoff/svg.hpp"
 
 #include "kinematics/singularity.hpp"
 #include "kinematics/symmetric_model.hpp"

@@ -1,11 +1,11 @@
-#include "svg.hpp"
+#include "handoff/svg.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 
-namespace symdock::cli {
+namespace symdock {
 
 namespace {
 
@@ -256,4 +256,4 @@ void BoundingBox::applyWithLegendRoom(SvgPlot& plot) const {
   plot.setRange(lo_.x() - 0.05 * span, hi_.x() + 0.05 * span, lo_.y() - 0.05 * span, hi_.y() + 0.3 * span);
 }
 
-}  // namespace symdock::cli
+}  // namespace symdock

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace symdock::cli {
+namespace symdock {
 
 struct Style {
   std::string stroke = "#000000";
@@ -91,4 +91,4 @@ class BoundingBox {
   Vec2 lo_ = Vec2::Constant(1e300), hi_ = Vec2::Constant(-1e300);
 };
 
-}  // namespace symdock::cli
+}  // namespace symdock
