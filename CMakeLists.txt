@@ -12,6 +12,7 @@ endif()
 
 option(SYMDOCK_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SYMDOCK_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SYMDOCK_BUILD_PYTHON "Build the Python module (pybind11, numpy)" ON)
 option(SYMDOCK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # libFuzzer targets of tests/fuzz (clang only; scripts/fuzz configures build-fuzz/ with it): every
 # library is compiled with ASan + UBSan (as SYMDOCK_SANITIZE) and -fsanitize=fuzzer-no-link, the
@@ -60,6 +61,11 @@ if(SYMDOCK_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED CONFIG)
   add_subdirectory(tests)
+endif()
+# The Python module: not under the sanitizers (an instrumented extension needs the ASan runtime
+# preloaded into the interpreter) nor in the fuzz build.
+if(SYMDOCK_BUILD_PYTHON AND NOT SYMDOCK_SANITIZE AND NOT SYMDOCK_FUZZ)
+  add_subdirectory(python)
 endif()
 if(SYMDOCK_FUZZ)
   enable_testing()

@@ -1,0 +1,42 @@
+# The Python module `symdock` (pybind11 + numpy from Debian): a thin front end over the libraries.
+# The package is assembled in ${CMAKE_BINARY_DIR}/python/symdock (importable with
+# PYTHONPATH=build/python) and installed into SYMDOCK_PYTHON_INSTALL_DIR.
+#
+# The interpreter is Debian's /usr/bin/python3 by default (its numpy and pytest are Debian
+# packages); another one can be chosen with -DPython_EXECUTABLE=...
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python 3.9 COMPONENTS Interpreter Development.Module NumPy)
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.10 CONFIG)
+if(NOT Python_FOUND OR NOT Python_NumPy_FOUND OR NOT pybind11_FOUND)
+  message(STATUS "symdock: the Python module is not built (needs pybind11-dev, python3-dev, python3-numpy)")
+  return()
+endif()
+
+set(_pkg ${CMAKE_BINARY_DIR}/python/symdock)
+pybind11_add_module(symdock_python MODULE NO_EXTRAS src/module.cpp src/problem.cpp src/convert.cpp)
+set_target_properties(symdock_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_pkg})
+symdock_libraries(_libs)
+target_link_libraries(symdock_python PRIVATE ${_libs} nlohmann_json::nlohmann_json)
+
+# The pure-Python part of the package, copied next to the extension at build time.
+file(GLOB _py CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/symdock/*.py)
+foreach(_f ${_py})
+  get_filename_component(_name ${_f} NAME)
+  configure_file(${_f} ${_pkg}/${_name} COPYONLY)
+endforeach()
+
+set(SYMDOCK_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE PATH
+    "Where `cmake --install` puts the symdock Python package (relative to the prefix)")
+install(TARGETS symdock_python LIBRARY DESTINATION ${SYMDOCK_PYTHON_INSTALL_DIR}/symdock)
+install(FILES ${_py} DESTINATION ${SYMDOCK_PYTHON_INSTALL_DIR}/symdock)
+
+if(SYMDOCK_BUILD_TESTS)
+  # The pytest suite, one ctest entry; pytest's exit 5 (no test collected) is a failure here.
+  add_test(NAME python_pytest
+           COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
+  set_tests_properties(python_pytest PROPERTIES TIMEOUT 1200
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SYMDOCK_BINARY=$<TARGET_FILE:symdock>;SYMDOCK_PROBLEMS_DIR=${PROJECT_SOURCE_DIR}/problems;PYTHONDONTWRITEBYTECODE=1")
+endif()

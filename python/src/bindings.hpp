@@ -1,0 +1,24 @@
+// The pieces of the symdock Python module, one function per area, each over the libraries.
+#pragma once
+
+#include "problems/problem.hpp"
+
+#include <pybind11/pybind11.h>
+
+#include <string>
+
+namespace symdock::python {
+
+namespace py = pybind11;
+
+/// A problem as Python sees it: the validated description and the YAML text it was read from
+/// (plan directories store those bytes, and their SHA-256, as problem.yaml).
+struct Problem {
+  DockingProblem problem;
+  std::string yaml;
+};
+
+/// symdock.Problem, load_problem, problem_from_yaml.
+void bindProblem(py::module_& m);
+
+}  // namespace symdock::python

@@ -1,0 +1,31 @@
+// Conversions between the libraries' types and Python objects: JSON reports as dicts, columns as
+// numpy arrays, symdock::Error as the symdock.Error subclass of its exit code.
+#pragma once
+
+#include "kinematics/types.hpp"
+
+#include <nlohmann/json.hpp>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace symdock::python {
+
+namespace py = pybind11;
+
+/// A JSON value as the Python object json.loads would give (dicts keep the key order).
+py::object toPython(const nlohmann::ordered_json& j);
+
+/// A copy of `values` as a 1-D float64 array.
+py::array_t<double> toArray(const std::vector<double>& values);
+
+/// Named columns of equal length as a dict of 1-D float64 arrays, in the given order.
+py::dict columnsToDict(const std::vector<std::pair<std::string, std::vector<double>>>& columns);
+
+/// Installs the translator that raises symdock.Error subclasses for symdock::Error (by exit code).
+void registerErrors();
+
+}  // namespace symdock::python

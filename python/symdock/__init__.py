@@ -1,0 +1,77 @@
+"""symdock: plans and validates deformation docking of free-floating symmetric adaptive structures.
+
+The names below are a contract (docs/python.md). Every function is a thin front end over the C++
+libraries: for the same inputs and seeds it returns exactly what the `symdock` command prints with
+--json, and the files it writes are the command's files.
+"""
+
+from ._core import Problem, load_problem, problem_from_yaml
+
+
+class Error(Exception):
+    """A symdock error. `exit_code` is the CLI's exit code for the same cause (docs/exit-codes.md)."""
+
+    exit_code = 1
+
+    def __init__(self, message, exit_code=None):
+        super().__init__(message)
+        if exit_code is not None:
+            self.exit_code = exit_code
+
+
+class InternalError(Error):
+    """An unexpected failure (a bug)."""
+    exit_code = 1
+
+
+class UsageError(Error):
+    """A bad argument (an unknown name, a value out of range, a path that is not what it should be)."""
+    exit_code = 2
+
+
+class ProblemError(Error):
+    """An invalid or unreadable problem or dispersion file; `file` and `field` name the place."""
+    exit_code = 3
+    file = None
+    field = None
+
+
+class OutputError(Error):
+    """An output file or directory that cannot be written (nothing partial is left behind)."""
+    exit_code = 4
+
+
+class SolverError(Error):
+    """A numerical solver (the integrator) failed."""
+    exit_code = 11
+
+
+class CorruptError(Error):
+    """A corrupt file: CRC mismatch, wrong schema or version, malformed content."""
+    exit_code = 12
+
+
+class LimitsError(Error):
+    """A sample beyond a joint, rate, acceleration or torque limit."""
+    exit_code = 13
+
+
+class ReplayError(Error):
+    """A replayed export that misses the capture tolerance or window."""
+    exit_code = 14
+
+
+_ERRORS = {cls.exit_code: cls for cls in
+           (InternalError, UsageError, ProblemError, OutputError, SolverError, CorruptError, LimitsError, ReplayError)}
+
+
+def _error_class(code):
+    """The Error subclass of an exit code (Error itself for a code without one of its own)."""
+    return _ERRORS.get(code, Error)
+
+
+__all__ = [
+    "Problem", "load_problem", "problem_from_yaml",
+    "Error", "InternalError", "UsageError", "ProblemError", "OutputError", "SolverError", "CorruptError",
+    "LimitsError", "ReplayError",
+]
