@@ -10,16 +10,20 @@ namespace symdock::python {
 
 namespace {
 
-py::list vec(const VecX& v) {
+py::list vec(const VecX& v, double scale = 1.0) {
   py::list l;
-  for (Eigen::Index i = 0; i < v.size(); ++i) l.append(v(i));
+  for (Eigen::Index i = 0; i < v.size(); ++i) l.append(scale * v(i));
   return l;
 }
 py::list point(const Vec2& p) { return vec(VecX(p)); }
-py::object optional(const std::optional<double>& v) { return v ? py::object(py::float_(*v)) : py::object(py::none()); }
+py::object optional(const std::optional<double>& v, double scale = 1.0) {
+  return v ? py::object(py::float_(scale * *v)) : py::object(py::none());
+}
 
-py::list links(const DockingProblem& p) {
-  py::list l;
+/// The problem's fields as nested dicts and lists, named as in the file and in the file's units
+/// (docs/file-formats.md, "Problem files": _deg fields in degrees).
+py::dict fields(const DockingProblem& p) {
+  py::list links;
   for (const Link& k : p.chain.links) {
     py::dict d;
     d["length"] = k.length;
@@ -27,86 +31,81 @@ py::list links(const DockingProblem& p) {
     d["inertia"] = k.inertia;
     d["com_from_a"] = k.com_from_a;
     d["radius"] = k.radius;
-    l.append(d);
+    links.append(d);
   }
-  return l;
-}
-
-py::dict joints(const DockingProblem& p) {
   const JointSpec& j = p.joints;
-  py::dict d;
-  d["limits"] = py::make_tuple(j.limit_min, j.limit_max);
-  d["max_rate"] = j.max_rate;
-  d["max_accel"] = j.max_accel;
-  d["max_torque"] = optional(j.max_torque);
   py::dict servo;
   servo["mode"] = toString(j.servo.mode);
   servo["kp"] = optional(j.servo.kp);
   servo["kd"] = optional(j.servo.kd);
-  d["servo"] = servo;
-  return d;
-}
+  py::dict joints;
+  joints["limits_deg"] = py::make_tuple(j.limit_min * kRadToDeg, j.limit_max * kRadToDeg);
+  joints["max_rate"] = j.max_rate;
+  joints["max_accel"] = j.max_accel;
+  joints["max_torque"] = optional(j.max_torque);
+  joints["servo"] = servo;
+  py::dict structure;
+  structure["links"] = links;
+  structure["joints"] = joints;
 
-py::dict initial(const DockingProblem& p) {
-  py::dict d;
-  d["joints"] = vec(p.initial.joints);
-  d["base_attitude"] = p.initial.base_attitude;
-  return d;
-}
+  py::dict initial;
+  initial["joints_deg"] = vec(p.initial.joints, kRadToDeg);
+  initial["base_attitude_deg"] = p.initial.base_attitude * kRadToDeg;
 
-py::dict target(const DockingProblem& p) {
   const TargetSpec& t = p.target;
-  py::dict d;
-  d["position"] = point(t.position);
-  d["velocity"] = point(t.velocity);
-  d["docking_axis"] = optional(t.docking_axis);
-  d["axis_tolerance"] = t.axis_tolerance;
-  d["capture_speed_min"] = t.capture_speed_min;
-  d["capture_speed_max"] = t.capture_speed_max;
-  d["max_tangential_speed"] = t.max_tangential_speed;
-  d["mass"] = t.mass;
-  return d;
-}
+  py::dict target;
+  target["position"] = point(t.position);
+  target["velocity"] = point(t.velocity);
+  target["docking_axis_deg"] = optional(t.docking_axis, kRadToDeg);
+  target["axis_tolerance_deg"] = t.axis_tolerance * kRadToDeg;
+  target["capture_speed"] = py::make_tuple(t.capture_speed_min, t.capture_speed_max);
+  target["max_tangential_speed"] = t.max_tangential_speed;
+  target["mass"] = t.mass;
 
-py::dict control(const DockingProblem& p) {
   const ControlSpec& c = p.control;
-  py::dict d;
-  d["sampling_time"] = c.sampling_time;
-  d["speed"] = c.speed;
-  d["capture_tolerance"] = c.capture_tolerance;
-  d["time_limit"] = c.time_limit;
-  d["noise_std"] = c.noise.std;
-  d["noise_seed"] = c.noise.seed;
-  d["encoder_bias"] = vec(c.encoder_bias);
-  d["sampling_jitter"] = c.sampling_jitter.half_width;
-  return d;
-}
+  py::dict noise, jitter, control;
+  noise["std"] = c.noise.std;
+  noise["seed"] = c.noise.seed;
+  jitter["half_width"] = c.sampling_jitter.half_width;
+  jitter["seed"] = c.sampling_jitter.seed;
+  control["sampling_time"] = c.sampling_time;
+  control["speed"] = c.speed;
+  control["capture_tolerance"] = c.capture_tolerance;
+  control["time_limit"] = c.time_limit;
+  control["noise"] = noise;
+  control["encoder_bias_deg"] = vec(c.encoder_bias, kRadToDeg);
+  control["sampling_jitter"] = jitter;
 
-py::list obstacles(const DockingProblem& p) {
-  py::list l;
+  py::list obstacles;
   for (const Obstacle& o : p.obstacles) {
     py::dict d;
     if (o.kind == Obstacle::Kind::Circle) {
-      d["kind"] = "circle";
-      d["center"] = point(o.circle.center);
-      d["radius"] = o.circle.radius;
+      py::dict circle;
+      circle["center"] = point(o.circle.center);
+      circle["radius"] = o.circle.radius;
+      d["circle"] = circle;
     } else {
-      d["kind"] = "polygon";
       py::list v;
       for (const Vec2& q : o.polygon.vertices) v.append(point(q));
-      d["vertices"] = v;
+      d["polygon"] = v;
     }
-    l.append(d);
+    obstacles.append(d);
   }
-  return l;
-}
 
-py::dict planning(const DockingProblem& p) {
-  py::dict d;
-  d["objective"] = toString(p.planning.objective);
-  d["time_limit"] = p.planning.time_limit;
-  d["clearance"] = p.planning.clearance;
-  return d;
+  py::dict planning;
+  planning["objective"] = toString(p.planning.objective);
+  planning["time_limit"] = p.planning.time_limit;
+  planning["clearance"] = p.planning.clearance;
+
+  py::dict all;
+  all["name"] = p.name;
+  all["structure"] = structure;
+  all["initial"] = initial;
+  all["target"] = target;
+  all["control"] = control;
+  all["obstacles"] = obstacles;
+  all["planning"] = planning;
+  return all;
 }
 
 std::string readFile(const std::string& path) {
@@ -122,16 +121,10 @@ std::string readFile(const std::string& path) {
 void bindProblem(py::module_& m) {
   py::class_<Problem>(m, "Problem", "A validated docking problem (docs/file-formats.md, problem files).")
       .def_property_readonly("name", [](const Problem& p) { return p.problem.name; })
-      .def_property_readonly("source", [](const Problem& p) { return p.problem.source; })
+      .def_property_readonly("source", [](const Problem& p) { return p.problem.source; }, "Where it was read from.")
       .def_property_readonly("n_links", [](const Problem& p) { return p.problem.chain.numLinks(); })
-      .def_property_readonly("links", [](const Problem& p) { return links(p.problem); },
-                             "The links, end A first: dicts of length [m], mass [kg], inertia [kg m^2], com_from_a, radius [m].")
-      .def_property_readonly("joints", [](const Problem& p) { return joints(p.problem); }, "Joint limits [rad], rates, servo.")
-      .def_property_readonly("initial", [](const Problem& p) { return initial(p.problem); }, "Initial joint angles [rad].")
-      .def_property_readonly("target", [](const Problem& p) { return target(p.problem); }, "The docking target (SI, radians).")
-      .def_property_readonly("control", [](const Problem& p) { return control(p.problem); }, "Sampled-data control settings.")
-      .def_property_readonly("obstacles", [](const Problem& p) { return obstacles(p.problem); })
-      .def_property_readonly("planning", [](const Problem& p) { return planning(p.problem); })
+      .def("_fields", [](const Problem& p) { return fields(p.problem); },
+           "The fields as nested dicts, named as in the file, in the file's units.")
       .def("to_yaml", [](const Problem& p) { return p.yaml; }, "The YAML text the problem was read from.")
       .def("__repr__", [](const Problem& p) {
         return "<symdock.Problem '" + p.problem.name + "', " + std::to_string(p.problem.chain.numLinks()) + " links>";
@@ -148,7 +141,7 @@ void bindProblem(py::module_& m) {
     p.yaml = text;
     p.problem = parseProblem(text, source);
     return p;
-  }, py::arg("text"), py::arg("source") = "<yaml>", "Parses and validates problem YAML text.");
+  }, py::arg("text"), py::arg("source") = "<string>", "Parses and validates problem YAML text.");
 }
 
 }  // namespace symdock::python

@@ -5,7 +5,55 @@ libraries: for the same inputs and seeds it returns exactly what the `symdock` c
 --json, and the files it writes are the command's files.
 """
 
+from collections.abc import Mapping
+
 from ._core import Problem, load_problem, problem_from_yaml
+
+
+class Fields(Mapping):
+    """Read-only fields of a problem section: `f.mass` and `f["mass"]` alike."""
+
+    __slots__ = ("_d",)
+
+    def __init__(self, d):
+        object.__setattr__(self, "_d", d)
+
+    def __getitem__(self, key):
+        return _wrap(self._d[key])
+
+    def __iter__(self):
+        return iter(self._d)
+
+    def __len__(self):
+        return len(self._d)
+
+    def __getattr__(self, name):
+        try:
+            return _wrap(self._d[name])
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __setattr__(self, name, value):
+        raise AttributeError("problem fields are read-only: change the YAML and parse it again")
+
+    def __repr__(self):
+        return f"Fields({self._d!r})"
+
+
+def _wrap(v):
+    if isinstance(v, dict):
+        return Fields(v)
+    if isinstance(v, list):
+        return [_wrap(x) for x in v]
+    return v
+
+
+def _section(name):
+    return property(lambda self: _wrap(self._fields()[name]), doc=f"The problem's `{name}` fields (read-only).")
+
+
+for _name in ("structure", "initial", "target", "control", "obstacles", "planning"):
+    setattr(Problem, _name, _section(_name))
 
 
 class Error(Exception):
@@ -71,7 +119,7 @@ def _error_class(code):
 
 
 __all__ = [
-    "Problem", "load_problem", "problem_from_yaml",
+    "Problem", "Fields", "load_problem", "problem_from_yaml",
     "Error", "InternalError", "UsageError", "ProblemError", "OutputError", "SolverError", "CorruptError",
     "LimitsError", "ReplayError",
 ]
