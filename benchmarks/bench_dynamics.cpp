@@ -1,4 +1,4 @@
-// Symmetric control vs conventional control cost, and the true dynamics (SPEC §5-6).
+// Symmetric control vs conventional control cost, and the true dynamics (docs/physics.md §7-§8).
 //   BM_SymmetricRate           J_v,sym + rate solve (Eq. 43): O(N), N = n/2 joints
 //   BM_GeneralizedJacobian     J* of the true chain, O(n) form, + damped pseudo-inverse solve
 //   BM_GeneralizedJacobianTextbook  J* via H and G (O(n^2)), + the same solve
@@ -82,7 +82,7 @@ void generalizedRate(benchmark::State& state, JacobianFn jacobian) {
 void BM_GeneralizedJacobian(benchmark::State& state) { generalizedRate(state, &generalizedJacobian); }
 void BM_GeneralizedJacobianTextbook(benchmark::State& state) { generalizedRate(state, &generalizedJacobianTextbook); }
 
-/// One sample of a docking controller (SPEC §6): measured frame, Jacobian, rate solve, mirroring.
+/// One sample of a docking controller (docs/physics.md §8): measured frame, Jacobian, rate solve, mirroring.
 void controllerStep(benchmark::State& state, ControllerKind kind) {
   const int n = static_cast<int>(state.range(0));
   const ChainModel chain = chainOf(n);

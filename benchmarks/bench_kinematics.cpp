@@ -1,4 +1,4 @@
-// Symmetric kinematics cost per call (SPEC §2: O(N), a few flops per link).
+// Symmetric kinematics cost per call (docs/physics.md §3-§4: O(N), a few flops per link).
 // Each benchmark reports the time per call and Google Benchmark's fitted O(N) coefficient.
 #include "kinematics/symmetric_model.hpp"
 

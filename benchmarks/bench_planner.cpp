@@ -1,4 +1,4 @@
-// Scenario benchmarks of the three-stage planner (SPEC §7): wall time end to end on one core (the
+// Scenario benchmarks of the three-stage planner (docs/physics.md §9): wall time end to end on one core (the
 // resolved-rate comparison is not timed), with the plan's quality as counters: planned (1/0), T [s],
 // the certified lower bound and the gap to it (time objective), Ipopt iterations, the validated
 // final error [m], contact impulse [N s] and peak joint torque [N m]; and the scenario comparison
@@ -75,7 +75,7 @@ void BM_PlanBlockedTime(benchmark::State& s) { runPlan(s, "blocked_four_link.yam
 void BM_PlanTable1HalfTorque(benchmark::State& s) {
   runPlan(s, "matunaga_four_link.yaml", PlanningSpec::Objective::Time, 0.5);
 }
-// Issue 8: a target whose only IK branch lies across the fold of J_v, and soft docking at 1 mm/s.
+// A target whose only IK branch lies across the fold of J_v, and soft docking at 1 mm/s.
 void BM_PlanFoldCrossingTime(benchmark::State& s) { runPlan(s, "fold_four_link.yaml", PlanningSpec::Objective::Time); }
 void BM_PlanTable1Soft1mmTime(benchmark::State& s) {
   runPlan(s, "matunaga_four_link.yaml", PlanningSpec::Objective::Time, 0.0, Window{0.0, 1e-3});
@@ -83,7 +83,7 @@ void BM_PlanTable1Soft1mmTime(benchmark::State& s) {
 void BM_PlanTable1Soft1mmImpact(benchmark::State& s) {
   runPlan(s, "matunaga_four_link.yaml", PlanningSpec::Objective::Impact, 0.0, Window{0.0, 1e-3});
 }
-// Issue 9: the long chains (N = 20; N = 50 with two obstacles).
+// The long chains (N = 20; N = 50 with two obstacles).
 void BM_PlanChain41Time(benchmark::State& s) { runPlan(s, "chain_41_link.yaml", PlanningSpec::Objective::Time); }
 void BM_PlanChain41Impact(benchmark::State& s) { runPlan(s, "chain_41_link.yaml", PlanningSpec::Objective::Impact); }
 void BM_PlanChain101Time(benchmark::State& s) { runPlan(s, "chain_101_link.yaml", PlanningSpec::Objective::Time); }
@@ -112,7 +112,7 @@ DockingProblem homogeneousChain(int N) {
   return p;
 }
 
-/// Scaling table (issue 9): N = state.range(0) controlled joints, time objective, wall time per
+/// Scaling table: N = state.range(0) controlled joints, time objective, wall time per
 /// stage (s), Ipopt iterations, time per iteration, NLP size and Jacobian nonzeros.
 void BM_PlanScaling(benchmark::State& state) {
   const DockingProblem problem = homogeneousChain(static_cast<int>(state.range(0)));

@@ -141,7 +141,7 @@ ControlStepInfo DockingController::step(const Points2& sensed_points, const RefV
   checkSize("DockingController::step: thetadot", thetadot.size(), n - 1);
   ControlStepInfo out;
   if (options_.kind == ControllerKind::Symmetric) {
-    // SPEC §6 / Eq. 43: qdot = J_v,sym(q)^{-1} R^T u in the measured reference frame.
+    // docs/physics.md §8 / Eq. 43: qdot = J_v,sym(q)^{-1} R^T u in the measured reference frame.
     symmetricJoints(n, theta, q_);
     const double angle = modelFrameAngle(chain_, sensed_points, q_);
     const Vec2 v_F = rotation(angle).transpose() * u;
@@ -247,7 +247,7 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
   so.time_limit = std::numeric_limits<double>::infinity();  // the loop below owns the time limit
   so.events.clear();
   if (threshold > 0.0) {
-    // SPEC §6 singularity guard between samples: sigma_min(psi(t)) crosses the threshold.
+    // docs/physics.md §8 singularity guard between samples: sigma_min(psi(t)) crosses the threshold.
     so.events.push_back([&ctl, threshold](double, const RefVecConst& psi, const RefVecConst&, const FloatingData&) {
       return ctl.sigmaMin(psi) - threshold;
     });
@@ -302,7 +302,7 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
     s.error = dP.norm();
     ++r.samples;
     if (task.on_sample) task.on_sample(t, s.error);
-    if (s.error < task.capture_tolerance) {  // SPEC §6: docking declared at the first such sample
+    if (s.error < task.capture_tolerance) {  // docs/physics.md §8: docking declared at the first such sample
       r.status = DockingStatus::Captured;
       r.message = "captured at a sample with |dP| below the capture tolerance";
       r.sample_log.push_back(s);

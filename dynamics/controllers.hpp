@@ -1,5 +1,5 @@
 // symdock — sampled-data resolved-rate docking controllers (paper Eq. 43) flown on the TRUE
-// asymmetric free-floating chain (Simulator).  SPEC §6 (and §2 for the measured frame, §5 for the
+// asymmetric free-floating chain (Simulator).  docs/physics.md §8 (and §2 for the measured frame, §5 for the
 // dynamics).
 //
 // Sampled data with zero-order hold. Every dT seconds (DockingTask::sampling_time):
@@ -13,7 +13,7 @@
 //      drive are not biased: a servo whose reference starts at its own encoder reading and
 //      integrates the commanded rates sees a constant offset cancel in theta_ref - theta;
 //   2. dP = P_T - P_E (P_E = sensed P_0). Capture: |dP| < capture_tolerance AT A SAMPLE. This is the
-//      declared capture criterion (SPEC §6); there is no continuous capture event, so `time` is a
+//      declared capture criterion (docs/physics.md §8); there is no continuous capture event, so `time` is a
 //      sample time and the reported final error is the true |P_T - P_A| at that sample;
 //   3. v = min(V_e, |dP| / dT), u = dP / |dP| v (inertial, m/s);
 //   4. joint rates (DockingController::step):
@@ -37,7 +37,7 @@
 // Time limit reached at a sample without capture: status Timeout.
 //
 // Frames. The inertial frame has its origin at the system CoM and its axes along the measured
-// reference frame of SPEC §2 at t = 0 rotated by initial_frame_angle (normally 0: the problem file's
+// reference frame of docs/physics.md §2 at t = 0 rotated by initial_frame_angle (normally 0: the problem file's
 // "reference frame at t = 0"); the initial psi_1 is chosen so that the reference frame angle
 // (modelFrameAngle(), = measuredFrame(...).angle for |theta_N| < 180 deg) equals initial_frame_angle
 // at t = 0. The CLI passes the problem's initial.base_attitude as initial_frame_angle. Targets move as P_T(t) = P_T0 + v_T t. Eq. 43 has no target
@@ -99,7 +99,7 @@ struct ControlStepInfo {
 
 // planarSigmaMin() and solvePlanarRate() (kinematics/symmetric_model.hpp) serve all three controllers.
 
-/// One resolved-rate controller: constant models plus its preallocated workspace (STYLE pattern 1).
+/// One resolved-rate controller: constant models plus its preallocated workspace.
 /// Not thread-safe: one instance per simulation.
 class DockingController {
  public:
@@ -113,7 +113,7 @@ class DockingController {
   const RateSolveOptions& rateSolveOptions() const { return solve_; }
   const SymmetricModel& symmetricModel() const { return symmetric_; }
 
-  /// One sample of SPEC §6. \param sensed_points P_0..P_n (2 x (n+1)) [m], inertial, as measured
+  /// One sample of docs/physics.md §8. \param sensed_points P_0..P_n (2 x (n+1)) [m], inertial, as measured
   /// \param theta encoder joint angles (n-1) [rad] \param u wanted end A velocity (inertial) [m/s]
   /// \param thetadot out: joint rate command (n-1) [rad/s], before the rate limit.
   /// No allocation. Throws std::invalid_argument on a size mismatch.
@@ -278,9 +278,9 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
 /// Throws std::invalid_argument for invalid inputs.
 DockingResult simulateOpenLoop(const ChainModel& chain, const OpenLoopTask& task, const SimulatorOptions& simulator = {});
 
-/// Angle [rad] of the reference frame the controllers use: the measured frame of SPEC §2
+/// Angle [rad] of the reference frame the controllers use: the measured frame of docs/physics.md §2
 /// (measuredFrame(chain, points).angle) with, for even n, its X axis reversed when
-/// cos(q_N / 2) < 0, q = symmetricJoints(theta). SPEC §2 takes X parallel to P_{N+1} -> P_{N-1}, and
+/// cos(q_N / 2) < 0, q = symmetricJoints(theta). docs/physics.md §2 takes X parallel to P_{N+1} -> P_{N-1}, and
 /// in the symmetric model P_{N-1} - P_{N+1} = 2 l_N cos(phi_N) e_X, phi_N = q_N / 2: beyond
 /// |theta_N| = 180 deg (outside the usual joint limits) that direction points along -X, and the
 /// literal measured frame would jump by pi. The correction keeps the frame equal to the symmetric

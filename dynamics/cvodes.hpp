@@ -1,6 +1,6 @@
-// symdock — the one RAII wrapper around SUNDIALS CVODES (6.4).  SPEC §5; STYLE pattern 7.
+// symdock — the one RAII wrapper around SUNDIALS CVODES (6.4).  docs/physics.md §7.
 //
-// CVODES only, never CVODE (DEPENDENCIES trap 2). The state lives in Eigen storage owned by the
+// CVODES only, never CVODE: the two export the same symbols, and a binary linking both crashes. The state lives in Eigen storage owned by the
 // wrapper, wrapped as a serial N_Vector (N_VMake_Serial); the callbacks receive Eigen::Ref views
 // of CVODES' own vectors (no copy, no allocation per call). Every SUNDIALS return flag goes through
 // checkFlag(), which throws CvodesError naming the call, the flag and CVODES' own message.

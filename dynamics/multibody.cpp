@@ -14,7 +14,7 @@ FloatingChain::FloatingChain(const ChainModel& chain_in) : chain(chain_in) {
   b = coeff.b;
   A = coeff.A;
   total_mass = coeff.total_mass;
-  // W = diag(l) A^T diag(m) A diag(l)   (SPEC §5)
+  // W = diag(l) A^T diag(m) A diag(l)   (docs/physics.md §7)
   W = l.asDiagonal() * (A.transpose() * m.asDiagonal() * A) * l.asDiagonal();
   inertia_scale = W.trace() + I.sum();
 }
@@ -44,7 +44,7 @@ void computePositions(const FloatingChain& model, FloatingData& data, const RefV
   for (int k = 0; k < n; ++k) {
     data.cos_psi(k) = std::cos(psi(k));
     data.sin_psi(k) = std::sin(psi(k));
-    p0 -= model.b(k) * model.l(k) * Vec2(data.cos_psi(k), data.sin_psi(k));  // SPEC §5
+    p0 -= model.b(k) * model.l(k) * Vec2(data.cos_psi(k), data.sin_psi(k));  // docs/physics.md §7
   }
   data.points.col(0) = p0;
   for (int k = 0; k < n; ++k) {
@@ -105,7 +105,7 @@ void computeMassMatrix(const FloatingChain& model, FloatingData& data, const Ref
     data.cos_psi(k) = std::cos(psi(k));
     data.sin_psi(k) = std::sin(psi(k));
   }
-  // H_km = W_km cos(psi_k - psi_m) + delta_km I_k, cos(psi_k - psi_m) = e_k . e_m   (SPEC §5)
+  // H_km = W_km cos(psi_k - psi_m) + delta_km I_k, cos(psi_k - psi_m) = e_k . e_m   (docs/physics.md §7)
   for (int m = 0; m < n; ++m) {
     data.H(m, m) = model.W(m, m) + model.I(m);
     for (int k = m + 1; k < n; ++k) {

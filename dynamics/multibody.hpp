@@ -1,6 +1,6 @@
-// symdock — true free-floating planar multibody dynamics of the (asymmetric) chain.  SPEC §5.
+// symdock — true free-floating planar multibody dynamics of the (asymmetric) chain.  docs/physics.md §7.
 //
-// Configuration: the n absolute angles psi (psi(k-1) = psi_k, SPEC §1), the system CoM fixed at the
+// Configuration: the n absolute angles psi (psi(k-1) = psi_k, docs/physics.md §1), the system CoM fixed at the
 // inertial origin (no external forces, zero linear momentum). Joint angles theta_j = psi_j - psi_{j+1}.
 // Every point is a linear combination of l_k e_k, e_k = (cos psi_k, sin psi_k) (ChainCoefficients):
 //   P_0 = -sum_k b_k l_k e_k,  P_j = P_0 + sum_{k<=j} l_k e_k,  r_i = sum_k A_ik l_k e_k.
@@ -21,7 +21,7 @@
 
 namespace symdock {
 
-/// Constant model of the free-floating chain (SPEC §5).
+/// Constant model of the free-floating chain (docs/physics.md §7).
 struct FloatingChain {
   explicit FloatingChain(const ChainModel& chain);
 
@@ -85,7 +85,7 @@ double kineticEnergyFromLinks(const FloatingChain& model, const FloatingData& da
 // ---------------------------------------------------------------------------------------------
 // Mass matrix and momentum
 
-/// H(psi) into data.H, O(n^2).   SPEC §5.
+/// H(psi) into data.H, O(n^2).   docs/physics.md §7.
 void computeMassMatrix(const FloatingChain& model, FloatingData& data, const RefVecConst& psi);
 /// The momentum row h = 1^T H into data.h in O(n) without forming H:
 ///   h_m = l_m e_m . (sum_{i>m} m_i r_i + a_m m_m r_m) + I_m   (uses sum_i m_i r_i = 0).
@@ -100,14 +100,14 @@ double angularMomentum(const FloatingChain& model, FloatingData& data, const Ref
 // Kinematic drive: the momentum map and the generalized Jacobian
 
 /// Absolute rates for joint rates thetadot (n-1) and angular momentum L (0 for the zero-momentum
-/// map, SPEC §5): psidot = 1 w - S thetadot, w = (L + h^T S thetadot) / (h^T 1), S_kj = 1 for j < k.
+/// map, docs/physics.md §7): psidot = 1 w - S thetadot, w = (L + h^T S thetadot) / (h^T 1), S_kj = 1 for j < k.
 /// O(n). psidot = G(psi) thetadot when L = 0.
 void attitudeRates(const FloatingChain& model, FloatingData& data, const RefVecConst& psi,
                    const RefVecConst& thetadot, RefVec psidot, double L = 0.0);
 /// Textbook O(n^2) attitude map: forms H, h = H 1, S and G = 1 h^T S / (h^T 1) - S into data.G.
 void attitudeMatrixTextbook(const FloatingChain& model, FloatingData& data, const RefVecConst& psi);
 
-/// Generalized Jacobian (Umetani & Yoshida; SPEC §5): v_A = J*(psi) thetadot,
+/// Generalized Jacobian (Umetani & Yoshida; docs/physics.md §7): v_A = J*(psi) thetadot,
 /// J* = [-b_k l_k e_k^perp]_k G (2 x (n-1)). O(n) with suffix sums. Inertial frame [m/rad].
 void generalizedJacobian(const FloatingChain& model, FloatingData& data, const RefVecConst& psi, PlanarJacobian& J);
 /// The same by the textbook O(n^2) route (forms H, G and D explicitly).
@@ -115,10 +115,10 @@ void generalizedJacobianTextbook(const FloatingChain& model, FloatingData& data,
                                  PlanarJacobian& J);
 
 /// E ((n-1) x N): the full joint vector of the symmetric motion q, theta = E q
-/// (theta_j = q_j, theta_{n-j} = q_j; SPEC §2). Same map as fullJoints().
+/// (theta_j = q_j, theta_{n-j} = q_j; docs/physics.md §2). Same map as fullJoints().
 MatX symmetricSelection(int n_links);
 /// J*_sym = J* E (2 x N): the generalized Jacobian restricted to symmetric joint motion
-/// (SPEC §6 "semisymmetric"), O(n). Inertial frame [m/rad].
+/// (docs/physics.md §8 "semisymmetric"), O(n). Inertial frame [m/rad].
 void symmetricGeneralizedJacobian(const FloatingChain& model, FloatingData& data, const RefVecConst& psi,
                                   PlanarJacobian& J_sym);
 

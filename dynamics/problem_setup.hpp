@@ -8,7 +8,7 @@
 
 namespace symdock {
 
-/// The controller task of a problem (SPEC §6): initial joints and frame angle (initial.*), target
+/// The controller task of a problem (docs/physics.md §8): initial joints and frame angle (initial.*), target
 /// position and velocity, control.{sampling_time, speed, capture_tolerance, time_limit, noise,
 /// encoder_bias, sampling_jitter} and joints.max_rate. trace_substeps and on_sample keep their defaults.
 DockingTask dockingTask(const DockingProblem& problem);
@@ -19,7 +19,7 @@ SimulatorOptions simulatorOptions(const DockingProblem& problem, Drive drive);
 
 /// How far the joints went beyond the problem's limits [limit_min, limit_max] over a trace: the
 /// largest max(theta_j - limit_max, limit_min - theta_j, 0) over joints and trace points [rad]
-/// (0: within the limits throughout). Resolved-rate control does not know the limits (SPEC §6).
+/// (0: within the limits throughout). Resolved-rate control does not know the limits (docs/physics.md §8).
 double jointLimitExcursion(const DockingProblem& problem, const std::vector<VecX>& theta);
 
 }  // namespace symdock

@@ -15,7 +15,7 @@ void checkFinitePositive(const char* what, double v) {
   }
 }
 
-// theta_j = x_j - x_{j+1} for angles and rates alike (SPEC §1).
+// theta_j = x_j - x_{j+1} for angles and rates alike (docs/physics.md §1).
 template <class In, class Out>
 void differences(const In& x, Out&& out) {
   for (Eigen::Index j = 0; j + 1 < x.size(); ++j) out(j) = x(j) - x(j + 1);
@@ -199,11 +199,11 @@ void Simulator::rhs(double t, const RefVecConst& y, RefVec ydot) {
   const int n = model_.n;
   currentRates(t, rate_buf_);
   if (options_.drive == Drive::Kinematic) {
-    // SPEC §5 kinematic drive: psidot = G(psi) thetadot (+ the constant momentum L0), O(n).
+    // docs/physics.md §7 kinematic drive: psidot = G(psi) thetadot (+ the constant momentum L0), O(n).
     attitudeRates(model_, rhs_data_, y, rate_buf_, ydot, L0_);
     return;
   }
-  // SPEC §5 torque drive: y = [psi, psidot, theta_ref, W].
+  // docs/physics.md §7 torque drive: y = [psi, psidot, theta_ref, W].
   const auto psi = y.head(n);
   const auto psidot = y.segment(n, n);
   servoTorque(psi, psidot, y.segment(2 * n, n - 1), rate_buf_, tau_buf_);

@@ -1,4 +1,4 @@
-// symdock — simulation of the free-floating chain: kinematic drive and torque drive.  SPEC §5.
+// symdock — simulation of the free-floating chain: kinematic drive and torque drive.  docs/physics.md §7.
 //
 // Kinematic drive: the joints follow the commanded rates exactly; the attitude follows from the
 //   conservation of angular momentum, psidot = 1 w - S thetadot with 1^T H psidot = L0 (L0 = 0

@@ -35,7 +35,7 @@ void symmetricAngles(const SymmetricDynamics& dyn, SymmetricDynamicsData& data, 
 
 namespace {
 
-// Q = H psiddot + c (SPEC §5) with C, S, H left in data; returns sum_k Q_k.
+// Q = H psiddot + c (docs/physics.md §7) with C, S, H left in data; returns sum_k Q_k.
 double generalisedForces(const SymmetricDynamics& dyn, SymmetricDynamicsData& d) {
   const int n = dyn.n;
   const MatX& W = dyn.chain.W;

@@ -1,14 +1,14 @@
 // symdock — inverse dynamics of SYMMETRIC motion: the joint torques that make the exactly symmetric
-// chain of a SymmetricModel follow q(t), and their exact first derivatives. SPEC §5 applied to the
-// symmetric motion of §2; used by the planner's torque limits (SPEC §7).
+// chain of a SymmetricModel follow q(t), and their exact first derivatives. docs/physics.md §7 applied to the
+// symmetric motion of §2; used by the planner's torque limits (docs/physics.md §9).
 //
 // Reduction. Under symmetric motion of the symmetric chain the reference frame does not rotate
-// (SPEC §2), so the absolute link angles are an AFFINE function of the symmetric joint vector q:
+// (docs/physics.md §2), so the absolute link angles are an AFFINE function of the symmetric joint vector q:
 //   psi_i = phi_i + pi (i = 1..N: phi_i is the outward direction P_i -> P_{i-1}, link i runs
 //   P_{i-1} -> P_i),  psi_k = psi_1 - sum_{j<k} theta_j,  theta = E q (fullJoints()), phi_1 = c^T q,
 // i.e. psi = pi 1 + S_q q with the constant n x N matrix S_q = 1 c^T - S E (S_kj = 1 for j < k).
 // Hence psidot = S_q qdot, psiddot = S_q qddot, and Lagrange's equations of the true free-floating
-// chain (SPEC §5, CoM fixed) give the generalised forces that realise the motion,
+// chain (docs/physics.md §7, CoM fixed) give the generalised forces that realise the motion,
 //   Q_k = sum_m H_km psiddot_m + sum_m W_km sin(psi_k - psi_m) psidot_m^2,
 //   H_km = W_km cos(psi_k - psi_m) + delta_km I_k.
 // With Q_k = tau_k - tau_{k-1} (tau_0 = tau_n = 0; dynamics/multibody.hpp generalizedForces()), the

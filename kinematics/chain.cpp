@@ -56,7 +56,7 @@ ChainCoefficients::ChainCoefficients(const ChainModel& chain) {
     a(i) = k.com_from_a;
   }
   total_mass = m.sum();
-  // B_ik = 1 (k < i), a_i (k = i), 0 (k > i); b = mu^T B; A = B - 1 b^T  (SPEC §5).
+  // B_ik = 1 (k < i), a_i (k = i), 0 (k > i); b = mu^T B; A = B - 1 b^T  (docs/physics.md §7).
   MatX B = MatX::Zero(n, n);
   for (int i = 0; i < n; ++i) {
     for (int k = 0; k < i; ++k) B(i, k) = 1.0;
@@ -70,7 +70,7 @@ ChainCoefficients::ChainCoefficients(const ChainModel& chain) {
 void absoluteAngles(double psi1, const RefVecConst& theta, RefVec psi) {
   checkSize("absoluteAngles: psi", psi.size(), theta.size() + 1);
   psi(0) = psi1;
-  // theta_j = psi_j - psi_{j+1}  (SPEC §1)
+  // theta_j = psi_j - psi_{j+1}  (docs/physics.md §1)
   for (Eigen::Index j = 0; j < theta.size(); ++j) psi(j + 1) = psi(j) - theta(j);
 }
 
@@ -128,7 +128,7 @@ ReferenceFrame measuredFrame(const ChainModel& chain, const Points2& points) {
   const int n = chain.numLinks();
   checkSize("measuredFrame: points", points.cols(), n + 1);
   const int N = halfCount(n);
-  // SPEC §2: X parallel to P_{N+1} -> P_{N-1} (even n) or P_{N+1} -> P_N (odd n).
+  // docs/physics.md §2: X parallel to P_{N+1} -> P_{N-1} (even n) or P_{N+1} -> P_N (odd n).
   const Vec2 x_axis = (n % 2 == 0) ? Vec2(points.col(N - 1) - points.col(N + 1))
                                    : Vec2(points.col(N) - points.col(N + 1));
   return ReferenceFrame{centreOfMass(chain, points), std::atan2(x_axis.y(), x_axis.x())};

@@ -1,6 +1,6 @@
-// symdock — the real (possibly asymmetric) planar chain and its geometry.  SPEC sections 1, 2, 5.
+// symdock — the real (possibly asymmetric) planar chain and its geometry.  docs/physics.md §1, §2, §7.
 //
-// Conventions (SPEC §1): links 1..n from end A (the docking end) to end B, joints P_0..P_n, link i
+// Conventions (docs/physics.md §1): links 1..n from end A (the docking end) to end B, joints P_0..P_n, link i
 // from P_{i-1} to P_i, psi_k the inertial angle of P_{k-1} -> P_k, joint angle
 // theta_j = psi_j - psi_{j+1} (j = 1..n-1). Vectors here are 0-based: psi(k-1) is psi_k.
 #pragma once
@@ -35,7 +35,7 @@ struct ChainModel {
 void validate(const ChainModel& chain);
 
 /// Coefficients that express every point of the chain with its CoM at the origin as a linear
-/// combination of l_k e_k, e_k = (cos psi_k, sin psi_k).  SPEC §5:
+/// combination of l_k e_k, e_k = (cos psi_k, sin psi_k).  docs/physics.md §7:
 ///   mu = m / M, B_ik = 1 (k < i), a_i (k = i), 0 (k > i), b = mu^T B,
 ///   P_0 = -sum_k b_k l_k e_k,  P_j = P_0 + sum_{k<=j} l_k e_k,  r_i = sum_k A_ik l_k e_k, A = B - 1 b^T.
 struct ChainCoefficients {
@@ -58,7 +58,7 @@ void linkCentres(const ChainModel& chain, const Points2& points, Points2& centre
 /// Mass-weighted mean of the link CoMs: the system CoM of a posture given by its joint positions.
 Vec2 centreOfMass(const ChainModel& chain, const Points2& points);
 
-/// The measured reference frame of SPEC §2 from joint positions (any frame): origin = CoM of the
+/// The measured reference frame of docs/physics.md §2 from joint positions (any frame): origin = CoM of the
 /// mass model, X axis parallel to P_{N+1} -> P_{N-1} (even n) or P_{N+1} -> P_N (odd n).
 struct ReferenceFrame {
   Vec2 origin;
@@ -72,9 +72,9 @@ struct ReferenceFrame {
 ReferenceFrame measuredFrame(const ChainModel& chain, const Points2& points);
 
 /// Symmetric joint vector q (size N) from the full joint vector (n-1): mirrored joints averaged
-/// (SPEC §6). For odd n the two middle joints N and N+1 are averaged into q_N.
+/// (docs/physics.md §8). For odd n the two middle joints N and N+1 are averaged into q_N.
 void symmetricJoints(int n_links, const RefVecConst& theta, RefVec q);
-/// Full joint vector (n-1) of the symmetric motion q (size N): theta_{n-j} = theta_j (SPEC §2).
+/// Full joint vector (n-1) of the symmetric motion q (size N): theta_{n-j} = theta_j (docs/physics.md §2).
 void fullJoints(int n_links, const RefVecConst& q, RefVec theta);
 /// Number of symmetric joints N for n links (n = 2N or 2N+1).
 inline int halfCount(int n_links) { return n_links / 2; }

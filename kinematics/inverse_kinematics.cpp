@@ -445,7 +445,7 @@ void phiFromJoints(const SymmetricModel& model, const RefVecConst& q, RefVec phi
   const int N = model.N;
   checkSize("phiFromJoints: q", q.size(), N);
   checkSize("phiFromJoints: phi", phi.size(), N);
-  double acc = 0.0;  // phi_i = sum_{j>=i} c_j q_j (SPEC §2, Eq. 7 corrected)
+  double acc = 0.0;  // phi_i = sum_{j>=i} c_j q_j (docs/physics.md §3, Eq. 7 corrected)
   for (int i = N - 1; i >= 0; --i) {
     acc += model.c(i) * q(i);
     phi(i) = wrapAngle(acc);

@@ -1,5 +1,5 @@
 // symdock — singularities of the symmetric position Jacobian J_v = [J_X; J_Y] (2 x N).
-// SPEC §4 (paper Eqs. 34-39, with the SPEC corrections).
+// docs/physics.md §6 (paper Eqs. 34-39, with the corrections of docs/physics.md).
 //
 // det(J_v J_v^T) = |J_X|^2 |J_Y|^2 - (J_X . J_Y)^2 (Eq. 35 corrected: inner product) vanishes iff
 // w_x J_X + w_y J_Y = 0 for some unit w, i.e. (Eq. 11) w_y M_i cos phi_i = w_x sin phi_i for all i:

@@ -1,8 +1,8 @@
 // symdock — the symmetric model of a (nearly) mirror-symmetric chain under symmetric motion.
-// SPEC §2 (paper Eqs. 2-17). Model is constant; SymmetricData is a preallocated workspace; the
+// docs/physics.md §2-§4 (paper Eqs. 2-17). Model is constant; SymmetricData is a preallocated workspace; the
 // algorithms are free functions that do not allocate.
 //
-// Frame: the reference frame of SPEC §2 (origin at the CoM, Y = symmetry axis, end A at X > 0).
+// Frame: the reference frame of docs/physics.md §2 (origin at the CoM, Y = symmetry axis, end A at X > 0).
 // Indices: vectors are 0-based, so q(i-1) is the paper's theta_i and phi(i-1) is phi_i.
 #pragma once
 
@@ -25,7 +25,7 @@ struct SymmetricModel {
   Parity parity = Parity::Even;
 
   VecX l, m, I;  ///< half chain i = 1..N, mirrored pairs averaged [m, kg, kg m^2]
-  VecX s;        ///< CoM ratio of half link i measured from its OUTER end (SPEC §2)
+  VecX s;        ///< CoM ratio of half link i measured from its OUTER end (docs/physics.md §2)
   double l_mid = 0.0, m_mid = 0.0, I_mid = 0.0;  ///< odd chains: the middle link N+1
 
   double total_mass = 0.0;    ///< M [kg]
@@ -37,21 +37,21 @@ struct SymmetricModel {
   VecX Ml;                    ///< M_i l_i [m]
   Asymmetry asymmetry;        ///< of the chain the model was made from
 
-  /// Ellipse semi-axes (SPEC §3, Eq. 40 corrected): a = l/2 - l*, b = sum M_i l_i [m].
+  /// Ellipse semi-axes (docs/physics.md §5, Eq. 40 corrected): a = l/2 - l*, b = sum M_i l_i [m].
   double ellipseA() const { return 0.5 * total_length - l_star; }
   double ellipseB() const { return Ml.sum(); }
   /// The exactly symmetric chain the model describes (radius taken from `radius_source` if given).
   ChainModel symmetricChain(const ChainModel* radius_source = nullptr) const;
 };
 
-/// Builds the symmetric model of a real chain by averaging mirrored pairs (SPEC §2).
+/// Builds the symmetric model of a real chain by averaging mirrored pairs (docs/physics.md §2).
 /// Throws std::invalid_argument on an invalid chain.
 SymmetricModel makeSymmetricModel(const ChainModel& chain);
 
 /// Workspace of the symmetric algorithms: one per thread or collocation knot.
 struct SymmetricData {
   explicit SymmetricData(const SymmetricModel& model);
-  VecX phi;            ///< phi_i = sum_{j>=i} c_j theta_j (SPEC §2, Eq. 7 corrected)
+  VecX phi;            ///< phi_i = sum_{j>=i} c_j theta_j (docs/physics.md §3, Eq. 7 corrected)
   VecX cos_phi, sin_phi;
   Vec2 p_A = Vec2::Zero();  ///< end A (X_0, Y_0) in the reference frame (Eq. 2) [m]
   PlanarJacobian J_v;       ///< [J_X; J_Y] (Eqs. 11, 15) [m/rad]
@@ -71,7 +71,7 @@ void poseJacobian(const SymmetricModel& model, const SymmetricData& data, PoseJa
 /// det(J_v J_v^T) = |J_X|^2 |J_Y|^2 - (J_X . J_Y)^2 (Eq. 35 corrected). Requires computeJacobian().
 double jacobianDeterminant(const SymmetricData& data);
 /// N = 2: the signed det J_v (its square is jacobianDeterminant()); the sign tells the side of the
-/// fold (SPEC §4). Requires computeJacobian(); throws std::invalid_argument for N != 2.
+/// fold (docs/physics.md §6). Requires computeJacobian(); throws std::invalid_argument for N != 2.
 double squareJacobianDeterminant(const SymmetricData& data);
 
 enum class RateSolveMethod {
@@ -112,7 +112,7 @@ void halfChainPoints(const SymmetricModel& model, const RefVecConst& q, Points2&
 /// Joint positions P_0..P_n of the whole chain in the reference frame (2 x (n+1)); end B mirrors A.
 void fullChainPoints(const SymmetricModel& model, const RefVecConst& q, Points2& points);
 /// Absolute angles psi (size n) of the whole chain in the symmetric posture q, with the inertial
-/// frame equal to the reference frame: psi_k = phi_k + pi for the half chain, then theta (SPEC §1-2).
+/// frame equal to the reference frame: psi_k = phi_k + pi for the half chain, then theta (docs/physics.md §1-§3).
 void postureAngles(const SymmetricModel& model, const RefVecConst& q, RefVec psi);
 
 }  // namespace symdock

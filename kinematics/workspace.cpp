@@ -31,7 +31,7 @@ inline double effectiveM(const SymmetricModel& model, Eigen::Index i) {
   return M <= kFlatTopM ? 0.0 : M;
 }
 
-/// Sums that describe the top of the workspace (SPEC §3, flat top).
+/// Sums that describe the top of the workspace (docs/physics.md §5, flat top).
 struct TopSums {
   double w = 0.0;       ///< half-width of the flat top: sum_{M_i=0} l_i [m]
   double b = 0.0;       ///< height of the top: sum_{M_i>0} M_i l_i [m]
@@ -263,7 +263,7 @@ double polygonArea(const Points2& polygon) {
 double Ellipse::area() const { return std::numbers::pi * a * b; }
 
 Ellipse innerEllipse(const SymmetricModel& model) {
-  return Ellipse{model.ellipseA(), model.ellipseB(), model.l_star};  // SPEC §3, Eq. 40 corrected
+  return Ellipse{model.ellipseA(), model.ellipseB(), model.l_star};  // docs/physics.md §5, Eq. 40 corrected
 }
 
 Points2 ellipsePolygon(const Ellipse& ellipse, int samples) {

@@ -1,8 +1,8 @@
 // symdock — the closed-form symmetric workspace of end A, its inner ellipse and the docking
-// measure D.  SPEC §3 (paper Eqs. 18-33, 40-41 with the SPEC corrections).
+// measure D.  docs/physics.md §5 (paper Eqs. 18-33, 40-41 with the corrections of docs/physics.md).
 //
 // The *workspace* is the set reachable by END A under symmetric motion, in the reference frame of
-// SPEC §2 (dimensional, metres), ignoring joint limits and link thickness (SPEC §3: reachability
+// docs/physics.md §2 (dimensional, metres), ignoring joint limits and link thickness (docs/physics.md §5: reachability
 // under limits and collisions is the planner's to decide). End A is
 //   X = l* + sum_i l_i cos phi_i,   Y = sum_i M_i l_i sin phi_i          (Eq. 2)
 // with every phi_i free on the circle, so the workspace is mirror-symmetric about X = l* (phi -> pi
@@ -68,7 +68,7 @@ double workspaceArea(const SymmetricModel& model);
 /// positive when counter-clockwise. 0 for fewer than 3 vertices.
 double polygonArea(const Points2& polygon);
 
-/// The inner ellipse of end A (SPEC §3, Eq. 31/40 corrected): ((X - centre_x)/a)^2 + (Y/b)^2 = 1.
+/// The inner ellipse of end A (docs/physics.md §5, Eq. 31/40 corrected): ((X - centre_x)/a)^2 + (Y/b)^2 = 1.
 /// It is the set reached with all phi_i equal, so it lies inside the workspace.
 struct Ellipse {
   double a = 0.0;         ///< semi-axis along X [m], l/2 - l*
@@ -82,7 +82,7 @@ Ellipse innerEllipse(const SymmetricModel& model);
 /// Throws std::invalid_argument for samples < 3.
 Points2 ellipsePolygon(const Ellipse& ellipse, int samples);
 
-/// Docking measure (SPEC §3, Eq. 41 corrected, dimensionless):
+/// Docking measure (docs/physics.md §5, Eq. 41 corrected, dimensionless):
 ///   D = 1 - ((|X_t| - l*)/a)^2 - (Y_t/b)^2,  target (X_t, Y_t) [m] in the reference frame.
 /// |X_t| makes D cover the ellipses of both ends (centres (+-l*, 0)). D = 1 at (l*, 0), 0 on the
 /// ellipse, < 0 outside. Degenerate b = 0 (the workspace is a segment): D = 1 - ((|X_t| - l*)/a)^2

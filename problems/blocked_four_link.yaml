@@ -1,6 +1,6 @@
 # The Table 1 docking task of matunaga_four_link.yaml with one circular obstacle (say, a strut of the
 # structure under assembly) on the straight line from end A's start (0.300, -0.119) m to the target
-# (0.55, 0) m. Resolved-rate control (SPEC section 6, Eq. 43) drives end A along that line, straight
+# (0.55, 0) m. Resolved-rate control (docs/physics.md §8, Eq. 43) drives end A along that line, straight
 # through the obstacle (symdock plan reports it under "comparison"); the planner goes around it.
 name: blocked_four_link
 structure:
@@ -18,7 +18,7 @@ structure:
     max_rate: 0.5      # rad/s
     max_accel: 0.2     # rad/s^2
 initial:
-  joints_deg: [-120, 120, -120]   # the paper's symmetric W/M posture (SPEC section 1 signs)
+  joints_deg: [-120, 120, -120]   # the paper's symmetric W/M posture (docs/physics.md §1 signs)
 target:
   position: [0.55, 0.0]           # m, reference frame at t = 0; D = 1 - (0.55/0.6)^2 = 0.1597
 control:

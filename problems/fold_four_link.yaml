@@ -1,4 +1,4 @@
-# A target across the fold of J_v (SPEC sections 4 and 7). A four-link structure whose middle links
+# A target across the fold of J_v (docs/physics.md §6 and §9). A four-link structure whose middle links
 # are twice as heavy as its outer ones (M_i = (0.83, 0.33) for the symmetric model; not Table 1), in
 # the paper's W/M start posture theta = (-120, 120, -120) deg, where det J_v > 0. The only
 # inverse-kinematics branch of the target inside the +-170 deg joint limits, q = (96, 38) deg, has
@@ -7,7 +7,7 @@
 # limit and through the structure itself; the planner crosses the fold inside the limits.
 name: fold_four_link
 structure:
-  # Slightly asymmetric, as built: the symmetric model averages the mirrored pairs (SPEC section 2).
+  # Slightly asymmetric, as built: the symmetric model averages the mirrored pairs (docs/physics.md §2).
   links:
     - {length: 0.300, mass: 1.00, inertia: 0.0075, com_from_a: 0.48, radius: 0.02}
     - {length: 0.300, mass: 2.04, inertia: 0.0153, com_from_a: 0.50, radius: 0.02}

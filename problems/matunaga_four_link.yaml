@@ -1,7 +1,7 @@
 # The reference problem of Matunaga & Onoda, "Symmetric Motion Control for Adaptive Structure Based
 # Construction of Large Space Structures": the four-link experimental model of the paper's Table 1
-# (SPEC section 8), its initial posture theta = (-120, 120, -120) deg and its docking task.
-# Symmetric model (SPEC section 8): m = (1.2085, 1.0895) kg, s = (0.4185, 0.5),
+# (docs/physics.md §13), its initial posture theta = (-120, 120, -120) deg and its docking task.
+# Symmetric model (docs/physics.md §13): m = (1.2085, 1.0895) kg, s = (0.4185, 0.5),
 # M_i = (0.694194, 0.237054); docking ellipse a = 0.6 m, b = 0.279374 m.
 name: matunaga_four_link
 structure:
@@ -19,7 +19,7 @@ structure:
     max_rate: 0.5      # rad/s
     max_accel: 0.2     # rad/s^2
 initial:
-  joints_deg: [-120, 120, -120]   # the paper's symmetric W/M posture (SPEC section 1 signs)
+  joints_deg: [-120, 120, -120]   # the paper's symmetric W/M posture (docs/physics.md §1 signs)
 target:
   position: [0.55, 0.0]           # m, reference frame at t = 0; D = 1 - (0.55/0.6)^2 = 0.1597
 control:

@@ -287,7 +287,7 @@ void validateControl(const Rules& r, const ControlSpec& c, double total_length, 
     fail(r.src, "control.noise.std",
          "must be in [0, L] = [0, " + num(total_length) + "] m (L the structure's total length), got " + num(c.noise.std));
   }
-  // Encoder bias of the closed loops (issue 11), per joint.
+  // Encoder bias of the closed loops, per joint.
   if (c.encoder_bias.size() != 0 && c.encoder_bias.size() != n_links - 1) {
     fail(r.src, "control.encoder_bias_deg",
          "expected one value or " + std::to_string(n_links - 1) + " values (n - 1 joints for " + std::to_string(n_links) +
@@ -792,7 +792,7 @@ void validate(const DockingProblem& problem) {
 }
 
 double servoInertiaScale(const ChainModel& chain) {
-  // trace(H) = sum_k (W_kk + I_k), W_kk = l_k^2 sum_i m_i A_ik^2 with A_ik = B_ik - b_k (SPEC §5).
+  // trace(H) = sum_k (W_kk + I_k), W_kk = l_k^2 sum_i m_i A_ik^2 with A_ik = B_ik - b_k (docs/physics.md §7).
   // sum_i m_i B_ik = M b_k gives sum_i m_i A_ik^2 = m_k a_k^2 + sum_{i>k} m_i - M b_k^2.
   const double M = chain.totalMass();
   double tail = 0.0;  // sum_{i>k} m_i

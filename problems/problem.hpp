@@ -1,6 +1,6 @@
 // symdock — docking problem files (YAML) and their validation.
 //
-// A problem describes a structure, an initial posture and a docking task (README "Problem files").
+// A problem describes a structure, an initial posture and a docking task (docs/file-formats.md, "Problem files").
 // Loading never half-succeeds: any violation throws ProblemError whose what() is one line,
 //   "<file>: <field.path>: <reason>"
 // e.g. "problems/x.yaml: structure.links[2].mass: must be > 0, got -1".
@@ -30,11 +30,11 @@ struct Range {
   constexpr bool contains(double v) const { return v >= min && v <= max; }  ///< false for NaN
 };
 
-/// Plausible ranges of the problem fields (issue 8), checked by validate(): a problem outside them
+/// Plausible ranges of the problem fields, checked by validate(): a problem outside them
 /// is rejected as a ProblemError, so that no validated problem can overflow a computation or keep
 /// a stage (simulation, sampling, optimisation, validation flight) busy for hours. Each range is
 /// far wider than any real structure needs and than every shipped problem (problems/*.yaml) uses;
-/// the README's "Plausible ranges" table cites these names. SI units; L = the structure's total
+/// docs/file-formats.md "Plausible ranges" cites these names. SI units; L = the structure's total
 /// length (sum of the link lengths), J = its inertia scale (servoInertiaScale()).
 namespace plausible {
 /// structure.links: number of links n. 41 is the largest shipped; every stage costs O(n) to O(n^3),
@@ -123,7 +123,7 @@ struct JointSpec {
 };
 
 struct InitialSpec {
-  VecX joints;                ///< theta_1..theta_{n-1} [rad], from joints_deg (SPEC §1 signs)
+  VecX joints;                ///< theta_1..theta_{n-1} [rad], from joints_deg (docs/physics.md §1 signs)
   double base_attitude = 0.0; ///< psi_1 offset of the reference frame at t = 0 [rad] (optional base_attitude_deg)
 };
 
@@ -151,7 +151,7 @@ struct ControlSpec {
   NoiseSpec noise;
   /// Constant encoder offsets b [rad] (control.encoder_bias_deg: a list of n - 1 values or one for
   /// every joint): the resolved-rate controller and the plan's tracker read theta + b, the truth is
-  /// theta (SPEC §6; step 1 of dynamics/controllers.hpp). Empty: none.
+  /// theta (docs/physics.md §8; step 1 of dynamics/controllers.hpp). Empty: none.
   VecX encoder_bias;
   /// Per-sample jitter of the holds, dT (1 + x_k) (control.sampling_jitter {half_width, seed};
   /// problems/sampling_jitter.hpp). Default: none.
@@ -210,7 +210,7 @@ DockingProblem parseProblem(const std::string& yaml_text, const std::string& sou
 /// Re-validates a problem built in code (the same rules as the loader). Throws ProblemError.
 void validate(const DockingProblem& problem);
 
-/// J = trace of the chain's mass matrix H(psi) of SPEC §5 (posture-independent; the dynamics'
+/// J = trace of the chain's mass matrix H(psi) of docs/physics.md §7 (posture-independent; the dynamics'
 /// FloatingChain::inertia_scale, which scales its default servo gains) [kg m^2]. O(n).
 double servoInertiaScale(const ChainModel& chain);
 

@@ -1,6 +1,6 @@
-// symdock — per-sample sampling-time jitter of a sampled-data loop (issue 11): one type shared by
-// the problem file (control.sampling_jitter), the resolved-rate controller (DockingTask, SPEC §6)
-// and the plan's validation tracker (validatePlan, SPEC §7).
+// symdock — per-sample sampling-time jitter of a sampled-data loop: one type shared by
+// the problem file (control.sampling_jitter), the resolved-rate controller (DockingTask, docs/physics.md §8)
+// and the plan's validation tracker (validatePlan, docs/physics.md §9).
 //
 // The hold of sample k is dT (1 + x_k), x_k ~ U(-w, w) drawn per SAMPLE, independently, from
 // boost::random::mt19937_64 seeded with `seed` (Boost.Random's uniform_real_distribution: the same

@@ -103,7 +103,7 @@ def main():
     write("t1_below_near_ellipse", f"{T1}, target below the centre (Y < 0), near the ellipse.",
           TABLE1, W, {"position": [0.52, -0.10]})
     write("t1_band_upper_right", f"{T1}, target between the docking ellipse and the workspace boundary\n"
-          "(outside the ellipse: the symmetric model gives no guarantee there, SPEC section 3).",
+          "(outside the ellipse: the symmetric model gives no guarantee there, docs/physics.md §5).",
           TABLE1, W, {"position": [0.42, 0.205]})
     write("t1_band_lower_right", f"{T1}, target between the ellipse and the boundary, below the centre.",
           TABLE1, W, {"position": [0.42, -0.205]})
