@@ -1,4 +1,4 @@
-// symdock — the contact model (docs/physics.md, "Contact and impulse"): the closing and sliding
+// symdock — the contact model (docs/physics.md §9): the closing and sliding
 // speeds of end A against the target and the impulse of the docking impact, for a posture of the
 // true (possibly asymmetric) chain.
 //
