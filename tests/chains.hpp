@@ -11,7 +11,7 @@
 
 namespace symdock::testing {
 
-/// The paper's Table 1 four-link model (SPEC §8); com_from_a measured from end A's side.
+/// The paper's Table 1 four-link model (docs/physics.md §13); com_from_a measured from end A's side.
 inline ChainModel table1Chain() {
   ChainModel chain;
   chain.links = {{0.3, 1.235, 0.0272, 0.410, 0.02},
@@ -50,7 +50,7 @@ inline ChainModel randomChain(int n, std::uint64_t seed, double asymmetry) {
 }
 
 /// Mass distributions of the workspace and singularity tests.
-/// Table1: the paper's four links (SPEC §8), tiled cyclically for other n.
+/// Table1: the paper's four links (docs/physics.md §13), tiled cyclically for other n.
 /// Random: a seeded symmetric chain perturbed by ~2 % per link (nearly symmetric).
 /// Concentrated: even n >= 4: all mass in the middle pair with its CoM at the pair's outer ends
 /// (s_N = 0, so M_N = 0: flat top); n = 2: CoM near the outer ends (M_1 = 0.05, slender);

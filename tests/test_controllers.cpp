@@ -1,4 +1,4 @@
-// Resolved-rate docking controllers (SPEC §6, paper Eq. 43) on the true free-floating chain (SPEC §5).
+// Resolved-rate docking controllers (docs/physics.md §8, paper Eq. 43) on the true free-floating chain (docs/physics.md §7).
 #include "chains.hpp"
 
 #include "dynamics/controllers.hpp"
@@ -316,7 +316,7 @@ TEST(Controllers, SymmetricChainDoesNotRotateAndAimsExactly) {
       ASSERT_LT((s.achieved_velocity - s.wanted_velocity).norm(), 1e-9 * task.speed) << "t = " << s.t;
       ASSERT_LT(std::abs(s.wanted_velocity.norm() - s.speed), 1e-15);
     }
-    // Holonomy (SPEC §2): end A in the inertial frame is the model's end A of q(t) at every trace point.
+    // Holonomy (docs/physics.md §2): end A in the inertial frame is the model's end A of q(t) at every trace point.
     VecX q(model.N);
     for (std::size_t i = 0; i < r.trace.size(); ++i) {
       symmetricJoints(model.n_links, r.trace.theta[i], q);

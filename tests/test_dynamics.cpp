@@ -1,4 +1,4 @@
-// Tests of the free-floating multibody dynamics and the simulator (SPEC §5).
+// Tests of the free-floating multibody dynamics and the simulator (docs/physics.md §7).
 #include "dynamics/multibody.hpp"
 #include "dynamics/simulation.hpp"
 #include "kinematics/chain.hpp"

@@ -33,7 +33,7 @@ double uniform(std::mt19937_64& rng, double a, double b) {
 }
 
 ChainModel table1Chain() {
-  ChainModel chain;  // paper Table 1 (SPEC §8)
+  ChainModel chain;  // paper Table 1 (docs/physics.md §13)
   chain.links = {{0.3, 1.235, 0.0272, 0.410, 0.02},
                  {0.3, 1.011, 0.0232, 0.5, 0.02},
                  {0.3, 1.168, 0.0255, 0.5, 0.02},

@@ -159,7 +159,7 @@ TEST(ProblemFiles, MatunagaFourLinkIsTable1) {
   EXPECT_DOUBLE_EQ(p.control.speed, 0.03);
   EXPECT_DOUBLE_EQ(p.control.capture_tolerance, 0.005);
 
-  // SPEC §8: the symmetric model of Table 1.
+  // docs/physics.md §13: the symmetric model of Table 1.
   const SymmetricModel model = makeSymmetricModel(p.chain);
   EXPECT_NEAR(model.m(0), 1.2085, 1e-12);
   EXPECT_NEAR(model.m(1), 1.0895, 1e-12);

@@ -1,4 +1,4 @@
-// Tests of the singular set of J_v and its classification (SPEC §4, paper Eqs. 34-39).
+// Tests of the singular set of J_v and its classification (docs/physics.md §6, paper Eqs. 34-39).
 #include "kinematics/singularity.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"

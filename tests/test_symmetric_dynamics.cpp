@@ -134,7 +134,7 @@ INSTANTIATE_TEST_SUITE_P(Chains, SymmetricDynamicsTest,
                          name);
 
 // Power balance: with no external forces, the joint torques' power sum_j tau_j thetadot_j equals
-// dT/dt, T = 1/2 psidot^T H psidot (kinetic energy of the true chain, SPEC §5), along the motion
+// dT/dt, T = 1/2 psidot^T H psidot (kinetic energy of the true chain, docs/physics.md §7), along the motion
 // q(t) = q + qdot t + qddot t^2 / 2 (dT/dt by central differences).
 TEST_P(SymmetricDynamicsTest, PowerBalance) {
   const int n = dyn_.n, N = dyn_.N;

@@ -1,4 +1,4 @@
-// Symmetric model (SPEC §2, paper Eqs. 1-17): Table 1 numbers, forward kinematics against an
+// Symmetric model (docs/physics.md §2, paper Eqs. 1-17): Table 1 numbers, forward kinematics against an
 // explicit full-chain CoM computation, Jacobians against finite differences, rate solves.
 #include "kinematics/symmetric_model.hpp"
 
@@ -89,7 +89,7 @@ static VecX randomJoints(int N, std::mt19937_64& rng, double range = 2.5) {
   return q;
 }
 
-// SPEC §2: Eq. 2 against the explicit CoM computation of the exactly symmetric full chain.
+// docs/physics.md §2: Eq. 2 against the explicit CoM computation of the exactly symmetric full chain.
 TEST_P(SymmetricChainTest, ForwardKinematicsMatchesFullChainCentreOfMass) {
   const SymmetricModel m = makeSymmetricModel(GetParam().chain);
   const ChainModel sym = m.symmetricChain();
@@ -236,7 +236,7 @@ TEST_P(SymmetricChainTest, JointMirroringRoundTrips) {
   EXPECT_NEAR(back(0), q(0) + (n == 2 ? 0.2 : 0.1), 1e-15);
 }
 
-// The measured frame follows a rigid rotation of the posture (SPEC §2, reference frame).
+// The measured frame follows a rigid rotation of the posture (docs/physics.md §2, reference frame).
 TEST_P(SymmetricChainTest, MeasuredFrameFollowsRigidRotation) {
   const ChainModel& chain = GetParam().chain;
   const SymmetricModel m = makeSymmetricModel(chain);

@@ -1,4 +1,4 @@
-// Tests of the closed-form symmetric workspace, its area, the inner ellipse and D (SPEC §3).
+// Tests of the closed-form symmetric workspace, its area, the inner ellipse and D (docs/physics.md §5).
 #include "kinematics/singularity.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"

@@ -1,4 +1,4 @@
-// libFuzzer target (issue 8): no problem file may end in an internal error, a hang or a crash.
+// libFuzzer target: no problem file may end in an internal error, a hang or a crash.
 //
 // The input bytes are YAML text for parseProblem(text, "fuzz"). ProblemError is the expected
 // rejection. A problem that validates then goes through the library calls behind the three
