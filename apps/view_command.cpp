@@ -1,15 +1,20 @@
-// `symdock view PLAN_OR_CAMPAIGN_DIR [--out FILE.html]`: one self-contained HTML file (no network,
-// no external script or style: the data is embedded as JSON, the script and style inline).
-//   plan directory (plan.json, trajectory.csv, problem.yaml from `symdock plan --out`): the structure
-//     animated over the manoeuvre (time slider, play/pause), obstacles, target, the planned,
-//     validated (plan_data.json's trace) and resolved-rate end A paths (the symmetric controller
-//     re-flown here on the true chain, validation.hpp compareResolvedRate), joint-angle and end A
-//     speed plots with a cursor at the slider's time;
-//   campaign directory (results.csv of `bench` or runs.csv of `montecarlo`): the summary (summary.md
-//     or summary.json), the campaign's SVG charts inline, and the rows as a table in which a click on
-//     a run shows all of its fields.
-// Default output: DIR/view.html. The page's elements carry ids for tests/view/ (structure, slider,
-// play, detail, runs).
+// `symdock view PLAN_OR_CAMPAIGN_DIR [--out FILE.html]` (docs/commands.md "symdock view"): one
+// self-contained HTML file (no network, no external script or style: the data is embedded as JSON,
+// the script and style inline; the page itself is apps/view_page.cpp).
+//   plan directory (plan.json, trajectory.csv, problem.yaml from `symdock plan --out`): a summary
+//     panel read from plan.json (status, T against the certified lower bound, the flown contact speed
+//     against the capture window, impulse, clearances, and the resolved-rate comparison), the
+//     structure animated over the manoeuvre (time slider, play/pause), obstacles, target, the
+//     planned, validated (plan_data.json's trace) and resolved-rate end A paths (the symmetric
+//     controller re-flown here on the true chain, validation.hpp compareResolvedRate), and time plots
+//     of the joint angles, joint rates and end A speed with a cursor at the slider's time;
+//   campaign directory (results.csv of `bench` or runs.csv of `montecarlo`): a summary panel of the
+//     campaign's headline numbers (bench: summary.md's per-method table with the 95 % Wilson interval
+//     of each success rate, computed here from results.csv; montecarlo: summary.json's rates, Wilson
+//     intervals and percentiles), the campaign's SVG charts inline, and the rows as a table in which a
+//     click on a run shows all of its fields.
+// Default output: DIR/view.html. The page's elements carry ids and data-field attributes for
+// tests/view/check.js (summary, structure, slider, play, time plots, detail, runs).
 #include "campaign_common.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -28,9 +33,11 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace symdock::cli {
@@ -40,6 +47,13 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::size_t kMaxFrames = 400;
+
+}  // namespace
+
+/// The page template (apps/view_page.cpp): HTML, style and script, with @DATA@ where the JSON goes.
+std::string_view viewPage();
+
+namespace {
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -86,7 +100,7 @@ Json planData(const fs::path& dir) {
     }
     throw UsageError(fmt::format("trajectory.csv: no column {}", name));
   };
-  const std::size_t c_t = col("t"), c_q = col("q_1"), c_vx = col("v_a_x"), c_vy = col("v_a_y");
+  const std::size_t c_t = col("t"), c_q = col("q_1"), c_qd = col("qdot_1"), c_vx = col("v_a_x"), c_vy = col("v_a_y");
   const std::size_t c_ax = col("end_a_x"), c_ay = col("end_a_y");
   const std::size_t rows = lines.size() - 1;
   const std::size_t stride = std::max<std::size_t>(1, (rows + kMaxFrames - 1) / kMaxFrames);
@@ -101,11 +115,13 @@ Json planData(const fs::path& dir) {
     fullChainPoints(model, q, pts);
     Json p = Json::array();
     for (Eigen::Index k = 0; k < pts.cols(); ++k) p.push_back(pt(pts.col(k)));
-    Json qd = Json::array();
+    Json qd = Json::array(), rate = Json::array();
     for (int j = 0; j < N; ++j) qd.push_back(roundSig(q(j) * kRadToDeg, 6));
+    for (int j = 0; j < N; ++j) rate.push_back(roundSig(cellNumber(c[c_qd + static_cast<std::size_t>(j)]) * kRadToDeg, 6));
     frames.push_back({{"t", roundSig(cellNumber(c[c_t]), 8)},
                       {"points", p},
                       {"q_deg", qd},
+                      {"qdot_deg", rate},
                       {"speed", roundSig(Vec2(cellNumber(c[c_vx]), cellNumber(c[c_vy])).norm(), 6)}});
   }
   Json validated = Json::array();
@@ -133,21 +149,48 @@ Json planData(const fs::path& dir) {
   for (Eigen::Index k = 0; k < b.cols(); k += std::max<Eigen::Index>(1, b.cols() / 240)) boundary.push_back(pt(b.col(k)));
   Json j;
   j["kind"] = "plan";
-  j["title"] = fmt::format("{}: {} plan, T = {:.3f} s ({})", problem.name, plan.value("objective", std::string("?")),
-                           plan["duration"].is_number() ? plan["duration"].get<double>() : 0.0, plan.value("status", std::string("?")));
-  j["summary"] = plan.dump(2);
+  j["title"] = fmt::format("{}: {} objective plan", problem.name, plan.value("objective", std::string("?")));
+  j["source"] = dir.string();
+  j["plan"] = plan;  // the summary panel's numbers, read by the page as plan.json has them
   j["frames"] = frames;
   j["planned"] = planned;
   j["validated"] = validated;
   j["resolved_rate"] = rr_path;
-  j["resolved_rate_label"] = fmt::format("resolved-rate (Eq. 43): {} at {:.1f} s, min clearance {:.3f} m", toString(rr.status), rr.time,
-                                         rr.min_clearance);
   j["obstacles"] = obstacles;
   j["boundary"] = boundary;
   j["target"] = pt(problem.target.position);
   j["target_velocity"] = pt(problem.target.velocity);
   j["joints"] = N;
+  j["max_rate_deg"] = roundSig(problem.joints.max_rate * kRadToDeg, 8);
   return j;
+}
+
+/// Per method of a bench's results.csv: {runs, docked, low, high}, the 95 % Wilson score interval of
+/// its success rate (campaign_common's wilsonInterval, as montecarlo's summary.json has it).
+Json benchWilson(const Json& header, const Json& rows) {
+  std::size_t c_method = header.size(), c_docked = header.size();
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "method") c_method = i;
+    if (header[i] == "docked") c_docked = i;
+  }
+  Json out = Json::object();
+  if (c_method == header.size() || c_docked == header.size()) return out;
+  std::vector<std::string> order;
+  std::map<std::string, std::pair<std::size_t, std::size_t>> counts;  // method -> (runs, docked)
+  for (const Json& r : rows) {
+    if (r.size() != header.size()) continue;
+    const std::string m = r[c_method].get<std::string>();
+    if (!counts.count(m)) order.push_back(m);
+    auto& [n, k] = counts[m];
+    ++n;
+    if (r[c_docked] == "1") ++k;
+  }
+  for (const std::string& m : order) {
+    const auto [n, k] = counts[m];
+    const Interval w = wilsonInterval(k, n);
+    out[m] = {{"runs", n}, {"docked", k}, {"low", roundSig(w.low, 10)}, {"high", roundSig(w.high, 10)}};
+  }
+  return out;
 }
 
 Json campaignData(const fs::path& dir) {
@@ -160,8 +203,21 @@ Json campaignData(const fs::path& dir) {
   Json rows = Json::array();
   for (std::size_t i = 1; i < lines.size(); ++i) rows.push_back(splitCsv(lines[i]));
   j["rows"] = rows;
+  j["source"] = dir.string();
+  // The summary panel: summary.md (bench) as text, parsed by the page; summary.json (montecarlo) as
+  // an object. summary_missing says why there is none.
   const fs::path summary = dir / (bench ? "summary.md" : "summary.json");
-  j["summary"] = fs::exists(summary) ? slurp(summary) : std::string();
+  j["summary_missing"] = nullptr;
+  if (!fs::exists(summary)) {
+    j["summary_missing"] = fmt::format("{} not found", summary.filename().string());
+  } else if (bench) {
+    j["summary_md"] = slurp(summary);
+  } else {
+    Json s = Json::parse(slurp(summary), nullptr, false);
+    if (s.is_discarded() || !s.is_object()) j["summary_missing"] = "summary.json is not a JSON object";
+    else j["summary_json"] = std::move(s);
+  }
+  if (bench) j["wilson"] = benchWilson(j["header"], rows);
   j["title"] = fmt::format("symdock {}: {} ({} runs)", bench ? "bench" : "montecarlo", dir.filename().string(), lines.size() - 1);
   Json charts = Json::array();
   std::vector<fs::path> svgs;
@@ -174,110 +230,6 @@ Json campaignData(const fs::path& dir) {
   return j;
 }
 
-const char* kPage = R"HTML(<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>symdock view</title>
-<style>
-body{font-family:sans-serif;margin:16px;color:#222;max-width:1100px}
-h1{font-size:18px} .row{display:flex;gap:12px;align-items:center;margin:8px 0}
-svg.plot{border:1px solid #ccc;background:#fff} pre{background:#f6f6f6;padding:8px;max-height:320px;overflow:auto;font-size:12px}
-table{border-collapse:collapse;font-size:12px} td,th{border:1px solid #ddd;padding:2px 6px} tr.run{cursor:pointer} tr.run:hover{background:#eef}
-tr.sel{background:#dde8ff} .legend span{margin-right:14px;font-size:12px} #detail{min-height:40px}
-</style></head><body>
-<h1 id="title"></h1>
-<div id="app"></div>
-<script id="data" type="application/json">@DATA@</script>
-<script>
-(function(){
-'use strict';
-const D = JSON.parse(document.getElementById('data').textContent);
-document.getElementById('title').textContent = D.title;
-const app = document.getElementById('app');
-const NS = 'http://www.w3.org/2000/svg';
-function el(tag, attrs, parent){ const e = document.createElementNS(NS, tag); for (const k in attrs) e.setAttribute(k, attrs[k]); if (parent) parent.appendChild(e); return e; }
-function html(tag, attrs, parent, text){ const e = document.createElement(tag); for (const k in attrs) e.setAttribute(k, attrs[k]); if (text !== undefined) e.textContent = text; if (parent) parent.appendChild(e); return e; }
-function pts(a){ return a.map(p => p[0].toFixed(5) + ',' + (-p[1]).toFixed(5)).join(' '); }
-
-function planView(){
-  const F = D.frames, T = F[F.length-1].t;
-  let lo = [1e9,1e9], hi = [-1e9,-1e9];
-  const grow = p => { lo[0]=Math.min(lo[0],p[0]); lo[1]=Math.min(lo[1],p[1]); hi[0]=Math.max(hi[0],p[0]); hi[1]=Math.max(hi[1],p[1]); };
-  F.forEach(f => f.points.forEach(grow)); D.boundary.forEach(grow); grow(D.target); D.resolved_rate.forEach(grow);
-  D.obstacles.forEach(o => { if (o.circle) { grow([o.circle[0]-o.circle[2], o.circle[1]-o.circle[2]]); grow([o.circle[0]+o.circle[2], o.circle[1]+o.circle[2]]); } else o.polygon.forEach(grow); });
-  const m = 0.06 * Math.max(hi[0]-lo[0], hi[1]-lo[1]);
-  const svg = el('svg', {id:'scene', class:'plot', width:800, height:520, viewBox:[lo[0]-m, -hi[1]-m, hi[0]-lo[0]+2*m, hi[1]-lo[1]+2*m].join(' ')}, app);
-  const w = (hi[0]-lo[0]+2*m) / 800;
-  el('polygon', {points:pts(D.boundary), fill:'none', stroke:'#2a8a3e', 'stroke-width':1.2*w, 'stroke-dasharray':(6*w)+','+(4*w)}, svg);
-  D.obstacles.forEach(o => { if (o.circle) el('circle', {cx:o.circle[0], cy:-o.circle[1], r:o.circle[2], fill:'#c0392b', 'fill-opacity':0.35, stroke:'#7f1d1d', 'stroke-width':w}, svg);
-                             else el('polygon', {points:pts(o.polygon), fill:'#c0392b', 'fill-opacity':0.35, stroke:'#7f1d1d', 'stroke-width':w}, svg); });
-  el('polyline', {points:pts(D.resolved_rate), fill:'none', stroke:'#8e44ad', 'stroke-width':1.2*w, 'stroke-dasharray':(5*w)+','+(3*w)}, svg);
-  if (D.validated.length) el('polyline', {points:pts(D.validated), fill:'none', stroke:'#1f5fa8', 'stroke-width':1.2*w, 'stroke-dasharray':(2*w)+','+(2*w)}, svg);
-  el('polyline', {points:pts(D.planned), fill:'none', stroke:'#e67e22', 'stroke-width':2*w}, svg);
-  const target = el('path', {d:'', fill:'none', stroke:'#8e44ad', 'stroke-width':2*w}, svg);
-  el('line', {x1:-6*w, y1:0, x2:6*w, y2:0, stroke:'#555', 'stroke-width':w}, svg); el('line', {x1:0, y1:-6*w, x2:0, y2:6*w, stroke:'#555', 'stroke-width':w}, svg);
-  const structure = el('polyline', {id:'structure', points:'', fill:'none', stroke:'#333', 'stroke-width':3*w, 'stroke-linejoin':'round'}, svg);
-  const endA = el('circle', {id:'end-a', r:4*w, fill:'#e67e22'}, svg);
-  const leg = html('div', {class:'legend'}, app);
-  [['#e67e22','planned end A'],['#1f5fa8','validated end A (true dynamics)'],['#8e44ad',D.resolved_rate_label],['#2a8a3e','symmetric workspace'],['#c0392b','obstacles']]
-    .forEach(x => { const s = html('span', {}, leg, '\u25A0 ' + x[1]); s.style.color = x[0]; });
-  const ctl = html('div', {class:'row'}, app);
-  const play = html('button', {id:'play'}, ctl, 'play');
-  const slider = html('input', {id:'slider', type:'range', min:0, max:F.length-1, value:0, step:1, style:'width:520px'}, ctl);
-  const label = html('span', {id:'time'}, ctl, '');
-  function series(id, ylabel, values, colour){
-    const W = 800, H = 170, svg = el('svg', {id:id, class:'plot', width:W, height:H}, app);
-    let vmin = 1e9, vmax = -1e9; values.forEach(v => v.forEach(x => { vmin = Math.min(vmin, x); vmax = Math.max(vmax, x); }));
-    if (vmax - vmin < 1e-12) { vmax += 1; vmin -= 1; }
-    const X = t => 50 + (W - 60) * t / T, Y = v => H - 20 - (H - 40) * (v - vmin) / (vmax - vmin);
-    el('text', {x:4, y:14, 'font-size':11}, svg).textContent = ylabel + ' [' + vmin.toPrecision(3) + ', ' + vmax.toPrecision(3) + ']';
-    values[0].forEach((_, j) => el('polyline', {points:F.map((f, k) => X(f.t).toFixed(1) + ',' + Y(values[k][j]).toFixed(1)).join(' '), fill:'none', stroke:colour(j), 'stroke-width':1.5}, svg));
-    const cursor = el('line', {x1:X(0), x2:X(0), y1:10, y2:H-15, stroke:'#c00', 'stroke-width':1}, svg);
-    return t => { cursor.setAttribute('x1', X(t)); cursor.setAttribute('x2', X(t)); };
-  }
-  const palette = j => ['#1f5fa8','#e67e22','#2a8a3e','#8e44ad','#c0392b','#16a085','#7f8c8d'][j % 7];
-  const c1 = series('joints', 'joint angles q [deg] vs t [s]', F.map(f => f.q_deg), palette);
-  const c2 = series('speed', 'end A speed [m/s] vs t [s]', F.map(f => [f.speed]), () => '#e67e22');
-  function show(k){
-    const f = F[k];
-    structure.setAttribute('points', pts(f.points));
-    endA.setAttribute('cx', f.points[0][0]); endA.setAttribute('cy', -f.points[0][1]);
-    const p = [D.target[0] + D.target_velocity[0]*f.t, D.target[1] + D.target_velocity[1]*f.t], s = 7*w;
-    target.setAttribute('d', 'M'+(p[0]-s)+','+(-p[1])+'L'+p[0]+','+(-p[1]-s)+'L'+(p[0]+s)+','+(-p[1])+'L'+p[0]+','+(-p[1]+s)+'Z');
-    label.textContent = 't = ' + f.t.toFixed(2) + ' s of ' + T.toFixed(2) + ' s';
-    c1(f.t); c2(f.t);
-  }
-  slider.addEventListener('input', () => show(+slider.value));
-  let timer = null;
-  play.addEventListener('click', () => {
-    if (timer) { clearInterval(timer); timer = null; play.textContent = 'play'; return; }
-    play.textContent = 'pause';
-    timer = setInterval(() => { let k = +slider.value + 1; if (k >= F.length) k = 0; slider.value = k; show(k); }, 40);
-  });
-  show(0);
-  html('pre', {id:'summary'}, app, D.summary);
-}
-
-function campaignView(){
-  html('pre', {id:'summary'}, app, D.summary);
-  D.charts.forEach(c => { const d = html('div', {class:'chart'}, app); d.innerHTML = c; });
-  html('h2', {style:'font-size:15px'}, app, 'Runs (click one for its fields)');
-  const detail = html('pre', {id:'detail'}, app, 'no run selected');
-  const keep = D.header.map((h, i) => i).filter(i => D.header.length <= 14 || /^(problem|method|seed|status|docked|failure|time|run|tracker_status|tracker_time|tracker_v_n|resolved_rate_status|resolved_rate_time|resolved_rate_v_n)/.test(D.header[i]));
-  const table = html('table', {id:'runs'}, app), hr = html('tr', {}, table);
-  keep.forEach(i => html('th', {}, hr, D.header[i]));
-  D.rows.forEach((r, k) => {
-    const tr = html('tr', {class:'run', 'data-run':k}, table);
-    keep.forEach(i => html('td', {}, tr, r[i]));
-    tr.addEventListener('click', () => {
-      table.querySelectorAll('tr.sel').forEach(x => x.classList.remove('sel')); tr.classList.add('sel');
-      detail.textContent = D.header.map((h, i) => h + ' = ' + r[i]).join('\n');
-    });
-  });
-}
-
-if (D.kind === 'plan') planView(); else campaignView();
-})();
-</script></body></html>
-)HTML";
 
 struct ViewOptions {
   std::string dir;
@@ -300,7 +252,7 @@ int runView(const ViewOptions& opt, bool json) {
   const fs::path out = opt.out.empty() ? dir / "view.html" : fs::path(opt.out);
   OutputSet set = OutputSet::file(out);
   const Json data = is_plan ? planData(dir) : campaignData(dir);
-  std::string page = kPage;
+  std::string page(viewPage());
   page.replace(page.find("@DATA@"), 6, scriptSafe(data.dump()));
   set.add(out.filename().string(), page);
   set.commit();
