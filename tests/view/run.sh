@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# tests/view/run.sh PAGE.html plan|campaign SCREENSHOT.png: the browser check of `symdock view`
+# tests/view/run.sh PAGE.html plan|campaign SCREENSHOT.png [DIR]: the browser check of `symdock view`
 # (check.js). Set-up only when this test runs: Debian's chromium (apt, as root) and playwright-core
 # from package-lock.json (npm ci, pinned) into tests/view/node_modules. Exit 77 (skipped) when they
 # cannot be installed (not root, offline).
