@@ -6,7 +6,8 @@
 // flown contact speed against the capture window, impulse, and a table of the plan, its flight on
 // the true chain and the resolved-rate comparison), the scene (#scene) with its legend and the time
 // slider, then one time plot per quantity (svg.timeplot: joint angles, joint rates, end A speed)
-// with 1-2-5 ticks, light gridlines, axis titles with units and a cursor at the slider's time.
+// with 1-2-5 ticks, light gridlines, axis titles with units, a cursor at the slider's time (a click
+// or drag on a plot moves it) and a legend that reads the values at the cursor.
 // Campaign pages: the summary panel (bench: summary.md's per-method table with the Wilson interval
 // of each success rate; montecarlo: summary.json's rates and percentiles), summary.md's other
 // sections as tables, the campaign's SVG charts, and the runs table (#runs, click one: #detail).
@@ -268,7 +269,8 @@ function planView(){
   const plots = [
     timePlot({id:'plot-joints', title:'Joint angles', label:'q', unit:'deg', series:joints('q_deg')}),
     timePlot({id:'plot-rates', title:'Joint rates', label:'q\u0307', unit:'deg/s', series:joints('qdot_deg'),
-              limits:isNum(D.max_rate_deg) ? [{v:D.max_rate_deg, text:'+max rate'}, {v:-D.max_rate_deg, text:MINUS + 'max rate'}] : []}),
+              limits:isNum(D.max_rate_deg) ? [D.max_rate_deg, -D.max_rate_deg] : [],
+              note:isNum(D.max_rate_deg) ? 'dashed: \u00b1max rate ' + fix(D.max_rate_deg, 1) + ' deg/s' : ''}),
     timePlot({id:'plot-speed', title:'End A speed', label:'speed', unit:'mm/s', series:[{name:'|v_A|', colour:'#e67e22', v:F.map(f => 1000 * f.speed)}]})];
 
   function timePlot(o){
@@ -276,7 +278,7 @@ function planView(){
     const svg = el('svg', {id:o.id, class:'timeplot', width:W, height:H}, app);
     let vmin = Infinity, vmax = -Infinity;
     o.series.forEach(s => s.v.forEach(x => { if (isNum(x)) { vmin = Math.min(vmin, x); vmax = Math.max(vmax, x); } }));
-    (o.limits || []).forEach(l => { vmin = Math.min(vmin, l.v); vmax = Math.max(vmax, l.v); });
+    (o.limits || []).forEach(l => { vmin = Math.min(vmin, l); vmax = Math.max(vmax, l); });
     if (!isFinite(vmin)) { vmin = 0; vmax = 1; }
     if (vmax - vmin < 1e-9 * Math.max(1, Math.abs(vmax))) { const h = Math.max(1e-3, 0.1 * Math.abs(vmax)); vmin -= h; vmax += h; }
     const ys = niceStep(vmax - vmin, 4), y0 = Math.floor(vmin / ys + 1e-9) * ys, y1 = Math.ceil(vmax / ys - 1e-9) * ys;
@@ -299,11 +301,10 @@ function planView(){
     el('rect', {x:L + 0.5, y:TOP + 0.5, width:pw, height:ph, fill:'none', stroke:'#b7bdc4', 'stroke-width':1}, axes);
     el('text', {class:'axis-title-x', x:L + pw / 2, y:H - 6, 'font-size':12, fill:'#2b3035', 'text-anchor':'middle'}, axes).textContent = 't [s]';
     el('text', {class:'axis-title-y', x:0, y:0, 'font-size':12, fill:'#2b3035', 'text-anchor':'middle', transform:'translate(16,' + (TOP + ph / 2) + ') rotate(-90)'}, axes).textContent = o.label + ' [' + o.unit + ']';
-    el('text', {class:'plot-title', x:L, y:18, 'font-size':12.5, 'font-weight':600, fill:'#1d232a'}, svg).textContent = o.title;
-    (o.limits || []).forEach(l => {
-      el('line', {x1:L, x2:L + pw, y1:Y(l.v), y2:Y(l.v), stroke:'#c0392b', 'stroke-width':1, 'stroke-dasharray':'5,4', 'stroke-opacity':0.7}, svg);
-      el('text', {x:L + pw - 4, y:Y(l.v) + (l.v > 0 ? 12 : -4), 'font-size':10, fill:'#c0392b', 'text-anchor':'end'}, svg).textContent = l.text;
-    });
+    const title = el('text', {class:'plot-title', x:L, y:18, 'font-size':12.5, fill:'#1d232a'}, svg);
+    el('tspan', {'font-weight':600}, title).textContent = o.title;
+    if (o.note) el('tspan', {fill:'#c0392b', 'font-size':11, dx:10}, title).textContent = o.note;
+    (o.limits || []).forEach(l => el('line', {x1:L, x2:L + pw, y1:Y(l), y2:Y(l), stroke:'#c0392b', 'stroke-width':1, 'stroke-dasharray':'5,4', 'stroke-opacity':0.7}, svg));
     o.series.forEach(s => el('polyline', {points:F.map((f, k) => X(f.t).toFixed(1) + ',' + Y(s.v[k]).toFixed(1)).join(' '), fill:'none', stroke:s.colour, 'stroke-width':1.6, 'stroke-linejoin':'round'}, svg));
     const cursor = el('line', {class:'cursor', x1:X(0), x2:X(0), y1:TOP, y2:TOP + ph, stroke:'#d0342c', 'stroke-width':1, 'stroke-opacity':0.8}, svg);
     const dots = o.series.map(s => el('circle', {r:3, fill:s.colour, stroke:'#fff', 'stroke-width':1}, svg));
