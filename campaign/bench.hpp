@@ -1,0 +1,93 @@
+// symdock campaign — `bench`: planned docking against resolved-rate control over a suite of problem
+// files. The command and its options: docs/commands.md; results.csv, summary.md, summary.svg and the
+// OMPL benchmark logs: docs/file-formats.md.
+//
+// Runs, for every problem (in suite order, folders expanded to their *.yaml files by name):
+//   symmetric, semisymmetric, conventional  the resolved-rate controllers (dynamics/controllers.hpp)
+//                                           flown on the true chain from the problem's start, blind
+//                                           to obstacles and joint limits, one run, or `seeds` when
+//                                           the problem has sensor noise (noise seed 1..seeds);
+//   plan_time, plan_impact                  plan() with each objective and its validation flight,
+//                                           sampling seed 1..seeds (and noise seed = the same seed).
+// Drive: torque (the joint servos, saturating at max_torque) when the problem has
+// structure.joints.max_torque, kinematic otherwise, for every method.
+// A run DOCKS when it captures collision-free (certified clearance of the true chain >= 0), with
+// its joints within their limits and its contact normal speed inside target.capture_speed; for the
+// planner that is status "planned". Rows and summaries: campaign/runner.hpp (determinism).
+#pragma once
+
+#include "campaign/runner.hpp"
+#include "handoff/output_set.hpp"
+#include "problems/problem.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace symdock {
+
+inline constexpr int kMaxBenchSeeds = 100000;
+
+struct BenchOptions {
+  std::vector<std::string> suite;  ///< problem files and folders of *.yaml files
+  int seeds = 1;                   ///< seeds of the randomised runs, in [1, kMaxBenchSeeds]
+  int jobs = 1;                    ///< threads, in [1, kMaxCampaignJobs]
+};
+
+/// The methods in table order: the three resolved-rate controllers, then plan_time, plan_impact.
+const std::vector<std::string>& benchMethods();
+/// A planner method (plan_time, plan_impact).
+bool isPlanMethod(const std::string& method);
+
+/// The problem files of suite arguments: a file as is, a folder's *.yaml files sorted by name (not
+/// recursive). Throws UsageError for a missing path or a folder without *.yaml files.
+std::vector<std::string> expandSuite(const std::vector<std::string>& args);
+
+/// One run of a bench campaign.
+struct BenchRun {
+  std::size_t problem = 0;  ///< index into BenchCampaign::problems
+  std::string method;       ///< one of benchMethods()
+  std::uint64_t seed = 1;   ///< sampling seed (plans) and noise seed
+};
+
+/// A bench campaign with its problems loaded and checked, and its runs in index order: per problem,
+/// per method, per seed.
+struct BenchCampaign {
+  BenchOptions options;
+  std::vector<std::string> files;         ///< expandSuite(options.suite)
+  std::vector<DockingProblem> problems;   ///< one per file
+  std::vector<BenchRun> runs;
+};
+
+/// Expands the suite and loads every problem before any run. Throws UsageError (bad options, a
+/// missing path, an empty folder) and ProblemError (an invalid problem file).
+BenchCampaign prepareBench(const BenchOptions& options);
+
+/// The header of results.csv (21 columns).
+const std::string& benchHeader();
+/// The row of run `index` (< runs.size()): a function of the campaign and the index alone, apart
+/// from its compute_time and sampling_time cells (wall clocks). Thread-safe.
+std::string benchRow(const BenchCampaign& campaign, std::size_t index);
+
+/// The outcome of a bench campaign. Summaries on rank 0 only.
+struct BenchResult : CampaignRows {
+  std::size_t problems = 0;        ///< problems of the campaign
+  nlohmann::ordered_json summary;  ///< `symdock bench --json` ("out": null)
+  std::string markdown;            ///< summary.md
+};
+
+/// Runs every run of `campaign` (runCampaign with options.jobs threads) and computes the summaries
+/// from the rows.
+BenchResult runBench(const BenchCampaign& campaign, const CampaignControl& control = {});
+/// prepareBench, then runBench.
+BenchResult bench(const BenchOptions& options, const CampaignControl& control = {});
+
+/// Adds results.csv, summary.md, summary.svg and one ompl_<problem>.log (the sampling stage of the
+/// plan_time runs as an OMPL benchmark log, ompl_benchmark_statistics' input) per problem to `out`
+/// and commits it (OutputError when a file cannot be written). Rank 0 only.
+void writeBenchFiles(const BenchResult& result, OutputSet& out);
+
+}  // namespace symdock

@@ -1,0 +1,311 @@
+#include "campaign/montecarlo.hpp"
+
+#include "campaign/flight.hpp"
+#include "campaign/statistics.hpp"
+#include "campaign/table.hpp"
+#include "dynamics/contact.hpp"
+#include "dynamics/controllers.hpp"
+#include "dynamics/problem_setup.hpp"
+#include "dynamics/simulation.hpp"
+#include "handoff/svg.hpp"
+#include "kinematics/types.hpp"
+#include "planner/validation.hpp"
+#include "problems/errors.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+
+namespace symdock {
+
+using Json = nlohmann::ordered_json;
+
+namespace {
+
+/// The exit code of a failed nominal plan (the same as `symdock plan`'s for that status).
+ExitCode planFailureCode(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Planned: return kExitSuccess;
+    case PlanStatus::InfeasibleTarget: return kExitInfeasibleTarget;
+    case PlanStatus::NoPath: return kExitNoPath;
+    case PlanStatus::NlpFailed: return kExitNlpFailed;
+    case PlanStatus::ValidationFailed: return kExitValidationFailed;
+  }
+  return kExitInternal;
+}
+
+const std::vector<std::string>& resultColumns() {
+  static const std::vector<std::string> c = {"status", "captured", "docked", "time [s]", "final_error [m]", "v_n [m/s]",
+                                             "v_t [m/s]", "impulse [N s]", "min_clearance [m]", "frame_rotation [deg]"};
+  return c;
+}
+
+}  // namespace
+
+const std::vector<std::string>& montecarloMethods() {
+  static const std::vector<std::string> m = {"tracker", "resolved_rate"};
+  return m;
+}
+
+MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options) {
+  if (options.runs < 1 || options.runs > kMaxMontecarloRuns) {
+    throw UsageError(fmt::format("montecarlo: runs must be in [1, {}], got {}", kMaxMontecarloRuns, options.runs));
+  }
+  if (options.jobs < 1 || options.jobs > kMaxCampaignJobs) {
+    throw UsageError(fmt::format("montecarlo: jobs must be in [1, {}], got {}", kMaxCampaignJobs, options.jobs));
+  }
+  MonteCarloCampaign c{options, loadProblem(options.problem), {}};
+  PlanOptions po;
+  po.objective = c.nominal.planning.objective;
+  po.validation.simulator = simulatorOptions(c.nominal, options.dispersions.drive);
+  po.compare_resolved_rate = false;
+  c.nominal_plan = plan(c.nominal, po);
+  if (c.nominal_plan.status != PlanStatus::Planned) {
+    throw Error(planFailureCode(c.nominal_plan.status), fmt::format("montecarlo: the nominal plan failed ({}): {}",
+                                                                    toString(c.nominal_plan.status), c.nominal_plan.message));
+  }
+  return c;
+}
+
+std::string montecarloHeader(const DockingProblem& p) {
+  std::string h = "run";
+  for (int i = 1; i <= p.chain.numLinks(); ++i) h += fmt::format(",mass_{0} [kg],inertia_{0} [kg m^2],com_{0}", i);
+  for (int j = 1; j < p.chain.numLinks(); ++j) h += fmt::format(",theta0_{} [deg]", j);
+  h += ",target_vx [m/s],target_vy [m/s],sampling_time [s],servo_gain_factor,max_torque [N m],noise_seed";
+  for (int j = 1; j < p.chain.numLinks(); ++j) h += fmt::format(",encoder_bias_{} [deg]", j);
+  h += ",jitter_seed";
+  for (const std::string& m : montecarloMethods()) {
+    for (const std::string& c : resultColumns()) h += "," + m + "_" + c;
+  }
+  return h + ",compute_time [s]";
+}
+
+std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Draw d = drawRun(campaign.nominal, campaign.options.dispersions, campaign.options.seed, r);
+  const DockingProblem& p = d.problem;
+  std::vector<std::string> c = {std::to_string(r)};
+  c.insert(c.end(), d.cells.begin(), d.cells.end());
+  // The plan's tracker on the dispersed chain.
+  ValidationOptions vo;
+  vo.simulator = d.simulator;
+  const ValidationResult v = validatePlan(p, campaign.trajectory(), vo);
+  {
+    const bool cap = v.status == DockingStatus::Captured;
+    const bool docked = cap && v.min_clearance >= 0.0 && inCaptureWindow(p, v.normal_speed);
+    c.insert(c.end(), {toString(v.status), cap ? "1" : "0", docked ? "1" : "0", cell(v.time), cell(v.final_error),
+                       cap ? cell(v.normal_speed) : "", cap ? cell(v.tangential_speed) : "", cap ? cell(v.impulse) : "",
+                       cell(v.min_clearance), cell(v.frame_rotation * kRadToDeg)});
+  }
+  // The symmetric resolved-rate controller from the same dispersed start.
+  DockingTask task = dockingTask(p);
+  task.initial_frame_angle = 0.0;
+  const DockingResult rr = simulateDocking(p.chain, ControllerOptions{}, task, d.simulator);
+  {
+    const bool cap = rr.status == DockingStatus::Captured;
+    const double clearance = traceClearance(p, rr.trace.points, rr.trace.theta);
+    const ContactState cs = cap ? contactState(p.chain, p.target, rr.trace.points.back(), rr.trace.v_a.back()) : ContactState{};
+    const bool docked = cap && clearance >= 0.0 && jointLimitExcursion(p, rr.trace.theta) <= 1e-9 && inCaptureWindow(p, cs.normal_speed);
+    c.insert(c.end(), {toString(rr.status), cap ? "1" : "0", docked ? "1" : "0", cell(rr.time), cell(rr.final_error),
+                       cap ? cell(cs.normal_speed) : "", cap ? cell(cs.tangential_speed) : "", cap ? cell(cs.impulse) : "",
+                       cell(clearance), cell(rr.frame_rotation * kRadToDeg)});
+  }
+  c.push_back(fmt::format("{:.4f}", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
+  return joinCsv(c);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Summaries, from the rows' text only (campaign/runner.hpp: determinism).
+
+namespace {
+
+Json numOrNull(double v) { return std::isfinite(v) ? Json(roundSignificant(v)) : Json(nullptr); }
+
+Json percentiles(const std::vector<double>& v) {
+  return {{"p5", numOrNull(quantile(v, 0.05))}, {"p50", numOrNull(quantile(v, 0.5))}, {"p95", numOrNull(quantile(v, 0.95))},
+          {"min", numOrNull(quantile(v, 0.0))}, {"max", numOrNull(quantile(v, 1.0))}};
+}
+
+std::vector<double> column(const CsvTable& t, const std::string& name, const std::string& only_if = "") {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    if (!only_if.empty() && t.text(i, only_if) != "1") continue;
+    out.push_back(t.number(i, name));
+  }
+  return out;
+}
+
+Json methodSummary(const CsvTable& t, const std::string& m) {
+  std::size_t cap = 0, docked = 0;
+  for (std::size_t i = 0; i < t.rows(); ++i) {
+    cap += t.text(i, m + "_captured") == "1";
+    docked += t.text(i, m + "_docked") == "1";
+  }
+  const Interval w = wilsonInterval(cap, t.rows()), wd = wilsonInterval(docked, t.rows());
+  const double n = static_cast<double>(std::max<std::size_t>(t.rows(), 1));
+  std::map<std::string, std::size_t> statuses;
+  for (std::size_t i = 0; i < t.rows(); ++i) ++statuses[t.text(i, m + "_status")];
+  Json st = Json::object();
+  for (const auto& [k, v] : statuses) st[k] = v;
+  return {{"captured", cap},
+          {"capture_rate", roundSignificant(static_cast<double>(cap) / n)},
+          {"capture_rate_wilson95", {roundSignificant(w.low), roundSignificant(w.high)}},
+          {"docked", docked},
+          {"docked_rate", roundSignificant(static_cast<double>(docked) / n)},
+          {"docked_rate_wilson95", {roundSignificant(wd.low), roundSignificant(wd.high)}},
+          {"statuses", st},
+          {"time", percentiles(column(t, m + "_time", m + "_captured"))},
+          {"normal_speed", percentiles(column(t, m + "_v_n", m + "_captured"))},
+          {"impulse", percentiles(column(t, m + "_impulse", m + "_captured"))},
+          {"min_clearance", percentiles(column(t, m + "_min_clearance"))},
+          {"final_error", percentiles(column(t, m + "_final_error"))},
+          {"frame_rotation_deg", percentiles(column(t, m + "_frame_rotation"))}};
+}
+
+const std::vector<std::string> kColours = {"#e67e22", "#8e44ad"};
+
+std::string histogramSvg(const CsvTable& t, const std::string& col, const std::string& label, const std::string& title) {
+  std::vector<std::vector<double>> data;
+  double lo = 1e300, hi = -1e300;
+  for (const std::string& m : montecarloMethods()) {
+    std::vector<double> v = column(t, m + "_" + col, col == "min_clearance" || col == "final_error" ? "" : m + "_captured");
+    v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+    for (double x : v) {
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    data.push_back(std::move(v));
+  }
+  SvgPlot plot(900, 480, /*equal_aspect=*/false);
+  plot.setTitle(title);
+  plot.setXLabel(label);
+  plot.setYLabel("runs");
+  if (lo > hi) {
+    plot.setRange(0.0, 1.0, 0.0, 1.0);
+    plot.text(Vec2(0.5, 0.5), "no data", 14, "middle");
+    return plot.render();
+  }
+  if (hi - lo < 1e-12 * std::max(1.0, std::abs(hi))) {
+    lo -= 0.5 * std::max(1e-9, std::abs(lo) * 1e-3);
+    hi += 0.5 * std::max(1e-9, std::abs(hi) * 1e-3);
+  }
+  const int bins = 30;
+  const double w = (hi - lo) / bins;
+  double peak = 1.0;
+  std::vector<std::vector<int>> counts(data.size(), std::vector<int>(bins, 0));
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    for (double x : data[k]) {
+      const int b = std::clamp(static_cast<int>((x - lo) / w), 0, bins - 1);
+      peak = std::max(peak, static_cast<double>(++counts[k][static_cast<std::size_t>(b)]));
+    }
+  }
+  plot.setRange(lo, hi, 0.0, 1.35 * peak);
+  for (std::size_t k = 0; k < data.size(); ++k) {
+    bool first = true;
+    for (int b = 0; b < bins; ++b) {
+      const int n = counts[k][static_cast<std::size_t>(b)];
+      if (n == 0) continue;
+      Points2 bar(2, 4);
+      const double x0 = lo + b * w, x1 = x0 + w;
+      bar << x0, x1, x1, x0, 0.0, 0.0, n, n;
+      plot.polygon(bar, Style{kColours[k], 1.0, kColours[k], 0.35, "", 1.0},
+                   first ? fmt::format("{} ({} runs)", montecarloMethods()[k], data[k].size()) : "");
+      first = false;
+    }
+  }
+  return plot.render();
+}
+
+std::string scatterSvg(const CsvTable& t) {
+  SvgPlot plot(900, 600, /*equal_aspect=*/false);
+  plot.setTitle("contact normal speed vs impulse (captured runs)");
+  plot.setXLabel("v_n [m/s]");
+  plot.setYLabel("impulse [N s]");
+  BoundingBox box;
+  std::vector<std::vector<Vec2>> pts(montecarloMethods().size());
+  for (std::size_t k = 0; k < montecarloMethods().size(); ++k) {
+    const std::string& m = montecarloMethods()[k];
+    for (std::size_t i = 0; i < t.rows(); ++i) {
+      if (t.text(i, m + "_captured") != "1") continue;
+      const Vec2 p(t.number(i, m + "_v_n"), t.number(i, m + "_impulse"));
+      if (!p.allFinite()) continue;
+      pts[k].push_back(p);
+      box.add(p);
+    }
+  }
+  if (pts[0].empty() && pts[1].empty()) {
+    plot.setRange(0.0, 1.0, 0.0, 1.0);
+    plot.text(Vec2(0.5, 0.5), "no captured run", 14, "middle");
+    return plot.render();
+  }
+  box.add(Vec2(0.0, 0.0));
+  box.applyWithLegendRoom(plot);
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    for (std::size_t i = 0; i < pts[k].size(); ++i) {
+      plot.marker(pts[k][i], k == 0 ? "dot" : "diamond", 5, Style{kColours[k], 1.0, kColours[k], 0.6, "", 0.8},
+                  i == 0 ? montecarloMethods()[k] : "");
+    }
+  }
+  return plot.render();
+}
+
+Json montecarloSummary(const MonteCarloCampaign& campaign, const CsvTable& table, const CampaignRows& rows) {
+  const DockingProblem& nominal = campaign.nominal;
+  const PlanResult& plan_result = campaign.nominal_plan;
+  Json s;
+  s["problem"] = nominal.name;
+  s["status"] = rows.interrupted ? "interrupted" : "completed";
+  s["runs"] = table.rows();
+  s["requested_runs"] = campaign.options.runs;
+  s["seed"] = campaign.options.seed;
+  s["dispersions"] = dispersionsJson(campaign.options.dispersions);
+  s["nominal_plan"] = {{"objective", toString(plan_result.objective)},
+                       {"duration", roundSignificant(campaign.trajectory().duration())},
+                       {"normal_speed", roundSignificant(plan_result.optimization->contact.normal_speed)},
+                       {"impulse", roundSignificant(plan_result.optimization->contact.impulse)},
+                       {"window", {nominal.target.capture_speed_min, nominal.target.capture_speed_max}}};
+  Json methods = Json::object();
+  for (const std::string& m : montecarloMethods()) methods[m] = methodSummary(table, m);
+  s["methods"] = methods;
+  s["definitions"] = {{"captured", "|P_T - P_A| below control.capture_tolerance at a sample"},
+                      {"docked", "captured, certified clearance of the true chain >= 0, joints within their limits "
+                                 "(resolved-rate control), contact normal speed inside target.capture_speed"},
+                      {"capture_rate_wilson95", "95 % Wilson score interval of the capture rate"},
+                      {"percentiles", "type 7 (linear interpolation); time, normal_speed, impulse over captured runs"}};
+  return s;
+}
+
+}  // namespace
+
+MonteCarloResult runMontecarlo(const MonteCarloCampaign& campaign, const CampaignControl& control) {
+  MonteCarloResult result;
+  static_cast<CampaignRows&>(result) = runCampaign(
+      campaign.options.runs, campaign.options.jobs, [&](std::size_t r) { return montecarloRow(campaign, r); }, control);
+  result.header = montecarloHeader(campaign.nominal);
+  result.problem_name = campaign.nominal.name;
+  if (!result.root) return result;
+  result.summary = montecarloSummary(campaign, CsvTable(result.header, result.rows), result);
+  return result;
+}
+
+MonteCarloResult montecarlo(const MonteCarloOptions& options, const CampaignControl& control) {
+  return runMontecarlo(prepareMontecarlo(options), control);
+}
+
+void writeMontecarloFiles(const MonteCarloResult& result, OutputSet& out) {
+  const CsvTable table(result.header, result.rows);
+  const std::string& name = result.problem_name;
+  out.add("runs.csv", result.csv());
+  out.add("summary.json", result.summary.dump(2) + "\n");
+  out.add("hist_time.svg", histogramSvg(table, "time", "docking time [s]", name + ": docking time"));
+  out.add("hist_normal_speed.svg", histogramSvg(table, "v_n", "contact normal speed v_n [m/s]", name + ": contact speed"));
+  out.add("hist_impulse.svg", histogramSvg(table, "impulse", "contact impulse [N s]", name + ": impulse"));
+  out.add("hist_clearance.svg", histogramSvg(table, "min_clearance", "min clearance of the true chain [m]", name + ": clearance"));
+  out.add("scatter_speed_impulse.svg", scatterSvg(table));
+  out.commit();
+}
+
+}  // namespace symdock

@@ -1,0 +1,77 @@
+// symdock campaign — `montecarlo`: plans once on the nominal problem (sampling seed 1), then flies
+// the plan's tracker (validatePlan) and the symmetric resolved-rate controller on dispersed TRUE
+// chains, one per run (campaign/dispersions.hpp). The command: docs/commands.md; runs.csv,
+// summary.json and the figures: docs/file-formats.md.
+//
+// A run is CAPTURED when |P_T - P_A| falls below control.capture_tolerance at a sample, and DOCKED
+// when captured, with the certified clearance of the true chain >= 0, the joints within their limits
+// (resolved-rate control) and the contact normal speed inside target.capture_speed.
+// Row r depends only on (seed, r): campaign/runner.hpp (determinism).
+#pragma once
+
+#include "campaign/dispersions.hpp"
+#include "campaign/runner.hpp"
+#include "handoff/output_set.hpp"
+#include "planner/plan.hpp"
+#include "problems/problem.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace symdock {
+
+inline constexpr std::size_t kMaxMontecarloRuns = 10000000;
+
+struct MonteCarloOptions {
+  std::string problem;       ///< the problem file (YAML)
+  std::size_t runs = 100;    ///< dispersed runs, in [1, kMaxMontecarloRuns]
+  Dispersions dispersions;   ///< the defaults, or loadDispersions(file)
+  std::uint64_t seed = 1;    ///< seed of the draws: run r depends only on (seed, r)
+  int jobs = 1;              ///< threads, in [1, kMaxCampaignJobs]
+};
+
+/// The flown methods in column order: "tracker" (the nominal plan's), "resolved_rate".
+const std::vector<std::string>& montecarloMethods();
+
+/// A Monte Carlo campaign ready to run: the nominal problem and its plan.
+struct MonteCarloCampaign {
+  MonteCarloOptions options;
+  DockingProblem nominal;
+  PlanResult nominal_plan;  ///< status Planned, with its optimisation
+  const Trajectory& trajectory() const { return nominal_plan.optimization->trajectory; }
+};
+
+/// Loads the problem and plans it (the problem's objective, sampling seed 1, validated with the
+/// dispersions' drive). Throws UsageError (bad options), ProblemError (an invalid problem file),
+/// and an Error whose code() is the exit code of the plan status when the nominal plan fails
+/// (kExitInfeasibleTarget, kExitNoPath, kExitNlpFailed, kExitValidationFailed).
+MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options);
+
+/// The header of runs.csv for `nominal` (its link and joint counts set the drawn columns).
+std::string montecarloHeader(const DockingProblem& nominal);
+/// The row of run `r` (< options.runs): a function of (seed, r) alone, apart from its compute_time
+/// cell (a wall clock). Thread-safe.
+std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r);
+
+/// The outcome of a Monte Carlo campaign. The summary on rank 0 only.
+struct MonteCarloResult : CampaignRows {
+  std::string problem_name;        ///< the nominal problem's name
+  nlohmann::ordered_json summary;  ///< summary.json (`symdock montecarlo --json` prints summary.dump(2))
+};
+
+/// Runs every run of `campaign` (runCampaign with options.jobs threads) and computes the summary
+/// from the rows.
+MonteCarloResult runMontecarlo(const MonteCarloCampaign& campaign, const CampaignControl& control = {});
+/// prepareMontecarlo, then runMontecarlo.
+MonteCarloResult montecarlo(const MonteCarloOptions& options, const CampaignControl& control = {});
+
+/// Adds runs.csv, summary.json, hist_time.svg, hist_normal_speed.svg, hist_impulse.svg,
+/// hist_clearance.svg and scatter_speed_impulse.svg to `out` and commits it (OutputError when a
+/// file cannot be written). Rank 0 only.
+void writeMontecarloFiles(const MonteCarloResult& result, OutputSet& out);
+
+}  // namespace symdock
