@@ -6,7 +6,6 @@ list(REMOVE_ITEM _src ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp ${CMAKE_CURRENT_SOURC
 symdock_libraries(_libs)
 add_library(symdock_cli OBJECT ${_src})
 target_link_libraries(symdock_cli PUBLIC ${_libs} CLI11::CLI11 nlohmann_json::nlohmann_json fmt::fmt)
-target_link_libraries(symdock_cli PRIVATE symdock_ompl)  # bench: OMPL's version for its benchmark logs (ompl/config.h)
 add_executable(symdock main.cpp)
 target_link_libraries(symdock PRIVATE symdock_cli)
 install(TARGETS symdock RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,478 +1,73 @@
-// `symdock bench SUITE... [--seeds K] [--jobs J] [--out DIR] [--json]`: a benchmark campaign of
-// planned docking against resolved-rate control over a suite of problem files (issue 11).
-//
-// Runs, for every problem (in SUITE order, folders expanded to their *.yaml files by name):
-//   symmetric, semisymmetric, conventional  the resolved-rate controllers of SPEC §6 (Eq. 43) flown
-//                                           on the true chain from the problem's start, blind to
-//                                           obstacles and joint limits (simulate's flight), one run,
-//                                           or K when the problem has sensor noise (noise seed 1..K);
-//   plan_time, plan_impact                  plan() with each objective and its validation flight,
-//                                           sampling seed 1..K (and noise seed = the same seed).
-// Drive: torque (the joint servos, saturating at max_torque) when the problem has
-// structure.joints.max_torque, kinematic otherwise, for every method.
-// A run DOCKS when it captures collision-free (certified clearance of the true chain >= 0), with
-// its joints within their limits and its contact normal speed inside target.capture_speed; for the
-// planner that is status "planned". Rows, statistics and files: campaign_common.hpp (determinism).
-#include "campaign_common.hpp"
+// `symdock bench SUITE... [--seeds K] [--jobs J] [--out DIR] [--json]`: the benchmark campaign of
+// campaign/bench.hpp (planned docking against resolved-rate control over a suite of problem files).
+// Options, output and exit codes: docs/commands.md.
+#include "campaign_cli.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "handoff/output_set.hpp"
-#include "handoff/svg.hpp"
 
-#include "dynamics/contact.hpp"
-#include "dynamics/controllers.hpp"
-#include "dynamics/problem_setup.hpp"
-#include "dynamics/simulation.hpp"
-#include "planner/plan.hpp"
-#include "problems/problem.hpp"
-
-#include <ompl/config.h>
+#include "campaign/bench.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
-#include <chrono>
-#include <cmath>
-#include <ctime>
 #include <iostream>
-#include <map>
-#include <mutex>
 #include <memory>
-#include <set>
 #include <string>
-#include <vector>
 
 namespace symdock::cli {
 
 namespace {
 
-constexpr int kMaxSeeds = 100000;
-constexpr int kMaxJobs = 256;
-
-const std::vector<std::string>& methods() {
-  static const std::vector<std::string> m = {"symmetric", "semisymmetric", "conventional", "plan_time", "plan_impact"};
-  return m;
-}
-bool isPlan(const std::string& method) { return method.rfind("plan_", 0) == 0; }
-
-struct BenchOptions {
-  std::vector<std::string> suite;
-  int seeds = 1;
-  int jobs = 1;
+struct BenchCommandOptions {
+  BenchOptions bench;
   std::string out;
 };
 
-struct RunSpec {
-  std::size_t problem = 0;
-  std::string method;
-  std::uint64_t seed = 1;
-};
-
-const char* kHeader =
-    "problem,links,method,seed,drive,status,docked,failure,time [s],final_error [m],v_n [m/s],v_t [m/s],impulse [N s],"
-    "min_clearance [m],joint_excursion [deg],sampling_status,path_length [rad],waypoints,goal_states,sampling_time [s],"
-    "compute_time [s]";
-
-Drive benchDrive(const DockingProblem& p) { return p.joints.max_torque ? Drive::Torque : Drive::Kinematic; }
-
-/// The failure reason of a flight ("" when it docks), in the order the checks are made.
-std::string failureOf(const DockingProblem& p, bool captured, double clearance, double excursion, double v_n) {
-  if (!captured) return "not_captured";
-  if (clearance < 0.0) return "collision";
-  if (excursion > 1e-9) return "joint_limits";
-  if (v_n < p.target.capture_speed_min || v_n > p.target.capture_speed_max) return "outside_window";
-  return "";
-}
-
-std::string runOne(const std::vector<DockingProblem>& problems, const RunSpec& spec) {
-  const auto t0 = std::chrono::steady_clock::now();
-  DockingProblem problem = problems[spec.problem];
-  problem.control.noise.seed = spec.seed;
-  const Drive drive = benchDrive(problem);
-  std::vector<std::string> c = {problem.name, std::to_string(problem.chain.numLinks()), spec.method,
-                                std::to_string(spec.seed), toString(drive)};
-  double compute = 0.0;
-  if (!isPlan(spec.method)) {
-    DockingTask task = dockingTask(problem);
-    task.initial_frame_angle = 0.0;  // obstacles and target in the reference frame at t = 0 (as the planner)
-    ControllerOptions co;
-    co.kind = parseControllerKind(spec.method).value();
-    const DockingResult d = simulateDocking(problem.chain, co, task, simulatorOptions(problem, drive));
-    const bool captured = d.status == DockingStatus::Captured;
-    const double clearance = traceClearance(problem, d.trace.points, d.trace.theta);
-    const double excursion = jointLimitExcursion(problem, d.trace.theta) * kRadToDeg;
-    const ContactState cs = captured ? contactState(problem.chain, problem.target, d.trace.points.back(), d.trace.v_a.back()) : ContactState{};
-    const std::string failure = failureOf(problem, captured, clearance, excursion / kRadToDeg, cs.normal_speed);
-    c.insert(c.end(), {toString(d.status), failure.empty() ? "1" : "0", failure, cell(d.time), cell(d.final_error),
-                       captured ? cell(cs.normal_speed) : "", captured ? cell(cs.tangential_speed) : "",
-                       captured ? cell(cs.impulse) : "", cell(clearance), cell(excursion), "", "", "", "", ""});
-    compute = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  } else {
-    PlanOptions po;
-    po.objective = spec.method == "plan_time" ? PlanningSpec::Objective::Time : PlanningSpec::Objective::Impact;
-    po.sampling.seed = spec.seed;
-    po.validation.simulator = simulatorOptions(problem, drive);
-    po.compare_resolved_rate = false;  // the bench flies the controllers as rows of their own
-    const PlanResult r = [&] {
-      const std::lock_guard<std::mutex> lock(planMutex());  // MUMPS is not thread-safe (campaign_common.hpp)
-      return plan(problem, po);
-    }();
-    compute = r.total_time;  // plan()'s own wall clock, without the wait for the lock
-    const bool planned = r.status == PlanStatus::Planned;
-    const ValidationResult* v = r.validation ? &*r.validation : nullptr;
-    const bool captured = v && v->status == DockingStatus::Captured;
-    c.insert(c.end(), {toString(r.status), planned ? "1" : "0", planned ? "" : toString(r.status),
-                       v ? cell(v->time) : "", v ? cell(v->final_error) : "", captured ? cell(v->normal_speed) : "",
-                       captured ? cell(v->tangential_speed) : "", captured ? cell(v->impulse) : "",
-                       v ? cell(v->min_clearance) : "", ""});  // joint excursion: not measured on the plan's flight
-    if (r.sampling) {
-      const SamplingResult& s = *r.sampling;
-      c.insert(c.end(), {toString(s.status), cell(s.path_length), std::to_string(s.path.size()),
-                         std::to_string(s.goal_states), fmt::format("{:.6f}", s.time)});
-    } else {
-      c.insert(c.end(), {"", "", "", "", ""});
-    }
+int runBenchCommand(const BenchCommandOptions& opt, bool json, Distribution& dist) {
+  std::optional<OutputSet> out = campaignOutputOf(opt.out, "results.csv", dist);
+  const BenchCampaign campaign = prepareBench(opt.bench);
+  if (dist.rank() == 0) {
+    progress(fmt::format("symdock bench: {} problems, {} runs, {} job{} x {}", campaign.problems.size(), campaign.runs.size(),
+                         opt.bench.jobs, opt.bench.jobs == 1 ? "" : "s", dist.name()));
   }
-  c.push_back(fmt::format("{:.4f}", compute));
-  std::string line;
-  for (std::size_t i = 0; i < c.size(); ++i) line += (i ? "," : "") + c[i];
-  return line;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Summaries, from the rows' text only (campaign_common.hpp: determinism).
-
-std::string num(double v, const char* f = "{:.4g}") { return std::isfinite(v) ? fmt::format(fmt::runtime(f), v) : "-"; }
-
-struct MethodStats {
-  std::size_t runs = 0, docked = 0;
-  std::vector<double> time, v_n, impulse, clearance, compute;
-  std::map<std::string, std::size_t> failures;
-};
-
-std::map<std::string, MethodStats> methodStats(const CsvTable& t) {
-  std::map<std::string, MethodStats> m;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    MethodStats& s = m[t.text(i, "method")];
-    ++s.runs;
-    const bool docked = t.text(i, "docked") == "1";
-    if (docked) {
-      ++s.docked;
-      s.time.push_back(t.number(i, "time"));
-      s.v_n.push_back(t.number(i, "v_n"));
-      s.impulse.push_back(t.number(i, "impulse"));
-    } else {
-      ++s.failures[t.text(i, "failure")];
-    }
-    s.clearance.push_back(t.number(i, "min_clearance"));
-    s.compute.push_back(t.number(i, "compute_time"));
+  BenchResult result;
+  {
+    const StopOnSignal stop;
+    result = runBench(campaign, {progressPrinter("symdock bench"), stop.token(), &dist});
   }
-  return m;
-}
-
-/// Per problem and method: docked runs / runs and the median docking time of the docked ones.
-struct Cell {
-  std::size_t runs = 0, docked = 0;
-  std::vector<double> time;
-  std::set<std::string> failures;
-};
-
-std::vector<std::string> problemOrder(const CsvTable& t) {
-  std::vector<std::string> order;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    if (order.empty() || order.back() != t.text(i, "problem")) order.push_back(t.text(i, "problem"));
-  }
-  return order;
-}
-
-std::map<std::string, std::map<std::string, Cell>> cells(const CsvTable& t) {
-  std::map<std::string, std::map<std::string, Cell>> m;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    Cell& c = m[t.text(i, "problem")][t.text(i, "method")];
-    ++c.runs;
-    if (t.text(i, "docked") == "1") {
-      ++c.docked;
-      c.time.push_back(t.number(i, "time"));
-    } else {
-      c.failures.insert(t.text(i, "failure"));
-    }
-  }
-  return m;
-}
-
-/// The problems where some plan docks and no resolved-rate controller ever does.
-std::vector<std::string> onlyPlannerDocks(const CsvTable& t) {
-  const auto m = cells(t);
-  std::vector<std::string> out;
-  for (const std::string& p : problemOrder(t)) {
-    const auto& row = m.at(p);
-    bool plan = false, rr = false;
-    for (const auto& [method, c] : row) (isPlan(method) ? plan : rr) |= c.docked > 0;
-    if (plan && !rr) out.push_back(p);
-  }
-  return out;
-}
-
-std::string summaryMd(const CsvTable& t, const BenchOptions& opt, std::size_t planned_runs, bool interrupted) {
-  const auto stats = methodStats(t);
-  const auto order = problemOrder(t);
-  std::string s = fmt::format("# symdock bench: {} problems, {} runs\n\n", order.size(), t.rows());
-  if (interrupted) s += fmt::format("**Interrupted**: {} of {} runs completed; the tables cover those.\n\n", t.rows(), planned_runs);
-  s += fmt::format("Seeds per randomised run: {} (sampling seed; sensor-noise seed where the problem has noise). "
-                   "Docked = captured, collision-free (certified clearance of the true chain >= 0), joints within "
-                   "their limits, contact normal speed inside target.capture_speed.\n\n",
-                   opt.seeds);
-  s += "## Per method\n\n";
-  s += "| method | runs | docked | success rate | median time [s] | worst time [s] | median v_n [m/s] | median impulse [N s] "
-       "| min clearance [m] | failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const std::string& m : methods()) {
-    const auto it = stats.find(m);
-    if (it == stats.end()) continue;
-    const MethodStats& st = it->second;
-    std::string failures;
-    for (const auto& [why, k] : st.failures) failures += fmt::format("{}{} {}", failures.empty() ? "" : ", ", k, why);
-    s += fmt::format("| {} | {} | {} | {:.1f} % | {} | {} | {} | {} | {} | {} |\n", m, st.runs, st.docked,
-                     100.0 * static_cast<double>(st.docked) / static_cast<double>(st.runs), num(quantile(st.time, 0.5)),
-                     num(maxFinite(st.time)), num(quantile(st.v_n, 0.5)), num(quantile(st.impulse, 0.5)),
-                     num(quantile(st.clearance, 0.0)), failures.empty() ? "-" : failures);
-  }
-  const auto only = onlyPlannerDocks(t);
-  s += fmt::format("\n## Problems where only the planner docks ({})\n\n", only.size());
-  const auto cm = cells(t);
-  if (only.empty()) s += "None.\n";
-  for (const std::string& p : only) {
-    std::string why;
-    for (const auto& [method, c] : cm.at(p)) {
-      if (isPlan(method)) continue;
-      std::string f;
-      for (const std::string& x : c.failures) f += (f.empty() ? "" : "/") + x;
-      why += fmt::format("{}{} {}", why.empty() ? "" : ", ", method, f);
-    }
-    s += fmt::format("- {}: {}\n", p, why);
-  }
-  s += "\n## Per problem (median docking time [s] of the docked runs, docked/runs; failure reasons otherwise)\n\n| # | problem |";
-  for (const std::string& m : methods()) s += " " + m + " |";
-  s += "\n|---|---|";
-  for (std::size_t k = 0; k < methods().size(); ++k) s += "---|";
-  s += "\n";
-  for (std::size_t k = 0; k < order.size(); ++k) {
-    s += fmt::format("| {} | {} |", k + 1, order[k]);
-    for (const std::string& m : methods()) {
-      const auto it = cm.at(order[k]).find(m);
-      if (it == cm.at(order[k]).end()) {
-        s += " |";
-        continue;
-      }
-      const Cell& c = it->second;
-      std::string f;
-      for (const std::string& x : c.failures) f += (f.empty() ? "" : "/") + x;
-      if (c.docked > 0) {
-        s += fmt::format(" {} ({}/{}{}) |", num(quantile(c.time, 0.5)), c.docked, c.runs, f.empty() ? "" : ", " + f);
-      } else {
-        s += fmt::format(" {} ({}/{}) |", f, c.docked, c.runs);
-      }
-    }
-    s += "\n";
-  }
-  // Compute times last: the only section that differs between two runs of the same campaign.
-  s += "\n## Compute time (wall clock per run; differs from run to run)\n\n| method | median [s] | max [s] | total [s] |\n|---|---|---|---|\n";
-  for (const std::string& m : methods()) {
-    const auto it = stats.find(m);
-    if (it == stats.end()) continue;
-    double total = 0.0;
-    for (double v : it->second.compute) total += std::isfinite(v) ? v : 0.0;
-    s += fmt::format("| {} | {:.3f} | {:.3f} | {:.1f} |\n", m, quantile(it->second.compute, 0.5), maxFinite(it->second.compute), total);
-  }
-  return s;
-}
-
-std::string summarySvg(const CsvTable& t) {
-  const auto order = problemOrder(t);
-  const auto cm = cells(t);
-  SvgPlot plot(std::max(900.0, 34.0 * static_cast<double>(order.size()) + 200.0), 560, /*equal_aspect=*/false);
-  plot.setTitle("symdock bench: docking time per problem and method (median of the docked runs; x: failed)");
-  plot.setXLabel("problem (numbered as in summary.md)");
-  plot.setYLabel("docking time [s]");
-  double t_max = 1.0;
-  for (const auto& [p, row] : cm) {
-    for (const auto& [m, c] : row) t_max = std::max(t_max, std::isfinite(maxFinite(c.time)) ? maxFinite(c.time) : 0.0);
-  }
-  const double fail_y = 1.08 * t_max;
-  plot.setRange(0.0, static_cast<double>(order.size()) + 1.0, 0.0, 1.45 * t_max);
-  const std::vector<std::string> colours = {"#1f5fa8", "#2a8a3e", "#8e44ad", "#e67e22", "#c0392b"};
-  const std::vector<std::string> shapes = {"dot", "square", "diamond", "dot", "square"};
-  Points2 fail_line(2, 2);
-  fail_line << 0.0, static_cast<double>(order.size()) + 1.0, fail_y, fail_y;
-  plot.polyline(fail_line, Style{"#bbbbbb", 1.0, "none", 1.0, "4,4", 1.0}, "failed (no docked run) row");
-  for (std::size_t k = 0; k < methods().size(); ++k) {
-    const std::string& m = methods()[k];
-    bool first = true;
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      const auto it = cm.at(order[i]).find(m);
-      if (it == cm.at(order[i]).end()) continue;
-      const double x = static_cast<double>(i + 1) + (static_cast<double>(k) - 2.0) * 0.12;
-      const Style st{colours[k], 1.5, isPlan(m) ? colours[k] : "white", 1.0, "", 1.0};
-      if (it->second.docked > 0) {
-        plot.marker(Vec2(x, quantile(it->second.time, 0.5)), shapes[k], 9, st, first ? m : "");
-      } else {
-        plot.marker(Vec2(x, fail_y), "cross", 9, Style{colours[k], 2.0, "none", 1.0, "", 1.0}, first ? m + " (failed: x)" : "");
-      }
-      first = false;
-    }
-  }
-  for (std::size_t i = 0; i < order.size(); ++i) plot.text(Vec2(static_cast<double>(i + 1), 0.02 * t_max), std::to_string(i + 1), 10, "middle");
-  return plot.render();
-}
-
-/// The sampling stage of the plan_time runs of one problem as an ompl::tools::Benchmark log (the
-/// format Benchmark::saveResultsToStream writes and ompl_benchmark_statistics reads: one experiment
-/// per problem, one planner, one run per seed).
-std::string omplLog(const CsvTable& t, const std::string& problem, const std::string& host, const std::string& date) {
-  std::vector<std::size_t> rows;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    if (t.text(i, "problem") == problem && t.text(i, "method") == "plan_time") rows.push_back(i);
-  }
-  double total = 0.0;
-  for (std::size_t i : rows) total += std::isfinite(t.number(i, "sampling_time")) ? t.number(i, "sampling_time") : 0.0;
-  const std::vector<std::string> statuses = {toString(SamplingResult::Status::Solved), toString(SamplingResult::Status::NoPath),
-                                             toString(SamplingResult::Status::InfeasibleTarget),
-                                             toString(SamplingResult::Status::InvalidStart)};
-  std::string s = fmt::format("OMPL version {}.{}.{}\n", OMPL_MAJOR_VERSION, OMPL_MINOR_VERSION, OMPL_PATCH_VERSION);
-  s += fmt::format("Experiment {}\n", problem);
-  s += fmt::format("1 experiment properties\nlinks INTEGER = {}\n", rows.empty() ? "0" : t.text(rows.front(), "links"));
-  s += fmt::format("Running on {}\nStarting at {}\n", host, date);
-  s += "<<<|\nsymdock bench: the sampling stage of symdock plan (RRTConnect in the symmetric joint space, certified "
-       "motions, simplified and interpolated path), one run per sampling seed\n|>>>\n";
-  s += fmt::format("{} is the random seed\n", rows.empty() ? "1" : t.text(rows.front(), "seed"));
-  s += fmt::format("{} seconds per run\n0 MB per run\n{} runs per planner\n", SamplingOptions{}.time_limit, rows.size());
-  s += fmt::format("{:.6f} seconds spent to collect the data\n", total);
-  s += "1 enum types\nstatus";
-  for (const std::string& st : statuses) s += "|" + st;
-  s += "\n1 planners\ngeometric_RRTConnect\n0 common properties\n";
-  s += "7 properties for each run\ntime REAL\nsolved BOOLEAN\nstatus ENUM\nsolution length REAL\nwaypoints INTEGER\n"
-       "goal states INTEGER\nseed INTEGER\n";
-  s += fmt::format("{} runs\n", rows.size());
-  for (std::size_t i : rows) {
-    const std::string& st = t.text(i, "sampling_status");
-    std::size_t code = 0;
-    while (code < statuses.size() && statuses[code] != st) ++code;
-    s += fmt::format("{}; {}; {}; {}; {}; {}; {}; \n", t.text(i, "sampling_time"), st == statuses[0] ? 1 : 0,
-                     code < statuses.size() ? std::to_string(code) : "", t.text(i, "path_length"), t.text(i, "waypoints"),
-                     t.text(i, "goal_states"), t.text(i, "seed"));
-  }
-  s += ".\n";
-  return s;
-}
-
-std::string hostName() {
-  char buf[256] = {0};
-  if (::gethostname(buf, sizeof(buf) - 1) != 0) return "unknown";
-  return buf;
-}
-
-std::string nowUtc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[64];
-  std::strftime(buf, sizeof(buf), "%Y-%m-%d %H:%M:%S UTC", &tm);
-  return buf;
-}
-
-int runBench(const BenchOptions& opt, bool json) {
-  Distribution& dist = distribution();
-  const bool root = dist.rank() == 0;
-  const std::vector<std::string> files = expandSuite(opt.suite);
-  std::vector<DockingProblem> problems;
-  for (const std::string& f : files) problems.push_back(loadProblem(f));  // every file checked before any run
-  std::optional<OutputSet> out = campaignOutput(opt.out, "results.csv");
-
-  std::vector<RunSpec> specs;
-  for (std::size_t p = 0; p < problems.size(); ++p) {
-    const bool noisy = problems[p].control.noise.std > 0.0;
-    for (const std::string& m : methods()) {
-      const int k = isPlan(m) || noisy ? opt.seeds : 1;
-      for (int s = 1; s <= k; ++s) specs.push_back({p, m, static_cast<std::uint64_t>(s)});
-    }
-  }
-  if (root) {
-    progress(fmt::format("symdock bench: {} problems, {} runs, {} job{} x {}", problems.size(), specs.size(), opt.jobs,
-                         opt.jobs == 1 ? "" : "s", dist.name()));
-  }
-  bool interrupted = false;
-  const auto t0 = std::chrono::steady_clock::now();
-  const auto rows = runCampaign("symdock bench", specs.size(), opt.jobs,
-                                [&](std::size_t i) { return runOne(problems, specs[i]); }, &interrupted);
-  if (!root) return interrupted ? kExitInterrupted : kExitSuccess;
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::vector<std::string> lines;
-  for (const auto& [i, line] : rows) lines.push_back(line);
-  const CsvTable table(kHeader, lines);
-  std::string csv = std::string(kHeader) + "\n";
-  for (const std::string& l : lines) csv += l + "\n";
-  const std::string md = summaryMd(table, opt, specs.size(), interrupted);
+  if (!result.root) return campaignExitCode(result);
   if (out) {
-    out->add("results.csv", csv);
-    out->add("summary.md", md);
-    out->add("summary.svg", summarySvg(table));
-    const std::string host = hostName(), date = nowUtc();
-    for (const std::string& p : problemOrder(table)) out->add("ompl_" + p + ".log", omplLog(table, p, host, date));
-    out->commit();
+    writeBenchFiles(result, *out);
+    result.summary["out"] = out->dir().string();
   }
-  const auto stats = methodStats(table);
   if (json) {
-    Json j;
-    j["status"] = interrupted ? "interrupted" : "completed";
-    j["problems"] = problemOrder(table).size();
-    j["runs"] = table.rows();
-    j["planned_runs"] = specs.size();
-    Json m = Json::object();
-    for (const std::string& name : methods()) {
-      const auto it = stats.find(name);
-      if (it == stats.end()) continue;
-      const MethodStats& st = it->second;
-      auto n = [](double v) { return std::isfinite(v) ? Json(roundSig(v)) : Json(nullptr); };
-      m[name] = {{"runs", st.runs},
-                 {"docked", st.docked},
-                 {"success_rate", roundSig(static_cast<double>(st.docked) / static_cast<double>(st.runs))},
-                 {"median_time", n(quantile(st.time, 0.5))},
-                 {"worst_time", n(maxFinite(st.time))},
-                 {"median_normal_speed", n(quantile(st.v_n, 0.5))},
-                 {"median_impulse", n(quantile(st.impulse, 0.5))},
-                 {"min_clearance", n(quantile(st.clearance, 0.0))},
-                 {"median_compute_time", n(quantile(st.compute, 0.5))}};
-    }
-    j["methods"] = m;
-    j["only_planner_docks"] = onlyPlannerDocks(table);
-    j["wall_time"] = roundSig(wall, 4);
-    j["out"] = out ? Json(out->dir().string()) : Json(nullptr);
-    std::cout << j.dump(2) << '\n';
+    std::cout << result.summary.dump(2) << '\n';
   } else {
+    const std::string& md = result.markdown;
     std::cout << md.substr(0, md.find("\n## Problems where"));
-    std::cout << fmt::format("\n{} runs in {:.1f} s wall clock{}\n", table.rows(), wall,
+    std::cout << fmt::format("\n{} runs in {:.1f} s wall clock{}\n", result.rows.size(), result.wall_time,
                              out ? fmt::format(", output {}", out->dir().string()) : "");
   }
-  return interrupted ? kExitInterrupted : kExitSuccess;
+  return campaignExitCode(result);
 }
 
 }  // namespace
 
-void addBenchCommand(CLI::App& app, Command& command) {
-  auto opt = std::make_shared<BenchOptions>();
+void addBenchCommand(CLI::App& app, Command& command, Distribution& dist) {
+  auto opt = std::make_shared<BenchCommandOptions>();
   CLI::App* sub = app.add_subcommand(
       "bench", "Benchmark campaign: resolved-rate controllers and both planner objectives over a suite of problems");
-  sub->add_option("suite", opt->suite, "Problem files or folders of *.yaml files")->required();
-  sub->add_option("--seeds", opt->seeds, fmt::format("Seeds K in [1, {}] for the randomised runs (default 1)", kMaxSeeds))
+  sub->add_option("suite", opt->bench.suite, "Problem files or folders of *.yaml files")->required();
+  sub->add_option("--seeds", opt->bench.seeds, fmt::format("Seeds K in [1, {}] for the randomised runs (default 1)", kMaxBenchSeeds))
       ->transform(decimalUnsigned())
-      ->check(CLI::Range(1, kMaxSeeds));
-  sub->add_option("--jobs", opt->jobs, fmt::format("Threads J in [1, {}] (default 1)", kMaxJobs))
+      ->check(CLI::Range(1, kMaxBenchSeeds));
+  sub->add_option("--jobs", opt->bench.jobs, fmt::format("Threads J in [1, {}] (default 1)", kMaxCampaignJobs))
       ->transform(decimalUnsigned())
-      ->check(CLI::Range(1, kMaxJobs));
+      ->check(CLI::Range(1, kMaxCampaignJobs));
   sub->add_option("--out", opt->out,
                   "Write results.csv, summary.md, summary.svg and ompl_<problem>.log (OMPL benchmark logs) into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;
-  command.run = [opt, &command] { return runBench(*opt, command.json); };
+  command.run = [opt, &command, &dist] { return runBenchCommand(*opt, command.json, dist); };
 }
 
 }  // namespace symdock::cli

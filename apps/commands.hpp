@@ -1,6 +1,8 @@
 // symdock CLI — subcommands. Each registers its options and returns the runner main() calls.
 #pragma once
 
+#include "campaign/runner.hpp"
+
 #include <CLI/CLI.hpp>
 
 #include <functional>
@@ -19,9 +21,10 @@ void addPlanCommand(CLI::App& app, Command& command);
 // Flight software hand-off (issue 10): export_command.cpp, verify_command.cpp.
 void addExportCommand(CLI::App& app, Command& command);
 void addVerifyCommand(CLI::App& app, Command& command);
-// Campaigns (issue 11): bench_command.cpp, montecarlo_command.cpp; also registered by symdock-mpi (mpi_main.cpp).
-void addBenchCommand(CLI::App& app, Command& command);
-void addMontecarloCommand(CLI::App& app, Command& command);
+// Campaigns: bench_command.cpp, montecarlo_command.cpp; also registered by symdock-mpi (mpi_main.cpp),
+// which passes its MPI Distribution (the runs are split over the ranks). `dist` outlives the commands.
+void addBenchCommand(CLI::App& app, Command& command, Distribution& dist);
+void addMontecarloCommand(CLI::App& app, Command& command, Distribution& dist);
 /// `symdock view`: view_command.cpp.
 void addViewCommand(CLI::App& app, Command& command);
 

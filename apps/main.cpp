@@ -1,4 +1,4 @@
-// symdock command-line tool: a thin layer over the kinematics, problems, dynamics and planner libraries.
+// symdock command-line tool: a thin layer over the symdock libraries (kinematics ... campaign).
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "problems/problem.hpp"
@@ -21,14 +21,15 @@ int main(int argc, char** argv) {
   CLI::App app{"symdock: plans and validates deformation docking of free-floating symmetric adaptive structures"};
   app.set_version_flag("--version", "symdock 0.1.0");
   app.require_subcommand(1);
+  Distribution single_process;  // the campaigns run in this process alone
   std::vector<Command> commands(8);  // fixed size: each run lambda keeps a reference to its Command
   addWorkspaceCommand(app, commands[0]);
   addSimulateCommand(app, commands[1]);
   addPlanCommand(app, commands[2]);
-  addBenchCommand(app, commands[3]);
+  addBenchCommand(app, commands[3], single_process);
   addExportCommand(app, commands[4]);
   addVerifyCommand(app, commands[5]);
-  addMontecarloCommand(app, commands[6]);
+  addMontecarloCommand(app, commands[6], single_process);
   addViewCommand(app, commands[7]);
 
   try {

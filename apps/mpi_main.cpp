@@ -1,11 +1,11 @@
 // symdock-mpi: `mpirun -n P symdock-mpi bench|montecarlo ...` — the campaign commands with their runs
-// split over MPI ranks (round robin by run index, campaign_common.hpp), rows gathered at rank 0,
+// split over MPI ranks (round robin by run index, campaign/runner.hpp), rows gathered at rank 0,
 // which alone writes the output files and stdout: the same files as `symdock bench|montecarlo`,
 // byte for byte apart from compute times. --jobs still adds threads within each rank.
 // Requires MPI_THREAD_FUNNELED: only the main thread calls MPI (the worker threads only compute).
-#include "campaign_common.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "campaign/runner.hpp"
 #include "problems/problem.hpp"
 
 #include <mpi.h>
@@ -75,14 +75,14 @@ int report(bool json, bool root, int code, const std::string& text) {
   return reportError("symdock-mpi", json, code, text);
 }
 
-int runMain(int argc, char** argv) {
-  const bool root = distribution().rank() == 0;
+int runMain(int argc, char** argv, MpiDistribution& dist) {
+  const bool root = dist.rank() == 0;
   CLI::App app{"symdock-mpi: symdock's campaign commands (bench, montecarlo) split over MPI ranks; run it with mpirun or srun"};
   app.set_version_flag("--version", "symdock-mpi 0.1.0");
   app.require_subcommand(1);
   std::vector<Command> commands(2);
-  addBenchCommand(app, commands[0]);
-  addMontecarloCommand(app, commands[1]);
+  addBenchCommand(app, commands[0], dist);
+  addMontecarloCommand(app, commands[1], dist);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -91,7 +91,7 @@ int runMain(int argc, char** argv) {
     for (const Command& cmd : commands) json = json || cmd.app->count("--json") > 0;
     return report(json, root, kExitUsage, e.what());
   }
-  if (root) progress(fmt::format("symdock-mpi: {} ranks", distribution().size()));
+  if (root) progress(fmt::format("symdock-mpi: {} ranks", dist.size()));
   for (const Command& cmd : commands) {
     if (!cmd.app->parsed()) continue;
     // Every rank reaches the same verdict on the inputs (the same files), so errors before the
@@ -115,8 +115,8 @@ int runMain(int argc, char** argv) {
 int main(int argc, char** argv) {
   int provided = 0;
   MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
-  setDistribution(std::make_unique<MpiDistribution>());
-  const int code = runMain(argc, argv);
+  MpiDistribution dist;
+  const int code = runMain(argc, argv, dist);
   MPI_Finalize();
   return code;
 }

@@ -10,7 +10,7 @@
 //     a run shows all of its fields.
 // Default output: DIR/view.html. The page's elements carry ids for tests/view/ (structure, slider,
 // play, detail, runs).
-#include "campaign_common.hpp"
+#include "campaign/table.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "handoff/output_set.hpp"

@@ -1,0 +1,45 @@
+// symdock CLI — what the campaign commands (bench, montecarlo; also symdock-mpi) share on top of the
+// campaign library: progress lines on stderr, Ctrl-C as a stop request, and the --out check.
+#pragma once
+
+#include "campaign/runner.hpp"
+#include "handoff/output_set.hpp"
+#include "problems/errors.hpp"
+
+#include <csignal>
+#include <optional>
+#include <string>
+
+namespace symdock::cli {
+
+/// Prints "<label>: done/total runs, rate runs/s, elapsed, ETA" on stderr at most once a second and
+/// at the end, then "<label>: interrupted after k of n runs" when stopped. "(rank r of n)" follows
+/// the label on more than one rank.
+ProgressCallback progressPrinter(const std::string& label);
+
+/// While it lives, SIGINT and SIGTERM request a stop on token() (the campaign finishes its running
+/// runs and returns the rows done); the handler then restores the default action, so a second
+/// signal ends the process at once (no output file is ever partial: they are written atomically).
+/// One at a time (the handler serves the latest one).
+class StopOnSignal {
+ public:
+  StopOnSignal();
+  ~StopOnSignal();
+  StopOnSignal(const StopOnSignal&) = delete;
+  StopOnSignal& operator=(const StopOnSignal&) = delete;
+  StopToken token() const { return stop_.token(); }
+
+ private:
+  using Handler = void (*)(int);
+  StopSource stop_;
+  Handler old_int_, old_term_;
+};
+
+/// The --out directory of a campaign (campaignOutput: checked on rank 0, agreed by every rank);
+/// none for an empty `out`.
+std::optional<OutputSet> campaignOutputOf(const std::string& out, const std::string& probe_file, Distribution& distribution);
+
+/// The exit code of a campaign that ran to its end or was stopped.
+inline int campaignExitCode(const CampaignRows& rows) { return rows.interrupted ? kExitInterrupted : kExitSuccess; }
+
+}  // namespace symdock::cli
