@@ -1,20 +1,26 @@
 // `symdock bench`: row counts, the same rows for --jobs 1 and 2 (apart from compute times), the
 // summary computed from the rows, the OMPL benchmark logs loaded by Debian's ompl_benchmark_statistics
-// into SQLite and queried, Ctrl-C leaving complete files, and the usual refusals.
+// into SQLite and queried, SIGINT leaving complete files, and the usual refusals.
 #include "cli_runner.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 namespace fs = std::filesystem;
 using symdock::testing::cells;
@@ -142,20 +148,43 @@ TEST(Bench, OmplBenchmarkLogLoadsIntoSqlite) {
 }
 
 TEST(Bench, CtrlCLeavesCompleteFiles) {
+  // The in-process stop (tests/test_campaign_bench.cpp) covers which runs are kept; this covers the
+  // signal path: SIGINT once the progress shows a finished run, then complete files of the runs done.
   const fs::path d = scratchDir("bench", "sigint");
-  const fs::path out = d / "out";
-  // Long enough that the signal comes first (~2 s per seed on this pair); the check is on the files.
-  const std::string cmd = "'" SYMDOCK_BINARY "' bench " + kTwo + " --seeds 200 --jobs 2 --out '" + out.string() + "' & " +
-                          "pid=$!; sleep 3; kill -INT $pid; wait $pid";
-  const std::string r = sh(cmd);
-  ASSERT_EQ(r.substr(0, 6), "rc=15\n") << r;
+  const fs::path out = d / "out", json = d / "out.json", err = d / "err.txt";
+  const std::string cmd = "exec '" SYMDOCK_BINARY "' bench " + kTwo + " --seeds 200 --jobs 2 --json --out '" + out.string() +
+                          "' >'" + json.string() + "' 2>'" + err.string() + "'";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  // A progress line "k/n runs" with k >= 1 (printed after a run, inside the campaign, where the
+  // handler is installed). Bounded: 60000 polls.
+  const std::regex finished_run(": [1-9][0-9]*/[0-9]+ runs,");
+  bool seen = false, ended = false;
+  int status = 0;
+  for (int i = 0; i < 60000 && !seen && !ended; ++i) {
+    seen = std::regex_search(readFile(err), finished_run);
+    ended = !seen && ::waitpid(pid, &status, WNOHANG) == pid;
+    if (!seen && !ended) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // the poll interval
+  }
+  if (!ended) {
+    ::kill(pid, SIGINT);
+    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  }
+  ASSERT_TRUE(seen) << readFile(err);
+  ASSERT_TRUE(WIFEXITED(status)) << readFile(err);
+  ASSERT_EQ(WEXITSTATUS(status), 15) << readFile(err);
   const std::vector<std::string> rows = lines(readFile(out / "results.csv"));
   ASSERT_GE(rows.size(), 2u);
   EXPECT_LT(rows.size(), 1u + 3 + 2 * 200 + 3 * 200 + 2 * 200);
   for (const std::string& row : rows) EXPECT_EQ(cells(row).size(), 21u) << row;
-  const std::string md = readFile(out / "summary.md");
-  EXPECT_NE(md.find("**Interrupted**"), std::string::npos);
-  EXPECT_NE(md.find(std::to_string(rows.size() - 1) + " runs"), std::string::npos) << md.substr(0, 200);
+  const auto j = nlohmann::json::parse(readFile(json));
+  EXPECT_EQ(j["status"], "interrupted");
+  EXPECT_EQ(j["runs"], rows.size() - 1);
+  EXPECT_EQ(j["planned_runs"], 3 + 2 * 200 + 3 * 200 + 2 * 200);
   EXPECT_NE(readFile(out / "summary.svg").find("</svg>"), std::string::npos);
   for (const auto& e : fs::directory_iterator(out)) EXPECT_EQ(e.path().string().find(".tmp-"), std::string::npos) << e.path();
   fs::remove_all(d);
