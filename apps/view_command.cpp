@@ -15,7 +15,8 @@
 //     click on a run shows all of its fields.
 // Default output: DIR/view.html. The page's elements carry ids and data-field attributes for
 // tests/view/check.js (summary, structure, slider, play, time plots, detail, runs).
-#include "campaign_common.hpp"
+#include "campaign/statistics.hpp"
+#include "campaign/table.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "handoff/output_set.hpp"
@@ -166,7 +167,7 @@ Json planData(const fs::path& dir) {
 }
 
 /// Per method of a bench's results.csv: {runs, docked, low, high}, the 95 % Wilson score interval of
-/// its success rate (campaign_common's wilsonInterval, as montecarlo's summary.json has it).
+/// its success rate (campaign/statistics.hpp wilsonInterval, as montecarlo's summary.json has it).
 Json benchWilson(const Json& header, const Json& rows) {
   std::size_t c_method = header.size(), c_docked = header.size();
   for (std::size_t i = 0; i < header.size(); ++i) {
