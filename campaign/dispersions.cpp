@@ -131,6 +131,12 @@ Scatter readScatter(const std::string& file, const std::string& field, const YAM
 
 }  // namespace
 
+namespace {
+
+Dispersions readDispersions(const std::string& file, const YAML::Node& root);
+
+}  // namespace
+
 Dispersions loadDispersions(const std::string& file) {
   YAML::Node root;
   try {
@@ -140,6 +146,22 @@ Dispersions loadDispersions(const std::string& file) {
   } catch (const YAML::Exception& e) {
     throw ProblemError(file, "(yaml)", e.what());
   }
+  return readDispersions(file, root);
+}
+
+Dispersions parseDispersions(const std::string& yaml_text, const std::string& source) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw ProblemError(source, "(yaml)", e.what());
+  }
+  return readDispersions(source, root);
+}
+
+namespace {
+
+Dispersions readDispersions(const std::string& file, const YAML::Node& root) {
   Dispersions d;
   if (root.IsNull()) return d;  // an empty file: every default
   if (!root.IsMap()) fail(file, "(root)", "must be a map of dispersion fields", root);
@@ -189,6 +211,8 @@ Dispersions loadDispersions(const std::string& file) {
   }
   return d;
 }
+
+}  // namespace
 
 nlohmann::ordered_json dispersionsJson(const Dispersions& d) {
   return {{"mass", d.mass.json()},

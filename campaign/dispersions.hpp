@@ -68,6 +68,8 @@ struct Dispersions {
 /// the field ("mass.sigma", "sampling_jitter.distribution", ...) for an unreadable file, unknown
 /// keys and bad values.
 Dispersions loadDispersions(const std::string& file);
+/// The same for YAML (or JSON) text; `source` names it in messages.
+Dispersions parseDispersions(const std::string& yaml_text, const std::string& source);
 
 /// The effective dispersions as JSON (the "dispersions" of montecarlo's summary.json).
 nlohmann::ordered_json dispersionsJson(const Dispersions& dispersions);

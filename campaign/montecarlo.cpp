@@ -50,14 +50,27 @@ const std::vector<std::string>& montecarloMethods() {
   return m;
 }
 
-MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options) {
+namespace {
+
+void checkOptions(const MonteCarloOptions& options) {
   if (options.runs < 1 || options.runs > kMaxMontecarloRuns) {
     throw UsageError(fmt::format("montecarlo: runs must be in [1, {}], got {}", kMaxMontecarloRuns, options.runs));
   }
   if (options.jobs < 1 || options.jobs > kMaxCampaignJobs) {
     throw UsageError(fmt::format("montecarlo: jobs must be in [1, {}], got {}", kMaxCampaignJobs, options.jobs));
   }
-  MonteCarloCampaign c{options, loadProblem(options.problem), {}};
+}
+
+}  // namespace
+
+MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options) {
+  checkOptions(options);
+  return prepareMontecarlo(options, loadProblem(options.problem));
+}
+
+MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingProblem nominal) {
+  checkOptions(options);
+  MonteCarloCampaign c{options, std::move(nominal), {}};
   PlanOptions po;
   po.objective = c.nominal.planning.objective;
   po.validation.simulator = simulatorOptions(c.nominal, options.dispersions.drive);

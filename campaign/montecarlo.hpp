@@ -50,6 +50,8 @@ struct MonteCarloCampaign {
 /// and an Error whose code() is the exit code of the plan status when the nominal plan fails
 /// (kExitInfeasibleTarget, kExitNoPath, kExitNlpFailed, kExitValidationFailed).
 MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options);
+/// The same for a problem already loaded (options.problem is not read).
+MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingProblem nominal);
 
 /// The header of runs.csv for `nominal` (its link and joint counts set the drawn columns).
 std::string montecarloHeader(const DockingProblem& nominal);
