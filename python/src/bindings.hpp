@@ -20,5 +20,7 @@ struct Problem {
 
 /// symdock.Problem, load_problem, problem_from_yaml.
 void bindProblem(py::module_& m);
+/// montecarlo, bench.
+void bindCampaigns(py::module_& m);
 
 }  // namespace symdock::python

@@ -2,7 +2,11 @@
 
 #include "problems/errors.hpp"
 
+#include <chrono>
+#include <cstdlib>
 #include <exception>
+#include <future>
+#include <sstream>
 
 namespace symdock::python {
 
@@ -41,6 +45,74 @@ py::dict columnsToDict(const std::vector<std::pair<std::string, std::vector<doub
   py::dict d;
   for (const auto& [name, values] : columns) d[py::str(name)] = toArray(values);
   return d;
+}
+
+namespace {
+
+std::vector<std::string> splitCells(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  std::string c;
+  while (std::getline(ss, c, ',')) cells.push_back(c);
+  if (!line.empty() && line.back() == ',') cells.emplace_back();
+  return cells;
+}
+
+bool parseNumber(const std::string& c, double& v) {
+  if (c.empty()) {
+    v = std::nan("");
+    return true;
+  }
+  char* end = nullptr;
+  v = std::strtod(c.c_str(), &end);
+  return end == c.c_str() + c.size();
+}
+
+}  // namespace
+
+py::dict csvColumns(const std::string& header, const std::vector<std::string>& rows) {
+  std::vector<std::string> names = splitCells(header);
+  for (std::string& n : names) n = n.substr(0, n.find(" ["));
+  std::vector<std::vector<std::string>> cells;
+  cells.reserve(rows.size());
+  for (const std::string& r : rows) {
+    cells.push_back(splitCells(r));
+    if (cells.back().size() != names.size()) throw InternalError("csvColumns: a row has the wrong cell count");
+  }
+  py::dict d;
+  for (std::size_t c = 0; c < names.size(); ++c) {
+    std::vector<double> values(cells.size());
+    bool numeric = true;
+    for (std::size_t r = 0; r < cells.size() && numeric; ++r) numeric = parseNumber(cells[r][c], values[r]);
+    if (numeric) {
+      d[py::str(names[c])] = toArray(values);
+    } else {
+      py::list l;
+      for (const auto& row : cells) l.append(py::str(row[c]));
+      d[py::str(names[c])] = py::module_::import("numpy").attr("array")(l, "str");
+    }
+  }
+  return d;
+}
+
+bool runInterruptible(const std::function<void()>& work, const std::function<void()>& stop) {
+  std::future<void> done = std::async(std::launch::async, work);
+  bool interrupted = false;
+  for (;;) {
+    std::future_status st;
+    {
+      py::gil_scoped_release release;
+      st = done.wait_for(std::chrono::milliseconds(100));
+    }
+    if (st == std::future_status::ready) break;
+    if (!interrupted && PyErr_CheckSignals() != 0) {
+      PyErr_Clear();
+      interrupted = true;
+      stop();
+    }
+  }
+  done.get();
+  return interrupted;
 }
 
 void registerErrors() {

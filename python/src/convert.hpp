@@ -8,6 +8,7 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -24,6 +25,15 @@ py::array_t<double> toArray(const std::vector<double>& values);
 
 /// Named columns of equal length as a dict of 1-D float64 arrays, in the given order.
 py::dict columnsToDict(const std::vector<std::pair<std::string, std::vector<double>>>& columns);
+
+/// A CSV text's columns (header row first, "name [unit]" keyed by name) as numpy arrays: float64
+/// (NaN for an empty cell) where every cell is a number, else an array of str.
+py::dict csvColumns(const std::string& header, const std::vector<std::string>& rows);
+
+/// Runs `work` on another thread with the GIL released; while it runs, the calling thread checks
+/// for Python signals (Ctrl-C) every 100 ms and calls `stop` on the first. Rethrows work's
+/// exception; returns true when a signal arrived (its Python exception is then cleared).
+bool runInterruptible(const std::function<void()>& work, const std::function<void()>& stop);
 
 /// Installs the translator that raises symdock.Error subclasses for symdock::Error (by exit code).
 void registerErrors();

@@ -7,7 +7,7 @@ libraries: for the same inputs and seeds it returns exactly what the `symdock` c
 
 from collections.abc import Mapping
 
-from ._core import Problem, load_problem, problem_from_yaml
+from ._core import Problem, bench, load_problem, montecarlo, problem_from_yaml
 
 
 class Fields(Mapping):
@@ -109,8 +109,15 @@ class ReplayError(Error):
     exit_code = 14
 
 
+class InterruptedError(Error):  # noqa: A001 (symdock.InterruptedError, not the OSError subclass)
+    """A campaign stopped by Ctrl-C: the running runs finished; `summary` holds the runs done."""
+    exit_code = 15
+    summary = None
+
+
 _ERRORS = {cls.exit_code: cls for cls in
-           (InternalError, UsageError, ProblemError, OutputError, SolverError, CorruptError, LimitsError, ReplayError)}
+           (InternalError, UsageError, ProblemError, OutputError, SolverError, CorruptError, LimitsError, ReplayError,
+            InterruptedError)}
 
 
 def _error_class(code):
@@ -121,5 +128,5 @@ def _error_class(code):
 __all__ = [
     "Problem", "Fields", "load_problem", "problem_from_yaml",
     "Error", "InternalError", "UsageError", "ProblemError", "OutputError", "SolverError", "CorruptError",
-    "LimitsError", "ReplayError",
+    "LimitsError", "ReplayError", "InterruptedError", "montecarlo", "bench",
 ]
