@@ -1,0 +1,25 @@
+// symdock — the metadata object every export format carries (docs/file-formats.md "Metadata": the
+// field names and their order are a contract).
+#pragma once
+
+#include "handoff/json_numbers.hpp"
+#include "handoff/plan_data.hpp"
+#include "handoff/sample_table.hpp"
+
+#include "problems/problem.hpp"
+
+#include <string>
+
+namespace symdock {
+
+inline constexpr const char* kExportSchema = "symdock.export";
+inline constexpr int kExportVersion = 1;
+
+/// The metadata of an export of the plan `data` of `problem` sampled at `rate` Hz into `table`:
+/// schema, plan provenance, sizes, columns and units, frames, limits (limitsOf(problem)), the plan's
+/// validation summary, `created` (ISO 8601 UTC creation time), `epoch` (UTC of t = 0, ISO 8601
+/// without zone letter) and the table's crc32. `format` is the --format spelling.
+Json exportMetadata(const DockingProblem& problem, const PlanData& data, const SampleTable& table, double rate,
+                    const std::string& format, const std::string& created, const std::string& epoch);
+
+}  // namespace symdock
