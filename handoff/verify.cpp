@@ -1,0 +1,284 @@
+#include "handoff/verify.hpp"
+
+#include "handoff/checksum.hpp"
+#include "handoff/export_formats.hpp"
+#include "handoff/export_metadata.hpp"
+#include "handoff/limits.hpp"
+
+#include "dynamics/contact.hpp"
+#include "dynamics/problem_setup.hpp"
+#include "dynamics/simulation.hpp"
+#include "kinematics/chain.hpp"
+#include "kinematics/symmetric_model.hpp"
+#include "planner/validation.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace symdock {
+
+namespace {
+
+/// The joint rates of the table replayed open loop on the true chain (kinematic drive) from the
+/// problem's initial posture: the rate between samples is the cubic Hermite through (thetadot_k,
+/// thetaddot_k). End A error and contact speed at T.
+ReplayContact openLoop(const DockingProblem& problem, const SampleTable& tab) {
+  const ChainModel& chain = problem.chain;
+  const int J = tab.joints, rows = tab.rows();
+  SimulatorOptions so;
+  so.drive = Drive::Kinematic;
+  Simulator sim(chain, so);
+  const VecX& theta0 = problem.initial.joints;
+  sim.resetFromJoints(initialBaseAngle(chain, theta0, 0.0), theta0, VecX::Zero(J));
+  std::vector<double> times(static_cast<std::size_t>(rows));
+  for (int r = 0; r < rows; ++r) times[static_cast<std::size_t>(r)] = tab.at(r, 0);
+  const RateSchedule schedule = [&tab, &times, J, rows](double t, RefVec out) {
+    auto it = std::upper_bound(times.begin(), times.end(), t);
+    int k = std::clamp(static_cast<int>(it - times.begin()) - 1, 0, rows - 2);
+    const double h = times[static_cast<std::size_t>(k) + 1] - times[static_cast<std::size_t>(k)];
+    const double s = std::clamp((t - times[static_cast<std::size_t>(k)]) / h, 0.0, 1.0);
+    const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s, h01 = -2 * s * s * s + 3 * s * s,
+                 h11 = s * s * s - s * s;
+    for (int j = 0; j < J; ++j) {
+      out(j) = h00 * tab.at(k, tab.colRate(j)) + h10 * h * tab.at(k, tab.colAccel(j)) +
+               h01 * tab.at(k + 1, tab.colRate(j)) + h11 * h * tab.at(k + 1, tab.colAccel(j));
+    }
+  };
+  const double T = times.back();
+  const Trace trace = sim.replay(schedule, T, T, times);
+  if (trace.status.status == SimStatus::Failure) throw SolverError(fmt::format("open-loop replay: {}", trace.status.message));
+  ReplayContact c;
+  c.time = sim.t();
+  const Vec2 target = problem.target.position + problem.target.velocity * c.time;
+  c.final_error = (sim.endA() - target).norm();
+  const ContactState contact = contactState(problem.chain, problem.target, sim.points(), sim.endAVelocity());
+  c.normal_speed = contact.normal_speed;
+  c.tangential_speed = contact.tangential_speed;
+  return c;
+}
+
+/// The table as the plan's symmetric Trajectory (mirrored joints averaged, cubic Hermite through
+/// the samples' (q, qdot)), flown with the plan's tracker (validatePlan, kinematic drive).
+ValidationResult tracked(const DockingProblem& problem, const SampleTable& tab) {
+  const int n = problem.chain.numLinks(), J = tab.joints, rows = tab.rows();
+  const int N = makeSymmetricModel(problem.chain).N;
+  VecX times(rows), th(J), q(N);
+  MatX Q(N, rows), Qd(N, rows), Qdd(N, rows);
+  for (int r = 0; r < rows; ++r) {
+    times(r) = tab.at(r, 0);
+    for (int b = 0; b < 3; ++b) {
+      for (int j = 0; j < J; ++j) th(j) = tab.at(r, 1 + b * J + j);
+      symmetricJoints(n, th, q);
+      (b == 0 ? Q : b == 1 ? Qd : Qdd).col(r) = q;
+    }
+  }
+  const Trajectory traj(times, Q, Qd, Qdd, Interpolation::CubicHermite);
+  ValidationOptions vo;
+  vo.simulator.drive = Drive::Kinematic;
+  return validatePlan(problem, traj, vo);
+}
+
+Json contactJson(const ReplayContact& c) {
+  return {{"time", roundSig(c.time)}, {"final_error", roundSig(c.final_error)}, {"normal_speed", roundSig(c.normal_speed)},
+          {"tangential_speed", roundSig(c.tangential_speed)}};
+}
+
+/// The checks of the file alone (schema, CRC, text, times, limits) into `rep`; throws on failure.
+void checkFile(const ExportFile& f, const std::string& where, VerifyReport& rep) {
+  const Json& m = f.meta;
+  if (!m.contains("schema") || m["schema"] != kExportSchema || !m.contains("schema_version") ||
+      !m["schema_version"].is_number_integer()) {
+    throw CorruptError(fmt::format("{}: metadata.schema is not \"{}\" with a schema_version", where, kExportSchema));
+  }
+  if (m["schema_version"].get<int>() != kExportVersion) {
+    throw CorruptError(fmt::format("{}: schema_version {} is not supported (this symdock reads version {})", where,
+                                   m["schema_version"].get<int>(), kExportVersion));
+  }
+  // CRC.
+  const std::string expected = m.contains(f.content_crc_key) && m[f.content_crc_key].is_string()
+                                   ? m[f.content_crc_key].get<std::string>()
+                                   : std::string();
+  const std::string computed = crcHex(f.content_crc);
+  if (expected != computed) {
+    throw CorruptError(fmt::format("{}: CRC mismatch: metadata {} = {}, computed from the file's data {}", where,
+                                   f.content_crc_key, expected.empty() ? "(missing)" : expected, computed));
+  }
+  // The same doubles in another spelling: still not the file that was written.
+  if (f.text_mismatch) throw CorruptError(fmt::format("{}: {}", where, *f.text_mismatch));
+  // Sizes and times.
+  const SampleTable& tab = f.table;
+  const int rows = tab.rows();
+  const Json count = m.value("sample_count", Json());
+  if (!count.is_number_integer() || count.get<long long>() != rows) {
+    throw CorruptError(fmt::format("{}: {} samples, metadata.sample_count {}", where, rows, count.dump()));
+  }
+  if (rows < 2) throw CorruptError(fmt::format("{}: fewer than 2 samples", where));
+  const Json jperiod = m.value("sample_period", Json()), jduration = m.value("duration", Json());
+  if (!jperiod.is_number() || !jduration.is_number()) {
+    throw CorruptError(fmt::format("{}: metadata.sample_period / duration missing or not numbers", where));
+  }
+  const double period = jperiod.get<double>(), duration = jduration.get<double>();
+  // csv, json, c-header, hdf5 times are k / rate exactly; ros2 and ccsds-aem round to 1 ns.
+  const double tol = std::max(1e-9 * period, 2e-9);
+  if (tab.at(0, 0) != 0.0) throw CorruptError(fmt::format("{}: the first sample is at t = {:.17g} s, not 0", where, tab.at(0, 0)));
+  for (int r = 1; r < rows; ++r) {
+    const double dt = tab.at(r, 0) - tab.at(r - 1, 0);
+    const bool last = r == rows - 1;
+    if (!(dt > 0.0) || dt > period + tol || (!last && std::abs(dt - period) > tol)) {
+      throw CorruptError(fmt::format("{}: sample {} at t = {:.17g} s: interval {:.17g} s, not the fixed period {:.17g} s{}",
+                                     where, r + 1, tab.at(r, 0), dt, period, dt > 0.0 ? "" : " (time not increasing)"));
+    }
+  }
+  if (std::abs(tab.at(rows - 1, 0) - duration) > tol) {
+    throw CorruptError(fmt::format("{}: the last sample is at t = {:.17g} s, not T = {:.17g} s", where, tab.at(rows - 1, 0),
+                                   duration));
+  }
+  // Limits.
+  if (f.joints) {
+    if (const auto violation = checkLimits(tab, limitsFromJson(m.value("limits", Json())))) {
+      throw LimitsError(fmt::format("{}: {}", where, *violation));
+    }
+  }
+  rep.format = f.format;
+  rep.metadata = m;
+  rep.crc32 = m.contains("crc32") && m["crc32"].is_string() ? m["crc32"].get<std::string>() : std::string();
+  rep.crc_field = f.content_crc_key;
+  rep.crc_value = computed;
+  rep.full_table = f.full_table;
+  rep.crc_covers = f.full_table ? "the whole sample table"
+                                : (m.contains("content_crc32_covers") && m["content_crc32_covers"].is_string()
+                                       ? m["content_crc32_covers"].get<std::string>()
+                                       : std::string());
+  rep.sample_count = rows;
+  rep.sample_period = period;
+  rep.duration = duration;
+  rep.limits_checked = f.joints;
+}
+
+/// The replay of `f` on `problem_file`'s problem into `rep`.
+void replay(const ExportFile& f, const std::filesystem::path& problem_file, VerifyReport& rep, const ProgressFn& progress) {
+  const Json& m = f.meta;
+  const SampleTable& tab = f.table;
+  const std::string pbytes = readBytes(problem_file, kExitProblem);
+  const std::string sha = sha256Hex(pbytes);
+  const Json recorded = m.contains("problem") && m["problem"].is_object() ? m["problem"].value("sha256", Json()) : Json();
+  const std::string want = recorded.is_string() ? recorded.get<std::string>() : std::string();
+  if (sha != want) {
+    throw Error(kExitProblem,
+                fmt::format("{}: SHA-256 {} is not the exported plan's problem ({})", problem_file.string(), sha, want));
+  }
+  DockingProblem problem = parseProblem(pbytes, problem_file.string());
+  const Json target = m.value("target", Json());
+  if (target.is_array() && target.size() == 2 && target[0].is_number() && target[1].is_number()) {
+    problem.target.position = Vec2(target[0].get<double>(), target[1].get<double>());
+  }
+  if (problem.chain.numLinks() - 1 != tab.joints) {
+    throw Error(kExitProblem, fmt::format("{}: {} joints, the export {}", problem_file.string(), problem.chain.numLinks() - 1,
+                                          tab.joints));
+  }
+  ReplayReport rr;
+  const TargetSpec& tg = problem.target;
+  rr.capture_tolerance = problem.control.capture_tolerance;
+  rr.window = Vec2(tg.capture_speed_min, tg.capture_speed_max);
+  rr.possible = f.joints;
+  if (!f.joints) {
+    rep.replay_message = fmt::format("not possible: {} carries the attitude only (problem hash matches)", f.format);
+    rep.replay = rr;
+    return;
+  }
+  if (progress) progress("verify: replaying on the true dynamics (kinematic drive): open loop, then with the tracker");
+  rr.open_loop = openLoop(problem, tab);
+  const ValidationResult flown = tracked(problem, tab);
+  if (flown.status == DockingStatus::SolverFailure) throw SolverError(fmt::format("tracked replay: {}", flown.message));
+  // The plan docks AT T: the tracked flight must capture at the sample at T (validatePlan's
+  // pure-feedback phase after T would otherwise creep in at V_e and hide a wrong table).
+  const double T = tab.at(tab.rows() - 1, 0);
+  TrackedReplay tr;
+  tr.contact = {flown.time, flown.final_error, flown.normal_speed, flown.tangential_speed};
+  tr.status = flown.status;
+  tr.error_at_T = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < flown.t.size(); ++i) {
+    if (flown.t[i] <= T + 1e-9) tr.error_at_T = (flown.end_a[i] - (tg.position + tg.velocity * flown.t[i])).norm();
+  }
+  tr.captured_at_T = flown.status == DockingStatus::Captured && flown.time <= T + 1e-9;
+  tr.inside_window =
+      tr.captured_at_T && flown.normal_speed >= tg.capture_speed_min && flown.normal_speed <= tg.capture_speed_max;
+  rr.tracked = tr;
+  rep.replay = rr;
+  if (!tr.captured_at_T || !tr.inside_window) {
+    rep.replay_failed = true;
+    rep.replay_message = fmt::format(
+        "the tracked replay {} (end A error at T {:.3f} mm, tolerance {:.3f} mm; v_n = {:.5f} m/s, window [{:g}, {:g}] m/s)",
+        tr.captured_at_T ? "captured outside the capture window" : "did not capture at T", 1e3 * tr.error_at_T,
+        1e3 * rr.capture_tolerance, flown.normal_speed, tg.capture_speed_min, tg.capture_speed_max);
+  }
+}
+
+}  // namespace
+
+VerifyReport verifyExport(const std::filesystem::path& file, const std::optional<std::filesystem::path>& problem,
+                          const ProgressFn& progress) {
+  return verifyExportBytes(readBytes(file, kExitUsage), file.string(), problem, progress);
+}
+
+VerifyReport verifyExportBytes(const std::string& bytes, const std::string& file,
+                               const std::optional<std::filesystem::path>& problem, const ProgressFn& progress) {
+  if (progress) progress(fmt::format("verify: reading {} ({} bytes)", file, bytes.size()));
+  const ExportFile f = readExport(file, bytes);
+  const std::string where = fmt::format("{} ({})", file, f.format);
+  VerifyReport rep;
+  rep.file = file;
+  try {
+    checkFile(f, where, rep);
+  } catch (const Json::exception& e) {  // a metadata field of an unexpected type
+    throw CorruptError(fmt::format("{}: metadata: {}", where, e.what()));
+  }
+  if (progress) {
+    progress(fmt::format("verify: {} {} samples, {} {} ok, times ok{}", f.format, rep.sample_count, rep.crc_field,
+                         rep.crc_value, f.joints ? ", limits ok" : " (no joints in this format: limits not checked)"));
+  }
+  if (problem) replay(f, *problem, rep, progress);
+  return rep;
+}
+
+Json verifyReportJson(const VerifyReport& r) {
+  Json j;
+  j["status"] = r.replay_failed ? "replay_failed" : "verified";
+  j["file"] = textJson(r.file);
+  j["format"] = r.format;
+  j["schema"] = kExportSchema;
+  j["schema_version"] = kExportVersion;
+  j["problem"] = r.metadata.value("problem", Json());
+  j["crc32"] = r.crc32;
+  j["crc_checked"] = {{"field", r.crc_field}, {"value", r.crc_value}, {"covers", r.crc_covers}};
+  j["sample_count"] = r.sample_count;
+  j["sample_period"] = r.sample_period;
+  j["duration"] = r.duration;
+  j["limits_checked"] = r.limits_checked;
+  j["replay"] = nullptr;
+  if (r.replay) {
+    const ReplayReport& rr = *r.replay;
+    if (!rr.possible) {
+      j["replay"] = {{"problem_sha256_match", rr.problem_sha256_match}, {"open_loop", nullptr}, {"tracked", nullptr}};
+    } else {
+      const TrackedReplay& tr = *rr.tracked;
+      Json tj = contactJson(tr.contact);
+      tj["status"] = toString(tr.status);
+      tj["error_at_T"] = roundSig(tr.error_at_T);
+      tj["captured_at_T"] = tr.captured_at_T;
+      tj["inside_window"] = tr.inside_window;
+      j["replay"] = {{"problem_sha256_match", rr.problem_sha256_match},
+                     {"drive", toString(rr.drive)},
+                     {"capture_tolerance", roundSig(rr.capture_tolerance)},
+                     {"window", {roundSig(rr.window.x()), roundSig(rr.window.y())}},
+                     {"open_loop", contactJson(*rr.open_loop)},
+                     {"tracked", tj}};
+    }
+  }
+  return j;
+}
+
+}  // namespace symdock
