@@ -21,7 +21,3 @@ if(MPI_CXX_FOUND)
   target_link_libraries(symdock-mpi PRIVATE MPI::MPI_CXX symdock_cli)
   install(TARGETS symdock-mpi RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()
-
-# export / verify (issue 10): the hdf5 format (Debian's libhdf5, with its H5LT high-level API) and
-# the problem file's SHA-256 (OpenSSL's libcrypto, EVP).
-target_link_libraries(symdock_cli PUBLIC HDF5::HDF5 ${HDF5_HL_LIBRARIES} OpenSSL::Crypto)

@@ -97,20 +97,6 @@ std::string oneLine(std::string s) {
 
 void progress(const std::string& line) { std::cerr << line << '\n'; }
 
-double roundSig(double v, int digits) {
-  if (v == 0.0 || !std::isfinite(v)) return v;
-  const double mag = std::pow(10.0, digits - 1 - static_cast<int>(std::floor(std::log10(std::abs(v)))));
-  return std::round(v * mag) / mag;
-}
-
-Json vecJson(const VecX& v, double scale) {
-  Json a = Json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(roundSig(scale * v(i)));
-  return a;
-}
-
-Json pointJson(const Vec2& p) { return Json::array({roundSig(p.x()), roundSig(p.y())}); }
-
 ExitCode planExitCode(PlanStatus s) {
   switch (s) {
     case PlanStatus::Planned: return kExitSuccess;

@@ -1,14 +1,15 @@
-// symdock CLI — shared plumbing: exit codes, atomic output files, error reporting, option
-// validators, JSON number helpers.
+// symdock CLI — shared plumbing: option validators, exit codes of plan statuses, error reporting,
+// progress lines. The JSON reports and their number helpers (Json, roundSig, vecJson, pointJson)
+// are the handoff library's (handoff/json_numbers.hpp).
 #pragma once
 
+#include "handoff/json_numbers.hpp"
 #include "handoff/output_set.hpp"
 #include "kinematics/types.hpp"
 #include "problems/errors.hpp"
 #include "planner/plan.hpp"
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include <filesystem>
 #include <numbers>
@@ -18,9 +19,6 @@
 #include <vector>
 
 namespace symdock::cli {
-
-using Json = nlohmann::ordered_json;
-
 
 /// The whole of `text` as a finite double, or nothing.
 std::optional<double> finiteNumber(const std::string& text);
@@ -53,12 +51,5 @@ std::string oneLine(std::string s);
 
 /// Prints a progress line on stderr (stdout stays clean for --json).
 void progress(const std::string& line);
-
-/// Rounds a double for JSON output to `digits` significant digits (stable, readable numbers).
-double roundSig(double v, int digits = 10);
-/// A vector as a JSON array of roundSig(scale * v_i).
-Json vecJson(const VecX& v, double scale = 1.0);
-/// A planar point as [X, Y].
-Json pointJson(const Vec2& p);
 
 }  // namespace symdock::cli
