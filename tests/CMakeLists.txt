@@ -16,5 +16,7 @@ endforeach()
 # find_package(symdock) from an installed tree (not under the sanitizer: the consumer is a plain build).
 if(NOT SYMDOCK_SANITIZE)
   add_test(NAME package_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
-  set_tests_properties(package_config PROPERTIES PASS_REGULAR_EXPRESSION "b = 0.3000 n = 4 T = 2.0000" TIMEOUT 300)
+  # One regular expression over both lines (a list would pass when either matched).
+  set_tests_properties(package_config PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION
+    "b = 0.3000 n = 4 T = 2.0000\nhandoff: [^\n]+ planned, exported [0-9]+ samples \\(csv, crc32 0x[0-9a-f]+\\) and verified: replay captured")
 endif()

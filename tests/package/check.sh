@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# Installs the build tree into a scratch prefix, then configures, builds and runs tests/package.
+# Installs the build tree into a scratch prefix, then configures, builds and runs tests/package on
+# the Table 1 problem.
 set -euo pipefail
 build_dir=$1; source_dir=$2
 work=$(mktemp -d); trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/prefix" >/dev/null
 cmake -S "$source_dir/tests/package" -B "$work/build" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/build" >/dev/null
-"$work/build/consumer"
+mkdir "$work/scratch"
+"$work/build/consumer" "$source_dir/problems/matunaga_four_link.yaml" "$work/scratch"
