@@ -16,7 +16,7 @@ struct Command {
 void addWorkspaceCommand(CLI::App& app, Command& command);
 void addSimulateCommand(CLI::App& app, Command& command);
 void addPlanCommand(CLI::App& app, Command& command);
-// Flight software hand-off (issue 10): export_command.cpp, verify_command.cpp.
+// Flight software hand-off, over handoff/export.hpp and handoff/verify.hpp: export_command.cpp, verify_command.cpp.
 void addExportCommand(CLI::App& app, Command& command);
 void addVerifyCommand(CLI::App& app, Command& command);
 // Campaigns (issue 11): bench_command.cpp, montecarlo_command.cpp; also registered by symdock-mpi (mpi_main.cpp).

@@ -11,7 +11,7 @@ Json exportMetadata(const DockingProblem& problem, const PlanData& d, const Samp
   m["schema_version"] = kExportVersion;
   m["format"] = format;
   m["symdock_version"] = kSymdockVersion;
-  m["problem"] = {{"name", problem.name}, {"sha256", d.problem_sha256}};
+  m["problem"] = {{"name", textJson(problem.name)}, {"sha256", d.problem_sha256}};
   m["objective"] = d.objective;
   m["planner"] = d.planner;
   m["seed"] = d.seed;

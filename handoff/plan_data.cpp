@@ -59,7 +59,7 @@ std::string planDataJson(const PlanData& d) {
   j["schema"] = kPlanDataSchema;
   j["version"] = kPlanDataVersion;
   j["symdock_version"] = kSymdockVersion;
-  j["problem"] = {{"name", d.problem_name}, {"file", kPlanProblemFile}, {"sha256", d.problem_sha256}};
+  j["problem"] = {{"name", textJson(d.problem_name)}, {"file", kPlanProblemFile}, {"sha256", d.problem_sha256}};
   j["objective"] = d.objective;
   j["planner"] = d.planner;
   j["seed"] = d.seed;

@@ -38,9 +38,9 @@ Json validationJson(const PlanResult& r) {
 
 Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
   Json j;
-  j["problem"] = problem.name;
+  j["problem"] = textJson(problem.name);
   j["status"] = toString(r.status);
-  j["message"] = r.message;
+  j["message"] = textJson(r.message);
   j["objective"] = toString(r.objective);
   const bool converged = r.optimization && r.optimization->status == OptimizationStatus::Converged;
   const OptimizationResult* o = r.optimization ? &*r.optimization : nullptr;

@@ -158,7 +158,7 @@ Json simulateJson(const DockingProblem& problem, const std::string& label, const
     j["min_sigma"] = nullptr;
     j["singular_threshold"] = nullptr;
   }
-  j["message"] = r.message;
+  j["message"] = textJson(r.message);
   return j;
 }
 

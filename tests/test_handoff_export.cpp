@@ -5,7 +5,9 @@
 
 #include "handoff/export.hpp"
 #include "handoff/export_formats.hpp"
+#include "handoff/export_metadata.hpp"
 #include "handoff/verify.hpp"
+#include "handoff/workspace_report.hpp"
 
 #include "problems/errors.hpp"
 
@@ -153,6 +155,22 @@ TEST_F(HandoffExport, PlanDataReadsBackTheSame) {
   Json j = Json::parse(planDataJson(d));
   j["seed"] = "one";
   EXPECT_THROW((void)parsePlanData(j.dump(), "x"), Error);
+}
+
+TEST_F(HandoffExport, ANameThatIsNotUtf8IsEscapedInEveryFileAndReport) {
+  // yaml-cpp takes any bytes in a name: the files and reports escape them (printable()) instead of
+  // failing to write JSON.
+  problem_.name = "table \xFF 1";
+  const PlanData d = fx::smoothPlan(problem_, bytes_, 3.3);
+  EXPECT_TRUE(fx::validUtf8(planDataJson(d)));
+  const SampleTable t = sampleTable(problem_, d, 50.0);
+  const Json m = exportMetadata(problem_, d, t, 50.0, "csv", "2026-12-17T11:00:00.000Z", "2026-12-17T12:00:00.000000000");
+  EXPECT_EQ(m["problem"]["name"], "table \\xFF 1");
+  for (const std::string& format : exportFormats()) {
+    if (format == "hdf5") continue;  // binary
+    EXPECT_TRUE(fx::validUtf8(renderExport(format, m, t))) << format;
+  }
+  EXPECT_TRUE(fx::validUtf8(workspaceJson(problem_, workspaceReport(problem_, problem_.target.position)).dump()));
 }
 
 }  // namespace
