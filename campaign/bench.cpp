@@ -3,6 +3,7 @@
 #include "campaign/flight.hpp"
 #include "campaign/statistics.hpp"
 #include "campaign/table.hpp"
+#include "handoff/json_numbers.hpp"
 #include "dynamics/contact.hpp"
 #include "dynamics/controllers.hpp"
 #include "dynamics/problem_setup.hpp"
@@ -407,10 +408,10 @@ Json benchSummary(const CsvTable& table, const CampaignRows& rows) {
     const auto it = stats.find(name);
     if (it == stats.end()) continue;
     const MethodStats& st = it->second;
-    auto n = [](double v) { return std::isfinite(v) ? Json(roundSignificant(v)) : Json(nullptr); };
+    auto n = [](double v) { return std::isfinite(v) ? Json(roundSig(v)) : Json(nullptr); };
     m[name] = {{"runs", st.runs},
                {"docked", st.docked},
-               {"success_rate", roundSignificant(static_cast<double>(st.docked) / static_cast<double>(st.runs))},
+               {"success_rate", roundSig(static_cast<double>(st.docked) / static_cast<double>(st.runs))},
                {"median_time", n(quantile(st.time, 0.5))},
                {"worst_time", n(maxFinite(st.time))},
                {"median_normal_speed", n(quantile(st.v_n, 0.5))},
@@ -420,7 +421,7 @@ Json benchSummary(const CsvTable& table, const CampaignRows& rows) {
   }
   j["methods"] = m;
   j["only_planner_docks"] = onlyPlannerDocks(table);
-  j["wall_time"] = roundSignificant(rows.wall_time, 4);
+  j["wall_time"] = roundSig(rows.wall_time, 4);
   j["out"] = nullptr;
   return j;
 }

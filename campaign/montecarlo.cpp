@@ -3,6 +3,7 @@
 #include "campaign/flight.hpp"
 #include "campaign/statistics.hpp"
 #include "campaign/table.hpp"
+#include "handoff/json_numbers.hpp"
 #include "dynamics/contact.hpp"
 #include "dynamics/controllers.hpp"
 #include "dynamics/problem_setup.hpp"
@@ -24,18 +25,6 @@ namespace symdock {
 using Json = nlohmann::ordered_json;
 
 namespace {
-
-/// The exit code of a failed nominal plan (the same as `symdock plan`'s for that status).
-ExitCode planFailureCode(PlanStatus s) {
-  switch (s) {
-    case PlanStatus::Planned: return kExitSuccess;
-    case PlanStatus::InfeasibleTarget: return kExitInfeasibleTarget;
-    case PlanStatus::NoPath: return kExitNoPath;
-    case PlanStatus::NlpFailed: return kExitNlpFailed;
-    case PlanStatus::ValidationFailed: return kExitValidationFailed;
-  }
-  return kExitInternal;
-}
 
 const std::vector<std::string>& resultColumns() {
   static const std::vector<std::string> c = {"status", "captured", "docked", "time [s]", "final_error [m]", "v_n [m/s]",
@@ -77,7 +66,7 @@ MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingPr
   po.compare_resolved_rate = false;
   c.nominal_plan = plan(c.nominal, po);
   if (c.nominal_plan.status != PlanStatus::Planned) {
-    throw Error(planFailureCode(c.nominal_plan.status), fmt::format("montecarlo: the nominal plan failed ({}): {}",
+    throw Error(planExitCode(c.nominal_plan.status), fmt::format("montecarlo: the nominal plan failed ({}): {}",
                                                                     toString(c.nominal_plan.status), c.nominal_plan.message));
   }
   return c;
@@ -135,7 +124,6 @@ std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r) {
 
 namespace {
 
-Json numOrNull(double v) { return std::isfinite(v) ? Json(roundSignificant(v)) : Json(nullptr); }
 
 Json percentiles(const std::vector<double>& v) {
   return {{"p5", numOrNull(quantile(v, 0.05))}, {"p50", numOrNull(quantile(v, 0.5))}, {"p95", numOrNull(quantile(v, 0.95))},
@@ -164,11 +152,11 @@ Json methodSummary(const CsvTable& t, const std::string& m) {
   Json st = Json::object();
   for (const auto& [k, v] : statuses) st[k] = v;
   return {{"captured", cap},
-          {"capture_rate", roundSignificant(static_cast<double>(cap) / n)},
-          {"capture_rate_wilson95", {roundSignificant(w.low), roundSignificant(w.high)}},
+          {"capture_rate", roundSig(static_cast<double>(cap) / n)},
+          {"capture_rate_wilson95", {roundSig(w.low), roundSig(w.high)}},
           {"docked", docked},
-          {"docked_rate", roundSignificant(static_cast<double>(docked) / n)},
-          {"docked_rate_wilson95", {roundSignificant(wd.low), roundSignificant(wd.high)}},
+          {"docked_rate", roundSig(static_cast<double>(docked) / n)},
+          {"docked_rate_wilson95", {roundSig(wd.low), roundSig(wd.high)}},
           {"statuses", st},
           {"time", percentiles(column(t, m + "_time", m + "_captured"))},
           {"normal_speed", percentiles(column(t, m + "_v_n", m + "_captured"))},
@@ -276,9 +264,9 @@ Json montecarloSummary(const MonteCarloCampaign& campaign, const CsvTable& table
   s["seed"] = campaign.options.seed;
   s["dispersions"] = dispersionsJson(campaign.options.dispersions);
   s["nominal_plan"] = {{"objective", toString(plan_result.objective)},
-                       {"duration", roundSignificant(campaign.trajectory().duration())},
-                       {"normal_speed", roundSignificant(plan_result.optimization->contact.normal_speed)},
-                       {"impulse", roundSignificant(plan_result.optimization->contact.impulse)},
+                       {"duration", roundSig(campaign.trajectory().duration())},
+                       {"normal_speed", roundSig(plan_result.optimization->contact.normal_speed)},
+                       {"impulse", roundSig(plan_result.optimization->contact.impulse)},
                        {"window", {nominal.target.capture_speed_min, nominal.target.capture_speed_max}}};
   Json methods = Json::object();
   for (const std::string& m : montecarloMethods()) methods[m] = methodSummary(table, m);

@@ -40,10 +40,5 @@ Interval wilsonInterval(std::size_t k, std::size_t n, double confidence) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
-double roundSignificant(double v, int digits) {
-  if (v == 0.0 || !std::isfinite(v)) return v;
-  const double mag = std::pow(10.0, digits - 1 - static_cast<int>(std::floor(std::log10(std::abs(v)))));
-  return std::round(v * mag) / mag;
-}
 
 }  // namespace symdock

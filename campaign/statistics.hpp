@@ -27,8 +27,4 @@ struct Interval {
 /// Throws std::invalid_argument for k > n or a confidence outside (0, 1).
 Interval wilsonInterval(std::size_t k, std::size_t n, double confidence = 0.95);
 
-/// `v` rounded to `digits` significant decimal digits (the numbers of the JSON summaries); 0, NaN
-/// and +-inf as they are.
-double roundSignificant(double v, int digits = 10);
-
 }  // namespace symdock

@@ -42,6 +42,17 @@ const char* toString(PlanStatus s) {
   return "unknown";
 }
 
+ExitCode planExitCode(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::Planned: return kExitSuccess;
+    case PlanStatus::InfeasibleTarget: return kExitInfeasibleTarget;
+    case PlanStatus::NoPath: return kExitNoPath;
+    case PlanStatus::NlpFailed: return kExitNlpFailed;
+    case PlanStatus::ValidationFailed: return kExitValidationFailed;
+  }
+  return kExitInternal;
+}
+
 double retimeFactor(const TrajectoryPeaks& peaks, double peak_torque, const JointSpec& joints) {
   double s = std::max({1.0, peaks.maxRate() / joints.max_rate, std::sqrt(peaks.maxAccel() / joints.max_accel)});
   if (joints.max_torque) s = std::max(s, std::sqrt(peak_torque / *joints.max_torque));
