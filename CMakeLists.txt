@@ -48,7 +48,9 @@ set(HDF5_PREFER_PARALLEL OFF)
 find_package(HDF5 1.10 REQUIRED COMPONENTS C HL)
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 
-# Libraries, one way only: kinematics <- problems <- dynamics <- planner <- handoff <- campaign.
+# Libraries, one way only: kinematics <- problems <- dynamics <- planner <- handoff <- campaign;
+# flight (C99, no dependency) <- planner.
+add_subdirectory(flight)
 foreach(_lib kinematics problems dynamics planner handoff campaign)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${_lib}/CMakeLists.txt)
     add_subdirectory(${_lib})
