@@ -13,3 +13,4 @@ target_link_libraries(symdock_ompl INTERFACE ${OMPL_LIBRARIES} Boost::serializat
 install(TARGETS symdock_ompl EXPORT symdockTargets)
 
 symdock_add_library(NAME planner DEPS symdock::dynamics symdock::problems PRIVATE symdock_ompl PkgConfig::IPOPT)
+target_link_libraries(symdock_planner PRIVATE symdock::flight)  # planner/flight_tracker.cpp: the C tracker's bridge

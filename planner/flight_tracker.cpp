@@ -1,0 +1,502 @@
+// symdock — the C flight tracker's bridge. See flight_tracker.hpp and docs/flight.md.
+#include "planner/flight_tracker.hpp"
+
+#include "dynamics/contact.hpp"
+#include "dynamics/controllers.hpp"
+#include "kinematics/chain.hpp"
+#include "kinematics/symmetric_model.hpp"
+#include "problems/sampling_jitter.hpp"
+
+#include "symdock_flight.h"
+
+#include <boost/crc.hpp>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <filesystem>
+#include <iterator>
+#include <limits>
+#include <stdexcept>
+#include <type_traits>
+
+namespace symdock {
+
+static_assert(static_cast<int>(FlightMode::Track) == SDF_MODE_TRACK);
+static_assert(static_cast<int>(FlightMode::Terminal) == SDF_MODE_TERMINAL);
+static_assert(static_cast<int>(FlightMode::Feedback) == SDF_MODE_FEEDBACK);
+static_assert(static_cast<int>(FlightMode::Captured) == SDF_MODE_CAPTURED);
+static_assert(static_cast<int>(FlightMode::SafeHold) == SDF_MODE_SAFE_HOLD);
+static_assert(kFlightSingular == SDF_ERR_SINGULAR && kFlightTimeout == SDF_ERR_TIMEOUT && kFlightOk == SDF_OK);
+static_assert(kFlightValidEncoders == SDF_VALID_ENCODERS && kFlightValidVision == SDF_VALID_VISION);
+static_assert(std::is_same_v<sdf_real, double>, "the planner links the double build");
+
+namespace {
+
+/// The serialisation of docs/flight.md §2.3 into boost::crc_32_type.
+class PlanSerializer {
+ public:
+  explicit PlanSerializer(FlightReal real) : real_(real) {}
+  void u32(std::uint32_t v) {
+    unsigned char b[4];
+    for (int i = 0; i < 4; ++i) b[i] = static_cast<unsigned char>((v >> (8 * i)) & 0xFFu);
+    crc_.process_bytes(b, 4);
+  }
+  void i32(int v) { u32(static_cast<std::uint32_t>(static_cast<std::int32_t>(v))); }
+  void f64(double v) {
+    const auto u = std::bit_cast<std::uint64_t>(v);
+    u32(static_cast<std::uint32_t>(u & 0xFFFFFFFFu));
+    u32(static_cast<std::uint32_t>(u >> 32));
+  }
+  void real(double v) {
+    if (real_ == FlightReal::Double) {
+      f64(v);
+    } else {
+      u32(std::bit_cast<std::uint32_t>(static_cast<float>(v)));
+    }
+  }
+  std::uint32_t value() const { return crc_.checksum(); }
+
+ private:
+  FlightReal real_;
+  boost::crc_32_type crc_;
+};
+
+void serializeHeader(const FlightPlanData& p, FlightReal real, PlanSerializer& s) {
+  s.u32(SDF_PLAN_SCHEMA);
+  s.u32(real == FlightReal::Double ? 8u : 4u);
+  s.i32(p.n_links);
+  s.i32(p.n_joints);
+  s.i32(p.parity);
+  s.real(p.l_star);
+  s.real(p.total_length);
+  for (double v : {p.gain, p.feedback_sigma0, p.final_sigma0, p.final_lambda0, p.singular_threshold, p.speed,
+                   p.capture_tolerance}) {
+    s.real(v);
+  }
+  s.i32(p.terminal_ramp);
+  for (double v : {p.max_rate, p.encoder_min, p.encoder_max, p.max_target_range}) s.real(v);
+  s.i32(p.max_vision_dropout);
+  s.f64(p.sampling_time);
+  s.f64(p.extra_time);
+  s.f64(p.max_hold);
+  s.i32(p.interpolation);
+  s.i32(p.numKnots());
+  s.real(p.target_p0.x());
+  s.real(p.target_p0.y());
+  s.real(p.target_v.x());
+  s.real(p.target_v.y());
+}
+
+const char* kStatusNames[] = {"SDF_OK",
+                              "SDF_ERR_NULL",
+                              "SDF_ERR_NOT_INITIALISED",
+                              "SDF_ERR_SCHEMA",
+                              "SDF_ERR_SIZE",
+                              "SDF_ERR_HEADER_CRC",
+                              "SDF_ERR_CRC",
+                              "SDF_ERR_PLAN_VALUE",
+                              "SDF_ERR_TIME_INVALID",
+                              "SDF_ERR_TIME_BACKWARDS",
+                              "SDF_ERR_TIME_JUMP",
+                              "SDF_ERR_ENCODER",
+                              "SDF_WARN_VISION_DROPOUT",
+                              "SDF_ERR_VISION_LOST",
+                              "SDF_ERR_SINGULAR",
+                              "SDF_ERR_TIMEOUT",
+                              "SDF_ERR_NUMERIC",
+                              "SDF_ERR_SAFE_HOLD",
+                              "SDF_ERR_NO_SAMPLE",
+                              "SDF_ERR_TIME_RANGE"};
+static_assert(std::size(kStatusNames) == SDF_ERR_TIME_RANGE + 1);
+
+/// The double build's tracker on its own copy of the plan.
+class CFlightTracker final : public FlightTracker {
+ public:
+  explicit CFlightTracker(const FlightPlanData& data) : data_(data) {
+    fillSdfPlan(data_, SDF_PLAN_SCHEMA, arrays_, plan_);
+    const int st = init();
+    if (st != SDF_OK) {
+      throw std::invalid_argument(std::string("makeFlightTracker: sdf_init returned ") + flightStatusName(st));
+    }
+  }
+  CFlightTracker(const CFlightTracker&) = delete;
+  CFlightTracker& operator=(const CFlightTracker&) = delete;
+
+  int init() override { return sdf_init(&tracker_, &plan_); }
+  int step(const FlightInput& in, FlightOutput& out) override {
+    const int joints = data_.n_links - 1;
+    checkSize("FlightTracker::step: theta", in.theta.size(), joints);
+    sdf_input c{};
+    c.t = in.t;
+    for (int j = 0; j < joints; ++j) c.theta[j] = in.theta(j);
+    c.target_rel[0] = in.target_rel.x();
+    c.target_rel[1] = in.target_rel.y();
+    c.valid = in.valid;
+    sdf_output o{};
+    const int st = sdf_step(&tracker_, &c, &o);
+    out.rate.resize(joints);
+    for (int j = 0; j < joints; ++j) out.rate(j) = o.rate[j];
+    out.mode = o.mode;
+    out.status = o.status;
+    out.t_next = o.t_next;
+    out.sigma_min = o.sigma_min;
+    out.distance = o.distance;
+    return st;
+  }
+  int rate(double t, RefVec rate) const override {
+    checkSize("FlightTracker::rate", rate.size(), data_.n_links - 1);
+    return sdf_rate(&tracker_, t, rate.data());  // sdf_real is double: the vector is the C array
+  }
+  FlightReal real() const override { return FlightReal::Double; }
+
+ private:
+  FlightPlanData data_;
+  FlightPlanArrays<double> arrays_;
+  sdf_plan plan_{};
+  sdf_tracker tracker_{};
+};
+
+/// %.17g as a C double literal ("-0" becomes "-0.0": a negated integer zero would lose its sign).
+std::string literal(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  std::string s(buf);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return s;
+}
+
+}  // namespace
+
+const char* toString(FlightMode mode) {
+  switch (mode) {
+    case FlightMode::Track: return "track";
+    case FlightMode::Terminal: return "terminal";
+    case FlightMode::Feedback: return "feedback";
+    case FlightMode::Captured: return "captured";
+    case FlightMode::SafeHold: return "safe_hold";
+  }
+  return "unknown";
+}
+
+const char* flightStatusName(int status) {
+  return status >= 0 && status < static_cast<int>(std::size(kStatusNames)) ? kStatusNames[status] : "unknown";
+}
+
+FlightPlanData makeFlightPlanData(const DockingProblem& problem, const Trajectory& trajectory,
+                                  const ValidationOptions& validation, const FlightOptions& flight) {
+  const SymmetricModel model = makeSymmetricModel(problem.chain);
+  const int N = model.N, K = trajectory.numKnots();
+  if (trajectory.empty() || trajectory.dimension() != N) {
+    throw std::invalid_argument("makeFlightPlanData: the trajectory is empty or not of the symmetric model's dimension");
+  }
+  if (N > SDF_MAX_JOINTS || K > SDF_MAX_KNOTS) {
+    throw std::invalid_argument("makeFlightPlanData: N = " + std::to_string(N) + ", K = " + std::to_string(K) +
+                                " beyond the flight build's SDF_MAX_JOINTS / SDF_MAX_KNOTS");
+  }
+  if (!(validation.gain > 0.0 && validation.gain < 2.0)) throw std::invalid_argument("ValidationOptions.gain: must be in (0, 2)");
+  if (!(validation.feedback_damping > 0.0)) throw std::invalid_argument("ValidationOptions.feedback_damping: must be > 0");
+  if (flight.max_vision_dropout < 0) throw std::invalid_argument("FlightOptions.max_vision_dropout: must be >= 0");
+  if (!(flight.encoder_margin >= 0.0)) throw std::invalid_argument("FlightOptions.encoder_margin: must be >= 0");
+  const double dT = problem.control.sampling_time;
+  const double T = trajectory.duration();
+  FlightPlanData p;
+  p.name = problem.name;
+  p.n_links = model.n_links;
+  p.n_joints = N;
+  p.parity = model.n_links % 2;
+  p.l_star = model.l_star;
+  p.total_length = model.total_length;
+  p.length = model.l;
+  p.mass_factor = model.M;
+  p.c = model.c;
+  // The validation tracker's constants (planner/validation.cpp), docs/physics.md §12.
+  p.gain = validation.gain;
+  p.feedback_sigma0 = validation.feedback_damping * model.total_length;
+  const RateSolveOptions after_T;  // validatePlan's Eq. 43 solve after T uses the defaults
+  p.final_sigma0 = after_T.sigma_threshold;
+  p.final_lambda0 = after_T.damping;
+  p.singular_threshold = validation.singular_threshold >= 0.0 ? validation.singular_threshold
+                                                              : kDefaultSingularFraction * model.total_length;
+  p.speed = problem.control.speed;
+  p.capture_tolerance = problem.control.capture_tolerance;
+  p.terminal_ramp = validation.terminal_ramp ? 1 : 0;
+  p.max_rate = problem.joints.max_rate;
+  p.encoder_min = problem.joints.limit_min - flight.encoder_margin;
+  p.encoder_max = problem.joints.limit_max + flight.encoder_margin;
+  p.max_vision_dropout = flight.max_vision_dropout;
+  p.sampling_time = dT;
+  p.extra_time = validation.extra_time >= 0.0 ? validation.extra_time : std::max(2.0, 10.0 * dT);
+  const double factor = flight.max_hold_factor > 0.0 ? flight.max_hold_factor
+                                                     : 1.25 + problem.control.sampling_jitter.half_width;
+  if (!(factor >= 1.0)) throw std::invalid_argument("FlightOptions.max_hold_factor: must be >= 1");
+  p.max_hold = factor * dT;
+  p.max_target_range = flight.max_target_range > 0.0
+                           ? flight.max_target_range
+                           : 2.0 * model.total_length + problem.target.velocity.norm() * (T + p.extra_time);
+  p.interpolation = trajectory.interpolation() == Interpolation::CubicHermite ? SDF_INTERP_CUBIC_HERMITE
+                                                                               : SDF_INTERP_QUADRATIC;
+  p.knot_t = trajectory.times();
+  p.knot_q = trajectory.knotPositions();
+  p.knot_qd = trajectory.knotVelocities();
+  p.target_p0 = problem.target.position;
+  p.target_v = problem.target.velocity;
+  return p;
+}
+
+std::uint32_t flightPlanHeaderCrc(const FlightPlanData& plan, FlightReal real) {
+  PlanSerializer s(real);
+  serializeHeader(plan, real, s);
+  return s.value();
+}
+
+std::uint32_t flightPlanCrc(const FlightPlanData& p, FlightReal real) {
+  PlanSerializer s(real);
+  serializeHeader(p, real, s);
+  for (const VecX* v : {&p.length, &p.mass_factor, &p.c}) {
+    for (Eigen::Index i = 0; i < v->size(); ++i) s.real((*v)(i));
+  }
+  for (Eigen::Index k = 0; k < p.knot_t.size(); ++k) s.f64(p.knot_t(k));
+  for (const MatX* m : {&p.knot_q, &p.knot_qd}) {
+    for (Eigen::Index k = 0; k < m->cols(); ++k)
+      for (Eigen::Index j = 0; j < m->rows(); ++j) s.real((*m)(j, k));
+  }
+  return s.value();
+}
+
+void writeFlightPlanSource(const FlightPlanData& p, const std::string& directory) {
+  std::filesystem::create_directories(directory);
+  auto open = [&](const char* name) {
+    const std::string path = directory + "/" + name;
+    std::FILE* f = std::fopen(path.c_str(), "w");
+    if (!f) throw std::runtime_error("writeFlightPlanSource: cannot write " + path);
+    return f;
+  };
+  auto finish = [&](std::FILE* f, const char* name) {
+    const bool bad = std::ferror(f) != 0;
+    if (std::fclose(f) != 0 || bad) throw std::runtime_error(std::string("writeFlightPlanSource: error writing ") + name);
+  };
+  const int N = p.n_joints, K = p.numKnots();
+  std::FILE* h = open("sdf_plan_data.h");
+  std::fprintf(h,
+               "/* sdf_plan_data.h - the flight plan of '%s' as const data for symdock::flight (docs/flight.md §2.2).\n"
+               " * Generated by symdock (planner/flight_tracker.cpp): do not edit. */\n"
+               "#ifndef SDF_PLAN_DATA_H\n#define SDF_PLAN_DATA_H\n\n#include \"symdock_flight.h\"\n\n"
+               "#define SDF_PLAN_DATA_N_LINKS %d\n#define SDF_PLAN_DATA_N_JOINTS %d\n#define SDF_PLAN_DATA_N_KNOTS %d\n\n"
+               "extern const sdf_plan sdf_plan_data;\n\n#endif /* SDF_PLAN_DATA_H */\n",
+               p.name.c_str(), p.n_links, N, K);
+  finish(h, "sdf_plan_data.h");
+
+  std::FILE* c = open("sdf_plan_data.c");
+  std::fprintf(c,
+               "/* sdf_plan_data.c - the flight plan of '%s' (n = %d, N = %d, K = %d knots, T = %s s).\n"
+               " * Generated by symdock (planner/flight_tracker.cpp): do not edit. Values are the planner's doubles;\n"
+               " * the float build casts them (the CRCs of both builds are below). */\n"
+               "#include \"sdf_plan_data.h\"\n\n#define SDF_PD_R(x) ((sdf_real)(x))\n\n",
+               p.name.c_str(), p.n_links, N, K, literal(p.duration()).c_str());
+  auto array = [&](const char* type, const char* name, const std::vector<double>& v, bool real) {
+    std::fprintf(c, "static const %s %s[%zu] = {", type, name, v.size());
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      std::fprintf(c, "%s%s%s%s%s", i ? "," : "", i % 4 == 0 ? "\n    " : " ", real ? "SDF_PD_R(" : "",
+                   literal(v[i]).c_str(), real ? ")" : "");
+    }
+    std::fprintf(c, "};\n");
+  };
+  auto vec = [](const VecX& v) { return std::vector<double>(v.data(), v.data() + v.size()); };
+  auto knots = [&](const MatX& m) {
+    std::vector<double> out;
+    for (int k = 0; k < K; ++k)
+      for (int j = 0; j < N; ++j) out.push_back(m(j, k));
+    return out;
+  };
+  array("sdf_real", "sdf_pd_length", vec(p.length), true);
+  array("sdf_real", "sdf_pd_mass_factor", vec(p.mass_factor), true);
+  array("sdf_real", "sdf_pd_c", vec(p.c), true);
+  array("sdf_time", "sdf_pd_knot_t", vec(p.knot_t), false);
+  array("sdf_real", "sdf_pd_knot_q", knots(p.knot_q), true);
+  array("sdf_real", "sdf_pd_knot_qd", knots(p.knot_qd), true);
+  auto R = [](double v) { return "SDF_PD_R(" + literal(v) + ")"; };
+  std::fprintf(c, "\nconst sdf_plan sdf_plan_data = {\n");
+  std::fprintf(c, "    SDF_PLAN_SCHEMA,\n    (uint32_t)sizeof(sdf_real),\n");
+  std::fprintf(c, "    /* model */ {%d, %d, %d, %s, %s, sdf_pd_length, sdf_pd_mass_factor, sdf_pd_c},\n", p.n_links, N,
+               p.parity, R(p.l_star).c_str(), R(p.total_length).c_str());
+  std::fprintf(c, "    /* gains */ {%s, %s, %s, %s, %s, %s, %s, %d},\n", R(p.gain).c_str(), R(p.feedback_sigma0).c_str(),
+               R(p.final_sigma0).c_str(), R(p.final_lambda0).c_str(), R(p.singular_threshold).c_str(),
+               R(p.speed).c_str(), R(p.capture_tolerance).c_str(), p.terminal_ramp);
+  std::fprintf(c, "    /* limits */ {%s, %s, %s, %s, %d},\n", R(p.max_rate).c_str(), R(p.encoder_min).c_str(),
+               R(p.encoder_max).c_str(), R(p.max_target_range).c_str(), p.max_vision_dropout);
+  std::fprintf(c, "    /* timing */ {%s, %s, %s},\n", literal(p.sampling_time).c_str(), literal(p.extra_time).c_str(),
+               literal(p.max_hold).c_str());
+  std::fprintf(c, "    /* trajectory */ {%d, %d, sdf_pd_knot_t, sdf_pd_knot_q, sdf_pd_knot_qd},\n", p.interpolation, K);
+  std::fprintf(c, "    /* target */ {{%s, %s}, {%s, %s}},\n", R(p.target_p0.x()).c_str(), R(p.target_p0.y()).c_str(),
+               R(p.target_v.x()).c_str(), R(p.target_v.y()).c_str());
+  std::fprintf(c, "#if SDF_REAL_IS_FLOAT\n    0x%08Xu, 0x%08Xu\n#else\n    0x%08Xu, 0x%08Xu\n#endif\n};\n",
+               flightPlanHeaderCrc(p, FlightReal::Float), flightPlanCrc(p, FlightReal::Float),
+               flightPlanHeaderCrc(p, FlightReal::Double), flightPlanCrc(p, FlightReal::Double));
+  finish(c, "sdf_plan_data.c");
+}
+
+std::unique_ptr<FlightTracker> makeFlightTracker(const FlightPlanData& plan) {
+  return std::make_unique<CFlightTracker>(plan);
+}
+
+FlightInput sensorInput(const DockingProblem& problem, const Simulator& sim, unsigned valid) {
+  FlightInput in;
+  in.t = sim.t();
+  in.theta = sim.theta();
+  if (problem.control.encoder_bias.size() > 0) in.theta += problem.control.encoder_bias;
+  const Vec2 target = problem.target.position + problem.target.velocity * in.t;
+  // Link 1's frame: origin P_0, x along P_0 -> P_1 (angle psi_1), y at +90 deg (docs/flight.md §2.4).
+  in.target_rel = rotation(sim.psi()(0)).transpose() * (target - sim.endA());
+  in.valid = valid;
+  return in;
+}
+
+TrackerLog::TrackerLog(const std::string& path, int joints) : path_(path), joints_(joints) {
+  file_ = std::fopen(path.c_str(), "w");
+  if (!file_) throw std::runtime_error("TrackerLog: cannot write " + path);
+  std::fprintf(file_, "t");
+  for (int j = 1; j <= joints; ++j) std::fprintf(file_, ",theta_%d", j);
+  std::fprintf(file_, ",target_rel_x,target_rel_y,valid");
+  for (int j = 1; j <= joints; ++j) std::fprintf(file_, ",rate_%d", j);
+  std::fprintf(file_, ",mode,status\n");
+}
+
+TrackerLog::~TrackerLog() {
+  try {
+    close();
+  } catch (...) {
+  }
+}
+
+void TrackerLog::write(const FlightInput& in, const FlightOutput& out) {
+  if (!file_) throw std::logic_error("TrackerLog::write: closed");
+  checkSize("TrackerLog::write: theta", in.theta.size(), joints_);
+  checkSize("TrackerLog::write: rate", out.rate.size(), joints_);
+  std::fprintf(file_, "%.17g", in.t);
+  for (int j = 0; j < joints_; ++j) std::fprintf(file_, ",%.17g", in.theta(j));
+  std::fprintf(file_, ",%.17g,%.17g,%u", in.target_rel.x(), in.target_rel.y(), in.valid);
+  for (int j = 0; j < joints_; ++j) std::fprintf(file_, ",%.17g", out.rate(j));
+  std::fprintf(file_, ",%d,%d\n", out.mode, out.status);
+  ++rows_;
+}
+
+void TrackerLog::close() {
+  if (!file_) return;
+  const bool bad = std::ferror(file_) != 0;
+  const int rc = std::fclose(file_);
+  file_ = nullptr;
+  if (bad || rc != 0) throw std::runtime_error("TrackerLog: error writing " + path_);
+}
+
+FlightResult flyFlight(const DockingProblem& problem, const Trajectory& trajectory, FlightTracker& tracker,
+                       const FlightLoopOptions& options) {
+  const ChainModel& chain = problem.chain;
+  const SymmetricModel model = makeSymmetricModel(chain);
+  const int n = chain.numLinks(), N = model.N;
+  if (trajectory.empty() || trajectory.dimension() != N) {
+    throw std::invalid_argument("flyFlight: the trajectory is empty or not of the symmetric model's dimension");
+  }
+  const ValidationOptions& vo = options.validation;
+  if (vo.substeps < 1) throw std::invalid_argument("ValidationOptions.substeps: must be >= 1");
+  const double dT = problem.control.sampling_time;
+  const double T = trajectory.duration();
+  const double extra = vo.extra_time >= 0.0 ? vo.extra_time : std::max(2.0, 10.0 * dT);
+  const double t_end = T + extra;
+  const double t_eps = 1e-9 * std::max(1.0, t_end);
+  checkSensorErrors("flyFlight: control", problem.control.encoder_bias, problem.control.sampling_jitter, n - 1);
+  if (const int st = tracker.init(); st != SDF_OK) {
+    throw std::invalid_argument(std::string("flyFlight: sdf_init returned ") + flightStatusName(st));
+  }
+  JitterSequence jitter(problem.control.sampling_jitter);
+
+  SimulatorOptions so = vo.simulator;
+  so.events.clear();
+  so.time_limit = std::numeric_limits<double>::infinity();
+  Simulator sim(chain, so);
+  const VecX& theta0 = problem.initial.joints;
+  sim.resetFromJoints(initialBaseAngle(chain, theta0, 0.0), theta0, VecX::Zero(n - 1));
+
+  FlightResult r;
+  Points2 P(2, n + 1);
+  VecX theta(n - 1), q(N);
+  bool first = true;
+  double frame0 = 0.0;
+  auto frameAt = [&](const VecX& psi) {
+    jointPositions(chain, psi, P);
+    jointAngles(psi, theta);
+    symmetricJoints(n, theta, q);
+    const double angle = modelFrameAngle(chain, P, q);
+    if (first) {
+      frame0 = angle;
+      first = false;
+    }
+    r.frame_rotation = std::max(r.frame_rotation, std::abs(wrapAngle(angle - frame0)));
+  };
+  const RateSchedule schedule = [&](double tt, RefVec out) {
+    if (tracker.rate(tt, out) != SDF_OK) ++r.rate_errors;
+  };
+  std::vector<double> breakpoints;
+  FlightOutput out;
+  for (int k = 0;; ++k) {
+    const double t = sim.t();
+    const unsigned valid = options.valid ? options.valid(k, t) : (kFlightValidEncoders | kFlightValidVision);
+    FlightInput in = sensorInput(problem, sim, valid);
+    if (!(valid & kFlightValidVision)) in.target_rel.setConstant(std::numeric_limits<double>::quiet_NaN());
+    const int st = tracker.step(in, out);
+    if (options.log) options.log->write(in, out);
+    frameAt(sim.psi());
+    r.sample_t.push_back(t);
+    ++r.samples;
+    r.time = t;
+    r.tracker_status = st;
+    r.tracker_mode = out.mode;
+    if (st == SDF_WARN_VISION_DROPOUT) ++r.dropout_samples;
+    if (out.sigma_min > 0.0) r.min_sigma = std::min(r.min_sigma, out.sigma_min);
+    const Vec2 pA = sim.endA();
+    const Vec2 pT = problem.target.position + problem.target.velocity * t;
+    r.final_error = (pT - pA).norm();
+    if (t <= T + t_eps) {
+      r.max_tracking_error = std::max(r.max_tracking_error, (endA(model, trajectory.position(std::min(t, T))) - pA).norm());
+    }
+    if (out.mode == SDF_MODE_CAPTURED) {
+      r.status = DockingStatus::Captured;
+      r.message = "captured: the tracker saw |target_rel| below the capture tolerance at a sample t >= T";
+      jointPositions(chain, sim.psi(), P);
+      const ContactState c = contactState(chain, problem.target, P, sim.endAVelocity());
+      r.normal_speed = c.normal_speed;
+      r.tangential_speed = c.tangential_speed;
+      r.impulse = c.impulse;
+      return r;
+    }
+    if (out.mode == SDF_MODE_SAFE_HOLD) {
+      r.status = st == SDF_ERR_SINGULAR ? DockingStatus::Singular : DockingStatus::Timeout;
+      r.message = std::string("safe hold: ") + flightStatusName(st);
+      return r;
+    }
+    // The hold of validatePlan: dT (1 + x_k), cut at T with no sliver, then at T + extra.
+    const double hold = dT * jitter.next();
+    double h;
+    if (t < T - t_eps) {
+      h = std::min(hold, T - t);
+      if (T - (t + h) < 1e-3 * dT) h = T - t;
+    } else {
+      h = std::min(hold, t_end - t);
+    }
+    breakpoints.clear();
+    for (Eigen::Index i = 0; i < trajectory.times().size(); ++i) {
+      const double tk = trajectory.times()(i);
+      if (tk > t + t_eps && tk < t + h - t_eps) breakpoints.push_back(tk);
+    }
+    const Trace tr = sim.replay(schedule, h, h / vo.substeps, breakpoints);
+    if (tr.status.status == SimStatus::Failure) {
+      r.status = DockingStatus::SolverFailure;
+      r.message = "integrator failure: " + tr.status.message;
+      r.time = sim.t();
+      return r;
+    }
+    for (std::size_t i = 1; i < tr.psi.size(); ++i) frameAt(tr.psi[i]);
+  }
+}
+
+}  // namespace symdock
