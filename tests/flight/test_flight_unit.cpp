@@ -1,0 +1,609 @@
+// The C flight tracker's building blocks and its input faults (docs/flight.md), compiled twice:
+// test_flight (the double build) and test_flight_float (SDF_REAL=float). The references are the C++
+// library: kinematics/symmetric_model.hpp, planner/trajectory.hpp, boost::crc_32_type.
+#include "flight_support.hpp"
+
+#include "chains.hpp"
+
+#include <boost/crc.hpp>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <numbers>
+#include <random>
+#include <tuple>
+#include <vector>
+
+using namespace symdock;
+using namespace symdock::flight_testing;
+
+namespace {
+
+double maxAbs(const VecX& v) { return v.size() ? v.cwiseAbs().maxCoeff() : 0.0; }
+
+VecX toVec(const sdf_real* v, int n) {
+  VecX out(n);
+  for (int i = 0; i < n; ++i) out(i) = static_cast<double>(v[i]);
+  return out;
+}
+
+/// n - 1 full-joint rates of q (the expected command).
+VecX full(const SymmetricModel& m, const VecX& q) {
+  VecX theta(m.n_links - 1);
+  fullJoints(m.n_links, q, theta);
+  return theta;
+}
+
+}  // namespace
+
+// ----------------------------------------------------------------------------------------- CRC
+TEST(FlightCrc, CheckValueOfTheCatalogue) {
+  const char* s = "123456789";
+  EXPECT_EQ(sdf_crc32(0u, reinterpret_cast<const unsigned char*>(s), 9u), 0xCBF43926u);
+  EXPECT_EQ(sdf_crc32(0u, nullptr, 0u), 0u);  // the empty message
+}
+
+TEST(FlightCrc, MatchesBoostAndChains) {
+  std::mt19937_64 rng(7);
+  std::uniform_int_distribution<int> byte(0, 255);
+  for (std::size_t len : {1u, 2u, 3u, 7u, 8u, 15u, 16u, 63u, 64u, 255u, 1000u, 4099u}) {
+    std::vector<unsigned char> buf(len);
+    for (auto& b : buf) b = static_cast<unsigned char>(byte(rng));
+    boost::crc_32_type ref;
+    ref.process_bytes(buf.data(), buf.size());
+    EXPECT_EQ(sdf_crc32(0u, buf.data(), buf.size()), ref.checksum()) << "length " << len;
+    const std::size_t cut = len / 3;
+    const std::uint32_t part = sdf_crc32(0u, buf.data(), cut);
+    EXPECT_EQ(sdf_crc32(part, buf.data() + cut, len - cut), ref.checksum()) << "chained, length " << len;
+  }
+}
+
+TEST(FlightCrc, PlanSerialisationMatchesTheBridge) {
+  const SyntheticCase s = syntheticCase();
+  OwnedPlan p(s.data);
+  const FlightReal real = kFloat ? FlightReal::Float : FlightReal::Double;
+  EXPECT_EQ(sdf_plan_header_crc(&p.plan), flightPlanHeaderCrc(s.data, real));
+  EXPECT_EQ(sdf_plan_crc(&p.plan), flightPlanCrc(s.data, real));
+  // The two builds' CRCs differ (the data differs in its bytes).
+  EXPECT_NE(flightPlanCrc(s.data, FlightReal::Float), flightPlanCrc(s.data, FlightReal::Double));
+}
+
+// ------------------------------------------------------------------------- kinematics and J_v
+// Random postures on random nearly symmetric chains, N = 1..6 and 50, even and odd.
+class FlightKinematics : public ::testing::TestWithParam<std::tuple<int, int>> {};
+
+TEST_P(FlightKinematics, ForwardKinematicsJacobianAndSolveMatchTheSymmetricModel) {
+  const auto [N, odd] = GetParam();
+  const int n = 2 * N + odd;
+  const SymmetricModel m = makeSymmetricModel(symdock::testing::randomChain(n, 100 + static_cast<std::uint64_t>(n), 0.02));
+  OwnedModel om(m);
+  SymmetricData d(m);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(n) * 31u);
+  std::uniform_real_distribution<double> U(-std::numbers::pi, std::numbers::pi);
+  const double l = m.total_length;
+  // Rounding of an O(N) sum of terms up to l (positions, J_v), with a safety factor.
+  const double tol = 16.0 * (N + 2) * kEps * l;
+  std::vector<sdf_real> q(N), jx(N), jy(N), qd(N), theta(n - 1), qs(N);
+  for (int trial = 0; trial < 40; ++trial) {
+    VecX qv(N), thetav(n - 1);
+    for (int j = 0; j < n - 1; ++j) thetav(j) = U(rng);
+    for (int j = 0; j < n - 1; ++j) theta[j] = static_cast<sdf_real>(thetav(j));
+    symmetricJoints(n, thetav, qv);
+    sdf_symmetric_joints(&om.model, theta.data(), qs.data());
+    for (int j = 0; j < N; ++j) ASSERT_NEAR(static_cast<double>(qs[j]), qv(j), 4 * kEps * std::numbers::pi);
+    for (int j = 0; j < N; ++j) q[j] = static_cast<sdf_real>(qv(j));
+    for (int j = 0; j < N; ++j) qv(j) = static_cast<double>(q[j]);  // the reference at the same (rounded) q
+    computeJacobian(m, d, qv);
+    sdf_real pa[2], c1, s1, pb[2];
+    sdf_forward_kinematics(&om.model, q.data(), pa, jx.data(), jy.data(), &c1, &s1);
+    sdf_forward_kinematics(&om.model, q.data(), pb, nullptr, nullptr, nullptr, nullptr);
+    EXPECT_NEAR(pa[0], d.p_A.x(), tol);
+    EXPECT_NEAR(pa[1], d.p_A.y(), tol);
+    EXPECT_EQ(pa[0], pb[0]);
+    EXPECT_EQ(pa[1], pb[1]);
+    EXPECT_NEAR(c1, d.cos_phi(0), 4 * (N + 1) * kEps * 2 * std::numbers::pi);
+    EXPECT_NEAR(s1, d.sin_phi(0), 4 * (N + 1) * kEps * 2 * std::numbers::pi);
+    for (int i = 0; i < N; ++i) {
+      EXPECT_NEAR(jx[i], d.J_v(0, i), tol) << "N " << N << " i " << i;
+      EXPECT_NEAR(jy[i], d.J_v(1, i), tol) << "N " << N << " i " << i;
+    }
+    // sigma_min and the rate solve (undamped, damped, variable damping).
+    const double smax = std::sqrt(d.J_v.row(0).squaredNorm() + d.J_v.row(1).squaredNorm());
+    const double smin = planarSigmaMin(d.J_v);
+    const double got = sdf_sigma_min(N, jx.data(), jy.data());
+    // sigma_min^2 = mean - radius loses eps sigma_max^2 absolutely (docs/flight.md §7).
+    EXPECT_NEAR(got, smin, 64.0 * (N + 2) * kEps * smax * smax / std::max(smin, std::sqrt(kEps) * smax) + tol);
+    const Vec2 v(0.02 * (trial % 3 - 1) + 0.01, -0.015);
+    const sdf_real vr[2] = {static_cast<sdf_real>(v.x()), static_cast<sdf_real>(v.y())};
+    if (smin < 1e-3 * smax) continue;  // ill-conditioned posture: the solve's error is its condition number's
+    for (const double sigma0 : {0.0, 0.5 * smin, 2.0 * smin}) {
+      RateSolveOptions o;
+      o.method = RateSolveMethod::Auto;
+      o.sigma_threshold = sigma0;
+      o.damping = sigma0 > 0.0 ? 0.7 * sigma0 : 0.0;
+      VecX ref(N);
+      solvePlanarRate(d.J_v, v, ref, o);
+      sdf_solve_rate(N, jx.data(), jy.data(), vr, static_cast<sdf_real>(sigma0), static_cast<sdf_real>(o.damping), qd.data());
+      const double cond = smax / smin;
+      EXPECT_LE(maxAbs(toVec(qd.data(), N) - ref), 64.0 * (N + 2) * kEps * cond * cond * maxAbs(ref) + 1e-300)
+          << "N " << N << " sigma0 " << sigma0;
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(SizesAndParities, FlightKinematics,
+                         ::testing::Combine(::testing::Values(1, 2, 3, 4, 5, 6, 50), ::testing::Values(0, 1)),
+                         [](const auto& info) {
+                           return "N" + std::to_string(std::get<0>(info.param)) +
+                                  (std::get<1>(info.param) ? "_odd" : "_even");
+                         });
+
+TEST(FlightKinematics2, SingularPostureGivesZeroSigmaAndABoundedDampedSolve) {
+  const SymmetricModel m = makeSymmetricModel(symdock::testing::table1Chain());
+  OwnedModel om(m);
+  const sdf_real q[2] = {0, 0};  // all phi = 0: J_X = 0 (docs/physics.md §6)
+  sdf_real pa[2], jx[2], jy[2], qd[2];
+  sdf_forward_kinematics(&om.model, q, pa, jx, jy, nullptr, nullptr);
+  EXPECT_NEAR(sdf_sigma_min(2, jx, jy), 0.0, 1e-6);
+  const sdf_real v[2] = {static_cast<sdf_real>(0.01), 0};
+  const sdf_real lambda0 = static_cast<sdf_real>(0.048);
+  sdf_solve_rate(2, jx, jy, v, lambda0, lambda0, qd);
+  // |J^+ v| <= |v| / lambda_0 (docs/physics.md §12).
+  EXPECT_LE(std::hypot(static_cast<double>(qd[0]), static_cast<double>(qd[1])), 0.01 / 0.048 * (1 + 1e-5));
+  // Undamped at an exactly singular J: the documented zero instead of a division by zero.
+  sdf_solve_rate(2, jx, jy, v, 0, 0, qd);
+  EXPECT_TRUE(std::isfinite(static_cast<double>(qd[0])) && std::isfinite(static_cast<double>(qd[1])));
+}
+
+// --------------------------------------------------------------------------------- trajectory
+class FlightTrajectory : public ::testing::TestWithParam<Interpolation> {};
+
+TEST_P(FlightTrajectory, EvaluateMatchesTrajectoryEvaluate) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const int N = 6, K = 37;
+  VecX times(K);
+  MatX q(N, K), qd(N, K), qdd = MatX::Zero(N, K);
+  double t = 0.0;
+  for (int k = 0; k < K; ++k) {
+    times(k) = t;
+    t += 0.05 + 0.3 * (U(rng) + 1.0);
+    for (int j = 0; j < N; ++j) {
+      q(j, k) = 2.0 * U(rng);
+      qd(j, k) = 0.5 * U(rng);
+    }
+  }
+  const Trajectory traj(times, q, qd, qdd, GetParam());
+  DockingProblem problem = loadProblemNamed("homogeneous_12_link");
+  OwnedPlan p(makeFlightPlanData(problem, traj));
+  std::vector<double> probes = {-1.0, 0.0, traj.duration(), traj.duration() + 3.0};
+  for (int k = 0; k < K; ++k) probes.push_back(times(k));
+  for (int i = 0; i < 500; ++i) probes.push_back((U(rng) + 1.0) * 0.5 * traj.duration());
+  VecX rq(N), rqd(N), rqdd(N);
+  std::vector<sdf_real> cq(N), cqd(N);
+  double hmin = 1e9;
+  for (int k = 0; k + 1 < K; ++k) hmin = std::min(hmin, times(k + 1) - times(k));
+  for (const double tt : probes) {
+    traj.evaluate(tt, rq, rqd, rqdd);
+    sdf_trajectory_evaluate(&p.plan.trajectory, N, tt, cq.data(), cqd.data());
+    // Double: the same operations (1e-14 relative); float: the knots' and the arithmetic's
+    // rounding, with the derivative's 1 / h (docs/flight.md §7).
+    const double tol_q = kFloat ? 16 * kEps * 4.0 : 1e-14 * 4.0;
+    const double tol_qd = kFloat ? 32 * kEps * 4.0 / hmin : 1e-13 / hmin;
+    EXPECT_LE(maxAbs(toVec(cq.data(), N) - rq), tol_q) << "t " << tt;
+    EXPECT_LE(maxAbs(toVec(cqd.data(), N) - rqd), tol_qd) << "t " << tt;
+  }
+  // Either output may be omitted.
+  sdf_trajectory_evaluate(&p.plan.trajectory, N, 1.0, nullptr, cqd.data());
+  sdf_trajectory_evaluate(&p.plan.trajectory, N, 1.0, cq.data(), nullptr);
+}
+
+INSTANTIATE_TEST_SUITE_P(Interpolations, FlightTrajectory,
+                         ::testing::Values(Interpolation::CubicHermite, Interpolation::Quadratic),
+                         [](const auto& info) { return std::string(toString(info.param)) == "cubic-hermite" ? "CubicHermite" : "Quadratic"; });
+
+// ------------------------------------------------------------------------------- sdf_init
+class FlightInit : public ::testing::Test {
+ protected:
+  SyntheticCase s = syntheticCase();
+  sdf_tracker tracker{};
+};
+
+TEST_F(FlightInit, AcceptsTheGeneratedPlan) {
+  OwnedPlan p(s.data);
+  EXPECT_EQ(sdf_init(&tracker, &p.plan), SDF_OK);
+  EXPECT_EQ(tracker.magic, SDF_TRACKER_MAGIC);
+  EXPECT_DOUBLE_EQ(tracker.duration, s.trajectory.duration());
+}
+
+TEST_F(FlightInit, NullPointers) {
+  OwnedPlan p(s.data);
+  EXPECT_EQ(sdf_init(nullptr, &p.plan), SDF_ERR_NULL);
+  EXPECT_EQ(sdf_init(&tracker, nullptr), SDF_ERR_NULL);
+  p.plan.trajectory.knot_q = nullptr;  // the header CRC does not cover pointers; checked before the CRC reads
+  EXPECT_EQ(sdf_init(&tracker, &p.plan), SDF_ERR_NULL);
+}
+
+TEST_F(FlightInit, Schema) {
+  OwnedPlan p(s.data);
+  p.plan.schema ^= 1u;
+  EXPECT_EQ(sdf_init(&tracker, &p.plan), SDF_ERR_SCHEMA);
+  OwnedPlan p2(s.data);
+  p2.plan.real_size = kFloat ? 8u : 4u;  // data of the other build
+  EXPECT_EQ(sdf_init(&tracker, &p2.plan), SDF_ERR_SCHEMA);
+  EXPECT_NE(tracker.magic, SDF_TRACKER_MAGIC);
+}
+
+TEST_F(FlightInit, Sizes) {
+  auto expectSize = [&](auto edit) {
+    OwnedPlan p(s.data);
+    edit(p.plan);
+    EXPECT_EQ(sdf_init(&tracker, &p.plan), SDF_ERR_SIZE);
+  };
+  expectSize([](sdf_plan& p) { p.model.n_links = 1; });
+  expectSize([](sdf_plan& p) { p.model.n_links = SDF_MAX_LINKS + 1; });
+  expectSize([](sdf_plan& p) { p.model.n_joints = 3; });
+  expectSize([](sdf_plan& p) { p.model.parity = 1; });
+  expectSize([](sdf_plan& p) { p.trajectory.n_knots = 1; });
+  expectSize([](sdf_plan& p) { p.trajectory.n_knots = SDF_MAX_KNOTS + 1; });
+  expectSize([](sdf_plan& p) { p.trajectory.interpolation = 7; });
+}
+
+TEST_F(FlightInit, HeaderCrcThenCrc) {
+  OwnedPlan p(s.data);
+  p.plan.gains.gain = static_cast<sdf_real>(0.6);  // a scalar changed after sealing
+  EXPECT_EQ(sdf_init(&tracker, &p.plan), SDF_ERR_HEADER_CRC);
+  OwnedPlan p2(s.data);
+  p2.plan.trajectory.n_knots = 10;  // a size changed within the maxima: caught before any array is read
+  EXPECT_EQ(sdf_init(&tracker, &p2.plan), SDF_ERR_HEADER_CRC);
+  OwnedPlan p3(s.data);
+  p3.arrays.knot_q[5] += static_cast<sdf_real>(1e-3);  // one array value
+  EXPECT_EQ(sdf_init(&tracker, &p3.plan), SDF_ERR_CRC);
+  OwnedPlan p4(s.data);
+  p4.plan.crc ^= 0x80000000u;
+  EXPECT_EQ(sdf_init(&tracker, &p4.plan), SDF_ERR_CRC);
+  EXPECT_NE(tracker.magic, SDF_TRACKER_MAGIC);
+}
+
+TEST_F(FlightInit, ValuesOutsideTheirRangesWithValidCrcs) {
+  auto expectValue = [&](auto edit) {
+    OwnedPlan p(s.data);
+    edit(p);
+    p.reseal();
+    EXPECT_EQ(sdf_init(&tracker, &p.plan), SDF_ERR_PLAN_VALUE);
+  };
+  expectValue([](OwnedPlan& p) { p.plan.gains.gain = 2; });
+  expectValue([](OwnedPlan& p) { p.plan.gains.speed = 0; });
+  expectValue([](OwnedPlan& p) { p.plan.limits.max_rate = -1; });
+  expectValue([](OwnedPlan& p) { p.plan.timing.max_hold = 0.5 * p.plan.timing.sampling_time; });
+  expectValue([](OwnedPlan& p) { p.arrays.knot_t[3] = p.arrays.knot_t[2]; });
+  expectValue([](OwnedPlan& p) { p.arrays.knot_qd[2] = std::numeric_limits<sdf_real>::quiet_NaN(); });
+  expectValue([](OwnedPlan& p) { p.arrays.c[1] = 1; });  // c_N = 1/2 for an even chain
+  expectValue([](OwnedPlan& p) { p.arrays.length[0] = 0; });
+  expectValue([](OwnedPlan& p) { p.plan.target.v[0] = std::numeric_limits<sdf_real>::infinity(); });
+}
+
+// ------------------------------------------------------------------------------- sdf_step
+class FlightStep : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK); }
+  VecX planQ(double t) const { return s.trajectory.position(std::min(t, s.trajectory.duration())); }
+  sdf_input perfect(double t) const { return perfectInput(s, t, planQ(t)); }
+  /// Steps the perfect measurements at t = 0, dT, ... up to (excluding) t_stop; returns the last status.
+  sdf_status run(double t_stop) {
+    sdf_status st = SDF_OK;
+    double t = 0.0;
+    while (t < t_stop - 1e-12) {
+      const sdf_input in = perfect(t);
+      st = sdf_step(&tracker, &in, &out);
+      if (st != SDF_OK) return st;
+      t = out.t_next;
+    }
+    return st;
+  }
+  SyntheticCase s = syntheticCase();
+  OwnedPlan plan{s.data};
+  sdf_tracker tracker{};
+  sdf_output out{};
+  double dT = s.problem.control.sampling_time;
+  double T = s.trajectory.duration();
+  double rate_tol = kFloat ? 1e-5 : 1e-12;  // [rad/s] at rates ~0.1 rad/s
+};
+
+TEST_F(FlightStep, PerfectMeasurementsCommandThePlanAndCaptureAtT) {
+  double t = 0.0;
+  int samples = 0;
+  std::vector<int> modes;
+  while (true) {
+    const sdf_input in = perfect(t);
+    ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK) << "t " << t;
+    EXPECT_EQ(out.status, SDF_OK);
+    modes.push_back(out.mode);
+    ++samples;
+    if (out.mode == SDF_MODE_CAPTURED) break;
+    ASSERT_LT(samples, 100);
+    // No error: no correction; the command is the plan's rate.
+    const VecX want = full(s.model, s.trajectory.velocity(t));
+    EXPECT_LE(maxAbs(toVec(out.rate, 3) - want), rate_tol) << "t " << t;
+    EXPECT_GT(out.t_next, t);
+    EXPECT_LE(out.t_next, T + 1e-12);
+    t = out.t_next;
+  }
+  // T = 10 dT: 10 holds, the last one TERMINAL, capture at the sample at T.
+  EXPECT_NEAR(t, T, 1e-12);
+  ASSERT_EQ(modes.size(), 11u);
+  for (std::size_t i = 0; i + 2 < modes.size(); ++i) EXPECT_EQ(modes[i], SDF_MODE_TRACK);
+  EXPECT_EQ(modes[9], SDF_MODE_TERMINAL);
+  EXPECT_EQ(modes[10], SDF_MODE_CAPTURED);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(out.rate[i], 0);
+  // Captured is final: later samples keep it at zero rate.
+  sdf_input later = perfect(T + dT);
+  EXPECT_EQ(sdf_step(&tracker, &later, &out), SDF_OK);
+  EXPECT_EQ(out.mode, SDF_MODE_CAPTURED);
+  sdf_real rate[3];
+  EXPECT_EQ(sdf_rate(&tracker, T + dT, rate), SDF_OK);
+  EXPECT_EQ(rate[0], 0);
+}
+
+TEST_F(FlightStep, CorrectionMovesEndATowardThePlan) {
+  // End A 4 mm off the plan along +X (planning frame): e = +X 4 mm... the correction is K J^+ e.
+  const Vec2 dp(-0.004, 0.0);
+  const sdf_input first = perfect(0.0);
+  ASSERT_EQ(sdf_step(&tracker, &first, &out), SDF_OK);
+  const sdf_input in = perfectInput(s, 0.4, planQ(0.4), dp);
+  ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  SymmetricData d(s.model);
+  computeJacobian(s.model, d, planQ(0.4));
+  VecX corr(2);
+  RateSolveOptions o;
+  o.sigma_threshold = o.damping = s.data.feedback_sigma0;
+  solvePlanarRate(d.J_v, Vec2(-dp * (s.data.gain / dT)), corr, o);
+  const VecX want = full(s.model, s.trajectory.velocity(0.4) + corr);
+  EXPECT_LE(maxAbs(toVec(out.rate, 3) - want), kFloat ? 1e-4 * maxAbs(corr) + rate_tol : 1e-11);
+  // J_v corr = K e: end A moves back toward the plan.
+  const Vec2 v = d.J_v * corr;
+  EXPECT_NEAR(v.x(), 0.004 * s.data.gain / dT, 1e-9 + 1e-3 * 0.005);
+}
+
+TEST_F(FlightStep, RateIsContinuousWithinEveryHoldAndRampsToThePlanAtT) {
+  // A correction in every hold (end A 3 mm off), then the rate on a fine grid of each hold.
+  double t = 0.0;
+  const Vec2 dp(0.002, -0.003);
+  while (true) {
+    const sdf_input in = perfectInput(s, t, planQ(t), t > 0 ? dp : Vec2::Zero());
+    ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+    if (out.mode == SDF_MODE_FEEDBACK || out.mode == SDF_MODE_CAPTURED) break;
+    sdf_real r0[3], r[3], prev[3];
+    ASSERT_EQ(sdf_rate(&tracker, t, r0), SDF_OK);
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(r0[j], out.rate[j]) << "sdf_rate(t_k) is the step's output";
+    const int M = 400;
+    const double h = out.t_next - t;
+    double jump = 0.0;
+    std::memcpy(prev, r0, sizeof prev);
+    for (int i = 1; i <= M; ++i) {
+      ASSERT_EQ(sdf_rate(&tracker, t + h * i / M, r), SDF_OK);
+      for (int j = 0; j < 3; ++j) jump = std::max(jump, std::abs(static_cast<double>(r[j] - prev[j])));
+      std::memcpy(prev, r, sizeof prev);
+    }
+    // Lipschitz: |qddot_plan| <= 0.2 rad/s^2 here, the ramp 2 |corr| / h; corr <= ~0.2 rad/s.
+    EXPECT_LE(jump, (0.2 + 2 * 0.2 / h) * h / M + 8 * kEps) << "hold at " << t;
+    if (out.mode == SDF_MODE_TERMINAL) {
+      // The correction has ramped to zero at T: the plan's own arrival rate.
+      const VecX want = full(s.model, s.trajectory.velocity(T));
+      EXPECT_LE(maxAbs(toVec(prev, 3) - want), rate_tol);
+      EXPECT_NEAR(out.t_next, T, 1e-12);
+    }
+    t = out.t_next;
+  }
+}
+
+TEST_F(FlightStep, EncoderFaultsEnterALatchedSafeHold) {
+  const sdf_real bad[] = {std::numeric_limits<sdf_real>::quiet_NaN(), std::numeric_limits<sdf_real>::infinity(),
+                          -std::numeric_limits<sdf_real>::infinity(), static_cast<sdf_real>(s.data.encoder_max + 0.01),
+                          static_cast<sdf_real>(s.data.encoder_min - 0.01)};
+  for (int variant = 0; variant < 6; ++variant) {
+    ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
+    sdf_input in = perfect(0.0);
+    ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+    in = perfect(dT);
+    if (variant < 5) {
+      in.theta[1] = bad[variant];
+    } else {
+      in.valid &= ~SDF_VALID_ENCODERS;
+    }
+    EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_ENCODER) << "variant " << variant;
+    EXPECT_EQ(out.status, SDF_ERR_ENCODER);
+    EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(out.rate[j], 0);
+    EXPECT_EQ(tracker.fault, SDF_ERR_ENCODER);
+    // Latched: good input does not leave the safe hold; sdf_rate commands zero.
+    in = perfect(2 * dT);
+    EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_SAFE_HOLD);
+    EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+    sdf_real r[3] = {1, 1, 1};
+    EXPECT_EQ(sdf_rate(&tracker, 2 * dT, r), SDF_ERR_SAFE_HOLD);
+    EXPECT_EQ(r[0], 0);
+    EXPECT_EQ(r[2], 0);
+  }
+}
+
+TEST_F(FlightStep, VisionDropoutKeepsTheFeedForwardThenSafeHold) {
+  ASSERT_EQ(s.data.max_vision_dropout, 2);
+  sdf_input in = perfect(0.0);
+  ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  // Two samples without vision: the feed-forward alone, mode unchanged, status WARN.
+  for (int k = 1; k <= 2; ++k) {
+    in = perfectInput(s, k * dT, planQ(k * dT), Vec2(0.003, 0.0));  // an error it must not see
+    if (k == 1) {
+      in.valid &= ~SDF_VALID_VISION;
+    } else {
+      in.target_rel[0] = std::numeric_limits<sdf_real>::quiet_NaN();  // flagged valid, but garbage
+    }
+    EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_WARN_VISION_DROPOUT) << k;
+    EXPECT_EQ(out.mode, SDF_MODE_TRACK);
+    EXPECT_LE(maxAbs(toVec(out.rate, 3) - full(s.model, s.trajectory.velocity(k * dT))), rate_tol);
+  }
+  // Vision back: the count restarts.
+  in = perfect(3 * dT);
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  for (int k = 4; k <= 5; ++k) {
+    in = perfect(k * dT);
+    in.target_rel[1] = static_cast<sdf_real>(10.0 * s.data.max_target_range);  // out of range
+    EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_WARN_VISION_DROPOUT) << k;
+  }
+  // The third in a row: vision lost, safe hold.
+  in = perfect(6 * dT);
+  in.valid = SDF_VALID_ENCODERS;
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_VISION_LOST);
+  EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+  EXPECT_EQ(out.rate[0], 0);
+}
+
+TEST_F(FlightStep, VisionDropoutAfterTWaitsAtZeroRate) {
+  ASSERT_EQ(run(T), SDF_OK);
+  sdf_input in = perfectInput(s, T, planQ(T), Vec2(0.02, 0.0));  // 2 cm short: feedback
+  ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  ASSERT_EQ(out.mode, SDF_MODE_FEEDBACK);
+  EXPECT_GT(maxAbs(toVec(out.rate, 3)), 0.0);
+  in = perfectInput(s, T + dT, planQ(T), Vec2(0.02, 0.0));
+  in.valid = SDF_VALID_ENCODERS;
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_WARN_VISION_DROPOUT);
+  EXPECT_EQ(out.mode, SDF_MODE_FEEDBACK);
+  EXPECT_EQ(maxAbs(toVec(out.rate, 3)), 0.0);
+}
+
+TEST_F(FlightStep, TimeFaults) {
+  sdf_input in = perfect(0.0);
+  // First sample: before the plan, far after it, not a number.
+  in.t = -0.1;
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_TIME_BACKWARDS);
+  ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
+  in.t = 2.0 * s.data.max_hold;
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_TIME_JUMP);
+  ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
+  in.t = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_TIME_INVALID);
+  EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+  // Later samples: backwards, repeated, a jump past the hold.
+  for (const double t2 : {0.3, 0.4, 0.4 + s.data.max_hold + 0.01}) {
+    ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
+    in = perfect(0.0);
+    ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+    in = perfect(0.4);
+    ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+    in = perfect(t2);
+    const sdf_status want = t2 <= 0.4 ? SDF_ERR_TIME_BACKWARDS : SDF_ERR_TIME_JUMP;
+    EXPECT_EQ(sdf_step(&tracker, &in, &out), want) << t2;
+    EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+    EXPECT_EQ(tracker.fault, want);
+    EXPECT_EQ(out.rate[1], 0);
+  }
+}
+
+TEST_F(FlightStep, RateOutsideItsHoldAndBeforeTheFirstSample) {
+  sdf_real r[3] = {1, 1, 1};
+  EXPECT_EQ(sdf_rate(&tracker, 0.0, r), SDF_ERR_NO_SAMPLE);
+  EXPECT_EQ(r[0], 0);
+  const sdf_input in = perfect(0.0);
+  ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  EXPECT_EQ(sdf_rate(&tracker, 0.2, r), SDF_OK);
+  EXPECT_EQ(sdf_rate(&tracker, s.data.max_hold, r), SDF_OK);  // a late next sample: still commanded
+  r[1] = 1;
+  EXPECT_EQ(sdf_rate(&tracker, s.data.max_hold + 0.01, r), SDF_ERR_TIME_RANGE);
+  EXPECT_EQ(r[1], 0);
+  EXPECT_EQ(sdf_rate(&tracker, -0.01, r), SDF_ERR_TIME_RANGE);
+  EXPECT_EQ(sdf_rate(&tracker, std::numeric_limits<double>::quiet_NaN(), r), SDF_ERR_TIME_RANGE);
+  EXPECT_EQ(sdf_rate(nullptr, 0.1, r), SDF_ERR_NULL);
+  EXPECT_EQ(sdf_rate(&tracker, 0.1, nullptr), SDF_ERR_NULL);
+}
+
+TEST_F(FlightStep, NullAndUninitialised) {
+  const sdf_input in = perfect(0.0);
+  EXPECT_EQ(sdf_step(&tracker, &in, nullptr), SDF_ERR_NULL);
+  EXPECT_EQ(sdf_step(nullptr, &in, &out), SDF_ERR_NULL);
+  EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+  EXPECT_EQ(sdf_step(&tracker, nullptr, &out), SDF_ERR_NULL);
+  sdf_tracker fresh{};
+  EXPECT_EQ(sdf_step(&fresh, &in, &out), SDF_ERR_NOT_INITIALISED);
+  sdf_real r[3];
+  EXPECT_EQ(sdf_rate(&fresh, 0.0, r), SDF_ERR_NOT_INITIALISED);
+  // A failed sdf_init leaves the tracker uninitialised.
+  OwnedPlan bad(s.data);
+  bad.plan.crc ^= 1u;
+  EXPECT_EQ(sdf_init(&tracker, &bad.plan), SDF_ERR_CRC);
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_NOT_INITIALISED);
+}
+
+TEST_F(FlightStep, TimeoutAfterTheExtraTime) {
+  ASSERT_EQ(run(T), SDF_OK);
+  // A target that stays 3 cm away (it is measured relative to wherever the plan's posture is).
+  double t = T;
+  sdf_status st = SDF_OK;
+  int samples = 0;
+  while (st == SDF_OK && samples < 1000) {
+    const sdf_input in = perfectInput(s, t, planQ(T), Vec2(0.03, 0.0));
+    st = sdf_step(&tracker, &in, &out);
+    if (st == SDF_OK) {
+      EXPECT_EQ(out.mode, SDF_MODE_FEEDBACK);
+      t = out.t_next;
+    }
+    ++samples;
+  }
+  EXPECT_EQ(st, SDF_ERR_TIMEOUT);
+  EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+  EXPECT_NEAR(t, T + s.data.extra_time, 1e-9);
+}
+
+TEST_F(FlightStep, SingularGuardAfterT) {
+  ASSERT_EQ(run(T), SDF_OK);
+  // At T the encoders report a fold posture (q = 0: all phi = 0, J_X = 0).
+  const sdf_input in = perfectInput(s, T, VecX::Zero(2), Vec2(0.0, 0.02));
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_SINGULAR);
+  EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+  EXPECT_EQ(out.rate[0], 0);
+}
+
+TEST_F(FlightStep, SingularPostureBeforeTIsDampedNotGuarded) {
+  sdf_input in = perfect(0.0);
+  ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  in = perfectInput(s, 0.4, VecX::Zero(2), Vec2(0.003, 0.003));
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  EXPECT_EQ(out.mode, SDF_MODE_TRACK);
+  EXPECT_LT(out.sigma_min, 1e-3);
+  EXPECT_TRUE(std::isfinite(static_cast<double>(out.rate[0])));
+}
+
+TEST_F(FlightStep, NonFiniteCommandIsANumericFault) {
+  // A camera range the plan admits, whose correction overflows the real type.
+  plan.plan.limits.max_target_range = std::numeric_limits<sdf_real>::max();
+  plan.reseal();
+  ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
+  sdf_input in = perfect(0.0);
+  in.target_rel[0] = std::numeric_limits<sdf_real>::max() / 2;
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_NUMERIC);
+  EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+  EXPECT_EQ(out.rate[0], 0);
+}
+
+TEST_F(FlightStep, RateLimitScalesUniformly) {
+  // A 10 cm error asks for far more than max_rate: the command is scaled down, direction kept.
+  sdf_input in = perfect(0.0);
+  ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  in = perfectInput(s, 0.4, planQ(0.4), Vec2(0.1, 0.1));
+  ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  const VecX r = toVec(out.rate, 3);
+  EXPECT_NEAR(maxAbs(r), s.data.max_rate, 8 * kEps);
+  EXPECT_EQ(r(0), r(2));  // mirrored joints
+}
+
+TEST(FlightStatus, EveryStatusIsDistinctAndNamed) {
+  std::vector<int> all;
+  for (int s = SDF_OK; s <= SDF_ERR_TIME_RANGE; ++s) {
+    EXPECT_STRNE(flightStatusName(s), "unknown") << s;
+    all.push_back(s);
+  }
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(std::adjacent_find(all.begin(), all.end()), all.end());
+  EXPECT_EQ(SDF_OK, 0);
+}
