@@ -18,3 +18,38 @@ foreach(_variant flight flight_float)
   gtest_discover_tests(test_${_variant} TEST_PREFIX "${_prefix}" NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 600 LABELS flight)
 endforeach()
+
+# Software in the loop: both builds' trackers on the true dynamics. float_tracker.cpp is compiled
+# against the float header (symdock::flight_float's public definitions); test_flight_sil.cpp names
+# no C type.
+add_executable(test_flight_sil test_flight_sil.cpp float_tracker.cpp float_tracker.hpp)
+target_link_libraries(test_flight_sil PRIVATE ${_libs} symdock::flight_float GTest::gtest GTest::gtest_main)
+target_compile_definitions(test_flight_sil PRIVATE ${_problems})
+gtest_discover_tests(test_flight_sil NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS flight)
+
+# flight_export: plan + SIL flight -> sdf_plan_data.h/.c and tracker_log.csv (flight_export.cpp).
+add_executable(flight_export flight_export.cpp)
+target_link_libraries(flight_export PRIVATE ${_libs})
+
+# The strict C99 flags with -Werror (host and, when installed, the two flight processors), and cppcheck.
+add_test(NAME flight_strict_flags COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/strict_flags.sh ${CMAKE_C_COMPILER}
+                                          ${PROJECT_SOURCE_DIR}/flight)
+add_test(NAME flight_cppcheck COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cppcheck.sh ${PROJECT_SOURCE_DIR}/flight)
+set_tests_properties(flight_strict_flags flight_cppcheck PROPERTIES LABELS flight TIMEOUT 300 SKIP_RETURN_CODE 77)
+
+# Replays of a planned flight's tracker log (flight/target/replay): flight_export plans the problem,
+# flies it with the double C tracker and writes the plan's C source and tracker_log.csv (fixture);
+# the host replay (both builds, never skipped) and the QEMU replay (Cortex-M7 double on mps2-an500,
+# Cortex-M4F float on mps2-an386; skipped without arm-none-eabi-gcc or qemu-system-arm) re-run it.
+foreach(_p matunaga_four_link fold_four_link homogeneous_12_link)
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/export/${_p})
+  add_test(NAME flight_export_${_p} COMMAND flight_export ${PROJECT_SOURCE_DIR}/problems/${_p}.yaml ${_dir})
+  set_tests_properties(flight_export_${_p} PROPERTIES FIXTURES_SETUP flight_export_${_p} LABELS flight TIMEOUT 600)
+  add_test(NAME flight_host_replay_${_p}
+           COMMAND ${PROJECT_SOURCE_DIR}/flight/target/replay --host ${_dir} ${_dir}/tracker_log.csv)
+  add_test(NAME flight_qemu_replay_${_p} COMMAND ${PROJECT_SOURCE_DIR}/flight/target/replay ${_dir} ${_dir}/tracker_log.csv)
+  set_tests_properties(flight_host_replay_${_p} PROPERTIES ENVIRONMENT CC=${CMAKE_C_COMPILER})
+  set_tests_properties(flight_host_replay_${_p} flight_qemu_replay_${_p} PROPERTIES
+                       FIXTURES_REQUIRED flight_export_${_p} SKIP_RETURN_CODE 77 LABELS flight TIMEOUT 900
+                       FAIL_REGULAR_EXPRESSION "replay: FAIL")
+endforeach()

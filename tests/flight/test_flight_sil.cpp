@@ -1,0 +1,176 @@
+// Software in the loop: the C tracker (double and float builds) flies planned problems on the true
+// free-floating dynamics through the bridge (planner/flight_tracker.hpp), side by side with
+// validatePlan (docs/flight.md §3.4).
+#include "float_tracker.hpp"
+#include "planner/flight_tracker.hpp"
+#include "planner/plan.hpp"
+#include "problems/problem.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+
+using namespace symdock;
+using symdock::flight_testing::makeFloatFlightTracker;
+
+namespace {
+
+struct Planned {
+  DockingProblem problem;
+  PlanResult result;
+};
+
+/// Each problem planned once per test program (plan() is deterministic, planner/plan.hpp).
+const Planned& planned(const std::string& name) {
+  static std::map<std::string, Planned> cache;
+  auto it = cache.find(name);
+  if (it == cache.end()) {
+    Planned p;
+    p.problem = loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + name + ".yaml");
+    p.result = plan(p.problem);
+    it = cache.emplace(name, std::move(p)).first;
+  }
+  return it->second;
+}
+
+std::unique_ptr<FlightTracker> tracker(const FlightPlanData& data, FlightReal real) {
+  return real == FlightReal::Double ? makeFlightTracker(data) : makeFloatFlightTracker(data);
+}
+
+void expectCapturedInWindow(const DockingProblem& p, const FlightResult& f) {
+  EXPECT_EQ(f.status, DockingStatus::Captured) << f.message;
+  EXPECT_LT(f.final_error, p.control.capture_tolerance);
+  EXPECT_GE(f.normal_speed, p.target.capture_speed_min);
+  EXPECT_LE(f.normal_speed, p.target.capture_speed_max);
+  EXPECT_EQ(f.rate_errors, 0);
+}
+
+class FlightSil : public ::testing::TestWithParam<std::tuple<const char*, FlightReal>> {};
+
+}  // namespace
+
+// Table 1, fold_four_link (the plan crosses the fold: the damped inverse before T) and
+// homogeneous_12_link, each in both builds: captured inside the window, like validatePlan.
+TEST_P(FlightSil, CapturesInsideTheWindowLikeValidatePlan) {
+  const auto [name, real] = GetParam();
+  const Planned& pl = planned(name);
+  ASSERT_EQ(pl.result.status, PlanStatus::Planned) << pl.result.message;
+  const Trajectory& traj = pl.result.optimization->trajectory;
+  const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
+  auto t = tracker(data, real);
+  const FlightResult f = flyFlight(pl.problem, traj, *t);
+  expectCapturedInWindow(pl.problem, f);
+  const ValidationResult& v = *pl.result.validation;
+  // The flight computer's law captures at the same sample as the validation tracker (at T).
+  EXPECT_NEAR(f.time, v.time, 1e-9);
+  EXPECT_LT(f.max_tracking_error, 2.0 * v.max_tracking_error + 1e-3);
+  std::printf("[flight] %-20s %-6s  C tracker: t = %.3f s, error %.3f mm, v_n = %.5f m/s, v_t = %.5f m/s, "
+              "tracking %.3f mm, frame %.3f deg | validatePlan: t = %.3f s, error %.3f mm, v_n = %.5f m/s, "
+              "v_t = %.5f m/s, tracking %.3f mm\n",
+              name, toString(real), f.time, 1e3 * f.final_error, f.normal_speed, f.tangential_speed,
+              1e3 * f.max_tracking_error, f.frame_rotation * 180.0 / 3.141592653589793, v.time, 1e3 * v.final_error,
+              v.normal_speed, v.tangential_speed, 1e3 * v.max_tracking_error);
+}
+
+INSTANTIATE_TEST_SUITE_P(Problems, FlightSil,
+                         ::testing::Combine(::testing::Values("matunaga_four_link", "fold_four_link", "homogeneous_12_link"),
+                                            ::testing::Values(FlightReal::Double, FlightReal::Float)),
+                         [](const auto& info) {
+                           return std::string(std::get<0>(info.param)) + "_" + toString(std::get<1>(info.param));
+                         });
+
+// Two samples in a row without vision in the middle of the Table 1 manoeuvre: the feed-forward
+// alone over those holds (SDF_WARN_VISION_DROPOUT), then the feedback resumes and captures.
+class FlightDropout : public ::testing::TestWithParam<FlightReal> {};
+
+TEST_P(FlightDropout, TwoSampleVisionDropoutMidManoeuvreStillCaptures) {
+  const Planned& pl = planned("matunaga_four_link");
+  ASSERT_EQ(pl.result.status, PlanStatus::Planned) << pl.result.message;
+  const Trajectory& traj = pl.result.optimization->trajectory;
+  const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
+  auto t = tracker(data, GetParam());
+  const int mid = static_cast<int>(0.5 * traj.duration() / pl.problem.control.sampling_time);
+  FlightLoopOptions o;
+  o.valid = [mid](int k, double) { return (k == mid || k == mid + 1) ? kFlightValidEncoders : kFlightValidEncoders | kFlightValidVision; };
+  const FlightResult f = flyFlight(pl.problem, traj, *t, o);
+  expectCapturedInWindow(pl.problem, f);
+  EXPECT_EQ(f.dropout_samples, 2);
+  std::printf("[flight] dropout %s: samples %d and %d without vision, captured at t = %.3f s, error %.3f mm, "
+              "v_n = %.5f m/s\n", toString(GetParam()), mid, mid + 1, f.time, 1e3 * f.final_error, f.normal_speed);
+}
+
+TEST_P(FlightDropout, ThreeSamplesWithoutVisionEndInTheSafeHold) {
+  const Planned& pl = planned("matunaga_four_link");
+  const Trajectory& traj = pl.result.optimization->trajectory;
+  auto t = tracker(makeFlightPlanData(pl.problem, traj), GetParam());
+  FlightLoopOptions o;
+  o.valid = [](int k, double) { return (k >= 3 && k <= 5) ? kFlightValidEncoders : kFlightValidEncoders | kFlightValidVision; };
+  const FlightResult f = flyFlight(pl.problem, traj, *t, o);
+  EXPECT_EQ(f.status, DockingStatus::Timeout);
+  EXPECT_EQ(f.tracker_mode, static_cast<int>(FlightMode::SafeHold));
+  EXPECT_STREQ(flightStatusName(f.tracker_status), "SDF_ERR_VISION_LOST");
+  EXPECT_EQ(f.samples, 6);
+}
+
+INSTANTIATE_TEST_SUITE_P(Builds, FlightDropout, ::testing::Values(FlightReal::Double, FlightReal::Float),
+                         [](const auto& info) { return std::string(toString(info.param)); });
+
+// The log: a header with the documented columns, one row per sdf_step, %.17g numbers.
+TEST(FlightLog, OneRowPerStepWithTheDocumentedColumns) {
+  const Planned& pl = planned("matunaga_four_link");
+  const Trajectory& traj = pl.result.optimization->trajectory;
+  auto t = makeFlightTracker(makeFlightPlanData(pl.problem, traj));
+  const std::string path = ::testing::TempDir() + "/tracker_log_test.csv";
+  FlightResult f;
+  {
+    TrackerLog log(path, pl.problem.chain.numJoints());
+    FlightLoopOptions o;
+    o.log = &log;
+    f = flyFlight(pl.problem, traj, *t, o);
+    log.close();
+    EXPECT_EQ(log.rows(), f.samples);
+  }
+  std::ifstream in(path);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,theta_1,theta_2,theta_3,target_rel_x,target_rel_y,valid,rate_1,rate_2,rate_3,mode,status");
+  int rows = 0;
+  std::string line, last;
+  while (std::getline(in, line)) {
+    ++rows;
+    last = line;
+    EXPECT_EQ(std::count(line.begin(), line.end(), ','), 11);
+  }
+  EXPECT_EQ(rows, f.samples);
+  // The last row: the capture sample, mode 4 (SDF_MODE_CAPTURED), status 0, valid 3.
+  EXPECT_NE(last.find(",3,"), std::string::npos);
+  EXPECT_EQ(last.substr(last.size() - 4), ",4,0");
+  std::remove(path.c_str());
+}
+
+// The generated C source holds the same plan: both CRCs, the arrays as %.17g literals.
+TEST(FlightSource, GeneratedPlanSourceCarriesBothCrcs) {
+  const Planned& pl = planned("matunaga_four_link");
+  const FlightPlanData data = makeFlightPlanData(pl.problem, pl.result.optimization->trajectory);
+  const std::string dir = ::testing::TempDir() + "/flight_source_test";
+  writeFlightPlanSource(data, dir);
+  std::ifstream in(dir + "/sdf_plan_data.c");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string c = ss.str();
+  char hex[16];
+  for (const FlightReal r : {FlightReal::Double, FlightReal::Float}) {
+    std::snprintf(hex, sizeof hex, "0x%08Xu", flightPlanCrc(data, r));
+    EXPECT_NE(c.find(hex), std::string::npos) << toString(r);
+    std::snprintf(hex, sizeof hex, "0x%08Xu", flightPlanHeaderCrc(data, r));
+    EXPECT_NE(c.find(hex), std::string::npos) << toString(r);
+  }
+  EXPECT_NE(c.find("const sdf_plan sdf_plan_data"), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/sdf_plan_data.h"));
+  std::filesystem::remove_all(dir);
+}
