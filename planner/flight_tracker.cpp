@@ -443,6 +443,9 @@ FlightResult flyFlight(const DockingProblem& problem, const Trajectory& trajecto
     const unsigned valid = options.valid ? options.valid(k, t) : (kFlightValidEncoders | kFlightValidVision);
     FlightInput in = sensorInput(problem, sim, valid);
     if (!(valid & kFlightValidVision)) in.target_rel.setConstant(std::numeric_limits<double>::quiet_NaN());
+    // End A's velocity is that of the command arriving at this sample: read it before the step
+    // (the simulator evaluates the schedule, sdf_rate, at the current time).
+    const Vec2 v_A = sim.endAVelocity();
     const int st = tracker.step(in, out);
     if (options.log) options.log->write(in, out);
     frameAt(sim.psi());
@@ -463,7 +466,7 @@ FlightResult flyFlight(const DockingProblem& problem, const Trajectory& trajecto
       r.status = DockingStatus::Captured;
       r.message = "captured: the tracker saw |target_rel| below the capture tolerance at a sample t >= T";
       jointPositions(chain, sim.psi(), P);
-      const ContactState c = contactState(chain, problem.target, P, sim.endAVelocity());
+      const ContactState c = contactState(chain, problem.target, P, v_A);
       r.normal_speed = c.normal_speed;
       r.tangential_speed = c.tangential_speed;
       r.impulse = c.impulse;
