@@ -80,12 +80,13 @@ static int plan_values_ok(const sdf_plan *p) {
   }
   if (!(lim->max_target_range > SDF_R(0.0) && SDF_FINITE_REAL(lim->max_target_range))) return 0;
   if (lim->max_vision_dropout < 0) return 0;
-  if (!(tm->sampling_time > 0.0 && SDF_FINITE_TIME(tm->sampling_time))) return 0;
-  if (!(tm->extra_time >= 0.0 && SDF_FINITE_TIME(tm->extra_time))) return 0;
-  if (!(tm->max_hold >= tm->sampling_time && SDF_FINITE_TIME(tm->max_hold))) return 0;
+  /* Times within SDF_MAX_TIME: every time and 1 / dT is then representable in the real type. */
+  if (!(tm->sampling_time >= SDF_MIN_SAMPLING_TIME && tm->sampling_time <= SDF_MAX_TIME)) return 0;
+  if (!(tm->extra_time >= 0.0 && tm->extra_time <= SDF_MAX_TIME)) return 0;
+  if (!(tm->max_hold >= tm->sampling_time && tm->max_hold <= SDF_MAX_TIME)) return 0;
   if (tr->knot_t[0] != 0.0) return 0;
   for (i = 1; i < K && i < SDF_MAX_KNOTS; ++i) {
-    if (!(tr->knot_t[i] > tr->knot_t[i - 1] && SDF_FINITE_TIME(tr->knot_t[i]))) return 0;
+    if (!(tr->knot_t[i] > tr->knot_t[i - 1] && tr->knot_t[i] <= SDF_MAX_TIME)) return 0;
   }
   if (!finite_reals(tr->knot_q, (size_t)K * (size_t)N) || !finite_reals(tr->knot_qd, (size_t)K * (size_t)N)) return 0;
   if (!finite_reals(p->target.p0, 2u) || !finite_reals(p->target.v, 2u)) return 0;

@@ -45,6 +45,8 @@ typedef double sdf_time; /* s */
 #define SDF_MAX_KNOTS 4096
 #endif
 #define SDF_SEARCH_STEPS 32 /* bisection steps: enough for any int32 knot count */
+#define SDF_MAX_TIME 1e6              /* [s] plan durations, extra time and holds at most this */
+#define SDF_MIN_SAMPLING_TIME 1e-6    /* [s] */
 
 #define SDF_PLAN_SCHEMA 0x53444601u    /* "SDF", layout version 1 */
 #define SDF_TRACKER_MAGIC 0x5344464bu  /* set by a successful sdf_init */
