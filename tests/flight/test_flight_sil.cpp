@@ -2,6 +2,7 @@
 // free-floating dynamics through the bridge (planner/flight_tracker.hpp), side by side with
 // validatePlan (docs/flight.md §3.4).
 #include "float_tracker.hpp"
+#include "dynamics/problem_setup.hpp"
 #include "planner/flight_tracker.hpp"
 #include "planner/plan.hpp"
 #include "problems/problem.hpp"
@@ -69,9 +70,9 @@ TEST_P(FlightSil, CapturesInsideTheWindowLikeValidatePlan) {
   // The flight computer's law captures at the same sample as the validation tracker (at T).
   EXPECT_NEAR(f.time, v.time, 1e-9);
   EXPECT_LT(f.max_tracking_error, 2.0 * v.max_tracking_error + 1e-3);
-  std::printf("[flight] %-20s %-6s  C tracker: t = %.3f s, error %.3f mm, v_n = %.5f m/s, v_t = %.5f m/s, "
-              "tracking %.3f mm, frame %.3f deg | validatePlan: t = %.3f s, error %.3f mm, v_n = %.5f m/s, "
-              "v_t = %.5f m/s, tracking %.3f mm\n",
+  std::printf("[flight] %-20s %-6s  C tracker: t = %.3f s, error %.4f mm, v_n = %.6f m/s, v_t = %.6f m/s, "
+              "tracking %.3f mm, frame %.3f deg | validatePlan: t = %.3f s, error %.4f mm, v_n = %.6f m/s, "
+              "v_t = %.6f m/s, tracking %.3f mm\n",
               name, toString(real), f.time, 1e3 * f.final_error, f.normal_speed, f.tangential_speed,
               1e3 * f.max_tracking_error, f.frame_rotation * 180.0 / 3.141592653589793, v.time, 1e3 * v.final_error,
               v.normal_speed, v.tangential_speed, 1e3 * v.max_tracking_error);
@@ -173,4 +174,38 @@ TEST(FlightSource, GeneratedPlanSourceCarriesBothCrcs) {
   EXPECT_NE(c.find("const sdf_plan sdf_plan_data"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir + "/sdf_plan_data.h"));
   std::filesystem::remove_all(dir);
+}
+
+// The float build flies the same flight as the double one up to its rounding (docs/flight.md §7.3):
+// same samples and modes, final error and contact speed within micrometres and micrometres per second.
+TEST(FlightFloat, FliesTheDoubleFlightUpToRounding) {
+  for (const char* name : {"matunaga_four_link", "fold_four_link", "homogeneous_12_link"}) {
+    const Planned& pl = planned(name);
+    const Trajectory& traj = pl.result.optimization->trajectory;
+    const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
+    auto d = makeFlightTracker(data);
+    auto f = makeFloatFlightTracker(data);
+    const FlightResult rd = flyFlight(pl.problem, traj, *d), rf = flyFlight(pl.problem, traj, *f);
+    EXPECT_EQ(rd.samples, rf.samples) << name;
+    EXPECT_EQ(rd.status, rf.status) << name;
+    EXPECT_LT(std::abs(rd.final_error - rf.final_error), 1e-6) << name;
+    EXPECT_LT(std::abs(rd.normal_speed - rf.normal_speed), 1e-6) << name;
+    std::printf("[flight] float - double %-20s: final error %+.3e m, v_n %+.3e m/s, v_t %+.3e m/s, tracking %+.3e m\n",
+                name, rf.final_error - rd.final_error, rf.normal_speed - rd.normal_speed,
+                rf.tangential_speed - rd.tangential_speed, rf.max_tracking_error - rd.max_tracking_error);
+  }
+}
+
+// The torque drive (joint servos on the true chain, docs/physics.md §7): the servo follows sdf_rate
+// with its lag, and the flight still captures inside the window.
+TEST(FlightSilTorque, Table1CapturesOnTheTorqueDrive) {
+  const Planned& pl = planned("matunaga_four_link");
+  const Trajectory& traj = pl.result.optimization->trajectory;
+  auto t = makeFlightTracker(makeFlightPlanData(pl.problem, traj));
+  FlightLoopOptions o;
+  o.validation.simulator = simulatorOptions(pl.problem, Drive::Torque);
+  const FlightResult f = flyFlight(pl.problem, traj, *t, o);
+  expectCapturedInWindow(pl.problem, f);
+  std::printf("[flight] torque drive: captured at t = %.3f s, error %.4f mm, v_n = %.6f m/s\n", f.time, 1e3 * f.final_error,
+              f.normal_speed);
 }
