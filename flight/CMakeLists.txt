@@ -1,5 +1,5 @@
 # symdock::flight — the onboard tracker in freestanding C99 (docs/flight.md), C only, no dependency
-# but libm. Consumers include "symdock_flight.h". The strict flags of docs/flight.md §5 (-Werror)
+# but libm. Consumers include "symdock_flight.h". The strict flags of docs/flight.md §2.1 (-Werror)
 # are checked by the CTest flight_strict_flags, not imposed on every build of the project.
 set(_flight_sources sdf_tracker.c sdf_kinematics.c sdf_trajectory.c sdf_crc.c)
 set(_flight_headers symdock_flight.h sdf_host_float_names.h)

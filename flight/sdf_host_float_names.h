@@ -1,7 +1,7 @@
 /* symdock flight — host-side names of the float build.
  *
  * A flight build never defines SDF_HOST_FLOAT_NAMES. The host build of the float library
- * (symdock_flight_float, docs/flight.md §5) does, and so does any host program that includes
+ * (symdock_flight_float, docs/flight.md §5.1) does, and so does any host program that includes
  * symdock_flight.h for it: every public identifier then carries the prefix sdff_ instead of sdf_,
  * so that one host program (the float SIL test) links the double and the float library side by side
  * without a clash of symbols or of C++ type definitions. The source code keeps the ICD names. */

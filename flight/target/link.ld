@@ -1,5 +1,5 @@
 /* symdock flight target — memory map of the QEMU MPS2 boards (AN500 Cortex-M7, AN386 Cortex-M4):
- * code and constants at 0x00000000 (4 MB), RAM at 0x20000000 (4 MB). docs/flight.md §5. */
+ * code and constants at 0x00000000 (4 MB), RAM at 0x20000000 (4 MB). docs/flight.md §5.2. */
 MEMORY { FLASH (rx) : ORIGIN = 0x00000000, LENGTH = 4M  RAM (rwx) : ORIGIN = 0x20000000, LENGTH = 4M }
 ENTRY(reset_handler)
 SECTIONS {

@@ -1,4 +1,4 @@
-/* symdock flight target — replay of a tracker log on the flight processor (docs/flight.md §5).
+/* symdock flight target — replay of a tracker log on the flight processor (docs/flight.md §5.2).
  *
  *   replay LOG.csv [double|float]
  *

@@ -1,5 +1,5 @@
 # symdock flight target — worst-case stack of a root function from GCC's call graphs
-# (-fstack-usage -fcallgraph-info=su: one .ci file per source), docs/flight.md §5.
+# (-fstack-usage -fcallgraph-info=su: one .ci file per source), docs/flight.md §8.
 #   awk -v root=sdf_step -f stack_usage.awk *.ci
 # Prints the deepest chain root -> ... with each frame and the total. Functions without stack
 # information (libm, memset: not compiled with -fstack-usage) count 0 and are listed as "+lib";

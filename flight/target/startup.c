@@ -1,4 +1,4 @@
-/* symdock flight target — start-up of the emulated flight processor (QEMU MPS2 boards, docs/flight.md §5).
+/* symdock flight target — start-up of the emulated flight processor (QEMU MPS2 boards, docs/flight.md §5.2).
  * The vector table at 0x00000000 (link.ld) holds the initial stack pointer and the reset handler;
  * the reset handler copies .data from its load address, enables the FPU (CPACR CP10/CP11 full
  * access, bits 20-23) and enters newlib's _start (rdimon.specs: semihosting C library start-up,

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # CTest flight_strict_flags: every flight/ source compiles as C99 with the strict flags of
-# docs/flight.md §5 and -Werror, for SDF_REAL=double and SDF_REAL=float, with the given compiler
+# docs/flight.md §2.1 and -Werror, for SDF_REAL=double and SDF_REAL=float, with the given compiler
 # (and with arm-none-eabi-gcc for the two flight processors when it is installed).
 # Usage: strict_flags.sh CC FLIGHT_DIR
 set -euo pipefail
