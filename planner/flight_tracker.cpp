@@ -113,8 +113,7 @@ static_assert(std::size(kStatusNames) == SDF_ERR_TIME_RANGE + 1);
 /// The double build's tracker on its own copy of the plan.
 class CFlightTracker final : public FlightTracker {
  public:
-  explicit CFlightTracker(const FlightPlanData& data) : data_(data) {
-    fillSdfPlan(data_, SDF_PLAN_SCHEMA, arrays_, plan_);
+  explicit CFlightTracker(const FlightPlanData& data) : plan_(data, SDF_PLAN_SCHEMA) {
     const int st = init();
     if (st != SDF_OK) {
       throw std::invalid_argument(std::string("makeFlightTracker: sdf_init returned ") + flightStatusName(st));
@@ -123,9 +122,9 @@ class CFlightTracker final : public FlightTracker {
   CFlightTracker(const CFlightTracker&) = delete;
   CFlightTracker& operator=(const CFlightTracker&) = delete;
 
-  int init() override { return sdf_init(&tracker_, &plan_); }
+  int init() override { return sdf_init(&tracker_, &plan_.plan); }
   int step(const FlightInput& in, FlightOutput& out) override {
-    const int joints = data_.n_links - 1;
+    const int joints = plan_.data.n_links - 1;
     checkSize("FlightTracker::step: theta", in.theta.size(), joints);
     sdf_input c{};
     c.t = in.t;
@@ -145,15 +144,13 @@ class CFlightTracker final : public FlightTracker {
     return st;
   }
   int rate(double t, RefVec rate) const override {
-    checkSize("FlightTracker::rate", rate.size(), data_.n_links - 1);
+    checkSize("FlightTracker::rate", rate.size(), plan_.data.n_links - 1);
     return sdf_rate(&tracker_, t, rate.data());  // sdf_real is double: the vector is the C array
   }
   FlightReal real() const override { return FlightReal::Double; }
 
  private:
-  FlightPlanData data_;
-  FlightPlanArrays<double> arrays_;
-  sdf_plan plan_{};
+  OwnedSdfPlan<sdf_plan, double> plan_;
   sdf_tracker tracker_{};
 };
 

@@ -33,6 +33,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace symdock {
@@ -153,6 +154,26 @@ void fillSdfPlan(const FlightPlanData& data, std::uint32_t schema, FlightPlanArr
   plan.header_crc = flightPlanHeaderCrc(data, real);
   plan.crc = flightPlanCrc(data, real);
 }
+
+/// An sdf_plan of the including translation unit's C build (Plan = sdf_plan, Real = sdf_real) with
+/// its owned storage: `plan` points into `arrays`, both CRCs computed (fillSdfPlan). Movable (the
+/// vectors keep their buffers), not copyable.
+///   OwnedSdfPlan<sdf_plan, sdf_real> p(makeFlightPlanData(problem, trajectory), SDF_PLAN_SCHEMA);
+///   sdf_init(&tracker, &p.plan);
+template <class Plan, class Real>
+struct OwnedSdfPlan {
+  FlightPlanData data;
+  FlightPlanArrays<Real> arrays;
+  Plan plan{};
+  std::uint32_t schema = 0;
+  OwnedSdfPlan(FlightPlanData d, std::uint32_t plan_schema) : data(std::move(d)), schema(plan_schema) { refill(); }
+  OwnedSdfPlan(const OwnedSdfPlan&) = delete;
+  OwnedSdfPlan& operator=(const OwnedSdfPlan&) = delete;
+  OwnedSdfPlan(OwnedSdfPlan&&) = default;
+  OwnedSdfPlan& operator=(OwnedSdfPlan&&) = default;
+  /// Rebuilds the arrays, the plan and its CRCs from `data` (after editing it).
+  void refill() { fillSdfPlan(data, schema, arrays, plan); }
+};
 
 /// Writes `directory`/sdf_plan_data.h and sdf_plan_data.c: the plan as const C data (`extern const
 /// sdf_plan sdf_plan_data;`) for either build (the CRCs of both, chosen by SDF_REAL_IS_FLOAT;

@@ -25,16 +25,9 @@ inline DockingProblem loadProblemNamed(const std::string& name) {
   return loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + name + ".yaml");
 }
 
-/// An sdf_plan of this build with owned storage (not copyable: the plan points into it).
-struct OwnedPlan {
-  FlightPlanData data;
-  FlightPlanArrays<sdf_real> arrays;
-  sdf_plan plan{};
-  explicit OwnedPlan(FlightPlanData d) : data(std::move(d)) { refill(); }
-  OwnedPlan(const OwnedPlan&) = delete;
-  OwnedPlan& operator=(const OwnedPlan&) = delete;
-  /// Rebuilds the plan and its CRCs from `data` (after editing it).
-  void refill() { fillSdfPlan(data, SDF_PLAN_SCHEMA, arrays, plan); }
+/// An sdf_plan of this build with owned storage (planner/flight_tracker.hpp), resealable after edits.
+struct OwnedPlan : OwnedSdfPlan<sdf_plan, sdf_real> {
+  explicit OwnedPlan(FlightPlanData d) : OwnedSdfPlan(std::move(d), SDF_PLAN_SCHEMA) {}
   /// Recomputes both CRCs of `plan` as it is now (after editing the C struct directly).
   void reseal() {
     plan.header_crc = sdf_plan_header_crc(&plan);

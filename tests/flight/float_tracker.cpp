@@ -17,14 +17,13 @@ namespace {
 
 class FloatFlightTracker final : public FlightTracker {
  public:
-  explicit FloatFlightTracker(const FlightPlanData& data) : data_(data) {
-    fillSdfPlan(data_, SDF_PLAN_SCHEMA, arrays_, plan_);
+  explicit FloatFlightTracker(const FlightPlanData& data) : plan_(data, SDF_PLAN_SCHEMA) {
     const int st = init();
     if (st != SDF_OK) throw std::invalid_argument(std::string("makeFloatFlightTracker: sdf_init returned ") + flightStatusName(st));
   }
-  int init() override { return sdf_init(&tracker_, &plan_); }
+  int init() override { return sdf_init(&tracker_, &plan_.plan); }
   int step(const FlightInput& in, FlightOutput& out) override {
-    const int joints = data_.n_links - 1;
+    const int joints = plan_.data.n_links - 1;
     checkSize("FloatFlightTracker::step: theta", in.theta.size(), joints);
     sdf_input c{};
     c.t = in.t;
@@ -44,7 +43,7 @@ class FloatFlightTracker final : public FlightTracker {
     return st;
   }
   int rate(double t, RefVec rate) const override {
-    const int joints = data_.n_links - 1;
+    const int joints = plan_.data.n_links - 1;
     checkSize("FloatFlightTracker::rate", rate.size(), joints);
     sdf_real r[SDF_MAX_FULL_JOINTS];
     const int st = sdf_rate(&tracker_, t, r);
@@ -54,9 +53,7 @@ class FloatFlightTracker final : public FlightTracker {
   FlightReal real() const override { return FlightReal::Float; }
 
  private:
-  FlightPlanData data_;
-  FlightPlanArrays<float> arrays_;
-  sdf_plan plan_{};
+  OwnedSdfPlan<sdf_plan, float> plan_;
   sdf_tracker tracker_{};
 };
 
