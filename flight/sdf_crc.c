@@ -97,7 +97,11 @@ uint32_t sdf_plan_header_crc(const sdf_plan *p) {
 }
 
 uint32_t sdf_plan_crc(const sdf_plan *p) {
-  const size_t N = (size_t)p->model.n_joints, K = (size_t)p->trajectory.n_knots;
+  /* Counts clamped to the compile-time maxima (sdf_init has checked them; a plan beyond them cannot
+   * match its CRC anyway). */
+  const int32_t n_raw = p->model.n_joints, k_raw = p->trajectory.n_knots;
+  const size_t N = (size_t)(n_raw < 0 ? 0 : (n_raw > SDF_MAX_JOINTS ? SDF_MAX_JOINTS : n_raw));
+  const size_t K = (size_t)(k_raw < 0 ? 0 : (k_raw > SDF_MAX_KNOTS ? SDF_MAX_KNOTS : k_raw));
   uint32_t crc = sdf_plan_header_crc(p);
   size_t k;
   crc = crc_reals(crc, p->model.length, N);

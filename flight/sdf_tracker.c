@@ -41,7 +41,7 @@ static sdf_status enter_safe_hold(sdf_tracker *tr, sdf_status cause, sdf_output 
 
 static int finite_reals(const sdf_real *v, size_t count) {
   size_t i;
-  for (i = 0; i < count; ++i) {
+  for (i = 0; i < count && i < (size_t)SDF_MAX_KNOTS * (size_t)SDF_MAX_JOINTS; ++i) {
     if (!SDF_FINITE_REAL(v[i])) return 0;
   }
   return 1;
