@@ -20,3 +20,4 @@ if(NOT SYMDOCK_SANITIZE)
   set_tests_properties(package_config PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION
     "b = 0.3000 n = 4 T = 2.0000\nhandoff: [^\n]+ planned, exported [0-9]+ samples \\(csv, crc32 0x[0-9a-f]+\\) and verified: replay captured\ncampaign: 10 of 10 runs, tracker docked [0-9]+ ")
 endif()
+add_subdirectory(flight)  # tests/flight: the C flight tracker (docs/flight.md)
