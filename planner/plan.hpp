@@ -58,6 +58,7 @@
 #include "planner/sampling.hpp"
 #include "planner/time_bound.hpp"
 #include "planner/validation.hpp"
+#include "problems/errors.hpp"
 #include "problems/problem.hpp"
 
 #include <cmath>
@@ -70,6 +71,8 @@ namespace symdock {
 enum class PlanStatus { Planned, InfeasibleTarget, NoPath, NlpFailed, ValidationFailed };
 /// "planned", "infeasible_target", "no_path", "nlp_failed", "validation_failed".
 const char* toString(PlanStatus s);
+/// The exit code of a plan status (docs/exit-codes.md): kExitSuccess only for Planned.
+ExitCode planExitCode(PlanStatus s);
 
 struct PlanOptions {
   PlanningSpec::Objective objective = PlanningSpec::Objective::Time;

@@ -1,6 +1,7 @@
 // campaign/statistics.hpp: the type 7 quantile against hand-computed values, NaN and infinity
 // ignored; the Wilson score interval at known values and at its edges (n = 0, k = 0, k = n).
 #include "campaign/statistics.hpp"
+#include "handoff/json_numbers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -89,10 +90,10 @@ TEST(CampaignWilson, Edges) {
   EXPECT_THROW(wilsonInterval(1, 2, 0.0), std::invalid_argument);
 }
 
-TEST(CampaignRounding, SignificantDigits) {
-  EXPECT_EQ(roundSignificant(123.456789, 4), 123.5);
-  EXPECT_EQ(roundSignificant(-0.000123456, 2), -0.00012);
-  EXPECT_EQ(roundSignificant(0.0), 0.0);
-  EXPECT_EQ(roundSignificant(kInf), kInf);
-  EXPECT_TRUE(std::isnan(roundSignificant(kNaN)));
+TEST(JsonNumbers, RoundSigKeepsSignificantDigits) {
+  EXPECT_EQ(roundSig(123.456789, 4), 123.5);
+  EXPECT_EQ(roundSig(-0.000123456, 2), -0.00012);
+  EXPECT_EQ(roundSig(0.0), 0.0);
+  EXPECT_EQ(roundSig(kInf), kInf);
+  EXPECT_TRUE(std::isnan(roundSig(kNaN)));
 }

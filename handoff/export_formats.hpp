@@ -1,6 +1,7 @@
-// symdock CLI — the six export formats (README "symdock export"): writers and readers. Every writer
-// takes the metadata object (exportMetadata()) and the sample table (export_table.hpp) and returns
-// the file's bytes; every reader parses a file back into the same two things, for `symdock verify`.
+// symdock — the six export formats (docs/file-formats.md "The six formats"): writers and readers.
+// Every writer takes the metadata object (exportMetadata(), handoff/export_metadata.hpp) and the
+// sample table (handoff/sample_table.hpp) and returns the file's bytes; every reader parses a file
+// back into the same two things.
 //
 //   csv        `# key: <JSON value>` metadata lines, one header row "name [unit]", one row per sample (%.17g)
 //   json       {"metadata": {...}, "columns": [{"name", "unit"}], "data": {"<column>": [...]}}
@@ -21,20 +22,24 @@
 // its '\n'), which verify recomputes; "crc32" (the table's) is the same in every format.
 #pragma once
 
-#include "export_table.hpp"
+#include "handoff/json_numbers.hpp"
+#include "handoff/sample_table.hpp"
 
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
-namespace symdock::cli {
+namespace symdock {
 
-/// The --format spellings, in README order.
+/// The format spellings, in the order of the file comment.
 const std::vector<std::string>& exportFormats();
-/// The default file name in PLAN_DIR for a format ("export.csv", "export.json", "export.h",
-/// "export.ros2.yaml", "export.h5", "export.aem").
+/// The default file name in a plan directory for a format ("export.csv", "export.json", "export.h",
+/// "export.ros2.yaml", "export.h5", "export.aem"). Throws UsageError for an unknown format.
 std::string defaultExportName(const std::string& format);
 
-/// Renders the format (meta must come from exportMetadata(); content_crc32 is added where needed).
+/// The file's bytes in `format` (one of exportFormats(), else UsageError). `meta` must come from
+/// exportMetadata(); ros2 and ccsds-aem add their content_crc32 to it.
 std::string renderExport(const std::string& format, Json meta, const SampleTable& table);
 
 /// An export file read back.
@@ -42,16 +47,23 @@ struct ExportFile {
   std::string format;
   Json meta;
   /// The table as far as the format carries it (csv, json, c-header, hdf5: every column; ros2: t,
-  /// theta, thetadot, thetaddot, tau with the rest 0; ccsds-aem: t, base_attitude, base_rate).
+  /// theta, thetadot, thetaddot, tau with the rest 0; ccsds-aem: t, base_attitude, base_rate, the
+  /// rest 0).
   SampleTable table;
-  bool full_table = false;       ///< the whole table: its CRC is the metadata's crc32
-  std::uint32_t content_crc = 0; ///< recomputed CRC of what the file carries (the table's when full_table)
-  std::string content_crc_key;   ///< "crc32" or "content_crc32": the metadata field it must equal
-  bool joints = true;            ///< positions/rates/accelerations present (limits, replay)
+  bool full_table = false;        ///< the whole table: its CRC is the metadata's crc32
+  std::uint32_t content_crc = 0;  ///< recomputed CRC of what the file carries (the table's when full_table)
+  std::string content_crc_key;    ///< "crc32" or "content_crc32": the metadata field it must equal
+  bool joints = true;             ///< positions/rates/accelerations present (limits, replay)
+  /// csv and c-header: where the table's text is not exactly the text symdock writes for the values
+  /// it reads as (%.17g), e.g. a digit changed beyond the 17th significant one; nothing otherwise.
+  /// verify refuses such a file after its CRC check.
+  std::optional<std::string> text_mismatch;
 };
 
-/// Detects the format from the bytes and parses it. Throws CorruptError when the content is
-/// corrupt or not a symdock export, naming the cause (line, field).
+/// Detects the format from the bytes and parses it; `path` names the file in errors. Throws
+/// CorruptError when the content is corrupt or not a symdock export, naming the cause (line, field).
+/// Checks the structure only (the CRC of csv, json, c-header, ros2 and hdf5 is verify's, the data
+/// lines' CRC of ccsds-aem is checked here).
 ExportFile readExport(const std::string& path, const std::string& bytes);
 
-}  // namespace symdock::cli
+}  // namespace symdock
