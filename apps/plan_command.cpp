@@ -36,7 +36,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr int kMaxNodes = 1000;    // --nodes upper bound
 
 struct PlanCliOptions {
   std::string problem;
@@ -123,12 +122,7 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   std::optional<OutputSet> out;
   if (!opt.out.empty()) out = planDirectoryOutput(opt.out);
 
-  PlanOptions po;
-  po.objective = objective.value_or(problem.planning.objective);
-  po.sampling.planner = opt.planner;
-  po.sampling.seed = opt.seed;
-  po.collocation.nodes = opt.nodes;
-  po.validation.simulator = simulatorOptions(problem, drive);
+  PlanOptions po = planOptions(problem, PlanRequest{objective, opt.planner, opt.seed, opt.nodes, drive});
   po.on_stage = [](int stage, const std::string& line) { progress(fmt::format("[{}/3] {}", stage, line)); };
   const PlanResult r = plan(problem, po);
 
@@ -158,9 +152,9 @@ void addPlanCommand(CLI::App& app, Command& command) {
   sub->add_option("--planner", opt->planner, "Sampling planner: RRTConnect (default), RRT, RRTstar, BITstar, PRM, PRMstar")
       ->check(oneOf(plannerNames()));
   sub->add_option("--seed", opt->seed, "Seed of the sampling stage (default 1)")->transform(decimalUnsigned());
-  sub->add_option("--nodes", opt->nodes, fmt::format("Collocation nodes K in [3, {}] (default 31)", kMaxNodes))
+  sub->add_option("--nodes", opt->nodes, fmt::format("Collocation nodes K in [3, {}] (default 31)", kMaxPlanNodes))
       ->transform(decimalUnsigned())
-      ->check(CLI::Range(3, kMaxNodes));
+      ->check(CLI::Range(3, kMaxPlanNodes));
   sub->add_option("--target", opt->target, "X,Y: override the target position [m] (reference frame at t = 0)")
       ->check(pointXY());
   sub->add_option("--drive", opt->drive,

@@ -113,13 +113,7 @@ int runSimulate(const SimulateOptions& opt, bool json) {
   if (!open_loop && !opt.joint_rates.empty()) throw UsageError("--joint-rates is only for --controller open-loop");
 
   const DockingProblem problem = loadProblem(opt.problem);
-  // The same cap as control.time_limit (problem.hpp, plausible::maxSamples): no run of hours.
-  const double max_samples = plausible::maxSamples(problem.chain.numLinks());
-  if (duration && *duration > max_samples * problem.control.sampling_time) {
-    throw UsageError(fmt::format("--duration: must be <= {:g} samples of control.sampling_time = {:g} s, got '{:g}'",
-                                           max_samples, max_samples * problem.control.sampling_time,
-                                           *duration));
-  }
+  if (duration) checkFlightDuration(problem, *duration);  // the cap of control.time_limit: no run of hours
   const int n = problem.chain.numLinks();
   VecX rates;
   if (open_loop) rates = parseRates(opt.joint_rates, n - 1);
@@ -140,18 +134,12 @@ int runSimulate(const SimulateOptions& opt, bool json) {
     task.target_velocity = problem.target.velocity;
     result = simulateOpenLoop(problem.chain, task, sim_options);
   } else {
-    DockingTask task = dockingTask(problem);
-    task.time_limit = duration.value_or(problem.control.time_limit);
-    task.trace_substeps = 8;
     double next_progress = kProgressInterval;
-    task.on_sample = [&next_progress](double t, double error) {
+    result = simulateProblem(problem, kind.value(), drive, duration, [&next_progress](double t, double error) {
       if (t + 1e-9 < next_progress) return;
       progress(fmt::format("symdock simulate: t = {:.1f} s, |dP| = {:.4f} m", t, error));
       while (next_progress <= t + 1e-9) next_progress += kProgressInterval;
-    };
-    ControllerOptions co;
-    co.kind = kind.value();
-    result = simulateDocking(problem.chain, co, task, sim_options);
+    });
   }
   if (result.status == DockingStatus::SolverFailure) {
     throw SolverError(oneLine(fmt::format("integrator failed at t = {:.4f} s: {}", result.time, result.message)));

@@ -1,6 +1,11 @@
 #include "dynamics/problem_setup.hpp"
 
+#include "problems/errors.hpp"
+
 #include <algorithm>
+#include <cstdio>
+#include <string>
+#include <utility>
 
 namespace symdock {
 
@@ -40,6 +45,34 @@ double jointLimitExcursion(const DockingProblem& problem, const std::vector<VecX
     }
   }
   return excursion;
+}
+
+void checkFlightDuration(const DockingProblem& problem, double duration) {
+  const double max_samples = plausible::maxSamples(problem.chain.numLinks());
+  if (!(duration > 0.0) || duration > max_samples * problem.control.sampling_time) {
+    char text[200];
+    std::snprintf(text, sizeof text, "--duration: must be in (0, %g] s (%g samples of control.sampling_time = %g s), got '%g'",
+                  max_samples * problem.control.sampling_time, max_samples, problem.control.sampling_time, duration);
+    throw UsageError(text);
+  }
+}
+
+DockingResult simulateProblem(const DockingProblem& problem, ControllerKind kind, Drive drive, std::optional<double> duration,
+                              std::function<void(double t, double error)> on_sample) {
+  if (duration) checkFlightDuration(problem, *duration);
+  DockingTask task = dockingTask(problem);
+  task.time_limit = duration.value_or(problem.control.time_limit);
+  task.trace_substeps = 8;
+  task.on_sample = std::move(on_sample);
+  ControllerOptions co;
+  co.kind = kind;
+  DockingResult result = simulateDocking(problem.chain, co, task, simulatorOptions(problem, drive));
+  if (result.status == DockingStatus::SolverFailure) {
+    char text[96];
+    std::snprintf(text, sizeof text, "integrator failed at t = %.4f s: ", result.time);
+    throw SolverError(std::string(text) + result.message);
+  }
+  return result;
 }
 
 }  // namespace symdock

@@ -6,6 +6,9 @@
 #include "dynamics/simulation.hpp"
 #include "problems/problem.hpp"
 
+#include <functional>
+#include <optional>
+
 namespace symdock {
 
 /// The controller task of a problem (docs/physics.md §8): initial joints and frame angle (initial.*), target
@@ -16,6 +19,18 @@ DockingTask dockingTask(const DockingProblem& problem);
 /// Simulator options for `drive` with the problem's joint servo (structure.joints.servo: mode and
 /// gains, the Simulator's defaults where absent) and torque limit (joints.max_torque).
 SimulatorOptions simulatorOptions(const DockingProblem& problem, Drive drive);
+
+/// Checks a flight duration [s] for `problem`: at most plausible::maxSamples() samples of
+/// control.sampling_time (the cap of control.time_limit). Throws UsageError naming the bound.
+void checkFlightDuration(const DockingProblem& problem, double duration);
+
+/// The closed-loop flight of `symdock simulate`: the problem's docking task (dockingTask(), time
+/// limit `duration` when given, 8 trace substeps) flown by controller `kind` on the true chain with
+/// `drive`. `on_sample(t, |dP|)` is called at every sample (may be empty). Throws UsageError for a
+/// duration beyond checkFlightDuration's bound and SolverError when the integrator fails.
+DockingResult simulateProblem(const DockingProblem& problem, ControllerKind kind, Drive drive,
+                              std::optional<double> duration = std::nullopt,
+                              std::function<void(double t, double error)> on_sample = {});
 
 /// How far the joints went beyond the problem's limits [limit_min, limit_max] over a trace: the
 /// largest max(theta_j - limit_max, limit_min - theta_j, 0) over joints and trace points [rad]

@@ -5,10 +5,13 @@
 
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
+#include "dynamics/problem_setup.hpp"
 #include "planner/sampling.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace symdock {
@@ -213,6 +216,23 @@ std::string planSvg(const DockingProblem& problem, const PlanResult& r) {
   plot.marker(Vec2::Zero(), "cross", 8, Style{"#555555", 1.2, "none", 1.0, "", 1.0}, "system CoM");
   plot.marker(problem.target.position, "diamond", 12, Style{"#8e44ad", 2.0, "none", 1.0, "", 1.0}, "target");
   return plot.render();
+}
+
+PlanOptions planOptions(const DockingProblem& problem, const PlanRequest& request) {
+  const std::vector<std::string>& names = plannerNames();
+  if (std::find(names.begin(), names.end(), request.planner) == names.end()) {
+    throw UsageError(fmt::format("planner: must be one of {}, got '{}'", fmt::join(names, ", "), request.planner));
+  }
+  if (request.nodes < 3 || request.nodes > kMaxPlanNodes) {
+    throw UsageError(fmt::format("nodes: must be in [3, {}], got {}", kMaxPlanNodes, request.nodes));
+  }
+  PlanOptions po;
+  po.objective = request.objective.value_or(problem.planning.objective);
+  po.sampling.planner = request.planner;
+  po.sampling.seed = request.seed;
+  po.collocation.nodes = request.nodes;
+  po.validation.simulator = simulatorOptions(problem, request.drive);
+  return po;
 }
 
 PlanRunInfo planRunInfo(const PlanOptions& options, bool target_overridden) {

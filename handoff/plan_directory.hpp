@@ -17,6 +17,7 @@
 #include "problems/problem.hpp"
 
 #include <cstdint>
+#include <optional>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -38,6 +39,20 @@ struct PlanRunInfo {
   /// target_override (the problem passed in holds the overridden position).
   bool target_overridden = false;
 };
+/// What a user asks of the planner: `symdock plan`'s options and symdock.plan's arguments.
+struct PlanRequest {
+  std::optional<PlanningSpec::Objective> objective;  ///< none: the problem's planning.objective
+  std::string planner = "RRTConnect";                ///< one of plannerNames()
+  std::uint64_t seed = 1;                            ///< the sampling seed
+  int nodes = 31;                                    ///< collocation nodes K, in [3, kMaxPlanNodes]
+  Drive drive = Drive::Kinematic;                    ///< the validation and comparison drive
+};
+inline constexpr int kMaxPlanNodes = 1000;
+
+/// The PlanOptions of a request for `problem`. Throws UsageError naming an unknown planner or nodes
+/// outside [3, kMaxPlanNodes].
+PlanOptions planOptions(const DockingProblem& problem, const PlanRequest& request);
+
 /// The run info of plan(problem, options): planner, seed, nodes and the validation drive.
 PlanRunInfo planRunInfo(const PlanOptions& options, bool target_overridden = false);
 

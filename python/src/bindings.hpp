@@ -22,5 +22,7 @@ struct Problem {
 void bindProblem(py::module_& m);
 /// montecarlo, bench.
 void bindCampaigns(py::module_& m);
+/// workspace, simulate, plan (PlanResult), export, verify.
+void bindReports(py::module_& m);
 
 }  // namespace symdock::python

@@ -7,5 +7,6 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "symdock: plans and validates deformation docking of free-floating symmetric adaptive structures";
   symdock::python::registerErrors();
   symdock::python::bindProblem(m);
+  symdock::python::bindReports(m);
   symdock::python::bindCampaigns(m);
 }

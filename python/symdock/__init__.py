@@ -7,7 +7,8 @@ libraries: for the same inputs and seeds it returns exactly what the `symdock` c
 
 from collections.abc import Mapping
 
-from ._core import Problem, bench, load_problem, montecarlo, problem_from_yaml
+from ._core import (PlanResult, Problem, SimulationResult, bench, export, load_problem, montecarlo, plan,
+                    problem_from_yaml, simulate, verify, workspace)
 
 
 class Fields(Mapping):
@@ -105,8 +106,9 @@ class LimitsError(Error):
 
 
 class ReplayError(Error):
-    """A replayed export that misses the capture tolerance or window."""
+    """A replayed export that misses the capture tolerance or window; `report` is the verify dict."""
     exit_code = 14
+    report = None
 
 
 class InterruptedError(Error):  # noqa: A001 (symdock.InterruptedError, not the OSError subclass)
@@ -128,5 +130,6 @@ def _error_class(code):
 __all__ = [
     "Problem", "Fields", "load_problem", "problem_from_yaml",
     "Error", "InternalError", "UsageError", "ProblemError", "OutputError", "SolverError", "CorruptError",
-    "LimitsError", "ReplayError", "InterruptedError", "montecarlo", "bench",
+    "LimitsError", "ReplayError", "InterruptedError", "workspace", "simulate", "SimulationResult", "plan",
+    "PlanResult", "export", "verify", "montecarlo", "bench",
 ]

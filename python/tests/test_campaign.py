@@ -9,7 +9,7 @@ from conftest import PROBLEMS, problem_path, run_cli
 from test_plan import strip_timings
 
 # Columns measured in wall-clock time: the only ones allowed to differ between identical runs.
-COMPUTE = {"compute_time", "tracker_compute_time", "resolved_rate_compute_time"}
+COMPUTE = {"compute_time", "sampling_time"}  # bench: the OMPL stage's wall time
 
 
 def read_runs(path):
@@ -41,8 +41,10 @@ def test_montecarlo_is_the_cli_campaign(tmp_path):
     assert code == 0
     mc = symdock.montecarlo(symdock.load_problem(path), 10, seed=3, jobs=2)
     assert_columns_equal(mc["runs"], out / "runs.csv")
-    summary = {k: v for k, v in mc.items() if k != "runs"}
-    assert strip_timings(summary) == strip_timings(cli)
+    # summary.json's "runs" is the run count; here it is the runs themselves.
+    assert len(mc["runs"]["run"]) == cli["runs"] == 10
+    assert strip_timings({k: v for k, v in mc.items() if k != "runs"}) == strip_timings(
+        {k: v for k, v in cli.items() if k != "runs"})
 
 
 def test_bench_is_the_cli_campaign(tmp_path):
@@ -52,7 +54,10 @@ def test_bench_is_the_cli_campaign(tmp_path):
     assert code == 0
     b = symdock.bench(suite, seeds=1, jobs=2)
     assert_columns_equal(b["results"], out / "results.csv")
-    assert strip_timings({k: v for k, v in b.items() if k != "results"}) == strip_timings(cli)
+    # "out" is the directory the CLI wrote (None here: nothing was written).
+    assert b["out"] is None
+    assert strip_timings({k: v for k, v in b.items() if k not in ("results", "out")}) == strip_timings(
+        {k: v for k, v in cli.items() if k != "out"})
 
 
 def test_a_bad_dispersion_file_is_a_problem_error(tmp_path):

@@ -10,7 +10,7 @@ from conftest import problem_path, run_cli
 from test_workspace_simulate import read_csv_columns
 
 # Wall-clock fields: the only ones allowed to differ between two identical runs.
-TIMINGS = {"time", "total_time"}
+TIMINGS = {"time", "total_time", "wall_time", "median_compute_time"}
 
 
 def strip_timings(v):
@@ -33,8 +33,8 @@ def table1_plan(tmp_path_factory):
 def test_plan_is_the_cli_json(table1_plan):
     r, cli, _ = table1_plan
     assert r.status == cli["status"] == "planned"
-    assert r.duration == cli["duration"]
-    assert r.lower_bound == cli["lower_bound"]
+    assert r.duration == pytest.approx(cli["duration"], rel=1e-9)  # the JSON has 10 significant digits
+    assert r.lower_bound == pytest.approx(cli["lower_bound"], rel=1e-9)
     assert strip_timings(r.json) == strip_timings(cli)
 
 

@@ -1,0 +1,191 @@
+#include "bindings.hpp"
+
+#include "convert.hpp"
+#include "dynamics/problem_setup.hpp"
+#include "handoff/export.hpp"
+#include "handoff/limits.hpp"
+#include "handoff/plan_directory.hpp"
+#include "handoff/sample_table.hpp"
+#include "handoff/simulate_report.hpp"
+#include "handoff/verify.hpp"
+#include "handoff/workspace_report.hpp"
+#include "planner/plan.hpp"
+
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace symdock::python {
+
+namespace {
+
+/// A flight of symdock.simulate: its report and its trace.
+struct Simulation {
+  std::string status;
+  py::object json;
+  py::object trace;
+};
+
+/// A result of symdock.plan: what plan() returned and what `plan --out` needs to write it.
+struct Plan {
+  DockingProblem problem;  ///< with the target override applied
+  std::string yaml;        ///< the problem file's text
+  PlanResult result;
+  PlanRunInfo info;
+  Drive drive = Drive::Kinematic;
+};
+
+Drive driveOf(const std::string& name) {
+  if (const auto d = parseDrive(name)) return *d;
+  throw UsageError("drive: must be kinematic or torque, got '" + name + "'");
+}
+
+Vec2 pointOf(const py::object& target, const Vec2& otherwise) {
+  if (target.is_none()) return otherwise;
+  const auto xy = target.cast<std::vector<double>>();
+  if (xy.size() != 2 || !std::isfinite(xy[0]) || !std::isfinite(xy[1])) {
+    throw UsageError("target: expected two finite numbers (X, Y) [m]");
+  }
+  return {xy[0], xy[1]};
+}
+
+py::object workspacePy(const Problem& p, const py::object& target) {
+  const WorkspaceReport w = workspaceReport(p.problem, pointOf(target, p.problem.target.position));
+  return toPython(workspaceJson(p.problem, w));
+}
+
+Simulation simulatePy(const Problem& p, const std::string& controller, const std::string& drive,
+                      std::optional<double> duration) {
+  const std::optional<ControllerKind> kind = parseControllerKind(controller);
+  if (!kind) throw UsageError("controller: must be symmetric, semisymmetric or conventional, got '" + controller + "'");
+  const Drive d = driveOf(drive);
+  DockingResult r;
+  {
+    py::gil_scoped_release release;
+    r = simulateProblem(p.problem, *kind, d, duration);
+  }
+  Simulation s;
+  s.status = toString(r.status);
+  s.json = toPython(simulateJson(p.problem, controller, r));
+  const std::string csv = simulateTraceCsv(r);
+  const std::size_t eol = csv.find('\n');
+  std::vector<std::string> rows;
+  for (std::size_t a = eol + 1; a < csv.size();) {
+    const std::size_t b = csv.find('\n', a);
+    rows.push_back(csv.substr(a, b - a));
+    a = b + 1;
+  }
+  s.trace = csvColumns(csv.substr(0, eol), rows);
+  return s;
+}
+
+Plan planPy(const Problem& p, const std::string& objective, const std::string& planner, std::uint64_t seed,
+            std::optional<int> nodes, const std::string& drive, const py::object& target) {
+  const std::optional<PlanningSpec::Objective> obj = parseObjective(objective);
+  if (!obj) throw UsageError("objective: must be time or impact, got '" + objective + "'");
+  Plan out;
+  out.problem = p.problem;
+  out.yaml = p.yaml;
+  out.problem.target.position = pointOf(target, p.problem.target.position);
+  out.drive = driveOf(drive);
+  const PlanOptions options = planOptions(out.problem, PlanRequest{*obj, planner, seed, nodes.value_or(31), out.drive});
+  out.info = planRunInfo(options, !target.is_none());
+  {
+    py::gil_scoped_release release;
+    out.result = plan(out.problem, options);
+  }
+  return out;
+}
+
+void requirePlanned(const Plan& p, const char* what) {
+  if (p.result.status != PlanStatus::Planned) {
+    throw UsageError(std::string(what) + ": the plan's status is " + toString(p.result.status) + ", not planned");
+  }
+}
+
+py::dict tablePy(const Plan& p, double rate) {
+  requirePlanned(p, "table");
+  if (!std::isfinite(rate) || rate < kMinExportRate || rate > kMaxExportRate) {
+    throw UsageError("rate: must be in [" + std::to_string(kMinExportRate) + ", " + std::to_string(kMaxExportRate) +
+                     "] Hz");
+  }
+  const SampleTable t = sampleTable(p.problem, planDataOf(p.problem, p.yaml, p.result, p.info), rate);
+  if (const auto violation = checkLimits(t, limitsOf(p.problem))) throw LimitsError(*violation);
+  std::vector<std::pair<std::string, std::vector<double>>> columns;
+  for (int c = 0; c < t.cols(); ++c) {
+    std::vector<double> v(static_cast<std::size_t>(t.rows()));
+    for (int r = 0; r < t.rows(); ++r) v[static_cast<std::size_t>(r)] = t.at(r, c);
+    columns.emplace_back(t.columns[static_cast<std::size_t>(c)].name, std::move(v));
+  }
+  return columnsToDict(columns);
+}
+
+py::object verifyPy(const std::filesystem::path& file, const std::optional<std::filesystem::path>& problem) {
+  VerifyReport r;
+  {
+    py::gil_scoped_release release;
+    r = verifyExport(file, problem);
+  }
+  py::object report = toPython(verifyReportJson(r));
+  if (r.exitCode() == kExitReplay) {
+    py::object cls = py::module_::import("symdock").attr("ReplayError");
+    py::object exc = cls(py::str(printable(r.replay_message)), static_cast<int>(kExitReplay));
+    exc.attr("report") = report;
+    PyErr_SetObject(cls.ptr(), exc.ptr());
+    throw py::error_already_set();
+  }
+  return report;
+}
+
+}  // namespace
+
+void bindReports(py::module_& m) {
+  m.def("workspace", &workspacePy, py::arg("problem"), py::arg("target") = py::none(),
+        "The symmetric model, workspace, ellipse and docking measure: the dict of `symdock workspace --json`.");
+
+  py::class_<Simulation>(m, "SimulationResult", "A flight of symdock.simulate.")
+      .def_readonly("status", &Simulation::status)
+      .def_readonly("json", &Simulation::json, "The dict of `symdock simulate --json`.")
+      .def_readonly("trace", &Simulation::trace, "The trace.csv columns as numpy arrays.")
+      .def("__repr__", [](const Simulation& s) { return "<symdock.SimulationResult " + s.status + ">"; });
+  m.def("simulate", &simulatePy, py::arg("problem"), py::arg("controller") = "symmetric", py::arg("drive") = "kinematic",
+        py::arg("duration") = py::none(), "Flies a resolved-rate controller on the true chain (`symdock simulate`).");
+
+  py::class_<Plan>(m, "PlanResult", "A result of symdock.plan.")
+      .def_property_readonly("status", [](const Plan& p) { return std::string(toString(p.result.status)); })
+      .def_property_readonly("message", [](const Plan& p) { return printable(p.result.message); })
+      .def_property_readonly("duration", [](const Plan& p) -> py::object {
+        const auto& o = p.result.optimization;
+        return o && o->status == OptimizationStatus::Converged ? py::object(py::float_(o->duration)) : py::object(py::none());
+      }, "T of the plan [s], or None.")
+      .def_property_readonly("lower_bound", [](const Plan& p) -> py::object {
+        const auto b = p.result.lowerBound();
+        return b ? py::object(py::float_(*b)) : py::object(py::none());
+      }, "The certified lower bound on T [s], or None.")
+      .def_property_readonly("json", [](const Plan& p) { return toPython(planJson(p.problem, p.result, p.drive)); },
+                             "The dict of `symdock plan --json`.")
+      .def("table", &tablePy, py::arg("rate") = kDefaultExportRate,
+           "The export's sample table at `rate` Hz, as numpy columns named as in the csv export.")
+      .def("save", [](const Plan& p, const std::filesystem::path& dir) {
+        requirePlanned(p, "save");
+        savePlanDirectory(dir, p.problem, p.yaml, p.result, p.info);
+      }, py::arg("directory"), "Writes the plan directory that `symdock plan --out` writes.")
+      .def("__repr__", [](const Plan& p) { return std::string("<symdock.PlanResult ") + toString(p.result.status) + ">"; });
+  m.def("plan", &planPy, py::arg("problem"), py::arg("objective") = "time", py::arg("planner") = "RRTConnect",
+        py::arg("seed") = 1, py::arg("nodes") = py::none(), py::arg("drive") = "kinematic", py::arg("target") = py::none(),
+        "Plans and validates a docking (`symdock plan`); `target` (X, Y) overrides the problem's target.");
+
+  m.def("export", [](const std::filesystem::path& plan_dir, const std::string& format, double rate,
+                     const std::optional<std::filesystem::path>& out) {
+    return toPython(exportReportJson(exportPlan(plan_dir, format, rate, out)));
+  }, py::arg("plan_dir"), py::arg("format"), py::arg("rate") = kDefaultExportRate, py::arg("out") = py::none(),
+        "Exports a plan directory (`symdock export`): the dict of `export --json`.");
+  m.def("verify", &verifyPy, py::arg("path"), py::arg("problem") = py::none(),
+        "Reads an export back and, with `problem`, replays it (`symdock verify`): the dict of `verify --json`.");
+}
+
+}  // namespace symdock::python
