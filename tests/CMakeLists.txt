@@ -18,6 +18,6 @@ if(NOT SYMDOCK_SANITIZE)
   add_test(NAME package_config COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/package/check.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   # One regular expression over both lines (a list would pass when either matched).
   set_tests_properties(package_config PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION
-    "b = 0.3000 n = 4 T = 2.0000\nhandoff: [^\n]+ planned, exported [0-9]+ samples \\(csv, crc32 0x[0-9a-f]+\\) and verified: replay captured\ncampaign: 10 of 10 runs, tracker docked [0-9]+ ")
+    "b = 0.3000 n = 4 T = 2.0000\nhandoff: [^\n]+ planned, exported [0-9]+ samples \\(csv, crc32 0x[0-9a-f]+\\) and verified: replay captured\ncampaign: 10 of 10 runs, tracker docked [0-9]+ [^\n]+\nmatunaga_four_link: T = [^\n]+ replay captured\nmontecarlo: the tracker docked [0-9]+ of 20 [^\n]+\npython: matunaga_four_link planned")
 endif()
 add_subdirectory(flight)  # tests/flight: the C flight tracker (docs/flight.md)

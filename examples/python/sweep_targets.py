@@ -37,8 +37,9 @@ def main():
         target = (l_star + scale * a * math.cos(math.radians(angle)), scale * b * math.sin(math.radians(angle)))
         r = symdock.plan(problem, objective="time", seed=1, target=target)
         rr = r.json["resolved_rate"]
-        print(f"target ({target[0]:+.3f}, {target[1]:+.3f}) m: {r.status}, T = {r.duration} s, "
-              f"resolved rate {rr['status'] if rr else '-'} at {rr['time'] if rr else '-'} s")
+        flown = f"{rr['status']} at {rr['time']:.1f} s" if rr else "not flown"
+        planned_t = f"T = {r.duration:.3f} s" if r.duration is not None else "no plan"
+        print(f"target ({target[0]:+.3f}, {target[1]:+.3f}) m: {r.status}, {planned_t}; resolved-rate control {flown}")
         angles.append(angle)
         planned.append(r.duration if r.status == "planned" else math.nan)
         resolved.append(rr["time"] if rr and rr["status"] == "captured" else math.nan)

@@ -139,3 +139,14 @@ def test_plan_rejects_an_unknown_planner_with_the_cli_code():
     with pytest.raises(symdock.UsageError) as e:
         symdock.plan(p, planner="Dijkstra")
     assert e.value.exit_code == 2
+
+
+def test_the_sweep_example_writes_its_figure(tmp_path):
+    import os
+    import subprocess
+    import sys
+    example = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "python", "sweep_targets.py")
+    png = tmp_path / "sweep.png"
+    r = subprocess.run([sys.executable, example, str(png), "--points", "3"], capture_output=True, text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
