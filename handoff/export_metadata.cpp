@@ -26,7 +26,7 @@ Json exportMetadata(const DockingProblem& problem, const PlanData& d, const Samp
   m["sample_count"] = tab.rows();
   m["joint_count"] = tab.joints;
   m["joint_names"] = jointNames(tab.joints);
-  m["joint_convention"] = "theta_j = psi_j - psi_{j+1} (SPEC §1), joints from end A to end B; mirrored joints expanded";
+  m["joint_convention"] = "theta_j = psi_j - psi_{j+1} (docs/physics.md §1), joints from end A to end B; mirrored joints expanded";
   Json cols = Json::array(), units = Json::array();
   for (const Column& c : tab.columns) {
     cols.push_back(c.name);
@@ -35,10 +35,10 @@ Json exportMetadata(const DockingProblem& problem, const PlanData& d, const Samp
   m["columns"] = cols;
   m["units"] = units;
   m["frames"] = {
-      {"inertial", "SYMDOCK_INERTIAL: origin at the system CoM, axes along the reference frame at t = 0 (SPEC §2), Z the structure's normal"},
+      {"inertial", "SYMDOCK_INERTIAL: origin at the system CoM, axes along the reference frame at t = 0 (docs/physics.md §2), Z the structure's normal"},
       {"end_a", "end A (docking end) of the true chain, inertial frame, from the validation flight"},
       {"base_attitude", "psi_1: absolute angle of link 1 (the end A link) about Z, inertial, from the validation flight"},
-      {"torque_model", "inverse dynamics of the symmetric chain's true free-floating dynamics (SPEC §5)"}};
+      {"torque_model", "inverse dynamics of the symmetric chain's true free-floating dynamics (docs/physics.md §7)"}};
   m["limits"] = limitsJson(limitsOf(problem));
   m["validation"] = d.validation;
   m["created"] = created;

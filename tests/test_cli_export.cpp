@@ -1,4 +1,4 @@
-// End-to-end tests of `symdock export` and `symdock verify` (issue 10) on the Table 1 plan: every
+// End-to-end tests of `symdock export` and `symdock verify` on the Table 1 plan: every
 // format is read back by software symdock did not write (gcc/g++ compiling a C program against the
 // header, node with the ROS 2 message definitions and CDR serializer, h5dump and GNU Octave for
 // hdf5), the CRC is the same in every format and is recomputed here from the csv text, a flipped
@@ -221,7 +221,7 @@ TEST_F(CliExport, CrcIsTheSameInEveryFormatAndRecomputedFromTheCsvText) {
   EXPECT_EQ(table[0], 0.0);
   EXPECT_EQ(table[static_cast<std::size_t>(cols)], 1.0 / 50.0);
   EXPECT_EQ(table[static_cast<std::size_t>((rows - 1) * cols)], T);
-  for (int r = 0; r < rows; ++r) {  // mirrored joints expanded: theta_3 = theta_1 (SPEC §2)
+  for (int r = 0; r < rows; ++r) {  // mirrored joints expanded: theta_3 = theta_1 (docs/physics.md §2)
     EXPECT_EQ(table[static_cast<std::size_t>(r * cols + 1)], table[static_cast<std::size_t>(r * cols + 3)]);
   }
   // Initial posture (-120, 120, -120) deg, end A at the problem's start, base rate finite.

@@ -185,7 +185,7 @@ TEST(CliPlan, BlockedProblemComparisonAndTorqueDrive) {
   EXPECT_NE(r.err.find("[3/3] comparison: resolved-rate control"), std::string::npos) << r.err;
 }
 
-// Issue 8: the fold-crossing target plans (exit 0) and its flight passes sigma_min ~ 0 with damped
+// The fold-crossing target plans (exit 0) and its flight passes sigma_min ~ 0 with damped
 // feedback; `symdock simulate` on the same file docks only beyond the joint limits.
 TEST(CliPlan, FoldCrossingTargetPlansWhereSimulateLeavesTheLimits) {
   const auto r = runSymdock("plan problems/fold_four_link.yaml --json");

@@ -370,7 +370,7 @@ INSTANTIATE_TEST_SUITE_P(Problems, ShippedProblem,
                          ::testing::Values("matunaga_four_link", "five_link_odd", "homogeneous_12_link",
                                            "obstacles_12_link"));
 
-// Torque limits (SPEC §7): a limit of half the peak torque of the unconstrained time-optimal plan
+// Torque limits (docs/physics.md §9): a limit of half the peak torque of the unconstrained time-optimal plan
 // binds: the plan gets slower, the symmetric chain's true-dynamics torques (all joints) stay within
 // the bound tau_max = (1 - headroom) limit at every node and midpoint to the solver tolerance, and
 // within torque_tolerance between.

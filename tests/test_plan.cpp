@@ -277,8 +277,8 @@ TEST(Plan, CollisionByAnUnselectedPairIsReSolvedWithEveryPair) {
   EXPECT_TRUE(reported);
 }
 
-// Issue 8, part 1: a four-link structure (not Table 1) whose target's only inverse-kinematics branch
-// inside the joint limits lies across the fold of J_v (SPEC §4, §7). The plan crosses the singular
+// A four-link structure (not Table 1) whose target's only inverse-kinematics branch
+// inside the joint limits lies across the fold of J_v (docs/physics.md §6, §7). The plan crosses the singular
 // set, validates on the true dynamics, and its T is within 2 % of the certified bound; resolved-rate
 // control (Eq. 43) reaches the target only by driving a joint beyond its limit.
 TEST(Plan, FoldCrossingTargetIsPlannedWhereResolvedRateLeavesTheJointLimits) {
@@ -323,7 +323,7 @@ TEST(Plan, FoldCrossingTargetIsPlannedWhereResolvedRateLeavesTheJointLimits) {
   EXPECT_GT(jointLimitExcursion(p, d.trace.theta), 10.0 * kDegToRad);  // measured: 47.9 deg
 }
 
-// Issue 8, part 2: soft-docking windows. "planned" means flown inside the user's window on the true
+// Soft-docking windows. "planned" means flown inside the user's window on the true
 // asymmetric dynamics with the problem's sampling time (expectPlanned), for both objectives; the
 // time objective stays within 2 % of the bound for the user's window.
 class SoftDocking : public ::testing::TestWithParam<std::tuple<const char*, double, double>> {};

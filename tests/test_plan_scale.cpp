@@ -1,4 +1,4 @@
-// Issue 9: the long chains plan and validate on the true dynamics with the default pipeline
+// The long chains plan and validate on the true dynamics with the default pipeline
 // (exact Hessian, pair activation scaled with the links): chain_41_link (N = 20) with both
 // objectives and chain_101_link (N = 50, two obstacles) time-optimal. Budgets are Ipopt's own
 // (iterations and its CPU limit), never the wall clock.
