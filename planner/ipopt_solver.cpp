@@ -58,6 +58,12 @@ void copyPattern(const std::vector<int>& rows, const std::vector<int>& cols, Ipo
   }
 }
 
+/// The one lock of every call into MUMPS in this process (ipopt_solver.hpp, "Threads").
+std::mutex& mumpsMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 /// TNLP over a CollocationProblem. Callbacks forward; the final point is kept for the result.
 class CollocationTNLP : public Ipopt::TNLP {
  public:
@@ -151,6 +157,9 @@ struct IpoptSolver::Impl {
 };
 
 IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {
+  // Ipopt 3.11 creates no MUMPS instance here (OptimizeTNLP does); the lock keeps the set-up
+  // serialised with every MUMPS call anyway, whatever a linear-solver or option registration does.
+  const std::lock_guard<std::mutex> lock(mumpsMutex());
   impl_->app = IpoptApplicationFactory();
   Ipopt::OptionsList& o = *impl_->app->Options();
   bool ok = true;
@@ -181,7 +190,12 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   }
 }
 
-IpoptSolver::~IpoptSolver() = default;
+IpoptSolver::~IpoptSolver() {
+  // The application still owns the algorithm of the last solve, whose MUMPS instance is terminated
+  // (JOB = -2) when it is released: under the lock, like every other MUMPS call.
+  const std::lock_guard<std::mutex> lock(mumpsMutex());
+  impl_.reset();
+}
 
 OptimizationResult IpoptSolver::solve(CollocationProblem& problem) {
   ++solves_;
@@ -190,11 +204,9 @@ OptimizationResult IpoptSolver::solve(CollocationProblem& problem) {
   const auto t0 = std::chrono::steady_clock::now();
   Ipopt::ApplicationReturnStatus st = Ipopt::Internal_Error;
   try {
-    // Debian's sequential MUMPS (5.5) is not thread-safe: two factorizations at once crash
-    // (reproduced with `symdock bench --jobs 2`). One solve at a time per process; everything
-    // else in plan() runs in parallel.
-    static std::mutex mumps_mutex;
-    const std::lock_guard<std::mutex> lock(mumps_mutex);
+    // OptimizeTNLP builds a new algorithm (a new MUMPS instance: JOB = -1), releases the previous
+    // one (JOB = -2) and factorizes and solves with MUMPS: one at a time per process.
+    const std::lock_guard<std::mutex> lock(mumpsMutex());
     st = impl_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   } catch (const std::exception& e) {
     result.message = std::string("exception in Ipopt: ") + e.what();

@@ -28,8 +28,15 @@
 //   Maximum_Iterations_Exceeded, Maximum_CpuTime_Exceeded   -> IterationLimit
 //   everything else (and exceptions)                        -> Failed
 // A non-converged result never carries a trajectory (OptimizationResult::trajectory is empty).
-// Threads: IpoptSolver objects may live in several threads; their solves are serialised by one
-// process-wide mutex because Debian's sequential MUMPS is not thread-safe.
+// Threads. One IpoptSolver is used by one thread at a time (any thread); several may live in
+// several threads. Debian's sequential MUMPS 5.5 keeps process-global state (Fortran module
+// variables, e.g. of its load module), so every call into it is serialised by one process-wide
+// mutex: OptimizeTNLP (it creates the solve's MUMPS instance, JOB = -1, releases the previous
+// solve's, JOB = -2, and factorizes and solves), the destructor (it releases the last solve's
+// instance, JOB = -2) and, defensively, the constructor. Inside OptimizeTNLP Ipopt also draws from
+// the C library's drand48() (derivative checker, dependent-constraint detection), which the
+// planner does not otherwise use. Note that Ipopt 3.11 measures max_cpu_time as the process's CPU
+// time (getrusage), which concurrent threads advance as well.
 #pragma once
 
 #include "planner/collocation.hpp"

@@ -51,6 +51,28 @@
 // Stages that did not run are std::nullopt. Determinism: with a sampler that stops by its own
 // criterion (sampling.hpp: the first solution, or the cost threshold) or by max_iterations, the same
 // options give the identical plan (Ipopt and the simulation are deterministic).
+// Threads. plan() may run on any number of threads at once (shared const problems and options are
+// fine); PlanOptions::solver, when given, is used by one thread at a time (one per thread), and
+// on_stage is called on the planning thread. The process-wide state a plan touches is guarded
+// inside the planner library:
+//   - MUMPS (Ipopt's linear solver; Debian's sequential MUMPS 5.5 keeps its state in Fortran module
+//     variables): every call into it is serialised by one mutex (ipopt_solver.hpp "Threads"), the
+//     factorizations and solves, the instance set-up (JOB = -1) and teardown (JOB = -2) inside
+//     OptimizeTNLP, and the teardown of the last solve's instance in ~IpoptSolver. The Ipopt solves
+//     of concurrent plans run one at a time; sampling, the bound, the transcription and the
+//     flights run in parallel;
+//   - OMPL's output handler (one per process): SamplingOptions::quiet opens a counted quiet scope
+//     (sampling.hpp);
+//   - OMPL's seed generator (mutex-protected inside OMPL): every random source of a sampling call is
+//     seeded locally from SamplingOptions::seed, so concurrent calls do not change each other's draws;
+//     setGlobalSeed() is serialised and never needed by plan();
+//   - the planner keeps no other mutable static state: each stage allocates its own workspaces
+//     (collision, IK, bound, collocation data; a CVODES context per flight).
+// So a plan computed concurrently is identical to the serial one, under the determinism condition
+// above and provided no wall-clock or CPU-time limit decides the outcome (SamplingOptions::time_limit,
+// ChebyshevBoundOptions::max_seconds, IpoptOptions::max_cpu_time: Ipopt 3.11 counts the whole
+// process's CPU time, which concurrent threads advance). Not guarded: a program that installs its own
+// OMPL output handler while a quiet sampling call runs gets it replaced when the last quiet call ends.
 #pragma once
 
 #include "planner/collocation.hpp"

@@ -243,21 +243,41 @@ class OmplMotion : public ob::MotionValidator {
   std::shared_ptr<const StructureChecker> c_;
 };
 
-/// Silences OMPL's console for its lifetime (restores the previous handler).
+/// Silences OMPL's console while at least one quiet scope is open in the process. OMPL has one
+/// output handler per process, so scopes on several threads overlap: a count under a mutex, the
+/// first scope to open saves the handler and installs none, the last to close restores the saved
+/// one (saving and restoring per scope would restore a handler too early, or leave OMPL silenced).
 class QuietOmpl {
  public:
-  explicit QuietOmpl(bool on) : on_(on), previous_(ompl::msg::getOutputHandler()) {
-    if (on_) ompl::msg::noOutputHandler();
+  explicit QuietOmpl(bool on) : on_(on) {
+    if (!on_) return;
+    Shared& s = shared();
+    const std::lock_guard<std::mutex> lock(s.mutex);
+    if (s.open++ == 0) {
+      s.saved = ompl::msg::getOutputHandler();
+      ompl::msg::noOutputHandler();
+    }
   }
   ~QuietOmpl() {
-    if (on_) ompl::msg::useOutputHandler(previous_);
+    if (!on_) return;
+    Shared& s = shared();
+    const std::lock_guard<std::mutex> lock(s.mutex);
+    if (--s.open == 0) ompl::msg::useOutputHandler(s.saved);
   }
   QuietOmpl(const QuietOmpl&) = delete;
   QuietOmpl& operator=(const QuietOmpl&) = delete;
 
  private:
+  struct Shared {
+    std::mutex mutex;
+    int open = 0;                                ///< quiet scopes open now
+    ompl::msg::OutputHandler* saved = nullptr;  ///< the handler before the first of them
+  };
+  static Shared& shared() {
+    static Shared s;
+    return s;
+  }
   bool on_;
-  ompl::msg::OutputHandler* previous_;
 };
 
 bool isOptimalPlanner(const std::string& name) {

@@ -161,7 +161,10 @@ struct SamplingOptions {
   /// interpolation (the planner's / simplifier's vertices only).
   double resolution = 0.02;
   std::size_t max_goal_states = 32;  ///< valid IK goal configurations handed to the planner
-  bool quiet = true;                 ///< silence OMPL's console output during the call
+  /// Silence OMPL's console output during the call. OMPL's output handler is process-wide: it stays
+  /// silenced while any quiet call runs (a counted scope, safe on any number of threads), and the
+  /// handler found by the first of them is restored when the last ends.
+  bool quiet = true;
 };
 
 struct SamplingResult {
@@ -198,13 +201,14 @@ std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const Stru
                                        const VecX& q_start, const Vec2& target, std::size_t max_states = 32,
                                        double goal_singular_margin = kGoalSingularMargin);
 
-/// Plans a certified collision-free joint path from q_start (size N) to the problem's target.
-/// Caller mistakes (size of q_start, unknown planner name, non-positive time_limit) throw
+/// Plans a certified collision-free joint path from q_start (size N) to the problem's target. Safe
+/// on any number of threads at once (the random sources are seeded per call). Caller mistakes (size of q_start, unknown planner name, non-positive time_limit) throw
 /// std::invalid_argument; every expected failure is a status with a message.
 SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start, const SamplingOptions& options = {});
 
 /// Seeds OMPL's process-wide generator (ompl::RNG::setSeed) the first time it is called, which must
-/// happen before any OMPL planner or sampler exists (DEPENDENCIES.md, trap 5). Later calls with the
+/// happen before any OMPL planner or sampler exists (OMPL hands every new generator a seed drawn
+/// from it; once it has, a new global seed no longer makes runs repeat). Thread-safe. Later calls with the
 /// same seed return true and do nothing; a later call with a different seed changes nothing and
 /// returns false (OMPL cannot be re-seeded deterministically once it has produced seeds).
 /// planJointPath() does not depend on it (it seeds locally). Seeds are reduced to 32 bits (0 -> 1).
