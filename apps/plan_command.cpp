@@ -93,7 +93,7 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
     stages["sampling"] = nullptr;
   }
   if (r.bound) {
-    const TimeBound& b = *r.bound;
+    const DockingTimeBound& b = *r.bound;
     stages["bound"] = {{"status", toString(b.status)},
                        {"value", num(b.value)},
                        {"scope", b.scope},

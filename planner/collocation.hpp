@@ -134,7 +134,7 @@ struct CollocationOptions {
   bool terminal_rest = false;
   /// The speed rows' window [v_min, v_max] [m/s] instead of target.capture_speed: the planned window,
   /// a margin inside the user's (plan.hpp). The impulse scale p_ref and the tangential row keep
-  /// the target's own values (and so does the lower bound on T, planner/time_bound.hpp).
+  /// the target's own values (and so does the lower bound on T, planner/bound/time_bound.hpp).
   std::optional<Vec2> capture_window;
   /// Include the clearance rows' curvature in the Lagrangian Hessian (differences of their analytic
   /// gradients, planner/collocation_hessian.cpp). Off by default: measured cheaper at equal or

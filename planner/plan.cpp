@@ -121,13 +121,13 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       return finish(PlanStatus::NoPath, strf("no path (%s): %s", toString(sr.status), sr.message.c_str()));
   }
 
-  // The bound stage: once, for the time objective, for the user's window (time_bound.hpp).
+  // The bound stage: once, for the time objective, for the user's window (bound/time_bound.hpp).
   if (options.objective == PlanningSpec::Objective::Time) {
-    TimeBoundOptions bo;
+    DockingTimeBoundOptions bo;
     bo.search = options.bound;
     bo.terminal_rest = options.collocation.terminal_rest;
     bo.terminal_posture = options.collocation.terminal_posture;
-    r.bound = certifyTimeLowerBound(problem, r.q_start, bo);
+    r.bound = dockingTimeBound(problem, r.q_start, bo);
     report(2, strf("bound: T >= %.4f s (%s), %zu boxes, %.3f s", r.bound->value, toString(r.bound->status),
                    r.bound->boxes, r.bound->time));
   }

@@ -1,6 +1,6 @@
 // symdock — the three-stage planning pipeline of SPEC §7:
 //   1. sampling     (planner/sampling.hpp): a certified collision-free joint path start -> goal;
-//      bound        (planner/time_bound.hpp, time objective only, once per plan): the certified
+//      bound        (planner/bound/time_bound.hpp, time objective only, once per plan): the certified
 //                   lower bound on T for the user's capture window, reported with stage 2;
 //   2. optimization (planner/collocation.hpp + ipopt_solver.hpp): the time- or impact-minimal
 //                   trajectory, warm-started from the path (PathProfile at options.collocation.nodes);
@@ -78,7 +78,7 @@
 #include "planner/collocation.hpp"
 #include "planner/ipopt_solver.hpp"
 #include "planner/sampling.hpp"
-#include "planner/time_bound.hpp"
+#include "planner/bound/time_bound.hpp"
 #include "planner/validation.hpp"
 #include "problems/problem.hpp"
 
@@ -137,7 +137,7 @@ struct PlanResult {
   std::optional<OptimizationResult> optimization;
   std::optional<ValidationResult> validation;
   std::optional<ResolvedRateComparison> resolved_rate;  ///< the baseline (compare_resolved_rate)
-  std::optional<TimeBound> bound;                ///< the bound stage (time objective only)
+  std::optional<DockingTimeBound> bound;         ///< the bound stage (time objective only)
   /// bound->value when the stage ran and found a goal posture (a proven lower bound on T for the
   /// user's window, in every bound status); std::nullopt otherwise.
   std::optional<double> lowerBound() const {

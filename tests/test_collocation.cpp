@@ -6,7 +6,7 @@
 #include "planner/collision.hpp"
 #include "planner/collocation.hpp"
 #include "planner/ipopt_solver.hpp"
-#include "planner/time_bound.hpp"
+#include "planner/bound/time_bound.hpp"
 #include "planner/trajectory.hpp"
 #include "problems/problem.hpp"
 #include "collocation_fixtures.hpp"
@@ -325,11 +325,11 @@ TEST(CollocationSolve, ClosedFormRestToRest) {
     const OptimizationResult r = solver.solve(nlp);
     printResult(("closed form D=" + std::to_string(D)).c_str(), r);
     ASSERT_EQ(r.status, OptimizationStatus::Converged) << r.message;
-    TimeBoundOptions bo;
+    DockingTimeBoundOptions bo;
     bo.terminal_posture = goal;
     bo.terminal_rest = true;
-    const TimeBound lb = certifyTimeLowerBound(p, startPosture(p), bo);
-    EXPECT_EQ(lb.status, TimeBound::Status::Certified);
+    const DockingTimeBound lb = dockingTimeBound(p, startPosture(p), bo);
+    EXPECT_EQ(lb.status, DockingTimeBound::Status::Certified);
     EXPECT_NEAR(lb.value, T_star, 1e-12);
     EXPECT_NEAR(r.duration, T_star, 0.01 * T_star);
     EXPECT_GE(r.duration, lb.value * (1.0 - 1e-6));  // triangular: the rate bound is inactive
@@ -359,8 +359,8 @@ TEST_P(ShippedProblem, ConvergesToAValidPlan) {
     // The bound covers the whole goal set (every IK branch for N = 2, the branch-and-bound proof
     // over the goal manifold for N > 2): a true bound on this NLP's optimum (up to the between-node
     // rate overshoot, up to a h / 4 / v relative), certified within its box budget.
-    const TimeBound lb = certifyTimeLowerBound(p, startPosture(p));
-    EXPECT_EQ(lb.status, TimeBound::Status::Certified) << lb.scope;
+    const DockingTimeBound lb = dockingTimeBound(p, startPosture(p));
+    EXPECT_EQ(lb.status, DockingTimeBound::Status::Certified) << lb.scope;
     EXPECT_GE(r.duration, lb.value * (1.0 - 2e-3));
   }
   EXPECT_GE(r.min_clearance, p.planning.clearance - 2e-3);
@@ -388,7 +388,7 @@ TEST(CollocationSolve, TorqueLimitBindsAndHolds) {
   printResult("matunaga_four_link half the torque", r);
   expectValidPlan(p, r);
   EXPECT_GT(r.duration, 1.01 * unlimited.duration);
-  EXPECT_GE(r.duration, certifyTimeLowerBound(p, startPosture(p)).value);  // the bound ignores torque: still a bound
+  EXPECT_GE(r.duration, dockingTimeBound(p, startPosture(p)).value);  // the bound ignores torque: still a bound
   const double bound = (1.0 - CollocationOptions{}.torque_headroom) * limit;
   EXPECT_LE(r.peak_torque, 1.02 * bound);
   EXPECT_GT(r.peak_torque, 0.9 * bound);  // the bound is active

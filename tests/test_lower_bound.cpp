@@ -1,12 +1,12 @@
-// Tests of planner/lower_bound: the certified Chebyshev distance to the goal set and the time bound.
+// Tests of planner/bound/lower_bound: the certified Chebyshev distance to the goal set and the time bound.
 // N = 1 and N = 2 against their finite goal sets (closed form / every IK branch), random N = 3..6
 // chains against many IK solutions (soundness) and the gap, the shipped problems, the axis
 // constraint, moving targets, empty goal sets. The contact bound (terminal rates): the double-
 // integrator reachable sets against sampled bang-bang trajectories, every box bound against the
 // arrival time of a goal posture inside it, the bound against the time-optimal NLP (shipped problems
 // and random chains) and against the distance bound. No timing asserts (timings are printed only).
-#include "planner/lower_bound.hpp"
-#include "planner/time_bound.hpp"
+#include "planner/bound/lower_bound.hpp"
+#include "planner/bound/time_bound.hpp"
 
 #include "chains.hpp"
 #include "planner/collocation.hpp"
@@ -210,7 +210,7 @@ TEST(ChebyshevBound, Homogeneous12Link) {
   EXPECT_GE(b.lower, (1.0 - 0.005) * b.upper - 1e-12);
   expectWitness(L.model, L.q0, g, b);
   const JointSpec& js = L.problem.joints;
-  const TimeLowerBound T = certifiedTimeLowerBound(L.model, L.q0, g, js.max_rate, js.max_accel, js.max_rate);
+  const GoalSetTimeBound T = goalSetTimeBound(L.model, L.q0, g, js.max_rate, js.max_accel, js.max_rate);
   EXPECT_TRUE(T.certified);
   EXPECT_EQ(T.iterations, 1);
   EXPECT_DOUBLE_EQ(T.time, minimumJointTime(T.distance.lower, js.max_rate, js.max_accel, js.max_rate));
@@ -329,7 +329,7 @@ TEST(ChebyshevBound, EmptyGoalSets) {
       EXPECT_TRUE(b.empty);
       EXPECT_EQ(b.lower, kInf);
       EXPECT_EQ(b.witness.size(), 0);
-      const TimeLowerBound T = certifiedTimeLowerBound(model, q0, boxGoal(N, target), 0.5, 0.2, 0.5);
+      const GoalSetTimeBound T = goalSetTimeBound(model, q0, boxGoal(N, target), 0.5, 0.2, 0.5);
       EXPECT_EQ(T.time, kInf);
     }
     GoalSet g = boxGoal(N, endA(model, VecX::Constant(N, 0.4)));
@@ -392,7 +392,7 @@ TEST(ChebyshevBound, MovingTargetWindow) {
     // reaching qt needs at least minimumJointTime(|qt - q0|_inf), so if that fits before t_star
     // (waiting is allowed), the bound must not exceed t_star.
     const double t_reach = minimumJointTime(infDistance(qt, q0), v, a, 0.0);  // rest-to-rest, then wait
-    const TimeLowerBound T = certifiedTimeLowerBound(model, q0, g, v, a, v);
+    const GoalSetTimeBound T = goalSetTimeBound(model, q0, g, v, a, v);
     if (t_reach <= t_star) {
       EXPECT_LE(T.time, t_star + 1e-9);
     }
@@ -444,11 +444,11 @@ TEST(ChebyshevBound, Throws) {
   ChebyshevBoundOptions opt;
   opt.relative_gap = 0.0;
   EXPECT_THROW(goalChebyshevDistance(model, q0, g, opt), std::invalid_argument);
-  EXPECT_THROW(certifiedTimeLowerBound(model, q0, g, -1.0, 0.2, 0.5), std::invalid_argument);
+  EXPECT_THROW(goalSetTimeBound(model, q0, g, -1.0, 0.2, 0.5), std::invalid_argument);
 }
 
 
-// ---- Contact bound (certifiedTimeLowerBoundWithContact) ----
+// ---- Contact bound (goalSetTimeBoundWithContact) ----
 
 namespace {
 
@@ -785,10 +785,10 @@ TEST(ContactBound, BelowTheNlpOptimumOnTheShippedProblems) {
     const GoalSet g = dockingGoalSet(L.problem);
     const JointSpec& js = L.problem.joints;
     const auto t0 = std::chrono::steady_clock::now();
-    const TimeLowerBound T = certifiedTimeLowerBoundWithContact(L.model, L.q0, g, js.max_rate, js.max_accel,
+    const GoalSetTimeBound T = goalSetTimeBoundWithContact(L.model, L.q0, g, js.max_rate, js.max_accel,
                                                                 dockingCaptureSet(L.problem));
     const double secs = seconds(t0);
-    const TimeLowerBound old = certifiedTimeLowerBound(L.model, L.q0, g, js.max_rate, js.max_accel, js.max_rate);
+    const GoalSetTimeBound old = goalSetTimeBound(L.model, L.q0, g, js.max_rate, js.max_accel, js.max_rate);
     EXPECT_TRUE(T.contact);
     EXPECT_TRUE(T.certified) << T.message;  // within the default box budgets
     EXPECT_LE(T.contact_boxes, ChebyshevBoundOptions{}.max_contact_boxes / 2);
@@ -815,7 +815,7 @@ TEST(ContactBound, BelowTheNlpOptimumOnTheShippedProblems) {
                 name, T.time, old.time, T.upper, T.contact_boxes, secs, Tnlp, 100.0 * (1.0 - T.time / Tnlp), T.message.c_str());
     EXPECT_LE(T.time, Tnlp * (1.0 + 1e-6));
     if (L.model.N <= 2) {  // the NLP's own bound over every IK branch (J_v^-1 terminal rates)
-      const double per_branch = certifyTimeLowerBound(L.problem, L.q0).value;
+      const double per_branch = dockingTimeBound(L.problem, L.q0).value;
       std::printf("  per-branch bound %.4f s\n", per_branch);
       EXPECT_GE(T.time, (1.0 - 0.005) * per_branch);
     }
@@ -862,7 +862,7 @@ TEST(ContactBound, BelowTheNlpOptimumOnRandomChains) {
         ++problems;
         const GoalSet g = dockingGoalSet(p);
         const auto t0 = std::chrono::steady_clock::now();
-        const TimeLowerBound T = certifiedTimeLowerBoundWithContact(model, q0, g, p.joints.max_rate, p.joints.max_accel,
+        const GoalSetTimeBound T = goalSetTimeBoundWithContact(model, q0, g, p.joints.max_rate, p.joints.max_accel,
                                                                     dockingCaptureSet(p));
         const double secs = seconds(t0);
         std::vector<VecX> goals = {qt};
@@ -894,10 +894,10 @@ TEST(ContactBound, AtLeastTheDistanceBound) {
     const ContactCase cc = makeCase(rng, model, g, c % 4);
     ChebyshevBoundOptions opt;
     opt.max_contact_boxes = 20'000;  // a deterministic budget (no clock)
-    const TimeLowerBound T = certifiedTimeLowerBoundWithContact(model, q0, cc.goal, v, a, cc.capture, opt);
+    const GoalSetTimeBound T = goalSetTimeBoundWithContact(model, q0, cc.goal, v, a, cc.capture, opt);
     EXPECT_LE(T.contact_boxes, opt.max_contact_boxes);
     EXPECT_LE(T.distance.boxes, opt.max_boxes);
-    const TimeLowerBound old = certifiedTimeLowerBound(model, q0, cc.goal, v, a, v, opt);
+    const GoalSetTimeBound old = goalSetTimeBound(model, q0, cc.goal, v, a, v, opt);
     SCOPED_TRACE("case " + std::to_string(c) + " (" + cc.kind + ", N = " + std::to_string(N) + "): " + T.message);
     EXPECT_GE(T.time, T.distance_time);
     if (old.certified) {  // stage 1 is the same computation (deterministic unless the clock cuts it)
@@ -938,7 +938,7 @@ TEST(ContactBound, NeverAboveTheArrivalTimeOfAnyGoalPosture) {
     const ContactCase cc = makeCase(rng, model, g, kinds[c % 3]);
     ChebyshevBoundOptions opt;
     opt.max_contact_boxes = 20'000;
-    const TimeLowerBound T = certifiedTimeLowerBoundWithContact(model, q0, cc.goal, v, a, cc.capture, opt);
+    const GoalSetTimeBound T = goalSetTimeBoundWithContact(model, q0, cc.goal, v, a, cc.capture, opt);
     EXPECT_LE(T.contact_boxes, opt.max_contact_boxes);
     SCOPED_TRACE("case " + std::to_string(c) + " (" + cc.kind + ", N = " + std::to_string(N) + "): " + T.message);
     IkOptions ik;
@@ -976,7 +976,7 @@ TEST(ContactBound, Chain41LinkReport) {
   const GoalSet g = dockingGoalSet(L.problem);
   ChebyshevBoundOptions opt;
   const auto t0 = std::chrono::steady_clock::now();
-  const TimeLowerBound T = certifiedTimeLowerBoundWithContact(L.model, L.q0, g, L.problem.joints.max_rate,
+  const GoalSetTimeBound T = goalSetTimeBoundWithContact(L.model, L.q0, g, L.problem.joints.max_rate,
                                                               L.problem.joints.max_accel, dockingCaptureSet(L.problem), opt);
   // The default budgets bound the work deterministically (measured: 587 distance boxes; the contact
   // search stops at its no-progress limit of 20000 boxes).
@@ -993,10 +993,10 @@ TEST(ContactBound, Throws) {
   const SymmetricModel model = makeSymmetricModel(tc::makeChain(6, tc::Dist::Homogeneous, 1));
   const VecX q0 = VecX::Zero(3);
   const GoalSet g = boxGoal(3, Vec2(0.3, 0.1));
-  EXPECT_THROW(certifiedTimeLowerBoundWithContact(model, q0, g, 0.5, 0.2, -0.01), std::invalid_argument);
+  EXPECT_THROW(goalSetTimeBoundWithContact(model, q0, g, 0.5, 0.2, -0.01), std::invalid_argument);
   CaptureSet bad;
   bad.center = Vec2(kInf, 0.0);
-  EXPECT_THROW(certifiedTimeLowerBoundWithContact(model, q0, g, 0.5, 0.2, bad), std::invalid_argument);
-  EXPECT_THROW(certifiedTimeLowerBoundWithContact(model, q0, g, 0.5, -0.2, 0.03), std::invalid_argument);
-  EXPECT_THROW(certifiedTimeLowerBoundWithContact(model, VecX::Zero(2), g, 0.5, 0.2, 0.03), std::invalid_argument);
+  EXPECT_THROW(goalSetTimeBoundWithContact(model, q0, g, 0.5, 0.2, bad), std::invalid_argument);
+  EXPECT_THROW(goalSetTimeBoundWithContact(model, q0, g, 0.5, -0.2, 0.03), std::invalid_argument);
+  EXPECT_THROW(goalSetTimeBoundWithContact(model, VecX::Zero(2), g, 0.5, 0.2, 0.03), std::invalid_argument);
 }

@@ -1,17 +1,17 @@
-// Tests of the pieces of the certified lower bound (planner/lower_bound.hpp): the outward-rounded
-// interval arithmetic (planner/interval.hpp) against dense sampling, the double-integrator
-// reachable sets (planner/reachable_set.hpp) against their definitions, and the box-search engine
-// (planner/box_search.hpp) on toy evaluators with known answers, and the link-angle position
-// evaluator (planner/link_box.hpp) around goal postures. Budgets are asserted in boxes.
-#include "planner/box_search.hpp"
+// Tests of the pieces of the certified lower bound (planner/bound/lower_bound.hpp): the outward-rounded
+// interval arithmetic (planner/bound/interval.hpp) against dense sampling, the double-integrator
+// reachable sets (planner/bound/reachable_set.hpp) against their definitions, and the box-search engine
+// (planner/bound/box_search.hpp) on toy evaluators with known answers, and the link-angle position
+// evaluator (planner/bound/link_box.hpp) around goal postures. Budgets are asserted in boxes.
+#include "planner/bound/box_search.hpp"
 
 #include "chains.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
-#include "planner/contact_box.hpp"
-#include "planner/link_box.hpp"
-#include "planner/interval.hpp"
-#include "planner/reachable_set.hpp"
+#include "planner/bound/contact_box.hpp"
+#include "planner/bound/link_box.hpp"
+#include "planner/bound/interval.hpp"
+#include "planner/bound/reachable_set.hpp"
 
 #include <gtest/gtest.h>
 
@@ -280,7 +280,7 @@ TEST(LowerBoundBoxSearch, DepthFirstOrderAndExhaustion) {
   EXPECT_EQ(search.boxes(), 3u);
 }
 
-// The position evaluator (planner/link_box.hpp): a link-angle box around a goal posture is never
+// The position evaluator (planner/bound/link_box.hpp): a link-angle box around a goal posture is never
 // excluded and keeps it through every contraction; boxes of a target beyond the reach are excluded.
 TEST(LowerBoundLinkBox, NeverExcludesAGoalPostureAndExcludesFarTargets) {
   std::mt19937_64 rng(31);
@@ -298,11 +298,8 @@ TEST(LowerBoundLinkBox, NeverExcludesAGoalPostureAndExcludesFarTargets) {
     const double phi1 = model.c.dot(g);
     if (c % 3 == 0) axis = phi1 + uniform(rng, -0.05, 0.05);
     const Vec2 target = endA(model, g);
-    LinkBox box(model, q0, target, Vec2::Zero(), c % 2 ? 1e-3 : 0.0, axis, 0.06);
-    for (int j = 0; j < N; ++j) {
-      box.jlo_[static_cast<std::size_t>(j)] = -4.0;
-      box.jhi_[static_cast<std::size_t>(j)] = 4.0;
-    }
+    LinkBox box(model, q0, GoalTarget(target, Vec2::Zero(), c % 2 ? 1e-3 : 0.0, axis, 0.06));
+    for (int j = 0; j < N; ++j) box.setJointBounds(j, -4.0, 4.0);
     std::vector<double> phi(static_cast<std::size_t>(N)), lo(phi.size()), hi(phi.size());
     for (int i = N - 1; i >= 0; --i) phi[static_cast<std::size_t>(i)] = model.c(i) * g(i) + (i + 1 < N ? phi[static_cast<std::size_t>(i) + 1] : 0.0);
     const double r = std::pow(10.0, uniform(rng, -6.0, 0.0));
@@ -312,23 +309,21 @@ TEST(LowerBoundLinkBox, NeverExcludesAGoalPostureAndExcludesFarTargets) {
     }
     ASSERT_TRUE(box.loadAndTest(lo.data(), hi.data())) << c;
     for (std::size_t i = 0; i < phi.size(); ++i) {
-      ASSERT_LE(box.flo_[i], phi[i]) << c;
-      ASSERT_GE(box.fhi_[i], phi[i]) << c;
+      ASSERT_LE(box.lower(static_cast<int>(i)), phi[i]) << c;
+      ASSERT_GE(box.upper(static_cast<int>(i)), phi[i]) << c;
     }
     ++kept;
-    LinkBox far(model, q0, Vec2(2.0 * model.total_length, 0.0), Vec2::Zero(), 0.0, std::nullopt, 0.0);
-    for (int j = 0; j < N; ++j) {
-      far.jlo_[static_cast<std::size_t>(j)] = -4.0;
-      far.jhi_[static_cast<std::size_t>(j)] = 4.0;
-    }
-    far.rootBox();
-    if (!far.loadAndTest(far.par_lo_.data(), far.par_hi_.data())) ++excluded;
+    LinkBox far(model, q0, GoalTarget(Vec2(2.0 * model.total_length, 0.0), Vec2::Zero(), 0.0, std::nullopt, 0.0));
+    for (int j = 0; j < N; ++j) far.setJointBounds(j, -4.0, 4.0);
+    std::vector<double> root_lo(phi.size()), root_hi(phi.size());
+    far.rootBox(root_lo.data(), root_hi.data());
+    if (!far.loadAndTest(root_lo.data(), root_hi.data())) ++excluded;
   }
   EXPECT_EQ(kept, 300);
   EXPECT_EQ(excluded, 300);
 }
 
-// The 2-D zonotope distance of the velocity tests (planner/contact_box.hpp) against a dense scan
+// The 2-D zonotope distance of the velocity tests (planner/bound/contact_box.hpp) against a dense scan
 // of directions: F(w) = w . y0 - sum |w . g_k| maximised over unit w. Also the degenerate sets the
 // sorted-breakpoint walk must get right: parallel and antiparallel generators (repeated
 // breakpoints, arcs of pi), zero generators and generators along the axes (breakpoints at

@@ -1,5 +1,5 @@
 // symdock — the certified lower bound on T as a planner stage. See time_bound.hpp.
-#include "planner/time_bound.hpp"
+#include "planner/bound/time_bound.hpp"
 
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/symmetric_model.hpp"
@@ -18,7 +18,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 /// min over the postures g of max over joints of minimumJointTime(|g_j - q0_j|, v, a, V_j(g)) with
-/// V_j(g) the terminal-rate bound of the file comment (0 for rest-to-rest; through J_v(g)^{-1} by the
+/// V_j(g) the terminal-rate bound of time_bound.hpp (0 for rest-to-rest; through J_v(g)^{-1} by the
 /// largest end A speed for N <= 2 when J_v(g) is invertible; max_rate otherwise).
 double enumeratedBound(const DockingProblem& problem, const SymmetricModel& model, const VecX& q0,
                        const std::vector<VecX>& goals, bool terminal_rest) {
@@ -55,34 +55,34 @@ double enumeratedBound(const DockingProblem& problem, const SymmetricModel& mode
 }
 }  // namespace
 
-const char* toString(TimeBound::Status s) {
+const char* toString(DockingTimeBound::Status s) {
   switch (s) {
-    case TimeBound::Status::Certified: return "certified";
-    case TimeBound::Status::BudgetExhausted: return "budget_exhausted";
-    case TimeBound::Status::NoGoalPosture: return "no_goal_posture";
+    case DockingTimeBound::Status::Certified: return "certified";
+    case DockingTimeBound::Status::BudgetExhausted: return "budget_exhausted";
+    case DockingTimeBound::Status::NoGoalPosture: return "no_goal_posture";
   }
   return "unknown";
 }
 
-TimeBound certifyTimeLowerBound(const DockingProblem& problem, const VecX& q_start, const TimeBoundOptions& options) {
+DockingTimeBound dockingTimeBound(const DockingProblem& problem, const VecX& q_start, const DockingTimeBoundOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const SymmetricModel model = makeSymmetricModel(problem.chain);
   const int N = model.N;
-  checkSize("certifyTimeLowerBound: q_start", q_start.size(), N);
-  if (options.terminal_posture) checkSize("certifyTimeLowerBound: terminal_posture", options.terminal_posture->size(), N);
+  checkSize("dockingTimeBound: q_start", q_start.size(), N);
+  if (options.terminal_posture) checkSize("dockingTimeBound: terminal_posture", options.terminal_posture->size(), N);
   const TargetSpec& tg = problem.target;
   const JointSpec& js = problem.joints;
-  TimeBound r;
-  auto finish = [&](double value, TimeBound::Status status, std::string scope) {
+  DockingTimeBound r;
+  auto finish = [&](double value, DockingTimeBound::Status status, std::string scope) {
     r.value = value;
-    r.status = std::isfinite(value) ? status : TimeBound::Status::NoGoalPosture;
+    r.status = std::isfinite(value) ? status : DockingTimeBound::Status::NoGoalPosture;
     r.scope = std::move(scope);
     r.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return r;
   };
   if (options.terminal_posture) {
     return finish(enumeratedBound(problem, model, q_start, {*options.terminal_posture}, options.terminal_rest),
-                  TimeBound::Status::Certified, "the terminal posture");
+                  DockingTimeBound::Status::Certified, "the terminal posture");
   }
   if (N <= 2 && tg.velocity.norm() == 0.0) {
     IkOptions ik;
@@ -90,24 +90,24 @@ TimeBound certifyTimeLowerBound(const DockingProblem& problem, const VecX& q_sta
     ik.upper = VecX::Constant(N, js.limit_max);
     ik.seed = q_start;
     const std::vector<VecX> goals = inverseKinematicsBranches(model, tg.position, ik);
-    return finish(enumeratedBound(problem, model, q_start, goals, options.terminal_rest), TimeBound::Status::Certified,
+    return finish(enumeratedBound(problem, model, q_start, goals, options.terminal_rest), DockingTimeBound::Status::Certified,
                   goals.empty() ? "no goal posture inside the joint limits" : "every IK branch inside the joint limits");
   }
   // N > 2 (or a moving target): the goal set is a manifold; the branch-and-bound proof over all of
   // it (lower_bound.hpp): the Chebyshev distance, raised by the coupling of terminal posture and
   // rates through the capture window (rest-to-rest: every terminal rate 0).
   const GoalSet goal = dockingGoalSet(problem);
-  const TimeLowerBound tb =
+  const GoalSetTimeBound tb =
       options.terminal_rest
-          ? certifiedTimeLowerBound(model, q_start, goal, js.max_rate, js.max_accel, 0.0, options.search)
-          : certifiedTimeLowerBoundWithContact(model, q_start, goal, js.max_rate, js.max_accel,
-                                               dockingCaptureSet(problem), options.search);
+          ? goalSetTimeBound(model, q_start, goal, js.max_rate, js.max_accel, 0.0, options.search)
+          : goalSetTimeBoundWithContact(model, q_start, goal, js.max_rate, js.max_accel, dockingCaptureSet(problem),
+                                        options.search);
   r.boxes = tb.distance.boxes + tb.contact_boxes;
-  if (tb.distance.empty) return finish(kInf, TimeBound::Status::NoGoalPosture, "no goal posture inside the joint limits");
+  if (tb.distance.empty) return finish(kInf, DockingTimeBound::Status::NoGoalPosture, "no goal posture inside the joint limits");
   const double rel = tb.contact ? 1.0 - tb.time / tb.upper : 1.0 - tb.distance.lower / tb.distance.upper;
   char gap[96];
   std::snprintf(gap, sizeof gap, "%s gap %.2g %%", tb.contact ? "relaxation" : "distance", 100.0 * rel);
-  return finish(tb.time, tb.certified ? TimeBound::Status::Certified : TimeBound::Status::BudgetExhausted,
+  return finish(tb.time, tb.certified ? DockingTimeBound::Status::Certified : DockingTimeBound::Status::BudgetExhausted,
                 std::string("every goal posture inside the joint limits, by a branch-and-bound proof, ") +
                     (tb.certified ? gap : "proof budget exhausted"));
 }

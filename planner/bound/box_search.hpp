@@ -1,5 +1,5 @@
-// symdock — the branch-and-bound engine of the certified lower bound (planner/lower_bound.hpp; SPEC
-// §7): boxes [lo, hi] in R^n, evaluated (tested, contracted, bounded) when they are created and
+// symdock — the branch-and-bound engine of the certified lower bound (planner/bound/lower_bound.hpp;
+// docs/physics.md §11.6): boxes [lo, hi] in R^n, evaluated (tested, contracted, bounded) when they are created and
 // bisected when they are taken from the queue. The evaluator decides everything about the
 // mathematics; the engine owns the queue, the splitting and the budgets.
 //

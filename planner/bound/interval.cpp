@@ -1,4 +1,4 @@
-#include "planner/interval.hpp"
+#include "planner/bound/interval.hpp"
 
 #include <algorithm>
 

@@ -1,9 +1,9 @@
-// symdock — outward-rounded interval arithmetic of the certified lower bound (planner/lower_bound.hpp,
-// SPEC §2 forward kinematics, §7 goal set): sin/cos ranges of an angle interval, hull consistency of
+// symdock — outward-rounded interval arithmetic of the certified lower bound
+// (planner/bound/lower_bound.hpp; docs/physics.md §3 forward kinematics, §11.4 goal set): sin/cos ranges of an angle interval, hull consistency of
 // one term of a linear form, and the docking-axis slabs alpha + [-tol, tol] + 2 pi Z.
 // Rounding: every returned bound is pushed outward so that it encloses the exact real range of the
 // floating-point inputs (sin/cos ends by kTrigInflation = 1e-15, far above the <= 1 ulp error of
-// std::sin/std::cos; quotients by 4 eps relative). Internal to the planner (namespace lb).
+// std::sin/std::cos; quotients by 4 eps relative). Internal to the bound (not installed; namespace lb).
 #pragma once
 
 #include <cmath>

@@ -1,6 +1,6 @@
-#include "planner/reachable_set.hpp"
+#include "planner/bound/reachable_set.hpp"
 
-#include "planner/interval.hpp"
+#include "planner/bound/interval.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,5 +1,8 @@
-// symdock — the certified lower bound on the docking time T as its own planner stage (SPEC §7):
-// plan() calls it once, for the time objective only; the trajectory optimiser knows nothing of it.
+// symdock — the certified lower bound on the docking time T as its own planner stage (docs/physics.md
+// §11, certified time lower bound): plan() calls it once, for the time objective only; the
+// trajectory optimiser knows nothing of it. It takes a DockingProblem, chooses the method and
+// reports a status and a scope; the branch-and-bound computation it calls for a goal manifold is
+// goalSetTimeBound / goalSetTimeBoundWithContact (planner/bound/lower_bound.hpp).
 //
 // What it bounds. Every trajectory of the NLP of planner/collocation.hpp (from rest at q_start, each
 // joint a double integrator with |qdot| <= max_rate and |qddot| <= max_accel, arriving at T in the
@@ -11,9 +14,8 @@
 //     set), each joint's terminal rate bounded through J_v(g)^{-1} by |v_T| + v_rel,max
 //     (v_rel,max = hypot(v_max, v_t,max) with a docking axis, v_max without); exact over that set;
 //   - otherwise (N > 2, or a moving target): the branch-and-bound proof over the whole goal manifold
-//     (planner/lower_bound.hpp: certifiedTimeLowerBoundWithContact, or with terminal_rest the
-//     Chebyshev-distance bound with terminal rate 0), within a budget of BOXES, not wall time, so the
-//     value is the same on any machine.
+//     (goalSetTimeBoundWithContact, or with terminal_rest the distance bound with terminal rate 0),
+//     within a budget of BOXES, not wall time, so the value is the same on any machine.
 // The value is a proof in every status; `status` says how tight it is meant to be:
 //   certified        the finite goal set was enumerated, or the proof met its relative gap;
 //   budget_exhausted the box budget ran out first: still a valid, looser bound;
@@ -23,7 +25,7 @@
 #pragma once
 
 #include "kinematics/types.hpp"
-#include "planner/lower_bound.hpp"
+#include "planner/bound/lower_bound.hpp"
 #include "problems/problem.hpp"
 
 #include <cstddef>
@@ -32,14 +34,15 @@
 
 namespace symdock {
 
-struct TimeBoundOptions {
+struct DockingTimeBoundOptions {
   std::optional<VecX> terminal_posture;  ///< the goal set is this posture (size N)
   bool terminal_rest = false;            ///< qdot(T) = 0 instead of the capture window
   /// Budgets of the branch-and-bound proof (max_boxes, max_contact_boxes; wall clock off by default).
   ChebyshevBoundOptions search;
 };
 
-struct TimeBound {
+/// The plan stage's result (PlanResult::bound).
+struct DockingTimeBound {
   enum class Status { Certified, BudgetExhausted, NoGoalPosture };
   Status status = Status::NoGoalPosture;
   double value = 0.0;       ///< proven lower bound on T [s] (+inf: no goal posture)
@@ -49,10 +52,11 @@ struct TimeBound {
 };
 
 /// "certified", "budget_exhausted", "no_goal_posture".
-const char* toString(TimeBound::Status s);
+const char* toString(DockingTimeBound::Status s);
 
-/// The stage (file comment). q_start: the symmetric start posture (size N). Throws
+/// The stage (see above). q_start: the symmetric start posture (size N). Throws
 /// std::invalid_argument on size mismatches and like the lower_bound.hpp functions.
-TimeBound certifyTimeLowerBound(const DockingProblem& problem, const VecX& q_start, const TimeBoundOptions& options = {});
+DockingTimeBound dockingTimeBound(const DockingProblem& problem, const VecX& q_start,
+                                  const DockingTimeBoundOptions& options = {});
 
 }  // namespace symdock

@@ -1,7 +1,7 @@
-#include "planner/contact_box.hpp"
+#include "planner/bound/contact_box.hpp"
 
 #include "kinematics/chain.hpp"
-#include "planner/reachable_set.hpp"
+#include "planner/bound/reachable_set.hpp"
 #include "planner/trajectory.hpp"
 
 #include <algorithm>
@@ -28,7 +28,7 @@ inline double pseudoAngle(double x, double y) {
 /// its maximum over the arc is |y_arc| when y_arc's direction lies in the arc, else at an end (a
 /// breakpoint, where both neighbouring arcs give F exactly). Walking the sorted breakpoints
 /// counter-clockwise changes one sign per breakpoint, so y_arc is updated in O(1): O(G log G) in
-/// all (it was O(G^2) with every candidate re-evaluated; measured 5.4k -> 1.8k instructions a call at G = 8).
+/// all (the sort), not O(G^2) as with every candidate re-evaluated.
 /// w . g_k turns positive when w passes -perp(g_k) and negative when it passes +perp(g_k)
 /// (perp = rotation by +90 degrees). dirs is scratch (no trigonometry).
 double zonotopeSeparation(const Vec2& y0, const Vec2* g, int G, Vec2& w_best, std::vector<BreakDir>& dirs) {
@@ -88,23 +88,32 @@ double zonotopeSeparation(const Vec2& y0, const Vec2* g, int G, Vec2& w_best, st
   return best;
 }
 
-ContactBox::ContactBox(const SymmetricModel& model, const VecX& q0, const Vec2& p_mid, const Vec2& half_segment,
-                       const GoalSet& goal, double relative_gap)
-    : LinkBox(model, q0, p_mid, half_segment, goal.position_tolerance, goal.axis, goal.axis_tolerance), data_(model),
+ContactBox::ContactBox(const SymmetricModel& model, const VecX& q0, const GoalSet& goal, const Vec2& mid, const Vec2& half,
+                       const ContactSetup& setup, double relative_gap)
+    : box_(model, q0, GoalTarget(mid, half, goal.position_tolerance, goal.axis, goal.axis_tolerance)),
+      cs_(setup),
+      goal_position_(goal.position),
+      goal_lo_(goal.lower),
+      goal_hi_(goal.upper),
+      data_(model),
       relative_gap_(relative_gap) {
-  const std::size_t n = static_cast<std::size_t>(N_);
-  for (auto* v : {&vlo_, &vhi_, &pvlo_, &pvhi_, &sP_, &sa_, &su_, &ss_, &sg_, &sb_, &sbeta_, &sE1_, &sE2_}) v->assign(n, 0.0);
+  const std::size_t n = static_cast<std::size_t>(model.N);
+  for (auto* v : {&Dlo_, &Dhi_, &vlo_, &vhi_, &pvlo_, &pvhi_, &sP_, &sa_, &su_, &ss_, &sg_, &sb_, &sbeta_, &sE1_, &sE2_}) {
+    v->assign(n, 0.0);
+  }
   gens_.assign(n + 2, Vec2::Zero());
   ang_.reserve(2 * n + 8);
 }
 
 bool ContactBox::certificate(const Vec2& w) const {
+  const int N = box_.dimension();
+  const BoxCentre& bc = box_.centre();
   const double ax = std::abs(w.x()), ay = std::abs(w.y());
   double L = 0.0, mag = 0.0;
-  for (int k = 0; k < N_; ++k) {
+  for (int k = 0; k < N; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
-    const double a = w.x() * Jmx_[kk] + w.y() * Jmy_[kk];
-    const double b = ax * Jrx_[kk] + ay * Jry_[kk] + 4.0 * kEps * (ax * std::abs(Jmx_[kk]) + ay * std::abs(Jmy_[kk]));
+    const double a = w.x() * bc.Jmid_x[kk] + w.y() * bc.Jmid_y[kk];
+    const double b = ax * bc.Jrad_x[kk] + ay * bc.Jrad_y[kk] + 4.0 * kEps * (ax * std::abs(bc.Jmid_x[kk]) + ay * std::abs(bc.Jmid_y[kk]));
     const double p1 = (a - b) * vlo_[kk], p2 = (a - b) * vhi_[kk], p3 = (a + b) * vlo_[kk], p4 = (a + b) * vhi_[kk];
     L += std::min(std::min(p1, p2), std::min(p3, p4));
     mag += (std::abs(a) + b) * std::max(std::abs(vlo_[kk]), std::abs(vhi_[kk]));
@@ -113,17 +122,18 @@ bool ContactBox::certificate(const Vec2& w) const {
   const Vec2 c = cs_.vT + cp.center;
   const double sup = w.dot(c) + std::abs(w.dot(cp.g1)) + std::abs(w.dot(cp.g2)) + cp.radius * w.norm() * (1.0 + 8.0 * kEps);
   const double smag = std::abs(w.x() * c.x()) + std::abs(w.y() * c.y()) + cp.g1.norm() + cp.g2.norm() + cp.radius;
-  const double err = 8.0 * (N_ + 8) * kEps * (mag + smag) + 1e-300;
+  const double err = 8.0 * (N + 8) * kEps * (mag + smag) + 1e-300;
   return L - err > sup;
 }
 
 bool ContactBox::pointFeasible(const VecX& q, double t) {
-  const int N = N_;
+  const int N = box_.dimension();
+  const VecX& q0 = box_.start();
   Vec2 y0 = -(cs_.vT + cs_.cap.center);
   int G = 0;
   for (int j = 0; j < N; ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
-    const double D = q(j) - q0_(j);
+    const double D = q(j) - q0(j);
     if (!doubleIntegratorTerminalRates(D, D, t, cs_.V, cs_.A, pvlo_[jj], pvhi_[jj])) return false;
     const Vec2 Jk(data_.J_v(0, j), data_.J_v(1, j));
     y0 += Jk * (0.5 * (pvlo_[jj] + pvhi_[jj]));
@@ -137,10 +147,12 @@ bool ContactBox::pointFeasible(const VecX& q, double t) {
 }
 
 VecX ContactBox::pointRates(const VecX& q, double t) {
-  computeJacobian(model_, data_, q);
-  VecX qd = VecX::Zero(N_);
+  const int N = box_.dimension();
+  const SymmetricModel& model = box_.model();
+  computeJacobian(model, data_, q);
+  VecX qd = VecX::Zero(N);
   if (!pointFeasible(q, t)) return qd;
-  for (int j = 0; j < N_; ++j) qd(j) = 0.5 * (pvlo_[static_cast<std::size_t>(j)] + pvhi_[static_cast<std::size_t>(j)]);
+  for (int j = 0; j < N; ++j) qd(j) = 0.5 * (pvlo_[static_cast<std::size_t>(j)] + pvhi_[static_cast<std::size_t>(j)]);
   for (int it = 0; it < 200; ++it) {  // alternating projections: rate box <-> {J qd - v_T in disc around the centre}
     const Vec2 v = data_.J_v * qd - cs_.vT - cs_.cap.center;
     const double r = cs_.cap.radius + cs_.cap.g1.norm() + cs_.cap.g2.norm();
@@ -150,7 +162,7 @@ VecX ContactBox::pointRates(const VecX& q, double t) {
     const double det = JJ(0, 0) * JJ(1, 1) - JJ(0, 1) * JJ(1, 0);
     const Vec2 y((JJ(1, 1) * dv.x() - JJ(0, 1) * dv.y()) / det, (JJ(0, 0) * dv.y() - JJ(1, 0) * dv.x()) / det);
     qd -= data_.J_v.transpose() * y;
-    for (int j = 0; j < N_; ++j) {
+    for (int j = 0; j < N; ++j) {
       qd(j) = std::clamp(qd(j), pvlo_[static_cast<std::size_t>(j)], pvhi_[static_cast<std::size_t>(j)]);
     }
   }
@@ -158,9 +170,12 @@ VecX ContactBox::pointRates(const VecX& q, double t) {
 }
 
 double ContactBox::pointTime(const VecX& q, double t_cap, double t_improve) {
-  computeJacobian(model_, data_, q);
+  const int N = box_.dimension();
+  const VecX& q0 = box_.start();
+  const SymmetricModel& model = box_.model();
+  computeJacobian(model, data_, q);
   double lo = 0.0;
-  for (int j = 0; j < N_; ++j) lo = std::max(lo, minimumJointTime(std::abs(q(j) - q0_(j)), cs_.V, cs_.A, cs_.V));
+  for (int j = 0; j < N; ++j) lo = std::max(lo, minimumJointTime(std::abs(q(j) - q0(j)), cs_.V, cs_.A, cs_.V));
   // Feasibility is monotone in t (waiting at rest first: R(t') within R(t) for t' <= t), so a
   // posture infeasible at t_improve has its time above it: one test instead of the bisection.
   if (std::isfinite(t_improve) && (lo >= t_improve || !pointFeasible(q, t_improve))) return kInf;
@@ -185,31 +200,33 @@ double ContactBox::pointTime(const VecX& q, double t_cap, double t_improve) {
 double ContactBox::witnessTime(const VecX& q, double t_cap, double t_improve) {
   const double tp = pointTime(q, t_cap, t_improve);
   if (!cs_.moving || !std::isfinite(tp)) return tp;
-  forwardKinematics(model_, data_, q);
+  forwardKinematics(box_.model(), data_, q);
   const double vv = cs_.vT.squaredNorm();
   const double tau = (data_.p_A - goal_position_).dot(cs_.vT) / vv;
   if (!(tau >= cs_.t_win_lo && tau <= cs_.t_win_hi)) return kInf;
   return tp <= tau ? tau : kInf;
 }
 
-// ---- Link-angle boxes of the contact search (file comment "Terminal rates") ----
+// ---- Link-angle boxes of the contact search ----
 
-void ContactBox::phiJointBounds(double Dmax) {
-  for (int j = 0; j < N_; ++j) {
+void ContactBox::setReach(double Dmax) {
+  const VecX& q0 = box_.start();
+  for (int j = 0; j < box_.dimension(); ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
-    const double pad = 1e-9 * (1.0 + Dmax) + 4.0 * kEps * std::abs(q0_(j));
-    jlo_[jj] = std::max(goal_lo_(j), q0_(j) - Dmax - pad);
-    jhi_[jj] = std::min(goal_hi_(j), q0_(j) + Dmax + pad);
-    const double round = 4.0 * kEps * (std::abs(jlo_[jj]) + std::abs(jhi_[jj]) + std::abs(q0_(j)));
-    jDlo_[jj] = jlo_[jj] - q0_(j) - round;  // displacement bounds of every feasible posture
-    jDhi_[jj] = jhi_[jj] - q0_(j) + round;
+    const double pad = 1e-9 * (1.0 + Dmax) + 4.0 * kEps * std::abs(q0(j));
+    const double lo = std::max(goal_lo_(j), q0(j) - Dmax - pad), hi = std::min(goal_hi_(j), q0(j) + Dmax + pad);
+    box_.setJointBounds(j, lo, hi);
+    const double round = 4.0 * kEps * (std::abs(lo) + std::abs(hi) + std::abs(q0(j)));
+    Dlo_[jj] = lo - q0(j) - round;  // displacement bounds of every feasible posture
+    Dhi_[jj] = hi - q0(j) + round;
   }
 }
 
-bool ContactBox::phiRateIntervals(double t) {
-  for (int j = 0; j < N_; ++j) {
+bool ContactBox::rateIntervals(double t) {
+  const BoxCentre& bc = box_.centre();
+  for (int j = 0; j < box_.dimension(); ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
-    if (!doubleIntegratorTerminalRates(std::max(Dc_[jj] - Dr_[jj], jDlo_[jj]), std::min(Dc_[jj] + Dr_[jj], jDhi_[jj]), t, cs_.V,
+    if (!doubleIntegratorTerminalRates(std::max(bc.D_mid[jj] - bc.D_rad[jj], Dlo_[jj]), std::min(bc.D_mid[jj] + bc.D_rad[jj], Dhi_[jj]), t, cs_.V,
                                        cs_.A, vlo_[jj], vhi_[jj])) {
       return false;
     }
@@ -217,8 +234,11 @@ bool ContactBox::phiRateIntervals(double t) {
   return true;
 }
 
-double ContactBox::phiSmoothMargin(double t, const Vec2& w, int k0) {
-  const int N = N_;
+double ContactBox::smoothMargin(double t, const Vec2& w, int k0) {
+  const int N = box_.dimension();
+  const SymmetricModel& model = box_.model();
+  const BoxCentre& bc = box_.centre();
+  const GoalTarget& target = box_.target();
   const std::size_t n = static_cast<std::size_t>(N);
   const double V = cs_.V, A = cs_.A, At = A * t, m = std::min(V, At);
   const double scale = V * t + At * t + V * V / A;
@@ -228,38 +248,38 @@ double ContactBox::phiSmoothMargin(double t, const Vec2& w, int k0) {
   double sa = 0.0, sb = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
     const int ii = static_cast<int>(i);
-    const double li = model_.l(ii), Mi = model_.Ml(ii), ci = model_.c(ii);
-    sP_[i] = -w.x() * li * scos_[i] - w.y() * Mi * ssin_[i];  // s'_i(c_i)
+    const double li = model.l(ii), Mi = model.Ml(ii), ci = model.c(ii);
+    sP_[i] = -w.x() * li * bc.cos_c[i] - w.y() * Mi * bc.sin_c[i];  // s'_i(c_i)
     const double Ai = norm2(w.x() * li, w.y() * Mi) * (1.0 + 4.0 * kEps);
     const double Api = norm2(wp.x() * li, wp.y() * Mi) * (1.0 + 4.0 * kEps);
-    sE2_[i] = 0.5 * Ai * fr_[i] * fr_[i];
-    sE1_[i] = Api * fr_[i];
-    sa += -w.x() * li * ssin_[i] + w.y() * Mi * scos_[i];
-    sb += -wp.x() * li * ssin_[i] + wp.y() * Mi * scos_[i];
+    sE2_[i] = 0.5 * Ai * bc.radius[i] * bc.radius[i];
+    sE1_[i] = Api * bc.radius[i];
+    sa += -w.x() * li * bc.sin_c[i] + w.y() * Mi * bc.cos_c[i];
+    sb += -wp.x() * li * bc.sin_c[i] + wp.y() * Mi * bc.cos_c[i];
     sa_[i] = ci * sa;
     sb_[i] = ci * sb;
   }
   double taum = 0.0;
-  const bool rot = k0 >= 0 && std::abs(sb_[static_cast<std::size_t>(k0)]) > 1e-9 * scale_;
+  const bool rot = k0 >= 0 && std::abs(sb_[static_cast<std::size_t>(k0)]) > 1e-9 * box_.scale();
   for (std::size_t i = 0; i < n; ++i) {
     sbeta_[i] = 0.0;
     if (rot && i <= static_cast<std::size_t>(k0)) {
-      sbeta_[i] = -model_.c(k0) * sP_[i] / sb_[static_cast<std::size_t>(k0)];
-      taum += std::abs(sbeta_[i]) * fr_[i];
+      sbeta_[i] = -model.c(k0) * sP_[i] / sb_[static_cast<std::size_t>(k0)];
+      taum += std::abs(sbeta_[i]) * bc.radius[i];
     }
   }
   double K0 = 0.0, R = 0.0, mag = 0.0;
   double e2 = 0.0, e1 = 0.0;  // prefix sums over the links i <= j
   for (std::size_t j = 0; j < n; ++j) {
     const int jj = static_cast<int>(j);
-    const double cj = model_.c(jj);
+    const double cj = model.c(jj);
     e2 += sE2_[j];
     e1 += sE1_[j];
     // Linear coefficients G_ji = [i <= j] c_j s'_i + beta_i b_j.
     double lin = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       const double G = (i <= j ? cj * sP_[i] : 0.0) + sbeta_[i] * sb_[j];
-      lin += std::abs(G) * fr_[i];
+      lin += std::abs(G) * bc.radius[i];
     }
     const double e = cj * e2 + taum * cj * e1;
     const double a = sa_[j];
@@ -274,7 +294,7 @@ double ContactBox::phiSmoothMargin(double t, const Vec2& w, int k0) {
       mag += (std::abs(a) + Da) * std::max(std::abs(vlo_[j]), std::abs(vhi_[j]));
       continue;
     }
-    const double Dlo = Dc_[j] - Dr_[j], Dhi = Dc_[j] + Dr_[j], Dc = Dc_[j];
+    const double Dlo = bc.D_mid[j] - bc.D_rad[j], Dhi = bc.D_mid[j] + bc.D_rad[j], Dc = bc.D_mid[j];
     const double dmax = doubleIntegratorMaxDisplacement(m, t, V, A);
     double u = 0.0, sl = 0.0, urange = 0.0;
     bool tangent;
@@ -293,7 +313,7 @@ double ContactBox::phiSmoothMargin(double t, const Vec2& w, int k0) {
         urange = std::max(vhi_[j] - u, u - ulo) + vm;
       }
     }
-    if (tangent && sl * Dr_[j] > std::max(0.0, urange)) tangent = false;  // steeper than the range
+    if (tangent && sl * bc.D_rad[j] > std::max(0.0, urange)) tangent = false;  // steeper than the range
     if (!tangent) {
       u = sgn > 0 ? vlo_[j] : vhi_[j];
       sl = 0.0;
@@ -303,7 +323,7 @@ double ContactBox::phiSmoothMargin(double t, const Vec2& w, int k0) {
     K0 += a * u;
     su_[j] = u;
     ss_[j] = tangent ? a * sl / cj : 0.0;  // d d_j / d phi_j = 1 / c_j, d d_j / d phi_{j+1} = -1 / c_j
-    const double r2 = std::abs(u) * e + Da * urange + (tangent ? std::abs(a) * 1e-6 * sl * Dr_[j] : 0.0);
+    const double r2 = std::abs(u) * e + Da * urange + (tangent ? std::abs(a) * 1e-6 * sl * bc.D_rad[j] : 0.0);
     R += r2;
     mag += std::abs(a * u) + std::abs(u) * Da;
   }
@@ -327,19 +347,19 @@ double ContactBox::phiSmoothMargin(double t, const Vec2& w, int k0) {
   double suffix = 0.0;
   for (int i = N - 1; i >= 0; --i) {
     const std::size_t ii = static_cast<std::size_t>(i);
-    suffix += su_[ii] * model_.c(i);
+    suffix += su_[ii] * model.c(i);
     sg_[ii] = sP_[ii] * suffix + sbeta_[ii] * (sub - ssig) + ss_[ii] - (i > 0 ? ss_[ii - 1] : 0.0);
   }
   // Position constraint: lambda . (endA(phi) - p) = 0, linear part sum_i lambda . G_i dphi_i,
   // remainder sum_i hypot(lx l_i, ly Ml_i) r_i^2 / 2.
-  const Vec2 dp = p_mid_ - spA_;
+  const Vec2 dp = target.mid() - bc.endA;
   auto yBound = [&](const Vec2& lam) {
-    double b = lam.dot(dp) - std::abs(lam.dot(s_)) - tol_p_ * (std::abs(lam.x()) + std::abs(lam.y()));
+    double b = lam.dot(dp) - std::abs(lam.dot(target.half())) - target.tolerance() * (std::abs(lam.x()) + std::abs(lam.y()));
     for (std::size_t i = 0; i < n; ++i) {
       const int ii = static_cast<int>(i);
-      const double gx = -model_.l(ii) * ssin_[i], gy = model_.Ml(ii) * scos_[i];
-      b -= std::abs(sg_[i] - lam.x() * gx - lam.y() * gy) * fr_[i];
-      b -= 0.5 * norm2(lam.x() * model_.l(ii), lam.y() * model_.Ml(ii)) * fr_[i] * fr_[i] * (1.0 + 1e-12);
+      const double gx = -model.l(ii) * bc.sin_c[i], gy = model.Ml(ii) * bc.cos_c[i];
+      b -= std::abs(sg_[i] - lam.x() * gx - lam.y() * gy) * bc.radius[i];
+      b -= 0.5 * norm2(lam.x() * model.l(ii), lam.y() * model.Ml(ii)) * bc.radius[i] * bc.radius[i] * (1.0 + 1e-12);
     }
     return b;
   };
@@ -351,11 +371,11 @@ double ContactBox::phiSmoothMargin(double t, const Vec2& w, int k0) {
       double M00 = 0.0, M01 = 0.0, M11 = 0.0, b0 = 0.0, b1 = 0.0;
       for (std::size_t i = 0; i < n; ++i) {
         const int ii = static_cast<int>(i);
-        const double gx = -model_.l(ii) * ssin_[i], gy = model_.Ml(ii) * scos_[i];
-        double wk = fr_[i];
+        const double gx = -model.l(ii) * bc.sin_c[i], gy = model.Ml(ii) * bc.cos_c[i];
+        double wk = bc.radius[i];
         if (round > 0) {
           const double res = std::abs(sg_[i] - lam.x() * gx - lam.y() * gy);
-          wk = fr_[i] / std::max(res, 1e-9 * (std::abs(sg_[i]) + 1e-12));
+          wk = bc.radius[i] / std::max(res, 1e-9 * (std::abs(sg_[i]) + 1e-12));
         }
         M00 += wk * gx * gx;
         M01 += wk * gx * gy;
@@ -374,25 +394,26 @@ double ContactBox::phiSmoothMargin(double t, const Vec2& w, int k0) {
     }
   }
   double gmag = 0.0;
-  for (std::size_t i = 0; i < n; ++i) gmag += std::abs(sg_[i]) * fr_[i];
-  const double err = 1e-11 * (1.0 + mag + R + gmag + best_lam.norm() * (scale_ + target_mag_) + std::abs(sig) +
+  for (std::size_t i = 0; i < n; ++i) gmag += std::abs(sg_[i]) * bc.radius[i];
+  const double err = 1e-11 * (1.0 + mag + R + gmag + best_lam.norm() * (box_.scale() + target.magnitude()) + std::abs(sig) +
                               (std::abs(ssig) + std::abs(sub)) * taum);
   const double margin = K0 + best - R - Rsig - sig - err;
   return margin;
 }
 
-bool ContactBox::phiVelocityExcludes(double t) {
-  if (!phiRateIntervals(t)) return true;
+bool ContactBox::velocityExcludes(double t) {
+  if (!rateIntervals(t)) return true;
   setWindow(t);  // the position term of the centred test: arrivals by t
-  const int N = N_;
+  const int N = box_.dimension();
+  const BoxCentre& bc = box_.centre();
   const CaptureSet& cp = cs_.cap;
   Vec2 y0 = -(cs_.vT + cp.center);
   int G = 0;
   for (int k = 0; k < N; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     const double ctr = 0.5 * (vlo_[kk] + vhi_[kk]), h = 0.5 * (vhi_[kk] - vlo_[kk]);
-    y0 += Vec2(Jmx_[kk], Jmy_[kk]) * ctr;
-    if (h > 0.0) gens_[static_cast<std::size_t>(G++)] = Vec2(Jmx_[kk], Jmy_[kk]) * h;
+    y0 += Vec2(bc.Jmid_x[kk], bc.Jmid_y[kk]) * ctr;
+    if (h > 0.0) gens_[static_cast<std::size_t>(G++)] = Vec2(bc.Jmid_x[kk], bc.Jmid_y[kk]) * h;
   }
   if (cp.g1.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g1;
   if (cp.g2.squaredNorm() > 0.0) gens_[static_cast<std::size_t>(G++)] = cp.g2;
@@ -406,11 +427,11 @@ bool ContactBox::phiVelocityExcludes(double t) {
   for (int j = 0; j < N; ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
     double a, b;
-    if (!doubleIntegratorTerminalRates(Dc_[jj], Dc_[jj], t, cs_.V, cs_.A, a, b)) {
+    if (!doubleIntegratorTerminalRates(bc.D_mid[jj], bc.D_mid[jj], t, cs_.V, cs_.A, a, b)) {
       ok = false;
       break;
     }
-    const Vec2 Jk(Jcx_[jj], Jcy_[jj]);
+    const Vec2 Jk(bc.Jx[jj], bc.Jy[jj]);
     y0 += Jk * (0.5 * (a + b));
     if (b > a) gens_[static_cast<std::size_t>(G++)] = Jk * (0.5 * (b - a));
   }
@@ -421,48 +442,48 @@ bool ContactBox::phiVelocityExcludes(double t) {
     if (!(Fc > cp.radius)) return false;  // the centre is feasible
   }
   // The centred test with the direction rotating with the edge joint k0 (if any), then without
-  // rotation: either excludes. The rotating one first: measured on homogeneous_12_link it excludes
-  // 4x as often, so the second test runs less often (the decision is the same in either order).
+  // rotation: either excludes. The rotating one first, because it is the one that usually excludes
+  // (the decision is the same in either order).
   int k0 = -1;
   double best = 0.3;
   for (int k = 0; k < N; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
-    const double nJ = norm2(Jcx_[kk], Jcy_[kk]);
+    const double nJ = norm2(bc.Jx[kk], bc.Jy[kk]);
     if (!(nJ > 0.0) || !(vhi_[kk] > vlo_[kk])) continue;
-    const double ratio = std::abs(w.x() * Jcx_[kk] + w.y() * Jcy_[kk]) / nJ;
+    const double ratio = std::abs(w.x() * bc.Jx[kk] + w.y() * bc.Jy[kk]) / nJ;
     if (ratio < best) {
       best = ratio;
       k0 = k;
     }
   }
-  if (k0 >= 0 && phiSmoothMargin(t, w, k0) > 0.0) return true;
-  return phiSmoothMargin(t, w, -1) > 0.0;
+  if (k0 >= 0 && smoothMargin(t, w, k0) > 0.0) return true;
+  return smoothMargin(t, w, -1) > 0.0;
 }
 
-bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, BoundWork work, bool* coarse) {
+bool ContactBox::evaluate(double parent_lb, double& lb, int& split, BoundWork work, bool* coarse) {
   if (coarse != nullptr) *coarse = false;
   setWindow(thr_);  // arrivals after thr_ need no proof (the box is dropped there)
-  if (!testBox()) return false;
+  if (!box_.test()) return false;
+  const BoxCentre& bc = box_.centre();
   const double V = cs_.V, A = cs_.A;
   double tdist = 0.0;
-  for (int j = 0; j < N_; ++j) {
+  for (int j = 0; j < box_.dimension(); ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
-    const double dmin = std::max({0.0, std::max(Dc_[jj] - Dr_[jj], jDlo_[jj]), -std::min(Dc_[jj] + Dr_[jj], jDhi_[jj])});
+    const double dmin = std::max({0.0, std::max(bc.D_mid[jj] - bc.D_rad[jj], Dlo_[jj]), -std::min(bc.D_mid[jj] + bc.D_rad[jj], Dhi_[jj])});
     tdist = std::max(tdist, minimumJointTime(dmin, V, A, V));
   }
   tdist *= 1.0 - 1e-12;
   double t_lo = std::max(parent_lb, tdist);
   if (t_lo >= thr_) return false;
-  split = widestLink();
+  split = box_.widestLink();
   // A box whose bound reaches the aim is never expanded (the search finishes first), so its bound
   // need not be refined beyond it: one velocity test at the aim instead of a bisection up to thr_.
   // A box below the aim will be expanded whatever its bound (the search cannot finish before), so
   // short of BoundWork::Bisect its bound stays coarse (the parent's, or one probe above it);
   // BoxSearch refines the open boxes' bounds when the budget ends the search (their minimum is
-  // then the result). Measured on homogeneous_12_link: 4.5 velocity tests per box -> about 1 (one
-  // at the aim, and a probe in the first ~1000 boxes), the same value.
+  // then the result). So most boxes cost one velocity test (at the aim), not a bisection.
   const double t_aim = aimTime();
-  if (t_lo >= t_aim || phiVelocityExcludes(t_aim)) {
+  if (t_lo >= t_aim || velocityExcludes(t_aim)) {
     lb = std::max(t_lo, t_aim);
     return true;
   }
@@ -475,7 +496,7 @@ bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, BoundWork
   }
   if (t_fail - t_lo > tol) {
     const double probe = t_lo + tol;
-    if (phiVelocityExcludes(probe)) {
+    if (velocityExcludes(probe)) {
       t_lo = probe;
       if (work == BoundWork::Probe) {
         if (coarse != nullptr) *coarse = t_fail - t_lo > tol;
@@ -484,7 +505,7 @@ bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, BoundWork
       }
       while (t_fail - t_lo > tol) {
         const double mid = 0.5 * (t_lo + t_fail);
-        if (phiVelocityExcludes(mid)) {
+        if (velocityExcludes(mid)) {
           t_lo = mid;
         } else {
           t_fail = mid;
@@ -501,20 +522,16 @@ bool ContactBox::phiEvaluate(double parent_lb, double& lb, int& split, BoundWork
 void ContactBox::setWindow(double t) {
   if (!cs_.moving) return;
   const double a = cs_.t_win_lo, b = std::max(a, std::min(t, cs_.t_win_hi));
-  p_mid_ = goal_position_ + 0.5 * (a + b) * cs_.vT;
-  s_ = 0.5 * (b - a) * cs_.vT;
-  updateTarget();
+  box_.setTargetSegment(goal_position_ + 0.5 * (a + b) * cs_.vT, 0.5 * (b - a) * cs_.vT);
 }
-double ContactBox::phiBoxBound(const VecX& lo, const VecX& hi, double thr) {
+
+double ContactBox::boxBound(const VecX& lo, const VecX& hi, double thr) {
   thr_ = thr;
-  phiJointBounds(doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr), thr, cs_.V, cs_.A));
-  for (int i = 0; i < N_; ++i) {
-    flo_[static_cast<std::size_t>(i)] = lo(i);
-    fhi_[static_cast<std::size_t>(i)] = hi(i);
-  }
+  setReach(doubleIntegratorMaxDisplacement(std::min(cs_.V, cs_.A * thr), thr, cs_.V, cs_.A));
+  box_.load(lo.data(), hi.data());
   double lb = 0.0;
   int split = 0;
-  return phiEvaluate(cs_.t_floor, lb, split, BoundWork::Bisect) ? lb : kInf;
+  return evaluate(cs_.t_floor, lb, split, BoundWork::Bisect) ? lb : kInf;
 }
 
 }  // namespace symdock::lb
