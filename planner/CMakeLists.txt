@@ -14,9 +14,13 @@ install(TARGETS symdock_ompl EXPORT symdockTargets)
 
 symdock_add_library(NAME planner DEPS symdock::dynamics symdock::problems PRIVATE symdock_ompl PkgConfig::IPOPT)
 
-# planner/bound/: the certified lower bound on T, compiled into this library (includes
-# "planner/bound/..."). Only its entry headers are installed (the plan stage and the raw bound over
-# a goal set); the evaluators, the box search and the interval arithmetic are internal.
-file(GLOB _sub_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bound/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bound/*.hpp)
+# Two subfolders compiled into this library (includes "planner/bound/...", "planner/ompl/..."):
+#   bound/  the certified lower bound on T. Only its entry headers are installed (the plan stage and
+#           the raw bound over a goal set); the evaluators, the box search and the interval
+#           arithmetic are internal.
+#   ompl/   the OMPL adapters of the sampling stage: internal, never installed (they include OMPL,
+#           a private dependency).
+file(GLOB _sub_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bound/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/bound/*.hpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/ompl/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/ompl/*.hpp)
 target_sources(symdock_planner PRIVATE ${_sub_src})
 install(FILES bound/time_bound.hpp bound/lower_bound.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/symdock/planner/bound)

@@ -12,6 +12,8 @@ foreach(_src ${_tests})
   add_dependencies(${_name} symdock)
   gtest_discover_tests(${_name} NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
+# The thread test also opens the planner's OMPL quiet scope directly (planner/ompl/, internal).
+target_link_libraries(test_plan_threads PRIVATE symdock_ompl)
 
 # find_package(symdock) from an installed tree (not under the sanitizer: the consumer is a plain build).
 if(NOT SYMDOCK_SANITIZE)

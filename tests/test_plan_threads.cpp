@@ -2,15 +2,21 @@
 // with its default options, planned serially, then all four at once on four threads, in several
 // rounds. Every concurrent result must be IDENTICAL to the serial one: the statuses, T bit for bit,
 // the knots, the sampled path, the bound and the validation numbers (only wall-clock times differ).
-// Also the counted quiet scope of OMPL's process-wide output handler under overlapping scopes.
+// Also the counted quiet scope of OMPL's process-wide output handler (planner/ompl/) under
+// overlapping scopes.
+#include "planner/ompl/seeded_planners.hpp"
 #include "planner/plan.hpp"
 #include "planner/sampling.hpp"
 #include "problems/problem.hpp"
 
 #include <gtest/gtest.h>
+#include <ompl/util/Console.h>
 
 #include <array>
+#include <atomic>
+#include <cstdio>
 #include <exception>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -20,7 +26,7 @@ using namespace symdock;
 namespace {
 
 const std::array<const char*, 4> kProblems = {"matunaga_four_link", "five_link_odd", "fold_four_link", "blocked_four_link"};
-constexpr int kConcurrentRounds = 3;
+constexpr int kConcurrentRounds = 5;
 
 DockingProblem load(const std::string& name) { return loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + name + ".yaml"); }
 
@@ -190,4 +196,38 @@ TEST(PlanThreads, ConcurrentPlansWithAReusedSolverPerThread) {
       expectIdentical(serial[j], results[i][k]);
     }
   }
+}
+
+// Scopes that close in another order than they opened (as on several threads): OMPL stays silenced
+// until the last one closes, which restores the handler the first one found.
+TEST(PlanThreads, QuietScopesAreCounted) {
+  using ompl_adapters::QuietOmpl;
+  ompl::msg::OutputHandler* const before = ompl::msg::getOutputHandler();
+  ompl::msg::OutputHandlerSTD mine;
+  ompl::msg::useOutputHandler(&mine);
+  {
+    std::optional<QuietOmpl> a(std::in_place, true), b(std::in_place, true);
+    const QuietOmpl loud(false);  // no effect
+    EXPECT_EQ(ompl::msg::getOutputHandler(), nullptr);
+    a.reset();  // the first to open closes first: still silenced
+    EXPECT_EQ(ompl::msg::getOutputHandler(), nullptr);
+    b.reset();
+    EXPECT_EQ(ompl::msg::getOutputHandler(), &mine);
+  }
+  // Many threads opening and closing scopes at once.
+  std::atomic<bool> go{false};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 8; ++t) {
+    threads.emplace_back([&go] {
+      while (!go.load()) std::this_thread::yield();
+      for (int k = 0; k < 2000; ++k) {
+        const QuietOmpl quiet(true);
+        if (ompl::msg::getOutputHandler() != nullptr) ADD_FAILURE() << "OMPL not silenced inside a quiet scope";
+      }
+    });
+  }
+  go = true;
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(ompl::msg::getOutputHandler(), &mine);
+  ompl::msg::useOutputHandler(before);
 }

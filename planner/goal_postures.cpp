@@ -1,0 +1,65 @@
+#include "planner/goal_postures.hpp"
+
+#include "kinematics/inverse_kinematics.hpp"
+#include "kinematics/symmetric_model.hpp"
+#include "kinematics/workspace.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace symdock {
+
+std::vector<VecX> goalConfigurations(const DockingProblem& problem, const StructureChecker& checker,
+                                     const VecX& q_start, std::size_t max_states, double goal_singular_margin) {
+  return goalConfigurationsAt(problem, checker, q_start, problem.target.position, max_states, goal_singular_margin);
+}
+
+std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const StructureChecker& checker,
+                                       const VecX& q_start, const Vec2& target, std::size_t max_states,
+                                       double goal_singular_margin) {
+  const SymmetricModel& model = checker.collision().model;
+  checkSize("goalConfigurations: q_start", q_start.size(), model.N);
+  if (!std::isfinite(goal_singular_margin) || goal_singular_margin < 0.0) {
+    throw std::invalid_argument("goalConfigurations: goal_singular_margin must be finite and >= 0, got " +
+                                std::to_string(goal_singular_margin));
+  }
+  const double sigma_goal = goal_singular_margin * model.total_length;
+  if (!insideWorkspace(model, target)) return {};
+  IkOptions base;
+  base.lower = checker.lower();
+  base.upper = checker.upper();
+  base.rng_seed = 1;
+  const auto phi1 = [&](const VecX& q) { return model.c.dot(q); };
+
+  std::vector<VecX> candidates;
+  const auto axis = problem.target.docking_axis;
+  const double tol = problem.target.axis_tolerance;
+  for (const VecX& q : inverseKinematicsBranches(model, target, base, 16)) {
+    if (!axis || std::abs(wrapAngle(phi1(q) - *axis)) <= tol) candidates.push_back(q);
+  }
+  if (axis) {
+    for (double f : {0.0, 0.5, -0.5, 0.9, -0.9}) {
+      IkOptions o = base;
+      o.end_angle = *axis + f * tol;
+      for (const VecX& q : inverseKinematicsBranches(model, target, o, 16)) {
+        if (std::abs(wrapAngle(phi1(q) - *axis)) <= tol) candidates.push_back(q);
+      }
+    }
+  }
+  std::vector<VecX> goals;
+  for (const VecX& q : candidates) {
+    if (!checker.isValid(q) || checker.sigmaMin(q) < sigma_goal) continue;
+    const bool duplicate =
+        std::any_of(goals.begin(), goals.end(), [&](const VecX& g) { return (g - q).cwiseAbs().maxCoeff() < 1e-6; });
+    if (!duplicate) goals.push_back(q);
+  }
+  std::stable_sort(goals.begin(), goals.end(), [&](const VecX& a, const VecX& b) {
+    return (a - q_start).norm() < (b - q_start).norm();
+  });
+  if (goals.size() > max_states) goals.resize(max_states);
+  return goals;
+}
+
+}  // namespace symdock
