@@ -1,7 +1,7 @@
 // symdock — collision geometry of the symmetric structure: capsule links against static circles and
-// convex polygons, and self-collision between non-adjacent links.  SPEC §7.
+// convex polygons, and self-collision between non-adjacent links (docs/physics.md §9).
 //
-// Frame: the reference frame of the symmetric model (SPEC §2). Under symmetric motion it does not
+// Frame: the reference frame of the symmetric model (docs/physics.md §2-§3). Under symmetric motion it does not
 // rotate, so obstacles are static sets and the whole geometry is a function of q (size N).
 // Link k of the WHOLE chain (k = 0..n-1, the paper's link k+1) is the capsule of the segment
 // P_k P_{k+1} (fullChainPoints(): P_0 = end A, P_n = end B = mirror of end A) with radius
@@ -128,7 +128,7 @@ ClearanceSummary clearanceSummary(const CollisionModel& cmodel, CollisionData& d
 double displacementBound(const CollisionModel& cmodel, const RefVecConst& dq);
 
 /// "link 3 vs obstacle 1" / "link 1 vs link 3 (and mirror link 10 vs link 12)": links numbered
-/// 1..n as in SPEC §1, obstacles 1..n_obs in problem-file order. Throws std::out_of_range.
+/// 1..n as in docs/physics.md §1, obstacles 1..n_obs in problem-file order. Throws std::out_of_range.
 std::string describePair(const CollisionModel& cmodel, int pair);
 
 }  // namespace symdock

@@ -1,4 +1,4 @@
-// symdock — direct collocation transcription of the docking trajectory problem (SPEC §7).
+// symdock — direct collocation transcription of the docking trajectory problem (docs/physics.md §10).
 // It knows nothing of any NLP solver (planner/ipopt_solver.hpp is the thin adapter).
 //
 // Continuous problem. The symmetric joint vector q(t) in R^N, t in [0, T], free final time T.
@@ -21,27 +21,27 @@
 //   fine resolution (clearance_check_samples per interval) with ALL pairs.
 //   torque (joints.max_torque given, torque_constraints): |tau_j| <= (1 - torque_headroom) max_torque for the symmetric
 //   torques tau_1..tau_N (mirrored joints carry the same torque) of the exactly symmetric chain's true
-//   free-floating dynamics (dynamics/symmetric_dynamics.hpp, SPEC §5 under the symmetric motion of
-//   §2), at the nodes 0..K-1 with (q_k, qd_k, u_k) AND (torque_midpoints) at the interval midpoints
+//   free-floating dynamics (dynamics/symmetric_dynamics.hpp, docs/physics.md §7 under the symmetric
+//   motion of §2), at the nodes 0..K-1 with (q_k, qd_k, u_k) AND (torque_midpoints) at the interval midpoints
 //   with the scheme's midpoint state (HS: q_c above, qd_c = (qd_k + qd_k+1)/2 + h/8 (u_k - u_k+1),
 //   u_c = (u_k + u_k+1)/2; trapezoidal: q_c = q_k + h/8 (3 qd_k + qd_k+1), qd_c = (qd_k + qd_k+1)/2,
 //   u_c likewise). The result reports the peak |tau| over ALL joints on a fine resolution
 //   (OptimizationResult::peak_torque); a converged result whose peak exceeds the limit by more than
 //   torque_tolerance (relative) is downgraded to Failed, like a collision between samples.
 //
-// Objectives (SPEC §7):
+// Objectives (docs/physics.md §9):
 //   Time:    f = T.
 //   Impact:  f = (p / p_ref)^2 + impact_time_weight * T / planning.time_limit, p = v_n / w >= 0
 //            (the square has the same minimisers as p on the feasible set, v_n >= v_min >= 0, and
 //            stays smooth where p -> 0: sqrt(|v_rel|^2 + eps^2) / w alone has curvature 1 / eps
-//            there; measured: homogeneous_12_link impact failed with p, converges with p^2),
+//            there, which the impact solves on the shipped problems do not survive),
 //            w = 1/M + d^2/I_c + 1/m_T, p_ref = v_max M (an upper bound of p, so f = O(1));
 //            I_c(q(T)) = sum over all links (I_i + m_i |r_i|^2) in the reference frame (CoM origin),
 //            d = |p_A x n| the lever arm of the line through end A along n about the CoM
 //            (n = docking axis, or v_rel / |v_rel| without an axis).
 //            The small T term regularises the otherwise flat directions (with v_min = 0, p -> 0
-//            has a continuum of minimisers; L-BFGS then wanders: measured 1000+ iterations with
-//            weight 1e-3 on homogeneous_12_link vs ~100 with 0.1). Exchange rate: 1 s of T is
+//            has a continuum of minimisers, along which L-BFGS wanders when the weight is too small).
+//            Exchange rate: 1 s of T is
 //            worth weight / time_limit of (p / p_ref)^2 (0.1, 60 s: 0.0017, i.e. ~0.4 % of p
 //            around p = 0.3 p_ref), so the impulse term dominates.
 //
@@ -57,12 +57,11 @@
 //   Trapezoidal:                  Dq = q_{k+1} - q_k - h/2 (qd_k + qd_{k+1}),  Dv as above
 //     (second order; interpolation Interpolation::Quadratic). The Jacobian pattern is the same for
 //     both schemes (the h^2/12 entries are structural zeros for Trapezoidal).
-//   Default: compressed Hermite-Simpson. Measured (matunaga_four_link, K = 31): HS T = 4.3067 s in
-//   16 iterations, trapezoidal T = 4.3080 s in 17, same cost per iteration; HS is exact for the
-//   double integrator (no interpolation error to the tracker), separated HS would only add the
-//   midpoint variables without any accuracy gain here.
-// Clearance cost: every pair at 2K - 2 samples dominates the KKT size (homogeneous_12_link, 30
-// self pairs: 2163 rows, ~0.8-1.8 s; with pair_activation_distance = 0.2 m: 0.26-0.42 s).
+//   Default: compressed Hermite-Simpson: at the cost per iteration of the trapezoidal scheme it is
+//   exact for the double integrator (no interpolation error to the tracker); separated HS would
+//   only add the midpoint variables without any accuracy gain here.
+// Clearance cost: every pair at 2K - 2 samples dominates the KKT size on chains with many self
+// pairs; pair_activation_distance keeps only the pairs that can bind (docs/benchmarks.md).
 //
 // Decision vector z (size 1 + 3 N K), node k = 0..K-1, joint j = 0..N-1:
 //   z[0]                   = T [s]
@@ -123,8 +122,9 @@ struct CollocationOptions {
   /// Self pairs scale with the links: a self pair is kept only when its warm-start clearance drops
   /// below min(pair_activation_distance, pair_activation_self_fraction x its shorter link's length).
   /// A chain of short links has every pair (k, k+2) within a few centimetres yet far from touching
-  /// (it must fold through ~150 deg): measured, a 101-link chain of 0.05 m rods keeps 1.86 M Jacobian
-  /// nonzeros at 0.25 m and does not converge in 30 s; with 0.5 link lengths 18 k and 33 iterations.
+  /// (it must fold through ~150 deg): an absolute distance keeps nearly every pair of a long chain
+  /// of short rods (too many Jacobian nonzeros to converge within the CPU limit), a fraction of the
+  /// link length only the few that can touch.
   /// +infinity: off (obstacle pairs always use pair_activation_distance alone).
   double pair_activation_self_fraction = std::numeric_limits<double>::infinity();
   /// Joint-space terminal condition q(T) = posture (size N) INSTEAD of the end-A position and
@@ -137,16 +137,16 @@ struct CollocationOptions {
   /// the target's own values (and so does the lower bound on T, planner/bound/time_bound.hpp).
   std::optional<Vec2> capture_window;
   /// Include the clearance rows' curvature in the Lagrangian Hessian (differences of their analytic
-  /// gradients, planner/collocation_hessian.cpp). Off by default: measured cheaper at equal or
-  /// fewer iterations on the shipped problems (file comment there); the rows' gradients are exact either way.
+  /// gradients, planner/collocation_hessian.cpp). Off by default: cheaper at equal or fewer
+  /// iterations on the shipped problems (file comment there); the rows' gradients are exact either way.
   bool clearance_curvature = false;
   double impact_time_weight = 0.1;  ///< see the file comment
   double min_duration = 1e-2;        ///< lower bound of T [s]
   int clearance_check_samples = 20;  ///< per interval, for OptimizationResult::min_clearance
   bool torque_constraints = true;    ///< torque rows when joints.max_torque is given
   /// The rows bound |tau| by (1 - torque_headroom) max_torque: the rest is left to the tracker's
-  /// feedback (measured: at 0 headroom the saturated servos of the torque drive lag and then
-  /// overshoot the capture window, matunaga_four_link at half its free peak torque: v_n 0.034 > 0.03).
+  /// feedback (at 0 headroom the saturated servos of the torque drive lag and then overshoot the
+  /// capture window).
   double torque_headroom = 0.1;
   bool torque_midpoints = true;      ///< also at the interval midpoints
   /// A converged result whose fine-resolution peak torque exceeds tau_max (1 + torque_tolerance),
@@ -157,8 +157,8 @@ struct CollocationOptions {
   /// out, and the converged result's fine-resolution peak is checked against tau_max instead; a
   /// result above it is downgraded to Failed with torque_rows_needed set, and the caller re-solves
   /// with the rows (plan() does, once). 0 (default): the rows are always there when a limit is given.
-  /// Measured: five_link_odd (max_torque 2 N m, planned peak 0.03 N m) 326 M -> 177 M instructions
-  /// per plan; the rows were 1152 of 2212 Jacobian nonzeros and most of the Hessian's cost.
+  /// Left out, rows that cannot bind no longer dominate the Jacobian and the Hessian's cost (a
+  /// problem whose planned peak is far below its limit).
   double torque_activation_fraction = 0.0;
 };
 

@@ -2,11 +2,11 @@
 //   H = sigma grad^2 f + sum_r lambda_r grad^2 g_r,  lower triangle, each entry once.
 //
 // Where each second derivative comes from:
-//   defects (SPEC §7, the file comment of collocation.hpp): closed form. They are bilinear in T and
+//   defects (docs/physics.md §10, the file comment of collocation.hpp): closed form. They are bilinear in T and
 //     (qd, u): with dh = 1 / (K - 1), h = T dh,
 //       Dq: d2/dT dqd_k = d2/dT dqd_k+1 = -dh/2;  HS also d2/dT du_k = -T dh^2/6 = -d2/dT du_k+1,
 //           d2/dT^2 = -dh^2/6 (u_k - u_k+1);   Dv: d2/dT du_k = d2/dT du_k+1 = -dh/2.
-//   terminal rows: closed form from the symmetric forward kinematics (SPEC Eq. 7-11),
+//   terminal rows: closed form from the symmetric forward kinematics (docs/physics.md §3-§4, Eqs. 7-11),
 //     X = l* + sum_j l_j cos phi_j, Y = sum_j M_j l_j sin phi_j, phi_j = sum_{i>=j} c_i q_i:
 //       d2X/dq_i dq_k = -c_i c_k sum_{j<=min(i,k)} l_j cos phi_j,
 //       d2Y/dq_i dq_k = -c_i c_k sum_{j<=min(i,k)} M_j l_j sin phi_j,
@@ -24,14 +24,13 @@
 //     evaluations: tau is linear in u, so d2/du2 = 0 and the u columns follow by symmetry), mapped
 //     to the decision variables through the sample's linear-in-x, affine-in-T map (nodes: identity;
 //     midpoints: the Hermite / trapezoidal midpoint state). The clearance is only piecewise smooth
-//     (SPEC §7, planner/collision.hpp): at a switch of witnesses the difference straddles the kink;
+//     (docs/physics.md §9, planner/collision.hpp): at a switch of witnesses the difference straddles the kink;
 //     Ipopt needs the curvature only for its step, the KKT conditions use the exact gradients.
 //     Only the active pairs are evaluated (a copy of the collision model restricted to them).
 //     The clearance curvature is OFF by default (CollocationOptions::clearance_curvature): its
 //     midpoint blocks are dense in (q_k, q_k+1, qd_k, qd_k+1), (4N)^2 / 2 entries each, and their
-//     differences cost 2N clearance evaluations per sample. Measured (plan(), same T and statuses):
-//     chain_101_link 27.8 -> 12.6 s CPU, obstacles_12_link impact 0.82 -> 0.46 s; iteration counts
-//     equal on 11 of the 14 shipped cases, blocked_four_link time 27 -> 40 but impact 54 -> 31.
+//     differences cost 2N clearance evaluations per sample, more than the iterations they save on
+//     the shipped problems (the same T and statuses either way; docs/benchmarks.md).
 // Step of the central differences: 6e-6 (1 + |z|) (about the cube root of the machine epsilon:
 // truncation and rounding errors balance near 1e-11 relative); 1e-8 (1 + |z|) for the impact
 // objective (kObjectiveFdStep below). tests/test_collocation_hessian.cpp
@@ -52,8 +51,8 @@ using MapVecConst = Eigen::Map<const VecX>;
 constexpr double kFdStep = 6e-6;
 // The impact objective's step is smaller: without a docking axis, |v_rel| is smoothed at 1e-6 m/s
 // (collocation.cpp, kSpeedEps) and the impact minimiser sits at v_rel -> 0, inside that scale; a
-// 6e-6 step in qd straddles it. Measured, homogeneous_12_link impact: 1000 iterations without
-// convergence at 6e-6, 198 at 1e-8 (rounding error ~1e-8 relative of the gradient).
+// 6e-6 step in qd straddles it, and the impact solves then stop converging; at 1e-8 the rounding
+// error is ~1e-8 relative of the gradient.
 constexpr double kObjectiveFdStep = 1e-8;
 double fdStep(double z) { return kFdStep * (1.0 + std::abs(z)); }
 }  // namespace

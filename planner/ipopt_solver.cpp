@@ -1,4 +1,4 @@
-// The only file that includes Ipopt (STYLE pattern 5).
+// The only file that includes Ipopt (ipopt_solver.hpp: the transcription does not know its solver).
 #include "planner/ipopt_solver.hpp"
 
 #include <IpIpoptApplication.hpp>

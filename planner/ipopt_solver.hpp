@@ -1,24 +1,22 @@
-// symdock — the thin Ipopt adapter of the collocation transcription (STYLE pattern 5).
+// symdock — the thin Ipopt adapter of the collocation transcription, which knows no solver.
 // This is the only place that knows Ipopt; the Ipopt headers stay in ipopt_solver.cpp (pimpl), so
 // callers link symdock::planner without Ipopt's include path.
 //
 // One IpoptApplication is created and initialised once per IpoptSolver and reused for every
-// solve (Ipopt's application set-up and option parsing are paid once; DEPENDENCIES.md trap 4).
+// solve (Ipopt's application set-up and option parsing are paid once).
 // Each solve hands Ipopt a fresh TNLP over the given CollocationProblem via OptimizeTNLP (never
 // ReOptimizeTNLP, which throws with a new TNLP object).
 //
 // Hessian: hessian_approximation = exact by default, from CollocationProblem::hessianValues()
 // (planner/collocation_hessian.cpp); limited-memory (L-BFGS) with IpoptOptions::exact_hessian = false.
 // With L-BFGS every iteration pays for the low-rank correction's 2 x history + 1 extra back-solves
-// with the KKT factor (callgrind, Table 1: 78 % of all instructions in MUMPS under
-// LowRankAugSystemSolver); the exact Hessian needs one factorization and a few back-solves, and
-// fewer iterations (matunaga time 18 -> 13, impact 59 -> 35; five_link impact 63 -> 12;
-// obstacles_12 impact 144 -> 36; tests/test_collocation_hessian.cpp prints them).
+// with the KKT factor (most of a solve's work is then in MUMPS); the exact Hessian needs one
+// factorization and a few back-solves, and fewer iterations (tests/test_collocation_hessian.cpp
+// prints both counts; docs/benchmarks.md).
 // Barrier: with the exact Hessian, mu_strategy monotone from mu_init = 1e-3 (the warm start is
-// close) and MUMPS's PORD ordering (mumps_pivot_order 4) measured best over the shipped problems
-// (plan(), both objectives): the adaptive quality-function oracle costs extra back-solves per
-// iteration and needed 220 iterations on homogeneous_12_link impact (monotone 1e-3: 89) and 29 on
-// chain_41_link time (22); PORD factors the N = 20 KKT about 1.6x faster than the automatic choice.
+// close) and MUMPS's PORD ordering (mumps_pivot_order 4): the adaptive quality-function oracle costs
+// extra back-solves per iteration and more iterations on the shipped problems, and PORD factors
+// the collocation KKT systems faster than MUMPS's automatic choice (docs/benchmarks.md).
 //
 // Status mapping (Ipopt ApplicationReturnStatus -> OptimizationStatus):
 //   Solve_Succeeded, Solved_To_Acceptable_Level            -> Converged (then re-checked: the
@@ -56,28 +54,26 @@ struct IpoptOptions {
   double max_cpu_time = 30.0;       ///< Ipopt "max_cpu_time" [s] (a Numeric option)
   double constr_viol_tol = 1e-7;    ///< Ipopt "constr_viol_tol" (unscaled)
   int print_level = 0;              ///< Ipopt "print_level" (0: silent; "sb" = yes always)
-  /// Ipopt "limited_memory_max_history". Measured (plan(), pairs within 0.25 m): 6 (Ipopt's default)
-  /// leaves homogeneous_12_link --objective impact at the 1000-iteration limit; 12 converges in 327
-  /// iterations, 20 in 262 but slower per iteration (5.9 s vs 6.7 s); the other shipped problems
-  /// are within +-15 % of each other for 6, 12 and 20.
+  /// Ipopt "limited_memory_max_history" (L-BFGS only). Ipopt's default 6 leaves the hardest shipped
+  /// impact problem (homogeneous_12_link) at the iteration limit; 12 converges, a longer history
+  /// converges in fewer but slower iterations (docs/benchmarks.md).
   int lbfgs_history = 12;
   /// true: Ipopt's hessian_approximation = exact with CollocationProblem::hessianValues() (the
-  /// default); false: limited-memory (L-BFGS, lbfgs_history). See the file comment for measurements.
+  /// default); false: limited-memory (L-BFGS, lbfgs_history). See the file comment.
   bool exact_hessian = true;
   std::string mu_strategy = "monotone";  ///< Ipopt "mu_strategy" (file comment)
   double mu_init = 1e-3;                 ///< Ipopt "mu_init"
   int mumps_pivot_order = 4;             ///< Ipopt "mumps_pivot_order" (4: PORD; 7: MUMPS chooses)
   /// Ipopt "mumps_mem_percent": MUMPS's workspace beyond its own estimate [%] (Ipopt's default
   /// 1000 allocates 10x the estimate at every factorization; when a factorization runs out, Ipopt
-  /// raises it and refactors). Measured, chain_41_link (N = 20), 15 iterations: 3.8 s CPU with
-  /// 1000 (1.0 s of it system time: page faults), 2.5 s with 100.
+  /// raises it and refactors). 100 avoids paying page faults for the oversized workspace on long
+  /// chains.
   int mumps_mem_percent = 100;
   /// Ipopt "min_refinement_steps": iterative refinement steps after every back-solve even when the
   /// residual is already small (Ipopt's default 1). With the exact Hessian the first solve is
-  /// accurate; measured over the six small shipped problems, both objectives: the same iterations
-  /// and T, 10-20 % fewer instructions per plan (Table 1 time 102 M -> 84 M, five_link_odd 179 M
-  /// -> 161 M; MUMPS's per-call overhead dominates such small systems). Refinement still runs
-  /// when the residual test asks for it (max_refinement_steps stays 10).
+  /// accurate, so the forced step only costs MUMPS calls (whose per-call overhead dominates small
+  /// systems) without changing iterations or T. Refinement still runs when the residual test asks
+  /// for it (max_refinement_steps stays 10).
   int min_refinement_steps = 0;
   /// An Ipopt options file read after the options above (they can be overridden there, e.g. for
   /// print_timing_statistics); "" (the default): none, not even an "ipopt.opt" in the working directory.

@@ -1,4 +1,4 @@
-// symdock — the three-stage planning pipeline of SPEC §7:
+// symdock — the three-stage planning pipeline (docs/physics.md §9-§12):
 //   1. sampling     (planner/sampling.hpp): a certified collision-free joint path start -> goal;
 //      bound        (planner/bound/time_bound.hpp, time objective only, once per plan): the certified
 //                   lower bound on T for the user's capture window, reported with stage 2;
@@ -14,22 +14,22 @@
 //                     (a collision), or its contact normal speed is outside the user's capture window
 //                     [v_min, v_max] (target.capture_speed, no tolerance) after the re-plan below;
 //   Planned           otherwise: "planned" means FLOWN inside the window.
-// Capture window (SPEC §7: a time-optimal plan rides the window's edge, and the flight's closing
-// speed differs from the plan's by the tracker's deviation delta). The optimiser plans inside the
-// planned window [v_min + m_lo, v_max - m_hi] (CollocationOptions::capture_window), with
-// m_hi = window_margin (v_max - v_min) and m_lo the same when v_n is signed (a docking axis, or
+// Capture window (docs/physics.md §9: a time-optimal plan rides the window's edge, and the
+// flight's closing speed differs from the plan's by the tracker's deviation delta). The optimiser
+// plans inside the planned window [v_min + m_lo, v_max - m_hi] (CollocationOptions::capture_window),
+// with m_hi = window_margin (v_max - v_min) and m_lo the same when v_n is signed (a docking axis, or
 // v_min > 0; without an axis and with v_min = 0, v_n = |v_rel| >= v_min always, m_lo = 0). The
 // tracker's terminal hold (validation.hpp) keeps delta at the level of the true chain's mismatch
-// (measured: 0.5-3 % of v_n on the four-link problems). When the flight still lands outside the
-// window, delta = v_n,flown - v_n,planned is measured and the plan is re-solved (at most
+// (a few per cent of v_n). When the flight still lands outside the window, delta = v_n,flown -
+// v_n,planned is measured and the plan is re-solved (at most
 // max_window_replans times) with the violated side's margin raised to max(m, |delta|) +
 // window_margin (v_max - v_min); it fails when the margins would close the window. The reported
 // lower bound is the one for the USER's window (CollocationProblem computes it from the target's
 // own window), so the gap includes the cost of the margin.
-// Retiming (SPEC §7: the limits hold on the whole trajectory). The collocation bounds qdot at the
-// knots only (between them the spline's quadratic rate can exceed a knot value by max_accel h / 4,
-// collocation.hpp) and Ipopt keeps bounds only to ~1e-8 relative (measured: accelerations 5e-8
-// over max_accel). After a converged solve the trajectory is therefore slowed uniformly
+// Retiming (docs/physics.md §9: the limits hold on the whole trajectory). The collocation bounds
+// qdot at the knots only (between them the spline's quadratic rate can exceed a knot value by
+// max_accel h / 4, collocation.hpp) and Ipopt keeps bounds only to ~1e-8 relative (its bound
+// relaxation). After a converged solve the trajectory is therefore slowed uniformly
 // (Trajectory::timeScaled) by retimeFactor() of its exact peaks (Trajectory::peaks) and of the
 // collocation's fine-resolution peak torque (the free-floating torques have no gravity: they
 // scale exactly by 1 / s^2). Everything downstream (validation, T, contact state, the optimisation
@@ -43,8 +43,8 @@
 // separate; PlanResult::planned_window stays the window the retimed plan must meet).
 // How large s gets: with |u| <= a at the knots and |qdot| <= v there, the quadratic rate of an
 // interval exceeds its knot values by at most a h / 4 (u going from +a to -a), so
-// s <= 1 + max_accel h / (4 max_rate) up to Ipopt's relaxation (measured 1.0000 - 1.0115 on the
-// shipped problems).
+// s <= 1 + max_accel h / (4 max_rate) up to Ipopt's relaxation (a percent or so on the shipped
+// problems).
 // Comparison (PlanOptions::compare_resolved_rate): once the pipeline ends with any status but
 // InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
 // comparison (validation.hpp compareResolvedRate); it never changes the status.
@@ -97,8 +97,8 @@ struct PlanOptions {
   PlanningSpec::Objective objective = PlanningSpec::Objective::Time;
   SamplingOptions sampling;        ///< planner name, seed, ...
   /// nodes, scheme, ...; pair_activation_distance 0.25 m by default here (the clearance rows of the
-  /// pairs that come within 0.25 m along the warm start; measured: obstacles_12_link impact 13.3 s
-  /// with every pair, 1.3 s with these), self pairs within 0.5 of their shorter link's length
+  /// pairs that come within 0.25 m along the warm start: an order of magnitude faster on the
+  /// obstacle problems than every pair), self pairs within 0.5 of their shorter link's length
   /// (collocation.hpp). A result that collides at fine resolution with that
   /// selection is re-solved once with every pair. The torque rows are there when the warm start's
   /// peak torque reaches half of the limit; a result above the limit without them is re-solved once

@@ -1,4 +1,4 @@
-// symdock — time-parameterised joint trajectories of the symmetric joint vector q(t) (SPEC §7).
+// symdock — time-parameterised joint trajectories of the symmetric joint vector q(t) (docs/physics.md §9-§10).
 //
 // Two types:
 //   Trajectory   — knot values (t_k, q_k, qdot_k, qddot_k) plus an interpolation rule; this is what
@@ -7,7 +7,7 @@
 //                  stage's output): a trapezoidal velocity profile along the path's arc length.
 // Units: seconds, radians, rad/s, rad/s^2. Vectors are 0-based: q(i-1) is the paper's theta_i.
 //
-// Exact peaks (Trajectory::peaks, SPEC §7: |q_dot| and |q_ddot| within their limits on the whole
+// Exact peaks (Trajectory::peaks, docs/physics.md §9: |q_dot| and |q_ddot| within their limits on the whole
 // trajectory, not only at the knots). Per interval [t_k, t_k+1] of length h, s = (t - t_k) / h:
 //   CubicHermite: qddot is linear in s, so |qddot| peaks at an end (one-sided values
 //     a_k+ = 6 (q_k+1 - q_k) / h^2 - (4 qd_k + 2 qd_k+1) / h, a_k+1- = -6 (q_k+1 - q_k) / h^2 + (2 qd_k + 4 qd_k+1) / h);
@@ -141,7 +141,7 @@ class PathProfile {
 double minimumJointTime(double D, double v, double a, double v_final);
 
 /// Largest |tau_j| over all n - 1 joints of the symmetric chain's true free-floating dynamics
-/// (dynamics/symmetric_dynamics.hpp, SPEC §5) along the trajectory, at samples_per_interval + 1
+/// (dynamics/symmetric_dynamics.hpp, docs/physics.md §7) along the trajectory, at samples_per_interval + 1
 /// evenly spaced points of every interval (both ends included) [N m]; 0 for an empty trajectory.
 /// No gravity: under timeScaled(s) every torque scales exactly by 1 / s^2.
 /// Throws std::invalid_argument for samples_per_interval < 1 or a dimension other than dynamics' N.

@@ -86,7 +86,7 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
   feedback_solve.method = RateSolveMethod::Auto;
   feedback_solve.sigma_threshold = options.feedback_damping * model.total_length;
   feedback_solve.damping = options.feedback_damping * model.total_length;
-  // Sensor errors (issue 11): the encoders read theta + b; the holds are dT (1 + x_k).
+  // Sensor errors: the encoders read theta + b; the holds are dT (1 + x_k).
   const VecX& bias = problem.control.encoder_bias;
   checkSensorErrors("validatePlan: control", bias, problem.control.sampling_jitter, n - 1);
   const bool biased = bias.size() > 0;

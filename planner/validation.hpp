@@ -1,4 +1,4 @@
-// symdock — stage 3 of the planner (SPEC §7 "Validation"): fly an optimised joint trajectory on the
+// symdock — stage 3 of the planner (docs/physics.md §12, validation): fly an optimised joint trajectory on the
 // TRUE asymmetric free-floating chain (dynamics/simulation.hpp) with a sampled-data tracker, and
 // report whether it docks, collision-free, within the capture window.
 //
@@ -24,19 +24,18 @@
 //               the precomputed open-loop plan. Why not the zero-order-held average
 //               (q_plan(t_k + h) - q_plan(t_k)) / h: it reaches the planned positions but not the
 //               planned ARRIVAL VELOCITY, which is what the capture window and the impulse are
-//               about. Measured (kinematic drive): obstacles_12_link (time) plans v_n = 0, v_t =
-//               0.005 m/s; the held average arrived with v_n = -0.011, v_t = 0.034 m/s (outside the
-//               window); five_link_odd 0.050 m/s for a planned 0.030 m/s;
+//               about: the held average arrives with a contact velocity that can lie outside the
+//               capture window of a plan that met it;
 //     J_v,sym(q)^+ is the variable-damping least-squares inverse J^T (J J^T + lambda^2 I)^{-1} with
 //               lambda^2 = (1 - (sigma/sigma_0)^2) lambda_0^2 below sigma_0 = lambda_0 = feedback_damping l
 //               (l the total length; undamped above sigma_0; Nakamura & Hanafusa). A planned path may
-//               cross the singular set of J_v (sampling.hpp, SPEC §7), where sigma_min -> 0; with
+//               cross the singular set of J_v (structure_checker.hpp, docs/physics.md §9), where sigma_min -> 0; with
 //               sigma_0 = lambda_0 the gain of the inverse, sigma / (sigma^2 + lambda^2), is sigma /
 //               lambda_0^2 <= 1 / lambda_0 below sigma_0 and 1 / sigma <= 1 / lambda_0 above, so the
 //               feedback rate is bounded everywhere: |K J^+ R^T e| <= K |e| / lambda_0 (continuous at
 //               sigma_0). The default 0.04 l (0.048 m/rad for Table 1) keeps the correction of a 5 mm
 //               error below 0.13 rad/s at the fold and leaves postures with sigma_min >= 0.04 l
-//               (measured: the Table 1 plan's smallest is 0.2 m/rad) undamped;
+//               (the goal postures of the Table 1 problem are well above it) undamped;
 //     e = p_A,plan(t_k) - P_0  (inertial), K = gain / dT with gain = 0.5 by default (half the
 //               position error removed per full hold: a dead-beat gain of 1 would overshoot under
 //               the frame rotation and model mismatch; 0.5 keeps the loop well damped). K uses the
@@ -55,8 +54,8 @@
 //     v = min(V_e, |dP| / dT), dP = P_T(t_k) - P_0, for at most extra_time seconds (holds
 //     min(dT (1 + x_k), T + extra_time - t_k));
 //   thetadot = fullJoints(qdot), scaled down uniformly when max |thetadot_j| > joints.max_rate.
-// Capture: |P_T(t_k) - P_0| < control.capture_tolerance AT A SAMPLE t_k >= T (the SPEC §6 sample
-// criterion; the plan arrives, i.e. makes contact, at T: an earlier sample inside the tolerance ball
+// Capture: |P_T(t_k) - P_0| < control.capture_tolerance AT A SAMPLE t_k >= T (the sample criterion
+// of docs/physics.md §8; the plan arrives, i.e. makes contact, at T: an earlier sample inside the tolerance ball
 // is the approach, not the contact — an impact-minimal plan creeps the last millimetres). Singular:
 // sigma_min(J_v,sym(q)) below singular_threshold at a sample t_k >= T (the pure-feedback phase; before
 // T the planned trajectory may cross the singular set and the damped feedback stays bounded there).
@@ -130,7 +129,7 @@ struct ValidationResult {
 /// file comment. Throws std::invalid_argument for an empty/mismatched trajectory or invalid options.
 ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options = {});
 
-/// The baseline a plan is compared with: the symmetric resolved-rate controller (SPEC §6, Eq. 43),
+/// The baseline a plan is compared with: the symmetric resolved-rate controller (docs/physics.md §8, Eq. 43),
 /// blind to obstacles, flown from the same start on the true chain with the problem's control
 /// settings (dockingTask()), and the clearance bound of the file comment along its trace.
 struct ResolvedRateComparison {

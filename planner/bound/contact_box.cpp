@@ -113,7 +113,8 @@ bool ContactBox::certificate(const Vec2& w) const {
   for (int k = 0; k < N; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     const double a = w.x() * bc.Jmid_x[kk] + w.y() * bc.Jmid_y[kk];
-    const double b = ax * bc.Jrad_x[kk] + ay * bc.Jrad_y[kk] + 4.0 * kEps * (ax * std::abs(bc.Jmid_x[kk]) + ay * std::abs(bc.Jmid_y[kk]));
+    const double b = ax * bc.Jrad_x[kk] + ay * bc.Jrad_y[kk] +
+                     4.0 * kEps * (ax * std::abs(bc.Jmid_x[kk]) + ay * std::abs(bc.Jmid_y[kk]));
     const double p1 = (a - b) * vlo_[kk], p2 = (a - b) * vhi_[kk], p3 = (a + b) * vlo_[kk], p4 = (a + b) * vhi_[kk];
     L += std::min(std::min(p1, p2), std::min(p3, p4));
     mag += (std::abs(a) + b) * std::max(std::abs(vlo_[kk]), std::abs(vhi_[kk]));
@@ -226,8 +227,9 @@ bool ContactBox::rateIntervals(double t) {
   const BoxCentre& bc = box_.centre();
   for (int j = 0; j < box_.dimension(); ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
-    if (!doubleIntegratorTerminalRates(std::max(bc.D_mid[jj] - bc.D_rad[jj], Dlo_[jj]), std::min(bc.D_mid[jj] + bc.D_rad[jj], Dhi_[jj]), t, cs_.V,
-                                       cs_.A, vlo_[jj], vhi_[jj])) {
+    if (!doubleIntegratorTerminalRates(std::max(bc.D_mid[jj] - bc.D_rad[jj], Dlo_[jj]),
+                                       std::min(bc.D_mid[jj] + bc.D_rad[jj], Dhi_[jj]), t, cs_.V, cs_.A, vlo_[jj],
+                                       vhi_[jj])) {
       return false;
     }
   }
@@ -469,7 +471,8 @@ bool ContactBox::evaluate(double parent_lb, double& lb, int& split, BoundWork wo
   double tdist = 0.0;
   for (int j = 0; j < box_.dimension(); ++j) {
     const std::size_t jj = static_cast<std::size_t>(j);
-    const double dmin = std::max({0.0, std::max(bc.D_mid[jj] - bc.D_rad[jj], Dlo_[jj]), -std::min(bc.D_mid[jj] + bc.D_rad[jj], Dhi_[jj])});
+    const double dmin = std::max(
+        {0.0, std::max(bc.D_mid[jj] - bc.D_rad[jj], Dlo_[jj]), -std::min(bc.D_mid[jj] + bc.D_rad[jj], Dhi_[jj])});
     tdist = std::max(tdist, minimumJointTime(dmin, V, A, V));
   }
   tdist *= 1.0 - 1e-12;

@@ -1,6 +1,7 @@
 // symdock — outward-rounded interval arithmetic of the certified lower bound
-// (planner/bound/lower_bound.hpp; docs/physics.md §3 forward kinematics, §11.4 goal set): sin/cos ranges of an angle interval, hull consistency of
-// one term of a linear form, and the docking-axis slabs alpha + [-tol, tol] + 2 pi Z.
+// (planner/bound/lower_bound.hpp; docs/physics.md §3 forward kinematics, §11.4 goal set): sin/cos
+// ranges of an angle interval, hull consistency of one term of a linear form, and the docking-axis
+// slabs alpha + [-tol, tol] + 2 pi Z.
 // Rounding: every returned bound is pushed outward so that it encloses the exact real range of the
 // floating-point inputs (sin/cos ends by kTrigInflation = 1e-15, far above the <= 1 ulp error of
 // std::sin/std::cos; quotients by 4 eps relative). Internal to the bound (not installed; namespace lb).

@@ -182,7 +182,8 @@ void LinkBox::setUp() {
   for (int i = 0; i < N; ++i) {
     const std::size_t ii = static_cast<std::size_t>(i);
     centre_.phi[ii] = flo_[ii] + 0.5 * (fhi_[ii] - flo_[ii]);
-    centre_.radius[ii] = 0.5 * (fhi_[ii] - flo_[ii]) * (1.0 + 1e-12) + kPhiInflation * (1.0 + std::abs(flo_[ii]) + std::abs(fhi_[ii]));
+    centre_.radius[ii] =
+        0.5 * (fhi_[ii] - flo_[ii]) * (1.0 + 1e-12) + kPhiInflation * (1.0 + std::abs(flo_[ii]) + std::abs(fhi_[ii]));
     centre_.cos_c[ii] = std::cos(centre_.phi[ii]);
     centre_.sin_c[ii] = std::sin(centre_.phi[ii]);
     const double a = centre_.phi[ii] - centre_.radius[ii], b = centre_.phi[ii] + centre_.radius[ii];
@@ -226,7 +227,8 @@ void LinkBox::setUp() {
     const double nc = j + 1 < N ? centre_.phi[jj + 1] : 0.0, nr = j + 1 < N ? centre_.radius[jj + 1] : 0.0;
     const double cj = model_.c(j);
     centre_.D_mid[jj] = (centre_.phi[jj] - nc) / cj - q0_(j);
-    centre_.D_rad[jj] = (centre_.radius[jj] + nr) / cj * (1.0 + 1e-12) + 8.0 * kEps * (std::abs(centre_.phi[jj]) + std::abs(nc) + std::abs(q0_(j)) + 1.0) / cj;
+    centre_.D_rad[jj] = (centre_.radius[jj] + nr) / cj * (1.0 + 1e-12) +
+                        8.0 * kEps * (std::abs(centre_.phi[jj]) + std::abs(nc) + std::abs(q0_(j)) + 1.0) / cj;
   }
 }
 
@@ -235,7 +237,10 @@ bool LinkBox::position() {
   double sum_r = 0.0;
   for (int i = 0; i < N; ++i) sum_r += centre_.radius[static_cast<std::size_t>(i)];
   const double margin = kMarginFactor * (scale_ * (1.0 + sum_r) + target_.magnitude());
-  if (!intervalEndAMeets(model_, cos_lo_, cos_hi_, sin_lo_, sin_hi_, target_.mid(), target_.half(), target_.tolerance() + margin)) return false;
+  if (!intervalEndAMeets(model_, cos_lo_, cos_hi_, sin_lo_, sin_hi_, target_.mid(), target_.half(),
+                         target_.tolerance() + margin)) {
+    return false;
+  }
   // Exact support function (per link) along Frank-Wolfe directions towards the target: the
   // maximum of ax cos phi + ay sin phi over [a, b] is |(ax, ay)| when its direction lies in the
   // arc (a conservative cross-product test), else the larger end value.
@@ -272,7 +277,8 @@ bool LinkBox::position() {
           sy += model_.Ml(i) * sin_b_[ii];
         }
       }
-      const double tmin = ux * target_.mid().x() + uy * target_.mid().y() - std::abs(ux * target_.half().x() + uy * target_.half().y()) -
+      const double tmin = ux * target_.mid().x() + uy * target_.mid().y() -
+                          std::abs(ux * target_.half().x() + uy * target_.half().y()) -
                           target_.tolerance() * (std::abs(ux) + std::abs(uy)) - margin;
       if (bound < tmin) return false;
       const Vec2 sp(sx, sy);
@@ -292,8 +298,10 @@ bool LinkBox::position() {
     const std::size_t ii = static_cast<std::size_t>(i);
     const double h2 = 0.5 * centre_.radius[ii] * centre_.radius[ii];
     // Taylor remainder, or |cos phi - cos c| + |sin c| r (both values in the interval)
-    ex += model_.l(i) * std::min(h2 * std::max(std::abs(cos_lo_[ii]), std::abs(cos_hi_[ii])), (cos_hi_[ii] - cos_lo_[ii]) + centre_.radius[ii]);
-    ey += std::abs(model_.Ml(i)) * std::min(h2 * std::max(std::abs(sin_lo_[ii]), std::abs(sin_hi_[ii])), (sin_hi_[ii] - sin_lo_[ii]) + centre_.radius[ii]);
+    ex += model_.l(i) * std::min(h2 * std::max(std::abs(cos_lo_[ii]), std::abs(cos_hi_[ii])),
+                                 (cos_hi_[ii] - cos_lo_[ii]) + centre_.radius[ii]);
+    ey += std::abs(model_.Ml(i)) * std::min(h2 * std::max(std::abs(sin_lo_[ii]), std::abs(sin_hi_[ii])),
+                                            (sin_hi_[ii] - sin_lo_[ii]) + centre_.radius[ii]);
   }
   const Vec2 e0 = centre_.endA - target_.mid();
   dirs_.clear();

@@ -76,9 +76,9 @@ struct ChebyshevBound {
   std::string message;     ///< what happened (gap, cap hit, unresolved box, ...)
 };
 
-/// Bounds d* = min_{g in G} ||g - q_start||_inf (docs/physics.md §11.4): d_lo <= d* <= d_hi. Throws std::invalid_argument on size
-/// mismatches, non-finite q_start / target / tolerances, negative tolerances, t_min > t_max (moving
-/// target) or invalid options (relative_gap not in (0, 1), absolute_gap < 0, max_boxes = 0,
+/// Bounds d* = min_{g in G} ||g - q_start||_inf (docs/physics.md §11.4): d_lo <= d* <= d_hi. Throws
+/// std::invalid_argument on size mismatches, non-finite q_start / target / tolerances, negative
+/// tolerances, t_min > t_max (moving target) or invalid options (relative_gap not in (0, 1), absolute_gap < 0, max_boxes = 0,
 /// max_seconds <= 0). Allocates O(N) once per call and the box pool (no allocation per box once grown).
 ChebyshevBound goalChebyshevDistance(const SymmetricModel& model, const VecX& q_start, const GoalSet& goal,
                                      const ChebyshevBoundOptions& options = {});
