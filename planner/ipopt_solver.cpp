@@ -58,7 +58,11 @@ void copyPattern(const std::vector<int>& rows, const std::vector<int>& cols, Ipo
   }
 }
 
-/// The one lock of every call into MUMPS in this process (ipopt_solver.hpp, "Threads").
+/// The one lock of every call into MUMPS in this process (ipopt_solver.hpp, "Threads"). It also
+/// covers the other process-wide state Ipopt 3.11 touches, all of it inside OptimizeTNLP: drand48()
+/// (derivative checker, dependent-constraint detection), the handle of the HSL library loader
+/// (LSL_loadHSL, when the algorithm builder looks for MC19 scaling) and IpoptAlgorithm's static
+/// copyright-banner flag.
 std::mutex& mumpsMutex() {
   static std::mutex mutex;
   return mutex;
