@@ -1,4 +1,4 @@
-// The only file that includes Ipopt (STYLE pattern 5).
+// The only file that includes Ipopt (ipopt_solver.hpp: the transcription does not know its solver).
 #include "planner/ipopt_solver.hpp"
 
 #include <IpIpoptApplication.hpp>
@@ -56,6 +56,16 @@ void copyPattern(const std::vector<int>& rows, const std::vector<int>& cols, Ipo
     iRow[i] = rows[static_cast<std::size_t>(i)];
     jCol[i] = cols[static_cast<std::size_t>(i)];
   }
+}
+
+/// The one lock of every call into MUMPS in this process (ipopt_solver.hpp, "Threads"). It also
+/// covers the other process-wide state Ipopt 3.11 touches, all of it inside OptimizeTNLP: drand48()
+/// (derivative checker, dependent-constraint detection), the handle of the HSL library loader
+/// (LSL_loadHSL, when the algorithm builder looks for MC19 scaling) and IpoptAlgorithm's static
+/// copyright-banner flag.
+std::mutex& mumpsMutex() {
+  static std::mutex mutex;
+  return mutex;
 }
 
 /// TNLP over a CollocationProblem. Callbacks forward; the final point is kept for the result.
@@ -151,6 +161,9 @@ struct IpoptSolver::Impl {
 };
 
 IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {
+  // Ipopt 3.11 creates no MUMPS instance here (OptimizeTNLP does); the lock keeps the set-up
+  // serialised with every MUMPS call anyway, whatever a linear-solver or option registration does.
+  const std::lock_guard<std::mutex> lock(mumpsMutex());
   impl_->app = IpoptApplicationFactory();
   Ipopt::OptionsList& o = *impl_->app->Options();
   bool ok = true;
@@ -181,7 +194,12 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   }
 }
 
-IpoptSolver::~IpoptSolver() = default;
+IpoptSolver::~IpoptSolver() {
+  // The application still owns the algorithm of the last solve, whose MUMPS instance is terminated
+  // (JOB = -2) when it is released: under the lock, like every other MUMPS call.
+  const std::lock_guard<std::mutex> lock(mumpsMutex());
+  impl_.reset();
+}
 
 OptimizationResult IpoptSolver::solve(CollocationProblem& problem) {
   ++solves_;
@@ -190,11 +208,9 @@ OptimizationResult IpoptSolver::solve(CollocationProblem& problem) {
   const auto t0 = std::chrono::steady_clock::now();
   Ipopt::ApplicationReturnStatus st = Ipopt::Internal_Error;
   try {
-    // Debian's sequential MUMPS (5.5) is not thread-safe: two factorizations at once crash
-    // (reproduced with `symdock bench --jobs 2`). One solve at a time per process; everything
-    // else in plan() runs in parallel.
-    static std::mutex mumps_mutex;
-    const std::lock_guard<std::mutex> lock(mumps_mutex);
+    // OptimizeTNLP builds a new algorithm (a new MUMPS instance: JOB = -1), releases the previous
+    // one (JOB = -2) and factorizes and solves with MUMPS: one at a time per process.
+    const std::lock_guard<std::mutex> lock(mumpsMutex());
     st = impl_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   } catch (const std::exception& e) {
     result.message = std::string("exception in Ipopt: ") + e.what();

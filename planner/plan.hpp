@@ -1,6 +1,6 @@
-// symdock — the three-stage planning pipeline of SPEC §7:
+// symdock — the three-stage planning pipeline (docs/physics.md §9-§12):
 //   1. sampling     (planner/sampling.hpp): a certified collision-free joint path start -> goal;
-//      bound        (planner/time_bound.hpp, time objective only, once per plan): the certified
+//      bound        (planner/bound/time_bound.hpp, time objective only, once per plan): the certified
 //                   lower bound on T for the user's capture window, reported with stage 2;
 //   2. optimization (planner/collocation.hpp + ipopt_solver.hpp): the time- or impact-minimal
 //                   trajectory, warm-started from the path (PathProfile at options.collocation.nodes);
@@ -14,22 +14,22 @@
 //                     (a collision), or its contact normal speed is outside the user's capture window
 //                     [v_min, v_max] (target.capture_speed, no tolerance) after the re-plan below;
 //   Planned           otherwise: "planned" means FLOWN inside the window.
-// Capture window (SPEC §7: a time-optimal plan rides the window's edge, and the flight's closing
-// speed differs from the plan's by the tracker's deviation delta). The optimiser plans inside the
-// planned window [v_min + m_lo, v_max - m_hi] (CollocationOptions::capture_window), with
-// m_hi = window_margin (v_max - v_min) and m_lo the same when v_n is signed (a docking axis, or
+// Capture window (docs/physics.md §9: a time-optimal plan rides the window's edge, and the
+// flight's closing speed differs from the plan's by the tracker's deviation delta). The optimiser
+// plans inside the planned window [v_min + m_lo, v_max - m_hi] (CollocationOptions::capture_window),
+// with m_hi = window_margin (v_max - v_min) and m_lo the same when v_n is signed (a docking axis, or
 // v_min > 0; without an axis and with v_min = 0, v_n = |v_rel| >= v_min always, m_lo = 0). The
 // tracker's terminal hold (validation.hpp) keeps delta at the level of the true chain's mismatch
-// (measured: 0.5-3 % of v_n on the four-link problems). When the flight still lands outside the
-// window, delta = v_n,flown - v_n,planned is measured and the plan is re-solved (at most
+// (a few per cent of v_n). When the flight still lands outside the window, delta = v_n,flown -
+// v_n,planned is measured and the plan is re-solved (at most
 // max_window_replans times) with the violated side's margin raised to max(m, |delta|) +
 // window_margin (v_max - v_min); it fails when the margins would close the window. The reported
 // lower bound is the one for the USER's window (CollocationProblem computes it from the target's
 // own window), so the gap includes the cost of the margin.
-// Retiming (SPEC §7: the limits hold on the whole trajectory). The collocation bounds qdot at the
-// knots only (between them the spline's quadratic rate can exceed a knot value by max_accel h / 4,
-// collocation.hpp) and Ipopt keeps bounds only to ~1e-8 relative (measured: accelerations 5e-8
-// over max_accel). After a converged solve the trajectory is therefore slowed uniformly
+// Retiming (docs/physics.md §9: the limits hold on the whole trajectory). The collocation bounds
+// qdot at the knots only (between them the spline's quadratic rate can exceed a knot value by
+// max_accel h / 4, collocation.hpp) and Ipopt keeps bounds only to ~1e-8 relative (its bound
+// relaxation). After a converged solve the trajectory is therefore slowed uniformly
 // (Trajectory::timeScaled) by retimeFactor() of its exact peaks (Trajectory::peaks) and of the
 // collocation's fine-resolution peak torque (the free-floating torques have no gravity: they
 // scale exactly by 1 / s^2). Everything downstream (validation, T, contact state, the optimisation
@@ -43,20 +43,42 @@
 // separate; PlanResult::planned_window stays the window the retimed plan must meet).
 // How large s gets: with |u| <= a at the knots and |qdot| <= v there, the quadratic rate of an
 // interval exceeds its knot values by at most a h / 4 (u going from +a to -a), so
-// s <= 1 + max_accel h / (4 max_rate) up to Ipopt's relaxation (measured 1.0000 - 1.0115 on the
-// shipped problems).
+// s <= 1 + max_accel h / (4 max_rate) up to Ipopt's relaxation (a percent or so on the shipped
+// problems).
 // Comparison (PlanOptions::compare_resolved_rate): once the pipeline ends with any status but
 // InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
 // comparison (validation.hpp compareResolvedRate); it never changes the status.
 // Stages that did not run are std::nullopt. Determinism: with a sampler that stops by its own
 // criterion (sampling.hpp: the first solution, or the cost threshold) or by max_iterations, the same
 // options give the identical plan (Ipopt and the simulation are deterministic).
+// Threads. plan() may run on any number of threads at once (shared const problems and options are
+// fine); PlanOptions::solver, when given, is used by one thread at a time (one per thread), and
+// on_stage is called on the planning thread. The process-wide state a plan touches is guarded
+// inside the planner library:
+//   - MUMPS (Ipopt's linear solver; Debian's sequential MUMPS 5.5 keeps its state in Fortran module
+//     variables): every call into it is serialised by one mutex (ipopt_solver.hpp "Threads"), the
+//     factorizations and solves, the instance set-up (JOB = -1) and teardown (JOB = -2) inside
+//     OptimizeTNLP, and the teardown of the last solve's instance in ~IpoptSolver. The Ipopt solves
+//     of concurrent plans run one at a time; sampling, the bound, the transcription and the
+//     flights run in parallel;
+//   - OMPL's output handler (one per process): SamplingOptions::quiet opens a counted quiet scope
+//     (sampling.hpp);
+//   - OMPL's seed generator (mutex-protected inside OMPL): every random source of a sampling call is
+//     seeded locally from SamplingOptions::seed, so concurrent calls do not change each other's draws;
+//     setGlobalSeed() is serialised and never needed by plan();
+//   - the planner keeps no other mutable static state: each stage allocates its own workspaces
+//     (collision, IK, bound, collocation data; a CVODES context per flight).
+// So a plan computed concurrently is identical to the serial one, under the determinism condition
+// above and provided no wall-clock or CPU-time limit decides the outcome (SamplingOptions::time_limit,
+// ChebyshevBoundOptions::max_seconds, IpoptOptions::max_cpu_time: Ipopt 3.11 counts the whole
+// process's CPU time, which concurrent threads advance). Not guarded: a program that installs its own
+// OMPL output handler while a quiet sampling call runs gets it replaced when the last quiet call ends.
 #pragma once
 
 #include "planner/collocation.hpp"
 #include "planner/ipopt_solver.hpp"
 #include "planner/sampling.hpp"
-#include "planner/time_bound.hpp"
+#include "planner/bound/time_bound.hpp"
 #include "planner/validation.hpp"
 #include "problems/errors.hpp"
 #include "problems/problem.hpp"
@@ -78,8 +100,8 @@ struct PlanOptions {
   PlanningSpec::Objective objective = PlanningSpec::Objective::Time;
   SamplingOptions sampling;        ///< planner name, seed, ...
   /// nodes, scheme, ...; pair_activation_distance 0.25 m by default here (the clearance rows of the
-  /// pairs that come within 0.25 m along the warm start; measured: obstacles_12_link impact 13.3 s
-  /// with every pair, 1.3 s with these), self pairs within 0.5 of their shorter link's length
+  /// pairs that come within 0.25 m along the warm start: an order of magnitude faster on the
+  /// obstacle problems than every pair), self pairs within 0.5 of their shorter link's length
   /// (collocation.hpp). A result that collides at fine resolution with that
   /// selection is re-solved once with every pair. The torque rows are there when the warm start's
   /// peak torque reaches half of the limit; a result above the limit without them is re-solved once
@@ -118,7 +140,7 @@ struct PlanResult {
   std::optional<OptimizationResult> optimization;
   std::optional<ValidationResult> validation;
   std::optional<ResolvedRateComparison> resolved_rate;  ///< the baseline (compare_resolved_rate)
-  std::optional<TimeBound> bound;                ///< the bound stage (time objective only)
+  std::optional<DockingTimeBound> bound;         ///< the bound stage (time objective only)
   /// bound->value when the stage ran and found a goal posture (a proven lower bound on T for the
   /// user's window, in every bound status); std::nullopt otherwise.
   std::optional<double> lowerBound() const {
