@@ -8,17 +8,21 @@
 // inertial quantities. The initial state is the problem's initial joints theta(0) (possibly
 // asymmetric) at rest, psi_1 = initialBaseAngle(chain, theta(0), 0) — as simulateDocking() does.
 //
-// Tracker (sampled data, zero-order hold, dT = problem.control.sampling_time). At each sample t_k:
-//   measure the true joint points P_0..P_n and the encoder angles theta + b (b = control.encoder_bias,
-//   a constant offset per joint, none by default; the truth, the clearance, the contact state and
-//   every metric use the true theta); q = symmetricJoints(theta + b) (mirrored joints averaged, so the
-//   estimate is off by the mean of the mirrored biases), R = rotation(modelFrameAngle(chain, P, q)) the
-//   measured reference frame (q only decides its orientation for even n); the hold's nominal length
+// Tracker: the C flight tracker (flight/, docs/flight.md §3; the only implementation of the law),
+// on the plan makeFlightPlanData(problem, plan, options) builds, sampled data with dT =
+// problem.control.sampling_time. At each sample t_k the flight computer's measurements of the true
+// state (sensorInput: the encoders theta + b, b = control.encoder_bias, a constant offset per joint,
+// none by default; the camera vector target_rel = R(psi_1)^T (P_T - P_0)) go to FlightTracker::step,
+// and between samples the joints follow FlightTracker::rate (sdf_rate) as a smooth schedule. The
+// truth, the clearance, the contact state and every metric use the true state. The tracker forms
+// q = symmetricJoints(theta + b) (mirrored joints averaged, so the estimate is off by the mean of the
+// mirrored biases) and the camera vector in its reference frame dP = R(phi_1(q) + pi) target_rel;
+// the sampling clock's hold
 //   is dT (1 + x_k), x_k the per-sample jitter of control.sampling_jitter (problems/sampling_jitter.hpp,
 //   x_k = 0 by default); while t_k < T (the plan's duration), the hold is h = min(dT (1 + x_k), T - t_k)
 //   (a remainder below 1e-3 dT joins it: the last sample is at T exactly, with or without jitter) and
 //   the joints are driven over [t_k, t_k + h) by
-//     qdot(t) = qdot_ff(t) + K J_v,sym(q(t_k))^+ R^T e   (the correction held: zero-order hold),
+//     qdot(t) = qdot_ff(t) + K J_v,sym(q(t_k))^+ e   (the correction held: zero-order hold),
 //     qdot_ff(t) = qdot_plan(t), the planned rate replayed as a smooth schedule (Simulator::replay,
 //               the plan's knot times as breakpoints). The feedback is sampled; the feed-forward is
 //               the precomputed open-loop plan. Why not the zero-order-held average
@@ -33,11 +37,14 @@
 //               cross the singular set of J_v (sampling.hpp, SPEC §7), where sigma_min -> 0; with
 //               sigma_0 = lambda_0 the gain of the inverse, sigma / (sigma^2 + lambda^2), is sigma /
 //               lambda_0^2 <= 1 / lambda_0 below sigma_0 and 1 / sigma <= 1 / lambda_0 above, so the
-//               feedback rate is bounded everywhere: |K J^+ R^T e| <= K |e| / lambda_0 (continuous at
+//               feedback rate is bounded everywhere: |K J^+ e| <= K |e| / lambda_0 (continuous at
 //               sigma_0). The default 0.04 l (0.048 m/rad for Table 1) keeps the correction of a 5 mm
 //               error below 0.13 rad/s at the fold and leaves postures with sigma_min >= 0.04 l
 //               (measured: the Table 1 plan's smallest is 0.2 m/rad) undamped;
-//     e = p_A,plan(t_k) - P_0  (inertial), K = gain / dT with gain = 0.5 by default (half the
+//     e = dP - d_plan(t_k), d_plan = P_T(t) - p_A(q_plan(t)) (docs/flight.md §3.2: the plan's end A
+//               minus the true one as the camera sees it; it differs from the inertial p_A,plan - P_0
+//               by at most |alpha| |d_plan|, alpha the frame rotation, which is unobservable
+//               onboard and vanishes as the plan arrives), K = gain / dT with gain = 0.5 by default (half the
 //               position error removed per full hold: a dead-beat gain of 1 would overshoot under
 //               the frame rotation and model mismatch; 0.5 keeps the loop well damped). K uses the
 //               nominal dT, neither the (possibly much shorter) last hold h nor the jittered one (the
@@ -51,10 +58,17 @@
 //     of the true chain (asymmetry, frame rotation) in the feed-forward. The position error is
 //     still corrected, so the sample at T lands within the tolerance; its normal component shifts
 //     the contact instant, not the closing speed;
-//   from T on (zero-order hold), pure feedback toward the target (paper Eq. 43): qdot = J_v^+ R^T u, u = dP/|dP| v,
-//     v = min(V_e, |dP| / dT), dP = P_T(t_k) - P_0, for at most extra_time seconds (holds
+//   from T on (zero-order hold), pure feedback toward the target (paper Eq. 43): qdot = J_v^+ u, u = dP/|dP| v,
+//     v = min(V_e, |dP| / dT), dP the camera vector (|dP| = |P_T(t_k) - P_0|), for at most extra_time seconds (holds
 //     min(dT (1 + x_k), T + extra_time - t_k));
 //   thetadot = fullJoints(qdot), scaled down uniformly when max |thetadot_j| > joints.max_rate.
+//   Jitter: the sampling clock's holds are jittered, the tracker's are its own (nominal dT): it
+//   decides the terminal ramp on t_k + dT >= T (docs/flight.md §3.3), so with control.sampling_jitter
+//   the last hold before T may be flown held instead of ramped, or ramped over the nominal length;
+//   without jitter the clock's holds end exactly at the tracker's t_next.
+//   Any other safe hold of the tracker (encoders outside the joint limits widened by
+//   FlightOptions.encoder_margin, a non-finite command) ends the flight as a Timeout whose message
+//   names the status.
 // Capture: |P_T(t_k) - P_0| < control.capture_tolerance AT A SAMPLE t_k >= T (the SPEC §6 sample
 // criterion; the plan arrives, i.e. makes contact, at T: an earlier sample inside the tolerance ball
 // is the approach, not the contact — an impact-minimal plan creeps the last millimetres). Singular:
@@ -113,11 +127,11 @@ struct ValidationResult {
   double impulse = 0.0;         ///< p = v_n / w [N s]
   double min_clearance = std::numeric_limits<double>::infinity();  ///< certified lower bound, true chain [m]
   double max_model_deviation = 0.0;  ///< max delta (file comment) [m]
-  double frame_rotation = 0.0;  ///< max |angle(t) - angle(0)| of the measured reference frame [rad]
+  double frame_rotation = 0.0;  ///< max |angle(t) - angle(0)| of the reference frame from the true points [rad] (unobservable onboard)
   double max_tracking_error = 0.0;  ///< max |p_A,plan(t_k) - P_0| over the samples t_k <= T [m]
   int samples = 0;
   std::vector<double> sample_t;  ///< the sample times t_k [s], one per sample
-  int rate_limited_samples = 0;
+  int rate_limited_samples = 0; ///< holds in which the tracker's command reached joints.max_rate (uniformly scaled)
   /// Smallest sigma_min(J_v,sym) at the samples [m/rad] (before T: where the path crosses the fold, ~0).
   double min_sigma = std::numeric_limits<double>::infinity();
   int damped_samples = 0;       ///< samples before T whose feedback was damped (sigma_min < sigma_0)
