@@ -167,7 +167,7 @@ void addPlanCommand(CLI::App& app, Command& command) {
                   "Validation and comparison drive: kinematic (default: joints follow the commanded rates) or torque "
                   "(joint servos, limited by joints.max_torque)")
       ->check(oneOf(driveNames()));
-  sub->add_option("--out", opt->out, "Write plan.json, trajectory.csv, plan.svg, plan_data.json and problem.yaml into this directory");
+  sub->add_option("--out", opt->out, "Write plan.json, trajectory.csv, plan.svg, plan_data.json, problem.yaml and tracker_log.csv into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;
   command.run = [opt, &command] { return runPlan(*opt, command.json); };

@@ -5,6 +5,7 @@
 
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
+#include "planner/flight_tracker.hpp"
 #include "planner/sampling.hpp"
 
 #include <fmt/format.h>
@@ -258,6 +259,7 @@ std::vector<std::pair<std::string, std::string>> renderPlanDirectory(const Docki
   files.emplace_back(kPlanSvgFile, planSvg(problem, r));
   files.emplace_back(kPlanDataFile, planDataJson(data));
   files.emplace_back(kPlanProblemFile, problem_bytes);
+  files.emplace_back(kPlanTrackerLogFile, trackerLogCsv(problem.chain.numLinks() - 1, r.validation->tracker_log));
   return files;
 }
 

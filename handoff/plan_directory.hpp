@@ -6,6 +6,8 @@
 //   plan.svg        workspace, obstacles, snapshots, planned and validated end A paths, target
 //   plan_data.json  PlanData (handoff/plan_data.hpp): what `export` reads
 //   problem.yaml    the problem file's bytes, verbatim (plan_data.json records their SHA-256)
+//   tracker_log.csv the validation's flight tracker log: one row per sdf_step call (trackerLogCsv,
+//                   docs/flight.md §6), the input of the flight replays
 #pragma once
 
 #include "handoff/json_numbers.hpp"
@@ -27,6 +29,7 @@ namespace symdock {
 inline constexpr const char* kPlanJsonFile = "plan.json";
 inline constexpr const char* kPlanTrajectoryFile = "trajectory.csv";
 inline constexpr const char* kPlanSvgFile = "plan.svg";
+inline constexpr const char* kPlanTrackerLogFile = "tracker_log.csv";
 
 /// How a plan was made, beyond the problem and the result: recorded in plan.json and plan_data.json.
 struct PlanRunInfo {
@@ -57,7 +60,7 @@ std::string planTrajectoryCsv(const DockingProblem& problem, const Trajectory& t
 /// plan.svg of a result with an optimised trajectory (throws UsageError without one).
 std::string planSvg(const DockingProblem& problem, const PlanResult& result);
 
-/// The five files of the plan directory, rendered (name, content), in the order of the file
+/// The six files of the plan directory, rendered (name, content), in the order of the file
 /// comment. Throws UsageError unless result.status is Planned.
 std::vector<std::pair<std::string, std::string>> renderPlanDirectory(const DockingProblem& problem,
                                                                      const std::string& problem_bytes,

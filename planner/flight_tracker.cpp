@@ -349,14 +349,50 @@ FlightInput sensorInput(const DockingProblem& problem, const Simulator& sim, uns
   return in;
 }
 
+namespace {
+
+/// tracker_log.csv's header line (docs/flight.md §6).
+std::string trackerLogHeader(int joints) {
+  std::string s = "t";
+  for (int j = 1; j <= joints; ++j) s += ",theta_" + std::to_string(j);
+  s += ",target_rel_x,target_rel_y,valid";
+  for (int j = 1; j <= joints; ++j) s += ",rate_" + std::to_string(j);
+  s += ",mode,status\n";
+  return s;
+}
+
+/// One row: numbers as %.17g, valid / mode / status as integers.
+std::string trackerLogLine(int joints, const FlightInput& in, const FlightOutput& out) {
+  checkSize("tracker log: theta", in.theta.size(), joints);
+  checkSize("tracker log: rate", out.rate.size(), joints);
+  std::string s;
+  char buf[64];
+  auto num = [&](double v, bool comma) {
+    std::snprintf(buf, sizeof buf, comma ? ",%.17g" : "%.17g", v);
+    s += buf;
+  };
+  num(in.t, false);
+  for (int j = 0; j < joints; ++j) num(in.theta(j), true);
+  num(in.target_rel.x(), true);
+  num(in.target_rel.y(), true);
+  s += "," + std::to_string(in.valid);
+  for (int j = 0; j < joints; ++j) num(out.rate(j), true);
+  s += "," + std::to_string(out.mode) + "," + std::to_string(out.status) + "\n";
+  return s;
+}
+
+}  // namespace
+
+std::string trackerLogCsv(int joints, const std::vector<TrackerLogRow>& rows) {
+  std::string s = trackerLogHeader(joints);
+  for (const TrackerLogRow& row : rows) s += trackerLogLine(joints, row.in, row.out);
+  return s;
+}
+
 TrackerLog::TrackerLog(const std::string& path, int joints) : path_(path), joints_(joints) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throw std::runtime_error("TrackerLog: cannot write " + path);
-  std::fprintf(file_, "t");
-  for (int j = 1; j <= joints; ++j) std::fprintf(file_, ",theta_%d", j);
-  std::fprintf(file_, ",target_rel_x,target_rel_y,valid");
-  for (int j = 1; j <= joints; ++j) std::fprintf(file_, ",rate_%d", j);
-  std::fprintf(file_, ",mode,status\n");
+  std::fputs(trackerLogHeader(joints).c_str(), file_);
 }
 
 TrackerLog::~TrackerLog() {
@@ -368,13 +404,7 @@ TrackerLog::~TrackerLog() {
 
 void TrackerLog::write(const FlightInput& in, const FlightOutput& out) {
   if (!file_) throw std::logic_error("TrackerLog::write: closed");
-  checkSize("TrackerLog::write: theta", in.theta.size(), joints_);
-  checkSize("TrackerLog::write: rate", out.rate.size(), joints_);
-  std::fprintf(file_, "%.17g", in.t);
-  for (int j = 0; j < joints_; ++j) std::fprintf(file_, ",%.17g", in.theta(j));
-  std::fprintf(file_, ",%.17g,%.17g,%u", in.target_rel.x(), in.target_rel.y(), in.valid);
-  for (int j = 0; j < joints_; ++j) std::fprintf(file_, ",%.17g", out.rate(j));
-  std::fprintf(file_, ",%d,%d\n", out.mode, out.status);
+  std::fputs(trackerLogLine(joints_, in, out).c_str(), file_);
   ++rows_;
 }
 

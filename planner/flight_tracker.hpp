@@ -22,6 +22,7 @@
 #pragma once
 
 #include "dynamics/simulation.hpp"
+#include "planner/flight_io.hpp"
 #include "kinematics/types.hpp"
 #include "planner/trajectory.hpp"
 #include "planner/validation.hpp"
@@ -181,33 +182,9 @@ struct OwnedSdfPlan {
 /// std::runtime_error when a file cannot be written.
 void writeFlightPlanSource(const FlightPlanData& plan, const std::string& directory);
 
-/// sdf_mode and sdf_status values (symdock_flight.h; the bridge's .cpp checks them).
-enum class FlightMode { Track = 1, Terminal = 2, Feedback = 3, Captured = 4, SafeHold = 5 };
 const char* toString(FlightMode mode);
 /// The sdf_status name, e.g. "SDF_ERR_VISION_LOST" ("unknown" otherwise).
 const char* flightStatusName(int status);
-inline constexpr int kFlightOk = 0;
-inline constexpr int kFlightSingular = 14;  ///< SDF_ERR_SINGULAR
-inline constexpr int kFlightTimeout = 15;   ///< SDF_ERR_TIMEOUT
-inline constexpr unsigned kFlightValidEncoders = 1u, kFlightValidVision = 2u;
-
-/// One sample's measurements (sdf_input in double).
-struct FlightInput {
-  double t = 0.0;                    ///< [s] since the plan's start
-  VecX theta;                        ///< encoders (n-1) [rad]
-  Vec2 target_rel = Vec2::Zero();    ///< target - end A in link 1's frame [m]
-  unsigned valid = kFlightValidEncoders | kFlightValidVision;
-};
-
-/// One sample's output (sdf_output in double).
-struct FlightOutput {
-  VecX rate;                         ///< (n-1) [rad/s]
-  int mode = 0;                      ///< FlightMode value
-  int status = 0;                    ///< sdf_status value (= what step() returned)
-  double t_next = 0.0;               ///< [s]
-  double sigma_min = 0.0;            ///< [m/rad]
-  double distance = 0.0;             ///< |target_rel| [m]
-};
 
 /// A C tracker of one build (double: makeFlightTracker; float: the tests' twin), on its own copy
 /// of the plan. Statuses are sdf_status values.
@@ -249,6 +226,9 @@ class TrackerLog {
   std::string path_;
   int joints_ = 0, rows_ = 0;
 };
+
+/// The same format as a string: the header for `joints` joints, then one line per row.
+std::string trackerLogCsv(int joints, const std::vector<TrackerLogRow>& rows);
 
 struct FlightLoopOptions {
   /// extra_time and substeps (trace points per hold) of the loop and the simulator (drive,

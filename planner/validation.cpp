@@ -153,6 +153,7 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
     const Vec2 v_A = sim.endAVelocity();
     const FlightInput in = sensorInput(problem, sim);  // encoders theta + b, the camera vector
     const int st = tracker->step(in, out);
+    r.tracker_log.push_back({in, out});
     if (out.sigma_min > 0.0) r.min_sigma = std::min(r.min_sigma, out.sigma_min);
     const bool before_T = out.mode == static_cast<int>(FlightMode::Track) || out.mode == static_cast<int>(FlightMode::Terminal);
     if (before_T && out.sigma_min < flight_plan.feedback_sigma0) ++r.damped_samples;

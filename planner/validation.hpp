@@ -96,6 +96,7 @@
 #include "dynamics/controllers.hpp"
 #include "dynamics/simulation.hpp"
 #include "kinematics/types.hpp"
+#include "planner/flight_io.hpp"
 #include "planner/trajectory.hpp"
 #include "problems/problem.hpp"
 
@@ -138,6 +139,8 @@ struct ValidationResult {
   std::vector<double> t;        ///< trace (samples and substeps)
   std::vector<Vec2> end_a;      ///< true P_0 along the trace [m]
   std::vector<double> base_attitude;  ///< true psi_1 (link 1's absolute angle, inertial) along the trace [rad]
+  /// The tracker's log: one row per sdf_step call (its input and output; tracker_log.csv, trackerLogCsv).
+  std::vector<TrackerLogRow> tracker_log;
 };
 
 /// Flies `plan` (dimension N of the problem's symmetric model, non-empty) on the true chain; see the

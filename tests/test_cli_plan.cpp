@@ -114,7 +114,8 @@ TEST(CliPlan, OutWritesThreeFiles) {
   for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   // plan_data.json and problem.yaml are what `symdock export` reads (test_cli_export.cpp); no temporary files left.
-  EXPECT_EQ(names, (std::vector<std::string>{"plan.json", "plan.svg", "plan_data.json", "problem.yaml", "trajectory.csv"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"plan.json", "plan.svg", "plan_data.json", "problem.yaml", "tracker_log.csv",
+                                                "trajectory.csv"}));
   fs::remove_all(base);
 }
 

@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -59,11 +60,16 @@ TEST_F(HandoffPlan, SavedDirectoryReadsBackTheSamePlan) {
   EXPECT_EQ(info.nodes, 31);
   const fs::path out = dir_ / "plan";
   savePlanDirectory(out, problem_, bytes_, result_, info);
-  for (const char* f : {kPlanJsonFile, kPlanTrajectoryFile, kPlanSvgFile, kPlanDataFile, kPlanProblemFile}) {
+  for (const char* f : {kPlanJsonFile, kPlanTrajectoryFile, kPlanSvgFile, kPlanDataFile, kPlanProblemFile, kPlanTrackerLogFile}) {
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
   }
   const Json pj = planJson(problem_, result_, info.drive);
   EXPECT_EQ(readBytes(out / kPlanJsonFile, kExitUsage), pj.dump(2) + "\n");
+  // tracker_log.csv: the validation's flight, a header and one row per sdf_step call (one per sample).
+  const std::string log = readBytes(out / kPlanTrackerLogFile, kExitUsage);
+  EXPECT_EQ(log.substr(0, log.find('\n')),
+            "t,theta_1,theta_2,theta_3,target_rel_x,target_rel_y,valid,rate_1,rate_2,rate_3,mode,status");
+  EXPECT_EQ(static_cast<int>(std::count(log.begin(), log.end(), '\n')), result_.validation->samples + 1);
   EXPECT_EQ(keys(pj), (std::vector<std::string>{"problem", "status", "message", "objective", "duration", "contact",
                                                 "min_clearance", "lower_bound", "lower_bound_scope", "stages",
                                                 "resolved_rate", "drive", "total_time"}));
