@@ -137,7 +137,7 @@ TEST(StructureChecker, ValidityAndCertifiedRadius) {
   out(2) = 3.0;  // beyond 170 deg
   EXPECT_FALSE(checker.isValid(out));
   EXPECT_NE(checker.whyInvalid(out).find("joint 3"), std::string::npos);
-  // The stretched posture q = 0 is singular (SPEC §4) and collision-free: valid (SPEC §7, singular
+  // The stretched posture q = 0 is singular (docs/physics.md §6) and collision-free: valid (docs/physics.md §9, singular
   // postures are not obstacles).
   VecX straight = VecX::Zero(N);
   EXPECT_LT(checker.sigmaMin(straight), 1e-12);
@@ -204,7 +204,7 @@ TEST(StructureChecker, CertifiedMotionsHaveNoInvalidSampleAt1e4) {
   EXPECT_GT(rejected, 0);
 }
 
-// SPEC §7: the singular set of J_v is a hypersurface, not an obstacle. A straight motion through the
+// docs/physics.md §9: the singular set of J_v is a hypersurface, not an obstacle. A straight motion through the
 // stretched (singular) posture, on which det(J_v J_v^T) and det J_v change sign, is certified.
 TEST(StructureChecker, MotionsThroughTheSingularSetAreCertified) {
   const DockingProblem p = load("matunaga_four_link.yaml");
@@ -451,11 +451,11 @@ TEST(Sampling, InvalidStart) {
 }
 
 TEST(Sampling, GoalsAcrossTheSingularSetArePlannedThroughIt) {
-  // SPEC §7: the singular set is not an obstacle. For N = 2, J_v is square and det(J_v) is
+  // docs/physics.md §9: the singular set is not an obstacle. For N = 2, J_v is square and det(J_v) is
   // continuous, so a path from the start to a posture with the other sign of det(J_v) crosses the
   // singular set. Pick a target with inverse-kinematics branches of both signs and put a disc on
   // link 1 of every branch of the start's sign: every valid goal lies across the fold (with a
-  // singular margin in the validity rule, as before issue 8, this problem had no path).
+  // singular margin in the validity rule, this problem had no path).
   const DockingProblem base = load("matunaga_four_link.yaml");
   const SymmetricModel model = makeSymmetricModel(base.chain);
   const VecX q0 = startOf(base);
