@@ -1,6 +1,7 @@
 # symdock_add_library(NAME <name> DEPS <targets...>)
 # One library per top-level folder: every .cpp in the folder is a source, the folder is the public
-# include root (#include "kinematics/chain.hpp" with the project root on the include path).
+# include root (#include "kinematics/chain.hpp" with the project root on the include path). Its
+# headers are installed, except the internal *_detail.hpp ones.
 function(symdock_add_library)
   cmake_parse_arguments(ARG "" "NAME" "DEPS" ${ARGN})
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
@@ -15,7 +16,10 @@ function(symdock_add_library)
   target_link_libraries(symdock_${ARG_NAME} PUBLIC ${ARG_DEPS})
   install(TARGETS symdock_${ARG_NAME} EXPORT symdockTargets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-  install(FILES ${_hdr} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/symdock/${ARG_NAME})
+  # *_detail.hpp headers are internal to the folder's sources and not installed.
+  set(_public ${_hdr})
+  list(FILTER _public EXCLUDE REGEX "_detail\\.hpp$")
+  install(FILES ${_public} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/symdock/${ARG_NAME})
 endfunction()
 
 # symdock_libraries(<out_var>): the symdock library targets defined so far, in dependency order
