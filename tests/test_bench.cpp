@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <chrono>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -16,7 +16,6 @@
 #include <regex>
 #include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include <sys/wait.h>
@@ -151,32 +150,45 @@ TEST(Bench, CtrlCLeavesCompleteFiles) {
   // The in-process stop (tests/test_campaign_bench.cpp) covers which runs are kept; this covers the
   // signal path: SIGINT once the progress shows a finished run, then complete files of the runs done.
   const fs::path d = scratchDir("bench", "sigint");
-  const fs::path out = d / "out", json = d / "out.json", err = d / "err.txt";
+  const fs::path out = d / "out", json = d / "out.json";
   const std::string cmd = "exec '" SYMDOCK_BINARY "' bench " + kTwo + " --seeds 200 --jobs 2 --json --out '" + out.string() +
-                          "' >'" + json.string() + "' 2>'" + err.string() + "'";
+                          "' >'" + json.string() + "'";
+  // The child's stderr is a pipe: the test blocks on it (no sleeping, no polling) until a progress
+  // line "k/n runs" with k >= 1 shows a finished run inside the campaign, where the handler is
+  // installed; then it sends SIGINT and reads on to the end of the output.
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
+    ::dup2(fds[1], 2);
+    ::close(fds[0]);
+    ::close(fds[1]);
     ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  // A progress line "k/n runs" with k >= 1 (printed after a run, inside the campaign, where the
-  // handler is installed). Bounded: 60000 polls.
+  ::close(fds[1]);
   const std::regex finished_run(": [1-9][0-9]*/[0-9]+ runs,");
-  bool seen = false, ended = false;
+  std::string err;
+  bool seen = false;
+  char buf[4096];
+  for (ssize_t got; (got = ::read(fds[0], buf, sizeof buf)) != 0;) {
+    if (got < 0) {
+      ASSERT_EQ(errno, EINTR);
+      continue;
+    }
+    err.append(buf, static_cast<std::size_t>(got));
+    if (!seen && std::regex_search(err, finished_run)) {
+      seen = true;
+      ::kill(pid, SIGINT);
+    }
+  }
+  ::close(fds[0]);
   int status = 0;
-  for (int i = 0; i < 60000 && !seen && !ended; ++i) {
-    seen = std::regex_search(readFile(err), finished_run);
-    ended = !seen && ::waitpid(pid, &status, WNOHANG) == pid;
-    if (!seen && !ended) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // the poll interval
-  }
-  if (!ended) {
-    ::kill(pid, SIGINT);
-    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  }
-  ASSERT_TRUE(seen) << readFile(err);
-  ASSERT_TRUE(WIFEXITED(status)) << readFile(err);
-  ASSERT_EQ(WEXITSTATUS(status), 15) << readFile(err);
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(seen) << err;
+  ASSERT_TRUE(WIFEXITED(status)) << err;
+  ASSERT_EQ(WEXITSTATUS(status), 15) << err;
   const std::vector<std::string> rows = lines(readFile(out / "results.csv"));
   ASSERT_GE(rows.size(), 2u);
   EXPECT_LT(rows.size(), 1u + 3 + 2 * 200 + 3 * 200 + 2 * 200);
