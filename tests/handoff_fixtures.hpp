@@ -3,6 +3,7 @@
 #pragma once
 
 #include "handoff/checksum.hpp"
+#include "handoff/json_numbers.hpp"
 #include "handoff/plan_data.hpp"
 
 #include "kinematics/chain.hpp"
@@ -13,8 +14,16 @@
 #include <numbers>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace symdock::handoff_test {
+
+/// The keys of a JSON object, in order (the --json contracts fix the order).
+inline std::vector<std::string> keys(const Json& j) {
+  std::vector<std::string> k;
+  for (const auto& [key, value] : j.items()) k.push_back(key);
+  return k;
+}
 
 inline std::string table1Path() { return std::string(SYMDOCK_PROBLEMS_DIR) + "/matunaga_four_link.yaml"; }
 

@@ -24,12 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::vector<std::string> keys(const Json& j) {
-  std::vector<std::string> k;
-  for (const auto& [key, value] : j.items()) k.push_back(key);
-  return k;
-}
-
 class HandoffExport : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -61,19 +55,19 @@ TEST_F(HandoffExport, ReportAndJsonOfACsvExport) {
   EXPECT_NEAR(r.peaks.rate, 1.5 * 0.2 / 3.3, 1e-9);
   EXPECT_EQ(lines.size(), 2u);
   const Json j = exportReportJson(r);
-  EXPECT_EQ(keys(j), (std::vector<std::string>{"status", "format", "file", "bytes", "problem", "problem_sha256", "rate",
+  EXPECT_EQ(fx::keys(j), (std::vector<std::string>{"status", "format", "file", "bytes", "problem", "problem_sha256", "rate",
                                                "sample_period", "sample_count", "columns", "joint_count", "duration",
                                                "planned_duration", "time_scale", "peaks", "crc32", "limits", "epoch", "time"}));
   EXPECT_EQ(j["status"], "exported");
   EXPECT_EQ(j["crc32"], r.crc32);
-  EXPECT_EQ(keys(j["peaks"]), (std::vector<std::string>{"rate", "acceleration", "torque"}));
+  EXPECT_EQ(fx::keys(j["peaks"]), (std::vector<std::string>{"rate", "acceleration", "torque"}));
   EXPECT_TRUE(j["peaks"]["torque"].is_null());  // Table 1 has no torque limit
 
   const VerifyReport v = verifyExport(r.file);
   EXPECT_EQ(v.crc32, r.crc32);
   EXPECT_EQ(v.sample_count, r.sample_count);
   const Json vj = verifyReportJson(v);
-  EXPECT_EQ(keys(vj), (std::vector<std::string>{"status", "file", "format", "schema", "schema_version", "problem", "crc32",
+  EXPECT_EQ(fx::keys(vj), (std::vector<std::string>{"status", "file", "format", "schema", "schema_version", "problem", "crc32",
                                                 "crc_checked", "sample_count", "sample_period", "duration",
                                                 "limits_checked", "replay"}));
   EXPECT_EQ(vj["status"], "verified");

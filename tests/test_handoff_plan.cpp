@@ -25,12 +25,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::vector<std::string> keys(const Json& j) {
-  std::vector<std::string> k;
-  for (const auto& [key, value] : j.items()) k.push_back(key);
-  return k;
-}
-
 /// Table 1 planned as `symdock plan` plans it by default (seed 1, 31 nodes, kinematic drive).
 class HandoffPlan : public ::testing::Test {
  protected:
@@ -70,10 +64,10 @@ TEST_F(HandoffPlan, SavedDirectoryReadsBackTheSamePlan) {
   EXPECT_EQ(log.substr(0, log.find('\n')),
             "t,theta_1,theta_2,theta_3,target_rel_x,target_rel_y,valid,rate_1,rate_2,rate_3,mode,status");
   EXPECT_EQ(static_cast<int>(std::count(log.begin(), log.end(), '\n')), result_.validation->samples + 1);
-  EXPECT_EQ(keys(pj), (std::vector<std::string>{"problem", "status", "message", "objective", "duration", "contact",
+  EXPECT_EQ(fx::keys(pj), (std::vector<std::string>{"problem", "status", "message", "objective", "duration", "contact",
                                                 "min_clearance", "lower_bound", "lower_bound_scope", "stages",
                                                 "resolved_rate", "drive", "total_time"}));
-  EXPECT_EQ(keys(pj["stages"]), (std::vector<std::string>{"sampling", "bound", "optimization", "validation"}));
+  EXPECT_EQ(fx::keys(pj["stages"]), (std::vector<std::string>{"sampling", "bound", "optimization", "validation"}));
 
   const PlanDirectory back = readPlanDirectory(out);
   const PlanData want = planDataOf(problem_, bytes_, result_, info);
@@ -144,9 +138,9 @@ TEST_F(HandoffPlan, ExportedCsvVerifiesAndItsReplayCaptures) {
   EXPECT_NEAR(v.replay->open_loop->time, T, 1e-9);
   const Json j = verifyReportJson(v);
   EXPECT_EQ(j["status"], "verified");
-  EXPECT_EQ(keys(j["replay"]), (std::vector<std::string>{"problem_sha256_match", "drive", "capture_tolerance", "window",
+  EXPECT_EQ(fx::keys(j["replay"]), (std::vector<std::string>{"problem_sha256_match", "drive", "capture_tolerance", "window",
                                                          "open_loop", "tracked"}));
-  EXPECT_EQ(keys(j["replay"]["tracked"]), (std::vector<std::string>{"time", "final_error", "normal_speed", "tangential_speed",
+  EXPECT_EQ(fx::keys(j["replay"]["tracked"]), (std::vector<std::string>{"time", "final_error", "normal_speed", "tangential_speed",
                                                                     "status", "error_at_T", "captured_at_T",
                                                                     "inside_window"}));
 
