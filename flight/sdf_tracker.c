@@ -149,7 +149,9 @@ static void expand_full(const sdf_model *m, sdf_real rate[]) {
   for (j = N; j >= 1 && j <= SDF_MAX_JOINTS; --j) rate[n - j - 1] = rate[j - 1];
 }
 
-/* Uniform scaling of the N symmetric rates to max_rate (the full vector has the same peak). */
+/* Uniform scaling of the N symmetric rates to max_rate (the full vector has the same peak). The
+ * clamp after the scaling only removes its rounding, which is large when max_rate / peak is
+ * subnormal: no command ever exceeds max_rate. */
 static void limit_rates(sdf_real max_rate, int32_t N, sdf_real q[]) {
   sdf_real peak = SDF_R(0.0);
   int32_t j;
@@ -159,7 +161,11 @@ static void limit_rates(sdf_real max_rate, int32_t N, sdf_real q[]) {
   }
   if (peak > max_rate) {
     const sdf_real f = max_rate / peak;
-    for (j = 0; j < N && j < SDF_MAX_JOINTS; ++j) q[j] *= f;
+    for (j = 0; j < N && j < SDF_MAX_JOINTS; ++j) {
+      q[j] *= f;
+      if (q[j] > max_rate) q[j] = max_rate;
+      if (q[j] < -max_rate) q[j] = -max_rate;
+    }
   }
 }
 

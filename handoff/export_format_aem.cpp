@@ -30,8 +30,8 @@ std::pair<std::int64_t, std::int64_t> epochOf(const Json& meta) {
 }  // namespace
 
 std::string renderAem(Json meta, const SampleTable& tab) {
-  const auto [s0, ns0] = epochOf(meta);
-  auto at = [&](double t) { return formatIso8601(s0, ns0 + std::llround(t * 1e9)); };
+  const auto epoch = epochOf(meta);
+  auto at = [&epoch](double t) { return formatIso8601(epoch.first, epoch.second + std::llround(t * 1e9)); };
   std::string data;
   for (int r = 0; r < tab.rows(); ++r) data += aemDataLine(at(tab.at(r, 0)), tab.at(r, tab.colBase()), tab.at(r, tab.colBase() + 1));
   meta["content_crc32"] = crcHex(crc32(data));
