@@ -3,6 +3,7 @@
 #include "campaign/flight.hpp"
 #include "campaign/statistics.hpp"
 #include "campaign/table.hpp"
+#include "handoff/checksum.hpp"
 #include "handoff/json_numbers.hpp"
 #include "dynamics/contact.hpp"
 #include "dynamics/controllers.hpp"
@@ -69,7 +70,10 @@ BenchCampaign prepareBench(const BenchOptions& options) {
   BenchCampaign c;
   c.options = options;
   c.files = expandSuite(options.suite);
-  for (const std::string& f : c.files) c.problems.push_back(loadProblem(f));  // every file checked before any run
+  for (const std::string& f : c.files) {  // every file checked before any run
+    c.problems.push_back(loadProblem(f));
+    c.sha256.push_back(sha256Hex(readBytes(f, kExitProblem)));
+  }
   for (std::size_t p = 0; p < c.problems.size(); ++p) {
     const bool noisy = c.problems[p].control.noise.std > 0.0;
     for (const std::string& m : benchMethods()) {
@@ -78,6 +82,16 @@ BenchCampaign prepareBench(const BenchOptions& options) {
     }
   }
   return c;
+}
+
+CampaignIdentity benchIdentity(const BenchCampaign& c) {
+  CampaignIdentity id;
+  id["campaign"] = "bench";
+  id["problems_sha256"] = c.sha256;
+  id["seeds"] = c.options.seeds;
+  id["runs"] = c.runs.size();
+  id["columns_sha256"] = sha256Hex(benchHeader());
+  return id;
 }
 
 const std::string& benchHeader() {
@@ -430,8 +444,10 @@ Json benchSummary(const CsvTable& table, const CampaignRows& rows) {
 
 BenchResult runBench(const BenchCampaign& campaign, const CampaignControl& control) {
   BenchResult result;
+  CampaignJournal journal{campaign.options.journal, {}};
+  if (!journal.options.dir.empty()) journal.identity = benchIdentity(campaign);
   static_cast<CampaignRows&>(result) = runCampaign(
-      campaign.runs.size(), campaign.options.jobs, [&](std::size_t i) { return benchRow(campaign, i); }, control);
+      campaign.runs.size(), campaign.options.jobs, [&](std::size_t i) { return benchRow(campaign, i); }, control, journal);
   result.header = benchHeader();
   result.problems = campaign.problems.size();
   if (!result.root) return result;
@@ -453,6 +469,7 @@ void writeBenchFiles(const BenchResult& result, OutputSet& out) {
   const std::string host = hostName(), date = nowUtc();
   for (const std::string& p : problemOrder(table)) out.add("ompl_" + p + ".log", omplLog(table, p, host, date));
   out.commit();
+  if (!result.interrupted && !result.journal.empty()) removeJournal(result.journal);
 }
 
 }  // namespace symdock

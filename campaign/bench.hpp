@@ -35,6 +35,9 @@ struct BenchOptions {
   std::vector<std::string> suite;  ///< problem files and folders of *.yaml files
   int seeds = 1;                   ///< seeds of the randomised runs, in [1, kMaxBenchSeeds]
   int jobs = 1;                    ///< threads, in [1, kMaxCampaignJobs]
+  /// Journal the finished runs into journal.dir/.journal, and with journal.resume continue the runs
+  /// found there (campaign/journal.hpp; runCampaign).
+  JournalOptions journal;
 };
 
 /// The methods in table order: the three resolved-rate controllers, then plan_time, plan_impact.
@@ -59,12 +62,17 @@ struct BenchCampaign {
   BenchOptions options;
   std::vector<std::string> files;         ///< expandSuite(options.suite)
   std::vector<DockingProblem> problems;   ///< one per file
+  std::vector<std::string> sha256;        ///< of each file's bytes
   std::vector<BenchRun> runs;
 };
 
 /// Expands the suite and loads every problem before any run. Throws UsageError (bad options, a
 /// missing path, an empty folder) and ProblemError (an invalid problem file).
 BenchCampaign prepareBench(const BenchOptions& options);
+
+/// What decides the rows (campaign/journal.hpp): "bench", each problem file's SHA-256 in suite
+/// order, seeds, the run count and results.csv's header.
+CampaignIdentity benchIdentity(const BenchCampaign& campaign);
 
 /// The header of results.csv (21 columns).
 const std::string& benchHeader();
@@ -79,15 +87,16 @@ struct BenchResult : CampaignRows {
   std::string markdown;            ///< summary.md
 };
 
-/// Runs every run of `campaign` (runCampaign with options.jobs threads) and computes the summaries
-/// from the rows.
+/// Runs every run of `campaign` (runCampaign with options.jobs threads, and its journal) and
+/// computes the summaries from the rows. Throws ResumeError for a journal of another campaign.
 BenchResult runBench(const BenchCampaign& campaign, const CampaignControl& control = {});
 /// prepareBench, then runBench.
 BenchResult bench(const BenchOptions& options, const CampaignControl& control = {});
 
 /// Adds results.csv, summary.md, summary.svg and one ompl_<problem>.log (the sampling stage of the
 /// plan_time runs as an OMPL benchmark log, ompl_benchmark_statistics' input) per problem to `out`
-/// and commits it (OutputError when a file cannot be written). Rank 0 only.
+/// and commits it (OutputError when a file cannot be written); then, for a completed campaign with
+/// a journal, removes the journal. Rank 0 only.
 void writeBenchFiles(const BenchResult& result, OutputSet& out);
 
 }  // namespace symdock

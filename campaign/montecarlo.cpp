@@ -3,6 +3,7 @@
 #include "campaign/flight.hpp"
 #include "campaign/statistics.hpp"
 #include "campaign/table.hpp"
+#include "handoff/checksum.hpp"
 #include "handoff/json_numbers.hpp"
 #include "dynamics/contact.hpp"
 #include "dynamics/controllers.hpp"
@@ -54,12 +55,14 @@ void checkOptions(const MonteCarloOptions& options) {
 
 MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options) {
   checkOptions(options);
-  return prepareMontecarlo(options, loadProblem(options.problem));
+  MonteCarloCampaign c = prepareMontecarlo(options, loadProblem(options.problem));
+  c.problem_sha256 = sha256Hex(readBytes(options.problem, kExitProblem));
+  return c;
 }
 
 MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingProblem nominal) {
   checkOptions(options);
-  MonteCarloCampaign c{options, std::move(nominal), {}};
+  MonteCarloCampaign c{options, std::move(nominal), {}, {}};
   PlanOptions po;
   po.objective = c.nominal.planning.objective;
   po.validation.simulator = simulatorOptions(c.nominal, options.dispersions.drive);
@@ -70,6 +73,17 @@ MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingPr
                                                                     toString(c.nominal_plan.status), c.nominal_plan.message));
   }
   return c;
+}
+
+CampaignIdentity montecarloIdentity(const MonteCarloCampaign& c) {
+  CampaignIdentity id;
+  id["campaign"] = "montecarlo";
+  id["problem_sha256"] = c.problem_sha256;
+  id["seed"] = c.options.seed;
+  id["runs"] = c.options.runs;
+  id["dispersions"] = dispersionsJson(c.options.dispersions);
+  id["columns_sha256"] = sha256Hex(montecarloHeader(c.nominal));
+  return id;
 }
 
 std::string montecarloHeader(const DockingProblem& p) {
@@ -283,8 +297,13 @@ Json montecarloSummary(const MonteCarloCampaign& campaign, const CsvTable& table
 
 MonteCarloResult runMontecarlo(const MonteCarloCampaign& campaign, const CampaignControl& control) {
   MonteCarloResult result;
+  CampaignJournal journal{campaign.options.journal, {}};
+  if (!journal.options.dir.empty()) {
+    if (campaign.problem_sha256.empty()) throw UsageError("montecarlo: a journal needs the campaign's problem file (options.problem)");
+    journal.identity = montecarloIdentity(campaign);
+  }
   static_cast<CampaignRows&>(result) = runCampaign(
-      campaign.options.runs, campaign.options.jobs, [&](std::size_t r) { return montecarloRow(campaign, r); }, control);
+      campaign.options.runs, campaign.options.jobs, [&](std::size_t r) { return montecarloRow(campaign, r); }, control, journal);
   result.header = montecarloHeader(campaign.nominal);
   result.problem_name = campaign.nominal.name;
   if (!result.root) return result;
@@ -307,6 +326,7 @@ void writeMontecarloFiles(const MonteCarloResult& result, OutputSet& out) {
   out.add("hist_clearance.svg", histogramSvg(table, "min_clearance", "min clearance of the true chain [m]", name + ": clearance"));
   out.add("scatter_speed_impulse.svg", scatterSvg(table));
   out.commit();
+  if (!result.interrupted && !result.journal.empty()) removeJournal(result.journal);
 }
 
 }  // namespace symdock

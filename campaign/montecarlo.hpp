@@ -32,6 +32,9 @@ struct MonteCarloOptions {
   Dispersions dispersions;   ///< the defaults, or loadDispersions(file)
   std::uint64_t seed = 1;    ///< seed of the draws: run r depends only on (seed, r)
   int jobs = 1;              ///< threads, in [1, kMaxCampaignJobs]
+  /// Journal the finished runs into journal.dir/.journal, and with journal.resume continue the runs
+  /// found there (campaign/journal.hpp; runCampaign). Needs the problem file (prepareMontecarlo(options)).
+  JournalOptions journal;
 };
 
 /// The flown methods in column order: "tracker" (the nominal plan's), "resolved_rate".
@@ -42,6 +45,7 @@ struct MonteCarloCampaign {
   MonteCarloOptions options;
   DockingProblem nominal;
   PlanResult nominal_plan;  ///< status Planned, with its optimisation
+  std::string problem_sha256;  ///< of the problem file's bytes; empty for a problem given in memory
   const Trajectory& trajectory() const { return nominal_plan.optimization->trajectory; }
 };
 
@@ -52,6 +56,10 @@ struct MonteCarloCampaign {
 MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options);
 /// The same for a problem already loaded (options.problem is not read).
 MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingProblem nominal);
+
+/// What decides the rows (campaign/journal.hpp): "montecarlo", the problem file's SHA-256, seed,
+/// runs, the effective dispersions and runs.csv's header.
+CampaignIdentity montecarloIdentity(const MonteCarloCampaign& campaign);
 
 /// The header of runs.csv for `nominal` (its link and joint counts set the drawn columns).
 std::string montecarloHeader(const DockingProblem& nominal);
@@ -65,15 +73,17 @@ struct MonteCarloResult : CampaignRows {
   nlohmann::ordered_json summary;  ///< summary.json (`symdock montecarlo --json` prints summary.dump(2))
 };
 
-/// Runs every run of `campaign` (runCampaign with options.jobs threads) and computes the summary
-/// from the rows.
+/// Runs every run of `campaign` (runCampaign with options.jobs threads, and its journal) and
+/// computes the summary from the rows. Throws UsageError for a journal without the problem file,
+/// ResumeError for a journal of another campaign.
 MonteCarloResult runMontecarlo(const MonteCarloCampaign& campaign, const CampaignControl& control = {});
 /// prepareMontecarlo, then runMontecarlo.
 MonteCarloResult montecarlo(const MonteCarloOptions& options, const CampaignControl& control = {});
 
 /// Adds runs.csv, summary.json, hist_time.svg, hist_normal_speed.svg, hist_impulse.svg,
 /// hist_clearance.svg and scatter_speed_impulse.svg to `out` and commits it (OutputError when a
-/// file cannot be written). Rank 0 only.
+/// file cannot be written); then, for a completed campaign with a journal, removes the journal.
+/// Rank 0 only.
 void writeMontecarloFiles(const MonteCarloResult& result, OutputSet& out);
 
 }  // namespace symdock

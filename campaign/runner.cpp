@@ -31,11 +31,59 @@ std::vector<std::size_t> indicesOfRank(std::size_t count, int rank, int size) {
   return out;
 }
 
+namespace {
+
+/// The journal's runs (resume) or none, with the journal discarded (no resume), agreed by every
+/// rank before any of them writes to it.
+JournalRuns openJournal(std::size_t count, const CampaignJournal& journal, Distribution& dist) {
+  JournalRuns found;
+  std::exception_ptr error;
+  try {
+    if (journal.options.resume) {
+      found = readJournal(journal.options.dir, journal.identity, count);
+    } else if (dist.rank() == 0) {
+      removeJournal(journal.options.dir);
+    }
+  } catch (...) {
+    error = std::current_exception();
+  }
+  if (dist.anyRank(static_cast<bool>(error))) {  // also the barrier: every rank has read the journal
+    if (error) std::rethrow_exception(error);
+    throw OutputError("another rank cannot read the journal in " + journalDir(journal.options.dir).string());
+  }
+  return found;
+}
+
+}  // namespace
+
 CampaignRows runCampaign(std::size_t count, int jobs, const std::function<std::string(std::size_t)>& run,
-                         const CampaignControl& control) {
+                         const CampaignControl& control, const CampaignJournal& journal) {
   if (jobs < 1) throw std::invalid_argument(fmt::format("runCampaign: jobs must be >= 1, got {}", jobs));
   Distribution& dist = distributionOf(control);
-  const std::vector<std::size_t> mine = indicesOfRank(count, dist.rank(), dist.size());
+  const bool journaled = !journal.options.dir.empty();
+  JournalRuns done_before;
+  std::optional<JournalWriter> writer;
+  std::vector<std::size_t> mine;
+  if (journaled) {
+    done_before = openJournal(count, journal, dist);
+    std::vector<std::size_t> left;
+    for (std::size_t i = 0; i < count; ++i) {
+      if (done_before.rows.count(i) == 0) left.push_back(i);
+    }
+    for (std::size_t k : indicesOfRank(left.size(), dist.rank(), dist.size())) mine.push_back(left[k]);
+    std::exception_ptr error;
+    try {
+      writer.emplace(journal.options.dir, dist.rank(), journal.identity);
+    } catch (...) {
+      error = std::current_exception();
+    }
+    if (dist.anyRank(static_cast<bool>(error))) {
+      if (error) std::rethrow_exception(error);
+      throw OutputError("another rank cannot write its journal in " + journalDir(journal.options.dir).string());
+    }
+  } else {
+    mine = indicesOfRank(count, dist.rank(), dist.size());
+  }
 
   std::mutex mutex;
   std::vector<std::pair<std::size_t, std::string>> rows;
@@ -55,6 +103,7 @@ CampaignRows runCampaign(std::size_t count, int jobs, const std::function<std::s
     p.interrupted = finished && next < mine.size();
     p.rank = dist.rank();
     p.ranks = dist.size();
+    p.resumed = done_before.rows.size();
     control.progress(p);
   };
 
@@ -74,6 +123,13 @@ CampaignRows runCampaign(std::size_t count, int jobs, const std::function<std::s
         e = std::current_exception();
       }
       std::lock_guard<std::mutex> lock(mutex);
+      if (!e && writer) {
+        try {
+          writer->append(index, row);
+        } catch (...) {
+          e = std::current_exception();
+        }
+      }
       if (e) {
         if (!error) error = e;
       } else {
@@ -97,7 +153,13 @@ CampaignRows runCampaign(std::size_t count, int jobs, const std::function<std::s
   out.planned = count;
   out.root = dist.rank() == 0;
   out.interrupted = dist.anyRank(next < mine.size());
+  writer.reset();
   std::vector<std::pair<std::size_t, std::string>> all = dist.gather(std::move(rows));
+  if (out.root) {
+    for (auto& [i, row] : done_before.rows) all.emplace_back(i, std::move(row));
+  }
+  out.resumed = done_before.rows.size();
+  if (journaled) out.journal = journal.options.dir;
   std::sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [i, row] : all) {
     out.index.push_back(i);

@@ -8,6 +8,7 @@
 // rank does not have. The one column that differs from run to run is the compute time.
 #pragma once
 
+#include "campaign/journal.hpp"
 #include "handoff/output_set.hpp"
 
 #include <atomic>
@@ -83,6 +84,7 @@ struct CampaignProgress {
   double eta = 0.0;          ///< [s] left at that rate (total - done) / rate; NaN while the rate is 0
   bool finished = false;     ///< the last report: no run of this rank is left running
   bool interrupted = false;  ///< with finished: a stop request left runs of this rank unstarted
+  std::size_t resumed = 0;   ///< runs of the whole campaign taken from its journal (not counted in done, total)
   int rank = 0, ranks = 1;   ///< of the Distribution
 };
 
@@ -110,6 +112,8 @@ struct CampaignRows {
   bool interrupted = false;        ///< a stop request (on any rank) left runs unstarted; rows hold the runs done
   bool root = true;                ///< this is rank 0 (only rank 0 has rows and summaries)
   double wall_time = 0.0;          ///< [s] of the runs and the gather
+  std::size_t resumed = 0;         ///< runs taken from the journal (journal.resume), included in rows
+  std::string journal;             ///< the directory whose .journal holds the runs; empty without a journal
 
   /// The CSV text: the header and the rows, each line ended by '\n'.
   std::string csv() const;
@@ -119,14 +123,29 @@ struct CampaignRows {
 /// expensive problems of a suite are spread over the ranks).
 std::vector<std::size_t> indicesOfRank(std::size_t count, int rank, int size);
 
+/// The journal of a campaign: where (options) and what campaign (identity, its header line).
+struct CampaignJournal {
+  JournalOptions options;  ///< no journal when options.dir is empty
+  CampaignIdentity identity;
+};
+
 /// Runs `run(index)` for every index of this rank (indicesOfRank) on `jobs` threads, in increasing
 /// index order, then gathers the rows at rank 0. A stop request lets no new run start; the running
 /// ones finish, so the runs done on a rank are its first ones. `run` must be thread-safe and a
 /// function of the index alone; an exception in it ends the campaign (no new run starts, the
 /// exception is rethrown once the running ones are done). Returns the rows without a header.
 /// Throws std::invalid_argument for jobs < 1.
+///
+/// With a journal (campaign/journal.hpp), every rank appends each finished row to its journal file
+/// before reporting it. With journal.options.resume, every rank first reads the whole journal (all
+/// ranks' files, so the number of ranks may change between sessions; ResumeError for another
+/// campaign's) and the indices not in it are split round robin over the ranks (the k-th
+/// remaining index on rank k mod size); rank 0 merges the journal's rows with the new ones. Without
+/// resume, rank 0 first discards an existing journal. Collective: every rank reads before any
+/// writes (Distribution::anyRank as the barrier). The journal stays; writeBenchFiles and
+/// writeMontecarloFiles remove it once a completed campaign's files are written.
 CampaignRows runCampaign(std::size_t count, int jobs, const std::function<std::string(std::size_t)>& run,
-                         const CampaignControl& control);
+                         const CampaignControl& control, const CampaignJournal& journal = {});
 
 /// An output directory of a campaign: OutputSet::directory(out, probe_file) checked on rank 0 only
 /// (the one that writes), its outcome agreed by every rank (collective): the error is rethrown on

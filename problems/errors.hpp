@@ -30,6 +30,7 @@ enum ExitCode : int {
   kExitLimits = 13,           ///< export, verify: a sample beyond a joint, rate, acceleration or torque limit
   kExitReplay = 14,           ///< verify --problem: the replay misses the capture tolerance or window
   kExitInterrupted = 15,      ///< a campaign stopped early (signal or stop request); its files hold the runs done
+  kExitResumeMismatch = 16,   ///< a campaign's --resume found the journal of another campaign
 };
 
 /// `bytes` as valid UTF-8 on one line: every byte that is not part of a well-formed UTF-8 sequence,
