@@ -19,12 +19,15 @@ namespace {
 
 struct BenchCommandOptions {
   BenchOptions bench;
-  std::string out;
+  CampaignDirs dirs;
 };
 
 int runBenchCommand(const BenchCommandOptions& opt, bool json, Distribution& dist) {
-  std::optional<OutputSet> out = campaignOutputOf(opt.out, "results.csv", dist);
-  const BenchCampaign campaign = prepareBench(opt.bench);
+  const auto [out_dir, journal] = journalOf(opt.dirs);
+  std::optional<OutputSet> out = campaignOutputOf(out_dir, "results.csv", dist);
+  BenchOptions bo = opt.bench;
+  bo.journal = journal;
+  const BenchCampaign campaign = prepareBench(bo);
   if (dist.rank() == 0) {
     progress(fmt::format("symdock bench: {} problems, {} runs, {} job{} x {}", campaign.problems.size(), campaign.runs.size(),
                          opt.bench.jobs, opt.bench.jobs == 1 ? "" : "s", dist.name()));
@@ -32,7 +35,7 @@ int runBenchCommand(const BenchCommandOptions& opt, bool json, Distribution& dis
   BenchResult result;
   {
     const StopOnSignal stop;
-    result = runBench(campaign, {progressPrinter("symdock bench"), stop.token(), &dist});
+    result = runBench(campaign, {progressPrinter("symdock bench", opt.dirs.progress_interval), stop.token(), &dist});
   }
   if (!result.root) return campaignExitCode(result);
   if (out) {
@@ -63,8 +66,8 @@ void addBenchCommand(CLI::App& app, Command& command, Distribution& dist) {
   sub->add_option("--jobs", opt->bench.jobs, fmt::format("Threads J in [1, {}] (default 1)", kMaxCampaignJobs))
       ->transform(decimalUnsigned())
       ->check(CLI::Range(1, kMaxCampaignJobs));
-  sub->add_option("--out", opt->out,
-                  "Write results.csv, summary.md, summary.svg and ompl_<problem>.log (OMPL benchmark logs) into this directory");
+  addCampaignDirOptions(*sub, opt->dirs,
+                        "Write results.csv, summary.md, summary.svg and ompl_<problem>.log (OMPL benchmark logs) into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;
   command.run = [opt, &command, &dist] { return runBenchCommand(*opt, command.json, dist); };

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 
 namespace symdock::cli {
@@ -31,15 +32,18 @@ std::string duration(double s) {
 
 }  // namespace
 
-ProgressCallback progressPrinter(const std::string& label) {
-  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now() - std::chrono::seconds(10));
-  return [label, last](const CampaignProgress& p) {
-    const auto now = std::chrono::steady_clock::now();
-    if (!p.finished && now - *last < std::chrono::seconds(1)) return;
+ProgressCallback progressPrinter(const std::string& label, double interval) {
+  using Clock = std::chrono::steady_clock;
+  auto last = std::make_shared<Clock::time_point>(Clock::now() - std::chrono::hours(1));
+  const auto every = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(interval));
+  return [label, last, every](const CampaignProgress& p) {
+    const auto now = Clock::now();
+    if (!p.finished && now - *last < every) return;
     *last = now;
     const std::string who = p.ranks > 1 ? fmt::format("{} (rank {} of {})", label, p.rank, p.ranks) : label;
-    progress(fmt::format("{}: {}/{} runs, {:.2f} runs/s, elapsed {}, ETA {}", who, p.done, p.total, p.rate,
-                         duration(p.elapsed), p.finished ? "0 s" : duration(p.eta)));
+    progress(fmt::format("{}: {}/{} runs, {:.2f} runs/s, elapsed {}, ETA {}{}", who, p.done, p.total, p.rate,
+                         duration(p.elapsed), p.finished ? "0 s" : duration(p.eta),
+                         p.resumed ? fmt::format(", {} resumed from the journal", p.resumed) : ""));
     if (p.interrupted) progress(fmt::format("{}: interrupted after {} of {} runs", who, p.done, p.total));
   };
 }
@@ -54,6 +58,29 @@ StopOnSignal::~StopOnSignal() {
   std::signal(SIGINT, old_int_);
   std::signal(SIGTERM, old_term_);
   g_stop.store(nullptr);
+}
+
+void addCampaignDirOptions(CLI::App& sub, CampaignDirs& dirs, const std::string& out_help) {
+  sub.add_option("--out", dirs.out, out_help + "; the finished runs are journaled in DIR/.journal until the end");
+  sub.add_option("--resume", dirs.resume,
+                 "Continue the campaign journaled in DIR (the same inputs, else exit 16) and write its files there; "
+                 "starts afresh when DIR has no journal");
+  sub.add_option("--progress-interval", dirs.progress_interval, "Seconds between progress lines on stderr (default 1; 0: every run)")
+      ->check(CLI::Range(0.0, 86400.0));
+}
+
+std::pair<std::string, JournalOptions> journalOf(const CampaignDirs& dirs) {
+  namespace fs = std::filesystem;
+  auto norm = [](const std::string& d) {
+    fs::path p = fs::path(d).lexically_normal();
+    return p.has_filename() ? p : p.parent_path();
+  };
+  if (!dirs.resume.empty() && !dirs.out.empty() && norm(dirs.resume) != norm(dirs.out)) {
+    throw UsageError(fmt::format("--out {} and --resume {} name different directories (--resume alone writes into its DIR)", dirs.out,
+                                 dirs.resume));
+  }
+  const std::string out = dirs.resume.empty() ? dirs.out : dirs.resume;
+  return {out, JournalOptions{out, !dirs.resume.empty()}};
 }
 
 std::optional<OutputSet> campaignOutputOf(const std::string& out, const std::string& probe_file, Distribution& distribution) {

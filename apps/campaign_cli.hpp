@@ -6,16 +6,36 @@
 #include "handoff/output_set.hpp"
 #include "problems/errors.hpp"
 
+#include <CLI/CLI.hpp>
+
 #include <csignal>
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace symdock::cli {
 
-/// Prints "<label>: done/total runs, rate runs/s, elapsed, ETA" on stderr at most once a second and
-/// at the end, then "<label>: interrupted after k of n runs" when stopped. "(rank r of n)" follows
-/// the label on more than one rank.
-ProgressCallback progressPrinter(const std::string& label);
+/// Prints "<label>: done/total runs, rate runs/s, elapsed, ETA" on stderr at most once every
+/// `interval` seconds (0: after every run) and at the end, then "<label>: interrupted after k of n
+/// runs" when stopped. "(rank r of n)" follows the label on more than one rank; ", R resumed from
+/// the journal" ends the line when runs came from the journal (done and total count this session's
+/// runs only).
+ProgressCallback progressPrinter(const std::string& label, double interval = 1.0);
+
+/// The --out and --resume options of a campaign command.
+struct CampaignDirs {
+  std::string out;     ///< --out DIR
+  std::string resume;  ///< --resume DIR
+  double progress_interval = 1.0;  ///< --progress-interval S
+};
+
+/// Adds --out (with `out_help`), --resume and --progress-interval to a campaign command.
+void addCampaignDirOptions(CLI::App& sub, CampaignDirs& dirs, const std::string& out_help);
+
+/// The output directory (--out, or --resume's when only that is given) and the journal options:
+/// a journal in that directory whenever there is one, resumed with --resume. Throws UsageError when
+/// --out and --resume name different directories.
+std::pair<std::string, JournalOptions> journalOf(const CampaignDirs& dirs);
 
 /// While it lives, SIGINT and SIGTERM request a stop on token() (the campaign finishes its running
 /// runs and returns the rows done); the handler then restores the default action, so a second

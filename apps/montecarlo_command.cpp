@@ -24,7 +24,7 @@ struct MonteCarloCommandOptions {
   std::string dispersions;
   std::uint64_t seed = 1;
   int jobs = 1;
-  std::string out;
+  CampaignDirs dirs;
 };
 
 void printText(const MonteCarloResult& result, const MonteCarloCampaign& campaign, const std::optional<OutputSet>& out) {
@@ -46,8 +46,10 @@ void printText(const MonteCarloResult& result, const MonteCarloCampaign& campaig
 }
 
 int runMonteCarloCommand(const MonteCarloCommandOptions& opt, bool json, Distribution& dist) {
-  std::optional<OutputSet> out = campaignOutputOf(opt.out, "runs.csv", dist);
+  const auto [out_dir, journal] = journalOf(opt.dirs);
+  std::optional<OutputSet> out = campaignOutputOf(out_dir, "runs.csv", dist);
   MonteCarloOptions mo;
+  mo.journal = journal;
   mo.problem = opt.problem;
   mo.runs = opt.runs;
   if (!opt.dispersions.empty()) mo.dispersions = loadDispersions(opt.dispersions);
@@ -62,7 +64,7 @@ int runMonteCarloCommand(const MonteCarloCommandOptions& opt, bool json, Distrib
   MonteCarloResult result;
   {
     const StopOnSignal stop;
-    result = runMontecarlo(campaign, {progressPrinter("symdock montecarlo"), stop.token(), &dist});
+    result = runMontecarlo(campaign, {progressPrinter("symdock montecarlo", opt.dirs.progress_interval), stop.token(), &dist});
   }
   if (!result.root) return campaignExitCode(result);
   if (out) writeMontecarloFiles(result, *out);
@@ -90,7 +92,7 @@ void addMontecarloCommand(CLI::App& app, Command& command, Distribution& dist) {
   sub->add_option("--jobs", opt->jobs, fmt::format("Threads J in [1, {}] (default 1)", kMaxCampaignJobs))
       ->transform(decimalUnsigned())
       ->check(CLI::Range(1, kMaxCampaignJobs));
-  sub->add_option("--out", opt->out, "Write runs.csv, summary.json and the SVG histograms and scatter into this directory");
+  addCampaignDirOptions(*sub, opt->dirs, "Write runs.csv, summary.json and the SVG histograms and scatter into this directory");
   sub->add_flag("--json", command.json, "Print summary.json on stdout");
   command.app = sub;
   command.run = [opt, &command, &dist] { return runMonteCarloCommand(*opt, command.json, dist); };
