@@ -23,3 +23,4 @@ if(NOT SYMDOCK_SANITIZE)
     "b = 0.3000 n = 4 T = 2.0000\nhandoff: [^\n]+ planned, exported [0-9]+ samples \\(csv, crc32 0x[0-9a-f]+\\) and verified: replay captured\ncampaign: 10 of 10 runs, tracker docked [0-9]+ [^\n]+\nmatunaga_four_link: T = [^\n]+ replay captured\nmontecarlo: the tracker docked [0-9]+ of 20 [^\n]+\npython: matunaga_four_link planned")
 endif()
 add_subdirectory(flight)  # tests/flight: the C flight tracker (docs/flight.md)
+add_subdirectory(slurm)   # tests/slurm: a resumed campaign under a one-node Slurm cluster
