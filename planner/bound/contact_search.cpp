@@ -86,7 +86,7 @@ class ContactSearch {
 
   /// Best-first branch and bound over link-angle boxes (stage 3 of goalSetTimeBoundWithContact):
   /// witness / T_w the best witness so far (T_w = +inf: none).
-  ContactOutcome run(const VecX& witness, double T_w, std::size_t max_boxes, double gap) {
+  ContactOutcome run(const VecX& witness, double T_w, std::size_t max_boxes, std::size_t stall_boxes, double gap) {
     ContactOutcome out;
     LinkBox& box = contact_.box();
     const ContactSetup& cs = contact_.setup();
@@ -105,7 +105,7 @@ class ContactSearch {
     // boxes are halved anyway, and repeated passes cost more than the few boxes they save.
     const int fw_saved = box.supportDirections(), passes_saved = box.positionPasses();
     box.setPositionTests(0, 1);
-    Evaluator ev{*this, out, std::max(2, N / 2), kRefineAfter * max_boxes / 10};
+    Evaluator ev{*this, out, std::max(2, N / 2), kRefineAfter * max_boxes / 10, stall_boxes};
     const SearchEnd end = search.run(root_lo_.data(), root_hi_.data(), cs.t_floor, ev, max_boxes, deadline_);
     box.setPositionTests(fw_saved, passes_saved);
     out.lower = std::min({contact_.threshold(), ev.stuck, search.openKey()});
@@ -118,6 +118,84 @@ class ContactSearch {
     return out;
   }
 
+  /// Outcome of one fixed-time trial (trial()).
+  enum class TrialEnd { Proven, Witness, Stuck, Budget };
+
+  /// One fixed-time trial (docs/physics.md §11.5, fixed-time trials): a depth-first branch and bound
+  /// over the link-angle boxes of the postures within reach of q0 by t, each box excluded by the
+  /// position tests or by the velocity test at t. Proven: no arrival by t (every box excluded).
+  /// Witness: a box centre projected onto G arrives by t (its time in *witness_time, posture in
+  /// witness). Stuck: a box too small to split was not excluded. Budget: max_boxes ran out.
+  TrialEnd trial(double t, std::size_t max_boxes, std::size_t& boxes, VecX& witness, double& witness_time) {
+    LinkBox& box = contact_.box();
+    const ContactSetup& cs = contact_.setup();
+    const int N = box.dimension();
+    const double thr_saved = contact_.threshold();
+    contact_.setThreshold(t);
+    contact_.setReach(doubleIntegratorMaxDisplacement(std::min(cs.V, cs.A * t), t, cs.V, cs.A));
+    contact_.setWindow(t);
+    box.rootBox(root_lo_.data(), root_hi_.data());
+    BoxSearch search(N, SearchOrder::DepthFirst);
+    const int fw_saved = box.supportDirections(), passes_saved = box.positionPasses();
+    box.setPositionTests(0, 1);
+    TrialEvaluator ev{*this, t, std::max(2, N / 2), false, false, VecX(), kInf};
+    const SearchEnd end = search.run(root_lo_.data(), root_hi_.data(), 0.0, ev, max_boxes, deadline_);
+    box.setPositionTests(fw_saved, passes_saved);
+    contact_.setThreshold(thr_saved);
+    boxes = search.boxes();
+    if (ev.found) {
+      witness = ev.witness;
+      witness_time = ev.witness_time;
+      return TrialEnd::Witness;
+    }
+    if (ev.stuck) return TrialEnd::Stuck;
+    if (end == SearchEnd::Exhausted) return TrialEnd::Proven;
+    if (end == SearchEnd::Budget && Clock::now() > deadline_) timed_out_ = true;
+    return TrialEnd::Budget;
+  }
+
+ private:
+  /// The depth-first evaluator of trial(): a box is kept only when neither the position tests nor
+  /// the velocity test at t exclude it; box centres are projected onto G every project_every levels.
+  struct TrialEvaluator {
+    ContactSearch& s;
+    double t;
+    int project_every;
+    bool found = false, stuck = false;
+    VecX witness;
+    double witness_time = kInf;
+    bool evaluate(double* lo, double* hi, BoxNode& node) {
+      ContactBox& c = s.contact_;
+      c.box().load(lo, hi);
+      if (!c.box().test() || c.velocityExcludes(t)) return false;
+      c.box().store(lo, hi);
+      node.split = c.box().widestLink();
+      node.lower_first = true;
+      return true;
+    }
+    bool finished(const BoxNode&, std::size_t) { return false; }
+    BoxVisit visit(double* lo, double* hi, BoxNode& node) {
+      if (node.depth % project_every == 0) {
+        s.contact_.box().centrePosture(lo, hi, s.x_);
+        s.projector_.restrictToCube(kInf);
+        if (s.projector_.project(s.x_, 30, s.contact_.box().target())) {
+          const double Tw = s.contact_.witnessTime(s.x_, s.contact_.setup().t_cap, t * (1.0 + 1e-12));
+          if (Tw <= t * (1.0 + 1e-12)) {
+            found = true;
+            witness = s.x_;
+            witness_time = Tw;
+            return BoxVisit::Stop;
+          }
+        }
+      }
+      if (LinkBox::tinyBox(s.contact_.box().dimension(), lo, hi) || node.split < 0) {
+        stuck = true;
+        return BoxVisit::Stop;
+      }
+      return BoxVisit::Expand;
+    }
+  };
+
  private:
   /// Past this many tenths of the box budget the contact search may end by the budget, and its
   /// result is then the smallest open bound: from there on the coarse bounds are refined when their
@@ -125,10 +203,6 @@ class ContactSearch {
   /// on boxes that are expanded anyway when the search certifies; refining every box costs more
   /// time than it gains bound on large chains).
   static constexpr std::size_t kRefineAfter = 3;
-  /// The search stops when its bound has not left the floor after this many boxes: on small chains
-  /// it leaves the floor long before; on long chains (N >= 12) the contact search gains nothing
-  /// within any affordable budget, and the distance bound is returned.
-  static constexpr std::size_t kStallBoxes = 20000;
 
   /// The best-first evaluator of the contact search (planner/bound/box_search.hpp):
   /// ContactBox::evaluate() on creation; when taken, the box centre is projected onto G for
@@ -138,6 +212,10 @@ class ContactSearch {
     ContactOutcome& out;
     int project_every;
     std::size_t refine_after;  ///< boxes after which coarse bounds are refined when taken (visit)
+    /// The search stops when its bound has not left the floor after this many boxes
+    /// (ChebyshevBoundOptions::contact_stall_boxes): on long chains the best-first search gains
+    /// nothing within any affordable budget, and the trials take over.
+    std::size_t stall_boxes;
     double stuck = kInf;  ///< the smallest bound of a box that could not be split
     std::size_t seen = 0; ///< boxes evaluated so far (from finished())
     bool progressed = false;  ///< every open bound has been above the floor (from finished())
@@ -162,7 +240,7 @@ class ContactSearch {
       const double t_floor = s.contact_.setup().t_floor;
       progressed = progressed || top.key > t_floor;
       if (top.key >= stuck || top.key >= s.contact_.threshold() || top.key >= s.contact_.aimTime()) return true;
-      out.stalled = boxes > kStallBoxes && !(top.key > t_floor);  // no progress at all: give up early
+      out.stalled = boxes > stall_boxes && !(top.key > t_floor);  // no progress at all: give up early
       return out.stalled;
     }
     BoxVisit visit(double* lo, double* hi, BoxNode& node) {
@@ -290,7 +368,8 @@ GoalSetTimeBound goalSetTimeBoundWithContact(const SymmetricModel& model, const 
     search.descendTime(g, Tw, t_cap, 60 + 20 * model.N);
   }
   // Stage 3: the best-first branch and bound (its own box budget).
-  const ContactOutcome oc = search.run(g, Tw, std::max<std::size_t>(1, options.max_contact_boxes), options.relative_gap);
+  const ContactOutcome oc = search.run(g, Tw, std::max<std::size_t>(1, options.max_contact_boxes), options.contact_stall_boxes,
+                                       options.relative_gap);
   out.time = std::max(out.time, oc.lower);
   out.contact = true;
   out.upper = oc.upper;
@@ -298,9 +377,46 @@ GoalSetTimeBound goalSetTimeBoundWithContact(const SymmetricModel& model, const 
   out.witness_rates = oc.witness_rates;
   out.contact_boxes = oc.boxes;
   out.certified = oc.certified;
+  // Stage 4: fixed-time trials, climbing from the proven bound: the step doubles after a proven
+  // trial and halves after a failed one; each trial gets at most an eighth of the trial budget.
+  const double gap = options.relative_gap;
+  std::size_t left = options.max_trial_boxes;
+  const std::size_t per_trial = std::max<std::size_t>(1, options.max_trial_boxes / 8);
+  double t_open = out.upper;  // the smallest trial time not proven
+  double step = gap * out.upper;
+  int trials = 0, proven = 0;
+  while (!out.certified && std::isfinite(out.upper) && left > 0) {
+    step = std::min(step, 0.5 * (t_open - out.time));
+    if (!(step > 0.25 * gap * out.upper)) break;
+    const double t = out.time + step;
+    std::size_t used = 0;
+    VecX w;
+    double wt = kInf;
+    const ContactSearch::TrialEnd end = search.trial(t, std::min(left, per_trial), used, w, wt);
+    left -= std::min(left, used);
+    out.trial_boxes += used;
+    ++trials;
+    if (end == ContactSearch::TrialEnd::Proven) {
+      out.time = t;
+      ++proven;
+      step *= 2.0;
+    } else {
+      t_open = t;
+      step *= 0.5;
+      if (end == ContactSearch::TrialEnd::Witness && wt < out.upper) {
+        out.upper = wt;
+        out.witness = w;
+      }
+    }
+    out.certified = out.time >= (1.0 - gap) * out.upper;
+    if (search.timedOut()) break;
+  }
+  if (trials > 0 && out.witness.size() == model.N) out.witness_rates = search.contact().pointRates(out.witness, out.upper);
   char buf[200];
-  std::snprintf(buf, sizeof buf, "contact bound %.6g s (distance bound %.6g s), relaxation witness %.6g s, %zu boxes",
-                out.time, out.distance_time, oc.upper, oc.boxes);
+  std::snprintf(buf, sizeof buf,
+                "contact bound %.6g s (distance bound %.6g s, best-first search %.6g s), relaxation witness %.6g s, "
+                "%zu boxes, %d fixed-time trials (%d proven, %zu boxes)",
+                out.time, out.distance_time, oc.lower, out.upper, oc.boxes, trials, proven, out.trial_boxes);
   out.message = std::string(buf) +
                 (oc.certified ? ": certified"
                               : oc.capped ? (search.timedOut() ? ": time limit (bound proven)" : ": box budget (bound proven)")

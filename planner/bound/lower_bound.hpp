@@ -11,7 +11,8 @@
 // around q_start holds no goal posture (a box is excluded only by outward-rounded interval tests),
 // and a joint needs at least minimumJointTime(d_lo, ...) to move by d_lo; the contact search excludes
 // a link-angle box before time t only when no posture in it can have terminal rates in its joints'
-// reachable-rate intervals at t with v_rel in C, and reachability at t implies it for every later t.
+// reachable-rate intervals at t with v_rel in C, and reachability at t implies it for every later t
+// (so a fixed-time trial that excludes every posture within reach by t proves T >= t).
 // The value is a proof whatever the status; `certified` only says the gap target was met. The box
 // budgets make every result identical on any machine (the optional max_seconds does not). Caveat:
 // the limits hold in continuous time; the transcription checks |qdot| <= v at the knots only
@@ -56,6 +57,12 @@ struct ChebyshevBoundOptions {
   /// Boxes of the contact search (goalSetTimeBoundWithContact, stage 3; deterministic). The default
   /// leaves a wide margin over what the shipped N = 6 problems need to certify.
   std::size_t max_contact_boxes = 100'000;
+  /// The contact search's best-first stage stops when its bound has not left the distance bound
+  /// after this many boxes (on small chains it leaves it long before; docs/benchmarks.md).
+  std::size_t contact_stall_boxes = 20'000;
+  /// Boxes of the fixed-time trials of the contact search (stage 4, over all trials; each trial at
+  /// most an eighth of it; deterministic). 0: no trials.
+  std::size_t max_trial_boxes = 16'000;
   /// Optional wall-clock limit [s] on top of the box budgets (checked before every bisection; each
   /// distance trial may use half of the time left). It makes the tightness (never the soundness)
   /// of an uncertified result depend on the machine. >= 1e7 (the default): no limit.
@@ -101,7 +108,8 @@ struct GoalSetTimeBound {
   double upper = std::numeric_limits<double>::infinity();  ///< best witness time of the relaxation [s]
   VecX witness;                 ///< its goal posture (empty: none)
   VecX witness_rates;           ///< terminal rates near it (reporting only: projected onto a disc enclosing C)
-  std::size_t contact_boxes = 0;  ///< boxes of the contact search
+  std::size_t contact_boxes = 0;  ///< boxes of the contact search (best-first stage)
+  std::size_t trial_boxes = 0;    ///< boxes of its fixed-time trials
 };
 
 /// The distance bound T_lo = minimumJointTime(d_lo, max_rate, max_accel, terminal_rate)
@@ -139,8 +147,10 @@ CaptureSet dockingCaptureSet(const DockingProblem& problem);
 
 /// The contact bound (docs/physics.md §11.5): T_lo >= the distance bound goalSetTimeBound(...,
 /// terminal_rate = max_rate, options) (stage 1, computed first with the same options, so never
-/// below it), raised by a witness of the relaxation (stage 2) and the best-first branch and bound
-/// over terminal postures and rates (stage 3) in its own box budget. Sound for any trajectory from
+/// below it), raised by a witness of the relaxation (stage 2), the best-first branch and bound
+/// over terminal postures and rates (stage 3) in its own box budget, and, when stage 3 did not
+/// certify, fixed-time trials (stage 4: each proves that no arrival by t exists, by a depth-first
+/// branch and bound over the postures within reach by t) in theirs. Sound for any trajectory from
 /// rest at q_start within the rate and acceleration limits that arrives in G with v_rel in
 /// `capture`. Not for rest-to-rest (use goalSetTimeBound with terminal_rate 0). Throws like
 /// goalSetTimeBound() and on a non-finite capture set or a negative radius.
