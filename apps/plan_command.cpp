@@ -1,5 +1,5 @@
 // `symdock plan PROBLEM [--objective time|impact] [--planner NAME] [--seed S] [--nodes K]
-//   [--target X,Y] [--drive kinematic|torque] [--out DIR] [--json]`: the three-stage planner
+//   [--target X,Y] [--drive kinematic|torque] [--max-seconds S] [--out DIR] [--json]`: the three-stage planner
 // (planner/plan.hpp): OMPL sampling, Ipopt collocation, validation on the true free-floating
 // dynamics. Prints a summary (or planJson(), handoff/plan_directory.hpp, with --json) and, for a
 // planned result, writes the plan directory into DIR (savePlanDirectory: plan.json,
@@ -9,6 +9,8 @@
 // atomically, only when the status is "planned" (a failed plan leaves nothing behind; its JSON is
 // on stdout with --json). If a write fails, the files already written (and DIR, if this run
 // created it) are removed (OutputSet).
+// --max-seconds: PlanOptions::max_seconds, the budget of the whole pipeline; when it ends before the
+// outcome is known the command exits kExitBudget (BudgetError) and writes nothing.
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "handoff/checksum.hpp"
@@ -45,6 +47,7 @@ struct PlanCliOptions {
   int nodes = 31;
   std::string target;
   std::string drive = toString(Drive::Kinematic);
+  std::optional<double> max_seconds;
   std::string out;
 };
 
@@ -124,7 +127,13 @@ int runPlan(const PlanCliOptions& opt, bool json) {
 
   PlanOptions po = planOptions(problem, PlanRequest{objective, opt.planner, opt.seed, opt.nodes, drive});
   po.on_stage = [](int stage, const std::string& line) { progress(fmt::format("[{}/3] {}", stage, line)); };
-  const PlanResult r = plan(problem, po);
+  if (opt.max_seconds) po.max_seconds = *opt.max_seconds;
+  PlanResult r;
+  try {
+    r = plan(problem, po);
+  } catch (const BudgetError& e) {
+    throw BudgetError(std::string("--max-seconds: ") + e.what());
+  }
 
   const Json j = planJson(problem, r, drive);
   const bool write = out && r.status == PlanStatus::Planned;
@@ -161,6 +170,10 @@ void addPlanCommand(CLI::App& app, Command& command) {
                   "Validation and comparison drive: kinematic (default: joints follow the commanded rates) or torque "
                   "(joint servos, limited by joints.max_torque)")
       ->check(oneOf(driveNames()));
+  sub->add_option("--max-seconds", opt->max_seconds,
+                  "Wall-clock budget of the whole pipeline [s]: when it ends before the outcome is known, exit 16 and "
+                  "write nothing (default: none; the stages keep their own limits)")
+      ->check(positiveFinite());
   sub->add_option("--out", opt->out, "Write plan.json, trajectory.csv, plan.svg, plan_data.json, problem.yaml and tracker_log.csv into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;

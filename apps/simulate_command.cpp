@@ -1,9 +1,11 @@
 // `symdock simulate PROBLEM [--controller symmetric|semisymmetric|conventional|open-loop]
-//   [--drive kinematic|torque] [--joint-rates R1,R2,..] [--duration S] [--out DIR] [--json]`:
+//   [--drive kinematic|torque] [--joint-rates R1,R2,..] [--duration S] [--max-seconds S] [--out DIR] [--json]`:
 // flies the resolved-rate docking controller (paper Eq. 43, docs/physics.md §8) on the true
 // asymmetric free-floating chain, or replays constant joint rates open loop; prints a summary (or
 // simulateJson(), handoff/simulate_report.hpp, with --json) and optionally writes summary.json,
 // trace.csv, trace.svg and speed.svg (paper Fig. 6) into DIR (saveSimulateDirectory).
+// --max-seconds: the command's wall-clock budget (problems/deadline.hpp), checked at every sample
+// (every output open loop); when it ends first the command exits kExitBudget and writes nothing.
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "handoff/output_set.hpp"
@@ -14,6 +16,7 @@
 #include "dynamics/simulation.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
+#include "problems/deadline.hpp"
 #include "problems/problem.hpp"
 
 #include <fmt/format.h>
@@ -45,6 +48,7 @@ struct SimulateOptions {
   std::string drive = toString(Drive::Kinematic);
   std::string joint_rates;
   std::optional<double> duration;
+  std::optional<double> max_seconds;
   std::string out;
 };
 
@@ -102,6 +106,7 @@ void printHuman(const DockingProblem& problem, const SimulateOptions& opt, const
 }
 
 int runSimulate(const SimulateOptions& opt, bool json) {
+  const Deadline deadline = opt.max_seconds ? Deadline(*opt.max_seconds) : Deadline();
   // CLI11 checked the spellings and numbers (addSimulateCommand); the combinations, then the
   // problem, then what depends on it.
   const std::optional<ControllerKind> kind = parseControllerKind(opt.controller);
@@ -132,14 +137,32 @@ int runSimulate(const SimulateOptions& opt, bool json) {
     task.output_interval = problem.control.sampling_time / 8.0;
     task.target_position = problem.target.position;
     task.target_velocity = problem.target.velocity;
-    result = simulateOpenLoop(problem.chain, task, sim_options);
+    double next_progress = kProgressInterval;
+    task.on_output = [&deadline, &next_progress](double t) {
+      if (deadline.expired()) throw budgetError(deadline, "the open-loop replay", t);
+      if (t + 1e-9 < next_progress) return;
+      progress(fmt::format("symdock simulate: t = {:.1f} s", t));
+      while (next_progress <= t + 1e-9) next_progress += kProgressInterval;
+    };
+    try {
+      result = simulateOpenLoop(problem.chain, task, sim_options);
+    } catch (const BudgetError& e) {
+      throw BudgetError(std::string("--max-seconds: ") + e.what());
+    }
   } else {
     double next_progress = kProgressInterval;
-    result = simulateProblem(problem, kind.value(), drive, duration, [&next_progress](double t, double error) {
-      if (t + 1e-9 < next_progress) return;
-      progress(fmt::format("symdock simulate: t = {:.1f} s, |dP| = {:.4f} m", t, error));
-      while (next_progress <= t + 1e-9) next_progress += kProgressInterval;
-    });
+    try {
+      result = simulateProblem(
+          problem, kind.value(), drive, duration,
+          [&next_progress](double t, double error) {
+            if (t + 1e-9 < next_progress) return;
+            progress(fmt::format("symdock simulate: t = {:.1f} s, |dP| = {:.4f} m", t, error));
+            while (next_progress <= t + 1e-9) next_progress += kProgressInterval;
+          },
+          deadline);
+    } catch (const BudgetError& e) {
+      throw BudgetError(std::string("--max-seconds: ") + e.what());
+    }
   }
   if (result.status == DockingStatus::SolverFailure) {
     throw SolverError(oneLine(fmt::format("integrator failed at t = {:.4f} s: {}", result.time, result.message)));
@@ -185,6 +208,10 @@ void addSimulateCommand(CLI::App& app, Command& command) {
   sub->add_option("--joint-rates", opt->joint_rates, "Open loop: n-1 comma-separated constant joint rates [rad/s]");
   sub->add_option("--duration", opt->duration,
                   "Simulated time [s]: required for open-loop; overrides control.time_limit for closed loop")
+      ->check(positiveFinite());
+  sub->add_option("--max-seconds", opt->max_seconds,
+                  "Wall-clock budget of the command [s]: when it ends before the flight does, exit 16 and write nothing "
+                  "(default: none)")
       ->check(positiveFinite());
   sub->add_option("--out", opt->out, "Write summary.json, trace.csv, trace.svg and speed.svg into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");

@@ -419,6 +419,7 @@ DockingResult simulateOpenLoop(const ChainModel& chain, const OpenLoopTask& task
       r.message = st.message;
       break;
     }
+    if (task.on_output) task.on_output(sim.t());
   }
   summarizeTrace(r, sim, targetAt(sim.t()));
   r.min_sigma = 0.0;

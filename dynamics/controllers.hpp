@@ -180,6 +180,8 @@ struct OpenLoopTask {
   double output_interval = 0.05;    ///< trace spacing [s] > 0
   Vec2 target_position = Vec2::Zero();  ///< only for final_error [m]
   Vec2 target_velocity = Vec2::Zero();  ///< [m/s]
+  /// Called after every output with its time t [s] (e.g. CLI progress, a budget). May be empty.
+  std::function<void(double t)> on_output;
 };
 
 enum class DockingStatus {

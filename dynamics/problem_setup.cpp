@@ -48,7 +48,7 @@ double jointLimitExcursion(const DockingProblem& problem, const std::vector<VecX
 }
 
 void checkFlightDuration(const DockingProblem& problem, double duration) {
-  const double max_samples = plausible::maxSamples(problem.chain.numLinks());
+  const double max_samples = plausible::kMaxSamples;
   if (!(duration > 0.0) || duration > max_samples * problem.control.sampling_time) {
     char text[200];
     std::snprintf(text, sizeof text, "--duration: must be in (0, %g] s (%g samples of control.sampling_time = %g s), got '%g'",
@@ -58,12 +58,20 @@ void checkFlightDuration(const DockingProblem& problem, double duration) {
 }
 
 DockingResult simulateProblem(const DockingProblem& problem, ControllerKind kind, Drive drive, std::optional<double> duration,
-                              std::function<void(double t, double error)> on_sample) {
+                              std::function<void(double t, double error)> on_sample, const Deadline& deadline) {
   if (duration) checkFlightDuration(problem, *duration);
   DockingTask task = dockingTask(problem);
   task.time_limit = duration.value_or(problem.control.time_limit);
   task.trace_substeps = 8;
-  task.on_sample = std::move(on_sample);
+  if (deadline.limited()) {
+    // The exception leaves simulateDocking between two integrator calls (its state is RAII).
+    task.on_sample = [&deadline, on_sample = std::move(on_sample)](double t, double error) {
+      if (deadline.expired()) throw budgetError(deadline, "the flight", t);
+      if (on_sample) on_sample(t, error);
+    };
+  } else {
+    task.on_sample = std::move(on_sample);
+  }
   ControllerOptions co;
   co.kind = kind;
   DockingResult result = simulateDocking(problem.chain, co, task, simulatorOptions(problem, drive));

@@ -4,6 +4,7 @@
 
 #include "dynamics/controllers.hpp"
 #include "dynamics/simulation.hpp"
+#include "problems/deadline.hpp"
 #include "problems/problem.hpp"
 
 #include <functional>
@@ -20,17 +21,20 @@ DockingTask dockingTask(const DockingProblem& problem);
 /// gains, the Simulator's defaults where absent) and torque limit (joints.max_torque).
 SimulatorOptions simulatorOptions(const DockingProblem& problem, Drive drive);
 
-/// Checks a flight duration [s] for `problem`: at most plausible::maxSamples() samples of
+/// Checks a flight duration [s] for `problem`: at most plausible::kMaxSamples samples of
 /// control.sampling_time (the cap of control.time_limit). Throws UsageError naming the bound.
 void checkFlightDuration(const DockingProblem& problem, double duration);
 
 /// The closed-loop flight of `symdock simulate`: the problem's docking task (dockingTask(), time
 /// limit `duration` when given, 8 trace substeps) flown by controller `kind` on the true chain with
 /// `drive`. `on_sample(t, |dP|)` is called at every sample (may be empty). Throws UsageError for a
-/// duration beyond checkFlightDuration's bound and SolverError when the integrator fails.
+/// duration beyond checkFlightDuration's bound, SolverError when the integrator fails and
+/// BudgetError when `deadline` expires before the flight ends (checked at every sample, before
+/// on_sample).
 DockingResult simulateProblem(const DockingProblem& problem, ControllerKind kind, Drive drive,
                               std::optional<double> duration = std::nullopt,
-                              std::function<void(double t, double error)> on_sample = {});
+                              std::function<void(double t, double error)> on_sample = {},
+                              const Deadline& deadline = {});
 
 /// How far the joints went beyond the problem's limits [limit_min, limit_max] over a trace: the
 /// largest max(theta_j - limit_max, limit_min - theta_j, 0) over joints and trace points [rad]

@@ -71,7 +71,8 @@ std::mutex& mumpsMutex() {
 /// TNLP over a CollocationProblem. Callbacks forward; the final point is kept for the result.
 class CollocationTNLP : public Ipopt::TNLP {
  public:
-  CollocationTNLP(CollocationProblem& p, bool exact_hessian) : p_(p), exact_hessian_(exact_hessian), x_final_(p.initialGuess()) {}
+  CollocationTNLP(CollocationProblem& p, bool exact_hessian, const Deadline& deadline)
+      : p_(p), exact_hessian_(exact_hessian), deadline_(deadline), x_final_(p.initialGuess()) {}
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
@@ -146,11 +147,19 @@ class CollocationTNLP : public Ipopt::TNLP {
     x_final_ = Eigen::Map<const VecX>(x, n);
   }
 
+  /// Once per iteration: false stops the solve (User_Requested_Stop) when the deadline has expired.
+  bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index, Ipopt::Number, Ipopt::Number, Ipopt::Number,
+                             Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    return !deadline_.expired();
+  }
+
   const VecX& finalPoint() const { return x_final_; }
 
  private:
   CollocationProblem& p_;
   bool exact_hessian_;
+  const Deadline& deadline_;
   VecX x_final_;
 };
 
@@ -201,10 +210,10 @@ IpoptSolver::~IpoptSolver() {
   impl_.reset();
 }
 
-OptimizationResult IpoptSolver::solve(CollocationProblem& problem) {
+OptimizationResult IpoptSolver::solve(CollocationProblem& problem, const Deadline& deadline) {
   ++solves_;
   OptimizationResult result;
-  Ipopt::SmartPtr<CollocationTNLP> tnlp = new CollocationTNLP(problem, options_.exact_hessian);
+  Ipopt::SmartPtr<CollocationTNLP> tnlp = new CollocationTNLP(problem, options_.exact_hessian, deadline);
   const auto t0 = std::chrono::steady_clock::now();
   Ipopt::ApplicationReturnStatus st = Ipopt::Internal_Error;
   try {

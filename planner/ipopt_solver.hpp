@@ -39,6 +39,7 @@
 
 #include "planner/collocation.hpp"
 #include "planner/trajectory.hpp"
+#include "problems/deadline.hpp"
 #include "problems/problem.hpp"
 
 #include <memory>
@@ -95,8 +96,10 @@ class IpoptSolver {
   IpoptSolver& operator=(const IpoptSolver&) = delete;
 
   /// Solves the transcription from problem.initialGuess(). Expected failures come back as a
-  /// status (never thrown); see the file comment.
-  OptimizationResult solve(CollocationProblem& problem);
+  /// status (never thrown); see the file comment. Ipopt's intermediate callback stops the solve
+  /// once `deadline` has expired (User_Requested_Stop: OptimizationStatus::Failed, the caller
+  /// checks the deadline).
+  OptimizationResult solve(CollocationProblem& problem, const Deadline& deadline = {});
   const IpoptOptions& options() const { return options_; }
   int solves() const { return solves_; }  ///< number of solve() calls on this application
 

@@ -4,6 +4,7 @@
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
+#include "problems/deadline.hpp"
 #include "planner/trajectory.hpp"
 
 #include <chrono>
@@ -93,10 +94,27 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     throw std::invalid_argument("PlanOptions.window_margin: must be in [0, 0.5)");
   }
   if (options.max_window_replans < 0) throw std::invalid_argument("PlanOptions.max_window_replans: must be >= 0");
+  if (!(options.max_seconds > 0.0)) throw std::invalid_argument("PlanOptions.max_seconds: must be > 0");
+  // The budget (plan.hpp PlanOptions::max_seconds): each stage stops by its own limit capped by the
+  // time left, and the deadline is checked between the stages.
+  const Deadline deadline = std::isfinite(options.max_seconds) ? Deadline(options.max_seconds) : Deadline();
+  auto checkBudget = [&deadline](const char* stage) {
+    if (deadline.expired()) throw budgetError(deadline, stage);
+  };
 
   auto finish = [&](PlanStatus status, std::string message) {
+    // The outcome is known: a budget that ends during the (optional) comparison leaves it out.
+    std::optional<ResolvedRateComparison> comparison;
     if (options.compare_resolved_rate && status != PlanStatus::InfeasibleTarget) {
-      r.resolved_rate = compareResolvedRate(problem, options.validation.simulator);
+      try {
+        checkBudget("the resolved-rate comparison");
+        comparison = compareResolvedRate(problem, options.validation.simulator, deadline);
+      } catch (const BudgetError& e) {
+        report(3, std::string("comparison: not flown (") + e.what() + ")");
+      }
+    }
+    if (comparison) {
+      r.resolved_rate = std::move(comparison);
       const ResolvedRateComparison& c = *r.resolved_rate;
       report(3, strf("comparison: resolved-rate control %s at t = %.2f s, final error %.2f mm, min clearance %.4f m%s%s",
                      toString(c.status), c.time, 1e3 * c.final_error, c.min_clearance,
@@ -116,7 +134,11 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     report(1, "sampling: target outside the symmetric workspace, not planned");
     return finish(PlanStatus::InfeasibleTarget, "the target is outside the symmetric workspace");
   }
-  SamplingResult sr = planJointPath(problem, r.q_start, options.sampling);
+  checkBudget("sampling");
+  SamplingOptions so = options.sampling;
+  so.time_limit = deadline.cap(so.time_limit);
+  SamplingResult sr = planJointPath(problem, r.q_start, so);
+  checkBudget("sampling");
   r.sampling = sr;
   switch (sr.status) {
     case SamplingResult::Status::Solved:
@@ -136,9 +158,11 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   if (options.objective == PlanningSpec::Objective::Time) {
     DockingTimeBoundOptions bo;
     bo.search = options.bound;
+    bo.search.max_seconds = deadline.cap(bo.search.max_seconds);
     bo.terminal_rest = options.collocation.terminal_rest;
     bo.terminal_posture = options.collocation.terminal_posture;
     r.bound = dockingTimeBound(problem, r.q_start, bo);
+    checkBudget("the bound");
     report(2, strf("bound: T >= %.4f s (%s), %zu boxes, %.3f s", r.bound->value, toString(r.bound->status),
                    r.bound->boxes, r.bound->time));
   }
@@ -170,7 +194,9 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     {
       // One IpoptApplication reused across plans when the caller provides it (MUMPS set-up is the
       // fixed cost of a solve); otherwise one for this plan.
-      OptimizationResult opt = solver.solve(*nlp);
+      checkBudget("optimization");
+      OptimizationResult opt = solver.solve(*nlp, deadline);
+      checkBudget("optimization");
       // At most one re-solve with every row the activation left out: a pair that collided at fine
       // resolution, or the torque rows when the peak torque came out above the limit.
       const bool pairs = opt.collision_between_samples && std::isfinite(copt.pair_activation_distance);
@@ -191,7 +217,8 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
         nlp = std::make_unique<CollocationProblem>(problem, all, profile.sample(all.nodes, all.min_duration));
         const double first_time = opt.time;
         const int first_iterations = opt.iterations;
-        opt = solver.solve(*nlp);
+        opt = solver.solve(*nlp, deadline);
+        checkBudget("optimization");
         opt.time += first_time;
         opt.iterations += first_iterations;
       }
@@ -246,7 +273,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
 
     // Stage 3: validation on the true dynamics.
     const auto tv = std::chrono::steady_clock::now();
-    r.validation = validatePlan(problem, opt.trajectory, options.validation);
+    r.validation = validatePlan(problem, opt.trajectory, options.validation, deadline);
     const double tv_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tv).count();
     const ValidationResult& v = *r.validation;
     report(3, strf("validation: %s at t = %.2f s in %.2f s, final error %.2f mm, v_n = %.5f m/s, "

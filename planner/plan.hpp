@@ -85,6 +85,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -129,6 +130,15 @@ struct PlanOptions {
   int max_window_replans = 1;
   /// Called when a stage finishes: (stage 1..3, one-line summary). May be empty.
   std::function<void(int stage, const std::string& line)> on_stage;
+  /// Wall-clock budget of the whole plan() [s], > 0 (inf: none). A steady-clock Deadline
+  /// (problems/deadline.hpp) caps the sampler's time_limit and the bound's max_seconds, stops Ipopt
+  /// from its intermediate callback and the flights between samples, and is checked between the
+  /// stages; when it ends before the outcome is known plan() throws BudgetError (kExitBudget)
+  /// naming the budget and the stage. When it ends during the resolved-rate comparison (flown
+  /// once the status is known) the comparison is left out (PlanResult::resolved_rate empty). It
+  /// makes the outcome depend on the machine (file comment, "Determinism"): tests use the
+  /// iteration and box budgets.
+  double max_seconds = std::numeric_limits<double>::infinity();
 };
 
 struct PlanResult {

@@ -33,7 +33,8 @@ double clearanceBound(const SymmetricModel& model, const CollisionModel& cmodel,
 
 }  // namespace
 
-ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator) {
+ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator,
+                                           const Deadline& deadline) {
   const ChainModel& chain = problem.chain;
   const SymmetricModel model = makeSymmetricModel(chain);
   const int n = chain.numLinks(), N = model.N;
@@ -41,6 +42,11 @@ ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const 
   // The planner's frame: obstacles and target are given in the reference frame at t = 0, which
   // validatePlan() also makes the inertial frame.
   task.initial_frame_angle = 0.0;
+  if (deadline.limited()) {
+    task.on_sample = [&deadline](double t, double) {
+      if (deadline.expired()) throw budgetError(deadline, "the resolved-rate comparison flight", t);
+    };
+  }
   const DockingResult d = simulateDocking(chain, ControllerOptions{}, task, simulator);
   ResolvedRateComparison r;
   r.status = d.status;
@@ -64,7 +70,8 @@ ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const 
   return r;
 }
 
-ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options) {
+ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options,
+                              const Deadline& deadline) {
   const ChainModel& chain = problem.chain;
   validate(chain);
   const SymmetricModel model = makeSymmetricModel(chain);
@@ -139,6 +146,7 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
 
   while (true) {
     const double t = sim.t();
+    if (deadline.expired()) throw budgetError(deadline, "the validation flight", t);
     measureAt(t, sim.psi());
     r.sample_t.push_back(t);
     ++r.samples;

@@ -98,6 +98,7 @@
 #include "kinematics/types.hpp"
 #include "planner/flight_io.hpp"
 #include "planner/trajectory.hpp"
+#include "problems/deadline.hpp"
 #include "problems/problem.hpp"
 
 #include <limits>
@@ -144,8 +145,10 @@ struct ValidationResult {
 };
 
 /// Flies `plan` (dimension N of the problem's symmetric model, non-empty) on the true chain; see the
-/// file comment. Throws std::invalid_argument for an empty/mismatched trajectory or invalid options.
-ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options = {});
+/// file comment. Throws std::invalid_argument for an empty/mismatched trajectory or invalid options,
+/// and BudgetError when `deadline` expires during the flight (checked at every sample).
+ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options = {},
+                              const Deadline& deadline = {});
 
 /// The baseline a plan is compared with: the symmetric resolved-rate controller (docs/physics.md §8, Eq. 43),
 /// blind to obstacles, flown from the same start on the true chain with the problem's control
@@ -167,7 +170,9 @@ struct ResolvedRateComparison {
 };
 
 /// Runs the comparison (simulator: drive, servo, tolerances; its events and time limit are the
-/// controller's). Throws std::invalid_argument for invalid inputs.
-ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator = {});
+/// controller's). Throws std::invalid_argument for invalid inputs, and BudgetError when `deadline`
+/// expires during the flight (checked at every sample).
+ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator = {},
+                                           const Deadline& deadline = {});
 
 }  // namespace symdock

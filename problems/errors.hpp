@@ -30,6 +30,7 @@ enum ExitCode : int {
   kExitLimits = 13,           ///< export, verify: a sample beyond a joint, rate, acceleration or torque limit
   kExitReplay = 14,           ///< verify --problem: the replay misses the capture tolerance or window
   kExitInterrupted = 15,      ///< a campaign stopped early (signal or stop request); its files hold the runs done
+  kExitBudget = 16,           ///< simulate, plan: the command's --max-seconds budget ended first (no output written)
 };
 
 /// `bytes` as valid UTF-8 on one line: every byte that is not part of a well-formed UTF-8 sequence,
@@ -96,6 +97,13 @@ class LimitsError : public Error {
 class ReplayError : public Error {
  public:
   explicit ReplayError(std::string_view message) : Error(kExitReplay, message) {}
+};
+
+/// A command's own budget (Deadline, `--max-seconds`) ended before its work did: the message names
+/// the budget and the stage that was running. Nothing is written.
+class BudgetError : public Error {
+ public:
+  explicit BudgetError(std::string_view message) : Error(kExitBudget, message) {}
 };
 
 /// A broken invariant that the caller cannot fix (a bug).

@@ -115,10 +115,6 @@ void validateChain(const Rules& r, const ChainModel& chain) {
     fail(r.src, "structure.links", msg);
   }
   const std::size_t n = chain.links.size();
-  if (n > static_cast<std::size_t>(plausible::kMaxLinks)) {
-    fail(r.src, "structure.links",
-         "needs at most " + std::to_string(plausible::kMaxLinks) + " links, got " + std::to_string(n));
-  }
   std::size_t lightest = 0;
   for (std::size_t i = 0; i < n; ++i) {
     const Link& k = chain.links[i];
@@ -253,17 +249,15 @@ void validateTarget(const Rules& r, const TargetSpec& t, double total_length) {
 
 /// A time limit [s] that the closed loop (or a validation flight) covers sample by sample, the
 /// shortest hold being dT (1 - w) under the sampling jitter w (validated before).
-void sampledTime(const Rules& r, double t, const ControlSpec& c, int n_links, const std::string& field) {
-  const double samples = plausible::maxSamples(n_links);
+void sampledTime(const Rules& r, double t, const ControlSpec& c, const std::string& field) {
+  const double samples = plausible::kMaxSamples;
   const double w = c.sampling_jitter.half_width;
   const double max = samples * (c.sampling_time * (1.0 - w));
   if (t > max) {
     fail(r.src, field,
          "must be <= " + num(samples) + " samples of " +
              (w > 0.0 ? "the shortest hold control.sampling_time (1 - sampling_jitter.half_width)" : "control.sampling_time") +
-             " = " + num(max) + " s (at most " +
-             num(plausible::kMaxSamples) + " samples and " + num(plausible::kMaxLinkSamples) +
-             " samples x links), got " + num(t));
+             " = " + num(max) + " s, got " + num(t));
   }
 }
 
@@ -281,7 +275,7 @@ void validateControl(const Rules& r, const ControlSpec& c, double total_length, 
   }
   r.within(c.sampling_jitter.half_width, plausible::kSamplingJitter, "control.sampling_jitter.half_width", " (of dT)");
   r.positive(c.time_limit, "control.time_limit");
-  sampledTime(r, c.time_limit, c, n_links, "control.time_limit");
+  sampledTime(r, c.time_limit, c, "control.time_limit");
   r.nonNegative(c.noise.std, "control.noise.std");
   if (c.noise.std > total_length) {
     fail(r.src, "control.noise.std",
@@ -379,13 +373,13 @@ void validateObstacles(const Rules& r, const std::vector<Obstacle>& obstacles, d
   }
 }
 
-void validatePlanning(const Rules& r, const PlanningSpec& p, double total_length, const ControlSpec& control, int n_links) {
+void validatePlanning(const Rules& r, const PlanningSpec& p, double total_length, const ControlSpec& control) {
   if (p.objective != PlanningSpec::Objective::Time && p.objective != PlanningSpec::Objective::Impact) {
     fail(r.src, "planning.objective", "must be one of time, impact");
   }
   r.positive(p.time_limit, "planning.time_limit");
   r.within(p.time_limit, plausible::kPlanningTimeLimit, "planning.time_limit", " s");
-  sampledTime(r, p.time_limit, control, n_links, "planning.time_limit");  // the validation flight
+  sampledTime(r, p.time_limit, control, "planning.time_limit");  // the validation flight
   r.nonNegative(p.clearance, "planning.clearance");
   if (p.clearance > total_length) {
     fail(r.src, "planning.clearance",
@@ -788,7 +782,7 @@ void validate(const DockingProblem& problem) {
   const int n = problem.chain.numLinks();
   validateControl(r, problem.control, L, n);
   validateObstacles(r, problem.obstacles, L);
-  validatePlanning(r, problem.planning, L, problem.control, n);
+  validatePlanning(r, problem.planning, L, problem.control);
 }
 
 double servoInertiaScale(const ChainModel& chain) {

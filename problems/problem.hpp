@@ -31,17 +31,15 @@ struct Range {
 };
 
 /// Plausible ranges of the problem fields, checked by validate(): a problem outside them
-/// is rejected as a ProblemError, so that no validated problem can overflow a computation or keep
-/// a stage (simulation, sampling, optimisation, validation flight) busy for hours. Each range is
-/// far wider than any real structure needs and than every shipped problem (problems/*.yaml) uses;
-/// docs/file-formats.md "Plausible ranges" cites these names. SI units; L = the structure's total
-/// length (sum of the link lengths), J = its inertia scale (servoInertiaScale()).
+/// is rejected as a ProblemError. They reject implausible physics (masses, lengths, inertias,
+/// rates, gains, speeds, times), never size: a chain may have any number of links, and the cost of
+/// a big problem is bounded by each command's own budget (docs/commands.md "Budgets"). Each range
+/// is far wider than any real structure needs and than every shipped problem (problems/*.yaml)
+/// uses; docs/file-formats.md "Plausible ranges" cites these names. SI units; L = the structure's
+/// total length (sum of the link lengths), J = its inertia scale (servoInertiaScale()).
 namespace plausible {
-/// structure.links: number of links n. 41 is the largest shipped; every stage costs O(n) to O(n^3),
-/// and the torque drive's integration slows down sharply beyond ~100 links (measured, Release:
-/// 10 samples take 0.13 s at n = 101, 35 s at n = 151, 74 s at n = 201).
+/// structure.links: number of links n >= 2 (a chain needs a joint); no upper limit.
 inline constexpr int kMinLinks = 2;
-inline constexpr int kMaxLinks = 101;
 /// structure.links[i].length [m]: from a 1 mm link to a 1 km truss (shipped: 0.1 - 0.3 m).
 inline constexpr Range kLinkLength{1e-3, 1e3};
 /// structure.links[i].mass [kg] (shipped: 0.49 - 1.24 kg).
@@ -80,14 +78,9 @@ inline constexpr Range kTargetMass{1e-3, 1e12};
 /// control.sampling_time dT [s]: 1 kHz to 0.1 Hz vision (shipped: 0.4).
 inline constexpr Range kSamplingTime{1e-3, 10.0};
 /// control.time_limit and planning.time_limit, as a number of samples of control.sampling_time:
-/// the closed loop and the plan's validation flight take one control step per sample, whose cost
-/// grows with n. At most kMaxSamples samples and kMaxLinkSamples samples x links (maxSamples()).
+/// the closed loop and the plan's validation flight take one control step per sample. At most
+/// kMaxSamples samples (a 1 kHz loop for 17 minutes, a 0.4 s loop for 4.6 days).
 inline constexpr double kMaxSamples = 1e6;
-inline constexpr double kMaxLinkSamples = 1e7;
-/// The most samples a time limit may span for a chain of n links: min(kMaxSamples, kMaxLinkSamples / n).
-inline constexpr double maxSamples(int n_links) {
-  return n_links > 0 && kMaxLinkSamples / n_links < kMaxSamples ? kMaxLinkSamples / n_links : kMaxSamples;
-}
 /// control.capture_tolerance [m]: at least 1 um, at most L.
 inline constexpr double kMinCaptureTolerance = 1e-6;
 /// planning.time_limit [s]: the longest manoeuvre the optimiser may plan (shipped: 60); above the

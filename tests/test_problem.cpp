@@ -2,7 +2,9 @@
 #include "dynamics/multibody.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
+#include "problems/deadline.hpp"
 #include "problems/problem.hpp"
+#include "size_problems.hpp"
 
 #include <gtest/gtest.h>
 
@@ -780,17 +782,25 @@ TEST(ProblemRanges, TheShippedProblemsAreWellInside) {
   }
 }
 
-TEST(ProblemRanges, NumberOfLinks) {
-  for (const int n : {plausible::kMaxLinks, plausible::kMaxLinks + 1}) {
-    DockingProblem p = inlineProblemDefaultServo();
-    p.chain.links.assign(static_cast<std::size_t>(n), Link{0.3, 1.0, 0.0075, 0.5, 0.0});
-    p.initial.joints = VecX::Constant(n - 1, 0.01);
-    if (n <= plausible::kMaxLinks) {
-      EXPECT_NO_THROW(validate(p));
-    } else {
-      expectValidateError(p, "structure.links");
-    }
-  }
+TEST(ProblemRanges, NumberOfLinksHasNoUpperLimit) {
+  // The ranges reject implausible physics, not size: a 1,001-link chain parses and validates
+  // (each command bounds its own cost, docs/commands.md "Budgets").
+  const DockingProblem file = parseProblem(testing::chainProblemYaml(1001), "chain_1001.yaml");
+  EXPECT_EQ(file.chain.numLinks(), 1001);
+  EXPECT_EQ(file.initial.joints.size(), 1000);
+  EXPECT_NEAR(file.chain.totalLength(), 50.05, 1e-9);
+  EXPECT_NEAR(file.initial.joints(999), -0.24 * kDegToRad, 1e-15);
+  EXPECT_NO_THROW(validate(file));
+  // The same in memory, with the inline problem's joints, servo and obstacles; the total bend
+  // stays 1 rad as for the shorter chains.
+  DockingProblem p = inlineProblemDefaultServo();
+  p.chain.links.assign(1001, Link{0.3, 1.0, 0.0075, 0.5, 0.0});
+  p.initial.joints = VecX::Constant(1000, 0.001);
+  EXPECT_NO_THROW(validate(p));
+  // The lower end is structural: a chain needs a joint.
+  p.chain.links.assign(static_cast<std::size_t>(plausible::kMinLinks - 1), Link{0.3, 1.0, 0.0075, 0.5, 0.0});
+  p.initial.joints = VecX(0);
+  expectValidateError(p, "structure.links");
 }
 
 TEST(ProblemRanges, LinkLengthAndMass) {
@@ -934,18 +944,16 @@ TEST(ProblemRanges, SamplingAndTimeLimits) {
   expectError(edit("sampling_time: 0.4", "sampling_time: 1e-300"), "control.sampling_time");
   const ProblemError e = expectError(edit("  time_limit: 120", "  time_limit: 1e7"), "control.time_limit");
   EXPECT_NE(e.reason().find("samples"), std::string::npos) << e.reason();
-  // Longer chains: at most kMaxLinkSamples samples x links.
-  EXPECT_DOUBLE_EQ(plausible::maxSamples(4), plausible::kMaxSamples);
-  EXPECT_DOUBLE_EQ(plausible::maxSamples(41), plausible::kMaxLinkSamples / 41.0);
+  // Longer chains: the same kMaxSamples samples (the cost of a long flight is the command's budget).
   const DockingProblem chain41 = loadProblem(kDir + "/chain_41_link.yaml");
   expectRange(
-      chain41, Range{1.0, plausible::maxSamples(41) * chain41.control.sampling_time}, "control.time_limit",
+      chain41, Range{1.0, plausible::kMaxSamples * chain41.control.sampling_time}, "control.time_limit",
       [](DockingProblem& p, double v) { p.control.time_limit = v; }, Limits::MaxOnly);
   expectRange(
-      chain41, Range{1.0, plausible::maxSamples(41) * 0.001}, "planning.time_limit",
+      chain41, Range{1.0, plausible::kMaxSamples * 0.001}, "planning.time_limit",
       [](DockingProblem& p, double v) {
         p.planning.time_limit = v;
-        p.control.sampling_time = 0.001;  // 1e7 / 41 samples of 1 ms: 243.9 s < 3600 s
+        p.control.sampling_time = 0.001;  // 1e6 samples of 1 ms: 1000 s < 3600 s
       },
       Limits::MaxOnly);
 }
@@ -998,6 +1006,51 @@ TEST(ProblemRanges, ObstacleAndVertexCounts) {
       expectValidateError(p, "obstacles[1].polygon");
     }
   }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Deadline (problems/deadline.hpp): the budgets of the commands
+// ---------------------------------------------------------------------------------------------
+
+TEST(Deadline, NoneNeverExpires) {
+  const Deadline none;
+  EXPECT_FALSE(none.limited());
+  EXPECT_FALSE(none.expired());
+  EXPECT_TRUE(std::isinf(none.remaining()));
+  EXPECT_EQ(none.cap(5.0), 5.0);
+  EXPECT_FALSE(Deadline(std::numeric_limits<double>::infinity()).limited());
+}
+
+TEST(Deadline, RejectsANonPositiveBudget) {
+  for (const double s : {0.0, -1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    EXPECT_THROW(Deadline{s}, std::invalid_argument) << s;
+  }
+}
+
+TEST(Deadline, ExpiresAndCapsTheStageLimits) {
+  const Deadline tiny(1e-9);
+  while (!tiny.expired()) {
+  }
+  EXPECT_EQ(tiny.remaining(), 0.0);
+  EXPECT_EQ(tiny.cap(5.0), 1e-9);  // a capped limit stays a valid (> 0) option
+  const Deadline long_one(1e6);
+  EXPECT_FALSE(long_one.expired());
+  EXPECT_EQ(long_one.cap(5.0), 5.0);
+  EXPECT_LE(long_one.cap(1e7), 1e6);
+  EXPECT_GT(long_one.cap(1e7), 1e6 - 60.0);
+}
+
+TEST(Deadline, BudgetErrorNamesTheBudgetAndTheStage) {
+  const Deadline d(0.25);
+  const BudgetError e = budgetError(d, "the validation flight", 10.4);
+  EXPECT_EQ(e.code(), kExitBudget);
+  EXPECT_EQ(static_cast<int>(kExitBudget), 16);
+  const std::string what = e.what();
+  EXPECT_EQ(what.rfind("the time budget of 0.25 s ended during the validation flight at t = 10.400 s, after ", 0), 0u)
+      << what;
+  EXPECT_EQ(what.find('\n'), std::string::npos);
+  EXPECT_EQ(std::string(budgetError(d, "sampling").what()).rfind("the time budget of 0.25 s ended during sampling, after ", 0),
+            0u);
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "handoff/verify.hpp"
 #include "handoff/workspace_report.hpp"
 #include "planner/plan.hpp"
+#include "problems/deadline.hpp"
 
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
@@ -58,15 +59,30 @@ py::object workspacePy(const Problem& p, const py::object& target) {
   return toPython(workspaceJson(p.problem, w));
 }
 
+/// The Deadline of max_seconds= (None: no budget); a value must be a finite number > 0.
+Deadline deadlineOf(std::optional<double> max_seconds) {
+  if (!max_seconds) return Deadline();
+  if (!std::isfinite(*max_seconds) || *max_seconds <= 0.0) {
+    throw UsageError("max_seconds: must be a finite number > 0, got " + std::to_string(*max_seconds));
+  }
+  return Deadline(*max_seconds);
+}
+
+/// A BudgetError with the Python option's name in front (the CLI says --max-seconds).
+[[noreturn]] void rethrowBudget(const BudgetError& e) { throw BudgetError(std::string("max_seconds: ") + e.what()); }
+
 Simulation simulatePy(const Problem& p, const std::string& controller, const std::string& drive,
-                      std::optional<double> duration) {
+                      std::optional<double> duration, std::optional<double> max_seconds) {
+  const Deadline deadline = deadlineOf(max_seconds);
   const std::optional<ControllerKind> kind = parseControllerKind(controller);
   if (!kind) throw UsageError("controller: must be symmetric, semisymmetric or conventional, got '" + controller + "'");
   const Drive d = driveOf(drive);
   DockingResult r;
-  {
+  try {
     py::gil_scoped_release release;
-    r = simulateProblem(p.problem, *kind, d, duration);
+    r = simulateProblem(p.problem, *kind, d, duration, {}, deadline);
+  } catch (const BudgetError& e) {
+    rethrowBudget(e);
   }
   Simulation s;
   s.status = toString(r.status);
@@ -84,7 +100,9 @@ Simulation simulatePy(const Problem& p, const std::string& controller, const std
 }
 
 Plan planPy(const Problem& p, const std::string& objective, const std::string& planner, std::uint64_t seed,
-            std::optional<int> nodes, const std::string& drive, const py::object& target) {
+            std::optional<int> nodes, const std::string& drive, const py::object& target,
+            std::optional<double> max_seconds) {
+  if (max_seconds) deadlineOf(max_seconds);  // checks the value
   const std::optional<PlanningSpec::Objective> obj = parseObjective(objective);
   if (!obj) throw UsageError("objective: must be time or impact, got '" + objective + "'");
   Plan out;
@@ -92,11 +110,14 @@ Plan planPy(const Problem& p, const std::string& objective, const std::string& p
   out.yaml = p.yaml;
   out.problem.target.position = pointOf(target, p.problem.target.position);
   out.drive = driveOf(drive);
-  const PlanOptions options = planOptions(out.problem, PlanRequest{*obj, planner, seed, nodes.value_or(31), out.drive});
+  PlanOptions options = planOptions(out.problem, PlanRequest{*obj, planner, seed, nodes.value_or(31), out.drive});
+  if (max_seconds) options.max_seconds = *max_seconds;
   out.info = planRunInfo(options, !target.is_none());
-  {
+  try {
     py::gil_scoped_release release;
     out.result = plan(out.problem, options);
+  } catch (const BudgetError& e) {
+    rethrowBudget(e);
   }
   return out;
 }
@@ -153,7 +174,9 @@ void bindReports(py::module_& m) {
       .def_readonly("trace", &Simulation::trace, "The trace.csv columns as numpy arrays.")
       .def("__repr__", [](const Simulation& s) { return "<symdock.SimulationResult " + s.status + ">"; });
   m.def("simulate", &simulatePy, py::arg("problem"), py::arg("controller") = "symmetric", py::arg("drive") = "kinematic",
-        py::arg("duration") = py::none(), "Flies a resolved-rate controller on the true chain (`symdock simulate`).");
+        py::arg("duration") = py::none(), py::arg("max_seconds") = py::none(),
+        "Flies a resolved-rate controller on the true chain (`symdock simulate`); `max_seconds` is its wall-clock "
+        "budget (symdock.BudgetError when it ends first).");
 
   py::class_<Plan>(m, "PlanResult", "A result of symdock.plan.")
       .def_property_readonly("status", [](const Plan& p) { return std::string(toString(p.result.status)); })
@@ -177,7 +200,9 @@ void bindReports(py::module_& m) {
       .def("__repr__", [](const Plan& p) { return std::string("<symdock.PlanResult ") + toString(p.result.status) + ">"; });
   m.def("plan", &planPy, py::arg("problem"), py::arg("objective") = "time", py::arg("planner") = "RRTConnect",
         py::arg("seed") = 1, py::arg("nodes") = py::none(), py::arg("drive") = "kinematic", py::arg("target") = py::none(),
-        "Plans and validates a docking (`symdock plan`); `target` (X, Y) overrides the problem's target.");
+        py::arg("max_seconds") = py::none(),
+        "Plans and validates a docking (`symdock plan`); `target` (X, Y) overrides the problem's target; "
+        "`max_seconds` is the pipeline's wall-clock budget (symdock.BudgetError when it ends first).");
 
   m.def("export", [](const std::filesystem::path& plan_dir, const std::string& format, double rate,
                      const std::optional<std::filesystem::path>& out) {

@@ -117,9 +117,14 @@ class InterruptedError(Error):  # noqa: A001 (symdock.InterruptedError, not the 
     summary = None
 
 
+class BudgetError(Error):
+    """The max_seconds budget of simulate or plan ended before its work did (the message names the stage)."""
+    exit_code = 16
+
+
 _ERRORS = {cls.exit_code: cls for cls in
            (InternalError, UsageError, ProblemError, OutputError, SolverError, CorruptError, LimitsError, ReplayError,
-            InterruptedError)}
+            InterruptedError, BudgetError)}
 
 
 def _error_class(code):
@@ -130,6 +135,6 @@ def _error_class(code):
 __all__ = [
     "Problem", "Fields", "load_problem", "problem_from_yaml",
     "Error", "InternalError", "UsageError", "ProblemError", "OutputError", "SolverError", "CorruptError",
-    "LimitsError", "ReplayError", "InterruptedError", "workspace", "simulate", "SimulationResult", "plan",
+    "LimitsError", "ReplayError", "InterruptedError", "BudgetError", "workspace", "simulate", "SimulationResult", "plan",
     "PlanResult", "export", "verify", "montecarlo", "bench",
 ]
