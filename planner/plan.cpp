@@ -137,6 +137,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   checkBudget("sampling");
   SamplingOptions so = options.sampling;
   so.time_limit = deadline.cap(so.time_limit);
+  so.deadline = &deadline;
   SamplingResult sr = planJointPath(problem, r.q_start, so);
   checkBudget("sampling");
   r.sampling = sr;

@@ -217,6 +217,10 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
     iterations.emplace(options.max_iterations);
     ptc = ob::plannerOrTerminationCondition(ptc, *iterations);
   }
+  const Deadline* deadline = options.deadline && options.deadline->limited() ? options.deadline : nullptr;
+  if (deadline) {
+    ptc = ob::plannerOrTerminationCondition(ptc, ob::PlannerTerminationCondition([deadline] { return deadline->expired(); }));
+  }
   const auto t_solve = std::chrono::steady_clock::now();
   const ob::PlannerStatus status = planner->solve(ptc);
   result.planning_time = elapsed(t_solve);
@@ -234,7 +238,13 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   if (options.simplify) {
     og::PathGeometric simplified(path);
     SeededSimplifier simplifier(si, goal, objective, seeds.next());
-    simplifier.simplifyMax(simplified);
+    if (deadline) {
+      // No forced first round (atLeastOnce = false): one round of shortcuts and B-spline smoothing
+      // is many certified motion checks on a long chain.
+      simplifier.simplify(simplified, ob::PlannerTerminationCondition([deadline] { return deadline->expired(); }), false);
+    } else {
+      simplifier.simplifyMax(simplified);
+    }
     if (simplified.check() && goal->isSatisfied(simplified.getStates().back())) path = simplified;
   }
   // Waypoints, interpolated on the certified segments (sub-segments of certified motions).

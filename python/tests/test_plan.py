@@ -150,3 +150,39 @@ def test_the_sweep_example_writes_its_figure(tmp_path):
     r = subprocess.run([sys.executable, example, str(png), "--points", "3"], capture_output=True, text=True, check=False)
     assert r.returncode == 0, r.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _chain_problem(n):
+    """benchmarks/chain_problem.py n, as a symdock.Problem."""
+    import importlib.util
+    import os
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "benchmarks", "chain_problem.py")
+    spec = importlib.util.spec_from_file_location("chain_problem", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return symdock.problem_from_yaml(module.chain_problem(n))
+
+
+def test_max_seconds_ends_plan_and_simulate_with_the_cli_code():
+    p = _chain_problem(201)
+    with pytest.raises(symdock.BudgetError) as e:
+        symdock.plan(p, max_seconds=0.001)
+    assert e.value.exit_code == 16
+    assert str(e.value).startswith("max_seconds: the time budget of 0.001 s ended during ")
+    with pytest.raises(symdock.BudgetError) as e:
+        symdock.simulate(p, max_seconds=0.001)
+    assert e.value.exit_code == 16
+    assert "ended during the flight at t = " in str(e.value)
+    for bad in (0.0, -1.0, float("inf"), float("nan")):
+        with pytest.raises(symdock.UsageError):
+            symdock.simulate(p, max_seconds=bad)
+        with pytest.raises(symdock.UsageError):
+            symdock.plan(p, max_seconds=bad)
+
+
+def test_a_budget_that_does_not_end_changes_nothing(table1_plan):
+    r, _, _ = table1_plan
+    b = symdock.plan(symdock.load_problem(problem_path("matunaga_four_link")), max_seconds=3600)
+    assert b.status == "planned"
+    assert b.duration == r.duration
+    assert strip_timings(b.json) == strip_timings(r.json)
