@@ -31,6 +31,7 @@ enum ExitCode : int {
   kExitReplay = 14,           ///< verify --problem: the replay misses the capture tolerance or window
   kExitInterrupted = 15,      ///< a campaign stopped early (signal or stop request); its files hold the runs done
   kExitResumeMismatch = 16,   ///< a campaign's --resume found the journal of another campaign
+  kExitBudget = 17,           ///< simulate, plan: the command's --max-seconds budget ended first (no output written)
 };
 
 /// `bytes` as valid UTF-8 on one line: every byte that is not part of a well-formed UTF-8 sequence,
@@ -97,6 +98,13 @@ class LimitsError : public Error {
 class ReplayError : public Error {
  public:
   explicit ReplayError(std::string_view message) : Error(kExitReplay, message) {}
+};
+
+/// A command's own budget (Deadline, `--max-seconds`) ended before its work did: the message names
+/// the budget and the stage that was running. Nothing is written.
+class BudgetError : public Error {
+ public:
+  explicit BudgetError(std::string_view message) : Error(kExitBudget, message) {}
 };
 
 /// A broken invariant that the caller cannot fix (a bug).
