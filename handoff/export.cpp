@@ -1,5 +1,6 @@
 #include "handoff/export.hpp"
 
+#include "handoff/export_format_flight.hpp"
 #include "handoff/export_formats.hpp"
 #include "handoff/export_metadata.hpp"
 #include "handoff/iso8601.hpp"
@@ -17,9 +18,11 @@ namespace symdock {
 
 ExportReport exportPlan(const std::filesystem::path& plan_dir, const std::string& format, double rate,
                         const std::optional<std::filesystem::path>& out, const std::string& epoch,
-                        const ProgressFn& progress) {
+                        const ProgressFn& progress, std::optional<FlightReal> real) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::string file_name = defaultExportName(format);  // checks the format
+  const bool flight_c = format == kFlightCFormat;
+  if (real && !flight_c) throw UsageError(fmt::format("--real applies to the format flight-c only, not {}", format));
   if (!std::isfinite(rate) || rate < kMinExportRate || rate > kMaxExportRate) {
     throw UsageError(fmt::format("export rate {:g} Hz is not in [{:g}, {:g}] Hz", rate, kMinExportRate, kMaxExportRate));
   }
@@ -29,9 +32,15 @@ ExportReport exportPlan(const std::filesystem::path& plan_dir, const std::string
     if (!epoch_time) throw UsageError(fmt::format("epoch '{}' is not an ISO 8601 UTC time YYYY-MM-DDTHH:MM:SS[.fff][Z]", epoch));
   }
   const PlanData data = readPlanData(plan_dir);
-  const DockingProblem problem = readPlanProblem(plan_dir, data);
+  std::string problem_bytes;
+  const DockingProblem problem = readPlanProblem(plan_dir, data, &problem_bytes);
   const std::filesystem::path out_path = out ? *out : plan_dir / file_name;
-  OutputSet output = OutputSet::file(out_path);  // checked before the work
+  std::optional<OutputSet> output;  // checked before the work
+  if (flight_c) {
+    checkFlightCOutput(out_path);
+  } else {
+    output = OutputSet::file(out_path);
+  }
   const std::string created = utcNow();
   ExportReport rep;
   rep.epoch = epoch_time ? formatIso8601(epoch_time->first, epoch_time->second)
@@ -53,14 +62,48 @@ ExportReport exportPlan(const std::filesystem::path& plan_dir, const std::string
                                                                    kPlanDataFile)));
   }
   rep.peaks = planPeaks(problem, data);
+  if (flight_c) {
+    const FlightReal r = real.value_or(FlightReal::Double);
+    FlightCFolder folder;
+    try {
+      folder = renderFlightC(problem, problem_bytes, data, r, created);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(fmt::format("{}: not exported as flight-c: {}", plan_dir.string(), e.what()));
+    }
+    if (progress) {
+      progress(fmt::format("export: {} samples within every limit, writing the flight-c folder ({} build, {} knots)",
+                           table.rows(), toString(r), folder.plan.numKnots()));
+    }
+    writeFlightCFolder(out_path, folder.files);
+    rep.format = format;
+    rep.file = out_path;
+    rep.bytes = folder.bytes();
+    rep.problem = problem.name;
+    rep.problem_sha256 = data.problem_sha256;
+    rep.rate = rate;
+    rep.sample_period = 1.0 / rate;
+    rep.sample_count = table.rows();
+    rep.columns = table.cols();
+    rep.joint_count = table.joints;
+    rep.duration = table.at(table.rows() - 1, 0);
+    rep.planned_duration = data.trajectory.duration();
+    rep.time_scale = data.retime_factor.value_or(1.0);
+    rep.crc32 = folder.meta["crc32"].get<std::string>();
+    rep.real = toString(r);
+    rep.knots = folder.plan.numKnots();
+    rep.plan_crc = folder.meta["plan_crc"];
+    for (const auto& f : folder.files) rep.files.push_back(f.first);
+    rep.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return rep;
+  }
   const Json meta = exportMetadata(problem, data, table, rate, format, created, rep.epoch);
   if (progress) {
     progress(fmt::format("export: {} samples x {} columns within every limit, writing {}", table.rows(), table.cols(), format));
   }
   std::string bytes = renderExport(format, meta, table);
   rep.bytes = bytes.size();
-  output.add(out_path.filename().string(), std::move(bytes));
-  output.commit();
+  output->add(out_path.filename().string(), std::move(bytes));
+  output->commit();
 
   rep.format = format;
   rep.file = out_path;
@@ -102,6 +145,14 @@ Json exportReportJson(const ExportReport& r) {
   j["limits"] = limitsJson(r.limits);
   j["epoch"] = r.epoch;
   j["time"] = roundSig(r.time, 4);
+  if (!r.real.empty()) {
+    j["real"] = r.real;
+    j["knots"] = r.knots;
+    j["plan_crc"] = r.plan_crc;
+    Json files = Json::array();
+    for (const std::string& f : r.files) files.push_back(f);
+    j["files"] = files;
+  }
   return j;
 }
 

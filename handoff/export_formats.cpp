@@ -98,10 +98,17 @@ const std::vector<std::string>& exportFormats() {
   return v;
 }
 
+const std::vector<std::string>& exportFormatNames() {
+  static const std::vector<std::string> v{"csv", "json", "c-header", "ros2", "hdf5", "ccsds-aem", "flight-c"};
+  return v;
+}
+
 std::string defaultExportName(const std::string& format) {
-  if (std::find(exportFormats().begin(), exportFormats().end(), format) == exportFormats().end()) {
-    throw UsageError(fmt::format("unknown export format '{}' (one of csv, json, c-header, ros2, hdf5, ccsds-aem)", format));
+  if (std::find(exportFormatNames().begin(), exportFormatNames().end(), format) == exportFormatNames().end()) {
+    throw UsageError(
+        fmt::format("unknown export format '{}' (one of csv, json, c-header, ros2, hdf5, ccsds-aem, flight-c)", format));
   }
+  if (format == "flight-c") return "flight-c";
   if (format == "c-header") return "export.h";
   if (format == "ros2") return "export.ros2.yaml";
   if (format == "hdf5") return "export.h5";

@@ -32,10 +32,13 @@
 
 namespace symdock {
 
-/// The format spellings, in the order of the file comment.
+/// The six single-file formats' spellings, in the order of the file comment.
 const std::vector<std::string>& exportFormats();
+/// Every --format spelling: the six, then "flight-c" (a folder, handoff/export_format_flight.hpp).
+const std::vector<std::string>& exportFormatNames();
 /// The default file name in a plan directory for a format ("export.csv", "export.json", "export.h",
-/// "export.ros2.yaml", "export.h5", "export.aem"). Throws UsageError for an unknown format.
+/// "export.ros2.yaml", "export.h5", "export.aem"; the folder "flight-c"). Throws UsageError for an
+/// unknown format.
 std::string defaultExportName(const std::string& format);
 
 /// The file's bytes in `format` (one of exportFormats(), else UsageError). `meta` must come from

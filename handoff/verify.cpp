@@ -1,15 +1,19 @@
 #include "handoff/verify.hpp"
 
 #include "handoff/checksum.hpp"
+#include "handoff/export_format_flight.hpp"
 #include "handoff/export_formats.hpp"
 #include "handoff/export_metadata.hpp"
 #include "handoff/limits.hpp"
+#include "handoff/output_set.hpp"
+#include "handoff/plan_directory.hpp"
 
 #include "dynamics/contact.hpp"
 #include "dynamics/problem_setup.hpp"
 #include "dynamics/simulation.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
+#include "planner/flight_tracker.hpp"
 #include "planner/validation.hpp"
 
 #include <fmt/format.h>
@@ -158,10 +162,9 @@ void checkFile(const ExportFile& f, const std::string& where, VerifyReport& rep)
   rep.limits_checked = f.joints;
 }
 
-/// The replay of `f` on `problem_file`'s problem into `rep`.
-void replay(const ExportFile& f, const std::filesystem::path& problem_file, VerifyReport& rep, const ProgressFn& progress) {
-  const Json& m = f.meta;
-  const SampleTable& tab = f.table;
+/// The problem of a replay: `problem_file`, whose SHA-256 must be the one the metadata records, with
+/// the metadata's target; `joints` joints. Throws Error(kExitProblem).
+DockingProblem replayProblem(const Json& m, const std::filesystem::path& problem_file, int joints) {
   const std::string pbytes = readBytes(problem_file, kExitProblem);
   const std::string sha = sha256Hex(pbytes);
   const Json recorded = m.contains("problem") && m["problem"].is_object() ? m["problem"].value("sha256", Json()) : Json();
@@ -175,27 +178,27 @@ void replay(const ExportFile& f, const std::filesystem::path& problem_file, Veri
   if (target.is_array() && target.size() == 2 && target[0].is_number() && target[1].is_number()) {
     problem.target.position = Vec2(target[0].get<double>(), target[1].get<double>());
   }
-  if (problem.chain.numLinks() - 1 != tab.joints) {
+  if (problem.chain.numLinks() - 1 != joints) {
     throw Error(kExitProblem, fmt::format("{}: {} joints, the export {}", problem_file.string(), problem.chain.numLinks() - 1,
-                                          tab.joints));
+                                          joints));
   }
+  return problem;
+}
+
+ReplayReport replayReportOf(const DockingProblem& problem) {
   ReplayReport rr;
-  const TargetSpec& tg = problem.target;
   rr.capture_tolerance = problem.control.capture_tolerance;
-  rr.window = Vec2(tg.capture_speed_min, tg.capture_speed_max);
-  rr.possible = f.joints;
-  if (!f.joints) {
-    rep.replay_message = fmt::format("not possible: {} carries the attitude only (problem hash matches)", f.format);
-    rep.replay = rr;
-    return;
-  }
-  if (progress) progress("verify: replaying on the true dynamics (kinematic drive): open loop, then with the tracker");
-  rr.open_loop = openLoop(problem, tab);
-  const ValidationResult flown = tracked(problem, tab);
+  rr.window = Vec2(problem.target.capture_speed_min, problem.target.capture_speed_max);
+  return rr;
+}
+
+/// The tracked flight `flown` of a plan of duration T into `rr` and `rep` (and its tracker log).
+void trackedInto(const DockingProblem& problem, const ValidationResult& flown, double T, ReplayReport& rr,
+                 VerifyReport& rep) {
   if (flown.status == DockingStatus::SolverFailure) throw SolverError(fmt::format("tracked replay: {}", flown.message));
+  const TargetSpec& tg = problem.target;
   // The plan docks AT T: the tracked flight must capture at the sample at T (validatePlan's
   // pure-feedback phase after T would otherwise creep in at V_e and hide a wrong table).
-  const double T = tab.at(tab.rows() - 1, 0);
   TrackedReplay tr;
   tr.contact = {flown.time, flown.final_error, flown.normal_speed, flown.tangential_speed};
   tr.status = flown.status;
@@ -208,6 +211,7 @@ void replay(const ExportFile& f, const std::filesystem::path& problem_file, Veri
       tr.captured_at_T && flown.normal_speed >= tg.capture_speed_min && flown.normal_speed <= tg.capture_speed_max;
   rr.tracked = tr;
   rep.replay = rr;
+  rep.tracker_log_csv = trackerLogCsv(problem.chain.numLinks() - 1, flown.tracker_log);
   if (!tr.captured_at_T || !tr.inside_window) {
     rep.replay_failed = true;
     rep.replay_message = fmt::format(
@@ -217,11 +221,83 @@ void replay(const ExportFile& f, const std::filesystem::path& problem_file, Veri
   }
 }
 
+/// The replay of `f` on `problem_file`'s problem into `rep`.
+void replay(const ExportFile& f, const std::filesystem::path& problem_file, VerifyReport& rep, const ProgressFn& progress) {
+  const SampleTable& tab = f.table;
+  const DockingProblem problem = replayProblem(f.meta, problem_file, tab.joints);
+  ReplayReport rr = replayReportOf(problem);
+  rr.possible = f.joints;
+  if (!f.joints) {
+    rep.replay_message = fmt::format("not possible: {} carries the attitude only (problem hash matches)", f.format);
+    rep.replay = rr;
+    return;
+  }
+  if (progress) progress("verify: replaying on the true dynamics (kinematic drive): open loop, then with the tracker");
+  rr.open_loop = openLoop(problem, tab);
+  trackedInto(problem, tracked(problem, tab), tab.at(tab.rows() - 1, 0), rr, rep);
+}
+
+/// A flight-c folder: readFlightCFolder's checks, the limits, and with a problem the flight of the
+/// recorded plan with the C tracker (validatePlan) on the true dynamics.
+VerifyReport verifyFlightC(const std::filesystem::path& dir, const std::optional<std::filesystem::path>& problem_file,
+                           const ProgressFn& progress) {
+  if (progress) progress(fmt::format("verify: reading the flight-c folder {}", dir.string()));
+  const FlightCRead fr = readFlightCFolder(dir);
+  const std::string where = fmt::format("{} ({})", dir.string(), kFlightCFormat);
+  VerifyReport rep;
+  rep.file = dir.string();
+  rep.format = kFlightCFormat;
+  rep.metadata = fr.meta;
+  rep.crc32 = crcHex(fr.crc);
+  rep.crc_field = "crc32";
+  rep.crc_value = crcHex(fr.crc);
+  rep.crc_covers = fmt::format("the flight plan's serialisation for the {} build (docs/flight.md §2.3)", toString(fr.real));
+  rep.full_table = false;
+  rep.sample_count = fr.plan.numKnots();
+  rep.sample_period = fr.plan.sampling_time;
+  rep.duration = fr.plan.duration();
+  const SampleTable table = sampleTable(fr.problem, fr.data, kDefaultExportRate);
+  try {
+    if (const auto violation = checkLimits(table, limitsFromJson(fr.meta.value("limits", Json())))) {
+      throw LimitsError(fmt::format("{}: {}", where, *violation));
+    }
+  } catch (const Json::exception& e) {
+    throw CorruptError(fmt::format("{}: metadata: {}", where, e.what()));
+  }
+  rep.limits_checked = true;
+  if (progress) {
+    progress(fmt::format("verify: flight-c {} files, sources and plan source ok, crc32 {} ok, sdf_init ok, limits ok",
+                         fr.meta["files"].size() + 1, rep.crc_value));
+  }
+  if (!problem_file) return rep;
+  const DockingProblem problem = replayProblem(fr.meta, *problem_file, fr.problem.chain.numLinks() - 1);
+  ReplayReport rr = replayReportOf(problem);
+  rr.possible = true;
+  if (progress) progress("verify: flying the folder's plan with the C tracker on the true dynamics (kinematic drive)");
+  rr.open_loop = openLoop(problem, table);
+  ValidationOptions vo;  // as `symdock plan` validates (kinematic drive): the same flight, the same log
+  vo.simulator = simulatorOptions(problem, Drive::Kinematic);
+  trackedInto(problem, validatePlan(problem, fr.data.trajectory, vo), fr.plan.duration(), rr, rep);
+  return rep;
+}
+
 }  // namespace
 
 VerifyReport verifyExport(const std::filesystem::path& file, const std::optional<std::filesystem::path>& problem,
-                          const ProgressFn& progress) {
-  return verifyExportBytes(readBytes(file, kExitUsage), file.string(), problem, progress);
+                          const ProgressFn& progress, const std::optional<std::filesystem::path>& out) {
+  if (out && !problem) throw UsageError("--out needs --problem: the replay writes tracker_log.csv");
+  std::optional<OutputSet> output;
+  if (out) output = OutputSet::directory(out->string(), kPlanTrackerLogFile);  // checked before the replay
+  std::error_code ec;
+  VerifyReport rep = std::filesystem::is_directory(file, ec)
+                         ? verifyFlightC(file, problem, progress)
+                         : verifyExportBytes(readBytes(file, kExitUsage), file.string(), problem, progress);
+  if (output && !rep.tracker_log_csv.empty()) {
+    output->add(kPlanTrackerLogFile, rep.tracker_log_csv);
+    output->commit();
+    rep.tracker_log = output->dir() / kPlanTrackerLogFile;
+  }
+  return rep;
 }
 
 VerifyReport verifyExportBytes(const std::string& bytes, const std::string& file,
@@ -278,6 +354,7 @@ Json verifyReportJson(const VerifyReport& r) {
                      {"tracked", tj}};
     }
   }
+  j["tracker_log"] = r.tracker_log ? Json(textJson(r.tracker_log->string())) : Json(nullptr);
   return j;
 }
 

@@ -12,6 +12,13 @@
 // read; exit 3), SolverError (the replay's integrator failed). A replay that misses is an outcome,
 // not an error: the report holds its numbers, replay_failed is set and exitCode() is kExitReplay
 // (14), so that the caller sees how far it missed.
+//
+// A flight-c folder (handoff/export_format_flight.hpp) is checked by readFlightCFolder (manifest,
+// SHA-256 of every file, the tracker sources, the plan source regenerated from the recorded plan,
+// the CRCs, sdf_init; CorruptError), then the limits on the recorded plan sampled at
+// kDefaultExportRate; its replay flies the recorded plan itself (not a table) with the C tracker
+// (validatePlan, double build) on the true dynamics, and the open-loop replay uses that sample table.
+// With `out`, the tracked replay's tracker log is written as out/tracker_log.csv (every format).
 #pragma once
 
 #include "handoff/export.hpp"
@@ -71,14 +78,20 @@ struct VerifyReport {
   bool replay_failed = false;    ///< the tracked replay did not capture at T inside the window
   /// One line: why the replay failed, or why it was not possible (ccsds-aem); empty otherwise.
   std::string replay_message;
+  /// The tracked replay's tracker log (trackerLogCsv, docs/flight.md §6); empty without a replay.
+  std::string tracker_log_csv;
+  std::optional<std::filesystem::path> tracker_log;  ///< where it was written (verify --out)
   ExitCode exitCode() const { return replay_failed ? kExitReplay : kExitSuccess; }
 };
 
-/// Verifies the export `file`; with `problem`, replays it (file comment). Throws as the file
-/// comment says, and Error(kExitUsage) when `file` cannot be read.
+/// Verifies the export `file` (a file, or a flight-c folder); with `problem`, replays it (file
+/// comment); with `out` (which needs `problem`, else UsageError), writes out/tracker_log.csv
+/// (OutputSet: checked before the replay, OutputError). Throws as the file comment says, and
+/// Error(kExitUsage) when `file` cannot be read.
 VerifyReport verifyExport(const std::filesystem::path& file,
                           const std::optional<std::filesystem::path>& problem = std::nullopt,
-                          const ProgressFn& progress = {});
+                          const ProgressFn& progress = {},
+                          const std::optional<std::filesystem::path>& out = std::nullopt);
 /// The same for the bytes of an export; `file` names it in the report and the errors.
 VerifyReport verifyExportBytes(const std::string& bytes, const std::string& file,
                                const std::optional<std::filesystem::path>& problem = std::nullopt,
@@ -86,7 +99,8 @@ VerifyReport verifyExportBytes(const std::string& bytes, const std::string& file
 
 /// The `verify --json` object (docs/commands.md "symdock verify"; the field names and their order
 /// are a contract): status ("verified" or "replay_failed"), file, format, schema, schema_version,
-/// problem, crc32, crc_checked, sample_count, sample_period, duration, limits_checked, replay.
+/// problem, crc32, crc_checked, sample_count, sample_period, duration, limits_checked, replay,
+/// tracker_log (the written path or null).
 Json verifyReportJson(const VerifyReport& report);
 
 }  // namespace symdock

@@ -176,10 +176,20 @@ struct OwnedSdfPlan {
   void refill() { fillSdfPlan(data, schema, arrays, plan); }
 };
 
-/// Writes `directory`/sdf_plan_data.h and sdf_plan_data.c: the plan as const C data (`extern const
-/// sdf_plan sdf_plan_data;`) for either build (the CRCs of both, chosen by SDF_REAL_IS_FLOAT;
-/// values as %.17g double literals cast to sdf_real). Creates the directory; throws
-/// std::runtime_error when a file cannot be written.
+inline constexpr const char* kFlightPlanHeaderFile = "sdf_plan_data.h";
+inline constexpr const char* kFlightPlanSourceFile = "sdf_plan_data.c";
+
+/// The plan as const C data for either build: sdf_plan_data.h (`extern const sdf_plan
+/// symdock_plan;` and the sizes as macros) and sdf_plan_data.c (the arrays and symdock_plan, values
+/// as %.17g double literals cast to sdf_real, the CRC pairs of both builds chosen by
+/// SDF_REAL_IS_FLOAT). The text is a function of the plan data only.
+struct FlightPlanSource {
+  std::string header, source;
+};
+FlightPlanSource flightPlanSource(const FlightPlanData& plan);
+
+/// Writes flightPlanSource(plan) as `directory`/sdf_plan_data.h and sdf_plan_data.c. Creates the
+/// directory; throws std::runtime_error when a file cannot be written.
 void writeFlightPlanSource(const FlightPlanData& plan, const std::string& directory);
 
 const char* toString(FlightMode mode);

@@ -592,4 +592,40 @@ TEST_F(CliExport, RateAndOutOptions) {
   EXPECT_EQ(runSymdock("verify '" + p.string() + "'").code, 0);
 }
 
+// flight-c through the CLI: the folder, its --json, verify --out's tracker log (the plan's, row for
+// row), and the exit codes: a flipped byte 12, --real with another format 2, a non-export --out 4.
+TEST_F(CliExport, FlightCFolderVerifiesAndItsErrorsHaveTheirExitCodes) {
+  const fs::path fc = base_ / "fc";
+  const RunResult r = runSymdock("export '" + plan_.string() + "' --format flight-c --real float --out '" + fc.string() + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["format"], "flight-c");
+  EXPECT_EQ(j["real"], "float");
+  EXPECT_EQ(j["crc32"], j["plan_crc"]["float"]["crc"]);
+  EXPECT_EQ(j["files"].size(), 14u);
+  EXPECT_TRUE(fs::is_regular_file(fc / "sdf_plan_data.c"));
+  const RunResult v = runSymdock("verify '" + fc.string() + "' --problem " + kTable1 + " --out '" + (base_ / "fcv").string() + "' --json");
+  ASSERT_EQ(v.code, 0) << v.err;
+  const json vj = json::parse(v.out);
+  EXPECT_EQ(vj["format"], "flight-c");
+  EXPECT_EQ(vj["replay"]["tracked"]["captured_at_T"], true);
+  EXPECT_EQ(vj["tracker_log"], (base_ / "fcv" / "tracker_log.csv").string());
+  EXPECT_EQ(readFile(base_ / "fcv" / "tracker_log.csv"), readFile(plan_ / "tracker_log.csv"));
+  std::string c = readFile(fc / "sdf_plan_data.c");
+  c[c.size() / 2] ^= 0x01;
+  writeFile(fc / "sdf_plan_data.c", c);
+  const RunResult bad = runSymdock("verify '" + fc.string() + "'");
+  EXPECT_EQ(bad.code, 12) << bad.err;
+  const auto at = bad.err.find("symdock: error: ");  // one error line after the progress lines
+  ASSERT_NE(at, std::string::npos) << bad.err;
+  EXPECT_EQ(symdock::testing::lineCount(bad.err.substr(at)), 1) << bad.err;
+  EXPECT_NE(bad.err.find("sdf_plan_data.c", at), std::string::npos) << bad.err;
+  EXPECT_EQ(runSymdock("export '" + plan_.string() + "' --format csv --real float --out '" + (base_ / "r.csv").string() + "'").code, 2);
+  EXPECT_FALSE(fs::exists(base_ / "r.csv"));
+  EXPECT_EQ(runSymdock("export '" + plan_.string() + "' --format flight-c --real half").code, 2);
+  const RunResult out = runSymdock("export '" + plan_.string() + "' --format flight-c --out '" + plan_.string() + "'");
+  EXPECT_EQ(out.code, 4) << out.err;  // the plan directory is not a flight-c folder: never replaced
+  EXPECT_TRUE(fs::is_regular_file(plan_ / "plan_data.json"));
+}
+
 }  // namespace

@@ -69,10 +69,11 @@ TEST_F(HandoffExport, ReportAndJsonOfACsvExport) {
   const Json vj = verifyReportJson(v);
   EXPECT_EQ(fx::keys(vj), (std::vector<std::string>{"status", "file", "format", "schema", "schema_version", "problem", "crc32",
                                                 "crc_checked", "sample_count", "sample_period", "duration",
-                                                "limits_checked", "replay"}));
+                                                "limits_checked", "replay", "tracker_log"}));
   EXPECT_EQ(vj["status"], "verified");
   EXPECT_EQ(vj["file"], r.file.string());
   EXPECT_TRUE(vj["replay"].is_null());
+  EXPECT_TRUE(vj["tracker_log"].is_null());
 }
 
 TEST_F(HandoffExport, EveryFormatVerifiesAndCarriesTheSameCrc) {

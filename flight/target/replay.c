@@ -164,11 +164,11 @@ int main(int argc, char **argv) {
     printf("replay: built for %s, asked for %s\n", is_float ? "float" : "double", argv[2]);
     return 2;
   }
-  scales = scales_of(&sdf_plan_data);
+  scales = scales_of(&symdock_plan);
 #if defined(__arm__)
   t0 = ticks();
 #endif
-  st = sdf_init(&tracker, &sdf_plan_data);
+  st = sdf_init(&tracker, &symdock_plan);
 #if defined(__arm__)
   t1 = ticks();
   init_insn = insns(t0, t1);
@@ -252,14 +252,14 @@ int main(int argc, char **argv) {
       if (d > dev) dev = d;
       if (d > max_dev[j]) max_dev[j] = d;
     }
-    bound = float_bound(&sdf_plan_data, &scales, &out, scale);
+    bound = float_bound(&symdock_plan, &scales, &out, scale);
     if (verbose) {
       printf("row %d t %.4f mode %d sigma %.4g dist %.4g scale %.4g dev %.3e bound %.3e\n", rows, in.t, (int)out.mode,
              (double)out.sigma_min, (double)out.distance, scale, dev, bound);
     }
     if (dev > 0.0) {
       /* relative to the row's largest rate, at least 1e-3 of the rate limit (a rate at round-off level) */
-      const double floor = 1e-3 * (double)sdf_plan_data.limits.max_rate;
+      const double floor = 1e-3 * (double)symdock_plan.limits.max_rate;
       const double rel = dev / (scale > floor ? scale : floor);
       if (rel > max_rel) max_rel = rel;
       if (bound > 0.0 && dev / bound > max_bound_ratio) max_bound_ratio = dev / bound;

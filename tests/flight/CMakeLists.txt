@@ -27,7 +27,8 @@ target_link_libraries(test_flight_sil PRIVATE ${_libs} symdock::flight_float GTe
 target_compile_definitions(test_flight_sil PRIVATE ${_problems})
 gtest_discover_tests(test_flight_sil NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS flight)
 
-# flight_export: plan + SIL flight -> sdf_plan_data.h/.c and tracker_log.csv (flight_export.cpp).
+# flight_export: plan (or a synthetic trajectory) + SIL flight -> sdf_plan_data.h/.c and
+# tracker_log.csv (flight_export.cpp), for the resource measurements at sizes the planner is slow at.
 add_executable(flight_export flight_export.cpp)
 target_link_libraries(flight_export PRIVATE ${_libs})
 
@@ -37,19 +38,29 @@ add_test(NAME flight_strict_flags COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/strict_fla
 add_test(NAME flight_cppcheck COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cppcheck.sh ${PROJECT_SOURCE_DIR}/flight)
 set_tests_properties(flight_strict_flags flight_cppcheck PROPERTIES LABELS flight TIMEOUT 300 SKIP_RETURN_CODE 77)
 
-# Replays of a planned flight's tracker log (flight/target/replay): flight_export plans the problem,
-# flies it with the double C tracker and writes the plan's C source and tracker_log.csv (fixture);
-# the host replay (both builds, never skipped) and the QEMU replay (Cortex-M7 double on mps2-an500,
-# Cortex-M4F float on mps2-an386; skipped without arm-none-eabi-gcc or qemu-system-arm) re-run it.
+# Replays of a planned flight's tracker log (flight/target/replay) on the real CLI's output: the
+# fixture flight_export_<p> runs `symdock plan p --out W/plan`, `symdock export W/plan --format
+# flight-c --out W/export` and `symdock verify W/export --problem p --out W/verify` (whose SIL log
+# must equal the plan's, cli_export.sh); the host replay (both builds, never skipped) and the QEMU
+# replay (Cortex-M7 double on mps2-an500, Cortex-M4F float on mps2-an386; skipped without
+# arm-none-eabi-gcc or qemu-system-arm) re-run W/plan/tracker_log.csv through the folder's code.
 foreach(_p matunaga_four_link fold_four_link homogeneous_12_link)
-  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/export/${_p})
-  add_test(NAME flight_export_${_p} COMMAND flight_export ${PROJECT_SOURCE_DIR}/problems/${_p}.yaml ${_dir})
+  set(_dir ${CMAKE_CURRENT_BINARY_DIR}/cli/${_p})
+  add_test(NAME flight_export_${_p}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_export.sh $<TARGET_FILE:symdock> ${PROJECT_SOURCE_DIR}/problems/${_p}.yaml ${_dir})
   set_tests_properties(flight_export_${_p} PROPERTIES FIXTURES_SETUP flight_export_${_p} LABELS flight TIMEOUT 600)
   add_test(NAME flight_host_replay_${_p}
-           COMMAND ${PROJECT_SOURCE_DIR}/flight/target/replay --host ${_dir} ${_dir}/tracker_log.csv)
-  add_test(NAME flight_qemu_replay_${_p} COMMAND ${PROJECT_SOURCE_DIR}/flight/target/replay ${_dir} ${_dir}/tracker_log.csv)
+           COMMAND ${PROJECT_SOURCE_DIR}/flight/target/replay --host ${_dir}/export ${_dir}/plan/tracker_log.csv)
+  add_test(NAME flight_qemu_replay_${_p}
+           COMMAND ${PROJECT_SOURCE_DIR}/flight/target/replay ${_dir}/export ${_dir}/plan/tracker_log.csv)
   set_tests_properties(flight_host_replay_${_p} PROPERTIES ENVIRONMENT CC=${CMAKE_C_COMPILER})
   set_tests_properties(flight_host_replay_${_p} flight_qemu_replay_${_p} PROPERTIES
                        FIXTURES_REQUIRED flight_export_${_p} SKIP_RETURN_CODE 77 LABELS flight TIMEOUT 900
                        FAIL_REGULAR_EXPRESSION "replay: FAIL")
 endforeach()
+
+# A flight-c folder builds on its own: its Makefile's host builds (double, float; sdf_init accepts
+# the plan in both) and, with arm-none-eabi-gcc, both ARM builds, all with the strict flags.
+add_test(NAME flight_c_make COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_export.sh ${CMAKE_CURRENT_BINARY_DIR}/cli/matunaga_four_link/export)
+set_tests_properties(flight_c_make PROPERTIES ENVIRONMENT CC=${CMAKE_C_COMPILER} FIXTURES_REQUIRED flight_export_matunaga_four_link
+                     LABELS flight TIMEOUT 600)

@@ -171,7 +171,7 @@ TEST(FlightSource, GeneratedPlanSourceCarriesBothCrcs) {
     std::snprintf(hex, sizeof hex, "0x%08Xu", flightPlanHeaderCrc(data, r));
     EXPECT_NE(c.find(hex), std::string::npos) << toString(r);
   }
-  EXPECT_NE(c.find("const sdf_plan sdf_plan_data"), std::string::npos);
+  EXPECT_NE(c.find("const sdf_plan symdock_plan = {"), std::string::npos);
   EXPECT_TRUE(std::filesystem::exists(dir + "/sdf_plan_data.h"));
   std::filesystem::remove_all(dir);
 }
