@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <utility>
 #include <sstream>
 #include <string>
 
@@ -26,15 +27,19 @@ struct Planned {
   PlanResult result;
 };
 
-/// Each problem planned once per test program (plan() is deterministic, planner/plan.hpp).
-const Planned& planned(const std::string& name) {
-  static std::map<std::string, Planned> cache;
-  auto it = cache.find(name);
+/// Each problem planned once per test program and objective (plan() is deterministic,
+/// planner/plan.hpp); the default is PlanOptions' time objective.
+const Planned& planned(const std::string& name, PlanningSpec::Objective objective = PlanningSpec::Objective::Time) {
+  static std::map<std::pair<std::string, int>, Planned> cache;
+  const auto key = std::make_pair(name, static_cast<int>(objective));
+  auto it = cache.find(key);
   if (it == cache.end()) {
     Planned p;
     p.problem = loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + name + ".yaml");
-    p.result = plan(p.problem);
-    it = cache.emplace(name, std::move(p)).first;
+    PlanOptions o;
+    o.objective = objective;
+    p.result = plan(p.problem, o);
+    it = cache.emplace(key, std::move(p)).first;
   }
   return it->second;
 }
@@ -84,6 +89,39 @@ INSTANTIATE_TEST_SUITE_P(Problems, FlightSil,
                          [](const auto& info) {
                            return std::string(std::get<0>(info.param)) + "_" + toString(std::get<1>(info.param));
                          });
+
+// The impact objective (`symdock plan --objective impact`): the same three problems planned for the
+// smallest contact impulse, flown by both builds; the float build captures inside the window at the
+// double build's sample, with the same modes, final error and contact speed up to its rounding.
+class FlightSilImpact : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(FlightSilImpact, BothBuildsCaptureInsideTheWindow) {
+  const char* name = GetParam();
+  const Planned& pl = planned(name, PlanningSpec::Objective::Impact);
+  ASSERT_EQ(pl.result.status, PlanStatus::Planned) << pl.result.message;
+  const Trajectory& traj = pl.result.optimization->trajectory;
+  const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
+  auto d = makeFlightTracker(data);
+  auto f = makeFloatFlightTracker(data);
+  const FlightResult rd = flyFlight(pl.problem, traj, *d), rf = flyFlight(pl.problem, traj, *f);
+  expectCapturedInWindow(pl.problem, rd);
+  expectCapturedInWindow(pl.problem, rf);
+  const ValidationResult& v = *pl.result.validation;
+  EXPECT_NEAR(rd.time, v.time, 1e-9);
+  EXPECT_NEAR(rf.time, rd.time, 1e-9);
+  EXPECT_EQ(rf.samples, rd.samples);
+  EXPECT_EQ(rf.tracker_mode, rd.tracker_mode);
+  EXPECT_LT(std::abs(rf.final_error - rd.final_error), 1e-6);
+  EXPECT_LT(std::abs(rf.normal_speed - rd.normal_speed), 1e-6);
+  std::printf("[flight] impact %-20s T = %.3f s | double: t = %.3f s, error %.4f mm, v_n = %.6f m/s | float: t = %.3f s, "
+              "error %.4f mm, v_n = %.6f m/s | float - double: error %+.3e m, v_n %+.3e m/s\n",
+              name, traj.duration(), rd.time, 1e3 * rd.final_error, rd.normal_speed, rf.time, 1e3 * rf.final_error,
+              rf.normal_speed, rf.final_error - rd.final_error, rf.normal_speed - rd.normal_speed);
+}
+
+INSTANTIATE_TEST_SUITE_P(Problems, FlightSilImpact,
+                         ::testing::Values("matunaga_four_link", "fold_four_link", "homogeneous_12_link"),
+                         [](const auto& info) { return std::string(info.param); });
 
 // Two samples in a row without vision in the middle of the Table 1 manoeuvre: the feed-forward
 // alone over those holds (SDF_WARN_VISION_DROPOUT), then the feedback resumes and captures.
