@@ -12,6 +12,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <fcntl.h>
 #include <random>
 #include <set>
 #include <system_error>
@@ -166,6 +168,21 @@ bool replaceable(const fs::path& dir) {
   }
 }
 
+/// "dir/" is "dir".
+fs::path normalised(const fs::path& dir) { return dir.filename().empty() && dir.has_parent_path() ? dir.parent_path() : dir; }
+
+/// Swaps the folders `a` and `b` in one step (Linux renameat2 RENAME_EXCHANGE); false where the
+/// file system does not support it.
+bool exchange(const fs::path& a, const fs::path& b) {
+#ifdef RENAME_EXCHANGE
+  return ::renameat2(AT_FDCWD, a.c_str(), AT_FDCWD, b.c_str(), RENAME_EXCHANGE) == 0;
+#else
+  (void)a;
+  (void)b;
+  return false;
+#endif
+}
+
 std::string uniqueSuffix() {
   std::random_device rd;
   return fmt::format("{:08x}", rd());
@@ -240,7 +257,8 @@ FlightCFolder renderFlightC(const DockingProblem& problem, const std::string& pr
   return out;
 }
 
-void checkFlightCOutput(const fs::path& dir) {
+void checkFlightCOutput(const fs::path& dir_in) {
+  const fs::path dir = normalised(dir_in);
   if (!replaceable(dir)) {
     throw OutputError(fmt::format("{}: exists and is not an empty folder or a flight-c export folder: not replaced",
                                   dir.string()));
@@ -250,28 +268,33 @@ void checkFlightCOutput(const fs::path& dir) {
 }
 
 void writeFlightCFolder(const fs::path& dir_in, const std::vector<std::pair<std::string, std::string>>& files) {
-  const fs::path dir = dir_in.filename().empty() ? dir_in.parent_path() : dir_in;  // "dir/" is "dir"
+  const fs::path dir = normalised(dir_in);
   checkFlightCOutput(dir);
   const fs::path parent = dir.has_parent_path() ? dir.parent_path() : fs::path(".");
   const std::string base = dir.filename().string();
   const fs::path tmp = parent / fmt::format(".{}.tmp-{}", base, uniqueSuffix());
-  const fs::path old = parent / fmt::format(".{}.old-{}", base, uniqueSuffix());
   std::error_code ec;
   try {
     if (!fs::create_directory(tmp, ec) || ec) throw OutputError(fmt::format("{}: cannot create ({})", tmp.string(), ec.message()));
     for (const auto& [name, bytes] : files) writeFileAtomic(tmp / name, bytes);
-    const bool existed = fs::exists(dir, ec);
-    if (existed) {
+    if (!fs::exists(dir, ec)) {
+      fs::rename(tmp, dir, ec);
+      if (ec) throw OutputError(fmt::format("{}: cannot write ({})", dir.string(), ec.message()));
+    } else if (exchange(tmp, dir)) {
+      fs::remove_all(tmp, ec);  // now the replaced folder
+    } else {
+      // Without an atomic exchange: the old folder aside, the new one in, the old one removed.
+      const fs::path old = parent / fmt::format(".{}.old-{}", base, uniqueSuffix());
       fs::rename(dir, old, ec);
       if (ec) throw OutputError(fmt::format("{}: cannot replace ({})", dir.string(), ec.message()));
+      fs::rename(tmp, dir, ec);
+      if (ec) {
+        std::error_code ignore;
+        fs::rename(old, dir, ignore);
+        throw OutputError(fmt::format("{}: cannot write ({})", dir.string(), ec.message()));
+      }
+      fs::remove_all(old, ec);
     }
-    fs::rename(tmp, dir, ec);
-    if (ec) {
-      std::error_code ignore;
-      if (existed) fs::rename(old, dir, ignore);
-      throw OutputError(fmt::format("{}: cannot write ({})", dir.string(), ec.message()));
-    }
-    if (existed) fs::remove_all(old, ec);
   } catch (...) {
     std::error_code ignore;
     fs::remove_all(tmp, ignore);

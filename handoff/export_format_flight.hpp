@@ -55,8 +55,9 @@ FlightCFolder renderFlightC(const DockingProblem& problem, const std::string& pr
                             FlightReal real, const std::string& created);
 
 /// Writes `files` as the folder `dir`, whole or not at all: into a temporary sibling folder, then
-/// renamed to `dir`. An existing `dir` is replaced only when it is empty or a flight-c export
-/// folder (it holds export_metadata.json of format flight-c). Throws OutputError.
+/// renamed to `dir` (over an existing one by an atomic exchange where the file system has it).
+/// An existing `dir` is replaced only when it is empty or a flight-c export folder (it holds
+/// export_metadata.json of format flight-c). Throws OutputError.
 void writeFlightCFolder(const std::filesystem::path& dir, const std::vector<std::pair<std::string, std::string>>& files);
 
 /// Checks that `dir` can receive a flight-c folder (writeFlightCFolder's conditions) before the work.

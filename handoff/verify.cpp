@@ -251,7 +251,7 @@ VerifyReport verifyFlightC(const std::filesystem::path& dir, const std::optional
   rep.crc32 = crcHex(fr.crc);
   rep.crc_field = "crc32";
   rep.crc_value = crcHex(fr.crc);
-  rep.crc_covers = fmt::format("the flight plan's serialisation for the {} build (docs/flight.md §2.3)", toString(fr.real));
+  rep.crc_covers = fmt::format("the flight plan's serialisation for the {} build, docs/flight.md §2.3", toString(fr.real));
   rep.full_table = false;
   rep.sample_count = fr.plan.numKnots();
   rep.sample_period = fr.plan.sampling_time;

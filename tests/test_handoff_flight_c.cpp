@@ -102,7 +102,9 @@ TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) 
   }
   for (const auto& e : fs::directory_iterator(kFlightDir)) {
     const std::string ext = e.path().extension().string();
-    if (e.is_regular_file() && (ext == ".c" || ext == ".h")) EXPECT_TRUE(found.count(e.path().filename().string())) << e.path() << " not exported";
+    if (e.is_regular_file() && (ext == ".c" || ext == ".h")) {
+      EXPECT_TRUE(found.count(e.path().filename().string())) << e.path() << " not exported";
+    }
   }
   // The plan source: the contract's symbol, and exactly flightPlanSource of the recorded plan.
   const FlightPlanData data = makeFlightPlanData(problem_, result_.optimization->trajectory);

@@ -3,6 +3,7 @@
 #include "convert.hpp"
 #include "dynamics/problem_setup.hpp"
 #include "handoff/export.hpp"
+#include "handoff/export_format_flight.hpp"
 #include "handoff/limits.hpp"
 #include "handoff/plan_directory.hpp"
 #include "handoff/sample_table.hpp"
@@ -180,10 +181,13 @@ void bindReports(py::module_& m) {
         "Plans and validates a docking (`symdock plan`); `target` (X, Y) overrides the problem's target.");
 
   m.def("export", [](const std::filesystem::path& plan_dir, const std::string& format, double rate,
-                     const std::optional<std::filesystem::path>& out) {
-    return toPython(exportReportJson(exportPlan(plan_dir, format, rate, out)));
+                     const std::optional<std::filesystem::path>& out, const std::optional<std::string>& real) {
+    return toPython(exportReportJson(exportPlan(plan_dir, format, rate, out, "", {},
+                                                real ? std::optional<FlightReal>(flightRealOf(*real)) : std::nullopt)));
   }, py::arg("plan_dir"), py::arg("format"), py::arg("rate") = kDefaultExportRate, py::arg("out") = py::none(),
-        "Exports a plan directory (`symdock export`): the dict of `export --json`.");
+        py::arg("real") = py::none(),
+        "Exports a plan directory (`symdock export`; format flight-c writes a folder, `real` its default build "
+        "\"double\" or \"float\"): the dict of `export --json`.");
   m.def("verify", &verifyPy, py::arg("path"), py::arg("problem") = py::none(),
         "Reads an export back and, with `problem`, replays it (`symdock verify`): the dict of `verify --json`.");
 }

@@ -79,6 +79,19 @@ def test_export_and_verify_are_the_cli_json(tmp_path, table1_plan):
         assert strip_timings(v) == strip_timings(cli)
 
 
+def test_flight_c_folder_exports_and_verifies_as_the_cli(tmp_path, table1_plan):
+    _, _, out = table1_plan
+    target = tmp_path / "fc"
+    e = symdock.export(str(out), "flight-c", out=str(target), real="float")
+    assert e["format"] == "flight-c" and e["real"] == "float" and e["file"] == str(target)
+    assert (target / "sdf_plan_data.c").read_text().count("const sdf_plan symdock_plan = {") == 1
+    code, cli, _ = run_cli("verify", str(target), "--problem", problem_path("matunaga_four_link"), "--json")
+    assert code == 0
+    v = symdock.verify(str(target), problem=problem_path("matunaga_four_link"))
+    assert strip_timings(v) == strip_timings(cli)
+    assert v["replay"]["tracked"]["captured_at_T"]
+
+
 def test_a_corrupt_export_is_a_corrupt_error_with_the_cli_code(tmp_path, table1_plan):
     _, _, out = table1_plan
     target = tmp_path / "e.csv"
