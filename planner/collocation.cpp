@@ -106,6 +106,9 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
   if (!(options_.min_duration > 0.0) || !(options_.min_duration < problem_.planning.time_limit)) {
     throw std::invalid_argument("CollocationProblem: need 0 < min_duration < planning.time_limit");
   }
+  if (!(options_.impact_objective_scale > 0.0) || !std::isfinite(options_.impact_objective_scale)) {
+    throw std::invalid_argument("CollocationProblem: impact_objective_scale must be positive and finite");
+  }
   if (options_.clearance_check_samples < 1) throw std::invalid_argument("CollocationProblem: clearance_check_samples must be >= 1");
   if (options_.capture_window) {
     const Vec2 w = *options_.capture_window;
@@ -342,6 +345,39 @@ void CollocationProblem::terminalKinematicsAt(const RefVecConst& q, const RefVec
     W.dp_dq(k) = W.dvn_dq(k) / W.w - W.vn / (W.w * W.w) * dw_dq;
     W.dp_dqd(k) = W.dvn_dqd(k) / W.w - W.vn / (W.w * W.w) * dw_dqd;
   }
+  if (!has_axis_) plasticImpulse(inv_mT);
+}
+
+void CollocationProblem::plasticImpulse(double inv_mT) {
+  // |P|^2 = |K^-1 v|^2, K = a I + r_perp r_perp^T / I_c (r = p_A, r_perp = (-Y, X)); by
+  // Sherman-Morrison K^-1 = (I - r_perp r_perp^T / D) / a, D = a I_c + rho, hence
+  // |P|^2 = (|v|^2 - g z^2) / a^2 with z = r_perp . v = p_A x v and g = (2 a I_c + rho) / D^2
+  // (docs/physics.md §10). Polynomial in v: smooth at v_rel = 0.
+  Work& W = *work_;
+  const Vec2& pA = W.term.p_A;
+  const Vec2& v = W.vrel;
+  const double a = 1.0 / model_.total_mass + inv_mT;
+  const double rho = pA.squaredNorm(), D = a * W.Ic + rho, D3 = D * D * D;
+  const double g = (2.0 * a * W.Ic + rho) / (D * D);
+  const double z = pA.x() * v.y() - pA.y() * v.x();
+  W.imp_a = a;
+  W.imp_rho = rho;
+  W.imp_D = D;
+  W.imp_g = g;
+  W.imp_gI = -2.0 * a * a * W.Ic / D3;
+  W.imp_grho = -(3.0 * a * W.Ic + rho) / D3;
+  W.imp_z = z;
+  const double inv_a2 = 1.0 / (a * a);
+  W.P2 = (v.squaredNorm() - g * z * z) * inv_a2;
+  const auto& J = W.term.J_v;
+  for (int k = 0; k < N_; ++k) {
+    W.drho_dq(k) = 2.0 * pA.dot(J.col(k));
+    W.dz_dq(k) = J(0, k) * v.y() - J(1, k) * v.x() + pA.x() * W.dvdq(1, k) - pA.y() * W.dvdq(0, k);
+    W.dz_dqd(k) = pA.x() * J(1, k) - pA.y() * J(0, k);
+    const double dg = W.imp_gI * W.grad_I(k) + W.imp_grho * W.drho_dq(k);
+    W.dP2_dq(k) = (2.0 * v.dot(W.dvdq.col(k)) - 2.0 * z * g * W.dz_dq(k) - z * z * dg) * inv_a2;
+    W.dP2_dqd(k) = (2.0 * v.dot(J.col(k)) - 2.0 * z * g * W.dz_dqd(k)) * inv_a2;
+  }
 }
 
 double CollocationProblem::physicalObjective(const double* x) {
@@ -353,8 +389,9 @@ double CollocationProblem::physicalObjective(const double* x) {
 double CollocationProblem::objective(const double* x) {
   if (problem_.planning.objective == PlanningSpec::Objective::Time) return x[0];
   terminalKinematics(x);
-  const double r = work_->p / (problem_.target.capture_speed_max * model_.total_mass);
-  return r * r + options_.impact_time_weight * x[0] / problem_.planning.time_limit;
+  const double p_ref = problem_.target.capture_speed_max * model_.total_mass;
+  const double p2 = has_axis_ ? work_->p * work_->p : work_->P2;
+  return options_.impact_objective_scale * (p2 / (p_ref * p_ref) + options_.impact_time_weight * x[0] / problem_.planning.time_limit);
 }
 
 void CollocationProblem::objectiveGradient(const double* x, double* grad) {
@@ -365,11 +402,20 @@ void CollocationProblem::objectiveGradient(const double* x, double* grad) {
   }
   terminalKinematics(x);
   const double p_ref = problem_.target.capture_speed_max * model_.total_mass;
-  const double scale = 2.0 * work_->p / (p_ref * p_ref);  // d (p/p_ref)^2 = 2 p dp / p_ref^2
-  grad[0] = options_.impact_time_weight / problem_.planning.time_limit;
-  for (int j = 0; j < N_; ++j) {
-    grad[qIndex(K_ - 1, j)] = scale * work_->dp_dq(j);
-    grad[qdIndex(K_ - 1, j)] = scale * work_->dp_dqd(j);
+  grad[0] = options_.impact_objective_scale * options_.impact_time_weight / problem_.planning.time_limit;
+  const Work& W = *work_;
+  if (has_axis_) {
+    const double scale = options_.impact_objective_scale * 2.0 * W.p / (p_ref * p_ref);  // d (p/p_ref)^2 = 2 p dp / p_ref^2
+    for (int j = 0; j < N_; ++j) {
+      grad[qIndex(K_ - 1, j)] = scale * W.dp_dq(j);
+      grad[qdIndex(K_ - 1, j)] = scale * W.dp_dqd(j);
+    }
+  } else {
+    const double scale = options_.impact_objective_scale / (p_ref * p_ref);
+    for (int j = 0; j < N_; ++j) {
+      grad[qIndex(K_ - 1, j)] = scale * W.dP2_dq(j);
+      grad[qdIndex(K_ - 1, j)] = scale * W.dP2_dqd(j);
+    }
   }
 }
 

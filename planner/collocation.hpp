@@ -31,14 +31,19 @@
 //
 // Objectives (docs/physics.md §9):
 //   Time:    f = T.
-//   Impact:  f = (p / p_ref)^2 + impact_time_weight * T / planning.time_limit, p = v_n / w >= 0
-//            (the square has the same minimisers as p on the feasible set, v_n >= v_min >= 0, and
-//            stays smooth where p -> 0: sqrt(|v_rel|^2 + eps^2) / w alone has curvature 1 / eps
-//            there, which the impact solves on the shipped problems do not survive),
-//            w = 1/M + d^2/I_c + 1/m_T, p_ref = v_max M (an upper bound of p, so f = O(1));
-//            I_c(q(T)) = sum over all links (I_i + m_i |r_i|^2) in the reference frame (CoM origin),
-//            d = |p_A x n| the lever arm of the line through end A along n about the CoM
-//            (n = docking axis, or v_rel / |v_rel| without an axis).
+//   Impact:  f = s_f [(p / p_ref)^2 + impact_time_weight * T / planning.time_limit], s_f =
+//            impact_objective_scale (a constant: the same minimisers),
+//            docking axis: p = v_n / w >= 0 (the square has the same minimisers as p on the
+//            feasible set, v_n >= v_min >= 0), w = 1/M + d^2/I_c + 1/m_T, d = |p_A x n|;
+//            no docking axis: p is replaced by the impulse |P| of a plastic capture, P = K^-1 v_rel,
+//            K = a I + p_A_perp p_A_perp^T / I_c, a = 1/M + 1/m_T (the contact's inverse-mass
+//            matrix): |P|^2 = (|v_rel|^2 - g z^2) / a^2, z = p_A x v_rel, g = (2 a I_c + rho) / D^2,
+//            rho = |p_A|^2, D = a I_c + rho: a quadratic form in v_rel, smooth at v_rel = 0 where
+//            the direction n = v_rel / |v_rel| of p is undefined; |P| >= p with equality exactly
+//            for v_rel along an eigenvector of K, so the minimisers are those of p
+//            (docs/physics.md §10);
+//            p_ref = v_max M (an upper bound of p and |P|, so f / s_f = O(1));
+//            I_c(q(T)) = sum over all links (I_i + m_i |r_i|^2) in the reference frame (CoM origin).
 //            The small T term regularises the otherwise flat directions (with v_min = 0, p -> 0
 //            has a continuum of minimisers, along which L-BFGS wanders when the weight is too small).
 //            Exchange rate: 1 s of T is
@@ -141,6 +146,10 @@ struct CollocationOptions {
   /// iterations on the shipped problems (file comment there); the rows' gradients are exact either way.
   bool clearance_curvature = false;
   double impact_time_weight = 0.1;  ///< see the file comment
+  /// The impact objective is multiplied by this constant (the same minimisers). At 1 its value,
+  /// O(1e-3) where the impulse term vanishes, is of the order of Ipopt's initial barrier
+  /// parameter (mu_init 1e-3), and the barrier dominates the first iterations (docs/benchmarks.md).
+  double impact_objective_scale = 100.0;
   double min_duration = 1e-2;        ///< lower bound of T [s]
   int clearance_check_samples = 20;  ///< per interval, for OptimizationResult::min_clearance
   bool torque_constraints = true;    ///< torque rows when joints.max_torque is given
@@ -296,6 +305,11 @@ class CollocationProblem {
   bool hasTerminalBlock() const;
   void terminalKinematics(const double* x);  ///< fills the terminal-node quantities in work_
   void terminalKinematicsAt(const RefVecConst& q, const RefVecConst& qd);
+  /// The plastic capture impulse |P|^2 and its gradient into work_ (no docking axis; after the
+  /// terminal kinematics; inv_mT = 1/m_T).
+  void plasticImpulse(double inv_mT);
+  /// scale x d2|P|^2 over (q, qd) of node K-1 added into hess_->H (after terminalKinematicsAt(q, .)).
+  void plasticImpulseHessian(const RefVecConst& q, double scale);
   void buildInitialGuess(const Trajectory& warm_start);
   void selectPairs(const Trajectory& warm_start);
   void midpoint(const double* x, int k, RefVec qc) const;

@@ -16,9 +16,12 @@
 //       d2v_Y/dq_k dq_m = -c_k c_m sum_{j<=min(k,m)} M_j l_j cos phi_j phidot_j;
 //     alignment cos(phi_1 - alpha): -cos(phi_1 - alpha) c_i c_k; v_n, v_t are linear in v;
 //     |v_rel|^2: 2 (dv^T dv + v_rel . d2v).  O(N^2) with prefix sums.
-//   impact objective (p / p_ref)^2 (p = v_n / w with the inertia I_c, the lever arm and the
-//     smoothed |v_rel|): central differences of its analytic gradient over the terminal node's 2N
-//     variables (4N gradient evaluations of O(N) each).
+//   impact objective without a docking axis, |P|^2 = (|v_rel|^2 - g z^2) / a^2 (collocation.cpp,
+//     plasticImpulse): closed form from the same prefix sums, with d2 I_c / dq2 by central
+//     differences of the analytic gradient of I_c (structureInertia, 2N evaluations of O(N));
+//     with a docking axis, (p / p_ref)^2 (p = v_n / w with the inertia I_c and the lever arm):
+//     central differences of its analytic gradient over the terminal node's 2N variables (4N
+//     gradient evaluations of O(N) each).
 //   clearance and torque rows: central differences of the analytic first derivatives in the
 //     sample's local variables (q for clearance, 2N directions; (q, qd) for torque, 4N
 //     evaluations: tau is linear in u, so d2/du2 = 0 and the u columns follow by symmetry), mapped
@@ -33,7 +36,7 @@
 //     the shipped problems (the same T and statuses either way; docs/benchmarks.md).
 // Step of the central differences: 6e-6 (1 + |z|) (about the cube root of the machine epsilon:
 // truncation and rounding errors balance near 1e-11 relative); 1e-8 (1 + |z|) for the impact
-// objective (kObjectiveFdStep below). tests/test_collocation_hessian.cpp
+// objective with a docking axis (kObjectiveFdStep below). tests/test_collocation_hessian.cpp
 // checks every part against differences of jacobianValues() / objectiveGradient().
 #include "planner/collocation.hpp"
 
@@ -49,10 +52,8 @@ namespace symdock {
 namespace {
 using MapVecConst = Eigen::Map<const VecX>;
 constexpr double kFdStep = 6e-6;
-// The impact objective's step is smaller: without a docking axis, |v_rel| is smoothed at 1e-6 m/s
-// (collocation.cpp, kSpeedEps) and the impact minimiser sits at v_rel -> 0, inside that scale; a
-// 6e-6 step in qd straddles it, and the impact solves then stop converging; at 1e-8 the rounding
-// error is ~1e-8 relative of the gradient.
+// The step for the impact objective with a docking axis: at 1e-8 the rounding error is ~1e-8
+// relative of the gradient (its differences are of the smooth p = v_n / w).
 constexpr double kObjectiveFdStep = 1e-8;
 double fdStep(double z) { return kFdStep * (1.0 + std::abs(z)); }
 }  // namespace
@@ -129,12 +130,16 @@ void CollocationProblem::terminalHessian(const double* x, double sigma, const do
   }
   if (problem_.planning.objective != PlanningSpec::Objective::Impact || sigma == 0.0) return;
   const double p_ref = problem_.target.capture_speed_max * model_.total_mass;
+  if (!has_axis_) {
+    plasticImpulseHessian(q, options_.impact_objective_scale * sigma / (p_ref * p_ref));
+    return;
+  }
   // sigma d2f: central differences of the analytic gradient of f over (q, qd) of node K-1.
   S.z.head(N) = q;
   S.z.segment(N, N) = qd;
   auto gradient = [&](VecX& out) {
     terminalKinematicsAt(S.zp.head(N), S.zp.segment(N, N));
-    const double scale = 2.0 * W.p / (p_ref * p_ref);
+    const double scale = options_.impact_objective_scale * 2.0 * W.p / (p_ref * p_ref);
     out.head(N) = scale * W.dp_dq;
     out.segment(N, N) = scale * W.dp_dqd;
   };
@@ -149,6 +154,76 @@ void CollocationProblem::terminalHessian(const double* x, double sigma, const do
       const double v = 0.25 * sigma * (S.Gp(r) - S.Gm(r)) / e;
       S.H(r, c) += v;
       S.H(c, r) += v;
+    }
+  }
+}
+
+void CollocationProblem::plasticImpulseHessian(const RefVecConst& q, double scale) {
+  HessianWork& S = *hess_;
+  Work& W = *work_;
+  const int N = N_;
+  // d2 I_c / dq2: central differences of the analytic gradient (structureInertia) on a scratch
+  // posture, so the terminal quantities in W stay those at q.
+  S.zp.head(N) = q;
+  for (int c = 0; c < N; ++c) {
+    const double e = fdStep(q(c));
+    S.zp(c) = q(c) + e;
+    computeJacobian(model_, W.fd_term, S.zp.head(N));
+    structureInertia(model_, W.fd_term, W.gIp.data());
+    S.zp(c) = q(c) - e;
+    computeJacobian(model_, W.fd_term, S.zp.head(N));
+    structureInertia(model_, W.fd_term, W.gIm.data());
+    S.zp(c) = q(c);
+    for (int i = 0; i < N; ++i) W.HI(i, c) = (W.gIp(i) - W.gIm(i)) / (2.0 * e);
+  }
+  // |P|^2 a^2 = |v|^2 - g z^2 (collocation.cpp, plasticImpulse): with y = (q, qd),
+  //   d2 = 2 (dv^T dv + v . d2v) - 2 g dz dz^T - 2 z g d2z - 2 z (dz dg^T + dg dz^T) - z^2 d2g,
+  //   d2g = g_I d2I + g_rho d2rho + g_II dI dI^T + g_Irho (dI drho^T + drho dI^T) + g_rhorho drho drho^T.
+  // Second derivatives of p_A, v, z and rho from the prefix sums of terminalHessian(); qd enters
+  // v linearly, rho and I_c not at all.
+  const double a = W.imp_a, z = W.imp_z, g = W.imp_g, D = W.imp_D, rho = W.imp_rho, Ic = W.Ic;
+  const double D4 = D * D * D * D;
+  const double gI = W.imp_gI, grho = W.imp_grho;
+  const double gII = -2.0 * a * a * (rho - 2.0 * a * Ic) / D4, gIr = 6.0 * a * a * Ic / D4,
+               grr = (8.0 * a * Ic + 2.0 * rho) / D4;
+  const SymmetricData& d = W.term;
+  const Vec2& v = W.vrel;
+  const double X = d.p_A.x(), Y = d.p_A.y();
+  const double f = scale / (a * a);
+  for (int i = 0; i < N; ++i) {
+    const double dIi = W.grad_I(i), dri = W.drho_dq(i), dgi = gI * dIi + grho * dri;
+    for (int k = 0; k <= i; ++k) {
+      const double cc = model_.c(i) * model_.c(k);
+      const double d2X = -cc * S.SXc(k), d2Y = -cc * S.SYs(k);
+      const double d2vX = cc * S.TXs(k), d2vY = -cc * S.TYc(k);
+      const double dIk = W.grad_I(k), drk = W.drho_dq(k), dgk = gI * dIk + grho * drk;
+      // (q_i, q_k)
+      {
+        const double d2rho = 2.0 * (d.J_v.col(i).dot(d.J_v.col(k)) + X * d2X + Y * d2Y);
+        const double d2z = d2X * v.y() + d.J_v(0, i) * W.dvdq(1, k) + d.J_v(0, k) * W.dvdq(1, i) + X * d2vY -
+                           d2Y * v.x() - d.J_v(1, i) * W.dvdq(0, k) - d.J_v(1, k) * W.dvdq(0, i) - Y * d2vX;
+        const double d2g = gI * W.HI(i, k) + grho * d2rho + gII * dIi * dIk + gIr * (dIi * drk + dri * dIk) +
+                           grr * dri * drk;
+        const double val = 2.0 * (W.dvdq.col(i).dot(W.dvdq.col(k)) + v.x() * d2vX + v.y() * d2vY) -
+                           2.0 * g * W.dz_dq(i) * W.dz_dq(k) - 2.0 * z * g * d2z -
+                           2.0 * z * (W.dz_dq(i) * dgk + dgi * W.dz_dq(k)) - z * z * d2g;
+        S.H(i, k) += f * val;
+        if (i != k) S.H(k, i) += f * val;
+      }
+      // (qd_a, q_b) for (a, b) = (i, k) and (k, i): d2v = d2p_ab, d2rho = d2I = 0.
+      auto mixed = [&](int ia, int ib, double dgb) {
+        const double d2z = d.J_v(0, ib) * d.J_v(1, ia) + X * d2Y - d.J_v(1, ib) * d.J_v(0, ia) - Y * d2X;
+        const double val = 2.0 * (d.J_v.col(ia).dot(W.dvdq.col(ib)) + v.x() * d2X + v.y() * d2Y) -
+                           2.0 * g * W.dz_dqd(ia) * W.dz_dq(ib) - 2.0 * z * g * d2z - 2.0 * z * W.dz_dqd(ia) * dgb;
+        S.H(N + ia, ib) += f * val;
+        S.H(ib, N + ia) += f * val;
+      };
+      mixed(i, k, dgk);
+      if (i != k) mixed(k, i, dgi);
+      // (qd_i, qd_k): v linear in qd, z linear in qd.
+      const double vv = 2.0 * d.J_v.col(i).dot(d.J_v.col(k)) - 2.0 * g * W.dz_dqd(i) * W.dz_dqd(k);
+      S.H(N + i, N + k) += f * vv;
+      if (i != k) S.H(N + k, N + i) += f * vv;
     }
   }
 }

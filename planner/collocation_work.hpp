@@ -16,7 +16,10 @@ struct CollocationProblem::Work {
       : term(model), dvdq(PlanarJacobian::Zero(2, model.N)), phidot(VecX::Zero(model.N)),
         grad_I(VecX::Zero(model.N)), dvn_dq(VecX::Zero(model.N)), dvn_dqd(VecX::Zero(model.N)),
         dvt_dq(VecX::Zero(model.N)), dvt_dqd(VecX::Zero(model.N)), dd2_dq(VecX::Zero(model.N)),
-        dd2_dqd(VecX::Zero(model.N)), dp_dq(VecX::Zero(model.N)), dp_dqd(VecX::Zero(model.N)), cdata(cm),
+        dd2_dqd(VecX::Zero(model.N)), dp_dq(VecX::Zero(model.N)), dp_dqd(VecX::Zero(model.N)),
+        dP2_dq(VecX::Zero(model.N)), dP2_dqd(VecX::Zero(model.N)), dz_dq(VecX::Zero(model.N)),
+        dz_dqd(VecX::Zero(model.N)), drho_dq(VecX::Zero(model.N)), fd_term(model), gIp(VecX::Zero(model.N)),
+        gIm(VecX::Zero(model.N)), HI(MatX::Zero(model.N, model.N)), cdata(cm),
         values(VecX::Zero(cm.numPairs())), grad(MatX::Zero(cm.numPairs(), model.N)), qc(VecX::Zero(model.N)) {}
   SymmetricData term;
   PlanarJacobian dvdq;
@@ -24,6 +27,15 @@ struct CollocationProblem::Work {
   Vec2 v = Vec2::Zero(), vrel = Vec2::Zero(), n = Vec2::Zero();
   double vn = 0, vt = 0, cross = 0, d2 = 0, Ic = 0, w = 0, p = 0;
   VecX dvn_dq, dvn_dqd, dvt_dq, dvt_dqd, dd2_dq, dd2_dqd, dp_dq, dp_dqd;
+  // Plastic capture impulse without a docking axis (collocation.hpp, impact objective):
+  // P2 = |K^-1 v_rel|^2 = (|v_rel|^2 - g z^2) / a^2, z = p_A x v_rel, rho = |p_A|^2,
+  // D = a I_c + rho, g = (2 a I_c + rho) / D^2 and its partial derivatives g_I, g_rho.
+  double P2 = 0, imp_a = 0, imp_z = 0, imp_rho = 0, imp_D = 0, imp_g = 0, imp_gI = 0, imp_grho = 0;
+  VecX dP2_dq, dP2_dqd, dz_dq, dz_dqd, drho_dq;
+  // Second derivatives of I_c (differences of its analytic gradient) for the impact Hessian.
+  SymmetricData fd_term;
+  VecX gIp, gIm;
+  MatX HI;
   CollisionData cdata;
   VecX values;
   MatX grad;
