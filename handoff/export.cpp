@@ -62,6 +62,18 @@ ExportReport exportPlan(const std::filesystem::path& plan_dir, const std::string
                                                                    kPlanDataFile)));
   }
   rep.peaks = planPeaks(problem, data);
+  rep.format = format;
+  rep.file = out_path;
+  rep.problem = problem.name;
+  rep.problem_sha256 = data.problem_sha256;
+  rep.rate = rate;
+  rep.sample_period = 1.0 / rate;
+  rep.sample_count = table.rows();
+  rep.columns = table.cols();
+  rep.joint_count = table.joints;
+  rep.duration = table.at(table.rows() - 1, 0);
+  rep.planned_duration = data.trajectory.duration();
+  rep.time_scale = data.retime_factor.value_or(1.0);  // the metadata's time_scale: the export never retimes
   if (flight_c) {
     const FlightReal r = real.value_or(FlightReal::Double);
     FlightCFolder folder;
@@ -75,19 +87,7 @@ ExportReport exportPlan(const std::filesystem::path& plan_dir, const std::string
                            table.rows(), toString(r), folder.plan.numKnots()));
     }
     writeFlightCFolder(out_path, folder.files);
-    rep.format = format;
-    rep.file = out_path;
     rep.bytes = folder.bytes();
-    rep.problem = problem.name;
-    rep.problem_sha256 = data.problem_sha256;
-    rep.rate = rate;
-    rep.sample_period = 1.0 / rate;
-    rep.sample_count = table.rows();
-    rep.columns = table.cols();
-    rep.joint_count = table.joints;
-    rep.duration = table.at(table.rows() - 1, 0);
-    rep.planned_duration = data.trajectory.duration();
-    rep.time_scale = data.retime_factor.value_or(1.0);
     rep.crc32 = folder.meta["crc32"].get<std::string>();
     rep.real = toString(r);
     rep.knots = folder.plan.numKnots();
@@ -104,19 +104,6 @@ ExportReport exportPlan(const std::filesystem::path& plan_dir, const std::string
   rep.bytes = bytes.size();
   output->add(out_path.filename().string(), std::move(bytes));
   output->commit();
-
-  rep.format = format;
-  rep.file = out_path;
-  rep.problem = problem.name;
-  rep.problem_sha256 = data.problem_sha256;
-  rep.rate = rate;
-  rep.sample_period = 1.0 / rate;
-  rep.sample_count = table.rows();
-  rep.columns = table.cols();
-  rep.joint_count = table.joints;
-  rep.duration = table.at(table.rows() - 1, 0);
-  rep.planned_duration = data.trajectory.duration();
-  rep.time_scale = meta["time_scale"].get<double>();
   rep.crc32 = crcHex(table.crc());
   rep.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return rep;

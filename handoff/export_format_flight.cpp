@@ -223,17 +223,7 @@ FlightCFolder renderFlightC(const DockingProblem& problem, const std::string& pr
   out.files.emplace_back(kPlanProblemFile, problem_bytes);
 
   Json& m = out.meta;
-  m["schema"] = kExportSchema;
-  m["schema_version"] = kExportVersion;
-  m["format"] = kFlightCFormat;
-  m["symdock_version"] = kSymdockVersion;
-  m["problem"] = {{"name", textJson(problem.name)}, {"sha256", data.problem_sha256}};
-  m["objective"] = data.objective;
-  m["planner"] = data.planner;
-  m["seed"] = data.seed;
-  m["nodes"] = data.nodes;
-  m["drive"] = data.drive;
-  m["target"] = {problem.target.position.x(), problem.target.position.y()};
+  m = exportMetadataHead(problem, data, kFlightCFormat);
   m["planned_duration"] = p.duration();
   m["time_scale"] = data.retime_factor.value_or(1.0);
   m["joint_count"] = problem.chain.numLinks() - 1;

@@ -4,8 +4,7 @@
 
 namespace symdock {
 
-Json exportMetadata(const DockingProblem& problem, const PlanData& d, const SampleTable& tab, double rate,
-                    const std::string& format, const std::string& created, const std::string& epoch) {
+Json exportMetadataHead(const DockingProblem& problem, const PlanData& d, const std::string& format) {
   Json m;
   m["schema"] = kExportSchema;
   m["schema_version"] = kExportVersion;
@@ -18,6 +17,12 @@ Json exportMetadata(const DockingProblem& problem, const PlanData& d, const Samp
   m["nodes"] = d.nodes;
   m["drive"] = d.drive;
   m["target"] = {problem.target.position.x(), problem.target.position.y()};
+  return m;
+}
+
+Json exportMetadata(const DockingProblem& problem, const PlanData& d, const SampleTable& tab, double rate,
+                    const std::string& format, const std::string& created, const std::string& epoch) {
+  Json m = exportMetadataHead(problem, d, format);
   m["duration"] = tab.at(tab.rows() - 1, 0);
   m["planned_duration"] = d.trajectory.duration();
   m["time_scale"] = d.retime_factor.value_or(1.0);  // the planner's retime factor: the export never retimes

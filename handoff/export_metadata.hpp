@@ -15,6 +15,11 @@ namespace symdock {
 inline constexpr const char* kExportSchema = "symdock.export";
 inline constexpr int kExportVersion = 1;
 
+/// The metadata's opening fields, shared by every format and the flight-c folder: schema,
+/// schema_version, format, symdock_version, problem (name, sha256), objective, planner, seed,
+/// nodes, drive, target.
+Json exportMetadataHead(const DockingProblem& problem, const PlanData& data, const std::string& format);
+
 /// The metadata of an export of the plan `data` of `problem` sampled at `rate` Hz into `table`:
 /// schema, plan provenance, sizes, columns and units, frames, limits (limitsOf(problem)), the plan's
 /// validation summary, `created` (ISO 8601 UTC creation time), `epoch` (UTC of t = 0, ISO 8601
