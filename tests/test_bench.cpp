@@ -2,18 +2,17 @@
 // summary computed from the rows, the OMPL benchmark logs loaded by Debian's ompl_benchmark_statistics
 // into SQLite and queried, SIGINT leaving complete files, and the usual refusals.
 #include "cli_runner.hpp"
+#include "campaign_child.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -23,10 +22,12 @@
 
 namespace fs = std::filesystem;
 using symdock::testing::cells;
+using symdock::testing::ChildRun;
 using symdock::testing::lineCount;
 using symdock::testing::lines;
 using symdock::testing::readFile;
 using symdock::testing::runSymdock;
+using symdock::testing::runAndSignal;
 using symdock::testing::scratchDir;
 
 namespace {
@@ -151,44 +152,13 @@ TEST(Bench, CtrlCLeavesCompleteFiles) {
   // signal path: SIGINT once the progress shows a finished run, then complete files of the runs done.
   const fs::path d = scratchDir("bench", "sigint");
   const fs::path out = d / "out", json = d / "out.json";
-  const std::string cmd = "exec '" SYMDOCK_BINARY "' bench " + kTwo + " --seeds 200 --jobs 2 --json --out '" + out.string() +
-                          "' >'" + json.string() + "'";
-  // The child's stderr is a pipe: the test blocks on it (no sleeping, no polling) until a progress
-  // line "k/n runs" with k >= 1 shows a finished run inside the campaign, where the handler is
-  // installed; then it sends SIGINT and reads on to the end of the output.
-  int fds[2];
-  ASSERT_EQ(::pipe(fds), 0);
-  const pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    ::dup2(fds[1], 2);
-    ::close(fds[0]);
-    ::close(fds[1]);
-    ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  ::close(fds[1]);
-  const std::regex finished_run(": [1-9][0-9]*/[0-9]+ runs,");
-  std::string err;
-  bool seen = false;
-  char buf[4096];
-  for (ssize_t got; (got = ::read(fds[0], buf, sizeof buf)) != 0;) {
-    if (got < 0) {
-      ASSERT_EQ(errno, EINTR);
-      continue;
-    }
-    err.append(buf, static_cast<std::size_t>(got));
-    if (!seen && std::regex_search(err, finished_run)) {
-      seen = true;
-      ::kill(pid, SIGINT);
-    }
-  }
-  ::close(fds[0]);
-  int status = 0;
-  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
-  ASSERT_TRUE(seen) << err;
-  ASSERT_TRUE(WIFEXITED(status)) << err;
-  ASSERT_EQ(WEXITSTATUS(status), 15) << err;
+  // The child's stderr is a pipe: runAndSignal blocks on it (no sleeping, no polling) until a
+  // progress line "k/n runs" with k >= 1 shows a finished run inside the campaign, where the handler
+  // is installed; then it sends SIGINT and reads on to the end of the output.
+  const ChildRun r = runAndSignal("bench " + kTwo + " --seeds 200 --jobs 2 --json --out '" + out.string() + "'", 1, SIGINT, json);
+  ASSERT_TRUE(r.signalled) << r.err;
+  ASSERT_TRUE(WIFEXITED(r.status)) << r.err;
+  ASSERT_EQ(WEXITSTATUS(r.status), 15) << r.err;
   const std::vector<std::string> rows = lines(readFile(out / "results.csv"));
   ASSERT_GE(rows.size(), 2u);
   EXPECT_LT(rows.size(), 1u + 3 + 2 * 200 + 3 * 200 + 2 * 200);
