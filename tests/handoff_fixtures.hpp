@@ -110,6 +110,12 @@ inline bool validUtf8(std::string_view s) {
 
 }  // namespace symdock::handoff_test
 
+#include "dynamics/problem_setup.hpp"
+#include "planner/plan.hpp"
+#include "problems/errors.hpp"
+
+#include <gtest/gtest.h>
+
 #include <filesystem>
 #include <fstream>
 #include <unistd.h>
@@ -129,6 +135,30 @@ inline void writePlanData(const std::filesystem::path& dir, const PlanData& data
   std::ofstream(dir / kPlanDataFile, std::ios::binary) << planDataJson(data);
   std::ofstream(dir / kPlanProblemFile, std::ios::binary) << problem_bytes;
 }
+
+/// Table 1 planned once per suite as `symdock plan` plans it by default (seed 1, 31 nodes,
+/// kinematic drive), and a fresh scratch directory per test, named after it.
+class PlannedTable1 : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    bytes_ = readBytes(table1Path(), kExitProblem);
+    problem_ = parseProblem(bytes_, table1Path());
+    options_.objective = problem_.planning.objective;
+    options_.validation.simulator = simulatorOptions(problem_, Drive::Kinematic);
+    result_ = plan(problem_, options_);
+  }
+  void SetUp() override {
+    ASSERT_EQ(result_.status, PlanStatus::Planned) << result_.message;
+    dir_ = handoffScratch(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  static inline std::string bytes_;
+  static inline DockingProblem problem_;
+  static inline PlanOptions options_;
+  static inline PlanResult result_;
+  std::filesystem::path dir_;
+};
 
 }  // namespace symdock::handoff_test
 

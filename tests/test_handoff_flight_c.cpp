@@ -32,21 +32,13 @@ void spit(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::
 
 const fs::path kFlightDir = fs::path(SYMDOCK_PROBLEMS_DIR).parent_path() / "flight";
 
-class HandoffFlightC : public ::testing::Test {
+class HandoffFlightC : public fx::PlannedTable1 {
  protected:
-  static void SetUpTestSuite() {
-    bytes_ = readBytes(fx::table1Path(), kExitProblem);
-    problem_ = parseProblem(bytes_, fx::table1Path());
-    options_.objective = problem_.planning.objective;
-    options_.validation.simulator = simulatorOptions(problem_, Drive::Kinematic);
-    result_ = plan(problem_, options_);
-  }
   void SetUp() override {
-    ASSERT_EQ(result_.status, PlanStatus::Planned) << result_.message;
-    dir_ = fx::handoffScratch(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    PlannedTable1::SetUp();
+    if (HasFatalFailure()) return;
     savePlanDirectory(dir_ / "plan", problem_, bytes_, result_, planRunInfo(options_));
   }
-  void TearDown() override { fs::remove_all(dir_); }
 
   ExportReport exportFolder(std::optional<FlightReal> real = std::nullopt) {
     return exportPlan(dir_ / "plan", "flight-c", kDefaultExportRate, dir_ / "fc", "", {}, real);
@@ -72,12 +64,6 @@ class HandoffFlightC : public ::testing::Test {
       EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << what << ": " << e.what();
     }
   }
-
-  static inline std::string bytes_;
-  static inline DockingProblem problem_;
-  static inline PlanOptions options_;
-  static inline PlanResult result_;
-  fs::path dir_;
 };
 
 TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) {

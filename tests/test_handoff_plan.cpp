@@ -25,28 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// Table 1 planned as `symdock plan` plans it by default (seed 1, 31 nodes, kinematic drive).
-class HandoffPlan : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    bytes_ = readBytes(fx::table1Path(), kExitProblem);
-    problem_ = parseProblem(bytes_, fx::table1Path());
-    options_.objective = problem_.planning.objective;
-    options_.validation.simulator = simulatorOptions(problem_, Drive::Kinematic);
-    result_ = plan(problem_, options_);
-  }
-  void SetUp() override {
-    ASSERT_EQ(result_.status, PlanStatus::Planned) << result_.message;
-    dir_ = fx::handoffScratch(::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  static inline std::string bytes_;
-  static inline DockingProblem problem_;
-  static inline PlanOptions options_;
-  static inline PlanResult result_;
-  fs::path dir_;
-};
+using HandoffPlan = fx::PlannedTable1;
 
 TEST_F(HandoffPlan, SavedDirectoryReadsBackTheSamePlan) {
   const PlanRunInfo info = planRunInfo(options_);
