@@ -144,6 +144,10 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
   row_clear_ = row;
   n_clear_samples_ = active_pairs_.empty() ? 0 : (K_ - 1) + (options_.midpoint_clearance ? K_ - 1 : 0);
   row += n_clear_samples_ * numActivePairs();
+  if (options_.rate_rows && options_.scheme == CollocationScheme::HermiteSimpson) {
+    row_rate_ = row;
+    row += numRateRows();
+  }
   dynamics_ = std::make_unique<SymmetricDynamics>(model_);
   if (!(options_.torque_activation_fraction >= 0.0)) {
     throw std::invalid_argument("CollocationProblem: torque_activation_fraction must be >= 0");
@@ -280,6 +284,10 @@ void CollocationProblem::constraintBounds(RefVec lower, RefVec upper) const {
   for (int r = 0; r < numTorqueRows(); ++r) {
     lower(row_torque_ + r) = -1.0;
     upper(row_torque_ + r) = 1.0;
+  }
+  for (int r = 0; r < numRateRows(); ++r) {
+    lower(row_rate_ + r) = -problem_.joints.max_rate;
+    upper(row_rate_ + r) = problem_.joints.max_rate;
   }
 }
 
@@ -477,6 +485,12 @@ void CollocationProblem::constraints(const double* x, double* g) {
     }
     for (int p = 0; p < P; ++p) g[r++] = W.values(active_pairs_[static_cast<std::size_t>(p)]);
   }
+  if (row_rate_ >= 0) {  // the middle Bezier control point of the rate (file comment in collocation.hpp)
+    r = row_rate_;
+    for (int k = 0; k < K_ - 1; ++k) {
+      for (int j = 0; j < N_; ++j) g[r++] = x[qdIndex(k, j)] + 0.5 * h * x[uIndex(k, j)];
+    }
+  }
   if (row_torque_ < 0) return;
   const double inv_tau = 1.0 / torqueBound();
   r = row_torque_;
@@ -574,6 +588,16 @@ void CollocationProblem::jacobianPass(const double* x, Sink&& sink) {
           dT += W.grad(pair, j) * (hs ? dh / 8.0 * (v0 - v1) : dh / 8.0 * (3.0 * v0 + v1));
         }
         sink(r, kTimeIndex, dT);
+      }
+    }
+  }
+  if (row_rate_ >= 0) {
+    r = row_rate_;
+    for (int k = 0; k < K_ - 1; ++k) {
+      for (int j = 0; j < N_; ++j, ++r) {
+        sink(r, kTimeIndex, 0.5 * dh * x[uIndex(k, j)]);
+        sink(r, qdIndex(k, j), 1.0);
+        sink(r, uIndex(k, j), 0.5 * h);
       }
     }
   }

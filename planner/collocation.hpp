@@ -56,9 +56,9 @@
 //     i.e. Simpson's rule with the Hermite midpoint qd_c = (qd_k + qd_{k+1})/2 + h/8 (u_k - u_{k+1})
 //     and u_c = (u_k + u_{k+1})/2. For this double integrator with piecewise-linear u it is EXACT:
 //     zero defects <=> the cubic Hermite spline through (q_k, qd_k) is the true trajectory, so the
-//     bounds on u hold everywhere, the rate bound at the nodes (between nodes qdot is quadratic and
-//     can exceed a node value by at most max_accel h / 4: u from +a to -a across the interval; plan()
-//     retimes the result to its exact peaks, planner/plan.hpp).
+//     bounds on u hold everywhere, the rate bound at the nodes, and between the nodes (where qdot is
+//     quadratic and could exceed a node value by up to max_accel h / 4: u from +a to -a across the
+//     interval) the rows of the rates between the knots (row 4 below).
 //   Trapezoidal:                  Dq = q_{k+1} - q_k - h/2 (qd_k + qd_{k+1}),  Dv as above
 //     (second order; interpolation Interpolation::Quadratic). The Jacobian pattern is the same for
 //     both schemes (the h^2/12 entries are structural zeros for Trapezoidal).
@@ -86,14 +86,29 @@
 //                                 v_s = target.capture_speed_max (scaling, speedRowScale())
 //   3. clearance: samples s = nodes 1..K-1, then (midpoint_clearance) midpoints 0..K-2; within a
 //      sample the active pairs in the CollisionModel order                           [>= clearance]
-//   4. torque (max_torque given and torque_constraints): samples s = nodes 0..K-1, then
+//   4. rates between the knots (HermiteSimpson and rate_rows): for k = 0..K-2, within an interval
+//      the joints j = 1..N: B_kj = qd_k,j + h u_k,j / 2                          [-max_rate, max_rate]
+//   5. torque (max_torque given and torque_constraints): samples s = nodes 0..K-1, then
 //      (torque_midpoints) midpoints 0..K-2; within a sample tau_1..tau_N / tau_max       [-1, 1]
 //      with tau_max = (1 - torque_headroom) max_torque
 // Jacobian nonzeros (fixed, emitted in row order):
 //   Dq_k,j: q_k,j  q_k+1,j  qd_k,j  qd_k+1,j  u_k,j  u_k+1,j  T;  Dv_k,j: qd_k,j qd_k+1,j u_k,j u_k+1,j T
 //   position rows: q_K-1 (N), T;  alignment: q_K-1 (N);  speed rows: q_K-1 (N), qd_K-1 (N)
 //   node clearance: q_k (N);  midpoint clearance: q_k, q_k+1, qd_k, qd_k+1 (4 N), T.
+//   rates between the knots: qd_k,j  u_k,j  T.
 //   node torque: q_k, qd_k, u_k (3 N);  midpoint torque: q_k, q_k+1, qd_k, qd_k+1, u_k, u_k+1 (6 N), T.
+// Rates between the knots (docs/physics.md §10). With u linear from u_k to u_k+1 over [t_k, t_k + h],
+// the rate of the cubic Hermite interpolant (zero defects) is the quadratic
+//   qdot(s) = qd_k + h (u_k s + (u_k+1 - u_k) s^2 / 2),  s in [0, 1],
+// whose Bezier (Bernstein) control points are qd_k, B_k = qd_k + h u_k / 2 and qd_k+1. By the
+// convex-hull property qdot(s) lies between the smallest and the largest of them, so the knot
+// bounds on qd and the row on B_k bound |qdot| <= max_rate on the WHOLE interval. The row is exact
+// (no time lost) wherever the rate is monotone across the interval, which is every interval of a
+// rate plateau's entry (u from a to 0) and exit (u from 0 to -a) and of the plateau itself (u = 0);
+// it is conservative only where u changes sign from + to - (or - to +) inside an interval near the
+// limit, by up to max_accel h / 4. It is linear in (qd_k, u_k) for fixed T and keeps the active
+// constraint gradients independent on a plateau (one row per interval and joint, unlike point
+// samples of the rate), so Ipopt converges through plateaus as without it.
 // Infinite bounds are +-infinity (the adapter maps them to its own "infinity").
 #pragma once
 
@@ -158,6 +173,10 @@ struct CollocationOptions {
   /// capture window).
   double torque_headroom = 0.1;
   bool torque_midpoints = true;      ///< also at the interval midpoints
+  /// The rows on the Bezier control points of the rate between the knots (file comment "Rates
+  /// between the knots"; HermiteSimpson only: the trapezoidal rate is linear between the knots, so
+  /// its knot bounds hold everywhere). Off: the rate is bounded at the knots only.
+  bool rate_rows = true;
   /// A converged result whose fine-resolution peak torque exceeds tau_max (1 + torque_tolerance),
   /// tau_max = (1 - torque_headroom) max_torque, is downgraded to Failed (the rows hold at the samples only).
   double torque_tolerance = 0.02;
@@ -240,6 +259,8 @@ class CollocationProblem {
   int clearanceRowBegin() const { return row_clear_; }  ///< first clearance row
   int torqueRowBegin() const { return row_torque_; }    ///< first torque row (-1: none)
   int numTorqueRows() const { return n_torque_samples_ * N_; }
+  int rateRowBegin() const { return row_rate_; }  ///< first row of the rates between the knots (-1: none)
+  int numRateRows() const { return row_rate_ < 0 ? 0 : (K_ - 1) * N_; }
   /// A torque limit is given and enforced, but its rows were left out because the warm start's
   /// peak torque is far below it (CollocationOptions::torque_activation_fraction).
   bool torqueRowsDeferred() const { return torque_deferred_; }
@@ -328,6 +349,7 @@ class CollocationProblem {
   int row_pos_ = -1, row_align_ = -1, row_vn_ = -1, row_vt_ = -1, row_speed_ = -1, row_clear_ = -1;
   int n_clear_samples_ = 0;
   int row_torque_ = -1, n_torque_samples_ = 0;
+  int row_rate_ = -1;  ///< first row of the rates between the knots (-1: none)
   bool torque_deferred_ = false;
   bool has_axis_ = false;
   double axis_ = 0.0;

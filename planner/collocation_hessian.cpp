@@ -22,6 +22,7 @@
 //     with a docking axis, (p / p_ref)^2 (p = v_n / w with the inertia I_c and the lever arm):
 //     central differences of its analytic gradient over the terminal node's 2N variables (4N
 //     gradient evaluations of O(N) each).
+//   rows of the rates between the knots, qd_k + h u_k / 2: the one cross term dh / 2 in (u_k, T).
 //   clearance and torque rows: central differences of the analytic first derivatives in the
 //     sample's local variables (q for clearance, 2N directions; (q, qd) for torque, 4N
 //     evaluations: tau is linear in u, so d2/du2 = 0 and the u columns follow by symmetry), mapped
@@ -350,7 +351,15 @@ void CollocationProblem::hessianPass(const double* x, double sigma, const double
     }
   }
 
-  // 4. Torque samples: FD of G(z) = sum_i lambda_i grad tau_i(z) / tau_max over (q, qd).
+  // 4. Rates between the knots (collocation.hpp): qd_k + (T / (K - 1)) u_k / 2.
+  if (row_rate_ >= 0) {
+    int rr = row_rate_;
+    for (int k = 0; k < K_ - 1; ++k) {
+      for (int j = 0; j < N_; ++j, ++rr) emit(uIndex(k, j), kTimeIndex, 0.5 * dh * lambda[rr]);
+    }
+  }
+
+  // 5. Torque samples: FD of G(z) = sum_i lambda_i grad tau_i(z) / tau_max over (q, qd).
   if (row_torque_ < 0) return;
   const double inv_tau = 1.0 / torqueBound();
   r = row_torque_;

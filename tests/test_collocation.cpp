@@ -180,6 +180,13 @@ TEST_P(CollocationDerivatives, JacobianAndGradientMatchFiniteDifferences) {
   CollocationProblem nlp(p, opt, straightWarmStart(p, opt.nodes));
   const int n = nlp.numVariables(), m = nlp.numConstraints(), nnz = nlp.numJacobianNonzeros();
   ASSERT_EQ(n, 1 + 3 * nlp.dimension() * opt.nodes);
+  // The rows of the rates between the knots: one per interval and joint, Hermite-Simpson only.
+  if (c.scheme == CollocationScheme::HermiteSimpson) {
+    ASSERT_EQ(nlp.numRateRows(), nlp.dimension() * (opt.nodes - 1));
+    ASSERT_GT(nlp.rateRowBegin(), 0);
+  } else {
+    ASSERT_EQ(nlp.numRateRows(), 0);
+  }
   if (std::string(c.problem) == "obstacles_12_link") {
     ASSERT_GT(nlp.numActivePairs(), 0);
     ASSERT_GT(m, nlp.clearanceRowBegin());
@@ -253,7 +260,8 @@ INSTANTIATE_TEST_SUITE_P(
                       DerivCase{"obstacles_12_link", CollocationScheme::Trapezoidal, PlanningSpec::Objective::Time, false},
                       DerivCase{"matunaga_four_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.3},
                       DerivCase{"homogeneous_12_link", CollocationScheme::Trapezoidal, PlanningSpec::Objective::Impact, false, 0.5},
-                      DerivCase{"obstacles_12_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, true, 0.5}));
+                      DerivCase{"obstacles_12_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, true, 0.5},
+                      DerivCase{"fold_four_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false}));
 
 // ------------------------------------------------------------------------------------------------
 // Solves

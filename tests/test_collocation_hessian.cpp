@@ -66,7 +66,7 @@ TEST_P(CollocationHessian, MatchesDifferencesOfTheFirstDerivatives) {
   CollocationProblem nlp(p, opt, straightWarmStart(p, opt.nodes));
   const int n = nlp.numVariables(), m = nlp.numConstraints();
   const int clear_begin = nlp.clearanceRowBegin();
-  const int clear_end = nlp.torqueRowBegin() >= 0 ? nlp.torqueRowBegin() : m;
+  const int clear_end = nlp.rateRowBegin() >= 0 ? nlp.rateRowBegin() : nlp.torqueRowBegin() >= 0 ? nlp.torqueRowBegin() : m;
   const int nnz = nlp.numHessianNonzeros();
   // Lower triangle, each entry once, inside the matrix.
   std::set<std::pair<int, int>> seen;
@@ -99,12 +99,14 @@ TEST_P(CollocationHessian, MatchesDifferencesOfTheFirstDerivatives) {
       H(r, col) = H(col, r) = values(i);
       pattern(r, col) = pattern(col, r) = true;
     }
-    // Outer differences of exact first derivatives, step 1e-6 max(1, |x|): error ~1e-9 (1 + |H|);
-    // the Hessian's own differenced parts (clearance, torque, impact) are ~1e-10. Tolerance 2e-5.
+    // Outer differences of exact first derivatives, step 1e-5 max(1, |x|): truncation ~1e-10 and
+    // rounding ~eps |grad L| / step (the chain_41_link impact case's gradient is large enough that
+    // a 1e-6 step left ~2e-5 of rounding noise; at 1e-5 every case is below 3e-6); the Hessian's
+    // own differenced parts (clearance, torque, impact) are ~1e-10. Tolerance 2e-5.
     const double tol = 2e-5;
     double worst = 0.0, worst_outside = 0.0;
     for (int col = 0; col < n; ++col) {
-      const double h = 1e-6 * std::max(1.0, std::abs(x(col)));
+      const double h = 1e-5 * std::max(1.0, std::abs(x(col)));
       VecX xp = x, xm = x;
       xp(col) += h;
       xm(col) -= h;
@@ -144,7 +146,8 @@ INSTANTIATE_TEST_SUITE_P(
         // The default: no clearance curvature (obstacle and self pairs present).
         HessCase{"obstacles_12_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Impact, false, 0.5, 7, false, false},
         HessCase{"chain_41_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.0, 4, true, false},
-        HessCase{"chain_101_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.0, 3, false, false}));
+        HessCase{"chain_101_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.0, 3, false, false},
+        HessCase{"fold_four_link", CollocationScheme::HermiteSimpson, PlanningSpec::Objective::Time, false, 0.0, 7, true, true}));
 
 // The exact Hessian and L-BFGS solve the same NLP from the same warm start. It is nonconvex: the
 // exact Hessian may find a different local optimum, and on these problems it is never a worse one

@@ -14,9 +14,9 @@
 // reachable-rate intervals at t with v_rel in C, and reachability at t implies it for every later t
 // (so a fixed-time trial that excludes every posture within reach by t proves T >= t).
 // The value is a proof whatever the status; `certified` only says the gap target was met. The box
-// budgets make every result identical on any machine (the optional max_seconds does not). Caveat:
-// the limits hold in continuous time; the transcription checks |qdot| <= v at the knots only
-// (planner/collocation.hpp), and plan() retimes its solution into the limits.
+// budgets make every result identical on any machine (the optional max_seconds does not). The
+// limits hold in continuous time, as in the transcription (planner/collocation.hpp bounds the
+// Hermite-Simpson rate between the knots too, and plan() retimes the rest of Ipopt's relaxation).
 // Defined in distance_search.cpp (the distance bound) and contact_search.cpp (the contact bound).
 #pragma once
 

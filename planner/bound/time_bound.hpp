@@ -20,8 +20,9 @@
 //   certified        the finite goal set was enumerated, or the proof met its relative gap;
 //   budget_exhausted the box budget ran out first: still a valid, looser bound;
 //   no_goal_posture  the goal set is empty (value = +infinity).
-// Caveat (lower_bound.hpp): continuous-time limits; the transcription checks |qdot| <= v at the
-// nodes only, so the NLP's T may undercut the bound by at most the between-node rate overshoot.
+// The limits hold in continuous time (lower_bound.hpp), as they do for the Hermite-Simpson
+// transcription, whose rate rows bound |qdot| between the nodes; a trapezoidal NLP (rate linear
+// between the nodes) is bounded the same way.
 #pragma once
 
 #include "kinematics/types.hpp"
