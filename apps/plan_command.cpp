@@ -1,5 +1,5 @@
 // `symdock plan PROBLEM [--objective time|impact] [--planner NAME] [--seed S] [--nodes K]
-//   [--target X,Y] [--drive kinematic|torque] [--max-seconds S] [--out DIR] [--json]`: the three-stage planner
+//   [--target X,Y] [--capture-speed MIN,MAX] [--drive kinematic|torque] [--max-seconds S] [--out DIR] [--json]`: the three-stage planner
 // (planner/plan.hpp): OMPL sampling, Ipopt collocation, validation on the true free-floating
 // dynamics. Prints a summary (or planJson(), handoff/plan_directory.hpp, with --json) and, for a
 // planned result, writes the plan directory into DIR (savePlanDirectory: plan.json,
@@ -46,6 +46,7 @@ struct PlanCliOptions {
   std::uint64_t seed = 1;
   int nodes = 31;
   std::string target;
+  std::string capture_speed;  // "MIN,MAX" [mm/s]; empty: the problem's target.capture_speed
   std::string drive = toString(Drive::Kinematic);
   std::optional<double> max_seconds;
   std::string out;
@@ -80,7 +81,9 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
                                o.contact.normal_speed, o.contact.tangential_speed, o.contact.impulse, o.min_clearance);
       std::cout << fmt::format("  window       [{:g}, {:g}] m/s, planned in [{:.5f}, {:.5f}] m/s{}\n",
                                problem.target.capture_speed_min, problem.target.capture_speed_max, r.planned_window.x(),
-                               r.planned_window.y(), r.window_replans ? " (re-planned after a flight outside)" : "");
+                               r.planned_window.y(),
+                               r.window_replans ? fmt::format(" ({} re-plan(s) after a flight outside)", r.window_replans)
+                                                : std::string());
       std::cout << fmt::format("  torque       peak {:.4f} N m{}\n", o.peak_torque,
                                problem.joints.max_torque ? fmt::format(" (limit {:g} N m)", *problem.joints.max_torque)
                                                          : std::string(" (no limit)"));
@@ -122,6 +125,17 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   const std::string problem_bytes = readBytes(opt.problem, kExitProblem);
   DockingProblem problem = parseProblem(problem_bytes, opt.problem);
   if (target) problem.target.position = *target;
+  if (!opt.capture_speed.empty()) {
+    const Vec2 w = finitePoint(opt.capture_speed).value();
+    if (!(w.x() >= 0.0 && w.x() < w.y())) {
+      throw UsageError(fmt::format("--capture-speed: need 0 <= MIN < MAX [mm/s], got {:g},{:g}", w.x(), w.y()));
+    }
+    if (!opt.out.empty()) {
+      throw UsageError("--capture-speed cannot be combined with --out (the directory's problem.yaml would not carry the window)");
+    }
+    problem.target.capture_speed_min = 1e-3 * w.x();
+    problem.target.capture_speed_max = 1e-3 * w.y();
+  }
   std::optional<OutputSet> out;
   if (!opt.out.empty()) out = planDirectoryOutput(opt.out);
 
@@ -165,6 +179,9 @@ void addPlanCommand(CLI::App& app, Command& command) {
       ->transform(decimalUnsigned())
       ->check(CLI::Range(3, kMaxPlanNodes));
   sub->add_option("--target", opt->target, "X,Y: override the target position [m] (reference frame at t = 0)")
+      ->check(pointXY());
+  sub->add_option("--capture-speed", opt->capture_speed,
+                  "MIN,MAX: override the capture window target.capture_speed [mm/s] (not with --out)")
       ->check(pointXY());
   sub->add_option("--drive", opt->drive,
                   "Validation and comparison drive: kinematic (default: joints follow the commanded rates) or torque "

@@ -55,7 +55,8 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
                     {"impulse", numOrNull(o->contact.impulse)},
                     {"window", {numOrNull(problem.target.capture_speed_min), numOrNull(problem.target.capture_speed_max)}},
                     {"planned_window", {numOrNull(r.planned_window.x()), numOrNull(r.planned_window.y())}},
-                    {"window_replans", r.window_replans}};
+                    {"window_replans", r.window_replans},
+                    {"window_deviations", r.window_deviations}};
     j["min_clearance"] = numOrNull(o->min_clearance);
   } else {
     j["contact"] = nullptr;

@@ -101,6 +101,9 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   auto checkBudget = [&deadline](const char* stage) {
     if (deadline.expired()) throw budgetError(deadline, stage);
   };
+  if (!(options.window_safety_factor >= 1.0 && std::isfinite(options.window_safety_factor))) {
+    throw std::invalid_argument("PlanOptions.window_safety_factor: must be finite and >= 1");
+  }
 
   auto finish = [&](PlanStatus status, std::string message) {
     // The outcome is known: a budget that ends during the (optional) comparison leaves it out.
@@ -169,7 +172,8 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   }
 
   // Stages 2 and 3: the optimiser plans inside the planned window (plan.hpp "Capture window"), the
-  // tracker flies it; at most one re-plan with the window tightened by the measured deviation.
+  // tracker flies it; at most max_window_replans re-plans with the missed side's margin sized by the
+  // measured deviation.
   const TargetSpec& tg = problem.target;
   const double width = tg.capture_speed_max - tg.capture_speed_min;
   const bool signed_speed = tg.docking_axis.has_value() || tg.capture_speed_min > 0.0;
@@ -292,8 +296,10 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     if (!below && !above) break;
     // The flight left the user's window: the tracker's deviation from the plan's contact speed.
     const double delta = v.normal_speed - opt.contact.normal_speed;
-    if (below) margin_lo = std::max(margin_lo, -delta) + options.window_margin * width;
-    if (above) margin_hi = std::max(margin_hi, delta) + options.window_margin * width;
+    r.window_deviations.push_back(delta);
+    const double floor = options.window_margin * width;  // the NLP's own tolerance on the speed row
+    if (below) margin_lo = std::max(margin_lo, options.window_safety_factor * -delta + floor);
+    if (above) margin_hi = std::max(margin_hi, options.window_safety_factor * delta + floor);
     const std::string miss = strf("validation: contact normal speed %.5f m/s outside the capture window [%g, %g] m/s",
                                   v.normal_speed, tg.capture_speed_min, tg.capture_speed_max);
     if (attempt - r.retime_replans >= options.max_window_replans || margin_lo + margin_hi >= width) {

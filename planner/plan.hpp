@@ -16,35 +16,38 @@
 //   Planned           otherwise: "planned" means FLOWN inside the window.
 // Capture window (docs/physics.md §9: a time-optimal plan rides the window's edge, and the
 // flight's closing speed differs from the plan's by the tracker's deviation delta). The optimiser
-// plans inside the planned window [v_min + m_lo, v_max - m_hi] (CollocationOptions::capture_window),
-// with m_hi = window_margin (v_max - v_min) and m_lo the same when v_n is signed (a docking axis, or
-// v_min > 0; without an axis and with v_min = 0, v_n = |v_rel| >= v_min always, m_lo = 0). The
-// tracker's terminal hold (validation.hpp) keeps delta at the level of the true chain's mismatch
-// (a few per cent of v_n). When the flight still lands outside the window, delta = v_n,flown -
-// v_n,planned is measured and the plan is re-solved (at most
-// max_window_replans times) with the violated side's margin raised to max(m, |delta|) +
-// window_margin (v_max - v_min); it fails when the margins would close the window. The reported
-// lower bound is the one for the USER's window (CollocationProblem computes it from the target's
-// own window), so the gap includes the cost of the margin.
-// Retiming (docs/physics.md §9: the limits hold on the whole trajectory). The collocation bounds
-// qdot at the knots only (between them the spline's quadratic rate can exceed a knot value by
-// max_accel h / 4, collocation.hpp) and Ipopt keeps bounds only to ~1e-8 relative (its bound
-// relaxation). After a converged solve the trajectory is therefore slowed uniformly
-// (Trajectory::timeScaled) by retimeFactor() of its exact peaks (Trajectory::peaks) and of the
-// collocation's fine-resolution peak torque (the free-floating torques have no gravity: they
-// scale exactly by 1 / s^2). Everything downstream (validation, T, contact state, the optimisation
-// stage's constraint violation, the lower-bound gap) refers to the retimed plan: T grows by s,
-// v_n (stationary target) drops by 1 / s, the geometry and the clearance do not change. When the
-// retimed contact speed leaves the planned window by more than the solution's own constraint
-// violation, and because of the retiming (v_n at the window's lower edge, e.g. the impact objective
-// or a soft-docking window), the optimiser's window (CollocationOptions::capture_window) is narrowed
-// on that side by 1.1 times the shift (plus that violation) and the plan re-solved once, so that the re-solved,
-// retimed v_n lands inside the planned window (retime_replans; the flight's re-plan budget is
-// separate; PlanResult::planned_window stays the window the retimed plan must meet).
-// How large s gets: with |u| <= a at the knots and |qdot| <= v there, the quadratic rate of an
-// interval exceeds its knot values by at most a h / 4 (u going from +a to -a), so
-// s <= 1 + max_accel h / (4 max_rate) up to Ipopt's relaxation (a percent or so on the shipped
-// problems).
+// plans inside the planned window [v_min + m_lo, v_max - m_hi] (CollocationOptions::capture_window);
+// the first plan uses m = window_margin (v_max - v_min) on each side (default 1e-4: the user's
+// window less Ipopt's tolerance on the speed row, which would otherwise let a tracker that flies
+// the plan exactly land 1e-10 m/s outside; m_lo stays 0 when v_n = |v_rel| has no sign, no
+// docking axis and v_min = 0). The tracker's
+// terminal hold (validation.hpp) keeps delta at the level of the true chain's mismatch (0-3 % of
+// v_n on the shipped problems, docs/benchmarks.md). When the flight lands outside the user's window,
+// delta = v_n,flown - v_n,planned is measured and the plan is re-solved (at most max_window_replans
+// times, default 2) with the missed side's margin
+// m = max(m, window_safety_factor |delta| + window_margin (v_max - v_min))
+// (default 1.5: a re-plan's own deviation differs from the one measured by well under half of it
+// on the shipped problems); it fails when the margins would close the window. A plan reported as
+// planned has flown inside the user's window, with no tolerance. The reported lower bound is the
+// one for the USER's window (CollocationProblem computes it from the target's own window), so the
+// gap includes the cost of any margin.
+// Rates between the knots (docs/physics.md §9: the limits hold on the whole trajectory). The
+// collocation bounds the rate at the knots and, by the rows on the Bezier control points of the
+// Hermite spline's quadratic rate (CollocationOptions::rate_rows, collocation.hpp), everywhere in
+// between; the acceleration is linear between the knots, so its knot bounds hold everywhere.
+// Retiming. Ipopt keeps bounds only to ~1e-8 relative (its bound relaxation), and the
+// torque is checked at fine resolution against the full max_torque. The trajectory is therefore
+// slowed uniformly (Trajectory::timeScaled) by retimeFactor() of its exact peaks (Trajectory::peaks)
+// and of the collocation's fine-resolution peak torque (the free-floating torques have no gravity:
+// they scale exactly by 1 / s^2): s - 1 is Ipopt's relaxation, ~1e-8, unless the torque binds, or up
+// to max_accel h / (4 max_rate) without the rate rows. Everything downstream (validation,
+// T, contact state, the optimisation stage's constraint violation, the lower-bound gap) refers to
+// the retimed plan: T grows by s, v_n (stationary target) drops by 1 / s, the geometry and the
+// clearance do not change. When the retimed contact speed leaves the planned window by more than
+// the solution's own constraint violation, and because of the retiming, the optimiser's window
+// (CollocationOptions::capture_window) is narrowed on that side by 1.1 times the shift (plus that
+// violation) and the plan re-solved once (retime_replans; the flight's re-plan budget is separate;
+// PlanResult::planned_window stays the window the retimed plan must meet).
 // Comparison (PlanOptions::compare_resolved_rate): once the pipeline ends with any status but
 // InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
 // comparison (validation.hpp compareResolvedRate); it never changes the status.
@@ -88,6 +91,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace symdock {
 
@@ -115,19 +119,29 @@ struct PlanOptions {
     return c;
   }();
   IpoptOptions ipopt;              ///< used when `solver` is null
-  /// Box budgets of the lower-bound proof (time_bound.hpp; terminal_rest / terminal_posture follow
-  /// `collocation`).
-  ChebyshevBoundOptions bound;
+  /// Box budgets and gap of the lower-bound proof (time_bound.hpp; terminal_rest / terminal_posture
+  /// follow `collocation`). The proof stops at a 0.1 % relaxation gap (the library's default is
+  /// 0.5 %): time plans land within ~0.05 % of the relaxation's witness on the shipped N = 6
+  /// problems, so a 0.5 % proof gap would dominate the reported gap (docs/benchmarks.md).
+  ChebyshevBoundOptions bound = [] {
+    ChebyshevBoundOptions b;
+    b.relative_gap = 0.001;
+    return b;
+  }();
   /// An Ipopt application to reuse across plans (its own options apply); null: one per plan().
   IpoptSolver* solver = nullptr;
   ValidationOptions validation;
   /// Also fly the symmetric resolved-rate controller (validation.hpp compareResolvedRate, with
   /// validation.simulator) for comparison, whenever the target is inside the workspace.
   bool compare_resolved_rate = true;
-  /// Margin of the planned window as a fraction of the user's window width (file comment), in [0, 0.5).
-  double window_margin = 0.05;
+  /// Margin of the first planned window as a fraction of the user's window width, in [0, 0.5), and
+  /// the floor added to a re-plan's margin (file comment "Capture window").
+  double window_margin = 1e-4;
   /// Re-plans with a tightened window when the flight's v_n leaves the user's window (file comment).
-  int max_window_replans = 1;
+  int max_window_replans = 2;
+  /// The missed side's margin after a flight outside the window: this factor times the measured
+  /// deviation |v_n,flown - v_n,planned| (file comment), >= 1.
+  double window_safety_factor = 1.5;
   /// Called when a stage finishes: (stage 1..3, one-line summary). May be empty.
   std::function<void(int stage, const std::string& line)> on_stage;
   /// Wall-clock budget of the whole plan() [s], > 0 (inf: none). A steady-clock Deadline
@@ -163,7 +177,10 @@ struct PlanResult {
   }
   /// The speed window [v_min, v_max] the returned plan was optimised in (file comment) [m/s].
   Vec2 planned_window = Vec2::Zero();
-  int window_replans = 0;       ///< re-plans after a flight outside the window (0 or 1)
+  int window_replans = 0;       ///< re-plans after a flight outside the window (0..max_window_replans)
+  /// v_n,flown - v_n,planned of every flight that left the user's window, in order [m/s]; the
+  /// missed side's margin became window_safety_factor times its |deviation| (file comment).
+  std::vector<double> window_deviations;
   /// The uniform slow-down s >= 1 applied to the optimiser's solution (file comment, retimeFactor);
   /// 1 when its exact peaks were within the limits (or no converged solution).
   double retime_factor = 1.0;

@@ -96,10 +96,10 @@ TEST(Plan, MatunagaFourLinkEndToEnd) {
   EXPECT_LT(r.validation->max_tracking_error, p.control.capture_tolerance);
 }
 
-// The optimiser bounds the rates at the knots only; plan() retimes its solution uniformly so that
-// the exact peaks (between the knots too) are within the limits (expectPlanned checks them to 1e-9
-// relative). The Table 1 solution exceeds max_rate between the knots (measured s = 1.0011), so the
-// retimed T is s times the optimiser's and still above the certified lower bound.
+// The optimiser bounds the rates at the knots and, by the rate rows, between them (plan.hpp "Rates
+// between the knots"); plan() retimes the rest uniformly so that the exact
+// peaks (between the knots too) are within the limits (expectPlanned checks them to 1e-9
+// relative). On Table 1 s - 1 is Ipopt's bound relaxation, and T stays above the certified bound.
 class PlanRetiming : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PlanRetiming, ExactPeaksWithinTheLimitsAfterPlan) {
@@ -336,7 +336,7 @@ TEST_P(SoftDocking, FlownInsideTheWindow) {
   for (const auto objective : {PlanningSpec::Objective::Time, PlanningSpec::Objective::Impact}) {
     const PlanResult r = plan(p, options(objective));
     expectPlanned(p, r);
-    EXPECT_LE(r.window_replans, 1);
+    EXPECT_LE(r.window_replans, 2);  // PlanOptions::max_window_replans (plan.hpp "Capture window")
     if (objective == PlanningSpec::Objective::Time) {
       ASSERT_TRUE(r.lowerBound().has_value()) << r.lowerBoundScope();
       EXPECT_LE(*r.lowerBound(), r.optimization->duration + 1e-9);
