@@ -94,6 +94,7 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
                               {"max_constraint_violation", numOrNull(o->max_constraint_violation)},
                               {"retime_factor", converged ? Json(r.retime_factor) : Json(nullptr)},
                               {"retime_replans", r.retime_replans},
+                              {"witness_start", r.witness_start},
                               {"resolved_all_pairs", r.resolved_all_pairs},
                               {"resolved_torque_rows", r.resolved_torque_rows},
                               {"peak_torque", converged ? numOrNull(o->peak_torque) : Json(nullptr)},

@@ -62,4 +62,20 @@ std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const Stru
   return goals;
 }
 
+std::string whyNotGoalConfiguration(const DockingProblem& problem, const StructureChecker& checker, const VecX& q,
+                                    double goal_singular_margin) {
+  const SymmetricModel& model = checker.collision().model;
+  if (q.size() != model.N) return "size " + std::to_string(q.size()) + ", expected " + std::to_string(model.N);
+  const double miss = (endA(model, q) - problem.target.position).norm();
+  if (!(miss <= 1e-9 * (1.0 + model.total_length))) return "end A is " + std::to_string(miss) + " m from the target";
+  if (const auto axis = problem.target.docking_axis) {
+    if (!(std::abs(wrapAngle(model.c.dot(q) - *axis)) <= problem.target.axis_tolerance)) {
+      return "the end link is outside the docking-axis tolerance";
+    }
+  }
+  if (!checker.isValid(q)) return checker.whyInvalid(q);
+  if (checker.sigmaMin(q) < goal_singular_margin * model.total_length) return "too close to a singular posture";
+  return {};
+}
+
 }  // namespace symdock

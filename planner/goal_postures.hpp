@@ -22,6 +22,7 @@
 #include "problems/problem.hpp"
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace symdock {
@@ -40,5 +41,11 @@ std::vector<VecX> goalConfigurations(const DockingProblem& problem, const Struct
 std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const StructureChecker& checker,
                                        const VecX& q_start, const Vec2& target, std::size_t max_states = 32,
                                        double goal_singular_margin = kGoalSingularMargin);
+
+/// Why q is not a valid goal configuration of the problem's target (the tests of
+/// goalConfigurations: end A on target.position to 1e-9 x (1 + l), the docking axis within its
+/// tolerance, valid, sigma_min(J_v) >= goal_singular_margin * l); empty when it is one.
+std::string whyNotGoalConfiguration(const DockingProblem& problem, const StructureChecker& checker, const VecX& q,
+                                    double goal_singular_margin = kGoalSingularMargin);
 
 }  // namespace symdock

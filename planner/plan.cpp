@@ -104,6 +104,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   if (!(options.window_safety_factor >= 1.0 && std::isfinite(options.window_safety_factor))) {
     throw std::invalid_argument("PlanOptions.window_safety_factor: must be finite and >= 1");
   }
+  if (!(options.witness_start_gap >= 0.0)) throw std::invalid_argument("PlanOptions.witness_start_gap: must be >= 0");
 
   auto finish = [&](PlanStatus status, std::string message) {
     // The outcome is known: a budget that ends during the (optional) comparison leaves it out.
@@ -183,7 +184,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   // the optimiser's window is narrowed by 1.1 times that shift so that the re-solved, retimed plan
   // lands inside the planned window (plan.hpp "Retiming").
   double retime_lo = 0.0, retime_hi = 0.0;
-  const PathProfile profile(sr.path, VecX::Constant(model.N, problem.joints.max_rate),
+  PathProfile profile(sr.path, VecX::Constant(model.N, problem.joints.max_rate),
                             VecX::Constant(model.N, problem.joints.max_accel));
   std::optional<IpoptSolver> own;
   IpoptSolver& solver = options.solver ? *options.solver : own.emplace(options.ipopt);
@@ -226,6 +227,46 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
         checkBudget("optimization");
         opt.time += first_time;
         opt.iterations += first_iterations;
+      }
+      // The witness start (plan.hpp): a second warm start from a path to the bound's witness posture
+      // when the plan stays far above the relaxation's witness time; the faster of the two is kept,
+      // and a re-plan starts from its path.
+      if (attempt == 0 && opt.status == OptimizationStatus::Converged && r.bound && r.bound->witness.size() == model.N &&
+          opt.trajectory.duration() > (1.0 + options.witness_start_gap) * r.bound->witness_time) {
+        checkBudget("the witness start");
+        SamplingOptions wso = so;
+        wso.goal_posture = r.bound->witness;
+        const SamplingResult ws = planJointPath(problem, r.q_start, wso);
+        checkBudget("the witness start");
+        if (ws.status != SamplingResult::Status::Solved) {
+          report(2, strf("witness start: not tried, %s (%s)", toString(ws.status), ws.message.c_str()));
+        } else {
+          PathProfile wprofile(ws.path, VecX::Constant(model.N, problem.joints.max_rate),
+                               VecX::Constant(model.N, problem.joints.max_accel));
+          auto wnlp = std::make_unique<CollocationProblem>(problem, copt, wprofile.sample(copt.nodes, copt.min_duration));
+          OptimizationResult wo = solver.solve(*wnlp, deadline);
+          checkBudget("optimization");
+          wo.time += opt.time;
+          wo.iterations += opt.iterations;
+          const double t_first = opt.trajectory.duration();
+          if (wo.status == OptimizationStatus::Converged && wo.trajectory.duration() < t_first) {
+            report(2, strf("witness start: T = %.4f s from the bound's witness posture (relaxation %.4f s), against "
+                           "%.4f s from the sampled path; kept",
+                           wo.trajectory.duration(), r.bound->witness_time, t_first));
+            nlp = std::move(wnlp);
+            opt = std::move(wo);
+            profile = std::move(wprofile);
+            r.witness_start = true;
+          } else {
+            report(2, strf("witness start: %s, T = %s against %.4f s from the sampled path; not kept",
+                           toString(wo.status),
+                           wo.status == OptimizationStatus::Converged ? strf("%.4f s", wo.trajectory.duration()).c_str()
+                                                                      : "none",
+                           t_first));
+            opt.time = wo.time;
+            opt.iterations = wo.iterations;
+          }
+        }
       }
       if (r.optimization) {  // a re-plan: the totals count both solves
         opt.time += r.optimization->time;

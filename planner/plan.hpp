@@ -48,6 +48,15 @@
 // (CollocationOptions::capture_window) is narrowed on that side by 1.1 times the shift (plus that
 // violation) and the plan re-solved once (retime_replans; the flight's re-plan budget is separate;
 // PlanResult::planned_window stays the window the retimed plan must meet).
+// Witness start (time objective, static target; docs/physics.md §11.5). The bound's branch and
+// bound ends with a witness of its relaxation: a goal posture and the time the relaxation needs to
+// reach it. When the first converged plan's T exceeds that witness time by more than
+// witness_start_gap, the sampled path's goal posture is likely a poor local choice (on long chains
+// the inverse-kinematics branches are a few points of an (N - 2)-dimensional goal manifold): a path
+// to the witness posture is sampled (SamplingOptions::goal_posture; skipped when the posture
+// collides or is near-singular), the NLP solved from it, and the plan with the smaller T kept
+// (witness_start; the iterations and time count both solves). Any window re-plan then starts from
+// the kept plan's path.
 // Comparison (PlanOptions::compare_resolved_rate): once the pipeline ends with any status but
 // InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
 // comparison (validation.hpp compareResolvedRate); it never changes the status.
@@ -142,6 +151,9 @@ struct PlanOptions {
   /// The missed side's margin after a flight outside the window: this factor times the measured
   /// deviation |v_n,flown - v_n,planned| (file comment), >= 1.
   double window_safety_factor = 1.5;
+  /// The witness start (file comment) when T > (1 + witness_start_gap) x the bound's witness time;
+  /// +infinity: never. >= 0.
+  double witness_start_gap = 0.02;
   /// Called when a stage finishes: (stage 1..3, one-line summary). May be empty.
   std::function<void(int stage, const std::string& line)> on_stage;
   /// Wall-clock budget of the whole plan() [s], > 0 (inf: none). A steady-clock Deadline
@@ -184,6 +196,9 @@ struct PlanResult {
   /// The uniform slow-down s >= 1 applied to the optimiser's solution (file comment, retimeFactor);
   /// 1 when its exact peaks were within the limits (or no converged solution).
   double retime_factor = 1.0;
+  /// The plan comes from the witness start (file comment): its NLP warm-started from a path to the
+  /// bound's witness posture had the smaller T.
+  bool witness_start = false;
   int retime_replans = 0;       ///< re-plans after a retimed contact speed left the planned window (0 or 1)
   /// The optimiser re-solved with every clearance pair (a pair left out by the activation distance
   /// collided at fine resolution).

@@ -108,7 +108,16 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
     return finish(SamplingResult::Status::InvalidStart, "start " + formatVec(q_start) + " rad is invalid: " +
                                                             checker->whyInvalid(q_start));
   }
-  std::vector<VecX> goals = goalConfigurations(problem, *checker, q_start, options.max_goal_states, options.goal_singular_margin);
+  if (options.goal_posture) {
+    if (problem.target.velocity.x() != 0.0 || problem.target.velocity.y() != 0.0) {
+      throw std::invalid_argument("planJointPath: goal_posture is for static targets only");
+    }
+    const std::string why = whyNotGoalConfiguration(problem, *checker, *options.goal_posture, options.goal_singular_margin);
+    if (!why.empty()) return finish(SamplingResult::Status::InfeasibleTarget, "the goal posture is not a valid goal: " + why);
+  }
+  std::vector<VecX> goals = options.goal_posture ? std::vector<VecX>{*options.goal_posture}
+                                                 : goalConfigurations(problem, *checker, q_start, options.max_goal_states,
+                                                                      options.goal_singular_margin);
   if (goals.empty()) {
     return finish(SamplingResult::Status::InfeasibleTarget,
                   "no valid goal configuration: no inverse-kinematics solution of the target within the joint "

@@ -51,6 +51,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,9 @@ struct SamplingOptions {
   /// Goal postures only: sigma_min(J_v(g)) >= goal_singular_margin * total length [m/rad]
   /// (goal_postures.hpp); the path itself may cross the singular set.
   double goal_singular_margin = kGoalSingularMargin;
+  /// Plan to this goal posture only instead of the inverse-kinematics goal configurations (static
+  /// targets; whyNotGoalConfiguration must accept it, else InfeasibleTarget naming why).
+  std::optional<VecX> goal_posture;
   /// Optimal planners stop at a path no longer than this factor times the straight-line lower bound.
   double cost_threshold_factor = 1.5;
   double range = 0.0;                ///< planner step (RRT family) [rad]; 0: OMPL's default (0.2 x extent)

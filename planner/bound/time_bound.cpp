@@ -103,6 +103,10 @@ DockingTimeBound dockingTimeBound(const DockingProblem& problem, const VecX& q_s
           : goalSetTimeBoundWithContact(model, q_start, goal, js.max_rate, js.max_accel, dockingCaptureSet(problem),
                                         options.search);
   r.boxes = tb.distance.boxes + tb.contact_boxes + tb.trial_boxes;
+  if (tb.contact && tb.witness.size() == N && std::isfinite(tb.upper)) {
+    r.witness = tb.witness;
+    r.witness_time = tb.upper;
+  }
   if (tb.distance.empty) return finish(kInf, DockingTimeBound::Status::NoGoalPosture, "no goal posture inside the joint limits");
   const double rel = tb.contact ? 1.0 - tb.time / tb.upper : 1.0 - tb.distance.lower / tb.distance.upper;
   char gap[96];

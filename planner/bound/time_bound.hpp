@@ -30,6 +30,7 @@
 #include "problems/problem.hpp"
 
 #include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -50,6 +51,12 @@ struct DockingTimeBound {
   std::string scope;        ///< which goal set and method, with the proof's gap
   double time = 0.0;        ///< wall clock of the stage [s] (reporting only)
   std::size_t boxes = 0;    ///< boxes of the branch-and-bound proof (0 for the enumerated cases)
+  /// The branch-and-bound proof's best witness of the relaxation: a goal posture (inside the joint
+  /// limits, end A on the target, not checked for collisions or singularity) and the time the
+  /// relaxation needs to reach it (>= value). Empty / +inf for the enumerated cases and when the
+  /// proof found none.
+  VecX witness;
+  double witness_time = std::numeric_limits<double>::infinity();
 };
 
 /// "certified", "budget_exhausted", "no_goal_posture".

@@ -1,0 +1,109 @@
+// The witness start (planner/plan.hpp "Witness start", docs/physics.md §10): sampling to one given
+// goal posture (SamplingOptions::goal_posture, with the checks of whyNotGoalConfiguration), and a
+// long chain whose sampled plan is a poor local optimum re-planned from the bound's witness.
+#include "planner/plan.hpp"
+
+#include "kinematics/chain.hpp"
+#include "planner/goal_postures.hpp"
+#include "planner/sampling.hpp"
+#include "planner/structure_checker.hpp"
+#include "problems/problem.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+using namespace symdock;
+
+namespace {
+
+DockingProblem load(const std::string& name) { return loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + name + ".yaml"); }
+
+VecX startOf(const DockingProblem& p) {
+  VecX q(halfCount(p.chain.numLinks()));
+  symmetricJoints(p.chain.numLinks(), p.initial.joints, q);
+  return q;
+}
+
+}  // namespace
+
+// A goal configuration of the target handed over as the only goal: the path ends exactly there.
+TEST(SamplingGoalPosture, PlansToThePostureGiven) {
+  const DockingProblem p = load("homogeneous_12_link");
+  const VecX q0 = startOf(p);
+  const StructureChecker checker(p);
+  const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
+  ASSERT_GE(goals.size(), 2u);
+  for (const VecX& g : {goals.front(), goals.back()}) {
+    EXPECT_EQ(whyNotGoalConfiguration(p, checker, g), "");
+    SamplingOptions o;
+    o.goal_posture = g;
+    const SamplingResult r = planJointPath(p, q0, o);
+    ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
+    EXPECT_EQ(r.goal_states, 1u);
+    EXPECT_LE((r.path.back() - g).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LE((r.goal - g).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LE((r.path.front() - q0).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+// A posture that is not a goal is refused with the reason, before any sampling.
+TEST(SamplingGoalPosture, RefusesWhatIsNotAGoal) {
+  const DockingProblem p = load("homogeneous_12_link");
+  const VecX q0 = startOf(p);
+  const StructureChecker checker(p);
+  EXPECT_NE(whyNotGoalConfiguration(p, checker, q0).find("from the target"), std::string::npos);
+  EXPECT_NE(whyNotGoalConfiguration(p, checker, VecX::Zero(q0.size() + 1)).find("size"), std::string::npos);
+  SamplingOptions o;
+  o.goal_posture = q0;
+  const SamplingResult r = planJointPath(p, q0, o);
+  EXPECT_EQ(r.status, SamplingResult::Status::InfeasibleTarget);
+  EXPECT_NE(r.message.find("the goal posture is not a valid goal: end A is"), std::string::npos) << r.message;
+  DockingProblem moving = p;
+  moving.target.velocity = Vec2(0.001, 0.0);
+  EXPECT_THROW(planJointPath(moving, q0, o), std::invalid_argument);
+}
+
+// chain_41_link: the sampled path's branch plans about 17 % above the relaxation's witness time;
+// the witness start lands within 0.2 % of it, and the kept plan is the faster one, flown and still
+// above the certified bound. Without the witness start (gap +inf) the plan is the slower one.
+TEST(PlanWitnessStart, LongChainReplannedFromTheWitness) {
+  const DockingProblem p = load("chain_41_link");
+  PlanOptions o;
+  o.compare_resolved_rate = false;
+  const PlanResult with = plan(p, o);
+  ASSERT_EQ(with.status, PlanStatus::Planned) << with.message;
+  ASSERT_TRUE(with.bound.has_value());
+  ASSERT_EQ(with.bound->witness.size(), 20);
+  EXPECT_TRUE(with.witness_start);
+  const double T = with.optimization->duration, t_witness = with.bound->witness_time;
+  EXPECT_GE(T, with.bound->value);
+  EXPECT_GE(t_witness, with.bound->value);
+  EXPECT_LE(T, 1.002 * t_witness);
+
+  o.witness_start_gap = std::numeric_limits<double>::infinity();
+  const PlanResult without = plan(p, o);
+  ASSERT_EQ(without.status, PlanStatus::Planned) << without.message;
+  EXPECT_FALSE(without.witness_start);
+  EXPECT_GT(without.optimization->duration, 1.1 * T);
+  EXPECT_LT(without.optimization->iterations, with.optimization->iterations);  // both solves counted
+
+  o.witness_start_gap = -1.0;
+  EXPECT_THROW(plan(p, o), std::invalid_argument);
+}
+
+// A plan already within the gap of its witness is not re-planned (homogeneous_12_link: ~0.05 %).
+TEST(PlanWitnessStart, NotTriedCloseToTheWitness) {
+  const DockingProblem p = load("homogeneous_12_link");
+  PlanOptions o;
+  o.compare_resolved_rate = false;
+  const PlanResult r = plan(p, o);
+  ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
+  ASSERT_TRUE(r.bound.has_value());
+  EXPECT_FALSE(r.witness_start);
+  ASSERT_TRUE(std::isfinite(r.bound->witness_time));
+  EXPECT_LE(r.optimization->duration, (1.0 + o.witness_start_gap) * r.bound->witness_time);
+}
