@@ -7,7 +7,6 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <memory>
 
 namespace symdock::cli {
@@ -69,18 +68,8 @@ void addCampaignDirOptions(CLI::App& sub, CampaignDirs& dirs, const std::string&
       ->check(CLI::Range(0.0, 86400.0));
 }
 
-std::pair<std::string, JournalOptions> journalOf(const CampaignDirs& dirs) {
-  namespace fs = std::filesystem;
-  auto norm = [](const std::string& d) {
-    fs::path p = fs::path(d).lexically_normal();
-    return p.has_filename() ? p : p.parent_path();
-  };
-  if (!dirs.resume.empty() && !dirs.out.empty() && norm(dirs.resume) != norm(dirs.out)) {
-    throw UsageError(fmt::format("--out {} and --resume {} name different directories (--resume alone writes into its DIR)", dirs.out,
-                                 dirs.resume));
-  }
-  const std::string out = dirs.resume.empty() ? dirs.out : dirs.resume;
-  return {out, JournalOptions{out, !dirs.resume.empty()}};
+CampaignDirectory journalOf(const CampaignDirs& dirs) {
+  return campaignDirectory(dirs.out, dirs.resume, "--out", "--resume");
 }
 
 std::optional<OutputSet> campaignOutputOf(const std::string& out, const std::string& probe_file, Distribution& distribution) {

@@ -11,7 +11,6 @@
 #include <csignal>
 #include <optional>
 #include <string>
-#include <utility>
 
 namespace symdock::cli {
 
@@ -33,9 +32,9 @@ struct CampaignDirs {
 void addCampaignDirOptions(CLI::App& sub, CampaignDirs& dirs, const std::string& out_help);
 
 /// The output directory (--out, or --resume's when only that is given) and the journal options:
-/// a journal in that directory whenever there is one, resumed with --resume. Throws UsageError when
-/// --out and --resume name different directories.
-std::pair<std::string, JournalOptions> journalOf(const CampaignDirs& dirs);
+/// a journal in that directory whenever there is one, resumed with --resume (campaignDirectory).
+/// Throws UsageError when --out and --resume name different directories.
+CampaignDirectory journalOf(const CampaignDirs& dirs);
 
 /// While it lives, SIGINT and SIGTERM request a stop on token() (the campaign finishes its running
 /// runs and returns the rows done); the handler then restores the default action, so a second

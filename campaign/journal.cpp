@@ -126,6 +126,20 @@ JournalRuns readJournal(const std::string& dir, const CampaignIdentity& identity
   return runs;
 }
 
+CampaignDirectory campaignDirectory(const std::string& out, const std::string& resume, std::string_view out_name,
+                                    std::string_view resume_name) {
+  auto norm = [](const std::string& d) {
+    const fs::path p = fs::path(d).lexically_normal();
+    return p.has_filename() ? p : p.parent_path();
+  };
+  if (!resume.empty() && !out.empty() && norm(resume) != norm(out)) {
+    throw UsageError(fmt::format("{} {} and {} {} name different directories ({} alone writes into its directory)", out_name,
+                                 out, resume_name, resume, resume_name));
+  }
+  const std::string dir = resume.empty() ? out : resume;
+  return {dir, JournalOptions{dir, !resume.empty()}};
+}
+
 void removeJournal(const std::string& dir) {
   std::error_code ec;
   fs::remove_all(journalDir(dir), ec);

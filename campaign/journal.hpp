@@ -23,6 +23,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
 
 namespace symdock {
 
@@ -48,6 +49,21 @@ struct JournalOptions {
   std::string dir;      ///< the campaign's output directory: the journal is dir/.journal. Empty: no journal
   bool resume = false;  ///< take the finished runs of dir/.journal (the same campaign, else ResumeError); false: discard it
 };
+
+/// Where a campaign front end writes and journals: its output directory and journal options.
+struct CampaignDirectory {
+  std::string out;         ///< the output directory; empty: no files, no journal
+  JournalOptions journal;  ///< journal.dir == out
+};
+
+/// The directory of a front end's output option `out` and resume option `resume` (either may be
+/// empty): `out`, or `resume` when only it is given (resume alone writes into its directory); a
+/// journal in that directory whenever there is one, resumed when `resume` is given. Throws
+/// UsageError when both are given and name different directories (compared lexically normalised,
+/// a trailing '/' ignored); the message calls them `out_name` and `resume_name` (the CLI's --out and
+/// --resume, the Python module's out and resume).
+CampaignDirectory campaignDirectory(const std::string& out, const std::string& resume, std::string_view out_name,
+                                    std::string_view resume_name);
 
 /// The runs found in a journal.
 struct JournalRuns {

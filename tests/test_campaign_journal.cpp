@@ -1,7 +1,8 @@
 // campaign/journal.hpp and runCampaign's journal, in process: the line format and its CRC, a torn
 // last line ignored by the reader and truncated by the next writer, a foreign campaign's journal
 // refused (naming the field), damaged complete lines refused, and a stopped campaign resumed: the
-// missing runs only are run (a call budget) and the rows equal an uninterrupted campaign's.
+// missing runs only are run (a call budget) and the rows equal an uninterrupted campaign's; the
+// front ends' output and resume options mapped onto a directory and its journal options.
 #include "campaign/journal.hpp"
 #include "campaign/runner.hpp"
 #include "handoff/checksum.hpp"
@@ -216,4 +217,28 @@ TEST(CampaignJournal, StoppedCampaignResumesTheMissingRunsOnly) {
   EXPECT_THROW(runCampaign(count, 2, counted, {}, other), ResumeError);
   EXPECT_EQ(calls.load(), 0);
   fs::remove_all(d);
+}
+
+TEST(CampaignJournal, FrontEndDirectoryAndJournalOptions) {
+  const CampaignDirectory none = campaignDirectory("", "", "--out", "--resume");
+  EXPECT_EQ(none.out, "");
+  EXPECT_EQ(none.journal.dir, "");
+  EXPECT_FALSE(none.journal.resume);
+  const CampaignDirectory out = campaignDirectory("d/mc", "", "--out", "--resume");
+  EXPECT_EQ(out.out, "d/mc");
+  EXPECT_EQ(out.journal.dir, "d/mc");  // journaled, an old journal discarded
+  EXPECT_FALSE(out.journal.resume);
+  const CampaignDirectory resume = campaignDirectory("", "d/mc", "--out", "--resume");
+  EXPECT_EQ(resume.out, "d/mc");  // resume alone writes into its directory
+  EXPECT_EQ(resume.journal.dir, "d/mc");
+  EXPECT_TRUE(resume.journal.resume);
+  const CampaignDirectory both = campaignDirectory("d/mc/", "d/./mc", "--out", "--resume");
+  EXPECT_EQ(both.out, "d/./mc");
+  EXPECT_TRUE(both.journal.resume);
+  try {
+    campaignDirectory("d/other", "d/mc", "out", "resume");
+    FAIL() << "accepted two directories";
+  } catch (const UsageError& e) {
+    EXPECT_EQ(std::string(e.what()), "out d/other and resume d/mc name different directories (resume alone writes into its directory)");
+  }
 }
