@@ -117,6 +117,11 @@ class InterruptedError(Error):  # noqa: A001 (symdock.InterruptedError, not the 
     summary = None
 
 
+class ResumeError(Error):
+    """resume= found the journal of another campaign (its inputs differ): nothing was run or written."""
+    exit_code = 16
+
+
 class BudgetError(Error):
     """The max_seconds budget of simulate or plan ended before its work did (the message names the stage)."""
     exit_code = 17
@@ -124,7 +129,7 @@ class BudgetError(Error):
 
 _ERRORS = {cls.exit_code: cls for cls in
            (InternalError, UsageError, ProblemError, OutputError, SolverError, CorruptError, LimitsError, ReplayError,
-            InterruptedError, BudgetError)}
+            InterruptedError, ResumeError, BudgetError)}
 
 
 def _error_class(code):
@@ -135,6 +140,6 @@ def _error_class(code):
 __all__ = [
     "Problem", "Fields", "load_problem", "problem_from_yaml",
     "Error", "InternalError", "UsageError", "ProblemError", "OutputError", "SolverError", "CorruptError",
-    "LimitsError", "ReplayError", "InterruptedError", "BudgetError", "workspace", "simulate", "SimulationResult", "plan",
-    "PlanResult", "export", "verify", "montecarlo", "bench",
+    "LimitsError", "ReplayError", "InterruptedError", "ResumeError", "BudgetError", "workspace", "simulate",
+    "SimulationResult", "plan", "PlanResult", "export", "verify", "montecarlo", "bench",
 ]
