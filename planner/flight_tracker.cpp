@@ -5,6 +5,7 @@
 #include "dynamics/controllers.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/symmetric_model.hpp"
+#include "problems/errors.hpp"
 #include "problems/sampling_jitter.hpp"
 
 #include "symdock_flight.h"
@@ -189,8 +190,10 @@ FlightPlanData makeFlightPlanData(const DockingProblem& problem, const Trajector
     throw std::invalid_argument("makeFlightPlanData: the trajectory is empty or not of the symmetric model's dimension");
   }
   if (N > SDF_MAX_JOINTS || K > SDF_MAX_KNOTS) {
-    throw std::invalid_argument("makeFlightPlanData: N = " + std::to_string(N) + ", K = " + std::to_string(K) +
-                                " beyond the flight build's SDF_MAX_JOINTS / SDF_MAX_KNOTS");
+    throw LimitsError("the onboard tracker is built for at most " + std::to_string(SDF_MAX_JOINTS) + " symmetric joints (" +
+                      std::to_string(SDF_MAX_LINKS) + " links) and " + std::to_string(SDF_MAX_KNOTS) +
+                      " knots (SDF_MAX_JOINTS, SDF_MAX_KNOTS in flight/symdock_flight.h); this plan has N = " +
+                      std::to_string(N) + ", K = " + std::to_string(K) + ", so it cannot be validated or exported");
   }
   if (!(validation.gain > 0.0 && validation.gain < 2.0)) throw std::invalid_argument("ValidationOptions.gain: must be in (0, 2)");
   if (!(validation.feedback_damping > 0.0)) throw std::invalid_argument("ValidationOptions.feedback_damping: must be > 0");

@@ -70,9 +70,9 @@ struct FlightPlanData {
   double duration() const { return knot_t.size() ? knot_t(knot_t.size() - 1) : 0.0; }
 };
 
-/// Builds the plan (file comment). Throws std::invalid_argument for an empty trajectory, one of
-/// another dimension than the problem's N, more joints or knots than the C build's maxima allow
-/// (SDF_MAX_JOINTS = 50, SDF_MAX_KNOTS = 4096), or invalid options.
+/// Builds the plan (file comment). Throws LimitsError for more joints or knots than the C build's
+/// maxima allow (SDF_MAX_JOINTS = 50, SDF_MAX_KNOTS = 4096), std::invalid_argument for an empty
+/// trajectory, one of another dimension than the problem's N, or invalid options.
 FlightPlanData makeFlightPlanData(const DockingProblem& problem, const Trajectory& trajectory,
                                   const ValidationOptions& validation = {}, const FlightOptions& flight = {});
 

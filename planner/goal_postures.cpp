@@ -33,27 +33,40 @@ std::vector<VecX> goalConfigurationsAt(const DockingProblem& problem, const Stru
   base.rng_seed = 1;
   const auto phi1 = [&](const VecX& q) { return model.c.dot(q); };
 
-  std::vector<VecX> candidates;
   const auto axis = problem.target.docking_axis;
   const double tol = problem.target.axis_tolerance;
-  for (const VecX& q : inverseKinematicsBranches(model, target, base, 16)) {
-    if (!axis || std::abs(wrapAngle(phi1(q) - *axis)) <= tol) candidates.push_back(q);
-  }
-  if (axis) {
-    for (double f : {0.0, 0.5, -0.5, 0.9, -0.9}) {
-      IkOptions o = base;
-      o.end_angle = *axis + f * tol;
-      for (const VecX& q : inverseKinematicsBranches(model, target, o, 16)) {
-        if (std::abs(wrapAngle(phi1(q) - *axis)) <= tol) candidates.push_back(q);
+  // The IK branches from `ik`'s start (and, with a docking axis, at end angles across its
+  // tolerance), filtered by the axis, validity and the singular margin, without duplicates.
+  std::vector<VecX> goals;
+  const auto collect = [&](const IkOptions& ik) {
+    std::vector<VecX> candidates;
+    for (const VecX& q : inverseKinematicsBranches(model, target, ik, 16)) {
+      if (!axis || std::abs(wrapAngle(phi1(q) - *axis)) <= tol) candidates.push_back(q);
+    }
+    if (axis) {
+      for (double f : {0.0, 0.5, -0.5, 0.9, -0.9}) {
+        IkOptions o = ik;
+        o.end_angle = *axis + f * tol;
+        for (const VecX& q : inverseKinematicsBranches(model, target, o, 16)) {
+          if (std::abs(wrapAngle(phi1(q) - *axis)) <= tol) candidates.push_back(q);
+        }
       }
     }
-  }
-  std::vector<VecX> goals;
-  for (const VecX& q : candidates) {
-    if (!checker.isValid(q) || checker.sigmaMin(q) < sigma_goal) continue;
-    const bool duplicate =
-        std::any_of(goals.begin(), goals.end(), [&](const VecX& g) { return (g - q).cwiseAbs().maxCoeff() < 1e-6; });
-    if (!duplicate) goals.push_back(q);
+    for (const VecX& q : candidates) {
+      if (!checker.isValid(q) || checker.sigmaMin(q) < sigma_goal) continue;
+      const bool duplicate =
+          std::any_of(goals.begin(), goals.end(), [&](const VecX& g) { return (g - q).cwiseAbs().maxCoeff() < 1e-6; });
+      if (!duplicate) goals.push_back(q);
+    }
+  };
+  collect(base);
+  if (goals.empty()) {
+    // Long chains: the default start (0.5 rad per joint) and the random restarts curl the chain
+    // into itself (every branch of a 201-link chain self-collides); started from and pulled
+    // towards q_start, which is valid, the solution stays close to it.
+    IkOptions seeded = base;
+    seeded.seed = q_start;
+    collect(seeded);
   }
   std::stable_sort(goals.begin(), goals.end(), [&](const VecX& a, const VecX& b) {
     return (a - q_start).norm() < (b - q_start).norm();

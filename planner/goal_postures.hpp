@@ -7,7 +7,9 @@
 // target.docking_axis is set, the end link's outward direction (cos phi_1, sin phi_1) within
 // target.axis_tolerance of the axis. Goal configurations are inverse-kinematics solutions inside the
 // joint limits (inverseKinematicsBranches: all position-only branches filtered by the axis tolerance,
-// plus solutions with end_angle = axis + {0, +-0.5, +-0.9} * tolerance), filtered by validity.
+// plus solutions with end_angle = axis + {0, +-0.5, +-0.9} * tolerance), filtered by validity;
+// when none of them is valid, the same again with the IK started from and pulled towards q_start
+// (long chains: the IK's default start and random restarts curl them into self-collision).
 //
 // Goal postures keep a margin: sigma_min(J_v(g)) >= goal_singular_margin * l (l = total length). At
 // the goal, and only there, the plan needs J_v: the capture-speed rows prescribe end A's velocity

@@ -147,7 +147,9 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   r.sampling = sr;
   switch (sr.status) {
     case SamplingResult::Status::Solved:
-      report(1, strf("sampling: %s solved in %.1f ms, path length %.3f rad, %zu waypoints", sr.planner.c_str(),
+      report(1, strf("sampling: %s in %.1f ms, path length %.3f rad, %zu waypoints",
+                     sr.straight_motion ? ("the straight motion (" + sr.planner + " found no path)").c_str()
+                                        : (sr.planner + " solved").c_str(),
                      1e3 * sr.time, sr.path_length, sr.path.size()));
       break;
     case SamplingResult::Status::InfeasibleTarget:

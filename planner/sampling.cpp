@@ -233,7 +233,18 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   const auto t_solve = std::chrono::steady_clock::now();
   const ob::PlannerStatus status = planner->solve(ptc);
   result.planning_time = elapsed(t_solve);
-  if (status != ob::PlannerStatus::EXACT_SOLUTION) {
+  // When the planner finds nothing, the straight joint motion to the nearest goal whose motion is
+  // certified (high-dimensional chains, where the sampler's steps rarely connect).
+  const VecX* straight = nullptr;
+  if (status != ob::PlannerStatus::EXACT_SOLUTION && !(deadline && deadline->expired())) {
+    for (const VecX& g : goals) {
+      if (checker->checkMotion(q_start, g)) {
+        straight = &g;
+        break;
+      }
+    }
+  }
+  if (status != ob::PlannerStatus::EXACT_SOLUTION && !straight) {
     std::ostringstream os;
     os << result.planner << " found no path within " << options.time_limit << " s";
     if (options.max_iterations > 0) os << " / " << options.max_iterations << " iterations";
@@ -243,8 +254,22 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
     return finish(SamplingResult::Status::NoPath, os.str());
   }
 
-  og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
-  if (options.simplify) {
+  og::PathGeometric path(si);
+  if (straight) {
+    ob::State* a = si->allocState();
+    ob::State* b = si->allocState();
+    for (int i = 0; i < N; ++i) {
+      a->as<ob::RealVectorStateSpace::StateType>()->values[i] = q_start(i);
+      b->as<ob::RealVectorStateSpace::StateType>()->values[i] = (*straight)(i);
+    }
+    path = og::PathGeometric(si, a, b);
+    si->freeState(a);
+    si->freeState(b);
+    result.straight_motion = true;
+  } else {
+    path = *pdef->getSolutionPath()->as<og::PathGeometric>();
+  }
+  if (options.simplify && !straight) {
     og::PathGeometric simplified(path);
     SeededSimplifier simplifier(si, goal, objective, seeds.next());
     if (deadline) {
@@ -271,6 +296,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   for (std::size_t k = 1; k < result.path.size(); ++k) result.path_length += (result.path[k] - result.path[k - 1]).norm();
   result.goal = result.path.back();
   std::ostringstream os;
+  if (straight) os << "the straight motion (" << result.planner << " found no path within its limit): ";
   os << result.planner << ": " << result.path.size() << " waypoints, joint path length " << result.path_length
      << " rad, " << goals.size() << " goal configurations, planner " << result.planning_time << " s";
   if (!moving_note.empty()) os << "; " << moving_note;

@@ -7,6 +7,11 @@
 // planner as an ompl::base::GoalStates. A target outside the symmetric workspace (insideWorkspace)
 // is rejected before any inverse kinematics or sampling; no valid goal configuration ->
 // InfeasibleTarget as well.
+// When the planner ends without a path (its time limit, or max_iterations), the straight joint
+// motion from q_start to the nearest goal configuration whose continuous motion certifies
+// (StructureChecker::checkMotion) is the path (straight_motion; not simplified): in 100
+// dimensions the sampler's steps rarely connect even where the direct motion is free. NoPath only
+// when no such motion exists either.
 //
 // Moving target (target.velocity != 0). Its position in that frame is p(t) = target.position +
 // target.velocity * t, so the goal region is built at p(t_arr), the predicted position at an estimated
@@ -103,6 +108,9 @@ struct SamplingResult {
   double path_length = 0.0;  ///< Euclidean joint-space length of `path` [rad]
   std::string planner;       ///< the planner's name as OMPL reports it (BITstar: "kBITstar")
   VecX goal;                 ///< the goal configuration reached (Solved), size N
+  /// The planner found no path and the path is the certified straight joint motion to the nearest
+  /// goal configuration whose motion is valid (file comment).
+  bool straight_motion = false;
   std::size_t goal_states = 0;  ///< number of valid goal configurations
   /// Time [s] at which the goal region's target position is predicted (file comment, "Moving target"):
   /// the estimated arrival time; 0 for a static target (and before the goal region is built).

@@ -117,7 +117,7 @@ TEST(CliSize, Simulate201LinksKinematicReachesWithZeroMomentum) {
   fs::remove_all(dir);
 }
 
-TEST(CliSize, PlanBudgetEndsWithExit16AndNoOutput) {
+TEST(CliSize, PlanBudgetEndsWithExit17AndNoOutput) {
   const fs::path dir = symdock::testing::scratchDir("size", "plan_budget");
   const fs::path out = dir / "plan";
   const auto r = runSymdock("plan '" + chainProblem(dir, 201).string() + "' --max-seconds 0.001 --json --out '" +
@@ -127,7 +127,7 @@ TEST(CliSize, PlanBudgetEndsWithExit16AndNoOutput) {
   fs::remove_all(dir);
 }
 
-TEST(CliSize, SimulateBudgetEndsWithExit16AndNoOutput) {
+TEST(CliSize, SimulateBudgetEndsWithExit17AndNoOutput) {
   const fs::path dir = symdock::testing::scratchDir("size", "sim_budget");
   const fs::path out = dir / "run";
   const auto r = runSymdock("simulate '" + chainProblem(dir, 201).string() + "' --max-seconds 0.001 --json --out '" +

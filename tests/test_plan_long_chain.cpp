@@ -1,0 +1,87 @@
+// A 201-link chain through the planner's stages (planner/goal_postures.hpp, planner/sampling.hpp,
+// planner/flight_tracker.hpp): the goal postures seeded from the start when the default IK
+// branches all self-collide, the certified straight motion when the sampler finds no path, and the
+// onboard tracker's compile-time maxima as a LimitsError rather than an internal error.
+#include "planner/flight_tracker.hpp"
+#include "planner/goal_postures.hpp"
+#include "planner/sampling.hpp"
+#include "planner/structure_checker.hpp"
+#include "planner/trajectory.hpp"
+
+#include "kinematics/chain.hpp"
+#include "kinematics/symmetric_model.hpp"
+#include "problems/errors.hpp"
+#include "problems/problem.hpp"
+#include "size_problems.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+using namespace symdock;
+
+namespace {
+
+DockingProblem chain(int links) { return parseProblem(symdock::testing::chainProblemYaml(links), "chain.yaml"); }
+
+VecX startOf(const DockingProblem& p) {
+  VecX q(halfCount(p.chain.numLinks()));
+  symmetricJoints(p.chain.numLinks(), p.initial.joints, q);
+  return q;
+}
+
+}  // namespace
+
+// Every default IK branch of the 201-link chain self-collides; the start-seeded ones do not. Each
+// goal returned passes every test of a goal configuration.
+TEST(LongChain, GoalPosturesFromTheStartWhenTheDefaultBranchesCollide) {
+  const DockingProblem p = chain(201);
+  const StructureChecker checker(p);
+  const VecX q0 = startOf(p);
+  ASSERT_TRUE(checker.isValid(q0));
+  const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
+  ASSERT_FALSE(goals.empty());
+  for (const VecX& g : goals) EXPECT_EQ(whyNotGoalConfiguration(p, checker, g), "");
+}
+
+// A sampler stopped after one iteration finds no path in 100 dimensions; the straight motion to
+// the nearest goal is certified collision-free and becomes the path, from the start to that goal.
+TEST(LongChain, StraightMotionWhenTheSamplerFindsNoPath) {
+  const DockingProblem p = chain(201);
+  const StructureChecker checker(p);
+  const VecX q0 = startOf(p);
+  SamplingOptions o;
+  o.max_iterations = 1;
+  const SamplingResult r = planJointPath(p, q0, o);
+  ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
+  EXPECT_TRUE(r.straight_motion);
+  EXPECT_LE((r.path.front() - q0).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(whyNotGoalConfiguration(p, checker, r.goal), "");
+  for (std::size_t k = 1; k < r.path.size(); ++k) EXPECT_TRUE(checker.checkMotion(r.path[k - 1], r.path[k]));
+  EXPECT_NE(r.message.find("the straight motion"), std::string::npos) << r.message;
+  // A chain the sampler solves keeps the sampler's path.
+  const DockingProblem small = chain(12);
+  const SamplingResult s = planJointPath(small, startOf(small), SamplingOptions{});
+  ASSERT_EQ(s.status, SamplingResult::Status::Solved) << s.message;
+  EXPECT_FALSE(s.straight_motion);
+}
+
+// Beyond SDF_MAX_JOINTS the plan can be neither flown by the onboard tracker nor exported: a
+// LimitsError (exit 13) naming the maxima, not an internal error.
+TEST(LongChain, BeyondTheTrackersMaximaIsALimitsError) {
+  const DockingProblem p = chain(201);
+  const VecX q0 = startOf(p);
+  const std::vector<VecX> path{q0, q0 + VecX::Constant(q0.size(), 0.01)};
+  const PathProfile profile(path, VecX::Constant(q0.size(), p.joints.max_rate), VecX::Constant(q0.size(), p.joints.max_accel));
+  const Trajectory tr = profile.sample(31, 0.0);
+  try {
+    makeFlightPlanData(p, tr);
+    FAIL() << "no LimitsError";
+  } catch (const LimitsError& e) {
+    EXPECT_EQ(e.code(), kExitLimits);
+    const std::string what = e.what();
+    EXPECT_NE(what.find("at most 50 symmetric joints (101 links)"), std::string::npos) << what;
+    EXPECT_NE(what.find("N = 100"), std::string::npos) << what;
+  }
+}
