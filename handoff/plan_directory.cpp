@@ -58,10 +58,13 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
                     {"window_replans", r.window_replans},
                     {"window_deviations", r.window_deviations}};
     j["min_clearance"] = numOrNull(o->min_clearance);
+    j["planned_clearance"] = numOrNull(r.planned_clearance);
   } else {
     j["contact"] = nullptr;
     j["min_clearance"] = nullptr;
+    j["planned_clearance"] = nullptr;
   }
+  j["clearance_replans"] = r.clearance_replans;
   j["lower_bound"] = r.lowerBound() ? numOrNull(*r.lowerBound()) : Json(nullptr);
   j["lower_bound_scope"] = r.lowerBoundScope();
   Json stages;

@@ -190,15 +190,19 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
                             VecX::Constant(model.N, problem.joints.max_accel));
   std::optional<IpoptSolver> own;
   IpoptSolver& solver = options.solver ? *options.solver : own.emplace(options.ipopt);
+  // The problem the optimiser sees: the user's, with planning.clearance raised after a flight that
+  // collided (plan.hpp "Clearance").
+  DockingProblem nlp_problem = problem;
+  r.planned_clearance = problem.planning.clearance;
   for (int attempt = 0;; ++attempt) {
     const Vec2 window(tg.capture_speed_min + margin_lo, tg.capture_speed_max - margin_hi);
     r.planned_window = window;
-    r.window_replans = attempt - r.retime_replans;
+    r.window_replans = attempt - r.retime_replans - r.clearance_replans;
     CollocationOptions copt = options.collocation;
     copt.capture_window = Vec2(window.x() + retime_lo, window.y() - retime_hi);
     // Stage 2: trajectory optimisation, warm-started from the path.
     std::unique_ptr<CollocationProblem> nlp =
-        std::make_unique<CollocationProblem>(problem, copt, profile.sample(copt.nodes, copt.min_duration));
+        std::make_unique<CollocationProblem>(nlp_problem, copt, profile.sample(copt.nodes, copt.min_duration));
     {
       // One IpoptApplication reused across plans when the caller provides it (MUMPS set-up is the
       // fixed cost of a solve); otherwise one for this plan.
@@ -222,7 +226,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
           all.torque_activation_fraction = 0.0;
           r.resolved_torque_rows = true;
         }
-        nlp = std::make_unique<CollocationProblem>(problem, all, profile.sample(all.nodes, all.min_duration));
+        nlp = std::make_unique<CollocationProblem>(nlp_problem, all, profile.sample(all.nodes, all.min_duration));
         const double first_time = opt.time;
         const int first_iterations = opt.iterations;
         opt = solver.solve(*nlp, deadline);
@@ -245,7 +249,8 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
         } else {
           PathProfile wprofile(ws.path, VecX::Constant(model.N, problem.joints.max_rate),
                                VecX::Constant(model.N, problem.joints.max_accel));
-          auto wnlp = std::make_unique<CollocationProblem>(problem, copt, wprofile.sample(copt.nodes, copt.min_duration));
+          auto wnlp =
+              std::make_unique<CollocationProblem>(nlp_problem, copt, wprofile.sample(copt.nodes, copt.min_duration));
           OptimizationResult wo = solver.solve(*wnlp, deadline);
           checkBudget("optimization");
           wo.time += opt.time;
@@ -332,8 +337,19 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       return finish(PlanStatus::ValidationFailed, strf("validation %s: %s", toString(v.status), v.message.c_str()));
     }
     if (v.min_clearance < 0.0) {
-      return finish(PlanStatus::ValidationFailed,
-                    strf("validation: collision along the true motion (clearance %.4f m)", v.min_clearance));
+      // The flight came closer than planned by the tracker's deviation: re-plan with the required
+      // clearance raised by window_safety_factor times that drop (plan.hpp "Clearance").
+      const std::string miss = strf("validation: collision along the true motion (clearance %.4f m)", v.min_clearance);
+      const double drop = opt.min_clearance - v.min_clearance;
+      if (r.clearance_replans >= options.max_window_replans || !(drop > 0.0)) {
+        return finish(PlanStatus::ValidationFailed, miss);
+      }
+      nlp_problem.planning.clearance += options.window_safety_factor * drop;
+      r.planned_clearance = nlp_problem.planning.clearance;
+      ++r.clearance_replans;
+      report(3, strf("%s (planned %.4f m): re-planning with clearance %.4f m", miss.c_str(), opt.min_clearance,
+                     nlp_problem.planning.clearance));
+      continue;
     }
     const bool below = v.normal_speed < tg.capture_speed_min, above = v.normal_speed > tg.capture_speed_max;
     if (!below && !above) break;
@@ -345,7 +361,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     if (above) margin_hi = std::max(margin_hi, options.window_safety_factor * delta + floor);
     const std::string miss = strf("validation: contact normal speed %.5f m/s outside the capture window [%g, %g] m/s",
                                   v.normal_speed, tg.capture_speed_min, tg.capture_speed_max);
-    if (attempt - r.retime_replans >= options.max_window_replans || margin_lo + margin_hi >= width) {
+    if (attempt - r.retime_replans - r.clearance_replans >= options.max_window_replans || margin_lo + margin_hi >= width) {
       return finish(PlanStatus::ValidationFailed, miss);
     }
     report(3, strf("%s (planned %.5f m/s): re-planning in [%.5f, %.5f] m/s", miss.c_str(), opt.contact.normal_speed,

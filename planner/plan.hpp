@@ -31,6 +31,12 @@
 // planned has flown inside the user's window, with no tolerance. The reported lower bound is the
 // one for the USER's window (CollocationProblem computes it from the target's own window), so the
 // gap includes the cost of any margin.
+// Clearance. The optimiser keeps planning.clearance from the obstacles and between the links; the
+// flight on the true chain deviates from the plan and can come closer. When it touches (clearance
+// < 0), the drop d = min clearance planned - min clearance flown is measured and the plan is
+// re-solved with the required clearance raised by window_safety_factor x d, at most
+// max_window_replans times (clearance_replans, planned_clearance); the window re-plans have their
+// own count.
 // Rates between the knots (docs/physics.md §9: the limits hold on the whole trajectory). The
 // collocation bounds the rate at the knots and, by the rows on the Bezier control points of the
 // Hermite spline's quadratic rate (CollocationOptions::rate_rows, collocation.hpp), everywhere in
@@ -190,6 +196,10 @@ struct PlanResult {
   /// The speed window [v_min, v_max] the returned plan was optimised in (file comment) [m/s].
   Vec2 planned_window = Vec2::Zero();
   int window_replans = 0;       ///< re-plans after a flight outside the window (0..max_window_replans)
+  /// Re-plans after a flight that collided (file comment "Clearance"), and the clearance the
+  /// returned plan was optimised with [m] (planning.clearance when none).
+  int clearance_replans = 0;
+  double planned_clearance = 0.0;
   /// v_n,flown - v_n,planned of every flight that left the user's window, in order [m/s]; the
   /// missed side's margin became window_safety_factor times its |deviation| (file comment).
   std::vector<double> window_deviations;

@@ -135,3 +135,28 @@ TEST(PlanMargins, NoReplanBudgetFailsTheMiss) {
   ASSERT_EQ(r.window_deviations.size(), 1u);
   EXPECT_LT(r.validation->normal_speed, p.target.capture_speed_min);
 }
+
+// A flight that collides (t1_blocked_polygon, impact, seed 5: planned at 4 mm, flown at -3 mm) is
+// re-planned with the required clearance raised by the safety factor times the measured drop, and
+// the re-planned flight keeps clear; without re-plans it fails with the collision.
+TEST(PlanMargins, ClearanceRaisedAfterAFlightThatCollided) {
+  const DockingProblem p = load("suite/t1_blocked_polygon");
+  PlanOptions o;
+  o.objective = PlanningSpec::Objective::Impact;
+  o.sampling.seed = 5;
+  o.compare_resolved_rate = false;
+  const PlanResult r = plan(p, o);
+  ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
+  EXPECT_EQ(r.clearance_replans, 1);
+  EXPECT_EQ(r.window_replans, 0);
+  EXPECT_GT(r.planned_clearance, p.planning.clearance + 0.005);
+  EXPECT_GE(r.validation->min_clearance, 0.0);
+  EXPECT_LE(r.optimization->iterations, 80);
+
+  o.max_window_replans = 0;
+  const PlanResult none = plan(p, o);
+  EXPECT_EQ(none.status, PlanStatus::ValidationFailed);
+  EXPECT_EQ(none.clearance_replans, 0);
+  EXPECT_EQ(none.planned_clearance, p.planning.clearance);
+  EXPECT_NE(none.message.find("collision along the true motion"), std::string::npos) << none.message;
+}
