@@ -44,7 +44,8 @@ TEST_F(HandoffPlan, SavedDirectoryReadsBackTheSamePlan) {
             "t,theta_1,theta_2,theta_3,target_rel_x,target_rel_y,valid,rate_1,rate_2,rate_3,mode,status");
   EXPECT_EQ(static_cast<int>(std::count(log.begin(), log.end(), '\n')), result_.validation->samples + 1);
   EXPECT_EQ(fx::keys(pj), (std::vector<std::string>{"problem", "status", "message", "objective", "duration", "contact",
-                                                "min_clearance", "lower_bound", "lower_bound_scope", "stages",
+                                                "min_clearance", "planned_clearance", "clearance_replans",
+                                                "lower_bound", "lower_bound_scope", "stages",
                                                 "resolved_rate", "drive", "total_time"}));
   EXPECT_EQ(fx::keys(pj["stages"]), (std::vector<std::string>{"sampling", "bound", "optimization", "validation"}));
 

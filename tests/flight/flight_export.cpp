@@ -55,7 +55,8 @@ int main(int argc, char** argv) {
     if (argc == 4) {
       traj = syntheticTrajectory(problem);
     } else {
-      const PlanResult r = plan(problem);
+      const PlanOptions options;
+      const PlanResult r = plan(problem, options);
       if (r.status != PlanStatus::Planned) {
         std::fprintf(stderr, "flight_export: %s: %s\n", toString(r.status), r.message.c_str());
         return 1;
