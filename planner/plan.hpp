@@ -137,10 +137,14 @@ struct PlanOptions {
   /// Box budgets and gap of the lower-bound proof (time_bound.hpp; terminal_rest / terminal_posture
   /// follow `collocation`). The proof stops at a 0.1 % relaxation gap (the library's default is
   /// 0.5 %): time plans land within ~0.05 % of the relaxation's witness on the shipped N = 6
-  /// problems, so a 0.5 % proof gap would dominate the reported gap (docs/benchmarks.md).
+  /// problems, so a 0.5 % proof gap would dominate the reported gap. The contact search's
+  /// best-first stage gives up after 10,000 boxes without progress (the library's 20,000): the
+  /// same bounds on every problem measured, 30 % less bound time on the long chains
+  /// (docs/benchmarks.md).
   ChebyshevBoundOptions bound = [] {
     ChebyshevBoundOptions b;
     b.relative_gap = 0.001;
+    b.contact_stall_boxes = 10'000;
     return b;
   }();
   /// An Ipopt application to reuse across plans (its own options apply); null: one per plan().
