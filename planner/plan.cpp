@@ -186,8 +186,12 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   // the optimiser's window is narrowed by 1.1 times that shift so that the re-solved, retimed plan
   // lands inside the planned window (plan.hpp "Retiming").
   double retime_lo = 0.0, retime_hi = 0.0;
-  PathProfile profile(sr.path, VecX::Constant(model.N, problem.joints.max_rate),
-                            VecX::Constant(model.N, problem.joints.max_accel));
+  // The warm starts' time parameterisation of a joint path within the per-joint limits.
+  const auto profileOf = [&](const std::vector<VecX>& path) {
+    return PathProfile(path, VecX::Constant(model.N, problem.joints.max_rate),
+                       VecX::Constant(model.N, problem.joints.max_accel));
+  };
+  PathProfile profile = profileOf(sr.path);
   std::optional<IpoptSolver> own;
   IpoptSolver& solver = options.solver ? *options.solver : own.emplace(options.ipopt);
   // The problem the optimiser sees: the user's, with planning.clearance raised after a flight that
@@ -247,8 +251,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
         if (ws.status != SamplingResult::Status::Solved) {
           report(2, strf("witness start: not tried, %s (%s)", toString(ws.status), ws.message.c_str()));
         } else {
-          PathProfile wprofile(ws.path, VecX::Constant(model.N, problem.joints.max_rate),
-                               VecX::Constant(model.N, problem.joints.max_accel));
+          PathProfile wprofile = profileOf(ws.path);
           auto wnlp =
               std::make_unique<CollocationProblem>(nlp_problem, copt, wprofile.sample(copt.nodes, copt.min_duration));
           OptimizationResult wo = solver.solve(*wnlp, deadline);
@@ -361,7 +364,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     if (above) margin_hi = std::max(margin_hi, options.window_safety_factor * delta + floor);
     const std::string miss = strf("validation: contact normal speed %.5f m/s outside the capture window [%g, %g] m/s",
                                   v.normal_speed, tg.capture_speed_min, tg.capture_speed_max);
-    if (attempt - r.retime_replans - r.clearance_replans >= options.max_window_replans || margin_lo + margin_hi >= width) {
+    if (r.window_replans >= options.max_window_replans || margin_lo + margin_hi >= width) {
       return finish(PlanStatus::ValidationFailed, miss);
     }
     report(3, strf("%s (planned %.5f m/s): re-planning in [%.5f, %.5f] m/s", miss.c_str(), opt.contact.normal_speed,

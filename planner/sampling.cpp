@@ -197,7 +197,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   {
     ob::State* s = si->allocState();
-    for (int i = 0; i < N; ++i) s->as<ob::RealVectorStateSpace::StateType>()->values[i] = q_start(i);
+    setStateVector(s, q_start);
     pdef->addStartState(s);
     si->freeState(s);
   }
@@ -205,7 +205,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   double lower_bound = kInf;
   for (const VecX& g : goals) {
     ob::State* s = si->allocState();
-    for (int i = 0; i < N; ++i) s->as<ob::RealVectorStateSpace::StateType>()->values[i] = g(i);
+    setStateVector(s, g);
     goal->addState(s);
     si->freeState(s);
     lower_bound = std::min(lower_bound, (g - q_start).norm());
@@ -256,15 +256,12 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
 
   og::PathGeometric path(si);
   if (straight) {
-    ob::State* a = si->allocState();
-    ob::State* b = si->allocState();
-    for (int i = 0; i < N; ++i) {
-      a->as<ob::RealVectorStateSpace::StateType>()->values[i] = q_start(i);
-      b->as<ob::RealVectorStateSpace::StateType>()->values[i] = (*straight)(i);
-    }
-    path = og::PathGeometric(si, a, b);
-    si->freeState(a);
-    si->freeState(b);
+    ob::State* s = si->allocState();
+    setStateVector(s, q_start);
+    path.append(s);  // copies the state
+    setStateVector(s, *straight);
+    path.append(s);
+    si->freeState(s);
     result.straight_motion = true;
   } else {
     path = *pdef->getSolutionPath()->as<og::PathGeometric>();

@@ -8,10 +8,10 @@
 #include "planner/structure_checker.hpp"
 #include "planner/trajectory.hpp"
 
-#include "kinematics/chain.hpp"
-#include "kinematics/symmetric_model.hpp"
 #include "problems/errors.hpp"
 #include "problems/problem.hpp"
+
+#include "collocation_fixtures.hpp"
 #include "size_problems.hpp"
 
 #include <gtest/gtest.h>
@@ -20,16 +20,12 @@
 #include <vector>
 
 using namespace symdock;
+using symdock::testing_fixtures::startPosture;
+using symdock::testing_fixtures::warmStart;
 
 namespace {
 
 DockingProblem chain(int links) { return parseProblem(symdock::testing::chainProblemYaml(links), "chain.yaml"); }
-
-VecX startOf(const DockingProblem& p) {
-  VecX q(halfCount(p.chain.numLinks()));
-  symmetricJoints(p.chain.numLinks(), p.initial.joints, q);
-  return q;
-}
 
 }  // namespace
 
@@ -38,7 +34,7 @@ VecX startOf(const DockingProblem& p) {
 TEST(LongChain, GoalPosturesFromTheStartWhenTheDefaultBranchesCollide) {
   const DockingProblem p = chain(201);
   const StructureChecker checker(p);
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   ASSERT_TRUE(checker.isValid(q0));
   const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
   ASSERT_FALSE(goals.empty());
@@ -50,7 +46,7 @@ TEST(LongChain, GoalPosturesFromTheStartWhenTheDefaultBranchesCollide) {
 TEST(LongChain, StraightMotionWhenTheSamplerFindsNoPath) {
   const DockingProblem p = chain(201);
   const StructureChecker checker(p);
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   SamplingOptions o;
   o.max_iterations = 1;
   const SamplingResult r = planJointPath(p, q0, o);
@@ -62,7 +58,7 @@ TEST(LongChain, StraightMotionWhenTheSamplerFindsNoPath) {
   EXPECT_NE(r.message.find("the straight motion"), std::string::npos) << r.message;
   // A chain the sampler solves keeps the sampler's path.
   const DockingProblem small = chain(12);
-  const SamplingResult s = planJointPath(small, startOf(small), SamplingOptions{});
+  const SamplingResult s = planJointPath(small, startPosture(small), SamplingOptions{});
   ASSERT_EQ(s.status, SamplingResult::Status::Solved) << s.message;
   EXPECT_FALSE(s.straight_motion);
 }
@@ -71,10 +67,8 @@ TEST(LongChain, StraightMotionWhenTheSamplerFindsNoPath) {
 // LimitsError (exit 13) naming the maxima, not an internal error.
 TEST(LongChain, BeyondTheTrackersMaximaIsALimitsError) {
   const DockingProblem p = chain(201);
-  const VecX q0 = startOf(p);
-  const std::vector<VecX> path{q0, q0 + VecX::Constant(q0.size(), 0.01)};
-  const PathProfile profile(path, VecX::Constant(q0.size(), p.joints.max_rate), VecX::Constant(q0.size(), p.joints.max_accel));
-  const Trajectory tr = profile.sample(31, 0.0);
+  const VecX q0 = startPosture(p);
+  const Trajectory tr = warmStart(p, {q0, q0 + VecX::Constant(q0.size(), 0.01)}, 31);
   try {
     makeFlightPlanData(p, tr);
     FAIL() << "no LimitsError";

@@ -3,7 +3,7 @@
 // long chain whose sampled plan is a poor local optimum re-planned from the bound's witness.
 #include "planner/plan.hpp"
 
-#include "kinematics/chain.hpp"
+#include "collocation_fixtures.hpp"
 #include "planner/goal_postures.hpp"
 #include "planner/sampling.hpp"
 #include "planner/structure_checker.hpp"
@@ -18,22 +18,19 @@
 
 using namespace symdock;
 
+using symdock::testing_fixtures::problemPath;
+using symdock::testing_fixtures::startPosture;
+
 namespace {
 
-DockingProblem load(const std::string& name) { return loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/" + name + ".yaml"); }
-
-VecX startOf(const DockingProblem& p) {
-  VecX q(halfCount(p.chain.numLinks()));
-  symmetricJoints(p.chain.numLinks(), p.initial.joints, q);
-  return q;
-}
+DockingProblem load(const std::string& name) { return loadProblem(problemPath(name)); }
 
 }  // namespace
 
 // A goal configuration of the target handed over as the only goal: the path ends exactly there.
 TEST(SamplingGoalPosture, PlansToThePostureGiven) {
   const DockingProblem p = load("homogeneous_12_link");
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   const StructureChecker checker(p);
   const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
   ASSERT_GE(goals.size(), 2u);
@@ -53,7 +50,7 @@ TEST(SamplingGoalPosture, PlansToThePostureGiven) {
 // A posture that is not a goal is refused with the reason, before any sampling.
 TEST(SamplingGoalPosture, RefusesWhatIsNotAGoal) {
   const DockingProblem p = load("homogeneous_12_link");
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   const StructureChecker checker(p);
   EXPECT_NE(whyNotGoalConfiguration(p, checker, q0).find("from the target"), std::string::npos);
   EXPECT_NE(whyNotGoalConfiguration(p, checker, VecX::Zero(q0.size() + 1)).find("size"), std::string::npos);

@@ -8,6 +8,8 @@
 #include "planner/trajectory.hpp"
 #include "problems/problem.hpp"
 
+#include "collocation_fixtures.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,6 +22,7 @@
 #include <vector>
 
 using namespace symdock;
+using symdock::testing_fixtures::startPosture;
 
 namespace {
 
@@ -28,11 +31,6 @@ const std::string kDir = SYMDOCK_PROBLEMS_DIR;
 
 DockingProblem load(const std::string& name) { return loadProblem(kDir + "/" + name); }
 
-VecX startOf(const DockingProblem& p) {
-  VecX q(halfCount(p.chain.numLinks()));
-  symmetricJoints(p.chain.numLinks(), p.initial.joints, q);
-  return q;
-}
 
 /// Every point along the polyline at steps of at most `step` rad (max norm) is valid.
 void expectPathValid(const StructureChecker& checker, const std::vector<VecX>& path, double step = 1e-3) {
@@ -72,7 +70,7 @@ Obstacle circle(const Vec2& c, double r) {
 /// valid but blocks every straight start-goal motion, so that the planners have to search.
 DockingProblem blockedStraightLine() {
   const DockingProblem shipped = loadProblem(kDir + "/obstacles_12_link.yaml");
-  const VecX q0 = startOf(shipped);
+  const VecX q0 = startPosture(shipped);
   const StructureChecker free_checker(shipped);
   const std::vector<VecX> free_goals = goalConfigurations(shipped, free_checker, q0);
   const SymmetricModel model = makeSymmetricModel(shipped.chain);
@@ -130,7 +128,7 @@ TEST(StructureChecker, ValidityAndCertifiedRadius) {
   const StructureChecker checker(p);
   const int N = checker.dimension();
   EXPECT_EQ(N, 6);
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   EXPECT_TRUE(checker.isValid(q0)) << checker.whyInvalid(q0);
   EXPECT_EQ(checker.whyInvalid(q0), "");
   VecX out = q0;
@@ -225,7 +223,7 @@ TEST(Sampling, GoalConfigurationsReachTheTargetAndAreValid) {
   for (const char* name : {"matunaga_four_link.yaml", "obstacles_12_link.yaml"}) {
     const DockingProblem p = load(name);
     const StructureChecker checker(p);
-    const VecX q0 = startOf(p);
+    const VecX q0 = startPosture(p);
     const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
     ASSERT_FALSE(goals.empty()) << name;
     const SymmetricModel model = makeSymmetricModel(p.chain);
@@ -249,12 +247,12 @@ TEST(Sampling, ShippedProblemsSolvedCollisionFree) {
     SamplingOptions o;
     o.max_iterations = 20000;  // an iteration budget, not the clock (time_limit does not bind)
     o.time_limit = 600.0;
-    const SamplingResult r = planJointPath(p, startOf(p), o);
+    const SamplingResult r = planJointPath(p, startPosture(p), o);
     ASSERT_EQ(r.status, SamplingResult::Status::Solved) << name << ": " << r.message;
     std::cout << "[ timing   ] " << name << " RRTConnect: total " << r.time << " s, solve " << r.planning_time
               << " s, " << r.path.size() << " waypoints, length " << r.path_length << " rad, " << r.goal_states
               << " goal states\n";
-    EXPECT_EQ(r.path.front(), startOf(p));
+    EXPECT_EQ(r.path.front(), startPosture(p));
     expectAtGoal(p, r);
     const StructureChecker checker(p);
     expectPathValid(checker, r.path);
@@ -273,7 +271,7 @@ TEST(Sampling, EveryPlannerNameWorks) {
     o.planner = planner;
     o.max_iterations = 20000;  // the optimal planners stop at their cost threshold within it
     o.time_limit = 600.0;      // not binding
-    const SamplingResult r = planJointPath(p, startOf(p), o);
+    const SamplingResult r = planJointPath(p, startPosture(p), o);
     ASSERT_EQ(r.status, SamplingResult::Status::Solved) << planner << ": " << r.message;
     std::cout << "[ timing   ] matunaga_four_link " << planner << " (" << r.planner << "): solve " << r.planning_time
               << " s, length " << r.path_length << " rad\n";
@@ -285,10 +283,10 @@ TEST(Sampling, EveryPlannerNameWorks) {
   }
   SamplingOptions bad;
   bad.planner = "NoSuchPlanner";
-  EXPECT_THROW(planJointPath(p, startOf(p), bad), std::invalid_argument);
+  EXPECT_THROW(planJointPath(p, startPosture(p), bad), std::invalid_argument);
   bad = {};
   bad.time_limit = 0.0;
-  EXPECT_THROW(planJointPath(p, startOf(p), bad), std::invalid_argument);
+  EXPECT_THROW(planJointPath(p, startPosture(p), bad), std::invalid_argument);
   EXPECT_THROW(planJointPath(p, VecX::Zero(3), SamplingOptions{}), std::invalid_argument);
 }
 
@@ -300,7 +298,7 @@ TEST(Sampling, ObstacleProblemWithOptimalPlanners) {
     o.planner = planner;
     o.max_iterations = 20000;
     o.time_limit = 600.0;  // not binding
-    const SamplingResult r = planJointPath(p, startOf(p), o);
+    const SamplingResult r = planJointPath(p, startPosture(p), o);
     ASSERT_EQ(r.status, SamplingResult::Status::Solved) << planner << ": " << r.message;
     std::cout << "[ timing   ] obstacles_12_link " << planner << ": solve " << r.planning_time << " s, length "
               << r.path_length << " rad\n";
@@ -311,7 +309,7 @@ TEST(Sampling, ObstacleProblemWithOptimalPlanners) {
 
 TEST(Sampling, BlockedStraightLineNeedsSearch) {
   const DockingProblem p = blockedStraightLine();
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   const StructureChecker checker(p);
   ASSERT_TRUE(checker.isValid(q0));
   const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
@@ -344,7 +342,7 @@ class SameSeed : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SameSeed, GivesTheIdenticalPathInOneProcess) {
   const DockingProblem p = blockedStraightLine();
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   SamplingOptions o;
   o.planner = GetParam();
   o.seed = 42;
@@ -369,7 +367,7 @@ TEST(Sampling, SerialPrmStopsAtTheCostThresholdReproducibly) {
   // threshold), long before the generous time limit, with the same path each time; another seed gives
   // a valid path too.
   const DockingProblem p = blockedStraightLine();
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   const StructureChecker checker(p);
   for (const char* planner : {"PRM", "PRMstar"}) {
     SamplingOptions o;
@@ -400,7 +398,7 @@ TEST(Sampling, SerialPrmStopsAtTheCostThresholdReproducibly) {
 
 TEST(Sampling, DifferentSeedsExploreDifferently) {
   const DockingProblem p = blockedStraightLine();
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   // At least one of a few other seeds gives another path.
   SamplingOptions o;
   o.seed = 1;
@@ -419,7 +417,7 @@ TEST(Sampling, DifferentSeedsExploreDifferently) {
 TEST(Sampling, InfeasibleTargetOutsideTheWorkspaceSkipsThePlanner) {
   DockingProblem p = load("matunaga_four_link.yaml");
   p.target.position = Vec2(0.9, 0.3);  // beyond the reach a = 0.6 m
-  const SamplingResult r = planJointPath(p, startOf(p), SamplingOptions{});
+  const SamplingResult r = planJointPath(p, startPosture(p), SamplingOptions{});
   EXPECT_EQ(r.status, SamplingResult::Status::InfeasibleTarget) << r.message;
   EXPECT_STREQ(toString(r.status), "infeasible_target");
   EXPECT_NE(r.message.find("outside the symmetric workspace"), std::string::npos);
@@ -429,7 +427,7 @@ TEST(Sampling, InfeasibleTargetOutsideTheWorkspaceSkipsThePlanner) {
   // Inside the workspace but every IK solution collides: also infeasible (no valid goal).
   DockingProblem q = load("matunaga_four_link.yaml");
   q.obstacles.push_back(circle(q.target.position, 0.05));
-  const SamplingResult r2 = planJointPath(q, startOf(q), SamplingOptions{});
+  const SamplingResult r2 = planJointPath(q, startPosture(q), SamplingOptions{});
   EXPECT_EQ(r2.status, SamplingResult::Status::InfeasibleTarget) << r2.message;
   EXPECT_NE(r2.message.find("no valid goal configuration"), std::string::npos);
   EXPECT_EQ(r2.planning_time, 0.0);
@@ -437,14 +435,14 @@ TEST(Sampling, InfeasibleTargetOutsideTheWorkspaceSkipsThePlanner) {
 
 TEST(Sampling, InvalidStart) {
   DockingProblem p = load("matunaga_four_link.yaml");
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   const SymmetricModel model = makeSymmetricModel(p.chain);
   p.obstacles.push_back(circle(endA(model, q0), 0.03));  // on end A's start position
   const SamplingResult r = planJointPath(p, q0, SamplingOptions{});
   EXPECT_EQ(r.status, SamplingResult::Status::InvalidStart) << r.message;
   EXPECT_NE(r.message.find("link 1 vs obstacle 1"), std::string::npos) << r.message;
   EXPECT_STREQ(toString(r.status), "invalid_start");
-  VecX beyond = startOf(load("matunaga_four_link.yaml"));
+  VecX beyond = startPosture(load("matunaga_four_link.yaml"));
   beyond(0) = -3.1;  // outside the -170 deg limit
   const SamplingResult r2 = planJointPath(load("matunaga_four_link.yaml"), beyond, SamplingOptions{});
   EXPECT_EQ(r2.status, SamplingResult::Status::InvalidStart) << r2.message;
@@ -458,7 +456,7 @@ TEST(Sampling, GoalsAcrossTheSingularSetArePlannedThroughIt) {
   // singular margin in the validity rule, this problem had no path).
   const DockingProblem base = load("matunaga_four_link.yaml");
   const SymmetricModel model = makeSymmetricModel(base.chain);
-  const VecX q0 = startOf(base);
+  const VecX q0 = startPosture(base);
   const auto det = [&](const VecX& q) {
     SymmetricData d(model);
     computeJacobian(model, d, q);
@@ -512,7 +510,7 @@ TEST(Sampling, GoalsAcrossTheSingularSetArePlannedThroughIt) {
 
 TEST(Sampling, StaticTargetIsPlannedAtItsPosition) {
   const DockingProblem p = load("matunaga_four_link.yaml");
-  const SamplingResult r = planJointPath(p, startOf(p), SamplingOptions{});
+  const SamplingResult r = planJointPath(p, startPosture(p), SamplingOptions{});
   ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
   EXPECT_EQ(r.goal_time, 0.0);
   EXPECT_EQ(r.goal_position, p.target.position);
@@ -522,7 +520,7 @@ TEST(Sampling, StaticTargetIsPlannedAtItsPosition) {
 TEST(Sampling, MovingTargetIsPlannedAtItsPredictedArrivalPosition) {
   DockingProblem p = load("matunaga_four_link.yaml");
   p.target.velocity = Vec2(-0.01, 0.004);  // inwards: p(t) stays in the workspace
-  const VecX q0 = startOf(p);
+  const VecX q0 = startPosture(p);
   const SymmetricModel model = makeSymmetricModel(p.chain);
   const SamplingResult r = planJointPath(p, q0, SamplingOptions{});
   ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
@@ -548,7 +546,7 @@ TEST(Sampling, MovingTargetLeavingTheWorkspaceFallsBackToTheBestValidEstimate) {
   DockingProblem p = load("matunaga_four_link.yaml");
   p.target.velocity = Vec2(0.05, 0.0);  // outwards, 0.05 m from the reach: gone within ~1 s
   const SymmetricModel model = makeSymmetricModel(p.chain);
-  const SamplingResult r = planJointPath(p, startOf(p), SamplingOptions{});
+  const SamplingResult r = planJointPath(p, startPosture(p), SamplingOptions{});
   ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
   EXPECT_NE(r.message.find("outside the symmetric workspace"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("best valid estimate"), std::string::npos) << r.message;

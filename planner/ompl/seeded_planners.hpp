@@ -70,6 +70,12 @@ inline Eigen::Map<const VecX> stateVector(const ob::State* s, int N) {
   return {s->as<ob::RealVectorStateSpace::StateType>()->values, N};
 }
 
+/// Writes q into an allocated joint-space state (size q.size()).
+inline void setStateVector(ob::State* s, const VecX& q) {
+  double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
+  for (Eigen::Index i = 0; i < q.size(); ++i) v[i] = q(i);
+}
+
 /// The joint box. No default projection: none of the offered planners uses one, and OMPL's default
 /// (RealVectorRandomLinearProjectionEvaluator) keeps an Eigen matrix that crosses the library
 /// boundary: with -fsanitize=address Eigen's inline allocator (instantiated in this program) adds
