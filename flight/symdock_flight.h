@@ -17,8 +17,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#ifdef SDF_HOST_FLOAT_NAMES
-#include "sdf_host_float_names.h"
+#if defined(SDF_HOST_FLOAT_NAMES) || defined(SDF_HOST_WIDE_NAMES)
+#include "sdf_host_names.h"
 #endif
 
 #ifndef SDF_REAL
@@ -35,7 +35,9 @@ typedef double sdf_time; /* s */
 #define SDF_CAT(a, b) SDF_CAT_(a, b)
 #define SDF_REAL_IS_FLOAT SDF_CAT(SDF_REAL_IS_, SDF_REAL)
 
-/* Compile-time maxima (docs/flight.md §2.1). N up to 50 symmetric joints: 101 links. */
+/* Compile-time maxima (docs/flight.md §2.1). N up to 50 symmetric joints: 101 links. A build may
+ * raise SDF_MAX_JOINTS (every translation unit of the build and its callers alike): the wide host
+ * build does (docs/flight.md §5.1), and so does an exported plan with more joints. */
 #ifndef SDF_MAX_JOINTS
 #define SDF_MAX_JOINTS 50
 #endif

@@ -7,7 +7,7 @@ symdock_add_library(NAME handoff DEPS symdock::planner fmt::fmt nlohmann_json::n
 
 # The flight-c export carries the tracker's sources byte for byte: flight/'s files embedded at build
 # time (cmake/embed_files.cmake), so that an installed symdock writes them too.
-set(_flight_files symdock_flight.h sdf_host_float_names.h sdf_internal.h sdf_tracker.c sdf_kinematics.c
+set(_flight_files symdock_flight.h sdf_host_names.h sdf_internal.h sdf_tracker.c sdf_kinematics.c
                   sdf_trajectory.c sdf_crc.c)
 list(TRANSFORM _flight_files PREPEND ${PROJECT_SOURCE_DIR}/flight/)
 set(_embedded ${CMAKE_CURRENT_BINARY_DIR}/flight_sources_embedded.cpp)

@@ -41,16 +41,18 @@ std::string makefile(const FlightPlanData& p, FlightReal real) {
       "#   make clean\n"
       "REAL ?= {}\n",
       p.name, toString(real));
+  // More joints than the flight build's maximum: every source is compiled for this plan's N.
+  s += p.n_joints > flightMaxJoints() ? fmt::format("SIZES := -DSDF_MAX_JOINTS={}\n", p.n_joints) : "SIZES :=\n";
   s += "OPT ?= -O2\n"
        "AR ?= ar\n"
        "ARM_CC ?= arm-none-eabi-gcc\n"
        "ARM_AR ?= arm-none-eabi-ar\n"
        "STRICT := -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion -Werror\n"
-       "COMMON := $(STRICT) $(OPT) -ffp-contract=off -I.\n"
+       "COMMON := $(STRICT) $(OPT) -ffp-contract=off -I. $(SIZES)\n"
        "M7_FLAGS := -mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb -DSDF_REAL=double\n"
        "M4F_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb -DSDF_REAL=float\n"
        "SRCS := sdf_tracker.c sdf_kinematics.c sdf_trajectory.c sdf_crc.c sdf_plan_data.c\n"
-       "HDRS := symdock_flight.h sdf_host_float_names.h sdf_internal.h sdf_plan_data.h\n"
+       "HDRS := symdock_flight.h sdf_host_names.h sdf_internal.h sdf_plan_data.h\n"
        "HOST_OBJS := $(SRCS:%.c=build/host-$(REAL)/%.o)\n"
        "M7_OBJS := $(SRCS:%.c=build/cortex-m7/%.o)\n"
        "M4F_OBJS := $(SRCS:%.c=build/cortex-m4f/%.o)\n"
@@ -103,7 +105,7 @@ std::string readme(const FlightPlanData& p, FlightReal real, const std::string& 
       "Every source builds with `-std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion\n"
       "-Werror -ffp-contract=off`. The real type is chosen at compile time (`-DSDF_REAL=float`, default double);\n"
       "this export's default build is **{real}**. The library needs libm's sqrt, sin, cos, atan2 and fabs only,\n"
-      "no heap, no stdio, no static state.\n\n"
+      "no heap, no stdio, no static state.{sizes}\n\n"
       "## Calling sequence\n\n"
       "```c\n"
       "#include \"symdock_flight.h\"\n"
@@ -129,7 +131,14 @@ std::string readme(const FlightPlanData& p, FlightReal real, const std::string& 
       "`SDF_ERR_HEADER_CRC` or `SDF_ERR_CRC` when the plan in memory is not this one.\n",
       fmt::arg("name", p.name), fmt::arg("version", kSymdockVersion), fmt::arg("n", p.n_links), fmt::arg("N", p.n_joints),
       fmt::arg("K", p.numKnots()), fmt::arg("T", p.duration()), fmt::arg("dT", p.sampling_time),
-      fmt::arg("sha", problem_sha256), fmt::arg("real", toString(real)), fmt::arg("hd", crcHexUpper(hd)),
+      fmt::arg("sha", problem_sha256), fmt::arg("real", toString(real)),
+      fmt::arg("sizes", p.n_joints > flightMaxJoints()
+                            ? fmt::format("\n\nThis plan has N = {0} symmetric joints, more than the tracker's default maximum of {1}: the\n"
+                                          "Makefile compiles every source with `-DSDF_MAX_JOINTS={0}` (`SIZES`), and every source of\n"
+                                          "yours that includes `symdock_flight.h` must be compiled with it too (the sizes of\n"
+                                          "`sdf_tracker`, `sdf_input` and `sdf_output` depend on it).",
+                                          p.n_joints, flightMaxJoints())
+                            : std::string()), fmt::arg("hd", crcHexUpper(hd)),
       fmt::arg("cd", crcHexUpper(cd)), fmt::arg("hf", crcHexUpper(hf)), fmt::arg("cf", crcHexUpper(cf)));
 }
 

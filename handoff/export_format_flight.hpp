@@ -1,7 +1,7 @@
 // symdock — the flight-c export (docs/file-formats.md "The flight-c folder", docs/flight.md §5.3):
 // a folder that builds on its own for the flight computer:
 //
-//   symdock_flight.h sdf_host_float_names.h sdf_internal.h sdf_tracker.c sdf_kinematics.c
+//   symdock_flight.h sdf_host_names.h sdf_internal.h sdf_tracker.c sdf_kinematics.c
 //   sdf_trajectory.c sdf_crc.c  the tracker's sources, byte-identical to flight/ (flightTrackerSources)
 //   sdf_plan_data.h / .c        the plan as const C data: `extern const sdf_plan symdock_plan;`
 //                               (flightPlanSource, planner/flight_tracker.hpp), both builds' CRC pairs

@@ -13,7 +13,7 @@ struct EmbeddedFile {
   std::string_view bytes;  ///< its bytes
 };
 
-/// symdock_flight.h, sdf_host_float_names.h, sdf_internal.h, sdf_tracker.c, sdf_kinematics.c,
+/// symdock_flight.h, sdf_host_names.h, sdf_internal.h, sdf_tracker.c, sdf_kinematics.c,
 /// sdf_trajectory.c, sdf_crc.c (the generated flight_sources_embedded.cpp).
 const std::vector<EmbeddedFile>& flightSourceFiles();
 

@@ -13,7 +13,11 @@ target_link_libraries(symdock_ompl INTERFACE ${OMPL_LIBRARIES} Boost::serializat
 install(TARGETS symdock_ompl EXPORT symdockTargets)
 
 symdock_add_library(NAME planner DEPS symdock::dynamics symdock::problems PRIVATE symdock_ompl PkgConfig::IPOPT)
-target_link_libraries(symdock_planner PRIVATE symdock::flight)  # planner/flight_tracker.cpp: the C tracker's bridge
+# The C tracker's bridges: flight_tracker.cpp to the flight build (symdock::flight, at most 50
+# joints), flight_tracker_wide.cpp to the wide host build (docs/flight.md §5.1), whose definitions
+# are set on that one source.
+target_link_libraries(symdock_planner PRIVATE symdock::flight symdock::flight_wide)
+set_source_files_properties(flight_tracker_wide.cpp PROPERTIES COMPILE_DEFINITIONS "${SYMDOCK_FLIGHT_WIDE_DEFINITIONS}")
 
 # Two subfolders compiled into this library (includes "planner/bound/...", "planner/ompl/..."):
 #   bound/  the certified lower bound on T. Only its entry headers are installed (the plan stage and

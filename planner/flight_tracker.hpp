@@ -70,8 +70,8 @@ struct FlightPlanData {
   double duration() const { return knot_t.size() ? knot_t(knot_t.size() - 1) : 0.0; }
 };
 
-/// Builds the plan (file comment). Throws LimitsError for more joints or knots than the C build's
-/// maxima allow (SDF_MAX_JOINTS = 50, SDF_MAX_KNOTS = 4096), std::invalid_argument for an empty
+/// Builds the plan (file comment). Throws LimitsError for more joints or knots than the C builds'
+/// maxima allow (wideFlightMaxJoints() = 500, SDF_MAX_KNOTS = 4096), std::invalid_argument for an empty
 /// trajectory, one of another dimension than the problem's N, or invalid options.
 FlightPlanData makeFlightPlanData(const DockingProblem& problem, const Trajectory& trajectory,
                                   const ValidationOptions& validation = {}, const FlightOptions& flight = {});
@@ -196,8 +196,8 @@ const char* toString(FlightMode mode);
 /// The sdf_status name, e.g. "SDF_ERR_VISION_LOST" ("unknown" otherwise).
 const char* flightStatusName(int status);
 
-/// A C tracker of one build (double: makeFlightTracker; float: the tests' twin), on its own copy
-/// of the plan. Statuses are sdf_status values.
+/// A C tracker of one build (double: makeFlightTracker and makeWideFlightTracker; float: the tests'
+/// twin), on its own copy of the plan (planner/flight_tracker_bridge.inc). Statuses are sdf_status values.
 class FlightTracker {
  public:
   virtual ~FlightTracker() = default;
@@ -207,9 +207,19 @@ class FlightTracker {
   virtual FlightReal real() const = 0;
 };
 
-/// The double build's tracker (symdock::flight), initialised (init() == SDF_OK, else it throws
-/// std::invalid_argument naming the status).
+/// The double build's tracker, initialised (init() == SDF_OK, else it throws std::invalid_argument
+/// naming the status): the flight build (symdock::flight) for up to its SDF_MAX_JOINTS = 50 joints,
+/// the wide host build (makeWideFlightTracker) beyond.
 std::unique_ptr<FlightTracker> makeFlightTracker(const FlightPlanData& plan);
+
+/// The wide host build (symdock::flight_wide, docs/flight.md §5.1): the same sources in double with
+/// SDF_MAX_JOINTS = wideFlightMaxJoints(), public names sdfw_ (flight/sdf_host_names.h). Same
+/// contract as makeFlightTracker; on a plan both builds accept, both give the same commands.
+std::unique_ptr<FlightTracker> makeWideFlightTracker(const FlightPlanData& plan);
+int wideFlightMaxJoints();
+/// The flight build's SDF_MAX_JOINTS (50): a plan with more joints is flown on the ground by the
+/// wide build, and its export is compiled with -DSDF_MAX_JOINTS=N (docs/flight.md §5.1).
+int flightMaxJoints();
 
 /// The flight computer's measurements of the true state (file comment): t = sim.t(), encoders
 /// theta + control.encoder_bias, target_rel = R(psi_1)^T (P_T(t) - P_0), the given validity flags.

@@ -71,7 +71,7 @@ TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) 
   EXPECT_EQ(r.format, "flight-c");
   EXPECT_EQ(r.real, "double");
   EXPECT_EQ(r.knots, 31);
-  const std::set<std::string> expected{"symdock_flight.h", "sdf_host_float_names.h", "sdf_internal.h", "sdf_tracker.c",
+  const std::set<std::string> expected{"symdock_flight.h", "sdf_host_names.h", "sdf_internal.h", "sdf_tracker.c",
                                        "sdf_kinematics.c", "sdf_trajectory.c", "sdf_crc.c", "sdf_plan_data.h",
                                        "sdf_plan_data.c", "Makefile", "README.md", "plan_data.json", "problem.yaml",
                                        "export_metadata.json"};

@@ -1,12 +1,16 @@
 // A 201-link chain through the planner's stages (planner/goal_postures.hpp, planner/sampling.hpp,
 // planner/flight_tracker.hpp): the goal postures seeded from the start when the default IK
-// branches all self-collide, the certified straight motion when the sampler finds no path, and the
-// onboard tracker's compile-time maxima as a LimitsError rather than an internal error.
+// branches all self-collide, the certified straight motion when the sampler finds no path, the
+// wide host build of the tracker flying it, and the trackers' compile-time maxima as a LimitsError
+// rather than an internal error.
 #include "planner/flight_tracker.hpp"
 #include "planner/goal_postures.hpp"
 #include "planner/sampling.hpp"
 #include "planner/structure_checker.hpp"
 #include "planner/trajectory.hpp"
+#include "planner/validation.hpp"
+
+#include "kinematics/symmetric_model.hpp"
 
 #include "problems/errors.hpp"
 #include "problems/problem.hpp"
@@ -63,10 +67,27 @@ TEST(LongChain, StraightMotionWhenTheSamplerFindsNoPath) {
   EXPECT_FALSE(s.straight_motion);
 }
 
-// Beyond SDF_MAX_JOINTS the plan can be neither flown by the onboard tracker nor exported: a
-// LimitsError (exit 13) naming the maxima, not an internal error.
+// Beyond the flight build's SDF_MAX_JOINTS the wide host build flies the plan (docs/flight.md §5.1):
+// a 201-link manoeuvre validated on the true dynamics.
+TEST(LongChain, TheWideBuildFliesMoreJointsThanTheFlightBuild) {
+  DockingProblem p = chain(201);
+  const SymmetricModel model = makeSymmetricModel(p.chain);
+  const VecX q0 = startPosture(p), q1 = q0 + VecX::Constant(q0.size(), 0.05);
+  p.target.position = endA(model, q1);
+  const Trajectory tr = warmStart(p, {q0, q1}, 31);
+  ASSERT_GT(model.N, flightMaxJoints());
+  const ValidationResult v = validatePlan(p, tr);
+  EXPECT_EQ(v.status, DockingStatus::Captured) << v.message;
+  EXPECT_LT(v.final_error, p.control.capture_tolerance);
+  EXPECT_LT(v.max_tracking_error, 1e-6);
+  ASSERT_FALSE(v.tracker_log.empty());
+  EXPECT_EQ(v.tracker_log.back().in.theta.size(), 200);
+}
+
+// Beyond the wide build's SDF_MAX_JOINTS the plan can be neither flown nor exported: a LimitsError
+// (exit 13) naming the maxima, not an internal error.
 TEST(LongChain, BeyondTheTrackersMaximaIsALimitsError) {
-  const DockingProblem p = chain(201);
+  const DockingProblem p = chain(1003);
   const VecX q0 = startPosture(p);
   const Trajectory tr = warmStart(p, {q0, q0 + VecX::Constant(q0.size(), 0.01)}, 31);
   try {
@@ -75,7 +96,7 @@ TEST(LongChain, BeyondTheTrackersMaximaIsALimitsError) {
   } catch (const LimitsError& e) {
     EXPECT_EQ(e.code(), kExitLimits);
     const std::string what = e.what();
-    EXPECT_NE(what.find("at most 50 symmetric joints (101 links)"), std::string::npos) << what;
-    EXPECT_NE(what.find("N = 100"), std::string::npos) << what;
+    EXPECT_NE(what.find("at most 500 symmetric joints (1001 links)"), std::string::npos) << what;
+    EXPECT_NE(what.find("N = 501"), std::string::npos) << what;
   }
 }

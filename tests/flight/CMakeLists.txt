@@ -64,3 +64,13 @@ endforeach()
 add_test(NAME flight_c_make COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_export.sh ${CMAKE_CURRENT_BINARY_DIR}/cli/matunaga_four_link/export)
 set_tests_properties(flight_c_make PROPERTIES ENVIRONMENT CC=${CMAKE_C_COMPILER} FIXTURES_REQUIRED flight_export_matunaga_four_link
                      LABELS flight TIMEOUT 600)
+
+# More joints than the flight build's 50: a 201-link chain planned, validated by the wide host build
+# (docs/flight.md §5.1), exported, verified, and its folder built with its Makefile's SIZES.
+set(_chain201 ${CMAKE_CURRENT_BINARY_DIR}/cli/chain_201)
+add_test(NAME flight_export_chain_201
+         COMMAND sh -c "mkdir -p '${_chain201}' && python3 '${PROJECT_SOURCE_DIR}/benchmarks/chain_problem.py' 201 '${_chain201}.yaml' && '${CMAKE_CURRENT_SOURCE_DIR}/cli_export.sh' '$<TARGET_FILE:symdock>' '${_chain201}.yaml' '${_chain201}'")
+set_tests_properties(flight_export_chain_201 PROPERTIES FIXTURES_SETUP flight_export_chain_201 LABELS flight TIMEOUT 900)
+add_test(NAME flight_c_make_chain_201 COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_export.sh ${_chain201}/export)
+set_tests_properties(flight_c_make_chain_201 PROPERTIES ENVIRONMENT CC=${CMAKE_C_COMPILER}
+                     FIXTURES_REQUIRED flight_export_chain_201 LABELS flight TIMEOUT 600)

@@ -26,7 +26,9 @@ int main(void) {
   return st == SDF_OK ? 0 : 1;
 }
 PROG
-  ${CC:-cc} -std=c99 -DSDF_REAL=$real -I. "$work/init_$real.c" build/host-$real/libsymdock_flight.a -lm -o "$work/init_$real"
+  # A caller compiles with the folder's sizes too (the Makefile's SIZES: -DSDF_MAX_JOINTS beyond 50 joints).
+  sizes=$(sed -n 's/^SIZES := *//p' Makefile)
+  ${CC:-cc} -std=c99 -DSDF_REAL=$real $sizes -I. "$work/init_$real.c" build/host-$real/libsymdock_flight.a -lm -o "$work/init_$real"
   "$work/init_$real"
 done
 if command -v arm-none-eabi-gcc >/dev/null 2>&1; then

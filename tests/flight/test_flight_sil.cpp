@@ -90,6 +90,49 @@ INSTANTIATE_TEST_SUITE_P(Problems, FlightSil,
                            return std::string(std::get<0>(info.param)) + "_" + toString(std::get<1>(info.param));
                          });
 
+// The wide host build (docs/flight.md §5.1) is the same code in double with larger arrays: on a plan
+// the flight build accepts it gives the flight build's commands bit for bit, at every sample.
+TEST(FlightWide, GivesTheFlightBuildsCommandsBitForBit) {
+  const Planned& pl = planned("homogeneous_12_link");
+  ASSERT_EQ(pl.result.status, PlanStatus::Planned) << pl.result.message;
+  const Trajectory& traj = pl.result.optimization->trajectory;
+  const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
+  ASSERT_LE(data.n_joints, flightMaxJoints());
+  EXPECT_GT(wideFlightMaxJoints(), flightMaxJoints());
+  auto flight = makeFlightTracker(data);
+  auto wide = makeWideFlightTracker(data);
+  EXPECT_EQ(wide->real(), FlightReal::Double);
+  const FlightResult rf = flyFlight(pl.problem, traj, *flight), rw = flyFlight(pl.problem, traj, *wide);
+  expectCapturedInWindow(pl.problem, rw);
+  EXPECT_EQ(rw.samples, rf.samples);
+  EXPECT_EQ(rw.sample_t, rf.sample_t);
+  EXPECT_EQ(rw.tracker_mode, rf.tracker_mode);
+  EXPECT_EQ(rw.final_error, rf.final_error);
+  EXPECT_EQ(rw.normal_speed, rf.normal_speed);
+  EXPECT_EQ(rw.min_sigma, rf.min_sigma);
+  // Sample by sample, from the same inputs.
+  ASSERT_EQ(flight->init(), 0);
+  ASSERT_EQ(wide->init(), 0);
+  const int joints = data.n_links - 1;
+  FlightInput in;
+  in.theta = VecX::Zero(joints);
+  in.valid = kFlightValidEncoders | kFlightValidVision;
+  for (int k = 0; k < rf.samples; ++k) {
+    in.t = rf.sample_t[static_cast<std::size_t>(k)];
+    in.theta = VecX::Constant(joints, 0.01 * k) + VecX::LinSpaced(joints, -1.0, 1.0);
+    in.target_rel = Vec2(0.3 - 0.01 * k, -0.1);
+    FlightOutput a, b;
+    ASSERT_EQ(flight->step(in, a), wide->step(in, b)) << "sample " << k;
+    EXPECT_EQ(a.rate, b.rate) << "sample " << k;
+    EXPECT_EQ(a.mode, b.mode);
+    EXPECT_EQ(a.t_next, b.t_next);
+    EXPECT_EQ(a.sigma_min, b.sigma_min);
+    VecX ra(joints), rb(joints);
+    EXPECT_EQ(flight->rate(in.t, ra), wide->rate(in.t, rb));
+    EXPECT_EQ(ra, rb);
+  }
+}
+
 // The impact objective (`symdock plan --objective impact`): the same three problems planned for the
 // smallest contact impulse, flown by both builds; the float build captures inside the window at the
 // double build's sample, with the same modes, final error and contact speed up to its rounding.
