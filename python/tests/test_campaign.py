@@ -205,6 +205,36 @@ def test_montecarlo_resume_after_sigkill_of_python_equals_uninterrupted(tmp_path
     assert_same_campaign(d, mc, mc_reference)
 
 
+def test_montecarlo_resume_after_ctrl_c_of_python_equals_uninterrupted(tmp_path, mc_reference):
+    """Ctrl-C (SIGINT) in a Python campaign with out=: InterruptedError carries the runs done, their
+    files are written and the journal stays; resume= then ends with the uninterrupted files."""
+    d = tmp_path / "mc"
+    child = python_child(
+        "import sys, symdock\n"
+        f"p = symdock.load_problem({problem_path('matunaga_four_link')!r})\n"
+        "try:\n"
+        f"    symdock.montecarlo(p, {MC_RUNS}, seed={MC_SEED}, out={str(d)!r})\n"
+        "except symdock.InterruptedError as e:\n"
+        "    print('interrupted', e.exit_code, len(e.summary['runs']['run']), file=sys.stderr)\n"
+        "    sys.exit(e.exit_code)\n")
+    while child.poll() is None and journal_runs(d) < 5:
+        time.sleep(0.001)
+    child.send_signal(signal.SIGINT)
+    _, err = child.communicate()
+    assert child.returncode == 15, err
+    m = re.search(r"interrupted 15 ([0-9]+)", err)
+    assert m, err
+    done = int(m.group(1))
+    assert 5 <= done < MC_RUNS
+    assert journal_runs(d) == done
+    runs = (d / "runs.csv").read_text(encoding="utf-8")
+    assert runs.count("\n") == done + 1
+    mc = symdock.montecarlo(symdock.load_problem(problem_path("matunaga_four_link")), MC_RUNS, seed=MC_SEED,
+                            resume=d)
+    assert mc["status"] == "completed"
+    assert_same_campaign(d, mc, mc_reference)
+
+
 def test_montecarlo_resume_without_a_journal_starts_afresh(tmp_path, mc_reference):
     d = tmp_path / "new"
     mc = symdock.montecarlo(symdock.load_problem(problem_path("matunaga_four_link")), MC_RUNS, seed=MC_SEED,
