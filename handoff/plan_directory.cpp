@@ -98,6 +98,7 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
                               {"retime_factor", converged ? Json(r.retime_factor) : Json(nullptr)},
                               {"retime_replans", r.retime_replans},
                               {"witness_start", r.witness_start},
+                              {"rest_arrival", r.rest_arrival},
                               {"resolved_all_pairs", r.resolved_all_pairs},
                               {"resolved_torque_rows", r.resolved_torque_rows},
                               {"peak_torque", converged ? numOrNull(o->peak_torque) : Json(nullptr)},

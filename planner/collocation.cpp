@@ -390,8 +390,7 @@ void CollocationProblem::plasticImpulse(double inv_mT) {
 
 double CollocationProblem::physicalObjective(const double* x) {
   if (problem_.planning.objective == PlanningSpec::Objective::Time) return x[0];
-  terminalKinematics(x);
-  return work_->p;
+  return contact(x).impulse;  // the reported impulse (contact(): without the smoothing of |v_rel|)
 }
 
 double CollocationProblem::objective(const double* x) {
@@ -660,6 +659,11 @@ TerminalState CollocationProblem::contact(const double* x) {
   c.tangential_speed = std::abs(W.vt);
   c.relative_speed = W.vrel.norm();
   c.impulse = W.p;
+  if (!has_axis_) {
+    // Reported without the smoothing of |v_rel| (kSpeedEps): an arrival at rest has v_n = p = 0.
+    c.normal_speed = c.relative_speed;
+    c.impulse = c.normal_speed / W.w;
+  }
   c.effective_inverse_mass = W.w;
   c.inertia = W.Ic;
   c.lever_arm = std::abs(W.cross);

@@ -191,22 +191,35 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     return PathProfile(path, VecX::Constant(model.N, problem.joints.max_rate),
                        VecX::Constant(model.N, problem.joints.max_accel));
   };
-  PathProfile profile = profileOf(sr.path);
+  const PathProfile profile = profileOf(sr.path);
   std::optional<IpoptSolver> own;
   IpoptSolver& solver = options.solver ? *options.solver : own.emplace(options.ipopt);
   // The problem the optimiser sees: the user's, with planning.clearance raised after a flight that
   // collided (plan.hpp "Clearance").
   DockingProblem nlp_problem = problem;
   r.planned_clearance = problem.planning.clearance;
+  // The rest arrival (plan.hpp): without a docking axis, with v_min = 0 and a static target, the
+  // impulse's minimum, zero, is attained exactly by arriving at rest; the plan is then the fastest
+  // such arrival, the time objective with qdot(T) = 0.
+  r.rest_arrival = options.rest_arrival && options.objective == PlanningSpec::Objective::Impact &&
+                   !tg.docking_axis && tg.capture_speed_min == 0.0 && tg.velocity.isZero() &&
+                   !options.collocation.terminal_posture;
+  if (r.rest_arrival) nlp_problem.planning.objective = PlanningSpec::Objective::Time;
+  // A window or clearance re-plan starts from the plan it replaces (plan.hpp "Clearance"), a first
+  // solve from the path's profile.
+  std::optional<Trajectory> replan_start;
+  const auto warmStartOf = [&](const CollocationOptions& o) {
+    return replan_start ? *replan_start : profile.sample(o.nodes, o.min_duration);
+  };
   for (int attempt = 0;; ++attempt) {
     const Vec2 window(tg.capture_speed_min + margin_lo, tg.capture_speed_max - margin_hi);
     r.planned_window = window;
     r.window_replans = attempt - r.retime_replans - r.clearance_replans;
     CollocationOptions copt = options.collocation;
+    copt.terminal_rest = copt.terminal_rest || r.rest_arrival;
     copt.capture_window = Vec2(window.x() + retime_lo, window.y() - retime_hi);
     // Stage 2: trajectory optimisation, warm-started from the path.
-    std::unique_ptr<CollocationProblem> nlp =
-        std::make_unique<CollocationProblem>(nlp_problem, copt, profile.sample(copt.nodes, copt.min_duration));
+    std::unique_ptr<CollocationProblem> nlp = std::make_unique<CollocationProblem>(nlp_problem, copt, warmStartOf(copt));
     {
       // One IpoptApplication reused across plans when the caller provides it (MUMPS set-up is the
       // fixed cost of a solve); otherwise one for this plan.
@@ -230,7 +243,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
           all.torque_activation_fraction = 0.0;
           r.resolved_torque_rows = true;
         }
-        nlp = std::make_unique<CollocationProblem>(nlp_problem, all, profile.sample(all.nodes, all.min_duration));
+        nlp = std::make_unique<CollocationProblem>(nlp_problem, all, warmStartOf(all));
         const double first_time = opt.time;
         const int first_iterations = opt.iterations;
         opt = solver.solve(*nlp, deadline);
@@ -239,8 +252,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
         opt.iterations += first_iterations;
       }
       // The witness start (plan.hpp): a second warm start from a path to the bound's witness posture
-      // when the plan stays far above the relaxation's witness time; the faster of the two is kept,
-      // and a re-plan starts from its path.
+      // when the plan stays far above the relaxation's witness time; the faster of the two is kept.
       if (attempt == 0 && opt.status == OptimizationStatus::Converged && r.bound && r.bound->witness.size() == model.N &&
           opt.trajectory.duration() > (1.0 + options.witness_start_gap) * r.bound->witness_time) {
         checkBudget("the witness start");
@@ -265,7 +277,6 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
                            wo.trajectory.duration(), r.bound->witness_time, t_first));
             nlp = std::move(wnlp);
             opt = std::move(wo);
-            profile = std::move(wprofile);
             r.witness_start = true;
           } else {
             report(2, strf("witness start: %s, T = %s against %.4f s from the sampled path; not kept",
@@ -350,6 +361,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       nlp_problem.planning.clearance += options.window_safety_factor * drop;
       r.planned_clearance = nlp_problem.planning.clearance;
       ++r.clearance_replans;
+      replan_start = opt.trajectory;
       report(3, strf("%s (planned %.4f m): re-planning with clearance %.4f m", miss.c_str(), opt.min_clearance,
                      nlp_problem.planning.clearance));
       continue;
@@ -367,6 +379,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     if (r.window_replans >= options.max_window_replans || margin_lo + margin_hi >= width) {
       return finish(PlanStatus::ValidationFailed, miss);
     }
+    replan_start = opt.trajectory;
     report(3, strf("%s (planned %.5f m/s): re-planning in [%.5f, %.5f] m/s", miss.c_str(), opt.contact.normal_speed,
                    tg.capture_speed_min + margin_lo, tg.capture_speed_max - margin_hi));
   }

@@ -36,7 +36,9 @@
 // < 0), the drop d = min clearance planned - min clearance flown is measured and the plan is
 // re-solved with the required clearance raised by window_safety_factor x d, at most
 // max_window_replans times (clearance_replans, planned_clearance); the window re-plans have their
-// own count.
+// own count. Both kinds of re-plan are warm-started from the plan they replace: only a margin or
+// the clearance changed, and the previous optimum is the nearest start (fewer iterations than the
+// sampled path on every problem measured, the same T; docs/benchmarks.md).
 // Rates between the knots (docs/physics.md §9: the limits hold on the whole trajectory). The
 // collocation bounds the rate at the knots and, by the rows on the Bezier control points of the
 // Hermite spline's quadratic rate (CollocationOptions::rate_rows, collocation.hpp), everywhere in
@@ -61,8 +63,11 @@
 // the inverse-kinematics branches are a few points of an (N - 2)-dimensional goal manifold): a path
 // to the witness posture is sampled (SamplingOptions::goal_posture; skipped when the posture
 // collides or is near-singular), the NLP solved from it, and the plan with the smaller T kept
-// (witness_start; the iterations and time count both solves). Any window re-plan then starts from
-// the kept plan's path.
+// (witness_start; the iterations and time count both solves).
+// Rest arrival (impact objective; docs/physics.md §10): without a docking axis, with v_min = 0 and
+// a static target, the impulse's minimum, zero, is attained exactly by arriving at rest, and the
+// NLP is the time objective with qdot(T) = 0 (the fastest zero-impulse arrival with the structure
+// at rest) instead of the impact objective's (PlanResult::rest_arrival).
 // Comparison (PlanOptions::compare_resolved_rate): once the pipeline ends with any status but
 // InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
 // comparison (validation.hpp compareResolvedRate); it never changes the status.
@@ -164,6 +169,9 @@ struct PlanOptions {
   /// The witness start (file comment) when T > (1 + witness_start_gap) x the bound's witness time;
   /// +infinity: never. >= 0.
   double witness_start_gap = 0.02;
+  /// The rest arrival (file comment) for the impact objective when its impulse minimum is an arrival
+  /// at rest; false: always the impact objective's NLP.
+  bool rest_arrival = true;
   /// Called when a stage finishes: (stage 1..3, one-line summary). May be empty.
   std::function<void(int stage, const std::string& line)> on_stage;
   /// Wall-clock budget of the whole plan() [s], > 0 (inf: none). A steady-clock Deadline
@@ -213,6 +221,8 @@ struct PlanResult {
   /// The plan comes from the witness start (file comment): its NLP warm-started from a path to the
   /// bound's witness posture had the smaller T.
   bool witness_start = false;
+  /// The impact objective was planned as the fastest arrival at rest (PlanOptions::rest_arrival).
+  bool rest_arrival = false;
   int retime_replans = 0;       ///< re-plans after a retimed contact speed left the planned window (0 or 1)
   /// The optimiser re-solved with every clearance pair (a pair left out by the activation distance
   /// collided at fine resolution).

@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include <algorithm>
 #include <string>
 #include <vector>
@@ -166,6 +168,40 @@ TEST(Plan, ImpactObjectiveLowersImpulseFiveLinkOdd) {
   EXPECT_LE(impact.optimization->contact.impulse, time.optimization->contact.impulse + 1e-9);
   EXPECT_EQ(impact.objective, PlanningSpec::Objective::Impact);
   EXPECT_FALSE(impact.lowerBound().has_value());
+}
+
+// The rest arrival (plan.hpp): no docking axis, v_min = 0, a static target. The plan arrives with
+// every joint at rest, so with zero impulse where the impact objective's own NLP keeps a small one,
+// at a T within 0.1 % of that NLP's (which trades T against the impulse; docs/physics.md §10).
+TEST(Plan, ImpactWithoutALowerSpeedArrivesAtRest) {
+  const DockingProblem p = load("matunaga_four_link");
+  ASSERT_FALSE(p.target.docking_axis.has_value());
+  ASSERT_EQ(p.target.capture_speed_min, 0.0);
+  const PlanResult rest = plan(p, options(PlanningSpec::Objective::Impact));
+  PlanOptions fo = options(PlanningSpec::Objective::Impact);
+  fo.rest_arrival = false;
+  const PlanResult f = plan(p, fo);
+  expectPlanned(p, rest);
+  expectPlanned(p, f);
+  EXPECT_TRUE(rest.rest_arrival);
+  EXPECT_FALSE(f.rest_arrival);
+  const Trajectory& tr = rest.optimization->trajectory;
+  EXPECT_EQ(tr.knotVelocities().col(tr.numKnots() - 1).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(rest.optimization->contact.impulse, 0.0);
+  EXPECT_EQ(rest.optimization->contact.normal_speed, 0.0);
+  EXPECT_GT(f.optimization->contact.impulse, 0.0);
+  EXPECT_LE(rest.optimization->duration, f.optimization->duration * 1.001);
+  std::printf("[ rest     ] matunaga_four_link impact: rest arrival T = %.6f s, impulse %.3g N s (%d iterations); "
+              "impact NLP T = %.6f s, impulse %.3g N s (%d iterations)\n",
+              rest.optimization->duration, rest.optimization->contact.impulse, rest.optimization->iterations,
+              f.optimization->duration, f.optimization->contact.impulse, f.optimization->iterations);
+  EXPECT_LT(rest.validation->impulse, 1e-9);
+  // A lower capture speed keeps the impact objective (it must arrive at v_min, not at rest).
+  DockingProblem q = p;
+  q.target.capture_speed_min = 0.005;
+  const PlanResult floor = plan(q, options(PlanningSpec::Objective::Impact));
+  expectPlanned(q, floor);
+  EXPECT_FALSE(floor.rest_arrival);
 }
 
 TEST(Plan, ValidationWithTorqueDriveCaptures) {

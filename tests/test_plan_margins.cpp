@@ -138,7 +138,9 @@ TEST(PlanMargins, NoReplanBudgetFailsTheMiss) {
 
 // A flight that collides (t1_blocked_polygon, impact, seed 5: planned at 4 mm, flown at -3 mm) is
 // re-planned with the required clearance raised by the safety factor times the measured drop, and
-// the re-planned flight keeps clear; without re-plans it fails with the collision.
+// the re-planned flight keeps clear (the re-plan warm-started from the plan it replaces: 84
+// iterations in all from the sampled path, 77 from that plan); without re-plans it fails with the
+// collision.
 TEST(PlanMargins, ClearanceRaisedAfterAFlightThatCollided) {
   const DockingProblem p = load("suite/t1_blocked_polygon");
   PlanOptions o;

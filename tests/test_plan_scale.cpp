@@ -1,6 +1,6 @@
 // The long chains plan and validate on the true dynamics with the default pipeline
 // (exact Hessian, pair activation scaled with the links): chain_41_link (N = 20) with both
-// objectives and chain_101_link (N = 50, two obstacles) time-optimal. Budgets are Ipopt's own
+// objectives and chain_101_link (N = 50, two obstacles) with both. Budgets are Ipopt's own
 // (iterations and its CPU limit), never the wall clock.
 #include "planner/plan.hpp"
 #include "problems/problem.hpp"
@@ -43,8 +43,13 @@ void expectPlanned(const std::string& name, PlanningSpec::Objective objective, i
 
 }  // namespace
 
-// Iteration budgets: measured 22 (time) and 224 (impact) for N = 20, 34 for N = 50; the budgets
-// leave room for Ipopt's platform-dependent round-off, not for a different algorithm.
+// Iteration budgets: measured 22 (time, with the witness start's second solve) and 12 (impact, the
+// rest arrival) for N = 20, 69 (time, both solves) and 29 (impact) for N = 50. The time budgets leave
+// room for Ipopt's platform-dependent round-off, not for a different algorithm; 80 is the issue's
+// goal for every impact plan.
 TEST(PlanScale, Chain41TimeOptimal) { expectPlanned("chain_41_link", PlanningSpec::Objective::Time, 60); }
-TEST(PlanScale, Chain41ImpactOptimal) { expectPlanned("chain_41_link", PlanningSpec::Objective::Impact, 400); }
-TEST(PlanScale, Chain101WithObstaclesTimeOptimal) { expectPlanned("chain_101_link", PlanningSpec::Objective::Time, 80); }
+TEST(PlanScale, Chain41ImpactOptimal) { expectPlanned("chain_41_link", PlanningSpec::Objective::Impact, 40); }
+TEST(PlanScale, Chain101WithObstaclesTimeOptimal) { expectPlanned("chain_101_link", PlanningSpec::Objective::Time, 100); }
+TEST(PlanScale, Chain101WithObstaclesImpactOptimal) {
+  expectPlanned("chain_101_link", PlanningSpec::Objective::Impact, 80);
+}
