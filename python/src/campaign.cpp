@@ -13,6 +13,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include <filesystem>
+#include <mutex>
 #include <optional>
 #include <string>
 
@@ -50,6 +51,53 @@ py::dict finish(const CampaignRows& rows, const nlohmann::ordered_json& summary,
 
 using OptionalPath = std::optional<std::filesystem::path>;
 
+/// progress=: the campaign's reports (CampaignProgress, campaign/runner.hpp) handed to a Python
+/// callable on the calling thread, at most one per poll of runInterruptible (every 100 ms) and the
+/// last one (finished) always: the runs' threads only store the latest report, so they never wait
+/// for the GIL.
+class ProgressRelay {
+ public:
+  explicit ProgressRelay(py::object callback) : callback_(std::move(callback)) {}
+  /// The campaign's callback (none without a Python callable).
+  ProgressCallback sink() {
+    if (callback_.is_none()) return {};
+    return [this](const CampaignProgress& p) {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      latest_ = p;
+    };
+  }
+  /// Calls the Python callable with the latest report not yet delivered, as a dict.
+  void deliver() {
+    std::optional<CampaignProgress> p;
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      p.swap(latest_);
+    }
+    if (!p) return;
+    py::dict d;
+    d["done"] = p->done;
+    d["total"] = p->total;
+    d["elapsed"] = p->elapsed;
+    d["rate"] = p->rate;
+    d["eta"] = p->eta;
+    d["finished"] = p->finished;
+    d["interrupted"] = p->interrupted;
+    d["resumed"] = p->resumed;
+    callback_(d);
+  }
+
+ private:
+  py::object callback_;
+  std::mutex mutex_;
+  std::optional<CampaignProgress> latest_;
+};
+
+void checkCallback(const py::object& progress) {
+  if (!progress.is_none() && !PyCallable_Check(progress.ptr())) {
+    throw UsageError("progress: must be None or a callable taking one dict");
+  }
+}
+
 /// The output directory and journal of out= and resume=, as the CLI maps --out and --resume
 /// (campaignDirectory): resume alone writes into its directory; both must name one directory.
 CampaignDirectory directoryOf(const OptionalPath& out, const OptionalPath& resume) {
@@ -69,7 +117,8 @@ std::optional<OutputSet> outputOf(const CampaignDirectory& dir, const std::strin
 }
 
 py::dict montecarloPy(const Problem& problem, std::size_t runs, std::uint64_t seed, const py::object& dispersions,
-                      int jobs, const OptionalPath& out_dir, const OptionalPath& resume) {
+                      int jobs, const OptionalPath& out_dir, const OptionalPath& resume, const py::object& progress) {
+  checkCallback(progress);
   const CampaignDirectory dir = directoryOf(out_dir, resume);
   std::optional<OutputSet> out = outputOf(dir, "runs.csv");
   MonteCarloOptions o;
@@ -80,8 +129,10 @@ py::dict montecarloPy(const Problem& problem, std::size_t runs, std::uint64_t se
   o.dispersions = dispersionsOf(dispersions);
   o.journal = dir.journal;
   StopSource stop;
+  ProgressRelay relay(progress);
   CampaignControl control;
   control.stop = stop.token();
+  control.progress = relay.sink();
   MonteCarloResult result;
   const bool interrupted = runInterruptible(
       [&] {
@@ -92,12 +143,13 @@ py::dict montecarloPy(const Problem& problem, std::size_t runs, std::uint64_t se
         result = runMontecarlo(campaign, control);
         if (out) writeMontecarloFiles(result, *out);
       },
-      [&] { stop.requestStop(); });
+      [&] { stop.requestStop(); }, [&] { relay.deliver(); });
   return finish(result, result.summary, "runs", interrupted);
 }
 
 py::dict benchPy(const std::vector<std::string>& suites, int seeds, int jobs, const OptionalPath& out_dir,
-                 const OptionalPath& resume) {
+                 const OptionalPath& resume, const py::object& progress) {
+  checkCallback(progress);
   const CampaignDirectory dir = directoryOf(out_dir, resume);
   std::optional<OutputSet> out = outputOf(dir, "results.csv");
   BenchOptions o;
@@ -106,8 +158,10 @@ py::dict benchPy(const std::vector<std::string>& suites, int seeds, int jobs, co
   o.jobs = jobs;
   o.journal = dir.journal;
   StopSource stop;
+  ProgressRelay relay(progress);
   CampaignControl control;
   control.stop = stop.token();
+  control.progress = relay.sink();
   BenchResult result;
   const bool interrupted = runInterruptible(
       [&] {
@@ -117,7 +171,7 @@ py::dict benchPy(const std::vector<std::string>& suites, int seeds, int jobs, co
           result.summary["out"] = out->dir().string();
         }
       },
-      [&] { stop.requestStop(); });
+      [&] { stop.requestStop(); }, [&] { relay.deliver(); });
   return finish(result, result.summary, "results", interrupted);
 }
 
@@ -126,12 +180,15 @@ py::dict benchPy(const std::vector<std::string>& suites, int seeds, int jobs, co
 void bindCampaigns(py::module_& m) {
   m.def("montecarlo", &montecarloPy, py::arg("problem"), py::arg("runs"), py::arg("seed") = 1,
         py::arg("dispersions") = py::none(), py::arg("jobs") = 1, py::arg("out") = py::none(), py::arg("resume") = py::none(),
+        py::arg("progress") = py::none(),
         "The Monte Carlo campaign of `symdock montecarlo`: its summary dict, with ['runs'] the runs.csv columns; "
-        "`out` writes its files (journaling the runs meanwhile), `resume` continues the campaign journaled there.");
+        "`out` writes its files (journaling the runs meanwhile), `resume` continues the campaign journaled there, "
+        "`progress` is called with a dict (done, total, elapsed, rate, eta, finished, interrupted, resumed).");
   m.def("bench", &benchPy, py::arg("suites"), py::arg("seeds") = 1, py::arg("jobs") = 1, py::arg("out") = py::none(),
-        py::arg("resume") = py::none(),
+        py::arg("resume") = py::none(), py::arg("progress") = py::none(),
         "The benchmark campaign of `symdock bench`: its summary dict, with ['results'] the results.csv columns; "
-        "`out` writes its files (journaling the runs meanwhile), `resume` continues the campaign journaled there.");
+        "`out` writes its files (journaling the runs meanwhile), `resume` continues the campaign journaled there, "
+        "`progress` is called with a dict (done, total, elapsed, rate, eta, finished, interrupted, resumed).");
 }
 
 }  // namespace symdock::python

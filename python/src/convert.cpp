@@ -95,21 +95,34 @@ py::dict csvColumns(const std::string& header, const std::vector<std::string>& r
   return d;
 }
 
-bool runInterruptible(const std::function<void()>& work, const std::function<void()>& stop) {
+bool runInterruptible(const std::function<void()>& work, const std::function<void()>& stop,
+                      const std::function<void()>& poll) {
   std::future<void> done = std::async(std::launch::async, work);
   bool interrupted = false;
-  for (;;) {
-    std::future_status st;
+  try {
+    for (;;) {
+      std::future_status st;
+      {
+        py::gil_scoped_release release;
+        st = done.wait_for(std::chrono::milliseconds(100));
+      }
+      if (poll) poll();
+      if (st == std::future_status::ready) break;
+      if (!interrupted && PyErr_CheckSignals() != 0) {
+        PyErr_Clear();
+        interrupted = true;
+        stop();
+      }
+    }
+  } catch (...) {
+    // The poll raised: stop the work and wait for it before the exception leaves (it references
+    // the caller's state).
+    stop();
     {
       py::gil_scoped_release release;
-      st = done.wait_for(std::chrono::milliseconds(100));
+      done.wait();
     }
-    if (st == std::future_status::ready) break;
-    if (!interrupted && PyErr_CheckSignals() != 0) {
-      PyErr_Clear();
-      interrupted = true;
-      stop();
-    }
+    throw;
   }
   done.get();
   return interrupted;

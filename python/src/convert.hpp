@@ -31,9 +31,12 @@ py::dict columnsToDict(const std::vector<std::pair<std::string, std::vector<doub
 py::dict csvColumns(const std::string& header, const std::vector<std::string>& rows);
 
 /// Runs `work` on another thread with the GIL released; while it runs, the calling thread checks
-/// for Python signals (Ctrl-C) every 100 ms and calls `stop` on the first. Rethrows work's
-/// exception; returns true when a signal arrived (its Python exception is then cleared).
-bool runInterruptible(const std::function<void()>& work, const std::function<void()>& stop);
+/// for Python signals (Ctrl-C) every 100 ms and calls `stop` on the first, and calls `poll` (when
+/// given) with the GIL held after every wait and once more at the end. Rethrows work's exception;
+/// when `poll` throws, calls `stop`, waits for `work` and rethrows poll's. Returns true when a
+/// signal arrived (its Python exception is then cleared).
+bool runInterruptible(const std::function<void()>& work, const std::function<void()>& stop,
+                      const std::function<void()>& poll = {});
 
 /// Installs the translator that raises symdock.Error subclasses for symdock::Error (by exit code).
 void registerErrors();

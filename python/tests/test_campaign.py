@@ -56,6 +56,39 @@ def test_montecarlo_is_the_cli_campaign(tmp_path):
         {k: v for k, v in cli.items() if k != "runs"})
 
 
+def test_montecarlo_progress_reports_to_the_last_run():
+    """progress=: dicts with the runs done, never decreasing, the last one finished with every run."""
+    p = symdock.load_problem(problem_path("matunaga_four_link"))
+    seen = []
+    mc = symdock.montecarlo(p, 200, seed=3, jobs=2, progress=seen.append)
+    assert seen, "no progress report"
+    assert set(seen[-1]) == {"done", "total", "elapsed", "rate", "eta", "finished", "interrupted", "resumed"}
+    done = [d["done"] for d in seen]
+    assert done == sorted(done)
+    assert all(d["total"] == 200 for d in seen)
+    assert seen[-1]["finished"] and not seen[-1]["interrupted"] and seen[-1]["done"] == 200
+    assert not any(d["finished"] for d in seen[:-1])
+    assert len(mc["runs"]["run"]) == 200
+
+
+def test_progress_that_raises_stops_the_campaign_and_propagates():
+    p = symdock.load_problem(problem_path("matunaga_four_link"))
+    seen = []
+
+    def stop_after_some(d):
+        seen.append(d)
+        if d["done"] >= 5:
+            raise KeyError("enough")
+
+    with pytest.raises(KeyError):
+        symdock.montecarlo(p, 100000, seed=3, jobs=2, progress=stop_after_some)
+    assert seen[-1]["done"] < 100000
+    with pytest.raises(symdock.UsageError, match="progress: must be None or a callable"):
+        symdock.montecarlo(p, 10, progress=3)
+    with pytest.raises(symdock.UsageError, match="progress: must be None or a callable"):
+        symdock.bench([problem_path("matunaga_four_link")], progress="no")
+
+
 def test_bench_is_the_cli_campaign(tmp_path):
     suite = [problem_path("matunaga_four_link"), problem_path("blocked_four_link")]
     out = tmp_path / "bench"
