@@ -357,5 +357,12 @@ sdf_status sdf_rate(const sdf_tracker *tracker, double t, sdf_real rate[]) {
     return SDF_ERR_TIME_RANGE;
   }
   command_at(tracker, t, rate);
+  /* A command that is not finite (knots too close for the plan's rates to be representable) is
+   * never written: zero rate. The tracker is const here; sdf_step latches the safe hold when its
+   * own sample's command is not finite. */
+  if (!finite_reals(rate, (size_t)joints)) {
+    zero_reals(rate, joints);
+    return SDF_ERR_NUMERIC;
+  }
   return SDF_OK;
 }

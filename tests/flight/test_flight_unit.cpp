@@ -586,6 +586,32 @@ TEST_F(FlightStep, NonFiniteCommandIsANumericFault) {
   EXPECT_EQ(out.rate[0], 0);
 }
 
+// Knots closer than the real type can divide by: sdf_init accepts the plan (its times increase).
+// In double the first sample's command (at a knot) is finite and a servo call inside the tiny
+// interval is a numeric fault with zero rate instead of a NaN command (a fuzz_flight finding, kept
+// in tests/fuzz/regressions_flight/); in float the first sample's own command overflows already,
+// and the step latches the safe hold.
+TEST_F(FlightStep, RateBetweenKnotsTooCloseIsANumericFault) {
+  std::vector<double> t(s.data.knot_t.data(), s.data.knot_t.data() + s.data.knot_t.size());
+  t[1] = 5.4e-312;  // subnormal
+  plan.plan.trajectory.knot_t = t.data();
+  plan.reseal();
+  ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
+  const sdf_input in = perfect(0.0);
+  sdf_real r[3] = {1, 1, 1};
+  if (kFloat) {
+    EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_NUMERIC);
+    EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+    EXPECT_EQ(sdf_rate(&tracker, 4.7e-313, r), SDF_ERR_SAFE_HOLD);
+  } else {
+    ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+    EXPECT_EQ(sdf_rate(&tracker, 4.7e-313, r), SDF_ERR_NUMERIC);
+  }
+  EXPECT_EQ(r[0], 0);
+  EXPECT_EQ(r[1], 0);
+  EXPECT_EQ(r[2], 0);
+}
+
 TEST_F(FlightStep, RateLimitScalesUniformly) {
   // A 10 cm error asks for far more than max_rate: the command is scaled down, direction kept.
   sdf_input in = perfect(0.0);
