@@ -333,10 +333,11 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       }
     }
     report(2, strf("optimization: converged in %d iterations, %.2f s, T = %.3f s%s, retimed by %.9f, v_n = %.5f m/s in the planned "
-                   "window [%.5f, %.5f] m/s, impulse %.4g N s, min clearance %.4f m",
+                   "window [%.5f, %.5f] m/s, impulse %.4g N s%s, min clearance %.4f m",
                    opt.iterations, opt.time, opt.duration,
                    r.lowerBound() ? strf(" (lower bound %.3f s)", *r.lowerBound()).c_str() : "",
-                   r.retime_factor, opt.contact.normal_speed, window.x(), window.y(), opt.contact.impulse, opt.min_clearance));
+                   r.retime_factor, opt.contact.normal_speed, window.x(), window.y(), opt.contact.impulse,
+                   r.rest_arrival ? " (the rest arrival)" : "", opt.min_clearance));
 
     // Stage 3: validation on the true dynamics.
     const auto tv = std::chrono::steady_clock::now();
