@@ -8,7 +8,6 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <type_traits>
 
 #if !defined(SDF_HOST_WIDE_NAMES) || SDF_REAL_IS_FLOAT
 #error "flight_tracker_wide.cpp must be compiled with the wide build's definitions (double, SDF_HOST_WIDE_NAMES)"

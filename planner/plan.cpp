@@ -315,6 +315,9 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       opt.max_constraint_violation = nlp->maxViolation(x.data());
       opt.peak_torque = nlp->peakTorque(opt.trajectory, nlp->options().clearance_check_samples);  // = peak / s^2
     }
+    // The rest arrival's NLP minimised T; the plan's objective is the impact objective, whose
+    // physical value is the impulse (zero at rest).
+    if (r.rest_arrival) opt.objective = opt.contact.impulse;
     // The retimed contact speed must still lie in the planned window (to the optimiser's own
     // constraint violation); when the retiming moved it out, re-solve once with the optimiser's
     // window narrowed by the shift (plan.hpp).

@@ -221,7 +221,8 @@ struct PlanResult {
   /// The plan comes from the witness start (file comment): its NLP warm-started from a path to the
   /// bound's witness posture had the smaller T.
   bool witness_start = false;
-  /// The impact objective was planned as the fastest arrival at rest (PlanOptions::rest_arrival).
+  /// The impact objective was planned as the fastest arrival at rest (PlanOptions::rest_arrival);
+  /// optimization->objective is then the impulse (zero), as for any impact plan.
   bool rest_arrival = false;
   int retime_replans = 0;       ///< re-plans after a retimed contact speed left the planned window (0 or 1)
   /// The optimiser re-solved with every clearance pair (a pair left out by the activation distance

@@ -188,6 +188,7 @@ TEST(Plan, ImpactWithoutALowerSpeedArrivesAtRest) {
   const Trajectory& tr = rest.optimization->trajectory;
   EXPECT_EQ(tr.knotVelocities().col(tr.numKnots() - 1).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(rest.optimization->contact.impulse, 0.0);
+  EXPECT_EQ(rest.optimization->objective, 0.0);  // the impact objective's value, not the NLP's T
   EXPECT_EQ(rest.optimization->contact.normal_speed, 0.0);
   EXPECT_GT(f.optimization->contact.impulse, 0.0);
   EXPECT_LE(rest.optimization->duration, f.optimization->duration * 1.001);
