@@ -20,6 +20,7 @@ namespace {
 
 struct MonteCarloCommandOptions {
   std::string problem;
+  std::string plan;
   std::size_t runs = 100;
   std::string dispersions;
   std::uint64_t seed = 1;
@@ -31,15 +32,17 @@ void printText(const MonteCarloResult& result, const MonteCarloCampaign& campaig
   const Json& s = result.summary;
   std::cout << fmt::format("symdock montecarlo: {} ({}), {} runs, seed {}\n", result.problem_name, campaign.options.problem,
                            result.rows.size(), campaign.options.seed);
-  std::cout << fmt::format("  nominal plan  {} objective, T = {:.4f} s\n", toString(campaign.nominal_plan.objective),
-                           campaign.trajectory().duration());
+  std::cout << fmt::format("  nominal plan  {} objective, T = {:.4f} s{}\n", toString(campaign.nominal_plan.objective),
+                           campaign.trajectory().duration(),
+                           campaign.plan_dir.empty() ? std::string() : fmt::format(" (the plan of {})", campaign.plan_dir));
   auto pv = [](const Json& x) { return x.is_null() ? std::string("-") : fmt::format("{:.4g}", x.get<double>()); };
   for (const std::string& m : montecarloMethods()) {
     const Json& j = s["methods"][m];
-    std::cout << fmt::format("  {:<13} captured {:.1f} % [{:.1f}, {:.1f}] (95 % Wilson), docked {:.1f} %; time p50 {} s, "
-                             "p95 {} s; v_n p50 {} m/s; min clearance {} m\n",
-                             m, 100.0 * j["capture_rate"].get<double>(), 100.0 * j["capture_rate_wilson95"][0].get<double>(),
-                             100.0 * j["capture_rate_wilson95"][1].get<double>(), 100.0 * j["docked_rate"].get<double>(),
+    std::cout << fmt::format("  {:<13} captured {:.1f} % (sensed), {:.1f} % (true), docked {:.2f} % [{:.2f}, {:.2f}] (95 % "
+                             "Wilson); time p50 {} s, p95 {} s; v_n p50 {} m/s; min clearance {} m\n",
+                             m, 100.0 * j["capture_rate"].get<double>(), 100.0 * j["true_capture_rate"].get<double>(),
+                             100.0 * j["docked_rate"].get<double>(), 100.0 * j["docked_rate_wilson95"][0].get<double>(),
+                             100.0 * j["docked_rate_wilson95"][1].get<double>(),
                              pv(j["time"]["p50"]), pv(j["time"]["p95"]), pv(j["normal_speed"]["p50"]), pv(j["min_clearance"]["min"]));
   }
   if (out) std::cout << fmt::format("  output        {}\n", out->dir().string());
@@ -50,7 +53,11 @@ int runMonteCarloCommand(const MonteCarloCommandOptions& opt, bool json, Distrib
   std::optional<OutputSet> out = campaignOutputOf(out_dir, "runs.csv", dist);
   MonteCarloOptions mo;
   mo.journal = journal;
+  if (opt.problem.empty() == opt.plan.empty()) {
+    throw UsageError("montecarlo: give either PROBLEM (plan it) or --plan DIR (fly a saved plan), not both or neither");
+  }
   mo.problem = opt.problem;
+  mo.plan = opt.plan;
   mo.runs = opt.runs;
   if (!opt.dispersions.empty()) mo.dispersions = loadDispersions(opt.dispersions);
   mo.seed = opt.seed;
@@ -82,7 +89,10 @@ void addMontecarloCommand(CLI::App& app, Command& command, Distribution& dist) {
   auto opt = std::make_shared<MonteCarloCommandOptions>();
   CLI::App* sub = app.add_subcommand(
       "montecarlo", "Monte Carlo campaign: the nominal plan's tracker and resolved-rate control on dispersed true chains");
-  sub->add_option("problem", opt->problem, "Problem file (YAML)")->required();
+  sub->add_option("problem", opt->problem, "Problem file (YAML): plan it and fly that plan (or give --plan)");
+  sub->add_option("--plan", opt->plan,
+                  "Fly the plan of this plan directory (`symdock plan --out`, robust or not) instead of planning; its "
+                  "problem.yaml is the nominal problem");
   sub->add_option("--runs", opt->runs, fmt::format("Dispersed runs R in [1, {}]", kMaxMontecarloRuns))
       ->required()
       ->transform(decimalUnsigned())

@@ -16,6 +16,8 @@
 #include "handoff/checksum.hpp"
 #include "handoff/output_set.hpp"
 #include "handoff/plan_directory.hpp"
+#include "campaign/robust.hpp"
+#include "campaign/runner.hpp"
 
 #include "dynamics/problem_setup.hpp"
 #include "dynamics/simulation.hpp"
@@ -50,7 +52,45 @@ struct PlanCliOptions {
   std::string drive = toString(Drive::Kinematic);
   std::optional<double> max_seconds;
   std::string out;
+  // The robust plan (campaign/robust.hpp): --robust P, or the problem's planning.robust.
+  std::optional<double> robust;
+  std::optional<double> confidence;
+  std::string dispersions;
+  std::optional<std::uint64_t> robust_seed;
+  int jobs = 1;
 };
+
+void printRobust(const RobustCertificate& c) {
+  std::cout << fmt::format("  robust       {}: docked {} of {} dispersed runs [{}, {}) of seed {}, Wilson {:g} % lower end "
+                           "{:.5f} (required {:g})\n",
+                           c.certified ? "certified" : "NOT certified", c.docked_runs, c.runs, c.first_run,
+                           c.first_run + c.runs, c.seed, 100.0 * c.confidence, c.wilson_low, c.docked);
+  std::cout << fmt::format("               T = {:.4f} s against the nominal {:.4f} s (+{:.2f} %); margins: speed {:.4f} / "
+                           "{:.4f} mm/s (below / above), clearance {:.4f} mm; {} round(s), {} sizing runs, {:.2f} s\n",
+                           c.duration, c.nominal_duration, c.costPercent(), 1e3 * c.margins.speed_lo,
+                           1e3 * c.margins.speed_hi, 1e3 * c.margins.clearance, c.rounds.size(), c.sizing_runs, c.time);
+  std::cout << fmt::format("               dispersions SHA-256 {}\n", c.dispersions_sha256);
+}
+
+/// The robust planner's options of `plan`: --robust P (with --confidence, --dispersions,
+/// --robust-seed, --jobs), or the problem's planning.robust (the options override its fields);
+/// none for a nominal plan.
+std::optional<RobustOptions> robustOptionsOf(const DockingProblem& problem, const PlanCliOptions& opt) {
+  if (!opt.robust && !problem.planning.robust) {
+    if (opt.confidence || !opt.dispersions.empty() || opt.robust_seed || opt.jobs != 1) {
+      throw UsageError("--confidence, --dispersions, --robust-seed and --jobs need --robust P (or planning.robust in the problem)");
+    }
+    return std::nullopt;
+  }
+  RobustOptions ro = problem.planning.robust ? robustOptions(problem) : RobustOptions{};
+  if (opt.robust) ro.docked = *opt.robust;
+  if (opt.confidence) ro.confidence = *opt.confidence;
+  if (!opt.dispersions.empty()) ro.dispersions = loadDispersions(opt.dispersions);
+  if (opt.robust_seed) ro.seed = *opt.robust_seed;
+  ro.jobs = opt.jobs;
+  certificateRuns(ro.docked, ro.confidence);  // the ranges, before any work
+  return ro;
+}
 
 void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const PlanResult& r,
                 const std::optional<fs::path>& out) {
@@ -110,6 +150,7 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
                                c.joint_limit_excursion * kRadToDeg);
     }
   }
+  if (r.robust) printRobust(*r.robust);
   std::cout << fmt::format("  total time   {:.3f} s\n", r.total_time);
   if (out) std::cout << fmt::format("  output       {}\n", out->string());
 }
@@ -142,9 +183,10 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   PlanOptions po = planOptions(problem, PlanRequest{objective, opt.planner, opt.seed, opt.nodes, drive});
   po.on_stage = [](int stage, const std::string& line) { progress(fmt::format("[{}/3] {}", stage, line)); };
   if (opt.max_seconds) po.max_seconds = *opt.max_seconds;
+  const std::optional<RobustOptions> robust = robustOptionsOf(problem, opt);
   PlanResult r;
   try {
-    r = plan(problem, po);
+    r = robust ? planRobust(problem, po, *robust) : plan(problem, po);
   } catch (const BudgetError& e) {
     throw BudgetError(std::string("--max-seconds: ") + e.what());
   }
@@ -192,6 +234,20 @@ void addPlanCommand(CLI::App& app, Command& command) {
                   "write nothing (default: none; the stages keep their own limits)")
       ->check(positiveFinite());
   sub->add_option("--out", opt->out, "Write plan.json, trajectory.csv, plan.svg, plan_data.json, problem.yaml and tracker_log.csv into this directory");
+  sub->add_option("--robust", opt->robust,
+                  "P: plan the fastest (gentlest) docking whose docked rate under the dispersions is proven >= P by a "
+                  "campaign of the onboard tracker (default: the problem's planning.robust; P in [0.5, 0.9999]); exit 18 "
+                  "when it cannot be certified")
+      ->check(CLI::Range(0.5, 0.9999));
+  sub->add_option("--confidence", opt->confidence, "With --robust: confidence of the Wilson interval (default 0.95)")
+      ->check(CLI::Range(0.5, 0.9999));
+  sub->add_option("--dispersions", opt->dispersions,
+                  "With --robust: dispersion file (YAML, docs/file-formats.md; default: the problem's, or the defaults)");
+  sub->add_option("--robust-seed", opt->robust_seed, "With --robust: seed of the certificate's draws (default 1)")
+      ->transform(decimalUnsigned());
+  sub->add_option("--jobs", opt->jobs, fmt::format("With --robust: threads of its campaigns in [1, {}] (default 1)", kMaxCampaignJobs))
+      ->transform(decimalUnsigned())
+      ->check(CLI::Range(1, kMaxCampaignJobs));
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");
   command.app = sub;
   command.run = [opt, &command] { return runPlan(*opt, command.json); };

@@ -236,29 +236,35 @@ Draw drawRun(const DockingProblem& nominal, const Dispersions& disp, std::uint64
   std::seed_seq seq{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), static_cast<std::uint32_t>(r),
                     static_cast<std::uint32_t>(r >> 32)};
   boost::random::mt19937_64 eng(seq);
-  Draw d{nominal, {}, {}};
+  Draw d{nominal, {}, {}, {}};
+  // Every scatter draw, in draw order, also goes to d.x (the robust planner's sensitivity features).
+  const auto take = [&](const Scatter& s) {
+    const double v = s.draw(eng);
+    d.x.push_back(v);
+    return v;
+  };
   DockingProblem& p = d.problem;
   for (Link& L : p.chain.links) {
-    L.mass *= 1.0 + disp.mass.draw(eng);
-    L.inertia *= 1.0 + disp.inertia.draw(eng);
-    L.com_from_a = std::clamp(L.com_from_a + disp.com.draw(eng), 0.0, 1.0);
+    L.mass *= 1.0 + take(disp.mass);
+    L.inertia *= 1.0 + take(disp.inertia);
+    L.com_from_a = std::clamp(L.com_from_a + take(disp.com), 0.0, 1.0);
   }
   for (Eigen::Index j = 0; j < p.initial.joints.size(); ++j) {
-    p.initial.joints(j) = std::clamp(p.initial.joints(j) + disp.initial_joints_deg.draw(eng) / kRadToDeg, p.joints.limit_min,
+    p.initial.joints(j) = std::clamp(p.initial.joints(j) + take(disp.initial_joints_deg) / kRadToDeg, p.joints.limit_min,
                                      p.joints.limit_max);
   }
-  p.target.velocity.x() += disp.target_velocity.draw(eng);
-  p.target.velocity.y() += disp.target_velocity.draw(eng);
-  p.control.sampling_time *= 1.0 + disp.sampling_time.draw(eng);
-  const double servo = 1.0 + disp.servo_gain.draw(eng);
-  const double torque = 1.0 + disp.torque_limit.draw(eng);
+  p.target.velocity.x() += take(disp.target_velocity);
+  p.target.velocity.y() += take(disp.target_velocity);
+  p.control.sampling_time *= 1.0 + take(disp.sampling_time);
+  const double servo = 1.0 + take(disp.servo_gain);
+  const double torque = 1.0 + take(disp.torque_limit);
   p.control.noise.std = disp.sensor_noise;
   p.control.noise.seed = eng();
   // The draws that come last (dispersions.hpp): encoder bias per joint (added to the problem's), the jitter seed.
   const Eigen::Index joints = p.initial.joints.size();
   if (p.control.encoder_bias.size() == 0) p.control.encoder_bias = VecX::Zero(joints);
   const bool biased = disp.encoder_bias_deg.kind != Scatter::Kind::None || nominal.control.encoder_bias.size() > 0;
-  for (Eigen::Index j = 0; j < joints; ++j) p.control.encoder_bias(j) += disp.encoder_bias_deg.draw(eng) / kRadToDeg;
+  for (Eigen::Index j = 0; j < joints; ++j) p.control.encoder_bias(j) += take(disp.encoder_bias_deg) / kRadToDeg;
   p.control.sampling_jitter.half_width = disp.sampling_jitter.half_width;  // 0 for none
   p.control.sampling_jitter.seed = eng();
   if (p.joints.max_torque) *p.joints.max_torque *= torque;

@@ -79,6 +79,10 @@ struct Draw {
   DockingProblem problem;           ///< the nominal problem with the drawn parameters
   SimulatorOptions simulator;       ///< simulatorOptions(problem, drive) with the drawn servo gains
   std::vector<std::string> cells;   ///< the drawn parameters as CSV cells (runs.csv's columns after "run")
+  /// Every scatter draw x in draw order (per link: mass, inertia, com; per joint; target vx, vy; dT;
+  /// servo; torque; per joint encoder bias), 0 for a scatter of kind None: the features of the robust
+  /// planner's sensitivity model (campaign/robust.hpp). The noise and jitter seeds are not in it.
+  std::vector<double> x;
 };
 
 /// The draws of run `r` of the campaign `seed` (the file comment): a function of (seed, r) alone.

@@ -9,6 +9,7 @@
 #include "dynamics/controllers.hpp"
 #include "dynamics/problem_setup.hpp"
 #include "dynamics/simulation.hpp"
+#include "handoff/plan_directory.hpp"
 #include "handoff/svg.hpp"
 #include "kinematics/types.hpp"
 #include "planner/validation.hpp"
@@ -19,16 +20,18 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 namespace symdock {
 
 using Json = nlohmann::ordered_json;
+namespace fs = std::filesystem;
 
 namespace {
 
 const std::vector<std::string>& resultColumns() {
-  static const std::vector<std::string> c = {"status", "captured", "docked", "time [s]", "final_error [m]", "v_n [m/s]",
+  static const std::vector<std::string> c = {"status", "captured", "true_captured", "docked", "time [s]", "final_error [m]", "v_n [m/s]",
                                              "v_t [m/s]", "impulse [N s]", "min_clearance [m]", "frame_rotation [deg]"};
   return c;
 }
@@ -53,8 +56,45 @@ void checkOptions(const MonteCarloOptions& options) {
 
 }  // namespace
 
+namespace {
+
+/// The campaign of a saved plan (MonteCarloOptions::plan): the directory's problem and plan.
+MonteCarloCampaign savedPlanCampaign(const MonteCarloOptions& options) {
+  const fs::path dir(options.plan);
+  PlanDirectory pd = readPlanDirectory(dir);
+  MonteCarloCampaign c{options, std::move(pd.problem), {}, sha256Hex(pd.problem_bytes), {}, dir.string(), nullptr};
+  const Json report = [&] {
+    try {
+      return Json::parse(readBytes(dir / kPlanJsonFile, kExitProblem));
+    } catch (const Json::exception& e) {
+      throw Error(kExitProblem, fmt::format("{}: {}", (dir / kPlanJsonFile).string(), e.what()));
+    }
+  }();
+  PlanResult& r = c.nominal_plan;
+  r.status = PlanStatus::Planned;
+  r.objective = parseObjective(pd.data.objective).value_or(PlanningSpec::Objective::Time);
+  OptimizationResult o;
+  o.status = OptimizationStatus::Converged;
+  o.trajectory = pd.data.trajectory;
+  o.duration = o.trajectory.duration();
+  try {
+    o.contact.normal_speed = report.at("contact").at("normal_speed").get<double>();
+    o.contact.impulse = report.at("contact").at("impulse").get<double>();
+  } catch (const Json::exception& e) {
+    throw Error(kExitProblem, fmt::format("{}: contact: {}", (dir / kPlanJsonFile).string(), e.what()));
+  }
+  r.optimization = std::move(o);
+  c.plan_robust = pd.data.robust;
+  c.onboard = makeFlightPlanData(c.nominal, c.trajectory());
+  c.plan_data_sha256 = sha256Hex(readBytes(dir / kPlanDataFile, kExitProblem));
+  return c;
+}
+
+}  // namespace
+
 MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options) {
   checkOptions(options);
+  if (!options.plan.empty()) return savedPlanCampaign(options);
   MonteCarloCampaign c = prepareMontecarlo(options, loadProblem(options.problem));
   c.problem_sha256 = sha256Hex(readBytes(options.problem, kExitProblem));
   return c;
@@ -62,7 +102,7 @@ MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options) {
 
 MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingProblem nominal) {
   checkOptions(options);
-  MonteCarloCampaign c{options, std::move(nominal), {}, {}};
+  MonteCarloCampaign c{options, std::move(nominal), {}, {}, {}, {}, nullptr};
   PlanOptions po;
   po.objective = c.nominal.planning.objective;
   po.validation.simulator = simulatorOptions(c.nominal, options.dispersions.drive);
@@ -72,6 +112,7 @@ MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingPr
     throw Error(planExitCode(c.nominal_plan.status), fmt::format("montecarlo: the nominal plan failed ({}): {}",
                                                                     toString(c.nominal_plan.status), c.nominal_plan.message));
   }
+  c.onboard = makeFlightPlanData(c.nominal, c.trajectory(), po.validation);
   return c;
 }
 
@@ -83,6 +124,7 @@ CampaignIdentity montecarloIdentity(const MonteCarloCampaign& c) {
   id["runs"] = c.options.runs;
   id["dispersions"] = dispersionsJson(c.options.dispersions);
   id["columns_sha256"] = sha256Hex(montecarloHeader(c.nominal));
+  if (!c.plan_dir.empty()) id["plan_data_sha256"] = c.plan_data_sha256;
   return id;
 }
 
@@ -105,14 +147,15 @@ std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r) {
   const DockingProblem& p = d.problem;
   std::vector<std::string> c = {std::to_string(r)};
   c.insert(c.end(), d.cells.begin(), d.cells.end());
-  // The plan's tracker on the dispersed chain.
-  ValidationOptions vo;
-  vo.simulator = d.simulator;
-  const ValidationResult v = validatePlan(p, campaign.trajectory(), vo);
+  // The plan's onboard tracker (the nominal plan's flight data, what an export ships) on the
+  // dispersed chain.
+  const TrackerFlight f = flyTracker(p, campaign.onboard, campaign.trajectory(), d.simulator);
+  const ValidationResult& v = f.v;
   {
-    const bool cap = v.status == DockingStatus::Captured;
-    const bool docked = cap && v.min_clearance >= 0.0 && inCaptureWindow(p, v.normal_speed);
-    c.insert(c.end(), {toString(v.status), cap ? "1" : "0", docked ? "1" : "0", cell(v.time), cell(v.final_error),
+    const bool cap = f.captured;
+    const bool docked = f.docked;
+    c.insert(c.end(), {toString(v.status), cap ? "1" : "0", f.true_captured ? "1" : "0", docked ? "1" : "0", cell(v.time),
+                       cell(v.final_error),
                        cap ? cell(v.normal_speed) : "", cap ? cell(v.tangential_speed) : "", cap ? cell(v.impulse) : "",
                        cell(v.min_clearance), cell(v.frame_rotation * kRadToDeg)});
   }
@@ -124,8 +167,11 @@ std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r) {
     const bool cap = rr.status == DockingStatus::Captured;
     const double clearance = traceClearance(p, rr.trace.points, rr.trace.theta);
     const ContactState cs = cap ? contactState(p.chain, p.target, rr.trace.points.back(), rr.trace.v_a.back()) : ContactState{};
-    const bool docked = cap && clearance >= 0.0 && jointLimitExcursion(p, rr.trace.theta) <= 1e-9 && inCaptureWindow(p, cs.normal_speed);
-    c.insert(c.end(), {toString(rr.status), cap ? "1" : "0", docked ? "1" : "0", cell(rr.time), cell(rr.final_error),
+    const bool true_cap = cap && rr.final_error < p.control.capture_tolerance;
+    const bool docked =
+        true_cap && clearance >= 0.0 && jointLimitExcursion(p, rr.trace.theta) <= 1e-9 && inCaptureWindow(p, cs.normal_speed);
+    c.insert(c.end(), {toString(rr.status), cap ? "1" : "0", true_cap ? "1" : "0", docked ? "1" : "0", cell(rr.time),
+                       cell(rr.final_error),
                        cap ? cell(cs.normal_speed) : "", cap ? cell(cs.tangential_speed) : "", cap ? cell(cs.impulse) : "",
                        cell(clearance), cell(rr.frame_rotation * kRadToDeg)});
   }
@@ -154,12 +200,14 @@ std::vector<double> column(const CsvTable& t, const std::string& name, const std
 }
 
 Json methodSummary(const CsvTable& t, const std::string& m) {
-  std::size_t cap = 0, docked = 0;
+  std::size_t cap = 0, true_cap = 0, docked = 0;
   for (std::size_t i = 0; i < t.rows(); ++i) {
     cap += t.text(i, m + "_captured") == "1";
+    true_cap += t.text(i, m + "_true_captured") == "1";
     docked += t.text(i, m + "_docked") == "1";
   }
-  const Interval w = wilsonInterval(cap, t.rows()), wd = wilsonInterval(docked, t.rows());
+  const Interval w = wilsonInterval(cap, t.rows()), wt = wilsonInterval(true_cap, t.rows()),
+                 wd = wilsonInterval(docked, t.rows());
   const double n = static_cast<double>(std::max<std::size_t>(t.rows(), 1));
   std::map<std::string, std::size_t> statuses;
   for (std::size_t i = 0; i < t.rows(); ++i) ++statuses[t.text(i, m + "_status")];
@@ -168,6 +216,9 @@ Json methodSummary(const CsvTable& t, const std::string& m) {
   return {{"captured", cap},
           {"capture_rate", roundSig(static_cast<double>(cap) / n)},
           {"capture_rate_wilson95", {roundSig(w.low), roundSig(w.high)}},
+          {"true_captured", true_cap},
+          {"true_capture_rate", roundSig(static_cast<double>(true_cap) / n)},
+          {"true_capture_rate_wilson95", {roundSig(wt.low), roundSig(wt.high)}},
           {"docked", docked},
           {"docked_rate", roundSig(static_cast<double>(docked) / n)},
           {"docked_rate_wilson95", {roundSig(wd.low), roundSig(wd.high)}},
@@ -281,12 +332,21 @@ Json montecarloSummary(const MonteCarloCampaign& campaign, const CsvTable& table
                        {"duration", roundSig(campaign.trajectory().duration())},
                        {"normal_speed", roundSig(plan_result.optimization->contact.normal_speed)},
                        {"impulse", roundSig(plan_result.optimization->contact.impulse)},
-                       {"window", {nominal.target.capture_speed_min, nominal.target.capture_speed_max}}};
+                       {"window", {nominal.target.capture_speed_min, nominal.target.capture_speed_max}},
+                       {"source", campaign.plan_dir.empty() ? Json("planned") : Json(campaign.plan_dir)},
+                       {"robust", campaign.plan_robust.is_null()
+                                      ? Json(nullptr)
+                                      : Json{{"certified", campaign.plan_robust.at("certified")},
+                                             {"docked", campaign.plan_robust.at("docked")},
+                                             {"wilson_low", campaign.plan_robust.at("wilson_low")},
+                                             {"seed", campaign.plan_robust.at("seed")},
+                                             {"nominal_duration", campaign.plan_robust.at("nominal_duration")}}}};
   Json methods = Json::object();
   for (const std::string& m : montecarloMethods()) methods[m] = methodSummary(table, m);
   s["methods"] = methods;
-  s["definitions"] = {{"captured", "|P_T - P_A| below control.capture_tolerance at a sample"},
-                      {"docked", "captured, certified clearance of the true chain >= 0, joints within their limits "
+  s["definitions"] = {{"captured", "the sensed |P_T - P_A| (camera noise included) below control.capture_tolerance at a sample"},
+                      {"true_captured", "captured, and the true |P_T - P_A| at that sample below control.capture_tolerance"},
+                      {"docked", "true_captured, certified clearance of the true chain >= 0, joints within their limits "
                                  "(resolved-rate control), contact normal speed inside target.capture_speed"},
                       {"capture_rate_wilson95", "95 % Wilson score interval of the capture rate"},
                       {"percentiles", "type 7 (linear interpolation); time, normal_speed, impulse over captured runs"}};

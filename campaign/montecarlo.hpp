@@ -12,6 +12,7 @@
 #include "campaign/dispersions.hpp"
 #include "campaign/runner.hpp"
 #include "handoff/output_set.hpp"
+#include "planner/flight_tracker.hpp"
 #include "planner/plan.hpp"
 #include "problems/problem.hpp"
 
@@ -32,6 +33,9 @@ struct MonteCarloOptions {
   Dispersions dispersions;   ///< the defaults, or loadDispersions(file)
   std::uint64_t seed = 1;    ///< seed of the draws: run r depends only on (seed, r)
   int jobs = 1;              ///< threads, in [1, kMaxCampaignJobs]
+  /// A plan directory (`symdock plan --out`, robust or not) whose plan the campaign flies instead of
+  /// planning the problem; its problem.yaml is the nominal problem (`problem` is then not read).
+  std::string plan;
   /// Journal the finished runs into journal.dir/.journal, and with journal.resume continue the runs
   /// found there (campaign/journal.hpp; runCampaign). Needs the problem file (prepareMontecarlo(options)).
   JournalOptions journal;
@@ -46,10 +50,19 @@ struct MonteCarloCampaign {
   DockingProblem nominal;
   PlanResult nominal_plan;  ///< status Planned, with its optimisation
   std::string problem_sha256;  ///< of the problem file's bytes; empty for a problem given in memory
+  /// What the plan's tracker flies in every run: makeFlightPlanData of the nominal problem and plan
+  /// (an export's sdf_plan), never the dispersed truth.
+  FlightPlanData onboard;
+  /// The plan directory flown (MonteCarloOptions::plan), empty when the campaign planned; and its
+  /// robust certificate (plan.json's "robust"), null for a nominal plan.
+  std::string plan_dir;
+  nlohmann::ordered_json plan_robust;
+  std::string plan_data_sha256;  ///< of the plan directory's plan_data.json (empty when planned)
   const Trajectory& trajectory() const { return nominal_plan.optimization->trajectory; }
 };
 
-/// Loads the problem and plans it (the problem's objective, sampling seed 1, validated with the
+/// With options.plan: reads the plan directory (readPlanDirectory) and flies its plan. Otherwise:
+/// loads the problem and plans it (the problem's objective, sampling seed 1, validated with the
 /// dispersions' drive). Throws UsageError (bad options), ProblemError (an invalid problem file),
 /// and an Error whose code() is the exit code of the plan status when the nominal plan fails
 /// (kExitInfeasibleTarget, kExitNoPath, kExitNlpFailed, kExitValidationFailed).
@@ -58,7 +71,8 @@ MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options);
 MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingProblem nominal);
 
 /// What decides the rows (campaign/journal.hpp): "montecarlo", the problem file's SHA-256, seed,
-/// runs, the effective dispersions and runs.csv's header.
+/// runs, the effective dispersions and runs.csv's header; with a plan directory also the SHA-256 of
+/// its plan_data.json (plan_data_sha256).
 CampaignIdentity montecarloIdentity(const MonteCarloCampaign& campaign);
 
 /// The header of runs.csv for `nominal` (its link and joint counts set the drawn columns).

@@ -75,6 +75,7 @@ std::string planDataJson(const PlanData& d) {
   knots["u"] = matJson(tr.knotAccelerations());
   j["knots"] = knots;
   j["validation"] = d.validation;
+  if (!d.robust.is_null()) j["robust"] = d.robust;
   Json trace;
   trace["t"] = d.trace_t;
   std::vector<double> x, y;
@@ -131,6 +132,17 @@ PlanData planDataOf(const Json& j, const std::string& file) {
     d.seed = j.at("seed").get<std::uint64_t>();
     d.nodes = j.at("nodes").get<int>();
     d.validation = j.at("validation");
+    if (j.contains("robust") && !j["robust"].is_null()) {
+      const Json& rb = j["robust"];
+      d.robust = rb;
+      if (sha256Hex(rb.at("dispersions").dump()) != rb.at("dispersions_sha256").get<std::string>()) {
+        bad(file, "robust.dispersions_sha256", "is not the SHA-256 of robust.dispersions (the certificate was changed)");
+      }
+      if (rb.at("first_run").get<std::size_t>() < rb.at("sizing_runs").get<std::size_t>() ||
+          rb.at("docked_runs").get<std::size_t>() > rb.at("runs").get<std::size_t>()) {
+        bad(file, "robust", "its runs must follow its sizing runs and docked_runs be at most runs");
+      }
+    }
     if (j.contains("retime_factor")) {
       const Json& rf = j["retime_factor"];
       if (!rf.is_number() || !(rf.get<double>() >= 1.0) || !std::isfinite(rf.get<double>())) {

@@ -34,6 +34,10 @@ struct PlanData {
   /// written before the planner retimed (their plans may exceed their limits between the knots).
   std::optional<double> retime_factor;
   Json validation;                          ///< the plan's validation summary (plan.json's stages.validation)
+  /// A robust plan's certificate (plan.json's "robust", handoff/plan_directory.hpp robustJson); null
+  /// for a nominal plan. parsePlanData re-checks that its dispersions_sha256 is the SHA-256 of its
+  /// dispersions' compact JSON, and that its runs follow its sizing runs.
+  Json robust;
   std::vector<double> trace_t;              ///< validation flight trace [s]
   std::vector<Vec2> trace_end_a;            ///< [m], inertial
   std::vector<double> trace_base_attitude;  ///< psi_1 [rad]

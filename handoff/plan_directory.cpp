@@ -40,6 +40,53 @@ Json validationJson(const PlanResult& r) {
 
 }  // namespace
 
+namespace {
+
+Json marginsJson(const RobustMargins& m) {
+  return {{"speed_lo", numOrNull(m.speed_lo)}, {"speed_hi", numOrNull(m.speed_hi)}, {"clearance", numOrNull(m.clearance)}};
+}
+
+Json failuresJson(const RobustFailures& f) {
+  return {{"not_captured", f.not_captured},
+          {"false_capture", f.false_capture},
+          {"clearance", f.clearance},
+          {"speed_above", f.speed_above},
+          {"speed_below", f.speed_below}};
+}
+
+}  // namespace
+
+Json robustJson(const RobustCertificate& c) {
+  Json rounds = Json::array();
+  for (const RobustRound& r : c.rounds) {
+    rounds.push_back({{"margins", marginsJson(r.margins)},
+                      {"duration", numOrNull(r.duration)},
+                      {"first_run", r.first_run},
+                      {"runs", r.runs},
+                      {"docked_runs", r.docked_runs},
+                      {"wilson_low", numOrNull(r.wilson_low)},
+                      {"predicted_failure", numOrNull(r.predicted_failure)},
+                      {"failures", failuresJson(r.failures)}});
+  }
+  return {{"certified", c.certified},
+          {"docked", numOrNull(c.docked)},
+          {"confidence", numOrNull(c.confidence)},
+          {"runs", c.runs},
+          {"docked_runs", c.docked_runs},
+          {"wilson_low", numOrNull(c.wilson_low)},
+          {"seed", c.seed},
+          {"first_run", c.first_run},
+          {"sizing_runs", c.sizing_runs},
+          {"margins", marginsJson(c.margins)},
+          {"nominal_duration", numOrNull(c.nominal_duration)},
+          {"duration", numOrNull(c.duration)},
+          {"cost_percent", numOrNull(c.costPercent())},
+          {"dispersions_sha256", c.dispersions_sha256},
+          {"dispersions", c.dispersions_json.empty() ? Json(nullptr) : Json::parse(c.dispersions_json)},
+          {"rounds", rounds},
+          {"time", numOrNull(c.time)}};
+}
+
 Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
   Json j;
   j["problem"] = textJson(problem.name);
@@ -119,6 +166,7 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
   } else {
     j["resolved_rate"] = nullptr;
   }
+  j["robust"] = r.robust ? robustJson(*r.robust) : Json(nullptr);
   j["drive"] = toString(drive);
   j["total_time"] = numOrNull(r.total_time);
   return j;
@@ -269,6 +317,7 @@ PlanData planDataOf(const DockingProblem& problem, const std::string& problem_by
   d.trajectory = r.optimization->trajectory;
   d.retime_factor = r.retime_factor;
   d.validation = validationJson(r);
+  if (r.robust) d.robust = robustJson(*r.robust);
   d.trace_t = r.validation->t;
   d.trace_end_a = r.validation->end_a;
   d.trace_base_attitude = r.validation->base_attitude;

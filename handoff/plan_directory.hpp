@@ -62,8 +62,12 @@ PlanRunInfo planRunInfo(const PlanOptions& options, bool target_overridden = fal
 /// The `plan --json` report of a plan() result (docs/commands.md "symdock plan"; the field names and
 /// their order are a contract): problem, status, message, objective, duration, contact,
 /// min_clearance, lower bound, the stages (sampling, bound, optimization, validation), the
-/// resolved-rate comparison, drive, total_time. Numbers are roundSig()ed; absent parts are null.
+/// resolved-rate comparison, robust (robustJson, null for a nominal plan), drive, total_time. Numbers are roundSig()ed; absent parts are null.
 Json planJson(const DockingProblem& problem, const PlanResult& result, Drive drive);
+
+/// The "robust" object of `plan --json` and plan.json (docs/commands.md "symdock plan"): the
+/// certificate's fields in RobustCertificate's order, cost_percent, the dispersions as JSON.
+Json robustJson(const RobustCertificate& certificate);
 
 /// The plan data of a planned result (plan_data.json). Throws UsageError unless result.status is
 /// Planned. `problem_bytes` are the problem file's bytes (their SHA-256 is recorded).

@@ -14,6 +14,7 @@
 #include <limits>
 #include <memory>
 #include <stdexcept>
+#include <utility>
 
 namespace symdock {
 
@@ -39,6 +40,7 @@ const char* toString(PlanStatus s) {
     case PlanStatus::NoPath: return "no_path";
     case PlanStatus::NlpFailed: return "nlp_failed";
     case PlanStatus::ValidationFailed: return "validation_failed";
+    case PlanStatus::NotCertified: return "not_certified";
   }
   return "unknown";
 }
@@ -50,6 +52,7 @@ ExitCode planExitCode(PlanStatus s) {
     case PlanStatus::NoPath: return kExitNoPath;
     case PlanStatus::NlpFailed: return kExitNlpFailed;
     case PlanStatus::ValidationFailed: return kExitValidationFailed;
+    case PlanStatus::NotCertified: return kExitNotCertified;
   }
   return kExitInternal;
 }
@@ -105,6 +108,13 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     throw std::invalid_argument("PlanOptions.window_safety_factor: must be finite and >= 1");
   }
   if (!(options.witness_start_gap >= 0.0)) throw std::invalid_argument("PlanOptions.witness_start_gap: must be >= 0");
+  for (const auto& [name, value] : {std::pair{"speed_margin_lo", options.speed_margin_lo},
+                                     std::pair{"speed_margin_hi", options.speed_margin_hi},
+                                     std::pair{"clearance_margin", options.clearance_margin}}) {
+    if (!(value >= 0.0 && std::isfinite(value))) {
+      throw std::invalid_argument(std::string("PlanOptions.") + name + ": must be finite and >= 0");
+    }
+  }
 
   auto finish = [&](PlanStatus status, std::string message) {
     // The outcome is known: a budget that ends during the (optional) comparison leaves it out.
@@ -180,8 +190,12 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   const TargetSpec& tg = problem.target;
   const double width = tg.capture_speed_max - tg.capture_speed_min;
   const bool signed_speed = tg.docking_axis.has_value() || tg.capture_speed_min > 0.0;
-  double margin_lo = signed_speed ? options.window_margin * width : 0.0;
-  double margin_hi = options.window_margin * width;
+  double margin_lo = (signed_speed ? options.window_margin * width : 0.0) + options.speed_margin_lo;
+  double margin_hi = options.window_margin * width + options.speed_margin_hi;
+  if (margin_lo + margin_hi >= width) {
+    throw std::invalid_argument(strf("PlanOptions.speed_margin_lo/hi: the margins (%g, %g m/s) close the capture window "
+                                     "[%g, %g] m/s", margin_lo, margin_hi, tg.capture_speed_min, tg.capture_speed_max));
+  }
   // Retiming changes v_n (v_n / s for a static target): after a retimed v_n left the planned window,
   // the optimiser's window is narrowed by 1.1 times that shift so that the re-solved, retimed plan
   // lands inside the planned window (plan.hpp "Retiming").
@@ -197,7 +211,8 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   // The problem the optimiser sees: the user's, with planning.clearance raised after a flight that
   // collided (plan.hpp "Clearance").
   DockingProblem nlp_problem = problem;
-  r.planned_clearance = problem.planning.clearance;
+  nlp_problem.planning.clearance += options.clearance_margin;
+  r.planned_clearance = nlp_problem.planning.clearance;
   // The rest arrival (plan.hpp): without a docking axis, with v_min = 0 and a static target, the
   // impulse's minimum, zero, is attained exactly by arriving at rest; the plan is then the fastest
   // such arrival, the time objective with qdot(T) = 0.

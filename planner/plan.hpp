@@ -100,6 +100,7 @@
 
 #include "planner/collocation.hpp"
 #include "planner/ipopt_solver.hpp"
+#include "planner/robust_certificate.hpp"
 #include "planner/sampling.hpp"
 #include "planner/bound/time_bound.hpp"
 #include "planner/validation.hpp"
@@ -115,8 +116,10 @@
 
 namespace symdock {
 
-enum class PlanStatus { Planned, InfeasibleTarget, NoPath, NlpFailed, ValidationFailed };
-/// "planned", "infeasible_target", "no_path", "nlp_failed", "validation_failed".
+/// NotCertified: a robust plan (campaign/robust.hpp) whose docked rate could not be proven within its
+/// budget; the nominal pipeline never returns it.
+enum class PlanStatus { Planned, InfeasibleTarget, NoPath, NlpFailed, ValidationFailed, NotCertified };
+/// "planned", "infeasible_target", "no_path", "nlp_failed", "validation_failed", "not_certified".
 const char* toString(PlanStatus s);
 /// The exit code of a plan status (docs/exit-codes.md): kExitSuccess only for Planned.
 ExitCode planExitCode(PlanStatus s);
@@ -161,6 +164,13 @@ struct PlanOptions {
   /// Margin of the first planned window as a fraction of the user's window width, in [0, 0.5), and
   /// the floor added to a re-plan's margin (file comment "Capture window").
   double window_margin = 1e-4;
+  /// Absolute margins added to the first planned window's lower and upper side [m/s] (>= 0, finite;
+  /// with window_margin they must leave the window open): the robust planner's speed margins
+  /// (campaign/robust.hpp, docs/physics.md §14). 0 for a nominal plan.
+  double speed_margin_lo = 0.0, speed_margin_hi = 0.0;
+  /// Added to planning.clearance for the optimiser [m] (>= 0, finite): the robust planner's clearance
+  /// margin; PlanResult::planned_clearance includes it. 0 for a nominal plan.
+  double clearance_margin = 0.0;
   /// Re-plans with a tightened window when the flight's v_n leaves the user's window (file comment).
   int max_window_replans = 2;
   /// The missed side's margin after a flight outside the window: this factor times the measured
@@ -231,7 +241,10 @@ struct PlanResult {
   /// The optimiser re-solved with the torque rows (left out by the activation, the peak torque
   /// came out above the limit).
   bool resolved_torque_rows = false;
-  double total_time = 0.0;                       ///< wall clock of plan() [s]
+  /// The robust planner's certificate (campaign/robust.hpp planRobust); std::nullopt for a nominal
+  /// plan. Status Planned with a certificate means certified; NotCertified carries how close it came.
+  std::optional<RobustCertificate> robust;
+  double total_time = 0.0;                       ///< wall clock of plan() [s] (planRobust: of the whole robust planner)
 };
 
 /// The smallest uniform slow-down that brings a trajectory within the joint limits (file comment):

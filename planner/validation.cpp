@@ -72,6 +72,15 @@ ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const 
 
 ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options,
                               const Deadline& deadline) {
+  // The tracker is the C flight tracker (docs/flight.md §3) on the plan these options describe:
+  // gain, feedback damping, terminal ramp, singular threshold and extra time are its plan's
+  // constants (makeFlightPlanData checks them).
+  if (plan.empty()) throw std::invalid_argument("validatePlan: the trajectory is empty or not of the symmetric model's dimension");
+  return validatePlan(problem, makeFlightPlanData(problem, plan, options), plan, options, deadline);
+}
+
+ValidationResult validatePlan(const DockingProblem& problem, const FlightPlanData& flight_plan, const Trajectory& plan,
+                              const ValidationOptions& options, const Deadline& deadline) {
   const ChainModel& chain = problem.chain;
   validate(chain);
   const SymmetricModel model = makeSymmetricModel(chain);
@@ -79,11 +88,10 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
   if (plan.empty() || plan.dimension() != N) {
     throw std::invalid_argument("validatePlan: the trajectory is empty or not of the symmetric model's dimension");
   }
+  if (flight_plan.n_links != n || flight_plan.n_joints != N || flight_plan.numKnots() != plan.times().size()) {
+    throw std::invalid_argument("validatePlan: the onboard plan is not of this trajectory and chain");
+  }
   if (options.substeps < 1) throw std::invalid_argument("ValidationOptions.substeps: must be >= 1");
-  // The tracker is the C flight tracker (docs/flight.md §3) on the plan these options describe:
-  // gain, feedback damping, terminal ramp, singular threshold and extra time are its plan's
-  // constants (makeFlightPlanData checks them).
-  const FlightPlanData flight_plan = makeFlightPlanData(problem, plan, options);
   const std::unique_ptr<FlightTracker> tracker = makeFlightTracker(flight_plan);
   const double dT = problem.control.sampling_time;
   const double T = plan.duration();
@@ -216,9 +224,12 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
       r.time = sim.t();
       return r;
     }
-    if (rate_errors > 0) {
+    // sdf_rate accepts [t_k, t_k + max_hold]: past it (a world whose clock holds longer than the
+    // onboard plan accepts) it commands zero, and the next sdf_step faults (SDF_ERR_TIME_JUMP).
+    if (rate_errors > 0 && h <= flight_plan.max_hold + t_eps) {
       throw std::logic_error("validatePlan: sdf_rate refused a time inside the hold it commands");
     }
+    rate_errors = 0;
     for (std::size_t i = 1; i + 1 < tr.t.size(); ++i) measureAt(tr.t[i], tr.psi[i]);
   }
 }

@@ -108,6 +108,8 @@
 
 namespace symdock {
 
+struct FlightPlanData;  // planner/flight_tracker.hpp
+
 struct ValidationOptions {
   double gain = 0.5;          ///< feedback gain per sample: K = gain / dT [1/s], in (0, 2)
   double extra_time = -1.0;   ///< pure-feedback time after T [s]; negative: max(2 s, 10 dT)
@@ -149,6 +151,14 @@ struct ValidationResult {
 /// and BudgetError when `deadline` expires during the flight (checked at every sample).
 ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options = {},
                               const Deadline& deadline = {});
+/// The same flight with the tracker on `onboard`, the plan the flight computer carries (an export's
+/// sdf_plan: makeFlightPlanData of the problem that was PLANNED, docs/flight.md §2.2), while `truth`
+/// is the world it flies in (a dispersed chain, target and clock: the campaigns and the robust
+/// certificate, docs/physics.md §14). validatePlan(problem, plan, options) is this with onboard =
+/// makeFlightPlanData(problem, plan, options). Throws std::invalid_argument when `onboard` is not a
+/// plan of `plan` on truth's link count.
+ValidationResult validatePlan(const DockingProblem& truth, const FlightPlanData& onboard, const Trajectory& plan,
+                              const ValidationOptions& options = {}, const Deadline& deadline = {});
 
 /// The baseline a plan is compared with: the symmetric resolved-rate controller (docs/physics.md §8, Eq. 43),
 /// blind to obstacles, flown from the same start on the true chain with the problem's control

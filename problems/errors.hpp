@@ -32,6 +32,7 @@ enum ExitCode : int {
   kExitInterrupted = 15,      ///< a campaign stopped early (signal or stop request); its files hold the runs done
   kExitResumeMismatch = 16,   ///< a campaign's --resume found the journal of another campaign
   kExitBudget = 17,           ///< simulate, plan: the command's --max-seconds budget ended first (no output written)
+  kExitNotCertified = 18,     ///< plan --robust: no plan within the budget proved the required docked rate
 };
 
 /// `bytes` as valid UTF-8 on one line: every byte that is not part of a well-formed UTF-8 sequence,

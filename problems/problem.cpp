@@ -381,6 +381,12 @@ void validatePlanning(const Rules& r, const PlanningSpec& p, double total_length
   r.within(p.time_limit, plausible::kPlanningTimeLimit, "planning.time_limit", " s");
   sampledTime(r, p.time_limit, control, "planning.time_limit");  // the validation flight
   r.nonNegative(p.clearance, "planning.clearance");
+  if (p.robust) {
+    for (const auto& [value, field] : {std::pair{p.robust->docked, "planning.robust.docked"},
+                                       std::pair{p.robust->confidence, "planning.robust.confidence"}}) {
+      if (!(value >= 0.5 && value <= 0.9999)) fail(r.src, field, "must be in [0.5, 0.9999], got " + num(value));
+    }
+  }
   if (p.clearance > total_length) {
     fail(r.src, "planning.clearance",
          "must be in [0, L] = [0, " + num(total_length) + "] m (L the structure's total length), got " + num(p.clearance));
@@ -741,13 +747,31 @@ class Loader {
 
   void readPlanning(const YAML::Node& node, PlanningSpec& p) {
     const std::string path = "planning";
-    expectMap(node, path, {"objective", "time_limit", "clearance"});
+    expectMap(node, path, {"objective", "time_limit", "clearance", "robust"});
     if (const auto o = child(node, path, "objective", false)) {
       p.objective = choice<PlanningSpec::Objective>(
           *o, path + ".objective", {{"time", PlanningSpec::Objective::Time}, {"impact", PlanningSpec::Objective::Impact}});
     }
     if (const auto t = child(node, path, "time_limit", false)) p.time_limit = number(*t, path + ".time_limit");
     if (const auto c = child(node, path, "clearance", false)) p.clearance = number(*c, path + ".clearance");
+    if (const auto rb = child(node, path, "robust", false)) {
+      const std::string rpath = path + ".robust";
+      RobustSpec& r = p.robust.emplace();
+      if (!rb->IsNull()) expectMap(*rb, rpath, {"docked", "confidence", "seed", "dispersions"});
+      if (rb->IsNull()) return;
+      if (const auto d = child(*rb, rpath, "docked", false)) r.docked = number(*d, rpath + ".docked");
+      if (const auto c = child(*rb, rpath, "confidence", false)) r.confidence = number(*c, rpath + ".confidence");
+      if (const auto sd = child(*rb, rpath, "seed", false)) r.seed = unsignedInteger(*sd, rpath + ".seed");
+      if (const auto d = child(*rb, rpath, "dispersions", false)) {
+        if (d->IsMap()) {
+          r.dispersions_yaml = YAML::Dump(*d);
+        } else if (d->IsScalar()) {
+          r.dispersions_file = string(*d, rpath + ".dispersions");
+        } else if (!d->IsNull()) {
+          failAt(rpath + ".dispersions", "must be a mapping of dispersion fields or a dispersion file's name, got " + kindName(*d), *d);
+        }
+      }
+    }
   }
 };
 

@@ -165,11 +165,26 @@ struct Obstacle {
   Polygon polygon;
 };
 
+/// planning.robust: what a robust plan must prove (campaign/robust.hpp, docs/physics.md §14).
+struct RobustSpec {
+  double docked = 0.997;      ///< P, the required probability of docking, in [0.5, 0.9999]
+  double confidence = 0.95;   ///< of the Wilson interval, in [0.5, 0.9999]
+  std::uint64_t seed = 1;     ///< of the certificate's draws
+  /// planning.robust.dispersions: the dispersion file's fields inline, as the YAML text of that
+  /// mapping (empty: the default dispersions), or the name of a dispersion file, relative to the
+  /// problem file's folder (dispersions_file; then dispersions_yaml is empty). Their fields are
+  /// checked where the dispersions are read (campaign/robust.hpp robustOptions), with the field
+  /// path planning.robust.dispersions.<field>.
+  std::string dispersions_yaml;
+  std::string dispersions_file;
+};
+
 struct PlanningSpec {
   enum class Objective { Time, Impact };
   Objective objective = Objective::Time;
   double time_limit = 60.0;  ///< [s] longest manoeuvre, plausible::kPlanningTimeLimit
   double clearance = 0.01;   ///< [m] >= 0
+  std::optional<RobustSpec> robust;  ///< planning.robust; none: `plan` plans the nominal problem
 };
 
 struct DockingProblem {

@@ -177,8 +177,9 @@ TEST(MonteCarlo, DispersionFileValidation) {
 
 TEST(MonteCarlo, EncoderBiasAndSamplingJitter) {
   const fs::path d = scratchDir("montecarlo", "sensor_errors");
+  // Holds of at most dT (1.02)(1.2) < 1.25 dT: within what the onboard plan accepts (max_hold).
   std::ofstream(d / "on.yaml") << "encoder_bias_deg: {distribution: uniform, half_width: 2}\n"
-                                  "sampling_jitter: {distribution: uniform, half_width: 0.3}\n";
+                                  "sampling_jitter: {distribution: uniform, half_width: 0.2}\n";
   std::ofstream(d / "off.yaml") << "encoder_bias_deg: {distribution: none}\nsampling_jitter: {distribution: none}\n";
   auto run = [&](const std::string& disp, const std::string& extra, const std::string& out) {
     return runSymdock("montecarlo '" + kProblem + "' --dispersions '" + (d / disp).string() + "' " + extra + " --out '" +
@@ -230,7 +231,7 @@ TEST(MonteCarlo, EncoderBiasAndSamplingJitter) {
   const auto j = nlohmann::json::parse(on.out);
   EXPECT_EQ(j["dispersions"]["encoder_bias_deg"]["distribution"], "uniform");
   EXPECT_EQ(j["dispersions"]["encoder_bias_deg"]["half_width"], 2.0);
-  EXPECT_EQ(j["dispersions"]["sampling_jitter"]["half_width"], 0.3);
+  EXPECT_EQ(j["dispersions"]["sampling_jitter"]["half_width"], 0.2);
   const auto jd = nlohmann::json::parse(dflt.out);
   EXPECT_EQ(jd["dispersions"]["encoder_bias_deg"]["distribution"], "gaussian");
   EXPECT_EQ(jd["dispersions"]["encoder_bias_deg"]["sigma"], 0.1);

@@ -1,0 +1,426 @@
+#include "campaign/robust.hpp"
+
+#include "campaign/flight.hpp"
+#include "campaign/montecarlo.hpp"
+#include "campaign/runner.hpp"
+#include "campaign/statistics.hpp"
+#include "handoff/checksum.hpp"
+#include "planner/collision.hpp"
+#include "planner/flight_tracker.hpp"
+#include "problems/deadline.hpp"
+#include "problems/errors.hpp"
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <filesystem>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+namespace symdock {
+
+RobustOptions robustOptions(const DockingProblem& problem) {
+  if (!problem.planning.robust) throw UsageError(fmt::format("{}: planning.robust: not given", problem.source));
+  const RobustSpec& spec = *problem.planning.robust;
+  RobustOptions ro;
+  ro.docked = spec.docked;
+  ro.confidence = spec.confidence;
+  ro.seed = spec.seed;
+  if (!spec.dispersions_file.empty()) {
+    std::filesystem::path f(spec.dispersions_file);
+    if (f.is_relative() && !problem.source.empty()) f = std::filesystem::path(problem.source).parent_path() / f;
+    ro.dispersions = loadDispersions(f.string());
+  } else if (!spec.dispersions_yaml.empty()) {
+    try {
+      ro.dispersions = parseDispersions(spec.dispersions_yaml, problem.source);
+    } catch (const ProblemError& e) {
+      // The fields of the inline mapping, by their path in the problem file (the mapping's own line
+      // numbers are not the file's).
+      std::string reason = e.reason();
+      if (const auto at = reason.rfind(" (line "); at != std::string::npos) reason.erase(at);
+      throw ProblemError(e.file(), "planning.robust.dispersions." + e.field(), reason);
+    }
+  }
+  return ro;
+}
+
+std::size_t certificateRuns(double docked, double confidence) {
+  if (!(docked >= 0.5 && docked <= 0.9999)) {
+    throw UsageError(fmt::format("robust.docked: must be in [0.5, 0.9999], got {:g}", docked));
+  }
+  if (!(confidence >= 0.5 && confidence <= 0.9999)) {
+    throw UsageError(fmt::format("robust.confidence: must be in [0.5, 0.9999], got {:g}", confidence));
+  }
+  // n / (n + z^2) is the Wilson lower end of n of n: a first guess, then the exact interval.
+  std::size_t n = 1;
+  while (wilsonInterval(n, n, confidence).low < docked) n = n < 64 ? n + 1 : n + n / 64;
+  while (n > 1 && wilsonInterval(n - 1, n - 1, confidence).low >= docked) --n;
+  return n;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The sensitivity model
+
+double SlackModel::predict(const std::vector<double>& x) const {
+  double y = intercept;
+  for (std::size_t k = 0; k < coef.size(); ++k) y += coef[k] * (x[feature[k]] - mean[k]) / scale[k];
+  return y;
+}
+
+double SlackModel::missProbability(double u, const std::vector<std::vector<double>>& draws) const {
+  if (draws.empty()) throw std::invalid_argument("SlackModel::missProbability: no draws");
+  double sum = 0.0;
+  for (const std::vector<double>& x : draws) {
+    const double m = u + predict(x);  // the flown slack's mean for this draw
+    sum += sigma > 0.0 ? 0.5 * std::erfc(m / (sigma * std::sqrt(2.0))) : (m < 0.0 ? 1.0 : 0.0);
+  }
+  return sum / static_cast<double>(draws.size());
+}
+
+double SlackModel::slackFor(double q, const std::vector<std::vector<double>>& draws) const {
+  if (!(q > 0.0 && q < 1.0)) throw std::invalid_argument("SlackModel::slackFor: q must be in (0, 1)");
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const std::vector<double>& x : draws) {
+    const double p = predict(x);
+    lo = std::min(lo, -p);
+    hi = std::max(hi, -p);
+  }
+  // missProbability decreases in u: ~1 at lo - 12 sigma, ~0 at hi + 12 sigma.
+  const double pad = 12.0 * sigma + 1e-12 * std::max(1.0, std::abs(hi));
+  lo -= pad;
+  hi += pad;
+  for (int i = 0; i < 200 && hi - lo > 1e-15 * std::max(1.0, std::abs(hi)); ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (missProbability(mid, draws) <= q ? hi : lo) = mid;
+  }
+  return hi;
+}
+
+SlackModel fitSlackModel(const std::vector<std::vector<double>>& x, const std::vector<double>& d) {
+  if (x.size() != d.size() || d.size() < 2) throw std::invalid_argument("fitSlackModel: need >= 2 samples with features");
+  const std::size_t n = d.size(), p = x.front().size();
+  SlackModel m;
+  m.samples = n;
+  double mean_d = 0.0;
+  for (double v : d) mean_d += v;
+  mean_d /= static_cast<double>(n);
+  // The features that vary over the samples.
+  for (std::size_t k = 0; k < p; ++k) {
+    double mu = 0.0;
+    for (const auto& xi : x) mu += xi[k];
+    mu /= static_cast<double>(n);
+    double var = 0.0;
+    for (const auto& xi : x) var += (xi[k] - mu) * (xi[k] - mu);
+    var /= static_cast<double>(n);
+    if (var > 1e-30 * std::max(1.0, mu * mu)) {
+      m.feature.push_back(k);
+      m.mean.push_back(mu);
+      m.scale.push_back(std::sqrt(var));
+    }
+  }
+  const std::size_t f = m.feature.size();
+  m.intercept = mean_d;
+  double rss = 0.0;
+  std::size_t dof = n - 1;
+  if (f > 0 && n >= 4 * f + 20) {
+    Eigen::MatrixXd Z(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(f));
+    Eigen::VectorXd y(static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = 0; k < f; ++k) {
+        Z(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(k)) = (x[i][m.feature[k]] - m.mean[k]) / m.scale[k];
+      }
+      y(static_cast<Eigen::Index>(i)) = d[i] - mean_d;
+    }
+    const Eigen::VectorXd beta = Z.colPivHouseholderQr().solve(y);
+    m.coef.assign(beta.data(), beta.data() + beta.size());
+    rss = (y - Z * beta).squaredNorm();
+    dof = n - f - 1;
+  } else {
+    m.feature.clear();
+    m.mean.clear();
+    m.scale.clear();
+    for (double v : d) rss += (v - mean_d) * (v - mean_d);
+  }
+  m.sigma = dof > 0 ? std::sqrt(rss / static_cast<double>(dof)) : 0.0;
+  return m;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The robust planner
+
+namespace {
+
+/// What the model keeps of a run: its draws and the deviations of its flown quantities from the
+/// plan's (NaN where the run does not inform a channel).
+struct RunSample {
+  std::vector<double> x;
+  double speed = std::numeric_limits<double>::quiet_NaN();      ///< v_n,flown - v_n,planned (on-time captures)
+  double clearance = std::numeric_limits<double>::quiet_NaN();  ///< clearance flown - planned
+  bool docked = false;
+  TrackerFlight flight;
+};
+
+/// A plan under test: its trajectory, the onboard plan it flies, and its planned quantities.
+struct PlanUnderTest {
+  const Trajectory* trajectory = nullptr;
+  FlightPlanData onboard;
+  double v_n = 0.0, clearance = 0.0;
+};
+
+/// Flies runs [first, first + count) of `plan` on `jobs` threads (each run a function of its index).
+std::vector<RunSample> flyRuns(const DockingProblem& problem, const RobustOptions& ro, const PlanUnderTest& plan,
+                               std::size_t first, std::size_t count, const Deadline& deadline) {
+  std::vector<RunSample> out(count);
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  const auto work = [&] {
+    for (;;) {
+      const std::size_t i = next.fetch_add(1);
+      if (i >= count || failed.load()) return;
+      try {
+        if (deadline.expired()) throw budgetError(deadline, "the robust certificate's flights");
+        Draw d = drawRun(problem, ro.dispersions, ro.seed, first + i);
+        RunSample& s = out[i];
+        s.flight = flyTracker(d.problem, plan.onboard, *plan.trajectory, d.simulator);
+        s.x = std::move(d.x);
+        s.docked = s.flight.docked;
+        if (s.flight.on_time && s.flight.true_captured) s.speed = s.flight.v.normal_speed - plan.v_n;
+        if (std::isfinite(s.flight.v.min_clearance)) s.clearance = s.flight.v.min_clearance - plan.clearance;
+        s.flight.v.t.clear();  // the traces are not kept
+        s.flight.v.end_a.clear();
+        s.flight.v.base_attitude.clear();
+        s.flight.v.tracker_log.clear();
+        s.flight.v.sample_t.clear();
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(error_mutex);
+        if (!error) error = std::current_exception();
+        failed.store(true);
+        return;
+      }
+    }
+  };
+  const int threads = std::max(1, std::min<int>(ro.jobs, static_cast<int>(std::max<std::size_t>(count, 1))));
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads; ++k) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  return out;
+}
+
+void checkOptions(const RobustOptions& ro) {
+  certificateRuns(ro.docked, ro.confidence);  // the ranges of docked and confidence
+  if (ro.sizing_runs < 16) throw UsageError(fmt::format("robust.sizing_runs: must be >= 16, got {}", ro.sizing_runs));
+  if (ro.max_rounds < 1) throw UsageError(fmt::format("robust.max_rounds: must be >= 1, got {}", ro.max_rounds));
+  if (ro.model_draws < 64) throw UsageError(fmt::format("robust.model_draws: must be >= 64, got {}", ro.model_draws));
+  if (ro.runs > kMaxMontecarloRuns) {
+    throw UsageError(fmt::format("robust.runs: must be at most {}, got {}", kMaxMontecarloRuns, ro.runs));
+  }
+  if (ro.jobs < 1 || ro.jobs > kMaxCampaignJobs) {
+    throw UsageError(fmt::format("robust.jobs: must be in [1, {}], got {}", kMaxCampaignJobs, ro.jobs));
+  }
+}
+
+}  // namespace
+
+PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options, const RobustOptions& ro) {
+  checkOptions(ro);
+  const auto t0 = std::chrono::steady_clock::now();
+  const Deadline deadline = std::isfinite(options.max_seconds) ? Deadline(options.max_seconds) : Deadline();
+  const std::size_t n_cert = ro.runs > 0 ? ro.runs : certificateRuns(ro.docked, ro.confidence);
+  const auto report = [&options](const std::string& line) {
+    if (options.on_stage) options.on_stage(3, line);
+  };
+  RobustCertificate cert;
+  cert.docked = ro.docked;
+  cert.confidence = ro.confidence;
+  cert.seed = ro.seed;
+  cert.dispersions_json = dispersionsJson(ro.dispersions).dump();
+  cert.dispersions_sha256 = sha256Hex(cert.dispersions_json);
+
+  // Every plan of the robust planner shares one budget (PlanOptions::max_seconds).
+  const auto planWith = [&](const RobustMargins& m) {
+    PlanOptions po = options;
+    po.speed_margin_lo += m.speed_lo;
+    po.speed_margin_hi += m.speed_hi;
+    po.clearance_margin += m.clearance;
+    if (deadline.limited()) {
+      if (deadline.expired()) throw budgetError(deadline, "the robust planner's plans");
+      po.max_seconds = deadline.remaining();
+    }
+    return plan(problem, po);
+  };
+  PlanResult current = planWith({});
+  if (current.status != PlanStatus::Planned) return current;  // the nominal plan's own failure
+  cert.nominal_duration = current.optimization->trajectory.duration();
+
+  // The margin channels (docs/physics.md §14.2) and the margins the plan options already carry.
+  const TargetSpec& tg = problem.target;
+  const double width = tg.capture_speed_max - tg.capture_speed_min;
+  const bool signed_speed = tg.docking_axis.has_value() || tg.capture_speed_min > 0.0;
+  const bool has_pairs = CollisionModel(problem).numPairs() > 0;
+  const double base_hi = options.window_margin * width + options.speed_margin_hi;
+  const double base_lo = (signed_speed ? options.window_margin * width : 0.0) + options.speed_margin_lo;
+  const double base_clearance = problem.planning.clearance + options.clearance_margin;
+
+  std::vector<std::vector<double>> draws(ro.model_draws);
+  for (std::size_t j = 0; j < ro.model_draws; ++j) {
+    draws[j] = drawRun(problem, ro.dispersions, ro.seed, kRobustModelDrawOffset + j).x;
+  }
+  const auto underTest = [&](const PlanResult& r) {
+    PlanUnderTest u;
+    u.trajectory = &r.optimization->trajectory;
+    u.onboard = makeFlightPlanData(problem, r.optimization->trajectory, options.validation);
+    u.v_n = r.optimization->contact.normal_speed;
+    u.clearance = r.optimization->min_clearance;
+    return u;
+  };
+  const auto finish = [&](PlanResult r, PlanStatus status, std::string message) {
+    r.status = status;
+    r.message = std::move(message);
+    cert.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.robust = cert;
+    r.total_time = cert.time;
+    report(r.message);
+    return r;
+  };
+
+  std::vector<RunSample> pool = flyRuns(problem, ro, underTest(current), 0, ro.sizing_runs, deadline);
+  cert.sizing_runs = ro.sizing_runs;
+  {
+    std::size_t docked = 0;
+    for (const RunSample& s : pool) docked += s.docked;
+    report(fmt::format("robust: the nominal plan (T = {:.4f} s) docked {} of {} sizing runs", cert.nominal_duration, docked,
+                       pool.size()));
+  }
+  std::size_t next_run = ro.sizing_runs;
+  double budget = 0.1 / static_cast<double>(n_cert);  // the model's miss probability of a round
+  RobustMargins m_cur;
+  for (int round = 0; round < ro.max_rounds; ++round) {
+    // One sensitivity model per channel, over every run so far; each channel gets an equal share
+    // of the round's failure budget.
+    std::vector<std::vector<double>> xs_speed, xs_clear;
+    std::vector<double> d_hi, d_lo, d_clear;
+    for (const RunSample& s : pool) {
+      if (std::isfinite(s.speed)) {
+        xs_speed.push_back(s.x);
+        d_hi.push_back(-s.speed);
+        d_lo.push_back(s.speed);
+      }
+      if (has_pairs && std::isfinite(s.clearance)) {
+        xs_clear.push_back(s.x);
+        d_clear.push_back(s.clearance);
+      }
+    }
+    // Each channel's planned slack now: the window's sides and the clearance of the current plan.
+    const OptimizationResult& o = *current.optimization;
+    struct Channel {
+      SlackModel model;
+      double u_plan = 0.0;
+      double* margin = nullptr;
+    };
+    std::vector<Channel> ch;
+    RobustMargins m = m_cur;
+    if (d_hi.size() >= 2) ch.push_back({fitSlackModel(xs_speed, d_hi), tg.capture_speed_max - o.contact.normal_speed, &m.speed_hi});
+    if (signed_speed && d_lo.size() >= 2) {
+      ch.push_back({fitSlackModel(xs_speed, d_lo), o.contact.normal_speed - tg.capture_speed_min, &m.speed_lo});
+    }
+    if (d_clear.size() >= 2) ch.push_back({fitSlackModel(xs_clear, d_clear), o.min_clearance, &m.clearance});
+    // A channel whose miss probability is already negligible keeps its margin and its probability;
+    // the rest of the round's budget is shared equally by the others, each raised so that its planned
+    // slack is the model's slackFor(share): the margin grows by what the slack lacks.
+    double negligible = 0.0;
+    std::vector<Channel*> open;
+    for (Channel& c : ch) {
+      const double p = c.model.missProbability(c.u_plan, draws);
+      if (p <= 1e-3 * budget) {
+        negligible += p;
+      } else {
+        open.push_back(&c);
+      }
+    }
+    double predicted = negligible;
+    for (Channel* c : open) {
+      const double share = (budget - negligible) / static_cast<double>(open.size());
+      const double u = c->model.slackFor(share, draws);
+      if (u > c->u_plan) *c->margin += u - c->u_plan;
+      predicted += c->model.missProbability(std::max(u, c->u_plan), draws);
+    }
+    if (base_lo + m.speed_lo + base_hi + m.speed_hi >= width) {
+      return finish(std::move(current), PlanStatus::NotCertified,
+                    fmt::format("not certified: the speed margins the dispersions need ({:.3f} and {:.3f} mm/s below and "
+                                "above) close the capture window [{:g}, {:g}] mm/s",
+                                1e3 * (base_lo + m.speed_lo), 1e3 * (base_hi + m.speed_hi), 1e3 * tg.capture_speed_min,
+                                1e3 * tg.capture_speed_max));
+    }
+    if (!(m == m_cur)) {
+      report(fmt::format("robust: round {}: re-planning with speed margins {:.4f} / {:.4f} mm/s, clearance margin {:.4f} mm "
+                         "(predicted miss probability {:.2g})",
+                         round + 1, 1e3 * m.speed_lo, 1e3 * m.speed_hi, 1e3 * m.clearance, predicted));
+      PlanResult next = planWith(m);
+      if (next.status != PlanStatus::Planned) {
+        cert.margins = m;
+        return finish(std::move(next), PlanStatus::NotCertified,
+                      fmt::format("not certified: the plan with the margins the dispersions need failed ({}): {}",
+                                  toString(next.status), next.message));
+      }
+      current = std::move(next);
+      m_cur = m;
+    }
+    // The certificate campaign: fresh runs, drawn after the margins were chosen.
+    const std::vector<RunSample> runs =
+        flyRuns(problem, ro, underTest(current), next_run, n_cert, deadline);
+    RobustRound rr;
+    rr.margins = m_cur;
+    rr.duration = current.optimization->trajectory.duration();
+    rr.first_run = next_run;
+    rr.runs = runs.size();
+    rr.predicted_failure = predicted;
+    for (const RunSample& s : runs) {
+      rr.docked_runs += s.docked;
+      s.flight.countFailure(rr.failures, problem);
+    }
+    rr.wilson_low = wilsonInterval(rr.docked_runs, rr.runs, ro.confidence).low;
+    next_run += n_cert;
+    cert.rounds.push_back(rr);
+    cert.runs = rr.runs;
+    cert.docked_runs = rr.docked_runs;
+    cert.wilson_low = rr.wilson_low;
+    cert.first_run = rr.first_run;
+    cert.margins = rr.margins;
+    cert.duration = rr.duration;
+    const RobustFailures& fl = rr.failures;
+    report(fmt::format("robust: round {}: T = {:.4f} s (+{:.2f} %), docked {} of {} certificate runs, Wilson {:g} % lower "
+                       "end {:.5f} (required {:g}){}",
+                       round + 1, rr.duration, cert.costPercent(), rr.docked_runs, rr.runs, 100.0 * ro.confidence,
+                       rr.wilson_low, ro.docked,
+                       fl.total() == 0 ? std::string()
+                                       : fmt::format("; not docked: {} not captured, {} captured on the sensed positions "
+                                                     "only, {} clearance, {} above and {} below the window",
+                                                     fl.not_captured, fl.false_capture, fl.clearance, fl.speed_above,
+                                                     fl.speed_below)));
+    if (rr.wilson_low >= ro.docked) {
+      cert.certified = true;
+      return finish(std::move(current), PlanStatus::Planned,
+                    fmt::format("planned, validated and certified: docked {} of {} dispersed runs, Wilson {:g} % lower end "
+                                "{:.5f} >= {:g}",
+                                rr.docked_runs, rr.runs, 100.0 * ro.confidence, rr.wilson_low, ro.docked));
+    }
+    pool.insert(pool.end(), runs.begin(), runs.end());
+    budget /= 4.0;
+  }
+  return finish(std::move(current), PlanStatus::NotCertified,
+                fmt::format("not certified after {} round(s): the last plan docked {} of {} runs, Wilson {:g} % lower end "
+                            "{:.5f} < {:g}",
+                            ro.max_rounds, cert.docked_runs, cert.runs, 100.0 * ro.confidence, cert.wilson_low, ro.docked));
+}
+
+}  // namespace symdock

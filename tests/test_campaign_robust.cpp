@@ -1,0 +1,235 @@
+// campaign/robust.hpp: the certificate's logic on cases with known answers (docs/physics.md §14):
+// the certificate size against the Wilson interval's closed form, the sensitivity model against a
+// synthetic linear law and the normal distribution, a zero dispersion that needs no margin, a
+// dispersion that cannot be met refused, the robust Table 1 plan certified and confirmed by an
+// independent campaign of 10,000 runs with another seed, determinism over threads, and the problem
+// file's planning.robust.
+#include "campaign/flight.hpp"
+#include "campaign/robust.hpp"
+#include "campaign/statistics.hpp"
+#include "planner/flight_tracker.hpp"
+#include "problems/errors.hpp"
+
+#include <gtest/gtest.h>
+
+#include <boost/random/mersenne_twister.hpp>
+#include <boost/random/normal_distribution.hpp>
+#include <boost/random/uniform_real_distribution.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+using namespace symdock;
+
+namespace {
+
+DockingProblem table1() { return loadProblem(SYMDOCK_PROBLEMS_DIR "/matunaga_four_link.yaml"); }
+
+PlanOptions quiet() {
+  PlanOptions po;
+  po.compare_resolved_rate = false;
+  return po;
+}
+
+Dispersions noDispersions() {
+  Dispersions d;
+  d.mass = d.inertia = d.com = d.initial_joints_deg = d.target_velocity = Scatter{};
+  d.sampling_time = d.servo_gain = d.torque_limit = d.encoder_bias_deg = d.sampling_jitter = Scatter{};
+  d.sensor_noise = 0.0;
+  return d;
+}
+
+}  // namespace
+
+TEST(RobustCertificate, RunsFollowTheWilsonLowerEndOfAllDocked) {
+  // n of n docked: the Wilson lower end is n / (n + z^2); z = 1.959964 at 95 %.
+  const double z2 = 1.959963984540054 * 1.959963984540054;
+  for (const double P : {0.9, 0.99, 0.997, 0.999}) {
+    const std::size_t n = certificateRuns(P, 0.95);
+    EXPECT_GE(wilsonInterval(n, n, 0.95).low, P);
+    EXPECT_LT(wilsonInterval(n - 1, n - 1, 0.95).low, P);
+    EXPECT_NEAR(static_cast<double>(n), std::ceil(P * z2 / (1.0 - P)), 1.0) << P;
+  }
+  EXPECT_EQ(certificateRuns(0.997, 0.95), 1277u);  // "about 1,280 runs"
+  EXPECT_THROW(certificateRuns(1.0, 0.95), UsageError);
+  EXPECT_THROW(certificateRuns(0.997, 0.3), UsageError);
+}
+
+TEST(RobustSlackModel, RecoversALinearLawAndItsResidual) {
+  boost::random::mt19937_64 eng(7);
+  boost::random::normal_distribution<double> n01(0.0, 1.0);
+  boost::random::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<std::vector<double>> x;
+  std::vector<double> d;
+  for (int i = 0; i < 2000; ++i) {
+    const std::vector<double> xi = {u(eng), u(eng), 0.0, u(eng)};  // a constant feature is dropped
+    x.push_back(xi);
+    d.push_back(1.0 + 2.0 * xi[0] - 0.5 * xi[1] + 0.1 * n01(eng));
+  }
+  const SlackModel m = fitSlackModel(x, d);
+  ASSERT_EQ(m.feature.size(), 3u);
+  EXPECT_NEAR(m.sigma, 0.1, 0.005);
+  EXPECT_NEAR(m.predict({0.5, -0.5, 0.0, 0.3}), 1.0 + 1.0 + 0.25, 0.02);
+  EXPECT_NEAR(m.predict({0.0, 0.0, 0.0, -1.0}), 1.0, 0.02);
+}
+
+TEST(RobustSlackModel, GaussianMissProbabilityAndItsInverse) {
+  // Fewer samples than the linear model needs: intercept and sigma only, d ~ N(mu, s^2).
+  std::vector<std::vector<double>> x;
+  std::vector<double> d;
+  boost::random::mt19937_64 eng(11);
+  boost::random::normal_distribution<double> n(0.3, 0.2);
+  for (int i = 0; i < 40; ++i) {
+    x.push_back(std::vector<double>(30, static_cast<double>(i)));
+    d.push_back(n(eng));
+  }
+  const SlackModel m = fitSlackModel(x, d);
+  ASSERT_TRUE(m.coef.empty());
+  const std::vector<std::vector<double>> draws(64, std::vector<double>(30, 0.0));
+  for (const double uu : {-0.5, 0.0, 0.4}) {
+    const double expect = 0.5 * std::erfc((uu + m.intercept) / (m.sigma * std::sqrt(2.0)));
+    EXPECT_NEAR(m.missProbability(uu, draws), expect, 1e-12);
+  }
+  for (const double q : {0.1, 1e-3, 1e-5}) {
+    const double uq = m.slackFor(q, draws);
+    EXPECT_NEAR(m.missProbability(uq, draws) / q, 1.0, 1e-6) << q;
+  }
+}
+
+TEST(RobustPlan, AZeroDispersionNeedsNoMargin) {
+  RobustOptions ro;
+  ro.docked = 0.9;  // 64 of 64: a Wilson lower end of 0.943
+  ro.dispersions = noDispersions();
+  ro.runs = 64;
+  ro.sizing_runs = 32;
+  ro.model_draws = 64;
+  const PlanResult r = planRobust(table1(), quiet(), ro);
+  ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
+  ASSERT_TRUE(r.robust);
+  const RobustCertificate& c = *r.robust;
+  EXPECT_TRUE(c.certified);
+  EXPECT_EQ(c.margins, RobustMargins{});
+  EXPECT_EQ(c.docked_runs, c.runs);
+  EXPECT_EQ(c.runs, 64u);
+  EXPECT_EQ(c.rounds.size(), 1u);
+  EXPECT_EQ(c.duration, c.nominal_duration);
+  EXPECT_EQ(c.first_run, 32u);  // after the sizing runs
+  EXPECT_NEAR(c.wilson_low, 64.0 / (64.0 + 1.959963984540054 * 1.959963984540054), 1e-9);
+}
+
+TEST(RobustPlan, ADispersionThatCannotBeMetIsRefused) {
+  RobustOptions ro;
+  ro.dispersions.target_velocity = Scatter::uniform(0.02);  // 20 mm/s of target scatter, a 30 mm/s window
+  ro.runs = 200;
+  ro.sizing_runs = 64;
+  ro.model_draws = 256;
+  const PlanResult r = planRobust(table1(), quiet(), ro);
+  EXPECT_EQ(r.status, PlanStatus::NotCertified) << r.message;
+  EXPECT_EQ(planExitCode(r.status), kExitNotCertified);
+  ASSERT_TRUE(r.robust);
+  EXPECT_FALSE(r.robust->certified);
+  EXPECT_LT(r.robust->wilson_low, ro.docked);
+}
+
+TEST(RobustPlan, Table1IsCertifiedAndAnIndependentCampaignConfirmsIt) {
+  RobustOptions ro;  // P = 0.997 at 95 %, the default dispersions
+  ro.jobs = 2;
+  const DockingProblem p = table1();
+  const PlanResult r = planRobust(p, quiet(), ro);
+  ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
+  const RobustCertificate& c = *r.robust;
+  ASSERT_TRUE(c.certified);
+  EXPECT_EQ(c.runs, 1277u);
+  EXPECT_GE(c.wilson_low, 0.997);
+  EXPECT_GT(c.margins.speed_hi, 0.0);
+  EXPECT_GT(c.duration, c.nominal_duration);
+  EXPECT_EQ(c.duration, r.optimization->trajectory.duration());
+  EXPECT_EQ(c.dispersions_sha256.size(), 64u);
+  // Another seed, 10,000 runs of the onboard plan the export ships.
+  const FlightPlanData onboard = makeFlightPlanData(p, r.optimization->trajectory);
+  std::size_t docked = 0;
+  const std::size_t runs = 10000;
+  for (std::size_t k = 0; k < runs; ++k) {
+    const Draw d = drawRun(p, ro.dispersions, 20261223, k);
+    docked += flyTracker(d.problem, onboard, r.optimization->trajectory, d.simulator).docked;
+  }
+  const double rate = static_cast<double>(docked) / static_cast<double>(runs);
+  EXPECT_GE(rate, 0.997) << docked << " of " << runs;
+  EXPECT_GE(wilsonInterval(docked, runs, 0.95).low, 0.995) << docked << " of " << runs;
+}
+
+TEST(RobustPlan, TheSameCertificateOnOneAndTwoThreads) {
+  RobustOptions ro;
+  ro.runs = 48;
+  ro.sizing_runs = 40;
+  ro.model_draws = 128;
+  const PlanResult one = planRobust(table1(), quiet(), ro);
+  ro.jobs = 2;
+  const PlanResult two = planRobust(table1(), quiet(), ro);
+  ASSERT_TRUE(one.robust && two.robust);
+  EXPECT_EQ(one.robust->margins, two.robust->margins);
+  EXPECT_EQ(one.robust->docked_runs, two.robust->docked_runs);
+  EXPECT_EQ(one.robust->rounds.size(), two.robust->rounds.size());
+  EXPECT_EQ(one.optimization->trajectory.duration(), two.optimization->trajectory.duration());
+}
+
+TEST(RobustProblemFile, PlanningRobustAndItsInlineDispersions) {
+  const std::string head = [] {
+    std::ifstream f(SYMDOCK_PROBLEMS_DIR "/matunaga_four_link.yaml");
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  }();
+  ASSERT_EQ(head.find("planning:"), std::string::npos) << "the fixture appends its own planning section";
+  const DockingProblem p = parseProblem(
+      head + "planning:\n  robust:\n    docked: 0.99\n    seed: 5\n    dispersions:\n      target_velocity: {distribution: "
+             "gaussian, sigma: 0.001}\n",
+      "inline.yaml");
+  ASSERT_TRUE(p.planning.robust);
+  const RobustOptions ro = robustOptions(p);
+  EXPECT_EQ(ro.docked, 0.99);
+  EXPECT_EQ(ro.confidence, 0.95);
+  EXPECT_EQ(ro.seed, 5u);
+  EXPECT_EQ(ro.dispersions.target_velocity.sigma, 0.001);
+  EXPECT_EQ(ro.dispersions.mass.sigma, Dispersions{}.mass.sigma);  // the others keep their defaults
+
+  const DockingProblem bad = parseProblem(
+      head + "planning:\n  robust:\n    dispersions:\n      mass: {distribution: gaussian, sigma: -1}\n", "bad.yaml");
+  try {
+    robustOptions(bad);
+    FAIL() << "a negative sigma was accepted";
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), "planning.robust.dispersions.mass.sigma");
+    EXPECT_EQ(e.file(), "bad.yaml");
+  }
+  try {
+    parseProblem(head + "planning:\n  robust:\n    docked: 1.5\n", "p.yaml");
+    FAIL() << "docked 1.5 was accepted";
+  } catch (const ProblemError& e) {
+    EXPECT_EQ(e.field(), "planning.robust.docked");
+  }
+}
+
+TEST(TrackerFlight, AClockBeyondTheOnboardMaxHoldEndsInTheSafeHold) {
+  // The onboard plan accepts holds up to 1.25 dT; a world whose clock holds 1.4 dT makes sdf_rate
+  // command zero past it and the next sdf_step fault: a failed run, not an internal error.
+  const DockingProblem p = table1();
+  const PlanResult r = plan(p, quiet());
+  ASSERT_EQ(r.status, PlanStatus::Planned);
+  const FlightPlanData onboard = makeFlightPlanData(p, r.optimization->trajectory);
+  DockingProblem truth = p;
+  truth.control.sampling_time *= 1.4;
+  const TrackerFlight f = flyTracker(truth, onboard, r.optimization->trajectory, SimulatorOptions{});
+  EXPECT_FALSE(f.captured);
+  EXPECT_FALSE(f.docked);
+  EXPECT_EQ(f.v.status, DockingStatus::Timeout);
+  EXPECT_NE(f.v.message.find("safe hold"), std::string::npos) << f.v.message;
+  RobustFailures fl;
+  f.countFailure(fl, truth);
+  EXPECT_EQ(fl.not_captured, 1u);
+  EXPECT_EQ(fl.total(), 1u);
+  // The nominal world flies the same onboard plan to a docking.
+  const TrackerFlight nominal = flyTracker(p, onboard, r.optimization->trajectory, SimulatorOptions{});
+  EXPECT_TRUE(nominal.docked);
+  EXPECT_TRUE(nominal.on_time);
+}
