@@ -66,9 +66,13 @@ void printRobust(const RobustCertificate& c) {
                            c.certified ? "certified" : "NOT certified", c.docked_runs, c.runs, c.first_run,
                            c.first_run + c.runs, c.seed, 100.0 * c.confidence, c.wilson_low, c.docked);
   std::cout << fmt::format("               T = {:.4f} s against the nominal {:.4f} s (+{:.2f} %); margins: speed {:.4f} / "
-                           "{:.4f} mm/s (below / above), clearance {:.4f} mm; {} round(s), {} sizing runs, {:.2f} s\n",
+                           "{:.4f} mm/s (below / above), clearance {:.4f} mm{}; {} round(s), {} sizing runs, {:.2f} s\n",
                            c.duration, c.nominal_duration, c.costPercent(), 1e3 * c.margins.speed_lo,
-                           1e3 * c.margins.speed_hi, 1e3 * c.margins.clearance, c.rounds.size(), c.sizing_runs, c.time);
+                           1e3 * c.margins.speed_hi, 1e3 * c.margins.clearance,
+                           c.margins.feedback_speed > 0.0
+                               ? fmt::format(", feedback speed after T {:.4f} mm/s", 1e3 * c.margins.feedback_speed)
+                               : std::string(),
+                           c.rounds.size(), c.sizing_runs, c.time);
   std::cout << fmt::format("               dispersions SHA-256 {}\n", c.dispersions_sha256);
 }
 

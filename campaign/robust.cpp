@@ -162,6 +162,7 @@ struct RunSample {
   std::vector<double> x;
   double speed = std::numeric_limits<double>::quiet_NaN();      ///< v_n,flown - v_n,planned (on-time captures)
   double clearance = std::numeric_limits<double>::quiet_NaN();  ///< clearance flown - planned
+  double late_speed = std::numeric_limits<double>::quiet_NaN(); ///< v_n,flown - the Eq. 43 speed (late captures)
   bool docked = false;
   TrackerFlight flight;
 };
@@ -193,6 +194,7 @@ std::vector<RunSample> flyRuns(const DockingProblem& problem, const RobustOption
         s.x = std::move(d.x);
         s.docked = s.flight.docked;
         if (s.flight.on_time && s.flight.true_captured) s.speed = s.flight.v.normal_speed - plan.v_n;
+        if (!s.flight.on_time && s.flight.true_captured) s.late_speed = s.flight.v.normal_speed - plan.onboard.speed;
         if (std::isfinite(s.flight.v.min_clearance)) s.clearance = s.flight.v.min_clearance - plan.clearance;
         s.flight.v.t.clear();  // the traces are not kept
         s.flight.v.end_a.clear();
@@ -231,6 +233,107 @@ void checkOptions(const RobustOptions& ro) {
 
 }  // namespace
 
+namespace {
+
+/// The current plan's slack on each channel (docs/physics.md §14.2) and what bounds the margins.
+struct PlanSlack {
+  double speed_hi = 0.0;   ///< v_max - v_n,plan
+  double speed_lo = 0.0;   ///< v_n,plan - v_min
+  double clearance = 0.0;  ///< the plan's min clearance
+  double late = 0.0;       ///< v_max - the onboard Eq. 43 speed
+  bool signed_speed = false, has_pairs = false;
+  double v_max = 0.0, v_e = 0.0;
+  double min_feedback_speed = 0.0;  ///< the Eq. 43 speed stays above the window's lower side plus its margin
+};
+
+struct Sizing {
+  RobustMargins margins;
+  double predicted = 0.0;  ///< the model's miss probability of the new margins
+};
+
+/// The margins of the next round (file comment, step 3): one SlackModel per channel over the pool;
+/// a channel whose miss probability is already below 1e-3 of the budget keeps its margin, the others
+/// share the rest equally, each raised by what its slack lacks. Late captures are weighted by their
+/// share of the runs, and their channel lowers the Eq. 43 speed.
+Sizing sizeMargins(const std::vector<RunSample>& pool, const std::vector<std::vector<double>>& draws, const PlanSlack& now,
+                   RobustMargins m, double budget, double tail) {
+  std::vector<std::vector<double>> xs_speed, xs_clear, xs_late;
+  std::vector<double> d_hi, d_lo, d_clear, d_late;
+  for (const RunSample& s : pool) {
+    if (std::isfinite(s.speed)) {
+      xs_speed.push_back(s.x);
+      d_hi.push_back(-s.speed);
+      d_lo.push_back(s.speed);
+    }
+    if (now.has_pairs && std::isfinite(s.clearance)) {
+      xs_clear.push_back(s.x);
+      d_clear.push_back(s.clearance);
+    }
+    if (std::isfinite(s.late_speed)) {
+      xs_late.push_back(s.x);
+      d_late.push_back(-s.late_speed);
+    }
+  }
+  enum class Kind { Hi, Lo, Clearance, Late };
+  struct Channel {
+    Kind kind;
+    SlackModel model;
+    double u_plan = 0.0, weight = 1.0;
+    double u_seen = 0.0;  ///< the slack that covers all but the `tail` fraction of the pool's runs
+    double miss(double u, const std::vector<std::vector<double>>& x) const { return weight * model.missProbability(u, x); }
+  };
+  // The empirical floor: no plan gets less slack than the deviation exceeded by at most a `tail`
+  // fraction of the runs seen (the model's tail may be lighter than the flights': a few runs of a
+  // plan that crosses the fold arrive several mm/s faster than the linear law predicts).
+  const auto seen = [&](std::vector<double> d) {
+    const std::size_t k = std::min(d.size(), static_cast<std::size_t>(tail * static_cast<double>(pool.size())) + 1);
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k - 1), d.end());
+    return -d[k - 1];
+  };
+  std::vector<Channel> ch;
+  const auto add = [&](Kind kind, const std::vector<std::vector<double>>& x, const std::vector<double>& d, double u_plan,
+                       double weight) { ch.push_back({kind, fitSlackModel(x, d), u_plan, weight, seen(d)}); };
+  if (d_hi.size() >= 2) add(Kind::Hi, xs_speed, d_hi, now.speed_hi, 1.0);
+  if (now.signed_speed && d_lo.size() >= 2) add(Kind::Lo, xs_speed, d_lo, now.speed_lo, 1.0);
+  if (d_clear.size() >= 2) add(Kind::Clearance, xs_clear, d_clear, now.clearance, 1.0);
+  if (d_late.size() >= 2) {
+    add(Kind::Late, xs_late, d_late, now.late, static_cast<double>(d_late.size()) / static_cast<double>(pool.size()));
+  }
+  double negligible = 0.0;
+  std::vector<const Channel*> open;
+  for (const Channel& c : ch) {
+    const double p = c.miss(c.u_plan, draws);
+    if (p <= 1e-3 * budget && c.u_plan >= c.u_seen) {
+      negligible += p;
+    } else {
+      open.push_back(&c);
+    }
+  }
+  Sizing out;
+  out.predicted = negligible;
+  for (const Channel* c : open) {
+    const double share = (budget - negligible) / static_cast<double>(open.size()) / c->weight;
+    const double u =
+        std::max({share < 1.0 ? c->model.slackFor(share, draws) : c->u_plan, c->u_seen, c->u_plan});
+    out.predicted += c->miss(u, draws);
+    const double lack = u - c->u_plan;
+    switch (c->kind) {
+      case Kind::Hi: m.speed_hi += lack; break;
+      case Kind::Lo: m.speed_lo += lack; break;
+      case Kind::Clearance: m.clearance += lack; break;
+      case Kind::Late: {
+        const double cap = now.v_max - u;
+        if (lack > 0.0 && cap > now.min_feedback_speed) m.feedback_speed = cap;
+        break;
+      }
+    }
+  }
+  out.margins = m;
+  return out;
+}
+
+}  // namespace
+
 PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options, const RobustOptions& ro) {
   checkOptions(ro);
   const auto t0 = std::chrono::steady_clock::now();
@@ -249,6 +352,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   // Every plan of the robust planner shares one budget (PlanOptions::max_seconds).
   const auto planWith = [&](const RobustMargins& m) {
     PlanOptions po = options;
+    if (m.feedback_speed > 0.0) po.validation.feedback_speed = m.feedback_speed;
     po.speed_margin_lo += m.speed_lo;
     po.speed_margin_hi += m.speed_hi;
     po.clearance_margin += m.clearance;
@@ -269,16 +373,30 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   const bool has_pairs = CollisionModel(problem).numPairs() > 0;
   const double base_hi = options.window_margin * width + options.speed_margin_hi;
   const double base_lo = (signed_speed ? options.window_margin * width : 0.0) + options.speed_margin_lo;
-  const double base_clearance = problem.planning.clearance + options.clearance_margin;
+  const auto slackNow = [&](const PlanResult& r, const RobustMargins& m) {
+    PlanSlack now;
+    now.speed_hi = tg.capture_speed_max - r.optimization->contact.normal_speed;
+    now.speed_lo = r.optimization->contact.normal_speed - tg.capture_speed_min;
+    now.clearance = r.optimization->min_clearance;
+    now.v_max = tg.capture_speed_max;
+    now.v_e = problem.control.speed;
+    now.late = tg.capture_speed_max - (m.feedback_speed > 0.0 ? m.feedback_speed : problem.control.speed);
+    now.signed_speed = signed_speed;
+    now.has_pairs = has_pairs;
+    now.min_feedback_speed = tg.capture_speed_min + base_lo + m.speed_lo;
+    return now;
+  };
 
   std::vector<std::vector<double>> draws(ro.model_draws);
   for (std::size_t j = 0; j < ro.model_draws; ++j) {
     draws[j] = drawRun(problem, ro.dispersions, ro.seed, kRobustModelDrawOffset + j).x;
   }
-  const auto underTest = [&](const PlanResult& r) {
+  const auto underTest = [&](const PlanResult& r, const RobustMargins& m) {
     PlanUnderTest u;
     u.trajectory = &r.optimization->trajectory;
-    u.onboard = makeFlightPlanData(problem, r.optimization->trajectory, options.validation);
+    ValidationOptions vo = options.validation;
+    if (m.feedback_speed > 0.0) vo.feedback_speed = m.feedback_speed;
+    u.onboard = makeFlightPlanData(problem, r.optimization->trajectory, vo);
     u.v_n = r.optimization->contact.normal_speed;
     u.clearance = r.optimization->min_clearance;
     return u;
@@ -293,7 +411,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     return r;
   };
 
-  std::vector<RunSample> pool = flyRuns(problem, ro, underTest(current), 0, ro.sizing_runs, deadline);
+  std::vector<RunSample> pool = flyRuns(problem, ro, underTest(current, RobustMargins{}), 0, ro.sizing_runs, deadline);
   cert.sizing_runs = ro.sizing_runs;
   {
     std::size_t docked = 0;
@@ -307,53 +425,9 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   for (int round = 0; round < ro.max_rounds; ++round) {
     // One sensitivity model per channel, over every run so far; each channel gets an equal share
     // of the round's failure budget.
-    std::vector<std::vector<double>> xs_speed, xs_clear;
-    std::vector<double> d_hi, d_lo, d_clear;
-    for (const RunSample& s : pool) {
-      if (std::isfinite(s.speed)) {
-        xs_speed.push_back(s.x);
-        d_hi.push_back(-s.speed);
-        d_lo.push_back(s.speed);
-      }
-      if (has_pairs && std::isfinite(s.clearance)) {
-        xs_clear.push_back(s.x);
-        d_clear.push_back(s.clearance);
-      }
-    }
-    // Each channel's planned slack now: the window's sides and the clearance of the current plan.
-    const OptimizationResult& o = *current.optimization;
-    struct Channel {
-      SlackModel model;
-      double u_plan = 0.0;
-      double* margin = nullptr;
-    };
-    std::vector<Channel> ch;
-    RobustMargins m = m_cur;
-    if (d_hi.size() >= 2) ch.push_back({fitSlackModel(xs_speed, d_hi), tg.capture_speed_max - o.contact.normal_speed, &m.speed_hi});
-    if (signed_speed && d_lo.size() >= 2) {
-      ch.push_back({fitSlackModel(xs_speed, d_lo), o.contact.normal_speed - tg.capture_speed_min, &m.speed_lo});
-    }
-    if (d_clear.size() >= 2) ch.push_back({fitSlackModel(xs_clear, d_clear), o.min_clearance, &m.clearance});
-    // A channel whose miss probability is already negligible keeps its margin and its probability;
-    // the rest of the round's budget is shared equally by the others, each raised so that its planned
-    // slack is the model's slackFor(share): the margin grows by what the slack lacks.
-    double negligible = 0.0;
-    std::vector<Channel*> open;
-    for (Channel& c : ch) {
-      const double p = c.model.missProbability(c.u_plan, draws);
-      if (p <= 1e-3 * budget) {
-        negligible += p;
-      } else {
-        open.push_back(&c);
-      }
-    }
-    double predicted = negligible;
-    for (Channel* c : open) {
-      const double share = (budget - negligible) / static_cast<double>(open.size());
-      const double u = c->model.slackFor(share, draws);
-      if (u > c->u_plan) *c->margin += u - c->u_plan;
-      predicted += c->model.missProbability(std::max(u, c->u_plan), draws);
-    }
+    const Sizing sz = sizeMargins(pool, draws, slackNow(current, m_cur), m_cur, budget, 0.25 * (1.0 - ro.docked));
+    const RobustMargins m = sz.margins;
+    const double predicted = sz.predicted;
     if (base_lo + m.speed_lo + base_hi + m.speed_hi >= width) {
       return finish(std::move(current), PlanStatus::NotCertified,
                     fmt::format("not certified: the speed margins the dispersions need ({:.3f} and {:.3f} mm/s below and "
@@ -362,9 +436,10 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
                                 1e3 * tg.capture_speed_max));
     }
     if (!(m == m_cur)) {
-      report(fmt::format("robust: round {}: re-planning with speed margins {:.4f} / {:.4f} mm/s, clearance margin {:.4f} mm "
-                         "(predicted miss probability {:.2g})",
-                         round + 1, 1e3 * m.speed_lo, 1e3 * m.speed_hi, 1e3 * m.clearance, predicted));
+      report(fmt::format("robust: round {}: re-planning with speed margins {:.4f} / {:.4f} mm/s, clearance margin {:.4f} mm, "
+                         "feedback speed after T {:.4f} mm/s (predicted miss probability {:.2g})",
+                         round + 1, 1e3 * m.speed_lo, 1e3 * m.speed_hi, 1e3 * m.clearance,
+                         1e3 * (m.feedback_speed > 0.0 ? m.feedback_speed : problem.control.speed), predicted));
       PlanResult next = planWith(m);
       if (next.status != PlanStatus::Planned) {
         cert.margins = m;
@@ -377,7 +452,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     }
     // The certificate campaign: fresh runs, drawn after the margins were chosen.
     const std::vector<RunSample> runs =
-        flyRuns(problem, ro, underTest(current), next_run, n_cert, deadline);
+        flyRuns(problem, ro, underTest(current, m_cur), next_run, n_cert, deadline);
     RobustRound rr;
     rr.margins = m_cur;
     rr.duration = current.optimization->trajectory.duration();

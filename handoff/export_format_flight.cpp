@@ -220,7 +220,7 @@ std::size_t FlightCFolder::bytes() const {
 FlightCFolder renderFlightC(const DockingProblem& problem, const std::string& problem_bytes, const PlanData& data,
                             FlightReal real, const std::string& created) {
   FlightCFolder out;
-  out.plan = makeFlightPlanData(problem, data.trajectory);
+  out.plan = makeFlightPlanData(problem, data.trajectory, onboardOptions(data));
   const FlightPlanData& p = out.plan;
   for (const auto& f : export_detail::flightSourceFiles()) out.files.emplace_back(f.name, std::string(f.bytes));
   FlightPlanSource src = flightPlanSource(p);
@@ -365,7 +365,7 @@ FlightCRead readFlightCFolder(const fs::path& dir) {
     try {
       r.data = readPlanData(dir);
       r.problem = readPlanProblem(dir, r.data);
-      r.plan = makeFlightPlanData(r.problem, r.data.trajectory);
+      r.plan = makeFlightPlanData(r.problem, r.data.trajectory, onboardOptions(r.data));
     } catch (const CorruptError&) {
       throw;
     } catch (const std::exception& e) {

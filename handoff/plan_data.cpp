@@ -53,6 +53,12 @@ PlanData planDataOf(const Json& j, const std::string& file);  // below parsePlan
 
 }  // namespace
 
+ValidationOptions onboardOptions(const PlanData& data) {
+  ValidationOptions vo;
+  if (data.feedback_speed) vo.feedback_speed = *data.feedback_speed;
+  return vo;
+}
+
 std::string planDataJson(const PlanData& d) {
   const Trajectory& tr = d.trajectory;
   Json j;
@@ -76,6 +82,7 @@ std::string planDataJson(const PlanData& d) {
   j["knots"] = knots;
   j["validation"] = d.validation;
   if (!d.robust.is_null()) j["robust"] = d.robust;
+  if (d.feedback_speed) j["feedback_speed"] = *d.feedback_speed;
   Json trace;
   trace["t"] = d.trace_t;
   std::vector<double> x, y;
@@ -132,6 +139,13 @@ PlanData planDataOf(const Json& j, const std::string& file) {
     d.seed = j.at("seed").get<std::uint64_t>();
     d.nodes = j.at("nodes").get<int>();
     d.validation = j.at("validation");
+    if (j.contains("feedback_speed")) {
+      const Json& fs = j["feedback_speed"];
+      if (!fs.is_number() || !(fs.get<double>() > 0.0 && fs.get<double>() <= plausible::kMaxSpeed)) {
+        bad(file, "feedback_speed", "must be a number in (0, 10] m/s");
+      }
+      d.feedback_speed = fs.get<double>();
+    }
     if (j.contains("robust") && !j["robust"].is_null()) {
       const Json& rb = j["robust"];
       d.robust = rb;

@@ -6,6 +6,7 @@
 #include "handoff/json_numbers.hpp"
 
 #include "planner/trajectory.hpp"
+#include "planner/validation.hpp"
 #include "problems/problem.hpp"
 
 #include <cstdint>
@@ -38,10 +39,17 @@ struct PlanData {
   /// for a nominal plan. parsePlanData re-checks that its dispersions_sha256 is the SHA-256 of its
   /// dispersions' compact JSON, and that its runs follow its sizing runs.
   Json robust;
+  /// The onboard tracker's Eq. 43 speed after T when it is not the problem's V_e (a robust plan's,
+  /// RobustMargins::feedback_speed) [m/s]: the exports and `verify` build the onboard plan with it.
+  std::optional<double> feedback_speed;
   std::vector<double> trace_t;              ///< validation flight trace [s]
   std::vector<Vec2> trace_end_a;            ///< [m], inertial
   std::vector<double> trace_base_attitude;  ///< psi_1 [rad]
 };
+
+/// The validation options the plan was flown with that its onboard plan carries (feedback_speed):
+/// what `export` and `verify` pass to makeFlightPlanData and validatePlan.
+ValidationOptions onboardOptions(const PlanData& data);
 
 /// plan_data.json's text (compact JSON: every double round-trips).
 std::string planDataJson(const PlanData& data);

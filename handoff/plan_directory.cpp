@@ -43,7 +43,10 @@ Json validationJson(const PlanResult& r) {
 namespace {
 
 Json marginsJson(const RobustMargins& m) {
-  return {{"speed_lo", numOrNull(m.speed_lo)}, {"speed_hi", numOrNull(m.speed_hi)}, {"clearance", numOrNull(m.clearance)}};
+  return {{"speed_lo", numOrNull(m.speed_lo)},
+          {"speed_hi", numOrNull(m.speed_hi)},
+          {"clearance", numOrNull(m.clearance)},
+          {"feedback_speed", m.feedback_speed > 0.0 ? numOrNull(m.feedback_speed) : Json(nullptr)}};
 }
 
 Json failuresJson(const RobustFailures& f) {
@@ -318,6 +321,7 @@ PlanData planDataOf(const DockingProblem& problem, const std::string& problem_by
   d.retime_factor = r.retime_factor;
   d.validation = validationJson(r);
   if (r.robust) d.robust = robustJson(*r.robust);
+  if (r.robust && r.robust->margins.feedback_speed > 0.0) d.feedback_speed = r.robust->margins.feedback_speed;
   d.trace_t = r.validation->t;
   d.trace_end_a = r.validation->end_a;
   d.trace_base_attitude = r.validation->base_attitude;

@@ -275,7 +275,7 @@ VerifyReport verifyFlightC(const std::filesystem::path& dir, const std::optional
   rr.possible = true;
   if (progress) progress("verify: flying the folder's plan with the C tracker on the true dynamics (kinematic drive)");
   rr.open_loop = openLoop(problem, table);
-  ValidationOptions vo;  // as `symdock plan` validates (kinematic drive): the same flight, the same log
+  ValidationOptions vo = onboardOptions(fr.data);  // as `symdock plan` validates (kinematic drive): the same log
   vo.simulator = simulatorOptions(problem, Drive::Kinematic);
   trackedInto(problem, validatePlan(problem, fr.data.trajectory, vo), fr.plan.duration(), rr, rep);
   return rep;

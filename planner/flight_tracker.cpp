@@ -178,7 +178,10 @@ FlightPlanData makeFlightPlanData(const DockingProblem& problem, const Trajector
   p.final_lambda0 = after_T.damping;
   p.singular_threshold = validation.singular_threshold >= 0.0 ? validation.singular_threshold
                                                               : kDefaultSingularFraction * model.total_length;
-  p.speed = problem.control.speed;
+  if (!(std::isfinite(validation.feedback_speed) && validation.feedback_speed <= plausible::kMaxSpeed)) {
+    throw std::invalid_argument("ValidationOptions.feedback_speed: must be finite and at most 10 m/s");
+  }
+  p.speed = validation.feedback_speed > 0.0 ? validation.feedback_speed : problem.control.speed;
   p.capture_tolerance = problem.control.capture_tolerance;
   p.terminal_ramp = validation.terminal_ramp ? 1 : 0;
   p.max_rate = problem.joints.max_rate;

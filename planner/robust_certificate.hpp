@@ -17,6 +17,9 @@ struct RobustMargins {
   double speed_lo = 0.0;   ///< [m/s]
   double speed_hi = 0.0;   ///< [m/s]
   double clearance = 0.0;  ///< [m]
+  /// The onboard tracker's Eq. 43 speed after T (ValidationOptions::feedback_speed) [m/s]; 0: the
+  /// problem's V_e. A late capture arrives at about this speed, whatever the plan's margins.
+  double feedback_speed = 0.0;
   bool operator==(const RobustMargins&) const = default;
 };
 

@@ -118,6 +118,9 @@ struct ValidationOptions {
   /// Damping of the feedback within the plan: sigma_0 = lambda_0 = feedback_damping * total length [m/rad] (> 0).
   double feedback_damping = 0.04;
   bool terminal_ramp = true;  ///< the final hold's correction ramps to zero at T (file comment)
+  /// The speed of the Eq. 43 feedback after T (the onboard plan's gains.speed) [m/s]; <= 0:
+  /// control.speed V_e. A robust plan caps it at its planned window's upper side (docs/physics.md §14.3).
+  double feedback_speed = 0.0;
   SimulatorOptions simulator;        ///< drive (kinematic default, or torque), tolerances; events are replaced
 };
 
