@@ -153,6 +153,17 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
       std::cout << fmt::format("               its joints went up to {:.2f} deg beyond their limits\n",
                                c.joint_limit_excursion * kRadToDeg);
     }
+    if (!c.within_accel_limit) {
+      std::cout << fmt::format("               its rate steps ask for up to {:.3g} rad/s^2 (max_accel {:g}): it breaks the "
+                               "limit the plan honours\n",
+                               c.peak_rate_change, problem.joints.max_accel);
+    }
+  }
+  if (r.resolved_rate_limited) {
+    const ResolvedRateComparison& c = *r.resolved_rate_limited;
+    std::cout << fmt::format("  limited      resolved-rate control within max_rate and max_accel {} at t = {:.3f} s, final "
+                             "error {:.3f} mm, min clearance {:.4f} m\n",
+                             toString(c.status), c.time, 1e3 * c.final_error, c.min_clearance);
   }
   if (r.robust) printRobust(*r.robust);
   std::cout << fmt::format("  total time   {:.3f} s\n", r.total_time);

@@ -32,14 +32,15 @@ namespace {
 
 const std::vector<std::string>& resultColumns() {
   static const std::vector<std::string> c = {"status", "captured", "true_captured", "docked", "time [s]", "final_error [m]", "v_n [m/s]",
-                                             "v_t [m/s]", "impulse [N s]", "min_clearance [m]", "frame_rotation [deg]"};
+                                             "v_t [m/s]", "impulse [N s]", "min_clearance [m]", "frame_rotation [deg]",
+                                             "peak_rate_change [rad/s^2]"};
   return c;
 }
 
 }  // namespace
 
 const std::vector<std::string>& montecarloMethods() {
-  static const std::vector<std::string> m = {"tracker", "resolved_rate"};
+  static const std::vector<std::string> m = {"tracker", "resolved_rate", "resolved_rate_limited"};
   return m;
 }
 
@@ -85,7 +86,7 @@ MonteCarloCampaign savedPlanCampaign(const MonteCarloOptions& options) {
   }
   r.optimization = std::move(o);
   c.plan_robust = pd.data.robust;
-  c.onboard = makeFlightPlanData(c.nominal, c.trajectory());
+  c.onboard = makeFlightPlanData(c.nominal, c.trajectory(), onboardOptions(pd.data));  // the plan's own onboard data
   c.plan_data_sha256 = sha256Hex(readBytes(dir / kPlanDataFile, kExitProblem));
   return c;
 }
@@ -157,13 +158,15 @@ std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r) {
     c.insert(c.end(), {toString(v.status), cap ? "1" : "0", f.true_captured ? "1" : "0", docked ? "1" : "0", cell(v.time),
                        cell(v.final_error),
                        cap ? cell(v.normal_speed) : "", cap ? cell(v.tangential_speed) : "", cap ? cell(v.impulse) : "",
-                       cell(v.min_clearance), cell(v.frame_rotation * kRadToDeg)});
+                       cell(v.min_clearance), cell(v.frame_rotation * kRadToDeg), ""});  // the plan honours max_accel
   }
-  // The symmetric resolved-rate controller from the same dispersed start.
-  DockingTask task = dockingTask(p);
-  task.initial_frame_angle = 0.0;
-  const DockingResult rr = simulateDocking(p.chain, ControllerOptions{}, task, d.simulator);
-  {
+  // The symmetric resolved-rate controller from the same dispersed start: the paper's law (rates
+  // scaled to max_rate), then its limited variant (rate changes within max_accel dT per sample).
+  for (const bool limited : {false, true}) {
+    DockingTask task = dockingTask(p);
+    task.initial_frame_angle = 0.0;
+    if (limited) task.max_accel = p.joints.max_accel;
+    const DockingResult rr = simulateDocking(p.chain, ControllerOptions{}, task, d.simulator);
     const bool cap = rr.status == DockingStatus::Captured;
     const double clearance = traceClearance(p, rr.trace.points, rr.trace.theta);
     const ContactState cs = cap ? contactState(p.chain, p.target, rr.trace.points.back(), rr.trace.v_a.back()) : ContactState{};
@@ -171,9 +174,9 @@ std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r) {
     const bool docked =
         true_cap && clearance >= 0.0 && jointLimitExcursion(p, rr.trace.theta) <= 1e-9 && inCaptureWindow(p, cs.normal_speed);
     c.insert(c.end(), {toString(rr.status), cap ? "1" : "0", true_cap ? "1" : "0", docked ? "1" : "0", cell(rr.time),
-                       cell(rr.final_error),
-                       cap ? cell(cs.normal_speed) : "", cap ? cell(cs.tangential_speed) : "", cap ? cell(cs.impulse) : "",
-                       cell(clearance), cell(rr.frame_rotation * kRadToDeg)});
+                       cell(rr.final_error), cap ? cell(cs.normal_speed) : "", cap ? cell(cs.tangential_speed) : "",
+                       cap ? cell(cs.impulse) : "", cell(clearance), cell(rr.frame_rotation * kRadToDeg),
+                       cell(rr.peak_rate_change)});
   }
   c.push_back(fmt::format("{:.4f}", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
   return joinCsv(c);
@@ -199,7 +202,7 @@ std::vector<double> column(const CsvTable& t, const std::string& name, const std
   return out;
 }
 
-Json methodSummary(const CsvTable& t, const std::string& m) {
+Json methodSummary(const CsvTable& t, const std::string& m, double max_accel) {
   std::size_t cap = 0, true_cap = 0, docked = 0;
   for (std::size_t i = 0; i < t.rows(); ++i) {
     cap += t.text(i, m + "_captured") == "1";
@@ -209,6 +212,14 @@ Json methodSummary(const CsvTable& t, const std::string& m) {
   const Interval w = wilsonInterval(cap, t.rows()), wt = wilsonInterval(true_cap, t.rows()),
                  wd = wilsonInterval(docked, t.rows());
   const double n = static_cast<double>(std::max<std::size_t>(t.rows(), 1));
+  // Runs whose commanded rate changed by at most max_accel dT per sample (null for the plan's
+  // tracker: the plan honours max_accel by construction).
+  Json within = nullptr;
+  if (m != "tracker") {
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < t.rows(); ++i) k += t.number(i, m + "_peak_rate_change") <= max_accel * (1.0 + 1e-9);
+    within = k;
+  }
   std::map<std::string, std::size_t> statuses;
   for (std::size_t i = 0; i < t.rows(); ++i) ++statuses[t.text(i, m + "_status")];
   Json st = Json::object();
@@ -223,6 +234,8 @@ Json methodSummary(const CsvTable& t, const std::string& m) {
           {"docked_rate", roundSig(static_cast<double>(docked) / n)},
           {"docked_rate_wilson95", {roundSig(wd.low), roundSig(wd.high)}},
           {"statuses", st},
+          {"within_accel_limit", within},
+          {"peak_rate_change", percentiles(m == "tracker" ? std::vector<double>{} : column(t, m + "_peak_rate_change"))},
           {"time", percentiles(column(t, m + "_time", m + "_captured"))},
           {"normal_speed", percentiles(column(t, m + "_v_n", m + "_captured"))},
           {"impulse", percentiles(column(t, m + "_impulse", m + "_captured"))},
@@ -231,7 +244,7 @@ Json methodSummary(const CsvTable& t, const std::string& m) {
           {"frame_rotation_deg", percentiles(column(t, m + "_frame_rotation"))}};
 }
 
-const std::vector<std::string> kColours = {"#e67e22", "#8e44ad"};
+const std::vector<std::string> kColours = {"#e67e22", "#8e44ad", "#16a085"};
 
 std::string histogramSvg(const CsvTable& t, const std::string& col, const std::string& label, const std::string& title) {
   std::vector<std::vector<double>> data;
@@ -302,7 +315,7 @@ std::string scatterSvg(const CsvTable& t) {
       box.add(p);
     }
   }
-  if (pts[0].empty() && pts[1].empty()) {
+  if (std::all_of(pts.begin(), pts.end(), [](const std::vector<Vec2>& v) { return v.empty(); })) {
     plot.setRange(0.0, 1.0, 0.0, 1.0);
     plot.text(Vec2(0.5, 0.5), "no captured run", 14, "middle");
     return plot.render();
@@ -311,7 +324,7 @@ std::string scatterSvg(const CsvTable& t) {
   box.applyWithLegendRoom(plot);
   for (std::size_t k = 0; k < pts.size(); ++k) {
     for (std::size_t i = 0; i < pts[k].size(); ++i) {
-      plot.marker(pts[k][i], k == 0 ? "dot" : "diamond", 5, Style{kColours[k], 1.0, kColours[k], 0.6, "", 0.8},
+      plot.marker(pts[k][i], k == 0 ? "dot" : k == 1 ? "diamond" : "square", 5, Style{kColours[k], 1.0, kColours[k], 0.6, "", 0.8},
                   i == 0 ? montecarloMethods()[k] : "");
     }
   }
@@ -342,7 +355,7 @@ Json montecarloSummary(const MonteCarloCampaign& campaign, const CsvTable& table
                                              {"seed", campaign.plan_robust.at("seed")},
                                              {"nominal_duration", campaign.plan_robust.at("nominal_duration")}}}};
   Json methods = Json::object();
-  for (const std::string& m : montecarloMethods()) methods[m] = methodSummary(table, m);
+  for (const std::string& m : montecarloMethods()) methods[m] = methodSummary(table, m, nominal.joints.max_accel);
   s["methods"] = methods;
   s["definitions"] = {{"captured", "the sensed |P_T - P_A| (camera noise included) below control.capture_tolerance at a sample"},
                       {"true_captured", "captured, and the true |P_T - P_A| at that sample below control.capture_tolerance"},

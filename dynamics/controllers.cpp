@@ -231,6 +231,7 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
   checkPositive("DockingTask.capture_tolerance", task.capture_tolerance);
   checkPositive("DockingTask.time_limit", task.time_limit);
   if (!(task.max_rate > 0.0)) throw std::invalid_argument("DockingTask.max_rate: must be > 0");
+  if (!(task.max_accel > 0.0)) throw std::invalid_argument("DockingTask.max_accel: must be > 0");
   if (!std::isfinite(task.noise.std) || task.noise.std < 0.0) {
     throw std::invalid_argument("DockingTask.noise.std: must be finite and >= 0");
   }
@@ -271,7 +272,7 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
 
   // Preallocated per-sample buffers (the controller step itself does not allocate).
   Points2 P(2, n + 1), sensed(2, n + 1);
-  VecX theta(n - 1), theta_sensed(n - 1), thetadot(n - 1);
+  VecX theta(n - 1), theta_sensed(n - 1), thetadot(n - 1), previous = VecX::Zero(n - 1);
   const FloatingChain floating(chain);
   FloatingData fdata(floating);
   PlanarJacobian J_true(2, n - 1);
@@ -332,6 +333,14 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
       s.rate_limited = true;
       ++r.rate_limited_samples;
     }
+    // The limited variant: the command's change per sample within max_accel dT.
+    const double step = (thetadot - previous).cwiseAbs().maxCoeff();
+    if (step > task.max_accel * dT) {
+      thetadot = previous + (thetadot - previous) * (task.max_accel * dT / step);
+      ++r.accel_limited_samples;
+    }
+    r.peak_rate_change = std::max(r.peak_rate_change, (thetadot - previous).cwiseAbs().maxCoeff() / dT);
+    previous = thetadot;
     s.speed = v;
     s.wanted_velocity = u;
     generalizedJacobian(floating, fdata, psi, J_true);

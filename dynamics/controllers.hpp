@@ -160,6 +160,10 @@ struct DockingTask {
   double capture_tolerance = 0.005; ///< [m] > 0
   double time_limit = 120.0;        ///< [s] > 0
   double max_rate = std::numeric_limits<double>::infinity();  ///< joint-rate limit [rad/s] > 0
+  /// The limited variant of the law (docs/physics.md §8 "Limits"): the change of the commanded rate
+  /// per sample is at most max_accel dT (scaled uniformly after the max_rate scaling; the command
+  /// starts from rest). Infinite (the paper's law): no such limit. > 0.
+  double max_accel = std::numeric_limits<double>::infinity();
   NoiseOptions noise;
   /// Constant encoder bias b (n-1) [rad], or empty (none): the controller reads theta + b (file
   /// comment, step 1). Finite.
@@ -259,6 +263,10 @@ struct DockingResult {
   double max_linear_momentum = 0.0;  ///< max |p| over the trace [kg m/s]
   std::optional<double> energy_error;  ///< torque drive: max |T - T(0) - W| [J]
   int rate_limited_samples = 0;
+  /// Largest max_j |thetadot_j(k) - thetadot_j(k-1)| / dT over the commanded samples (from rest)
+  /// [rad/s^2]: the joint acceleration the law asks for, to compare with joints.max_accel.
+  double peak_rate_change = 0.0;
+  int accel_limited_samples = 0;  ///< samples whose rate change was scaled to max_accel dT
   double min_sigma = std::numeric_limits<double>::infinity();  ///< over the samples [m/rad]
   double singular_threshold = 0.0;   ///< the guard in use [m/rad]
   std::vector<DockingSample> sample_log;

@@ -158,17 +158,20 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
   }
   stages["validation"] = validationJson(r);
   j["stages"] = stages;
-  if (r.resolved_rate) {
-    const ResolvedRateComparison& c = *r.resolved_rate;
-    j["resolved_rate"] = {{"status", toString(c.status)},
-                          {"time", numOrNull(c.time)},
-                          {"final_error", numOrNull(c.final_error)},
-                          {"min_clearance", numOrNull(c.min_clearance)},
-                          {"first_unsafe_time", c.first_unsafe_time ? numOrNull(*c.first_unsafe_time) : Json(nullptr)},
-                          {"joint_limit_excursion_deg", numOrNull(c.joint_limit_excursion * kRadToDeg)}};
-  } else {
-    j["resolved_rate"] = nullptr;
-  }
+  const auto comparisonJson = [](const std::optional<ResolvedRateComparison>& rc) {
+    if (!rc) return Json(nullptr);
+    const ResolvedRateComparison& c = *rc;
+    return Json{{"status", toString(c.status)},
+                {"time", numOrNull(c.time)},
+                {"final_error", numOrNull(c.final_error)},
+                {"min_clearance", numOrNull(c.min_clearance)},
+                {"first_unsafe_time", c.first_unsafe_time ? numOrNull(*c.first_unsafe_time) : Json(nullptr)},
+                {"joint_limit_excursion_deg", numOrNull(c.joint_limit_excursion * kRadToDeg)},
+                {"peak_rate_change", numOrNull(c.peak_rate_change)},
+                {"within_accel_limit", c.within_accel_limit}};
+  };
+  j["resolved_rate"] = comparisonJson(r.resolved_rate);
+  j["resolved_rate_limited"] = comparisonJson(r.resolved_rate_limited);
   j["robust"] = r.robust ? robustJson(*r.robust) : Json(nullptr);
   j["drive"] = toString(drive);
   j["total_time"] = numOrNull(r.total_time);

@@ -118,24 +118,35 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
 
   auto finish = [&](PlanStatus status, std::string message) {
     // The outcome is known: a budget that ends during the (optional) comparison leaves it out.
-    std::optional<ResolvedRateComparison> comparison;
+    std::optional<ResolvedRateComparison> comparison, limited;
     if (options.compare_resolved_rate && status != PlanStatus::InfeasibleTarget) {
       try {
         checkBudget("the resolved-rate comparison");
         comparison = compareResolvedRate(problem, options.validation.simulator, deadline);
+        limited = compareResolvedRate(problem, options.validation.simulator, deadline, true);
       } catch (const BudgetError& e) {
         report(3, std::string("comparison: not flown (") + e.what() + ")");
       }
     }
+    if (comparison && limited) r.resolved_rate_limited = std::move(limited);
     if (comparison) {
       r.resolved_rate = std::move(comparison);
       const ResolvedRateComparison& c = *r.resolved_rate;
-      report(3, strf("comparison: resolved-rate control %s at t = %.2f s, final error %.2f mm, min clearance %.4f m%s%s",
+      report(3, strf("comparison: resolved-rate control %s at t = %.2f s, final error %.2f mm, min clearance %.4f m%s%s%s",
                      toString(c.status), c.time, 1e3 * c.final_error, c.min_clearance,
                      c.first_unsafe_time ? strf(" (unsafe from t = %.2f s)", *c.first_unsafe_time).c_str() : "",
                      c.joint_limit_excursion > 0.0
                          ? strf(", joints up to %.2f deg beyond their limits", c.joint_limit_excursion * kRadToDeg).c_str()
-                         : ""));
+                         : "",
+                     c.within_accel_limit
+                         ? ""
+                         : strf(", rate steps up to %.3g rad/s^2 (max_accel %g)", c.peak_rate_change,
+                                problem.joints.max_accel).c_str()));
+      if (r.resolved_rate_limited) {
+        const ResolvedRateComparison& l = *r.resolved_rate_limited;
+        report(3, strf("comparison: resolved-rate control within max_accel %s at t = %.2f s, final error %.2f mm, min "
+                       "clearance %.4f m", toString(l.status), l.time, 1e3 * l.final_error, l.min_clearance));
+      }
     }
     r.status = status;
     r.message = std::move(message);

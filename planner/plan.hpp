@@ -204,6 +204,8 @@ struct PlanResult {
   std::optional<OptimizationResult> optimization;
   std::optional<ValidationResult> validation;
   std::optional<ResolvedRateComparison> resolved_rate;  ///< the baseline (compare_resolved_rate)
+  /// Its limited variant (rate changes within max_accel dT per sample; compare_resolved_rate).
+  std::optional<ResolvedRateComparison> resolved_rate_limited;
   std::optional<DockingTimeBound> bound;         ///< the bound stage (time objective only)
   /// bound->value when the stage ran and found a goal posture (a proven lower bound on T for the
   /// user's window, in every bound status); std::nullopt otherwise.

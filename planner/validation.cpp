@@ -34,7 +34,7 @@ double clearanceBound(const SymmetricModel& model, const CollisionModel& cmodel,
 }  // namespace
 
 ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator,
-                                           const Deadline& deadline) {
+                                           const Deadline& deadline, bool limited) {
   const ChainModel& chain = problem.chain;
   const SymmetricModel model = makeSymmetricModel(chain);
   const int n = chain.numLinks(), N = model.N;
@@ -42,6 +42,7 @@ ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const 
   // The planner's frame: obstacles and target are given in the reference frame at t = 0, which
   // validatePlan() also makes the inertial frame.
   task.initial_frame_angle = 0.0;
+  if (limited) task.max_accel = problem.joints.max_accel;
   if (deadline.limited()) {
     task.on_sample = [&deadline](double t, double) {
       if (deadline.expired()) throw budgetError(deadline, "the resolved-rate comparison flight", t);
@@ -54,6 +55,9 @@ ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const 
   r.time = d.time;
   r.final_error = d.final_error;
   r.joint_limit_excursion = jointLimitExcursion(problem, d.trace.theta);
+  r.limited = limited;
+  r.peak_rate_change = d.peak_rate_change;
+  r.within_accel_limit = d.peak_rate_change <= problem.joints.max_accel * (1.0 + 1e-9);
   const CollisionModel cmodel(problem);
   CollisionData cdata(cmodel);
   Points2 Psym(2, n + 1);

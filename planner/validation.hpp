@@ -178,6 +178,14 @@ struct ResolvedRateComparison {
   /// How far its joints went beyond the problem's limits (jointLimitExcursion; the controller does
   /// not know them) [rad]; 0 within the limits.
   double joint_limit_excursion = 0.0;
+  /// The limited variant of the law (DockingTask::max_accel = joints.max_accel, docs/physics.md §8
+  /// "Limits"), or the paper's law. Both scale their rates to joints.max_rate.
+  bool limited = false;
+  /// The largest change of the commanded joint rates per sample over dT [rad/s^2] (DockingResult::
+  /// peak_rate_change), and whether it stayed within joints.max_accel: the paper's law steps its
+  /// rates at every sample, so it usually does not.
+  double peak_rate_change = 0.0;
+  bool within_accel_limit = true;
   std::vector<double> t;     ///< trace times [s]
   std::vector<Vec2> end_a;   ///< true P_0 along the trace [m]
 };
@@ -185,7 +193,8 @@ struct ResolvedRateComparison {
 /// Runs the comparison (simulator: drive, servo, tolerances; its events and time limit are the
 /// controller's). Throws std::invalid_argument for invalid inputs, and BudgetError when `deadline`
 /// expires during the flight (checked at every sample).
+/// `limited`: the limited variant of the law (ResolvedRateComparison::limited).
 ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator = {},
-                                           const Deadline& deadline = {});
+                                           const Deadline& deadline = {}, bool limited = false);
 
 }  // namespace symdock

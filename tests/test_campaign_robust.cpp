@@ -5,6 +5,9 @@
 // independent campaign of 10,000 runs with another seed, determinism over threads, and the problem
 // file's planning.robust.
 #include "campaign/flight.hpp"
+#include "campaign/montecarlo.hpp"
+#include "handoff/checksum.hpp"
+#include "handoff/plan_directory.hpp"
 #include "campaign/robust.hpp"
 #include "campaign/statistics.hpp"
 #include "planner/flight_tracker.hpp"
@@ -17,6 +20,7 @@
 #include <boost/random/uniform_real_distribution.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -232,4 +236,35 @@ TEST(TrackerFlight, AClockBeyondTheOnboardMaxHoldEndsInTheSafeHold) {
   const TrackerFlight nominal = flyTracker(p, onboard, r.optimization->trajectory, SimulatorOptions{});
   EXPECT_TRUE(nominal.docked);
   EXPECT_TRUE(nominal.on_time);
+}
+
+TEST(RobustPlanDirectory, MontecarloOfASavedPlanFliesItsOnboardFeedbackSpeed) {
+  // A robust plan's Eq. 43 speed after T is part of its onboard plan: plan_data.json carries it and
+  // montecarlo --plan (prepareMontecarlo with options.plan) flies it, as export and verify do.
+  const DockingProblem p = table1();
+  PlanResult r = plan(p, quiet());
+  ASSERT_EQ(r.status, PlanStatus::Planned);
+  RobustCertificate c;
+  c.certified = true;
+  c.margins.feedback_speed = 0.021;
+  c.dispersions_json = dispersionsJson(Dispersions{}).dump();
+  c.dispersions_sha256 = sha256Hex(c.dispersions_json);
+  r.robust = c;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "symdock_robust_saved_plan";
+  std::filesystem::remove_all(dir);
+  std::ifstream f(SYMDOCK_PROBLEMS_DIR "/matunaga_four_link.yaml");
+  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  savePlanDirectory(dir, p, bytes, r, planRunInfo(quiet()));
+  const PlanData data = readPlanData(dir);
+  ASSERT_TRUE(data.feedback_speed);
+  EXPECT_EQ(*data.feedback_speed, 0.021);
+  EXPECT_EQ(onboardOptions(data).feedback_speed, 0.021);
+  MonteCarloOptions mo;
+  mo.plan = dir.string();
+  mo.runs = 1;
+  const MonteCarloCampaign campaign = prepareMontecarlo(mo);
+  EXPECT_EQ(campaign.onboard.speed, 0.021);
+  EXPECT_EQ(campaign.onboard.knot_t, r.optimization->trajectory.times());
+  EXPECT_TRUE(campaign.plan_robust.at("certified").get<bool>());
+  std::filesystem::remove_all(dir);
 }

@@ -203,3 +203,66 @@ TEST(CliPlan, FoldCrossingTargetPlansWhereSimulateLeavesTheLimits) {
   EXPECT_NEAR(j["resolved_rate"]["joint_limit_excursion_deg"].get<double>(), k["joint_limit_excursion_deg"].get<double>(),
               1e-9);  // plan's comparison flies the same controller
 }
+
+TEST(CliPlan, RobustPlanCertifiesAndExportsItsCertificate) {
+  const fs::path d = scratchDir("robust");
+  std::ofstream(d / "none.yaml") << "mass: {distribution: none}\ninertia: {distribution: none}\ncom: {distribution: none}\n"
+                                    "initial_joints_deg: {distribution: none}\ntarget_velocity: {distribution: none}\n"
+                                    "sampling_time: {distribution: none}\nservo_gain: {distribution: none}\n"
+                                    "torque_limit: {distribution: none}\nsensor_noise: 0\nencoder_bias_deg: {distribution: none}\n"
+                                    "sampling_jitter: {distribution: none}\n";
+  // No dispersion: the nominal plan itself is certified (35 of 35 runs prove P = 0.9), and --out writes it.
+  const auto r = runSymdock(std::string("plan ") + kTable1 + " --robust 0.9 --dispersions '" + (d / "none.yaml").string() +
+                            "' --out '" + (d / "plan").string() + "' --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_TRUE(j["robust"].is_object());
+  const json& c = j["robust"];
+  EXPECT_EQ(c["certified"], true);
+  EXPECT_EQ(c["runs"], 35);
+  EXPECT_EQ(c["docked_runs"], 35);
+  EXPECT_GE(c["wilson_low"].get<double>(), 0.9);
+  EXPECT_EQ(c["cost_percent"], 0.0);
+  EXPECT_EQ(c["margins"]["speed_hi"], 0.0);
+  EXPECT_EQ(c["dispersions"]["sensor_noise"], 0.0);
+  EXPECT_EQ(c["dispersions_sha256"].get<std::string>().size(), 64u);
+  const json data = json::parse(readFile(d / "plan" / "plan_data.json"));
+  EXPECT_EQ(data["robust"]["dispersions_sha256"], c["dispersions_sha256"]);
+  // montecarlo --plan flies it, and names it in its summary.
+  const auto mc = runSymdock("montecarlo --plan '" + (d / "plan").string() + "' --runs 5 --json");
+  ASSERT_EQ(mc.code, 0) << mc.err;
+  const json m = json::parse(mc.out);
+  EXPECT_EQ(m["nominal_plan"]["robust"]["certified"], true);
+  EXPECT_EQ(m["methods"]["tracker"]["docked"], 5);
+  // A certificate whose dispersions were edited is refused where the plan data is read.
+  std::string text = readFile(d / "plan" / "plan_data.json");
+  const std::string from = "\"sensor_noise\":0.0", to = "\"sensor_noise\":0.5";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), to);
+  std::ofstream(d / "plan" / "plan_data.json", std::ios::trunc) << text;
+  const auto bad = runSymdock("montecarlo --plan '" + (d / "plan").string() + "' --runs 5");
+  EXPECT_EQ(bad.code, 3) << bad.err;
+  EXPECT_NE(bad.err.find("robust.dispersions_sha256"), std::string::npos) << bad.err;
+  EXPECT_EQ(lineCount(bad.err), 1) << bad.err;
+  fs::remove_all(d);
+}
+
+TEST(CliPlan, RobustPlanThatCannotBeCertifiedExits18AndWritesNothing) {
+  const fs::path d = scratchDir("robust_refused");
+  std::ofstream(d / "wide.yaml") << "target_velocity: {distribution: uniform, half_width: 0.02}\n";
+  const auto r = runSymdock(std::string("plan ") + kTable1 + " --robust 0.997 --dispersions '" + (d / "wide.yaml").string() +
+                            "' --out '" + (d / "plan").string() + "' --json");
+  EXPECT_EQ(r.code, 18) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["status"], "not_certified");
+  EXPECT_EQ(j["robust"]["certified"], false);
+  EXPECT_LT(j["robust"]["wilson_low"].get<double>(), 0.997);
+  EXPECT_FALSE(fs::exists(d / "plan" / "plan_data.json"));
+  EXPECT_EQ(lineCount(r.err.substr(r.err.rfind("symdock: plan:"))), 1);
+  // Robust options without --robust, and montecarlo with both or neither source, are usage errors.
+  EXPECT_EQ(runSymdock(std::string("plan ") + kTable1 + " --dispersions '" + (d / "wide.yaml").string() + "'").code, 2);
+  EXPECT_EQ(runSymdock(std::string("plan ") + kTable1 + " --robust 1.5").code, 2);
+  EXPECT_EQ(runSymdock("montecarlo --runs 3").code, 2);
+  EXPECT_EQ(runSymdock(std::string("montecarlo ") + kTable1 + " --plan '" + d.string() + "' --runs 3").code, 2);
+  fs::remove_all(d);
+}

@@ -46,7 +46,7 @@ TEST_F(HandoffPlan, SavedDirectoryReadsBackTheSamePlan) {
   EXPECT_EQ(fx::keys(pj), (std::vector<std::string>{"problem", "status", "message", "objective", "duration", "contact",
                                                 "min_clearance", "planned_clearance", "clearance_replans",
                                                 "lower_bound", "lower_bound_scope", "stages",
-                                                "resolved_rate", "robust", "drive", "total_time"}));
+                                                "resolved_rate", "resolved_rate_limited", "robust", "drive", "total_time"}));
   EXPECT_TRUE(pj["robust"].is_null());  // a nominal plan
   EXPECT_EQ(fx::keys(pj["stages"]), (std::vector<std::string>{"sampling", "bound", "optimization", "validation"}));
 

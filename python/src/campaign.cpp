@@ -116,13 +116,20 @@ std::optional<OutputSet> outputOf(const CampaignDirectory& dir, const std::strin
   return campaignOutput(dir.out, probe_file, single);
 }
 
-py::dict montecarloPy(const Problem& problem, std::size_t runs, std::uint64_t seed, const py::object& dispersions,
-                      int jobs, const OptionalPath& out_dir, const OptionalPath& resume, const py::object& progress) {
+py::dict montecarloPy(const py::object& problem_arg, std::size_t runs, std::uint64_t seed, const py::object& dispersions,
+                      int jobs, const OptionalPath& out_dir, const OptionalPath& resume, const py::object& progress,
+                      const OptionalPath& plan_dir) {
   checkCallback(progress);
+  if (problem_arg.is_none() == !plan_dir) {
+    throw UsageError("montecarlo: give either problem (plan it) or plan= (a plan directory to fly), not both or neither");
+  }
+  if (!problem_arg.is_none() && !py::isinstance<Problem>(problem_arg)) {
+    throw UsageError("montecarlo: problem must be a symdock.Problem (load_problem) or None with plan=");
+  }
   const CampaignDirectory dir = directoryOf(out_dir, resume);
   std::optional<OutputSet> out = outputOf(dir, "runs.csv");
   MonteCarloOptions o;
-  o.problem = problem.problem.source;
+  if (plan_dir) o.plan = plan_dir->string();
   o.runs = runs;
   o.seed = seed;
   o.jobs = jobs;
@@ -136,10 +143,17 @@ py::dict montecarloPy(const Problem& problem, std::size_t runs, std::uint64_t se
   MonteCarloResult result;
   const bool interrupted = runInterruptible(
       [&] {
-        MonteCarloCampaign campaign = prepareMontecarlo(o, problem.problem);
-        // The campaign's identity names the problem by its bytes: the YAML text it was read from,
-        // which for load_problem are the file's bytes (so a journal of the CLI's campaign resumes here).
-        campaign.problem_sha256 = sha256Hex(problem.yaml);
+        MonteCarloCampaign campaign;
+        if (plan_dir) {
+          campaign = prepareMontecarlo(o);  // the directory's problem and plan
+        } else {
+          const Problem& problem = problem_arg.cast<const Problem&>();
+          o.problem = problem.problem.source;
+          campaign = prepareMontecarlo(o, problem.problem);
+          // The campaign's identity names the problem by its bytes: the YAML text it was read from,
+          // which for load_problem are the file's bytes (so a journal of the CLI's campaign resumes here).
+          campaign.problem_sha256 = sha256Hex(problem.yaml);
+        }
         result = runMontecarlo(campaign, control);
         if (out) writeMontecarloFiles(result, *out);
       },
@@ -180,8 +194,9 @@ py::dict benchPy(const std::vector<std::string>& suites, int seeds, int jobs, co
 void bindCampaigns(py::module_& m) {
   m.def("montecarlo", &montecarloPy, py::arg("problem"), py::arg("runs"), py::arg("seed") = 1,
         py::arg("dispersions") = py::none(), py::arg("jobs") = 1, py::arg("out") = py::none(), py::arg("resume") = py::none(),
-        py::arg("progress") = py::none(),
+        py::arg("progress") = py::none(), py::arg("plan") = py::none(),
         "The Monte Carlo campaign of `symdock montecarlo`: its summary dict, with ['runs'] the runs.csv columns; "
+        "`plan` (with problem None) flies a saved plan directory instead of planning the problem; "
         "`out` writes its files (journaling the runs meanwhile), `resume` continues the campaign journaled there, "
         "`progress` is called with a dict (done, total, elapsed, rate, eta, finished, interrupted, resumed).");
   m.def("bench", &benchPy, py::arg("suites"), py::arg("seeds") = 1, py::arg("jobs") = 1, py::arg("out") = py::none(),

@@ -56,6 +56,26 @@ def test_montecarlo_is_the_cli_campaign(tmp_path):
         {k: v for k, v in cli.items() if k != "runs"})
 
 
+def test_montecarlo_of_a_saved_plan_is_the_cli_campaign(tmp_path):
+    """plan= flies a plan directory (montecarlo --plan DIR): the same runs and summary as the CLI."""
+    path = problem_path("matunaga_four_link")
+    plan_dir = tmp_path / "plan"
+    code, _, _ = run_cli("plan", path, "--out", str(plan_dir), "--json")
+    assert code == 0
+    out = tmp_path / "mc"
+    code, cli, _ = run_cli("montecarlo", "--plan", str(plan_dir), "--runs", "8", "--seed", "4", "--out", str(out), "--json")
+    assert code == 0
+    assert cli["nominal_plan"]["source"] == str(plan_dir)
+    mc = symdock.montecarlo(None, 8, seed=4, plan=plan_dir)
+    assert_columns_equal(mc["runs"], out / "runs.csv")
+    assert strip_timings({k: v for k, v in mc.items() if k != "runs"}) == strip_timings(
+        {k: v for k, v in cli.items() if k != "runs"})
+    with pytest.raises(symdock.UsageError, match="either problem"):
+        symdock.montecarlo(symdock.load_problem(path), 8, plan=plan_dir)
+    with pytest.raises(symdock.UsageError, match="either problem"):
+        symdock.montecarlo(None, 8)
+
+
 def test_montecarlo_progress_reports_to_the_last_run():
     """progress=: dicts with the runs done, never decreasing, the last one finished with every run."""
     p = symdock.load_problem(problem_path("matunaga_four_link"))
