@@ -125,7 +125,7 @@ function ticksOf(lo, hi, step){ const t = []; for (let k = Math.ceil(lo / step -
 
 // ================================================================ plan page
 function planSummary(){
-  const P = D.plan, V = get(P, 'stages.validation'), R = P.resolved_rate, C = P.contact || {};
+  const P = D.plan, V = get(P, 'stages.validation'), R = P.resolved_rate, RL = P.resolved_rate_limited, C = P.contact || {};
   const failed = P.status !== 'planned';
   const why = {no_path:'the sampling stage found no path', nlp_failed:'the optimisation did not converge',
                validation_failed:'the flight on the true chain did not dock', infeasible_target:'the target cannot be reached'};
@@ -164,10 +164,24 @@ function planSummary(){
   else badge(l, 'window_verdict', inside ? 'inside' : 'outside', inside ? 'ok' : 'bad');
   windowGauge(c, w, vn, isNum(C.normal_speed) ? 1000 * C.normal_speed : null, inside);
 
+  if (P.robust) {
+    const Rb = P.robust;
+    c = card(cards, 'Robust plan: docked rate proven under the dispersions');
+    const rb = html('div', {class:'big'}, c); badge(rb, 'robust_status', Rb.certified ? 'certified' : 'not certified', Rb.certified ? 'ok' : 'bad');
+    l = html('div', {class:'line'}, c, 'docked ' + Rb.docked_runs + ' of ' + Rb.runs + ' runs, Wilson lower end ');
+    value(l, 'robust_wilson_low', Rb.wilson_low, 5, '');
+    html('div', {class:'line'}, c, 'required ' + Rb.docked + ' at ' + (100 * Rb.confidence) + ' % confidence, seed ' + Rb.seed);
+    l = html('div', {class:'line'}, c, 'T ');
+    value(l, 'robust_duration', Rb.duration, 4, 's'); l.append(' against the nominal '); value(l, 'robust_nominal', Rb.nominal_duration, 4, 's');
+    l.append(' (+'); value(l, 'robust_cost', Rb.cost_percent, 2, '%'); l.append(')');
+  }
+
   html('h3', {}, panel, 'Plan, its flight on the true chain, and resolved-rate control');
-  const body = table(panel, ['', 'plan (symmetric model)', 'flown (true chain, tracker)', 'resolved-rate (Eq. 43, true chain)']);
+  const body = table(panel, ['', 'plan (symmetric model)', 'flown (true chain, tracker)', 'resolved-rate (Eq. 43, true chain)',
+                              'resolved-rate within max_accel']);
   const vReason = V ? 'not reported (flight ' + V.status + ')' : stageReason('flight');
   const rReason = R ? 'not reported (' + R.status + ')' : 'not flown' + (P.status === 'infeasible_target' ? ' (infeasible target)' : '');
+  const lReason = RL ? 'not reported (' + RL.status + ')' : 'not flown';
   function row(label, cells){
     const tr = html('tr', {}, body); html('td', {}, tr, label);
     cells.forEach(x => {
@@ -180,22 +194,30 @@ function planSummary(){
   const has = (o, k) => o ? o[k] : null;
   const mm = v => isNum(v) ? 1000 * v : v;
   row('status', [{field:'plan_status', status:P.status}, {field:'flown_status', status:has(V, 'status'), reason:vReason},
-                 {field:'rr_status', status:has(R, 'status'), reason:rReason}]);
+                 {field:'rr_status', status:has(R, 'status'), reason:rReason}, {field:'rl_status', status:has(RL, 'status'), reason:lReason}]);
   row('time [s]', [{field:'plan_time', v:P.duration, d:3, reason:stageReason('plan')}, {field:'flown_time', v:has(V, 'time'), d:3, reason:vReason},
-                   {field:'rr_time', v:has(R, 'time'), d:3, reason:rReason}]);
-  row('contact v_n [mm/s]', [{field:'plan_v_n', v:mm(C.normal_speed), d:2, reason:stageReason('plan')}, {field:'flown_v_n', v:mm(has(V, 'normal_speed')), d:2, reason:vReason}, null]);
-  row('impulse [N s]', [{field:'plan_impulse', v:C.impulse, d:'sig', reason:stageReason('plan')}, {field:'flown_impulse', v:has(V, 'impulse'), d:'sig', reason:vReason}, null]);
+                   {field:'rr_time', v:has(R, 'time'), d:3, reason:rReason}, {field:'rl_time', v:has(RL, 'time'), d:3, reason:lReason}]);
+  row('contact v_n [mm/s]', [{field:'plan_v_n', v:mm(C.normal_speed), d:2, reason:stageReason('plan')}, {field:'flown_v_n', v:mm(has(V, 'normal_speed')), d:2, reason:vReason}, null, null]);
+  row('impulse [N s]', [{field:'plan_impulse', v:C.impulse, d:'sig', reason:stageReason('plan')}, {field:'flown_impulse', v:has(V, 'impulse'), d:'sig', reason:vReason}, null, null]);
   const rc = mm(has(R, 'min_clearance')), fu = has(R, 'first_unsafe_time');
   const fc = mm(has(V, 'min_clearance'));
   row('min clearance [mm]', [{field:'plan_clearance', v:mm(P.min_clearance), d:2, reason:stageReason('plan')},
                              {field:'flown_clearance', v:fc, d:2, reason:vReason, bad:isNum(fc) && fc < 0, note:'certified bound'},
                              {field:'rr_clearance', v:rc, d:2, reason:rReason, bad:isNum(rc) && rc < 0,
-                              note:isNum(rc) && rc < 0 ? 'collision' + (isNum(fu) ? ' from t = ' + fix(fu, 2) + ' s' : '') : 'certified bound'}]);
+                              note:isNum(rc) && rc < 0 ? 'collision' + (isNum(fu) ? ' from t = ' + fix(fu, 2) + ' s' : '') : 'certified bound'},
+                             {field:'rl_clearance', v:mm(has(RL, 'min_clearance')), d:2, reason:lReason,
+                              bad:isNum(has(RL, 'min_clearance')) && has(RL, 'min_clearance') < 0, note:'certified bound'}]);
   const ex = has(R, 'joint_limit_excursion_deg');
   row('joint-limit excursion [deg]', [null, null, {field:'rr_excursion', v:ex, d:1, reason:rReason, bad:isNum(ex) && ex > 0,
-                                                   note:isNum(ex) ? (ex > 0 ? 'beyond the joint limits' : 'within the joint limits') : undefined}]);
+                                                   note:isNum(ex) ? (ex > 0 ? 'beyond the joint limits' : 'within the joint limits') : undefined},
+                                      {field:'rl_excursion', v:has(RL, 'joint_limit_excursion_deg'), d:1, reason:lReason}]);
+  const pr = has(R, 'peak_rate_change'), pl = has(RL, 'peak_rate_change');
+  row('peak rate change / dT [rad/s\u00b2]', [null, null,
+      {field:'rr_rate_change', v:pr, d:3, reason:rReason, bad:R && !R.within_accel_limit, note:R ? (R.within_accel_limit ? 'within max_accel' : 'beyond max_accel: a limit the plan honours') : undefined},
+      {field:'rl_rate_change', v:pl, d:3, reason:lReason, note:RL ? 'within max_accel' : undefined}]);
   row('final error [mm]', [null, {field:'flown_final_error', v:mm(has(V, 'final_error')), d:2, reason:vReason},
-                           {field:'rr_final_error', v:mm(has(R, 'final_error')), d:2, reason:rReason}]);
+                           {field:'rr_final_error', v:mm(has(R, 'final_error')), d:2, reason:rReason},
+                           {field:'rl_final_error', v:mm(has(RL, 'final_error')), d:2, reason:lReason}]);
 }
 
 // The capture window [v_min, v_max] as a band, the flown v_n (bar) and the planned v_n (open triangle).
@@ -480,7 +502,7 @@ function montecarloSummary(panel, cards, S){
     }));
   });
 }
-function label(m){ return {tracker:'tracker', resolved_rate:'resolved-rate'}[m] || m; }
+function label(m){ return {tracker:'tracker', resolved_rate:'resolved-rate', resolved_rate_limited:'resolved-rate within max_accel'}[m] || m; }
 
 function campaignView(){
   const panel = html('section', {id:'summary', class:'panel'}, app);

@@ -334,6 +334,47 @@ Sizing sizeMargins(const std::vector<RunSample>& pool, const std::vector<std::ve
 
 }  // namespace
 
+namespace {
+
+/// A certificate campaign's runs, counted (file comment, step 4).
+RobustRound tally(const std::vector<RunSample>& runs, const DockingProblem& problem, double confidence) {
+  RobustRound rr;
+  rr.runs = runs.size();
+  for (const RunSample& s : runs) {
+    rr.docked_runs += s.docked;
+    s.flight.countFailure(rr.failures, problem);
+  }
+  rr.wilson_low = wilsonInterval(rr.docked_runs, rr.runs, confidence).low;
+  return rr;
+}
+
+/// The certificate's campaign fields become those of its latest round.
+void adopt(RobustCertificate& cert, const RobustRound& rr) {
+  cert.rounds.push_back(rr);
+  cert.runs = rr.runs;
+  cert.docked_runs = rr.docked_runs;
+  cert.wilson_low = rr.wilson_low;
+  cert.first_run = rr.first_run;
+  cert.margins = rr.margins;
+  cert.duration = rr.duration;
+}
+
+/// The progress line of a finished round.
+std::string roundLine(int round, const RobustRound& rr, double cost_percent, const RobustOptions& ro) {
+  const RobustFailures& fl = rr.failures;
+  return fmt::format("robust: round {}: T = {:.4f} s (+{:.2f} %), docked {} of {} certificate runs, Wilson {:g} % lower "
+                     "end {:.5f} (required {:g}){}",
+                     round + 1, rr.duration, cost_percent, rr.docked_runs, rr.runs, 100.0 * ro.confidence, rr.wilson_low,
+                     ro.docked,
+                     fl.total() == 0 ? std::string()
+                                     : fmt::format("; not docked: {} not captured, {} captured on the sensed positions "
+                                                   "only, {} clearance, {} above and {} below the window",
+                                                   fl.not_captured, fl.false_capture, fl.clearance, fl.speed_above,
+                                                   fl.speed_below));
+}
+
+}  // namespace
+
 PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options, const RobustOptions& ro) {
   checkOptions(ro);
   const auto t0 = std::chrono::steady_clock::now();
@@ -453,35 +494,14 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     // The certificate campaign: fresh runs, drawn after the margins were chosen.
     const std::vector<RunSample> runs =
         flyRuns(problem, ro, underTest(current, m_cur), next_run, n_cert, deadline);
-    RobustRound rr;
+    RobustRound rr = tally(runs, problem, ro.confidence);
     rr.margins = m_cur;
     rr.duration = current.optimization->trajectory.duration();
     rr.first_run = next_run;
-    rr.runs = runs.size();
     rr.predicted_failure = predicted;
-    for (const RunSample& s : runs) {
-      rr.docked_runs += s.docked;
-      s.flight.countFailure(rr.failures, problem);
-    }
-    rr.wilson_low = wilsonInterval(rr.docked_runs, rr.runs, ro.confidence).low;
     next_run += n_cert;
-    cert.rounds.push_back(rr);
-    cert.runs = rr.runs;
-    cert.docked_runs = rr.docked_runs;
-    cert.wilson_low = rr.wilson_low;
-    cert.first_run = rr.first_run;
-    cert.margins = rr.margins;
-    cert.duration = rr.duration;
-    const RobustFailures& fl = rr.failures;
-    report(fmt::format("robust: round {}: T = {:.4f} s (+{:.2f} %), docked {} of {} certificate runs, Wilson {:g} % lower "
-                       "end {:.5f} (required {:g}){}",
-                       round + 1, rr.duration, cert.costPercent(), rr.docked_runs, rr.runs, 100.0 * ro.confidence,
-                       rr.wilson_low, ro.docked,
-                       fl.total() == 0 ? std::string()
-                                       : fmt::format("; not docked: {} not captured, {} captured on the sensed positions "
-                                                     "only, {} clearance, {} above and {} below the window",
-                                                     fl.not_captured, fl.false_capture, fl.clearance, fl.speed_above,
-                                                     fl.speed_below)));
+    adopt(cert, rr);
+    report(roundLine(round, rr, cert.costPercent(), ro));
     if (rr.wilson_low >= ro.docked) {
       cert.certified = true;
       return finish(std::move(current), PlanStatus::Planned,
