@@ -1,6 +1,10 @@
 #include "handoff/export_metadata.hpp"
 
+#include "handoff/checksum.hpp"
 #include "handoff/limits.hpp"
+#include "problems/errors.hpp"
+
+#include <fmt/format.h>
 
 namespace symdock {
 
@@ -17,7 +21,40 @@ Json exportMetadataHead(const DockingProblem& problem, const PlanData& d, const 
   m["nodes"] = d.nodes;
   m["drive"] = d.drive;
   m["target"] = {problem.target.position.x(), problem.target.position.y()};
+  if (!d.robust.is_null()) {
+    // A robust plan's certificate inputs, which `verify` re-checks (checkRobustMetadata).
+    const Json& r = d.robust;
+    m["robust"] = {{"certified", r.at("certified")},     {"docked", r.at("docked")},
+                   {"confidence", r.at("confidence")},   {"runs", r.at("runs")},
+                   {"docked_runs", r.at("docked_runs")}, {"wilson_low", r.at("wilson_low")},
+                   {"seed", r.at("seed")},               {"first_run", r.at("first_run")},
+                   {"sizing_runs", r.at("sizing_runs")}, {"feedback_speed", d.feedback_speed ? Json(*d.feedback_speed) : Json(nullptr)},
+                   {"dispersions_sha256", r.at("dispersions_sha256")}, {"dispersions", r.at("dispersions")}};
+  }
   return m;
+}
+
+void checkRobustMetadata(const Json& m, const std::string& where) {
+  if (!m.contains("robust")) return;
+  const auto bad = [&](const std::string& why) {
+    throw CorruptError(fmt::format("{}: metadata.robust: {}", where, why));
+  };
+  try {
+    const Json& r = m.at("robust");
+    if (sha256Hex(r.at("dispersions").dump()) != r.at("dispersions_sha256").get<std::string>()) {
+      bad("dispersions_sha256 is not the SHA-256 of the recorded dispersions (the certificate's inputs were changed)");
+    }
+    const auto runs = r.at("runs").get<std::size_t>(), docked = r.at("docked_runs").get<std::size_t>();
+    if (docked > runs || runs == 0) bad(fmt::format("docked_runs {} of runs {}", docked, runs));
+    if (r.at("first_run").get<std::size_t>() < r.at("sizing_runs").get<std::size_t>()) {
+      bad("the certificate's runs must follow its sizing runs (first_run >= sizing_runs)");
+    }
+    if (r.at("certified").get<bool>() && !(r.at("wilson_low").get<double>() >= r.at("docked").get<double>())) {
+      bad("certified with a Wilson lower end below the required docked rate");
+    }
+  } catch (const Json::exception& e) {
+    bad(e.what());
+  }
 }
 
 Json exportMetadata(const DockingProblem& problem, const PlanData& d, const SampleTable& tab, double rate,

@@ -17,8 +17,13 @@ inline constexpr int kExportVersion = 1;
 
 /// The metadata's opening fields, shared by every format and the flight-c folder: schema,
 /// schema_version, format, symdock_version, problem (name, sha256), objective, planner, seed,
-/// nodes, drive, target.
+/// nodes, drive, target, and for a robust plan robust (its certificate's inputs and counts).
 Json exportMetadataHead(const DockingProblem& problem, const PlanData& data, const std::string& format);
+
+/// A robust plan's certificate inputs in the metadata ("robust", when the plan had a certificate):
+/// its dispersions' SHA-256 against the recorded dispersions, its counts and seeds' consistency.
+/// Throws CorruptError naming `where` and the field.
+void checkRobustMetadata(const Json& metadata, const std::string& where);
 
 /// The metadata of an export of the plan `data` of `problem` sampled at `rate` Hz into `table`:
 /// schema, plan provenance, sizes, columns and units, frames, limits (limitsOf(problem)), the plan's

@@ -140,6 +140,7 @@ void checkFile(const ExportFile& f, const std::string& where, VerifyReport& rep)
     throw CorruptError(fmt::format("{}: the last sample is at t = {:.17g} s, not T = {:.17g} s", where, tab.at(rows - 1, 0),
                                    duration));
   }
+  checkRobustMetadata(m, where);
   // Limits.
   if (f.joints) {
     if (const auto violation = checkLimits(tab, limitsFromJson(m.value("limits", Json())))) {
@@ -256,6 +257,7 @@ VerifyReport verifyFlightC(const std::filesystem::path& dir, const std::optional
   rep.sample_count = fr.plan.numKnots();
   rep.sample_period = fr.plan.sampling_time;
   rep.duration = fr.plan.duration();
+  checkRobustMetadata(fr.meta, where);
   const SampleTable table = sampleTable(fr.problem, fr.data, kDefaultExportRate);
   try {
     if (const auto violation = checkLimits(table, limitsFromJson(fr.meta.value("limits", Json())))) {

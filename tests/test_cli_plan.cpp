@@ -234,6 +234,22 @@ TEST(CliPlan, RobustPlanCertifiesAndExportsItsCertificate) {
   const json m = json::parse(mc.out);
   EXPECT_EQ(m["nominal_plan"]["robust"]["certified"], true);
   EXPECT_EQ(m["methods"]["tracker"]["docked"], 5);
+  // The exports carry the certificate's inputs, and verify re-checks them.
+  for (const char* format : {"csv", "flight-c"}) {
+    ASSERT_EQ(runSymdock("export '" + (d / "plan").string() + "' --format " + format).code, 0) << format;
+  }
+  EXPECT_EQ(runSymdock("verify '" + (d / "plan" / "export.csv").string() + "' --problem " + kTable1).code, 0);
+  EXPECT_EQ(runSymdock("verify '" + (d / "plan" / "flight-c").string() + "' --problem " + kTable1).code, 0);
+  {
+    std::string csv = readFile(d / "plan" / "export.csv");
+    const std::string from = "\"sensor_noise\":0.0", to = "\"sensor_noise\":0.5";
+    ASSERT_NE(csv.find(from), std::string::npos);
+    csv.replace(csv.find(from), from.size(), to);
+    std::ofstream(d / "plan" / "edited.csv") << csv;
+    const auto v = runSymdock("verify '" + (d / "plan" / "edited.csv").string() + "'");
+    EXPECT_EQ(v.code, 12) << v.err;
+    EXPECT_NE(v.err.find("metadata.robust: dispersions_sha256"), std::string::npos) << v.err;
+  }
   // A certificate whose dispersions were edited is refused where the plan data is read.
   std::string text = readFile(d / "plan" / "plan_data.json");
   const std::string from = "\"sensor_noise\":0.0", to = "\"sensor_noise\":0.5";
