@@ -76,24 +76,16 @@ void printRobust(const RobustCertificate& c) {
   std::cout << fmt::format("               dispersions SHA-256 {}\n", c.dispersions_sha256);
 }
 
-/// The robust planner's options of `plan`: --robust P (with --confidence, --dispersions,
-/// --robust-seed, --jobs), or the problem's planning.robust (the options override its fields);
-/// none for a nominal plan.
+/// The robust planner's options of `plan` (campaign/robust.hpp robustOptionsOf): --robust P with
+/// --confidence, --dispersions, --robust-seed, --jobs, or the problem's planning.robust.
 std::optional<RobustOptions> robustOptionsOf(const DockingProblem& problem, const PlanCliOptions& opt) {
-  if (!opt.robust && !problem.planning.robust) {
-    if (opt.confidence || !opt.dispersions.empty() || opt.robust_seed || opt.jobs != 1) {
-      throw UsageError("--confidence, --dispersions, --robust-seed and --jobs need --robust P (or planning.robust in the problem)");
-    }
-    return std::nullopt;
-  }
-  RobustOptions ro = problem.planning.robust ? robustOptions(problem) : RobustOptions{};
-  if (opt.robust) ro.docked = *opt.robust;
-  if (opt.confidence) ro.confidence = *opt.confidence;
-  if (!opt.dispersions.empty()) ro.dispersions = loadDispersions(opt.dispersions);
-  if (opt.robust_seed) ro.seed = *opt.robust_seed;
-  ro.jobs = opt.jobs;
-  certificateRuns(ro.docked, ro.confidence);  // the ranges, before any work
-  return ro;
+  RobustRequest request;
+  request.docked = opt.robust;
+  request.confidence = opt.confidence;
+  if (!opt.dispersions.empty()) request.dispersions = loadDispersions(opt.dispersions);
+  request.seed = opt.robust_seed;
+  request.jobs = opt.jobs;
+  return symdock::robustOptionsOf(problem, request);
 }
 
 void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const PlanResult& r,

@@ -25,6 +25,23 @@
 
 namespace symdock {
 
+namespace {
+
+void checkOptions(const RobustOptions& ro) {
+  certificateRuns(ro.docked, ro.confidence);  // the ranges of docked and confidence
+  if (ro.sizing_runs < 16) throw UsageError(fmt::format("robust.sizing_runs: must be >= 16, got {}", ro.sizing_runs));
+  if (ro.max_rounds < 1) throw UsageError(fmt::format("robust.max_rounds: must be >= 1, got {}", ro.max_rounds));
+  if (ro.model_draws < 64) throw UsageError(fmt::format("robust.model_draws: must be >= 64, got {}", ro.model_draws));
+  if (ro.runs > kMaxMontecarloRuns) {
+    throw UsageError(fmt::format("robust.runs: must be at most {}, got {}", kMaxMontecarloRuns, ro.runs));
+  }
+  if (ro.jobs < 1 || ro.jobs > kMaxCampaignJobs) {
+    throw UsageError(fmt::format("robust.jobs: must be in [1, {}], got {}", kMaxCampaignJobs, ro.jobs));
+  }
+}
+
+}  // namespace
+
 RobustOptions robustOptions(const DockingProblem& problem) {
   if (!problem.planning.robust) throw UsageError(fmt::format("{}: planning.robust: not given", problem.source));
   const RobustSpec& spec = *problem.planning.robust;
@@ -47,6 +64,24 @@ RobustOptions robustOptions(const DockingProblem& problem) {
       throw ProblemError(e.file(), "planning.robust.dispersions." + e.field(), reason);
     }
   }
+  return ro;
+}
+
+std::optional<RobustOptions> robustOptionsOf(const DockingProblem& problem, const RobustRequest& request) {
+  if (!request.docked && !problem.planning.robust) {
+    if (request.confidence || request.dispersions || request.seed || request.jobs != 1) {
+      throw UsageError("robust: a confidence, dispersions, seed or jobs need a docked rate to prove (or planning.robust "
+                       "in the problem)");
+    }
+    return std::nullopt;
+  }
+  RobustOptions ro = problem.planning.robust ? robustOptions(problem) : RobustOptions{};
+  if (request.docked) ro.docked = *request.docked;
+  if (request.confidence) ro.confidence = *request.confidence;
+  if (request.dispersions) ro.dispersions = *request.dispersions;
+  if (request.seed) ro.seed = *request.seed;
+  ro.jobs = request.jobs;
+  checkOptions(ro);
   return ro;
 }
 
@@ -218,18 +253,6 @@ std::vector<RunSample> flyRuns(const DockingProblem& problem, const RobustOption
   return out;
 }
 
-void checkOptions(const RobustOptions& ro) {
-  certificateRuns(ro.docked, ro.confidence);  // the ranges of docked and confidence
-  if (ro.sizing_runs < 16) throw UsageError(fmt::format("robust.sizing_runs: must be >= 16, got {}", ro.sizing_runs));
-  if (ro.max_rounds < 1) throw UsageError(fmt::format("robust.max_rounds: must be >= 1, got {}", ro.max_rounds));
-  if (ro.model_draws < 64) throw UsageError(fmt::format("robust.model_draws: must be >= 64, got {}", ro.model_draws));
-  if (ro.runs > kMaxMontecarloRuns) {
-    throw UsageError(fmt::format("robust.runs: must be at most {}, got {}", kMaxMontecarloRuns, ro.runs));
-  }
-  if (ro.jobs < 1 || ro.jobs > kMaxCampaignJobs) {
-    throw UsageError(fmt::format("robust.jobs: must be in [1, {}], got {}", kMaxCampaignJobs, ro.jobs));
-  }
-}
 
 }  // namespace
 

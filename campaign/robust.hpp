@@ -39,6 +39,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace symdock {
@@ -64,6 +65,23 @@ struct RobustOptions {
 /// Throws UsageError without planning.robust, ProblemError naming
 /// planning.robust.dispersions.<field> (inline) or the dispersion file and its field.
 RobustOptions robustOptions(const DockingProblem& problem);
+
+/// What a front end asks of the robust planner (`plan --robust P --confidence C --dispersions F
+/// --robust-seed S --jobs J`, symdock.plan(robust=, confidence=, dispersions=, robust_seed=, jobs=)).
+struct RobustRequest {
+  std::optional<double> docked;           ///< P; none: the problem's planning.robust, if any
+  std::optional<double> confidence;
+  std::optional<Dispersions> dispersions;
+  std::optional<std::uint64_t> seed;
+  int jobs = 1;
+};
+
+/// The robust options of a request for `problem`: the problem's planning.robust (robustOptions)
+/// overridden by the request's fields; none for a nominal plan (no docked rate asked and no
+/// planning.robust). Throws UsageError for robust fields without a docked rate to prove, or values
+/// outside RobustOptions' ranges (checked before any work), ProblemError for the problem's
+/// dispersions.
+std::optional<RobustOptions> robustOptionsOf(const DockingProblem& problem, const RobustRequest& request);
 
 /// The smallest n for which n docked runs of n give a Wilson lower end >= docked at `confidence`
 /// (0.997 at 0.95: 1,277). Throws UsageError outside RobustOptions' ranges.

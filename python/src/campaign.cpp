@@ -21,16 +21,6 @@ namespace symdock::python {
 
 namespace {
 
-Dispersions dispersionsOf(const py::object& d) {
-  if (d.is_none()) return {};
-  if (py::isinstance<py::str>(d)) return loadDispersions(d.cast<std::string>());
-  if (py::isinstance<py::dict>(d)) {
-    // JSON is YAML: the dict goes through the dispersion file's parser and its checks.
-    const std::string text = py::module_::import("json").attr("dumps")(d).cast<std::string>();
-    return parseDispersions(text, "<dispersions>");
-  }
-  throw UsageError("dispersions: expected None, a file path or a dict");
-}
 
 /// The summary dict with the rows as numpy columns under `key`; an interrupted campaign raises
 /// symdock.InterruptedError carrying it as .summary.

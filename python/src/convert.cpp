@@ -146,4 +146,17 @@ void registerErrors() {
   });
 }
 
+Dispersions dispersionsOf(const py::object& d) {
+  if (d.is_none()) return {};
+  if (py::isinstance<py::str>(d) || py::hasattr(d, "__fspath__")) {
+    return loadDispersions(py::module_::import("os").attr("fspath")(d).cast<std::string>());
+  }
+  if (py::isinstance<py::dict>(d)) {
+    // JSON is YAML: the dict goes through the dispersion file's parser and its checks.
+    const std::string text = py::module_::import("json").attr("dumps")(d).cast<std::string>();
+    return parseDispersions(text, "<dispersions>");
+  }
+  throw UsageError("dispersions: expected None, a file path or a dict");
+}
+
 }  // namespace symdock::python

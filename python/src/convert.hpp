@@ -2,6 +2,7 @@
 // numpy arrays, symdock::Error as the symdock.Error subclass of its exit code.
 #pragma once
 
+#include "campaign/dispersions.hpp"
 #include "kinematics/types.hpp"
 
 #include <nlohmann/json.hpp>
@@ -40,5 +41,9 @@ bool runInterruptible(const std::function<void()>& work, const std::function<voi
 
 /// Installs the translator that raises symdock.Error subclasses for symdock::Error (by exit code).
 void registerErrors();
+
+/// The dispersions of a Python argument: None (the defaults), a dispersion file's path (str or
+/// os.PathLike) or a dict of its fields (the file's parser and checks). UsageError otherwise.
+Dispersions dispersionsOf(const py::object& d);
 
 }  // namespace symdock::python

@@ -6,6 +6,7 @@
 #include "handoff/export_format_flight.hpp"
 #include "handoff/limits.hpp"
 #include "handoff/plan_directory.hpp"
+#include "campaign/robust.hpp"
 #include "handoff/sample_table.hpp"
 #include "handoff/simulate_report.hpp"
 #include "handoff/verify.hpp"
@@ -102,7 +103,8 @@ Simulation simulatePy(const Problem& p, const std::string& controller, const std
 
 Plan planPy(const Problem& p, const std::string& objective, const std::string& planner, std::uint64_t seed,
             std::optional<int> nodes, const std::string& drive, const py::object& target,
-            std::optional<double> max_seconds) {
+            std::optional<double> max_seconds, std::optional<double> robust, std::optional<double> confidence,
+            const py::object& dispersions, std::optional<std::uint64_t> robust_seed, int jobs) {
   if (max_seconds) deadlineOf(max_seconds);  // checks the value
   const std::optional<PlanningSpec::Objective> obj = parseObjective(objective);
   if (!obj) throw UsageError("objective: must be time or impact, got '" + objective + "'");
@@ -114,9 +116,16 @@ Plan planPy(const Problem& p, const std::string& objective, const std::string& p
   PlanOptions options = planOptions(out.problem, PlanRequest{*obj, planner, seed, nodes.value_or(31), out.drive});
   if (max_seconds) options.max_seconds = *max_seconds;
   out.info = planRunInfo(options, !target.is_none());
+  RobustRequest request;
+  request.docked = robust;
+  request.confidence = confidence;
+  if (!dispersions.is_none()) request.dispersions = dispersionsOf(dispersions);
+  request.seed = robust_seed;
+  request.jobs = jobs;
+  const std::optional<RobustOptions> ro = robustOptionsOf(out.problem, request);
   try {
     py::gil_scoped_release release;
-    out.result = plan(out.problem, options);
+    out.result = ro ? planRobust(out.problem, options, *ro) : plan(out.problem, options);
   } catch (const BudgetError& e) {
     rethrowBudget(e);
   }
@@ -201,9 +210,12 @@ void bindReports(py::module_& m) {
       .def("__repr__", [](const Plan& p) { return std::string("<symdock.PlanResult ") + toString(p.result.status) + ">"; });
   m.def("plan", &planPy, py::arg("problem"), py::arg("objective") = "time", py::arg("planner") = "RRTConnect",
         py::arg("seed") = 1, py::arg("nodes") = py::none(), py::arg("drive") = "kinematic", py::arg("target") = py::none(),
-        py::arg("max_seconds") = py::none(),
+        py::arg("max_seconds") = py::none(), py::arg("robust") = py::none(), py::arg("confidence") = py::none(),
+        py::arg("dispersions") = py::none(), py::arg("robust_seed") = py::none(), py::arg("jobs") = 1,
         "Plans and validates a docking (`symdock plan`); `target` (X, Y) overrides the problem's target; "
-        "`max_seconds` is the pipeline's wall-clock budget (symdock.BudgetError when it ends first).");
+        "`max_seconds` is the pipeline's wall-clock budget (symdock.BudgetError when it ends first); `robust` P "
+        "(with `confidence`, `dispersions` a file path or dict, `robust_seed`, `jobs`) plans the robust docking "
+        "certified to dock with probability >= P (`plan --robust`; status not_certified when it cannot).");
 
   m.def("export", [](const std::filesystem::path& plan_dir, const std::string& format, double rate,
                      const std::optional<std::filesystem::path>& out, const std::optional<std::string>& real) {

@@ -199,3 +199,18 @@ def test_a_budget_that_does_not_end_changes_nothing(table1_plan):
     assert b.status == "planned"
     assert b.duration == r.duration
     assert strip_timings(b.json) == strip_timings(r.json)
+
+
+def test_robust_plan_is_the_cli_certificate():
+    """robust=: the CLI's --robust plan and certificate; robust options alone are a UsageError."""
+    path = problem_path("matunaga_four_link")
+    none = {k: {"distribution": "none"} for k in ("mass", "inertia", "com", "initial_joints_deg", "target_velocity",
+                                                  "sampling_time", "servo_gain", "torque_limit", "encoder_bias_deg",
+                                                  "sampling_jitter")}
+    none["sensor_noise"] = 0.0
+    r = symdock.plan(symdock.load_problem(path), robust=0.9, dispersions=none)
+    assert r.status == "planned"
+    c = r.json["robust"]
+    assert c["certified"] and c["runs"] == 35 and c["docked_runs"] == 35 and c["cost_percent"] == 0.0
+    with pytest.raises(symdock.UsageError, match="docked rate to prove"):
+        symdock.plan(symdock.load_problem(path), dispersions=none)
