@@ -66,6 +66,10 @@ void addBenchCommand(CLI::App& app, Command& command, Distribution& dist) {
   sub->add_option("--jobs", opt->bench.jobs, fmt::format("Threads J in [1, {}] (default 1)", kMaxCampaignJobs))
       ->transform(decimalUnsigned())
       ->check(CLI::Range(1, kMaxCampaignJobs));
+  sub->add_option("--robust", opt->bench.robust,
+                  "P: also the method plan_robust, each problem planned robust at docked rate P (plan --robust P; "
+                  "docked when certified)")
+      ->check(CLI::Range(0.5, 0.9999));
   addCampaignDirOptions(*sub, opt->dirs,
                         "Write results.csv, summary.md, summary.svg and ompl_<problem>.log (OMPL benchmark logs) into this directory");
   sub->add_flag("--json", command.json, "Print one JSON object on stdout");

@@ -1,5 +1,7 @@
 #include "campaign/bench.hpp"
 
+#include "campaign/robust.hpp"
+
 #include "campaign/flight.hpp"
 #include "campaign/statistics.hpp"
 #include "campaign/table.hpp"
@@ -33,11 +35,26 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
 const std::vector<std::string>& benchMethods() {
-  static const std::vector<std::string> m = {"symmetric", "semisymmetric", "conventional", "plan_time", "plan_impact"};
+  static const std::vector<std::string> m = {"symmetric", "semisymmetric", "conventional", "plan_time", "plan_impact",
+                                             "plan_robust"};
   return m;
 }
 
 bool isPlanMethod(const std::string& method) { return method.rfind("plan_", 0) == 0; }
+
+namespace {
+
+/// The methods a results table is summarised over: benchMethods(), plan_robust only when the table
+/// has its rows (it is opt-in).
+std::vector<std::string> tableMethods(const CsvTable& t) {
+  bool robust = false;
+  for (std::size_t i = 0; i < t.rows() && !robust; ++i) robust = t.text(i, "method") == "plan_robust";
+  std::vector<std::string> m = benchMethods();
+  if (!robust) m.erase(std::remove(m.begin(), m.end(), "plan_robust"), m.end());
+  return m;
+}
+
+}  // namespace
 
 std::vector<std::string> expandSuite(const std::vector<std::string>& args) {
   std::vector<std::string> files;
@@ -77,6 +94,7 @@ BenchCampaign prepareBench(const BenchOptions& options) {
   for (std::size_t p = 0; p < c.problems.size(); ++p) {
     const bool noisy = c.problems[p].control.noise.std > 0.0;
     for (const std::string& m : benchMethods()) {
+      if (m == "plan_robust" && !options.robust) continue;  // opt-in (BenchOptions::robust)
       const int k = isPlanMethod(m) || noisy ? options.seeds : 1;
       for (int s = 1; s <= k; ++s) c.runs.push_back({p, m, static_cast<std::uint64_t>(s)});
     }
@@ -91,6 +109,7 @@ CampaignIdentity benchIdentity(const BenchCampaign& c) {
   id["seeds"] = c.options.seeds;
   id["runs"] = c.runs.size();
   id["columns_sha256"] = sha256Hex(benchHeader());
+  if (c.options.robust) id["robust"] = *c.options.robust;
   return id;
 }
 
@@ -147,7 +166,16 @@ std::string benchRow(const BenchCampaign& campaign, std::size_t index) {
     po.sampling.seed = spec.seed;
     po.validation.simulator = simulatorOptions(problem, drive);
     po.compare_resolved_rate = false;  // the bench flies the controllers as rows of their own
-    const PlanResult r = plan(problem, po);
+    PlanResult r;
+    if (spec.method == "plan_robust") {
+      po.objective = problem.planning.objective;  // the problem's: fastest (time) or gentlest (impact)
+      RobustOptions ro;
+      ro.docked = *campaign.options.robust;
+      ro.seed = spec.seed;
+      r = planRobust(problem, po, ro);
+    } else {
+      r = plan(problem, po);
+    }
     compute = r.total_time;
     const bool planned = r.status == PlanStatus::Planned;
     const ValidationResult* v = r.validation ? &*r.validation : nullptr;
@@ -256,7 +284,7 @@ std::string summaryMd(const CsvTable& t, int seeds, std::size_t planned_runs, bo
   s += "## Per method\n\n";
   s += "| method | runs | docked | success rate | median time [s] | worst time [s] | median v_n [m/s] | median impulse [N s] "
        "| min clearance [m] | failures |\n|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const std::string& m : benchMethods()) {
+  for (const std::string& m : tableMethods(t)) {
     const auto it = stats.find(m);
     if (it == stats.end()) continue;
     const MethodStats& st = it->second;
@@ -282,13 +310,13 @@ std::string summaryMd(const CsvTable& t, int seeds, std::size_t planned_runs, bo
     s += fmt::format("- {}: {}\n", p, why);
   }
   s += "\n## Per problem (median docking time [s] of the docked runs, docked/runs; failure reasons otherwise)\n\n| # | problem |";
-  for (const std::string& m : benchMethods()) s += " " + m + " |";
+  for (const std::string& m : tableMethods(t)) s += " " + m + " |";
   s += "\n|---|---|";
-  for (std::size_t k = 0; k < benchMethods().size(); ++k) s += "---|";
+  for (std::size_t k = 0; k < tableMethods(t).size(); ++k) s += "---|";
   s += "\n";
   for (std::size_t k = 0; k < order.size(); ++k) {
     s += fmt::format("| {} | {} |", k + 1, order[k]);
-    for (const std::string& m : benchMethods()) {
+    for (const std::string& m : tableMethods(t)) {
       const auto it = cm.at(order[k]).find(m);
       if (it == cm.at(order[k]).end()) {
         s += " |";
@@ -307,7 +335,7 @@ std::string summaryMd(const CsvTable& t, int seeds, std::size_t planned_runs, bo
   }
   // Compute times last: the only section that differs between two runs of the same campaign.
   s += "\n## Compute time (wall clock per run; differs from run to run)\n\n| method | median [s] | max [s] | total [s] |\n|---|---|---|---|\n";
-  for (const std::string& m : benchMethods()) {
+  for (const std::string& m : tableMethods(t)) {
     const auto it = stats.find(m);
     if (it == stats.end()) continue;
     double total = 0.0;
@@ -330,13 +358,14 @@ std::string summarySvg(const CsvTable& t) {
   }
   const double fail_y = 1.08 * t_max;
   plot.setRange(0.0, static_cast<double>(order.size()) + 1.0, 0.0, 1.45 * t_max);
-  const std::vector<std::string> colours = {"#1f5fa8", "#2a8a3e", "#8e44ad", "#e67e22", "#c0392b"};
-  const std::vector<std::string> shapes = {"dot", "square", "diamond", "dot", "square"};
+  const std::vector<std::string> colours = {"#1f5fa8", "#2a8a3e", "#8e44ad", "#e67e22", "#c0392b", "#16a085"};
+  const std::vector<std::string> shapes = {"dot", "square", "diamond", "dot", "square", "diamond"};
   Points2 fail_line(2, 2);
   fail_line << 0.0, static_cast<double>(order.size()) + 1.0, fail_y, fail_y;
   plot.polyline(fail_line, Style{"#bbbbbb", 1.0, "none", 1.0, "4,4", 1.0}, "failed (no docked run) row");
-  for (std::size_t k = 0; k < benchMethods().size(); ++k) {
-    const std::string& m = benchMethods()[k];
+  const std::vector<std::string> methods = tableMethods(t);
+  for (std::size_t k = 0; k < methods.size(); ++k) {
+    const std::string& m = methods[k];
     bool first = true;
     for (std::size_t i = 0; i < order.size(); ++i) {
       const auto it = cm.at(order[i]).find(m);
@@ -418,7 +447,7 @@ Json benchSummary(const CsvTable& table, const CampaignRows& rows) {
   j["runs"] = table.rows();
   j["planned_runs"] = rows.planned;
   Json m = Json::object();
-  for (const std::string& name : benchMethods()) {
+  for (const std::string& name : tableMethods(table)) {
     const auto it = stats.find(name);
     if (it == stats.end()) continue;
     const MethodStats& st = it->second;

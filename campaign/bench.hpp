@@ -8,7 +8,9 @@
 //                                           to obstacles and joint limits, one run, or `seeds` when
 //                                           the problem has sensor noise (noise seed 1..seeds);
 //   plan_time, plan_impact                  plan() with each objective and its validation flight,
-//                                           sampling seed 1..seeds (and noise seed = the same seed).
+//                                           sampling seed 1..seeds (and noise seed = the same seed);
+//   plan_robust (BenchOptions::robust)      planRobust (campaign/robust.hpp) with the problem's
+//                                           objective: docked when certified.
 // Drive: torque (the joint servos, saturating at max_torque) when the problem has
 // structure.joints.max_torque, kinematic otherwise, for every method.
 // A run DOCKS when it captures collision-free (certified clearance of the true chain >= 0), with
@@ -24,6 +26,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,14 +38,19 @@ struct BenchOptions {
   std::vector<std::string> suite;  ///< problem files and folders of *.yaml files
   int seeds = 1;                   ///< seeds of the randomised runs, in [1, kMaxBenchSeeds]
   int jobs = 1;                    ///< threads, in [1, kMaxCampaignJobs]
+  /// Also the method plan_robust: the problem's objective planned robust at this docked rate
+  /// (campaign/robust.hpp planRobust, the default dispersions, certificate seed = the run's seed);
+  /// it docks when certified. None: not run.
+  std::optional<double> robust;
   /// Journal the finished runs into journal.dir/.journal, and with journal.resume continue the runs
   /// found there (campaign/journal.hpp; runCampaign).
   JournalOptions journal;
 };
 
-/// The methods in table order: the three resolved-rate controllers, then plan_time, plan_impact.
+/// The methods in table order: the three resolved-rate controllers, then plan_time, plan_impact and
+/// plan_robust (run only with BenchOptions::robust).
 const std::vector<std::string>& benchMethods();
-/// A planner method (plan_time, plan_impact).
+/// A planner method (plan_time, plan_impact, plan_robust).
 bool isPlanMethod(const std::string& method);
 
 /// The problem files of suite arguments: a file as is, a folder's *.yaml files sorted by name (not

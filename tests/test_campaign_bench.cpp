@@ -110,3 +110,21 @@ TEST(CampaignBench, StopAfterKRunsKeepsTheFirstK) {
   EXPECT_TRUE(fs::exists(d / "out" / "ompl_t1_right_inner.log"));
   fs::remove_all(d);
 }
+
+TEST(CampaignBench, RobustMethodIsOptInAndDocksWhenCertified) {
+  BenchOptions o;
+  o.suite = {SYMDOCK_PROBLEMS_DIR "/matunaga_four_link.yaml"};
+  EXPECT_EQ(prepareBench(o).runs.size(), 5u);  // without robust: no plan_robust run
+  o.robust = 0.997;
+  const BenchCampaign c = prepareBench(o);
+  ASSERT_EQ(c.runs.size(), 6u);
+  ASSERT_EQ(c.runs[5].method, "plan_robust");
+  const auto cells = splitCsv(benchRow(c, 5));
+  ASSERT_EQ(cells.size(), 21u);
+  EXPECT_EQ(cells[5], "planned");  // status: certified
+  EXPECT_EQ(cells[6], "1");        // docked
+  EXPECT_GT(std::stod(cells[8]), std::stod(splitCsv(benchRow(c, 3))[8]));  // slower than plan_time: its margins
+  const BenchResult r = runBench(c);
+  EXPECT_EQ(r.summary["methods"]["plan_robust"]["docked"], 1);
+  EXPECT_EQ(benchIdentity(c)["robust"], 0.997);
+}
