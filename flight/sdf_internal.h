@@ -7,6 +7,12 @@
 
 #include "symdock_flight.h"
 
+/* -ffast-math (and -ffinite-math-only) let the compiler assume that no value is NaN or infinite,
+ * which removes the tracker's checks of its inputs and commands: such a build is refused. */
+#if defined(__FAST_MATH__) || defined(__FINITE_MATH_ONLY__) && __FINITE_MATH_ONLY__
+#error "symdock flight: do not build with -ffast-math or -ffinite-math-only (they remove the NaN and infinity checks, docs/flight.md §2.1)"
+#endif
+
 /* The real type's libm functions and limits (only sqrt, sin, cos, fabs are used). */
 #if SDF_REAL_IS_FLOAT
 #define SDF_SQRT sqrtf
@@ -24,9 +30,24 @@
 #define SDF_R(x) x
 #endif
 
-/* Finite (neither NaN nor infinite). */
-#define SDF_FINITE_REAL(x) (SDF_FABS(x) <= SDF_REAL_MAX)
-#define SDF_FINITE_TIME(x) (fabs(x) <= DBL_MAX)
+/* Finite (neither NaN nor infinite): the IEEE-754 exponent bits are not all ones. A bit test, not
+ * a comparison, so that it holds whatever the compiler assumes about floating-point values. */
+static inline int sdf_finite_double(double x) {
+  union { double d; uint64_t u; } v;
+  v.d = x;
+  return ((v.u >> 52) & 0x7FFu) != 0x7FFu;
+}
+static inline int sdf_finite_float(float x) {
+  union { float f; uint32_t u; } v;
+  v.f = x;
+  return ((v.u >> 23) & 0xFFu) != 0xFFu;
+}
+#if SDF_REAL_IS_FLOAT
+#define SDF_FINITE_REAL(x) sdf_finite_float(x)
+#else
+#define SDF_FINITE_REAL(x) sdf_finite_double(x)
+#endif
+#define SDF_FINITE_TIME(x) sdf_finite_double(x)
 
 /* sqrt(a^2 + b^2) without overflow or underflow of the squares. */
 static inline sdf_real sdf_hypot2(sdf_real a, sdf_real b) {

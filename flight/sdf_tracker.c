@@ -79,7 +79,7 @@ static int plan_values_ok(const sdf_plan *p) {
     return 0;
   }
   if (!(lim->max_target_range > SDF_R(0.0) && SDF_FINITE_REAL(lim->max_target_range))) return 0;
-  if (lim->max_vision_dropout < 0) return 0;
+  if (lim->max_vision_dropout < 0 || lim->max_vision_dropout > SDF_MAX_VISION_DROPOUT) return 0;
   /* Times within SDF_MAX_TIME: every time and 1 / dT is then representable in the real type. */
   if (!(tm->sampling_time >= SDF_MIN_SAMPLING_TIME && tm->sampling_time <= SDF_MAX_TIME)) return 0;
   if (!(tm->extra_time >= 0.0 && tm->extra_time <= SDF_MAX_TIME)) return 0;
@@ -176,6 +176,9 @@ static void command_at(const sdf_tracker *tr, sdf_time t, sdf_real rate[]) {
   int32_t j;
   if (tr->mode == SDF_MODE_FEEDBACK) {
     for (j = 0; j < N && j < SDF_MAX_JOINTS; ++j) rate[j] = tr->held[j];
+  } else if (t > tr->duration + tr->t_eps) {
+    /* Past T before the next sample: hold still (never the plan's last knot rate). */
+    for (j = 0; j < N && j < SDF_MAX_JOINTS; ++j) rate[j] = SDF_R(0.0);
   } else {
     sdf_real w = SDF_R(1.0);
     if (tr->ramp) { /* the terminal ramp 2 (1 - (t - t_k) / h), zero from T on */

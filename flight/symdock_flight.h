@@ -48,6 +48,7 @@ typedef double sdf_time; /* s */
 #endif
 #define SDF_SEARCH_STEPS 32 /* bisection steps: enough for any int32 knot count */
 #define SDF_MAX_TIME 1e6              /* [s] plan durations, extra time and holds at most this */
+#define SDF_MAX_VISION_DROPOUT 1000000 /* limits.max_vision_dropout at most this (no counter overflows) */
 #define SDF_MIN_SAMPLING_TIME 1e-6    /* [s] */
 
 #define SDF_PLAN_SCHEMA 0x53444601u    /* "SDF", layout version 1 */

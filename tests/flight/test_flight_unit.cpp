@@ -282,6 +282,9 @@ TEST_F(FlightInit, ValuesOutsideTheirRangesWithValidCrcs) {
   expectValue([](OwnedPlan& p) { p.arrays.c[1] = 1; });  // c_N = 1/2 for an even chain
   expectValue([](OwnedPlan& p) { p.arrays.length[0] = 0; });
   expectValue([](OwnedPlan& p) { p.plan.target.v[0] = std::numeric_limits<sdf_real>::infinity(); });
+  // A dropout count whose counter would overflow (max_vision_dropout + 1), with valid CRCs.
+  expectValue([](OwnedPlan& p) { p.plan.limits.max_vision_dropout = std::numeric_limits<int32_t>::max(); });
+  expectValue([](OwnedPlan& p) { p.plan.limits.max_vision_dropout = SDF_MAX_VISION_DROPOUT + 1; });
 }
 
 // ------------------------------------------------------------------------------- sdf_step
@@ -344,6 +347,23 @@ TEST_F(FlightStep, PerfectMeasurementsCommandThePlanAndCaptureAtT) {
   sdf_real rate[3];
   EXPECT_EQ(sdf_rate(&tracker, T + dT, rate), SDF_OK);
   EXPECT_EQ(rate[0], 0);
+}
+
+TEST_F(FlightStep, PastTBeforeTheNextSampleTheRateIsZeroNotTheLastKnotRate) {
+  // The terminal hold ends at T; a servo loop that samples sdf_rate later (inside max_hold) before
+  // the next sdf_step gets zero rate, never the plan's final joint rate.
+  ASSERT_EQ(run(T - 0.5 * dT), SDF_OK);
+  ASSERT_EQ(out.mode, SDF_MODE_TERMINAL);
+  ASSERT_NEAR(out.t_next, T, 1e-12);
+  ASSERT_GT(maxAbs(full(s.model, s.trajectory.velocity(T))), 1e-3);  // the plan arrives moving
+  sdf_real rate[3];
+  for (const double after : {1e-6, 0.05 * dT, 0.2 * dT}) {
+    ASSERT_LE(T + after, tracker.t_k + s.data.max_hold);
+    ASSERT_EQ(sdf_rate(&tracker, T + after, rate), SDF_OK) << after;
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(rate[j], 0) << after;
+  }
+  ASSERT_EQ(sdf_rate(&tracker, T, rate), SDF_OK);  // at T itself: the plan's arrival rate
+  EXPECT_LE(maxAbs(toVec(rate, 3) - full(s.model, s.trajectory.velocity(T))), rate_tol);
 }
 
 TEST_F(FlightStep, CorrectionMovesEndATowardThePlan) {
