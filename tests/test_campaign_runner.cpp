@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
 #include <atomic>
 #include <cstddef>
 #include <stdexcept>
@@ -139,6 +142,9 @@ TEST(CampaignRunner, AnExceptionInARunEndsTheCampaign) {
   auto run = [&](std::size_t i) -> std::string {
     ++started;
     if (i == 3) throw std::runtime_error("run 3 failed");
+    // A run takes 1 ms, so that the other thread cannot finish all 1000 of them while the failing
+    // one is descheduled on a loaded machine (it then needs a second; the failure stops it at once).
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
     return row(i);
   };
   EXPECT_THROW(runCampaign(1000, 2, run, {}), std::runtime_error);
