@@ -305,9 +305,9 @@ Sizing sizeMargins(const std::vector<RunSample>& pool, const std::vector<std::ve
     double u_seen = 0.0;  ///< the slack that covers all but the `tail` fraction of the pool's runs
     double miss(double u, const std::vector<std::vector<double>>& x) const { return weight * model.missProbability(u, x); }
   };
-  // The empirical floor: no plan gets less slack than the deviation exceeded by at most a `tail`
-  // fraction of the runs seen (the model's tail may be lighter than the flights': a few runs of a
-  // plan that crosses the fold arrive several mm/s faster than the linear law predicts).
+  // The empirical floor (docs/physics.md §14.3): no plan gets less slack than the deviation
+  // exceeded by at most a `tail` fraction of the runs seen, where the flights' tail is heavier than
+  // the linear model's.
   const auto seen = [&](std::vector<double> d) {
     const std::size_t k = std::min(d.size(), static_cast<std::size_t>(tail * static_cast<double>(pool.size())) + 1);
     std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k - 1), d.end());
