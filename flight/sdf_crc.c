@@ -12,6 +12,7 @@ static const uint32_t kNibble[16] = {
 uint32_t sdf_crc32(uint32_t crc, const unsigned char *data, size_t size) {
   uint32_t c = crc ^ 0xFFFFFFFFu;
   size_t i;
+  if (data == NULL) return crc; /* no bytes */
   for (i = 0; i < size; ++i) {
     c ^= (uint32_t)data[i];
     c = (c >> 4) ^ kNibble[c & 15u];

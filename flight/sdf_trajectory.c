@@ -3,11 +3,22 @@
 #include "sdf_internal.h"
 
 void sdf_trajectory_evaluate(const sdf_trajectory *trajectory, int32_t n, sdf_time t, sdf_real q[], sdf_real qd[]) {
-  const int32_t K = trajectory->n_knots;
-  const sdf_time *times = trajectory->knot_t;
-  int32_t lo = 0, hi = K, step, k, j;
+  int32_t K, lo = 0, hi, step, k, j;
+  const sdf_time *times;
   sdf_time h_t, tau_t;
   sdf_real h, tau;
+  if (n < 1 || n > SDF_MAX_JOINTS) return; /* nothing can be written */
+  if (trajectory == NULL || trajectory->knot_t == NULL || trajectory->knot_q == NULL || trajectory->knot_qd == NULL ||
+      trajectory->n_knots < 2 || trajectory->n_knots > SDF_MAX_KNOTS || !SDF_FINITE_TIME(t)) {
+    for (j = 0; j < n; ++j) { /* an invalid trajectory or time: zeros */
+      if (q != NULL) q[j] = SDF_R(0.0);
+      if (qd != NULL) qd[j] = SDF_R(0.0);
+    }
+    return;
+  }
+  K = trajectory->n_knots;
+  hi = K;
+  times = trajectory->knot_t;
   if (t < times[0]) t = times[0];
   if (t > times[K - 1]) t = times[K - 1];
   /* The interval k with times[k] <= t <= times[k+1]: upper_bound(t) - 1, clamped to [0, K-2]. */

@@ -218,7 +218,8 @@ sdf_status sdf_rate(const sdf_tracker *tracker, double t, sdf_real rate[]);
 /* Building blocks, exported for the tests and ground tools (docs/flight.md §2.7). */
 
 /* CRC-32/ISO-HDLC (reflected 0xEDB88320, init and final xor 0xFFFFFFFF; boost::crc_32_type),
- * zlib convention: start with crc = 0, chain calls; sdf_crc32(0, "123456789", 9) = 0xCBF43926. */
+ * zlib convention: start with crc = 0, chain calls; sdf_crc32(0, "123456789", 9) = 0xCBF43926.
+ * data NULL: no bytes (returns crc). */
 uint32_t sdf_crc32(uint32_t crc, const unsigned char *data, size_t size);
 /* CRC of the serialised scalar fields / of everything (docs/flight.md §2.3). sdf_plan_crc reads
  * K*N values per array: call it only on a plan whose sizes passed the checks of sdf_init. */
@@ -237,7 +238,9 @@ sdf_real sdf_sigma_min(int32_t n, const sdf_real j_x[], const sdf_real j_y[]);
  * is exactly singular. */
 sdf_real sdf_solve_rate(int32_t n, const sdf_real j_x[], const sdf_real j_y[], const sdf_real v[2], sdf_real sigma0,
                         sdf_real lambda0, sdf_real qd[]);
-/* q(t) and qdot(t) (either may be NULL) of the trajectory, t clamped into [0, T] (planner/trajectory.hpp). */
+/* q(t) and qdot(t) (either may be NULL) of the trajectory, t clamped into [0, T] (planner/trajectory.hpp).
+ * Writes zeros for a NULL or invalid trajectory (NULL arrays, K outside [2, SDF_MAX_KNOTS]) or a
+ * non-finite t, and nothing for n outside [1, SDF_MAX_JOINTS]. */
 void sdf_trajectory_evaluate(const sdf_trajectory *trajectory, int32_t n, sdf_time t, sdf_real q[], sdf_real qd[]);
 
 #ifdef __cplusplus

@@ -653,3 +653,28 @@ TEST(FlightStatus, EveryStatusIsDistinctAndNamed) {
   EXPECT_EQ(std::adjacent_find(all.begin(), all.end()), all.end());
   EXPECT_EQ(SDF_OK, 0);
 }
+
+TEST(FlightHelpers, ExportedHelpersCheckTheirArguments) {
+  // sdf_crc32 with no data leaves the CRC as it is; sdf_trajectory_evaluate writes zeros for an
+  // invalid trajectory or time, and nothing for a joint count it cannot hold.
+  EXPECT_EQ(sdf_crc32(0x1234u, nullptr, 99), 0x1234u);
+  sdf_real q[3] = {1, 2, 3}, qd[3] = {4, 5, 6};
+  sdf_trajectory_evaluate(nullptr, 3, 0.5, q, qd);
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(q[j], 0) << j;
+  for (int j = 0; j < 3; ++j) EXPECT_EQ(qd[j], 0) << j;
+  const SyntheticCase s = syntheticCase();
+  OwnedPlan p(s.data);
+  sdf_trajectory bad = p.plan.trajectory;
+  bad.n_knots = 1;
+  q[0] = 7;
+  sdf_trajectory_evaluate(&bad, 2, 0.5, q, nullptr);
+  EXPECT_EQ(q[0], 0);
+  q[0] = 7;
+  sdf_trajectory_evaluate(&p.plan.trajectory, 2, std::numeric_limits<double>::quiet_NaN(), q, nullptr);
+  EXPECT_EQ(q[0], 0);
+  q[0] = 7;
+  sdf_trajectory_evaluate(&p.plan.trajectory, 0, 0.5, q, nullptr);
+  EXPECT_EQ(q[0], 7);  // n = 0: nothing written
+  sdf_trajectory_evaluate(&p.plan.trajectory, 2, 0.5, q, qd);
+  EXPECT_NEAR(static_cast<double>(q[0]), s.trajectory.position(0.5)(0), kFloat ? 1e-6 : 1e-14);
+}
