@@ -285,6 +285,8 @@ TEST_F(FlightInit, ValuesOutsideTheirRangesWithValidCrcs) {
   // A dropout count whose counter would overflow (max_vision_dropout + 1), with valid CRCs.
   expectValue([](OwnedPlan& p) { p.plan.limits.max_vision_dropout = std::numeric_limits<int32_t>::max(); });
   expectValue([](OwnedPlan& p) { p.plan.limits.max_vision_dropout = SDF_MAX_VISION_DROPOUT + 1; });
+  // A time tolerance t_eps = 1e-9 (T + extra) not below 1e-3 dT: 1e5 s of extra time at dT = 0.4 s.
+  expectValue([](OwnedPlan& p) { p.plan.timing.extra_time = 4e5; });
 }
 
 // ------------------------------------------------------------------------------- sdf_step
