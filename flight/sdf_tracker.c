@@ -116,10 +116,10 @@ sdf_status sdf_init(sdf_tracker *tracker, const sdf_plan *plan) {
   }
   if (sdf_plan_crc(plan) != plan->crc) return SDF_ERR_CRC;
   if (!plan_values_ok(plan)) return SDF_ERR_PLAN_VALUE;
-  /* The time tolerance t_eps = 1e-9 max(1, T + extra) must stay below the 1e-3 dT within which a
-   * remainder joins the last hold: otherwise two samples could not be told apart. */
+  /* The time tolerance t_eps = 1e-9 max(1, T + extra) must stay far below dT (at most 1e-2 dT, i.e.
+   * at most 1e7 samples of T + extra): otherwise two samples could not be told apart. */
   t_end = tr->knot_t[tr->n_knots - 1] + plan->timing.extra_time;
-  if (!(1e-9 * (t_end > 1.0 ? t_end : 1.0) < 1e-3 * plan->timing.sampling_time)) return SDF_ERR_PLAN_VALUE;
+  if (!(1e-9 * (t_end > 1.0 ? t_end : 1.0) <= 1e-2 * plan->timing.sampling_time)) return SDF_ERR_PLAN_VALUE;
 
   tracker->plan = plan;
   tracker->duration = tr->knot_t[tr->n_knots - 1];

@@ -285,8 +285,11 @@ TEST_F(FlightInit, ValuesOutsideTheirRangesWithValidCrcs) {
   // A dropout count whose counter would overflow (max_vision_dropout + 1), with valid CRCs.
   expectValue([](OwnedPlan& p) { p.plan.limits.max_vision_dropout = std::numeric_limits<int32_t>::max(); });
   expectValue([](OwnedPlan& p) { p.plan.limits.max_vision_dropout = SDF_MAX_VISION_DROPOUT + 1; });
-  // A time tolerance t_eps = 1e-9 (T + extra) not below 1e-3 dT: 1e5 s of extra time at dT = 0.4 s.
-  expectValue([](OwnedPlan& p) { p.plan.timing.extra_time = 4e5; });
+  // A time tolerance t_eps = 1e-9 (T + extra) above 1e-2 dT: 200 s of extra time at dT = 10 us.
+  expectValue([](OwnedPlan& p) {
+    p.plan.timing.sampling_time = 1e-5;
+    p.plan.timing.extra_time = 200.0;
+  });
 }
 
 // ------------------------------------------------------------------------------- sdf_step
