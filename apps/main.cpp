@@ -1,6 +1,7 @@
 // symdock command-line tool: a thin layer over the symdock libraries (kinematics ... campaign).
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "handoff/plan_data.hpp"
 #include "problems/problem.hpp"
 
 #include <fmt/format.h>
@@ -19,7 +20,7 @@ int report(bool json, int code, const std::string& text) { return reportError("s
 
 int main(int argc, char** argv) {
   CLI::App app{"symdock: plans and validates deformation docking of free-floating symmetric adaptive structures"};
-  app.set_version_flag("--version", "symdock 0.1.0");
+  app.set_version_flag("--version", std::string("symdock ") + kSymdockVersion);
   app.require_subcommand(1);
   Distribution single_process;  // the campaigns run in this process alone
   std::vector<Command> commands(8);  // fixed size: each run lambda keeps a reference to its Command

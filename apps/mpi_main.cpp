@@ -5,6 +5,7 @@
 // Requires MPI_THREAD_FUNNELED: only the main thread calls MPI (the worker threads only compute).
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "handoff/plan_data.hpp"
 #include "campaign/runner.hpp"
 #include "problems/problem.hpp"
 
@@ -78,7 +79,7 @@ int report(bool json, bool root, int code, const std::string& text) {
 int runMain(int argc, char** argv, MpiDistribution& dist) {
   const bool root = dist.rank() == 0;
   CLI::App app{"symdock-mpi: symdock's campaign commands (bench, montecarlo) split over MPI ranks; run it with mpirun or srun"};
-  app.set_version_flag("--version", "symdock-mpi 0.1.0");
+  app.set_version_flag("--version", std::string("symdock-mpi ") + kSymdockVersion);
   app.require_subcommand(1);
   std::vector<Command> commands(2);
   addBenchCommand(app, commands[0], dist);

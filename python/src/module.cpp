@@ -2,9 +2,11 @@
 // the libraries; the public names are re-exported by symdock/__init__.py (docs/python.md).
 #include "bindings.hpp"
 #include "convert.hpp"
+#include "handoff/plan_data.hpp"
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "symdock: plans and validates deformation docking of free-floating symmetric adaptive structures";
+  m.attr("__version__") = symdock::kSymdockVersion;  // `symdock --version`'s
   symdock::python::registerErrors();
   symdock::python::bindProblem(m);
   symdock::python::bindReports(m);

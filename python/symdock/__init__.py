@@ -7,8 +7,8 @@ libraries: for the same inputs and seeds it returns exactly what the `symdock` c
 
 from collections.abc import Mapping
 
-from ._core import (PlanResult, Problem, SimulationResult, bench, export, load_problem, montecarlo, plan,
-                    problem_from_yaml, simulate, verify, workspace)
+from ._core import (PlanResult, Problem, SimulationResult, __version__, bench, export, load_problem, montecarlo,
+                    plan, problem_from_yaml, simulate, verify, workspace)
 
 
 class Fields(Mapping):
@@ -138,7 +138,7 @@ def _error_class(code):
 
 
 __all__ = [
-    "Problem", "Fields", "load_problem", "problem_from_yaml",
+    "__version__", "Problem", "Fields", "load_problem", "problem_from_yaml",
     "Error", "InternalError", "UsageError", "ProblemError", "OutputError", "SolverError", "CorruptError",
     "LimitsError", "ReplayError", "InterruptedError", "ResumeError", "BudgetError", "workspace", "simulate",
     "SimulationResult", "plan", "PlanResult", "export", "verify", "montecarlo", "bench",

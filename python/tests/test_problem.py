@@ -49,3 +49,11 @@ def test_a_missing_file_is_a_problem_error():
         symdock.load_problem(problem_path("no_such_problem"))
     assert isinstance(e.value, symdock.ProblemError)
     assert e.value.exit_code == 3
+
+
+def test_version_is_the_cli_version():
+    """symdock.__version__ is what `symdock --version` prints after its name."""
+    import subprocess
+    from conftest import BINARY
+    out = subprocess.run([BINARY, "--version"], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "symdock " + symdock.__version__
