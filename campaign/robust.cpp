@@ -21,6 +21,7 @@
 #include <filesystem>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 namespace symdock {
@@ -265,7 +266,7 @@ struct PlanSlack {
   double clearance = 0.0;  ///< the plan's min clearance
   double late = 0.0;       ///< v_max - the onboard Eq. 43 speed
   bool signed_speed = false, has_pairs = false;
-  double v_max = 0.0, v_e = 0.0;
+  double v_max = 0.0;
   double min_feedback_speed = 0.0;  ///< the Eq. 43 speed stays above the window's lower side plus its margin
 };
 
@@ -413,10 +414,24 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   cert.dispersions_json = dispersionsJson(ro.dispersions).dump();
   cert.dispersions_sha256 = sha256Hex(cert.dispersions_json);
 
-  // Every plan of the robust planner shares one budget (PlanOptions::max_seconds).
+  // The validation options a plan with margins `m` is flown with: the onboard plan's Eq. 43 speed
+  // after T, and that speed (the problem's V_e unless the margins lower it).
+  const auto validationWith = [&](const RobustMargins& m) {
+    ValidationOptions vo = options.validation;
+    if (m.feedback_speed > 0.0) vo.feedback_speed = m.feedback_speed;
+    return vo;
+  };
+  const auto feedbackSpeed = [&](const RobustMargins& m) {
+    return m.feedback_speed > 0.0 ? m.feedback_speed : problem.control.speed;
+  };
+  // Every plan of the robust planner shares one budget (PlanOptions::max_seconds). The resolved-rate
+  // comparison depends on the problem alone, not on the plan: the nominal plan flies it and the
+  // re-plans reuse it.
+  std::optional<ResolvedRateComparison> comparison, comparison_limited;
+  bool compared = false;
   const auto planWith = [&](const RobustMargins& m) {
     PlanOptions po = options;
-    if (m.feedback_speed > 0.0) po.validation.feedback_speed = m.feedback_speed;
+    po.validation = validationWith(m);
     po.speed_margin_lo += m.speed_lo;
     po.speed_margin_hi += m.speed_hi;
     po.clearance_margin += m.clearance;
@@ -424,7 +439,18 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
       if (deadline.expired()) throw budgetError(deadline, "the robust planner's plans");
       po.max_seconds = deadline.remaining();
     }
-    return plan(problem, po);
+    const bool first = !compared;
+    if (!first) po.compare_resolved_rate = false;
+    PlanResult r = plan(problem, po);
+    if (first) {
+      compared = true;
+      comparison = r.resolved_rate;
+      comparison_limited = r.resolved_rate_limited;
+    } else {
+      r.resolved_rate = comparison;
+      r.resolved_rate_limited = comparison_limited;
+    }
+    return r;
   };
   PlanResult current = planWith({});
   if (current.status != PlanStatus::Planned) return current;  // the nominal plan's own failure
@@ -443,8 +469,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     now.speed_lo = r.optimization->contact.normal_speed - tg.capture_speed_min;
     now.clearance = r.optimization->min_clearance;
     now.v_max = tg.capture_speed_max;
-    now.v_e = problem.control.speed;
-    now.late = tg.capture_speed_max - (m.feedback_speed > 0.0 ? m.feedback_speed : problem.control.speed);
+    now.late = tg.capture_speed_max - feedbackSpeed(m);
     now.signed_speed = signed_speed;
     now.has_pairs = has_pairs;
     now.min_feedback_speed = tg.capture_speed_min + base_lo + m.speed_lo;
@@ -458,9 +483,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   const auto underTest = [&](const PlanResult& r, const RobustMargins& m) {
     PlanUnderTest u;
     u.trajectory = &r.optimization->trajectory;
-    ValidationOptions vo = options.validation;
-    if (m.feedback_speed > 0.0) vo.feedback_speed = m.feedback_speed;
-    u.onboard = makeFlightPlanData(problem, r.optimization->trajectory, vo);
+    u.onboard = makeFlightPlanData(problem, r.optimization->trajectory, validationWith(m));
     u.v_n = r.optimization->contact.normal_speed;
     u.clearance = r.optimization->min_clearance;
     return u;
@@ -503,7 +526,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
       report(fmt::format("robust: round {}: re-planning with speed margins {:.4f} / {:.4f} mm/s, clearance margin {:.4f} mm, "
                          "feedback speed after T {:.4f} mm/s (predicted miss probability {:.2g})",
                          round + 1, 1e3 * m.speed_lo, 1e3 * m.speed_hi, 1e3 * m.clearance,
-                         1e3 * (m.feedback_speed > 0.0 ? m.feedback_speed : problem.control.speed), predicted));
+                         1e3 * feedbackSpeed(m), predicted));
       PlanResult next = planWith(m);
       if (next.status != PlanStatus::Planned) {
         cert.margins = m;

@@ -154,6 +154,17 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     return r;
   };
 
+  // The planned window's margins (plan.hpp "Capture window"), checked before any stage runs.
+  const TargetSpec& tg = problem.target;
+  const double width = tg.capture_speed_max - tg.capture_speed_min;
+  const bool signed_speed = tg.docking_axis.has_value() || tg.capture_speed_min > 0.0;
+  double margin_lo = (signed_speed ? options.window_margin * width : 0.0) + options.speed_margin_lo;
+  double margin_hi = options.window_margin * width + options.speed_margin_hi;
+  if (margin_lo + margin_hi >= width) {
+    throw std::invalid_argument(strf("PlanOptions.speed_margin_lo/hi: the margins (%g, %g m/s) close the capture window "
+                                     "[%g, %g] m/s", margin_lo, margin_hi, tg.capture_speed_min, tg.capture_speed_max));
+  }
+
   // Stage 1: sampling. insideWorkspace is checked first (planJointPath does it too, before any IK).
   if (!insideWorkspace(model, problem.target.position)) {
     report(1, "sampling: target outside the symmetric workspace, not planned");
@@ -198,15 +209,6 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   // Stages 2 and 3: the optimiser plans inside the planned window (plan.hpp "Capture window"), the
   // tracker flies it; at most max_window_replans re-plans with the missed side's margin sized by the
   // measured deviation.
-  const TargetSpec& tg = problem.target;
-  const double width = tg.capture_speed_max - tg.capture_speed_min;
-  const bool signed_speed = tg.docking_axis.has_value() || tg.capture_speed_min > 0.0;
-  double margin_lo = (signed_speed ? options.window_margin * width : 0.0) + options.speed_margin_lo;
-  double margin_hi = options.window_margin * width + options.speed_margin_hi;
-  if (margin_lo + margin_hi >= width) {
-    throw std::invalid_argument(strf("PlanOptions.speed_margin_lo/hi: the margins (%g, %g m/s) close the capture window "
-                                     "[%g, %g] m/s", margin_lo, margin_hi, tg.capture_speed_min, tg.capture_speed_max));
-  }
   // Retiming changes v_n (v_n / s for a static target): after a retimed v_n left the planned window,
   // the optimiser's window is narrowed by 1.1 times that shift so that the re-solved, retimed plan
   // lands inside the planned window (plan.hpp "Retiming").
