@@ -29,6 +29,8 @@ double Scatter::draw(boost::random::mt19937_64& engine) const {
     case Kind::None:
       return 0.0;
     case Kind::Uniform:
+      // boost's uniform_real_distribution requires min < max (it loops forever on an empty range).
+      if (!(half_width > 0.0)) return 0.0;
       return boost::random::uniform_real_distribution<double>(-half_width, half_width)(engine);
     case Kind::Gaussian: {
       boost::random::normal_distribution<double> n(0.0, 1.0);

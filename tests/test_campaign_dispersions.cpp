@@ -6,6 +6,7 @@
 
 #include "cli_runner.hpp"
 
+#include <boost/random/mersenne_twister.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -95,6 +96,27 @@ TEST(CampaignDispersions, EmptyFileAndExplicitValues) {
   EXPECT_EQ(s.sensor_noise, 0.0);
   EXPECT_EQ(s.servo_gain.kind, Scatter::Kind::None);
   EXPECT_EQ(s.inertia.kind, Scatter::Kind::Gaussian);  // not given: the default
+  fs::remove_all(d);
+}
+
+// A zero-width scatter is a valid file value (sigma: 0, half_width: 0) and draws exactly zero: a
+// uniform range of zero width never reaches the sampler (boost's requires min < max and loops
+// forever on an empty range).
+TEST(CampaignDispersions, ZeroWidthScattersDrawZero) {
+  const fs::path d = symdock::testing::scratchDir("campaign", "dispersions_zero");
+  std::ofstream(d / "zero.yaml") << "mass: {distribution: gaussian, sigma: 0}\nsampling_time: {distribution: uniform, half_width: 0}\n"
+                                    "sampling_jitter: {distribution: uniform, half_width: 0}\n";
+  const Dispersions z = loadDispersions((d / "zero.yaml").string());
+  boost::random::mt19937_64 engine(3);
+  for (int i = 0; i < 100; ++i) {
+    EXPECT_EQ(z.mass.draw(engine), 0.0);
+    EXPECT_EQ(z.sampling_time.draw(engine), 0.0);
+    EXPECT_EQ(z.sampling_jitter.draw(engine), 0.0);
+  }
+  const DockingProblem nominal = loadProblem(kTable1);
+  const Draw flat = drawRun(nominal, z, 7, 5);
+  EXPECT_EQ(flat.problem.control.sampling_time, nominal.control.sampling_time);
+  EXPECT_EQ(flat.problem.chain.links[2].mass, nominal.chain.links[2].mass);
   fs::remove_all(d);
 }
 
