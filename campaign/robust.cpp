@@ -265,6 +265,9 @@ struct PlanSlack {
   double speed_lo = 0.0;   ///< v_n,plan - v_min
   double clearance = 0.0;  ///< the plan's min clearance
   double late = 0.0;       ///< v_max - the onboard Eq. 43 speed
+  /// The slack the plan options guarantee without robust margins: a plan with margin m keeps at
+  /// least base + m on its channel (its realised slack may be larger: window and clearance re-plans).
+  double base_hi = 0.0, base_lo = 0.0, base_clearance = 0.0;
   bool signed_speed = false, has_pairs = false;
   double v_max = 0.0;
   double min_feedback_speed = 0.0;  ///< the Eq. 43 speed stays above the window's lower side plus its margin
@@ -277,7 +280,9 @@ struct Sizing {
 
 /// The margins of the next round (file comment, step 3): one SlackModel per channel over the pool;
 /// a channel whose miss probability is already below 1e-3 of the budget keeps its margin, the others
-/// share the rest equally, each raised by what its slack lacks. Late captures are weighted by their
+/// share the rest equally. A channel whose slack u_plan is below the slack u it needs gets the margin
+/// u - base (PlanSlack::base_*), so that the next plan keeps u even when this plan's slack came from
+/// a re-plan rather than from a margin. Late captures are weighted by their
 /// share of the runs, and their channel lowers the Eq. 43 speed.
 Sizing sizeMargins(const std::vector<RunSample>& pool, const std::vector<std::vector<double>>& draws, const PlanSlack& now,
                    RobustMargins m, double budget, double tail) {
@@ -342,9 +347,9 @@ Sizing sizeMargins(const std::vector<RunSample>& pool, const std::vector<std::ve
     out.predicted += c->miss(u, draws);
     const double lack = u - c->u_plan;
     switch (c->kind) {
-      case Kind::Hi: m.speed_hi += lack; break;
-      case Kind::Lo: m.speed_lo += lack; break;
-      case Kind::Clearance: m.clearance += lack; break;
+      case Kind::Hi: if (lack > 0.0) m.speed_hi = std::max(m.speed_hi + lack, u - now.base_hi); break;
+      case Kind::Lo: if (lack > 0.0) m.speed_lo = std::max(m.speed_lo + lack, u - now.base_lo); break;
+      case Kind::Clearance: if (lack > 0.0) m.clearance = std::max(m.clearance + lack, u - now.base_clearance); break;
       case Kind::Late: {
         const double cap = now.v_max - u;
         if (lack > 0.0 && cap > now.min_feedback_speed) m.feedback_speed = cap;
@@ -473,6 +478,9 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     now.signed_speed = signed_speed;
     now.has_pairs = has_pairs;
     now.min_feedback_speed = tg.capture_speed_min + base_lo + m.speed_lo;
+    now.base_hi = base_hi;
+    now.base_lo = base_lo;
+    now.base_clearance = problem.planning.clearance + options.clearance_margin;
     return now;
   };
 

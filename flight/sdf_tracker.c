@@ -6,7 +6,9 @@
  *   dP = R(phi_1 + pi) target_rel          the camera vector in the reference frame;
  *   t < T:  e = dP - d_plan(t_k), d_plan(t) = P_T(t) - p_A(q_plan(t)) (planning frame),
  *           corr = J_v^+ K e (variable damping, sigma_0 = lambda_0 = feedback_sigma0), held over the
- *           hold, ramped to zero at T over the hold ending at T; command qdot_plan(t) + w(t) corr;
+ *           hold; over the hold ending at T ramped to zero (terminal_ramp 1) or to the arrival
+ *           correction a (terminal_ramp 2, arrival_correction): command qdot_plan(t) + w(t) corr
+ *           + (1 - w(t)) a;
  *   t >= T: u = dP / |dP| min(V_e, |dP| / dT), command J_v^+ u (paper Eq. 43), held;
  * full-joint rates, scaled down uniformly to max_rate. */
 #include "sdf_internal.h"
@@ -36,6 +38,7 @@ static sdf_status enter_safe_hold(sdf_tracker *tr, sdf_status cause, sdf_output 
   tr->ramp = 0;
   zero_reals(tr->corr, SDF_MAX_JOINTS);
   zero_reals(tr->held, SDF_MAX_JOINTS);
+  zero_reals(tr->arrival, SDF_MAX_JOINTS);
   return zero_output(out, SDF_MODE_SAFE_HOLD, cause, tr->t_k);
 }
 
@@ -73,7 +76,7 @@ static int plan_values_ok(const sdf_plan *p) {
   if (!(g->singular_threshold >= SDF_R(0.0) && SDF_FINITE_REAL(g->singular_threshold))) return 0;
   if (!(g->speed > SDF_R(0.0) && SDF_FINITE_REAL(g->speed))) return 0;
   if (!(g->capture_tolerance > SDF_R(0.0) && SDF_FINITE_REAL(g->capture_tolerance))) return 0;
-  if (g->terminal_ramp != 0 && g->terminal_ramp != 1) return 0;
+  if (g->terminal_ramp < 0 || g->terminal_ramp > 2) return 0;
   if (!(lim->max_rate > SDF_R(0.0) && SDF_FINITE_REAL(lim->max_rate))) return 0;
   if (!(lim->encoder_min < lim->encoder_max && SDF_FINITE_REAL(lim->encoder_min) && SDF_FINITE_REAL(lim->encoder_max))) {
     return 0;
@@ -140,6 +143,9 @@ sdf_status sdf_init(sdf_tracker *tracker, const sdf_plan *plan) {
   zero_reals(tracker->ws_qp, SDF_MAX_JOINTS);
   zero_reals(tracker->ws_jx, SDF_MAX_JOINTS);
   zero_reals(tracker->ws_jy, SDF_MAX_JOINTS);
+  zero_reals(tracker->arrival, SDF_MAX_JOINTS);
+  zero_reals(tracker->ws_qT, SDF_MAX_JOINTS);
+  zero_reals(tracker->ws_qdT, SDF_MAX_JOINTS);
   tracker->magic = SDF_TRACKER_MAGIC;
   return SDF_OK;
 }
@@ -190,6 +196,9 @@ static void command_at(const sdf_tracker *tr, sdf_time t, sdf_real rate[]) {
     }
     sdf_trajectory_evaluate(&p->trajectory, N, t, NULL, rate);
     for (j = 0; j < N && j < SDF_MAX_JOINTS; ++j) rate[j] += w * tr->corr[j];
+    if (tr->ramp) { /* zero unless terminal_ramp 2: the ramp ends on the arrival correction */
+      for (j = 0; j < N && j < SDF_MAX_JOINTS; ++j) rate[j] += (SDF_R(1.0) - w) * tr->arrival[j];
+    }
     limit_rates(p->limits.max_rate, N, rate);
   }
   expand_full(&p->model, rate);
@@ -223,6 +232,34 @@ static int vision_ok(const sdf_plan *p, const sdf_input *in) {
   const sdf_real range = p->limits.max_target_range;
   return (in->valid & SDF_VALID_VISION) != 0u && SDF_FABS(in->target_rel[0]) <= range &&
          SDF_FABS(in->target_rel[1]) <= range;
+}
+
+/* The arrival correction a of the hold [t, T] (terminal_ramp 2, docs/flight.md §3.3): the joint
+ * rate that, added to qdot_plan(T) at the posture predicted for T,
+ *   q_pred = q_plan(T) + (q - q_plan(t)) + (T - t) corr,
+ * gives end A the planned arrival velocity:
+ *   a = J_v(q_pred)^+ (J_v(q_plan(T)) - J_v(q_pred)) qdot_plan(T).
+ * Uses ws_qp (q_plan(t) on entry) for q_pred and ws_jx, ws_jy for the Jacobians. */
+static void arrival_correction(sdf_tracker *tr, sdf_time t) {
+  const sdf_plan *p = tr->plan;
+  const sdf_model *m = &p->model;
+  const int32_t N = m->n_joints;
+  const sdf_real h = (sdf_real)(tr->duration - t);
+  sdf_real v[2] = {SDF_R(0.0), SDF_R(0.0)}, p_end[2];
+  int32_t j;
+  sdf_trajectory_evaluate(&p->trajectory, N, tr->duration, tr->ws_qT, tr->ws_qdT);
+  sdf_forward_kinematics(m, tr->ws_qT, p_end, tr->ws_jx, tr->ws_jy, NULL, NULL);
+  for (j = 0; j < N && j < SDF_MAX_JOINTS; ++j) {
+    v[0] += tr->ws_jx[j] * tr->ws_qdT[j];
+    v[1] += tr->ws_jy[j] * tr->ws_qdT[j];
+    tr->ws_qp[j] = tr->ws_qT[j] + (tr->ws_q[j] - tr->ws_qp[j]) + h * tr->corr[j];
+  }
+  sdf_forward_kinematics(m, tr->ws_qp, p_end, tr->ws_jx, tr->ws_jy, NULL, NULL);
+  for (j = 0; j < N && j < SDF_MAX_JOINTS; ++j) {
+    v[0] -= tr->ws_jx[j] * tr->ws_qdT[j];
+    v[1] -= tr->ws_jy[j] * tr->ws_qdT[j];
+  }
+  (void)sdf_solve_rate(N, tr->ws_jx, tr->ws_jy, v, p->gains.feedback_sigma0, p->gains.feedback_sigma0, tr->arrival);
 }
 
 sdf_status sdf_step(sdf_tracker *tracker, const sdf_input *in, sdf_output *out) {
@@ -297,7 +334,12 @@ sdf_status sdf_step(sdf_tracker *tracker, const sdf_input *in, sdf_output *out) 
     tracker->hold = h;
     tracker->t_next = t + h;
     tracker->mode = (t + h >= T - tracker->t_eps) ? SDF_MODE_TERMINAL : SDF_MODE_TRACK;
-    tracker->ramp = tracker->mode == SDF_MODE_TERMINAL && p->gains.terminal_ramp;
+    tracker->ramp = tracker->mode == SDF_MODE_TERMINAL && p->gains.terminal_ramp != 0;
+    zero_reals(tracker->arrival, N);
+    if (tracker->ramp && p->gains.terminal_ramp == 2 && vision) {
+      arrival_correction(tracker, t);
+      if (!finite_reals(tracker->arrival, (size_t)N)) return enter_safe_hold(tracker, SDF_ERR_NUMERIC, out);
+    }
   } else {
     /* From T on: capture, timeout, singular guard, then pure feedback (paper Eq. 43), held. */
     const sdf_time t_end = T + p->timing.extra_time;

@@ -112,7 +112,8 @@ typedef struct sdf_gains {
   sdf_real singular_threshold;/* t >= T: safe hold below this sigma_min [m/rad]; 0 disables */
   sdf_real speed;             /* V_e [m/s] */
   sdf_real capture_tolerance; /* [m] */
-  int32_t terminal_ramp;      /* 1: ramp the correction of the hold ending at T to zero, 0: hold it */
+  int32_t terminal_ramp;      /* the hold ending at T (docs/flight.md §3.3): 0 hold the correction, 1 ramp it
+                                 to zero, 2 ramp it to the arrival correction (the planned arrival velocity) */
 } sdf_gains;
 
 typedef struct sdf_limits {
@@ -199,6 +200,8 @@ typedef struct sdf_tracker {
   sdf_real ws_q[SDF_MAX_JOINTS];             /* q of the encoders */
   sdf_real ws_qp[SDF_MAX_JOINTS];            /* q of the plan at t_k */
   sdf_real ws_jx[SDF_MAX_JOINTS], ws_jy[SDF_MAX_JOINTS];
+  sdf_real arrival[SDF_MAX_JOINTS];          /* arrival correction of the terminal hold (docs/flight.md §3.3) [rad/s] */
+  sdf_real ws_qT[SDF_MAX_JOINTS], ws_qdT[SDF_MAX_JOINTS];  /* q_plan(T), qdot_plan(T) */
 } sdf_tracker;
 
 #ifdef __cplusplus

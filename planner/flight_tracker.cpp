@@ -183,7 +183,7 @@ FlightPlanData makeFlightPlanData(const DockingProblem& problem, const Trajector
   }
   p.speed = validation.feedback_speed > 0.0 ? validation.feedback_speed : problem.control.speed;
   p.capture_tolerance = problem.control.capture_tolerance;
-  p.terminal_ramp = validation.terminal_ramp ? 1 : 0;
+  p.terminal_ramp = validation.terminal_ramp ? (validation.arrival_correction ? 2 : 1) : 0;
   p.max_rate = problem.joints.max_rate;
   p.encoder_min = problem.joints.limit_min - flight.encoder_margin;
   p.encoder_max = problem.joints.limit_max + flight.encoder_margin;

@@ -58,7 +58,7 @@ struct FlightPlanData {
   VecX length, mass_factor, c;  ///< size N
   double gain = 0.0, feedback_sigma0 = 0.0, final_sigma0 = 0.0, final_lambda0 = 0.0, singular_threshold = 0.0;
   double speed = 0.0, capture_tolerance = 0.0;
-  int terminal_ramp = 1;
+  int terminal_ramp = 2;  ///< gains.terminal_ramp: 0 held, 1 ramped to zero, 2 ramped to the arrival correction
   double max_rate = 0.0, encoder_min = 0.0, encoder_max = 0.0, max_target_range = 0.0;
   int max_vision_dropout = 0;
   double sampling_time = 0.0, extra_time = 0.0, max_hold = 0.0;

@@ -52,7 +52,10 @@
 //               arrival velocity at contact;
 //   Terminal hold (terminal_ramp, default on): over the last hold [t_k, T] the correction is not
 //     held but ramped down, corr(t) = 2 (1 - (t - t_k) / h) corr_k: the same displacement as the
-//     held correction, and zero correction rate at T. A held correction arrives at contact as an
+//     held correction, and zero correction rate at T. With arrival_correction (default on) the ramp
+//     ends on the arrival correction a instead, corr(t) + (1 - 2 (1 - (t - t_k) / h)) a, whose
+//     displacement over the hold is zero: a is the joint rate that gives end A, at the posture
+//     predicted for T, the planned arrival velocity (docs/flight.md §3.3, docs/physics.md §12). A held correction arrives at contact as an
 //     extra end A velocity of K e_k (about 1.25 / s x a few mm = several mm/s: more than a whole
 //     soft-docking window of 1 mm/s); ramped, the contact velocity is the plan's, up to the mismatch
 //     of the true chain (asymmetry, frame rotation) in the feed-forward. The position error is
@@ -118,6 +121,9 @@ struct ValidationOptions {
   /// Damping of the feedback within the plan: sigma_0 = lambda_0 = feedback_damping * total length [m/rad] (> 0).
   double feedback_damping = 0.04;
   bool terminal_ramp = true;  ///< the final hold's correction ramps to zero at T (file comment)
+  /// With terminal_ramp: the ramp ends on the arrival correction instead of zero (file comment,
+  /// docs/flight.md §3.3): the onboard plan's gains.terminal_ramp is 2.
+  bool arrival_correction = true;
   /// The speed of the Eq. 43 feedback after T (the onboard plan's gains.speed) [m/s]; <= 0:
   /// control.speed V_e. A robust plan caps it at its planned window's upper side (docs/physics.md §14.3).
   double feedback_speed = 0.0;

@@ -96,8 +96,9 @@ TEST(PlanMargins, RateRowsRemoveTheOvershootBetweenTheKnots) {
 }
 
 // Impact plans arrive within 5 % above the window's lower speed (here [5, 30] mm/s: <= 5.25 mm/s).
-// The first plan arrives at 5 mm/s and the tracker lands a few per cent below it: the re-plan path,
-// with the lower margin 1.5 times the measured deviation.
+// On Table 1 the first plan arrives at 5 mm/s and the tracker lands a few per cent below it: the
+// re-plan path, with the lower margin 1.5 times the measured deviation. On fold_four_link the first
+// flight lands inside the window (the arrival correction, docs/flight.md §3.3): no re-plan.
 class PlanImpact : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PlanImpact, ArrivesNearTheLowerSpeedAfterTheReplan) {
@@ -109,6 +110,11 @@ TEST_P(PlanImpact, ArrivesNearTheLowerSpeedAfterTheReplan) {
   const PlanResult r = plan(p, o);
   expectPlannedWithinLimits(p, r);
   EXPECT_LE(r.validation->normal_speed, 1.05 * p.target.capture_speed_min);
+  EXPECT_GE(r.validation->normal_speed, p.target.capture_speed_min);
+  if (std::string(GetParam()) == "fold_four_link" && r.window_replans == 0) {
+    EXPECT_TRUE(r.window_deviations.empty());
+    return;
+  }
   ASSERT_GE(r.window_replans, 1);
   double worst_below = 0.0;
   for (double d : r.window_deviations) worst_below = std::max(worst_below, -d);

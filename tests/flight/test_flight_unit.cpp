@@ -275,6 +275,8 @@ TEST_F(FlightInit, ValuesOutsideTheirRangesWithValidCrcs) {
   };
   expectValue([](OwnedPlan& p) { p.plan.gains.gain = 2; });
   expectValue([](OwnedPlan& p) { p.plan.gains.speed = 0; });
+  expectValue([](OwnedPlan& p) { p.plan.gains.terminal_ramp = 3; });
+  expectValue([](OwnedPlan& p) { p.plan.gains.terminal_ramp = -1; });
   expectValue([](OwnedPlan& p) { p.plan.limits.max_rate = -1; });
   expectValue([](OwnedPlan& p) { p.plan.timing.max_hold = 0.5 * p.plan.timing.sampling_time; });
   expectValue([](OwnedPlan& p) { p.arrays.knot_t[3] = p.arrays.knot_t[2]; });
@@ -392,6 +394,10 @@ TEST_F(FlightStep, CorrectionMovesEndATowardThePlan) {
 }
 
 TEST_F(FlightStep, RateIsContinuousWithinEveryHoldAndRampsToThePlanAtT) {
+  // terminal_ramp 1: the correction ramps to zero at T.
+  plan.plan.gains.terminal_ramp = 1;
+  plan.reseal();
+  ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
   // A correction in every hold (end A 3 mm off), then the rate on a fine grid of each hold.
   double t = 0.0;
   const Vec2 dp(0.002, -0.003);
@@ -421,6 +427,86 @@ TEST_F(FlightStep, RateIsContinuousWithinEveryHoldAndRampsToThePlanAtT) {
     }
     t = out.t_next;
   }
+}
+
+// terminal_ramp 2 (the default, docs/flight.md §3.3): the encoders are 30 mrad off the plan and end A
+// 2 mm off it at every sample. The rate the ramp ends on at T gives end A, at the posture predicted
+// for T, the plan's arrival velocity; over the terminal hold the arrival correction adds no
+// displacement (the integral of the rate is the feed-forward's plus h corr).
+TEST_F(FlightStep, TheTerminalRampEndsOnThePlannedArrivalVelocity) {
+  ASSERT_EQ(plan.plan.gains.terminal_ramp, 2);
+  const Vec2 off(0.002, 0.0);
+  double t = 0.0;
+  SymmetricData d(s.model);
+  while (true) {
+    VecX q = planQ(t);
+    q(0) += 0.03;  // encoders off the plan: the predicted posture is not the plan's
+    const sdf_input in = perfectInput(s, t, q, off);
+    ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK) << "t " << t;
+    if (out.mode != SDF_MODE_TERMINAL) {
+      ASSERT_EQ(out.mode, SDF_MODE_TRACK);
+      t = out.t_next;
+      continue;
+    }
+    const double h = T - t;
+    // The held correction of this sample (its value is checked by CorrectionIsJPlusKe).
+    VecX corr(2);
+    for (int j = 0; j < 2; ++j) corr(j) = static_cast<double>(tracker.corr[j]);
+    const VecX q_pred = s.trajectory.position(T) + (q - planQ(t)) + h * corr;
+    sdf_real r[3];
+    ASSERT_EQ(sdf_rate(&tracker, T, r), SDF_OK);
+    VecX rate_T(2);
+    rate_T << static_cast<double>(r[0]), static_cast<double>(r[1]);
+    computeJacobian(s.model, d, q_pred);
+    const Vec2 v_pred = d.J_v * rate_T;
+    computeJacobian(s.model, d, s.trajectory.position(T));
+    const Vec2 v_want = d.J_v * s.trajectory.velocity(T);
+    const double tol = kFloat ? 2e-5 : 1e-10;
+    EXPECT_NEAR(v_pred.x(), v_want.x(), tol);
+    EXPECT_NEAR(v_pred.y(), v_want.y(), tol);
+    EXPECT_GT((rate_T - s.trajectory.velocity(T)).norm(), 1e-4) << "a correction that matters";
+    // Displacement over the hold: the feed-forward's plus h corr (Simpson on a fine grid).
+    const int M = 2000;
+    VecX integral = VecX::Zero(2);
+    for (int i = 0; i <= M; ++i) {
+      const double ti = t + h * i / M;
+      ASSERT_EQ(sdf_rate(&tracker, ti, r), SDF_OK);
+      const double wgt = (i == 0 || i == M) ? 1.0 : (i % 2 ? 4.0 : 2.0);
+      for (int j = 0; j < 2; ++j) integral(j) += wgt * static_cast<double>(r[j]) * h / (3.0 * M);
+    }
+    const VecX want = s.trajectory.position(T) - planQ(t) + h * corr;
+    EXPECT_LE(maxAbs(integral - want), kFloat ? 1e-5 : 1e-9);
+    break;
+  }
+}
+
+// Without vision at the terminal sample the hold is the feed-forward alone (no correction, no
+// arrival correction). With the encoders on the plan, terminal_ramp 1 and 2 agree.
+TEST_F(FlightStep, TheArrivalCorrectionNeedsVisionAndIsZeroOnThePlan) {
+  double t = 0.0;
+  while (true) {
+    sdf_input in = perfect(t);
+    const bool terminal = t + dT >= T - 1e-9;
+    if (terminal) in.valid = SDF_VALID_ENCODERS;
+    const sdf_status st = sdf_step(&tracker, &in, &out);
+    if (terminal) {
+      ASSERT_EQ(st, SDF_WARN_VISION_DROPOUT);
+      ASSERT_EQ(out.mode, SDF_MODE_TERMINAL);
+      for (int j = 0; j < SDF_MAX_JOINTS; ++j) EXPECT_EQ(tracker.arrival[j], 0);
+      sdf_real r[3];
+      ASSERT_EQ(sdf_rate(&tracker, T, r), SDF_OK);
+      EXPECT_LE(maxAbs(toVec(r, 3) - full(s.model, s.trajectory.velocity(T))), rate_tol);
+      break;
+    }
+    ASSERT_EQ(st, SDF_OK);
+    t = out.t_next;
+  }
+  // Perfect measurements: the predicted posture is the plan's, so the arrival correction vanishes
+  // (to rounding).
+  ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
+  ASSERT_EQ(run(T), SDF_OK);
+  ASSERT_EQ(out.mode, SDF_MODE_TERMINAL);
+  for (int j = 0; j < 2; ++j) EXPECT_LE(std::abs(static_cast<double>(tracker.arrival[j])), kFloat ? 1e-5 : 1e-12);
 }
 
 TEST_F(FlightStep, EncoderFaultsEnterALatchedSafeHold) {
