@@ -346,10 +346,15 @@ Sizing sizeMargins(const std::vector<RunSample>& pool, const std::vector<std::ve
         std::max({share < 1.0 ? c->model.slackFor(share, draws) : c->u_plan, c->u_seen, c->u_plan});
     out.predicted += c->miss(u, draws);
     const double lack = u - c->u_plan;
+    // The margin that keeps u on a channel whose options guarantee `base` (never less than the
+    // lack added to the current margin).
+    const auto raise = [&](double& margin, double base) {
+      if (lack > 0.0) margin = std::max(margin + lack, u - base);
+    };
     switch (c->kind) {
-      case Kind::Hi: if (lack > 0.0) m.speed_hi = std::max(m.speed_hi + lack, u - now.base_hi); break;
-      case Kind::Lo: if (lack > 0.0) m.speed_lo = std::max(m.speed_lo + lack, u - now.base_lo); break;
-      case Kind::Clearance: if (lack > 0.0) m.clearance = std::max(m.clearance + lack, u - now.base_clearance); break;
+      case Kind::Hi: raise(m.speed_hi, now.base_hi); break;
+      case Kind::Lo: raise(m.speed_lo, now.base_lo); break;
+      case Kind::Clearance: raise(m.clearance, now.base_clearance); break;
       case Kind::Late: {
         const double cap = now.v_max - u;
         if (lack > 0.0 && cap > now.min_feedback_speed) m.feedback_speed = cap;

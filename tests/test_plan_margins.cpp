@@ -99,10 +99,14 @@ TEST(PlanMargins, RateRowsRemoveTheOvershootBetweenTheKnots) {
 // On Table 1 the first plan arrives at 5 mm/s and the tracker lands a few per cent below it: the
 // re-plan path, with the lower margin 1.5 times the measured deviation. On fold_four_link the first
 // flight lands inside the window (the arrival correction, docs/flight.md §3.3): no re-plan.
-class PlanImpact : public ::testing::TestWithParam<const char*> {};
+struct ImpactCase {
+  const char* problem;
+  bool replans;  ///< the first flight lands below the window: the re-plan path
+};
+class PlanImpact : public ::testing::TestWithParam<ImpactCase> {};
 
 TEST_P(PlanImpact, ArrivesNearTheLowerSpeedAfterTheReplan) {
-  DockingProblem p = load(GetParam());
+  DockingProblem p = load(GetParam().problem);
   p.target.capture_speed_min = 5e-3;
   p.target.capture_speed_max = 30e-3;
   PlanOptions o;
@@ -111,7 +115,8 @@ TEST_P(PlanImpact, ArrivesNearTheLowerSpeedAfterTheReplan) {
   expectPlannedWithinLimits(p, r);
   EXPECT_LE(r.validation->normal_speed, 1.05 * p.target.capture_speed_min);
   EXPECT_GE(r.validation->normal_speed, p.target.capture_speed_min);
-  if (std::string(GetParam()) == "fold_four_link" && r.window_replans == 0) {
+  if (!GetParam().replans) {
+    EXPECT_EQ(r.window_replans, 0);
     EXPECT_TRUE(r.window_deviations.empty());
     return;
   }
@@ -124,7 +129,9 @@ TEST_P(PlanImpact, ArrivesNearTheLowerSpeedAfterTheReplan) {
   EXPECT_NEAR(r.planned_window.x() - p.target.capture_speed_min, factor * worst_below + floor, 1e-15);
   EXPECT_EQ(r.planned_window.y(), p.target.capture_speed_max - floor);  // the upper side was not missed
 }
-INSTANTIATE_TEST_SUITE_P(Shipped, PlanImpact, ::testing::Values("matunaga_four_link", "fold_four_link"));
+INSTANTIATE_TEST_SUITE_P(Shipped, PlanImpact,
+                         ::testing::Values(ImpactCase{"matunaga_four_link", true}, ImpactCase{"fold_four_link", false}),
+                         [](const ::testing::TestParamInfo<ImpactCase>& info) { return std::to_string(info.index); });
 
 // Without re-plans a flight outside the window is not a plan.
 TEST(PlanMargins, NoReplanBudgetFailsTheMiss) {
