@@ -96,7 +96,9 @@ static int plan_values_ok(const sdf_plan *p) {
   return 1;
 }
 
-sdf_status sdf_init(sdf_tracker *tracker, const sdf_plan *plan) {
+sdf_status sdf_init(sdf_tracker *tracker, const sdf_plan *plan) { return sdf_init_at(tracker, plan, 0.0); }
+
+sdf_status sdf_init_at(sdf_tracker *tracker, const sdf_plan *plan, sdf_time t_start) {
   const sdf_model *m;
   const sdf_trajectory *tr;
   sdf_time t_end;
@@ -123,6 +125,8 @@ sdf_status sdf_init(sdf_tracker *tracker, const sdf_plan *plan) {
    * at most 1e7 samples of T + extra): otherwise two samples could not be told apart. */
   t_end = tr->knot_t[tr->n_knots - 1] + plan->timing.extra_time;
   if (!(1e-9 * (t_end > 1.0 ? t_end : 1.0) <= 1e-2 * plan->timing.sampling_time)) return SDF_ERR_PLAN_VALUE;
+  /* A resume starts inside the plan's flight [0, T + extra_time) (docs/flight.md §4.1). */
+  if (!SDF_FINITE_TIME(t_start) || !(t_start >= 0.0 && t_start < t_end)) return SDF_ERR_TIME_RANGE;
 
   tracker->plan = plan;
   tracker->duration = tr->knot_t[tr->n_knots - 1];
@@ -134,9 +138,10 @@ sdf_status sdf_init(sdf_tracker *tracker, const sdf_plan *plan) {
   tracker->vision_missing = 0;
   tracker->mode = SDF_MODE_TRACK;
   tracker->fault = SDF_OK;
-  tracker->t_k = 0.0;
+  tracker->t_start = t_start;
+  tracker->t_k = t_start;
   tracker->hold = plan->timing.sampling_time;
-  tracker->t_next = 0.0;
+  tracker->t_next = t_start;
   zero_reals(tracker->corr, SDF_MAX_JOINTS);
   zero_reals(tracker->held, SDF_MAX_JOINTS);
   zero_reals(tracker->ws_q, SDF_MAX_JOINTS);
@@ -208,9 +213,9 @@ static void command_at(const sdf_tracker *tr, sdf_time t, sdf_real rate[]) {
 static sdf_status check_time(const sdf_tracker *tr, sdf_time t) {
   const sdf_time max_hold = tr->plan->timing.max_hold + tr->t_eps;
   if (!SDF_FINITE_TIME(t)) return SDF_ERR_TIME_INVALID;
-  if (!tr->started) {
-    if (t < 0.0) return SDF_ERR_TIME_BACKWARDS;
-    if (t > max_hold) return SDF_ERR_TIME_JUMP;
+  if (!tr->started) { /* the first sample: in [t_start, t_start + max_hold] */
+    if (t < tr->t_start) return SDF_ERR_TIME_BACKWARDS;
+    if (t - tr->t_start > max_hold) return SDF_ERR_TIME_JUMP;
     return SDF_OK;
   }
   if (!(t > tr->t_k)) return SDF_ERR_TIME_BACKWARDS;

@@ -65,8 +65,8 @@ typedef enum sdf_status {
   SDF_ERR_CRC = 6,              /* CRC-32 of the whole plan differs */
   SDF_ERR_PLAN_VALUE = 7,       /* a plan value outside its range */
   SDF_ERR_TIME_INVALID = 8,     /* t not finite */
-  SDF_ERR_TIME_BACKWARDS = 9,   /* t not after the previous sample (first sample: t < 0) */
-  SDF_ERR_TIME_JUMP = 10,       /* t more than max_hold after the previous sample (first: after 0) */
+  SDF_ERR_TIME_BACKWARDS = 9,   /* t not after the previous sample (first sample: t < t_start, 0 unless resumed) */
+  SDF_ERR_TIME_JUMP = 10,       /* t more than max_hold after the previous sample (first: after t_start) */
   SDF_ERR_ENCODER = 11,         /* encoders flagged invalid, not finite or outside their range */
   SDF_WARN_VISION_DROPOUT = 12, /* no valid vision at this sample (up to max_vision_dropout in a row) */
   SDF_ERR_VISION_LOST = 13,     /* no valid vision for more than max_vision_dropout samples in a row */
@@ -75,7 +75,7 @@ typedef enum sdf_status {
   SDF_ERR_NUMERIC = 16,         /* a computed command was not finite */
   SDF_ERR_SAFE_HOLD = 17,       /* latched in safe hold (sdf_tracker.fault holds the cause) */
   SDF_ERR_NO_SAMPLE = 18,       /* sdf_rate before the first sdf_step */
-  SDF_ERR_TIME_RANGE = 19       /* sdf_rate: t outside the current hold */
+  SDF_ERR_TIME_RANGE = 19       /* sdf_rate: t outside the current hold; sdf_init_at: t_start outside [0, T + extra_time) */
 } sdf_status;
 
 typedef enum sdf_mode {
@@ -184,6 +184,7 @@ typedef struct sdf_tracker {
   const sdf_plan *plan;
   sdf_time duration;                     /* T [s] */
   sdf_time t_eps;                        /* time comparison tolerance [s] */
+  sdf_time t_start;                      /* the first sample's earliest time: 0, or the resume time [s] */
   sdf_real k_gain;                       /* K = gain / dT [1/s] */
   sdf_real inv_dt;                       /* 1 / dT [1/s] */
   int32_t started;                       /* a sample was taken */
@@ -211,6 +212,13 @@ extern "C" {
 /* Checks the plan (schema, real size, sizes, header CRC, CRC, values) and resets the tracker.
  * On failure the tracker is left uninitialised (sdf_step then returns SDF_ERR_NOT_INITIALISED). */
 sdf_status sdf_init(sdf_tracker *tracker, const sdf_plan *plan);
+/* The resume (docs/flight.md §4.1): sdf_init, then the first sample is accepted in
+ * [t_start, t_start + max_hold] instead of [0, max_hold]. t_start must be finite and in
+ * [0, T + extra_time), else SDF_ERR_TIME_RANGE (and the tracker is left uninitialised). The law
+ * needs no history (its correction is recomputed at every sample): a tracker resumed at a sample's
+ * time commands what one initialised at 0 and flown to it would, except that the count of samples
+ * without vision starts again at 0. sdf_init(tr, plan) is sdf_init_at(tr, plan, 0). */
+sdf_status sdf_init_at(sdf_tracker *tracker, const sdf_plan *plan, sdf_time t_start);
 /* One control sample: validates the input, updates the held command, writes the command at in->t.
  * out->rate is always the command to apply (the safe command on a fault); out->status == return. */
 sdf_status sdf_step(sdf_tracker *tracker, const sdf_input *in, sdf_output *out);

@@ -8,11 +8,13 @@ symdock_add_library(NAME handoff DEPS symdock::planner fmt::fmt nlohmann_json::n
 # The flight-c export carries the tracker's sources byte for byte: flight/'s files embedded at build
 # time (cmake/embed_files.cmake), so that an installed symdock writes them too.
 set(_flight_files symdock_flight.h sdf_host_names.h sdf_internal.h sdf_tracker.c sdf_kinematics.c
-                  sdf_trajectory.c sdf_crc.c)
+                  sdf_trajectory.c sdf_crc.c
+                  example/main.c example/board.h example/board_mps2.c example/startup_mps2.c example/mps2.ld
+                  example/plant.h example/plant_model.c example/plant_link.c)
 list(TRANSFORM _flight_files PREPEND ${PROJECT_SOURCE_DIR}/flight/)
 set(_embedded ${CMAKE_CURRENT_BINARY_DIR}/flight_sources_embedded.cpp)
 add_custom_command(OUTPUT ${_embedded}
-                   COMMAND ${CMAKE_COMMAND} "-DOUTPUT=${_embedded}" "-DFILES=${_flight_files}"
+                   COMMAND ${CMAKE_COMMAND} "-DOUTPUT=${_embedded}" "-DBASE=${PROJECT_SOURCE_DIR}/flight" "-DFILES=${_flight_files}"
                            -P ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
                    DEPENDS ${_flight_files} ${PROJECT_SOURCE_DIR}/cmake/embed_files.cmake
                    COMMENT "Embedding the flight tracker's sources" VERBATIM)

@@ -5,7 +5,10 @@
 //   sdf_trajectory.c sdf_crc.c  the tracker's sources, byte-identical to flight/ (flightTrackerSources)
 //   sdf_plan_data.h / .c        the plan as const C data: `extern const sdf_plan symdock_plan;`
 //                               (flightPlanSource, planner/flight_tracker.hpp), both builds' CRC pairs
-//   Makefile                    host library (REAL = double or float), Cortex-M7 double, Cortex-M4F float
+//   example/                    the example firmware for the QEMU MPS2 boards (docs/flight.md §5.4),
+//                               byte-identical to flight/example/
+//   Makefile                    host library (REAL = double or float), Cortex-M7 double, Cortex-M4F float,
+//                               the example in QEMU (qemu-m7, qemu-m4f), the PIL firmware (pil-m7, pil-m4f)
 //   README.md                   for integrators: calling sequence, build, CRCs
 //   plan_data.json problem.yaml the recorded plan (the plan directory's files, verbatim)
 //   export_metadata.json        the metadata: provenance, sizes, the CRCs, SHA-256 of every other file

@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 namespace symdock {
@@ -193,13 +194,12 @@ ReplayReport replayReportOf(const DockingProblem& problem) {
   return rr;
 }
 
-/// The tracked flight `flown` of a plan of duration T into `rr` and `rep` (and its tracker log).
-void trackedInto(const DockingProblem& problem, const ValidationResult& flown, double T, ReplayReport& rr,
-                 VerifyReport& rep) {
+/// The tracked flight `flown` of a plan of duration T, judged: it must capture at the sample at T
+/// (validatePlan's pure-feedback phase after T would otherwise creep in at V_e and hide a wrong
+/// table), inside the capture window.
+TrackedReplay trackedOf(const DockingProblem& problem, const ValidationResult& flown, double T) {
   if (flown.status == DockingStatus::SolverFailure) throw SolverError(fmt::format("tracked replay: {}", flown.message));
   const TargetSpec& tg = problem.target;
-  // The plan docks AT T: the tracked flight must capture at the sample at T (validatePlan's
-  // pure-feedback phase after T would otherwise creep in at V_e and hide a wrong table).
   TrackedReplay tr;
   tr.contact = {flown.time, flown.final_error, flown.normal_speed, flown.tangential_speed};
   tr.status = flown.status;
@@ -210,16 +210,100 @@ void trackedInto(const DockingProblem& problem, const ValidationResult& flown, d
   tr.captured_at_T = flown.status == DockingStatus::Captured && flown.time <= T + 1e-9;
   tr.inside_window =
       tr.captured_at_T && flown.normal_speed >= tg.capture_speed_min && flown.normal_speed <= tg.capture_speed_max;
+  return tr;
+}
+
+/// Why a judged flight failed, in one line.
+std::string missMessage(const char* who, const DockingProblem& problem, const TrackedReplay& tr, double tolerance) {
+  const TargetSpec& tg = problem.target;
+  return fmt::format("{} {} (end A error at T {:.3f} mm, tolerance {:.3f} mm; v_n = {:.5f} m/s, window [{:g}, {:g}] m/s)",
+                     who, tr.captured_at_T ? "captured outside the capture window" : "did not capture at T",
+                     1e3 * tr.error_at_T, 1e3 * tolerance, tr.contact.normal_speed, tg.capture_speed_min,
+                     tg.capture_speed_max);
+}
+
+/// The tracked flight `flown` of a plan of duration T into `rr` and `rep` (and its tracker log).
+void trackedInto(const DockingProblem& problem, const ValidationResult& flown, double T, ReplayReport& rr,
+                 VerifyReport& rep) {
+  const TrackedReplay tr = trackedOf(problem, flown, T);
   rr.tracked = tr;
   rep.replay = rr;
   rep.tracker_log_csv = trackerLogCsv(problem.chain.numLinks() - 1, flown.tracker_log);
   if (!tr.captured_at_T || !tr.inside_window) {
     rep.replay_failed = true;
-    rep.replay_message = fmt::format(
-        "the tracked replay {} (end A error at T {:.3f} mm, tolerance {:.3f} mm; v_n = {:.5f} m/s, window [{:g}, {:g}] m/s)",
-        tr.captured_at_T ? "captured outside the capture window" : "did not capture at T", 1e3 * tr.error_at_T,
-        1e3 * rr.capture_tolerance, flown.normal_speed, tg.capture_speed_min, tg.capture_speed_max);
+    rep.replay_message = missMessage("the tracked replay", problem, tr, rr.capture_tolerance);
   }
+}
+
+/// A temporary directory, removed with its contents at the end of its scope.
+class TempDir {
+ public:
+  TempDir() {
+    std::string name = (std::filesystem::temp_directory_path() / "symdock-pil-XXXXXX").string();
+    if (::mkdtemp(name.data()) == nullptr) throw PilError(fmt::format("cannot create a temporary directory {}", name));
+    path_ = name;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+/// The processor-in-the-loop flight of the folder `dir` on `target` (verify --pil) into `rep`:
+/// the board's flight judged as the host's `host` is, and compared with it.
+void pilInto(const std::filesystem::path& dir, PilTarget target, const DockingProblem& problem, const FlightCRead& fr,
+             const ValidationOptions& vo, const ValidationResult& host, VerifyReport& rep, const ProgressFn& progress) {
+  if (progress) {
+    progress(fmt::format("verify: building the folder's example firmware for {} and flying it in QEMU {} (processor in the loop)",
+                         toString(target), pilMachine(target)));
+  }
+  const TempDir work;
+  PilTracker board(dir, target, work.path(), problem.chain.numLinks() - 1);
+  const ValidationResult flown = validatePlanWith(problem, fr.plan, fr.data.trajectory, board, vo);
+  PilReport pr;
+  pr.target = target;
+  pr.clock_hz = pilClockHz(target);
+  pr.console = board.finish();
+  pr.hello = board.hello();
+  const PilCost& cost = board.cost();
+  pr.samples = static_cast<int>(cost.step.size());
+  for (const std::uint32_t n : cost.step) {
+    pr.step_mean += n;
+    pr.step_max = std::max(pr.step_max, static_cast<double>(n));
+  }
+  if (pr.samples > 0) pr.step_mean /= pr.samples;
+  pr.rate_calls = cost.rate_calls;
+  pr.rate_mean = cost.rate_calls > 0 ? static_cast<double>(cost.rate_sum) / cost.rate_calls : 0.0;
+  pr.rate_max = cost.rate_max;
+  pr.cpu_load = pr.step_max / (pr.clock_hz * fr.plan.sampling_time);
+  pr.tracked = trackedOf(problem, flown, fr.plan.duration());
+  pr.comparison = comparePil(fr.plan, pilReal(target), flown.tracker_log, host.tracker_log,
+                             closedLoopSensitivity(problem, fr.plan, fr.data.trajectory, vo, host.tracker_log));
+  rep.tracker_log_csv = trackerLogCsv(problem.chain.numLinks() - 1, flown.tracker_log);
+  if (!rep.replay_failed) {
+    if (!pr.tracked.captured_at_T || !pr.tracked.inside_window) {
+      rep.replay_failed = true;
+      rep.replay_message = missMessage(fmt::format("the {} flight", toString(target)).c_str(), problem, pr.tracked,
+                                       problem.control.capture_tolerance);
+    } else if (!pr.comparison.passed) {
+      rep.replay_failed = true;
+      const PilComparison& c = pr.comparison;
+      rep.replay_message = fmt::format(
+          "the {} flight differs from the host's: {} rows against {}, {} mode and {} status mismatches with the host's tracker "
+          "on its measurements, {}; closed loop: {} mismatches, deviation {:.3g} (allowance {:.3g})",
+          toString(target), c.rows, c.host_rows, c.mode_mismatches, c.status_mismatches,
+          pilReal(target) == FlightReal::Double ? fmt::format("relative deviation {:.3g} (at most 1e-12)", c.max_relative_deviation)
+                                                : fmt::format("deviation / float bound {:.3g} (at most 1)", c.max_bound_ratio),
+          c.closed_loop_mismatches, c.closed_loop_deviation, c.closed_loop_allowance);
+    }
+  }
+  rep.pil = std::move(pr);
 }
 
 /// The replay of `f` on `problem_file`'s problem into `rep`.
@@ -241,7 +325,7 @@ void replay(const ExportFile& f, const std::filesystem::path& problem_file, Veri
 /// A flight-c folder: readFlightCFolder's checks, the limits, and with a problem the flight of the
 /// recorded plan with the C tracker (validatePlan) on the true dynamics.
 VerifyReport verifyFlightC(const std::filesystem::path& dir, const std::optional<std::filesystem::path>& problem_file,
-                           const ProgressFn& progress) {
+                           const ProgressFn& progress, const std::optional<PilTarget>& pil) {
   if (progress) progress(fmt::format("verify: reading the flight-c folder {}", dir.string()));
   const FlightCRead fr = readFlightCFolder(dir);
   const std::string where = fmt::format("{} ({})", dir.string(), kFlightCFormat);
@@ -279,20 +363,28 @@ VerifyReport verifyFlightC(const std::filesystem::path& dir, const std::optional
   rr.open_loop = openLoop(problem, table);
   ValidationOptions vo = onboardOptions(fr.data);  // as `symdock plan` validates (kinematic drive): the same log
   vo.simulator = simulatorOptions(problem, Drive::Kinematic);
-  trackedInto(problem, validatePlan(problem, fr.data.trajectory, vo), fr.plan.duration(), rr, rep);
+  const ValidationResult host = validatePlan(problem, fr.data.trajectory, vo);
+  trackedInto(problem, host, fr.plan.duration(), rr, rep);
+  if (pil) pilInto(dir, *pil, problem, fr, vo, host, rep, progress);
   return rep;
 }
 
 }  // namespace
 
 VerifyReport verifyExport(const std::filesystem::path& file, const std::optional<std::filesystem::path>& problem,
-                          const ProgressFn& progress, const std::optional<std::filesystem::path>& out) {
+                          const ProgressFn& progress, const std::optional<std::filesystem::path>& out,
+                          const std::optional<PilTarget>& pil) {
   if (out && !problem) throw UsageError("--out needs --problem: the replay writes tracker_log.csv");
+  if (pil && !problem) throw UsageError("--pil needs --problem: the processor-in-the-loop flight flies the plan on it");
+  std::error_code dir_ec;
+  if (pil && !std::filesystem::is_directory(file, dir_ec)) {
+    throw UsageError(fmt::format("--pil: {} is not a flight-c folder (symdock export PLAN --format flight-c)", file.string()));
+  }
   std::optional<OutputSet> output;
   if (out) output = OutputSet::directory(out->string(), kPlanTrackerLogFile);  // checked before the replay
   std::error_code ec;
   VerifyReport rep = std::filesystem::is_directory(file, ec)
-                         ? verifyFlightC(file, problem, progress)
+                         ? verifyFlightC(file, problem, progress, pil)
                          : verifyExportBytes(readBytes(file, kExitUsage), file.string(), problem, progress);
   if (output && !rep.tracker_log_csv.empty()) {
     output->add(kPlanTrackerLogFile, rep.tracker_log_csv);
@@ -357,6 +449,39 @@ Json verifyReportJson(const VerifyReport& r) {
     }
   }
   j["tracker_log"] = r.tracker_log ? Json(textJson(r.tracker_log->string())) : Json(nullptr);
+  j["pil"] = nullptr;
+  if (r.pil) {
+    const PilReport& p = *r.pil;
+    const PilComparison& c = p.comparison;
+    Json tj = contactJson(p.tracked.contact);
+    tj["status"] = toString(p.tracked.status);
+    tj["error_at_T"] = roundSig(p.tracked.error_at_T);
+    tj["captured_at_T"] = p.tracked.captured_at_T;
+    tj["inside_window"] = p.tracked.inside_window;
+    j["pil"] = {{"target", toString(p.target)},
+                {"machine", pilMachine(p.target)},
+                {"real", toString(pilReal(p.target))},
+                {"tracker_bytes", p.hello.tracker_bytes},
+                {"init_instructions", p.hello.init_instructions},
+                {"samples", p.samples},
+                {"step_instructions", {{"mean", roundSig(p.step_mean)}, {"max", p.step_max}}},
+                {"rate_calls", p.rate_calls},
+                {"rate_instructions", {{"mean", roundSig(p.rate_mean)}, {"max", p.rate_max}}},
+                {"clock_hz", p.clock_hz},
+                {"cpu_load", roundSig(p.cpu_load)},
+                {"tracked", tj},
+                {"host_comparison",
+                 {{"rows", c.rows},
+                  {"host_rows", c.host_rows},
+                  {"mode_mismatches", c.mode_mismatches},
+                  {"status_mismatches", c.status_mismatches},
+                  {"max_relative_deviation", c.max_relative_deviation},
+                  {"max_bound_ratio", c.max_bound_ratio},
+                  {"closed_loop_mismatches", c.closed_loop_mismatches},
+                  {"closed_loop_deviation", c.closed_loop_deviation},
+                  {"closed_loop_allowance", c.closed_loop_allowance},
+                  {"passed", c.passed}}}};
+  }
   return j;
 }
 

@@ -23,6 +23,7 @@
 
 #include "handoff/export.hpp"
 #include "handoff/json_numbers.hpp"
+#include "handoff/pil.hpp"
 
 #include "dynamics/controllers.hpp"
 #include "problems/errors.hpp"
@@ -62,6 +63,22 @@ struct ReplayReport {
   std::optional<TrackedReplay> tracked;
 };
 
+/// The processor-in-the-loop flight of a flight-c folder (verify --pil, handoff/pil.hpp).
+struct PilReport {
+  PilTarget target = PilTarget::CortexM7;
+  double clock_hz = 0.0;          ///< the clock the CPU load is stated for [Hz]
+  PilHello hello;                 ///< the board's build and its sdf_init
+  int samples = 0;                ///< sdf_step calls
+  double step_mean = 0.0, step_max = 0.0;  ///< instructions per sdf_step
+  int rate_calls = 0;
+  double rate_mean = 0.0, rate_max = 0.0;  ///< instructions per sdf_rate
+  /// The worst sdf_step's share of one control period at clock_hz, one instruction per cycle.
+  double cpu_load = 0.0;
+  TrackedReplay tracked;          ///< the board's flight, judged as the host's
+  PilComparison comparison;       ///< against the host's flight (handoff/pil.hpp)
+  std::string console;            ///< the firmware's console text (UART0)
+};
+
 /// What verifyExport found.
 struct VerifyReport {
   std::string file, format;
@@ -81,17 +98,22 @@ struct VerifyReport {
   /// The tracked replay's tracker log (trackerLogCsv, docs/flight.md §6); empty without a replay.
   std::string tracker_log_csv;
   std::optional<std::filesystem::path> tracker_log;  ///< where it was written (verify --out)
+  std::optional<PilReport> pil;  ///< with --pil: the processor-in-the-loop flight (its log is tracker_log_csv)
   ExitCode exitCode() const { return replay_failed ? kExitReplay : kExitSuccess; }
 };
 
 /// Verifies the export `file` (a file, or a flight-c folder); with `problem`, replays it (file
 /// comment); with `out` (which needs `problem`, else UsageError), writes out/tracker_log.csv
-/// (OutputSet: checked before the replay, OutputError). Throws as the file comment says, and
+/// (OutputSet: checked before the replay, OutputError). With `pil` (a flight-c folder and `problem`,
+/// else UsageError) the folder's example firmware also flies the plan on that emulated processor
+/// (handoff/pil.hpp): its flight must capture as the host's does and agree with it (comparePil),
+/// else replay_failed; tracker_log_csv is then the board's log. PilError when it cannot run. Throws as the file comment says, and
 /// Error(kExitUsage) when `file` cannot be read.
 VerifyReport verifyExport(const std::filesystem::path& file,
                           const std::optional<std::filesystem::path>& problem = std::nullopt,
                           const ProgressFn& progress = {},
-                          const std::optional<std::filesystem::path>& out = std::nullopt);
+                          const std::optional<std::filesystem::path>& out = std::nullopt,
+                          const std::optional<PilTarget>& pil = std::nullopt);
 /// The same for the bytes of an export; `file` names it in the report and the errors.
 VerifyReport verifyExportBytes(const std::string& bytes, const std::string& file,
                                const std::optional<std::filesystem::path>& problem = std::nullopt,
@@ -100,7 +122,7 @@ VerifyReport verifyExportBytes(const std::string& bytes, const std::string& file
 /// The `verify --json` object (docs/commands.md "symdock verify"; the field names and their order
 /// are a contract): status ("verified" or "replay_failed"), file, format, schema, schema_version,
 /// problem, crc32, crc_checked, sample_count, sample_period, duration, limits_checked, replay,
-/// tracker_log (the written path or null).
+/// tracker_log (the written path or null), pil (null without --pil).
 Json verifyReportJson(const VerifyReport& report);
 
 }  // namespace symdock

@@ -85,6 +85,15 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
 
 ValidationResult validatePlan(const DockingProblem& problem, const FlightPlanData& flight_plan, const Trajectory& plan,
                               const ValidationOptions& options, const Deadline& deadline) {
+  if (flight_plan.n_links != problem.chain.numLinks()) {
+    throw std::invalid_argument("validatePlan: the onboard plan is not of this trajectory and chain");
+  }
+  const std::unique_ptr<FlightTracker> tracker = makeFlightTracker(flight_plan);
+  return validatePlanWith(problem, flight_plan, plan, *tracker, options, deadline);
+}
+
+ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPlanData& flight_plan, const Trajectory& plan,
+                                  FlightTracker& tracker, const ValidationOptions& options, const Deadline& deadline) {
   const ChainModel& chain = problem.chain;
   validate(chain);
   const SymmetricModel model = makeSymmetricModel(chain);
@@ -96,7 +105,6 @@ ValidationResult validatePlan(const DockingProblem& problem, const FlightPlanDat
     throw std::invalid_argument("validatePlan: the onboard plan is not of this trajectory and chain");
   }
   if (options.substeps < 1) throw std::invalid_argument("ValidationOptions.substeps: must be >= 1");
-  const std::unique_ptr<FlightTracker> tracker = makeFlightTracker(flight_plan);
   const double dT = problem.control.sampling_time;
   const double T = plan.duration();
   const double t_end = T + flight_plan.extra_time;
@@ -148,7 +156,7 @@ ValidationResult validatePlan(const DockingProblem& problem, const FlightPlanDat
   bool limited = false;
   int rate_errors = 0;
   const RateSchedule schedule = [&](double tt, RefVec out) {
-    if (tracker->rate(tt, out) != kFlightOk) ++rate_errors;
+    if (tracker.rate(tt, out) != kFlightOk) ++rate_errors;
     if (out.size() > 0 && out.cwiseAbs().maxCoeff() >= max_rate * (1.0 - 1e-12)) limited = true;
   };
   std::vector<double> breakpoints;
@@ -172,7 +180,7 @@ ValidationResult validatePlan(const DockingProblem& problem, const FlightPlanDat
     // (the schedule is the tracker's, which the step replaces).
     const Vec2 v_A = sim.endAVelocity();
     const FlightInput in = sensorInput(problem, sim);  // encoders theta + b, the camera vector
-    const int st = tracker->step(in, out);
+    const int st = tracker.step(in, out);
     r.tracker_log.push_back({in, out});
     if (out.sigma_min > 0.0) r.min_sigma = std::min(r.min_sigma, out.sigma_min);
     const bool before_T = out.mode == static_cast<int>(FlightMode::Track) || out.mode == static_cast<int>(FlightMode::Terminal);

@@ -112,6 +112,7 @@
 namespace symdock {
 
 struct FlightPlanData;  // planner/flight_tracker.hpp
+class FlightTracker;    // planner/flight_tracker.hpp
 
 struct ValidationOptions {
   double gain = 0.5;          ///< feedback gain per sample: K = gain / dT [1/s], in (0, 2)
@@ -168,6 +169,12 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
 /// plan of `plan` on truth's link count.
 ValidationResult validatePlan(const DockingProblem& truth, const FlightPlanData& onboard, const Trajectory& plan,
                               const ValidationOptions& options = {}, const Deadline& deadline = {});
+/// The same flight with `tracker`, a FlightTracker initialised on `onboard` and not yet stepped:
+/// the host's C tracker (what validatePlan makes) or another build of it, such as the
+/// processor-in-the-loop tracker on an emulated flight processor (handoff/pil.hpp).
+ValidationResult validatePlanWith(const DockingProblem& truth, const FlightPlanData& onboard, const Trajectory& plan,
+                                  FlightTracker& tracker, const ValidationOptions& options = {},
+                                  const Deadline& deadline = {});
 
 /// The baseline a plan is compared with: the symmetric resolved-rate controller (docs/physics.md §8, Eq. 43),
 /// blind to obstacles, flown from the same start on the true chain with the problem's control

@@ -33,6 +33,7 @@ enum ExitCode : int {
   kExitResumeMismatch = 16,   ///< a campaign's --resume found the journal of another campaign
   kExitBudget = 17,           ///< simulate, plan: the command's --max-seconds budget ended first (no output written)
   kExitNotCertified = 18,     ///< plan --robust: no plan within the budget proved the required docked rate
+  kExitPil = 19,              ///< verify --pil: the processor-in-the-loop flight could not run (tool, build, emulator)
 };
 
 /// `bytes` as valid UTF-8 on one line: every byte that is not part of a well-formed UTF-8 sequence,

@@ -69,7 +69,7 @@ TEST_F(HandoffExport, ReportAndJsonOfACsvExport) {
   const Json vj = verifyReportJson(v);
   EXPECT_EQ(fx::keys(vj), (std::vector<std::string>{"status", "file", "format", "schema", "schema_version", "problem", "crc32",
                                                 "crc_checked", "sample_count", "sample_period", "duration",
-                                                "limits_checked", "replay", "tracker_log"}));
+                                                "limits_checked", "replay", "tracker_log", "pil"}));
   EXPECT_EQ(vj["status"], "verified");
   EXPECT_EQ(vj["file"], r.file.string());
   EXPECT_TRUE(vj["replay"].is_null());

@@ -75,21 +75,31 @@ TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) 
                                        "sdf_kinematics.c", "sdf_trajectory.c", "sdf_crc.c", "sdf_plan_data.h",
                                        "sdf_plan_data.c", "Makefile", "README.md", "plan_data.json", "problem.yaml",
                                        "export_metadata.json"};
-  std::set<std::string> found;
-  for (const auto& e : fs::directory_iterator(dir_ / "fc")) found.insert(e.path().filename().string());
-  EXPECT_EQ(found, expected);
-  EXPECT_EQ(std::set<std::string>(r.files.begin(), r.files.end()), expected);
-  // Every file of flight/ the tracker is built from, byte for byte (and the embedded copy too).
+  // The example firmware (docs/flight.md §5.4) in the folder's example/.
+  const std::set<std::string> example{"example/main.c", "example/board.h", "example/board_mps2.c",
+                                      "example/startup_mps2.c", "example/mps2.ld", "example/plant.h",
+                                      "example/plant_model.c", "example/plant_link.c"};
+  std::set<std::string> found, listed = expected;
+  for (const auto& e : fs::recursive_directory_iterator(dir_ / "fc")) {
+    if (e.is_regular_file()) found.insert(fs::relative(e.path(), dir_ / "fc").string());
+  }
+  listed.insert(example.begin(), example.end());
+  EXPECT_EQ(found, listed);
+  EXPECT_EQ(std::set<std::string>(r.files.begin(), r.files.end()), listed);
+  // Every file of flight/ the tracker and the example are built from, byte for byte (and the
+  // embedded copy too).
   const auto sources = flightTrackerSources();
-  EXPECT_EQ(sources.size(), 7u);
+  EXPECT_EQ(sources.size(), 7u + example.size());
   for (const auto& [name, bytes] : sources) {
     EXPECT_EQ(slurp(dir_ / "fc" / name), slurp(kFlightDir / name)) << name;
     EXPECT_EQ(std::string(bytes), slurp(kFlightDir / name)) << name;
   }
-  for (const auto& e : fs::directory_iterator(kFlightDir)) {
-    const std::string ext = e.path().extension().string();
-    if (e.is_regular_file() && (ext == ".c" || ext == ".h")) {
-      EXPECT_TRUE(found.count(e.path().filename().string())) << e.path() << " not exported";
+  for (const fs::path sub : {fs::path(), fs::path("example")}) {
+    for (const auto& e : fs::directory_iterator(kFlightDir / sub)) {
+      const std::string ext = e.path().extension().string();
+      if (e.is_regular_file() && (ext == ".c" || ext == ".h" || ext == ".ld")) {
+        EXPECT_TRUE(found.count((sub / e.path().filename()).string())) << e.path() << " not exported";
+      }
     }
   }
   // The plan source: the contract's symbol, and exactly flightPlanSource of the recorded plan.
@@ -106,7 +116,7 @@ TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) 
   EXPECT_EQ(m["schema"], "symdock.export");
   EXPECT_EQ(m["format"], "flight-c");
   EXPECT_EQ(m["real"], "double");
-  EXPECT_EQ(m["files"].size(), expected.size() - 1);
+  EXPECT_EQ(m["files"].size(), listed.size() - 1);
   for (const Json& f : m["files"]) {
     const std::string b = slurp(dir_ / "fc" / f["name"].get<std::string>());
     EXPECT_EQ(f["sha256"], sha256Hex(b)) << f["name"];
@@ -125,7 +135,7 @@ TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) 
   const Json j = exportReportJson(r);
   EXPECT_EQ(j["real"], "double");
   EXPECT_EQ(j["plan_crc"], m["plan_crc"]);
-  EXPECT_EQ(j["files"].size(), expected.size());
+  EXPECT_EQ(j["files"].size(), listed.size());
 }
 
 TEST_F(HandoffFlightC, RealFloatSelectsTheFloatBuildAndKeepsBothCrcPairs) {
@@ -166,8 +176,9 @@ TEST_F(HandoffFlightC, VerifyFliesTheFoldersPlanWithTheCTrackerAsThePlanWasValid
   const Json j = verifyReportJson(v);
   EXPECT_EQ(fx::keys(j), (std::vector<std::string>{"status", "file", "format", "schema", "schema_version", "problem",
                                                    "crc32", "crc_checked", "sample_count", "sample_period", "duration",
-                                                   "limits_checked", "replay", "tracker_log"}));
+                                                   "limits_checked", "replay", "tracker_log", "pil"}));
   EXPECT_EQ(j["status"], "verified");
+  EXPECT_TRUE(j["pil"].is_null());
   EXPECT_EQ(j["replay"]["tracked"]["status"], "captured");
   // Without a problem: the checks of the folder only; --out needs --problem.
   EXPECT_EQ(verifyExport(dir_ / "fc").exitCode(), kExitSuccess);

@@ -56,6 +56,14 @@ foreach(_p matunaga_four_link fold_four_link homogeneous_12_link)
            COMMAND ${PROJECT_SOURCE_DIR}/flight/target/replay --host ${_dir}/export ${_dir}/plan/tracker_log.csv)
   add_test(NAME flight_qemu_replay_${_p}
            COMMAND ${PROJECT_SOURCE_DIR}/flight/target/replay ${_dir}/export ${_dir}/plan/tracker_log.csv)
+  # Processor in the loop: the folder's example firmware in QEMU against the true dynamics (pil.sh).
+  foreach(_t cortex-m7 cortex-m4f)
+    add_test(NAME flight_pil_${_t}_${_p}
+             COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pil.sh $<TARGET_FILE:symdock> ${_dir}/export
+                     ${PROJECT_SOURCE_DIR}/problems/${_p}.yaml ${_t} ${_dir}/pil-${_t})
+    set_tests_properties(flight_pil_${_t}_${_p} PROPERTIES FIXTURES_REQUIRED flight_export_${_p} SKIP_RETURN_CODE 77
+                         LABELS flight TIMEOUT 900)
+  endforeach()
   set_tests_properties(flight_host_replay_${_p} PROPERTIES ENVIRONMENT CC=${CMAKE_C_COMPILER})
   set_tests_properties(flight_host_replay_${_p} flight_qemu_replay_${_p} PROPERTIES
                        FIXTURES_REQUIRED flight_export_${_p} SKIP_RETURN_CODE 77 LABELS flight TIMEOUT 900
@@ -66,6 +74,11 @@ endforeach()
 # the plan in both) and, with arm-none-eabi-gcc, both ARM builds, all with the strict flags.
 add_test(NAME flight_c_make COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/make_export.sh ${CMAKE_CURRENT_BINARY_DIR}/cli/matunaga_four_link/export)
 set_tests_properties(flight_c_make PROPERTIES ENVIRONMENT CC=${CMAKE_C_COMPILER} FIXTURES_REQUIRED flight_export_matunaga_four_link
+                     LABELS flight TIMEOUT 600)
+
+# The folder's example firmware on its own: `make qemu-m7`, `make qemu-m4f` (example_qemu.sh).
+add_test(NAME flight_example_qemu COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/example_qemu.sh ${CMAKE_CURRENT_BINARY_DIR}/cli/matunaga_four_link/export)
+set_tests_properties(flight_example_qemu PROPERTIES FIXTURES_REQUIRED flight_export_matunaga_four_link SKIP_RETURN_CODE 77
                      LABELS flight TIMEOUT 600)
 
 # More joints than the flight build's 50: a 201-link chain planned, validated by the wide host build

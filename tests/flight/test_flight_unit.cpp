@@ -612,6 +612,91 @@ TEST_F(FlightStep, TimeFaults) {
   }
 }
 
+// The resume (docs/flight.md §4.1): a tracker re-initialised at a sample's time commands what the
+// tracker flown from 0 commands there, bit for bit, at that sample, the next ones and in between.
+TEST_F(FlightStep, ResumeAtASampleCommandsWhatTheUninterruptedFlightDoes) {
+  // Measurements off the plan, so that the correction is not zero.
+  auto measured = [&](double t) {
+    sdf_input in = perfect(t);
+    in.theta[0] = static_cast<sdf_real>(in.theta[0] + 0.01);
+    return in;
+  };
+  std::vector<double> times;
+  for (double t = 0.0; times.size() < 6; ) {
+    const sdf_input in = measured(t);
+    ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+    times.push_back(t);
+    t = out.t_next;
+  }
+  sdf_tracker a{}, b{};
+  sdf_output oa{}, ob{};
+  ASSERT_EQ(sdf_init(&a, &plan.plan), SDF_OK);
+  const double t_resume = times[3];
+  ASSERT_EQ(sdf_init_at(&b, &plan.plan, t_resume), SDF_OK);
+  EXPECT_EQ(b.t_start, t_resume);
+  for (const double t : times) {
+    const sdf_input in = measured(t);
+    ASSERT_EQ(sdf_step(&a, &in, &oa), SDF_OK);
+    if (t < t_resume) continue;
+    ASSERT_EQ(sdf_step(&b, &in, &ob), SDF_OK) << t;
+    EXPECT_EQ(ob.mode, oa.mode);
+    EXPECT_EQ(ob.t_next, oa.t_next);
+    EXPECT_EQ(std::memcmp(ob.rate, oa.rate, sizeof oa.rate), 0) << "t " << t;
+    EXPECT_GT(maxAbs(toVec(oa.rate, 3) - full(s.model, s.trajectory.velocity(t))), 1e-4);  // a correction
+    sdf_real ra[3], rb[3];
+    const double tm = t + 0.5 * (oa.t_next - t);
+    ASSERT_EQ(sdf_rate(&a, tm, ra), SDF_OK);
+    ASSERT_EQ(sdf_rate(&b, tm, rb), SDF_OK);
+    EXPECT_EQ(std::memcmp(ra, rb, sizeof ra), 0);
+  }
+}
+
+TEST_F(FlightStep, ResumeTimesAreChecked) {
+  const double t_end = T + s.data.extra_time;
+  for (const double bad : {-1e-9, t_end, t_end + 1.0, std::numeric_limits<double>::quiet_NaN(),
+                           std::numeric_limits<double>::infinity()}) {
+    EXPECT_EQ(sdf_init_at(&tracker, &plan.plan, bad), SDF_ERR_TIME_RANGE) << bad;
+    const sdf_input in = perfect(0.0);
+    EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_NOT_INITIALISED);
+  }
+  // The first sample after a resume at t0: not before t0, not later than t0 + max_hold.
+  const double t0 = 3.0 * dT;
+  sdf_input in = perfect(t0 - 1e-3);
+  ASSERT_EQ(sdf_init_at(&tracker, &plan.plan, t0), SDF_OK);
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_TIME_BACKWARDS);
+  in = perfect(t0 + s.data.max_hold + 1e-3);
+  ASSERT_EQ(sdf_init_at(&tracker, &plan.plan, t0), SDF_OK);
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_TIME_JUMP);
+  in = perfect(t0 + 0.5 * dT);
+  ASSERT_EQ(sdf_init_at(&tracker, &plan.plan, t0), SDF_OK);
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  // sdf_init is the resume at 0.
+  ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
+  EXPECT_EQ(tracker.t_start, 0.0);
+}
+
+TEST_F(FlightStep, AFaultMidPlanIsResumedAndTheFlightCapturesAtT) {
+  // A clock fault: the sample after 0.4 s comes a whole max_hold late, the tracker latches its safe
+  // hold; re-initialised at the next sample it flies on and captures at T.
+  sdf_input in = perfect(0.0);
+  ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK);
+  double t = out.t_next + s.data.max_hold + 0.1;
+  in = perfect(t);
+  ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_TIME_JUMP);
+  EXPECT_EQ(out.mode, SDF_MODE_SAFE_HOLD);
+  in = perfect(t);
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_SAFE_HOLD);  // latched
+  ASSERT_EQ(sdf_init_at(&tracker, &plan.plan, t), SDF_OK);
+  int samples = 0;
+  while (out.mode != SDF_MODE_CAPTURED && samples++ < 100) {
+    in = perfect(t);
+    ASSERT_EQ(sdf_step(&tracker, &in, &out), SDF_OK) << t;
+    t = out.t_next;
+  }
+  EXPECT_EQ(out.mode, SDF_MODE_CAPTURED);
+  EXPECT_NEAR(in.t, T, 1e-12);
+}
+
 TEST_F(FlightStep, RateOutsideItsHoldAndBeforeTheFirstSample) {
   sdf_real r[3] = {1, 1, 1};
   EXPECT_EQ(sdf_rate(&tracker, 0.0, r), SDF_ERR_NO_SAMPLE);
