@@ -18,8 +18,7 @@
 #define SDF_HOST_NAME(name) sdfw_##name
 #endif
 
-#define sdf_init SDF_HOST_NAME(init)
-#define sdf_init_at SDF_HOST_NAME(init_at)
+#define sdf_init_abi SDF_HOST_NAME(init_abi)
 #define sdf_step SDF_HOST_NAME(step)
 #define sdf_rate SDF_HOST_NAME(rate)
 #define sdf_crc32 SDF_HOST_NAME(crc32)

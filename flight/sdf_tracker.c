@@ -96,14 +96,17 @@ static int plan_values_ok(const sdf_plan *p) {
   return 1;
 }
 
-sdf_status sdf_init(sdf_tracker *tracker, const sdf_plan *plan) { return sdf_init_at(tracker, plan, 0.0); }
-
-sdf_status sdf_init_at(sdf_tracker *tracker, const sdf_plan *plan, sdf_time t_start) {
+sdf_status sdf_init_abi(sdf_tracker *tracker, const sdf_plan *plan, sdf_time t_start, uint32_t abi_tag,
+                        uint32_t tracker_size, uint32_t input_size, uint32_t output_size) {
   const sdf_model *m;
   const sdf_trajectory *tr;
   sdf_time t_end;
   if (tracker == NULL) return SDF_ERR_NULL;
-  tracker->magic = 0u;
+  tracker->magic = 0u; /* the first field: inside any caller's sdf_tracker */
+  if (abi_tag != SDF_ABI_TAG || tracker_size != (uint32_t)sizeof(sdf_tracker) ||
+      input_size != (uint32_t)sizeof(sdf_input) || output_size != (uint32_t)sizeof(sdf_output)) {
+    return SDF_ERR_ABI;
+  }
   tracker->plan = NULL;
   if (plan == NULL) return SDF_ERR_NULL;
   m = &plan->model;

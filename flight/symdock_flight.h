@@ -75,7 +75,8 @@ typedef enum sdf_status {
   SDF_ERR_NUMERIC = 16,         /* a computed command was not finite */
   SDF_ERR_SAFE_HOLD = 17,       /* latched in safe hold (sdf_tracker.fault holds the cause) */
   SDF_ERR_NO_SAMPLE = 18,       /* sdf_rate before the first sdf_step */
-  SDF_ERR_TIME_RANGE = 19       /* sdf_rate: t outside the current hold; sdf_init_at: t_start outside [0, T + extra_time) */
+  SDF_ERR_TIME_RANGE = 19,      /* sdf_rate: t outside the current hold; sdf_init_at: t_start outside [0, T + extra_time) */
+  SDF_ERR_ABI = 20              /* sdf_init: the caller was compiled with another SDF_REAL, SDF_MAX_JOINTS or layout */
 } sdf_status;
 
 typedef enum sdf_mode {
@@ -170,8 +171,8 @@ typedef struct sdf_input {
 
 typedef struct sdf_output {
   sdf_real rate[SDF_MAX_FULL_JOINTS];    /* command thetadot_1..thetadot_{n-1} at t [rad/s] */
-  sdf_mode mode;
-  sdf_status status;                     /* the value sdf_step returned */
+  int32_t mode;                          /* an sdf_mode value */
+  int32_t status;                        /* the sdf_status value sdf_step returned */
   sdf_time t_next;                       /* the time the tracker wants its next sample [s] */
   sdf_real sigma_min;                    /* sigma_min(J_v(q)) at this sample [m/rad] (0 if unknown) */
   sdf_real distance;                     /* camera range |target_rel| [m] (0 without vision) */
@@ -190,8 +191,8 @@ typedef struct sdf_tracker {
   int32_t started;                       /* a sample was taken */
   int32_t ramp;                          /* the current hold is the ramped terminal hold */
   int32_t vision_missing;                /* samples in a row without valid vision */
-  sdf_mode mode;
-  sdf_status fault;                      /* cause of the safe hold (SDF_OK otherwise) */
+  int32_t mode;                          /* an sdf_mode value */
+  int32_t fault;                         /* the sdf_status that caused the safe hold (SDF_OK otherwise) */
   sdf_time t_k;                          /* time of the current hold's sample [s] */
   sdf_time hold;                         /* its planned length h [s] */
   sdf_time t_next;
@@ -205,20 +206,40 @@ typedef struct sdf_tracker {
   sdf_real ws_qT[SDF_MAX_JOINTS], ws_qdT[SDF_MAX_JOINTS];  /* q_plan(T), qdot_plan(T) */
 } sdf_tracker;
 
+/* The ABI (docs/flight.md §2.1): the interface structs hold fixed-width integers and reals only
+ * (no enums, whose size depends on -fshort-enums); their layout depends on SDF_REAL and
+ * SDF_MAX_JOINTS, which the library and every caller must share. SDF_ABI_TAG encodes both, and
+ * sdf_init / sdf_init_at are macros that pass the caller's tag and struct sizes to sdf_init_abi,
+ * which refuses a caller built otherwise (SDF_ERR_ABI) before it touches the tracker. */
+#define SDF_ABI_VERSION 1u
+#define SDF_ABI_TAG (((uint32_t)SDF_ABI_VERSION << 24) | ((uint32_t)sizeof(sdf_real) << 16) | (uint32_t)SDF_MAX_JOINTS)
+/* Compile-time checks of the configuration (a negative array size stops the compilation). */
+typedef char sdf_check_real_size[(sizeof(sdf_real) == 4u || sizeof(sdf_real) == 8u) ? 1 : -1];
+typedef char sdf_check_max_joints[(SDF_MAX_JOINTS >= 1 && SDF_MAX_JOINTS <= 65535) ? 1 : -1];
+typedef char sdf_check_max_knots[(SDF_MAX_KNOTS >= 2 && SDF_MAX_KNOTS <= 1000000) ? 1 : -1];
+
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-/* Checks the plan (schema, real size, sizes, header CRC, CRC, values) and resets the tracker.
- * On failure the tracker is left uninitialised (sdf_step then returns SDF_ERR_NOT_INITIALISED). */
-sdf_status sdf_init(sdf_tracker *tracker, const sdf_plan *plan);
+/* sdf_init: checks the caller's ABI, the plan (schema, real size, sizes, header CRC, CRC, values)
+ * and resets the tracker. On failure the tracker is left uninitialised (sdf_step then returns
+ * SDF_ERR_NOT_INITIALISED). A macro over sdf_init_abi (below). */
+sdf_status sdf_init_abi(sdf_tracker *tracker, const sdf_plan *plan, sdf_time t_start, uint32_t abi_tag,
+                        uint32_t tracker_size, uint32_t input_size, uint32_t output_size);
+#define sdf_init(tracker, plan) sdf_init_at((tracker), (plan), 0.0)
 /* The resume (docs/flight.md §4.1): sdf_init, then the first sample is accepted in
  * [t_start, t_start + max_hold] instead of [0, max_hold]. t_start must be finite and in
  * [0, T + extra_time), else SDF_ERR_TIME_RANGE (and the tracker is left uninitialised). The law
  * needs no history (its correction is recomputed at every sample): a tracker resumed at a sample's
  * time commands what one initialised at 0 and flown to it would, except that the count of samples
  * without vision starts again at 0. sdf_init(tr, plan) is sdf_init_at(tr, plan, 0). */
-sdf_status sdf_init_at(sdf_tracker *tracker, const sdf_plan *plan, sdf_time t_start);
+#define sdf_init_at(tracker, plan, t_start)                                                                   \
+  sdf_init_abi((tracker), (plan), (t_start), SDF_ABI_TAG, (uint32_t)sizeof(sdf_tracker), (uint32_t)sizeof(sdf_input), \
+               (uint32_t)sizeof(sdf_output))
+/* sdf_init_abi: sdf_init_at with the caller's SDF_ABI_TAG and sizes of sdf_tracker, sdf_input and
+ * sdf_output, compared with the library's first (SDF_ERR_ABI: only tracker->magic, its first
+ * field, is cleared). Call it through the two macros above. */
 /* One control sample: validates the input, updates the held command, writes the command at in->t.
  * out->rate is always the command to apply (the safe command on a fault); out->status == return. */
 sdf_status sdf_step(sdf_tracker *tracker, const sdf_input *in, sdf_output *out);

@@ -111,8 +111,9 @@ const char* kStatusNames[] = {"SDF_OK",
                               "SDF_ERR_NUMERIC",
                               "SDF_ERR_SAFE_HOLD",
                               "SDF_ERR_NO_SAMPLE",
-                              "SDF_ERR_TIME_RANGE"};
-static_assert(std::size(kStatusNames) == SDF_ERR_TIME_RANGE + 1);
+                              "SDF_ERR_TIME_RANGE",
+                              "SDF_ERR_ABI"};
+static_assert(std::size(kStatusNames) == SDF_ERR_ABI + 1);
 
 /// %.17g as a C double literal ("-0" becomes "-0.0": a negated integer zero would lose its sign).
 std::string literal(double v) {

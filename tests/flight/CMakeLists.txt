@@ -38,7 +38,9 @@ add_test(NAME flight_strict_flags COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/strict_fla
 add_test(NAME flight_cppcheck COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cppcheck.sh ${PROJECT_SOURCE_DIR}/flight)
 add_test(NAME flight_fast_math_refused COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fast_math.sh ${CMAKE_C_COMPILER}
                                                ${PROJECT_SOURCE_DIR}/flight)
-set_tests_properties(flight_strict_flags flight_cppcheck flight_fast_math_refused PROPERTIES LABELS flight TIMEOUT 300
+add_test(NAME flight_abi_mismatch COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/abi_mismatch.sh ${CMAKE_C_COMPILER}
+                                          ${PROJECT_SOURCE_DIR}/flight)
+set_tests_properties(flight_strict_flags flight_cppcheck flight_fast_math_refused flight_abi_mismatch PROPERTIES LABELS flight TIMEOUT 300
                      SKIP_RETURN_CODE 77)
 
 # Replays of a planned flight's tracker log (flight/target/replay) on the real CLI's output: the

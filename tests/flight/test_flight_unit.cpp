@@ -217,6 +217,35 @@ TEST_F(FlightInit, AcceptsTheGeneratedPlan) {
   EXPECT_DOUBLE_EQ(tracker.duration, s.trajectory.duration());
 }
 
+// A caller built with another configuration (SDF_REAL, SDF_MAX_JOINTS, a layout) is refused before
+// the tracker is touched beyond its first field (docs/flight.md §2.1); tests/flight/abi_mismatch.sh
+// links such callers for real.
+TEST_F(FlightInit, ACallerOfAnotherConfigurationIsRefused) {
+  OwnedPlan p(s.data);
+  sdf_output out{};
+  const uint32_t ts = sizeof(sdf_tracker), is = sizeof(sdf_input), os = sizeof(sdf_output);
+  const uint32_t other_real = (SDF_ABI_TAG & 0xFF00FFFFu) | ((sizeof(sdf_real) == 8u ? 4u : 8u) << 16);
+  const uint32_t other_joints = (SDF_ABI_TAG & 0xFFFF0000u) | (SDF_MAX_JOINTS + 1u);
+  std::memset(&tracker, 0x5A, sizeof tracker);
+  sdf_tracker want;
+  std::memset(&want, 0x5A, sizeof want);
+  want.magic = 0u;
+  EXPECT_EQ(sdf_init_abi(&tracker, &p.plan, 0.0, other_real, ts, is, os), SDF_ERR_ABI);
+  EXPECT_EQ(std::memcmp(&tracker, &want, sizeof want), 0) << "only the magic is written";
+  EXPECT_EQ(sdf_init_abi(&tracker, &p.plan, 0.0, other_joints, ts, is, os), SDF_ERR_ABI);
+  EXPECT_EQ(sdf_init_abi(&tracker, &p.plan, 0.0, SDF_ABI_TAG, ts - 8u, is, os), SDF_ERR_ABI);
+  EXPECT_EQ(sdf_init_abi(&tracker, &p.plan, 0.0, SDF_ABI_TAG, ts, is + 8u, os), SDF_ERR_ABI);
+  EXPECT_EQ(sdf_init_abi(&tracker, &p.plan, 0.0, SDF_ABI_TAG, ts, is, os - 4u), SDF_ERR_ABI);
+  const sdf_input in{};
+  EXPECT_EQ(sdf_step(&tracker, &in, &out), SDF_ERR_NOT_INITIALISED);
+  EXPECT_EQ(sdf_init_abi(&tracker, &p.plan, 0.0, SDF_ABI_TAG, ts, is, os), SDF_OK);
+  // The interface structs hold no enum: their layout does not depend on -fshort-enums.
+  EXPECT_EQ(sizeof(out.mode), 4u);
+  EXPECT_EQ(sizeof(out.status), 4u);
+  EXPECT_EQ(sizeof(tracker.mode), 4u);
+  EXPECT_EQ(sizeof(tracker.fault), 4u);
+}
+
 TEST_F(FlightInit, NullPointers) {
   OwnedPlan p(s.data);
   EXPECT_EQ(sdf_init(nullptr, &p.plan), SDF_ERR_NULL);
@@ -821,7 +850,7 @@ TEST_F(FlightStep, RateLimitScalesUniformly) {
 
 TEST(FlightStatus, EveryStatusIsDistinctAndNamed) {
   std::vector<int> all;
-  for (int s = SDF_OK; s <= SDF_ERR_TIME_RANGE; ++s) {
+  for (int s = SDF_OK; s <= SDF_ERR_ABI; ++s) {
     EXPECT_STRNE(flightStatusName(s), "unknown") << s;
     all.push_back(s);
   }

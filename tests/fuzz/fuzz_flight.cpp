@@ -84,7 +84,7 @@ void checkRates(const sdf_real* r, int n, double max_rate, bool zero, int status
   }
 }
 
-bool validStatus(int s) { return s >= SDF_OK && s <= SDF_ERR_TIME_RANGE; }
+bool validStatus(int s) { return s >= SDF_OK && s <= SDF_ERR_ABI; }
 
 }  // namespace
 
