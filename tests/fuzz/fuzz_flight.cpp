@@ -7,7 +7,7 @@
 // The bytes drive a plan (a valid Table 1 plan whose scalar and array values the input may change,
 // resealed with correct CRCs or not; sizes and pointers stay consistent with the arrays, the
 // documented precondition of sdf_plan_crc) and then up to 64 calls of sdf_step / sdf_rate /
-// sdf_init with times, encoder angles, camera vectors and validity flags from the input (finite,
+// sdf_init / sdf_init_at (a resume at any time) / sdf_init_abi (any ABI tag) with times, encoder angles, camera vectors and validity flags from the input (finite,
 // near the plan, or raw bit patterns: NaN, infinities, huge values).
 #include "symdock_flight.h"
 
@@ -138,10 +138,24 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       st = sdf_rate(&tracker, tr, r);
       if (!validStatus(st)) finding("sdf_rate status", st);
       if (tracker.magic == SDF_TRACKER_MAGIC) checkRates(r, kJoints, max_rate, st != SDF_OK, st);
-    } else {
+    } else if (in.ConsumeBool()) {
       st = sdf_init(&tracker, &fp.plan);
       if (!validStatus(st)) finding("sdf_init status", st);
       t = 0.0;
+    } else {
+      // The resume at any time (docs/flight.md §4.1), or a caller of another ABI (§2.1).
+      const double t0 = value(in, t, 2.0);
+      if (in.ConsumeBool()) {
+        st = sdf_init_at(&tracker, &fp.plan, t0);
+        if (!validStatus(st)) finding("sdf_init_at status", st);
+        if (st == SDF_OK && !(t0 >= 0.0)) finding("sdf_init_at accepted a negative or NaN time", st);
+        if (st == SDF_OK) t = t0;
+      } else {
+        const std::uint32_t tag = in.ConsumeIntegral<std::uint32_t>();
+        st = sdf_init_abi(&tracker, &fp.plan, 0.0, tag, sizeof tracker, sizeof(sdf_input), sizeof(sdf_output));
+        if ((tag != SDF_ABI_TAG) != (st == SDF_ERR_ABI)) finding("sdf_init_abi and the tag", st);
+        if (st == SDF_ERR_ABI && tracker.magic != 0u) finding("an ABI refusal left the tracker initialised", st);
+      }
     }
   }
   return 0;
