@@ -10,6 +10,7 @@
 #include <cfloat>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fcntl.h>
 #include <fstream>
@@ -133,6 +134,7 @@ struct PilTracker::Impl {
   PilHello hello;
   PilCost cost;
   std::string inbox;  ///< bytes read and not yet framed
+  bool own_work = false;  ///< work is a temporary directory of the tracker's
 
   ~Impl() {
     if (conn >= 0) ::close(conn);
@@ -142,13 +144,16 @@ struct PilTracker::Impl {
       int status = 0;
       ::waitpid(qemu, &status, 0);
     }
+    if (own_work) {
+      std::error_code ec;
+      fs::remove_all(work, ec);
+    }
   }
 
   [[noreturn]] void fail(const std::string& what) const {
+    const std::string qemu_log = tail(work / "qemu.log");
     throw PilError(fmt::format("processor in the loop ({}): {}{}", toString(target), what,
-                               fs::exists(work / "qemu.log") && !tail(work / "qemu.log").empty()
-                                   ? fmt::format(" (QEMU: {})", tail(work / "qemu.log"))
-                                   : std::string()));
+                               qemu_log.empty() ? std::string() : fmt::format(" (QEMU: {})", qemu_log)));
   }
 
   void send(char type, const std::string& payload) {
@@ -221,12 +226,19 @@ PilTracker::PilTracker(const fs::path& folder, PilTarget target, const fs::path&
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.target = target;
-  m.work = fs::absolute(work);
   m.joints = joints;
   if (const auto why = pilUnavailable()) throw PilError(fmt::format("processor in the loop: {}", *why));
   std::error_code ec;
-  fs::create_directories(m.work, ec);
-  if (ec) throw PilError(fmt::format("processor in the loop: cannot create {} ({})", m.work.string(), ec.message()));
+  if (work.empty()) {
+    std::string name = (fs::temp_directory_path() / "symdock-pil-XXXXXX").string();
+    if (::mkdtemp(name.data()) == nullptr) throw PilError(fmt::format("processor in the loop: cannot create {}", name));
+    m.work = name;
+    m.own_work = true;
+  } else {
+    m.work = fs::absolute(work);
+    fs::create_directories(m.work, ec);
+    if (ec) throw PilError(fmt::format("processor in the loop: cannot create {} ({})", m.work.string(), ec.message()));
+  }
   const std::string goal = target == PilTarget::CortexM7 ? "pil-m7" : "pil-m4f";
   const fs::path elf = m.work / (goal + ".elf");
   if (run({"make", "-s", "-C", fs::absolute(folder).string(), "BUILD=" + m.work.string(), goal}, m.work / "make.log") != 0 ||

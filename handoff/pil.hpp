@@ -72,9 +72,10 @@ struct PilCost {
 };
 
 /// The tracker of `folder`'s example firmware on `target` (file comment). Builds it with the
-/// folder's Makefile (`make BUILD=work pil-m7 | pil-m4f`) into `work`, boots it in QEMU and reads its
-/// hello; throws PilError when any of that fails, or when the board's plan or build is not
-/// `joints` + 1 links with this target's real type.
+/// folder's Makefile (`make BUILD=work pil-m7 | pil-m4f`) into `work` (empty: a temporary directory
+/// of its own, removed with the tracker), boots it in QEMU and reads its hello; throws PilError when
+/// any of that fails, or when the board's plan or build is not `joints` + 1 links with this
+/// target's real type.
 class PilTracker final : public FlightTracker {
  public:
   PilTracker(const std::filesystem::path& folder, PilTarget target, const std::filesystem::path& work, int joints);

@@ -20,7 +20,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 
 namespace symdock {
@@ -89,6 +88,16 @@ ValidationResult tracked(const DockingProblem& problem, const SampleTable& tab) 
 Json contactJson(const ReplayContact& c) {
   return {{"time", roundSig(c.time)}, {"final_error", roundSig(c.final_error)}, {"normal_speed", roundSig(c.normal_speed)},
           {"tangential_speed", roundSig(c.tangential_speed)}};
+}
+
+/// A judged tracked flight: its contact, status, error at T, and the two verdicts.
+Json trackedJson(const TrackedReplay& tr) {
+  Json j = contactJson(tr.contact);
+  j["status"] = toString(tr.status);
+  j["error_at_T"] = roundSig(tr.error_at_T);
+  j["captured_at_T"] = tr.captured_at_T;
+  j["inside_window"] = tr.inside_window;
+  return j;
 }
 
 /// The checks of the file alone (schema, CRC, text, times, limits) into `rep`; throws on failure.
@@ -214,7 +223,7 @@ TrackedReplay trackedOf(const DockingProblem& problem, const ValidationResult& f
 }
 
 /// Why a judged flight failed, in one line.
-std::string missMessage(const char* who, const DockingProblem& problem, const TrackedReplay& tr, double tolerance) {
+std::string missMessage(std::string_view who, const DockingProblem& problem, const TrackedReplay& tr, double tolerance) {
   const TargetSpec& tg = problem.target;
   return fmt::format("{} {} (end A error at T {:.3f} mm, tolerance {:.3f} mm; v_n = {:.5f} m/s, window [{:g}, {:g}] m/s)",
                      who, tr.captured_at_T ? "captured outside the capture window" : "did not capture at T",
@@ -235,26 +244,6 @@ void trackedInto(const DockingProblem& problem, const ValidationResult& flown, d
   }
 }
 
-/// A temporary directory, removed with its contents at the end of its scope.
-class TempDir {
- public:
-  TempDir() {
-    std::string name = (std::filesystem::temp_directory_path() / "symdock-pil-XXXXXX").string();
-    if (::mkdtemp(name.data()) == nullptr) throw PilError(fmt::format("cannot create a temporary directory {}", name));
-    path_ = name;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
-
 /// The processor-in-the-loop flight of the folder `dir` on `target` (verify --pil) into `rep`:
 /// the board's flight judged as the host's `host` is, and compared with it.
 void pilInto(const std::filesystem::path& dir, PilTarget target, const DockingProblem& problem, const FlightCRead& fr,
@@ -263,8 +252,7 @@ void pilInto(const std::filesystem::path& dir, PilTarget target, const DockingPr
     progress(fmt::format("verify: building the folder's example firmware for {} and flying it in QEMU {} (processor in the loop)",
                          toString(target), pilMachine(target)));
   }
-  const TempDir work;
-  PilTracker board(dir, target, work.path(), problem.chain.numLinks() - 1);
+  PilTracker board(dir, target, {}, problem.chain.numLinks() - 1);
   const ValidationResult flown = validatePlanWith(problem, fr.plan, fr.data.trajectory, board, vo);
   PilReport pr;
   pr.target = target;
@@ -289,7 +277,7 @@ void pilInto(const std::filesystem::path& dir, PilTarget target, const DockingPr
   if (!rep.replay_failed) {
     if (!pr.tracked.captured_at_T || !pr.tracked.inside_window) {
       rep.replay_failed = true;
-      rep.replay_message = missMessage(fmt::format("the {} flight", toString(target)).c_str(), problem, pr.tracked,
+      rep.replay_message = missMessage(fmt::format("the {} flight", toString(target)), problem, pr.tracked,
                                        problem.control.capture_tolerance);
     } else if (!pr.comparison.passed) {
       rep.replay_failed = true;
@@ -376,15 +364,14 @@ VerifyReport verifyExport(const std::filesystem::path& file, const std::optional
                           const std::optional<PilTarget>& pil) {
   if (out && !problem) throw UsageError("--out needs --problem: the replay writes tracker_log.csv");
   if (pil && !problem) throw UsageError("--pil needs --problem: the processor-in-the-loop flight flies the plan on it");
-  std::error_code dir_ec;
-  if (pil && !std::filesystem::is_directory(file, dir_ec)) {
+  std::error_code ec;
+  const bool folder = std::filesystem::is_directory(file, ec);
+  if (pil && !folder) {
     throw UsageError(fmt::format("--pil: {} is not a flight-c folder (symdock export PLAN --format flight-c)", file.string()));
   }
   std::optional<OutputSet> output;
   if (out) output = OutputSet::directory(out->string(), kPlanTrackerLogFile);  // checked before the replay
-  std::error_code ec;
-  VerifyReport rep = std::filesystem::is_directory(file, ec)
-                         ? verifyFlightC(file, problem, progress, pil)
+  VerifyReport rep = folder ? verifyFlightC(file, problem, progress, pil)
                          : verifyExportBytes(readBytes(file, kExitUsage), file.string(), problem, progress);
   if (output && !rep.tracker_log_csv.empty()) {
     output->add(kPlanTrackerLogFile, rep.tracker_log_csv);
@@ -435,17 +422,12 @@ Json verifyReportJson(const VerifyReport& r) {
       j["replay"] = {{"problem_sha256_match", rr.problem_sha256_match}, {"open_loop", nullptr}, {"tracked", nullptr}};
     } else {
       const TrackedReplay& tr = *rr.tracked;
-      Json tj = contactJson(tr.contact);
-      tj["status"] = toString(tr.status);
-      tj["error_at_T"] = roundSig(tr.error_at_T);
-      tj["captured_at_T"] = tr.captured_at_T;
-      tj["inside_window"] = tr.inside_window;
       j["replay"] = {{"problem_sha256_match", rr.problem_sha256_match},
                      {"drive", toString(rr.drive)},
                      {"capture_tolerance", roundSig(rr.capture_tolerance)},
                      {"window", {roundSig(rr.window.x()), roundSig(rr.window.y())}},
                      {"open_loop", contactJson(*rr.open_loop)},
-                     {"tracked", tj}};
+                     {"tracked", trackedJson(tr)}};
     }
   }
   j["tracker_log"] = r.tracker_log ? Json(textJson(r.tracker_log->string())) : Json(nullptr);
@@ -453,11 +435,6 @@ Json verifyReportJson(const VerifyReport& r) {
   if (r.pil) {
     const PilReport& p = *r.pil;
     const PilComparison& c = p.comparison;
-    Json tj = contactJson(p.tracked.contact);
-    tj["status"] = toString(p.tracked.status);
-    tj["error_at_T"] = roundSig(p.tracked.error_at_T);
-    tj["captured_at_T"] = p.tracked.captured_at_T;
-    tj["inside_window"] = p.tracked.inside_window;
     j["pil"] = {{"target", toString(p.target)},
                 {"machine", pilMachine(p.target)},
                 {"real", toString(pilReal(p.target))},
@@ -469,7 +446,7 @@ Json verifyReportJson(const VerifyReport& r) {
                 {"rate_instructions", {{"mean", roundSig(p.rate_mean)}, {"max", p.rate_max}}},
                 {"clock_hz", p.clock_hz},
                 {"cpu_load", roundSig(p.cpu_load)},
-                {"tracked", tj},
+                {"tracked", trackedJson(p.tracked)},
                 {"host_comparison",
                  {{"rows", c.rows},
                   {"host_rows", c.host_rows},
