@@ -32,6 +32,7 @@ typedef struct link_state {
 } link_state;
 
 static link_state link;
+static const sdf_real zero_rates[SDF_MAX_FULL_JOINTS];
 
 static size_t put_u32(unsigned char *p, uint32_t v) {
   p[0] = (unsigned char)(v & 0xFFu);
@@ -139,13 +140,7 @@ int32_t plant_sample(sdf_time t_due, sdf_input *in) {
     if (link.type == 'Q') return PLANT_END;
     if (link.type == 'S') break;
     /* A servo request outside a hold (before the first sample): refused with zero rates. */
-    {
-      unsigned char *q = link.frame + 5;
-      q += put_u32(q, 0u);
-      q += put_u32(q, (uint32_t)SDF_ERR_NO_SAMPLE);
-      for (j = 0; j < joints; ++j) q += put_f64(q, 0.0);
-      send('r', 8u + 8u * (uint32_t)joints);
-    }
+    plant_servo_command(0.0, zero_rates, SDF_ERR_NO_SAMPLE, 0u);
   }
   in->t = get_f64(p);
   in->valid = get_u32(p + 8);
