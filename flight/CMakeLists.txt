@@ -3,7 +3,7 @@
 # are checked by the CTest flight_strict_flags, not imposed on every build of the project.
 set(_flight_sources sdf_tracker.c sdf_kinematics.c sdf_trajectory.c sdf_crc.c)
 set(_flight_headers symdock_flight.h sdf_host_names.h)
-set(SYMDOCK_FLIGHT_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion)
+set(SYMDOCK_FLIGHT_WARNINGS -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion -Wfloat-equal)
 
 # The wide host build's SDF_MAX_JOINTS: the ground tracker of validation and of plans for more than
 # the flight build's 50 joints (docs/flight.md §5.1). Its callers compile with the same definitions.

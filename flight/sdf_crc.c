@@ -5,14 +5,15 @@
  * implemented here with a 16-entry table (64 bytes of .rodata, two steps per byte). */
 #include "sdf_internal.h"
 
-static const uint32_t kNibble[16] = {
-    0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u, 0x4DB26158u, 0x5005713Cu,
-    0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu, 0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu};
-
 uint32_t sdf_crc32(uint32_t crc, const unsigned char *data, size_t size) {
+  static const uint32_t kNibble[16] = {
+      0x00000000u, 0x1DB71064u, 0x3B6E20C8u, 0x26D930ACu, 0x76DC4190u, 0x6B6B51F4u, 0x4DB26158u, 0x5005713Cu,
+      0xEDB88320u, 0xF00F9344u, 0xD6D6A3E8u, 0xCB61B38Cu, 0x9B64C2B0u, 0x86D3D2D4u, 0xA00AE278u, 0xBDBDF21Cu};
   uint32_t c = crc ^ 0xFFFFFFFFu;
   size_t i;
-  if (data == NULL) return crc; /* no bytes */
+  if (data == NULL) { /* no bytes */
+    return crc;
+  }
   for (i = 0; i < size; ++i) {
     c ^= (uint32_t)data[i];
     c = (c >> 4) ^ kNibble[c & 15u];
@@ -40,8 +41,7 @@ static uint32_t crc_f64(uint32_t crc, double v) {
     uint64_t u;
   } x;
   x.d = v;
-  crc = crc_u32(crc, (uint32_t)(x.u & 0xFFFFFFFFu));
-  return crc_u32(crc, (uint32_t)(x.u >> 32));
+  return crc_u32(crc_u32(crc, (uint32_t)(x.u & 0xFFFFFFFFu)), (uint32_t)(x.u >> 32));
 }
 
 static uint32_t crc_real(uint32_t crc, sdf_real v) {
@@ -58,9 +58,12 @@ static uint32_t crc_real(uint32_t crc, sdf_real v) {
 }
 
 static uint32_t crc_reals(uint32_t crc, const sdf_real *v, size_t count) {
+  uint32_t c = crc;
   size_t i;
-  for (i = 0; i < count; ++i) crc = crc_real(crc, v[i]);
-  return crc;
+  for (i = 0; i < count; ++i) {
+    c = crc_real(c, v[i]);
+  }
+  return c;
 }
 
 uint32_t sdf_plan_header_crc(const sdf_plan *p) {
@@ -108,7 +111,9 @@ uint32_t sdf_plan_crc(const sdf_plan *p) {
   crc = crc_reals(crc, p->model.length, N);
   crc = crc_reals(crc, p->model.mass_factor, N);
   crc = crc_reals(crc, p->model.c, N);
-  for (k = 0; k < K; ++k) crc = crc_f64(crc, p->trajectory.knot_t[k]);
+  for (k = 0; k < K; ++k) {
+    crc = crc_f64(crc, p->trajectory.knot_t[k]);
+  }
   crc = crc_reals(crc, p->trajectory.knot_q, K * N);
   crc = crc_reals(crc, p->trajectory.knot_qd, K * N);
   return crc;

@@ -39,6 +39,7 @@
 #define sdf_plan SDF_HOST_NAME(plan)
 #define sdf_input SDF_HOST_NAME(input)
 #define sdf_output SDF_HOST_NAME(output)
+#define sdf_hold SDF_HOST_NAME(hold)
 #define sdf_tracker SDF_HOST_NAME(tracker)
 #define sdf_status SDF_HOST_NAME(status)
 #define sdf_mode SDF_HOST_NAME(mode)

@@ -22,7 +22,7 @@
 #endif
 
 #ifndef SDF_REAL
-#define SDF_REAL double
+#define SDF_REAL double /* the real type: double, or float with -DSDF_REAL=float */
 #endif
 typedef SDF_REAL sdf_real;
 typedef double sdf_time; /* s */
@@ -39,24 +39,24 @@ typedef double sdf_time; /* s */
  * raise SDF_MAX_JOINTS (every translation unit of the build and its callers alike): the wide host
  * build does (docs/flight.md §5.1), and so does an exported plan with more joints. */
 #ifndef SDF_MAX_JOINTS
-#define SDF_MAX_JOINTS 50
+#define SDF_MAX_JOINTS 50 /* N at most this (-DSDF_MAX_JOINTS=N raises it for library and callers alike) */
 #endif
-#define SDF_MAX_LINKS (2 * SDF_MAX_JOINTS + 1)
-#define SDF_MAX_FULL_JOINTS (2 * SDF_MAX_JOINTS) /* n - 1 */
+#define SDF_MAX_LINKS (2 * SDF_MAX_JOINTS + 1) /* n at most this */
+#define SDF_MAX_FULL_JOINTS (2 * SDF_MAX_JOINTS) /* n - 1 at most this: the extent of the encoder and rate arrays */
 #ifndef SDF_MAX_KNOTS
-#define SDF_MAX_KNOTS 4096
+#define SDF_MAX_KNOTS 4096 /* K at most this */
 #endif
 #define SDF_SEARCH_STEPS 32 /* bisection steps: enough for any int32 knot count */
 #define SDF_MAX_TIME 1e6              /* [s] plan durations, extra time and holds at most this */
 #define SDF_MAX_VISION_DROPOUT 1000000 /* limits.max_vision_dropout at most this (no counter overflows) */
-#define SDF_MIN_SAMPLING_TIME 1e-6    /* [s] */
+#define SDF_MIN_SAMPLING_TIME 1e-6    /* [s] dT at least this */
 
 #define SDF_PLAN_SCHEMA 0x53444601u    /* "SDF", layout version 1 */
 #define SDF_TRACKER_MAGIC 0x5344464bu  /* set by a successful sdf_init */
 
 /* Every function returns SDF_OK or one distinct non-zero status (docs/flight.md §2.6). */
 typedef enum sdf_status {
-  SDF_OK = 0,
+  SDF_OK = 0,                   /* success */
   SDF_ERR_NULL = 1,             /* a pointer argument is NULL */
   SDF_ERR_NOT_INITIALISED = 2,  /* the tracker did not pass sdf_init */
   SDF_ERR_SCHEMA = 3,           /* plan schema or real size is not this build's */
@@ -87,123 +87,159 @@ typedef enum sdf_mode {
   SDF_MODE_SAFE_HOLD = 5  /* latched after a fault: zero rate */
 } sdf_mode;
 
-#define SDF_VALID_ENCODERS 1u
-#define SDF_VALID_VISION 2u
+#define SDF_VALID_ENCODERS 1u /* sdf_input.valid: the encoders are valid */
+#define SDF_VALID_VISION 2u /* sdf_input.valid: the camera vector is valid */
 
 enum { SDF_INTERP_CUBIC_HERMITE = 0, SDF_INTERP_QUADRATIC = 1 };
 
-/* The structure's symmetric model (docs/physics.md §2-§4), reference frame of docs/physics.md §2. */
+/* The interface control document (ICD.md in an exported folder) is generated from this header
+ * (docs/flight.md §2.8): every member of the structs below carries a comment whose text opens with
+ * a colon and holds five fields separated by '|': unit, frame, range, the statuses a bad value makes
+ * sdf_init or sdf_step return, and the description. The comment blocks whose text opens with '#'
+ * are the document's sections. */
+
+/*# Frames
+ * - planning frame: the reference frame at t = 0 (docs/physics.md §2), origin at the system's
+ *   centre of mass, which stays fixed (zero momentum); the plan's target motion is given in it.
+ * - link 1's frame: x along link 1 from joint 1 (P_1) toward end A (P_0), i.e. along phi_1 + pi,
+ *   y 90 degrees counter-clockwise from x.
+ * - joint: theta_j is the angle of link j + 1 relative to link j, counter-clockwise positive
+ *   (docs/physics.md §1); q_j are the N symmetric joints. */
+
+/*# Knot-to-encoder map
+ * A plan knot q = (q_1 .. q_N) is the posture whose n - 1 encoders read
+ *   theta_j = theta_{n-j} = q_j,  j = 1..N
+ * (for odd n the two joints of the middle link are theta_N and theta_{N+1}). The tracker maps the
+ * encoders back by averaging each mirrored pair, q_j = (theta_j + theta_{n-j}) / 2
+ * (sdf_symmetric_joints), and commands rate[j] = rate[n-1-j] (0-based). */
+
+/*# Camera vector
+ * target_rel is the vector from end A to the docking target in link 1's frame:
+ *   target_rel = R(phi_1 + pi)^T (P_T - P_A),
+ * phi_1 the outward angle of link 1 (cos and sin from sdf_forward_kinematics), R(a) the rotation
+ * by a. The tracker turns it into the reference frame as dP = R(phi_1 + pi) target_rel. */
+
+/* The structure's symmetric model (docs/physics.md §2-§4). */
 typedef struct sdf_model {
-  int32_t n_links;            /* n, 2..SDF_MAX_LINKS */
-  int32_t n_joints;           /* N = n / 2 */
-  int32_t parity;             /* n mod 2: 0 even, 1 odd */
-  sdf_real l_star;            /* l* [m]: 0 (even), half the middle link (odd) */
-  sdf_real total_length;      /* l [m] */
-  const sdf_real *length;     /* l_i [N] [m], mirrored pairs averaged */
-  const sdf_real *mass_factor;/* M_i [N] (Eq. 4), >= 0 */
-  const sdf_real *c;          /* c_i [N]: 1, c_N = 1/2 (even) or 1 (odd) */
+  int32_t n_links;            /*: - | - | 2..SDF_MAX_LINKS | SDF_ERR_SIZE | n, the number of links */
+  int32_t n_joints;           /*: - | - | n / 2 | SDF_ERR_SIZE | N, the symmetric joints */
+  int32_t parity;             /*: - | - | n mod 2 | SDF_ERR_SIZE | 0 even, 1 odd */
+  sdf_real l_star;            /*: m | - | >= 0, finite | SDF_ERR_PLAN_VALUE | l*: 0 (even), half the middle link (odd) */
+  sdf_real total_length;      /*: m | - | > 0, finite | SDF_ERR_PLAN_VALUE | l, the chain's length */
+  const sdf_real *length;     /*: m | - | [N], each > 0 and finite | SDF_ERR_NULL, SDF_ERR_PLAN_VALUE | l_i, mirrored pairs averaged */
+  const sdf_real *mass_factor;/*: 1 | - | [N], each in [0, 1] | SDF_ERR_NULL, SDF_ERR_PLAN_VALUE | M_i (docs/physics.md Eq. 4) */
+  const sdf_real *c;          /*: 1 | - | [N]: 1, c_N = 1/2 (even n) | SDF_ERR_NULL, SDF_ERR_PLAN_VALUE | c_i */
 } sdf_model;
 
 /* The feedback law's constants (docs/flight.md §3). */
 typedef struct sdf_gains {
-  sdf_real gain;              /* K dT in (0, 2): K = gain / dT [1/s] */
-  sdf_real feedback_sigma0;   /* t < T: sigma_0 = lambda_0 of the variable-damping inverse [m/rad] */
-  sdf_real final_sigma0;      /* t >= T: damping threshold sigma_0 [m/rad] */
-  sdf_real final_lambda0;     /* t >= T: damping lambda_0 [m/rad] */
-  sdf_real singular_threshold;/* t >= T: safe hold below this sigma_min [m/rad]; 0 disables */
-  sdf_real speed;             /* V_e [m/s] */
-  sdf_real capture_tolerance; /* [m] */
-  int32_t terminal_ramp;      /* the hold ending at T (docs/flight.md §3.3): 0 hold the correction, 1 ramp it
-                                 to zero, 2 ramp it to the arrival correction (the planned arrival velocity) */
+  sdf_real gain;              /*: 1 | - | (0, 2) | SDF_ERR_PLAN_VALUE | K dT: K = gain / dT [1/s] */
+  sdf_real feedback_sigma0;   /*: m/rad | - | > 0, finite | SDF_ERR_PLAN_VALUE | t < T: sigma_0 = lambda_0 of the variable-damping inverse */
+  sdf_real final_sigma0;      /*: m/rad | - | >= 0, finite | SDF_ERR_PLAN_VALUE | t >= T: damping threshold sigma_0 */
+  sdf_real final_lambda0;     /*: m/rad | - | >= 0, finite | SDF_ERR_PLAN_VALUE | t >= T: damping lambda_0 */
+  sdf_real singular_threshold;/*: m/rad | - | >= 0, finite | SDF_ERR_PLAN_VALUE | t >= T: safe hold (SDF_ERR_SINGULAR) below this sigma_min; 0 disables */
+  sdf_real speed;             /*: m/s | - | > 0, finite | SDF_ERR_PLAN_VALUE | V_e, the approach speed after T */
+  sdf_real capture_tolerance; /*: m | - | > 0, finite | SDF_ERR_PLAN_VALUE | capture when the camera range is below it at a sample t >= T */
+  int32_t terminal_ramp;      /*: - | - | 0, 1, 2 | SDF_ERR_PLAN_VALUE | the hold ending at T (docs/flight.md §3.3): 0 hold the
+                                 correction, 1 ramp it to zero, 2 ramp it to the arrival correction */
 } sdf_gains;
 
 typedef struct sdf_limits {
-  sdf_real max_rate;          /* |thetadot_j| limit [rad/s]; commands are scaled down uniformly */
-  sdf_real encoder_min;       /* accepted encoder range [rad] */
-  sdf_real encoder_max;
-  sdf_real max_target_range;  /* vision: |target_rel| components beyond it are invalid [m] */
-  int32_t max_vision_dropout; /* samples in a row without vision before the safe hold */
+  sdf_real max_rate;          /*: rad/s | joint | > 0, finite | SDF_ERR_PLAN_VALUE | |rate_j| limit; commands are scaled down uniformly */
+  sdf_real encoder_min;       /*: rad | joint | < encoder_max, finite | SDF_ERR_PLAN_VALUE | lowest accepted encoder reading */
+  sdf_real encoder_max;       /*: rad | joint | > encoder_min, finite | SDF_ERR_PLAN_VALUE | highest accepted encoder reading */
+  sdf_real max_target_range;  /*: m | link 1 | > 0, finite | SDF_ERR_PLAN_VALUE | vision: a |target_rel| component beyond it is invalid */
+  int32_t max_vision_dropout; /*: samples | - | 0..SDF_MAX_VISION_DROPOUT | SDF_ERR_PLAN_VALUE | samples in a row without vision before the safe hold */
 } sdf_limits;
 
 typedef struct sdf_timing {
-  sdf_time sampling_time;     /* dT [s] */
-  sdf_time extra_time;        /* pure feedback after T [s] */
-  sdf_time max_hold;          /* longest accepted interval between two samples [s], >= dT */
+  sdf_time sampling_time;     /*: s | - | [SDF_MIN_SAMPLING_TIME, SDF_MAX_TIME], >= 1e-7 max(1, T + extra_time) | SDF_ERR_PLAN_VALUE | dT */
+  sdf_time extra_time;        /*: s | - | [0, SDF_MAX_TIME] | SDF_ERR_PLAN_VALUE | pure feedback after T */
+  sdf_time max_hold;          /*: s | - | [dT, SDF_MAX_TIME] | SDF_ERR_PLAN_VALUE | longest accepted interval between two samples */
 } sdf_timing;
 
 /* The plan's joint trajectory q(t) on [0, T], T = knot_t[K-1]: exactly the knots that the planner
  * returns and validation replays (docs/physics.md §10). */
 typedef struct sdf_trajectory {
-  int32_t interpolation;      /* SDF_INTERP_CUBIC_HERMITE or SDF_INTERP_QUADRATIC */
-  int32_t n_knots;            /* K, 2..SDF_MAX_KNOTS */
-  const sdf_time *knot_t;     /* [K] [s], knot_t[0] = 0, strictly increasing */
-  const sdf_real *knot_q;     /* [K*N] [rad], knot-major: q_j(t_k) = knot_q[k*N + j] */
-  const sdf_real *knot_qd;    /* [K*N] [rad/s] */
+  int32_t interpolation;      /*: - | - | SDF_INTERP_CUBIC_HERMITE (0), SDF_INTERP_QUADRATIC (1) | SDF_ERR_SIZE | the interpolant between knots */
+  int32_t n_knots;            /*: - | - | 2..SDF_MAX_KNOTS | SDF_ERR_SIZE | K */
+  const sdf_time *knot_t;     /*: s | - | [K]: knot_t[0] = 0, strictly increasing, <= SDF_MAX_TIME | SDF_ERR_NULL, SDF_ERR_PLAN_VALUE | knot times */
+  const sdf_real *knot_q;     /*: rad | joint | [K*N], finite | SDF_ERR_NULL, SDF_ERR_PLAN_VALUE | knot-major: q_j(t_k) = knot_q[k*N + j] */
+  const sdf_real *knot_qd;    /*: rad/s | joint | [K*N], finite | SDF_ERR_NULL, SDF_ERR_PLAN_VALUE | qdot_j(t_k) = knot_qd[k*N + j] */
 } sdf_trajectory;
 
-/* Target motion in the planning frame (the reference frame at t = 0, origin at the CoM). */
+/* Target motion in the planning frame. */
 typedef struct sdf_target {
-  sdf_real p0[2];             /* P_T(0) [m] */
-  sdf_real v[2];              /* dP_T/dt [m/s] */
+  sdf_real p0[2];             /*: m | planning | finite | SDF_ERR_PLAN_VALUE | P_T(0) */
+  sdf_real v[2];              /*: m/s | planning | finite | SDF_ERR_PLAN_VALUE | dP_T/dt */
 } sdf_target;
 
 /* A plan: const data, normally generated (docs/flight.md §2.2); the arrays are not copied. */
 typedef struct sdf_plan {
-  uint32_t schema;            /* SDF_PLAN_SCHEMA */
-  uint32_t real_size;         /* sizeof(sdf_real) the data is for: 8 or 4 */
-  sdf_model model;
-  sdf_gains gains;
-  sdf_limits limits;
-  sdf_timing timing;
-  sdf_trajectory trajectory;
-  sdf_target target;
-  uint32_t header_crc;        /* CRC-32/ISO-HDLC of the scalar fields (docs/flight.md §2.3) */
-  uint32_t crc;               /* CRC-32/ISO-HDLC of the scalar fields and every array */
+  uint32_t schema;            /*: - | - | SDF_PLAN_SCHEMA | SDF_ERR_SCHEMA | layout version of the plan */
+  uint32_t real_size;         /*: bytes | - | sizeof(sdf_real): 8 or 4 | SDF_ERR_SCHEMA | the real type the data is for */
+  sdf_model model;            /*: - | - | sdf_model | - | the structure */
+  sdf_gains gains;            /*: - | - | sdf_gains | - | the law's constants */
+  sdf_limits limits;          /*: - | - | sdf_limits | - | the limits */
+  sdf_timing timing;          /*: - | - | sdf_timing | - | the sampling */
+  sdf_trajectory trajectory;  /*: - | - | sdf_trajectory | - | the planned joint trajectory */
+  sdf_target target;          /*: - | - | sdf_target | - | the target's motion */
+  uint32_t header_crc;        /*: - | - | CRC-32/ISO-HDLC | SDF_ERR_HEADER_CRC | of the scalar fields (docs/flight.md §2.3) */
+  uint32_t crc;               /*: - | - | CRC-32/ISO-HDLC | SDF_ERR_CRC | of the scalar fields and every array */
 } sdf_plan;
 
 /* One control sample's measurements. */
 typedef struct sdf_input {
-  sdf_time t;                            /* [s] since the plan's start */
-  sdf_real theta[SDF_MAX_FULL_JOINTS];   /* encoders theta_1..theta_{n-1} [rad] (docs/physics.md §1) */
-  sdf_real target_rel[2];                /* target - end A in link 1's frame [m] (docs/flight.md §2.4) */
-  uint32_t valid;                        /* SDF_VALID_ENCODERS | SDF_VALID_VISION */
+  sdf_time t;                            /*: s | plan time | finite; after the previous sample, at most max_hold after it (first: in [t_start, t_start + max_hold]) | SDF_ERR_TIME_INVALID, SDF_ERR_TIME_BACKWARDS, SDF_ERR_TIME_JUMP | the sample's time since the plan's start */
+  sdf_real theta[SDF_MAX_FULL_JOINTS];   /*: rad | joint | [n-1] used, each in [encoder_min, encoder_max] | SDF_ERR_ENCODER | encoders theta_1..theta_{n-1} (docs/physics.md §1) */
+  sdf_real target_rel[2];                /*: m | link 1 | each component within +-max_target_range | SDF_WARN_VISION_DROPOUT, SDF_ERR_VISION_LOST | the camera vector: target - end A (section Camera vector) */
+  uint32_t valid;                        /*: - | - | SDF_VALID_ENCODERS, SDF_VALID_VISION bits | SDF_ERR_ENCODER, SDF_WARN_VISION_DROPOUT, SDF_ERR_VISION_LOST | which measurements are valid */
 } sdf_input;
 
 typedef struct sdf_output {
-  sdf_real rate[SDF_MAX_FULL_JOINTS];    /* command thetadot_1..thetadot_{n-1} at t [rad/s] */
-  int32_t mode;                          /* an sdf_mode value */
-  int32_t status;                        /* the sdf_status value sdf_step returned */
-  sdf_time t_next;                       /* the time the tracker wants its next sample [s] */
-  sdf_real sigma_min;                    /* sigma_min(J_v(q)) at this sample [m/rad] (0 if unknown) */
-  sdf_real distance;                     /* camera range |target_rel| [m] (0 without vision) */
+  sdf_real rate[SDF_MAX_FULL_JOINTS];    /*: rad/s | joint | [n-1] used, each within +-max_rate; 0 in CAPTURED and SAFE_HOLD | - | command thetadot_1..thetadot_{n-1} at t */
+  int32_t mode;                          /*: - | - | an sdf_mode value, 1..5 | - | the tracker's mode after the sample */
+  int32_t status;                        /*: - | - | an sdf_status value, 0..20 | - | what sdf_step returned */
+  sdf_time t_next;                       /*: s | plan time | > t unless CAPTURED or SAFE_HOLD | - | the time the tracker wants its next sample */
+  sdf_real sigma_min;                    /*: m/rad | - | >= 0 (0 if unknown) | - | sigma_min(J_v(q)) at this sample */
+  sdf_real distance;                     /*: m | - | >= 0 (0 without vision) | - | the camera range |target_rel| */
 } sdf_output;
 
+/* The command of one hold, what sdf_rate reads (docs/flight.md §4.2). */
+typedef struct sdf_hold {
+  sdf_time t_k;                          /*: s | plan time | - | - | the hold's sample time */
+  sdf_time length;                       /*: s | - | (0, max_hold] | - | its planned length h */
+  int32_t mode;                          /*: - | - | SDF_MODE_TRACK, _TERMINAL, _FEEDBACK; 0 before the first sample | - | the hold's mode */
+  int32_t ramp;                          /*: - | - | 0, 1 | - | 1: the ramped terminal hold (docs/flight.md §3.3) */
+  sdf_real corr[SDF_MAX_JOINTS];         /*: rad/s | joint | [N] used | - | TRACK, TERMINAL: the held correction; FEEDBACK: the held symmetric rate, already scaled */
+  sdf_real arrival[SDF_MAX_JOINTS];      /*: rad/s | joint | [N] used | - | the arrival correction of the terminal hold */
+} sdf_hold;
+
 /* The tracker's state: allocate one per plan (static storage or stack), fill it with sdf_init.
- * Read-only for the caller. */
+ * Read-only for the caller. The two holds are a double buffer: sdf_step writes the one that
+ * sdf_rate does not read, then publishes it by one store of `active` (docs/flight.md §4.2). */
 typedef struct sdf_tracker {
-  uint32_t magic;                        /* SDF_TRACKER_MAGIC when initialised */
-  const sdf_plan *plan;
-  sdf_time duration;                     /* T [s] */
-  sdf_time t_eps;                        /* time comparison tolerance [s] */
-  sdf_time t_start;                      /* the first sample's earliest time: 0, or the resume time [s] */
-  sdf_real k_gain;                       /* K = gain / dT [1/s] */
-  sdf_real inv_dt;                       /* 1 / dT [1/s] */
-  int32_t started;                       /* a sample was taken */
-  int32_t ramp;                          /* the current hold is the ramped terminal hold */
-  int32_t vision_missing;                /* samples in a row without valid vision */
-  int32_t mode;                          /* an sdf_mode value */
-  int32_t fault;                         /* the sdf_status that caused the safe hold (SDF_OK otherwise) */
-  sdf_time t_k;                          /* time of the current hold's sample [s] */
-  sdf_time hold;                         /* its planned length h [s] */
-  sdf_time t_next;
-  sdf_real corr[SDF_MAX_JOINTS];         /* held correction, t < T [rad/s] */
-  sdf_real held[SDF_MAX_JOINTS];         /* held symmetric rate, t >= T, already scaled [rad/s] */
-  /* workspace of sdf_step */
-  sdf_real ws_q[SDF_MAX_JOINTS];             /* q of the encoders */
-  sdf_real ws_qp[SDF_MAX_JOINTS];            /* q of the plan at t_k */
-  sdf_real ws_jx[SDF_MAX_JOINTS], ws_jy[SDF_MAX_JOINTS];
-  sdf_real arrival[SDF_MAX_JOINTS];          /* arrival correction of the terminal hold (docs/flight.md §3.3) [rad/s] */
-  sdf_real ws_qT[SDF_MAX_JOINTS], ws_qdT[SDF_MAX_JOINTS];  /* q_plan(T), qdot_plan(T) */
+  uint32_t magic;                        /*: - | - | SDF_TRACKER_MAGIC when initialised | SDF_ERR_NOT_INITIALISED | set last by a successful sdf_init */
+  const sdf_plan *plan;                  /*: - | - | the plan sdf_init checked | SDF_ERR_NOT_INITIALISED | not copied: it must outlive the tracker */
+  sdf_time duration;                     /*: s | - | > 0 | - | T */
+  sdf_time t_eps;                        /*: s | - | 1e-9 max(1, T + extra_time) | - | time comparison tolerance */
+  sdf_time t_start;                      /*: s | plan time | [0, T + extra_time) | SDF_ERR_TIME_RANGE | the first sample's earliest time: 0, or the resume time */
+  sdf_real k_gain;                       /*: 1/s | - | gain / dT | - | K */
+  sdf_real inv_dt;                       /*: 1/s | - | 1 / dT | - | the sampling rate */
+  int32_t started;                       /*: - | - | 0, 1 | - | a sample was taken */
+  int32_t vision_missing;                /*: samples | - | 0..max_vision_dropout + 1 | - | samples in a row without valid vision */
+  int32_t mode;                          /*: - | - | an sdf_mode value | - | the mode sdf_rate and sdf_step obey */
+  int32_t fault;                         /*: - | - | an sdf_status value | - | the cause of the safe hold (SDF_OK otherwise) */
+  int32_t active;                        /*: - | - | 0, 1 | - | the hold sdf_rate reads */
+  sdf_time t_k;                          /*: s | plan time | - | - | time of the last accepted sample */
+  sdf_time t_next;                       /*: s | plan time | - | - | the time the tracker wants its next sample */
+  sdf_hold holds[2];                     /*: - | - | sdf_hold | - | the published hold and the one being written */
+  sdf_real ws_q[SDF_MAX_JOINTS];         /*: rad | joint | - | - | sdf_step's workspace: q of the encoders */
+  sdf_real ws_qp[SDF_MAX_JOINTS];        /*: rad | joint | - | - | sdf_step's workspace: q of the plan at t_k */
+  sdf_real ws_jx[SDF_MAX_JOINTS];        /*: m/rad | planning | - | - | sdf_step's workspace: J_v's x row */
+  sdf_real ws_jy[SDF_MAX_JOINTS];        /*: m/rad | planning | - | - | sdf_step's workspace: J_v's y row */
+  sdf_real ws_qT[SDF_MAX_JOINTS];        /*: rad | joint | - | - | sdf_step's workspace: q_plan(T) */
+  sdf_real ws_qdT[SDF_MAX_JOINTS];       /*: rad/s | joint | - | - | sdf_step's workspace: qdot_plan(T) */
 } sdf_tracker;
 
 /* The ABI (docs/flight.md §2.1): the interface structs hold fixed-width integers and reals only
@@ -211,12 +247,14 @@ typedef struct sdf_tracker {
  * SDF_MAX_JOINTS, which the library and every caller must share. SDF_ABI_TAG encodes both, and
  * sdf_init / sdf_init_at are macros that pass the caller's tag and struct sizes to sdf_init_abi,
  * which refuses a caller built otherwise (SDF_ERR_ABI) before it touches the tracker. */
-#define SDF_ABI_VERSION 1u
-#define SDF_ABI_TAG (((uint32_t)SDF_ABI_VERSION << 24) | ((uint32_t)sizeof(sdf_real) << 16) | (uint32_t)SDF_MAX_JOINTS)
+#define SDF_ABI_VERSION 2u /* the interface structs' layout version */
+#define SDF_ABI_TAG (((uint32_t)SDF_ABI_VERSION << 24) | ((uint32_t)sizeof(sdf_real) << 16) | (uint32_t)SDF_MAX_JOINTS) /* sdf_init passes it to sdf_init_abi */
 /* Compile-time checks of the configuration (a negative array size stops the compilation). */
 typedef char sdf_check_real_size[(sizeof(sdf_real) == 4u || sizeof(sdf_real) == 8u) ? 1 : -1];
 typedef char sdf_check_max_joints[(SDF_MAX_JOINTS >= 1 && SDF_MAX_JOINTS <= 65535) ? 1 : -1];
 typedef char sdf_check_max_knots[(SDF_MAX_KNOTS >= 2 && SDF_MAX_KNOTS <= 1000000) ? 1 : -1];
+/* K N, the length of the knot arrays, fits an int32_t (and a 32-bit size_t): no index overflows. */
+typedef char sdf_check_knot_extent[((unsigned long long)SDF_MAX_KNOTS * (unsigned long long)SDF_MAX_JOINTS <= 0x7FFFFFFFull) ? 1 : -1];
 
 #ifdef __cplusplus
 extern "C" {
@@ -244,7 +282,10 @@ sdf_status sdf_init_abi(sdf_tracker *tracker, const sdf_plan *plan, sdf_time t_s
  * out->rate is always the command to apply (the safe command on a fault); out->status == return. */
 sdf_status sdf_step(sdf_tracker *tracker, const sdf_input *in, sdf_output *out);
 /* The command at any t of the current hold [t_k, t_k + max_hold] (a servo loop between samples);
- * writes n - 1 rates (zeros on any non-OK status). */
+ * writes n - 1 rates (zeros on any non-OK status). On one core it may run in an interrupt that
+ * preempts sdf_step on the same tracker, or be preempted by it (docs/flight.md §4.2): it then
+ * returns the command of the previous hold or of the new one, never a mixture. Not for two cores
+ * or threads without a lock. */
 sdf_status sdf_rate(const sdf_tracker *tracker, double t, sdf_real rate[]);
 
 /* Building blocks, exported for the tests and ground tools (docs/flight.md §2.7). */

@@ -3,6 +3,7 @@
 #include "handoff/checksum.hpp"
 #include "handoff/export_format_flight_detail.hpp"
 #include "handoff/export_metadata.hpp"
+#include "handoff/flight_icd.hpp"
 #include "handoff/limits.hpp"
 #include "handoff/output_set.hpp"
 #include "handoff/sample_table.hpp"
@@ -26,6 +27,7 @@ namespace fs = std::filesystem;
 
 constexpr const char* kMakefile = "Makefile";
 constexpr const char* kReadme = "README.md";
+constexpr const char* kIcd = "ICD.md";
 
 std::string crcHexUpper(std::uint32_t v) { return fmt::format("0x{:08X}", v); }
 
@@ -55,7 +57,7 @@ std::string makefile(const FlightPlanData& p, FlightReal real) {
   s += p.n_joints > flightMaxJoints() ? fmt::format("SIZES := -DSDF_MAX_JOINTS={}\n", p.n_joints) : "SIZES :=\n";
   s += "BUILD ?= build\n"
        "OPT ?= -O2\n"
-       "# OPT may not switch off the NaN and infinity checks (docs/flight.md §2.1).\n"
+       "# OPT may not switch off the NaN and infinity checks (sdf_internal.h refuses such a build too).\n"
        "ifneq ($(filter -ffast-math -ffinite-math-only -Ofast -funsafe-math-optimizations,$(OPT)),)\n"
        "$(error OPT = $(OPT): -ffast-math, -ffinite-math-only, -Ofast and -funsafe-math-optimizations are refused)\n"
        "endif\n"
@@ -63,7 +65,7 @@ std::string makefile(const FlightPlanData& p, FlightReal real) {
        "ARM_CC ?= arm-none-eabi-gcc\n"
        "ARM_AR ?= arm-none-eabi-ar\n"
        "QEMU ?= qemu-system-arm\n"
-       "STRICT := -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion -Werror\n"
+       "STRICT := -std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion -Werror -Wfloat-equal\n"
        "COMMON := $(STRICT) $(OPT) -ffp-contract=off -I. $(SIZES)\n"
        "M7_FLAGS := -mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb -DSDF_REAL=double\n"
        "M4F_FLAGS := -mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard -mthumb -DSDF_REAL=float\n"
@@ -129,8 +131,9 @@ std::string readme(const FlightPlanData& p, FlightReal real, const std::string& 
       "plan with the tracker on the true dynamics. Do not edit the files: compile them.\n\n"
       "- Structure: n = {n} links, N = {N} symmetric joints, {K} knots, T = {T:.6g} s, sample time dT = {dT:.6g} s.\n"
       "- Problem file SHA-256: `{sha}`.\n"
-      "- Interface: `symdock_flight.h` (every type, unit, range and status in its comments); `example/main.c`\n"
-      "  is a complete firmware around it.\n\n"
+      "- Interface: `symdock_flight.h`; `ICD.md`, generated from it, lists every field with its unit, frame,\n"
+      "  range and statuses, the knot-to-encoder map and the camera vector. `example/main.c` is a complete\n"
+      "  firmware around it.\n\n"
       "## Build\n\n"
       "```\n"
       "make               # host library build/host-{real}/libsymdock_flight.a (make REAL=double|float)\n"
@@ -142,7 +145,7 @@ std::string readme(const FlightPlanData& p, FlightReal real, const std::string& 
       "make pil-m7        # the processor-in-the-loop firmware (symdock verify DIR --problem P --pil cortex-m7)\n"
       "```\n\n"
       "Every source builds with `-std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion\n"
-      "-Werror -ffp-contract=off`. The real type is chosen at compile time (`-DSDF_REAL=float`, default double);\n"
+      "-Werror -Wfloat-equal -ffp-contract=off`. The real type is chosen at compile time (`-DSDF_REAL=float`, default double);\n"
       "this export's default build is **{real}**. The library needs libm's sqrt, sin, cos and fabs only (sqrtf,\n"
       "sinf, cosf, fabsf in the float build), no heap, no stdio, no static state. Build your own sources that\n"
       "include `symdock_flight.h` with the same `-DSDF_REAL` (and `SIZES`) as the library. `OPT` may not\n"
@@ -162,13 +165,13 @@ std::string readme(const FlightPlanData& p, FlightReal real, const std::string& 
       "}}\n"
       "```\n\n"
       "`out.rate` is always the command to apply, also on a fault (then zero rate or the documented\n"
-      "degraded command). `theta` are the n - 1 encoder angles: a plan knot q (N values) is the posture\n"
-      "theta_j = theta_{{n-j}} = q_j, j = 1..N. `target_rel` is the camera's vector from end A to the target in\n"
-      "link 1's frame: target_rel = R(phi_1 + pi)^T (P_T - P_A), phi_1 the direction of link 1 from\n"
-      "`sdf_forward_kinematics` (`example/plant_model.c` computes both).\n\n"
+      "degraded command). `theta` (the n - 1 encoders) and `target_rel` (the camera vector) are defined in\n"
+      "ICD.md's sections \"Knot-to-encoder map\" and \"Camera vector\"; `example/plant_model.c` computes both.\n"
+      "`sdf_rate` may run in a servo interrupt that preempts `sdf_step` on the same core, or the other way\n"
+      "round: it returns the command of the previous hold or of the new one (its comment in the header).\n\n"
       "After a safe hold (`out.mode` = `SDF_MODE_SAFE_HOLD`, zero rate) the tracker resumes with\n"
       "`sdf_init_at(&tracker, &symdock_plan, t)` at the time t of the next good sample (`example/main.c`).\n\n"
-      "## CRCs (CRC-32/ISO-HDLC of the plan's serialisation, docs/flight.md §2.3)\n\n"
+      "## CRCs (CRC-32/ISO-HDLC of the plan's serialisation: `sdf_plan_header_crc`, `sdf_plan_crc` in `sdf_crc.c`)\n\n"
       "| Build | header_crc | crc |\n|---|---|---|\n"
       "| double (`sizeof(sdf_real)` = 8) | {hd} | {cd} |\n"
       "| float (`sizeof(sdf_real)` = 4) | {hf} | {cf} |\n\n"
@@ -199,7 +202,7 @@ Json crcPairs(const FlightPlanData& p) {
 std::vector<std::string> layout() {
   std::vector<std::string> v;
   for (const auto& f : export_detail::flightSourceFiles()) v.push_back(f.name);
-  for (const char* n : {kFlightPlanHeaderFile, kFlightPlanSourceFile, kMakefile, kReadme, kPlanDataFile, kPlanProblemFile}) {
+  for (const char* n : {kFlightPlanHeaderFile, kFlightPlanSourceFile, kMakefile, kReadme, kIcd, kPlanDataFile, kPlanProblemFile}) {
     v.emplace_back(n);
   }
   return v;
@@ -273,6 +276,7 @@ FlightCFolder renderFlightC(const DockingProblem& problem, const std::string& pr
   out.files.emplace_back(kFlightPlanSourceFile, std::move(src.source));
   out.files.emplace_back(kMakefile, makefile(p, real));
   out.files.emplace_back(kReadme, readme(p, real, data.problem_sha256));
+  out.files.emplace_back(kIcd, flightIcdMarkdown());
   out.files.emplace_back(kPlanDataFile, planDataJson(data));
   out.files.emplace_back(kPlanProblemFile, problem_bytes);
 
@@ -408,6 +412,9 @@ FlightCRead readFlightCFolder(const fs::path& dir) {
       if (readBytes(dir / f.name, kExitCrc) != f.bytes) {
         corrupt(dir, fmt::format("{}: not the tracker source of this symdock ({})", f.name, kSymdockVersion));
       }
+    }
+    if (readBytes(dir / kIcd, kExitCrc) != flightIcdMarkdown()) {
+      corrupt(dir, fmt::format("{}: not the interface control document generated from symdock_flight.h", kIcd));
     }
     // The recorded plan, and the plan source regenerated from it.
     try {

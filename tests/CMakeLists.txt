@@ -14,6 +14,8 @@ foreach(_src ${_tests})
 endforeach()
 # The thread test also opens the planner's OMPL quiet scope directly (planner/ompl/, internal).
 target_link_libraries(test_plan_threads PRIVATE symdock_ompl)
+# The ICD test compares the header's annotations with the compiled C types.
+target_link_libraries(test_handoff_flight_icd PRIVATE symdock::flight)
 
 # find_package(symdock) from an installed tree (not under the sanitizer: the consumer is a plain build).
 if(NOT SYMDOCK_SANITIZE)

@@ -7,6 +7,7 @@
 
 #include "handoff/export.hpp"
 #include "handoff/export_format_flight.hpp"
+#include "handoff/flight_icd.hpp"
 #include "handoff/plan_directory.hpp"
 #include "handoff/verify.hpp"
 
@@ -73,7 +74,7 @@ TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) 
   EXPECT_EQ(r.knots, 31);
   const std::set<std::string> expected{"symdock_flight.h", "sdf_host_names.h", "sdf_internal.h", "sdf_tracker.c",
                                        "sdf_kinematics.c", "sdf_trajectory.c", "sdf_crc.c", "sdf_plan_data.h",
-                                       "sdf_plan_data.c", "Makefile", "README.md", "plan_data.json", "problem.yaml",
+                                       "sdf_plan_data.c", "Makefile", "README.md", "ICD.md", "plan_data.json", "problem.yaml",
                                        "export_metadata.json"};
   // The example firmware (docs/flight.md §5.4) in the folder's example/.
   const std::set<std::string> example{"example/main.c", "example/board.h", "example/board_mps2.c",
@@ -132,6 +133,7 @@ TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) 
   EXPECT_EQ(m["crc32"], crcHex(flightPlanCrc(data, FlightReal::Double)));
   EXPECT_EQ(r.crc32, m["crc32"]);
   EXPECT_NE(slurp(dir_ / "fc" / "Makefile").find("REAL ?= double\n"), std::string::npos);
+  EXPECT_EQ(slurp(dir_ / "fc" / "ICD.md"), flightIcdMarkdown());
   const Json j = exportReportJson(r);
   EXPECT_EQ(j["real"], "double");
   EXPECT_EQ(j["plan_crc"], m["plan_crc"]);
@@ -220,6 +222,14 @@ TEST_F(HandoffFlightC, EveryCorruptionIsACorruptErrorNamingTheFile) {
     spit(fc / "sdf_tracker.c", b);
     reseal("sdf_tracker.c");
     expectCorrupt("tracker", "not the tracker source");
+    restore();
+  }
+  {
+    std::string b = slurp(fc / "ICD.md");
+    b.replace(b.find("| `theta` |"), 11, "| `thetas` |");
+    spit(fc / "ICD.md", b);
+    reseal("ICD.md");
+    expectCorrupt("ICD", "ICD.md: not the interface control document generated from symdock_flight.h");
     restore();
   }
   {

@@ -2,6 +2,8 @@
  * UARTs and semihosting. AN500 (Cortex-M7) and AN386 (Cortex-M4F) share this map: UART0 at
  * 0x40004000 (QEMU's first -serial), UART1 at 0x40005000 (the second), SysTick on the 25 MHz
  * processor clock. Not flight code: a flight computer has its own drivers. */
+#include <math.h>
+
 #include "board.h"
 
 #define SYST_CSR (*(volatile uint32_t *)0xE000E010u)
@@ -99,7 +101,7 @@ void board_put_int(int64_t v) {
 void board_put_fixed(double x, int32_t decimals) {
   uint64_t scale = 1u, whole, frac;
   int32_t i;
-  if (x != x) {
+  if (isnan(x)) {
     board_puts("nan");
     return;
   }

@@ -16,8 +16,10 @@ void reset_handler(void) {
   volatile uint32_t *cpacr = (volatile uint32_t *)0xE000ED88u;
   const uintptr_t words = ((uintptr_t)__data_end__ - (uintptr_t)__data_start__) / 4u;
   uintptr_t i;
-  for (i = 0; i < words; ++i) __data_start__[i] = __data_load__[i];
-  *cpacr |= 0xFu << 20;
+  for (i = 0; i < words; ++i) {
+    __data_start__[i] = __data_load__[i];
+  }
+  *cpacr |= 0x00F00000u; /* CP10 and CP11 full access: bits 20-23 */
   __asm__ volatile("dsb\n\tisb" ::: "memory");
   _start();
   for (;;) {
@@ -30,6 +32,7 @@ void fault_handler(void) {
 }
 
 typedef void (*vector_entry)(void);
+extern const vector_entry vector_table[16];
 __attribute__((section(".vectors"), used)) const vector_entry vector_table[16] = {
     (vector_entry)(uintptr_t)__stack_top__, reset_handler, fault_handler, fault_handler, fault_handler,
     fault_handler, fault_handler, 0, 0, 0, 0, fault_handler, fault_handler, 0, fault_handler, fault_handler};

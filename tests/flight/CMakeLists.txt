@@ -32,10 +32,12 @@ gtest_discover_tests(test_flight_sil NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPE
 add_executable(flight_export flight_export.cpp)
 target_link_libraries(flight_export PRIVATE ${_libs})
 
-# The strict C99 flags with -Werror (host and, when installed, the two flight processors), and cppcheck.
+# The strict C99 flags with -Werror (host and, when installed, the two flight processors), and cppcheck
+# (plain, and its MISRA C:2012 addon against the deviation list).
 add_test(NAME flight_strict_flags COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/strict_flags.sh ${CMAKE_C_COMPILER}
                                           ${PROJECT_SOURCE_DIR}/flight)
-add_test(NAME flight_cppcheck COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cppcheck.sh ${PROJECT_SOURCE_DIR}/flight)
+add_test(NAME flight_cppcheck COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cppcheck.sh ${PROJECT_SOURCE_DIR}/flight
+                                      ${PROJECT_SOURCE_DIR}/flight/misra_deviations.txt)
 add_test(NAME flight_fast_math_refused COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fast_math.sh ${CMAKE_C_COMPILER}
                                                ${PROJECT_SOURCE_DIR}/flight)
 add_test(NAME flight_abi_mismatch COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/abi_mismatch.sh ${CMAKE_C_COMPILER}
@@ -82,6 +84,11 @@ set_tests_properties(flight_c_make PROPERTIES ENVIRONMENT CC=${CMAKE_C_COMPILER}
 add_test(NAME flight_example_qemu COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/example_qemu.sh ${CMAKE_CURRENT_BINARY_DIR}/cli/matunaga_four_link/export)
 set_tests_properties(flight_example_qemu PROPERTIES FIXTURES_REQUIRED flight_export_matunaga_four_link SKIP_RETURN_CODE 77
                      LABELS flight TIMEOUT 600)
+
+# docs/flight.md §8's tables are what benchmarks/flight_resources.sh measures now (QEMU -icount).
+add_test(NAME flight_resources_doc COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/resources_doc.sh ${PROJECT_SOURCE_DIR}
+                                           ${PROJECT_BINARY_DIR})
+set_tests_properties(flight_resources_doc PROPERTIES SKIP_RETURN_CODE 77 LABELS flight TIMEOUT 600)
 
 # More joints than the flight build's 50: a 201-link chain planned, validated by the wide host build
 # (docs/flight.md §5.1), exported, verified, and its folder built with its Makefile's SIZES.

@@ -6,7 +6,7 @@
 set -euo pipefail
 cc=$1; flight=$2
 work=$(mktemp -d /tmp/sdf-strict.XXXXXX); trap 'rm -rf "$work"' EXIT
-flags=(-std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion -Werror -O2)
+flags=(-std=c99 -Wall -Wextra -Wpedantic -Wconversion -Wshadow -Wdouble-promotion -Werror -Wfloat-equal -O2)
 compile() {  # compile LABEL COMPILER FLAGS...
   local label=$1 compiler=$2; shift 2
   for src in "$flight"/sdf_*.c; do

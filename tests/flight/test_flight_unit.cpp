@@ -3,12 +3,17 @@
 // library: kinematics/symmetric_model.hpp, planner/trajectory.hpp, boost::crc_32_type.
 #include "flight_support.hpp"
 
+#include "handoff/export_format_flight.hpp"
+#include "handoff/flight_icd.hpp"
+
 #include "chains.hpp"
 
 #include <boost/crc.hpp>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
+#include <map>
 #include <cstring>
 #include <numbers>
 #include <random>
@@ -323,6 +328,51 @@ TEST_F(FlightInit, ValuesOutsideTheirRangesWithValidCrcs) {
   });
 }
 
+// Every integer field of the plan, as the ICD lists them (docs/flight.md §2.8), refused at
+// INT32_MIN, -1 and INT32_MAX (CRCs resealed) with one of the statuses its ICD row names: no
+// integer reaches the tracker's arithmetic outside its range.
+TEST_F(FlightInit, EveryIntegerFieldOfThePlanIsRangeCheckedAtItsExtremes) {
+  using Field = std::function<int32_t&(sdf_plan&)>;
+  const std::map<std::string, Field> fields{
+      {"sdf_model.n_links", [](sdf_plan& p) -> int32_t& { return p.model.n_links; }},
+      {"sdf_model.n_joints", [](sdf_plan& p) -> int32_t& { return p.model.n_joints; }},
+      {"sdf_model.parity", [](sdf_plan& p) -> int32_t& { return p.model.parity; }},
+      {"sdf_gains.terminal_ramp", [](sdf_plan& p) -> int32_t& { return p.gains.terminal_ramp; }},
+      {"sdf_limits.max_vision_dropout", [](sdf_plan& p) -> int32_t& { return p.limits.max_vision_dropout; }},
+      {"sdf_trajectory.interpolation", [](sdf_plan& p) -> int32_t& { return p.trajectory.interpolation; }},
+      {"sdf_trajectory.n_knots", [](sdf_plan& p) -> int32_t& { return p.trajectory.n_knots; }}};
+  std::string header;
+  for (const auto& [name, bytes] : flightTrackerSources()) {
+    if (name == "symdock_flight.h") header = bytes;
+  }
+  const FlightIcd icd = parseFlightIcd(header);
+  std::map<std::string, int> status_value;
+  for (const IcdConstant& c : icd.statuses) status_value[c.name] = std::stoi(c.value);
+  int checked = 0;
+  for (const IcdStruct& st : icd.structs) {
+    if (st.name != "sdf_model" && st.name != "sdf_gains" && st.name != "sdf_limits" && st.name != "sdf_trajectory") continue;
+    for (const IcdField& f : st.fields) {
+      if (f.type != "int32_t") continue;
+      const std::string key = st.name + "." + f.name;
+      ASSERT_TRUE(fields.count(key)) << key << ": an integer field of the plan without a range test";
+      for (const int32_t v : {std::numeric_limits<int32_t>::min(), int32_t{-1}, std::numeric_limits<int32_t>::max()}) {
+        OwnedPlan p(s.data);
+        fields.at(key)(p.plan) = v;
+        p.reseal();
+        const sdf_status got = sdf_init(&tracker, &p.plan);
+        bool listed = false;
+        for (const auto& [name, value] : status_value) {
+          listed = listed || (value == got && f.statuses.find(name) != std::string::npos);
+        }
+        EXPECT_TRUE(listed) << key << " = " << v << ": status " << got << ", the ICD lists " << f.statuses;
+        EXPECT_NE(tracker.magic, SDF_TRACKER_MAGIC) << key << " = " << v;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_EQ(checked, 3 * static_cast<int>(fields.size()));
+}
+
 // ------------------------------------------------------------------------------- sdf_step
 class FlightStep : public ::testing::Test {
  protected:
@@ -480,7 +530,7 @@ TEST_F(FlightStep, TheTerminalRampEndsOnThePlannedArrivalVelocity) {
     const double h = T - t;
     // The held correction of this sample (its value is checked by CorrectionIsJPlusKe).
     VecX corr(2);
-    for (int j = 0; j < 2; ++j) corr(j) = static_cast<double>(tracker.corr[j]);
+    for (int j = 0; j < 2; ++j) corr(j) = static_cast<double>(tracker.holds[tracker.active].corr[j]);
     const VecX q_pred = s.trajectory.position(T) + (q - planQ(t)) + h * corr;
     sdf_real r[3];
     ASSERT_EQ(sdf_rate(&tracker, T, r), SDF_OK);
@@ -521,7 +571,7 @@ TEST_F(FlightStep, TheArrivalCorrectionNeedsVisionAndIsZeroOnThePlan) {
     if (terminal) {
       ASSERT_EQ(st, SDF_WARN_VISION_DROPOUT);
       ASSERT_EQ(out.mode, SDF_MODE_TERMINAL);
-      for (int j = 0; j < SDF_MAX_JOINTS; ++j) EXPECT_EQ(tracker.arrival[j], 0);
+      for (int j = 0; j < SDF_MAX_JOINTS; ++j) EXPECT_EQ(tracker.holds[tracker.active].arrival[j], 0);
       sdf_real r[3];
       ASSERT_EQ(sdf_rate(&tracker, T, r), SDF_OK);
       EXPECT_LE(maxAbs(toVec(r, 3) - full(s.model, s.trajectory.velocity(T))), rate_tol);
@@ -535,7 +585,7 @@ TEST_F(FlightStep, TheArrivalCorrectionNeedsVisionAndIsZeroOnThePlan) {
   ASSERT_EQ(sdf_init(&tracker, &plan.plan), SDF_OK);
   ASSERT_EQ(run(T), SDF_OK);
   ASSERT_EQ(out.mode, SDF_MODE_TERMINAL);
-  for (int j = 0; j < 2; ++j) EXPECT_LE(std::abs(static_cast<double>(tracker.arrival[j])), kFloat ? 1e-5 : 1e-12);
+  for (int j = 0; j < 2; ++j) EXPECT_LE(std::abs(static_cast<double>(tracker.holds[tracker.active].arrival[j])), kFloat ? 1e-5 : 1e-12);
 }
 
 TEST_F(FlightStep, EncoderFaultsEnterALatchedSafeHold) {
@@ -741,6 +791,71 @@ TEST_F(FlightStep, RateOutsideItsHoldAndBeforeTheFirstSample) {
   EXPECT_EQ(sdf_rate(&tracker, std::numeric_limits<double>::quiet_NaN(), r), SDF_ERR_TIME_RANGE);
   EXPECT_EQ(sdf_rate(nullptr, 0.1, r), SDF_ERR_NULL);
   EXPECT_EQ(sdf_rate(&tracker, 0.1, nullptr), SDF_ERR_NULL);
+}
+
+// sdf_rate in an interrupt (docs/flight.md §4.2). An sdf_rate that preempts sdf_step sees the
+// tracker as sdf_step left it at the preemption point: the fields set before the sample, the
+// active hold, and anything in what sdf_step writes before it publishes the new hold (the other
+// hold, the workspace, t_k, t_next, the counters). Filling all of that with NaN bytes must not
+// change sdf_rate's command by one bit; after the publication it is the new hold's command; and
+// sdf_step never writes the hold that an sdf_rate it preempts is reading.
+TEST_F(FlightStep, RateInAnInterruptSeesTheOldHoldOrTheNewOneNeverAMixture) {
+  auto scribble = [](sdf_tracker& tr, int keep) {
+    std::memset(&tr.holds[keep == 1 ? 0 : 1], 0xFF, sizeof(sdf_hold));
+    for (sdf_real* ws : {tr.ws_q, tr.ws_qp, tr.ws_jx, tr.ws_jy, tr.ws_qT, tr.ws_qdT})
+      std::memset(ws, 0xFF, sizeof(sdf_real) * SDF_MAX_JOINTS);
+    std::memset(&tr.t_k, 0xFF, sizeof tr.t_k);
+    std::memset(&tr.t_next, 0xFF, sizeof tr.t_next);
+    tr.started = tr.vision_missing = tr.fault = -1;
+  };
+  auto rateAt = [](const sdf_tracker& tr, double t, sdf_real r[3]) { return sdf_rate(&tr, t, r); };
+  int published = 0, checked_old = 0;
+  double t = 0.0;
+  for (int k = 0; k < 100 && out.mode != SDF_MODE_CAPTURED; ++k) {
+    sdf_input in = perfect(t);
+    in.theta[0] = static_cast<sdf_real>(in.theta[0] + 0.01);  // off the plan: a correction
+    if (k == 4) in.valid = SDF_VALID_ENCODERS;                 // one sample without vision
+    const sdf_tracker before = tracker;
+    const sdf_status st = sdf_step(&tracker, &in, &out);
+    ASSERT_TRUE(st == SDF_OK || st == SDF_WARN_VISION_DROPOUT) << st;
+    const sdf_tracker after = tracker;
+    // The hold being read before the sample is untouched by it.
+    EXPECT_EQ(std::memcmp(&after.holds[before.active], &before.holds[before.active], sizeof(sdf_hold)), 0) << t;
+    if (k > 0) {  // preempted anywhere before the publication: the old hold's command, bit for bit
+      sdf_tracker torn = before;
+      scribble(torn, before.active);
+      for (const double tr_t : {t, before.holds[before.active].t_k + 0.5 * (t - before.holds[before.active].t_k)}) {
+        sdf_real want[3], got[3];
+        const sdf_status sw = rateAt(before, tr_t, want), sg = rateAt(torn, tr_t, got);
+        EXPECT_EQ(sg, sw) << tr_t;
+        EXPECT_EQ(std::memcmp(got, want, sizeof want), 0) << tr_t;
+        ++checked_old;
+      }
+    }
+    if (after.mode != SDF_MODE_CAPTURED) {  // published; preempted before the mode's store
+      EXPECT_NE(after.active, before.active);
+      ++published;
+      sdf_tracker torn = after;
+      torn.mode = before.mode;
+      scribble(torn, after.active);
+      for (const double tr_t : {t, t + 0.5 * (out.t_next - t)}) {
+        sdf_real want[3], got[3];
+        ASSERT_EQ(rateAt(after, tr_t, want), SDF_OK);
+        ASSERT_EQ(rateAt(torn, tr_t, got), SDF_OK);
+        EXPECT_EQ(std::memcmp(got, want, sizeof want), 0) << tr_t;
+      }
+      if (k == 0) {  // before the first sample's publication there is no command
+        sdf_tracker fresh = before;
+        scribble(fresh, before.active);
+        sdf_real r[3];
+        EXPECT_EQ(rateAt(fresh, t, r), SDF_ERR_NO_SAMPLE);
+      }
+    }
+    t = out.t_next;
+  }
+  EXPECT_EQ(out.mode, SDF_MODE_CAPTURED);
+  EXPECT_GE(published, 10);
+  EXPECT_GE(checked_old, 20);
 }
 
 TEST_F(FlightStep, NullAndUninitialised) {
