@@ -17,6 +17,8 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <boost/math/distributions/binomial.hpp>
+
 #include <exception>
 #include <filesystem>
 #include <limits>
@@ -29,12 +31,16 @@ namespace symdock {
 namespace {
 
 void checkOptions(const RobustOptions& ro) {
-  certificateRuns(ro.docked, ro.confidence);  // the ranges of docked and confidence
+  certificateRuns(ro.docked, ro.confidence, ro.misses);  // the ranges of docked, confidence and misses
   if (ro.sizing_runs < 16) throw UsageError(fmt::format("robust.sizing_runs: must be >= 16, got {}", ro.sizing_runs));
   if (ro.max_rounds < 1) throw UsageError(fmt::format("robust.max_rounds: must be >= 1, got {}", ro.max_rounds));
   if (ro.model_draws < 64) throw UsageError(fmt::format("robust.model_draws: must be >= 64, got {}", ro.model_draws));
   if (ro.runs > kMaxMontecarloRuns) {
     throw UsageError(fmt::format("robust.runs: must be at most {}, got {}", kMaxMontecarloRuns, ro.runs));
+  }
+  if (ro.runs > 0 && certificateMisses(ro.runs, ro.docked, ro.confidence) >= ro.runs) {
+    throw UsageError(fmt::format("robust.runs: {} runs cannot prove docked >= {:g} at {:g} even without a miss", ro.runs,
+                                 ro.docked, ro.confidence));
   }
   if (ro.jobs < 1 || ro.jobs > kMaxCampaignJobs) {
     throw UsageError(fmt::format("robust.jobs: must be in [1, {}], got {}", kMaxCampaignJobs, ro.jobs));
@@ -86,18 +92,40 @@ std::optional<RobustOptions> robustOptionsOf(const DockingProblem& problem, cons
   return ro;
 }
 
-std::size_t certificateRuns(double docked, double confidence) {
+std::size_t certificateRuns(double docked, double confidence, std::size_t misses) {
   if (!(docked >= 0.5 && docked <= 0.9999)) {
     throw UsageError(fmt::format("robust.docked: must be in [0.5, 0.9999], got {:g}", docked));
   }
   if (!(confidence >= 0.5 && confidence <= 0.9999)) {
     throw UsageError(fmt::format("robust.confidence: must be in [0.5, 0.9999], got {:g}", confidence));
   }
-  // n / (n + z^2) is the Wilson lower end of n of n: a first guess, then the exact interval.
-  std::size_t n = 1;
-  while (wilsonInterval(n, n, confidence).low < docked) n = n < 64 ? n + 1 : n + n / 64;
-  while (n > 1 && wilsonInterval(n - 1, n - 1, confidence).low >= docked) --n;
+  if (misses > kMaxCertificateMisses) {
+    throw UsageError(fmt::format("robust.misses: must be at most {}, got {}", kMaxCertificateMisses, misses));
+  }
+  // Grown geometrically to a size that passes, then the smallest one: the Wilson lower end of
+  // n - misses of n increases with n.
+  const auto passes = [&](std::size_t n) { return n > misses && wilsonInterval(n - misses, n, confidence).low >= docked; };
+  std::size_t n = misses + 1;
+  while (!passes(n)) n = n < 64 ? n + 1 : n + n / 64;
+  while (n > misses + 1 && passes(n - 1)) --n;
   return n;
+}
+
+std::size_t certificateMisses(std::size_t runs, double docked, double confidence) {
+  std::size_t k = 0;
+  while (k + 1 < runs && wilsonInterval(runs - k - 1, runs, confidence).low >= docked) ++k;
+  return wilsonInterval(runs - k, runs, confidence).low >= docked ? k : runs;
+}
+
+double certificateMissBudget(std::size_t runs, std::size_t misses, double pass) {
+  // P(Binomial(runs, q) <= misses) decreases with q: bisection on q in (0, 1).
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-6 * lo; ++i) {
+    const double q = 0.5 * (lo + hi);
+    (boost::math::cdf(boost::math::binomial_distribution<double>(static_cast<double>(runs), q),
+                      static_cast<double>(misses)) >= pass ? lo : hi) = q;
+  }
+  return lo;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -413,7 +441,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   checkOptions(ro);
   const auto t0 = std::chrono::steady_clock::now();
   const Deadline deadline = std::isfinite(options.max_seconds) ? Deadline(options.max_seconds) : Deadline();
-  const std::size_t n_cert = ro.runs > 0 ? ro.runs : certificateRuns(ro.docked, ro.confidence);
+  const std::size_t n_cert = ro.runs > 0 ? ro.runs : certificateRuns(ro.docked, ro.confidence, ro.misses);
   const auto report = [&options](const std::string& line) {
     if (options.on_stage) options.on_stage(3, line);
   };
@@ -520,7 +548,10 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
                        pool.size()));
   }
   std::size_t next_run = ro.sizing_runs;
-  double budget = 0.1 / static_cast<double>(n_cert);  // the model's miss probability of a round
+  // The model's miss probability of a round: the per-run miss rate at which the certificate
+  // campaign passes with probability kCertificatePass (docs/physics.md §14.3).
+  const std::size_t allowed = certificateMisses(n_cert, ro.docked, ro.confidence);
+  double budget = certificateMissBudget(n_cert, allowed, kCertificatePass);
   RobustMargins m_cur;
   for (int round = 0; round < ro.max_rounds; ++round) {
     // One sensitivity model per channel, over every run so far; each channel gets an equal share

@@ -12,12 +12,13 @@
 //      plus a Gaussian residual (SlackModel);
 //   3. sizes each channel's margin so that the model's probability of a miss, integrated over
 //      `model_draws` fresh draws of the dispersions, is at most its share of the failure budget
-//      0.1 / runs (a certificate of `runs` runs without a miss is then likely), and never below the
+//      certificateMissBudget (the certificate then passes with probability kCertificatePass), and never below the
 //      deviation that at most (1 - docked) / 4 of the runs seen exceeded; then re-plans with those
 //      margins (PlanOptions::speed_margin_lo / _hi, clearance_margin, and the onboard plan's Eq. 43
 //      speed ValidationOptions::feedback_speed for the late captures);
-//   4. flies the certificate campaign: `runs` fresh runs of the same seed, after every run used so
-//      far. The plan is certified when the lower end of the two-sided Wilson interval of its docked
+//   4. flies the certificate campaign: `runs` fresh runs of the same seed (by default
+//      certificateRuns(docked, confidence, misses)), after every run used so far. The plan is
+//      certified when the lower end of the two-sided Wilson interval of its docked
 //      rate at `confidence` is at least `docked`; the margins were chosen before those runs were
 //      drawn, so the proof is not biased by the choice;
 //   5. otherwise the certificate's runs join the model's data, the failure budget is quartered, and
@@ -53,7 +54,8 @@ struct RobustOptions {
   double confidence = 0.95;   ///< of the two-sided Wilson interval, in [0.5, 0.9999]
   Dispersions dispersions;    ///< the defaults, or loadDispersions / the problem's planning.robust
   std::uint64_t seed = 1;     ///< of every run's draws
-  std::size_t runs = 0;       ///< the certificate campaign's runs; 0: certificateRuns(docked, confidence)
+  std::size_t runs = 0;       ///< the certificate campaign's runs; 0: certificateRuns(docked, confidence, misses)
+  std::size_t misses = 2;     ///< the default campaign's size allows this many misses (<= kMaxCertificateMisses)
   std::size_t sizing_runs = 512;   ///< runs of the nominal plan that size the first margins (>= 16)
   int max_rounds = 3;              ///< certificate campaigns at most (>= 1)
   std::size_t model_draws = 4096;  ///< fresh draws the model's miss probability is integrated over (>= 64)
@@ -83,9 +85,22 @@ struct RobustRequest {
 /// dispersions.
 std::optional<RobustOptions> robustOptionsOf(const DockingProblem& problem, const RobustRequest& request);
 
-/// The smallest n for which n docked runs of n give a Wilson lower end >= docked at `confidence`
-/// (0.997 at 0.95: 1,277). Throws UsageError outside RobustOptions' ranges.
-std::size_t certificateRuns(double docked, double confidence);
+/// The most misses a certificate's default size may allow.
+inline constexpr std::size_t kMaxCertificateMisses = 100;
+/// The probability with which a certificate campaign of a plan whose runs miss at the model's
+/// budget passes (docs/physics.md §14.3).
+inline constexpr double kCertificatePass = 0.9;
+
+/// The smallest n for which n - misses docked runs of n give a Wilson lower end >= docked at
+/// `confidence` (0.997 at 0.95: 1,277 without a miss, 2,427 with two). Throws UsageError outside
+/// RobustOptions' ranges.
+std::size_t certificateRuns(double docked, double confidence, std::size_t misses = 0);
+/// The most misses a campaign of `runs` runs may have and still prove docked at `confidence`
+/// (`runs` when even none would not).
+std::size_t certificateMisses(std::size_t runs, double docked, double confidence);
+/// The per-run miss probability q at which `runs` runs have at most `misses` misses with
+/// probability `pass` (q to 1e-6 relative; 1 - pass^(1/runs) for no miss).
+double certificateMissBudget(std::size_t runs, std::size_t misses, double pass);
 
 /// The sensitivity model of one margin channel (docs/physics.md §14.2): the deviation d of a flown
 /// quantity from the planned one, d = intercept + coef . z(x) + e, z the standardised scatter draws,

@@ -59,6 +59,27 @@ TEST(RobustCertificate, RunsFollowTheWilsonLowerEndOfAllDocked) {
   EXPECT_EQ(certificateRuns(0.997, 0.95), 1277u);  // "about 1,280 runs"
   EXPECT_THROW(certificateRuns(1.0, 0.95), UsageError);
   EXPECT_THROW(certificateRuns(0.997, 0.3), UsageError);
+  EXPECT_THROW(certificateRuns(0.997, 0.95, kMaxCertificateMisses + 1), UsageError);
+}
+
+TEST(RobustCertificate, ASizeThatAllowsMissesAndItsMissBudget) {
+  for (const std::size_t k : {0u, 1u, 2u, 5u}) {
+    const std::size_t n = certificateRuns(0.997, 0.95, k);
+    EXPECT_GE(wilsonInterval(n - k, n, 0.95).low, 0.997) << k;
+    EXPECT_LT(wilsonInterval(n - 1 - k, n - 1, 0.95).low, 0.997) << k;
+    EXPECT_EQ(certificateMisses(n, 0.997, 0.95), k);
+  }
+  EXPECT_EQ(certificateRuns(0.997, 0.95, 2), 2427u);
+  EXPECT_EQ(certificateMisses(200, 0.997, 0.95), 200u);  // 200 of 200 prove only 0.981
+  // No miss: (1 - q)^n = pass. One miss: (1 - q)^n + n q (1 - q)^(n - 1) = pass.
+  const double q0 = certificateMissBudget(1277, 0, 0.9);
+  EXPECT_NEAR(q0, 1.0 - std::pow(0.9, 1.0 / 1277.0), 1e-3 * q0);
+  const double q1 = certificateMissBudget(1885, 1, 0.9), n1 = 1885.0;
+  EXPECT_NEAR(std::pow(1.0 - q1, n1) + n1 * q1 * std::pow(1.0 - q1, n1 - 1.0), 0.9, 2e-4);
+  EXPECT_GT(certificateMissBudget(2427, 2, 0.9), 5.0 * q0);  // two misses allowed: a budget 5.5 times larger
+  RobustOptions ro;
+  ro.runs = 200;  // cannot prove 0.997 even without a miss: refused before any work
+  EXPECT_THROW(planRobust(table1(), quiet(), ro), UsageError);
 }
 
 TEST(RobustSlackModel, RecoversALinearLawAndItsResidual) {
@@ -125,6 +146,7 @@ TEST(RobustPlan, AZeroDispersionNeedsNoMargin) {
 
 TEST(RobustPlan, ADispersionThatCannotBeMetIsRefused) {
   RobustOptions ro;
+  ro.docked = 0.9;  // 200 runs can prove it
   ro.dispersions.target_velocity = Scatter::uniform(0.02);  // 20 mm/s of target scatter, a 30 mm/s window
   ro.runs = 200;
   ro.sizing_runs = 64;
@@ -145,7 +167,7 @@ TEST(RobustPlan, Table1IsCertifiedAndAnIndependentCampaignConfirmsIt) {
   ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
   const RobustCertificate& c = *r.robust;
   ASSERT_TRUE(c.certified);
-  EXPECT_EQ(c.runs, 1277u);
+  EXPECT_EQ(c.runs, 2427u);  // two misses allowed
   EXPECT_GE(c.wilson_low, 0.997);
   EXPECT_GT(c.margins.speed_hi, 0.0);
   EXPECT_GT(c.duration, c.nominal_duration);
@@ -166,6 +188,7 @@ TEST(RobustPlan, Table1IsCertifiedAndAnIndependentCampaignConfirmsIt) {
 
 TEST(RobustPlan, TheSameCertificateOnOneAndTwoThreads) {
   RobustOptions ro;
+  ro.docked = 0.9;  // 48 of 48 prove it (a Wilson lower end of 0.926)
   ro.runs = 48;
   ro.sizing_runs = 40;
   ro.model_draws = 128;

@@ -211,7 +211,8 @@ TEST(CliPlan, RobustPlanCertifiesAndExportsItsCertificate) {
                                     "sampling_time: {distribution: none}\nservo_gain: {distribution: none}\n"
                                     "torque_limit: {distribution: none}\nsensor_noise: 0\nencoder_bias_deg: {distribution: none}\n"
                                     "sampling_jitter: {distribution: none}\n";
-  // No dispersion: the nominal plan itself is certified (35 of 35 runs prove P = 0.9), and --out writes it.
+  // No dispersion: the nominal plan itself is certified (69 of 69 runs, the default certificate for P = 0.9,
+  // which may miss 2), and --out writes it.
   const auto r = runSymdock(std::string("plan ") + kTable1 + " --robust 0.9 --dispersions '" + (d / "none.yaml").string() +
                             "' --out '" + (d / "plan").string() + "' --json");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -219,8 +220,8 @@ TEST(CliPlan, RobustPlanCertifiesAndExportsItsCertificate) {
   ASSERT_TRUE(j["robust"].is_object());
   const json& c = j["robust"];
   EXPECT_EQ(c["certified"], true);
-  EXPECT_EQ(c["runs"], 35);
-  EXPECT_EQ(c["docked_runs"], 35);
+  EXPECT_EQ(c["runs"], 69);
+  EXPECT_EQ(c["docked_runs"], 69);
   EXPECT_GE(c["wilson_low"].get<double>(), 0.9);
   EXPECT_EQ(c["cost_percent"], 0.0);
   EXPECT_EQ(c["margins"]["speed_hi"], 0.0);

@@ -211,6 +211,7 @@ def test_robust_plan_is_the_cli_certificate():
     r = symdock.plan(symdock.load_problem(path), robust=0.9, dispersions=none)
     assert r.status == "planned"
     c = r.json["robust"]
-    assert c["certified"] and c["runs"] == 35 and c["docked_runs"] == 35 and c["cost_percent"] == 0.0
+    # The default certificate for 0.9: 69 runs that may miss 2 (docs/physics.md §14.3).
+    assert c["certified"] and c["runs"] == 69 and c["docked_runs"] == 69 and c["cost_percent"] == 0.0
     with pytest.raises(symdock.UsageError, match="docked rate to prove"):
         symdock.plan(symdock.load_problem(path), dispersions=none)
