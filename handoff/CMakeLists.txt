@@ -4,6 +4,8 @@
 # high-level H5LT API), OpenSSL's libcrypto (EVP SHA-256) and yaml-cpp are used inside.
 symdock_add_library(NAME handoff DEPS symdock::planner fmt::fmt nlohmann_json::nlohmann_json
                     PRIVATE hdf5::hdf5_hl HDF5::HDF5 OpenSSL::Crypto yaml-cpp)
+# The one version number: project(VERSION) (kSymdockVersion, handoff/plan_data.hpp).
+target_compile_definitions(symdock_handoff PUBLIC SYMDOCK_VERSION="${PROJECT_VERSION}")
 
 # The flight-c export carries the tracker's sources byte for byte: flight/'s files embedded at build
 # time (cmake/embed_files.cmake), so that an installed symdock writes them too.

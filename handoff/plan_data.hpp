@@ -17,7 +17,12 @@
 
 namespace symdock {
 
-inline constexpr const char* kSymdockVersion = "0.1.0";
+/// project(VERSION) of CMakeLists.txt, passed by the build (handoff/CMakeLists.txt; the Python
+/// package's setup.py reads the same line).
+#ifndef SYMDOCK_VERSION
+#error "SYMDOCK_VERSION is defined by symdock::handoff's build (its PUBLIC compile definitions)"
+#endif
+inline constexpr const char* kSymdockVersion = SYMDOCK_VERSION;
 inline constexpr const char* kPlanDataSchema = "symdock.plan_data";
 inline constexpr int kPlanDataVersion = 1;
 inline constexpr const char* kPlanDataFile = "plan_data.json";

@@ -21,8 +21,10 @@ set_target_properties(symdock_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT
 symdock_libraries(_libs)
 target_link_libraries(symdock_python PRIVATE ${_libs} nlohmann_json::nlohmann_json)
 
-# The pure-Python part of the package, copied next to the extension at build time.
-file(GLOB _py CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/symdock/*.py)
+# The pure-Python part of the package (with its type stubs and py.typed marker), copied next to the
+# extension at build time.
+file(GLOB _py CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/symdock/*.py ${CMAKE_CURRENT_SOURCE_DIR}/symdock/*.pyi)
+list(APPEND _py ${CMAKE_CURRENT_SOURCE_DIR}/symdock/py.typed)
 foreach(_f ${_py})
   get_filename_component(_name ${_f} NAME)
   configure_file(${_f} ${_pkg}/${_name} COPYONLY)
@@ -39,4 +41,11 @@ if(SYMDOCK_BUILD_TESTS)
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
   set_tests_properties(python_pytest PROPERTIES TIMEOUT 1200
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SYMDOCK_BINARY=$<TARGET_FILE:symdock>;SYMDOCK_PROBLEMS_DIR=${PROJECT_SOURCE_DIR}/problems;PYTHONDONTWRITEBYTECODE=1")
+  # The package (pyproject.toml, setup.py): a wheel built offline from this source tree, reusing this build
+  # directory's symdock_python, installed into a fresh venv and imported from outside the source tree;
+  # exit 77 (skipped) without python3-venv or a wheel builder (python3-build or pip).
+  add_test(NAME python_wheel
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/wheel.sh ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}
+                   $<TARGET_FILE:symdock> ${PROJECT_SOURCE_DIR}/problems/matunaga_four_link.yaml)
+  set_tests_properties(python_wheel PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
 endif()

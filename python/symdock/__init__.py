@@ -5,10 +5,108 @@ libraries: for the same inputs and seeds it returns exactly what the `symdock` c
 --json, and the files it writes are the command's files.
 """
 
-from collections.abc import Mapping
+import os
+import sys
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
 
-from ._core import (PlanResult, Problem, SimulationResult, __version__, bench, export, load_problem, montecarlo,
-                    plan, problem_from_yaml, simulate, verify, workspace)
+try:
+    from . import _core
+except ImportError as _e:  # e.g. the source folder python/symdock (no extension) first on sys.path
+    raise ImportError(
+        f"symdock: the compiled extension symdock._core cannot be imported from {os.path.dirname(__file__)} "
+        f"({_e}). The CMake build (scripts/build, target symdock_python) puts the package with its extension in "
+        f"build/python, for /usr/bin/python3 (this is {sys.executable}, Python {sys.version.split()[0]}): run "
+        "with PYTHONPATH=build/python from a directory other than python/, or install the package "
+        "(docs/python.md, Install)"
+    ) from _e
+from ._core import PlanResult, Problem, SimulationResult, __version__
+
+# The functions below are the extension's, with the same names, parameters and defaults (the C++ bindings in
+# python/src; python/tests/test_package.py checks that they agree): Python functions so that
+# inspect.signature, help() and the IDEs see their signatures. The types are those of symdock/_core.pyi.
+_Path = str | os.PathLike[str]
+_Dispersions = str | os.PathLike[str] | Mapping[str, Any] | None
+_Progress = Callable[[dict[str, Any]], object] | None
+
+
+def load_problem(path: str) -> Problem:
+    """Reads and validates a problem file; raises symdock.ProblemError with the CLI's message
+    (`<file>: <field.path>: <reason>`)."""
+    return _core.load_problem(path)
+
+
+def problem_from_yaml(text: str, source: str = "<string>") -> Problem:
+    """Parses and validates problem YAML text; error messages name the file `source`."""
+    return _core.problem_from_yaml(text, source=source)
+
+
+def workspace(problem: Problem, target: Sequence[float] | None = None) -> dict[str, Any]:
+    """The symmetric model, workspace, inner ellipse and docking measure: the dict of `symdock workspace --json`.
+    `target`: an (X, Y) pair [m] overriding the problem's target."""
+    return _core.workspace(problem, target=target)
+
+
+def simulate(problem: Problem, controller: str = "symmetric", drive: str = "kinematic",
+             duration: float | None = None, max_seconds: float | None = None) -> SimulationResult:
+    """Flies a resolved-rate controller on the true chain, as `symdock simulate`.
+
+    `controller`: "symmetric", "semisymmetric" or "conventional"; `drive`: "kinematic" or "torque";
+    `duration`: seconds, overriding control.time_limit; `max_seconds`: the wall-clock budget
+    (symdock.BudgetError when it ends first)."""
+    return _core.simulate(problem, controller=controller, drive=drive, duration=duration, max_seconds=max_seconds)
+
+
+def plan(problem: Problem, objective: str = "time", planner: str = "RRTConnect", seed: int = 1,
+         nodes: int | None = None, drive: str = "kinematic", target: Sequence[float] | None = None,
+         max_seconds: float | None = None, robust: float | None = None, confidence: float | None = None,
+         dispersions: _Dispersions = None, robust_seed: int | None = None, jobs: int = 1) -> PlanResult:
+    """Plans and validates a docking, as `symdock plan`.
+
+    `objective`: "time" or "impact"; `planner`: "RRTConnect", "RRT", "RRTstar", "BITstar", "PRM" or
+    "PRMstar"; `seed`: the sampling seed; `nodes`: collocation nodes (None: 31); `drive`: the validation
+    flight's drive; `target`: an (X, Y) pair [m] overriding the problem's target; `max_seconds`: the
+    pipeline's wall-clock budget (symdock.BudgetError when it ends first). `robust` P, with `confidence`,
+    `dispersions` (a dispersion file's path or a dict of its fields), `robust_seed` and `jobs`: the plan
+    certified to dock with probability >= P (`plan --robust`; status not_certified when it cannot)."""
+    return _core.plan(problem, objective=objective, planner=planner, seed=seed, nodes=nodes, drive=drive,
+                      target=target, max_seconds=max_seconds, robust=robust, confidence=confidence,
+                      dispersions=dispersions, robust_seed=robust_seed, jobs=jobs)
+
+
+def export(plan_dir: _Path, format: str, rate: float = 50.0, out: _Path | None = None,  # noqa: A002
+           real: str | None = None) -> dict[str, Any]:
+    """Exports a plan directory, as `symdock export`: the dict of `export --json`.
+
+    `format`: "csv", "json", "c-header", "ros2", "hdf5", "ccsds-aem" or "flight-c" (a folder, `real` its
+    default build, "double" or "float"); `rate`: the sample rate [Hz]; `out`: the file (None:
+    plan_dir/export.<ext>)."""
+    return _core.export(plan_dir, format, rate=rate, out=out, real=real)
+
+
+def verify(path: _Path, problem: _Path | None = None) -> dict[str, Any]:
+    """Reads an export back, as `symdock verify`: the dict of `verify --json`. `problem`: the plan's problem
+    file, to replay the table on the true dynamics (symdock.ReplayError when it misses)."""
+    return _core.verify(path, problem=problem)
+
+
+def montecarlo(problem: Problem | None, runs: int, seed: int = 1, dispersions: _Dispersions = None, jobs: int = 1,
+               out: _Path | None = None, resume: _Path | None = None, progress: _Progress = None,
+               plan: _Path | None = None) -> dict[str, Any]:
+    """The Monte Carlo campaign, as `symdock montecarlo`: the summary dict, with ["runs"] the runs.csv columns.
+
+    `dispersions`: a dispersion file's path or a dict of its fields (None: the defaults); `jobs`: threads;
+    `out`, `resume`: as --out DIR and --resume DIR; `progress`: called with a progress dict; `plan`: a plan
+    directory to fly instead of planning (then `problem` is None)."""
+    return _core.montecarlo(problem, runs, seed=seed, dispersions=dispersions, jobs=jobs, out=out, resume=resume,
+                            progress=progress, plan=plan)
+
+
+def bench(suites: Sequence[str], seeds: int = 1, jobs: int = 1, out: _Path | None = None,
+          resume: _Path | None = None, progress: _Progress = None) -> dict[str, Any]:
+    """The benchmark campaign, as `symdock bench`: the dict of `bench --json`, with ["results"] the results.csv
+    columns. `suites`: problem files or folders; `out`, `resume`, `progress`: as for montecarlo."""
+    return _core.bench(suites, seeds=seeds, jobs=jobs, out=out, resume=resume, progress=progress)
 
 
 class Fields(Mapping):
@@ -55,6 +153,31 @@ def _section(name):
 
 for _name in ("structure", "initial", "target", "control", "obstacles", "planning"):
     setattr(Problem, _name, _section(_name))
+
+
+# The extension's public methods, likewise as Python functions with their signatures.
+_core_to_yaml, _core_table, _core_save = Problem.to_yaml, PlanResult.table, PlanResult.save
+
+
+def _to_yaml(self) -> str:
+    """The YAML text the problem was read from (problem_from_yaml reads it back to an equal problem)."""
+    return _core_to_yaml(self)
+
+
+def _table(self, rate: float = 50.0) -> dict[str, Any]:
+    """The export's sample table at `rate` Hz, as numpy columns named as in the csv export (status planned
+    only; symdock.LimitsError for a sample beyond a limit)."""
+    return _core_table(self, rate=rate)
+
+
+def _save(self, directory: _Path) -> None:
+    """Writes the plan directory that `symdock plan --out` writes, atomically (status planned only)."""
+    _core_save(self, directory=directory)
+
+
+for _cls, _name, _f in ((Problem, "to_yaml", _to_yaml), (PlanResult, "table", _table), (PlanResult, "save", _save)):
+    _f.__name__, _f.__qualname__, _f.__module__ = _name, f"{_cls.__name__}.{_name}", _cls.__module__
+    setattr(_cls, _name, _f)
 
 
 class Error(Exception):

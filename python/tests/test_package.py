@@ -1,0 +1,140 @@
+"""The package: __version__, the public functions' signatures (the extension's, documented in docs/python.md)
+and the type stubs symdock/_core.pyi with py.typed. The wheel itself: python/tests/wheel.sh (ctest python_wheel)."""
+import ast
+import inspect
+import os
+import re
+import subprocess
+import sys
+
+import pytest
+
+import symdock
+from conftest import BINARY
+
+ROOT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+PACKAGE = os.path.dirname(symdock.__file__)
+STUB = os.path.join(PACKAGE, "_core.pyi")
+
+FUNCTIONS = [n for n in symdock.__all__ if inspect.isfunction(getattr(symdock, n))]
+CLASSES = [n for n in symdock.__all__ if getattr(getattr(symdock, n), "__module__", None) == "symdock._core"]
+METHODS = [(c, m) for c in CLASSES for m, v in vars(getattr(symdock, c)).items()
+           if not m.startswith("_") and callable(v)]
+
+
+def parameters(node):
+    """[(name, default or inspect.Parameter.empty)] of an ast function definition or call."""
+    if isinstance(node, ast.Call):  # a documented call: symdock.f(a, b, c=1)
+        return [(a.id, inspect.Parameter.empty) for a in node.args] + \
+               [(k.arg, ast.literal_eval(k.value)) for k in node.keywords]
+    args = node.args.posonlyargs + node.args.args
+    defaults = [inspect.Parameter.empty] * (len(args) - len(node.args.defaults)) + \
+               [ast.literal_eval(d) for d in node.args.defaults]
+    return [(a.arg, d) for a, d in zip(args, defaults)]
+
+
+def signature_of(f):
+    return [(p.name, p.default) for p in inspect.signature(f).parameters.values()]
+
+
+def core_signature(f):
+    """The parameters of a pybind11 function from the signature line its docstring starts with."""
+    line = f.__doc__.split("\n", 1)[0]
+    return parameters(ast.parse(f"def {line}: pass").body[0])
+
+
+def stub():
+    with open(STUB, encoding="utf-8") as f:
+        return ast.parse(f.read())
+
+
+def stub_members(node):
+    return {n.name: n for n in node.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))} | \
+           {n.target.id: n for n in node.body if isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name)}
+
+
+def test_version_is_the_cli_and_the_cmake_project_version():
+    """__version__ (the C++ kSymdockVersion) is `symdock --version`'s and project(VERSION) of CMakeLists.txt,
+    which setup.py makes the wheel's version."""
+    out = subprocess.run([BINARY, "--version"], capture_output=True, text=True, check=True).stdout.strip()
+    assert out == "symdock " + symdock.__version__
+    with open(os.path.join(ROOT, "CMakeLists.txt"), encoding="utf-8") as f:
+        m = re.search(r"^\s*project\s*\(\s*symdock\b[^)]*?\bVERSION\s+([0-9.]+)", f.read(), re.M | re.S)
+    assert m and m.group(1) == symdock.__version__
+    assert re.fullmatch(r"[0-9]+\.[0-9]+\.[0-9]+", symdock.__version__)
+
+
+def test_every_function_of_the_extension_is_public():
+    core = {n for n, v in vars(symdock._core).items() if not n.startswith("_") and callable(v)}
+    assert core - set(CLASSES) == set(FUNCTIONS)
+    assert set(CLASSES) == {"Problem", "SimulationResult", "PlanResult"}
+    assert not [n for n in symdock.__all__ if not hasattr(symdock, n)]
+
+
+@pytest.mark.parametrize("name", FUNCTIONS)
+def test_a_public_function_has_the_extensions_signature(name):
+    f = getattr(symdock, name)
+    sig = inspect.signature(f)
+    assert all(p.kind is inspect.Parameter.POSITIONAL_OR_KEYWORD for p in sig.parameters.values())
+    assert sig.return_annotation is not inspect.Signature.empty
+    assert f.__doc__ and f.__module__ == "symdock"
+    assert signature_of(f) == core_signature(getattr(symdock._core, name))
+
+
+@pytest.mark.parametrize("cls,name", METHODS)
+def test_a_public_method_has_the_extensions_signature(cls, name):
+    f = getattr(getattr(symdock, cls), name)
+    assert f.__doc__
+    assert signature_of(f) == core_signature(getattr(symdock, "_core_" + name))  # the extension's method
+
+
+def test_the_documented_signatures_are_the_functions():
+    """Each `symdock.f(...)` heading of docs/python.md: the leading parameters of f, with f's defaults."""
+    with open(os.path.join(ROOT, "docs", "python.md"), encoding="utf-8") as f:
+        headings = re.findall(r"^#+ `(symdock\.\w+\(.*\))(?: -> \w+)?`$", f.read(), re.M)
+    documented = {}
+    for h in headings:
+        call = ast.parse(h, mode="eval").body
+        documented[call.func.attr] = parameters(call)
+    assert set(documented) == set(FUNCTIONS)
+    for name, params in documented.items():
+        assert signature_of(getattr(symdock, name))[:len(params)] == params, name
+
+
+def test_the_stub_names_every_public_function_class_and_attribute():
+    assert os.path.isfile(os.path.join(PACKAGE, "py.typed"))
+    members = stub_members(stub())
+    assert isinstance(members.get("__version__"), ast.AnnAssign)
+    for name in FUNCTIONS:
+        assert isinstance(members.get(name), ast.FunctionDef), f"{name} is not in {STUB}"
+        assert parameters(members[name]) == signature_of(getattr(symdock, name)), name
+        assert members[name].returns is not None
+        assert all(a.annotation is not None for a in members[name].args.args), name
+    for cls in CLASSES:
+        assert isinstance(members.get(cls), ast.ClassDef), f"{cls} is not in {STUB}"
+        names = stub_members(members[cls])
+        public = {n for n in dir(getattr(symdock, cls)) if not n.startswith("_")}
+        assert public <= set(names), f"{cls}: {sorted(public - set(names))} not in {STUB}"
+        for name in public:
+            v = getattr(getattr(symdock, cls), name)
+            if callable(v):
+                assert parameters(names[name])[1:] == signature_of(v)[1:], f"{cls}.{name}"
+
+
+def test_the_stub_is_valid_python_naming_only_existing_things():
+    tree = stub()
+    compile(tree, STUB, "exec")
+    public = set(symdock.__all__)
+    for name, node in stub_members(tree).items():
+        if not name.startswith("_"):
+            assert name in public, f"{STUB} names {name}, which symdock does not export"
+
+
+def test_the_source_folder_without_the_extension_says_what_to_do():
+    """python/symdock alone (first on sys.path from inside python/) has no _core: the ImportError says why."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"} | {"PYTHONDONTWRITEBYTECODE": "1"}
+    r = subprocess.run([sys.executable, "-c", "import symdock"], cwd=os.path.join(ROOT, "python"), env=env,
+                       capture_output=True, text=True, check=False)
+    assert r.returncode == 1
+    assert "ImportError: symdock: the compiled extension symdock._core cannot be imported" in r.stderr
+    assert "PYTHONPATH=build/python" in r.stderr and "docs/python.md, Install" in r.stderr
