@@ -602,7 +602,7 @@ TEST_F(CliExport, FlightCFolderVerifiesAndItsErrorsHaveTheirExitCodes) {
   EXPECT_EQ(j["format"], "flight-c");
   EXPECT_EQ(j["real"], "float");
   EXPECT_EQ(j["crc32"], j["plan_crc"]["float"]["crc"]);
-  EXPECT_EQ(j["files"].size(), 22u);  // 14 and example/'s 8
+  EXPECT_EQ(j["files"].size(), 23u);  // 15 (ICD.md among them) and example/'s 8
   EXPECT_TRUE(fs::is_regular_file(fc / "sdf_plan_data.c"));
   const RunResult v = runSymdock("verify '" + fc.string() + "' --problem " + kTable1 + " --out '" + (base_ / "fcv").string() + "' --json");
   ASSERT_EQ(v.code, 0) << v.err;

@@ -20,6 +20,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <string>
 
@@ -138,6 +139,39 @@ TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) 
   EXPECT_EQ(j["real"], "double");
   EXPECT_EQ(j["plan_crc"], m["plan_crc"]);
   EXPECT_EQ(j["files"].size(), listed.size());
+}
+
+// The folder's README for an integrator who has only the folder: every file it names is in the
+// folder, it points to nothing outside it (no docs/), and the libm functions it lists are exactly
+// those the library's sources call.
+TEST_F(HandoffFlightC, TheReadmeNamesOnlyWhatTheFolderHasAndTheLibraryUses) {
+  exportFolder();
+  const fs::path fc = dir_ / "fc";
+  const std::string readme = slurp(fc / "README.md");
+  EXPECT_EQ(readme.find("docs/"), std::string::npos);
+  EXPECT_EQ(readme.find("](http"), std::string::npos);
+  // Every `name.ext` in backticks that looks like a file of the folder exists.
+  const std::regex file_re(R"(`((?:example/)?[A-Za-z0-9_]+\.(?:c|h|md|json|yaml|ld))`)");
+  int named = 0;
+  for (auto it = std::sregex_iterator(readme.begin(), readme.end(), file_re); it != std::sregex_iterator(); ++it) {
+    EXPECT_TRUE(fs::is_regular_file(fc / (*it)[1].str())) << (*it)[1].str() << " named by the README, not in the folder";
+    ++named;
+  }
+  EXPECT_GE(named, 6);
+  // libm: the functions the sources call (directly or through the SDF_ macros of sdf_internal.h).
+  std::string library;
+  for (const char* f : {"sdf_internal.h", "sdf_tracker.c", "sdf_kinematics.c", "sdf_trajectory.c", "sdf_crc.c"}) {
+    library += slurp(fc / f);
+  }
+  std::set<std::string> used;
+  for (const std::string fn : {"sqrt", "sin", "cos", "fabs", "atan2", "atan", "asin", "acos", "tan", "exp", "log",
+                               "pow", "hypot", "floor", "ceil", "fmod", "round", "trunc"}) {
+    const std::regex call_re("\\b" + fn + "f?\\b");
+    if (std::regex_search(library, call_re)) used.insert(fn);
+  }
+  EXPECT_EQ(used, (std::set<std::string>{"sqrt", "sin", "cos", "fabs"}));
+  EXPECT_NE(readme.find("libm's sqrt, sin, cos and fabs only"), std::string::npos);
+  EXPECT_EQ(readme.find("atan2"), std::string::npos);
 }
 
 TEST_F(HandoffFlightC, RealFloatSelectsTheFloatBuildAndKeepsBothCrcPairs) {
