@@ -129,7 +129,7 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
     const ValidationResult& v = *r.validation;
     std::cout << fmt::format("  validation   {} at t = {:.3f} s, final error {:.3f} mm, v_n = {:.5f} m/s, impulse {:.5f} N s\n",
                              toString(v.status), v.time, 1e3 * v.final_error, v.normal_speed, v.impulse);
-    std::cout << fmt::format("               min clearance {:.4f} m (true chain, certified), frame rotation {:.4f} deg, "
+    std::cout << fmt::format("               min clearance {:.4f} m (true chain), frame rotation {:.4f} deg, "
                              "max tracking error {:.3f} mm\n",
                              v.min_clearance, v.frame_rotation * kRadToDeg, 1e3 * v.max_tracking_error);
     std::cout << fmt::format("               min sigma(J_v) {:.4g} m/rad, {} damped feedback samples\n", v.min_sigma,

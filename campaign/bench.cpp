@@ -152,7 +152,7 @@ std::string benchRow(const BenchCampaign& campaign, std::size_t index) {
     co.kind = parseControllerKind(spec.method).value();
     const DockingResult d = simulateDocking(problem.chain, co, task, simulatorOptions(problem, drive));
     const bool captured = d.status == DockingStatus::Captured;
-    const double clearance = traceClearance(problem, d.trace.points, d.trace.theta);
+    const double clearance = traceClearance(problem, d.trace.points);
     const double excursion = jointLimitExcursion(problem, d.trace.theta) * kRadToDeg;
     const ContactState cs = captured ? contactState(problem.chain, problem.target, d.trace.points.back(), d.trace.v_a.back()) : ContactState{};
     const std::string failure = failureOf(problem, captured, clearance, excursion / kRadToDeg, cs.normal_speed);

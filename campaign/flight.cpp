@@ -12,24 +12,14 @@
 
 namespace symdock {
 
-double traceClearance(const DockingProblem& problem, const std::vector<Points2>& points, const std::vector<VecX>& theta) {
-  if (points.size() != theta.size()) {
-    throw std::invalid_argument(fmt::format("traceClearance: {} point sets, {} joint vectors", points.size(), theta.size()));
-  }
+double traceClearance(const DockingProblem& problem, const std::vector<Points2>& points) {
   const CollisionModel cmodel(problem);
   if (cmodel.numPairs() == 0) return std::numeric_limits<double>::infinity();
   CollisionData cdata(cmodel);
-  const SymmetricModel& model = cmodel.model;
-  const int n = problem.chain.numLinks();
-  Points2 Psym(2, n + 1);
-  VecX q(model.N);
   double c_min = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    symmetricJoints(n, theta[i], q);
-    fullChainPoints(model, q, Psym);
-    const double delta = (points[i] - Psym).colwise().norm().maxCoeff();
-    const ClearanceSummary cs = clearanceSummary(cmodel, cdata, q);
-    c_min = std::min(c_min, std::min(cs.obstacle - delta, cs.self - 2.0 * delta));
+  for (const Points2& P : points) {
+    const ClearanceSummary cs = pointClearances(cmodel, cdata, P);
+    c_min = std::min({c_min, cs.obstacle, cs.self});
   }
   return c_min;
 }

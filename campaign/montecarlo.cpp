@@ -168,7 +168,7 @@ std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r) {
     if (limited) task.max_accel = p.joints.max_accel;
     const DockingResult rr = simulateDocking(p.chain, ControllerOptions{}, task, d.simulator);
     const bool cap = rr.status == DockingStatus::Captured;
-    const double clearance = traceClearance(p, rr.trace.points, rr.trace.theta);
+    const double clearance = traceClearance(p, rr.trace.points);
     const ContactState cs = cap ? contactState(p.chain, p.target, rr.trace.points.back(), rr.trace.v_a.back()) : ContactState{};
     const bool true_cap = cap && rr.final_error < p.control.capture_tolerance;
     const bool docked =

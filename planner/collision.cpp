@@ -384,6 +384,33 @@ ClearanceSummary clearanceSummary(const CollisionModel& cm, CollisionData& data,
   return s;
 }
 
+ClearanceSummary pointClearances(const CollisionModel& cm, CollisionData& data, const Points2& P) {
+  const int n = cm.model.n_links;
+  if (P.cols() != n + 1) {
+    throw std::invalid_argument("pointClearances: " + std::to_string(P.cols()) + " joint points, the chain has " +
+                                std::to_string(n + 1));
+  }
+  data.points = P;
+  ClearanceSummary s{kInf, kInf, -1, -1};
+  for (int p = 0; p < cm.numPairs(); ++p) {
+    const CollisionPair& pair = cm.pairs[static_cast<std::size_t>(p)];
+    if (p < cm.num_obstacle_pairs) {
+      const double v = evaluatePair(cm, data, pair).value;
+      if (v < s.obstacle) s.obstacle = v, s.obstacle_pair = p;
+      continue;
+    }
+    // A chain that is not symmetric: the pair and its mirror image, each with its own radii.
+    const int k = pair.link, k2 = pair.other, mk = n - 1 - k2, mk2 = n - 1 - k;
+    const auto self = [&](int a, int b) {
+      return segmentSegment(a, P.col(a), P.col(a + 1), b, P.col(b), P.col(b + 1)).value - cm.radius(a) - cm.radius(b);
+    };
+    double v = self(k, k2);
+    if (mk != k || mk2 != k2) v = std::min(v, self(mk, mk2));
+    if (v < s.self) s.self = v, s.self_pair = p;
+  }
+  return s;
+}
+
 double displacementBound(const CollisionModel& cm, const RefVecConst& dq) {
   checkSize("displacementBound: dq", dq.size(), cm.model.N);
   return cm.lever_arm.dot(dq.cwiseAbs());

@@ -122,6 +122,11 @@ struct ClearanceSummary {
   int self_pair = -1;
 };
 ClearanceSummary clearanceSummary(const CollisionModel& cmodel, CollisionData& data, const RefVecConst& q);
+/// The same for any joint points P_0..P_n (2 x (n+1), reference frame) instead of the symmetric
+/// geometry of q: the true chain's clearances (docs/physics.md §9). The chain need not be symmetric:
+/// each self pair is evaluated with its mirror image, each with its own radius sum. Writes
+/// data.points; throws std::invalid_argument for another number of points. No allocation.
+ClearanceSummary pointClearances(const CollisionModel& cmodel, CollisionData& data, const Points2& P);
 
 /// Lambda(dq) = sum_j lever_arm_j |dq_j| [m]: bound on the displacement of any point of the structure
 /// along the straight joint motion q -> q + dq (file comment). No allocation.

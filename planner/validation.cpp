@@ -17,27 +17,9 @@
 
 namespace symdock {
 
-namespace {
-
-
-/// Certified lower bound of the true chain's clearance at joint positions P with symmetric joints q
-/// (file comment: the symmetric geometry's clearances minus the deviation delta, twice for self
-/// pairs). Psym is scratch (2 x (n+1)); *delta receives max_k |P_k - P_k,sym(q)|.
-double clearanceBound(const SymmetricModel& model, const CollisionModel& cmodel, CollisionData& cdata, const Points2& P,
-                      const VecX& q, Points2& Psym, double* delta) {
-  fullChainPoints(model, q, Psym);
-  *delta = (P - Psym).colwise().norm().maxCoeff();
-  const ClearanceSummary cs = clearanceSummary(cmodel, cdata, q);
-  return std::min(cs.obstacle - *delta, cs.self - 2.0 * *delta);
-}
-
-}  // namespace
-
 ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator,
                                            const Deadline& deadline, bool limited) {
   const ChainModel& chain = problem.chain;
-  const SymmetricModel model = makeSymmetricModel(chain);
-  const int n = chain.numLinks(), N = model.N;
   DockingTask task = dockingTask(problem);
   // The planner's frame: obstacles and target are given in the reference frame at t = 0, which
   // validatePlan() also makes the inertial frame.
@@ -60,12 +42,9 @@ ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const 
   r.within_accel_limit = d.peak_rate_change <= problem.joints.max_accel * (1.0 + 1e-9);
   const CollisionModel cmodel(problem);
   CollisionData cdata(cmodel);
-  Points2 Psym(2, n + 1);
-  VecX q(N);
   for (std::size_t i = 0; i < d.trace.size(); ++i) {
-    symmetricJoints(n, d.trace.theta[i], q);
-    double delta = 0.0;
-    const double c = clearanceBound(model, cmodel, cdata, d.trace.points[i], q, Psym, &delta);
+    const ClearanceSummary cs = pointClearances(cmodel, cdata, d.trace.points[i]);
+    const double c = std::min(cs.obstacle, cs.self);
     if (c < 0.0 && !r.first_unsafe_time) r.first_unsafe_time = d.trace.t[i];
     r.min_clearance = std::min(r.min_clearance, c);
     r.t.push_back(d.trace.t[i]);
@@ -143,9 +122,10 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
       first = false;
     }
     r.frame_rotation = std::max(r.frame_rotation, std::abs(wrapAngle(angle - frame0)));
-    double delta = 0.0;
-    r.min_clearance = std::min(r.min_clearance, clearanceBound(model, cmodel, cdata, P, q, Psym, &delta));
-    r.max_model_deviation = std::max(r.max_model_deviation, delta);
+    const ClearanceSummary cs = pointClearances(cmodel, cdata, P);
+    r.min_clearance = std::min({r.min_clearance, cs.obstacle, cs.self});
+    fullChainPoints(model, q, Psym);
+    r.max_model_deviation = std::max(r.max_model_deviation, (P - Psym).colwise().norm().maxCoeff());
     r.t.push_back(t);
     r.end_a.push_back(P.col(0));
     r.base_attitude.push_back(psi(0));

@@ -86,14 +86,13 @@
 //   (collocation.hpp), evaluated on the TRUE structure: I_c = sum_i (I_i + m_i |r_i - r_c|^2) over
 //   the true link CoMs, d = |(P_0 - r_c) x n| (r_c the system CoM).
 //
-// Clearance along the true motion. The obstacles are static in the inertial frame. At every sample
-// and substeps-1 points inside each hold, the symmetric posture q of the true joint angles gives
-// the CollisionModel clearances (obstacle pairs c_obs, self pairs c_self) of the symmetric
-// geometry fullChainPoints(q); delta = max_k |P_k,true - P_k,sym(q)| is how far the true joint points
-// are from that geometry (frame rotation and mirror asymmetry included). Every point of a capsule
-// core is a convex combination of its two joint points, so it is within delta of its symmetric
-// counterpart, hence the TRUE clearances are at least c_obs - delta and c_self - 2 delta. The
-// reported min_clearance is the minimum of that certified lower bound over the checked instants.
+// Clearance along the true motion (docs/physics.md §13). The obstacles are static in the inertial
+// frame. At every sample and substeps-1 points inside each hold, the true joint points give the
+// true chain's clearances (pointClearances: its capsules against the obstacles, and every
+// non-adjacent pair of links with its mirror image, since the true chain is not symmetric). The
+// reported min_clearance is their minimum over the checked instants. max_model_deviation is
+// delta = max_k |P_k,true - P_k,sym(q)|, how far the true joint points are from the symmetric
+// geometry of their symmetric posture q (frame rotation and mirror asymmetry included).
 #pragma once
 
 #include "dynamics/controllers.hpp"
@@ -139,7 +138,7 @@ struct ValidationResult {
   double normal_speed = 0.0;    ///< v_n at the capture sample [m/s] (0 unless captured)
   double tangential_speed = 0.0;///< |v_t| [m/s]
   double impulse = 0.0;         ///< p = v_n / w [N s]
-  double min_clearance = std::numeric_limits<double>::infinity();  ///< certified lower bound, true chain [m]
+  double min_clearance = std::numeric_limits<double>::infinity();  ///< the true chain's smallest clearance [m]
   double max_model_deviation = 0.0;  ///< max delta (file comment) [m]
   double frame_rotation = 0.0;  ///< max |angle(t) - angle(0)| of the reference frame from the true points [rad] (unobservable onboard)
   double max_tracking_error = 0.0;  ///< max |p_A,plan(t_k) - P_0| over the samples t_k <= T [m]
@@ -184,8 +183,7 @@ struct ResolvedRateComparison {
   std::string message;
   double time = 0.0;         ///< capture / stop time [s]
   double final_error = 0.0;  ///< true |P_T - P_A| then [m]
-  /// Certified lower bound of the true clearance over the trace [m] (negative: a collision cannot
-  /// be excluded; with the small model deviation of a symmetric motion, it is a collision).
+  /// The true chain's smallest clearance over the trace [m] (pointClearances; negative: a collision).
   double min_clearance = std::numeric_limits<double>::infinity();
   std::optional<double> first_unsafe_time;  ///< first trace time with a negative bound [s]
   /// How far its joints went beyond the problem's limits (jointLimitExcursion; the controller does

@@ -309,6 +309,58 @@ TEST_P(CollisionChains, GradientsMatchCentralFiniteDifferences) {
   EXPECT_GT(penetrating, 0);
 }
 
+// pointClearances, the true chain's clearances from its own joint points: on the symmetric geometry
+// it is clearanceSummary (equal for mirrored radii; never smaller, each pair with its own radii,
+// otherwise); on joint points moved by up to delta it respects the bound c_obs - delta,
+// c_self - 2 delta; and it is the brute-force minimum over every link-obstacle pair and every
+// non-adjacent pair of links (the mirror images included) of the moved points.
+TEST_P(CollisionChains, PointClearancesOfAChainThatIsNotSymmetric) {
+  const Case c = GetParam();
+  const ChainModel chain = makeChain(c.n, 31 + static_cast<std::uint64_t>(c.n), c.asymmetry);
+  std::mt19937_64 rng(4321 + static_cast<std::uint64_t>(c.n));
+  const CollisionModel probe(chain, {}, 0.0);
+  const double L = probe.model.total_length;
+  const CollisionModel cm(chain, scatter(rng, L, 6), 0.0);
+  CollisionData data(cm);
+  const int n = cm.model.n_links;
+  for (int trial = 0; trial < 6; ++trial) {
+    const VecX q = randomQ(rng, cm.model.N);
+    const ClearanceSummary sym = clearanceSummary(cm, data, q);
+    const Points2 Psym = data.points;
+    const ClearanceSummary at_sym = pointClearances(cm, data, Psym);
+    EXPECT_EQ(at_sym.obstacle, sym.obstacle);
+    if (n < 3) {  // no self pairs
+      EXPECT_EQ(at_sym.self, std::numeric_limits<double>::infinity());
+    } else if (c.asymmetry == 0.0) {
+      EXPECT_NEAR(at_sym.self, sym.self, 1e-14);
+    } else {
+      EXPECT_GE(at_sym.self, sym.self - 1e-14);
+    }
+    Points2 P = Psym;
+    for (int k = 0; k <= n; ++k) P.col(k) += Vec2(uniform(rng, -0.02, 0.02), uniform(rng, -0.02, 0.02)) * L;
+    const double delta = (P - Psym).colwise().norm().maxCoeff();
+    const ClearanceSummary t = pointClearances(cm, data, P);
+    EXPECT_GE(t.obstacle, sym.obstacle - delta - 1e-12);
+    EXPECT_GE(t.self, sym.self - 2.0 * delta - 1e-12);
+    double obstacle = std::numeric_limits<double>::infinity();
+    for (int p = 0; p < cm.numObstaclePairs(); ++p) {
+      std::vector<Vec2> A, B;
+      pairSets(cm, P, p, A, B);
+      obstacle = std::min(obstacle, supportSweep(A, B) - cm.pairs[static_cast<std::size_t>(p)].radius);
+    }
+    if (cm.numObstaclePairs() > 0) EXPECT_NEAR(t.obstacle, obstacle, 1e-4 * L);
+    double self = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < n; ++k) {
+      for (int k2 = k + 2; k2 < n; ++k2) {
+        const std::vector<Vec2> A{P.col(k), P.col(k + 1)}, B{P.col(k2), P.col(k2 + 1)};
+        self = std::min(self, supportSweep(A, B) - cm.radius(k) - cm.radius(k2));
+      }
+    }
+    if (n >= 3) EXPECT_NEAR(t.self, self, 1e-4 * L);
+  }
+  EXPECT_THROW(pointClearances(cm, data, Points2::Zero(2, n)), std::invalid_argument);
+}
+
 INSTANTIATE_TEST_SUITE_P(Links, CollisionChains,
                          ::testing::Values(Case{2, 0.0}, Case{3, 0.0}, Case{4, 0.0}, Case{5, 0.05}, Case{8, 0.05},
                                            Case{12, 0.0}, Case{13, 0.05}),

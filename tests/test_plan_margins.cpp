@@ -155,6 +155,8 @@ TEST(PlanMargins, NoReplanBudgetFailsTheMiss) {
 // iterations in all from the sampled path, 77 from that plan); without re-plans it fails with the
 // collision.
 TEST(PlanMargins, ClearanceRaisedAfterAFlightThatCollided) {
+  // The asymmetric Table 1 chain past a square strut: its true flight keeps its clearance (the true
+  // chain's own geometry, docs/physics.md §13), so no re-plan.
   const DockingProblem p = load("suite/t1_blocked_polygon");
   PlanOptions o;
   o.objective = PlanningSpec::Objective::Impact;
@@ -162,12 +164,20 @@ TEST(PlanMargins, ClearanceRaisedAfterAFlightThatCollided) {
   o.compare_resolved_rate = false;
   const PlanResult r = plan(p, o);
   ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
-  EXPECT_EQ(r.clearance_replans, 1);
-  EXPECT_EQ(r.window_replans, 0);
-  EXPECT_GT(r.planned_clearance, p.planning.clearance + 0.005);
+  EXPECT_EQ(r.clearance_replans, 0);
+  EXPECT_EQ(r.planned_clearance, p.planning.clearance);
   EXPECT_GE(r.validation->min_clearance, 0.0);
-  EXPECT_LE(r.optimization->iterations, 80);
-
+  // Servos saturated at 0.01 N m (torque drive): the joints lag the plan and the true chain hits the
+  // strut. The flight's drop is measured and the plan re-solved with the clearance raised by it
+  // (once); the re-planned flight still collides (the lag grows with the detour), so the result is
+  // a validation failure, never a plan.
+  o.validation.simulator.drive = Drive::Torque;
+  o.validation.simulator.servo.max_torque = 0.01;
+  const PlanResult hit = plan(p, o);
+  EXPECT_EQ(hit.status, PlanStatus::ValidationFailed) << hit.message;
+  EXPECT_EQ(hit.clearance_replans, 1);
+  EXPECT_GT(hit.planned_clearance, p.planning.clearance + 0.005);
+  EXPECT_LT(hit.validation->min_clearance, 0.0);
   o.max_window_replans = 0;
   const PlanResult none = plan(p, o);
   EXPECT_EQ(none.status, PlanStatus::ValidationFailed);
