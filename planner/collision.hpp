@@ -123,7 +123,7 @@ struct ClearanceSummary {
 };
 ClearanceSummary clearanceSummary(const CollisionModel& cmodel, CollisionData& data, const RefVecConst& q);
 /// The same for any joint points P_0..P_n (2 x (n+1), reference frame) instead of the symmetric
-/// geometry of q: the true chain's clearances (docs/physics.md §9). The chain need not be symmetric:
+/// geometry of q: the true chain's clearances (docs/physics.md §9, §12). The chain need not be symmetric:
 /// each self pair is evaluated with its mirror image, each with its own radius sum. Writes
 /// data.points; throws std::invalid_argument for another number of points. No allocation.
 ClearanceSummary pointClearances(const CollisionModel& cmodel, CollisionData& data, const Points2& P);

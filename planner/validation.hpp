@@ -86,7 +86,7 @@
 //   (collocation.hpp), evaluated on the TRUE structure: I_c = sum_i (I_i + m_i |r_i - r_c|^2) over
 //   the true link CoMs, d = |(P_0 - r_c) x n| (r_c the system CoM).
 //
-// Clearance along the true motion (docs/physics.md §13). The obstacles are static in the inertial
+// Clearance along the true motion (docs/physics.md §12). The obstacles are static in the inertial
 // frame. At every sample and substeps-1 points inside each hold, the true joint points give the
 // true chain's clearances (pointClearances: its capsules against the obstacles, and every
 // non-adjacent pair of links with its mirror image, since the true chain is not symmetric). The

@@ -156,7 +156,7 @@ TEST(PlanMargins, NoReplanBudgetFailsTheMiss) {
 // collision.
 TEST(PlanMargins, ClearanceRaisedAfterAFlightThatCollided) {
   // The asymmetric Table 1 chain past a square strut: its true flight keeps its clearance (the true
-  // chain's own geometry, docs/physics.md §13), so no re-plan.
+  // chain's own geometry, docs/physics.md §12), so no re-plan.
   const DockingProblem p = load("suite/t1_blocked_polygon");
   PlanOptions o;
   o.objective = PlanningSpec::Objective::Impact;

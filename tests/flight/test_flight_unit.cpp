@@ -358,7 +358,13 @@ TEST_F(FlightInit, EveryIntegerFieldOfThePlanIsRangeCheckedAtItsExtremes) {
       for (const int32_t v : {std::numeric_limits<int32_t>::min(), int32_t{-1}, std::numeric_limits<int32_t>::max()}) {
         OwnedPlan p(s.data);
         fields.at(key)(p.plan) = v;
-        p.reseal();
+        // A size field reseals only the header CRC: sdf_plan_crc reads K N values per array, which a
+        // plan of other sizes does not have (sdf_init checks the sizes before either CRC).
+        if (f.statuses.find("SDF_ERR_SIZE") != std::string::npos) {
+          p.plan.header_crc = sdf_plan_header_crc(&p.plan);
+        } else {
+          p.reseal();
+        }
         const sdf_status got = sdf_init(&tracker, &p.plan);
         bool listed = false;
         for (const auto& [name, value] : status_value) {
