@@ -21,6 +21,7 @@ except ImportError as _e:  # e.g. the source folder python/symdock (no extension
         "(docs/python.md, Install)"
     ) from _e
 from ._core import PlanResult, Problem, SimulationResult, __version__
+from . import _args
 
 # The functions below are the extension's, with the same names, parameters and defaults (the C++ bindings in
 # python/src; python/tests/test_package.py checks that they agree): Python functions so that
@@ -30,21 +31,22 @@ _Dispersions = str | os.PathLike[str] | Mapping[str, Any] | None
 _Progress = Callable[[dict[str, Any]], object] | None
 
 
-def load_problem(path: str) -> Problem:
-    """Reads and validates a problem file; raises symdock.ProblemError with the CLI's message
-    (`<file>: <field.path>: <reason>`)."""
-    return _core.load_problem(path)
+def load_problem(path: _Path) -> Problem:
+    """Reads and validates a problem file (a str or os.PathLike); raises symdock.ProblemError with the CLI's
+    message (`<file>: <field.path>: <reason>`)."""
+    return _core.load_problem(_args.path("load_problem", "path", path))
 
 
 def problem_from_yaml(text: str, source: str = "<string>") -> Problem:
     """Parses and validates problem YAML text; error messages name the file `source`."""
-    return _core.problem_from_yaml(text, source=source)
+    return _core.problem_from_yaml(_args.text("problem_from_yaml", "text", text),
+                                   source=_args.text("problem_from_yaml", "source", source))
 
 
 def workspace(problem: Problem, target: Sequence[float] | None = None) -> dict[str, Any]:
     """The symmetric model, workspace, inner ellipse and docking measure: the dict of `symdock workspace --json`.
     `target`: an (X, Y) pair [m] overriding the problem's target."""
-    return _core.workspace(problem, target=target)
+    return _core.workspace(problem, target=_args.pair("workspace", "target", target))
 
 
 def simulate(problem: Problem, controller: str = "symmetric", drive: str = "kinematic",
@@ -54,7 +56,10 @@ def simulate(problem: Problem, controller: str = "symmetric", drive: str = "kine
     `controller`: "symmetric", "semisymmetric" or "conventional"; `drive`: "kinematic" or "torque";
     `duration`: seconds, overriding control.time_limit; `max_seconds`: the wall-clock budget
     (symdock.BudgetError when it ends first)."""
-    return _core.simulate(problem, controller=controller, drive=drive, duration=duration, max_seconds=max_seconds)
+    f = "simulate"
+    return _core.simulate(problem, controller=_args.text(f, "controller", controller), drive=_args.text(f, "drive", drive),
+                          duration=_args.number(f, "duration", duration, optional=True),
+                          max_seconds=_args.number(f, "max_seconds", max_seconds, optional=True))
 
 
 def plan(problem: Problem, objective: str = "time", planner: str = "RRTConnect", seed: int = 1,
@@ -69,9 +74,15 @@ def plan(problem: Problem, objective: str = "time", planner: str = "RRTConnect",
     pipeline's wall-clock budget (symdock.BudgetError when it ends first). `robust` P, with `confidence`,
     `dispersions` (a dispersion file's path or a dict of its fields), `robust_seed` and `jobs`: the plan
     certified to dock with probability >= P (`plan --robust`; status not_certified when it cannot)."""
-    return _core.plan(problem, objective=objective, planner=planner, seed=seed, nodes=nodes, drive=drive,
-                      target=target, max_seconds=max_seconds, robust=robust, confidence=confidence,
-                      dispersions=dispersions, robust_seed=robust_seed, jobs=jobs)
+    f = "plan"
+    return _core.plan(problem, objective=_args.text(f, "objective", objective), planner=_args.text(f, "planner", planner),
+                      seed=_args.integer(f, "seed", seed, minimum=0), nodes=_args.integer(f, "nodes", nodes, optional=True),
+                      drive=_args.text(f, "drive", drive), target=_args.pair(f, "target", target),
+                      max_seconds=_args.number(f, "max_seconds", max_seconds, optional=True),
+                      robust=_args.number(f, "robust", robust, optional=True),
+                      confidence=_args.number(f, "confidence", confidence, optional=True), dispersions=dispersions,
+                      robust_seed=_args.integer(f, "robust_seed", robust_seed, minimum=0, optional=True),
+                      jobs=_args.integer(f, "jobs", jobs))
 
 
 def export(plan_dir: _Path, format: str, rate: float = 50.0, out: _Path | None = None,  # noqa: A002
@@ -81,13 +92,16 @@ def export(plan_dir: _Path, format: str, rate: float = 50.0, out: _Path | None =
     `format`: "csv", "json", "c-header", "ros2", "hdf5", "ccsds-aem" or "flight-c" (a folder, `real` its
     default build, "double" or "float"); `rate`: the sample rate [Hz]; `out`: the file (None:
     plan_dir/export.<ext>)."""
-    return _core.export(plan_dir, format, rate=rate, out=out, real=real)
+    f = "export"
+    return _core.export(_args.path(f, "plan_dir", plan_dir), _args.text(f, "format", format),
+                        rate=_args.number(f, "rate", rate), out=_args.path(f, "out", out, optional=True),
+                        real=_args.text(f, "real", real, optional=True))
 
 
 def verify(path: _Path, problem: _Path | None = None) -> dict[str, Any]:
     """Reads an export back, as `symdock verify`: the dict of `verify --json`. `problem`: the plan's problem
     file, to replay the table on the true dynamics (symdock.ReplayError when it misses)."""
-    return _core.verify(path, problem=problem)
+    return _core.verify(_args.path("verify", "path", path), problem=_args.path("verify", "problem", problem, optional=True))
 
 
 def montecarlo(problem: Problem | None, runs: int, seed: int = 1, dispersions: _Dispersions = None, jobs: int = 1,
@@ -98,15 +112,21 @@ def montecarlo(problem: Problem | None, runs: int, seed: int = 1, dispersions: _
     `dispersions`: a dispersion file's path or a dict of its fields (None: the defaults); `jobs`: threads;
     `out`, `resume`: as --out DIR and --resume DIR; `progress`: called with a progress dict; `plan`: a plan
     directory to fly instead of planning (then `problem` is None)."""
-    return _core.montecarlo(problem, runs, seed=seed, dispersions=dispersions, jobs=jobs, out=out, resume=resume,
-                            progress=progress, plan=plan)
+    f = "montecarlo"
+    return _core.montecarlo(problem, _args.integer(f, "runs", runs, minimum=1), seed=_args.integer(f, "seed", seed, minimum=0),
+                            dispersions=dispersions, jobs=_args.integer(f, "jobs", jobs),
+                            out=_args.path(f, "out", out, optional=True), resume=_args.path(f, "resume", resume, optional=True),
+                            progress=progress, plan=_args.path(f, "plan", plan, optional=True))
 
 
 def bench(suites: Sequence[str], seeds: int = 1, jobs: int = 1, out: _Path | None = None,
           resume: _Path | None = None, progress: _Progress = None) -> dict[str, Any]:
     """The benchmark campaign, as `symdock bench`: the dict of `bench --json`, with ["results"] the results.csv
     columns. `suites`: problem files or folders; `out`, `resume`, `progress`: as for montecarlo."""
-    return _core.bench(suites, seeds=seeds, jobs=jobs, out=out, resume=resume, progress=progress)
+    f = "bench"
+    return _core.bench(suites, seeds=_args.integer(f, "seeds", seeds), jobs=_args.integer(f, "jobs", jobs),
+                       out=_args.path(f, "out", out, optional=True), resume=_args.path(f, "resume", resume, optional=True),
+                       progress=progress)
 
 
 class Fields(Mapping):

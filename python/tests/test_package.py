@@ -138,3 +138,33 @@ def test_the_source_folder_without_the_extension_says_what_to_do():
     assert r.returncode == 1
     assert "ImportError: symdock: the compiled extension symdock._core cannot be imported" in r.stderr
     assert "PYTHONPATH=build/python" in r.stderr and "docs/python.md, Install" in r.stderr
+
+
+def test_wrong_types_are_usage_errors_naming_the_argument(tmp_path):
+    """A value of the wrong type is a symdock.UsageError naming the function and argument (never pybind11's
+    TypeError or RuntimeError); a path may be a pathlib.Path."""
+    import pathlib
+    path = pathlib.Path(os.environ.get("SYMDOCK_PROBLEMS_DIR", "problems")) / "matunaga_four_link.yaml"
+    p = symdock.load_problem(path)
+    assert p.name == "matunaga_four_link"
+    cases = [
+        (lambda: symdock.load_problem(5), "load_problem: path must be a path"),
+        (lambda: symdock.plan(p, target="far"), "plan: target must be an (X, Y) pair"),
+        (lambda: symdock.plan(p, target=(0.5, "x")), "plan: target[1] must be a number"),
+        (lambda: symdock.plan(p, seed=-1), "plan: seed must be >= 0, got -1"),
+        (lambda: symdock.plan(p, seed=1.5), "plan: seed must be an integer, got float"),
+        (lambda: symdock.plan(p, max_seconds="1"), "plan: max_seconds must be a number, got str"),
+        (lambda: symdock.montecarlo(p, runs=-5), "montecarlo: runs must be >= 1, got -5"),
+        (lambda: symdock.montecarlo(p, runs=True), "montecarlo: runs must be an integer, got bool"),
+        (lambda: symdock.workspace(p, target=[1.0]), "workspace: target must be an (X, Y) pair"),
+        (lambda: symdock.simulate(p, duration=[1]), "simulate: duration must be a number, got list"),
+        (lambda: symdock.export(3, "csv"), "export: plan_dir must be a path"),
+        (lambda: symdock.verify(tmp_path / "x.csv", problem=7), "verify: problem must be a path"),
+    ]
+    for call, message in cases:
+        with pytest.raises(symdock.UsageError, match=re.escape(message)) as e:
+            call()
+        assert e.value.exit_code == 2
+    # A workspace at a pathlib target pair of numpy floats is fine.
+    import numpy as np
+    assert symdock.workspace(p, target=np.array([0.5, 0.1]))["target"]
