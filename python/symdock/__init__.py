@@ -195,6 +195,18 @@ def _save(self, directory: _Path) -> None:
     _core_save(self, directory=directory)
 
 
+def _problem_from_pickle(text: str, source: str) -> Problem:
+    """Problem's unpickler: the problem read again from its YAML text, with its source."""
+    return _core.problem_from_yaml(text, source=source)
+
+
+def _reduce(self):
+    """Pickling (ProcessPoolExecutor, multiprocessing): the problem's YAML text and source."""
+    return (_problem_from_pickle, (_core_to_yaml(self), self.source))
+
+
+Problem.__reduce__ = _reduce
+
 for _cls, _name, _f in ((Problem, "to_yaml", _to_yaml), (PlanResult, "table", _table), (PlanResult, "save", _save)):
     _f.__name__, _f.__qualname__, _f.__module__ = _name, f"{_cls.__name__}.{_name}", _cls.__module__
     setattr(_cls, _name, _f)

@@ -168,3 +168,15 @@ def test_wrong_types_are_usage_errors_naming_the_argument(tmp_path):
     # A workspace at a pathlib target pair of numpy floats is fine.
     import numpy as np
     assert symdock.workspace(p, target=np.array([0.5, 0.1]))["target"]
+
+
+def test_a_problem_pickles_to_an_equal_problem():
+    """pickle (and so ProcessPoolExecutor) carries a Problem as its YAML text and source."""
+    import pickle
+    path = os.path.join(os.environ.get("SYMDOCK_PROBLEMS_DIR", "problems"), "matunaga_four_link.yaml")
+    p = symdock.load_problem(path)
+    q = pickle.loads(pickle.dumps(p))
+    assert isinstance(q, symdock.Problem)
+    assert q.to_yaml() == p.to_yaml() and q.source == p.source and q.name == p.name
+    assert symdock.workspace(q) == symdock.workspace(p)
+    assert symdock.plan(q).duration == symdock.plan(p).duration
