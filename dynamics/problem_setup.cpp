@@ -51,7 +51,7 @@ void checkFlightDuration(const DockingProblem& problem, double duration) {
   const double max_samples = plausible::kMaxSamples;
   if (!(duration > 0.0) || duration > max_samples * problem.control.sampling_time) {
     char text[200];
-    std::snprintf(text, sizeof text, "--duration: must be in (0, %g] s (%g samples of control.sampling_time = %g s), got '%g'",
+    std::snprintf(text, sizeof text, "duration: must be in (0, %g] s (%g samples of control.sampling_time = %g s), got '%g'",
                   max_samples * problem.control.sampling_time, max_samples, problem.control.sampling_time, duration);
     throw UsageError(text);
   }
