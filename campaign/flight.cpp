@@ -1,14 +1,9 @@
 #include "campaign/flight.hpp"
 
-#include "kinematics/chain.hpp"
-#include "kinematics/symmetric_model.hpp"
 #include "planner/collision.hpp"
-
-#include <fmt/format.h>
 
 #include <algorithm>
 #include <limits>
-#include <stdexcept>
 
 namespace symdock {
 

@@ -438,6 +438,9 @@ sdf_status sdf_step(sdf_tracker *tracker, const sdf_input *in, sdf_output *out) 
     result = SDF_WARN_VISION_DROPOUT;
   }
 
+  nh->t_k = t;
+  nh->ramp = 0;
+  zero_reals(nh->arrival, N);
   if (t < T - tracker->t_eps) {
     /* Within the plan: feed-forward plus the held correction over [t, t + h). */
     sdf_time h = dT < T - t ? dT : T - t;
@@ -464,11 +467,9 @@ sdf_status sdf_step(sdf_tracker *tracker, const sdf_input *in, sdf_output *out) 
     }
     nh->length = h;
     nh->mode = (t + h >= T - tracker->t_eps) ? SDF_MODE_TERMINAL : SDF_MODE_TRACK;
-    nh->ramp = 0;
     if (nh->mode == (int32_t)SDF_MODE_TERMINAL && p->gains.terminal_ramp != 0) {
       nh->ramp = 1;
     }
-    zero_reals(nh->arrival, N);
     if (nh->ramp && p->gains.terminal_ramp == 2 && vision) {
       arrival_correction(tracker, nh, t);
       if (!finite_reals(nh->arrival, (size_t)N)) {
@@ -478,7 +479,6 @@ sdf_status sdf_step(sdf_tracker *tracker, const sdf_input *in, sdf_output *out) 
   } else {
     /* From T on: capture, timeout, singular guard, then pure feedback (paper Eq. 43), held. */
     const sdf_time t_end = T + p->timing.extra_time;
-    sdf_time h;
     if (vision && dist < p->gains.capture_tolerance) {
       tracker->mode = SDF_MODE_CAPTURED; /* one store: sdf_rate commands zero from here on */
       (void)zero_output(out, SDF_MODE_CAPTURED, SDF_OK, t);
@@ -510,13 +510,9 @@ sdf_status sdf_step(sdf_tracker *tracker, const sdf_input *in, sdf_output *out) 
     } else {
       zero_reals(nh->corr, N); /* degraded: wait for the target at zero rate */
     }
-    h = dT < t_end - t ? dT : t_end - t;
-    nh->length = h;
+    nh->length = dT < t_end - t ? dT : t_end - t;
     nh->mode = SDF_MODE_FEEDBACK;
-    nh->ramp = 0;
-    zero_reals(nh->arrival, N);
   }
-  nh->t_k = t;
 
   /* Publish the new hold: every store to it before the one store of `active`, the mode after. */
   SDF_COMPILER_BARRIER();

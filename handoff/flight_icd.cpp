@@ -278,11 +278,13 @@ std::string renderFlightIcd(const FlightIcd& icd) {
   return out;
 }
 
-std::string flightIcdMarkdown() {
+FlightIcd flightIcd() {
   for (const auto& f : export_detail::flightSourceFiles()) {
-    if (f.name == "symdock_flight.h") return renderFlightIcd(parseFlightIcd(f.bytes));
+    if (f.name == "symdock_flight.h") return parseFlightIcd(f.bytes);
   }
   throw std::logic_error("symdock_flight.h is not embedded");
 }
+
+std::string flightIcdMarkdown() { return renderFlightIcd(flightIcd()); }
 
 }  // namespace symdock

@@ -50,7 +50,10 @@ FlightIcd parseFlightIcd(std::string_view header);
 /// unit, frame, range, statuses, description) and the prototypes.
 std::string renderFlightIcd(const FlightIcd& icd);
 
-/// renderFlightIcd(parseFlightIcd(the embedded symdock_flight.h)): the ICD.md an export carries.
+/// parseFlightIcd of the symdock_flight.h this symdock carries (the one every export ships).
+FlightIcd flightIcd();
+
+/// renderFlightIcd(flightIcd()): the ICD.md an export carries.
 std::string flightIcdMarkdown();
 
 }  // namespace symdock

@@ -153,6 +153,14 @@ struct Case {
 
 class CollisionChains : public ::testing::TestWithParam<Case> {};
 
+/// The case's chain (makeChain with seed chain_seed + n) among 6 obstacles scattered by `rng` over
+/// its length.
+CollisionModel scatteredModel(const Case& c, std::uint64_t chain_seed, std::mt19937_64& rng) {
+  const ChainModel chain = makeChain(c.n, chain_seed + static_cast<std::uint64_t>(c.n), c.asymmetry);
+  const double L = CollisionModel(chain, {}, 0.0).model.total_length;
+  return CollisionModel(chain, scatter(rng, L, 6), 0.0);
+}
+
 }  // namespace
 
 TEST_P(CollisionChains, GeometryMatchesFullChainPointsAndJacobiansMatchFiniteDifferences) {
@@ -230,11 +238,9 @@ TEST_P(CollisionChains, PairLayoutIsFixedAndMirrorPairsAreDuplicates) {
 
 TEST_P(CollisionChains, ClearancesMatchBruteForce) {
   const Case c = GetParam();
-  const ChainModel chain = makeChain(c.n, 21 + static_cast<std::uint64_t>(c.n), c.asymmetry);
   std::mt19937_64 rng(1234 + static_cast<std::uint64_t>(c.n));
-  const CollisionModel probe(chain, {}, 0.0);
-  const double L = probe.model.total_length;
-  const CollisionModel cm(chain, scatter(rng, L, 6), 0.0);
+  const CollisionModel cm = scatteredModel(c, 21, rng);
+  const double L = cm.model.total_length;
   CollisionData data(cm);
   VecX values(cm.numPairs());
   int negative = 0, positive = 0;
@@ -271,10 +277,8 @@ TEST_P(CollisionChains, ClearancesMatchBruteForce) {
 
 TEST_P(CollisionChains, GradientsMatchCentralFiniteDifferences) {
   const Case c = GetParam();
-  const ChainModel chain = makeChain(c.n, 31 + static_cast<std::uint64_t>(c.n), c.asymmetry);
   std::mt19937_64 rng(77 + static_cast<std::uint64_t>(c.n));
-  const CollisionModel probe(chain, {}, 0.0);
-  const CollisionModel cm(chain, scatter(rng, probe.model.total_length, 6), 0.0);
+  const CollisionModel cm = scatteredModel(c, 31, rng);
   CollisionData data(cm);
   const int P = cm.numPairs(), N = cm.model.N;
   VecX v(P), vp(P), vm(P), v0(P);
@@ -316,11 +320,9 @@ TEST_P(CollisionChains, GradientsMatchCentralFiniteDifferences) {
 // non-adjacent pair of links (the mirror images included) of the moved points.
 TEST_P(CollisionChains, PointClearancesOfAChainThatIsNotSymmetric) {
   const Case c = GetParam();
-  const ChainModel chain = makeChain(c.n, 31 + static_cast<std::uint64_t>(c.n), c.asymmetry);
   std::mt19937_64 rng(4321 + static_cast<std::uint64_t>(c.n));
-  const CollisionModel probe(chain, {}, 0.0);
-  const double L = probe.model.total_length;
-  const CollisionModel cm(chain, scatter(rng, L, 6), 0.0);
+  const CollisionModel cm = scatteredModel(c, 31, rng);
+  const double L = cm.model.total_length;
   CollisionData data(cm);
   const int n = cm.model.n_links;
   for (int trial = 0; trial < 6; ++trial) {

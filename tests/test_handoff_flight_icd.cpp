@@ -5,8 +5,6 @@
 // the struct and member named.
 #include "handoff/flight_icd.hpp"
 
-#include "handoff/export_format_flight.hpp"
-
 #include <symdock_flight.h>
 
 #include <gtest/gtest.h>
@@ -18,13 +16,6 @@
 using namespace symdock;
 
 namespace {
-
-std::string header() {
-  for (const auto& [name, bytes] : flightTrackerSources()) {
-    if (name == "symdock_flight.h") return std::string(bytes);
-  }
-  return {};
-}
 
 struct Layout {
   std::size_t size = 0, align = 1;
@@ -59,7 +50,7 @@ std::map<std::string, Layout> layouts(const FlightIcd& icd) {
 }  // namespace
 
 TEST(FlightIcd, StatusesAndModesAreTheCompiledEnumerators) {
-  const FlightIcd icd = parseFlightIcd(header());
+  const FlightIcd icd = flightIcd();
   const std::map<std::string, int> statuses{
       {"SDF_OK", SDF_OK}, {"SDF_ERR_NULL", SDF_ERR_NULL}, {"SDF_ERR_NOT_INITIALISED", SDF_ERR_NOT_INITIALISED},
       {"SDF_ERR_SCHEMA", SDF_ERR_SCHEMA}, {"SDF_ERR_SIZE", SDF_ERR_SIZE}, {"SDF_ERR_HEADER_CRC", SDF_ERR_HEADER_CRC},
@@ -83,7 +74,7 @@ TEST(FlightIcd, StatusesAndModesAreTheCompiledEnumerators) {
 }
 
 TEST(FlightIcd, TheFieldsLaidOutGiveEveryCompiledStructSize) {
-  const FlightIcd icd = parseFlightIcd(header());
+  const FlightIcd icd = flightIcd();
   const auto l = layouts(icd);
   const std::map<std::string, std::size_t> compiled{
       {"sdf_model", sizeof(sdf_model)},   {"sdf_gains", sizeof(sdf_gains)},   {"sdf_limits", sizeof(sdf_limits)},
@@ -106,7 +97,7 @@ TEST(FlightIcd, TheFieldsLaidOutGiveEveryCompiledStructSize) {
 }
 
 TEST(FlightIcd, TheMarkdownHasARowPerFieldAndEscapesBars) {
-  const FlightIcd icd = parseFlightIcd(header());
+  const FlightIcd icd = flightIcd();
   const std::string md = renderFlightIcd(icd);
   EXPECT_EQ(md, flightIcdMarkdown());
   for (const IcdStruct& s : icd.structs) {

@@ -3,7 +3,6 @@
 // library: kinematics/symmetric_model.hpp, planner/trajectory.hpp, boost::crc_32_type.
 #include "flight_support.hpp"
 
-#include "handoff/export_format_flight.hpp"
 #include "handoff/flight_icd.hpp"
 
 #include "chains.hpp"
@@ -341,11 +340,7 @@ TEST_F(FlightInit, EveryIntegerFieldOfThePlanIsRangeCheckedAtItsExtremes) {
       {"sdf_limits.max_vision_dropout", [](sdf_plan& p) -> int32_t& { return p.limits.max_vision_dropout; }},
       {"sdf_trajectory.interpolation", [](sdf_plan& p) -> int32_t& { return p.trajectory.interpolation; }},
       {"sdf_trajectory.n_knots", [](sdf_plan& p) -> int32_t& { return p.trajectory.n_knots; }}};
-  std::string header;
-  for (const auto& [name, bytes] : flightTrackerSources()) {
-    if (name == "symdock_flight.h") header = bytes;
-  }
-  const FlightIcd icd = parseFlightIcd(header);
+  const FlightIcd icd = flightIcd();
   std::map<std::string, int> status_value;
   for (const IcdConstant& c : icd.statuses) status_value[c.name] = std::stoi(c.value);
   int checked = 0;
