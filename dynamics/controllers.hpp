@@ -1,5 +1,5 @@
 // symdock — sampled-data resolved-rate docking controllers (paper Eq. 43) flown on the TRUE
-// asymmetric free-floating chain (Simulator).  docs/physics.md §8 (and §2 for the measured frame, §5 for the
+// asymmetric free-floating chain (Simulator).  docs/physics.md §8 (and §2 for the measured frame, §7 for the
 // dynamics).
 //
 // Sampled data with zero-order hold. Every dT seconds (DockingTask::sampling_time):

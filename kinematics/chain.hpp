@@ -72,7 +72,7 @@ struct ReferenceFrame {
 ReferenceFrame measuredFrame(const ChainModel& chain, const Points2& points);
 
 /// Symmetric joint vector q (size N) from the full joint vector (n-1): mirrored joints averaged
-/// (docs/physics.md §8). For odd n the two middle joints N and N+1 are averaged into q_N.
+/// (docs/physics.md §2). For odd n the two middle joints N and N+1 are averaged into q_N.
 void symmetricJoints(int n_links, const RefVecConst& theta, RefVec q);
 /// Full joint vector (n-1) of the symmetric motion q (size N): theta_{n-j} = theta_j (docs/physics.md §2).
 void fullJoints(int n_links, const RefVecConst& q, RefVec theta);

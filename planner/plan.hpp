@@ -39,7 +39,7 @@
 // own count. Both kinds of re-plan are warm-started from the plan they replace: only a margin or
 // the clearance changed, and the previous optimum is the nearest start (fewer iterations than the
 // sampled path on every problem measured, the same T; docs/benchmarks.md).
-// Rates between the knots (docs/physics.md §9: the limits hold on the whole trajectory). The
+// Rates between the knots (docs/physics.md §10: the limits hold on the whole trajectory). The
 // collocation bounds the rate at the knots and, by the rows on the Bezier control points of the
 // Hermite spline's quadratic rate (CollocationOptions::rate_rows, collocation.hpp), everywhere in
 // between; the acceleration is linear between the knots, so its knot bounds hold everywhere.

@@ -7,7 +7,7 @@
 //                  stage's output): a trapezoidal velocity profile along the path's arc length.
 // Units: seconds, radians, rad/s, rad/s^2. Vectors are 0-based: q(i-1) is the paper's theta_i.
 //
-// Exact peaks (Trajectory::peaks, docs/physics.md §9: |q_dot| and |q_ddot| within their limits on the whole
+// Exact peaks (Trajectory::peaks, docs/physics.md §10: |q_dot| and |q_ddot| within their limits on the whole
 // trajectory, not only at the knots). Per interval [t_k, t_k+1] of length h, s = (t - t_k) / h:
 //   CubicHermite: qddot is linear in s, so |qddot| peaks at an end (one-sided values
 //     a_k+ = 6 (q_k+1 - q_k) / h^2 - (4 qd_k + 2 qd_k+1) / h, a_k+1- = -6 (q_k+1 - q_k) / h^2 + (2 qd_k + 4 qd_k+1) / h);

@@ -1,4 +1,4 @@
-// symdock — stage 3 of the planner (docs/physics.md §9 "Validation"): fly an optimised joint trajectory on the
+// symdock — stage 3 of the planner (docs/physics.md §12): fly an optimised joint trajectory on the
 // TRUE asymmetric free-floating chain (dynamics/simulation.hpp) with a sampled-data tracker, and
 // report whether it docks, collision-free, within the capture window.
 //

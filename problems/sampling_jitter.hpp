@@ -1,6 +1,6 @@
 // symdock — per-sample sampling-time jitter of a sampled-data loop: one type shared by
 // the problem file (control.sampling_jitter), the resolved-rate controller (DockingTask, docs/physics.md §8)
-// and the plan's validation tracker (validatePlan, docs/physics.md §9).
+// and the plan's validation tracker (validatePlan, docs/physics.md §12).
 //
 // The hold of sample k is dT (1 + x_k), x_k ~ U(-w, w) drawn per SAMPLE, independently, from
 // boost::random::mt19937_64 seeded with `seed` (Boost.Random's uniform_real_distribution: the same

@@ -315,7 +315,7 @@ TEST(Plan, CollisionByAnUnselectedPairIsReSolvedWithEveryPair) {
 }
 
 // A four-link structure (not Table 1) whose target's only inverse-kinematics branch
-// inside the joint limits lies across the fold of J_v (docs/physics.md §6, §7). The plan crosses the singular
+// inside the joint limits lies across the fold of J_v (docs/physics.md §6, §9). The plan crosses the singular
 // set, validates on the true dynamics, and its T is within 2 % of the certified bound; resolved-rate
 // control (Eq. 43) reaches the target only by driving a joint beyond its limit.
 TEST(Plan, FoldCrossingTargetIsPlannedWhereResolvedRateLeavesTheJointLimits) {

@@ -1,7 +1,7 @@
 // Sensor errors of the closed loops: the encoder bias b (the controllers read theta + b,
 // the truth stays theta) and the per-sample sampling-time jitter (hold k = dT (1 + x_k)), in the
 // problem file (control.encoder_bias_deg, control.sampling_jitter), the resolved-rate controller
-// (simulateDocking, docs/physics.md §8) and the plan's tracker (validatePlan, docs/physics.md §9).
+// (simulateDocking, docs/physics.md §8) and the plan's tracker (validatePlan, docs/physics.md §12).
 #include "dynamics/controllers.hpp"
 #include "dynamics/problem_setup.hpp"
 #include "kinematics/chain.hpp"

@@ -1,4 +1,4 @@
-// Symmetric model (docs/physics.md §2, paper Eqs. 1-17): Table 1 numbers, forward kinematics against an
+// Symmetric model (docs/physics.md §2-§4, paper Eqs. 1-17): Table 1 numbers, forward kinematics against an
 // explicit full-chain CoM computation, Jacobians against finite differences, rate solves.
 #include "kinematics/symmetric_model.hpp"
 
@@ -89,7 +89,7 @@ static VecX randomJoints(int N, std::mt19937_64& rng, double range = 2.5) {
   return q;
 }
 
-// docs/physics.md §2: Eq. 2 against the explicit CoM computation of the exactly symmetric full chain.
+// docs/physics.md §3: Eq. 2 against the explicit CoM computation of the exactly symmetric full chain.
 TEST_P(SymmetricChainTest, ForwardKinematicsMatchesFullChainCentreOfMass) {
   const SymmetricModel m = makeSymmetricModel(GetParam().chain);
   const ChainModel sym = m.symmetricChain();

@@ -153,7 +153,7 @@ TEST(FlightKinematics2, SingularPostureGivesZeroSigmaAndABoundedDampedSolve) {
   const sdf_real v[2] = {static_cast<sdf_real>(0.01), 0};
   const sdf_real lambda0 = static_cast<sdf_real>(0.048);
   sdf_solve_rate(2, jx, jy, v, lambda0, lambda0, qd);
-  // |J^+ v| <= |v| / lambda_0 (docs/physics.md §12).
+  // |J^+ v| <= |v| / lambda_0 (docs/physics.md §4).
   EXPECT_LE(std::hypot(static_cast<double>(qd[0]), static_cast<double>(qd[1])), 0.01 / 0.048 * (1 + 1e-5));
   // Undamped at an exactly singular J: the documented zero instead of a division by zero.
   sdf_solve_rate(2, jx, jy, v, 0, 0, qd);
