@@ -59,6 +59,6 @@ class StopOnSignal {
 std::optional<OutputSet> campaignOutputOf(const std::string& out, const std::string& probe_file, Distribution& distribution);
 
 /// The exit code of a campaign that ran to its end or was stopped.
-inline int campaignExitCode(const CampaignRows& rows) { return rows.interrupted ? kExitInterrupted : kExitSuccess; }
+inline int campaignExitCode(const CampaignOutcome& outcome) { return outcome.interrupted ? kExitInterrupted : kExitSuccess; }
 
 }  // namespace symdock::cli

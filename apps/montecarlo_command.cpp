@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -29,21 +30,20 @@ struct MonteCarloCommandOptions {
 };
 
 void printText(const MonteCarloResult& result, const MonteCarloCampaign& campaign, const std::optional<OutputSet>& out) {
-  const Json& s = result.summary;
+  const MonteCarloSummary& s = result.summary;
   std::cout << fmt::format("symdock montecarlo: {} ({}), {} runs, seed {}\n", result.problem_name, campaign.options.problem,
-                           result.rows.size(), campaign.options.seed);
+                           result.runs.size(), campaign.options.seed);
   std::cout << fmt::format("  nominal plan  {} objective, T = {:.4f} s{}\n", toString(campaign.nominal_plan.objective),
                            campaign.trajectory().duration(),
                            campaign.plan_dir.empty() ? std::string() : fmt::format(" (the plan of {})", campaign.plan_dir));
-  auto pv = [](const Json& x) { return x.is_null() ? std::string("-") : fmt::format("{:.4g}", x.get<double>()); };
-  for (const std::string& m : montecarloMethods()) {
-    const Json& j = s["methods"][m];
+  auto pv = [](double x) { return std::isfinite(x) ? fmt::format("{:.4g}", roundSig(x)) : std::string("-"); };
+  for (std::size_t k = 0; k < kMontecarloMethods; ++k) {
+    const MethodSummary& m = s.methods[k];
     std::cout << fmt::format("  {:<13} captured {:.1f} % (sensed), {:.1f} % (true), docked {:.2f} % [{:.2f}, {:.2f}] (95 % "
                              "Wilson); time p50 {} s, p95 {} s; v_n p50 {} m/s; min clearance {} m\n",
-                             m, 100.0 * j["capture_rate"].get<double>(), 100.0 * j["true_capture_rate"].get<double>(),
-                             100.0 * j["docked_rate"].get<double>(), 100.0 * j["docked_rate_wilson95"][0].get<double>(),
-                             100.0 * j["docked_rate_wilson95"][1].get<double>(),
-                             pv(j["time"]["p50"]), pv(j["time"]["p95"]), pv(j["normal_speed"]["p50"]), pv(j["min_clearance"]["min"]));
+                             kMontecarloMethodNames[k], 100.0 * roundSig(m.captured.rate), 100.0 * roundSig(m.true_captured.rate),
+                             100.0 * roundSig(m.docked.rate), 100.0 * roundSig(m.docked.low), 100.0 * roundSig(m.docked.high),
+                             pv(m.time.p50), pv(m.time.p95), pv(m.normal_speed.p50), pv(m.min_clearance.min));
   }
   if (out) std::cout << fmt::format("  output        {}\n", out->dir().string());
 }
@@ -76,7 +76,7 @@ int runMonteCarloCommand(const MonteCarloCommandOptions& opt, bool json, Distrib
   if (!result.root) return campaignExitCode(result);
   if (out) writeMontecarloFiles(result, *out);
   if (json) {
-    std::cout << result.summary.dump(2) << '\n';
+    std::cout << result.summaryJson().dump(2) << '\n';
   } else {
     printText(result, campaign, out);
   }

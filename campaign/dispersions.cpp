@@ -277,15 +277,21 @@ Draw drawRun(const DockingProblem& nominal, const Dispersions& disp, std::uint64
   } else {
     d.simulator.servo.time_constant /= servo;  // the default gains' bandwidth
   }
+  DrawnParameters& out = d.drawn;
   for (const Link& L : p.chain.links) {
-    d.cells.insert(d.cells.end(), {cell(L.mass), cell(L.inertia), cell(L.com_from_a)});
+    out.mass.push_back(L.mass);
+    out.inertia.push_back(L.inertia);
+    out.com.push_back(L.com_from_a);
   }
-  for (Eigen::Index j = 0; j < p.initial.joints.size(); ++j) d.cells.push_back(cell(p.initial.joints(j) * kRadToDeg));
-  d.cells.insert(d.cells.end(), {cell(p.target.velocity.x()), cell(p.target.velocity.y()), cell(p.control.sampling_time),
-                                 cell(servo), p.joints.max_torque ? cell(*p.joints.max_torque) : "",
-                                 std::to_string(p.control.noise.seed)});
-  for (Eigen::Index j = 0; j < joints; ++j) d.cells.push_back(cell(p.control.encoder_bias(j) * kRadToDeg));
-  d.cells.push_back(std::to_string(p.control.sampling_jitter.seed));
+  for (Eigen::Index j = 0; j < p.initial.joints.size(); ++j) out.theta0_deg.push_back(p.initial.joints(j) * kRadToDeg);
+  out.target_vx = p.target.velocity.x();
+  out.target_vy = p.target.velocity.y();
+  out.sampling_time = p.control.sampling_time;
+  out.servo_gain_factor = servo;
+  out.max_torque = p.joints.max_torque;
+  out.noise_seed = p.control.noise.seed;
+  for (Eigen::Index j = 0; j < joints; ++j) out.encoder_bias_deg.push_back(p.control.encoder_bias(j) * kRadToDeg);
+  out.jitter_seed = p.control.sampling_jitter.seed;
   if (!biased) p.control.encoder_bias.resize(0);  // no bias at all: the unbiased flight, bit for bit
   return d;
 }

@@ -14,6 +14,7 @@
 // libraries). So a run's draws depend only on (seed, r) and the Boost version.
 #pragma once
 
+#include "handoff/montecarlo_records.hpp"
 #include "dynamics/simulation.hpp"
 #include "problems/problem.hpp"
 
@@ -78,7 +79,7 @@ nlohmann::ordered_json dispersionsJson(const Dispersions& dispersions);
 struct Draw {
   DockingProblem problem;           ///< the nominal problem with the drawn parameters
   SimulatorOptions simulator;       ///< simulatorOptions(problem, drive) with the drawn servo gains
-  std::vector<std::string> cells;   ///< the drawn parameters as CSV cells (runs.csv's columns after "run")
+  DrawnParameters drawn;            ///< the drawn parameters (runs.csv's columns after "run")
   /// Every scatter draw x in draw order (per link: mass, inertia, com; per joint; target vx, vy; dT;
   /// servo; torque; per joint encoder bias), 0 for a scatter of kind None: the features of the robust
   /// planner's sensitivity model (campaign/robust.hpp). The noise and jitter seeds are not in it.

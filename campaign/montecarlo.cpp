@@ -2,7 +2,6 @@
 
 #include "campaign/flight.hpp"
 #include "campaign/statistics.hpp"
-#include "campaign/table.hpp"
 #include "handoff/checksum.hpp"
 #include "handoff/json_numbers.hpp"
 #include "dynamics/contact.hpp"
@@ -28,19 +27,9 @@ namespace symdock {
 using Json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
-namespace {
-
-const std::vector<std::string>& resultColumns() {
-  static const std::vector<std::string> c = {"status", "captured", "true_captured", "docked", "time [s]", "final_error [m]", "v_n [m/s]",
-                                             "v_t [m/s]", "impulse [N s]", "min_clearance [m]", "frame_rotation [deg]",
-                                             "peak_rate_change [rad/s^2]"};
-  return c;
-}
-
-}  // namespace
 
 const std::vector<std::string>& montecarloMethods() {
-  static const std::vector<std::string> m = {"tracker", "resolved_rate", "resolved_rate_limited"};
+  static const std::vector<std::string> m(kMontecarloMethodNames.begin(), kMontecarloMethodNames.end());
   return m;
 }
 
@@ -129,36 +118,34 @@ CampaignIdentity montecarloIdentity(const MonteCarloCampaign& c) {
   return id;
 }
 
-std::string montecarloHeader(const DockingProblem& p) {
-  std::string h = "run";
-  for (int i = 1; i <= p.chain.numLinks(); ++i) h += fmt::format(",mass_{0} [kg],inertia_{0} [kg m^2],com_{0}", i);
-  for (int j = 1; j < p.chain.numLinks(); ++j) h += fmt::format(",theta0_{} [deg]", j);
-  h += ",target_vx [m/s],target_vy [m/s],sampling_time [s],servo_gain_factor,max_torque [N m],noise_seed";
-  for (int j = 1; j < p.chain.numLinks(); ++j) h += fmt::format(",encoder_bias_{} [deg]", j);
-  h += ",jitter_seed";
-  for (const std::string& m : montecarloMethods()) {
-    for (const std::string& c : resultColumns()) h += "," + m + "_" + c;
-  }
-  return h + ",compute_time [s]";
-}
+std::string montecarloHeader(const DockingProblem& p) { return csvHeader(MonteCarloRun::sized(p.chain.numLinks())); }
 
-std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r) {
+MonteCarloRun montecarloRun(const MonteCarloCampaign& campaign, std::size_t r) {
   const auto t0 = std::chrono::steady_clock::now();
   Draw d = drawRun(campaign.nominal, campaign.options.dispersions, campaign.options.seed, r);
   const DockingProblem& p = d.problem;
-  std::vector<std::string> c = {std::to_string(r)};
-  c.insert(c.end(), d.cells.begin(), d.cells.end());
+  MonteCarloRun run;
+  run.run = r;
+  run.draw = std::move(d.drawn);
   // The plan's onboard tracker (the nominal plan's flight data, what an export ships) on the
-  // dispersed chain.
-  const TrackerFlight f = flyTracker(p, campaign.onboard, campaign.trajectory(), d.simulator);
-  const ValidationResult& v = f.v;
+  // dispersed chain. It honours max_accel by construction: no peak_rate_change.
   {
-    const bool cap = f.captured;
-    const bool docked = f.docked;
-    c.insert(c.end(), {toString(v.status), cap ? "1" : "0", f.true_captured ? "1" : "0", docked ? "1" : "0", cell(v.time),
-                       cell(v.final_error),
-                       cap ? cell(v.normal_speed) : "", cap ? cell(v.tangential_speed) : "", cap ? cell(v.impulse) : "",
-                       cell(v.min_clearance), cell(v.frame_rotation * kRadToDeg), ""});  // the plan honours max_accel
+    const TrackerFlight f = flyTracker(p, campaign.onboard, campaign.trajectory(), d.simulator);
+    const ValidationResult& v = f.v;
+    FlightRecord& out = run.flights[0];
+    out.status = v.status;
+    out.captured = f.captured;
+    out.true_captured = f.true_captured;
+    out.docked = f.docked;
+    out.time = v.time;
+    out.final_error = v.final_error;
+    if (f.captured) {
+      out.normal_speed = v.normal_speed;
+      out.tangential_speed = v.tangential_speed;
+      out.impulse = v.impulse;
+    }
+    out.min_clearance = v.min_clearance;
+    out.frame_rotation_deg = v.frame_rotation * kRadToDeg;
   }
   // The symmetric resolved-rate controller from the same dispersed start: the paper's law (rates
   // scaled to max_rate), then its limited variant (rate changes within max_accel dT per sample).
@@ -167,90 +154,99 @@ std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r) {
     task.initial_frame_angle = 0.0;
     if (limited) task.max_accel = p.joints.max_accel;
     const DockingResult rr = simulateDocking(p.chain, ControllerOptions{}, task, d.simulator);
-    const bool cap = rr.status == DockingStatus::Captured;
-    const double clearance = traceClearance(p, rr.trace.points);
-    const ContactState cs = cap ? contactState(p.chain, p.target, rr.trace.points.back(), rr.trace.v_a.back()) : ContactState{};
-    const bool true_cap = cap && rr.final_error < p.control.capture_tolerance;
-    const bool docked =
-        true_cap && clearance >= 0.0 && jointLimitExcursion(p, rr.trace.theta) <= 1e-9 && inCaptureWindow(p, cs.normal_speed);
-    c.insert(c.end(), {toString(rr.status), cap ? "1" : "0", true_cap ? "1" : "0", docked ? "1" : "0", cell(rr.time),
-                       cell(rr.final_error), cap ? cell(cs.normal_speed) : "", cap ? cell(cs.tangential_speed) : "",
-                       cap ? cell(cs.impulse) : "", cell(clearance), cell(rr.frame_rotation * kRadToDeg),
-                       cell(rr.peak_rate_change)});
+    FlightRecord& out = run.flights[limited ? 2 : 1];
+    out.status = rr.status;
+    out.captured = rr.status == DockingStatus::Captured;
+    out.min_clearance = traceClearance(p, rr.trace.points);
+    out.true_captured = out.captured && rr.final_error < p.control.capture_tolerance;
+    out.time = rr.time;
+    out.final_error = rr.final_error;
+    if (out.captured) {
+      const ContactState cs = contactState(p.chain, p.target, rr.trace.points.back(), rr.trace.v_a.back());
+      out.normal_speed = cs.normal_speed;
+      out.tangential_speed = cs.tangential_speed;
+      out.impulse = cs.impulse;
+    }
+    out.docked = out.true_captured && out.min_clearance >= 0.0 && jointLimitExcursion(p, rr.trace.theta) <= 1e-9 &&
+                 inCaptureWindow(p, out.normal_speed.value_or(0.0));
+    out.frame_rotation_deg = rr.frame_rotation * kRadToDeg;
+    out.peak_rate_change = rr.peak_rate_change;
   }
-  c.push_back(fmt::format("{:.4f}", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
-  return joinCsv(c);
+  run.compute_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return run;
 }
 
 // ---------------------------------------------------------------------------------------------
-// Summaries, from the rows' text only (campaign/runner.hpp: determinism).
+// Summaries, from the runs as printed (campaign/runner.hpp: determinism).
 
 namespace {
 
-
-Json percentiles(const std::vector<double>& v) {
-  return {{"p5", numOrNull(quantile(v, 0.05))}, {"p50", numOrNull(quantile(v, 0.5))}, {"p95", numOrNull(quantile(v, 0.95))},
-          {"min", numOrNull(quantile(v, 0.0))}, {"max", numOrNull(quantile(v, 1.0))}};
+Percentiles percentiles(const std::vector<double>& v) {
+  return {quantile(v, 0.05), quantile(v, 0.5), quantile(v, 0.95), quantile(v, 0.0), quantile(v, 1.0)};
 }
 
-std::vector<double> column(const CsvTable& t, const std::string& name, const std::string& only_if = "") {
+/// `value` of method k's flight in every run (of the captured runs only, with `captured_only`;
+/// NaN for an absent optional).
+template <class Get>
+std::vector<double> column(const std::vector<MonteCarloRun>& runs, std::size_t k, bool captured_only, Get value) {
   std::vector<double> out;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    if (!only_if.empty() && t.text(i, only_if) != "1") continue;
-    out.push_back(t.number(i, name));
+  for (const MonteCarloRun& r : runs) {
+    const FlightRecord& f = r.flights[k];
+    if (captured_only && !f.captured) continue;
+    out.push_back(value(f));
   }
   return out;
 }
 
-Json methodSummary(const CsvTable& t, const std::string& m, double max_accel) {
+double orNan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
+
+Rate rate(std::size_t k, std::size_t n) {
+  const Interval w = wilsonInterval(k, n);
+  return {k, static_cast<double>(k) / static_cast<double>(std::max<std::size_t>(n, 1)), w.low, w.high};
+}
+
+MethodSummary methodSummary(const std::vector<MonteCarloRun>& runs, std::size_t k, double max_accel) {
+  MethodSummary m;
   std::size_t cap = 0, true_cap = 0, docked = 0;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    cap += t.text(i, m + "_captured") == "1";
-    true_cap += t.text(i, m + "_true_captured") == "1";
-    docked += t.text(i, m + "_docked") == "1";
+  for (const MonteCarloRun& r : runs) {
+    const FlightRecord& f = r.flights[k];
+    cap += f.captured;
+    true_cap += f.true_captured;
+    docked += f.docked;
+    ++m.statuses[toString(f.status)];
   }
-  const Interval w = wilsonInterval(cap, t.rows()), wt = wilsonInterval(true_cap, t.rows()),
-                 wd = wilsonInterval(docked, t.rows());
-  const double n = static_cast<double>(std::max<std::size_t>(t.rows(), 1));
-  // Runs whose commanded rate changed by at most max_accel dT per sample (null for the plan's
+  m.captured = rate(cap, runs.size());
+  m.true_captured = rate(true_cap, runs.size());
+  m.docked = rate(docked, runs.size());
+  // Runs whose commanded rate changed by at most max_accel dT per sample (none for the plan's
   // tracker: the plan honours max_accel by construction).
-  Json within = nullptr;
-  if (m != "tracker") {
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < t.rows(); ++i) k += t.number(i, m + "_peak_rate_change") <= max_accel * (1.0 + 1e-9);
-    within = k;
+  const bool tracker = k == 0;
+  if (!tracker) {
+    std::size_t within = 0;
+    for (const MonteCarloRun& r : runs) within += orNan(r.flights[k].peak_rate_change) <= max_accel * (1.0 + 1e-9);
+    m.within_accel_limit = within;
+    m.peak_rate_change = percentiles(column(runs, k, false, [](const FlightRecord& f) { return orNan(f.peak_rate_change); }));
   }
-  std::map<std::string, std::size_t> statuses;
-  for (std::size_t i = 0; i < t.rows(); ++i) ++statuses[t.text(i, m + "_status")];
-  Json st = Json::object();
-  for (const auto& [k, v] : statuses) st[k] = v;
-  return {{"captured", cap},
-          {"capture_rate", roundSig(static_cast<double>(cap) / n)},
-          {"capture_rate_wilson95", {roundSig(w.low), roundSig(w.high)}},
-          {"true_captured", true_cap},
-          {"true_capture_rate", roundSig(static_cast<double>(true_cap) / n)},
-          {"true_capture_rate_wilson95", {roundSig(wt.low), roundSig(wt.high)}},
-          {"docked", docked},
-          {"docked_rate", roundSig(static_cast<double>(docked) / n)},
-          {"docked_rate_wilson95", {roundSig(wd.low), roundSig(wd.high)}},
-          {"statuses", st},
-          {"within_accel_limit", within},
-          {"peak_rate_change", percentiles(m == "tracker" ? std::vector<double>{} : column(t, m + "_peak_rate_change"))},
-          {"time", percentiles(column(t, m + "_time", m + "_captured"))},
-          {"normal_speed", percentiles(column(t, m + "_v_n", m + "_captured"))},
-          {"impulse", percentiles(column(t, m + "_impulse", m + "_captured"))},
-          {"min_clearance", percentiles(column(t, m + "_min_clearance"))},
-          {"final_error", percentiles(column(t, m + "_final_error"))},
-          {"frame_rotation_deg", percentiles(column(t, m + "_frame_rotation"))}};
+  m.time = percentiles(column(runs, k, true, [](const FlightRecord& f) { return f.time; }));
+  m.normal_speed = percentiles(column(runs, k, true, [](const FlightRecord& f) { return orNan(f.normal_speed); }));
+  m.impulse = percentiles(column(runs, k, true, [](const FlightRecord& f) { return orNan(f.impulse); }));
+  m.min_clearance = percentiles(column(runs, k, false, [](const FlightRecord& f) { return f.min_clearance; }));
+  m.final_error = percentiles(column(runs, k, false, [](const FlightRecord& f) { return f.final_error; }));
+  m.frame_rotation_deg = percentiles(column(runs, k, false, [](const FlightRecord& f) { return f.frame_rotation_deg; }));
+  return m;
 }
 
 const std::vector<std::string> kColours = {"#e67e22", "#8e44ad", "#16a085"};
 
-std::string histogramSvg(const CsvTable& t, const std::string& col, const std::string& label, const std::string& title) {
+/// A histogram of one flight quantity over the runs of every method (captured runs only, with
+/// `captured_only`).
+template <class Get>
+std::string histogramSvg(const std::vector<MonteCarloRun>& runs, bool captured_only, Get value, const std::string& label,
+                         const std::string& title) {
   std::vector<std::vector<double>> data;
   double lo = 1e300, hi = -1e300;
-  for (const std::string& m : montecarloMethods()) {
-    std::vector<double> v = column(t, m + "_" + col, col == "min_clearance" || col == "final_error" ? "" : m + "_captured");
+  for (std::size_t k = 0; k < kMontecarloMethods; ++k) {
+    std::vector<double> v = column(runs, k, captured_only, value);
     v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
     for (double x : v) {
       lo = std::min(lo, x);
@@ -291,25 +287,25 @@ std::string histogramSvg(const CsvTable& t, const std::string& col, const std::s
       const double x0 = lo + b * w, x1 = x0 + w;
       bar << x0, x1, x1, x0, 0.0, 0.0, n, n;
       plot.polygon(bar, Style{kColours[k], 1.0, kColours[k], 0.35, "", 1.0},
-                   first ? fmt::format("{} ({} runs)", montecarloMethods()[k], data[k].size()) : "");
+                   first ? fmt::format("{} ({} runs)", kMontecarloMethodNames[k], data[k].size()) : "");
       first = false;
     }
   }
   return plot.render();
 }
 
-std::string scatterSvg(const CsvTable& t) {
+std::string scatterSvg(const std::vector<MonteCarloRun>& runs) {
   SvgPlot plot(900, 600, /*equal_aspect=*/false);
   plot.setTitle("contact normal speed vs impulse (captured runs)");
   plot.setXLabel("v_n [m/s]");
   plot.setYLabel("impulse [N s]");
   BoundingBox box;
-  std::vector<std::vector<Vec2>> pts(montecarloMethods().size());
-  for (std::size_t k = 0; k < montecarloMethods().size(); ++k) {
-    const std::string& m = montecarloMethods()[k];
-    for (std::size_t i = 0; i < t.rows(); ++i) {
-      if (t.text(i, m + "_captured") != "1") continue;
-      const Vec2 p(t.number(i, m + "_v_n"), t.number(i, m + "_impulse"));
+  std::vector<std::vector<Vec2>> pts(kMontecarloMethods);
+  for (std::size_t k = 0; k < kMontecarloMethods; ++k) {
+    for (const MonteCarloRun& r : runs) {
+      const FlightRecord& f = r.flights[k];
+      if (!f.captured) continue;
+      const Vec2 p(orNan(f.normal_speed), orNan(f.impulse));
       if (!p.allFinite()) continue;
       pts[k].push_back(p);
       box.add(p);
@@ -325,62 +321,64 @@ std::string scatterSvg(const CsvTable& t) {
   for (std::size_t k = 0; k < pts.size(); ++k) {
     for (std::size_t i = 0; i < pts[k].size(); ++i) {
       plot.marker(pts[k][i], k == 0 ? "dot" : k == 1 ? "diamond" : "square", 5, Style{kColours[k], 1.0, kColours[k], 0.6, "", 0.8},
-                  i == 0 ? montecarloMethods()[k] : "");
+                  i == 0 ? kMontecarloMethodNames[k] : "");
     }
   }
   return plot.render();
 }
 
-Json montecarloSummary(const MonteCarloCampaign& campaign, const CsvTable& table, const CampaignRows& rows) {
-  const DockingProblem& nominal = campaign.nominal;
-  const PlanResult& plan_result = campaign.nominal_plan;
-  Json s;
-  s["problem"] = nominal.name;
-  s["status"] = rows.interrupted ? "interrupted" : "completed";
-  s["runs"] = table.rows();
-  s["requested_runs"] = campaign.options.runs;
-  s["seed"] = campaign.options.seed;
-  s["dispersions"] = dispersionsJson(campaign.options.dispersions);
-  s["nominal_plan"] = {{"objective", toString(plan_result.objective)},
-                       {"duration", roundSig(campaign.trajectory().duration())},
-                       {"normal_speed", roundSig(plan_result.optimization->contact.normal_speed)},
-                       {"impulse", roundSig(plan_result.optimization->contact.impulse)},
-                       {"window", {nominal.target.capture_speed_min, nominal.target.capture_speed_max}},
-                       {"source", campaign.plan_dir.empty() ? Json("planned") : Json(campaign.plan_dir)},
-                       {"robust", campaign.plan_robust.is_null()
-                                      ? Json(nullptr)
-                                      : Json{{"certified", campaign.plan_robust.at("certified")},
-                                             {"docked", campaign.plan_robust.at("docked")},
-                                             {"wilson_low", campaign.plan_robust.at("wilson_low")},
-                                             {"seed", campaign.plan_robust.at("seed")},
-                                             {"nominal_duration", campaign.plan_robust.at("nominal_duration")}}}};
-  Json methods = Json::object();
-  for (const std::string& m : montecarloMethods()) methods[m] = methodSummary(table, m, nominal.joints.max_accel);
-  s["methods"] = methods;
-  s["definitions"] = {{"captured", "the sensed |P_T - P_A| (camera noise included) below control.capture_tolerance at a sample"},
-                      {"true_captured", "captured, and the true |P_T - P_A| at that sample below control.capture_tolerance"},
-                      {"docked", "true_captured, certified clearance of the true chain >= 0, joints within their limits "
-                                 "(resolved-rate control), contact normal speed inside target.capture_speed"},
-                      {"capture_rate_wilson95", "95 % Wilson score interval of the capture rate"},
-                      {"percentiles", "type 7 (linear interpolation); time, normal_speed, impulse over captured runs"}};
-  return s;
+std::optional<RobustBrief> robustBrief(const Json& robust) {
+  if (robust.is_null()) return std::nullopt;
+  try {
+    return RobustBrief{robust.at("certified").get<bool>(), robust.at("docked").get<double>(),
+                       robust.at("wilson_low").get<double>(), robust.at("seed").get<std::uint64_t>(),
+                       robust.at("nominal_duration").get<double>()};
+  } catch (const Json::exception& e) {
+    throw Error(kExitProblem, fmt::format("the plan's robust record: {}", e.what()));
+  }
 }
 
 }  // namespace
 
+MonteCarloSummary summariseMontecarlo(const MonteCarloCampaign& campaign, const std::vector<MonteCarloRun>& runs,
+                                      bool interrupted) {
+  const DockingProblem& nominal = campaign.nominal;
+  const PlanResult& plan_result = campaign.nominal_plan;
+  MonteCarloSummary s;
+  s.problem = nominal.name;
+  s.interrupted = interrupted;
+  s.runs = runs.size();
+  s.requested_runs = campaign.options.runs;
+  s.seed = campaign.options.seed;
+  s.dispersions = dispersionsJson(campaign.options.dispersions);
+  s.nominal_plan = {toString(plan_result.objective),
+                    campaign.trajectory().duration(),
+                    plan_result.optimization->contact.normal_speed,
+                    plan_result.optimization->contact.impulse,
+                    nominal.target.capture_speed_min,
+                    nominal.target.capture_speed_max,
+                    campaign.plan_dir,
+                    robustBrief(campaign.plan_robust)};
+  for (std::size_t k = 0; k < kMontecarloMethods; ++k) s.methods[k] = methodSummary(runs, k, nominal.joints.max_accel);
+  return s;
+}
+
 MonteCarloResult runMontecarlo(const MonteCarloCampaign& campaign, const CampaignControl& control) {
-  MonteCarloResult result;
   CampaignJournal journal{campaign.options.journal, {}};
   if (!journal.options.dir.empty()) {
     if (campaign.problem_sha256.empty()) throw UsageError("montecarlo: a journal needs the campaign's problem file (options.problem)");
     journal.identity = montecarloIdentity(campaign);
   }
-  static_cast<CampaignRows&>(result) = runCampaign(
-      campaign.options.runs, campaign.options.jobs, [&](std::size_t r) { return montecarloRow(campaign, r); }, control, journal);
-  result.header = montecarloHeader(campaign.nominal);
+  const CampaignRows lines = runCampaign(
+      campaign.options.runs, campaign.options.jobs, [&](std::size_t r) { return csvLine(montecarloRun(campaign, r)); }, control,
+      journal);
+  MonteCarloResult result;
+  static_cast<CampaignOutcome&>(result) = lines;
   result.problem_name = campaign.nominal.name;
+  result.links = campaign.nominal.chain.numLinks();
   if (!result.root) return result;
-  result.summary = montecarloSummary(campaign, CsvTable(result.header, result.rows), result);
+  result.runs = readRecords(lines, MonteCarloRun::sized(result.links));
+  result.summary = summariseMontecarlo(campaign, result.runs, result.interrupted);
   return result;
 }
 
@@ -389,15 +387,20 @@ MonteCarloResult montecarlo(const MonteCarloOptions& options, const CampaignCont
 }
 
 void writeMontecarloFiles(const MonteCarloResult& result, OutputSet& out) {
-  const CsvTable table(result.header, result.rows);
+  const std::vector<MonteCarloRun>& runs = result.runs;
   const std::string& name = result.problem_name;
+  auto time = [](const FlightRecord& f) { return f.time; };
+  auto v_n = [](const FlightRecord& f) { return orNan(f.normal_speed); };
+  auto impulse = [](const FlightRecord& f) { return orNan(f.impulse); };
+  auto clearance = [](const FlightRecord& f) { return f.min_clearance; };
   out.add("runs.csv", result.csv());
-  out.add("summary.json", result.summary.dump(2) + "\n");
-  out.add("hist_time.svg", histogramSvg(table, "time", "docking time [s]", name + ": docking time"));
-  out.add("hist_normal_speed.svg", histogramSvg(table, "v_n", "contact normal speed v_n [m/s]", name + ": contact speed"));
-  out.add("hist_impulse.svg", histogramSvg(table, "impulse", "contact impulse [N s]", name + ": impulse"));
-  out.add("hist_clearance.svg", histogramSvg(table, "min_clearance", "min clearance of the true chain [m]", name + ": clearance"));
-  out.add("scatter_speed_impulse.svg", scatterSvg(table));
+  out.add("summary.json", result.summaryJson().dump(2) + "\n");
+  out.add("hist_time.svg", histogramSvg(runs, true, time, "docking time [s]", name + ": docking time"));
+  out.add("hist_normal_speed.svg", histogramSvg(runs, true, v_n, "contact normal speed v_n [m/s]", name + ": contact speed"));
+  out.add("hist_impulse.svg", histogramSvg(runs, true, impulse, "contact impulse [N s]", name + ": impulse"));
+  out.add("hist_clearance.svg",
+          histogramSvg(runs, false, clearance, "min clearance of the true chain [m]", name + ": clearance"));
+  out.add("scatter_speed_impulse.svg", scatterSvg(runs));
   out.commit();
   if (!result.interrupted && !result.journal.empty()) removeJournal(result.journal);
 }

@@ -11,6 +11,7 @@
 
 #include "campaign/dispersions.hpp"
 #include "campaign/runner.hpp"
+#include "handoff/montecarlo_records.hpp"
 #include "handoff/output_set.hpp"
 #include "planner/flight_tracker.hpp"
 #include "planner/plan.hpp"
@@ -41,7 +42,7 @@ struct MonteCarloOptions {
   JournalOptions journal;
 };
 
-/// The flown methods in column order: "tracker" (the nominal plan's), "resolved_rate".
+/// The flown methods in column order: kMontecarloMethodNames (handoff/montecarlo_records.hpp).
 const std::vector<std::string>& montecarloMethods();
 
 /// A Monte Carlo campaign ready to run: the nominal problem and its plan.
@@ -77,15 +78,25 @@ CampaignIdentity montecarloIdentity(const MonteCarloCampaign& campaign);
 
 /// The header of runs.csv for `nominal` (its link and joint counts set the drawn columns).
 std::string montecarloHeader(const DockingProblem& nominal);
-/// The row of run `r` (< options.runs): a function of (seed, r) alone, apart from its compute_time
-/// cell (a wall clock). Thread-safe.
-std::string montecarloRow(const MonteCarloCampaign& campaign, std::size_t r);
+/// Run `r` (< options.runs): a function of (seed, r) alone, apart from its compute_time (a wall
+/// clock). Thread-safe.
+MonteCarloRun montecarloRun(const MonteCarloCampaign& campaign, std::size_t r);
 
-/// The outcome of a Monte Carlo campaign. The summary on rank 0 only.
-struct MonteCarloResult : CampaignRows {
+/// The outcome of a Monte Carlo campaign: its runs and summary, on rank 0 only.
+struct MonteCarloResult : CampaignOutcome {
   std::string problem_name;        ///< the nominal problem's name
-  nlohmann::ordered_json summary;  ///< summary.json (`symdock montecarlo --json` prints summary.dump(2))
+  int links = 0;                   ///< the nominal chain's links (the runs' sizes)
+  std::vector<MonteCarloRun> runs; ///< the runs done, by run index: the numbers as runs.csv prints them
+  MonteCarloSummary summary;       ///< summary.json's content
+  /// runs.csv's text.
+  std::string csv() const { return runsCsv(runs, links); }
+  /// summary.json's object (`symdock montecarlo --json` prints summaryJson().dump(2)).
+  Json summaryJson() const { return montecarloSummaryJson(summary); }
 };
+
+/// The summary of `runs` of `campaign` (interrupted: a stop left runs unstarted).
+MonteCarloSummary summariseMontecarlo(const MonteCarloCampaign& campaign, const std::vector<MonteCarloRun>& runs,
+                                      bool interrupted);
 
 /// Runs every run of `campaign` (runCampaign with options.jobs threads, and its journal) and
 /// computes the summary from the rows. Throws UsageError for a journal without the problem file,

@@ -2,14 +2,16 @@
 // ranks, through an injected Distribution), progress reports, and stop requests.
 //
 // Determinism. A campaign is a list of runs whose index alone defines the run (its problem, method,
-// seed or dispersion draws). Every run's row is a CSV line computed from that index only, so any
-// split of the indices (threads, ranks) gives the same rows; rows are ordered by index and every
-// summary is computed from the rows' text (the numbers as printed), never from in-memory values a
-// rank does not have. The one column that differs from run to run is the compute time.
+// seed or dispersion draws). Every run's record is computed from that index only and travels as its
+// CSV line (handoff/record_codec.hpp), so any split of the indices (threads, ranks) gives the same
+// rows; rows are ordered by index, and rank 0 reads every line back into its record (readRecords)
+// before any summary, so summaries see the numbers as printed, never in-memory values a rank does
+// not have. The one field that differs from run to run is the compute time.
 #pragma once
 
 #include "campaign/journal.hpp"
 #include "handoff/output_set.hpp"
+#include "handoff/record_codec.hpp"
 
 #include <atomic>
 #include <cstddef>
@@ -103,21 +105,41 @@ struct CampaignControl {
 /// The Distribution of `control`: its own, or the single-process one.
 Distribution& distributionOf(const CampaignControl& control);
 
-/// The rows of a campaign's runs. Rank 0 holds every rank's rows; the other ranks none.
-struct CampaignRows {
+/// How a campaign ended, apart from its rows. Rank 0 holds the whole campaign's; the other ranks none.
+struct CampaignOutcome {
+  std::size_t planned = 0;         ///< runs of the whole campaign
+  bool interrupted = false;        ///< a stop request (on any rank) left runs unstarted; the rows are the runs done
+  bool root = true;                ///< this is rank 0 (only rank 0 has rows and summaries)
+  double wall_time = 0.0;          ///< [s] of the runs and the gather
+  std::size_t resumed = 0;         ///< runs taken from the journal (journal.resume), included in the rows
+  std::string journal;             ///< the directory whose .journal holds the runs; empty without a journal
+};
+
+/// The lines of a campaign's runs: each run's record as its CSV line (handoff/record_codec.hpp),
+/// the form in which rows travel between ranks and into the journal. Rank 0 holds every rank's.
+struct CampaignRows : CampaignOutcome {
   std::string header;              ///< the CSV header line (no line break)
   std::vector<std::size_t> index;  ///< the run index of each row, increasing
   std::vector<std::string> rows;   ///< one CSV line per run done (no line break), ordered by index
-  std::size_t planned = 0;         ///< runs of the whole campaign
-  bool interrupted = false;        ///< a stop request (on any rank) left runs unstarted; rows hold the runs done
-  bool root = true;                ///< this is rank 0 (only rank 0 has rows and summaries)
-  double wall_time = 0.0;          ///< [s] of the runs and the gather
-  std::size_t resumed = 0;         ///< runs taken from the journal (journal.resume), included in rows
-  std::string journal;             ///< the directory whose .journal holds the runs; empty without a journal
 
   /// The CSV text: the header and the rows, each line ended by '\n'.
   std::string csv() const;
 };
+
+/// The records of `lines` (readCsvLine into copies of `shape`, which has the campaign's sizes), so
+/// that every rank's records, and the journal's, are the numbers as printed (the file comment).
+/// Throws CorruptError for a line that is not such a record.
+template <class Record>
+std::vector<Record> readRecords(const CampaignRows& lines, const Record& shape) {
+  std::vector<Record> out;
+  out.reserve(lines.rows.size());
+  for (const std::string& line : lines.rows) {
+    Record r = shape;
+    readCsvLine(line, r);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
 
 /// The indices 0..count-1 that `rank` of `size` runs: i % size == rank (round robin, so that the
 /// expensive problems of a suite are spread over the ranks).

@@ -4,6 +4,8 @@
 // The cells never contain commas or quotes, so a line is its cells joined by commas.
 #pragma once
 
+#include "handoff/record_codec.hpp"
+
 #include <cstddef>
 #include <map>
 #include <optional>
@@ -12,17 +14,7 @@
 
 namespace symdock {
 
-/// A number as a CSV cell: %.10g, "" for NaN (not applicable), "inf" / "-inf".
-std::string cell(double v);
-/// An optional number: "" when absent.
-std::string cell(const std::optional<double>& v);
-/// The cells joined by commas (no line break).
-std::string joinCsv(const std::vector<std::string>& cells);
-/// Splits one CSV line at its commas; a trailing comma gives a last empty cell.
-std::vector<std::string> splitCsv(const std::string& line);
-/// A cell as a number, the inverse of cell(): NaN for "", +-infinity for "inf" / "-inf", otherwise
-/// the whole text as a decimal number. Throws CorruptError for any other text.
-double cellNumber(const std::string& c);
+// cell, cellNumber, joinCsv, splitCsv: handoff/record_codec.hpp.
 
 /// The rows of a CSV text read back by column name. A column's name is its header cell without the
 /// unit ("time [s]" is column "time").

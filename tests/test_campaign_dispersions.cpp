@@ -29,6 +29,13 @@ struct BadDispersion {
 
 }  // namespace
 
+namespace {
+
+/// The drawn parameters as runs.csv's cells (after "run").
+std::vector<std::string> cellsOf(const Draw& d) { return splitCsv(csvLine(d.drawn)); }
+
+}  // namespace
+
 TEST(CampaignDispersions, EveryBadFieldIsNamed) {
   const fs::path d = symdock::testing::scratchDir("campaign", "dispersions");
   const std::vector<BadDispersion> bad = {
@@ -128,20 +135,20 @@ TEST(CampaignDispersions, DrawsDependOnlyOnSeedAndRun) {
   for (std::uint64_t r = 0; r < 5; ++r) (void)drawRun(nominal, disp, 7, r);
   (void)drawRun(nominal, disp, 8, 5);
   const Draw again = drawRun(nominal, disp, 7, 5);
-  EXPECT_EQ(first.cells, again.cells);
+  EXPECT_EQ(cellsOf(first), cellsOf(again));
   EXPECT_EQ(first.problem.chain.links[0].mass, again.problem.chain.links[0].mass);
   EXPECT_EQ(first.problem.initial.joints, again.problem.initial.joints);
   EXPECT_EQ(first.problem.control.noise.seed, again.problem.control.noise.seed);
   EXPECT_EQ(first.simulator.servo.time_constant, again.simulator.servo.time_constant);
   // Another run, another seed, and a seed that differs only in its upper 32 bits: other draws.
-  EXPECT_NE(drawRun(nominal, disp, 7, 6).cells, first.cells);
-  EXPECT_NE(drawRun(nominal, disp, 8, 5).cells, first.cells);
-  EXPECT_NE(drawRun(nominal, disp, 7 + (std::uint64_t{1} << 32), 5).cells, first.cells);
-  EXPECT_NE(drawRun(nominal, disp, 7, 5 + (std::uint64_t{1} << 32)).cells, first.cells);
+  EXPECT_NE(cellsOf(drawRun(nominal, disp, 7, 6)), cellsOf(first));
+  EXPECT_NE(cellsOf(drawRun(nominal, disp, 8, 5)), cellsOf(first));
+  EXPECT_NE(cellsOf(drawRun(nominal, disp, 7 + (std::uint64_t{1} << 32), 5)), cellsOf(first));
+  EXPECT_NE(cellsOf(drawRun(nominal, disp, 7, 5 + (std::uint64_t{1} << 32))), cellsOf(first));
   // The cells: mass, inertia, com per link; theta0 per joint; target vx, vy; dT; servo factor;
   // max torque; noise seed; encoder bias per joint; jitter seed.
   const std::size_t links = nominal.chain.links.size(), joints = links - 1;
-  EXPECT_EQ(first.cells.size(), 3 * links + joints + 6 + joints + 1);
+  EXPECT_EQ(cellsOf(first).size(), 3 * links + joints + 6 + joints + 1);
   // No dispersion at all: the nominal values.
   Dispersions none;
   for (Scatter* s : {&none.mass, &none.inertia, &none.com, &none.initial_joints_deg, &none.target_velocity,
@@ -166,11 +173,11 @@ TEST(CampaignDispersions, TheLastDrawsLeaveTheEarlierOnes) {
   const std::size_t links = nominal.chain.links.size(), joints = links - 1;
   const std::size_t through_noise_seed = 3 * links + joints + 6;
   for (std::uint64_t r = 0; r < 4; ++r) {
-    const Draw a = drawRun(nominal, with, 3, r), b = drawRun(nominal, without, 3, r);
-    for (std::size_t k = 0; k < through_noise_seed; ++k) EXPECT_EQ(a.cells[k], b.cells[k]) << r << " " << k;
+    const std::vector<std::string> a = cellsOf(drawRun(nominal, with, 3, r)), b = cellsOf(drawRun(nominal, without, 3, r));
+    for (std::size_t k = 0; k < through_noise_seed; ++k) EXPECT_EQ(a[k], b[k]) << r << " " << k;
     for (std::size_t j = 0; j < joints; ++j) {
-      EXPECT_EQ(b.cells[through_noise_seed + j], "0");
-      EXPECT_LE(std::abs(std::stod(a.cells[through_noise_seed + j])), 2.0);
+      EXPECT_EQ(b[through_noise_seed + j], "0");
+      EXPECT_LE(std::abs(std::stod(a[through_noise_seed + j])), 2.0);
     }
   }
 }

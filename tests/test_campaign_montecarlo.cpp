@@ -3,6 +3,7 @@
 // runs, interrupted, the summary of those), the summary against the rows, and the output files.
 #include "campaign/montecarlo.hpp"
 #include "campaign/table.hpp"
+#include "handoff/json_numbers.hpp"
 #include "problems/errors.hpp"
 
 #include "cli_runner.hpp"
@@ -48,19 +49,77 @@ std::unique_ptr<MonteCarloCampaign> CampaignMontecarlo::campaign_;
 TEST_F(CampaignMontecarlo, SameRowsForOneAndTwoThreads) {
   const MonteCarloResult one = runMontecarlo(withJobs(1));
   const MonteCarloResult two = runMontecarlo(withJobs(2));
-  ASSERT_EQ(one.rows.size(), 10u);
-  ASSERT_EQ(two.rows.size(), 10u);
+  ASSERT_EQ(one.runs.size(), 10u);
+  ASSERT_EQ(two.runs.size(), 10u);
   for (std::size_t i = 0; i < 10; ++i) {
-    EXPECT_EQ(dropLast(one.rows[i]), dropLast(two.rows[i])) << i;
-    EXPECT_EQ(splitCsv(one.rows[i]).front(), std::to_string(i));  // the run column
+    EXPECT_EQ(dropLast(csvLine(one.runs[i])), dropLast(csvLine(two.runs[i]))) << i;
+    EXPECT_EQ(one.runs[i].run, i);
   }
-  EXPECT_EQ(one.header, montecarloHeader(campaign_->nominal));
-  EXPECT_EQ(one.summary, two.summary);  // from the rows' text, compute times excluded
+  EXPECT_EQ(splitCsv(one.csv()).size(), splitCsv(montecarloHeader(campaign_->nominal)).size() * 11 - 10);  // 11 lines
+  EXPECT_EQ(one.csv().substr(0, one.csv().find('\n')), montecarloHeader(campaign_->nominal));
+  EXPECT_EQ(one.summaryJson(), two.summaryJson());  // from the runs as printed, compute times excluded
   EXPECT_FALSE(one.interrupted);
-  EXPECT_EQ(one.summary["status"], "completed");
-  EXPECT_EQ(one.summary["runs"], 10);
+  EXPECT_EQ(one.summaryJson()["status"], "completed");
+  EXPECT_EQ(one.summaryJson()["runs"], 10);
   // A row is a function of (seed, r): run 4 alone gives run 4's row.
-  EXPECT_EQ(dropLast(montecarloRow(*campaign_, 4)), dropLast(one.rows[4]));
+  EXPECT_EQ(dropLast(csvLine(montecarloRun(*campaign_, 4))), dropLast(csvLine(one.runs[4])));
+}
+
+TEST_F(CampaignMontecarlo, ARunReadBackFromItsLineIsTheSameRecord) {
+  const MonteCarloRun run = montecarloRun(*campaign_, 2);
+  MonteCarloRun back = MonteCarloRun::sized(campaign_->nominal.chain.numLinks());
+  readCsvLine(csvLine(run), back);
+  EXPECT_EQ(csvLine(back), csvLine(run));
+  EXPECT_EQ(back.run, 2u);
+  EXPECT_EQ(back.draw.noise_seed, run.draw.noise_seed);  // a 64-bit seed, not a double
+  EXPECT_EQ(back.draw.jitter_seed, run.draw.jitter_seed);
+  EXPECT_EQ(back.flights[0].status, run.flights[0].status);
+  EXPECT_EQ(back.flights[0].captured, run.flights[0].captured);
+  EXPECT_FALSE(back.flights[0].peak_rate_change.has_value());  // the plan honours max_accel: not measured
+  ASSERT_TRUE(back.flights[1].peak_rate_change.has_value());
+  EXPECT_NEAR(*back.flights[1].peak_rate_change, *run.flights[1].peak_rate_change, 1e-9 * *run.flights[1].peak_rate_change);
+  EXPECT_NEAR(back.flights[1].time, run.flights[1].time, 1e-9 * run.flights[1].time);
+  // The columns a front end gets are the fields, by name, in column order.
+  const std::vector<RecordColumn> cols = recordColumns(std::vector<MonteCarloRun>{run, back}, back);
+  const std::vector<std::string> header = splitCsv(montecarloHeader(campaign_->nominal));
+  ASSERT_EQ(cols.size(), header.size());
+  for (std::size_t c = 0; c < cols.size(); ++c) {
+    EXPECT_EQ(headerCell(cols[c].name, cols[c].unit), header[c]);
+    EXPECT_EQ(cols[c].is_text ? cols[c].texts.size() : cols[c].numbers.size(), 2u) << cols[c].name;
+  }
+  EXPECT_EQ(cols[0].numbers, (std::vector<double>{2.0, 2.0}));
+  EXPECT_TRUE(recordColumns(std::vector<MonteCarloRun>{}, back).at(0).numbers.empty());
+}
+
+TEST(CampaignMontecarloRecords, MalformedLinesAreRefusedNamingTheColumn) {
+  MonteCarloRun r = MonteCarloRun::sized(4);
+  std::vector<std::string> cells = splitCsv(csvLine(r));
+  const std::vector<std::string> names = splitCsv(csvHeader(r));
+  auto refused = [&](std::size_t column, const std::string& text) {
+    std::vector<std::string> c = cells;
+    c.at(column) = text;
+    MonteCarloRun back = MonteCarloRun::sized(4);
+    try {
+      readCsvLine(joinCsv(c), back);
+    } catch (const CorruptError& e) {
+      return std::string(e.what()).find(names[column].substr(0, names[column].find(" ["))) != std::string::npos;
+    }
+    return false;
+  };
+  const auto at = [&](const std::string& name) {
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == name) return i;
+    }
+    throw std::invalid_argument(name);
+  };
+  EXPECT_TRUE(refused(at("run"), "-1"));
+  EXPECT_TRUE(refused(at("noise_seed"), "18446744073709551616"));  // 2^64
+  EXPECT_TRUE(refused(at("mass_1 [kg]"), "heavy"));
+  EXPECT_TRUE(refused(at("tracker_captured"), "yes"));
+  EXPECT_TRUE(refused(at("tracker_status"), "docked"));
+  MonteCarloRun back = MonteCarloRun::sized(4);
+  EXPECT_THROW(readCsvLine(csvLine(r) + ",1", back), CorruptError);                   // a cell too many
+  EXPECT_THROW(readCsvLine(csvLine(MonteCarloRun::sized(3)), back), CorruptError);   // a chain of another size
 }
 
 TEST_F(CampaignMontecarlo, StopAfterKRunsKeepsTheFirstK) {
@@ -73,30 +132,38 @@ TEST_F(CampaignMontecarlo, StopAfterKRunsKeepsTheFirstK) {
   };
   const MonteCarloResult r = runMontecarlo(withJobs(1), control);
   EXPECT_TRUE(r.interrupted);
-  ASSERT_EQ(r.rows.size(), k);
-  EXPECT_EQ(r.index, (std::vector<std::size_t>{0, 1, 2}));
-  for (std::size_t i = 0; i < k; ++i) EXPECT_EQ(dropLast(r.rows[i]), dropLast(montecarloRow(*campaign_, i))) << i;
-  EXPECT_EQ(r.summary["status"], "interrupted");
-  EXPECT_EQ(r.summary["runs"], k);
-  EXPECT_EQ(r.summary["requested_runs"], 10);
+  ASSERT_EQ(r.runs.size(), k);
+  for (std::size_t i = 0; i < k; ++i) {
+    EXPECT_EQ(r.runs[i].run, i);
+    EXPECT_EQ(dropLast(csvLine(r.runs[i])), dropLast(csvLine(montecarloRun(*campaign_, i)))) << i;
+  }
+  EXPECT_EQ(r.summaryJson()["status"], "interrupted");
+  EXPECT_EQ(r.summaryJson()["runs"], k);
+  EXPECT_EQ(r.summaryJson()["requested_runs"], 10);
   EXPECT_EQ(r.planned, 10u);
 }
 
 TEST_F(CampaignMontecarlo, SummaryCountsTheRows) {
   const MonteCarloResult r = runMontecarlo(withJobs(2));
-  const CsvTable t(r.header, r.rows);
+  const std::string text = r.csv();
+  std::vector<std::string> lines;
+  for (std::size_t at = text.find('\n') + 1; at < text.size(); at = text.find('\n', at) + 1) {
+    lines.push_back(text.substr(at, text.find('\n', at) - at));
+  }
+  const CsvTable t(montecarloHeader(campaign_->nominal), lines);
+  const Json s = r.summaryJson();
   for (const std::string& m : montecarloMethods()) {
     std::size_t captured = 0, docked = 0;
     for (std::size_t i = 0; i < t.rows(); ++i) {
       captured += t.text(i, m + "_captured") == "1";
       docked += t.text(i, m + "_docked") == "1";
     }
-    EXPECT_EQ(r.summary["methods"][m]["captured"], captured) << m;
-    EXPECT_EQ(r.summary["methods"][m]["docked"], docked) << m;
+    EXPECT_EQ(s["methods"][m]["captured"], captured) << m;
+    EXPECT_EQ(s["methods"][m]["docked"], docked) << m;
   }
-  EXPECT_EQ(r.summary["seed"], 3);
-  EXPECT_EQ(r.summary["problem"], campaign_->nominal.name);
-  EXPECT_EQ(r.summary["dispersions"], dispersionsJson(Dispersions{}));
+  EXPECT_EQ(s["seed"], 3);
+  EXPECT_EQ(s["problem"], campaign_->nominal.name);
+  EXPECT_EQ(s["dispersions"], dispersionsJson(Dispersions{}));
 }
 
 TEST_F(CampaignMontecarlo, WritesTheFiles) {
@@ -107,7 +174,7 @@ TEST_F(CampaignMontecarlo, WritesTheFiles) {
   OutputSet out = OutputSet::directory((d / "out").string(), "runs.csv");
   writeMontecarloFiles(r, out);
   EXPECT_EQ(symdock::testing::readFile(d / "out" / "runs.csv"), r.csv());
-  EXPECT_EQ(symdock::testing::readFile(d / "out" / "summary.json"), r.summary.dump(2) + "\n");
+  EXPECT_EQ(symdock::testing::readFile(d / "out" / "summary.json"), r.summaryJson().dump(2) + "\n");
   for (const char* svg : {"hist_time.svg", "hist_normal_speed.svg", "hist_impulse.svg", "hist_clearance.svg",
                           "scatter_speed_impulse.svg"}) {
     EXPECT_NE(symdock::testing::readFile(d / "out" / svg).find("</svg>"), std::string::npos) << svg;

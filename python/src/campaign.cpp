@@ -22,15 +22,27 @@ namespace symdock::python {
 namespace {
 
 
-/// The summary dict with the rows as numpy columns under `key`; an interrupted campaign raises
-/// symdock.InterruptedError carrying it as .summary.
-py::dict finish(const CampaignRows& rows, const nlohmann::ordered_json& summary, const char* key, bool interrupted) {
-  py::dict d = toPython(summary).cast<py::dict>();
-  d[key] = csvColumns(rows.header, rows.rows);
-  if (interrupted || rows.interrupted) {
+/// Typed columns as a dict of numpy arrays: float64 for numbers (NaN where not applicable; flags
+/// 1 / 0), str for texts.
+py::dict columnsDict(const std::vector<RecordColumn>& columns) {
+  py::dict d;
+  for (const RecordColumn& c : columns) {
+    if (c.is_text) {
+      py::list l;
+      for (const std::string& t : c.texts) l.append(py::str(t));
+      d[py::str(c.name)] = py::module_::import("numpy").attr("array")(l, "str");
+    } else {
+      d[py::str(c.name)] = toArray(c.numbers);
+    }
+  }
+  return d;
+}
+
+/// The summary dict; an interrupted campaign raises symdock.InterruptedError carrying it as .summary.
+py::dict finish(py::dict d, std::size_t done, std::size_t planned, bool interrupted) {
+  if (interrupted) {
     py::object cls = py::module_::import("symdock").attr("InterruptedError");
-    py::object exc = cls(py::str("interrupted after " + std::to_string(rows.rows.size()) + " of " +
-                                 std::to_string(rows.planned) + " runs"),
+    py::object exc = cls(py::str("interrupted after " + std::to_string(done) + " of " + std::to_string(planned) + " runs"),
                          static_cast<int>(kExitInterrupted));
     exc.attr("summary") = d;
     PyErr_SetObject(cls.ptr(), exc.ptr());
@@ -148,7 +160,9 @@ py::dict montecarloPy(const py::object& problem_arg, std::size_t runs, std::uint
         if (out) writeMontecarloFiles(result, *out);
       },
       [&] { stop.requestStop(); }, [&] { relay.deliver(); });
-  return finish(result, result.summary, "runs", interrupted);
+  py::dict d = toPython(result.summaryJson()).cast<py::dict>();
+  d["runs"] = columnsDict(recordColumns(result.runs, MonteCarloRun::sized(result.links)));
+  return finish(d, result.runs.size(), result.planned, interrupted || result.interrupted);
 }
 
 py::dict benchPy(const std::vector<std::string>& suites, int seeds, int jobs, const OptionalPath& out_dir,
@@ -176,7 +190,9 @@ py::dict benchPy(const std::vector<std::string>& suites, int seeds, int jobs, co
         }
       },
       [&] { stop.requestStop(); }, [&] { relay.deliver(); });
-  return finish(result, result.summary, "results", interrupted);
+  py::dict d = toPython(result.summary).cast<py::dict>();
+  d["results"] = csvColumns(result.header, result.rows);
+  return finish(d, result.rows.size(), result.planned, interrupted || result.interrupted);
 }
 
 }  // namespace

@@ -61,10 +61,9 @@ void checkCampaign(const std::string& problem_file) {
   options.runs = 10;
   options.jobs = 2;
   const symdock::MonteCarloResult r = symdock::montecarlo(options);
-  const auto& tracker = r.summary.at("methods").at("tracker");
-  const auto docked = tracker.at("docked").get<std::size_t>();
-  const symdock::Interval w = symdock::wilsonInterval(docked, r.rows.size());
-  std::printf("campaign: %zu of %zu runs, tracker docked %zu (95 %% Wilson [%.3f, %.3f])\n", r.rows.size(), r.planned,
+  const std::size_t docked = r.summary.methods[0].docked.count;
+  const symdock::Interval w = symdock::wilsonInterval(docked, r.runs.size());
+  std::printf("campaign: %zu of %zu runs, tracker docked %zu (95 %% Wilson [%.3f, %.3f])\n", r.runs.size(), r.planned,
               docked, w.low, w.high);
 }
 
