@@ -1,114 +1,50 @@
 // symdock — direct collocation transcription of the docking trajectory problem (docs/physics.md §10).
 // It knows nothing of any NLP solver (planner/ipopt_solver.hpp is the thin adapter).
 //
-// Continuous problem. The symmetric joint vector q(t) in R^N, t in [0, T], free final time T.
-// State x = (q, qdot), control u = qddot (a double integrator per joint), u PIECEWISE LINEAR in
-// time (u_k at the nodes, linear in between). Constraints:
-//   q(0) = q_start, qdot(0) = 0; limit_min <= q <= limit_max; |qdot_j| <= max_rate; |u_j| <= max_accel;
-//   end A at the (moving) target: p_A(q(T)) = target.position + target.velocity T;
-//   docking axis alpha given:  cos(phi_1(T) - alpha) >= cos(axis_tolerance)   (phi_1 = c^T q, Eq. 17),
-//                              v_n = v_rel . n in [v_min, v_max],  |v_rel . perp(n)| <= v_t,max,
-//                              with n = (cos alpha, sin alpha) (the end link's outward direction
-//                              at contact, i.e. the direction end A travels into the target);
-//   no docking axis:           |v_rel|^2 in [v_min^2, v_max^2] (smooth form of the speed window;
-//                              no lower bound when v_min = 0: it would be degenerate at v_rel = 0);
-//                              the whole relative velocity counts as normal (closing) speed:
-//                              v_n = |v_rel| (smoothed sqrt(|v_rel|^2 + 1e-12)), v_t = 0, n = v_rel/v_n;
-//   v_rel = J_v(q(T)) qdot(T) - target.velocity;
-//   clearance (planner/collision.hpp, every pair >= planning.clearance) at the nodes 1..K-1 AND at
-//   the interval midpoints of the interpolating spline (node 0 is the fixed start).
-//   Between these samples nothing is enforced; the result reports min_clearance measured on a
-//   fine resolution (clearance_check_samples per interval) with ALL pairs.
-//   torque (joints.max_torque given, torque_constraints): |tau_j| <= (1 - torque_headroom) max_torque for the symmetric
-//   torques tau_1..tau_N (mirrored joints carry the same torque) of the exactly symmetric chain's true
-//   free-floating dynamics (dynamics/symmetric_dynamics.hpp, docs/physics.md §7 under the symmetric
-//   motion of §2), at the nodes 0..K-1 with (q_k, qd_k, u_k) AND (torque_midpoints) at the interval midpoints
-//   with the scheme's midpoint state (HS: q_c above, qd_c = (qd_k + qd_k+1)/2 + h/8 (u_k - u_k+1),
-//   u_c = (u_k + u_k+1)/2; trapezoidal: q_c = q_k + h/8 (3 qd_k + qd_k+1), qd_c = (qd_k + qd_k+1)/2,
-//   u_c likewise). The result reports the peak |tau| over ALL joints on a fine resolution
-//   (OptimizationResult::peak_torque); a converged result whose peak exceeds the limit by more than
-//   torque_tolerance (relative) is downgraded to Failed, like a collision between samples.
+// The problem (docs/physics.md §9, §10 "Continuous problem"): the symmetric joint vector q(t) in R^N,
+// t in [0, T], free final time T; state x = (q, qdot), control u = qddot, PIECEWISE LINEAR in time;
+// from rest at q_start; the joint limits, |qdot_j| <= max_rate, |u_j| <= max_accel; end A at the
+// (moving) target at T, with the docking axis's alignment and the capture-speed rows; clearance
+// (planner/collision.hpp, every pair >= planning.clearance); the symmetric chain's true-dynamics
+// torques (dynamics/symmetric_dynamics.hpp) within (1 - torque_headroom) max_torque when
+// joints.max_torque is given. Without a docking axis the whole relative velocity counts as normal:
+// v_n = |v_rel| (smoothed: sqrt(|v_rel|^2 + 1e-12)), v_t = 0, n = v_rel / v_n.
+// Objectives (docs/physics.md §9 "Objectives"): Time f = T; Impact f = s_f [(p / p_ref)^2 +
+// impact_time_weight T / planning.time_limit], s_f = impact_objective_scale, p_ref = v_max M, p the
+// impulse p = v_n / w along the docking axis, or without one the impulse |P| of a plastic capture,
+// which has the same minimisers (docs/physics.md §10 "The impact objective without a docking axis").
+// Transcription (CollocationScheme; docs/physics.md §10 "Knots and scheme"): K nodes, h = T / (K - 1);
+// compressed Hermite-Simpson (default: exact for this double integrator, its cubic Hermite spline is
+// the trajectory) or trapezoidal (Interpolation::Quadratic), with the same Jacobian pattern. The
+// midpoint rows use the scheme's midpoint state (q_c, qd_c, u_c of docs/physics.md §10).
 //
-// Objectives (docs/physics.md §9):
-//   Time:    f = T.
-//   Impact:  f = s_f [(p / p_ref)^2 + impact_time_weight * T / planning.time_limit], s_f =
-//            impact_objective_scale (a constant: the same minimisers),
-//            docking axis: p = v_n / w >= 0 (the square has the same minimisers as p on the
-//            feasible set, v_n >= v_min >= 0), w = 1/M + d^2/I_c + 1/m_T, d = |p_A x n|;
-//            no docking axis: p is replaced by the impulse |P| of a plastic capture, P = K^-1 v_rel,
-//            K = a I + p_A_perp p_A_perp^T / I_c, a = 1/M + 1/m_T (the contact's inverse-mass
-//            matrix): |P|^2 = (|v_rel|^2 - g z^2) / a^2, z = p_A x v_rel, g = (2 a I_c + rho) / D^2,
-//            rho = |p_A|^2, D = a I_c + rho: a quadratic form in v_rel, smooth at v_rel = 0 where
-//            the direction n = v_rel / |v_rel| of p is undefined; |P| >= p with equality exactly
-//            for v_rel along an eigenvector of K, so the minimisers are those of p
-//            (docs/physics.md §10);
-//            p_ref = v_max M (an upper bound of p and |P|, so f / s_f = O(1));
-//            I_c(q(T)) = sum over all links (I_i + m_i |r_i|^2) in the reference frame (CoM origin).
-//            The small T term regularises the otherwise flat directions (with v_min = 0, p -> 0
-//            has a continuum of minimisers, along which L-BFGS wanders when the weight is too small).
-//            Exchange rate: 1 s of T is
-//            worth weight / time_limit of (p / p_ref)^2 (0.1, 60 s: 0.0017, i.e. ~0.4 % of p
-//            around p = 0.3 p_ref), so the impulse term dominates.
-//
-// Transcription (CollocationScheme), K nodes, h = T / (K - 1), per interval k = 0..K-2 and joint j:
-//   HermiteSimpson (compressed):  Dq = q_{k+1} - q_k - h/2 (qd_k + qd_{k+1}) - h^2/12 (u_k - u_{k+1})
-//                                 Dv = qd_{k+1} - qd_k - h/2 (u_k + u_{k+1})
-//     i.e. Simpson's rule with the Hermite midpoint qd_c = (qd_k + qd_{k+1})/2 + h/8 (u_k - u_{k+1})
-//     and u_c = (u_k + u_{k+1})/2. For this double integrator with piecewise-linear u it is EXACT:
-//     zero defects <=> the cubic Hermite spline through (q_k, qd_k) is the true trajectory, so the
-//     bounds on u hold everywhere, the rate bound at the nodes, and between the nodes (where qdot is
-//     quadratic and could exceed a node value by up to max_accel h / 4: u from +a to -a across the
-//     interval) the rows of the rates between the knots (row 4 below).
-//   Trapezoidal:                  Dq = q_{k+1} - q_k - h/2 (qd_k + qd_{k+1}),  Dv as above
-//     (second order; interpolation Interpolation::Quadratic). The Jacobian pattern is the same for
-//     both schemes (the h^2/12 entries are structural zeros for Trapezoidal).
-//   Default: compressed Hermite-Simpson: at the cost per iteration of the trapezoidal scheme it is
-//   exact for the double integrator (no interpolation error to the tracker); separated HS would
-//   only add the midpoint variables without any accuracy gain here.
-// Clearance cost: every pair at 2K - 2 samples dominates the KKT size on chains with many self
-// pairs; pair_activation_distance keeps only the pairs that can bind (docs/benchmarks.md).
-//
-// Decision vector z (size 1 + 3 N K), node k = 0..K-1, joint j = 0..N-1:
+// Decision vector z (size 1 + 3 N K), node k = 0..K-1, joint j = 0..N-1 (docs/physics.md §10
+// "Decision vector"):
 //   z[0]                   = T [s]
 //   z[1 + 3 N k + j]       = q_{k,j}      [rad]
 //   z[1 + 3 N k + N + j]   = qdot_{k,j}   [rad/s]
 //   z[1 + 3 N k + 2 N + j] = u_{k,j}      [rad/s^2]
 // q_0 = q_start and qdot_0 = 0 are equal lower/upper variable bounds; so are q_{K-1} = posture and
 // qdot_{K-1} = 0 with the terminal_posture / terminal_rest options.
-//
-// Constraint rows g (fixed per problem, options and warm start), in this order:
-//   1. defects: for k = 0..K-2: Dq_k (N rows), Dv_k (N rows)                        [= 0]
-//   2. terminal (node K-1; omitted parts are not rows at all):
-//        position (2 rows, unless terminal_posture): p_A - p_T - v_T T               [= 0]
-//        alignment (1 row, docking axis, unless terminal_posture): cos(phi_1 - alpha) [>= cos tol]
-//        unless terminal_rest:  axis: v_n (1 row) [v_min, v_max], v_t (1 row) [-v_t,max, v_t,max]
-//                               no axis: |v_rel|^2 / v_s^2 (1 row) [v_min^2, v_max^2] / v_s^2,
-//                                 v_s = target.capture_speed_max (scaling, speedRowScale())
-//   3. clearance: samples s = nodes 1..K-1, then (midpoint_clearance) midpoints 0..K-2; within a
-//      sample the active pairs in the CollisionModel order                           [>= clearance]
-//   4. rates between the knots (HermiteSimpson and rate_rows): for k = 0..K-2, within an interval
-//      the joints j = 1..N: B_kj = qd_k,j + h u_k,j / 2                          [-max_rate, max_rate]
-//   5. torque (max_torque given and torque_constraints): samples s = nodes 0..K-1, then
-//      (torque_midpoints) midpoints 0..K-2; within a sample tau_1..tau_N / tau_max       [-1, 1]
-//      with tau_max = (1 - torque_headroom) max_torque
-// Jacobian nonzeros (fixed, emitted in row order):
-//   Dq_k,j: q_k,j  q_k+1,j  qd_k,j  qd_k+1,j  u_k,j  u_k+1,j  T;  Dv_k,j: qd_k,j qd_k+1,j u_k,j u_k+1,j T
-//   position rows: q_K-1 (N), T;  alignment: q_K-1 (N);  speed rows: q_K-1 (N), qd_K-1 (N)
-//   node clearance: q_k (N);  midpoint clearance: q_k, q_k+1, qd_k, qd_k+1 (4 N), T.
-//   rates between the knots: qd_k,j  u_k,j  T.
-//   node torque: q_k, qd_k, u_k (3 N);  midpoint torque: q_k, q_k+1, qd_k, qd_k+1, u_k, u_k+1 (6 N), T.
-// Rates between the knots (docs/physics.md §10). With u linear from u_k to u_k+1 over [t_k, t_k + h],
-// the rate of the cubic Hermite interpolant (zero defects) is the quadratic
-//   qdot(s) = qd_k + h (u_k s + (u_k+1 - u_k) s^2 / 2),  s in [0, 1],
-// whose Bezier (Bernstein) control points are qd_k, B_k = qd_k + h u_k / 2 and qd_k+1. By the
-// convex-hull property qdot(s) lies between the smallest and the largest of them, so the knot
-// bounds on qd and the row on B_k bound |qdot| <= max_rate on the WHOLE interval. The row is exact
-// (no time lost) wherever the rate is monotone across the interval, which is every interval of a
-// rate plateau's entry (u from a to 0) and exit (u from 0 to -a) and of the plateau itself (u = 0);
-// it is conservative only where u changes sign from + to - (or - to +) inside an interval near the
-// limit, by up to max_accel h / 4. It is linear in (qd_k, u_k) for fixed T and keeps the active
-// constraint gradients independent on a plateau (one row per interval and joint, unlike point
-// samples of the rate), so Ipopt converges through plateaus as without it.
+// Constraint rows g, fixed per problem, options and warm start, in this order (their bounds and the
+// Jacobian's fixed pattern, emitted in row order: docs/physics.md §10 "Constraint rows"):
+//   1. defects: for k = 0..K-2, Dq_k (N rows), Dv_k (N rows);
+//   2. terminal rows at node K-1 (omitted parts are not rows at all): position (2 rows, unless
+//      terminal_posture), alignment (1 row, docking axis, unless terminal_posture), and unless
+//      terminal_rest the speed rows: with an axis v_n and v_t (1 row each), without one
+//      |v_rel|^2 / v_s^2 (1 row), v_s = target.capture_speed_max (scaling, speedRowScale());
+//   3. clearance: nodes 1..K-1, then (midpoint_clearance) midpoints 0..K-2; within a sample the active
+//      pairs in the CollisionModel order;
+//   4. rates between the knots (HermiteSimpson and rate_rows): for k = 0..K-2, the joints j = 1..N;
+//   5. torque (max_torque given and torque_constraints): nodes 0..K-1, then (torque_midpoints)
+//      midpoints 0..K-2; within a sample tau_1..tau_N / tau_max, tau_max = (1 - torque_headroom) max_torque.
+// Rates between the knots (docs/physics.md §10 "Rates between the knots"): the row on the middle
+// Bezier control point B_kj = qd_k,j + h u_k,j / 2 of the Hermite spline's quadratic rate, in
+// [-max_rate, max_rate], bounds |qdot| <= max_rate on the whole interval with the knot bounds.
+// Between the samples of the clearance and torque rows nothing is enforced: a converged result is
+// re-checked at clearance_check_samples per interval with ALL pairs (OptimizationResult::min_clearance)
+// and for its peak torque (peak_torque), and downgraded to Failed when it collides or its peak exceeds
+// tau_max by more than torque_tolerance (relative).
 // Infinite bounds are +-infinity (the adapter maps them to its own "infinity").
 #pragma once
 

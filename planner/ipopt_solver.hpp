@@ -1,6 +1,7 @@
 // symdock — the thin Ipopt adapter of the collocation transcription, which knows no solver.
 // This is the only place that knows Ipopt; the Ipopt headers stay in ipopt_solver.cpp (pimpl), so
-// callers link symdock::planner without Ipopt's include path.
+// callers link symdock::planner without Ipopt's include path. The solver's settings and why:
+// docs/physics.md §10 "Solver"; their measured effect: docs/benchmarks.md "Where the planner's time went".
 //
 // One IpoptApplication is created and initialised once per IpoptSolver and reused for every
 // solve (Ipopt's application set-up and option parsing are paid once).
@@ -9,14 +10,8 @@
 //
 // Hessian: hessian_approximation = exact by default, from CollocationProblem::hessianValues()
 // (planner/collocation_hessian.cpp); limited-memory (L-BFGS) with IpoptOptions::exact_hessian = false.
-// With L-BFGS every iteration pays for the low-rank correction's 2 x history + 1 extra back-solves
-// with the KKT factor (most of a solve's work is then in MUMPS); the exact Hessian needs one
-// factorization and a few back-solves, and fewer iterations (tests/test_collocation_hessian.cpp
-// prints both counts; docs/benchmarks.md).
-// Barrier: with the exact Hessian, mu_strategy monotone from mu_init = 1e-3 (the warm start is
-// close) and MUMPS's PORD ordering (mumps_pivot_order 4): the adaptive quality-function oracle costs
-// extra back-solves per iteration and more iterations on the shipped problems, and PORD factors
-// the collocation KKT systems faster than MUMPS's automatic choice (docs/benchmarks.md).
+// Barrier: with the exact Hessian, mu_strategy monotone from mu_init = 1e-3, and MUMPS's PORD ordering
+// (mumps_pivot_order 4).
 //
 // Status mapping (Ipopt ApplicationReturnStatus -> OptimizationStatus):
 //   Solve_Succeeded, Solved_To_Acceptable_Level            -> Converged (then re-checked: the
@@ -27,14 +22,10 @@
 //   everything else (and exceptions)                        -> Failed
 // A non-converged result never carries a trajectory (OptimizationResult::trajectory is empty).
 // Threads. One IpoptSolver is used by one thread at a time (any thread); several may live in
-// several threads. Debian's sequential MUMPS 5.5 keeps process-global state (Fortran module
-// variables, e.g. of its load module), so every call into it is serialised by one process-wide
-// mutex: OptimizeTNLP (it creates the solve's MUMPS instance, JOB = -1, releases the previous
-// solve's, JOB = -2, and factorizes and solves), the destructor (it releases the last solve's
-// instance, JOB = -2) and, defensively, the constructor. Inside OptimizeTNLP Ipopt also draws from
-// the C library's drand48() (derivative checker, dependent-constraint detection), which the
-// planner does not otherwise use. Note that Ipopt 3.11 measures max_cpu_time as the process's CPU
-// time (getrusage), which concurrent threads advance as well.
+// several threads. Every call into MUMPS (process-global state) is serialised by one process-wide
+// mutex: OptimizeTNLP, the destructor and, defensively, the constructor (docs/architecture.md
+// "Threads and determinism"). Ipopt 3.11 measures max_cpu_time as the process's CPU time, which
+// concurrent threads advance as well.
 #pragma once
 
 #include "planner/collocation.hpp"

@@ -1,4 +1,5 @@
-// symdock — the three-stage planning pipeline (docs/physics.md §9-§12):
+// symdock — the three-stage planning pipeline, plan(problem, options) -> PlanResult
+// (docs/physics.md §9 "The pipeline", §10-§12):
 //   1. sampling     (planner/sampling.hpp): a certified collision-free joint path start -> goal;
 //      bound        (planner/bound/time_bound.hpp, time objective only, once per plan): the certified
 //                   lower bound on T for the user's capture window, reported with stage 2;
@@ -12,90 +13,48 @@
 //   NlpFailed         the optimiser did not converge (its result is kept for the report, never a plan);
 //   ValidationFailed  the true-dynamics flight did not capture, or its certified clearance is < 0
 //                     (a collision), or its contact normal speed is outside the user's capture window
-//                     [v_min, v_max] (target.capture_speed, no tolerance) after the re-plan below;
+//                     [v_min, v_max] (target.capture_speed, no tolerance) after the re-plans below;
 //   Planned           otherwise: "planned" means FLOWN inside the window.
-// Capture window (docs/physics.md §9: a time-optimal plan rides the window's edge, and the
-// flight's closing speed differs from the plan's by the tracker's deviation delta). The optimiser
-// plans inside the planned window [v_min + m_lo, v_max - m_hi] (CollocationOptions::capture_window);
-// the first plan uses m = window_margin (v_max - v_min) on each side (default 1e-4: the user's
-// window less Ipopt's tolerance on the speed row, which would otherwise let a tracker that flies
-// the plan exactly land 1e-10 m/s outside; m_lo stays 0 when v_n = |v_rel| has no sign, no
-// docking axis and v_min = 0). The tracker's
-// terminal hold (validation.hpp) keeps delta at the level of the true chain's mismatch (0-3 % of
-// v_n on the shipped problems, docs/benchmarks.md). When the flight lands outside the user's window,
-// delta = v_n,flown - v_n,planned is measured and the plan is re-solved (at most max_window_replans
-// times, default 2) with the missed side's margin
-// m = max(m, window_safety_factor |delta| + window_margin (v_max - v_min))
-// (default 1.5: a re-plan's own deviation differs from the one measured by well under half of it
-// on the shipped problems); it fails when the margins would close the window. A plan reported as
-// planned has flown inside the user's window, with no tolerance. The reported lower bound is the
-// one for the USER's window (CollocationProblem computes it from the target's own window), so the
-// gap includes the cost of any margin.
-// Clearance. The optimiser keeps planning.clearance from the obstacles and between the links; the
-// flight on the true chain deviates from the plan and can come closer. When it touches (clearance
-// < 0), the drop d = min clearance planned - min clearance flown is measured and the plan is
-// re-solved with the required clearance raised by window_safety_factor x d, at most
-// max_window_replans times (clearance_replans, planned_clearance); the window re-plans have their
-// own count. Both kinds of re-plan are warm-started from the plan they replace: only a margin or
-// the clearance changed, and the previous optimum is the nearest start (fewer iterations than the
-// sampled path on every problem measured, the same T; docs/benchmarks.md).
-// Rates between the knots (docs/physics.md §10: the limits hold on the whole trajectory). The
-// collocation bounds the rate at the knots and, by the rows on the Bezier control points of the
-// Hermite spline's quadratic rate (CollocationOptions::rate_rows, collocation.hpp), everywhere in
-// between; the acceleration is linear between the knots, so its knot bounds hold everywhere.
-// Retiming. Ipopt keeps bounds only to ~1e-8 relative (its bound relaxation), and the
-// torque is checked at fine resolution against the full max_torque. The trajectory is therefore
-// slowed uniformly (Trajectory::timeScaled) by retimeFactor() of its exact peaks (Trajectory::peaks)
-// and of the collocation's fine-resolution peak torque (the free-floating torques have no gravity:
-// they scale exactly by 1 / s^2): s - 1 is Ipopt's relaxation, ~1e-8, unless the torque binds, or up
-// to max_accel h / (4 max_rate) without the rate rows. Everything downstream (validation,
-// T, contact state, the optimisation stage's constraint violation, the lower-bound gap) refers to
-// the retimed plan: T grows by s, v_n (stationary target) drops by 1 / s, the geometry and the
-// clearance do not change. When the retimed contact speed leaves the planned window by more than
-// the solution's own constraint violation, and because of the retiming, the optimiser's window
-// (CollocationOptions::capture_window) is narrowed on that side by 1.1 times the shift (plus that
-// violation) and the plan re-solved once (retime_replans; the flight's re-plan budget is separate;
-// PlanResult::planned_window stays the window the retimed plan must meet).
-// Witness start (time objective, static target; docs/physics.md §11.5). The bound's branch and
-// bound ends with a witness of its relaxation: a goal posture and the time the relaxation needs to
-// reach it. When the first converged plan's T exceeds that witness time by more than
-// witness_start_gap, the sampled path's goal posture is likely a poor local choice (on long chains
-// the inverse-kinematics branches are a few points of an (N - 2)-dimensional goal manifold): a path
-// to the witness posture is sampled (SamplingOptions::goal_posture; skipped when the posture
-// collides or is near-singular), the NLP solved from it, and the plan with the smaller T kept
-// (witness_start; the iterations and time count both solves).
-// Rest arrival (impact objective; docs/physics.md §10): without a docking axis, with v_min = 0 and
-// a static target, the impulse's minimum, zero, is attained exactly by arriving at rest, and the
-// NLP is the time objective with qdot(T) = 0 (the fastest zero-impulse arrival with the structure
-// at rest) instead of the impact objective's (PlanResult::rest_arrival).
+// Stages that did not run are std::nullopt.
+// Capture window (docs/physics.md §9 "Capture window margins"). The optimiser plans inside the
+// planned window [v_min + m_lo, v_max - m_hi] (CollocationOptions::capture_window), first with
+// m = window_margin (v_max - v_min) on each side (m_lo = 0 without a docking axis and with v_min = 0).
+// After a flight outside the user's window the plan is re-solved, at most max_window_replans times,
+// with the missed side's m = max(m, window_safety_factor |delta| + window_margin (v_max - v_min)),
+// delta = v_n,flown - v_n,planned; it fails when the margins would close the window. The reported
+// lower bound is the one for the USER's window, so the gap includes the cost of any margin.
+// Clearance (docs/physics.md §9 "Clearance from the flight"). After a flight that touched
+// (clearance < 0) the plan is re-solved with the required clearance raised by window_safety_factor
+// x the drop d = min clearance planned - min clearance flown, at most max_window_replans times
+// (clearance_replans, planned_clearance; the window re-plans have their own count). Both kinds of
+// re-plan are warm-started from the plan they replace.
+// Rates between the knots (docs/physics.md §10 "Rates between the knots"): the rate and acceleration
+// limits hold on the whole trajectory (CollocationOptions::rate_rows), not only at the knots.
+// Retiming (docs/physics.md §10 "Retiming"). The solution is slowed uniformly (Trajectory::timeScaled)
+// by retimeFactor() of its exact peaks and of the collocation's fine-resolution peak torque; everything
+// downstream (validation, T, contact state, the optimisation stage's constraint violation, the
+// lower-bound gap) refers to the retimed plan. When the retimed contact speed leaves the planned
+// window by more than the solution's own constraint violation, the optimiser's window is narrowed on
+// that side and the plan re-solved once (retime_replans; PlanResult::planned_window stays the window
+// the retimed plan must meet).
+// Witness start (time objective, static target; docs/physics.md §10 "Witness start"). When the first
+// converged plan's T exceeds the bound's witness time by more than witness_start_gap, a path to the
+// witness posture is sampled (SamplingOptions::goal_posture; skipped when the posture collides or is
+// near-singular), the NLP solved from it, and the plan with the smaller T kept (witness_start; the
+// iterations and time count both solves).
+// Rest arrival (impact objective without a docking axis, v_min = 0, static target; docs/physics.md
+// §10 "The rest arrival"): the NLP is the time objective with qdot(T) = 0 (PlanResult::rest_arrival).
 // Comparison (PlanOptions::compare_resolved_rate): once the pipeline ends with any status but
 // InfeasibleTarget, the symmetric resolved-rate controller is flown from the same start for
 // comparison (validation.hpp compareResolvedRate); it never changes the status.
-// Stages that did not run are std::nullopt. Determinism: with a sampler that stops by its own
-// criterion (sampling.hpp: the first solution, or the cost threshold) or by max_iterations, the same
-// options give the identical plan (Ipopt and the simulation are deterministic).
+// Determinism. With a sampler that stops by its own criterion (sampling.hpp: the first solution, or
+// the cost threshold) or by max_iterations, the same options give the identical plan.
 // Threads. plan() may run on any number of threads at once (shared const problems and options are
-// fine); PlanOptions::solver, when given, is used by one thread at a time (one per thread), and
-// on_stage is called on the planning thread. The process-wide state a plan touches is guarded
-// inside the planner library:
-//   - MUMPS (Ipopt's linear solver; Debian's sequential MUMPS 5.5 keeps its state in Fortran module
-//     variables): every call into it is serialised by one mutex (ipopt_solver.hpp "Threads"), the
-//     factorizations and solves, the instance set-up (JOB = -1) and teardown (JOB = -2) inside
-//     OptimizeTNLP, and the teardown of the last solve's instance in ~IpoptSolver. The Ipopt solves
-//     of concurrent plans run one at a time; sampling, the bound, the transcription and the
-//     flights run in parallel;
-//   - OMPL's output handler (one per process): SamplingOptions::quiet opens a counted quiet scope
-//     (sampling.hpp);
-//   - OMPL's seed generator (mutex-protected inside OMPL): every random source of a sampling call is
-//     seeded locally from SamplingOptions::seed, so concurrent calls do not change each other's draws;
-//     setGlobalSeed() is serialised and never needed by plan();
-//   - the planner keeps no other mutable static state: each stage allocates its own workspaces
-//     (collision, IK, bound, collocation data; a CVODES context per flight).
-// So a plan computed concurrently is identical to the serial one, under the determinism condition
-// above and provided no wall-clock or CPU-time limit decides the outcome (SamplingOptions::time_limit,
-// ChebyshevBoundOptions::max_seconds, IpoptOptions::max_cpu_time: Ipopt 3.11 counts the whole
-// process's CPU time, which concurrent threads advance). Not guarded: a program that installs its own
-// OMPL output handler while a quiet sampling call runs gets it replaced when the last quiet call ends.
+// fine) and gives the serial result, under the determinism condition and when no wall-clock or
+// CPU-time limit decides the outcome; PlanOptions::solver, when given, is used by one thread at a
+// time, and on_stage is called on the planning thread. The process-wide state a plan touches (MUMPS,
+// OMPL's output handler and seed generator) and how it is guarded: docs/architecture.md "Threads and
+// determinism".
 #pragma once
 
 #include "planner/collocation.hpp"

@@ -1,9 +1,9 @@
 // The sources and docs/ point at each other correctly. Every `docs/<name>.md §N` citation in the
 // source tree (§N.M a subsection; several as `§A-§B`, `§A, §B`) names a docs file and a numbered
-// section of it. A quoted title (`docs/<name>.md "Title"`) names a heading or a bold or code term
-// (**term**, `term`) of the page, and `§N "term"` one of section N. Inside docs/ the same holds for
-// `<name>.md §N` and for a bare `§N` (of the file itself, or of the page a link around or just before
-// it points to). Every repository path that docs/*.md names (planner/x.hpp, problems/*.yaml,
+// section of it. A quoted title (`docs/<name>.md "Title"`) names a heading or an emphasised or code
+// term (**term**, *term*, `term`) of the page, and `§N "term"` one of section N. Inside docs/ the
+// same holds for `<name>.md §N` and for a bare `§N` (of the file itself, or of the page a link
+// around or just before it points to). Every repository path that docs/*.md names (planner/x.hpp, problems/*.yaml,
 // tests/flight/, ...) and every relative link there exists. A failure lists each bad citation or
 // path as file:line.
 #include <gtest/gtest.h>
@@ -117,9 +117,10 @@ std::vector<fs::path> sourceFiles() {
 const std::string kNumber = R"(§(\d+(?:\.\d+)*))";
 const std::string kChain = kNumber + R"((?:\s*(?:,|-|–|and|or)\s*§\d+(?:\.\d+)*)*)";
 
-/// Whether `text` has `term` as a bold or code term: **term, `term or **`term, then no word character.
+/// Whether `text` has `term` as an emphasised or code term (*term, **term, `term, **`term), then no
+/// word character.
 bool hasTerm(const std::string& text, const std::string& term) {
-  for (const std::string open : {"**", "`", "**`"}) {
+  for (const std::string open : {"*", "`", "*`"}) {
     const std::string needle = open + term;
     for (std::size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) {
       const std::size_t end = at + needle.size();
