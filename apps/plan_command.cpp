@@ -66,7 +66,7 @@ void printRobust(const RobustCertificate& c) {
                            c.certified ? "certified" : "NOT certified", c.docked_runs, c.runs, c.first_run,
                            c.first_run + c.runs, c.seed, 100.0 * c.confidence, c.wilson_low, c.docked);
   std::cout << fmt::format("               T = {:.4f} s against the nominal {:.4f} s (+{:.2f} %); margins: speed {:.4f} / "
-                           "{:.4f} mm/s (below / above), clearance {:.4f} mm{}; {} round(s), {} sizing runs, {:.2f} s\n",
+                           "{:.4f} mm/s (below / above), clearance {:.4f} mm{}{}; {} round(s), {} sizing runs, {:.2f} s\n",
                            c.duration, c.nominal_duration, c.costPercent(), 1e3 * c.margins.speed_lo,
                            1e3 * c.margins.speed_hi, 1e3 * c.margins.clearance,
                            c.margins.feedback_speed > 0.0
@@ -74,6 +74,8 @@ void printRobust(const RobustCertificate& c) {
                                : std::string(),
                            c.rounds.size(), c.sizing_runs, c.time);
   std::cout << fmt::format("               dispersions SHA-256 {}\n", c.dispersions_sha256);
+                           c.margins.extra_time > 0.0 ? fmt::format(", feedback time after T {:.2f} s", c.margins.extra_time)
+                                                      : std::string(),
 }
 
 /// The robust planner's options of `plan` (campaign/robust.hpp robustOptionsOf): --robust P with

@@ -220,6 +220,10 @@ SlackModel fitSlackModel(const std::vector<std::vector<double>>& x, const std::v
 
 namespace {
 
+/// A run that times out is flown again, for the model only, with this many times its plan's extra
+/// time after T, to see how long its feedback needed (RunSample::late_time).
+constexpr double kLateTimeHorizon = 4.0;
+
 /// What the model keeps of a run: its draws and the deviations of its flown quantities from the
 /// plan's (NaN where the run does not inform a channel).
 struct RunSample {
@@ -227,6 +231,11 @@ struct RunSample {
   double speed = std::numeric_limits<double>::quiet_NaN();      ///< v_n,flown - v_n,planned (on-time captures)
   double clearance = std::numeric_limits<double>::quiet_NaN();  ///< clearance flown - planned
   double late_speed = std::numeric_limits<double>::quiet_NaN(); ///< v_n,flown - the Eq. 43 speed (late captures)
+  /// The pure-feedback time after T the run needed [s]: t_capture - T of a late true capture, or of
+  /// the re-flight of a run that timed out (flown again with PlanUnderTest::onboard_long for the
+  /// model only); +inf when even that did not capture.
+  double late_time = std::numeric_limits<double>::quiet_NaN();
+  double late_time_speed = 0.0;  ///< the Eq. 43 speed the run was flown with [m/s]
   bool docked = false;
   TrackerFlight flight;
 };
@@ -235,6 +244,7 @@ struct RunSample {
 struct PlanUnderTest {
   const Trajectory* trajectory = nullptr;
   FlightPlanData onboard;
+  FlightPlanData onboard_long;  ///< the same plan with kLateTimeHorizon times its extra time (timed-out runs' re-flights)
   double v_n = 0.0, clearance = 0.0;
 };
 
@@ -259,6 +269,14 @@ std::vector<RunSample> flyRuns(const DockingProblem& problem, const RobustOption
         s.docked = s.flight.docked;
         if (s.flight.on_time && s.flight.true_captured) s.speed = s.flight.v.normal_speed - plan.v_n;
         if (!s.flight.on_time && s.flight.true_captured) s.late_speed = s.flight.v.normal_speed - plan.onboard.speed;
+        const double T = plan.trajectory->duration();
+        s.late_time_speed = plan.onboard.speed;
+        if (!s.flight.on_time && s.flight.true_captured) {
+          s.late_time = s.flight.v.time - T;
+        } else if (!s.flight.captured && s.flight.v.status == DockingStatus::Timeout) {
+          const TrackerFlight again = flyTracker(d.problem, plan.onboard_long, *plan.trajectory, d.simulator);
+          s.late_time = again.true_captured ? again.v.time - T : std::numeric_limits<double>::infinity();
+        }
         if (std::isfinite(s.flight.v.min_clearance)) s.clearance = s.flight.v.min_clearance - plan.clearance;
         s.flight.v.t.clear();  // the traces are not kept
         s.flight.v.end_a.clear();
@@ -299,12 +317,49 @@ struct PlanSlack {
   bool signed_speed = false, has_pairs = false;
   double v_max = 0.0;
   double min_feedback_speed = 0.0;  ///< the Eq. 43 speed stays above the window's lower side plus its margin
+  double default_speed = 0.0;       ///< the Eq. 43 speed without a margin (control.speed V_e)
+  double extra_time = 0.0;          ///< the current plan's pure-feedback time after T [s]
 };
 
 struct Sizing {
   RobustMargins margins;
   double predicted = 0.0;  ///< the model's miss probability of the new margins
 };
+
+/// The deviation exceeded by at most a `tail` fraction of `pool_size` runs, as a slack: the
+/// empirical floor of every channel (docs/physics.md §14.3).
+double seenSlack(std::vector<double> d, std::size_t pool_size, double tail) {
+  const std::size_t k = std::min(d.size(), static_cast<std::size_t>(tail * static_cast<double>(pool_size)) + 1);
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k - 1), d.end());
+  return -d[k - 1];
+}
+
+/// The feedback-time channel (docs/physics.md §14.2): a late capture needs holds of Eq. 43 feedback
+/// after T, and a plan whose extra time is shorter times out. The time a run needed is scaled up by
+/// the ratio of the speed it was flown with to the next plan's (m.feedback_speed, set by the late
+/// speed channel before this one), since a slower feedback covers the same distance in more holds.
+/// The channel costs no plan time, so it is sized for 1e-3 of the budget rather than a share of
+/// it, never below the empirical floor, and it never shortens the current extra time. Adds its
+/// miss probability to `predicted`.
+void sizeFeedbackTime(const std::vector<RunSample>& pool, const std::vector<std::vector<double>>& draws,
+                      const PlanSlack& now, double budget, double tail, RobustMargins& m, double& predicted) {
+  const double v_next = m.feedback_speed > 0.0 ? m.feedback_speed : now.default_speed;
+  std::vector<std::vector<double>> xs;
+  std::vector<double> d;
+  for (const RunSample& s : pool) {
+    if (!std::isfinite(s.late_time)) continue;  // on time (NaN), or not captured even with the long horizon (inf)
+    xs.push_back(s.x);
+    d.push_back(-s.late_time * std::max(1.0, s.late_time_speed / v_next));
+  }
+  if (d.size() < 2) return;
+  const double weight = static_cast<double>(d.size()) / static_cast<double>(pool.size());
+  const SlackModel model = fitSlackModel(xs, d);
+  const double q = 1e-3 * budget / weight;
+  double u = std::max(q < 1.0 ? model.slackFor(q, draws) : 0.0, seenSlack(d, pool.size(), tail));
+  u = std::min(u, kMaxRobustExtraTime);
+  if (u > now.extra_time) m.extra_time = u;
+  predicted += weight * model.missProbability(std::max(u, now.extra_time), draws);
+}
 
 /// The margins of the next round (file comment, step 3): one SlackModel per channel over the pool;
 /// a channel whose miss probability is already below 1e-3 of the budget keeps its margin, the others
@@ -342,11 +397,7 @@ Sizing sizeMargins(const std::vector<RunSample>& pool, const std::vector<std::ve
   // The empirical floor (docs/physics.md §14.3): no plan gets less slack than the deviation
   // exceeded by at most a `tail` fraction of the runs seen, where the flights' tail is heavier than
   // the linear model's.
-  const auto seen = [&](std::vector<double> d) {
-    const std::size_t k = std::min(d.size(), static_cast<std::size_t>(tail * static_cast<double>(pool.size())) + 1);
-    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(k - 1), d.end());
-    return -d[k - 1];
-  };
+  const auto seen = [&](const std::vector<double>& d) { return seenSlack(d, pool.size(), tail); };
   std::vector<Channel> ch;
   const auto add = [&](Kind kind, const std::vector<std::vector<double>>& x, const std::vector<double>& d, double u_plan,
                        double weight) { ch.push_back({kind, fitSlackModel(x, d), u_plan, weight, seen(d)}); };
@@ -390,6 +441,7 @@ Sizing sizeMargins(const std::vector<RunSample>& pool, const std::vector<std::ve
       }
     }
   }
+  sizeFeedbackTime(pool, draws, now, budget, tail, m, out.predicted);
   out.margins = m;
   return out;
 }
@@ -457,6 +509,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   const auto validationWith = [&](const RobustMargins& m) {
     ValidationOptions vo = options.validation;
     if (m.feedback_speed > 0.0) vo.feedback_speed = m.feedback_speed;
+    if (m.extra_time > 0.0) vo.extra_time = m.extra_time;
     return vo;
   };
   const auto feedbackSpeed = [&](const RobustMargins& m) {
@@ -501,6 +554,9 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   const bool has_pairs = CollisionModel(problem).numPairs() > 0;
   const double base_hi = options.window_margin * width + options.speed_margin_hi;
   const double base_lo = (signed_speed ? options.window_margin * width : 0.0) + options.speed_margin_lo;
+  const double default_extra_time = options.validation.extra_time >= 0.0
+                                        ? options.validation.extra_time
+                                        : std::max(2.0, 10.0 * problem.control.sampling_time);
   const auto slackNow = [&](const PlanResult& r, const RobustMargins& m) {
     PlanSlack now;
     now.speed_hi = tg.capture_speed_max - r.optimization->contact.normal_speed;
@@ -511,6 +567,8 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     now.signed_speed = signed_speed;
     now.has_pairs = has_pairs;
     now.min_feedback_speed = tg.capture_speed_min + base_lo + m.speed_lo;
+    now.default_speed = problem.control.speed;
+    now.extra_time = m.extra_time > 0.0 ? m.extra_time : default_extra_time;
     now.base_hi = base_hi;
     now.base_lo = base_lo;
     now.base_clearance = problem.planning.clearance + options.clearance_margin;
@@ -525,6 +583,9 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     PlanUnderTest u;
     u.trajectory = &r.optimization->trajectory;
     u.onboard = makeFlightPlanData(problem, r.optimization->trajectory, validationWith(m));
+    ValidationOptions longer = validationWith(m);
+    longer.extra_time = std::min(kLateTimeHorizon * u.onboard.extra_time, kMaxRobustExtraTime);
+    u.onboard_long = makeFlightPlanData(problem, r.optimization->trajectory, longer);
     u.v_n = r.optimization->contact.normal_speed;
     u.clearance = r.optimization->min_clearance;
     return u;
@@ -568,9 +629,9 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     }
     if (!(m == m_cur)) {
       report(fmt::format("robust: round {}: re-planning with speed margins {:.4f} / {:.4f} mm/s, clearance margin {:.4f} mm, "
-                         "feedback speed after T {:.4f} mm/s (predicted miss probability {:.2g})",
+                         "feedback speed after T {:.4f} mm/s for {:.2f} s (predicted miss probability {:.2g})",
                          round + 1, 1e3 * m.speed_lo, 1e3 * m.speed_hi, 1e3 * m.clearance,
-                         1e3 * feedbackSpeed(m), predicted));
+                         1e3 * feedbackSpeed(m), m.extra_time > 0.0 ? m.extra_time : default_extra_time, predicted));
       PlanResult next = planWith(m);
       if (next.status != PlanStatus::Planned) {
         cert.margins = m;

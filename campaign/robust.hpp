@@ -6,16 +6,17 @@
 //   1. plans the nominal problem (plan(), no margins); a nominal plan that fails keeps its status;
 //   2. flies `sizing_runs` dispersed runs [0, sizing_runs) of the nominal plan and fits, per margin
 //      channel (the contact speed against the window's upper side, against its lower side when the
-//      window has one, the clearance when the problem has collision pairs, and the contact speed of
-//      the late captures, which arrive by the Eq. 43 feedback after T), a sensitivity model of the
-//      flown quantity's deviation from the planned one: linear in the run's scatter draws (Draw::x)
-//      plus a Gaussian residual (SlackModel);
+//      window has one, the clearance when the problem has collision pairs, the contact speed of
+//      the late captures, which arrive by the Eq. 43 feedback after T, and the feedback time after
+//      T those captures need), a sensitivity model of the flown quantity's deviation from the
+//      planned one: linear in the run's scatter draws (Draw::x) plus a Gaussian residual (SlackModel);
 //   3. sizes each channel's margin so that the model's probability of a miss, integrated over
 //      `model_draws` fresh draws of the dispersions, is at most its share of the failure budget
 //      certificateMissBudget (the certificate then passes with probability kCertificatePass), and never below the
 //      deviation that at most (1 - docked) / 4 of the runs seen exceeded; then re-plans with those
 //      margins (PlanOptions::speed_margin_lo / _hi, clearance_margin, and the onboard plan's Eq. 43
-//      speed ValidationOptions::feedback_speed for the late captures);
+//      speed ValidationOptions::feedback_speed and time ValidationOptions::extra_time for the late
+//      captures);
 //   4. flies the certificate campaign: `runs` fresh runs of the same seed (by default
 //      certificateRuns(docked, confidence, misses)), after every run used so far. The plan is
 //      certified when the lower end of the two-sided Wilson interval of its docked

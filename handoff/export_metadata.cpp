@@ -29,6 +29,7 @@ Json exportMetadataHead(const DockingProblem& problem, const PlanData& d, const 
                    {"docked_runs", r.at("docked_runs")}, {"wilson_low", r.at("wilson_low")},
                    {"seed", r.at("seed")},               {"first_run", r.at("first_run")},
                    {"sizing_runs", r.at("sizing_runs")}, {"feedback_speed", d.feedback_speed ? Json(*d.feedback_speed) : Json(nullptr)},
+                   {"extra_time", d.extra_time ? Json(*d.extra_time) : Json(nullptr)},
                    {"dispersions_sha256", r.at("dispersions_sha256")}, {"dispersions", r.at("dispersions")}};
   }
   return m;

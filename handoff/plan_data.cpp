@@ -1,6 +1,7 @@
 #include "handoff/plan_data.hpp"
 
 #include "handoff/checksum.hpp"
+#include "planner/robust_certificate.hpp"
 
 #include <fmt/format.h>
 
@@ -56,6 +57,7 @@ PlanData planDataOf(const Json& j, const std::string& file);  // below parsePlan
 ValidationOptions onboardOptions(const PlanData& data) {
   ValidationOptions vo;
   if (data.feedback_speed) vo.feedback_speed = *data.feedback_speed;
+  if (data.extra_time) vo.extra_time = *data.extra_time;
   return vo;
 }
 
@@ -83,6 +85,7 @@ std::string planDataJson(const PlanData& d) {
   j["validation"] = d.validation;
   if (!d.robust.is_null()) j["robust"] = d.robust;
   if (d.feedback_speed) j["feedback_speed"] = *d.feedback_speed;
+  if (d.extra_time) j["extra_time"] = *d.extra_time;
   Json trace;
   trace["t"] = d.trace_t;
   std::vector<double> x, y;
@@ -145,6 +148,13 @@ PlanData planDataOf(const Json& j, const std::string& file) {
         bad(file, "feedback_speed", "must be a number in (0, 10] m/s");
       }
       d.feedback_speed = fs.get<double>();
+    }
+    if (j.contains("extra_time")) {
+      const Json& et = j["extra_time"];
+      if (!et.is_number() || !(et.get<double>() >= 0.0 && et.get<double>() <= kMaxRobustExtraTime)) {
+        bad(file, "extra_time", fmt::format("must be a number in [0, {:g}] s", kMaxRobustExtraTime));
+      }
+      d.extra_time = et.get<double>();
     }
     if (j.contains("robust") && !j["robust"].is_null()) {
       const Json& rb = j["robust"];

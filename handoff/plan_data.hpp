@@ -47,12 +47,16 @@ struct PlanData {
   /// The onboard tracker's Eq. 43 speed after T when it is not the problem's V_e (a robust plan's,
   /// RobustMargins::feedback_speed) [m/s]: the exports and `verify` build the onboard plan with it.
   std::optional<double> feedback_speed;
+  /// The onboard tracker's pure-feedback time after T when it is not the default (a robust plan's,
+  /// RobustMargins::extra_time) [s]: the exports and `verify` build the onboard plan with it.
+  std::optional<double> extra_time;
   std::vector<double> trace_t;              ///< validation flight trace [s]
   std::vector<Vec2> trace_end_a;            ///< [m], inertial
   std::vector<double> trace_base_attitude;  ///< psi_1 [rad]
 };
 
-/// The validation options the plan was flown with that its onboard plan carries (feedback_speed):
+/// The validation options the plan was flown with that its onboard plan carries (feedback_speed,
+/// extra_time):
 /// what `export` and `verify` pass to makeFlightPlanData and validatePlan.
 ValidationOptions onboardOptions(const PlanData& data);
 

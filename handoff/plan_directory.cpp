@@ -13,7 +13,10 @@
 #include <fmt/ranges.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
+#include <sstream>
+#include <string_view>
 
 namespace symdock {
 
@@ -46,7 +49,8 @@ Json marginsJson(const RobustMargins& m) {
   return {{"speed_lo", numOrNull(m.speed_lo)},
           {"speed_hi", numOrNull(m.speed_hi)},
           {"clearance", numOrNull(m.clearance)},
-          {"feedback_speed", m.feedback_speed > 0.0 ? numOrNull(m.feedback_speed) : Json(nullptr)}};
+          {"feedback_speed", m.feedback_speed > 0.0 ? numOrNull(m.feedback_speed) : Json(nullptr)},
+          {"extra_time", m.extra_time > 0.0 ? numOrNull(m.extra_time) : Json(nullptr)}};
 }
 
 Json failuresJson(const RobustFailures& f) {
@@ -189,27 +193,88 @@ std::vector<double> sampleTimes(double T) {
 
 }  // namespace
 
-std::string planTrajectoryCsv(const DockingProblem& problem, const Trajectory& traj) {
+std::vector<PlanSample> planSamples(const DockingProblem& problem, const Trajectory& traj) {
   const SymmetricModel model = makeSymmetricModel(problem.chain);
   SymmetricData data(model);
   const int N = model.N;
+  std::vector<PlanSample> samples;
+  for (double t : sampleTimes(traj.duration())) {
+    PlanSample& s = samples.emplace_back();
+    s.t = t;
+    s.q.resize(N);
+    s.qdot.resize(N);
+    s.qddot.resize(N);
+    traj.evaluate(t, s.q, s.qdot, s.qddot);
+    computeJacobian(model, data, s.q);
+    s.end_a = data.p_A;
+    s.v_a = data.J_v * s.qdot;
+  }
+  return samples;
+}
+
+namespace {
+
+std::string trajectoryHeader(int N) {
   std::string s = "t [s]";
   for (int j = 1; j <= N; ++j) s += fmt::format(",q_{} [rad]", j);
   for (int j = 1; j <= N; ++j) s += fmt::format(",qdot_{} [rad/s]", j);
   for (int j = 1; j <= N; ++j) s += fmt::format(",qddot_{} [rad/s^2]", j);
-  s += ",end_a_x [m],end_a_y [m],v_a_x [m/s],v_a_y [m/s]\n";
-  VecX q(N), qd(N), qdd(N);
-  for (double t : sampleTimes(traj.duration())) {
-    traj.evaluate(t, q, qd, qdd);
-    computeJacobian(model, data, q);
-    const Vec2 v = data.J_v * qd;
-    s += fmt::format("{:.10g}", t);
-    for (const VecX* x : {&q, &qd, &qdd}) {
+  return s + ",end_a_x [m],end_a_y [m],v_a_x [m/s],v_a_y [m/s]";
+}
+
+}  // namespace
+
+std::string planTrajectoryCsv(const DockingProblem& problem, const Trajectory& traj) {
+  const int N = makeSymmetricModel(problem.chain).N;
+  std::string s = trajectoryHeader(N) + "\n";
+  for (const PlanSample& p : planSamples(problem, traj)) {
+    s += fmt::format("{:.10g}", p.t);
+    for (const VecX* x : {&p.q, &p.qdot, &p.qddot}) {
       for (int j = 0; j < N; ++j) s += fmt::format(",{:.12g}", (*x)(j));
     }
-    s += fmt::format(",{:.12g},{:.12g},{:.12g},{:.12g}\n", data.p_A.x(), data.p_A.y(), v.x(), v.y());
+    s += fmt::format(",{:.12g},{:.12g},{:.12g},{:.12g}\n", p.end_a.x(), p.end_a.y(), p.v_a.x(), p.v_a.y());
   }
   return s;
+}
+
+std::vector<PlanSample> readPlanTrajectory(const std::filesystem::path& dir, int N) {
+  const std::filesystem::path file = dir / kPlanTrajectoryFile;
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) throw UsageError(fmt::format("{}: no {}", dir.string(), kPlanTrajectoryFile));
+  const auto bad = [&](const std::string& where, const std::string& why) {
+    return Error(kExitProblem, fmt::format("{}: {}: {}", file.string(), where, why));
+  };
+  std::istringstream in(readBytes(file, kExitProblem));
+  std::string line;
+  if (!std::getline(in, line) || line != trajectoryHeader(N)) {
+    throw bad("header", fmt::format("must be `{}` ({} symmetric joints)", trajectoryHeader(N), N));
+  }
+  const std::size_t cells = 1 + 3 * static_cast<std::size_t>(N) + 4;
+  std::vector<double> row(cells);
+  std::vector<PlanSample> samples;
+  for (std::size_t r = 1; std::getline(in, line); ++r) {
+    if (line.empty()) continue;
+    std::vector<std::string_view> parts;
+    for (std::size_t a = 0, b = 0; b != std::string::npos; a = b + 1) {
+      b = line.find(',', a);
+      parts.emplace_back(std::string_view(line).substr(a, b == std::string::npos ? b : b - a));
+    }
+    if (parts.size() != cells) throw bad(fmt::format("row {}", r), fmt::format("{} cells, expected {}", parts.size(), cells));
+    for (std::size_t c = 0; c < cells; ++c) {
+      const char* end = parts[c].data() + parts[c].size();
+      const auto res = std::from_chars(parts[c].data(), end, row[c]);
+      if (res.ec != std::errc() || res.ptr != end) throw bad(fmt::format("row {}", r), fmt::format("cell {} is not a number", c + 1));
+    }
+    PlanSample& s = samples.emplace_back();
+    s.t = row[0];
+    s.q = Eigen::Map<const VecX>(row.data() + 1, N);
+    s.qdot = Eigen::Map<const VecX>(row.data() + 1 + N, N);
+    s.qddot = Eigen::Map<const VecX>(row.data() + 1 + 2 * N, N);
+    s.end_a = Vec2(row[cells - 4], row[cells - 3]);
+    s.v_a = Vec2(row[cells - 2], row[cells - 1]);
+  }
+  if (samples.empty()) throw bad("rows", "none");
+  return samples;
 }
 
 std::string planSvg(const DockingProblem& problem, const PlanResult& r) {
@@ -325,6 +390,7 @@ PlanData planDataOf(const DockingProblem& problem, const std::string& problem_by
   d.validation = validationJson(r);
   if (r.robust) d.robust = robustJson(*r.robust);
   if (r.robust && r.robust->margins.feedback_speed > 0.0) d.feedback_speed = r.robust->margins.feedback_speed;
+  if (r.robust && r.robust->margins.extra_time > 0.0) d.extra_time = r.robust->margins.extra_time;
   d.trace_t = r.validation->t;
   d.trace_end_a = r.validation->end_a;
   d.trace_base_attitude = r.validation->base_attitude;

@@ -74,8 +74,21 @@ Json robustJson(const RobustCertificate& certificate);
 PlanData planDataOf(const DockingProblem& problem, const std::string& problem_bytes, const PlanResult& result,
                     const PlanRunInfo& info);
 
-/// trajectory.csv of a trajectory of `problem`'s symmetric model.
+/// One row of trajectory.csv: the trajectory at t and the symmetric model's end A and its velocity.
+struct PlanSample {
+  double t = 0.0;        ///< [s]
+  VecX q, qdot, qddot;   ///< the symmetric joint vector [rad], [rad/s], [rad/s^2]
+  Vec2 end_a, v_a;       ///< end A of the symmetric model [m] and its velocity J_v qdot [m/s]
+};
+/// trajectory.csv's rows: a trajectory of `problem`'s symmetric model at 0.02 s steps plus t = T.
+std::vector<PlanSample> planSamples(const DockingProblem& problem, const Trajectory& trajectory);
+/// trajectory.csv of a trajectory of `problem`'s symmetric model: planSamples() as text (times to
+/// 10 significant digits, the other numbers to 12).
 std::string planTrajectoryCsv(const DockingProblem& problem, const Trajectory& trajectory);
+/// DIR/trajectory.csv read back, the numbers as written: its header must be planTrajectoryCsv's for
+/// `joints` symmetric joints. Throws UsageError when it is missing, Error(kExitProblem)
+/// "<file>: <where>: <reason>" for another header, a short row or a cell that is not a number.
+std::vector<PlanSample> readPlanTrajectory(const std::filesystem::path& dir, int joints);
 /// plan.svg of a result with an optimised trajectory (throws UsageError without one).
 std::string planSvg(const DockingProblem& problem, const PlanResult& result);
 

@@ -1,5 +1,5 @@
-// The page of `symdock view` (apps/view_command.cpp, docs/commands.md "symdock view"): HTML, style
-// and script in one template; view_command.cpp puts the data (one JSON object, "</" escaped) where
+// The page of `symdock view` (docs/commands.md "symdock view"): HTML, style and script in one
+// template; viewPage() (handoff/view_page.cpp) puts the data (one JSON object, "</" escaped) where
 // @DATA@ is. Nothing is loaded from elsewhere.
 //
 // Layout. Plan pages: the summary panel (#summary: status, T against the certified lower bound, the
@@ -13,11 +13,11 @@
 // sections as tables, the campaign's SVG charts, and the runs table (#runs, click one: #detail).
 // Numbers the tests compare carry data-field attributes; a missing value shows an em dash and the
 // reason.
-#include <string_view>
+#include "handoff/view_page.hpp"
 
-namespace symdock::cli {
+namespace symdock {
 
-std::string_view viewPage() {
+std::string_view viewPageTemplate() {
   return R"HTML(<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>symdock view</title>
 <style>
@@ -551,4 +551,4 @@ if (D.kind === 'plan') planView(); else campaignView();
 )HTML";
 }
 
-}  // namespace symdock::cli
+}  // namespace symdock

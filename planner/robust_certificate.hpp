@@ -13,6 +13,9 @@ namespace symdock {
 
 /// The margins of a robust plan: added to the first planned window's sides (PlanOptions::
 /// speed_margin_lo / _hi) and to planning.clearance (PlanOptions::clearance_margin).
+/// The longest pure-feedback time after T a robust plan may carry [s].
+inline constexpr double kMaxRobustExtraTime = 600.0;
+
 struct RobustMargins {
   double speed_lo = 0.0;   ///< [m/s]
   double speed_hi = 0.0;   ///< [m/s]
@@ -20,6 +23,10 @@ struct RobustMargins {
   /// The onboard tracker's Eq. 43 speed after T (ValidationOptions::feedback_speed) [m/s]; 0: the
   /// problem's V_e. A late capture arrives at about this speed, whatever the plan's margins.
   double feedback_speed = 0.0;
+  /// The onboard tracker's pure-feedback time after T (ValidationOptions::extra_time) [s]; 0: the
+  /// default max(2 s, 10 dT). Raised when late captures need more holds than the default allows
+  /// (docs/physics.md §14.2); it costs no plan time.
+  double extra_time = 0.0;
   bool operator==(const RobustMargins&) const = default;
 };
 

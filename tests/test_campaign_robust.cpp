@@ -261,15 +261,17 @@ TEST(TrackerFlight, AClockBeyondTheOnboardMaxHoldEndsInTheSafeHold) {
   EXPECT_TRUE(nominal.on_time);
 }
 
-TEST(RobustPlanDirectory, MontecarloOfASavedPlanFliesItsOnboardFeedbackSpeed) {
-  // A robust plan's Eq. 43 speed after T is part of its onboard plan: plan_data.json carries it and
-  // montecarlo --plan (prepareMontecarlo with options.plan) flies it, as export and verify do.
+TEST(RobustPlanDirectory, MontecarloOfASavedPlanFliesItsOnboardFeedbackSpeedAndTime) {
+  // A robust plan's Eq. 43 speed and time after T are part of its onboard plan: plan_data.json
+  // carries them and montecarlo --plan (prepareMontecarlo with options.plan) flies them, as export
+  // and verify do.
   const DockingProblem p = table1();
   PlanResult r = plan(p, quiet());
   ASSERT_EQ(r.status, PlanStatus::Planned);
   RobustCertificate c;
   c.certified = true;
   c.margins.feedback_speed = 0.021;
+  c.margins.extra_time = 7.5;
   c.dispersions_json = dispersionsJson(Dispersions{}).dump();
   c.dispersions_sha256 = sha256Hex(c.dispersions_json);
   r.robust = c;
@@ -282,11 +284,15 @@ TEST(RobustPlanDirectory, MontecarloOfASavedPlanFliesItsOnboardFeedbackSpeed) {
   ASSERT_TRUE(data.feedback_speed);
   EXPECT_EQ(*data.feedback_speed, 0.021);
   EXPECT_EQ(onboardOptions(data).feedback_speed, 0.021);
+  ASSERT_TRUE(data.extra_time);
+  EXPECT_EQ(*data.extra_time, 7.5);
+  EXPECT_EQ(onboardOptions(data).extra_time, 7.5);
   MonteCarloOptions mo;
   mo.plan = dir.string();
   mo.runs = 1;
   const MonteCarloCampaign campaign = prepareMontecarlo(mo);
   EXPECT_EQ(campaign.onboard.speed, 0.021);
+  EXPECT_EQ(campaign.onboard.extra_time, 7.5);  // the plan's feedback time after T, not the default max(2 s, 10 dT)
   EXPECT_EQ(campaign.onboard.knot_t, r.optimization->trajectory.times());
   EXPECT_TRUE(campaign.plan_robust.at("certified").get<bool>());
   std::filesystem::remove_all(dir);
