@@ -24,5 +24,7 @@ void bindProblem(py::module_& m);
 void bindCampaigns(py::module_& m);
 /// workspace, simulate, plan (PlanResult), export, verify.
 void bindReports(py::module_& m);
+/// view.
+void bindView(py::module_& m);
 
 }  // namespace symdock::python

@@ -11,4 +11,5 @@ PYBIND11_MODULE(_core, m) {
   symdock::python::bindProblem(m);
   symdock::python::bindReports(m);
   symdock::python::bindCampaigns(m);
+  symdock::python::bindView(m);
 }

@@ -104,6 +104,12 @@ def verify(path: _Path, problem: _Path | None = None) -> dict[str, Any]:
     return _core.verify(_args.path("verify", "path", path), problem=_args.path("verify", "problem", problem, optional=True))
 
 
+def view(plan_dir: _Path, out: _Path | None = None) -> dict[str, Any]:
+    """Writes the HTML page of a plan directory, as `symdock view` (the same bytes for the same plan_dir): the
+    dict of `view --json`. `out`: the file (None: plan_dir/view.html)."""
+    return _core.view(_args.path("view", "plan_dir", plan_dir), out=_args.path("view", "out", out, optional=True))
+
+
 def montecarlo(problem: Problem | None, runs: int, seed: int = 1, dispersions: _Dispersions = None, jobs: int = 1,
                out: _Path | None = None, resume: _Path | None = None, progress: _Progress = None,
                plan: _Path | None = None) -> dict[str, Any]:
@@ -296,5 +302,5 @@ __all__ = [
     "__version__", "Problem", "Fields", "load_problem", "problem_from_yaml",
     "Error", "InternalError", "UsageError", "ProblemError", "OutputError", "SolverError", "CorruptError",
     "LimitsError", "ReplayError", "InterruptedError", "ResumeError", "BudgetError", "workspace", "simulate",
-    "SimulationResult", "plan", "PlanResult", "export", "verify", "montecarlo", "bench",
+    "SimulationResult", "plan", "PlanResult", "export", "verify", "view", "montecarlo", "bench",
 ]
