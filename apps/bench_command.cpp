@@ -47,7 +47,7 @@ int runBenchCommand(const BenchCommandOptions& opt, bool json, Distribution& dis
   } else {
     const std::string& md = result.markdown;
     std::cout << md.substr(0, md.find("\n## Problems where"));
-    std::cout << fmt::format("\n{} runs in {:.1f} s wall clock{}\n", result.rows.size(), result.wall_time,
+    std::cout << fmt::format("\n{} runs in {:.1f} s wall clock{}\n", result.runs.size(), result.wall_time,
                              out ? fmt::format(", output {}", out->dir().string()) : "");
   }
   return campaignExitCode(result);

@@ -4,7 +4,6 @@
 
 #include "campaign/flight.hpp"
 #include "campaign/statistics.hpp"
-#include "campaign/table.hpp"
 #include "handoff/checksum.hpp"
 #include "handoff/json_numbers.hpp"
 #include "dynamics/contact.hpp"
@@ -46,9 +45,9 @@ namespace {
 
 /// The methods a results table is summarised over: benchMethods(), plan_robust only when the table
 /// has its rows (it is opt-in).
-std::vector<std::string> tableMethods(const CsvTable& t) {
+std::vector<std::string> tableMethods(const std::vector<BenchRecord>& t) {
   bool robust = false;
-  for (std::size_t i = 0; i < t.rows() && !robust; ++i) robust = t.text(i, "method") == "plan_robust";
+  for (std::size_t i = 0; i < t.size() && !robust; ++i) robust = t[i].method == "plan_robust";
   std::vector<std::string> m = benchMethods();
   if (!robust) m.erase(std::remove(m.begin(), m.end(), "plan_robust"), m.end());
   return m;
@@ -114,10 +113,7 @@ CampaignIdentity benchIdentity(const BenchCampaign& c) {
 }
 
 const std::string& benchHeader() {
-  static const std::string h =
-      "problem,links,method,seed,drive,status,docked,failure,time [s],final_error [m],v_n [m/s],v_t [m/s],impulse [N s],"
-      "min_clearance [m],joint_excursion [deg],sampling_status,path_length [rad],waypoints,goal_states,sampling_time [s],"
-      "compute_time [s]";
+  static const std::string h = csvHeader(BenchRecord{});
   return h;
 }
 
@@ -136,15 +132,18 @@ std::string failureOf(const DockingProblem& p, bool captured, double clearance, 
 
 }  // namespace
 
-std::string benchRow(const BenchCampaign& campaign, std::size_t index) {
+BenchRecord benchRecord(const BenchCampaign& campaign, std::size_t index) {
   const BenchRun& spec = campaign.runs.at(index);
   const auto t0 = std::chrono::steady_clock::now();
   DockingProblem problem = campaign.problems.at(spec.problem);
   problem.control.noise.seed = spec.seed;
   const Drive drive = benchDrive(problem);
-  std::vector<std::string> c = {problem.name, std::to_string(problem.chain.numLinks()), spec.method,
-                                std::to_string(spec.seed), toString(drive)};
-  double compute = 0.0;
+  BenchRecord out;
+  out.problem = problem.name;
+  out.links = static_cast<std::size_t>(problem.chain.numLinks());
+  out.method = spec.method;
+  out.seed = spec.seed;
+  out.drive = toString(drive);
   if (!isPlanMethod(spec.method)) {
     DockingTask task = dockingTask(problem);
     task.initial_frame_angle = 0.0;  // obstacles and target in the reference frame at t = 0 (as the planner)
@@ -154,50 +153,66 @@ std::string benchRow(const BenchCampaign& campaign, std::size_t index) {
     const bool captured = d.status == DockingStatus::Captured;
     const double clearance = traceClearance(problem, d.trace.points);
     const double excursion = jointLimitExcursion(problem, d.trace.theta) * kRadToDeg;
-    const ContactState cs = captured ? contactState(problem.chain, problem.target, d.trace.points.back(), d.trace.v_a.back()) : ContactState{};
-    const std::string failure = failureOf(problem, captured, clearance, excursion / kRadToDeg, cs.normal_speed);
-    c.insert(c.end(), {toString(d.status), failure.empty() ? "1" : "0", failure, cell(d.time), cell(d.final_error),
-                       captured ? cell(cs.normal_speed) : "", captured ? cell(cs.tangential_speed) : "",
-                       captured ? cell(cs.impulse) : "", cell(clearance), cell(excursion), "", "", "", "", ""});
-    compute = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  } else {
-    PlanOptions po;
-    po.objective = spec.method == "plan_time" ? PlanningSpec::Objective::Time : PlanningSpec::Objective::Impact;
-    po.sampling.seed = spec.seed;
-    po.validation.simulator = simulatorOptions(problem, drive);
-    po.compare_resolved_rate = false;  // the bench flies the controllers as rows of their own
-    PlanResult r;
-    if (spec.method == "plan_robust") {
-      po.objective = problem.planning.objective;  // the problem's: fastest (time) or gentlest (impact)
-      RobustOptions ro;
-      ro.docked = *campaign.options.robust;
-      ro.seed = spec.seed;
-      r = planRobust(problem, po, ro);
-    } else {
-      r = plan(problem, po);
+    out.status = toString(d.status);
+    out.time = d.time;
+    out.final_error = d.final_error;
+    if (captured) {
+      const ContactState cs = contactState(problem.chain, problem.target, d.trace.points.back(), d.trace.v_a.back());
+      out.normal_speed = cs.normal_speed;
+      out.tangential_speed = cs.tangential_speed;
+      out.impulse = cs.impulse;
     }
-    compute = r.total_time;
-    const bool planned = r.status == PlanStatus::Planned;
-    const ValidationResult* v = r.validation ? &*r.validation : nullptr;
-    const bool captured = v && v->status == DockingStatus::Captured;
-    c.insert(c.end(), {toString(r.status), planned ? "1" : "0", planned ? "" : toString(r.status),
-                       v ? cell(v->time) : "", v ? cell(v->final_error) : "", captured ? cell(v->normal_speed) : "",
-                       captured ? cell(v->tangential_speed) : "", captured ? cell(v->impulse) : "",
-                       v ? cell(v->min_clearance) : "", ""});  // joint excursion: not measured on the plan's flight
-    if (r.sampling) {
-      const SamplingResult& s = *r.sampling;
-      c.insert(c.end(), {toString(s.status), cell(s.path_length), std::to_string(s.path.size()),
-                         std::to_string(s.goal_states), fmt::format("{:.6f}", s.time)});
-    } else {
-      c.insert(c.end(), {"", "", "", "", ""});
-    }
+    out.failure = failureOf(problem, captured, clearance, excursion / kRadToDeg, out.normal_speed.value_or(0.0));
+    out.docked = out.failure.empty();
+    out.min_clearance = clearance;
+    out.joint_excursion = excursion;
+    out.compute_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
   }
-  c.push_back(fmt::format("{:.4f}", compute));
-  return joinCsv(c);
+  PlanOptions po;
+  po.objective = spec.method == "plan_time" ? PlanningSpec::Objective::Time : PlanningSpec::Objective::Impact;
+  po.sampling.seed = spec.seed;
+  po.validation.simulator = simulatorOptions(problem, drive);
+  po.compare_resolved_rate = false;  // the bench flies the controllers as rows of their own
+  PlanResult r;
+  if (spec.method == "plan_robust") {
+    po.objective = problem.planning.objective;  // the problem's: fastest (time) or gentlest (impact)
+    RobustOptions ro;
+    ro.docked = *campaign.options.robust;
+    ro.seed = spec.seed;
+    r = planRobust(problem, po, ro);
+  } else {
+    r = plan(problem, po);
+  }
+  const bool planned = r.status == PlanStatus::Planned;
+  out.status = toString(r.status);
+  out.docked = planned;
+  out.failure = planned ? "" : toString(r.status);
+  if (r.validation) {  // joint excursion: not measured on the plan's flight
+    const ValidationResult& v = *r.validation;
+    out.time = v.time;
+    out.final_error = v.final_error;
+    if (v.status == DockingStatus::Captured) {
+      out.normal_speed = v.normal_speed;
+      out.tangential_speed = v.tangential_speed;
+      out.impulse = v.impulse;
+    }
+    out.min_clearance = v.min_clearance;
+  }
+  if (r.sampling) {
+    const SamplingResult& sr = *r.sampling;
+    out.sampling_status = toString(sr.status);
+    out.path_length = sr.path_length;
+    out.waypoints = static_cast<double>(sr.path.size());
+    out.goal_states = static_cast<double>(sr.goal_states);
+    out.sampling_time = sr.time;
+  }
+  out.compute_time = r.total_time;
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------------
-// Summaries, from the rows' text only (campaign/runner.hpp: determinism).
+// Summaries, from the runs as printed (campaign/runner.hpp: determinism).
 
 namespace {
 
@@ -209,22 +224,23 @@ struct MethodStats {
   std::map<std::string, std::size_t> failures;
 };
 
-std::map<std::string, MethodStats> methodStats(const CsvTable& t) {
+double orNan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
+
+std::map<std::string, MethodStats> methodStats(const std::vector<BenchRecord>& t) {
   std::map<std::string, MethodStats> m;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    MethodStats& s = m[t.text(i, "method")];
+  for (const BenchRecord& r : t) {
+    MethodStats& s = m[r.method];
     ++s.runs;
-    const bool docked = t.text(i, "docked") == "1";
-    if (docked) {
+    if (r.docked) {
       ++s.docked;
-      s.time.push_back(t.number(i, "time"));
-      s.v_n.push_back(t.number(i, "v_n"));
-      s.impulse.push_back(t.number(i, "impulse"));
+      s.time.push_back(orNan(r.time));
+      s.v_n.push_back(orNan(r.normal_speed));
+      s.impulse.push_back(orNan(r.impulse));
     } else {
-      ++s.failures[t.text(i, "failure")];
+      ++s.failures[r.failure];
     }
-    s.clearance.push_back(t.number(i, "min_clearance"));
-    s.compute.push_back(t.number(i, "compute_time"));
+    s.clearance.push_back(orNan(r.min_clearance));
+    s.compute.push_back(r.compute_time);
   }
   return m;
 }
@@ -236,31 +252,31 @@ struct Cell {
   std::set<std::string> failures;
 };
 
-std::vector<std::string> problemOrder(const CsvTable& t) {
+std::vector<std::string> problemOrder(const std::vector<BenchRecord>& t) {
   std::vector<std::string> order;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    if (order.empty() || order.back() != t.text(i, "problem")) order.push_back(t.text(i, "problem"));
+  for (const BenchRecord& r : t) {
+    if (order.empty() || order.back() != r.problem) order.push_back(r.problem);
   }
   return order;
 }
 
-std::map<std::string, std::map<std::string, Cell>> cells(const CsvTable& t) {
+std::map<std::string, std::map<std::string, Cell>> cells(const std::vector<BenchRecord>& t) {
   std::map<std::string, std::map<std::string, Cell>> m;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    Cell& c = m[t.text(i, "problem")][t.text(i, "method")];
+  for (const BenchRecord& r : t) {
+    Cell& c = m[r.problem][r.method];
     ++c.runs;
-    if (t.text(i, "docked") == "1") {
+    if (r.docked) {
       ++c.docked;
-      c.time.push_back(t.number(i, "time"));
+      c.time.push_back(orNan(r.time));
     } else {
-      c.failures.insert(t.text(i, "failure"));
+      c.failures.insert(r.failure);
     }
   }
   return m;
 }
 
 /// The problems where some plan docks and no resolved-rate controller ever does.
-std::vector<std::string> onlyPlannerDocks(const CsvTable& t) {
+std::vector<std::string> onlyPlannerDocks(const std::vector<BenchRecord>& t) {
   const auto m = cells(t);
   std::vector<std::string> out;
   for (const std::string& p : problemOrder(t)) {
@@ -272,11 +288,11 @@ std::vector<std::string> onlyPlannerDocks(const CsvTable& t) {
   return out;
 }
 
-std::string summaryMd(const CsvTable& t, int seeds, std::size_t planned_runs, bool interrupted) {
+std::string summaryMd(const std::vector<BenchRecord>& t, int seeds, std::size_t planned_runs, bool interrupted) {
   const auto stats = methodStats(t);
   const auto order = problemOrder(t);
-  std::string s = fmt::format("# symdock bench: {} problems, {} runs\n\n", order.size(), t.rows());
-  if (interrupted) s += fmt::format("**Interrupted**: {} of {} runs completed; the tables cover those.\n\n", t.rows(), planned_runs);
+  std::string s = fmt::format("# symdock bench: {} problems, {} runs\n\n", order.size(), t.size());
+  if (interrupted) s += fmt::format("**Interrupted**: {} of {} runs completed; the tables cover those.\n\n", t.size(), planned_runs);
   s += fmt::format("Seeds per randomised run: {} (sampling seed; sensor-noise seed where the problem has noise). "
                    "Docked = captured, collision-free (certified clearance of the true chain >= 0), joints within "
                    "their limits, contact normal speed inside target.capture_speed.\n\n",
@@ -345,7 +361,7 @@ std::string summaryMd(const CsvTable& t, int seeds, std::size_t planned_runs, bo
   return s;
 }
 
-std::string summarySvg(const CsvTable& t) {
+std::string summarySvg(const std::vector<BenchRecord>& t) {
   const auto order = problemOrder(t);
   const auto cm = cells(t);
   SvgPlot plot(std::max(900.0, 34.0 * static_cast<double>(order.size()) + 200.0), 560, /*equal_aspect=*/false);
@@ -387,23 +403,30 @@ std::string summarySvg(const CsvTable& t) {
 /// The sampling stage of the plan_time runs of one problem as an ompl::tools::Benchmark log (the
 /// format Benchmark::saveResultsToStream writes and ompl_benchmark_statistics reads: one experiment
 /// per problem, one planner, one run per seed).
-std::string omplLog(const CsvTable& t, const std::string& problem, const std::string& host, const std::string& date) {
-  std::vector<std::size_t> rows;
-  for (std::size_t i = 0; i < t.rows(); ++i) {
-    if (t.text(i, "problem") == problem && t.text(i, "method") == "plan_time") rows.push_back(i);
+std::string omplLog(const std::vector<BenchRecord>& t, const std::string& problem, const std::string& host, const std::string& date) {
+  std::vector<const BenchRecord*> rows;
+  for (const BenchRecord& r : t) {
+    if (r.problem == problem && r.method == "plan_time") rows.push_back(&r);
   }
   double total = 0.0;
-  for (std::size_t i : rows) total += std::isfinite(t.number(i, "sampling_time")) ? t.number(i, "sampling_time") : 0.0;
+  for (const BenchRecord* r : rows) total += std::isfinite(r->sampling_time) ? r->sampling_time : 0.0;
   const std::vector<std::string> statuses = {toString(SamplingResult::Status::Solved), toString(SamplingResult::Status::NoPath),
                                              toString(SamplingResult::Status::InfeasibleTarget),
                                              toString(SamplingResult::Status::InvalidStart)};
+  // The cells as results.csv prints them.
+  const auto cellsOf = [](const BenchRecord& r) {
+    const std::vector<std::string> c = splitCsv(csvLine(r)), names = splitCsv(csvHeader(r));
+    std::map<std::string, std::string> m;
+    for (std::size_t i = 0; i < c.size(); ++i) m[names[i].substr(0, names[i].find(" ["))] = c[i];
+    return m;
+  };
   std::string s = fmt::format("OMPL version {}.{}.{}\n", OMPL_MAJOR_VERSION, OMPL_MINOR_VERSION, OMPL_PATCH_VERSION);
   s += fmt::format("Experiment {}\n", problem);
-  s += fmt::format("1 experiment properties\nlinks INTEGER = {}\n", rows.empty() ? "0" : t.text(rows.front(), "links"));
+  s += fmt::format("1 experiment properties\nlinks INTEGER = {}\n", rows.empty() ? std::size_t{0} : rows.front()->links);
   s += fmt::format("Running on {}\nStarting at {}\n", host, date);
   s += "<<<|\nsymdock bench: the sampling stage of symdock plan (RRTConnect in the symmetric joint space, certified "
        "motions, simplified and interpolated path), one run per sampling seed\n|>>>\n";
-  s += fmt::format("{} is the random seed\n", rows.empty() ? "1" : t.text(rows.front(), "seed"));
+  s += fmt::format("{} is the random seed\n", rows.empty() ? std::uint64_t{1} : rows.front()->seed);
   s += fmt::format("{} seconds per run\n0 MB per run\n{} runs per planner\n", SamplingOptions{}.time_limit, rows.size());
   s += fmt::format("{:.6f} seconds spent to collect the data\n", total);
   s += "1 enum types\nstatus";
@@ -412,13 +435,14 @@ std::string omplLog(const CsvTable& t, const std::string& problem, const std::st
   s += "7 properties for each run\ntime REAL\nsolved BOOLEAN\nstatus ENUM\nsolution length REAL\nwaypoints INTEGER\n"
        "goal states INTEGER\nseed INTEGER\n";
   s += fmt::format("{} runs\n", rows.size());
-  for (std::size_t i : rows) {
-    const std::string& st = t.text(i, "sampling_status");
+  for (const BenchRecord* r : rows) {
+    const std::string& st = r->sampling_status;
     std::size_t code = 0;
     while (code < statuses.size() && statuses[code] != st) ++code;
-    s += fmt::format("{}; {}; {}; {}; {}; {}; {}; \n", t.text(i, "sampling_time"), st == statuses[0] ? 1 : 0,
-                     code < statuses.size() ? std::to_string(code) : "", t.text(i, "path_length"), t.text(i, "waypoints"),
-                     t.text(i, "goal_states"), t.text(i, "seed"));
+    std::map<std::string, std::string> c = cellsOf(*r);
+    s += fmt::format("{}; {}; {}; {}; {}; {}; {}; \n", c["sampling_time"], st == statuses[0] ? 1 : 0,
+                     code < statuses.size() ? std::to_string(code) : "", c["path_length"], c["waypoints"], c["goal_states"],
+                     r->seed);
   }
   s += ".\n";
   return s;
@@ -439,12 +463,12 @@ std::string nowUtc() {
   return buf;
 }
 
-Json benchSummary(const CsvTable& table, const CampaignRows& rows) {
+Json benchSummary(const std::vector<BenchRecord>& table, const CampaignOutcome& rows) {
   const auto stats = methodStats(table);
   Json j;
   j["status"] = rows.interrupted ? "interrupted" : "completed";
   j["problems"] = problemOrder(table).size();
-  j["runs"] = table.rows();
+  j["runs"] = table.size();
   j["planned_runs"] = rows.planned;
   Json m = Json::object();
   for (const std::string& name : tableMethods(table)) {
@@ -472,17 +496,18 @@ Json benchSummary(const CsvTable& table, const CampaignRows& rows) {
 }  // namespace
 
 BenchResult runBench(const BenchCampaign& campaign, const CampaignControl& control) {
-  BenchResult result;
   CampaignJournal journal{campaign.options.journal, {}};
   if (!journal.options.dir.empty()) journal.identity = benchIdentity(campaign);
-  static_cast<CampaignRows&>(result) = runCampaign(
-      campaign.runs.size(), campaign.options.jobs, [&](std::size_t i) { return benchRow(campaign, i); }, control, journal);
-  result.header = benchHeader();
+  const CampaignRows lines = runCampaign(
+      campaign.runs.size(), campaign.options.jobs, [&](std::size_t i) { return csvLine(benchRecord(campaign, i)); }, control,
+      journal);
+  BenchResult result;
+  static_cast<CampaignOutcome&>(result) = lines;
   result.problems = campaign.problems.size();
   if (!result.root) return result;
-  const CsvTable table(result.header, result.rows);
-  result.markdown = summaryMd(table, campaign.options.seeds, result.planned, result.interrupted);
-  result.summary = benchSummary(table, result);
+  result.runs = readRecords(lines, BenchRecord{});
+  result.markdown = summaryMd(result.runs, campaign.options.seeds, result.planned, result.interrupted);
+  result.summary = benchSummary(result.runs, result);
   return result;
 }
 
@@ -491,12 +516,11 @@ BenchResult bench(const BenchOptions& options, const CampaignControl& control) {
 }
 
 void writeBenchFiles(const BenchResult& result, OutputSet& out) {
-  const CsvTable table(result.header, result.rows);
   out.add("results.csv", result.csv());
   out.add("summary.md", result.markdown);
-  out.add("summary.svg", summarySvg(table));
+  out.add("summary.svg", summarySvg(result.runs));
   const std::string host = hostName(), date = nowUtc();
-  for (const std::string& p : problemOrder(table)) out.add("ompl_" + p + ".log", omplLog(table, p, host, date));
+  for (const std::string& p : problemOrder(result.runs)) out.add("ompl_" + p + ".log", omplLog(result.runs, p, host, date));
   out.commit();
   if (!result.interrupted && !result.journal.empty()) removeJournal(result.journal);
 }

@@ -19,6 +19,7 @@
 #pragma once
 
 #include "campaign/runner.hpp"
+#include "handoff/bench_records.hpp"
 #include "handoff/output_set.hpp"
 #include "problems/problem.hpp"
 
@@ -84,13 +85,16 @@ CampaignIdentity benchIdentity(const BenchCampaign& campaign);
 
 /// The header of results.csv (21 columns).
 const std::string& benchHeader();
-/// The row of run `index` (< runs.size()): a function of the campaign and the index alone, apart
-/// from its compute_time and sampling_time cells (wall clocks). Thread-safe.
-std::string benchRow(const BenchCampaign& campaign, std::size_t index);
+/// Run `index` (< runs.size()): a function of the campaign and the index alone, apart from its
+/// compute_time and sampling_time (wall clocks). Thread-safe.
+BenchRecord benchRecord(const BenchCampaign& campaign, std::size_t index);
 
-/// The outcome of a bench campaign. Summaries on rank 0 only.
-struct BenchResult : CampaignRows {
+/// The outcome of a bench campaign: its runs and summaries, on rank 0 only.
+struct BenchResult : CampaignOutcome {
   std::size_t problems = 0;        ///< problems of the campaign
+  std::vector<BenchRecord> runs;   ///< the runs done, by index: the numbers as results.csv prints them
+  /// results.csv's text.
+  std::string csv() const { return resultsCsv(runs); }
   nlohmann::ordered_json summary;  ///< `symdock bench --json` ("out": null)
   std::string markdown;            ///< summary.md
 };

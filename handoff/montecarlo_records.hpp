@@ -130,7 +130,7 @@ void visitFields(R& r, V& v) {
   v.integer("run", "", r.run);
   visitFields(r.draw, v);
   for (std::size_t k = 0; k < kMontecarloMethods; ++k) visitFields(r.flights[k], v, kMontecarloMethodNames[k]);
-  v.fixed4("compute_time", "s", r.compute_time);
+  v.fixed("compute_time", "s", 4, r.compute_time);
 }
 
 /// runs.csv's text: the header of a campaign of `links` links, then one line per run.

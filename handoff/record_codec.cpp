@@ -51,7 +51,9 @@ std::string headerCell(std::string_view name, std::string_view unit) {
   return unit.empty() ? std::string(name) : fmt::format("{} [{}]", name, unit);
 }
 
-void CsvLineWriter::fixed4(std::string_view, std::string_view, double v) { cells_.push_back(fmt::format("{:.4f}", v)); }
+void CsvLineWriter::fixed(std::string_view, std::string_view, int digits, double v) {
+  cells_.push_back(std::isnan(v) ? std::string() : fmt::format("{:.{}f}", v, digits));
+}
 
 void CsvLineWriter::text(std::string_view name, const std::string& v) {
   if (v.find_first_of(",\"\r\n") != std::string::npos) {

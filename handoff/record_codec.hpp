@@ -6,7 +6,7 @@
 // calling, per field, one of the visitor's members:
 //   number(name, unit, double&)                 a number cell: %.10g, "" for NaN, "inf" / "-inf"
 //   optional(name, unit, std::optional<double>&)  "" when absent
-//   fixed4(name, unit, double&)                 a number with 4 decimals (wall-clock seconds)
+//   fixed(name, unit, digits, double&)          a number with `digits` decimals, "" for NaN (wall clocks)
 //   integer(name, unit, std::uint64_t& | std::size_t&)  decimal digits
 //   flag(name, bool&)                           "1" / "0"
 //   text(name, std::string&)                    text without commas, quotes or line breaks
@@ -48,7 +48,7 @@ class CsvLineWriter {
  public:
   void number(std::string_view, std::string_view, double v) { cells_.push_back(cell(v)); }
   void optional(std::string_view, std::string_view, const std::optional<double>& v) { cells_.push_back(cell(v)); }
-  void fixed4(std::string_view, std::string_view, double v);
+  void fixed(std::string_view, std::string_view, int digits, double v);
   template <class I>
   void integer(std::string_view, std::string_view, I v) {
     static_assert(std::is_unsigned_v<I>);
@@ -70,7 +70,7 @@ class CsvHeaderWriter {
   template <class T>
   void optional(std::string_view n, std::string_view u, const T&) { add(n, u); }
   template <class T>
-  void fixed4(std::string_view n, std::string_view u, const T&) { add(n, u); }
+  void fixed(std::string_view n, std::string_view u, int, const T&) { add(n, u); }
   template <class T>
   void integer(std::string_view n, std::string_view u, const T&) { add(n, u); }
   template <class T>
@@ -91,7 +91,7 @@ class CsvLineReader {
   explicit CsvLineReader(const std::string& line) : cells_(splitCsv(line)), line_(line) {}
   void number(std::string_view name, std::string_view, double& v) { v = numberCell(name); }
   void optional(std::string_view name, std::string_view, std::optional<double>& v);
-  void fixed4(std::string_view name, std::string_view, double& v) { v = numberCell(name); }
+  void fixed(std::string_view name, std::string_view, int, double& v) { v = numberCell(name); }
   template <class I>
   void integer(std::string_view name, std::string_view, I& v) {
     static_assert(std::is_unsigned_v<I> && sizeof(I) == sizeof(std::uint64_t));
@@ -126,7 +126,7 @@ class ColumnCollector {
  public:
   void number(std::string_view n, std::string_view u, double v) { at(n, u, false).numbers.push_back(v); }
   void optional(std::string_view n, std::string_view u, const std::optional<double>& v);
-  void fixed4(std::string_view n, std::string_view u, double v) { at(n, u, false).numbers.push_back(v); }
+  void fixed(std::string_view n, std::string_view u, int, double v) { at(n, u, false).numbers.push_back(v); }
   template <class I>
   void integer(std::string_view n, std::string_view u, I v) {
     at(n, u, false).numbers.push_back(static_cast<double>(v));

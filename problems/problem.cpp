@@ -798,6 +798,9 @@ DockingProblem parseProblem(const std::string& yaml_text, const std::string& sou
 void validate(const DockingProblem& problem) {
   const Rules r{problem.source.empty() ? std::string("<problem>") : problem.source};
   if (problem.name.empty()) fail(r.src, "name", "must not be empty");
+  if (problem.name.find_first_of(",\"\r\n") != std::string::npos) {
+    fail(r.src, "name", "must not contain commas, quotes or line breaks (it is a cell of the campaigns' CSV files)");
+  }
   validateChain(r, problem.chain);
   const double L = problem.chain.totalLength();  // finite and > 0 once the chain is valid
   validateJoints(r, problem.joints, problem.chain);

@@ -88,11 +88,17 @@ TEST(CampaignBench, StopAfterKRunsKeepsTheFirstK) {
   };
   const BenchResult r = runBench(c, control);
   EXPECT_TRUE(r.interrupted);
-  ASSERT_EQ(r.rows.size(), k);
+  ASSERT_EQ(r.runs.size(), k);
   for (std::size_t i = 0; i < k; ++i) {
-    EXPECT_EQ(withoutClocks(r.rows[i]), withoutClocks(benchRow(c, i))) << i;
-    EXPECT_EQ(splitCsv(r.rows[i]).size(), 21u);
+    EXPECT_EQ(withoutClocks(csvLine(r.runs[i])), withoutClocks(csvLine(benchRecord(c, i)))) << i;
+    EXPECT_EQ(splitCsv(csvLine(r.runs[i])).size(), 21u);
+    BenchRecord back;  // a row read back is the same record
+    readCsvLine(csvLine(r.runs[i]), back);
+    EXPECT_EQ(csvLine(back), csvLine(r.runs[i]));
+    EXPECT_EQ(back.method, r.runs[i].method);
+    EXPECT_EQ(back.docked, r.runs[i].docked);
   }
+  EXPECT_EQ(splitCsv(benchHeader()).size(), 21u);
   EXPECT_EQ(r.summary["status"], "interrupted");
   EXPECT_EQ(r.summary["runs"], k);
   EXPECT_EQ(r.summary["planned_runs"], c.runs.size());
@@ -119,11 +125,11 @@ TEST(CampaignBench, RobustMethodIsOptInAndDocksWhenCertified) {
   const BenchCampaign c = prepareBench(o);
   ASSERT_EQ(c.runs.size(), 6u);
   ASSERT_EQ(c.runs[5].method, "plan_robust");
-  const auto cells = splitCsv(benchRow(c, 5));
-  ASSERT_EQ(cells.size(), 21u);
-  EXPECT_EQ(cells[5], "planned");  // status: certified
-  EXPECT_EQ(cells[6], "1");        // docked
-  EXPECT_GT(std::stod(cells[8]), std::stod(splitCsv(benchRow(c, 3))[8]));  // slower than plan_time: its margins
+  const BenchRecord robust = benchRecord(c, 5);
+  EXPECT_EQ(robust.status, "planned");  // certified
+  EXPECT_TRUE(robust.docked);
+  ASSERT_TRUE(robust.time && benchRecord(c, 3).time);
+  EXPECT_GT(*robust.time, *benchRecord(c, 3).time);  // slower than plan_time: its margins
   const BenchResult r = runBench(c);
   EXPECT_EQ(r.summary["methods"]["plan_robust"]["docked"], 1);
   EXPECT_EQ(benchIdentity(c)["robust"], 0.997);

@@ -598,6 +598,13 @@ TEST(ProblemRules, BadNoiseSeed) {
 
 TEST(ProblemRules, EmptyName) { expectError(edit("name: inline", "name: \"\""), "name"); }
 
+TEST(ProblemRules, NameIsACsvCell) {  // a cell of results.csv and runs.csv: no comma, quote or line break
+  expectError(edit("name: inline", "name: \"a,b\""), "name");
+  expectError(edit("name: inline", "name: 'say \"hi\"'"), "name");
+  expectError(edit("name: inline", "name: \"a\\nb\""), "name");
+  EXPECT_NO_THROW(parseProblem(edit("name: inline", "name: \"a b-c_d (1)\""), "x"));
+}
+
 TEST(ProblemRules, YamlSyntaxError) {
   const ProblemError e = expectError(edit("position: [0.55, 0.0]", "position: [0.55, 0.0"), "yaml");
   EXPECT_NE(e.reason().find("line "), std::string::npos) << e.reason();
@@ -1052,6 +1059,7 @@ TEST(Deadline, BudgetErrorNamesTheBudgetAndTheStage) {
   EXPECT_EQ(std::string(budgetError(d, "sampling").what()).rfind("the time budget of 0.25 s ended during sampling, after ", 0),
             0u);
 }
+
 
 }  // namespace
 }  // namespace symdock

@@ -191,8 +191,8 @@ py::dict benchPy(const std::vector<std::string>& suites, int seeds, int jobs, co
       },
       [&] { stop.requestStop(); }, [&] { relay.deliver(); });
   py::dict d = toPython(result.summary).cast<py::dict>();
-  d["results"] = csvColumns(result.header, result.rows);
-  return finish(d, result.rows.size(), result.planned, interrupted || result.interrupted);
+  d["results"] = columnsDict(recordColumns(result.runs, BenchRecord{}));
+  return finish(d, result.runs.size(), result.planned, interrupted || result.interrupted);
 }
 
 }  // namespace
