@@ -1,7 +1,7 @@
 #include "bindings.hpp"
 
 #include "convert.hpp"
-#include "handoff/view_page.hpp"
+#include "campaign/view_data.hpp"
 
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
@@ -12,16 +12,16 @@
 namespace symdock::python {
 
 void bindView(py::module_& m) {
-  m.def("view", [](const std::filesystem::path& plan_dir, const std::optional<std::filesystem::path>& out) {
+  m.def("view", [](const std::filesystem::path& directory, const std::optional<std::filesystem::path>& out) {
     Json report;
     {
-      py::gil_scoped_release release;  // the resolved-rate comparison is flown again
-      report = writePlanView(plan_dir, out.value_or(std::filesystem::path()));
+      py::gil_scoped_release release;  // a plan's resolved-rate comparison is flown again
+      report = writeView(directory, out.value_or(std::filesystem::path()));
     }
     return toPython(report);
-  }, py::arg("plan_dir"), py::arg("out") = py::none(),
-        "Writes the HTML page of a plan directory that `symdock view` writes (default plan_dir/view.html): "
-        "the dict of `view --json`.");
+  }, py::arg("directory"), py::arg("out") = py::none(),
+        "Writes the HTML page of a plan or campaign directory that `symdock view` writes (default "
+        "directory/view.html): the dict of `view --json`.");
 }
 
 }  // namespace symdock::python

@@ -104,10 +104,10 @@ def verify(path: _Path, problem: _Path | None = None) -> dict[str, Any]:
     return _core.verify(_args.path("verify", "path", path), problem=_args.path("verify", "problem", problem, optional=True))
 
 
-def view(plan_dir: _Path, out: _Path | None = None) -> dict[str, Any]:
-    """Writes the HTML page of a plan directory, as `symdock view` (the same bytes for the same plan_dir): the
-    dict of `view --json`. `out`: the file (None: plan_dir/view.html)."""
-    return _core.view(_args.path("view", "plan_dir", plan_dir), out=_args.path("view", "out", out, optional=True))
+def view(directory: _Path, out: _Path | None = None) -> dict[str, Any]:
+    """Writes the HTML page of a plan or campaign directory, as `symdock view` (the same bytes for the same
+    directory): the dict of `view --json`. `out`: the file (None: directory/view.html)."""
+    return _core.view(_args.path("view", "directory", directory), out=_args.path("view", "out", out, optional=True))
 
 
 def montecarlo(problem: Problem | None, runs: int, seed: int = 1, dispersions: _Dispersions = None, jobs: int = 1,

@@ -38,17 +38,26 @@ def test_the_default_output_is_plan_dir_view_html(tmp_path, plan_dir):
     assert (d / "view.html").read_bytes() == (tmp_path / "cli.html").read_bytes()
 
 
-def test_not_a_plan_directory_is_a_usage_error_and_writes_nothing(tmp_path, plan_dir):
+def test_a_campaign_directory_is_the_clis_page_too(tmp_path):
     mc = tmp_path / "mc"
-    mc.mkdir()
-    (mc / "runs.csv").write_text("run\n")
+    symdock.montecarlo(symdock.load_problem(problem_path("matunaga_four_link")), 3, out=mc)
+    code, cli, _ = run_cli("view", str(mc), "--out", str(tmp_path / "cli.html"), "--json")
+    assert code == 0
+    r = symdock.view(str(mc), out=tmp_path / "py.html")
+    assert r["kind"] == "montecarlo" == cli["kind"]
+    assert (tmp_path / "py.html").read_bytes() == (tmp_path / "cli.html").read_bytes()
+
+
+def test_not_a_viewer_directory_is_a_usage_error_and_writes_nothing(tmp_path, plan_dir):
+    empty = tmp_path / "empty"
+    empty.mkdir()
     with pytest.raises(symdock.UsageError) as e:
-        symdock.view(mc)
-    assert e.value.exit_code == 2 and "not a plan directory" in str(e.value)
-    assert not (mc / "view.html").exists()
+        symdock.view(empty)
+    assert e.value.exit_code == 2
+    assert not (empty / "view.html").exists()
     with pytest.raises(symdock.UsageError):
         symdock.view(tmp_path / "none")
-    with pytest.raises(symdock.UsageError, match="view: plan_dir must be a path"):
+    with pytest.raises(symdock.UsageError, match="view: directory must be a path"):
         symdock.view(3)
     with pytest.raises(symdock.UsageError, match="view: out must be a path"):
         symdock.view(plan_dir, out=1.5)
