@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -96,6 +97,30 @@ std::string oneLine(std::string s) {
 }
 
 void progress(const std::string& line) { std::cerr << line << '\n'; }
+
+namespace {
+std::atomic<bool> g_interrupt{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+extern "C" void onInterrupt(int sig) {
+  // A lock-free atomic store: async-signal-safe.
+  g_interrupt.store(true, std::memory_order_relaxed);
+  std::signal(sig, SIG_DFL);
+}
+}  // namespace
+
+InterruptOnSignal::InterruptOnSignal() {
+  g_interrupt.store(false);
+  old_int_ = std::signal(SIGINT, onInterrupt);
+  old_term_ = std::signal(SIGTERM, onInterrupt);
+}
+
+InterruptOnSignal::~InterruptOnSignal() {
+  std::signal(SIGINT, old_int_);
+  std::signal(SIGTERM, old_term_);
+}
+
+const std::atomic<bool>* InterruptOnSignal::flag() const { return &g_interrupt; }
 
 int reportError(const std::string& program, bool json, int code, const std::string& text) {
   const std::string message = printable(oneLine(text));  // the error contract: one printable line, whatever the source

@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
 #include <filesystem>
 #include <numbers>
 #include <optional>
@@ -48,5 +49,22 @@ std::string oneLine(std::string s);
 
 /// Prints a progress line on stderr (stdout stays clean for --json).
 void progress(const std::string& line);
+
+/// While it lives, SIGINT and SIGTERM set flag(), the stop flag of a command's Deadline
+/// (problems/deadline.hpp: plan, simulate), whose running stage then ends at its next check with
+/// InterruptedError (exit 15, nothing written); the handler then restores the default action, so a
+/// second signal ends the process at once. One at a time.
+class InterruptOnSignal {
+ public:
+  InterruptOnSignal();
+  ~InterruptOnSignal();
+  InterruptOnSignal(const InterruptOnSignal&) = delete;
+  InterruptOnSignal& operator=(const InterruptOnSignal&) = delete;
+  const std::atomic<bool>* flag() const;
+
+ private:
+  using Handler = void (*)(int);
+  Handler old_int_, old_term_;
+};
 
 }  // namespace symdock::cli

@@ -10,7 +10,9 @@
 // on stdout with --json). If a write fails, the files already written (and DIR, if this run
 // created it) are removed (OutputSet).
 // --max-seconds: PlanOptions::max_seconds, the budget of the whole pipeline; when it ends before the
-// outcome is known the command exits kExitBudget (BudgetError) and writes nothing.
+// outcome is known the command exits kExitBudget (BudgetError) and writes nothing. Ctrl-C (SIGINT,
+// SIGTERM) sets PlanOptions::stop: the running stage ends at its next check, exit kExitInterrupted
+// (InterruptedError), nothing written.
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "handoff/checksum.hpp"
@@ -193,6 +195,8 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   po.on_stage = [](int stage, const std::string& line) { progress(fmt::format("[{}/3] {}", stage, line)); };
   if (opt.max_seconds) po.max_seconds = *opt.max_seconds;
   const std::optional<RobustOptions> robust = robustOptionsOf(problem, opt);
+  const InterruptOnSignal interrupt;  // Ctrl-C: InterruptedError from the running stage (exit 15)
+  po.stop = interrupt.flag();
   PlanResult r;
   try {
     r = robust ? planRobust(problem, po, *robust) : plan(problem, po);

@@ -106,7 +106,10 @@ void printHuman(const DockingProblem& problem, const SimulateOptions& opt, const
 }
 
 int runSimulate(const SimulateOptions& opt, bool json) {
-  const Deadline deadline = opt.max_seconds ? Deadline(*opt.max_seconds) : Deadline();
+  // Ctrl-C (SIGINT, SIGTERM) sets the deadline's stop flag: the flight ends at its next sample with
+  // InterruptedError (exit kExitInterrupted), nothing written.
+  const InterruptOnSignal interrupt;
+  const Deadline deadline = opt.max_seconds ? Deadline(*opt.max_seconds, interrupt.flag()) : Deadline(interrupt.flag());
   // CLI11 checked the spellings and numbers (addSimulateCommand); the combinations, then the
   // problem, then what depends on it.
   const std::optional<ControllerKind> kind = parseControllerKind(opt.controller);
@@ -139,7 +142,7 @@ int runSimulate(const SimulateOptions& opt, bool json) {
     task.target_velocity = problem.target.velocity;
     double next_progress = kProgressInterval;
     task.on_output = [&deadline, &next_progress](double t) {
-      if (deadline.expired()) throw budgetError(deadline, "the open-loop replay", t);
+      if (deadline.expired()) throwExpired(deadline, "the open-loop replay", t);
       if (t + 1e-9 < next_progress) return;
       progress(fmt::format("symdock simulate: t = {:.1f} s", t));
       while (next_progress <= t + 1e-9) next_progress += kProgressInterval;

@@ -63,10 +63,10 @@ DockingResult simulateProblem(const DockingProblem& problem, ControllerKind kind
   DockingTask task = dockingTask(problem);
   task.time_limit = duration.value_or(problem.control.time_limit);
   task.trace_substeps = 8;
-  if (deadline.limited()) {
+  if (deadline.watched()) {
     // The exception leaves simulateDocking between two integrator calls (its state is RAII).
     task.on_sample = [&deadline, on_sample = std::move(on_sample)](double t, double error) {
-      if (deadline.expired()) throw budgetError(deadline, "the flight", t);
+      if (deadline.expired()) throwExpired(deadline, "the flight", t);
       if (on_sample) on_sample(t, error);
     };
   } else {

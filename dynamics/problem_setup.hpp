@@ -29,8 +29,8 @@ void checkFlightDuration(const DockingProblem& problem, double duration);
 /// limit `duration` when given, 8 trace substeps) flown by controller `kind` on the true chain with
 /// `drive`. `on_sample(t, |dP|)` is called at every sample (may be empty). Throws UsageError for a
 /// duration beyond checkFlightDuration's bound, SolverError when the integrator fails and
-/// BudgetError when `deadline` expires before the flight ends (checked at every sample, before
-/// on_sample).
+/// BudgetError (InterruptedError for its stop flag: throwExpired) when `deadline` expires before the
+/// flight ends (checked at every sample, before on_sample).
 DockingResult simulateProblem(const DockingProblem& problem, ControllerKind kind, Drive drive,
                               std::optional<double> duration = std::nullopt,
                               std::function<void(double t, double error)> on_sample = {},

@@ -114,7 +114,13 @@ class CollocationTNLP : public Ipopt::TNLP {
     obj_value = p_.objective(x);
     return std::isfinite(obj_value);
   }
+  // The derivatives are evaluated at the current iterate, once per iteration before its
+  // factorizations: once the deadline has expired they report an evaluation error, which ends the
+  // solve at once (Invalid_Number_Detected; the caller checks the deadline), without waiting for
+  // the iteration's factorizations and line search to reach intermediate_callback. The values at
+  // trial points (eval_f, eval_g) are left alone: the line search would cut its step on an error.
   bool eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
+    if (deadline_.expired()) return false;
     p_.objectiveGradient(x, grad_f);
     return true;
   }
@@ -127,6 +133,7 @@ class CollocationTNLP : public Ipopt::TNLP {
     if (values == nullptr) {
       copyPattern(p_.jacobianRows(), p_.jacobianCols(), nele_jac, iRow, jCol);
     } else {
+      if (deadline_.expired()) return false;
       p_.jacobianValues(x, values);
     }
     return true;
@@ -137,6 +144,7 @@ class CollocationTNLP : public Ipopt::TNLP {
     if (values == nullptr) {
       copyPattern(p_.hessianRows(), p_.hessianCols(), nele_hess, iRow, jCol);
     } else {
+      if (deadline_.expired()) return false;
       p_.hessianValues(x, obj_factor, lambda, values);
     }
     return true;
@@ -232,6 +240,13 @@ OptimizationResult IpoptSolver::solve(CollocationProblem& problem, const Deadlin
   result.ipopt_status = statusName(st);
   const Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = impl_->app->Statistics();
   result.iterations = IsValid(stats) ? stats->IterationCount() : 0;
+  if (deadline.expired()) {
+    // Stopped by the deadline: the caller throws (plan.cpp); the result's measurements (fine
+    // resolution clearance, peaks) are not worth their time.
+    result.status = OptimizationStatus::Failed;
+    result.message = "stopped: the deadline expired";
+    return result;
+  }
 
   const VecX x = tnlp->finalPoint();
   const double violation = problem.maxViolation(x.data());

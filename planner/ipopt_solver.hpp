@@ -87,9 +87,10 @@ class IpoptSolver {
   IpoptSolver& operator=(const IpoptSolver&) = delete;
 
   /// Solves the transcription from problem.initialGuess(). Expected failures come back as a
-  /// status (never thrown); see the file comment. Ipopt's intermediate callback stops the solve
-  /// once `deadline` has expired (User_Requested_Stop: OptimizationStatus::Failed, the caller
-  /// checks the deadline).
+  /// status (never thrown); see the file comment. Once `deadline` has expired (its budget or its
+  /// stop flag), the next evaluation of a derivative or Ipopt's intermediate callback stops the
+  /// solve: OptimizationStatus::Failed without the result's measurements, and the caller checks
+  /// the deadline.
   OptimizationResult solve(CollocationProblem& problem, const Deadline& deadline = {});
   const IpoptOptions& options() const { return options_; }
   int solves() const { return solves_; }  ///< number of solve() calls on this application

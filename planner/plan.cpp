@@ -100,9 +100,9 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   if (!(options.max_seconds > 0.0)) throw std::invalid_argument("PlanOptions.max_seconds: must be > 0");
   // The budget (plan.hpp PlanOptions::max_seconds): each stage stops by its own limit capped by the
   // time left, and the deadline is checked between the stages.
-  const Deadline deadline = std::isfinite(options.max_seconds) ? Deadline(options.max_seconds) : Deadline();
+  const Deadline deadline(options.max_seconds, options.stop);
   auto checkBudget = [&deadline](const char* stage) {
-    if (deadline.expired()) throw budgetError(deadline, stage);
+    if (deadline.expired()) throwExpired(deadline, stage);
   };
   if (!(options.window_safety_factor >= 1.0 && std::isfinite(options.window_safety_factor))) {
     throw std::invalid_argument("PlanOptions.window_safety_factor: must be finite and >= 1");
@@ -198,6 +198,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     DockingTimeBoundOptions bo;
     bo.search = options.bound;
     bo.search.max_seconds = deadline.cap(bo.search.max_seconds);
+    bo.search.stop = options.stop;
     bo.terminal_rest = options.collocation.terminal_rest;
     bo.terminal_posture = options.collocation.terminal_posture;
     r.bound = dockingTimeBound(problem, r.q_start, bo);

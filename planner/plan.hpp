@@ -66,6 +66,7 @@
 #include "problems/errors.hpp"
 #include "problems/problem.hpp"
 
+#include <atomic>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -150,8 +151,16 @@ struct PlanOptions {
   /// naming the budget and the stage. When it ends during the resolved-rate comparison (flown
   /// once the status is known) the comparison is left out (PlanResult::resolved_rate empty). It
   /// makes the outcome depend on the machine (file comment, "Determinism"): tests use the
-  /// iteration and box budgets.
+  /// iteration and box budgets. Every stage checks it at least every few tens of milliseconds
+  /// (docs/commands.md "Budgets"): sampling in its motion checks, the bound before every box,
+  /// Ipopt after every iteration, the flights at every sample.
   double max_seconds = std::numeric_limits<double>::infinity();
+  /// A stop request (a front end's Ctrl-C: the CLI's SIGINT handler, Python's KeyboardInterrupt),
+  /// watched with the budget by the same Deadline (problems/deadline.hpp): once *stop is true the
+  /// running stage ends at its next check and plan() throws InterruptedError (kExitInterrupted)
+  /// naming the stage; also during the resolved-rate comparison. nullptr: none. The flag must
+  /// outlive the call.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct PlanResult {

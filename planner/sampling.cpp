@@ -89,6 +89,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   SamplingResult result;
   result.planner = options.planner;
   auto checker = std::make_shared<StructureChecker>(problem);
+  checker->setDeadline(options.deadline);  // motion checks end when it expires (structure_checker.hpp)
   const SymmetricModel& model = checker->collision().model;
   const Vec2 target = problem.target.position;
   result.goal_position = target;
@@ -226,7 +227,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
     iterations.emplace(options.max_iterations);
     ptc = ob::plannerOrTerminationCondition(ptc, *iterations);
   }
-  const Deadline* deadline = options.deadline && options.deadline->limited() ? options.deadline : nullptr;
+  const Deadline* deadline = options.deadline && options.deadline->watched() ? options.deadline : nullptr;
   if (deadline) {
     ptc = ob::plannerOrTerminationCondition(ptc, ob::PlannerTerminationCondition([deadline] { return deadline->expired(); }));
   }

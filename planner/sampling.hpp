@@ -85,8 +85,9 @@ struct SamplingOptions {
   double cost_threshold_factor = 1.5;
   double range = 0.0;                ///< planner step (RRT family) [rad]; 0: OMPL's default (0.2 x extent)
   bool simplify = true;              ///< PathSimplifier::simplifyMax (shortcuts + B-spline smoothing), certified
-  /// A budget (problems/deadline.hpp) that also stops the planner and the simplifier when it
-  /// expires (the caller checks it: the result is then not used). Null: none.
+  /// A budget or stop request (problems/deadline.hpp) that also stops the planner, the simplifier
+  /// and every motion check when it expires (the caller checks it: the result is then not used).
+  /// Null: none.
   const Deadline* deadline = nullptr;
   /// Output resolution: consecutive waypoints differ by at most this in every joint [rad]; <= 0: no
   /// interpolation (the planner's / simplifier's vertices only).

@@ -72,6 +72,10 @@ double StructureChecker::certifiedRadius(const RefVecConst& q) const {
 
 bool StructureChecker::checkMotion(const RefVecConst& q1, const RefVecConst& q2, double* last_valid) const {
   checkSize("StructureChecker::checkMotion: q2", q2.size(), dimension());
+  if (deadline_ && deadline_->expired()) {
+    if (last_valid) *last_valid = 0.0;
+    return false;
+  }
   const double r1 = certifiedRadius(q1);
   if (r1 < 0.0) {
     if (last_valid) *last_valid = 0.0;
@@ -93,7 +97,7 @@ bool StructureChecker::checkMotion(const RefVecConst& q1, const RefVecConst& q2,
   while (top > 0) {
     const Piece p = stack[static_cast<std::size_t>(--top)];
     if (p.rb >= 0.0 && p.ra + p.rb >= (p.b - p.a) * D) continue;  // the two balls cover [a, b]
-    bool fail = (p.b - p.a) * D < kMinCertifiedStep || p.depth >= kMaxDepth;
+    bool fail = (p.b - p.a) * D < kMinCertifiedStep || p.depth >= kMaxDepth || (deadline_ && deadline_->expired());
     double rm = -kInf;
     const double m = 0.5 * (p.a + p.b);
     if (!fail) {

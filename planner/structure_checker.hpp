@@ -23,10 +23,15 @@
 // q_a) (the two balls cover it); otherwise it is bisected (left half first) until every piece is
 // certified, a midpoint is invalid, or a piece is shorter than kMinCertifiedStep (then it is rejected:
 // conservative). Joint limits hold along a straight segment between two points inside the box.
+// A motion of a long chain can take thousands of bisections: with a Deadline (setDeadline), a
+// motion check that finds it expired rejects the motion at once, so a sampling stage whose budget
+// ended or whose stop was requested ends within one clearance evaluation (its result is then not
+// used: planner/sampling.hpp SamplingOptions::deadline).
 #pragma once
 
 #include "kinematics/types.hpp"
 #include "planner/collision.hpp"
+#include "problems/deadline.hpp"
 #include "problems/problem.hpp"
 
 #include <memory>
@@ -59,6 +64,9 @@ class StructureChecker {
   /// Certifies the straight motion q1 -> q2 (both ends included). On failure, *last_valid (if given)
   /// receives the fraction in [0, 1) up to which the motion is certified (0 when q1 is invalid).
   bool checkMotion(const RefVecConst& q1, const RefVecConst& q2, double* last_valid = nullptr) const;
+  /// Motion checks reject every motion once `deadline` has expired (file comment); nullptr: never.
+  /// The Deadline must outlive the checks.
+  void setDeadline(const Deadline* deadline) { deadline_ = deadline && deadline->watched() ? deadline : nullptr; }
   /// "" when valid, otherwise e.g. "joint 2 outside its limits", "clearance -0.01 m < 0.02 m (link 3
   /// vs obstacle 1)". Allocates.
   std::string whyInvalid(const RefVecConst& q) const;
@@ -68,6 +76,7 @@ class StructureChecker {
   VecX lower_, upper_;
   mutable CollisionData data_;
   mutable VecX scratch_;
+  const Deadline* deadline_ = nullptr;
 };
 
 }  // namespace symdock

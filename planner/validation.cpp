@@ -25,9 +25,9 @@ ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const 
   // validatePlan() also makes the inertial frame.
   task.initial_frame_angle = 0.0;
   if (limited) task.max_accel = problem.joints.max_accel;
-  if (deadline.limited()) {
+  if (deadline.watched()) {
     task.on_sample = [&deadline](double t, double) {
-      if (deadline.expired()) throw budgetError(deadline, "the resolved-rate comparison flight", t);
+      if (deadline.expired()) throwExpired(deadline, "the resolved-rate comparison flight", t);
     };
   }
   const DockingResult d = simulateDocking(chain, ControllerOptions{}, task, simulator);
@@ -112,9 +112,16 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
   bool first = true;
   // Measures the true state at a trace point: the clearance bound, model deviation, frame
   // rotation (the measured reference frame from the true points) and the trace.
-  auto measureAt = [&](double t, const VecX& psi) {
+  VecX thetadot(n - 1);
+  auto measureAt = [&](double t, const VecX& psi, const VecX& psidot, int mode) {
     jointPositions(chain, psi, P);
     jointAngles(psi, theta);
+    if (options.record_joints) {
+      jointAngles(psidot, thetadot);  // theta is linear in psi (theta_j = psi_j - psi_{j+1}): so are the rates
+      r.theta.push_back(theta);
+      r.thetadot.push_back(thetadot);
+      r.mode.push_back(mode);
+    }
     symmetricJoints(n, theta, q);
     const double angle = modelFrameAngle(chain, P, q);
     if (first) {
@@ -146,8 +153,8 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
 
   while (true) {
     const double t = sim.t();
-    if (deadline.expired()) throw budgetError(deadline, "the validation flight", t);
-    measureAt(t, sim.psi());
+    if (deadline.expired()) throwExpired(deadline, "the validation flight", t);
+    measureAt(t, sim.psi(), sim.psidot(), 0);  // its mode: the step's, below
     r.sample_t.push_back(t);
     ++r.samples;
     r.time = t;
@@ -162,6 +169,7 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
     const FlightInput in = sensorInput(problem, sim);  // encoders theta + b, the camera vector
     const int st = tracker.step(in, out);
     r.tracker_log.push_back({in, out});
+    if (options.record_joints) r.mode.back() = out.mode;
     if (out.sigma_min > 0.0) r.min_sigma = std::min(r.min_sigma, out.sigma_min);
     const bool before_T = out.mode == static_cast<int>(FlightMode::Track) || out.mode == static_cast<int>(FlightMode::Terminal);
     if (before_T && out.sigma_min < flight_plan.feedback_sigma0) ++r.damped_samples;
@@ -222,7 +230,7 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
       throw std::logic_error("validatePlan: sdf_rate refused a time inside the hold it commands");
     }
     rate_errors = 0;
-    for (std::size_t i = 1; i + 1 < tr.t.size(); ++i) measureAt(tr.t[i], tr.psi[i]);
+    for (std::size_t i = 1; i + 1 < tr.t.size(); ++i) measureAt(tr.t[i], tr.psi[i], tr.psidot[i], out.mode);
   }
 }
 

@@ -65,6 +65,11 @@ struct ValidationOptions {
   /// control.speed V_e. A robust plan caps it at its planned window's upper side (docs/physics.md §14.3).
   double feedback_speed = 0.0;
   SimulatorOptions simulator;        ///< drive (kinematic default, or torque), tolerances; events are replaced
+  /// Also record the true joint angles and rates and the tracker's mode at every trace point
+  /// (ValidationResult::theta, thetadot, mode; Python's PlanResult.validation_trace). Off by
+  /// default: the campaigns and the robust certificate fly thousands of flights. It changes no
+  /// other result.
+  bool record_joints = false;
 };
 
 struct ValidationResult {
@@ -88,13 +93,19 @@ struct ValidationResult {
   std::vector<double> t;        ///< trace (samples and substeps)
   std::vector<Vec2> end_a;      ///< true P_0 along the trace [m]
   std::vector<double> base_attitude;  ///< true psi_1 (link 1's absolute angle, inertial) along the trace [rad]
+  /// With ValidationOptions::record_joints (else empty), along the trace: the true joint angles and
+  /// joint rates (n-1 each) [rad], [rad/s], and the tracker's mode (a FlightMode value) of the hold
+  /// the point belongs to (at a sample: the mode its sdf_step returned).
+  std::vector<VecX> theta, thetadot;
+  std::vector<int> mode;
   /// The tracker's log: one row per sdf_step call (its input and output; tracker_log.csv, trackerLogCsv).
   std::vector<TrackerLogRow> tracker_log;
 };
 
 /// Flies `plan` (dimension N of the problem's symmetric model, non-empty) on the true chain; see the
 /// file comment. Throws std::invalid_argument for an empty/mismatched trajectory or invalid options,
-/// and BudgetError when `deadline` expires during the flight (checked at every sample).
+/// and BudgetError (InterruptedError for its stop flag: throwExpired) when `deadline` expires during
+/// the flight (checked at every sample).
 ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& plan, const ValidationOptions& options = {},
                               const Deadline& deadline = {});
 /// The same flight with the tracker on `onboard`, the plan the flight computer carries (an export's
@@ -139,8 +150,8 @@ struct ResolvedRateComparison {
 };
 
 /// Runs the comparison (simulator: drive, servo, tolerances; its events and time limit are the
-/// controller's). Throws std::invalid_argument for invalid inputs, and BudgetError when `deadline`
-/// expires during the flight (checked at every sample).
+/// controller's). Throws std::invalid_argument for invalid inputs, and BudgetError (InterruptedError
+/// for its stop flag) when `deadline` expires during the flight (checked at every sample).
 /// `limited`: the limited variant of the law (ResolvedRateComparison::limited).
 ResolvedRateComparison compareResolvedRate(const DockingProblem& problem, const SimulatorOptions& simulator = {},
                                            const Deadline& deadline = {}, bool limited = false);

@@ -12,29 +12,67 @@
 
 namespace symdock {
 
-/// The exit codes of every symdock command, 0 only on success. Stable: scripts depend on them.
+/// The one table of exit codes (docs/exit-codes.md): X(code, enumerator, name, Python class,
+/// description) per code. `name` is a stable identifier; the Python class is the symdock.Error
+/// subclass the Python module raises for the code ("": none of its own, the outcomes that are
+/// statuses, or codes of commands Python does not run); the description is one line. The enum
+/// below, the Python module's exception classes (symdock/__init__.py builds them from
+/// kExitCodes) and the documentation's tables (checked by python/tests/test_package.py) come from
+/// it. Stable: scripts depend on the codes.
+#define SYMDOCK_EXIT_CODES(X) \
+  X(0, kExitSuccess, "success", "", "success") \
+  X(1, kExitInternal, "internal", "InternalError", "an unexpected error (a bug)") \
+  X(2, kExitUsage, "usage", "UsageError", "a bad command line or argument") \
+  X(3, kExitProblem, "problem", "ProblemError", "an invalid or unreadable problem, plan directory or dispersion file") \
+  X(4, kExitOutput, "output", "OutputError", "an output file or directory could not be written") \
+  X(5, kExitInfeasibleTarget, "infeasible_target", "", \
+    "plan: the target is outside the workspace, or no goal posture exists") \
+  X(6, kExitSingular, "singular", "", "simulate: stopped by the singularity guard") \
+  X(7, kExitTimeout, "timeout", "", "simulate: time limit reached without capture") \
+  X(8, kExitNoPath, "no_path", "", "plan: no collision-free path found") \
+  X(9, kExitNlpFailed, "nlp_failed", "", "plan: trajectory optimisation failed") \
+  X(10, kExitValidationFailed, "validation_failed", "", "plan: the optimised plan failed on the true dynamics") \
+  X(11, kExitSolver, "solver", "SolverError", "a numerical solver (the integrator) failed") \
+  X(12, kExitCrc, "corrupt", "CorruptError", \
+    "a corrupt file: CRC mismatch, wrong schema or version, malformed content, a corrupt journal") \
+  X(13, kExitLimits, "limits", "LimitsError", "a sample beyond a joint, rate, acceleration or torque limit") \
+  X(14, kExitReplay, "replay", "ReplayError", "verify --problem: the replay misses the capture tolerance or window") \
+  X(15, kExitInterrupted, "interrupted", "InterruptedError", \
+    "stopped early by Ctrl-C or SIGTERM (plan, simulate: nothing written; a campaign's files hold the runs done)") \
+  X(16, kExitResumeMismatch, "resume_mismatch", "ResumeError", "a campaign's --resume found the journal of another campaign") \
+  X(17, kExitBudget, "budget", "BudgetError", "simulate, plan: the --max-seconds budget ended first (no output written)") \
+  X(18, kExitNotCertified, "not_certified", "", \
+    "plan --robust: no plan within the budget proved the required docked rate") \
+  X(19, kExitPil, "pil", "", "verify --pil: the processor-in-the-loop flight could not run (tool, build, emulator)")
+
+/// The exit codes of every symdock command, 0 only on success (SYMDOCK_EXIT_CODES).
 enum ExitCode : int {
-  kExitSuccess = 0,
-  kExitInternal = 1,          ///< unexpected error (a bug)
-  kExitUsage = 2,             ///< bad command line or argument
-  kExitProblem = 3,           ///< invalid or unreadable problem (or dispersion) file
-  kExitOutput = 4,            ///< an output file or directory could not be written
-  kExitInfeasibleTarget = 5,  ///< the target is outside the workspace, or no goal posture exists
-  kExitSingular = 6,          ///< simulate: stopped by the singularity guard
-  kExitTimeout = 7,           ///< simulate: time limit reached without capture
-  kExitNoPath = 8,            ///< plan: no collision-free path found
-  kExitNlpFailed = 9,         ///< plan: trajectory optimisation failed
-  kExitValidationFailed = 10, ///< plan: the optimised plan failed on the true dynamics
-  kExitSolver = 11,           ///< a numerical solver (integrator) failed
-  kExitCrc = 12,              ///< verify: CRC mismatch, corrupt file or wrong schema version
-  kExitLimits = 13,           ///< export, verify: a sample beyond a joint, rate, acceleration or torque limit
-  kExitReplay = 14,           ///< verify --problem: the replay misses the capture tolerance or window
-  kExitInterrupted = 15,      ///< a campaign stopped early (signal or stop request); its files hold the runs done
-  kExitResumeMismatch = 16,   ///< a campaign's --resume found the journal of another campaign
-  kExitBudget = 17,           ///< simulate, plan: the command's --max-seconds budget ended first (no output written)
-  kExitNotCertified = 18,     ///< plan --robust: no plan within the budget proved the required docked rate
-  kExitPil = 19,              ///< verify --pil: the processor-in-the-loop flight could not run (tool, build, emulator)
+#define SYMDOCK_EXIT_ENUMERATOR(code, id, name, python_class, description) id = code,
+  SYMDOCK_EXIT_CODES(SYMDOCK_EXIT_ENUMERATOR)
+#undef SYMDOCK_EXIT_ENUMERATOR
 };
+
+/// One row of SYMDOCK_EXIT_CODES.
+struct ExitCodeInfo {
+  ExitCode code;
+  const char* name;          ///< a stable identifier, e.g. "budget"
+  const char* python_class;  ///< the symdock.Error subclass of the Python module, "" for none
+  const char* description;   ///< one line
+};
+
+/// Every exit code, in increasing order (kExitCodes[c].code == c).
+inline constexpr ExitCodeInfo kExitCodes[] = {
+#define SYMDOCK_EXIT_ROW(code, id, name, python_class, description) ExitCodeInfo{id, name, python_class, description},
+    SYMDOCK_EXIT_CODES(SYMDOCK_EXIT_ROW)
+#undef SYMDOCK_EXIT_ROW
+};
+static_assert([] {
+  int c = 0;
+  for (const ExitCodeInfo& e : kExitCodes) {
+    if (e.code != c++) return false;
+  }
+  return true;
+}(), "SYMDOCK_EXIT_CODES: the codes are 0, 1, 2, ... in order");
 
 /// `bytes` as valid UTF-8 on one line: every byte that is not part of a well-formed UTF-8 sequence,
 /// and every control character (line breaks included), is written as \xNN. Error messages that
@@ -107,6 +145,14 @@ class ReplayError : public Error {
 class BudgetError : public Error {
  public:
   explicit BudgetError(std::string_view message) : Error(kExitBudget, message) {}
+};
+
+/// A stop request (Ctrl-C or SIGTERM, or Python's KeyboardInterrupt) ended a command before its
+/// work did: a Deadline's stop flag (problems/deadline.hpp). The message names the stage. Nothing
+/// is written.
+class InterruptedError : public Error {
+ public:
+  explicit InterruptedError(std::string_view message) : Error(kExitInterrupted, message) {}
 };
 
 /// A broken invariant that the caller cannot fix (a bug).

@@ -4,6 +4,7 @@
 
 #include "dynamics/problem_setup.hpp"
 #include "dynamics/symmetric_dynamics.hpp"
+#include "kinematics/chain.hpp"
 #include "kinematics/inverse_kinematics.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
@@ -14,6 +15,7 @@
 #include <cstdio>
 
 #include <algorithm>
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -96,6 +98,82 @@ TEST(Plan, MatunagaFourLinkEndToEnd) {
   // The tracker flies the plan closely and arrives at T.
   EXPECT_NEAR(r.validation->time, r.optimization->duration, 1e-9);
   EXPECT_LT(r.validation->max_tracking_error, p.control.capture_tolerance);
+}
+
+// PlanOptions::stop (a front end's Ctrl-C): the running stage ends at its next check and plan()
+// throws InterruptedError naming it. The flag is set when a stage reports (on_stage), so the stage
+// named is the next one, whatever the machine; with the records of the validation flight.
+TEST(Plan, AStopRequestEndsTheRunningStageWithInterruptedError) {
+  const DockingProblem p = load("matunaga_four_link");
+  struct Case {
+    int after_stage;  // 0: set before plan()
+    const char* stage;
+  };
+  for (const Case c : {Case{0, "sampling"}, Case{1, "the bound"}, Case{2, "optimization"}}) {
+    std::atomic<bool> stop{c.after_stage == 0};
+    PlanOptions o = options(PlanningSpec::Objective::Time);
+    o.stop = &stop;
+    o.on_stage = [&](int stage, const std::string&) {
+      if (stage == c.after_stage) stop.store(true);
+    };
+    try {
+      plan(p, o);
+      ADD_FAILURE() << "plan() returned after a stop request at stage " << c.after_stage;
+    } catch (const InterruptedError& e) {
+      EXPECT_EQ(e.code(), kExitInterrupted);
+      EXPECT_EQ(std::string(e.what()).rfind(std::string("interrupted during ") + c.stage + ", after ", 0), 0u) << e.what();
+    }
+  }
+  // A flag that is never set changes nothing.
+  std::atomic<bool> never{false};
+  PlanOptions o = options(PlanningSpec::Objective::Time);
+  const PlanResult a = plan(p, o);
+  o.stop = &never;
+  const PlanResult b = plan(p, o);
+  ASSERT_EQ(b.status, PlanStatus::Planned);
+  EXPECT_EQ(a.optimization->duration, b.optimization->duration);
+  EXPECT_EQ(a.validation->t, b.validation->t);
+  EXPECT_EQ(a.validation->end_a, b.validation->end_a);
+}
+
+// ValidationOptions::record_joints: the validation flight's trace with the true joints, their rates
+// and the tracker's modes, and nothing else changed.
+TEST(Plan, RecordJointsAddsTheJointsAndModesToTheValidationTrace) {
+  const DockingProblem p = load("matunaga_four_link");
+  PlanOptions o = options(PlanningSpec::Objective::Time);
+  const PlanResult a = plan(p, o);
+  o.validation.record_joints = true;
+  const PlanResult b = plan(p, o);
+  ASSERT_EQ(b.status, PlanStatus::Planned);
+  EXPECT_EQ(a.optimization->duration, b.optimization->duration);
+  EXPECT_EQ(a.validation->t, b.validation->t);
+  EXPECT_EQ(a.validation->end_a, b.validation->end_a);
+  EXPECT_TRUE(a.validation->theta.empty());
+  const ValidationResult& v = *b.validation;
+  ASSERT_EQ(v.theta.size(), v.t.size());
+  ASSERT_EQ(v.thetadot.size(), v.t.size());
+  ASSERT_EQ(v.mode.size(), v.t.size());
+  EXPECT_EQ(v.mode.front(), static_cast<int>(FlightMode::Track));
+  EXPECT_EQ(v.mode.back(), static_cast<int>(FlightMode::Captured));
+  // The joints' end A is the recorded one (forward kinematics of the true chain).
+  VecX psi(p.chain.numLinks());
+  Points2 P;
+  absoluteAngles(b.validation->base_attitude.back(), v.theta.back(), psi);
+  jointPositions(p.chain, psi, P);
+  EXPECT_NEAR((P.col(0) - v.end_a.back()).norm(), 0.0, 1e-12);
+  // The rates are the angles' derivatives: inside a hold (the rate is smooth there) the angles'
+  // difference quotient is the trapezoidal mean of the rates to O(h^2) (h = dT / 8: within 1.5e-3 of
+  // the peak rate on Table 1; a wrong sign or joint would be off by the rate itself).
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t i = 0; i + 1 < v.t.size(); ++i) {
+    peak = std::max(peak, v.thetadot[i].cwiseAbs().maxCoeff());
+    if (std::find(v.sample_t.begin(), v.sample_t.end(), v.t[i]) != v.sample_t.end()) continue;  // a rate step
+    if (std::find(v.sample_t.begin(), v.sample_t.end(), v.t[i + 1]) != v.sample_t.end()) continue;
+    const VecX quotient = (v.theta[i + 1] - v.theta[i]) / (v.t[i + 1] - v.t[i]);
+    worst = std::max(worst, (quotient - 0.5 * (v.thetadot[i] + v.thetadot[i + 1])).cwiseAbs().maxCoeff());
+  }
+  EXPECT_GT(peak, 0.1 * p.joints.max_rate);
+  EXPECT_LT(worst, 1e-2 * peak) << worst;
 }
 
 // The optimiser bounds the rates at the knots and, by the rate rows, between them (plan.hpp "Rates

@@ -8,12 +8,15 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <ostream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -1060,6 +1063,53 @@ TEST(Deadline, BudgetErrorNamesTheBudgetAndTheStage) {
             0u);
 }
 
+TEST(Deadline, AStopFlagEndsItAsAnInterruptNotAsTheBudget) {
+  std::atomic<bool> stop{false};
+  const Deadline watched(&stop), budget(1e6, &stop);
+  EXPECT_TRUE(watched.watched());
+  EXPECT_FALSE(watched.limited());
+  EXPECT_FALSE(watched.expired());
+  EXPECT_FALSE(budget.expired());
+  EXPECT_FALSE(Deadline().watched());
+  stop.store(true);
+  for (const Deadline* d : {&watched, &budget}) {
+    EXPECT_TRUE(d->expired());
+    EXPECT_TRUE(d->stopped());
+    try {
+      throwExpired(*d, "the validation flight", 10.4);
+      FAIL() << "throwExpired returned";
+    } catch (const InterruptedError& e) {
+      EXPECT_EQ(e.code(), kExitInterrupted);
+      EXPECT_EQ(std::string(e.what()).rfind("interrupted during the validation flight at t = 10.400 s, after ", 0), 0u)
+          << e.what();
+    }
+  }
+  // Without the flag, an expired budget is a BudgetError.
+  const Deadline tiny(1e-9);
+  while (!tiny.expired()) {
+  }
+  EXPECT_FALSE(tiny.stopped());
+  EXPECT_THROW(throwExpired(tiny, "sampling"), BudgetError);
+}
+
+TEST(ExitCodes, TheTableIsInOrderWithOneNameEachAndTheKnownPythonClasses) {
+  std::set<std::string> names;
+  std::map<int, std::string> classes;
+  for (const ExitCodeInfo& e : kExitCodes) {
+    EXPECT_TRUE(names.insert(e.name).second) << e.name;
+    EXPECT_NE(std::string(e.description), "") << e.code;
+    EXPECT_EQ(std::string(e.description).find('\n'), std::string::npos);
+    if (*e.python_class) classes[e.code] = e.python_class;
+  }
+  EXPECT_EQ(std::size(kExitCodes), static_cast<std::size_t>(kExitPil) + 1);
+  // The Python module's classes (a contract, docs/python.md "Errors").
+  const std::map<int, std::string> python = {{1, "InternalError"},   {2, "UsageError"},   {3, "ProblemError"},
+                                             {4, "OutputError"},     {11, "SolverError"}, {12, "CorruptError"},
+                                             {13, "LimitsError"},    {14, "ReplayError"}, {15, "InterruptedError"},
+                                             {16, "ResumeError"},    {17, "BudgetError"}};
+  EXPECT_EQ(classes, python);
+  EXPECT_EQ(InterruptedError("x").code(), kExitInterrupted);
+}
 
 }  // namespace
 }  // namespace symdock

@@ -13,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
@@ -217,6 +218,30 @@ TEST(StructureChecker, MotionsThroughTheSingularSetAreCertified) {
   EXPECT_LT(det(a) * det(b), 0.0);  // opposite sides of the fold
   EXPECT_LT(checker.sigmaMin(VecX::Zero(2)), 1e-12);
   EXPECT_TRUE(checker.checkMotion(a, b));
+}
+
+// structure_checker.hpp: with a Deadline that has expired (here its stop flag), every motion check
+// rejects at once, and planJointPath ends without a path (the caller throws: plan.cpp).
+TEST(StructureChecker, AnExpiredDeadlineRejectsEveryMotion) {
+  const DockingProblem p = load("matunaga_four_link.yaml");
+  StructureChecker checker(p);
+  const VecX a = VecX::Constant(2, 0.3), b = VecX::Constant(2, -0.3);
+  std::atomic<bool> stop{false};
+  const Deadline deadline(&stop);
+  checker.setDeadline(&deadline);
+  EXPECT_TRUE(checker.checkMotion(a, b));
+  stop.store(true);
+  double last = -1.0;
+  EXPECT_FALSE(checker.checkMotion(a, b, &last));
+  EXPECT_EQ(last, 0.0);
+  EXPECT_TRUE(checker.isValid(a));  // validity itself does not depend on it
+  checker.setDeadline(nullptr);
+  EXPECT_TRUE(checker.checkMotion(a, b));
+
+  SamplingOptions o;
+  o.deadline = &deadline;
+  const SamplingResult r = planJointPath(p, startPosture(p), o);
+  EXPECT_NE(r.status, SamplingResult::Status::Solved);
 }
 
 TEST(Sampling, GoalConfigurationsReachTheTargetAndAreValid) {

@@ -21,12 +21,14 @@
 //       first until the smallest is not coarse (visit can also refine and Requeue on the way).
 // Order: DepthFirst (the last box created first: a stack; children pushed so that the
 // lower_first one is taken first) or BestFirst (smallest key first, deeper first on ties).
-// Budgets: at most max_boxes evaluations (deterministic), an optional wall-clock deadline (checked before
-// every bisection; time_point::max(): none) and a memory cap on the stored boxes (a box that does
-// not fit is not lost: its key still bounds openKey()). No allocation per box once the pool grew.
+// Budgets: at most max_boxes evaluations (deterministic), an optional wall-clock deadline and stop flag
+// (both checked before every bisection; time_point::max() and nullptr: none) and a memory cap on the
+// stored boxes (a box that does not fit is not lost: its key still bounds openKey()). No allocation
+// per box once the pool grew.
 #pragma once
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
@@ -63,7 +65,7 @@ class BoxSearch {
 
   template <class Evaluator>
   SearchEnd run(const double* root_lo, const double* root_hi, double root_key, Evaluator& ev, std::size_t max_boxes,
-                Clock::time_point deadline = Clock::time_point::max()) {
+                Clock::time_point deadline = Clock::time_point::max(), const std::atomic<bool>* stop = nullptr) {
     heap_.clear();
     free_.clear();
     pool_.clear();
@@ -83,7 +85,8 @@ class BoxSearch {
       BoxNode node = nodeAt(top.slot);
       // Best-first: nothing below a box the memory cap lost can be proven.
       if ((order_ == SearchOrder::BestFirst && node.key >= lost_) || ev.finished(node, boxes_)) return SearchEnd::Finished;
-      if (boxes_ + 2 > max_boxes || (clock && Clock::now() > deadline)) {  // room for both children
+      if (boxes_ + 2 > max_boxes || (clock && Clock::now() > deadline) ||  // room for both children
+          (stop && stop->load(std::memory_order_relaxed))) {
         if constexpr (requires(double* p, BoxNode& b) { ev.refine(p, p, b); }) refineOpen(ev);
         return SearchEnd::Budget;
       }

@@ -52,6 +52,7 @@ class ContactSearch {
 
   ContactBox& contact() { return contact_; }
   void setDeadline(Clock::time_point t) { deadline_ = t; }
+  void setStop(const std::atomic<bool>* stop) { stop_ = stop; }
   bool timedOut() const { return timed_out_; }
 
   /// Local descent of the witness time over G: random steps projected back onto G.
@@ -106,12 +107,12 @@ class ContactSearch {
     const int fw_saved = box.supportDirections(), passes_saved = box.positionPasses();
     box.setPositionTests(0, 1);
     Evaluator ev{*this, out, std::max(2, N / 2), kRefineAfter * max_boxes / 10, stall_boxes};
-    const SearchEnd end = search.run(root_lo_.data(), root_hi_.data(), cs.t_floor, ev, max_boxes, deadline_);
+    const SearchEnd end = search.run(root_lo_.data(), root_hi_.data(), cs.t_floor, ev, max_boxes, deadline_, stop_);
     box.setPositionTests(fw_saved, passes_saved);
     out.lower = std::min({contact_.threshold(), ev.stuck, search.openKey()});
     out.capped = end == SearchEnd::Budget && !search.memoryCapped();
     out.memory = search.memoryCapped();
-    if (out.capped && Clock::now() > deadline_) timed_out_ = true;
+    if (out.capped && ended()) timed_out_ = true;
     out.boxes = search.boxes();
     out.certified = std::isfinite(out.upper) && out.lower >= (1.0 - gap) * out.upper;
     if (out.witness.size() == N) out.witness_rates = contact_.pointRates(out.witness, out.upper);
@@ -139,7 +140,7 @@ class ContactSearch {
     const int fw_saved = box.supportDirections(), passes_saved = box.positionPasses();
     box.setPositionTests(0, 1);
     TrialEvaluator ev{*this, t, std::max(2, N / 2), false, false, VecX(), kInf};
-    const SearchEnd end = search.run(root_lo_.data(), root_hi_.data(), 0.0, ev, max_boxes, deadline_);
+    const SearchEnd end = search.run(root_lo_.data(), root_hi_.data(), 0.0, ev, max_boxes, deadline_, stop_);
     box.setPositionTests(fw_saved, passes_saved);
     contact_.setThreshold(thr_saved);
     boxes = search.boxes();
@@ -150,7 +151,7 @@ class ContactSearch {
     }
     if (ev.stuck) return TrialEnd::Stuck;
     if (end == SearchEnd::Exhausted) return TrialEnd::Proven;
-    if (end == SearchEnd::Budget && Clock::now() > deadline_) timed_out_ = true;
+    if (end == SearchEnd::Budget && ended()) timed_out_ = true;
     return TrialEnd::Budget;
   }
 
@@ -274,7 +275,11 @@ class ContactSearch {
   GoalProjector projector_;
   std::vector<double> root_lo_, root_hi_;
   VecX x_;
+  /// The wall-clock limit has passed or the stop flag is set.
+  bool ended() const { return Clock::now() > deadline_ || (stop_ && stop_->load(std::memory_order_relaxed)); }
+
   Clock::time_point deadline_ = Clock::time_point::max();
+  const std::atomic<bool>* stop_ = nullptr;
   bool timed_out_ = false;
 };
 
@@ -359,6 +364,7 @@ GoalSetTimeBound goalSetTimeBoundWithContact(const SymmetricModel& model, const 
     search.setDeadline(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                 std::chrono::duration<double>(options.max_seconds)));
   }
+  search.setStop(options.stop);
   const double t_cap = search.contact().setup().t_cap;
   // Stage 2: a witness (the distance witness, improved by a local descent of its arrival time).
   VecX g = out.distance.witness;

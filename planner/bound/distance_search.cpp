@@ -45,6 +45,7 @@ class DistanceSearch {
   GoalProjector& projector() { return projector_; }
   const GoalTarget& target() const { return box_.target(); }
   void setDeadline(Clock::time_point t) { deadline_ = t; }
+  void setStop(const std::atomic<bool>* stop) { stop_ = stop; }
   Clock::time_point deadline() const { return deadline_; }
   bool timedOut() const { return timed_out_; }
   std::size_t boxes() const { return boxes_; }  ///< over all trials
@@ -59,10 +60,10 @@ class DistanceSearch {
     }
     box_.rootBox(root_lo_.data(), root_hi_.data());
     Evaluator ev{*this, d, std::max(2, N / 2)};
-    const SearchEnd end = dfs_.run(root_lo_.data(), root_hi_.data(), 0.0, ev, box_limit, std::min(trial_deadline, deadline_));
+    const SearchEnd end = dfs_.run(root_lo_.data(), root_hi_.data(), 0.0, ev, box_limit, std::min(trial_deadline, deadline_), stop_);
     boxes_ += dfs_.boxes();
     if (end == SearchEnd::Budget) {
-      if (Clock::now() > deadline_) timed_out_ = true;
+      if (Clock::now() > deadline_ || (stop_ && stop_->load(std::memory_order_relaxed))) timed_out_ = true;
       return Trial::Capped;
     }
     return end == SearchEnd::Stopped ? ev.result : Trial::Excluded;
@@ -111,6 +112,7 @@ class DistanceSearch {
   VecX x_, found_;
   std::size_t boxes_ = 0;
   Clock::time_point deadline_ = Clock::time_point::max();
+  const std::atomic<bool>* stop_ = nullptr;
   bool timed_out_ = false;
 };
 
@@ -186,6 +188,7 @@ ChebyshevBound goalChebyshevDistance(const SymmetricModel& model, const VecX& q_
     search.setDeadline(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                               std::chrono::duration<double>(options.max_seconds)));
   }
+  search.setStop(options.stop);
   GoalProjector& projector = search.projector();
   const GoalTarget& target = search.target();
   auto finish = [&] {

@@ -24,6 +24,7 @@
 #include "kinematics/types.hpp"
 #include "problems/problem.hpp"
 
+#include <atomic>
 #include <cstddef>
 #include <limits>
 #include <optional>
@@ -67,6 +68,9 @@ struct ChebyshevBoundOptions {
   /// distance trial may use half of the time left). It makes the tightness (never the soundness)
   /// of an uncertified result depend on the machine. >= 1e7 (the default): no limit.
   double max_seconds = 1e7;
+  /// Optional stop flag (a front end's Ctrl-C, problems/deadline.hpp): once it is true the searches
+  /// end as when max_seconds has passed (checked before every bisection). nullptr: none.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct ChebyshevBound {
