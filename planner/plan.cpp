@@ -282,7 +282,9 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
       }
       // The witness start (plan.hpp): a second warm start from a path to the bound's witness posture
       // when the plan stays far above the relaxation's witness time; the faster of the two is kept.
-      if (attempt == 0 && opt.status == OptimizationStatus::Converged && r.bound && r.bound->witness.size() == model.N &&
+      // Static targets only: a goal posture is a path's goal only for them (sampling.hpp goal_posture).
+      if (attempt == 0 && opt.status == OptimizationStatus::Converged && tg.velocity.isZero() && r.bound &&
+          r.bound->witness.size() == model.N &&
           opt.trajectory.duration() > (1.0 + options.witness_start_gap) * r.bound->witness_time) {
         checkBudget("the witness start");
         SamplingOptions wso = so;

@@ -4,6 +4,7 @@
 #include "planner/plan.hpp"
 
 #include "collocation_fixtures.hpp"
+#include "kinematics/symmetric_model.hpp"
 #include "planner/goal_postures.hpp"
 #include "planner/sampling.hpp"
 #include "planner/structure_checker.hpp"
@@ -103,4 +104,21 @@ TEST(PlanWitnessStart, NotTriedCloseToTheWitness) {
   EXPECT_FALSE(r.witness_start);
   ASSERT_TRUE(std::isfinite(r.bound->witness_time));
   EXPECT_LE(r.optimization->duration, (1.0 + o.witness_start_gap) * r.bound->witness_time);
+}
+
+// A moving target: the bound has a witness posture, but a path to one posture is for static targets
+// only (SamplingOptions::goal_posture), so the witness start is not tried: the plan is the sampled
+// path's, whatever gap it has to the witness (problems/suite/chain21_moving.yaml was an internal
+// error).
+TEST(PlanWitnessStart, NotTriedForAMovingTarget) {
+  const DockingProblem p = loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/suite/chain21_moving.yaml");
+  ASSERT_FALSE(p.target.velocity.isZero());
+  PlanOptions o;
+  o.compare_resolved_rate = false;
+  o.witness_start_gap = 0.0;  // any gap would ask for it
+  const PlanResult r = plan(p, o);
+  ASSERT_TRUE(r.bound.has_value());
+  EXPECT_EQ(r.bound->witness.size(), makeSymmetricModel(p.chain).N);
+  EXPECT_FALSE(r.witness_start);
+  EXPECT_EQ(r.status, PlanStatus::Planned) << r.message;
 }
