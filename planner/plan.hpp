@@ -6,6 +6,7 @@
 //   2. optimization (planner/collocation.hpp + ipopt_solver.hpp): the time- or impact-minimal
 //                   trajectory, warm-started from the path (PathProfile at options.collocation.nodes);
 //   3. validation   (planner/validation.hpp): the trajectory flown on the true asymmetric dynamics.
+// Each stage, and the re-plan policy between them, is a function of planner/plan_stages.hpp.
 // Outcome (PlanStatus), first failing stage wins:
 //   InfeasibleTarget  target outside the symmetric workspace, or no valid IK goal configuration
 //                     (sampling status InfeasibleTarget) — the optimiser is NOT run;
