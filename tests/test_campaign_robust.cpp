@@ -144,6 +144,43 @@ TEST(RobustPlan, AZeroDispersionNeedsNoMargin) {
   EXPECT_NEAR(c.wilson_low, 64.0 / (64.0 + 1.959963984540054 * 1.959963984540054), 1e-9);
 }
 
+TEST(RobustPlan, AFeedbackTimeTooShortForTheLateCapturesIsLengthened) {
+  // fold_four_link's dispersed runs arrive late about one in five times and need holds of Eq. 43
+  // feedback after T. With one hold (dT = 0.4 s) after T, the nominal plan times out in those that
+  // need more; the feedback-time channel lengthens the onboard plan's extra time instead, at no
+  // cost in T from it, and what flies in the certificate is that time.
+  const DockingProblem p = loadProblem(SYMDOCK_PROBLEMS_DIR "/fold_four_link.yaml");
+  PlanOptions po = quiet();
+  po.validation.extra_time = 0.4;
+  RobustOptions ro;
+  ro.docked = 0.95;
+  ro.runs = 300;
+  ro.sizing_runs = 160;
+  ro.model_draws = 256;
+  const PlanResult r = planRobust(p, po, ro);
+  ASSERT_TRUE(r.robust);
+  const RobustCertificate& c = *r.robust;
+  ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
+  EXPECT_GT(c.margins.extra_time, 0.4);
+  EXPECT_LE(c.margins.extra_time, kMaxRobustExtraTime);
+  EXPECT_EQ(c.rounds.back().failures.not_captured, 0u);
+  // The onboard plan of the certificate carries it (what an export ships).
+  ValidationOptions vo = po.validation;
+  vo.extra_time = c.margins.extra_time;
+  if (c.margins.feedback_speed > 0.0) vo.feedback_speed = c.margins.feedback_speed;
+  EXPECT_EQ(makeFlightPlanData(p, r.optimization->trajectory, vo).extra_time, c.margins.extra_time);
+  // The nominal plan with its one hold misses some of the same runs as time-outs.
+  RobustFailures nominal;
+  const PlanResult n = plan(p, po);
+  ASSERT_EQ(n.status, PlanStatus::Planned);
+  const FlightPlanData onboard = makeFlightPlanData(p, n.optimization->trajectory, po.validation);
+  for (std::uint64_t k = 0; k < 100; ++k) {
+    const Draw d = drawRun(p, ro.dispersions, ro.seed, c.first_run + k);
+    flyTracker(d.problem, onboard, n.optimization->trajectory, d.simulator).countFailure(nominal, d.problem);
+  }
+  EXPECT_GT(nominal.not_captured, 0u);
+}
+
 TEST(RobustPlan, ADispersionThatCannotBeMetIsRefused) {
   RobustOptions ro;
   ro.docked = 0.9;  // 200 runs can prove it
