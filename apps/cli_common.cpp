@@ -98,6 +98,12 @@ std::string oneLine(std::string s) {
 
 void progress(const std::string& line) { std::cerr << line << '\n'; }
 
+std::string exitCodeHelp() {
+  std::string s = "Exit codes (docs/exit-codes.md):";
+  for (const ExitCodeInfo& e : kExitCodes) s += fmt::format("\n  {:>2}  {}: {}", static_cast<int>(e.code), e.name, e.description);
+  return s;
+}
+
 namespace {
 std::atomic<bool> g_interrupt{false};
 static_assert(std::atomic<bool>::is_always_lock_free);

@@ -44,6 +44,10 @@ std::vector<std::string> driveNames();
 /// {"status": "error", "exit_code", "error"} on stdout; returns `code`. Both mains use it.
 int reportError(const std::string& program, bool json, int code, const std::string& text);
 
+/// The exit codes for --help: one line per row of SYMDOCK_EXIT_CODES (problems/errors.hpp),
+/// "  <code>  <name>: <description>", under "Exit codes (docs/exit-codes.md):".
+std::string exitCodeHelp();
+
 /// `s` with its line breaks replaced by spaces: error reports stay one line.
 std::string oneLine(std::string s);
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   CLI::App app{"symdock: plans and validates deformation docking of free-floating symmetric adaptive structures"};
   app.set_version_flag("--version", std::string("symdock ") + kSymdockVersion);
   app.require_subcommand(1);
+  app.footer(exitCodeHelp());
   Distribution single_process;  // the campaigns run in this process alone
   std::vector<Command> commands(8);  // fixed size: each run lambda keeps a reference to its Command
   addWorkspaceCommand(app, commands[0]);

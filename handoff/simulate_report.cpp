@@ -13,22 +13,51 @@
 
 namespace symdock {
 
-std::string simulateTraceCsv(const DockingResult& r) {
+std::vector<TraceColumn> simulateTraceColumns(const DockingResult& r) {
   const DockingTrace& tr = r.trace;
-  const Eigen::Index nj = tr.theta.front().size();
-  std::string s = "t [s]";
-  for (Eigen::Index j = 1; j <= nj; ++j) s += fmt::format(",theta_{} [rad]", j);
-  s += ",psi_1 [rad],end_a_x [m],end_a_y [m],end_b_x [m],end_b_y [m],v_a_x [m/s],v_a_y [m/s]";
-  for (Eigen::Index j = 1; j <= nj; ++j) s += fmt::format(",cmd_{} [rad/s]", j);
-  s += ",L [kg m^2/s],p_x [kg m/s],p_y [kg m/s],T [J],W [J],target_x [m],target_y [m]\n";
-  for (std::size_t i = 0; i < tr.size(); ++i) {
-    s += fmt::format("{:.10g}", tr.t[i]);
-    for (Eigen::Index j = 0; j < nj; ++j) s += fmt::format(",{:.12g}", tr.theta[i](j));
-    s += fmt::format(",{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}", tr.psi[i](0), tr.end_a[i].x(),
-                     tr.end_a[i].y(), tr.end_b[i].x(), tr.end_b[i].y(), tr.v_a[i].x(), tr.v_a[i].y());
-    for (Eigen::Index j = 0; j < nj; ++j) s += fmt::format(",{:.12g}", tr.command[i](j));
-    s += fmt::format(",{:.6e},{:.6e},{:.6e},{:.12g},{:.12g},{:.12g},{:.12g}\n", tr.L[i], tr.p[i].x(), tr.p[i].y(), tr.T[i],
-                     tr.W[i], tr.target[i].x(), tr.target[i].y());
+  const Eigen::Index nj = tr.theta.empty() ? 0 : tr.theta.front().size();
+  std::vector<TraceColumn> c;
+  const auto add = [&](std::string name, std::string unit, const char* format, auto value) {
+    std::vector<double> v(tr.size());
+    for (std::size_t i = 0; i < tr.size(); ++i) v[i] = value(i);
+    c.push_back({std::move(name), std::move(unit), format, std::move(v)});
+  };
+  constexpr const char* g12 = "{:.12g}";
+  add("t", "s", "{:.10g}", [&](std::size_t i) { return tr.t[i]; });
+  for (Eigen::Index j = 0; j < nj; ++j) {
+    add(fmt::format("theta_{}", j + 1), "rad", g12, [&](std::size_t i) { return tr.theta[i](j); });
+  }
+  add("psi_1", "rad", g12, [&](std::size_t i) { return tr.psi[i](0); });
+  add("end_a_x", "m", g12, [&](std::size_t i) { return tr.end_a[i].x(); });
+  add("end_a_y", "m", g12, [&](std::size_t i) { return tr.end_a[i].y(); });
+  add("end_b_x", "m", g12, [&](std::size_t i) { return tr.end_b[i].x(); });
+  add("end_b_y", "m", g12, [&](std::size_t i) { return tr.end_b[i].y(); });
+  add("v_a_x", "m/s", g12, [&](std::size_t i) { return tr.v_a[i].x(); });
+  add("v_a_y", "m/s", g12, [&](std::size_t i) { return tr.v_a[i].y(); });
+  for (Eigen::Index j = 0; j < nj; ++j) {
+    add(fmt::format("cmd_{}", j + 1), "rad/s", g12, [&](std::size_t i) { return tr.command[i](j); });
+  }
+  add("L", "kg m^2/s", "{:.6e}", [&](std::size_t i) { return tr.L[i]; });
+  add("p_x", "kg m/s", "{:.6e}", [&](std::size_t i) { return tr.p[i].x(); });
+  add("p_y", "kg m/s", "{:.6e}", [&](std::size_t i) { return tr.p[i].y(); });
+  add("T", "J", g12, [&](std::size_t i) { return tr.T[i]; });
+  add("W", "J", g12, [&](std::size_t i) { return tr.W[i]; });
+  add("target_x", "m", g12, [&](std::size_t i) { return tr.target[i].x(); });
+  add("target_y", "m", g12, [&](std::size_t i) { return tr.target[i].y(); });
+  return c;
+}
+
+std::string simulateTraceCsv(const DockingResult& r) {
+  const std::vector<TraceColumn> columns = simulateTraceColumns(r);
+  std::string s;
+  for (const TraceColumn& c : columns) s += fmt::format("{}{} [{}]", s.empty() ? "" : ",", c.name, c.unit);
+  s += '\n';
+  for (std::size_t i = 0; i < r.trace.size(); ++i) {
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      if (k > 0) s += ',';
+      s += fmt::format(fmt::runtime(columns[k].format), columns[k].values[i]);
+    }
+    s += '\n';
   }
   return s;
 }

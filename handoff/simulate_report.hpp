@@ -28,7 +28,19 @@ inline constexpr const char* kSimulateSummaryFile = "summary.json";
 /// kOpenLoopController.
 Json simulateJson(const DockingProblem& problem, const std::string& controller, const DockingResult& result);
 
-/// trace.csv of a flight: one row per trace point (samples and substeps).
+/// One column of trace.csv: its name and unit (the header cell is "name [unit]"), the number format
+/// of its cells and its values, one per trace point.
+struct TraceColumn {
+  std::string name, unit;
+  const char* format;  ///< a fmt format string for one double, e.g. "{:.12g}"
+  std::vector<double> values;
+};
+/// The columns of trace.csv in file order: t, theta_1..theta_{n-1}, psi_1, end_a_x, end_a_y,
+/// end_b_x, end_b_y, v_a_x, v_a_y, cmd_1..cmd_{n-1}, L, p_x, p_y, T, W, target_x, target_y (Python's
+/// SimulationResult.trace has the same names and the full doubles).
+std::vector<TraceColumn> simulateTraceColumns(const DockingResult& result);
+/// trace.csv of a flight: one row per trace point (samples and substeps), the cells of
+/// simulateTraceColumns.
 std::string simulateTraceCsv(const DockingResult& result);
 /// trace.svg: the structure every few seconds, end A and B paths, the docking ellipse, the target.
 std::string simulateTraceSvg(const DockingProblem& problem, const std::string& controller, const DockingResult& result);

@@ -37,8 +37,8 @@ std::string workspaceSvg(const DockingProblem& problem, const WorkspaceReport& w
   plot.setTitle(fmt::format("{}: symmetric workspace of end A ({} links, N = {})", problem.name, model.n_links, model.N));
   plot.setXLabel("X [m] (reference frame)");
   plot.setYLabel("Y [m]");
-  plot.polygon(workspaceBoundary(model, 400), Style{"#1f5fa8", 1.8, "#cfe0f5", 0.6, "", 1.0}, "workspace boundary (Eqs. 24-25)");
-  plot.polygon(ellipsePolygon(innerEllipse(model), 720), Style{"#2a8a3e", 1.6, "none", 1.0, "7,4", 1.0},
+  plot.polygon(w.boundary, Style{"#1f5fa8", 1.8, "#cfe0f5", 0.6, "", 1.0}, "workspace boundary (Eqs. 24-25)");
+  plot.polygon(w.ellipse_polygon, Style{"#2a8a3e", 1.6, "none", 1.0, "7,4", 1.0},
                "inner ellipse (Eq. 31 corr.)");
   bool first = true;
   // foldPatterns() lists sign patterns modulo the global flip phi -> phi + pi, which maps the image
@@ -68,6 +68,8 @@ WorkspaceReport workspaceReport(const DockingProblem& problem, const Vec2& targe
   const SymmetricModel& model = w.model;
   w.workspace = summarizeWorkspace(model);
   w.ellipse = innerEllipse(model);
+  w.boundary = workspaceBoundary(model, 400);
+  w.ellipse_polygon = ellipsePolygon(w.ellipse, 720);
   VecX q(model.N);
   symmetricJoints(model.n_links, problem.initial.joints, q);
   w.structure = initialPointsInFrame(problem);

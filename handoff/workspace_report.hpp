@@ -19,6 +19,10 @@ struct WorkspaceReport {
   SymmetricModel model;
   WorkspaceSummary workspace;
   Ellipse ellipse;
+  /// The workspace boundary (workspaceBoundary, Eqs. 24-25, 400 points per quarter arc) and the
+  /// inner ellipse (ellipsePolygon, 720 points) in the reference frame [m]: what the --svg plot
+  /// draws and Python's workspace() returns as (K, 2) arrays.
+  Points2 boundary, ellipse_polygon;
   Points2 structure;  ///< the real chain's initial posture in the reference frame measured at t = 0
   Vec2 model_end_a;   ///< end A of the symmetric model at the initial posture
   double jacobian_det = 0.0;  ///< det(J_v J_v^T) at the initial posture [m^4]

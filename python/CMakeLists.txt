@@ -17,6 +17,8 @@ endif()
 
 set(_pkg ${CMAKE_BINARY_DIR}/python/symdock)
 pybind11_add_module(symdock_python MODULE NO_EXTRAS src/module.cpp src/problem.cpp src/reports.cpp src/campaign.cpp src/convert.cpp src/view.cpp)
+# The flights' traces as symdock.Trace records (docs/python.md "Traces").
+target_sources(symdock_python PRIVATE src/traces.cpp)
 set_target_properties(symdock_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_pkg})
 symdock_libraries(_libs)
 target_link_libraries(symdock_python PRIVATE ${_libs} nlohmann_json::nlohmann_json)

@@ -41,6 +41,53 @@ py::array_t<double> toArray(const std::vector<double>& values) {
   return a;
 }
 
+py::array_t<double> pointsArray(const Points2& points) {
+  const auto k = static_cast<py::ssize_t>(points.cols());
+  py::array_t<double> a({k, py::ssize_t{2}});
+  auto m = a.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < k; ++i) {
+    m(i, 0) = points(0, i);
+    m(i, 1) = points(1, i);
+  }
+  return a;
+}
+
+py::array_t<double> pointsArray(const std::vector<Vec2>& points) {
+  const auto k = static_cast<py::ssize_t>(points.size());
+  py::array_t<double> a({k, py::ssize_t{2}});
+  auto m = a.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < k; ++i) {
+    m(i, 0) = points[static_cast<std::size_t>(i)].x();
+    m(i, 1) = points[static_cast<std::size_t>(i)].y();
+  }
+  return a;
+}
+
+py::array_t<double> rowsArray(const std::vector<VecX>& rows) {
+  const auto k = static_cast<py::ssize_t>(rows.size());
+  const py::ssize_t j = rows.empty() ? 0 : static_cast<py::ssize_t>(rows.front().size());
+  py::array_t<double> a({k, j});
+  auto m = a.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < k; ++i) {
+    const VecX& r = rows[static_cast<std::size_t>(i)];
+    if (r.size() != j) throw InternalError("rowsArray: rows of different sizes");
+    for (py::ssize_t c = 0; c < j; ++c) m(i, c) = r(c);
+  }
+  return a;
+}
+
+py::object record(const char* name, const py::dict& columns, const py::dict& fields) {
+  return py::module_::import("symdock").attr(name)(columns, **fields);
+}
+
+py::list exitCodeTable() {
+  py::list l;
+  for (const ExitCodeInfo& e : kExitCodes) {
+    l.append(py::make_tuple(static_cast<int>(e.code), e.name, e.python_class, e.description));
+  }
+  return l;
+}
+
 py::dict columnsToDict(const std::vector<std::pair<std::string, std::vector<double>>>& columns) {
   py::dict d;
   for (const auto& [name, values] : columns) d[py::str(name)] = toArray(values);
@@ -96,7 +143,7 @@ py::dict csvColumns(const std::string& header, const std::vector<std::string>& r
 }
 
 bool runInterruptible(const std::function<void()>& work, const std::function<void()>& stop,
-                      const std::function<void()>& poll) {
+                      const std::function<void()>& poll, std::chrono::milliseconds interval) {
   std::future<void> done = std::async(std::launch::async, work);
   bool interrupted = false;
   try {
@@ -104,7 +151,7 @@ bool runInterruptible(const std::function<void()>& work, const std::function<voi
       std::future_status st;
       {
         py::gil_scoped_release release;
-        st = done.wait_for(std::chrono::milliseconds(100));
+        st = done.wait_for(interval);
       }
       if (poll) poll();
       if (st == std::future_status::ready) break;

@@ -8,7 +8,7 @@ libraries: for the same inputs and seeds it returns exactly what the `symdock` c
 import os
 import sys
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 try:
     from . import _core
@@ -21,6 +21,7 @@ except ImportError as _e:  # e.g. the source folder python/symdock (no extension
         "(docs/python.md, Install)"
     ) from _e
 from ._core import PlanResult, Problem, SimulationResult, __version__
+from ._records import Trace, Workspace
 from . import _args
 
 # The functions below are the extension's, with the same names, parameters and defaults (the C++ bindings in
@@ -43,23 +44,27 @@ def problem_from_yaml(text: str, source: str = "<string>") -> Problem:
                                    source=_args.text("problem_from_yaml", "source", source))
 
 
-def workspace(problem: Problem, target: Sequence[float] | None = None) -> dict[str, Any]:
-    """The symmetric model, workspace, inner ellipse and docking measure: the dict of `symdock workspace --json`.
-    `target`: an (X, Y) pair [m] overriding the problem's target."""
+def workspace(problem: Problem, target: Sequence[float] | None = None) -> Workspace:
+    """The symmetric model, workspace, inner ellipse and docking measure: the dict of `symdock workspace --json`,
+    with `.boundary` and `.inner_ellipse` as (K, 2) arrays [m]. `target`: an (X, Y) pair [m] overriding the
+    problem's target."""
     return _core.workspace(problem, target=_args.pair("workspace", "target", target))
 
 
 def simulate(problem: Problem, controller: str = "symmetric", drive: str = "kinematic",
-             duration: float | None = None, max_seconds: float | None = None) -> SimulationResult:
+             duration: float | None = None, max_seconds: float | None = None,
+             target: Sequence[float] | None = None) -> SimulationResult:
     """Flies a resolved-rate controller on the true chain, as `symdock simulate`.
 
     `controller`: "symmetric", "semisymmetric" or "conventional"; `drive`: "kinematic" or "torque";
     `duration`: seconds, overriding control.time_limit; `max_seconds`: the wall-clock budget
-    (symdock.BudgetError when it ends first)."""
+    (symdock.BudgetError when it ends first); `target`: an (X, Y) pair [m] overriding the problem's target.
+    Ctrl-C stops the flight: symdock.InterruptedError."""
     f = "simulate"
     return _core.simulate(problem, controller=_args.text(f, "controller", controller), drive=_args.text(f, "drive", drive),
                           duration=_args.number(f, "duration", duration, optional=True),
-                          max_seconds=_args.number(f, "max_seconds", max_seconds, optional=True))
+                          max_seconds=_args.number(f, "max_seconds", max_seconds, optional=True),
+                          target=_args.pair(f, "target", target))
 
 
 def plan(problem: Problem, objective: str = "time", planner: str = "RRTConnect", seed: int = 1,
@@ -73,7 +78,8 @@ def plan(problem: Problem, objective: str = "time", planner: str = "RRTConnect",
     flight's drive; `target`: an (X, Y) pair [m] overriding the problem's target; `max_seconds`: the
     pipeline's wall-clock budget (symdock.BudgetError when it ends first). `robust` P, with `confidence`,
     `dispersions` (a dispersion file's path or a dict of its fields), `robust_seed` and `jobs`: the plan
-    certified to dock with probability >= P (`plan --robust`; status not_certified when it cannot)."""
+    certified to dock with probability >= P (`plan --robust`; status not_certified when it cannot). Ctrl-C stops
+    the running stage: symdock.InterruptedError."""
     f = "plan"
     return _core.plan(problem, objective=_args.text(f, "objective", objective), planner=_args.text(f, "planner", planner),
                       seed=_args.integer(f, "seed", seed, minimum=0), nodes=_args.integer(f, "nodes", nodes, optional=True),
@@ -190,10 +196,11 @@ def _to_yaml(self) -> str:
     return _core_to_yaml(self)
 
 
-def _table(self, rate: float = 50.0) -> dict[str, Any]:
+def _table(self, rate: float = 50.0, joints: str = "columns") -> dict[str, Any]:
     """The export's sample table at `rate` Hz, as numpy columns named as in the csv export (status planned
-    only; symdock.LimitsError for a sample beyond a limit)."""
-    return _core_table(self, rate=rate)
+    only; symdock.LimitsError for a sample beyond a limit). `joints="matrix"`: theta, thetadot, thetaddot and
+    tau as (K, J) arrays instead of their columns theta_1..theta_J, ..."""
+    return _core_table(self, rate=_args.number("table", "rate", rate), joints=_args.text("table", "joints", joints))
 
 
 def _save(self, directory: _Path) -> None:
@@ -229,68 +236,47 @@ class Error(Exception):
             self.exit_code = exit_code
 
 
-class InternalError(Error):
-    """An unexpected failure (a bug)."""
-    exit_code = 1
+# The Error subclasses, one per exit code that has one, are built from the core's table of exit codes
+# (problems/errors.hpp SYMDOCK_EXIT_CODES, _core._exit_codes(): code, name, class name, description), so the
+# codes, the names and the CLI's table cannot drift apart; the attributes below are what some of them carry.
+# Their names and their hierarchy (every one a direct subclass of Error) are a contract (docs/python.md).
+_ATTRIBUTES = {
+    "ProblemError": {"file": None, "field": None},  # the file and field.path it names
+    "ReplayError": {"report": None},  # the verify dict
+    "InterruptedError": {"summary": None},  # a campaign's summary of the runs done (None for plan, simulate)
+}
 
 
-class UsageError(Error):
-    """A bad argument (an unknown name, a value out of range, a path that is not what it should be)."""
-    exit_code = 2
+def _build_errors():
+    classes = {}
+    for code, _name, class_name, description in _core._exit_codes():
+        if class_name:
+            doc = f"{description[0].upper()}{description[1:]} (exit code {code}, docs/exit-codes.md)."
+            attributes = {"exit_code": code, "__doc__": doc, "__module__": __name__, "__qualname__": class_name,
+                          **_ATTRIBUTES.get(class_name, {})}
+            classes[code] = type(class_name, (Error,), attributes)
+    return classes
 
 
-class ProblemError(Error):
-    """An invalid or unreadable problem or dispersion file; `file` and `field` name the place."""
-    exit_code = 3
-    file = None
-    field = None
+_ERRORS = _build_errors()
+globals().update({cls.__name__: cls for cls in _ERRORS.values()})
 
-
-class OutputError(Error):
-    """An output file or directory that cannot be written (nothing partial is left behind)."""
-    exit_code = 4
-
-
-class SolverError(Error):
-    """A numerical solver (the integrator) failed."""
-    exit_code = 11
-
-
-class CorruptError(Error):
-    """A corrupt file: CRC mismatch, wrong schema or version, malformed content."""
-    exit_code = 12
-
-
-class LimitsError(Error):
-    """A sample beyond a joint, rate, acceleration or torque limit."""
-    exit_code = 13
-
-
-class ReplayError(Error):
-    """A replayed export that misses the capture tolerance or window; `report` is the verify dict."""
-    exit_code = 14
-    report = None
-
-
-class InterruptedError(Error):  # noqa: A001 (symdock.InterruptedError, not the OSError subclass)
-    """A campaign stopped by Ctrl-C: the running runs finished; `summary` holds the runs done."""
-    exit_code = 15
-    summary = None
-
-
-class ResumeError(Error):
-    """resume= found the journal of another campaign (its inputs differ): nothing was run or written."""
-    exit_code = 16
-
-
-class BudgetError(Error):
-    """The max_seconds budget of simulate or plan ended before its work did (the message names the stage)."""
-    exit_code = 17
-
-
-_ERRORS = {cls.exit_code: cls for cls in
-           (InternalError, UsageError, ProblemError, OutputError, SolverError, CorruptError, LimitsError, ReplayError,
-            InterruptedError, ResumeError, BudgetError)}
+if TYPE_CHECKING:  # the classes _build_errors() makes, for type checkers (test_package.py checks them)
+    class InternalError(Error): ...
+    class UsageError(Error): ...
+    class ProblemError(Error):
+        file: str | None
+        field: str | None
+    class OutputError(Error): ...
+    class SolverError(Error): ...
+    class CorruptError(Error): ...
+    class LimitsError(Error): ...
+    class ReplayError(Error):
+        report: dict[str, Any] | None
+    class InterruptedError(Error):  # noqa: A001 (symdock.InterruptedError, not the OSError subclass)
+        summary: dict[str, Any] | None
+    class ResumeError(Error): ...
+    class BudgetError(Error): ...
 
 
 def _error_class(code):
@@ -302,5 +288,5 @@ __all__ = [
     "__version__", "Problem", "Fields", "load_problem", "problem_from_yaml",
     "Error", "InternalError", "UsageError", "ProblemError", "OutputError", "SolverError", "CorruptError",
     "LimitsError", "ReplayError", "InterruptedError", "ResumeError", "BudgetError", "workspace", "simulate",
-    "SimulationResult", "plan", "PlanResult", "export", "verify", "view", "montecarlo", "bench",
+    "SimulationResult", "Trace", "Workspace", "plan", "PlanResult", "export", "verify", "view", "montecarlo", "bench",
 ]

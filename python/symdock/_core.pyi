@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from symdock import Fields
+from symdock._records import Trace, Workspace
 
 _Path = str | os.PathLike[str]
 _Dispersions = str | os.PathLike[str] | Mapping[str, Any] | None
@@ -55,8 +56,9 @@ class SimulationResult:
     def json(self) -> dict[str, Any]:
         """The dict of `symdock simulate --json`."""
     @property
-    def trace(self) -> dict[str, NDArray[np.float64]]:
-        """The trace.csv columns as numpy arrays."""
+    def trace(self) -> Trace:
+        """The flight's trace (symdock.Trace): the trace.csv columns as numpy arrays, with t, end_a, target,
+        theta, rates, mode, base_attitude as attributes."""
 
 class PlanResult:
     """A result of symdock.plan."""
@@ -75,16 +77,23 @@ class PlanResult:
     @property
     def json(self) -> dict[str, Any]:
         """The dict of `symdock plan --json`."""
-    def table(self, rate: float = 50.0) -> dict[str, NDArray[np.float64]]:
-        """The export's sample table at `rate` Hz, as numpy columns named as in the csv export."""
+    @property
+    def validation_trace(self) -> Trace | None:
+        """The validation flight's trace (symdock.Trace), or None when it was not flown."""
+    def table(self, rate: float = 50.0, joints: str = "columns") -> dict[str, NDArray[np.float64]]:
+        """The export's sample table at `rate` Hz, as numpy columns named as in the csv export; joints="matrix":
+        theta, thetadot, thetaddot and tau as (K, J) arrays."""
     def save(self, directory: _Path) -> None:
         """Writes the plan directory that `symdock plan --out` writes."""
 
+def _exit_codes() -> list[tuple[int, str, str, str]]:
+    """The exit codes (problems/errors.hpp SYMDOCK_EXIT_CODES): (code, name, Python class or "", description)."""
 def load_problem(path: str) -> Problem: ...
 def problem_from_yaml(text: str, source: str = "<string>") -> Problem: ...
-def workspace(problem: Problem, target: Sequence[float] | None = None) -> dict[str, Any]: ...
+def workspace(problem: Problem, target: Sequence[float] | None = None) -> Workspace: ...
 def simulate(problem: Problem, controller: str = "symmetric", drive: str = "kinematic",
-             duration: float | None = None, max_seconds: float | None = None) -> SimulationResult: ...
+             duration: float | None = None, max_seconds: float | None = None,
+             target: Sequence[float] | None = None) -> SimulationResult: ...
 def plan(problem: Problem, objective: str = "time", planner: str = "RRTConnect", seed: int = 1,
          nodes: int | None = None, drive: str = "kinematic", target: Sequence[float] | None = None,
          max_seconds: float | None = None, robust: float | None = None, confidence: float | None = None,

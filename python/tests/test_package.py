@@ -180,3 +180,77 @@ def test_a_problem_pickles_to_an_equal_problem():
     assert q.to_yaml() == p.to_yaml() and q.source == p.source and q.name == p.name
     assert symdock.workspace(q) == symdock.workspace(p)
     assert symdock.plan(q).duration == symdock.plan(p).duration
+
+
+# The exception classes: their names, codes and hierarchy are a contract (docs/python.md "Errors").
+ERROR_CLASSES = {"InternalError": 1, "UsageError": 2, "ProblemError": 3, "OutputError": 4, "SolverError": 11,
+                 "CorruptError": 12, "LimitsError": 13, "ReplayError": 14, "InterruptedError": 15, "ResumeError": 16,
+                 "BudgetError": 17}
+
+
+def test_the_error_classes_are_the_core_tables():
+    """symdock builds its Error subclasses from the core's table of exit codes (problems/errors.hpp
+    SYMDOCK_EXIT_CODES): the names, codes and hierarchy of the contract, in __all__, picklable."""
+    import pickle
+    table = symdock._core._exit_codes()
+    assert [row[0] for row in table] == list(range(len(table)))
+    assert {row[2]: row[0] for row in table if row[2]} == ERROR_CLASSES
+    for name, code in ERROR_CLASSES.items():
+        cls = getattr(symdock, name)
+        assert cls.__bases__ == (symdock.Error,) and cls.__module__ == "symdock" and cls.__name__ == name
+        assert cls.exit_code == code and name in symdock.__all__ and cls.__doc__
+        assert symdock._error_class(code) is cls
+        e = pickle.loads(pickle.dumps(cls("a message", code)))
+        assert type(e) is cls and str(e) == "a message" and e.exit_code == code
+    assert symdock._error_class(8) is symdock.Error  # no_path: a status, not an exception of its own
+    assert symdock.ProblemError.file is None and symdock.ReplayError.report is None
+    assert symdock.InterruptedError.summary is None
+
+
+def test_the_type_checkers_see_the_error_classes():
+    """__init__.py declares the classes it builds for type checkers (an `if TYPE_CHECKING:` block): exactly the
+    table's, each a subclass of Error."""
+    with open(os.path.join(PACKAGE, "__init__.py"), encoding="utf-8") as f:
+        tree = ast.parse(f.read())
+    blocks = [n for n in tree.body if isinstance(n, ast.If) and ast.unparse(n.test) == "TYPE_CHECKING"]
+    assert len(blocks) == 1
+    declared = {n.name: [ast.unparse(b) for b in n.bases] for n in blocks[0].body if isinstance(n, ast.ClassDef)}
+    assert declared == {name: ["Error"] for name in ERROR_CLASSES}
+
+
+def _markdown_table(text, header):
+    """The rows (lists of cell texts) of the markdown table whose header line starts with `header`."""
+    lines = text.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith(header))
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([c.strip() for c in line.strip().strip("|").split("|")])
+    return rows
+
+
+def test_the_documented_exit_codes_are_the_core_tables():
+    """docs/exit-codes.md's table of codes, its table of Python exceptions and docs/python.md's are the core's
+    table (the CLI's codes and Python's classes come from it)."""
+    table = symdock._core._exit_codes()
+    with open(os.path.join(ROOT, "docs", "exit-codes.md"), encoding="utf-8") as f:
+        codes_md = f.read()
+    assert [int(r[0]) for r in _markdown_table(codes_md, "| exit code |")] == [row[0] for row in table]
+    classes = {row[2]: row[0] for row in table if row[2]}
+    for text, header in ((codes_md, "| exception |"), (open(os.path.join(ROOT, "docs", "python.md"), encoding="utf-8").read(),
+                                                      "| exception |")):
+        rows = _markdown_table(text, header)
+        documented = {}
+        for r in rows:
+            name = r[0].strip("`").removeprefix("symdock.")
+            if name != "Error":
+                documented[name] = int(re.match(r"\d+", r[1]).group())
+        assert documented == classes
+
+
+def test_the_cli_help_lists_the_core_exit_codes():
+    """`symdock --help` ends with the core's table of exit codes, the one Python builds its classes from."""
+    out = subprocess.run([BINARY, "--help"], capture_output=True, text=True, check=True).stdout
+    listed = out[out.index("Exit codes (docs/exit-codes.md):"):].splitlines()[1:]
+    assert listed == [f"  {code:>2}  {name}: {description}" for code, name, _, description in symdock._core._exit_codes()]
