@@ -173,3 +173,17 @@ def test_table_joint_matrix_is_the_columns():
     with pytest.raises(symdock.UsageError, match="table: joints must be 'columns' or 'matrix'"):
         r.table(joints="rows")
 
+
+def test_the_robust_campaign_example_writes_its_figure(tmp_path):
+    """examples/python/robust_campaign.py: a robust plan of Table 1, a campaign of its plan, the figure."""
+    import subprocess
+    import sys
+    example = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "python", "robust_campaign.py")
+    png = tmp_path / "robust.png"
+    r = subprocess.run([sys.executable, example, str(png), "--robust", "0.9", "--runs", "60"], capture_output=True,
+                       text=True, check=False)
+    assert r.returncode == 0, r.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert r.stdout.startswith("robust plan (P = 0.9): planned, T = ")
+    assert re.search(r"^the plan's tracker: docked \d+ of 60 ", r.stdout, re.M), r.stdout
+    assert re.search(r"^contact speed of the \d+ captured runs: ", r.stdout, re.M), r.stdout
