@@ -1,6 +1,7 @@
 #include "dynamics/multibody.hpp"
 
 #include <cmath>
+#include <cstring>
 
 namespace symdock {
 
@@ -18,6 +19,20 @@ FloatingChain::FloatingChain(const ChainModel& chain_in) : chain(chain_in) {
   W = l.asDiagonal() * (A.transpose() * m.asDiagonal() * A) * l.asDiagonal();
   inertia_scale = W.trace() + I.sum();
 }
+
+namespace {
+
+/// cos_psi and sin_psi of `psi`, unless they already are (FloatingData::trig_psi): the same bits.
+void updateTrig(FloatingData& data, const RefVecConst& psi) {
+  const Eigen::Index n = psi.size();
+  if (data.trig_psi.size() == n && std::memcmp(data.trig_psi.data(), psi.data(), sizeof(double) * static_cast<std::size_t>(n)) == 0) {
+    return;
+  }
+  for (Eigen::Index k = 0; k < n; ++k) ::sincos(psi(k), &data.sin_psi(k), &data.cos_psi(k));
+  data.trig_psi = psi;
+}
+
+}  // namespace
 
 FloatingData::FloatingData(const FloatingChain& model)
     : cos_psi(VecX::Zero(model.n)),
@@ -41,9 +56,8 @@ void computePositions(const FloatingChain& model, FloatingData& data, const RefV
   const int n = model.n;
   checkSize("computePositions: psi", psi.size(), n);
   Vec2 p0 = Vec2::Zero();
+  updateTrig(data, psi);
   for (int k = 0; k < n; ++k) {
-    data.cos_psi(k) = std::cos(psi(k));
-    data.sin_psi(k) = std::sin(psi(k));
     p0 -= model.b(k) * model.l(k) * Vec2(data.cos_psi(k), data.sin_psi(k));  // docs/physics.md §7
   }
   data.points.col(0) = p0;
@@ -101,10 +115,7 @@ double kineticEnergyFromLinks(const FloatingChain& model, const FloatingData& da
 void computeMassMatrix(const FloatingChain& model, FloatingData& data, const RefVecConst& psi) {
   const int n = model.n;
   checkSize("computeMassMatrix: psi", psi.size(), n);
-  for (int k = 0; k < n; ++k) {
-    data.cos_psi(k) = std::cos(psi(k));
-    data.sin_psi(k) = std::sin(psi(k));
-  }
+  updateTrig(data, psi);
   // H_km = W_km cos(psi_k - psi_m) + delta_km I_k, cos(psi_k - psi_m) = e_k . e_m   (docs/physics.md §7)
   for (int m = 0; m < n; ++m) {
     data.H(m, m) = model.W(m, m) + model.I(m);
@@ -244,10 +255,7 @@ void computeBiasForces(const FloatingChain& model, FloatingData& data, const Ref
   const int n = model.n;
   checkSize("computeBiasForces: psi", psi.size(), n);
   checkSize("computeBiasForces: psidot", psidot.size(), n);
-  for (int k = 0; k < n; ++k) {
-    data.cos_psi(k) = std::cos(psi(k));
-    data.sin_psi(k) = std::sin(psi(k));
-  }
+  updateTrig(data, psi);
   // c_k = sum_m W_km sin(psi_k - psi_m) psidot_m^2, sin(psi_k - psi_m) = s_k c_m - c_k s_m.
   for (int k = 0; k < n; ++k) {
     double ck = 0.0;
