@@ -72,7 +72,8 @@ ValidationResult validatePlan(const DockingProblem& problem, const FlightPlanDat
 }
 
 ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPlanData& flight_plan, const Trajectory& plan,
-                                  FlightTracker& tracker, const ValidationOptions& options, const Deadline& deadline) {
+                                  FlightTracker& tracker, const ValidationOptions& options, const Deadline& deadline,
+                                  const ValidationHooks& hooks) {
   const ChainModel& chain = problem.chain;
   validate(chain);
   const SymmetricModel model = makeSymmetricModel(chain);
@@ -166,7 +167,10 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
     // End A's velocity is that of the command arriving at this sample: read it before the step
     // (the schedule is the tracker's, which the step replaces).
     const Vec2 v_A = sim.endAVelocity();
-    const FlightInput in = sensorInput(problem, sim);  // encoders theta + b, the camera vector
+    // Encoders theta + b, the camera vector; the hook's validity flags (ValidationHooks::valid).
+    const unsigned valid = hooks.valid ? hooks.valid(r.samples - 1, t) : kFlightValidEncoders | kFlightValidVision;
+    FlightInput in = sensorInput(problem, sim, valid);
+    if (!(valid & kFlightValidVision)) in.target_rel.setConstant(std::numeric_limits<double>::quiet_NaN());
     const int st = tracker.step(in, out);
     r.tracker_log.push_back({in, out});
     if (options.record_joints) r.mode.back() = out.mode;

@@ -40,6 +40,7 @@
 #include "problems/deadline.hpp"
 #include "problems/problem.hpp"
 
+#include <functional>
 #include <limits>
 #include <optional>
 #include <string>
@@ -116,12 +117,22 @@ ValidationResult validatePlan(const DockingProblem& problem, const Trajectory& p
 /// plan of `plan` on truth's link count.
 ValidationResult validatePlan(const DockingProblem& truth, const FlightPlanData& onboard, const Trajectory& plan,
                               const ValidationOptions& options = {}, const Deadline& deadline = {});
+
+/// What a caller of validatePlanWith injects into the flight at each sample.
+struct ValidationHooks {
+  /// The validity flags (kFlightValidEncoders | kFlightValidVision) of sample k (0, 1, ...) at
+  /// time t: a vision dropout or an encoder fault (docs/flight.md §4); empty: every sample valid.
+  /// A sample without kFlightValidVision also gets a NaN target_rel (the camera's garbage).
+  std::function<unsigned(int sample, double t)> valid;
+};
+
 /// The same flight with `tracker`, a FlightTracker initialised on `onboard` and not yet stepped:
-/// the host's C tracker (what validatePlan makes) or another build of it, such as the
-/// processor-in-the-loop tracker on an emulated flight processor (handoff/pil.hpp).
+/// the host's C tracker (what validatePlan makes) or another build of it, such as the float build
+/// (tests/flight) or the processor-in-the-loop tracker on an emulated flight processor
+/// (handoff/pil.hpp). `hooks` (default: none) change the measurements the tracker is given.
 ValidationResult validatePlanWith(const DockingProblem& truth, const FlightPlanData& onboard, const Trajectory& plan,
                                   FlightTracker& tracker, const ValidationOptions& options = {},
-                                  const Deadline& deadline = {});
+                                  const Deadline& deadline = {}, const ValidationHooks& hooks = {});
 
 /// The baseline a plan is compared with: the symmetric resolved-rate controller (docs/physics.md §8, Eq. 43),
 /// blind to obstacles, flown from the same start on the true chain with the problem's control
