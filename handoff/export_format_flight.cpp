@@ -4,6 +4,7 @@
 #include "handoff/export_format_flight_detail.hpp"
 #include "handoff/export_metadata.hpp"
 #include "handoff/flight_icd.hpp"
+#include "handoff/flight_plan_source.hpp"
 #include "handoff/limits.hpp"
 #include "handoff/output_set.hpp"
 #include "handoff/sample_table.hpp"

@@ -4,7 +4,7 @@
 //   symdock_flight.h sdf_host_names.h sdf_internal.h sdf_tracker.c sdf_kinematics.c
 //   sdf_trajectory.c sdf_crc.c  the tracker's sources, byte-identical to flight/ (flightTrackerSources)
 //   sdf_plan_data.h / .c        the plan as const C data: `extern const sdf_plan symdock_plan;`
-//                               (flightPlanSource, planner/flight_tracker.hpp), both builds' CRC pairs
+//                               (flightPlanSource, handoff/flight_plan_source.hpp), both builds' CRC pairs
 //   example/                    the example firmware for the QEMU MPS2 boards (docs/flight.md §5.4),
 //                               byte-identical to flight/example/
 //   Makefile                    host library (REAL = double or float), Cortex-M7 double, Cortex-M4F float,

@@ -2,6 +2,7 @@
 
 #include "handoff/checksum.hpp"
 #include "handoff/svg.hpp"
+#include "handoff/tracker_log.hpp"
 
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"

@@ -7,6 +7,7 @@
 #include "handoff/limits.hpp"
 #include "handoff/output_set.hpp"
 #include "handoff/plan_directory.hpp"
+#include "handoff/tracker_log.hpp"
 
 #include "dynamics/contact.hpp"
 #include "dynamics/problem_setup.hpp"

@@ -1,6 +1,9 @@
 // symdock — the C flight tracker (flight/, docs/flight.md) on the ground: its plan built from a
-// planned problem, its closed loop on the true free-floating dynamics (software in the loop), its
-// tracker log and the C source of its plan for the flight processor.
+// planned problem, the C trackers behind one interface, and the flight computer's measurements of
+// the true state. The closed loop on the true free-floating dynamics (software in the loop) is
+// validatePlan's (planner/validation.hpp: validatePlanWith flies any FlightTracker); the C source of
+// the plan and the tracker log are rendered in handoff/ (handoff/flight_plan_source.hpp,
+// handoff/tracker_log.hpp).
 //
 // The plan. makeFlightPlanData() turns (DockingProblem, Trajectory, ValidationOptions) into the
 // contents of an sdf_plan (docs/flight.md §2.2) in double: the symmetric model (l_i, M_i, c_i, l*),
@@ -11,14 +14,9 @@
 // type (docs/flight.md §2.3), flightPlanCrc() computes it for either, and fillSdfPlan() fills an
 // sdf_plan of either build (it names no C type: Plan is sdf_plan of the including translation unit).
 //
-// The closed loop (flyFlight): the loop of validatePlan (docs/physics.md §12) with the C tracker in
-// place of the validation tracker: at every sample sensorInput() measures the true state as the
-// flight computer would (encoders = true joint angles + control.encoder_bias; camera vector
-// target_rel = R(psi_1)^T (P_T(t) - P_0) from the true end A, link 1's true angle and the target),
-// sdf_step() gives the command, and within the hold the joints are driven by sdf_rate(t) as a smooth
-// schedule (Simulator::replay, the plan's knot times as breakpoints) — the servo loop between
-// samples. The holds are those of validatePlan (dT (1 + x_k), cut at T, no sliver); without jitter
-// they end exactly at the tracker's requested t_next.
+// The measurements. sensorInput() measures the true state as the flight computer would: encoders =
+// true joint angles + control.encoder_bias; camera vector target_rel = R(psi_1)^T (P_T(t) - P_0)
+// from the true end A, link 1's true angle and the target.
 #pragma once
 
 #include "dynamics/simulation.hpp"
@@ -29,9 +27,6 @@
 #include "problems/problem.hpp"
 
 #include <cstdint>
-#include <cstdio>
-#include <functional>
-#include <limits>
 #include <memory>
 #include <string>
 #include <utility>
@@ -176,22 +171,6 @@ struct OwnedSdfPlan {
   void refill() { fillSdfPlan(data, schema, arrays, plan); }
 };
 
-inline constexpr const char* kFlightPlanHeaderFile = "sdf_plan_data.h";
-inline constexpr const char* kFlightPlanSourceFile = "sdf_plan_data.c";
-
-/// The plan as const C data for either build: sdf_plan_data.h (`extern const sdf_plan
-/// symdock_plan;` and the sizes as macros) and sdf_plan_data.c (the arrays and symdock_plan, values
-/// as %.17g double literals cast to sdf_real, the CRC pairs of both builds chosen by
-/// SDF_REAL_IS_FLOAT). The text is a function of the plan data only.
-struct FlightPlanSource {
-  std::string header, source;
-};
-FlightPlanSource flightPlanSource(const FlightPlanData& plan);
-
-/// Writes flightPlanSource(plan) as `directory`/sdf_plan_data.h and sdf_plan_data.c. Creates the
-/// directory; throws std::runtime_error when a file cannot be written.
-void writeFlightPlanSource(const FlightPlanData& plan, const std::string& directory);
-
 const char* toString(FlightMode mode);
 /// The sdf_status name, e.g. "SDF_ERR_VISION_LOST" ("unknown" otherwise).
 const char* flightStatusName(int status);
@@ -225,63 +204,5 @@ int flightMaxJoints();
 /// theta + control.encoder_bias, target_rel = R(psi_1)^T (P_T(t) - P_0), the given validity flags.
 FlightInput sensorInput(const DockingProblem& problem, const Simulator& sim,
                         unsigned valid = kFlightValidEncoders | kFlightValidVision);
-
-/// tracker_log.csv (docs/flight.md §6): a header, then one row per sdf_step call:
-/// t, theta_1..theta_{n-1}, target_rel_x, target_rel_y, valid, rate_1..rate_{n-1}, mode, status;
-/// numbers as %.17g, valid / mode / status as integers.
-class TrackerLog {
- public:
-  /// Opens (truncates) `path`; throws std::runtime_error when it cannot.
-  TrackerLog(const std::string& path, int joints);
-  ~TrackerLog();
-  TrackerLog(const TrackerLog&) = delete;
-  TrackerLog& operator=(const TrackerLog&) = delete;
-  void write(const FlightInput& in, const FlightOutput& out);
-  /// Flushes and closes; throws std::runtime_error on a write error. Called by the destructor (which swallows).
-  void close();
-  int rows() const { return rows_; }
-
- private:
-  std::FILE* file_ = nullptr;
-  std::string path_;
-  int joints_ = 0, rows_ = 0;
-};
-
-/// The same format as a string: the header for `joints` joints, then one line per row.
-std::string trackerLogCsv(int joints, const std::vector<TrackerLogRow>& rows);
-
-struct FlightLoopOptions {
-  /// extra_time and substeps (trace points per hold) of the loop and the simulator (drive,
-  /// tolerances); the tracker's own constants are in its plan: build it with the same options.
-  ValidationOptions validation;
-  /// Validity flags of sample k at time t (e.g. a vision dropout); empty: every sample valid. A
-  /// sample without kFlightValidVision also gets a NaN target_rel (the camera's garbage).
-  std::function<unsigned(int sample, double t)> valid;
-  TrackerLog* log = nullptr;  ///< one row per sdf_step when set
-};
-
-/// The C tracker's flight (file comment), reported like ValidationResult.
-struct FlightResult {
-  DockingStatus status = DockingStatus::Timeout;  ///< Captured, Singular, Timeout (or another safe hold), SolverFailure
-  std::string message;
-  int tracker_status = 0;        ///< the last sdf_step's status
-  int tracker_mode = 0;          ///< its mode
-  double time = 0.0;             ///< last sample [s]
-  double final_error = 0.0;      ///< true |P_T - P_0| then [m]
-  double normal_speed = 0.0, tangential_speed = 0.0, impulse = 0.0;  ///< at the capture sample
-  double max_tracking_error = 0.0;  ///< max true |p_A,plan(t_k) - P_0| over t_k <= T [m]
-  double frame_rotation = 0.0;      ///< max |frame angle - initial| along the trace [rad]
-  double min_sigma = std::numeric_limits<double>::infinity();  ///< smallest sigma_min the tracker reported
-  int samples = 0;
-  int dropout_samples = 0;       ///< samples with SDF_WARN_VISION_DROPOUT
-  int rate_errors = 0;           ///< sdf_rate calls inside a hold that did not return SDF_OK
-  std::vector<double> sample_t;
-};
-
-/// Flies `trajectory` with `tracker` (initialised on the plan of the same trajectory) on the true
-/// chain from the problem's initial posture (file comment). Throws std::invalid_argument for an
-/// empty trajectory or one of another dimension.
-FlightResult flyFlight(const DockingProblem& problem, const Trajectory& trajectory, FlightTracker& tracker,
-                       const FlightLoopOptions& options = {});
 
 }  // namespace symdock

@@ -2,12 +2,14 @@
 // it: the folder's layout, the tracker sources byte for byte against flight/, the manifest's SHA-256,
 // both builds' CRCs, --real float, verify's checks (every corruption is a CorruptError, exit 12), its
 // flight of the folder's plan with the C tracker (the same log as the plan's validation), a replay
-// that misses (exit 14), and the atomic folder (whole or not at all).
+// that misses (exit 14), and the atomic folder (whole or not at all); the plan source written on its
+// own (writeFlightPlanSource, handoff/flight_plan_source.hpp), both files or none.
 #include "handoff_fixtures.hpp"
 
 #include "handoff/export.hpp"
 #include "handoff/export_format_flight.hpp"
 #include "handoff/flight_icd.hpp"
+#include "handoff/flight_plan_source.hpp"
 #include "handoff/plan_directory.hpp"
 #include "handoff/verify.hpp"
 
@@ -18,6 +20,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -338,6 +341,28 @@ TEST_F(HandoffFlightC, TheFolderAppearsWholeOrNotAtAll) {
   for (const auto& e : fs::directory_iterator(dir_ / "plan")) {
     EXPECT_EQ(e.path().filename().string().rfind(".flight-c", 0), std::string::npos) << e.path();  // no temporaries
   }
+}
+
+// writeFlightPlanSource: both files, flightPlanSource's bytes; a directory that cannot be written
+// is an OutputError (exit 4) naming the path, with neither file left behind.
+TEST_F(HandoffFlightC, ThePlanSourceIsWrittenAsBothFilesOrNeither) {
+  const FlightPlanData data = makeFlightPlanData(problem_, result_.optimization->trajectory);
+  const FlightPlanSource src = flightPlanSource(data);
+  writeFlightPlanSource(data, (dir_ / "src").string());
+  EXPECT_EQ(slurp(dir_ / "src" / kFlightPlanHeaderFile), src.header);
+  EXPECT_EQ(slurp(dir_ / "src" / kFlightPlanSourceFile), src.source);
+  try {
+    writeFlightPlanSource(data, (dir_ / "no" / "src").string());
+    ADD_FAILURE() << "wrote into a missing parent";
+  } catch (const OutputError& e) {
+    EXPECT_EQ(e.code(), kExitOutput);
+    EXPECT_NE(std::string(e.what()).find((dir_ / "no").string()), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "no"));
+  // sdf_plan_data.c is a directory there: refused before either file is written.
+  fs::create_directories(dir_ / "busy" / kFlightPlanSourceFile);
+  EXPECT_THROW(writeFlightPlanSource(data, (dir_ / "busy").string()), OutputError);
+  EXPECT_FALSE(fs::exists(dir_ / "busy" / kFlightPlanHeaderFile));
 }
 
 }  // namespace

@@ -3,12 +3,20 @@
 // Plans the problem (symdock::plan, default options) — or, with --synthetic, takes a rest-to-motion
 // cubic joint trajectory from the initial posture over 4 s with the target at its end (for sizes the
 // planner is slow at: the resource measurements at N = 50) — flies it with the double C tracker on
-// the true dynamics (planner/flight_tracker.hpp), and writes OUT_DIR/sdf_plan_data.h/.c (the plan as
-// C data for both builds) and OUT_DIR/tracker_log.csv (one row per sdf_step). Prints one summary
-// line; exit 0 when the flight captured, 1 otherwise, 2 on a usage or input error.
+// the true dynamics (validatePlanWith, planner/validation.hpp), and writes OUT_DIR/sdf_plan_data.h/.c
+// (the plan as C data for both builds, handoff/flight_plan_source.hpp) and OUT_DIR/tracker_log.csv
+// (one row per sdf_step, handoff/tracker_log.hpp), all three or none (OutputSet; OUT_DIR is created
+// when missing, its parent must exist). Prints one summary line; exit 0 when the flight captured, 1
+// otherwise, 4 (OutputError) when the files cannot be written, 2 on another usage or input error.
+#include "handoff/flight_plan_source.hpp"
+#include "handoff/output_set.hpp"
+#include "handoff/plan_directory.hpp"
+#include "handoff/tracker_log.hpp"
 #include "kinematics/symmetric_model.hpp"
 #include "planner/flight_tracker.hpp"
 #include "planner/plan.hpp"
+#include "planner/validation.hpp"
+#include "problems/errors.hpp"
 #include "problems/problem.hpp"
 
 #include <cstdio>
@@ -51,6 +59,7 @@ int main(int argc, char** argv) {
   try {
     DockingProblem problem = loadProblem(argv[1]);
     const std::string dir = argv[2];
+    OutputSet out = OutputSet::directory(dir, kFlightPlanSourceFile);  // checked before the planning
     Trajectory traj;
     if (argc == 4) {
       traj = syntheticTrajectory(problem);
@@ -64,17 +73,18 @@ int main(int argc, char** argv) {
       traj = r.optimization->trajectory;
     }
     const FlightPlanData data = makeFlightPlanData(problem, traj);
-    writeFlightPlanSource(data, dir);
     auto tracker = makeFlightTracker(data);
-    TrackerLog log(dir + "/tracker_log.csv", problem.chain.numJoints());
-    FlightLoopOptions o;
-    o.log = &log;
-    const FlightResult f = flyFlight(problem, traj, *tracker, o);
-    log.close();
-    std::printf("flight_export: %s (n = %d, N = %d, K = %d): %s at t = %.3f s, error %.3f mm, v_n = %.5f m/s, %d rows -> %s\n",
+    const ValidationResult f = validatePlanWith(problem, data, traj, *tracker);
+    addFlightPlanSource(out, data);
+    out.add(kPlanTrackerLogFile, trackerLogCsv(problem.chain.numJoints(), f.tracker_log));
+    out.commit();
+    std::printf("flight_export: %s (n = %d, N = %d, K = %d): %s at t = %.3f s, error %.3f mm, v_n = %.5f m/s, %zu rows -> %s\n",
                 problem.name.c_str(), data.n_links, data.n_joints, data.numKnots(), toString(f.status), f.time,
-                1e3 * f.final_error, f.normal_speed, log.rows(), dir.c_str());
+                1e3 * f.final_error, f.normal_speed, f.tracker_log.size(), dir.c_str());
     return f.status == DockingStatus::Captured ? 0 : 1;
+  } catch (const OutputError& e) {
+    std::fprintf(stderr, "flight_export: %s\n", e.what());
+    return e.code();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "flight_export: %s\n", e.what());
     return 2;

@@ -1,14 +1,18 @@
-// Software in the loop: the C tracker (double and float builds) flies planned problems on the true
-// free-floating dynamics through the bridge (planner/flight_tracker.hpp), side by side with
-// validatePlan (docs/flight.md §3.4).
+// Software in the loop: the C tracker (double and float builds, planner/flight_tracker.hpp) flies
+// planned problems on the true free-floating dynamics in validatePlan's loop (validatePlanWith,
+// planner/validation.hpp), side by side with the plan's own validation (docs/flight.md §3.4).
 #include "float_tracker.hpp"
 #include "dynamics/problem_setup.hpp"
+#include "handoff/flight_plan_source.hpp"
+#include "handoff/tracker_log.hpp"
 #include "planner/flight_tracker.hpp"
 #include "planner/plan.hpp"
+#include "planner/validation.hpp"
 #include "problems/problem.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -48,12 +52,31 @@ std::unique_ptr<FlightTracker> tracker(const FlightPlanData& data, FlightReal re
   return real == FlightReal::Double ? makeFlightTracker(data) : makeFloatFlightTracker(data);
 }
 
-void expectCapturedInWindow(const DockingProblem& p, const FlightResult& f) {
+/// `tracker` (initialised on `data`, the plan of `traj`) flown on the true chain in validatePlan's
+/// loop. A sdf_rate call that refuses a time inside the hold it commands is a std::logic_error there.
+ValidationResult fly(const DockingProblem& problem, const Trajectory& traj, const FlightPlanData& data,
+                     FlightTracker& tracker, const ValidationOptions& options = {}, const ValidationHooks& hooks = {}) {
+  return validatePlanWith(problem, data, traj, tracker, options, {}, hooks);
+}
+
+/// The last sdf_step's status and mode (the log's last row).
+int lastStatus(const ValidationResult& f) { return f.tracker_log.empty() ? -1 : f.tracker_log.back().out.status; }
+int lastMode(const ValidationResult& f) { return f.tracker_log.empty() ? -1 : f.tracker_log.back().out.mode; }
+
+/// Samples whose sdf_step returned SDF_WARN_VISION_DROPOUT.
+int dropoutSamples(const ValidationResult& f) {
+  return static_cast<int>(std::count_if(f.tracker_log.begin(), f.tracker_log.end(), [](const TrackerLogRow& row) {
+    return std::string(flightStatusName(row.out.status)) == "SDF_WARN_VISION_DROPOUT";
+  }));
+}
+
+void expectCapturedInWindow(const DockingProblem& p, const ValidationResult& f) {
   EXPECT_EQ(f.status, DockingStatus::Captured) << f.message;
   EXPECT_LT(f.final_error, p.control.capture_tolerance);
   EXPECT_GE(f.normal_speed, p.target.capture_speed_min);
   EXPECT_LE(f.normal_speed, p.target.capture_speed_max);
-  EXPECT_EQ(f.rate_errors, 0);
+  EXPECT_EQ(lastMode(f), static_cast<int>(FlightMode::Captured));
+  EXPECT_EQ(static_cast<int>(f.tracker_log.size()), f.samples);
 }
 
 class FlightSil : public ::testing::TestWithParam<std::tuple<const char*, FlightReal>> {};
@@ -69,12 +92,18 @@ TEST_P(FlightSil, CapturesInsideTheWindowLikeValidatePlan) {
   const Trajectory& traj = pl.result.optimization->trajectory;
   const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
   auto t = tracker(data, real);
-  const FlightResult f = flyFlight(pl.problem, traj, *t);
+  const ValidationResult f = fly(pl.problem, traj, data, *t);
   expectCapturedInWindow(pl.problem, f);
   const ValidationResult& v = *pl.result.validation;
-  // The flight computer's law captures at the same sample as the validation tracker (at T).
+  // The flight computer's law captures at the same sample as the plan's validation (at T).
   EXPECT_NEAR(f.time, v.time, 1e-9);
   EXPECT_LT(f.max_tracking_error, 2.0 * v.max_tracking_error + 1e-3);
+  if (real == FlightReal::Double) {
+    // The plan's validation is this flight: the same tracker build in the same loop.
+    EXPECT_EQ(f.final_error, v.final_error);
+    EXPECT_EQ(f.normal_speed, v.normal_speed);
+    EXPECT_EQ(f.max_tracking_error, v.max_tracking_error);
+  }
   std::printf("[flight] %-20s %-6s  C tracker: t = %.3f s, error %.4f mm, v_n = %.6f m/s, v_t = %.6f m/s, "
               "tracking %.3f mm, frame %.3f deg | validatePlan: t = %.3f s, error %.4f mm, v_n = %.6f m/s, "
               "v_t = %.6f m/s, tracking %.3f mm\n",
@@ -102,11 +131,11 @@ TEST(FlightWide, GivesTheFlightBuildsCommandsBitForBit) {
   auto flight = makeFlightTracker(data);
   auto wide = makeWideFlightTracker(data);
   EXPECT_EQ(wide->real(), FlightReal::Double);
-  const FlightResult rf = flyFlight(pl.problem, traj, *flight), rw = flyFlight(pl.problem, traj, *wide);
+  const ValidationResult rf = fly(pl.problem, traj, data, *flight), rw = fly(pl.problem, traj, data, *wide);
   expectCapturedInWindow(pl.problem, rw);
   EXPECT_EQ(rw.samples, rf.samples);
   EXPECT_EQ(rw.sample_t, rf.sample_t);
-  EXPECT_EQ(rw.tracker_mode, rf.tracker_mode);
+  EXPECT_EQ(lastMode(rw), lastMode(rf));
   EXPECT_EQ(rw.final_error, rf.final_error);
   EXPECT_EQ(rw.normal_speed, rf.normal_speed);
   EXPECT_EQ(rw.min_sigma, rf.min_sigma);
@@ -146,14 +175,14 @@ TEST_P(FlightSilImpact, BothBuildsCaptureInsideTheWindow) {
   const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
   auto d = makeFlightTracker(data);
   auto f = makeFloatFlightTracker(data);
-  const FlightResult rd = flyFlight(pl.problem, traj, *d), rf = flyFlight(pl.problem, traj, *f);
+  const ValidationResult rd = fly(pl.problem, traj, data, *d), rf = fly(pl.problem, traj, data, *f);
   expectCapturedInWindow(pl.problem, rd);
   expectCapturedInWindow(pl.problem, rf);
   const ValidationResult& v = *pl.result.validation;
   EXPECT_NEAR(rd.time, v.time, 1e-9);
   EXPECT_NEAR(rf.time, rd.time, 1e-9);
   EXPECT_EQ(rf.samples, rd.samples);
-  EXPECT_EQ(rf.tracker_mode, rd.tracker_mode);
+  EXPECT_EQ(lastMode(rf), lastMode(rd));
   EXPECT_LT(std::abs(rf.final_error - rd.final_error), 1e-6);
   EXPECT_LT(std::abs(rf.normal_speed - rd.normal_speed), 1e-6);
   std::printf("[flight] impact %-20s T = %.3f s | double: t = %.3f s, error %.4f mm, v_n = %.6f m/s | float: t = %.3f s, "
@@ -177,11 +206,17 @@ TEST_P(FlightDropout, TwoSampleVisionDropoutMidManoeuvreStillCaptures) {
   const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
   auto t = tracker(data, GetParam());
   const int mid = static_cast<int>(0.5 * traj.duration() / pl.problem.control.sampling_time);
-  FlightLoopOptions o;
-  o.valid = [mid](int k, double) { return (k == mid || k == mid + 1) ? kFlightValidEncoders : kFlightValidEncoders | kFlightValidVision; };
-  const FlightResult f = flyFlight(pl.problem, traj, *t, o);
+  ValidationHooks h;
+  h.valid = [mid](int k, double) { return (k == mid || k == mid + 1) ? kFlightValidEncoders : kFlightValidEncoders | kFlightValidVision; };
+  const ValidationResult f = fly(pl.problem, traj, data, *t, {}, h);
   expectCapturedInWindow(pl.problem, f);
-  EXPECT_EQ(f.dropout_samples, 2);
+  EXPECT_EQ(dropoutSamples(f), 2);
+  // The tracker was given those samples without vision, and a NaN camera vector.
+  for (int k : {mid, mid + 1}) {
+    const FlightInput& in = f.tracker_log[static_cast<std::size_t>(k)].in;
+    EXPECT_EQ(in.valid, kFlightValidEncoders) << k;
+    EXPECT_TRUE(std::isnan(in.target_rel.x()) && std::isnan(in.target_rel.y())) << k;
+  }
   std::printf("[flight] dropout %s: samples %d and %d without vision, captured at t = %.3f s, error %.3f mm, "
               "v_n = %.5f m/s\n", toString(GetParam()), mid, mid + 1, f.time, 1e3 * f.final_error, f.normal_speed);
 }
@@ -189,35 +224,29 @@ TEST_P(FlightDropout, TwoSampleVisionDropoutMidManoeuvreStillCaptures) {
 TEST_P(FlightDropout, ThreeSamplesWithoutVisionEndInTheSafeHold) {
   const Planned& pl = planned("matunaga_four_link");
   const Trajectory& traj = pl.result.optimization->trajectory;
-  auto t = tracker(makeFlightPlanData(pl.problem, traj), GetParam());
-  FlightLoopOptions o;
-  o.valid = [](int k, double) { return (k >= 3 && k <= 5) ? kFlightValidEncoders : kFlightValidEncoders | kFlightValidVision; };
-  const FlightResult f = flyFlight(pl.problem, traj, *t, o);
+  const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
+  auto t = tracker(data, GetParam());
+  ValidationHooks h;
+  h.valid = [](int k, double) { return (k >= 3 && k <= 5) ? kFlightValidEncoders : kFlightValidEncoders | kFlightValidVision; };
+  const ValidationResult f = fly(pl.problem, traj, data, *t, {}, h);
   EXPECT_EQ(f.status, DockingStatus::Timeout);
-  EXPECT_EQ(f.tracker_mode, static_cast<int>(FlightMode::SafeHold));
-  EXPECT_STREQ(flightStatusName(f.tracker_status), "SDF_ERR_VISION_LOST");
+  EXPECT_EQ(lastMode(f), static_cast<int>(FlightMode::SafeHold));
+  EXPECT_STREQ(flightStatusName(lastStatus(f)), "SDF_ERR_VISION_LOST");
   EXPECT_EQ(f.samples, 6);
 }
 
 INSTANTIATE_TEST_SUITE_P(Builds, FlightDropout, ::testing::Values(FlightReal::Double, FlightReal::Float),
                          [](const auto& info) { return std::string(toString(info.param)); });
 
-// The log: a header with the documented columns, one row per sdf_step, %.17g numbers.
+// The log (handoff/tracker_log.hpp): a header with the documented columns, one row per sdf_step, %.17g numbers.
 TEST(FlightLog, OneRowPerStepWithTheDocumentedColumns) {
   const Planned& pl = planned("matunaga_four_link");
   const Trajectory& traj = pl.result.optimization->trajectory;
-  auto t = makeFlightTracker(makeFlightPlanData(pl.problem, traj));
-  const std::string path = ::testing::TempDir() + "/tracker_log_test.csv";
-  FlightResult f;
-  {
-    TrackerLog log(path, pl.problem.chain.numJoints());
-    FlightLoopOptions o;
-    o.log = &log;
-    f = flyFlight(pl.problem, traj, *t, o);
-    log.close();
-    EXPECT_EQ(log.rows(), f.samples);
-  }
-  std::ifstream in(path);
+  const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
+  auto t = makeFlightTracker(data);
+  const ValidationResult f = fly(pl.problem, traj, data, *t);
+  EXPECT_EQ(static_cast<int>(f.tracker_log.size()), f.samples);
+  std::istringstream in(trackerLogCsv(pl.problem.chain.numJoints(), f.tracker_log));
   std::string header;
   std::getline(in, header);
   EXPECT_EQ(header, "t,theta_1,theta_2,theta_3,target_rel_x,target_rel_y,valid,rate_1,rate_2,rate_3,mode,status");
@@ -232,10 +261,17 @@ TEST(FlightLog, OneRowPerStepWithTheDocumentedColumns) {
   // The last row: the capture sample, mode 4 (SDF_MODE_CAPTURED), status 0, valid 3.
   EXPECT_NE(last.find(",3,"), std::string::npos);
   EXPECT_EQ(last.substr(last.size() - 4), ",4,0");
-  std::remove(path.c_str());
+  // %.17g: the first row's time and first encoder read back as the logged doubles.
+  std::istringstream first(trackerLogCsv(pl.problem.chain.numJoints(), {f.tracker_log.front()}));
+  std::getline(first, line);
+  std::getline(first, line);
+  EXPECT_EQ(std::stod(line.substr(0, line.find(','))), f.tracker_log.front().in.t);
+  const std::size_t c1 = line.find(',') + 1;
+  EXPECT_EQ(std::stod(line.substr(c1, line.find(',', c1) - c1)), f.tracker_log.front().in.theta(0));
 }
 
-// The generated C source holds the same plan: both CRCs, the arrays as %.17g literals.
+// The generated C source (handoff/flight_plan_source.hpp) holds the same plan: both CRCs, the arrays
+// as %.17g literals; written as both files.
 TEST(FlightSource, GeneratedPlanSourceCarriesBothCrcs) {
   const Planned& pl = planned("matunaga_four_link");
   const FlightPlanData data = makeFlightPlanData(pl.problem, pl.result.optimization->trajectory);
@@ -266,7 +302,7 @@ TEST(FlightFloat, FliesTheDoubleFlightUpToRounding) {
     const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
     auto d = makeFlightTracker(data);
     auto f = makeFloatFlightTracker(data);
-    const FlightResult rd = flyFlight(pl.problem, traj, *d), rf = flyFlight(pl.problem, traj, *f);
+    const ValidationResult rd = fly(pl.problem, traj, data, *d), rf = fly(pl.problem, traj, data, *f);
     EXPECT_EQ(rd.samples, rf.samples) << name;
     EXPECT_EQ(rd.status, rf.status) << name;
     EXPECT_LT(std::abs(rd.final_error - rf.final_error), 1e-6) << name;
@@ -282,10 +318,11 @@ TEST(FlightFloat, FliesTheDoubleFlightUpToRounding) {
 TEST(FlightSilTorque, Table1CapturesOnTheTorqueDrive) {
   const Planned& pl = planned("matunaga_four_link");
   const Trajectory& traj = pl.result.optimization->trajectory;
-  auto t = makeFlightTracker(makeFlightPlanData(pl.problem, traj));
-  FlightLoopOptions o;
-  o.validation.simulator = simulatorOptions(pl.problem, Drive::Torque);
-  const FlightResult f = flyFlight(pl.problem, traj, *t, o);
+  const FlightPlanData data = makeFlightPlanData(pl.problem, traj);
+  auto t = makeFlightTracker(data);
+  ValidationOptions o;
+  o.simulator = simulatorOptions(pl.problem, Drive::Torque);
+  const ValidationResult f = fly(pl.problem, traj, data, *t, o);
   expectCapturedInWindow(pl.problem, f);
   std::printf("[flight] torque drive: captured at t = %.3f s, error %.4f mm, v_n = %.6f m/s\n", f.time, 1e3 * f.final_error,
               f.normal_speed);
