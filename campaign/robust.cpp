@@ -261,7 +261,7 @@ std::vector<RunSample> flyRuns(const DockingProblem& problem, const RobustOption
       const std::size_t i = next.fetch_add(1);
       if (i >= count || failed.load()) return;
       try {
-        if (deadline.expired()) throw budgetError(deadline, "the robust certificate's flights");
+        if (deadline.expired()) throwExpired(deadline, "the robust certificate's flights");
         Draw d = drawRun(problem, ro.dispersions, ro.seed, first + i);
         RunSample& s = out[i];
         s.flight = flyTracker(d.problem, plan.onboard, *plan.trajectory, d.simulator);
@@ -492,7 +492,7 @@ std::string roundLine(int round, const RobustRound& rr, double cost_percent, con
 PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options, const RobustOptions& ro) {
   checkOptions(ro);
   const auto t0 = std::chrono::steady_clock::now();
-  const Deadline deadline = std::isfinite(options.max_seconds) ? Deadline(options.max_seconds) : Deadline();
+  const Deadline deadline(options.max_seconds, options.stop);  // inf: no budget; the stop flag: Ctrl-C
   const std::size_t n_cert = ro.runs > 0 ? ro.runs : certificateRuns(ro.docked, ro.confidence, ro.misses);
   const auto report = [&options](const std::string& line) {
     if (options.on_stage) options.on_stage(3, line);
@@ -527,7 +527,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     po.speed_margin_hi += m.speed_hi;
     po.clearance_margin += m.clearance;
     if (deadline.limited()) {
-      if (deadline.expired()) throw budgetError(deadline, "the robust planner's plans");
+      if (deadline.expired()) throwExpired(deadline, "the robust planner's plans");
       po.max_seconds = deadline.remaining();
     }
     const bool first = !compared;

@@ -19,6 +19,7 @@
 #include <boost/random/normal_distribution.hpp>
 #include <boost/random/uniform_real_distribution.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -179,6 +180,25 @@ TEST(RobustPlan, AFeedbackTimeTooShortForTheLateCapturesIsLengthened) {
     flyTracker(d.problem, onboard, n.optimization->trajectory, d.simulator).countFailure(nominal, d.problem);
   }
   EXPECT_GT(nominal.not_captured, 0u);
+}
+
+TEST(RobustPlan, AStopRequestDuringTheFlightsEndsThemWithInterruptedError) {
+  // Ctrl-C (PlanOptions::stop) once the nominal plan is validated: the sizing flights that follow
+  // stop at their next run, not after the round (nor at the next plan).
+  std::atomic<bool> stop{false};
+  PlanOptions po = quiet();
+  po.stop = &stop;
+  po.on_stage = [&stop](int, const std::string& line) {
+    if (line.rfind("validation:", 0) == 0) stop.store(true);
+  };
+  RobustOptions ro;
+  try {
+    (void)planRobust(table1(), po, ro);
+    FAIL() << "planRobust returned";
+  } catch (const InterruptedError& e) {
+    EXPECT_EQ(e.code(), kExitInterrupted);
+    EXPECT_NE(std::string(e.what()).find("the robust certificate's flights"), std::string::npos) << e.what();
+  }
 }
 
 TEST(RobustPlan, ADispersionThatCannotBeMetIsRefused) {
