@@ -74,10 +74,10 @@ void printRobust(const RobustCertificate& c) {
                            c.margins.feedback_speed > 0.0
                                ? fmt::format(", feedback speed after T {:.4f} mm/s", 1e3 * c.margins.feedback_speed)
                                : std::string(),
-                           c.rounds.size(), c.sizing_runs, c.time);
-  std::cout << fmt::format("               dispersions SHA-256 {}\n", c.dispersions_sha256);
                            c.margins.extra_time > 0.0 ? fmt::format(", feedback time after T {:.2f} s", c.margins.extra_time)
                                                       : std::string(),
+                           c.rounds.size(), c.sizing_runs, c.time);
+  std::cout << fmt::format("               dispersions SHA-256 {}\n", c.dispersions_sha256);
 }
 
 /// The robust planner's options of `plan` (campaign/robust.hpp robustOptionsOf): --robust P with
