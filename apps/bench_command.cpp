@@ -40,10 +40,10 @@ int runBenchCommand(const BenchCommandOptions& opt, bool json, Distribution& dis
   if (!result.root) return campaignExitCode(result);
   if (out) {
     writeBenchFiles(result, *out);
-    result.summary["out"] = out->dir().string();
+    result.summary.out = out->dir().string();
   }
   if (json) {
-    std::cout << result.summary.dump(2) << '\n';
+    std::cout << result.summaryJson().dump(2) << '\n';
   } else {
     const std::string& md = result.markdown;
     std::cout << md.substr(0, md.find("\n## Problems where"));

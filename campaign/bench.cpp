@@ -463,34 +463,23 @@ std::string nowUtc() {
   return buf;
 }
 
-Json benchSummary(const std::vector<BenchRecord>& table, const CampaignOutcome& rows) {
+BenchSummary benchSummary(const std::vector<BenchRecord>& table, const CampaignOutcome& rows, std::size_t problems) {
   const auto stats = methodStats(table);
-  Json j;
-  j["status"] = rows.interrupted ? "interrupted" : "completed";
-  j["problems"] = problemOrder(table).size();
-  j["runs"] = table.size();
-  j["planned_runs"] = rows.planned;
-  Json m = Json::object();
+  BenchSummary s;
+  s.interrupted = rows.interrupted;
+  s.problems = problems;
+  s.runs = table.size();
+  s.planned_runs = rows.planned;
   for (const std::string& name : tableMethods(table)) {
     const auto it = stats.find(name);
     if (it == stats.end()) continue;
     const MethodStats& st = it->second;
-    auto n = [](double v) { return std::isfinite(v) ? Json(roundSig(v)) : Json(nullptr); };
-    m[name] = {{"runs", st.runs},
-               {"docked", st.docked},
-               {"success_rate", roundSig(static_cast<double>(st.docked) / static_cast<double>(st.runs))},
-               {"median_time", n(quantile(st.time, 0.5))},
-               {"worst_time", n(maxFinite(st.time))},
-               {"median_normal_speed", n(quantile(st.v_n, 0.5))},
-               {"median_impulse", n(quantile(st.impulse, 0.5))},
-               {"min_clearance", n(quantile(st.clearance, 0.0))},
-               {"median_compute_time", n(quantile(st.compute, 0.5))}};
+    s.methods.push_back({name, st.runs, st.docked, quantile(st.time, 0.5), maxFinite(st.time), quantile(st.v_n, 0.5),
+                         quantile(st.impulse, 0.5), quantile(st.clearance, 0.0), quantile(st.compute, 0.5)});
   }
-  j["methods"] = m;
-  j["only_planner_docks"] = onlyPlannerDocks(table);
-  j["wall_time"] = roundSig(rows.wall_time, 4);
-  j["out"] = nullptr;
-  return j;
+  s.only_planner_docks = onlyPlannerDocks(table);
+  s.wall_time = rows.wall_time;
+  return s;
 }
 
 }  // namespace
@@ -507,7 +496,7 @@ BenchResult runBench(const BenchCampaign& campaign, const CampaignControl& contr
   if (!result.root) return result;
   result.runs = readRecords(lines, BenchRecord{});
   result.markdown = summaryMd(result.runs, campaign.options.seeds, result.planned, result.interrupted);
-  result.summary = benchSummary(result.runs, result);
+  result.summary = benchSummary(result.runs, result, problemOrder(result.runs).size());
   return result;
 }
 

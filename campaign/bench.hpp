@@ -95,7 +95,9 @@ struct BenchResult : CampaignOutcome {
   std::vector<BenchRecord> runs;   ///< the runs done, by index: the numbers as results.csv prints them
   /// results.csv's text.
   std::string csv() const { return resultsCsv(runs); }
-  nlohmann::ordered_json summary;  ///< `symdock bench --json` ("out": null)
+  BenchSummary summary;            ///< `symdock bench --json`'s content (out set by whoever writes the files)
+  /// `symdock bench --json`'s object.
+  Json summaryJson() const { return benchSummaryJson(summary); }
   std::string markdown;            ///< summary.md
 };
 

@@ -3,6 +3,7 @@
 // campaign/bench.hpp.
 #pragma once
 
+#include "handoff/json_numbers.hpp"
 #include "handoff/record_codec.hpp"
 
 #include <cmath>
@@ -65,5 +66,28 @@ void visitFields(R& r, V& v) {
 
 /// results.csv's text: the header, then one line per run.
 std::string resultsCsv(const std::vector<BenchRecord>& runs);
+
+/// One method's part of a bench summary (NaN where no run docked).
+struct BenchMethodSummary {
+  std::string method;
+  std::size_t runs = 0, docked = 0;
+  double median_time = std::nan(""), worst_time = std::nan("");  ///< [s] of the docked runs
+  double median_normal_speed = std::nan(""), median_impulse = std::nan("");  ///< [m/s], [N s] of the docked runs
+  double min_clearance = std::nan("");        ///< [m] over every run
+  double median_compute_time = std::nan("");  ///< [s] (a wall clock)
+};
+
+/// `symdock bench --json` (docs/commands.md "symdock bench").
+struct BenchSummary {
+  bool interrupted = false;
+  std::size_t problems = 0, runs = 0, planned_runs = 0;
+  std::vector<BenchMethodSummary> methods;     ///< in benchMethods() order, the methods that ran
+  std::vector<std::string> only_planner_docks; ///< the problems where a plan docks and no controller does
+  double wall_time = 0.0;                      ///< [s]
+  std::optional<std::string> out;              ///< the output directory written, if any
+};
+
+/// The summary's JSON object: numbers to 10 significant digits (the wall time to 4), NaN as null.
+Json benchSummaryJson(const BenchSummary& summary);
 
 }  // namespace symdock

@@ -99,13 +99,13 @@ TEST(CampaignBench, StopAfterKRunsKeepsTheFirstK) {
     EXPECT_EQ(back.docked, r.runs[i].docked);
   }
   EXPECT_EQ(splitCsv(benchHeader()).size(), 21u);
-  EXPECT_EQ(r.summary["status"], "interrupted");
-  EXPECT_EQ(r.summary["runs"], k);
-  EXPECT_EQ(r.summary["planned_runs"], c.runs.size());
-  EXPECT_EQ(r.summary["methods"]["symmetric"]["runs"], 1);
-  EXPECT_EQ(r.summary["methods"]["semisymmetric"]["runs"], 1);
-  EXPECT_FALSE(r.summary["methods"].contains("plan_time"));
-  EXPECT_TRUE(r.summary["out"].is_null());
+  EXPECT_EQ(r.summaryJson()["status"], "interrupted");
+  EXPECT_EQ(r.summaryJson()["runs"], k);
+  EXPECT_EQ(r.summaryJson()["planned_runs"], c.runs.size());
+  EXPECT_EQ(r.summaryJson()["methods"]["symmetric"]["runs"], 1);
+  EXPECT_EQ(r.summaryJson()["methods"]["semisymmetric"]["runs"], 1);
+  EXPECT_FALSE(r.summaryJson()["methods"].contains("plan_time"));
+  EXPECT_TRUE(r.summaryJson()["out"].is_null());
   // The files of the runs done: complete, every one.
   const fs::path d = symdock::testing::scratchDir("campaign", "bench_files");
   OutputSet out = OutputSet::directory((d / "out").string(), "results.csv");
@@ -131,6 +131,6 @@ TEST(CampaignBench, RobustMethodIsOptInAndDocksWhenCertified) {
   ASSERT_TRUE(robust.time && benchRecord(c, 3).time);
   EXPECT_GT(*robust.time, *benchRecord(c, 3).time);  // slower than plan_time: its margins
   const BenchResult r = runBench(c);
-  EXPECT_EQ(r.summary["methods"]["plan_robust"]["docked"], 1);
+  EXPECT_EQ(r.summaryJson()["methods"]["plan_robust"]["docked"], 1);
   EXPECT_EQ(benchIdentity(c)["robust"], 0.997);
 }

@@ -186,11 +186,11 @@ py::dict benchPy(const std::vector<std::string>& suites, int seeds, int jobs, co
         result = bench(o, control);
         if (out) {
           writeBenchFiles(result, *out);
-          result.summary["out"] = out->dir().string();
+          result.summary.out = out->dir().string();
         }
       },
       [&] { stop.requestStop(); }, [&] { relay.deliver(); });
-  py::dict d = toPython(result.summary).cast<py::dict>();
+  py::dict d = toPython(result.summaryJson()).cast<py::dict>();
   d["results"] = columnsDict(recordColumns(result.runs, BenchRecord{}));
   return finish(d, result.runs.size(), result.planned, interrupted || result.interrupted);
 }
