@@ -1,7 +1,8 @@
 """Builds the symdock wheel (metadata: pyproject.toml; docs/python.md#install).
 
 The extension symdock._core is the CMake target symdock_python, built by the project's own CMake build and
-copied into the wheel next to the pure-Python package python/symdock (with its py.typed and .pyi stubs).
+copied into the wheel next to the pure-Python package python/symdock (with its py.typed and .pyi stubs), with
+the HDF5 module libsymdock_hdf5.so beside it.
 The version is project(symdock VERSION ...) of CMakeLists.txt, read here at build time.
 
 Environment:
@@ -69,6 +70,13 @@ class CMakeBuildExt(build_ext):
         dest.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(built, dest)
         print(f"setup.py: copied {built} to {dest}", flush=True)
+        # The HDF5 module, which _core loads from its own folder on the first hdf5 export or verify
+        # (docs/architecture.md "The HDF5 module"); the CMake target symdock_python puts it there.
+        module = package / "libsymdock_hdf5.so"
+        if not module.is_file():
+            sys.exit(f"setup.py: {module} was not built with symdock_python")
+        shutil.copy2(module, dest.parent / module.name)
+        print(f"setup.py: copied {module} to {dest.parent}", flush=True)
 
 
 build_base = os.environ.get("SYMDOCK_PY_BUILD_BASE") or os.path.join("build", "python-package")

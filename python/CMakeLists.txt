@@ -22,6 +22,13 @@ target_sources(symdock_python PRIVATE src/traces.cpp)
 set_target_properties(symdock_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_pkg})
 symdock_libraries(_libs)
 target_link_libraries(symdock_python PRIVATE ${_libs} nlohmann_json::nlohmann_json)
+# The HDF5 module beside the extension, where the core looks first (handoff/hdf5_module_detail.hpp):
+# in the package built here, installed, and in the wheel (setup.py).
+add_custom_command(OUTPUT ${_pkg}/libsymdock_hdf5.so
+                   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:symdock_hdf5> ${_pkg}/libsymdock_hdf5.so
+                   DEPENDS symdock_hdf5 $<TARGET_FILE:symdock_hdf5> VERBATIM)
+add_custom_target(symdock_python_hdf5 DEPENDS ${_pkg}/libsymdock_hdf5.so)
+add_dependencies(symdock_python symdock_python_hdf5)
 
 # The pure-Python part of the package (with its type stubs and py.typed marker), copied next to the
 # extension at build time.
@@ -35,6 +42,7 @@ endforeach()
 set(SYMDOCK_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE PATH
     "Where `cmake --install` puts the symdock Python package (relative to the prefix)")
 install(TARGETS symdock_python LIBRARY DESTINATION ${SYMDOCK_PYTHON_INSTALL_DIR}/symdock)
+install(FILES $<TARGET_FILE:symdock_hdf5> DESTINATION ${SYMDOCK_PYTHON_INSTALL_DIR}/symdock)
 install(FILES ${_py} DESTINATION ${SYMDOCK_PYTHON_INSTALL_DIR}/symdock)
 
 if(SYMDOCK_BUILD_TESTS)

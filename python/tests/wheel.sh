@@ -3,8 +3,9 @@
 # (python3 -m build --no-isolation --wheel, or pip wheel --no-build-isolation without python3-build), reusing
 # the CMake build directory's symdock_python (SYMDOCK_CMAKE_BUILD_DIR), installs it into a fresh venv
 # (--system-site-packages for Debian's numpy; --no-deps, --no-index), then imports symdock there from outside
-# the source tree and plans the problem. Nothing is written into the source tree (setuptools works in a
-# temporary directory). Exit 77 (skipped) without python3-venv or a wheel builder.
+# the source tree, plans the problem, and exports and verifies a plan in hdf5 (through the wheel's own HDF5
+# module). Nothing is written into the source tree (setuptools works in a temporary directory). Exit 77
+# (skipped) without python3-venv or a wheel builder.
 # Usage: wheel.sh PYTHON SOURCE_DIR CMAKE_BUILD_DIR SYMDOCK_BINARY PROBLEM
 set -euo pipefail
 python=$1 src=$2 build=$3 binary=$4 problem=$5
@@ -55,7 +56,8 @@ done
 
 # -I: neither PYTHONPATH, the user site nor the current directory; the import must come from the venv.
 version=$("$binary" --version)
-"$tmp/venv/bin/python" -I - "$tmp/venv" "$problem" "$version" <<'EOF'
+"$binary" plan "$problem" --out "$tmp/plan" >/dev/null 2>&1 || { echo "python_wheel: symdock plan --out failed"; exit 1; }
+"$tmp/venv/bin/python" -I - "$tmp/venv" "$problem" "$version" "$tmp/plan" <<'EOF'
 import importlib.metadata
 import inspect
 import os
@@ -63,17 +65,21 @@ import sys
 
 import symdock
 
-venv, problem, cli_version = sys.argv[1:]
+venv, problem, cli_version, plan_dir = sys.argv[1:]
 package = os.path.dirname(symdock.__file__)
 assert package.startswith(os.path.realpath(venv) + os.sep) or package.startswith(venv + os.sep), package
 assert cli_version == "symdock " + symdock.__version__, (cli_version, symdock.__version__)
 assert importlib.metadata.version("symdock") == symdock.__version__, importlib.metadata.version("symdock")
-for f in ("py.typed", "_core.pyi", "__init__.py"):
+for f in ("py.typed", "_core.pyi", "__init__.py", "libsymdock_hdf5.so"):
     assert os.path.isfile(os.path.join(package, f)), f"{f} is not in the installed package {package}"
 assert list(inspect.signature(symdock.plan).parameters)[:4] == ["problem", "objective", "planner", "seed"]
 r = symdock.plan(symdock.load_problem(problem), objective="time", seed=1)
 assert r.status == "planned", r.status
+# The hdf5 format through the wheel's own HDF5 module (docs/architecture.md "The HDF5 module").
+e = symdock.export(plan_dir, "hdf5", out=os.path.join(plan_dir, "plan.h5"))
+v = symdock.verify(e["file"], problem=problem)
+assert v["status"] == "verified" and v["crc32"] == e["crc32"], (v["status"], v.get("crc32"), e["crc32"])
 print(f"python_wheel: symdock {symdock.__version__} from {package}: {r.status}, T = {r.duration:.4f} s, "
-      f"lower bound {r.lower_bound:.4f} s")
+      f"lower bound {r.lower_bound:.4f} s; hdf5 export {e['bytes']} bytes {v['status']}")
 EOF
 echo "python_wheel: passed in $((SECONDS - start)) s"
