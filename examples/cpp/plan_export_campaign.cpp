@@ -41,9 +41,8 @@ int main(int argc, char** argv) {
     mc.runs = 20;
     mc.jobs = 2;
     const symdock::MonteCarloResult m = symdock::montecarlo(mc);
-    const auto& tracker = m.summary.at("methods").at("tracker");
-    std::printf("montecarlo: the tracker docked %d of %zu dispersed true chains\n", tracker.at("docked").get<int>(),
-                m.rows.size());
+    const symdock::MethodSummary& tracker = m.summary.methods[0];  // kMontecarloMethodNames[0]: "tracker"
+    std::printf("montecarlo: the tracker docked %zu of %zu dispersed true chains\n", tracker.docked.count, m.runs.size());
     return 0;
   } catch (const symdock::Error& err) {
     std::fprintf(stderr, "error: %s\n", err.what());
