@@ -25,11 +25,12 @@ namespace {
 /// cos_psi and sin_psi of `psi`, unless they already are (FloatingData::trig_psi): the same bits.
 void updateTrig(FloatingData& data, const RefVecConst& psi) {
   const Eigen::Index n = psi.size();
-  if (data.trig_psi.size() == n && std::memcmp(data.trig_psi.data(), psi.data(), sizeof(double) * static_cast<std::size_t>(n)) == 0) {
+  if (data.trig_valid && std::memcmp(data.trig_psi.data(), psi.data(), sizeof(double) * static_cast<std::size_t>(n)) == 0) {
     return;
   }
   for (Eigen::Index k = 0; k < n; ++k) ::sincos(psi(k), &data.sin_psi(k), &data.cos_psi(k));
-  data.trig_psi = psi;
+  data.trig_psi = psi;  // preallocated: no allocation
+  data.trig_valid = true;
 }
 
 }  // namespace
@@ -37,6 +38,7 @@ void updateTrig(FloatingData& data, const RefVecConst& psi) {
 FloatingData::FloatingData(const FloatingChain& model)
     : cos_psi(VecX::Zero(model.n)),
       sin_psi(VecX::Zero(model.n)),
+      trig_psi(VecX::Zero(model.n)),
       points(Points2::Zero(2, model.n + 1)),
       centres(Points2::Zero(2, model.n)),
       point_vel(Points2::Zero(2, model.n + 1)),

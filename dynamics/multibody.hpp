@@ -44,9 +44,10 @@ struct FloatingData {
   explicit FloatingData(const FloatingChain& model);
 
   VecX cos_psi, sin_psi;  ///< e_k = (cos psi_k, sin psi_k)
-  /// The psi that cos_psi and sin_psi are of: the positions, mass matrix and bias forces of one
-  /// state share them (computed once per posture). Empty until the first.
+  /// The psi that cos_psi and sin_psi are of (when trig_valid): the positions, mass matrix and bias
+  /// forces of one state share them (computed once per posture, without allocating).
   VecX trig_psi;
+  bool trig_valid = false;
   Points2 points;         ///< P_0..P_n (2 x (n+1))            [m]
   Points2 centres;        ///< link CoMs r_1..r_n (2 x n)        [m]
   Points2 point_vel;      ///< dP_j/dt (2 x (n+1))               [m/s]
