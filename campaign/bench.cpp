@@ -224,8 +224,6 @@ struct MethodStats {
   std::map<std::string, std::size_t> failures;
 };
 
-double orNan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
-
 std::map<std::string, MethodStats> methodStats(const std::vector<BenchRecord>& t) {
   std::map<std::string, MethodStats> m;
   for (const BenchRecord& r : t) {
@@ -233,13 +231,13 @@ std::map<std::string, MethodStats> methodStats(const std::vector<BenchRecord>& t
     ++s.runs;
     if (r.docked) {
       ++s.docked;
-      s.time.push_back(orNan(r.time));
-      s.v_n.push_back(orNan(r.normal_speed));
-      s.impulse.push_back(orNan(r.impulse));
+      s.time.push_back(valueOrNan(r.time));
+      s.v_n.push_back(valueOrNan(r.normal_speed));
+      s.impulse.push_back(valueOrNan(r.impulse));
     } else {
       ++s.failures[r.failure];
     }
-    s.clearance.push_back(orNan(r.min_clearance));
+    s.clearance.push_back(valueOrNan(r.min_clearance));
     s.compute.push_back(r.compute_time);
   }
   return m;
@@ -267,7 +265,7 @@ std::map<std::string, std::map<std::string, Cell>> cells(const std::vector<Bench
     ++c.runs;
     if (r.docked) {
       ++c.docked;
-      c.time.push_back(orNan(r.time));
+      c.time.push_back(valueOrNan(r.time));
     } else {
       c.failures.insert(r.failure);
     }

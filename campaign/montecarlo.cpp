@@ -198,8 +198,6 @@ std::vector<double> column(const std::vector<MonteCarloRun>& runs, std::size_t k
   return out;
 }
 
-double orNan(const std::optional<double>& v) { return v.value_or(std::nan("")); }
-
 Rate rate(std::size_t k, std::size_t n) {
   const Interval w = wilsonInterval(k, n);
   return {k, static_cast<double>(k) / static_cast<double>(std::max<std::size_t>(n, 1)), w.low, w.high};
@@ -223,13 +221,13 @@ MethodSummary methodSummary(const std::vector<MonteCarloRun>& runs, std::size_t 
   const bool tracker = k == 0;
   if (!tracker) {
     std::size_t within = 0;
-    for (const MonteCarloRun& r : runs) within += orNan(r.flights[k].peak_rate_change) <= max_accel * (1.0 + 1e-9);
+    for (const MonteCarloRun& r : runs) within += valueOrNan(r.flights[k].peak_rate_change) <= max_accel * (1.0 + 1e-9);
     m.within_accel_limit = within;
-    m.peak_rate_change = percentiles(column(runs, k, false, [](const FlightRecord& f) { return orNan(f.peak_rate_change); }));
+    m.peak_rate_change = percentiles(column(runs, k, false, [](const FlightRecord& f) { return valueOrNan(f.peak_rate_change); }));
   }
   m.time = percentiles(column(runs, k, true, [](const FlightRecord& f) { return f.time; }));
-  m.normal_speed = percentiles(column(runs, k, true, [](const FlightRecord& f) { return orNan(f.normal_speed); }));
-  m.impulse = percentiles(column(runs, k, true, [](const FlightRecord& f) { return orNan(f.impulse); }));
+  m.normal_speed = percentiles(column(runs, k, true, [](const FlightRecord& f) { return valueOrNan(f.normal_speed); }));
+  m.impulse = percentiles(column(runs, k, true, [](const FlightRecord& f) { return valueOrNan(f.impulse); }));
   m.min_clearance = percentiles(column(runs, k, false, [](const FlightRecord& f) { return f.min_clearance; }));
   m.final_error = percentiles(column(runs, k, false, [](const FlightRecord& f) { return f.final_error; }));
   m.frame_rotation_deg = percentiles(column(runs, k, false, [](const FlightRecord& f) { return f.frame_rotation_deg; }));
@@ -305,7 +303,7 @@ std::string scatterSvg(const std::vector<MonteCarloRun>& runs) {
     for (const MonteCarloRun& r : runs) {
       const FlightRecord& f = r.flights[k];
       if (!f.captured) continue;
-      const Vec2 p(orNan(f.normal_speed), orNan(f.impulse));
+      const Vec2 p(valueOrNan(f.normal_speed), valueOrNan(f.impulse));
       if (!p.allFinite()) continue;
       pts[k].push_back(p);
       box.add(p);
@@ -390,8 +388,8 @@ void writeMontecarloFiles(const MonteCarloResult& result, OutputSet& out) {
   const std::vector<MonteCarloRun>& runs = result.runs;
   const std::string& name = result.problem_name;
   auto time = [](const FlightRecord& f) { return f.time; };
-  auto v_n = [](const FlightRecord& f) { return orNan(f.normal_speed); };
-  auto impulse = [](const FlightRecord& f) { return orNan(f.impulse); };
+  auto v_n = [](const FlightRecord& f) { return valueOrNan(f.normal_speed); };
+  auto impulse = [](const FlightRecord& f) { return valueOrNan(f.impulse); };
   auto clearance = [](const FlightRecord& f) { return f.min_clearance; };
   out.add("runs.csv", result.csv());
   out.add("summary.json", result.summaryJson().dump(2) + "\n");

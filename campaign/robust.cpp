@@ -554,9 +554,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   const bool has_pairs = CollisionModel(problem).numPairs() > 0;
   const double base_hi = options.window_margin * width + options.speed_margin_hi;
   const double base_lo = (signed_speed ? options.window_margin * width : 0.0) + options.speed_margin_lo;
-  const double default_extra_time = options.validation.extra_time >= 0.0
-                                        ? options.validation.extra_time
-                                        : std::max(2.0, 10.0 * problem.control.sampling_time);
+  const double default_extra_time = feedbackTimeAfterT(options.validation, problem.control.sampling_time);
   const auto slackNow = [&](const PlanResult& r, const RobustMargins& m) {
     PlanSlack now;
     now.speed_hi = tg.capture_speed_max - r.optimization->contact.normal_speed;

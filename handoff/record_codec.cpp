@@ -116,7 +116,7 @@ void CsvLineReader::finish() const {
 }
 
 void ColumnCollector::optional(std::string_view n, std::string_view u, const std::optional<double>& v) {
-  at(n, u, false).numbers.push_back(v ? *v : std::nan(""));
+  at(n, u, false).numbers.push_back(valueOrNan(v));
 }
 
 void ColumnCollector::clearValues() {

@@ -18,6 +18,7 @@
 
 #include "problems/errors.hpp"
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -39,6 +40,9 @@ double cellNumber(const std::string& c);
 std::string joinCsv(const std::vector<std::string>& cells);
 /// Splits one CSV line at its commas; a trailing comma gives a last empty cell.
 std::vector<std::string> splitCsv(const std::string& line);
+
+/// An optional number as a double: NaN when absent (what its empty cell reads back as).
+inline double valueOrNan(const std::optional<double>& v) { return v ? *v : std::nan(""); }
 
 /// The header cell of a field: "name [unit]", or "name" without a unit.
 std::string headerCell(std::string_view name, std::string_view unit);

@@ -176,7 +176,7 @@ FlightPlanData makeFlightPlanData(const DockingProblem& problem, const Trajector
   p.encoder_max = problem.joints.limit_max + flight.encoder_margin;
   p.max_vision_dropout = flight.max_vision_dropout;
   p.sampling_time = dT;
-  p.extra_time = validation.extra_time >= 0.0 ? validation.extra_time : std::max(2.0, 10.0 * dT);
+  p.extra_time = feedbackTimeAfterT(validation, dT);
   const double factor = flight.max_hold_factor > 0.0 ? flight.max_hold_factor
                                                      : 1.25 + problem.control.sampling_jitter.half_width;
   if (!(factor >= 1.0)) throw std::invalid_argument("FlightOptions.max_hold_factor: must be >= 1");

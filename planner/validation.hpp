@@ -41,6 +41,7 @@
 #include "problems/problem.hpp"
 
 #include <functional>
+#include <algorithm>
 #include <limits>
 #include <optional>
 #include <string>
@@ -53,7 +54,7 @@ class FlightTracker;    // planner/flight_tracker.hpp
 
 struct ValidationOptions {
   double gain = 0.5;          ///< feedback gain per sample: K = gain / dT [1/s], in (0, 2)
-  double extra_time = -1.0;   ///< pure-feedback time after T [s]; negative: max(2 s, 10 dT)
+  double extra_time = -1.0;   ///< pure-feedback time after T [s]; negative: max(2 s, 10 dT) (feedbackTimeAfterT)
   int substeps = 8;           ///< clearance checks per hold (>= 1)
   double singular_threshold = -1.0;  ///< [m/rad], guard after T; negative: kDefaultSingularFraction * total length
   /// Damping of the feedback within the plan: sigma_0 = lambda_0 = feedback_damping * total length [m/rad] (> 0).
@@ -72,6 +73,12 @@ struct ValidationOptions {
   /// other result.
   bool record_joints = false;
 };
+
+/// The pure-feedback time after T a flight with `options` gets [s]: options.extra_time, or
+/// max(2 s, 10 dT) when it is negative (the onboard plan's timing.extra_time).
+inline double feedbackTimeAfterT(const ValidationOptions& options, double sampling_time) {
+  return options.extra_time >= 0.0 ? options.extra_time : std::max(2.0, 10.0 * sampling_time);
+}
 
 struct ValidationResult {
   DockingStatus status = DockingStatus::Timeout;  ///< Captured, Timeout, Singular or SolverFailure
