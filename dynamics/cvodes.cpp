@@ -1,5 +1,7 @@
 #include "dynamics/cvodes.hpp"
 
+#include "dynamics/cvodes_vector.hpp"
+
 #include <cvodes/cvodes.h>
 #include <cvodes/cvodes_ls.h>
 #include <nvector/nvector_serial.h>
@@ -95,8 +97,10 @@ CvodesIntegrator::CvodesIntegrator(int size, RhsFunction rhs, const Options& opt
     ctx_ = ctx;
     nv_y_ = N_VMake_Serial(size, y_.data(), ctx);
     checkNotNull(nv_y_, "N_VMake_Serial");
+    installSerialVectorOps(nv(nv_y_));  // before CVodeInit: CVODES' work vectors are clones of y
     nv_dky_ = N_VMake_Serial(size, dky_buffer_.data(), ctx);
     checkNotNull(nv_dky_, "N_VMake_Serial");
+    installSerialVectorOps(nv(nv_dky_));
     mem_ = CVodeCreate(options_.method == Method::Bdf ? CV_BDF : CV_ADAMS, ctx);
     checkNotNull(mem_, "CVodeCreate");
     checkFlag(CVodeSetErrHandlerFn(mem_, &Callbacks::error, this), "CVodeSetErrHandlerFn");

@@ -1,8 +1,10 @@
 // symdock — the one RAII wrapper around SUNDIALS CVODES (6.4).  docs/physics.md §7.
 //
 // CVODES only, never CVODE: the two export the same symbols, and a binary linking both crashes. The state lives in Eigen storage owned by the
-// wrapper, wrapped as a serial N_Vector (N_VMake_Serial); the callbacks receive Eigen::Ref views
-// of CVODES' own vectors (no copy, no allocation per call). Every SUNDIALS return flag goes through
+// wrapper, wrapped as a serial N_Vector (N_VMake_Serial) whose arithmetic operations are
+// dynamics/cvodes_vector.hpp's (the serial vector's results, bit for bit, without its call
+// overhead); the callbacks receive Eigen::Ref views of CVODES' own vectors (no copy, no allocation
+// per call). Every SUNDIALS return flag goes through
 // checkFlag(), which throws CvodesError naming the call, the flag and CVODES' own message.
 #pragma once
 
