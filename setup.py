@@ -2,7 +2,7 @@
 
 The extension symdock._core is the CMake target symdock_python, built by the project's own CMake build and
 copied into the wheel next to the pure-Python package python/symdock (with its py.typed and .pyi stubs), with
-the HDF5 module libsymdock_hdf5.so beside it.
+the run-time modules (MODULES) beside it.
 The version is project(symdock VERSION ...) of CMakeLists.txt, read here at build time.
 
 Environment:
@@ -25,6 +25,8 @@ from setuptools import Extension, setup
 from setuptools.command.build_ext import build_ext
 
 ROOT = Path(__file__).resolve().parent
+# The run-time modules the wheel carries beside symdock._core (docs/architecture.md "The run-time modules").
+MODULES = ("libsymdock_ompl.so", "libsymdock_hdf5.so")
 
 
 def project_version():
@@ -70,13 +72,14 @@ class CMakeBuildExt(build_ext):
         dest.parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(built, dest)
         print(f"setup.py: copied {built} to {dest}", flush=True)
-        # The HDF5 module, which _core loads from its own folder on the first hdf5 export or verify
-        # (docs/architecture.md "The HDF5 module"); the CMake target symdock_python puts it there.
-        module = package / "libsymdock_hdf5.so"
-        if not module.is_file():
-            sys.exit(f"setup.py: {module} was not built with symdock_python")
-        shutil.copy2(module, dest.parent / module.name)
-        print(f"setup.py: copied {module} to {dest.parent}", flush=True)
+        # The run-time modules (OMPL, Ipopt, HDF5), which _core loads from its own folder on first use
+        # (docs/architecture.md "The run-time modules"); the CMake target symdock_python puts them there.
+        for name in MODULES:
+            module = package / name
+            if not module.is_file():
+                sys.exit(f"setup.py: {module} was not built with symdock_python")
+            shutil.copy2(module, dest.parent / module.name)
+            print(f"setup.py: copied {module} to {dest.parent}", flush=True)
 
 
 build_base = os.environ.get("SYMDOCK_PY_BUILD_BASE") or os.path.join("build", "python-package")

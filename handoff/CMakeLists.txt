@@ -6,33 +6,15 @@
 symdock_add_library(NAME handoff DEPS symdock::planner fmt::fmt nlohmann_json::nlohmann_json
                     PRIVATE OpenSSL::Crypto yaml-cpp ${CMAKE_DL_LIBS})
 
-# The HDF5 module libsymdock_hdf5.so (docs/architecture.md "The HDF5 module"): the only code that
-# links libhdf5 (C and its high-level H5LT API), C with one exported function. It sits in
-# <libdir>/symdock: as installed, and in the build tree at the same place relative to the
-# executables' folders (build/apps, build/tests, build/benchmarks: build/lib/symdock); python/
-# copies it into the Python package. The core looks for it there relative to the executable or
-# extension that holds it (SYMDOCK_HDF5_MODULE_RELDIR), and in that object's run path.
-if(IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
-  set(_module_install_dir "${CMAKE_INSTALL_LIBDIR}/symdock")
-else()
-  set(_module_install_dir "$<INSTALL_PREFIX>/${CMAKE_INSTALL_LIBDIR}/symdock")
-endif()
-file(RELATIVE_PATH _module_reldir ${CMAKE_INSTALL_FULL_BINDIR} ${CMAKE_INSTALL_FULL_LIBDIR}/symdock)
-cmake_path(ABSOLUTE_PATH _module_reldir BASE_DIRECTORY ${PROJECT_BINARY_DIR}/apps NORMALIZE OUTPUT_VARIABLE _module_dir)
-add_library(symdock_hdf5 MODULE hdf5_module/symdock_hdf5_module.c)
-set_target_properties(symdock_hdf5 PROPERTIES PREFIX lib OUTPUT_NAME symdock_hdf5 LIBRARY_OUTPUT_DIRECTORY ${_module_dir}
-                                              C_STANDARD 11 C_STANDARD_REQUIRED ON C_VISIBILITY_PRESET hidden)
+# The HDF5 module libsymdock_hdf5.so (docs/architecture.md "The run-time modules"): the only code
+# that links libhdf5 (C and its high-level H5LT API), C with one exported function, loaded by
+# handoff/hdf5_module.cpp through the planner's module loader (cmake/SymdockModule.cmake: where it
+# is built and installed, and looked for).
+symdock_add_module(TARGET symdock_hdf5 FILE symdock_hdf5 SOURCES hdf5_module/symdock_hdf5_module.c)
+set_target_properties(symdock_hdf5 PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
 target_link_libraries(symdock_hdf5 PRIVATE hdf5::hdf5_hl HDF5::HDF5)
-if(NOT SYMDOCK_SANITIZE AND NOT SYMDOCK_FUZZ)
-  target_link_options(symdock_hdf5 PRIVATE LINKER:--no-undefined)  # every symbol from libhdf5 or libc
-endif()
-install(TARGETS symdock_hdf5 LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/symdock)
 # Everything that links handoff finds the module built.
 add_dependencies(symdock_handoff symdock_hdf5)
-set_source_files_properties(hdf5_module.cpp PROPERTIES COMPILE_DEFINITIONS "SYMDOCK_HDF5_MODULE_RELDIR=\"${_module_reldir}\"")
-# Programs built against an installed symdock (find_package(symdock)) find the installed module
-# through their run path.
-target_link_options(symdock_handoff INTERFACE "$<INSTALL_INTERFACE:LINKER:-rpath$<COMMA>${_module_install_dir}>")
 # The one version number: project(VERSION) (kSymdockVersion, handoff/plan_data.hpp).
 target_compile_definitions(symdock_handoff PUBLIC SYMDOCK_VERSION="${PROJECT_VERSION}")
 

@@ -20,12 +20,8 @@ struct Hdf5Module {
 };
 
 /// The module, loaded once per process on the first call (thread-safe; a failure is kept too,
-/// and never retried). Never throws. It is looked for, in order, in the folder of the object that
-/// holds the core (the executable, or the Python extension; symbolic links resolved), the library
-/// folder beside it (SYMDOCK_HDF5_MODULE_RELDIR: ../lib/symdock from bin/ as installed and in the
-/// build tree), then the run path (DT_RUNPATH, else DT_RPATH, $ORIGIN expanded) of that object:
-/// programs built against an installed symdock get the installed module's folder in their run
-/// path from symdock::handoff's link options. Never in LD_LIBRARY_PATH nor the system's folders.
+/// and never retried). Never throws. Where it is looked for: module_detail::moduleFolders()
+/// (planner/module_loader_detail.hpp), as every run-time module of symdock.
 const Hdf5Module& hdf5Module();
 
 }  // namespace symdock::export_detail

@@ -3,28 +3,51 @@
 
 #include "kinematics/symmetric_model.hpp"
 #include "kinematics/workspace.hpp"
-#include "planner/ompl/seeded_planners.hpp"
+#include "planner/module_loader_detail.hpp"
+#include "planner/ompl_module_detail.hpp"
 #include "planner/trajectory.hpp"
-
-#include <ompl/base/goals/GoalStates.h>
-#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
-#include <ompl/geometric/PathGeometric.h>
-#include <ompl/util/RandomNumbers.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <mutex>
-#include <optional>
 #include <sstream>
 #include <stdexcept>
 
 namespace symdock {
 
-using namespace ompl_adapters;  // ob, og, the seeded adapters (planner/ompl/seeded_planners.hpp)
-
 namespace {
+
+/// The asymptotically optimal planners (RRTstar, BITstar, PRM, PRMstar): they get a cost threshold.
+bool isOptimalPlanner(const std::string& name) {
+  return name == "RRTstar" || name == "BITstar" || name == "PRM" || name == "PRMstar";
+}
+
+/// std::invalid_argument naming the known planners.
+[[noreturn]] void throwUnknownPlanner(const std::string& name) {
+  std::string list;
+  for (const auto& n : plannerNames()) list += (list.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("planJointPath: unknown planner \"" + name + "\" (known: " + list + ")");
+}
+
+/// The OMPL module's view of the checker (planner/ompl_module_detail.hpp): validity, clearance and
+/// certified motions of StructureChecker, and the deadline (null: none).
+class CheckerCallbacks final : public ompl_module::OmplCallbacks {
+ public:
+  CheckerCallbacks(const StructureChecker& checker, const Deadline* deadline)
+      : checker_(checker), deadline_(deadline), n_(checker.dimension()) {}
+  bool isValid(const double* q) const override { return checker_.isValid(Eigen::Map<const VecX>(q, n_)); }
+  double clearance(const double* q) const override { return checker_.certifiedRadius(Eigen::Map<const VecX>(q, n_)); }
+  bool checkMotion(const double* a, const double* b, double* last_valid) const override {
+    return checker_.checkMotion(Eigen::Map<const VecX>(a, n_), Eigen::Map<const VecX>(b, n_), last_valid);
+  }
+  bool stopRequested() const override { return deadline_ != nullptr && deadline_->expired(); }
+
+ private:
+  const StructureChecker& checker_;
+  const Deadline* deadline_;
+  int n_;
+};
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -179,65 +202,38 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   }
   result.goal_states = goals.size();
 
-  const QuietOmpl quiet(options.quiet);
-  SeedSequence seeds(options.seed);
-  auto space = std::make_shared<JointSpace>(static_cast<unsigned>(N));
-  ob::RealVectorBounds bounds(static_cast<unsigned>(N));
-  for (int i = 0; i < N; ++i) {
-    bounds.setLow(static_cast<unsigned>(i), checker->lower()(i));
-    bounds.setHigh(static_cast<unsigned>(i), checker->upper()(i));
-  }
-  space->setBounds(bounds);
-  space->setStateSamplerAllocator(
-      [&seeds](const ob::StateSpace* s) -> ob::StateSamplerPtr { return std::make_shared<SeededSampler>(s, seeds.next()); });
-  auto si = std::make_shared<ob::SpaceInformation>(space);
-  si->setStateValidityChecker(std::make_shared<OmplValidity>(si, checker));
-  si->setMotionValidator(std::make_shared<OmplMotion>(si, checker));
-  si->setup();
-
-  auto pdef = std::make_shared<ob::ProblemDefinition>(si);
-  {
-    ob::State* s = si->allocState();
-    setStateVector(s, q_start);
-    pdef->addStartState(s);
-    si->freeState(s);
-  }
-  auto goal = std::make_shared<ob::GoalStates>(si);
+  const Deadline* deadline = options.deadline && options.deadline->watched() ? options.deadline : nullptr;
+  ompl_module::OmplRequest request;
+  request.dimension = N;
+  request.lower.assign(checker->lower().data(), checker->lower().data() + N);
+  request.upper.assign(checker->upper().data(), checker->upper().data() + N);
+  request.start.assign(q_start.data(), q_start.data() + N);
   double lower_bound = kInf;
   for (const VecX& g : goals) {
-    ob::State* s = si->allocState();
-    setStateVector(s, g);
-    goal->addState(s);
-    si->freeState(s);
+    request.goals.insert(request.goals.end(), g.data(), g.data() + N);
     lower_bound = std::min(lower_bound, (g - q_start).norm());
   }
-  pdef->setGoal(goal);
-  auto objective = std::make_shared<SeededPathLength>(si);
-  if (isOptimalPlanner(options.planner)) objective->setCostThreshold(ob::Cost(options.cost_threshold_factor * lower_bound));
-  pdef->setOptimizationObjective(objective);
-
-  ob::PlannerPtr planner = makePlanner(options.planner, si, options, seeds);
-  planner->setProblemDefinition(pdef);
-  planner->setup();
-  result.planner = planner->getName();
-
-  std::optional<ob::IterationTerminationCondition> iterations;
-  ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(options.time_limit);
-  if (options.max_iterations > 0) {
-    iterations.emplace(options.max_iterations);
-    ptc = ob::plannerOrTerminationCondition(ptc, *iterations);
+  request.planner = options.planner;
+  request.seed = options.seed;
+  request.time_limit = options.time_limit;
+  request.max_iterations = options.max_iterations;
+  if (isOptimalPlanner(options.planner)) {
+    request.cost_threshold_set = true;
+    request.cost_threshold = options.cost_threshold_factor * lower_bound;
   }
-  const Deadline* deadline = options.deadline && options.deadline->watched() ? options.deadline : nullptr;
-  if (deadline) {
-    ptc = ob::plannerOrTerminationCondition(ptc, ob::PlannerTerminationCondition([deadline] { return deadline->expired(); }));
-  }
-  const auto t_solve = std::chrono::steady_clock::now();
-  const ob::PlannerStatus status = planner->solve(ptc);
-  result.planning_time = elapsed(t_solve);
+  request.range = options.range;
+  request.simplify = options.simplify;
+  request.quiet = options.quiet;
+  request.watch_deadline = deadline != nullptr;
+  request.prm_round_calls = kPrmRoundCalls;
+  const CheckerCallbacks callbacks(*checker, deadline);
+  const ompl_module::OmplAnswer answer = ompl_module::omplModule().plan(request, callbacks);
+  result.planner = answer.planner;
+  result.planning_time = answer.planning_time;
   // When the planner finds nothing, the straight joint motion to the nearest goal whose motion is
   // certified (high-dimensional chains, where the sampler's steps rarely connect).
   const VecX* straight = nullptr;
-  if (status != ob::PlannerStatus::EXACT_SOLUTION && !(deadline && deadline->expired())) {
+  if (!answer.exact && !(deadline && deadline->expired())) {
     for (const VecX& g : goals) {
       if (checker->checkMotion(q_start, g)) {
         straight = &g;
@@ -245,45 +241,30 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
       }
     }
   }
-  if (status != ob::PlannerStatus::EXACT_SOLUTION && !straight) {
+  if (!answer.exact && !straight) {
     std::ostringstream os;
     os << result.planner << " found no path within " << options.time_limit << " s";
     if (options.max_iterations > 0) os << " / " << options.max_iterations << " iterations";
-    os << " (OMPL status: " << status.asString()
+    os << " (OMPL status: " << answer.status
        << "; " << goals.size() << " goal configurations)";
     if (!moving_note.empty()) os << "; " << moving_note;
     return finish(SamplingResult::Status::NoPath, os.str());
   }
 
-  og::PathGeometric path(si);
+  // The path's vertices: the planner's (simplified) path, or the straight motion.
+  std::vector<VecX> vertices;
   if (straight) {
-    ob::State* s = si->allocState();
-    setStateVector(s, q_start);
-    path.append(s);  // copies the state
-    setStateVector(s, *straight);
-    path.append(s);
-    si->freeState(s);
+    vertices = {q_start, *straight};
     result.straight_motion = true;
   } else {
-    path = *pdef->getSolutionPath()->as<og::PathGeometric>();
-  }
-  if (options.simplify && !straight) {
-    og::PathGeometric simplified(path);
-    SeededSimplifier simplifier(si, goal, objective, seeds.next());
-    if (deadline) {
-      // No forced first round (atLeastOnce = false): one round of shortcuts and B-spline smoothing
-      // is many certified motion checks on a long chain.
-      simplifier.simplify(simplified, ob::PlannerTerminationCondition([deadline] { return deadline->expired(); }), false);
-    } else {
-      simplifier.simplifyMax(simplified);
+    for (std::size_t k = 0; k * static_cast<std::size_t>(N) < answer.path.size(); ++k) {
+      vertices.emplace_back(Eigen::Map<const VecX>(answer.path.data() + k * static_cast<std::size_t>(N), N));
     }
-    if (simplified.check() && goal->isSatisfied(simplified.getStates().back())) path = simplified;
   }
   // Waypoints, interpolated on the certified segments (sub-segments of certified motions).
-  const auto q_of = [&](std::size_t k) -> VecX { return stateVector(path.getState(static_cast<unsigned>(k)), N); };
   result.path.push_back(q_start);
-  for (std::size_t k = 1; k < path.getStateCount(); ++k) {
-    const VecX a = result.path.back(), b = q_of(k);
+  for (std::size_t k = 1; k < vertices.size(); ++k) {
+    const VecX a = result.path.back(), b = vertices[k];
     int pieces = 1;
     if (options.resolution > 0.0) {
       pieces = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / options.resolution)));
@@ -302,15 +283,35 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
 }
 
 bool setGlobalSeed(std::uint64_t seed) {
-  static std::mutex mutex;
-  static std::optional<std::uint32_t> set;
   auto s32 = static_cast<std::uint32_t>(seed & 0xFFFFFFFFULL);
   if (s32 == 0) s32 = 1;
-  const std::lock_guard<std::mutex> lock(mutex);
-  if (set) return *set == s32;
-  ompl::RNG::setSeed(s32);
-  set = s32;
-  return true;
+  return ompl_module::omplModule().setGlobalSeed(s32);
 }
+
+namespace ompl_module {
+
+const OmplModule& omplModule() {
+  struct Loaded {
+    const OmplModule* module = nullptr;
+    std::string error;
+  };
+  static const Loaded loaded = [] {
+    Loaded l;
+    const module_detail::LoadedModule m = module_detail::loadModule(kFile, kSymbol, "OMPL");
+    l.error = m.error;
+    if (m.entry == nullptr) return l;
+    const OmplModule* api = reinterpret_cast<const OmplModule* (*)()>(m.entry)();
+    if (api == nullptr || api->abi() != kAbi) {
+      l.error = module_detail::abiMismatch("OMPL", m.path, api ? api->abi() : 0, kAbi);
+      return l;
+    }
+    l.module = api;
+    return l;
+  }();
+  if (loaded.module == nullptr) throw module_detail::ModuleError(loaded.error);
+  return *loaded.module;
+}
+
+}  // namespace ompl_module
 
 }  // namespace symdock

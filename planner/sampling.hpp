@@ -1,7 +1,10 @@
 // symdock — the sampling stage of the planner (docs/physics.md §9): a certified collision-free joint
 // path q_start -> goal with OMPL, before the trajectory optimiser adds time, rates and contact.
 // Validity and motion certification: planner/structure_checker.hpp; the goal postures:
-// planner/goal_postures.hpp; the OMPL adapters (seeding, the serial PRM): planner/ompl/.
+// planner/goal_postures.hpp; the OMPL adapters (seeding, the serial PRM): planner/ompl/, compiled
+// into the OMPL module libsymdock_ompl.so, which the first planning call loads
+// (planner/ompl_module_detail.hpp, docs/architecture.md "The run-time modules"): the core does not
+// link OMPL.
 //
 // Goal region: the valid goal configurations of the target (goalConfigurations), handed to the
 // planner as an ompl::base::GoalStates. A target outside the symmetric workspace (insideWorkspace)
@@ -126,7 +129,8 @@ const std::vector<std::string>& plannerNames();
 
 /// Plans a certified collision-free joint path from q_start (size N) to the problem's target. Safe
 /// on any number of threads at once (the random sources are seeded per call). Caller mistakes (size of q_start, unknown planner name, non-positive time_limit) throw
-/// std::invalid_argument; every expected failure is a status with a message.
+/// std::invalid_argument; every expected failure is a status with a message. The OMPL module that
+/// cannot be loaded throws module_detail::ModuleError (exit 20, docs/exit-codes.md).
 SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start, const SamplingOptions& options = {});
 
 /// Seeds OMPL's process-wide generator (ompl::RNG::setSeed) the first time it is called, which must
@@ -135,6 +139,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
 /// same seed return true and do nothing; a later call with a different seed changes nothing and
 /// returns false (OMPL cannot be re-seeded deterministically once it has produced seeds).
 /// planJointPath() does not depend on it (it seeds locally). Seeds are reduced to 32 bits (0 -> 1).
+/// Loads the OMPL module (as planJointPath).
 bool setGlobalSeed(std::uint64_t seed);
 
 }  // namespace symdock

@@ -43,7 +43,9 @@ namespace symdock {
   X(17, kExitBudget, "budget", "BudgetError", "simulate, plan: the --max-seconds budget ended first (no output written)") \
   X(18, kExitNotCertified, "not_certified", "", \
     "plan --robust: no plan within the budget proved the required docked rate") \
-  X(19, kExitPil, "pil", "", "verify --pil: the processor-in-the-loop flight could not run (tool, build, emulator)")
+  X(19, kExitPil, "pil", "", "verify --pil: the processor-in-the-loop flight could not run (tool, build, emulator)") \
+  X(20, kExitModule, "module", "", \
+    "a run-time module of symdock (the OMPL or Ipopt module) could not be loaded: a broken installation")
 
 /// The exit codes of every symdock command, 0 only on success (SYMDOCK_EXIT_CODES).
 enum ExitCode : int {

@@ -16,19 +16,30 @@ if(NOT Python_FOUND OR NOT Python_NumPy_FOUND OR NOT pybind11_FOUND)
 endif()
 
 set(_pkg ${CMAKE_BINARY_DIR}/python/symdock)
+set(SYMDOCK_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE PATH
+    "Where `cmake --install` puts the symdock Python package (relative to the prefix)")
 pybind11_add_module(symdock_python MODULE NO_EXTRAS src/module.cpp src/problem.cpp src/reports.cpp src/campaign.cpp src/convert.cpp src/view.cpp)
 # The flights' traces as symdock.Trace records (docs/python.md "Traces").
 target_sources(symdock_python PRIVATE src/traces.cpp)
 set_target_properties(symdock_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_pkg})
 symdock_libraries(_libs)
 target_link_libraries(symdock_python PRIVATE ${_libs} nlohmann_json::nlohmann_json)
-# The HDF5 module beside the extension, where the core looks first (handoff/hdf5_module_detail.hpp):
-# in the package built here, installed, and in the wheel (setup.py).
-add_custom_command(OUTPUT ${_pkg}/libsymdock_hdf5.so
-                   COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:symdock_hdf5> ${_pkg}/libsymdock_hdf5.so
-                   DEPENDS symdock_hdf5 $<TARGET_FILE:symdock_hdf5> VERBATIM)
-add_custom_target(symdock_python_hdf5 DEPENDS ${_pkg}/libsymdock_hdf5.so)
-add_dependencies(symdock_python symdock_python_hdf5)
+# The run-time modules (OMPL, Ipopt, HDF5: cmake/SymdockModule.cmake) beside the extension, where
+# the core looks first (planner/module_loader_detail.hpp): in the package built here, installed, and
+# in the wheel (setup.py copies every libsymdock_*.so of the package).
+get_property(_modules GLOBAL PROPERTY SYMDOCK_MODULES)
+set(_module_copies)
+foreach(_m ${_modules})
+  get_target_property(_file ${_m} OUTPUT_NAME)
+  set(_copy ${_pkg}/lib${_file}.so)
+  add_custom_command(OUTPUT ${_copy}
+                     COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:${_m}> ${_copy}
+                     DEPENDS ${_m} $<TARGET_FILE:${_m}> VERBATIM)
+  list(APPEND _module_copies ${_copy})
+  install(FILES $<TARGET_FILE:${_m}> DESTINATION ${SYMDOCK_PYTHON_INSTALL_DIR}/symdock)
+endforeach()
+add_custom_target(symdock_python_modules DEPENDS ${_module_copies})
+add_dependencies(symdock_python symdock_python_modules)
 
 # The pure-Python part of the package (with its type stubs and py.typed marker), copied next to the
 # extension at build time.
@@ -39,10 +50,7 @@ foreach(_f ${_py})
   configure_file(${_f} ${_pkg}/${_name} COPYONLY)
 endforeach()
 
-set(SYMDOCK_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE PATH
-    "Where `cmake --install` puts the symdock Python package (relative to the prefix)")
 install(TARGETS symdock_python LIBRARY DESTINATION ${SYMDOCK_PYTHON_INSTALL_DIR}/symdock)
-install(FILES $<TARGET_FILE:symdock_hdf5> DESTINATION ${SYMDOCK_PYTHON_INSTALL_DIR}/symdock)
 install(FILES ${_py} DESTINATION ${SYMDOCK_PYTHON_INSTALL_DIR}/symdock)
 
 if(SYMDOCK_BUILD_TESTS)

@@ -12,7 +12,7 @@ foreach(_src ${_tests})
   add_dependencies(${_name} symdock)
   gtest_discover_tests(${_name} NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endforeach()
-# The thread test also opens the planner's OMPL quiet scope directly (planner/ompl/, internal).
+# The thread test also checks the OMPL module's quiet scope on OMPL's console (ompl::msg).
 target_link_libraries(test_plan_threads PRIVATE symdock_ompl)
 # The ICD test compares the header's annotations with the compiled C types.
 target_link_libraries(test_handoff_flight_icd PRIVATE symdock::flight)

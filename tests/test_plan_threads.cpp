@@ -2,9 +2,9 @@
 // with its default options, planned serially, then all four at once on four threads, in several
 // rounds. Every concurrent result must be IDENTICAL to the serial one: the statuses, T bit for bit,
 // the knots, the sampled path, the bound and the validation numbers (only wall-clock times differ).
-// Also the counted quiet scope of OMPL's process-wide output handler (planner/ompl/) under
-// overlapping scopes.
-#include "planner/ompl/seeded_planners.hpp"
+// Also the counted quiet scope of OMPL's process-wide output handler (planner/ompl/, in the OMPL
+// module) under overlapping scopes.
+#include "planner/ompl_module_detail.hpp"
 #include "planner/plan.hpp"
 #include "planner/sampling.hpp"
 #include "problems/problem.hpp"
@@ -201,7 +201,22 @@ TEST(PlanThreads, ConcurrentPlansWithAReusedSolverPerThread) {
 // Scopes that close in another order than they opened (as on several threads): OMPL stays silenced
 // until the last one closes, which restores the handler the first one found.
 TEST(PlanThreads, QuietScopesAreCounted) {
-  using ompl_adapters::QuietOmpl;
+  // The module's QuietOmpl through OmplModule::quietScope; this program links OMPL for its console
+  // (tests/CMakeLists.txt), the one the module's libompl is.
+  class QuietOmpl {
+   public:
+    explicit QuietOmpl(bool on) : on_(on) {
+      if (on_) ompl_module::omplModule().quietScope(true);
+    }
+    ~QuietOmpl() {
+      if (on_) ompl_module::omplModule().quietScope(false);
+    }
+    QuietOmpl(const QuietOmpl&) = delete;
+    QuietOmpl& operator=(const QuietOmpl&) = delete;
+
+   private:
+    bool on_;
+  };
   ompl::msg::OutputHandler* const before = ompl::msg::getOutputHandler();
   ompl::msg::OutputHandlerSTD mine;
   ompl::msg::useOutputHandler(&mine);

@@ -48,10 +48,10 @@ ob::PlannerStatus SerialPRM::solve(const ob::PlannerTerminationCondition& ptc) {
     addedNewSolution_ = maybeConstructSolution(startM_, goalM_, solution);
     if (addedNewSolution_ || ptc()) break;
     calls = 0;
-    budget = 2 * kPrmRoundCalls;
+    budget = 2 * static_cast<unsigned long>(round_calls_);
     growRoadmap(round, work[0]);
     calls = 0;
-    budget = kPrmRoundCalls;
+    budget = round_calls_;
     expandRoadmap(round, work);
   }
   si_->freeStates(work);
@@ -76,8 +76,7 @@ Shared& shared() {
 }
 }  // namespace
 
-QuietOmpl::QuietOmpl(bool on) : on_(on) {
-  if (!on_) return;
+void QuietOmpl::open() {
   Shared& s = shared();
   const std::lock_guard<std::mutex> lock(s.mutex);
   if (s.open++ == 0) {
@@ -86,47 +85,36 @@ QuietOmpl::QuietOmpl(bool on) : on_(on) {
   }
 }
 
-QuietOmpl::~QuietOmpl() {
-  if (!on_) return;
+void QuietOmpl::close() {
   Shared& s = shared();
   const std::lock_guard<std::mutex> lock(s.mutex);
   if (--s.open == 0) ompl::msg::useOutputHandler(s.saved);
 }
 
-bool isOptimalPlanner(const std::string& name) {
-  return name == "RRTstar" || name == "BITstar" || name == "PRM" || name == "PRMstar";
-}
-
-[[noreturn]] void throwUnknownPlanner(const std::string& name) {
-  std::string list;
-  for (const auto& n : plannerNames()) list += (list.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("planJointPath: unknown planner \"" + name + "\" (known: " + list + ")");
-}
-
-ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si, const SamplingOptions& o,
-                           SeedSequence& seeds) {
+ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si, double range,
+                           unsigned prm_round_calls, SeedSequence& seeds) {
   if (name == "RRTConnect") {
     auto p = std::make_shared<Seeded<og::RRTConnect>>(si);
     p->seedLocal(seeds.next());
-    if (o.range > 0.0) p->setRange(o.range);
+    if (range > 0.0) p->setRange(range);
     return p;
   }
   if (name == "RRT") {
     auto p = std::make_shared<Seeded<og::RRT>>(si);
     p->seedLocal(seeds.next());
-    if (o.range > 0.0) p->setRange(o.range);
+    if (range > 0.0) p->setRange(range);
     return p;
   }
   if (name == "RRTstar") {
     auto p = std::make_shared<Seeded<og::RRTstar>>(si);
     p->seedLocal(seeds.next());
-    if (o.range > 0.0) p->setRange(o.range);
+    if (range > 0.0) p->setRange(range);
     return p;
   }
   if (name == "BITstar") return std::make_shared<og::BITstar>(si);
-  if (name == "PRM") return std::make_shared<SerialPRM>(si, false, seeds.next());
-  if (name == "PRMstar") return std::make_shared<SerialPRM>(si, true, seeds.next());
-  throwUnknownPlanner(name);
+  if (name == "PRM") return std::make_shared<SerialPRM>(si, false, seeds.next(), prm_round_calls);
+  if (name == "PRMstar") return std::make_shared<SerialPRM>(si, true, seeds.next(), prm_round_calls);
+  throw std::invalid_argument("the OMPL module: unknown planner \"" + name + "\"");
 }
 
 }  // namespace symdock::ompl_adapters

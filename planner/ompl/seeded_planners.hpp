@@ -1,7 +1,7 @@
 // symdock — the OMPL adapters of the sampling stage (planner/sampling.hpp): every random source
-// seeded locally, the serial PRM, the validity and motion checkers over StructureChecker, and the
-// process-wide quiet scope of OMPL's console. Internal to the planner: not installed (it includes
-// OMPL, a private dependency of symdock::planner).
+// seeded locally, the serial PRM, the validity and motion checkers over the core's callbacks, and
+// the process-wide quiet scope of OMPL's console. Compiled into the OMPL module libsymdock_ompl.so
+// only (planner/ompl_module_detail.hpp), which needs no symbol of the core; not installed.
 //
 // Seeding. OMPL draws the seed of every ompl::RNG instance from one process-wide seed generator, so
 // planning twice in one process with the same global seed does NOT repeat itself. Every random
@@ -26,8 +26,7 @@
 // planners, and a time limit interrupts a round). No approximate solutions.
 #pragma once
 
-#include "planner/sampling.hpp"
-#include "planner/structure_checker.hpp"
+#include "planner/ompl_module_detail.hpp"
 
 #include <ompl/base/Planner.h>
 #include <ompl/base/ProblemDefinition.h>
@@ -66,19 +65,18 @@ struct SeedSequence {
   std::uint64_t counter = 0;
 };
 
-inline Eigen::Map<const VecX> stateVector(const ob::State* s, int N) {
-  return {s->as<ob::RealVectorStateSpace::StateType>()->values, N};
-}
+/// The joint angles of a joint-space state.
+inline const double* stateValues(const ob::State* s) { return s->as<ob::RealVectorStateSpace::StateType>()->values; }
 
-/// Writes q into an allocated joint-space state (size q.size()).
-inline void setStateVector(ob::State* s, const VecX& q) {
+/// Writes the N angles q into an allocated joint-space state.
+inline void setStateValues(ob::State* s, const double* q, int N) {
   double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-  for (Eigen::Index i = 0; i < q.size(); ++i) v[i] = q(i);
+  for (int i = 0; i < N; ++i) v[i] = q[i];
 }
 
 /// The joint box. No default projection: none of the offered planners uses one, and OMPL's default
 /// (RealVectorRandomLinearProjectionEvaluator) keeps an Eigen matrix that crosses the library
-/// boundary: with -fsanitize=address Eigen's inline allocator (instantiated in this program) adds
+/// boundary: with -fsanitize=address Eigen's inline allocator (instantiated in this module) adds
 /// its own alignment offset (EIGEN_MALLOC_ALREADY_ALIGNED = 0 under ASan) while libompl, built
 /// without ASan, frees with std::free -> "free on address which was not malloc()-ed".
 class JointSpace : public ob::RealVectorStateSpace {
@@ -144,7 +142,9 @@ class Seeded : public P {
 /// the roadmap primitives (growRoadmap, expandRoadmap, addMilestone, maybeConstructSolution) are PRM's.
 class SerialPRM : public og::PRM {
  public:
-  SerialPRM(const ob::SpaceInformationPtr& si, bool star, std::uint32_t seed) : og::PRM(si, star) {
+  /// round_calls: kPrmRoundCalls (planner/sampling.hpp).
+  SerialPRM(const ob::SpaceInformationPtr& si, bool star, std::uint32_t seed, unsigned round_calls)
+      : og::PRM(si, star), round_calls_(round_calls) {
     if (star) {  // as og::PRMstar's constructor
       setName("PRMstar");
       params_.remove("max_nearest_neighbors");
@@ -156,6 +156,7 @@ class SerialPRM : public og::PRM {
 
  private:
   static constexpr std::size_t kBounceSteps = 5;  ///< magic::MAX_RANDOM_BOUNCE_STEPS of PRM.cpp
+  unsigned round_calls_;
 };
 
 class SeededSimplifier : public og::PathSimplifier {
@@ -167,31 +168,29 @@ class SeededSimplifier : public og::PathSimplifier {
   }
 };
 
+/// Validity and clearance: the core's StructureChecker through the callbacks.
 class OmplValidity : public ob::StateValidityChecker {
  public:
-  OmplValidity(const ob::SpaceInformationPtr& si, std::shared_ptr<const StructureChecker> c)
-      : ob::StateValidityChecker(si), c_(std::move(c)) {}
-  bool isValid(const ob::State* s) const override { return c_->isValid(stateVector(s, c_->dimension())); }
-  double clearance(const ob::State* s) const override { return c_->certifiedRadius(stateVector(s, c_->dimension())); }
+  OmplValidity(const ob::SpaceInformationPtr& si, const ompl_module::OmplCallbacks& c) : ob::StateValidityChecker(si), c_(c) {}
+  bool isValid(const ob::State* s) const override { return c_.isValid(stateValues(s)); }
+  double clearance(const ob::State* s) const override { return c_.clearance(stateValues(s)); }
 
  private:
-  std::shared_ptr<const StructureChecker> c_;
+  const ompl_module::OmplCallbacks& c_;
 };
 
+/// Certified motions: the core's StructureChecker::checkMotion through the callbacks.
 class OmplMotion : public ob::MotionValidator {
  public:
-  OmplMotion(const ob::SpaceInformationPtr& si, std::shared_ptr<const StructureChecker> c)
-      : ob::MotionValidator(si), c_(std::move(c)) {}
+  OmplMotion(const ob::SpaceInformationPtr& si, const ompl_module::OmplCallbacks& c) : ob::MotionValidator(si), c_(c) {}
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    const int N = c_->dimension();
-    const bool ok = c_->checkMotion(stateVector(s1, N), stateVector(s2, N));
+    const bool ok = c_.checkMotion(stateValues(s1), stateValues(s2), nullptr);
     ok ? ++valid_ : ++invalid_;
     return ok;
   }
   bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last) const override {
-    const int N = c_->dimension();
     double f = 1.0;
-    const bool ok = c_->checkMotion(stateVector(s1, N), stateVector(s2, N), &f);
+    const bool ok = c_.checkMotion(stateValues(s1), stateValues(s2), &f);
     if (ok) {
       ++valid_;
     } else {
@@ -203,7 +202,7 @@ class OmplMotion : public ob::MotionValidator {
   }
 
  private:
-  std::shared_ptr<const StructureChecker> c_;
+  const ompl_module::OmplCallbacks& c_;
 };
 
 /// Silences OMPL's console while at least one quiet scope is open in the process. OMPL has one
@@ -213,21 +212,25 @@ class OmplMotion : public ob::MotionValidator {
 /// on = false: no effect.
 class QuietOmpl {
  public:
-  explicit QuietOmpl(bool on);
-  ~QuietOmpl();
+  explicit QuietOmpl(bool on) : on_(on) {
+    if (on_) open();
+  }
+  ~QuietOmpl() {
+    if (on_) close();
+  }
   QuietOmpl(const QuietOmpl&) = delete;
   QuietOmpl& operator=(const QuietOmpl&) = delete;
+  /// One scope opened, one closed, without an object (OmplModule::quietScope).
+  static void open();
+  static void close();
 
  private:
   bool on_;
 };
 
-/// The asymptotically optimal planners (RRTstar, BITstar, PRM, PRMstar): they get a cost threshold.
-bool isOptimalPlanner(const std::string& name);
-/// std::invalid_argument naming the known planners.
-[[noreturn]] void throwUnknownPlanner(const std::string& name);
-/// The planner `name` (plannerNames()) on si, every random source of it seeded from `seeds`.
-ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si, const SamplingOptions& o,
-                           SeedSequence& seeds);
+/// The planner `name` (plannerNames(), planner/sampling.hpp) on si, every random source of it
+/// seeded from `seeds`; `range` > 0: the RRT family's step. std::invalid_argument for another name.
+ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si, double range,
+                           unsigned prm_round_calls, SeedSequence& seeds);
 
 }  // namespace symdock::ompl_adapters

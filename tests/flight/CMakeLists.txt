@@ -31,6 +31,8 @@ gtest_discover_tests(test_flight_sil NO_PRETTY_VALUES DISCOVERY_TIMEOUT 60 PROPE
 # tracker_log.csv (flight_export.cpp), for the resource measurements at sizes the planner is slow at.
 add_executable(flight_export flight_export.cpp)
 target_link_libraries(flight_export PRIVATE ${_libs})
+# The planner's run-time modules (build/lib/symdock is not beside this folder).
+symdock_module_build_rpath(test_flight test_flight_float test_flight_sil flight_export)
 
 # The strict C99 flags with -Werror (host and, when installed, the two flight processors), and cppcheck
 # (plain, and its MISRA C:2012 addon against the deviation list).

@@ -6,6 +6,7 @@ add_executable(fuzz_problem fuzz_problem.cpp)
 target_link_libraries(fuzz_problem PRIVATE ${_libs})
 target_compile_options(fuzz_problem PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_problem PRIVATE -fsanitize=fuzzer)
+symdock_module_build_rpath(fuzz_problem)  # the planner's run-time modules (build/lib/symdock)
 
 set(_run ${CMAKE_CURRENT_SOURCE_DIR}/run.sh)
 add_test(NAME fuzz_problem_regressions COMMAND ${_run} $<TARGET_FILE:fuzz_problem> 0 ${CMAKE_CURRENT_BINARY_DIR}/findings)

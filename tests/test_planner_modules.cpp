@@ -1,0 +1,223 @@
+// The planner's run-time modules (docs/architecture.md "The run-time modules"): no symdock binary
+// links OMPL (libsymdock_ompl.so does), and the module needs no symbol of the core; a process maps
+// OMPL only once it plans, and loads the module once; a binary copied where the module is not (or
+// is broken) refuses to plan with one line naming the module's path and dlerror(), exit 20, and
+// nothing written, while the commands that do not plan work; the module is found beside the binary
+// (../lib/symdock), never through LD_LIBRARY_PATH.
+#include "cli_runner.hpp"
+#include "collocation_fixtures.hpp"
+
+#include "planner/module_loader_detail.hpp"
+#include "planner/ompl_module_detail.hpp"
+#include "planner/sampling.hpp"
+#include "problems/errors.hpp"
+#include "problems/problem.hpp"
+
+#include <gtest/gtest.h>
+#include <link.h>
+#include <nlohmann/json.hpp>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+using symdock::testing::lineCount;
+using symdock::testing::readFile;
+using symdock::testing::RunResult;
+
+const fs::path kBinary = SYMDOCK_BINARY;
+const fs::path kTable1 = fs::path(SYMDOCK_PROBLEMS_DIR) / "matunaga_four_link.yaml";
+
+/// A planner module: its name in errors, its file and the library only it links.
+struct Module {
+  const char* what;
+  const char* file;
+  const char* library;  ///< the start of the linked library's file name
+  const char* symbol;
+};
+const Module kOmpl{"OMPL", symdock::ompl_module::kFile, "libompl", symdock::ompl_module::kSymbol};
+
+/// Runs a shell command: exit code, stdout, stderr.
+RunResult shell(const std::string& cmd) {
+  static int counter = 0;
+  const fs::path base = fs::temp_directory_path() / ("symdock_pm_sh_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  const int status = std::system(("(" + cmd + ") >'" + base.string() + ".out' 2>'" + base.string() + ".err'").c_str());
+  RunResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = readFile(base.string() + ".out");
+  r.err = readFile(base.string() + ".err");
+  fs::remove(base.string() + ".out");
+  fs::remove(base.string() + ".err");
+  return r;
+}
+
+/// The DT_NEEDED entries of an ELF file (readelf -d), one a line.
+std::string needed(const fs::path& file) {
+  const RunResult r = shell("readelf -d '" + file.string() + "' | grep NEEDED");
+  EXPECT_EQ(r.code, 0) << file << ": " << r.err;
+  return r.out;
+}
+
+/// The last stderr line (the earlier ones are progress).
+std::string lastLine(const std::string& err) {
+  const std::vector<std::string> l = symdock::testing::lines(err);
+  return l.empty() ? std::string() : l.back();
+}
+
+/// The binaries that hold the core: symdock, symdock-mpi and the Python extension when built.
+std::vector<fs::path> coreBinaries() {
+  std::vector<fs::path> binaries{kBinary};
+  if (fs::exists(kBinary.parent_path() / "symdock-mpi")) binaries.push_back(kBinary.parent_path() / "symdock-mpi");
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(kBinary.parent_path() / ".." / "python" / "symdock", ec)) {
+    if (e.path().filename().string().rfind("_core", 0) == 0 && e.path().extension() == ".so") binaries.push_back(e.path());
+  }
+  return binaries;
+}
+
+/// The build tree's module folder (build/lib/symdock), as the loader of this test program finds it.
+fs::path moduleFolder() {
+  for (const fs::path& d : symdock::module_detail::moduleFolders()) {
+    if (fs::exists(d / kOmpl.file)) return d;
+  }
+  ADD_FAILURE() << "no " << kOmpl.file << " in the loader's folders";
+  return {};
+}
+
+/// How many loaded objects of this process are the file `name` (dl_iterate_phdr).
+int loadedCount(const std::string& name) {
+  struct Count {
+    std::string name;
+    int n = 0;
+  } count{name};
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* data) {
+        auto* c = static_cast<Count*>(data);
+        if (info->dlpi_name != nullptr && fs::path(info->dlpi_name).filename() == c->name) ++c->n;
+        return 0;
+      },
+      &count);
+  return count.n;
+}
+
+/// Whether a file whose name starts with `library` is mapped into this process.
+bool mapped(const std::string& library) { return readFile("/proc/self/maps").find("/" + library) != std::string::npos; }
+
+TEST(PlannerModules, NoSymdockBinaryLinksOmplButItsModuleDoesWithoutCoreSymbols) {
+  for (const fs::path& b : coreBinaries()) {
+    const RunResult ldd = shell("ldd '" + b.string() + "'");  // nor through another library
+    EXPECT_EQ(ldd.code, 0) << ldd.err;
+    EXPECT_EQ(ldd.out.find(kOmpl.library), std::string::npos) << b << ":\n" << ldd.out;
+    EXPECT_NE(needed(b).find("libc.so"), std::string::npos) << b;  // the check reads NEEDED at all
+  }
+  const fs::path module = moduleFolder() / kOmpl.file;
+  EXPECT_NE(needed(module).find(std::string(kOmpl.library) + ".so"), std::string::npos) << needed(module);
+  const RunResult symbols = shell("nm -D --defined-only '" + module.string() + "' | grep -c ' T '");
+  EXPECT_EQ(symbols.out, "1\n") << "the module exports one function";
+  const RunResult exported = shell("nm -D --defined-only '" + module.string() + "' | grep ' T '");
+  EXPECT_NE(exported.out.find(kOmpl.symbol), std::string::npos) << exported.out;
+  // Every symbol it uses comes from its libraries: none of the core's (static, not in the module).
+  const RunResult undefined = shell("nm -DC --undefined-only '" + module.string() + "'");
+  EXPECT_EQ(undefined.code, 0) << undefined.err;
+  EXPECT_EQ(undefined.out.find("symdock"), std::string::npos) << undefined.out;
+}
+
+TEST(PlannerModules, OmplIsLoadedOnTheFirstPlanOnlyAndOnce) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // a fresh process, which has loaded nothing yet
+  EXPECT_EXIT(
+      {
+        using namespace symdock;
+        const DockingProblem problem = loadProblem(kTable1.string());
+        if (mapped(kOmpl.library) || loadedCount(kOmpl.file) != 0) std::exit(1);
+        const VecX q0 = testing_fixtures::startPosture(problem);
+        const SamplingResult a = planJointPath(problem, q0);
+        const ompl_module::OmplModule* first = &ompl_module::omplModule();
+        const SamplingResult b = planJointPath(problem, q0);
+        const bool once = loadedCount(kOmpl.file) == 1 && first == &ompl_module::omplModule();
+        const bool same = a.status == SamplingResult::Status::Solved && a.path == b.path;
+        std::exit(mapped(kOmpl.library) && once && same ? 0 : 2);
+      },
+      ::testing::ExitedWithCode(0), "");
+}
+
+class PlannerModuleCopy : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = symdock::testing::scratchDir("planner_modules", ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    bin_ = dir_ / "bin" / "symdock";
+    lib_ = dir_ / "lib" / "symdock";
+    fs::create_directories(dir_ / "bin");
+    fs::create_directories(lib_);
+    fs::copy_file(kBinary, bin_);
+    // Every module but the one under test beside the copy.
+    for (const auto& e : fs::directory_iterator(moduleFolder())) {
+      if (e.path().filename() != kOmpl.file) fs::copy_file(e.path(), lib_ / e.path().filename());
+    }
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  RunResult run(const std::string& args, const std::string& env = "") const {
+    return shell(env + " '" + bin_.string() + "' " + args);
+  }
+  /// The one error line of a refused plan: exit 20, names `module` and dlerror's cause.
+  void expectModuleError(const RunResult& r, const fs::path& module, const std::string& cause) const {
+    EXPECT_EQ(r.code, symdock::kExitModule) << r.err;
+    const std::string line = lastLine(r.err);
+    EXPECT_EQ(line.rfind("symdock: error: ", 0), 0u) << r.err;
+    EXPECT_NE(line.find(std::string("the ") + kOmpl.what + " module " + module.string() + " cannot be loaded: "), std::string::npos)
+        << r.err;
+    EXPECT_NE(line.find(cause), std::string::npos) << r.err;
+    EXPECT_EQ(lineCount(r.err.substr(r.err.find("symdock: error: "))), 1) << r.err;
+  }
+
+  fs::path dir_, bin_, lib_;
+};
+
+TEST_F(PlannerModuleCopy, WithoutTheModulePlanIsOneLineWithExit20AndTheOtherCommandsWork) {
+  const fs::path module = lib_ / kOmpl.file, out = dir_ / "plan";
+  const std::string cause = module.string() + ": cannot open shared object file: No such file or directory";
+  const RunResult p = run("plan '" + kTable1.string() + "' --out '" + out.string() + "'");
+  expectModuleError(p, module, cause);
+  EXPECT_NE(p.err.find("(searched " + (dir_ / "bin").string() + ", " + lib_.string() + ")"), std::string::npos) << p.err;
+  EXPECT_FALSE(fs::exists(out));
+  const RunResult j = run("plan '" + kTable1.string() + "' --json");
+  EXPECT_EQ(j.code, symdock::kExitModule);
+  const nlohmann::json error = nlohmann::json::parse(j.out);  // the one error object (docs/exit-codes.md)
+  EXPECT_EQ(error["status"], "error");
+  EXPECT_EQ(error["exit_code"], symdock::kExitModule);
+  EXPECT_EQ("symdock: error: " + error["error"].get<std::string>(), lastLine(j.err));
+  // Never through LD_LIBRARY_PATH: the build tree's module there is not used.
+  expectModuleError(run("plan '" + kTable1.string() + "'", "LD_LIBRARY_PATH='" + moduleFolder().string() + "'"), module, cause);
+  EXPECT_EQ(run("--version").code, 0);
+  EXPECT_EQ(run("workspace '" + kTable1.string() + "'").code, 0);
+  EXPECT_EQ(run("simulate '" + kTable1.string() + "'").code, 0);
+}
+
+TEST_F(PlannerModuleCopy, ABrokenModuleIsNamedWithDlerror) {
+  const fs::path module = lib_ / kOmpl.file;
+  std::ofstream(module) << std::string(200, 'x');  // longer than an ELF header
+  expectModuleError(run("plan '" + kTable1.string() + "'"), module, module.string() + ": invalid ELF header");
+  // A shared object without the module's function.
+  fs::remove(module);
+  const RunResult libm = shell("ldd '" + kBinary.string() + "' | awk '/libm\\.so/ {print $3}'");
+  fs::copy_file(libm.out.substr(0, libm.out.find('\n')), module);
+  expectModuleError(run("plan '" + kTable1.string() + "'"), module, std::string("undefined symbol: ") + kOmpl.symbol);
+}
+
+TEST_F(PlannerModuleCopy, TheModuleBesideTheCopiedBinaryPlansAsTheBuildTreesDoes) {
+  fs::copy_file(moduleFolder() / kOmpl.file, lib_ / kOmpl.file);
+  const RunResult mine = run("plan '" + kTable1.string() + "' --json", "env -u LD_LIBRARY_PATH");
+  ASSERT_EQ(mine.code, 0) << mine.err;
+  const RunResult theirs = shell("'" + kBinary.string() + "' plan '" + kTable1.string() + "' --json");
+  ASSERT_EQ(theirs.code, 0) << theirs.err;
+  const nlohmann::json a = nlohmann::json::parse(mine.out), b = nlohmann::json::parse(theirs.out);
+  EXPECT_EQ(a["duration"], b["duration"]);
+  EXPECT_EQ(a["stages"]["sampling"]["path_length"], b["stages"]["sampling"]["path_length"]);
+  EXPECT_EQ(a["stages"]["sampling"]["waypoints"], b["stages"]["sampling"]["waypoints"]);
+}
+
+}  // namespace
