@@ -201,7 +201,8 @@ PairEval segmentPolygon(int l, const Vec2& A0, const Vec2& A1, const std::vector
   return ev;
 }
 
-PairEval evaluatePair(const CollisionModel& cm, const CollisionData& data, const CollisionPair& p) {
+PairEval evaluatePair(const CollisionModel& cm, CollisionData& data, const CollisionPair& p) {
+  ++data.exact_pair_evaluations;
   const auto P = [&](int k) -> Vec2 { return data.points.col(k); };
   PairEval ev;
   if (p.kind == CollisionPair::Kind::SelfLinks) {
@@ -242,6 +243,159 @@ void checkObstacle(const Obstacle& ob, std::size_t index) {
   }
 }
 
+// ---- Broad phase (collision.hpp, "Broad phase") ----------------------------------------------
+
+/// Above the rounding of the boxes' gaps and of the exact distances of chains of a few metres.
+constexpr double kBroadPhaseSlack = 1e-9;  // [m]
+
+/// Appends the subtree of the links [lo, hi) in pre-order; returns its root's index.
+int buildLinkTree(CollisionModel& cm, int lo, int hi) {
+  const int n = cm.model.n_links;
+  const int index = static_cast<int>(cm.tree.size());
+  cm.tree.push_back({lo, hi, -1, -1, 0.0});
+  double r = 0.0;
+  for (int k = lo; k < hi; ++k) r = std::max({r, cm.radius(k), cm.radius(n - 1 - k)});
+  cm.tree[static_cast<std::size_t>(index)].radius = r;
+  if (hi - lo > 1) {
+    const int mid = lo + (hi - lo) / 2;
+    const int left = buildLinkTree(cm, lo, mid);
+    const int right = buildLinkTree(cm, mid, hi);
+    cm.tree[static_cast<std::size_t>(index)].left = left;
+    cm.tree[static_cast<std::size_t>(index)].right = right;
+  }
+  return index;
+}
+
+/// data.boxes of data.points: leaves from their segments, parents as the union (children follow
+/// their parent in pre-order, so a reverse sweep sees them first).
+void computeBoxes(const CollisionModel& cm, const Points2& P, std::vector<BoundingBox2>& boxes) {
+  for (std::size_t i = cm.tree.size(); i-- > 0;) {
+    const LinkTreeNode& node = cm.tree[i];
+    if (node.left < 0) {
+      const double ax = P(0, node.lo), ay = P(1, node.lo), bx = P(0, node.lo + 1), by = P(1, node.lo + 1);
+      boxes[i] = {std::min(ax, bx), std::min(ay, by), std::max(ax, bx), std::max(ay, by)};
+    } else {
+      const BoundingBox2& a = boxes[static_cast<std::size_t>(node.left)];
+      const BoundingBox2& b = boxes[static_cast<std::size_t>(node.right)];
+      boxes[i] = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+    }
+  }
+}
+
+/// Squared gap between two boxes (0 when they overlap or touch).
+double gap2(const BoundingBox2& a, const BoundingBox2& b) {
+  const double dx = std::max({0.0, a.x0 - b.x1, b.x0 - a.x1});
+  const double dy = std::max({0.0, a.y0 - b.y1, b.y0 - a.y1});
+  return dx * dx + dy * dy;
+}
+
+/// Every pair between the contents of two boxes with squared gap g2, whose radius sums are at most
+/// rsum, has a signed clearance above `best`: disjoint boxes, gap - rsum - slack > best.
+bool skippable(double g2, double rsum, double best) {
+  if (!(g2 > 0.0)) return false;
+  const double t = best + rsum + kBroadPhaseSlack;
+  return t <= 0.0 || g2 > t * t;
+}
+
+/// The smallest value and, among equal values, the lowest pair index.
+struct Smallest {
+  double value = kInf;
+  int pair = -1;
+  void offer(double v, int p) {
+    if (v < value || (v == value && p < pair)) value = v, pair = p;
+  }
+};
+
+int selfPairIndex(const CollisionModel& cm, int k, int k2) {
+  return cm.num_obstacle_pairs + cm.self_row_begin[static_cast<std::size_t>(k)] + (k2 - k - 2);
+}
+
+/// Dual traversal of the tree for self pairs (k, k2), k2 >= k + 2, and with `kept_only` only the
+/// layout's (k + k2 <= n - 1). leaf(k, k2, best) evaluates one pair.
+template <class Leaf>
+struct SelfTraversal {
+  const CollisionModel& cm;
+  const std::vector<BoundingBox2>& boxes;
+  bool kept_only;
+  Leaf& leaf;
+  Smallest& best;
+
+  bool hasPairs(const LinkTreeNode& A, const LinkTreeNode& B) const {
+    if (B.hi - 1 < A.lo + 2) return false;
+    return !kept_only || A.lo + std::max(B.lo, A.lo + 2) <= cm.model.n_links - 1;
+  }
+  const LinkTreeNode& node(int i) const { return cm.tree[static_cast<std::size_t>(i)]; }
+  double gap(int a, int b) const { return gap2(boxes[static_cast<std::size_t>(a)], boxes[static_cast<std::size_t>(b)]); }
+
+  void within(int a) {  // the pairs inside node a
+    const LinkTreeNode& A = node(a);
+    if (A.left < 0 || !hasPairs(A, A)) return;
+    within(A.left);
+    between(A.left, A.right, gap(A.left, A.right));
+    within(A.right);
+  }
+  void between(int a, int b, double g2) {  // node a's links all before node b's
+    const LinkTreeNode& A = node(a);
+    const LinkTreeNode& B = node(b);
+    if (!hasPairs(A, B) || skippable(g2, A.radius + B.radius, best.value)) return;
+    if (A.left < 0 && B.left < 0) {
+      if (B.lo >= A.lo + 2 && (!kept_only || A.lo + B.lo <= cm.model.n_links - 1)) leaf(A.lo, B.lo, best);
+      return;
+    }
+    const bool split_a = B.left < 0 || (A.left >= 0 && A.hi - A.lo >= B.hi - B.lo);
+    const int c1 = split_a ? A.left : B.left, c2 = split_a ? A.right : B.right;
+    const double g1 = split_a ? gap(c1, b) : gap(a, c1), g2b = split_a ? gap(c2, b) : gap(a, c2);
+    const bool first = g1 <= g2b;  // nearer child first: a small bound early skips more
+    const int x = first ? c1 : c2, y = first ? c2 : c1;
+    const double gx = first ? g1 : g2b, gy = first ? g2b : g1;
+    if (split_a) {
+      between(x, b, gx);
+      between(y, b, gy);
+    } else {
+      between(a, x, gx);
+      between(a, y, gy);
+    }
+  }
+};
+
+/// Traversal of the tree against obstacle o's core box; leaf(k, best) evaluates one pair.
+template <class Leaf>
+void obstacleTraversal(const CollisionModel& cm, const std::vector<BoundingBox2>& boxes, int o, int a, double g2,
+                       Leaf& leaf, Smallest& best) {
+  const LinkTreeNode& A = cm.tree[static_cast<std::size_t>(a)];
+  if (skippable(g2, A.radius + cm.obstacle_extra_radius[static_cast<std::size_t>(o)], best.value)) return;
+  if (A.left < 0) {
+    leaf(A.lo, best);
+    return;
+  }
+  const BoundingBox2& ob = cm.obstacle_box[static_cast<std::size_t>(o)];
+  const double gl = gap2(boxes[static_cast<std::size_t>(A.left)], ob), gr = gap2(boxes[static_cast<std::size_t>(A.right)], ob);
+  if (gl <= gr) {
+    obstacleTraversal(cm, boxes, o, A.left, gl, leaf, best);
+    obstacleTraversal(cm, boxes, o, A.right, gr, leaf, best);
+  } else {
+    obstacleTraversal(cm, boxes, o, A.right, gr, leaf, best);
+    obstacleTraversal(cm, boxes, o, A.left, gl, leaf, best);
+  }
+}
+
+/// Smallest obstacle clearance over the layout's pairs at data.points (boxes computed).
+Smallest smallestObstacleClearance(const CollisionModel& cm, CollisionData& data) {
+  Smallest best;
+  const int n_obs = static_cast<int>(cm.obstacles.size());
+  const int hint = data.hint_obstacle_pair;
+  if (hint >= 0 && hint < cm.num_obstacle_pairs) best.offer(evaluatePair(cm, data, cm.pairs[static_cast<std::size_t>(hint)]).value, hint);
+  for (int o = 0; o < n_obs; ++o) {
+    auto leaf = [&](int k, Smallest& b) {
+      const int p = k * n_obs + o;
+      if (p != hint) b.offer(evaluatePair(cm, data, cm.pairs[static_cast<std::size_t>(p)]).value, p);
+    };
+    obstacleTraversal(cm, data.boxes, o, 0, gap2(data.boxes[0], cm.obstacle_box[static_cast<std::size_t>(o)]), leaf, best);
+  }
+  data.hint_obstacle_pair = best.pair;
+  return best;
+}
+
 }  // namespace
 
 CollisionModel::CollisionModel(const DockingProblem& problem)
@@ -274,6 +428,25 @@ CollisionModel::CollisionModel(const ChainModel& chain, std::vector<Obstacle> ob
       pairs.push_back({CollisionPair::Kind::SelfLinks, k, k2, r});
     }
   }
+  layout_pairs = numPairs();
+  self_row_begin.assign(static_cast<std::size_t>(n), 0);
+  for (int k = 0, row = 0; k < n; ++k) {  // kept: k + 2 <= k' <= n - 1 - k
+    self_row_begin[static_cast<std::size_t>(k)] = row;
+    row += std::max(0, n - 1 - k - (k + 2) + 1);
+  }
+  buildLinkTree(*this, 0, n);
+  for (const Obstacle& ob : obstacles) {
+    if (ob.kind == Obstacle::Kind::Circle) {
+      const Vec2& c = ob.circle.center;
+      obstacle_box.push_back({c.x(), c.y(), c.x(), c.y()});
+      obstacle_extra_radius.push_back(ob.circle.radius);
+    } else {
+      BoundingBox2 b{kInf, kInf, -kInf, -kInf};
+      for (const Vec2& v : ob.polygon.vertices) b = {std::min(b.x0, v.x()), std::min(b.y0, v.y()), std::max(b.x1, v.x()), std::max(b.y1, v.y())};
+      obstacle_box.push_back(b);
+      obstacle_extra_radius.push_back(0.0);
+    }
+  }
   lever_arm.resize(model.N);
   double cum = 0.0;
   for (int j = 0; j < model.N; ++j) {
@@ -286,7 +459,26 @@ CollisionData::CollisionData(const CollisionModel& cm)
     : points(Points2::Zero(2, cm.model.n_links + 1)),
       point_jacobian(MatX::Zero(2 * (cm.model.n_links + 1), cm.model.N)),
       phi(VecX::Zero(cm.model.N)),
-      values(VecX::Zero(cm.numPairs())) {}
+      values(VecX::Zero(cm.numPairs())),
+      boxes(cm.tree.size()) {}
+
+CollisionModel CollisionModel::restrictedTo(const std::vector<int>& pair_indices) const {
+  CollisionModel out = *this;
+  out.pairs.clear();
+  out.num_obstacle_pairs = 0;
+  out.tree.clear();
+  int previous = -1;
+  for (const int p : pair_indices) {
+    if (p < 0 || p >= numPairs() || p <= previous) {
+      throw std::invalid_argument("CollisionModel::restrictedTo: pair " + std::to_string(p) +
+                                  " is outside [0, " + std::to_string(numPairs()) + ") or out of order");
+    }
+    previous = p;
+    out.pairs.push_back(pairs[static_cast<std::size_t>(p)]);
+    if (p < num_obstacle_pairs) ++out.num_obstacle_pairs;
+  }
+  return out;
+}
 
 void computeChainGeometry(const CollisionModel& cm, CollisionData& data, const RefVecConst& q, bool with_jacobian) {
   const SymmetricModel& m = cm.model;
@@ -356,22 +548,10 @@ void pairClearances(const CollisionModel& cm, CollisionData& data, const RefVecC
   }
 }
 
-double postureClearance(const CollisionModel& cm, CollisionData& data, const RefVecConst& q, int* pair) {
-  checkSize("postureClearance: q", q.size(), cm.model.N);
-  computeChainGeometry(cm, data, q, false);
-  double best = kInf;
-  int best_pair = -1;
-  for (int p = 0; p < cm.numPairs(); ++p) {
-    const double v = evaluatePair(cm, data, cm.pairs[static_cast<std::size_t>(p)]).value;
-    if (v < best) best = v, best_pair = p;
-  }
-  if (pair) *pair = best_pair;
-  return best;
-}
+namespace {
 
-ClearanceSummary clearanceSummary(const CollisionModel& cm, CollisionData& data, const RefVecConst& q) {
-  checkSize("clearanceSummary: q", q.size(), cm.model.N);
-  computeChainGeometry(cm, data, q, false);
+/// The all-pairs loops (a model without a broad phase).
+ClearanceSummary allPairsSummary(const CollisionModel& cm, CollisionData& data) {
   ClearanceSummary s{kInf, kInf, -1, -1};
   for (int p = 0; p < cm.numPairs(); ++p) {
     const double v = evaluatePair(cm, data, cm.pairs[static_cast<std::size_t>(p)]).value;
@@ -384,6 +564,43 @@ ClearanceSummary clearanceSummary(const CollisionModel& cm, CollisionData& data,
   return s;
 }
 
+/// The symmetric geometry's summary at data.points.
+ClearanceSummary symmetricSummary(const CollisionModel& cm, CollisionData& data) {
+  if (!cm.hasBroadPhase()) return allPairsSummary(cm, data);
+  computeBoxes(cm, data.points, data.boxes);
+  const Smallest obstacle = smallestObstacleClearance(cm, data);
+  Smallest self;
+  const int hint = data.hint_self_pair;
+  if (hint >= cm.num_obstacle_pairs && hint < cm.numPairs()) {
+    self.offer(evaluatePair(cm, data, cm.pairs[static_cast<std::size_t>(hint)]).value, hint);
+  }
+  auto leaf = [&](int k, int k2, Smallest& b) {
+    const int p = selfPairIndex(cm, k, k2);
+    if (p != hint) b.offer(evaluatePair(cm, data, cm.pairs[static_cast<std::size_t>(p)]).value, p);
+  };
+  SelfTraversal<decltype(leaf)>{cm, data.boxes, true, leaf, self}.within(0);
+  data.hint_self_pair = self.pair;
+  return {obstacle.value, self.value, obstacle.pair, self.pair};
+}
+
+}  // namespace
+
+double postureClearance(const CollisionModel& cm, CollisionData& data, const RefVecConst& q, int* pair) {
+  checkSize("postureClearance: q", q.size(), cm.model.N);
+  computeChainGeometry(cm, data, q, false);
+  const ClearanceSummary s = symmetricSummary(cm, data);
+  // Obstacle pairs precede the self pairs: on a tie the obstacle pair is the first.
+  const bool obstacle = s.obstacle <= s.self;
+  if (pair) *pair = obstacle ? s.obstacle_pair : s.self_pair;
+  return obstacle ? s.obstacle : s.self;
+}
+
+ClearanceSummary clearanceSummary(const CollisionModel& cm, CollisionData& data, const RefVecConst& q) {
+  checkSize("clearanceSummary: q", q.size(), cm.model.N);
+  computeChainGeometry(cm, data, q, false);
+  return symmetricSummary(cm, data);
+}
+
 ClearanceSummary pointClearances(const CollisionModel& cm, CollisionData& data, const Points2& P) {
   const int n = cm.model.n_links;
   if (P.cols() != n + 1) {
@@ -391,24 +608,50 @@ ClearanceSummary pointClearances(const CollisionModel& cm, CollisionData& data, 
                                 std::to_string(n + 1));
   }
   data.points = P;
-  ClearanceSummary s{kInf, kInf, -1, -1};
-  for (int p = 0; p < cm.numPairs(); ++p) {
-    const CollisionPair& pair = cm.pairs[static_cast<std::size_t>(p)];
-    if (p < cm.num_obstacle_pairs) {
-      const double v = evaluatePair(cm, data, pair).value;
-      if (v < s.obstacle) s.obstacle = v, s.obstacle_pair = p;
-      continue;
+  // A chain that is not symmetric: each self pair with its mirror image, each with its own radii.
+  const auto self = [&](int a, int b) {
+    ++data.exact_pair_evaluations;
+    return segmentSegment(a, P.col(a), P.col(a + 1), b, P.col(b), P.col(b + 1)).value - cm.radius(a) - cm.radius(b);
+  };
+  if (!cm.hasBroadPhase()) {
+    ClearanceSummary s{kInf, kInf, -1, -1};
+    for (int p = 0; p < cm.numPairs(); ++p) {
+      const CollisionPair& pair = cm.pairs[static_cast<std::size_t>(p)];
+      if (p < cm.num_obstacle_pairs) {
+        const double v = evaluatePair(cm, data, pair).value;
+        if (v < s.obstacle) s.obstacle = v, s.obstacle_pair = p;
+        continue;
+      }
+      const int k = pair.link, k2 = pair.other, mk = n - 1 - k2, mk2 = n - 1 - k;
+      double v = self(k, k2);
+      if (mk != k || mk2 != k2) v = std::min(v, self(mk, mk2));
+      if (v < s.self) s.self = v, s.self_pair = p;
     }
-    // A chain that is not symmetric: the pair and its mirror image, each with its own radii.
-    const int k = pair.link, k2 = pair.other, mk = n - 1 - k2, mk2 = n - 1 - k;
-    const auto self = [&](int a, int b) {
-      return segmentSegment(a, P.col(a), P.col(a + 1), b, P.col(b), P.col(b + 1)).value - cm.radius(a) - cm.radius(b);
-    };
-    double v = self(k, k2);
-    if (mk != k || mk2 != k2) v = std::min(v, self(mk, mk2));
-    if (v < s.self) s.self = v, s.self_pair = p;
+    return s;
   }
-  return s;
+  // Broad phase over every link pair of the whole chain; (k, k2) belongs to the layout's pair of
+  // itself or of its mirror image (n - 1 - k2, n - 1 - k), whose value is the smaller of the two.
+  computeBoxes(cm, data.points, data.boxes);
+  const Smallest obstacle = smallestObstacleClearance(cm, data);
+  const auto layoutPair = [&](int k, int k2) {
+    return k + k2 <= n - 1 ? selfPairIndex(cm, k, k2) : selfPairIndex(cm, n - 1 - k2, n - 1 - k);
+  };
+  Smallest best;
+  const int hint = data.hint_self_pair;
+  int hk = -1, hk2 = -1;
+  if (hint >= cm.num_obstacle_pairs && hint < cm.numPairs()) {
+    const CollisionPair& hp = cm.pairs[static_cast<std::size_t>(hint)];
+    hk = hp.link, hk2 = hp.other;
+    best.offer(self(hk, hk2), hint);
+    if (n - 1 - hk2 != hk) best.offer(self(n - 1 - hk2, n - 1 - hk), hint);
+  }
+  auto leaf = [&](int k, int k2, Smallest& b) {
+    if ((k == hk && k2 == hk2) || (k == n - 1 - hk2 && k2 == n - 1 - hk)) return;
+    b.offer(self(k, k2), layoutPair(k, k2));
+  };
+  SelfTraversal<decltype(leaf)>{cm, data.boxes, false, leaf, best}.within(0);
+  data.hint_self_pair = best.pair;
+  return {obstacle.value, best.value, obstacle.pair, best.pair};
 }
 
 double displacementBound(const CollisionModel& cm, const RefVecConst& dq) {

@@ -42,6 +42,21 @@
 // Hence an obstacle clearance changes by at most Lambda(dq) and a self clearance by at most
 // 2 Lambda(dq).
 //
+// Broad phase (postureClearance, clearanceSummary, pointClearances: the smallest clearances, not
+// every pair's): a balanced binary tree over runs of consecutive links, each node with the
+// axis-aligned bounding box of its links' core segments in the current posture (a leaf: one link;
+// a parent: the union of its children's boxes, exact in floating point) and the largest capsule
+// radius of its links and their mirror links. A node pair (or a node and an obstacle's core box)
+// is skipped when its boxes are disjoint and their gap, less the largest radius sum of its pairs
+// and a slack of 1e-9 m (far above the rounding of the boxes and of the exact distances), exceeds
+// the smallest clearance found so far: every pair under it then has a larger clearance (the box
+// gap is a lower bound of the core distance, and disjoint boxes mean disjoint cores, so no pair
+// under it penetrates). Every other pair is evaluated exactly. The result is the one of the
+// all-pairs loop, value and pair: ties go to the lower pair index, the first in the fixed order.
+// The last minimising pairs are kept in CollisionData and evaluated first (along a motion they
+// change rarely, and a small first bound skips the most). A model restricted to some pairs
+// (restrictedTo) has no tree and loops over its pairs.
+//
 // Hot paths (pairClearances, postureClearance, clearanceSummary) do not allocate: the workspace is
 // CollisionData (one per thread or knot); the gradient matrix must have the right size (it is
 // resized, i.e. allocated, only when its size is wrong).
@@ -66,6 +81,18 @@ struct CollisionPair {
                         ///< larger of the two mirror pairs' link radius sums)
 };
 
+/// Axis-aligned box [x0, x1] x [y0, y1] in the reference frame [m] (broad phase, file comment).
+struct BoundingBox2 {
+  double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;
+};
+
+/// A node of the broad phase's tree: the links [lo, hi) (file comment "Broad phase").
+struct LinkTreeNode {
+  int lo = 0, hi = 0;
+  int left = -1, right = -1;  ///< children (nodes after this one in CollisionModel::tree), -1: a leaf
+  double radius = 0.0;        ///< the largest radius of the links and of their mirror links [m]
+};
+
 /// Constant collision model of a problem.
 struct CollisionModel {
   /// Symmetric model of problem.chain, per-link radii, obstacles, clearance = problem.planning.clearance.
@@ -82,6 +109,23 @@ struct CollisionModel {
   std::vector<CollisionPair> pairs;  ///< the fixed layout
   VecX lever_arm;                    ///< size N: c_j sum_{i<=j} l_i [m], see "Motion bound"
   int num_obstacle_pairs = 0;        ///< n * obstacles.size(); self pairs follow
+  /// Broad phase (file comment): the tree in pre-order (root 0; empty in a restricted model), the
+  /// obstacles' core boxes (a circle's centre, a polygon's vertices), the radius every pair with
+  /// obstacle o adds to its link's (the circle's radius, 0 for a polygon), and where each link's
+  /// self pairs start: pair (k, k') is number num_obstacle_pairs + self_row_begin[k] + k' - k - 2
+  /// (the layout keeps (k, k') with k' >= k + 2 and k + k' <= n - 1).
+  std::vector<LinkTreeNode> tree;
+  std::vector<BoundingBox2> obstacle_box;
+  std::vector<double> obstacle_extra_radius;
+  std::vector<int> self_row_begin;
+  int layout_pairs = 0;  ///< numPairs() of the full layout
+
+  /// A copy whose pairs are `pair_indices` (ascending indices of this model's pairs), in that
+  /// order, without a broad phase: pairClearances() on it gives those pairs' rows of this model's.
+  /// Throws std::invalid_argument for an index outside [0, numPairs()) or out of order.
+  CollisionModel restrictedTo(const std::vector<int>& pair_indices) const;
+  /// The broad phase applies: the full layout with its tree.
+  bool hasBroadPhase() const { return !tree.empty() && numPairs() == layout_pairs; }
 
   int numLinks() const { return model.n_links; }
   /// Number of (link, obstacle) pairs + non-adjacent self pairs (mod mirror) = constraints per knot.
@@ -97,6 +141,10 @@ struct CollisionData {
   MatX point_jacobian;  ///< 2(n+1) x N: rows 2k, 2k+1 = dP_k/dq [m/rad] (filled when gradients are asked)
   VecX phi;             ///< phi_i (size N)
   VecX values;          ///< numPairs scratch for postureClearance()
+  std::vector<BoundingBox2> boxes;  ///< per tree node, of the last posture (broad phase)
+  int hint_obstacle_pair = -1;      ///< the last minimising pairs, evaluated first (broad phase)
+  int hint_self_pair = -1;
+  long long exact_pair_evaluations = 0;  ///< pairs evaluated exactly by the functions below, in total
 };
 
 /// Fills data.points (and data.point_jacobian when with_jacobian) for q. O(n N). No allocation.

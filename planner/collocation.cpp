@@ -125,6 +125,7 @@ CollocationProblem::CollocationProblem(const DockingProblem& problem, const Coll
   collision_ = std::make_unique<CollisionModel>(problem_);
   work_ = std::make_unique<Work>(model_, *collision_);
   selectPairs(warm_start);
+  work_->setActivePairs(*collision_, active_pairs_);
 
   n_var_ = 1 + 3 * N_ * K_;
   int row = 2 * N_ * (K_ - 1);
@@ -477,12 +478,12 @@ void CollocationProblem::constraints(const double* x, double* g) {
   int r = row_clear_;
   for (int s = 0; s < n_clear_samples_; ++s) {
     if (s < K_ - 1) {
-      pairClearances(*collision_, W.cdata, MapVecConst(x + qIndex(s + 1, 0), N_), W.values);
+      pairClearances(*W.active, *W.acdata, MapVecConst(x + qIndex(s + 1, 0), N_), W.avalues);
     } else {
       midpoint(x, s - (K_ - 1), W.qc);
-      pairClearances(*collision_, W.cdata, W.qc, W.values);
+      pairClearances(*W.active, *W.acdata, W.qc, W.avalues);
     }
-    for (int p = 0; p < P; ++p) g[r++] = W.values(active_pairs_[static_cast<std::size_t>(p)]);
+    for (int p = 0; p < P; ++p) g[r++] = W.avalues(p);
   }
   if (row_rate_ >= 0) {  // the middle Bezier control point of the rate (file comment in collocation.hpp)
     r = row_rate_;
@@ -564,27 +565,25 @@ void CollocationProblem::jacobianPass(const double* x, Sink&& sink) {
   for (int s = 0; s < n_clear_samples_; ++s) {
     if (s < K_ - 1) {
       const int k = s + 1;
-      pairClearances(*collision_, W.cdata, MapVecConst(x + qIndex(k, 0), N_), W.values, &W.grad);
+      pairClearances(*W.active, *W.acdata, MapVecConst(x + qIndex(k, 0), N_), W.avalues, &W.agrad);
       for (int p = 0; p < P; ++p, ++r) {
-        const int pair = active_pairs_[static_cast<std::size_t>(p)];
-        for (int j = 0; j < N_; ++j) sink(r, qIndex(k, j), W.grad(pair, j));
+        for (int j = 0; j < N_; ++j) sink(r, qIndex(k, j), W.agrad(p, j));
       }
     } else {
       const int k = s - (K_ - 1);
       midpoint(x, k, W.qc);
-      pairClearances(*collision_, W.cdata, W.qc, W.values, &W.grad);
+      pairClearances(*W.active, *W.acdata, W.qc, W.avalues, &W.agrad);
       // dq_c / d(q_k, q_k+1, qd_k, qd_k+1) = (a, b, c, d) I; dq_c/dT per joint.
       const double a = hs ? 0.5 : 1.0, b = hs ? 0.5 : 0.0, c = hs ? h / 8.0 : 3.0 * h / 8.0, d = hs ? -h / 8.0 : h / 8.0;
       for (int p = 0; p < P; ++p, ++r) {
-        const int pair = active_pairs_[static_cast<std::size_t>(p)];
         double dT = 0.0;
-        for (int j = 0; j < N_; ++j) sink(r, qIndex(k, j), a * W.grad(pair, j));
-        for (int j = 0; j < N_; ++j) sink(r, qIndex(k + 1, j), b * W.grad(pair, j));
-        for (int j = 0; j < N_; ++j) sink(r, qdIndex(k, j), c * W.grad(pair, j));
-        for (int j = 0; j < N_; ++j) sink(r, qdIndex(k + 1, j), d * W.grad(pair, j));
+        for (int j = 0; j < N_; ++j) sink(r, qIndex(k, j), a * W.agrad(p, j));
+        for (int j = 0; j < N_; ++j) sink(r, qIndex(k + 1, j), b * W.agrad(p, j));
+        for (int j = 0; j < N_; ++j) sink(r, qdIndex(k, j), c * W.agrad(p, j));
+        for (int j = 0; j < N_; ++j) sink(r, qdIndex(k + 1, j), d * W.agrad(p, j));
         for (int j = 0; j < N_; ++j) {
           const double v0 = x[qdIndex(k, j)], v1 = x[qdIndex(k + 1, j)];
-          dT += W.grad(pair, j) * (hs ? dh / 8.0 * (v0 - v1) : dh / 8.0 * (3.0 * v0 + v1));
+          dT += W.agrad(p, j) * (hs ? dh / 8.0 * (v0 - v1) : dh / 8.0 * (3.0 * v0 + v1));
         }
         sink(r, kTimeIndex, dT);
       }

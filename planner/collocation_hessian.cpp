@@ -429,16 +429,7 @@ void CollocationProblem::hessianPass(const double* x, double sigma, const double
 void CollocationProblem::buildHessianStructure() {
   const int max_local = std::max(2 * N_, row_torque_ >= 0 ? 3 * N_ : N_);
   std::unique_ptr<CollisionModel> active;
-  if (numActivePairs() > 0) {
-    active = std::make_unique<CollisionModel>(*collision_);
-    active->pairs.clear();
-    active->num_obstacle_pairs = 0;
-    for (int p : active_pairs_) {
-      const CollisionPair& pair = collision_->pairs[static_cast<std::size_t>(p)];
-      active->pairs.push_back(pair);
-      if (pair.kind == CollisionPair::Kind::LinkObstacle) ++active->num_obstacle_pairs;
-    }
-  }
+  if (numActivePairs() > 0) active = std::make_unique<CollisionModel>(collision_->restrictedTo(active_pairs_));
   hess_ = std::make_unique<HessianWork>(N_, max_local, active.get());
   // Pattern pass at the initial guess with unit multipliers; the structure does not depend on values.
   std::vector<std::pair<int, int>> emitted;

@@ -19,8 +19,14 @@ struct CollocationProblem::Work {
         dd2_dqd(VecX::Zero(model.N)), dp_dq(VecX::Zero(model.N)), dp_dqd(VecX::Zero(model.N)),
         dP2_dq(VecX::Zero(model.N)), dP2_dqd(VecX::Zero(model.N)), dz_dq(VecX::Zero(model.N)),
         dz_dqd(VecX::Zero(model.N)), drho_dq(VecX::Zero(model.N)), fd_term(model), gIp(VecX::Zero(model.N)),
-        gIm(VecX::Zero(model.N)), HI(MatX::Zero(model.N, model.N)), cdata(cm),
-        values(VecX::Zero(cm.numPairs())), grad(MatX::Zero(cm.numPairs(), model.N)), qc(VecX::Zero(model.N)) {}
+        gIm(VecX::Zero(model.N)), HI(MatX::Zero(model.N, model.N)), cdata(cm), qc(VecX::Zero(model.N)) {}
+  /// The clearance rows' restricted model and its workspace (after the pair selection).
+  void setActivePairs(const CollisionModel& cm, const std::vector<int>& pairs) {
+    active = std::make_unique<CollisionModel>(cm.restrictedTo(pairs));
+    acdata = std::make_unique<CollisionData>(*active);
+    avalues = VecX::Zero(active->numPairs());
+    agrad = MatX::Zero(active->numPairs(), cm.model.N);
+  }
   SymmetricData term;
   PlanarJacobian dvdq;
   VecX phidot, grad_I;
@@ -36,9 +42,13 @@ struct CollocationProblem::Work {
   SymmetricData fd_term;
   VecX gIp, gIm;
   MatX HI;
-  CollisionData cdata;
-  VecX values;
-  MatX grad;
+  CollisionData cdata;  ///< of the full collision model (pair selection)
+  // The clearance rows: the model restricted to the active pairs, in the rows' order (the same
+  // values and gradients as the full model's rows of those pairs, without evaluating the others).
+  std::unique_ptr<CollisionModel> active;
+  std::unique_ptr<CollisionData> acdata;
+  VecX avalues;
+  MatX agrad;
   VecX qc;
   // Torque rows (allocated only with a torque limit).
   std::unique_ptr<SymmetricDynamicsData> tdata;

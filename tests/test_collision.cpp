@@ -454,3 +454,122 @@ TEST(Collision, ShippedProblems) {
   qf << kPi, 0.4;
   EXPECT_LT(postureClearance(cm4, d4, qf), 0.0);
 }
+
+// ---- broad phase ----------------------------------------------------------------------------------
+
+namespace {
+
+/// The same model without its broad phase: the all-pairs loops over the same pairs.
+CollisionModel allPairsModel(const CollisionModel& cm) {
+  std::vector<int> every(static_cast<std::size_t>(cm.numPairs()));
+  for (int p = 0; p < cm.numPairs(); ++p) every[static_cast<std::size_t>(p)] = p;
+  return cm.restrictedTo(every);
+}
+
+void expectSameSummary(const ClearanceSummary& a, const ClearanceSummary& b, const std::string& where) {
+  EXPECT_EQ(a.obstacle, b.obstacle) << where;
+  EXPECT_EQ(a.obstacle_pair, b.obstacle_pair) << where;
+  EXPECT_EQ(a.self, b.self) << where;
+  EXPECT_EQ(a.self_pair, b.self_pair) << where;
+}
+
+}  // namespace
+
+// The broad phase returns exactly the all-pairs answer (value and pair) on long chains, folded
+// through themselves, in arches, along motions (its hints), symmetric and not, with obstacles.
+TEST(CollisionBroadPhase, SameAnswersAsAllPairs) {
+  for (const int n : {3, 5, 12, 13, 41, 101, 202}) {
+    std::mt19937_64 rng(77 + static_cast<std::uint64_t>(n));
+    const ChainModel chain = makeChain(n, 5 + static_cast<std::uint64_t>(n), n % 2 ? 0.05 : 0.0);
+    const double L = CollisionModel(chain, {}, 0.0).model.total_length;
+    const CollisionModel cm(chain, scatter(rng, L, 6), 0.0);
+    const CollisionModel ref = allPairsModel(cm);
+    ASSERT_TRUE(cm.hasBroadPhase());
+    ASSERT_FALSE(ref.hasBroadPhase());
+    CollisionData data(cm), rdata(ref);
+    const int N = cm.model.N;
+    for (int trial = 0; trial < 40; ++trial) {
+      const double range = trial % 4 == 0 ? 2.6 : (trial % 4 == 1 ? 0.8 : (trial % 4 == 2 ? 0.2 : 0.05));
+      const VecX q0 = randomQ(rng, N, range), dq = randomQ(rng, N, 0.02);
+      for (int s = 0; s < 5; ++s) {  // a motion: the hints carry over
+        const VecX q = q0 + s * dq;
+        const std::string where = "n " + std::to_string(n) + " trial " + std::to_string(trial) + " step " + std::to_string(s);
+        expectSameSummary(clearanceSummary(cm, data, q), clearanceSummary(ref, rdata, q), where);
+        int pair = -2, rpair = -3;
+        EXPECT_EQ(postureClearance(cm, data, q, &pair), postureClearance(ref, rdata, q, &rpair)) << where;
+        EXPECT_EQ(pair, rpair) << where;
+        // The true chain: the points moved apart from the mirror symmetry.
+        Points2 P = data.points;
+        for (int k = 0; k <= n; ++k) P.col(k) += Vec2(uniform(rng, -0.01, 0.01), uniform(rng, -0.01, 0.01)) * L;
+        expectSameSummary(pointClearances(cm, data, P), pointClearances(ref, rdata, P), where + " (points)");
+      }
+    }
+  }
+}
+
+// Ties between pairs go to the lower pair index, as in the all-pairs loop: a straight chain above
+// a wide polygon has every link at the same clearance from it.
+TEST(CollisionBroadPhase, TiesGoToTheFirstPair) {
+  const int n = 41;
+  ChainModel chain;
+  chain.links.assign(static_cast<std::size_t>(n), Link{0.05, 0.2, 1e-4, 0.5, 0.005});
+  Obstacle floor;
+  floor.kind = Obstacle::Kind::Polygon;
+  floor.polygon.vertices = {Vec2(-5.0, -1.0), Vec2(5.0, -1.0), Vec2(5.0, -0.5), Vec2(-5.0, -0.5)};
+  const CollisionModel cm(chain, {floor}, 0.0);
+  const CollisionModel ref = allPairsModel(cm);
+  CollisionData data(cm), rdata(ref);
+  const VecX q = VecX::Zero(cm.model.N);  // straight along y = 0
+  const ClearanceSummary s = clearanceSummary(cm, data, q);
+  expectSameSummary(s, clearanceSummary(ref, rdata, q), "straight");
+  EXPECT_EQ(s.obstacle_pair, 0);
+  EXPECT_NEAR(s.obstacle, 0.5 - 0.005, 1e-15);
+  // Again with the hint on a later pair of the same value.
+  data.hint_obstacle_pair = 17;
+  EXPECT_EQ(clearanceSummary(cm, data, q).obstacle_pair, 0);
+}
+
+// The broad phase evaluates far fewer pairs than all of them on a long chain in its shipped arch
+// and along a straight motion from it (a count, not a time).
+TEST(CollisionBroadPhase, LongChainsEvaluateFewPairs) {
+  const DockingProblem problem = loadProblem(kDir + "/chain_101_link.yaml");
+  const CollisionModel cm(problem);
+  CollisionData data(cm);
+  VecX q(cm.model.N);
+  symmetricJoints(problem.chain.numLinks(), problem.initial.joints, q);
+  std::mt19937_64 rng(3);
+  const VecX dq = randomQ(rng, cm.model.N, 0.01);
+  const int steps = 20;
+  for (int s = 0; s < steps; ++s) clearanceSummary(cm, data, q + s * dq);
+  const long long all = static_cast<long long>(cm.numPairs()) * steps;
+  EXPECT_LT(data.exact_pair_evaluations * 10, all) << data.exact_pair_evaluations << " of " << all;
+}
+
+// A restricted model gives the full model's rows of its pairs, values and gradients alike.
+TEST(CollisionBroadPhase, RestrictedModelGivesTheSameRows) {
+  std::mt19937_64 rng(12);
+  const ChainModel chain = makeChain(13, 8, 0.05);
+  const CollisionModel cm(chain, scatter(rng, 3.0, 4), 0.0);
+  std::vector<int> some;
+  for (int p = 0; p < cm.numPairs(); p += 3) some.push_back(p);
+  const CollisionModel sub = cm.restrictedTo(some);
+  EXPECT_EQ(sub.numPairs(), static_cast<int>(some.size()));
+  int obstacle = 0;
+  for (int p : some) obstacle += p < cm.numObstaclePairs() ? 1 : 0;
+  EXPECT_EQ(sub.numObstaclePairs(), obstacle);
+  CollisionData data(cm), sdata(sub);
+  VecX values(cm.numPairs()), svalues(sub.numPairs());
+  MatX grad, sgrad;
+  for (int trial = 0; trial < 10; ++trial) {
+    const VecX q = randomQ(rng, cm.model.N);
+    pairClearances(cm, data, q, values, &grad);
+    pairClearances(sub, sdata, q, svalues, &sgrad);
+    for (std::size_t i = 0; i < some.size(); ++i) {
+      EXPECT_EQ(svalues(static_cast<Eigen::Index>(i)), values(some[i]));
+      EXPECT_TRUE(sgrad.row(static_cast<Eigen::Index>(i)) == grad.row(some[i]));
+    }
+  }
+  EXPECT_THROW(cm.restrictedTo({3, 2}), std::invalid_argument);
+  EXPECT_THROW(cm.restrictedTo({cm.numPairs()}), std::invalid_argument);
+  EXPECT_THROW(cm.restrictedTo({-1}), std::invalid_argument);
+}
