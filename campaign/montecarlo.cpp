@@ -152,6 +152,7 @@ MonteCarloRun montecarloRun(const MonteCarloCampaign& campaign, std::size_t r) {
   for (const bool limited : {false, true}) {
     DockingTask task = dockingTask(p);
     task.initial_frame_angle = 0.0;
+    task.trace = TraceContent::Geometry;  // the run measures clearance, joint limits and the final contact only
     if (limited) task.max_accel = p.joints.max_accel;
     const DockingResult rr = simulateDocking(p.chain, ControllerOptions{}, task, d.simulator);
     FlightRecord& out = run.flights[limited ? 2 : 1];
@@ -162,7 +163,7 @@ MonteCarloRun montecarloRun(const MonteCarloCampaign& campaign, std::size_t r) {
     out.time = rr.time;
     out.final_error = rr.final_error;
     if (out.captured) {
-      const ContactState cs = contactState(p.chain, p.target, rr.trace.points.back(), rr.trace.v_a.back());
+      const ContactState cs = contactState(p.chain, p.target, rr.trace.points.back(), rr.final_end_a_velocity);
       out.normal_speed = cs.normal_speed;
       out.tangential_speed = cs.tangential_speed;
       out.impulse = cs.impulse;

@@ -21,25 +21,31 @@ int jacobianColumns(ControllerKind kind, int n) {
 }
 
 /// Appends the simulator's current state to the trace; the command recorded is the simulator's held
-/// command, i.e. the one of the interval ending now. Allocates (trace only, not the control step).
-void record(const Simulator& sim, const ChainModel& chain, const Vec2& target, DockingTrace& tr) {
+/// command, i.e. the one of the interval ending now. Allocates (trace only, not the control step);
+/// `m` and `q` are the caller's workspace.
+void record(const Simulator& sim, const ChainModel& chain, const Vec2& target, TraceContent content, StateMeasure& m,
+            VecX& q, DockingTrace& tr) {
   const int n = sim.numLinks();
+  if (content == TraceContent::Geometry) {
+    sim.measurePosture(m);
+  } else {
+    sim.measure(m);
+  }
   tr.t.push_back(sim.t());
-  tr.psi.push_back(sim.psi());
-  tr.theta.push_back(sim.theta());
-  Points2 P = sim.points();
-  tr.end_a.emplace_back(P.col(0));
-  tr.end_b.emplace_back(P.col(n));
-  VecX q(halfCount(n));
-  symmetricJoints(n, tr.theta.back(), q);
-  tr.frame_angle.push_back(modelFrameAngle(chain, P, q));
-  tr.points.push_back(std::move(P));
-  tr.v_a.push_back(sim.endAVelocity());
+  tr.psi.push_back(m.psi);
+  tr.theta.push_back(m.theta);
+  tr.end_a.emplace_back(m.points.col(0));
+  tr.end_b.emplace_back(m.points.col(n));
+  symmetricJoints(n, m.theta, q);
+  tr.frame_angle.push_back(modelFrameAngle(chain, m.points, q));
+  tr.points.push_back(m.points);
+  if (content == TraceContent::Geometry) return;
+  tr.v_a.push_back(m.v_A);
   tr.command.push_back(sim.command());
-  tr.L.push_back(sim.angularMomentum());
-  tr.p.push_back(sim.linearMomentum());
-  tr.T.push_back(sim.kineticEnergy());
-  tr.W.push_back(sim.work());
+  tr.L.push_back(m.L);
+  tr.p.push_back(m.p);
+  tr.T.push_back(m.T);
+  tr.W.push_back(m.W);
   tr.target.push_back(target);
 }
 
@@ -52,9 +58,13 @@ void summarizeTrace(DockingResult& r, const Simulator& sim, const Vec2& target_n
   r.final_joints = tr.theta.back();
   r.final_base_attitude = tr.psi.back()(0) - tr.psi.front()(0);
   r.initial_end_a = tr.end_a.front();
+  r.final_end_a_velocity = sim.endAVelocity();
   double rot = 0.0, Lmax = 0.0, pmax = 0.0, emax = 0.0;
   for (std::size_t i = 0; i < tr.size(); ++i) {
     rot = std::max(rot, std::abs(wrapAngle(tr.frame_angle[i] - tr.frame_angle.front())));
+  }
+  const bool full = tr.L.size() == tr.size();  // TraceContent::Full
+  for (std::size_t i = 0; full && i < tr.size(); ++i) {
     Lmax = std::max(Lmax, std::abs(tr.L[i]));
     pmax = std::max(pmax, tr.p[i].norm());
     emax = std::max(emax, std::abs(tr.T[i] - tr.T.front() - tr.W[i]));
@@ -62,7 +72,7 @@ void summarizeTrace(DockingResult& r, const Simulator& sim, const Vec2& target_n
   r.frame_rotation = rot;
   r.max_angular_momentum = Lmax;
   r.max_linear_momentum = pmax;
-  if (r.drive == Drive::Torque) r.energy_error = emax;
+  if (r.drive == Drive::Torque && full) r.energy_error = emax;
 }
 
 void checkInitialJoints(const ChainModel& chain, const VecX& theta) {
@@ -262,7 +272,9 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
   r.drive = so.drive;
   r.singular_threshold = threshold;
   auto targetAt = [&task](double t) -> Vec2 { return task.target_position + task.target_velocity * t; };
-  record(sim, chain, targetAt(sim.t()), r.trace);
+  StateMeasure measured;
+  VecX q_trace(halfCount(n));
+  record(sim, chain, targetAt(sim.t()), task.trace, measured, q_trace, r.trace);
 
   std::mt19937_64 rng(task.noise.seed);
   std::normal_distribution<double> noise(0.0, task.noise.std > 0.0 ? task.noise.std : 1.0);
@@ -352,7 +364,7 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
     for (int k = 1; k <= task.trace_substeps; ++k) {
       const double t_next = t + hold * static_cast<double>(k) / static_cast<double>(task.trace_substeps);
       const StepStatus st = sim.advance(std::max(t_next - sim.t(), 1e-15), thetadot);
-      record(sim, chain, targetAt(sim.t()), r.trace);
+      record(sim, chain, targetAt(sim.t()), task.trace, measured, q_trace, r.trace);
       if (st.status == SimStatus::Event) {
         r.status = DockingStatus::Singular;
         r.message = "singularity guard: sigma_min crossed the threshold between samples (root event)";
@@ -415,14 +427,16 @@ DockingResult simulateOpenLoop(const ChainModel& chain, const OpenLoopTask& task
   DockingResult r;
   r.drive = so.drive;
   auto targetAt = [&task](double t) -> Vec2 { return task.target_position + task.target_velocity * t; };
-  record(sim, chain, targetAt(0.0), r.trace);
+  StateMeasure measured;
+  VecX q_trace(halfCount(n));
+  record(sim, chain, targetAt(0.0), TraceContent::Full, measured, q_trace, r.trace);
   const long steps = std::max(1L, static_cast<long>(std::ceil(task.duration / task.output_interval - 1e-9)));
   r.status = DockingStatus::Completed;
   r.message = "open-loop replay completed";
   for (long k = 1; k <= steps; ++k) {
     const double t_next = std::min(task.duration, static_cast<double>(k) * task.output_interval);
     const StepStatus st = sim.advance(std::max(t_next - sim.t(), 1e-15), task.rates);
-    record(sim, chain, targetAt(sim.t()), r.trace);
+    record(sim, chain, targetAt(sim.t()), TraceContent::Full, measured, q_trace, r.trace);
     if (st.status == SimStatus::Failure) {
       r.status = DockingStatus::SolverFailure;
       r.message = st.message;

@@ -149,6 +149,16 @@ struct NoiseOptions {
   std::uint64_t seed = 1;  ///< std::mt19937_64 seed
 };
 
+/// What simulateDocking records at each trace point (DockingTrace).
+enum class TraceContent {
+  Full,      ///< every DockingTrace column
+  /// t, psi, theta, points, end_a, end_b and frame_angle: what the campaigns measure (clearance,
+  /// joint limits, frame rotation). v_a, command, L, p, T, W and target stay empty, and so
+  /// DockingResult's max_angular_momentum and max_linear_momentum are 0 and energy_error empty;
+  /// final_end_a_velocity is set either way.
+  Geometry,
+};
+
 /// The scenario the controller flies (the CLI maps DockingProblem to it).
 struct DockingTask {
   VecX initial_joints;              ///< theta(0) (n-1) [rad], any (also asymmetric) posture
@@ -171,6 +181,7 @@ struct DockingTask {
   /// Per-sample hold jitter: the hold of sample k is dT (1 + x_k) (file comment, step 7).
   JitterOptions sampling_jitter;
   int trace_substeps = 8;           ///< trace entries per sample (>= 1)
+  TraceContent trace = TraceContent::Full;  ///< the columns recorded
   /// Called after every sample with (t [s], |dP| [m]) (e.g. CLI progress). May be empty.
   std::function<void(double t, double error)> on_sample;
 };
@@ -257,6 +268,7 @@ struct DockingResult {
   SpeedRatio speed_ratio;
   double frame_rotation = 0.0;  ///< max |angle(t) - angle(0)| of the reference frame (modelFrameAngle, true points) [rad]
   Vec2 initial_end_a = Vec2::Zero(), final_end_a = Vec2::Zero();  ///< [m]
+  Vec2 final_end_a_velocity = Vec2::Zero();  ///< dP_0/dt at `time` (trace.v_a.back() of a full trace) [m/s]
   VecX final_joints;               ///< [rad]
   double final_base_attitude = 0.0;  ///< psi_1(end) - psi_1(0) [rad]
   double max_angular_momentum = 0.0; ///< max |L| over the trace [kg m^2/s]

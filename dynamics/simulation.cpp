@@ -80,7 +80,8 @@ Simulator::Simulator(const ChainModel& chain, SimulatorOptions options)
       theta_buf_(VecX::Zero(model_.n - 1)),
       thetadot_buf_(VecX::Zero(model_.n - 1)),
       tau_buf_(VecX::Zero(model_.n - 1)),
-      psidot_buf_(VecX::Zero(model_.n)) {
+      psidot_buf_(VecX::Zero(model_.n)),
+      measure_rates_(VecX::Zero(model_.n - 1)) {
   checkFinitePositive("SimulatorOptions.rtol", options_.rtol);
   checkFinitePositive("SimulatorOptions.atol", options_.atol);
   if (options_.max_steps <= 0) throw std::invalid_argument("SimulatorOptions.max_steps: must be > 0");
@@ -301,7 +302,7 @@ StepStatus Simulator::advance(double dt, const RefVecConst& thetadot_command) {
 }
 
 Trace Simulator::replay(const RateSchedule& thetadot, double duration, double output_interval,
-                        const std::vector<double>& breakpoints) {
+                        const std::vector<double>& breakpoints, TraceColumns columns) {
   if (!thetadot) throw std::invalid_argument("Simulator::replay: empty schedule");
   checkFinitePositive("Simulator::replay: duration", duration);
   checkFinitePositive("Simulator::replay: output_interval", output_interval);
@@ -315,7 +316,7 @@ Trace Simulator::replay(const RateSchedule& thetadot, double duration, double ou
   };
   restart();
   Trace trace;
-  record(trace);
+  record(trace, columns);
   const double t0 = t_;
   const double t_end = t0 + duration;
   const double t_stop = std::min(t_end, options_.time_limit);
@@ -330,7 +331,7 @@ Trace Simulator::replay(const RateSchedule& thetadot, double duration, double ou
     const StepStatus st = integrateTo(target);
     if (st.status != SimStatus::Reached) {
       setSegment(t_, std::numeric_limits<double>::infinity());
-      record(trace);
+      record(trace, columns);
       trace.status = st;
       return trace;
     }
@@ -340,11 +341,11 @@ Trace Simulator::replay(const RateSchedule& thetadot, double duration, double ou
       restart();
     }
     if (t_ >= next_out - timeEps(next_out)) {
-      record(trace);
+      record(trace, columns);
       ++k;
       next_out = std::min(t0 + static_cast<double>(k) * output_interval, t_end);
     } else if (t_ >= t_stop - timeEps(t_stop)) {
-      record(trace);
+      record(trace, columns);
     }
   }
   setSegment(t_, std::numeric_limits<double>::infinity());
@@ -447,21 +448,55 @@ double Simulator::kineticEnergy() const {
 
 double Simulator::work() const { return options_.drive == Drive::Torque ? y_(3 * model_.n - 1) : 0.0; }
 
-void Simulator::record(Trace& trace) const {
+void Simulator::measure(StateMeasure& m) const {
   const int n = model_.n;
-  const VecX pd = psidot();
-  const auto psi = y_.head(n);
-  computeVelocities(model_, query_data_, psi, pd);
+  m.psi = y_.head(n);
+  m.psidot.resize(n);
+  if (options_.drive == Drive::Torque) {
+    m.psidot = y_.segment(n, n);
+  } else {
+    currentRates(t_, measure_rates_);
+    attitudeRates(model_, query_data_, m.psi, measure_rates_, m.psidot, L0_);
+  }
+  m.theta.resize(n - 1);
+  differences(m.psi, m.theta);
+  computeVelocities(model_, query_data_, m.psi, m.psidot);
+  m.points = query_data_.points;
+  m.v_A = query_data_.v_A;
+  m.p = symdock::linearMomentum(model_, query_data_);
+  m.L = symdock::angularMomentum(model_, query_data_, m.psi, m.psidot);
+  m.T = symdock::kineticEnergy(model_, query_data_, m.psi, m.psidot);
+  m.W = work();
+}
+
+void Simulator::measurePosture(StateMeasure& m) const {
+  const int n = model_.n;
+  m.psi = y_.head(n);
+  m.theta.resize(n - 1);
+  differences(m.psi, m.theta);
+  computePositions(model_, query_data_, m.psi);
+  m.points = query_data_.points;
+}
+
+void Simulator::record(Trace& trace, TraceColumns columns) const {
+  if (columns != TraceColumns::All) {
+    trace.t.push_back(t_);
+    trace.psi.emplace_back(y_.head(model_.n));
+    if (columns == TraceColumns::State) trace.psidot.push_back(psidot());
+    return;
+  }
+  StateMeasure& m = record_measure_;
+  measure(m);
   trace.t.push_back(t_);
-  trace.psi.emplace_back(psi);
-  trace.psidot.push_back(pd);
-  trace.theta.push_back(theta());
-  trace.p_A.push_back(query_data_.p_A);
-  trace.v_A.push_back(query_data_.v_A);
-  trace.p.push_back(symdock::linearMomentum(model_, query_data_));
-  trace.L.push_back(symdock::angularMomentum(model_, query_data_, psi, pd));
-  trace.T.push_back(symdock::kineticEnergy(model_, query_data_, psi, pd));
-  trace.W.push_back(work());
+  trace.psi.push_back(m.psi);
+  trace.psidot.push_back(m.psidot);
+  trace.theta.push_back(m.theta);
+  trace.p_A.emplace_back(m.points.col(0));
+  trace.v_A.push_back(m.v_A);
+  trace.p.push_back(m.p);
+  trace.L.push_back(m.L);
+  trace.T.push_back(m.T);
+  trace.W.push_back(m.W);
 }
 
 }  // namespace symdock

@@ -111,6 +111,13 @@ struct StepStatus {
   std::string message;
 };
 
+/// Which Trace columns Simulator::replay records (the others stay empty).
+enum class TraceColumns {
+  All,    ///< every column
+  State,  ///< t, psi and psidot
+  Angles, ///< t and psi (psidot is not evaluated)
+};
+
 /// A recorded trajectory (one entry per output time, the first at the start).
 struct Trace {
   std::vector<double> t;
@@ -119,6 +126,16 @@ struct Trace {
   std::vector<double> L, T, W;  ///< angular momentum, kinetic energy, work of the joint torques
   std::vector<Vec2> p;          ///< linear momentum
   StepStatus status;
+};
+
+/// The current state and the quantities a trace records of it (Simulator::measure), all from one
+/// evaluation of psidot. The vectors keep their storage between calls.
+struct StateMeasure {
+  VecX psi, psidot, theta;  ///< (n), (n), (n-1) [rad], [rad/s]
+  Points2 points;           ///< P_0..P_n [m]
+  Vec2 v_A = Vec2::Zero();  ///< end A velocity [m/s]
+  Vec2 p = Vec2::Zero();    ///< linear momentum [kg m/s]
+  double L = 0.0, T = 0.0, W = 0.0;  ///< angular momentum, kinetic energy, work of the joint torques
 };
 
 class Simulator {
@@ -150,7 +167,7 @@ class Simulator {
   /// output_interval seconds (and at the end, and at an event). Breakpoints (absolute times) mark
   /// discontinuities of the schedule: the integrator restarts there.
   Trace replay(const RateSchedule& thetadot, double duration, double output_interval,
-               const std::vector<double>& breakpoints = {});
+               const std::vector<double>& breakpoints = {}, TraceColumns columns = TraceColumns::All);
   Trace replay(const PiecewiseConstantRates& schedule, double duration, double output_interval);
   /// Sets the joints to trajectory.theta(t) now (psi_1 and L kept; position-servo reference too),
   /// then replays trajectory.thetadot.
@@ -173,6 +190,11 @@ class Simulator {
   Vec2 linearMomentum() const;    ///< sum m_i dr_i/dt [kg m/s]
   double kineticEnergy() const;   ///< [J]
   double work() const;            ///< torque drive: integral of tau . thetadot [J]; kinematic: 0
+  /// Everything above at once, psidot evaluated once (the same values as the single accessors; no
+  /// allocation once `m` has the chain's sizes).
+  void measure(StateMeasure& m) const;
+  /// Only m.psi, m.theta and m.points (the posture; psidot is not evaluated, the rest unchanged).
+  void measurePosture(StateMeasure& m) const;
   CvodesIntegrator::Stats stats() const { return integrator_->stats(); }
 
  private:
@@ -184,7 +206,7 @@ class Simulator {
   void psidotOf(double t, const RefVecConst& y, RefVec psidot) const;
   StepStatus integrateTo(double t_target);
   void restart();
-  void record(Trace& trace) const;
+  void record(Trace& trace, TraceColumns columns = TraceColumns::All) const;
   void installEvents();
 
   FloatingChain model_;
@@ -198,7 +220,8 @@ class Simulator {
   RateSchedule schedule_;  // empty: the held command_
   double segment_lo_ = -std::numeric_limits<double>::infinity();  // schedule evaluated at clamp(t, lo, hi)
   double segment_hi_ = std::numeric_limits<double>::infinity();
-  mutable VecX rate_buf_, theta_buf_, thetadot_buf_, tau_buf_, psidot_buf_;
+  mutable VecX rate_buf_, theta_buf_, thetadot_buf_, tau_buf_, psidot_buf_, measure_rates_;
+  mutable StateMeasure record_measure_;  // record()'s
   bool needs_restart_ = true;
   std::unique_ptr<CvodesIntegrator> integrator_;
 };

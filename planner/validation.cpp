@@ -114,11 +114,12 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
   // Measures the true state at a trace point: the clearance bound, model deviation, frame
   // rotation (the measured reference frame from the true points) and the trace.
   VecX thetadot(n - 1);
-  auto measureAt = [&](double t, const VecX& psi, const VecX& psidot, int mode) {
+  // `psidot` is read with record_joints only (the trace then has it).
+  auto measureAt = [&](double t, const VecX& psi, const VecX* psidot, int mode) {
     jointPositions(chain, psi, P);
     jointAngles(psi, theta);
     if (options.record_joints) {
-      jointAngles(psidot, thetadot);  // theta is linear in psi (theta_j = psi_j - psi_{j+1}): so are the rates
+      jointAngles(*psidot, thetadot);  // theta is linear in psi (theta_j = psi_j - psi_{j+1}): so are the rates
       r.theta.push_back(theta);
       r.thetadot.push_back(thetadot);
       r.mode.push_back(mode);
@@ -155,7 +156,8 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
   while (true) {
     const double t = sim.t();
     if (deadline.expired()) throwExpired(deadline, "the validation flight", t);
-    measureAt(t, sim.psi(), sim.psidot(), 0);  // its mode: the step's, below
+    const VecX psidot = options.record_joints ? sim.psidot() : VecX();
+    measureAt(t, sim.psi(), &psidot, 0);  // its mode: the step's, below
     r.sample_t.push_back(t);
     ++r.samples;
     r.time = t;
@@ -220,7 +222,8 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
       if (tk > t + t_eps && tk < t + h - t_eps) breakpoints.push_back(tk);
     }
     limited = false;
-    const Trace tr = sim.replay(schedule, h, h / options.substeps, breakpoints);
+    const Trace tr = sim.replay(schedule, h, h / options.substeps, breakpoints,
+                                options.record_joints ? TraceColumns::State : TraceColumns::Angles);
     if (limited) ++r.rate_limited_samples;
     if (tr.status.status == SimStatus::Failure) {
       r.status = DockingStatus::SolverFailure;
@@ -234,7 +237,9 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
       throw std::logic_error("validatePlan: sdf_rate refused a time inside the hold it commands");
     }
     rate_errors = 0;
-    for (std::size_t i = 1; i + 1 < tr.t.size(); ++i) measureAt(tr.t[i], tr.psi[i], tr.psidot[i], out.mode);
+    for (std::size_t i = 1; i + 1 < tr.t.size(); ++i) {
+      measureAt(tr.t[i], tr.psi[i], options.record_joints ? &tr.psidot[i] : nullptr, out.mode);
+    }
   }
 }
 

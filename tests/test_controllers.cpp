@@ -472,6 +472,44 @@ TEST(Controllers, NoiseIsSeededAndStillDocks) {
   EXPECT_LT(a.final_error, task.capture_tolerance + 4.0 * 0.001 * std::sqrt(2.0));
 }
 
+// TraceContent::Geometry (what the campaigns record): the same flight as a full trace, its
+// geometry columns equal to the bit, the others empty.
+TEST(Controllers, GeometryTraceIsTheFullTracesGeometry) {
+  for (Drive drive : {Drive::Kinematic, Drive::Torque}) {
+    const DockingProblem& p = table1Problem();
+    DockingTask task = dockingTask(p);
+    task.noise.std = 0.0005;
+    const DockingResult full = simulateDocking(p.chain, {}, task, driveOptions(drive));
+    task.trace = TraceContent::Geometry;
+    const DockingResult geo = simulateDocking(p.chain, {}, task, driveOptions(drive));
+    ASSERT_EQ(full.status, DockingStatus::Captured) << full.message;
+    EXPECT_EQ(geo.status, full.status);
+    EXPECT_EQ(geo.time, full.time);
+    EXPECT_EQ(geo.final_error, full.final_error);
+    EXPECT_EQ(geo.frame_rotation, full.frame_rotation);
+    EXPECT_EQ(geo.final_joints, full.final_joints);
+    EXPECT_EQ(geo.peak_rate_change, full.peak_rate_change);
+    EXPECT_EQ(full.final_end_a_velocity, full.trace.v_a.back());
+    EXPECT_EQ(geo.final_end_a_velocity, full.final_end_a_velocity);
+    EXPECT_GT(full.final_end_a_velocity.norm(), 0.0);
+    ASSERT_EQ(geo.trace.size(), full.trace.size());
+    EXPECT_EQ(geo.trace.t, full.trace.t);
+    for (std::size_t i = 0; i < full.trace.size(); ++i) {
+      ASSERT_EQ(geo.trace.psi[i], full.trace.psi[i]);
+      ASSERT_EQ(geo.trace.theta[i], full.trace.theta[i]);
+      ASSERT_EQ(geo.trace.points[i], full.trace.points[i]);
+      ASSERT_EQ(geo.trace.end_a[i], full.trace.end_a[i]);
+      ASSERT_EQ(geo.trace.end_b[i], full.trace.end_b[i]);
+    }
+    EXPECT_EQ(geo.trace.frame_angle, full.trace.frame_angle);
+    EXPECT_TRUE(geo.trace.v_a.empty() && geo.trace.command.empty() && geo.trace.L.empty() && geo.trace.p.empty() &&
+                geo.trace.T.empty() && geo.trace.W.empty() && geo.trace.target.empty());
+    EXPECT_EQ(geo.max_angular_momentum, 0.0);
+    EXPECT_FALSE(geo.energy_error.has_value());
+    EXPECT_EQ(full.energy_error.has_value(), drive == Drive::Torque);
+  }
+}
+
 TEST(Controllers, RateLimitScalesTheWholeCommand) {
   const DockingProblem& p = table1Problem();
   DockingTask task = dockingTask(p);

@@ -650,3 +650,46 @@ TEST(Simulator, JointTrajectoryReplayFollowsTheTrajectory) {
     EXPECT_NEAR(trace.psi[0](0), 0.5, 1e-15);
   }
 }
+
+// Simulator::measure is the single accessors at once, to the bit; replay's TraceColumns record the
+// same t, psi and psidot as a full trace.
+TEST(Simulator, MeasureAndTraceColumnsAreTheFullValues) {
+  for (Drive drive : {Drive::Kinematic, Drive::Torque}) {
+    SimulatorOptions opt;
+    opt.drive = drive;
+    const RateSchedule schedule = [](double t, RefVec td) { td.setConstant(0.05 * std::cos(0.5 * t)); };
+    Trace traces[3];
+    const TraceColumns columns[3] = {TraceColumns::All, TraceColumns::State, TraceColumns::Angles};
+    for (int c = 0; c < 3; ++c) {
+      Simulator sim(table1(), opt);
+      sim.resetFromJoints(0.2, initialTheta(4), VecX::Constant(3, 0.02));
+      traces[c] = sim.replay(schedule, 3.0, 0.25, {1.1}, columns[c]);
+      if (c > 0) continue;
+      StateMeasure m;
+      sim.measure(m);
+      EXPECT_EQ(m.psi, sim.psi());
+      EXPECT_EQ(m.psidot, sim.psidot());
+      EXPECT_EQ(m.theta, sim.theta());
+      EXPECT_EQ(m.points, sim.points());
+      EXPECT_EQ(m.v_A, sim.endAVelocity());
+      EXPECT_EQ(m.p, sim.linearMomentum());
+      EXPECT_EQ(m.L, sim.angularMomentum());
+      EXPECT_EQ(m.T, sim.kineticEnergy());
+      EXPECT_EQ(m.W, sim.work());
+      EXPECT_GT(m.T, 0.0);
+      StateMeasure posture;
+      sim.measurePosture(posture);
+      EXPECT_EQ(posture.psi, m.psi);
+      EXPECT_EQ(posture.theta, m.theta);
+      EXPECT_EQ(posture.points, m.points);
+    }
+    const Trace& all = traces[0];
+    ASSERT_EQ(all.t.size(), 13u);
+    for (int c = 1; c < 3; ++c) {
+      EXPECT_EQ(traces[c].t, all.t);
+      EXPECT_EQ(traces[c].psi, all.psi);
+      EXPECT_EQ(traces[c].psidot, c == 1 ? all.psidot : std::vector<VecX>{});
+      EXPECT_TRUE(traces[c].theta.empty() && traces[c].L.empty() && traces[c].T.empty() && traces[c].v_A.empty());
+    }
+  }
+}
