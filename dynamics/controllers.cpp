@@ -257,11 +257,10 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
   SimulatorOptions so = simulator;
   so.time_limit = std::numeric_limits<double>::infinity();  // the loop below owns the time limit
   so.events.clear();
+  so.posture_events.clear();
   if (threshold > 0.0) {
     // docs/physics.md §8 singularity guard between samples: sigma_min(psi(t)) crosses the threshold.
-    so.events.push_back([&ctl, threshold](double, const RefVecConst& psi, const RefVecConst&, const FloatingData&) {
-      return ctl.sigmaMin(psi) - threshold;
-    });
+    so.posture_events.push_back([&ctl, threshold](double, const RefVecConst& psi) { return ctl.sigmaMin(psi) - threshold; });
   }
   Simulator sim(chain, so);
   const VecX zero = VecX::Zero(n - 1);
@@ -421,6 +420,7 @@ DockingResult simulateOpenLoop(const ChainModel& chain, const OpenLoopTask& task
   SimulatorOptions so = simulator;
   so.time_limit = std::numeric_limits<double>::infinity();
   so.events.clear();
+  so.posture_events.clear();
   Simulator sim(chain, so);
   sim.resetFromJoints(initialBaseAngle(chain, task.initial_joints, task.initial_frame_angle), task.initial_joints,
                       VecX::Zero(n - 1));

@@ -27,7 +27,7 @@
 //      damped least squares (variable damping, RateSolveOptions semantics) below damping_threshold;
 //   5. singularity guard: sigma_min of the Jacobian the controller uses (J_v, J* or J*_sym) below
 //      singular_threshold at the sample, or a CVODES root of sigma_min(psi(t)) - singular_threshold
-//      between samples (an O(n) EventFunction): stop, status Singular;
+//      between samples (an O(n) PostureEventFunction): stop, status Singular;
 //   6. joint-rate limit: if max_j |thetadot_j| > max_rate, the whole command is scaled down uniformly
 //      (the direction of end A is kept; counted in rate_limited_samples);
 //   7. hold the command for h_k = min(dT (1 + x_k), time left), recording the trace every h_k /

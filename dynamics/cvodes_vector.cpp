@@ -109,13 +109,7 @@ void scale(double c, N_Vector x, N_Vector z) {
   const double* xd = data(x);
   double* zd = data(z);
   // The serial vector copies for c = 1 and negates for c = -1: the same bits as c x.
-  if (c == 1.0) {
-    for (sunindextype i = 0; i < n; ++i) zd[i] = xd[i];
-  } else if (c == -1.0) {
-    for (sunindextype i = 0; i < n; ++i) zd[i] = -xd[i];
-  } else {
-    for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
-  }
+  for (sunindextype i = 0; i < n; ++i) zd[i] = c * xd[i];
 }
 
 void absolute(N_Vector x, N_Vector z) {

@@ -1,7 +1,8 @@
 #include "dynamics/multibody.hpp"
 
+#include <bit>
 #include <cmath>
-#include <cstring>
+#include <cstdint>
 
 namespace symdock {
 
@@ -22,14 +23,25 @@ FloatingChain::FloatingChain(const ChainModel& chain_in) : chain(chain_in) {
 
 namespace {
 
-/// cos_psi and sin_psi of `psi`, unless they already are (FloatingData::trig_psi): the same bits.
-void updateTrig(FloatingData& data, const RefVecConst& psi) {
-  const Eigen::Index n = psi.size();
-  if (data.trig_valid && std::memcmp(data.trig_psi.data(), psi.data(), sizeof(double) * static_cast<std::size_t>(n)) == 0) {
-    return;
+/// The same bits (memcmp's equality, without the call).
+bool sameBits(const double* a, const double* b, Eigen::Index n) {
+  for (Eigen::Index k = 0; k < n; ++k) {
+    if (std::bit_cast<std::uint64_t>(a[k]) != std::bit_cast<std::uint64_t>(b[k])) return false;
   }
-  for (Eigen::Index k = 0; k < n; ++k) ::sincos(psi(k), &data.sin_psi(k), &data.cos_psi(k));
-  data.trig_psi = psi;  // preallocated: no allocation
+  return true;
+}
+
+/// cos_psi and sin_psi of `psi`, unless they already are (FloatingData::trig_psi): the same bits.
+inline void updateTrig(FloatingData& data, const RefVecConst& psi) {
+  const Eigen::Index n = psi.size();
+  const double* x = psi.data();
+  double* cached = data.trig_psi.data();
+  if (data.trig_valid && sameBits(cached, x, n)) return;
+  double *c = data.cos_psi.data(), *s = data.sin_psi.data();
+  for (Eigen::Index k = 0; k < n; ++k) {
+    ::sincos(x[k], &s[k], &c[k]);
+    cached[k] = x[k];  // preallocated (size n): no allocation
+  }
   data.trig_valid = true;
 }
 
@@ -57,17 +69,27 @@ FloatingData::FloatingData(const FloatingChain& model)
 void computePositions(const FloatingChain& model, FloatingData& data, const RefVecConst& psi) {
   const int n = model.n;
   checkSize("computePositions: psi", psi.size(), n);
-  Vec2 p0 = Vec2::Zero();
   updateTrig(data, psi);
-  for (int k = 0; k < n; ++k) {
-    p0 -= model.b(k) * model.l(k) * Vec2(data.cos_psi(k), data.sin_psi(k));  // docs/physics.md §7
+  // Plain loops over the column-major 2 x (n+1) and 2 x n arrays (the rhs of every flight runs
+  // this): each coordinate the same expression, in the same order, as the vector form.
+  const double *l = model.l.data(), *b = model.b.data(), *a = model.a.data();
+  const double *c = data.cos_psi.data(), *s = data.sin_psi.data();
+  double *P = data.points.data(), *R = data.centres.data();
+  double x0 = 0.0, y0 = 0.0;
+  for (int k = 0; k < n; ++k) {  // P_0 = -sum_k b_k l_k e_k   (docs/physics.md §7)
+    const double bl = b[k] * l[k];
+    x0 -= bl * c[k];
+    y0 -= bl * s[k];
   }
-  data.points.col(0) = p0;
+  P[0] = x0;
+  P[1] = y0;
   for (int k = 0; k < n; ++k) {
-    data.points.col(k + 1) = data.points.col(k) + model.l(k) * Vec2(data.cos_psi(k), data.sin_psi(k));
-    data.centres.col(k) = (1.0 - model.a(k)) * data.points.col(k) + model.a(k) * data.points.col(k + 1);
+    P[2 * k + 2] = P[2 * k] + l[k] * c[k];
+    P[2 * k + 3] = P[2 * k + 1] + l[k] * s[k];
+    R[2 * k] = (1.0 - a[k]) * P[2 * k] + a[k] * P[2 * k + 2];
+    R[2 * k + 1] = (1.0 - a[k]) * P[2 * k + 1] + a[k] * P[2 * k + 3];
   }
-  data.p_A = p0;
+  data.p_A = Vec2(x0, y0);
 }
 
 void computeVelocities(const FloatingChain& model, FloatingData& data, const RefVecConst& psi,
@@ -133,11 +155,16 @@ void computeMomentumRow(const FloatingChain& model, FloatingData& data, const Re
   // (1^T H)_m = sum_i m_i r_i x (dr_i/dpsi_m) + I_m with dr_i/dpsi_m = A_im l_m e_m^perp and
   // r x (s e^perp) = s r . e; A_im = B_im - b_m and sum_i m_i r_i = 0 leave
   //   h_m = l_m e_m . (sum_{i>m} m_i r_i + a_m m_m r_m) + I_m.
-  Vec2 tail = Vec2::Zero();  // sum_{i>m} m_i r_i
+  const double *l = model.l.data(), *a = model.a.data(), *mass = model.m.data(), *I = model.I.data();
+  const double *c = data.cos_psi.data(), *sn = data.sin_psi.data(), *R = data.centres.data();
+  double* h = data.h.data();
+  double tx = 0.0, ty = 0.0;  // tail = sum_{i>m} m_i r_i
   for (int m = model.n - 1; m >= 0; --m) {
-    const Vec2 s = tail + model.a(m) * model.m(m) * data.centres.col(m);
-    data.h(m) = model.l(m) * (data.cos_psi(m) * s.x() + data.sin_psi(m) * s.y()) + model.I(m);
-    tail += model.m(m) * data.centres.col(m);
+    const double am = a[m] * mass[m];
+    const double sx = tx + am * R[2 * m], sy = ty + am * R[2 * m + 1];
+    h[m] = l[m] * (c[m] * sx + sn[m] * sy) + I[m];
+    tx += mass[m] * R[2 * m];
+    ty += mass[m] * R[2 * m + 1];
   }
 }
 
@@ -161,15 +188,17 @@ void attitudeRates(const FloatingChain& model, FloatingData& data, const RefVecC
   checkSize("attitudeRates: psidot", psidot.size(), n);
   computeMomentumRow(model, data, psi);
   // psi_k = psi_1 - sum_{j<k} theta_j  =>  psidot = 1 w - S thetadot; h^T psidot = L fixes w.
+  const double *td = thetadot.data(), *h = data.h.data();
+  double *tmp = data.tmp_n.data(), *out = psidot.data();
   double s = 0.0, hs = 0.0, h1 = 0.0;
   for (int k = 0; k < n; ++k) {
-    if (k > 0) s += thetadot(k - 1);
-    data.tmp_n(k) = s;
-    hs += data.h(k) * s;
-    h1 += data.h(k);
+    if (k > 0) s += td[k - 1];
+    tmp[k] = s;
+    hs += h[k] * s;
+    h1 += h[k];
   }
   const double w = (L + hs) / h1;  // h1 = 1^T H 1 > 0: the inertia about the CoM
-  for (int k = 0; k < n; ++k) psidot(k) = w - data.tmp_n(k);
+  for (int k = 0; k < n; ++k) out[k] = w - tmp[k];
 }
 
 void attitudeMatrixTextbook(const FloatingChain& model, FloatingData& data, const RefVecConst& psi) {

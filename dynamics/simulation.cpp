@@ -123,9 +123,12 @@ Simulator::Simulator(const ChainModel& chain, SimulatorOptions options)
 }
 
 void Simulator::installEvents() {
-  const int count = static_cast<int>(options_.events.size());
+  const int count = static_cast<int>(options_.events.size() + options_.posture_events.size());
   for (const EventFunction& e : options_.events) {
     if (!e) throw std::invalid_argument("Simulator: empty event function");
+  }
+  for (const PostureEventFunction& e : options_.posture_events) {
+    if (!e) throw std::invalid_argument("Simulator: empty posture event function");
   }
   if (count == 0) {
     integrator_->setRootFunctions(0, {});
@@ -227,10 +230,16 @@ void Simulator::psidotOf(double t, const RefVecConst& y, RefVec psidot) const {
 
 void Simulator::roots(double t, const RefVecConst& y, RefVec g) {
   const int n = model_.n;
-  psidotOf(t, y, psidot_buf_);
-  computeVelocities(model_, event_data_, y.head(n), psidot_buf_);
-  for (std::size_t i = 0; i < options_.events.size(); ++i) {
+  const std::size_t full = options_.events.size();
+  if (full > 0) {
+    psidotOf(t, y, psidot_buf_);
+    computeVelocities(model_, event_data_, y.head(n), psidot_buf_);
+  }
+  for (std::size_t i = 0; i < full; ++i) {
     g(static_cast<Eigen::Index>(i)) = options_.events[i](t, y.head(n), psidot_buf_, event_data_);
+  }
+  for (std::size_t i = 0; i < options_.posture_events.size(); ++i) {
+    g(static_cast<Eigen::Index>(full + i)) = options_.posture_events[i](t, y.head(n));
   }
 }
 

@@ -64,6 +64,9 @@ struct ServoOptions {
 using EventFunction =
     std::function<double(double t, const RefVecConst& psi, const RefVecConst& psidot, const FloatingData& data)>;
 
+/// g(t, psi): an event of the posture alone; the simulator evaluates no velocities for it.
+using PostureEventFunction = std::function<double(double t, const RefVecConst& psi)>;
+
 /// Joint-rate schedule: writes thetadot(t) (size n-1) for the simulation time t. Must not allocate.
 using RateSchedule = std::function<void(double t, RefVec thetadot)>;
 
@@ -94,6 +97,8 @@ struct SimulatorOptions {
   ServoOptions servo;           ///< torque drive only
   double time_limit = std::numeric_limits<double>::infinity();  ///< [s] absolute simulation time
   std::vector<EventFunction> events;
+  /// Events of the posture alone, numbered after `events` (StepStatus::event).
+  std::vector<PostureEventFunction> posture_events;
 };
 
 enum class SimStatus {
@@ -158,7 +163,7 @@ class Simulator {
   void reset(const RefVecConst& psi0, const RefVecConst& psidot0, double t0 = 0.0);
   /// Starts at rest-momentum (L = 0) from the first link's angle, joint angles and joint rates.
   void resetFromJoints(double psi1, const RefVecConst& theta0, const RefVecConst& thetadot0, double t0 = 0.0);
-  /// Replaces the event functions (CVodeRootInit).
+  /// Replaces the event functions (CVodeRootInit); the posture events stay.
   void setEvents(std::vector<EventFunction> events);
 
   /// Holds thetadot_command (n-1) for dt seconds (zero-order hold) or until an event / the time limit.

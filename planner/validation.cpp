@@ -96,6 +96,7 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
 
   SimulatorOptions so = options.simulator;
   so.events.clear();
+  so.posture_events.clear();
   so.time_limit = std::numeric_limits<double>::infinity();
   Simulator sim(chain, so);
   const VecX& theta0 = problem.initial.joints;

@@ -166,6 +166,7 @@ struct VectorSet {
       N_Vector v = N_VNew_Serial(n, ctx);
       if (fast) installSerialVectorOps(v);
       for (int i = 0; i < n; ++i) NV_Ith_S(v, i) = std::sin(1.3 * k + 0.7 * i + 0.1) * std::pow(10.0, (i % 3) - 1);
+      NV_Ith_S(v, n - 1) = k == 1 ? 0.0 : k == 2 ? -0.0 : NV_Ith_S(v, n - 1);  // signed zeros
       v_.push_back(v);
     }
   }
@@ -189,7 +190,7 @@ TEST(Cvodes, SerialVectorOpsEqualTheSerialVectorBitForBit) {
   // and the other operations CVODES calls, on the serial vector and on the installed operations.
   Context c;
   const int n = 7;
-  const std::vector<double> coefficients = {1.0, -1.0, 0.0, 0.3, -0.3, 2.5, 1e-3};
+  const std::vector<double> coefficients = {1.0, -1.0, 0.0, -0.0, 0.3, -0.3, 2.5, 1e-3};
   const std::vector<std::array<int, 3>> aliasings = {{0, 1, 2}, {0, 1, 1}, {0, 1, 0}, {0, 0, 0}, {0, 0, 2}};
   int compared = 0;
   for (double a : coefficients) {
@@ -214,7 +215,7 @@ TEST(Cvodes, SerialVectorOpsEqualTheSerialVectorBitForBit) {
       for (int k = 0; k < 4; ++k) ASSERT_TRUE(sameBits(NV_DATA_S(ref[k]), NV_DATA_S(fast[k]), n)) << a << " " << b;
     }
   }
-  EXPECT_EQ(compared, 7 * 7 * 5);
+  EXPECT_EQ(compared, 8 * 8 * 5);
   VectorSet ref(c.ctx, false, 4, n), fast(c.ctx, true, 4, n);
   auto same = [&](const char* what) {
     for (int k = 0; k < 4; ++k) EXPECT_TRUE(sameBits(NV_DATA_S(ref[k]), NV_DATA_S(fast[k]), n)) << what;
