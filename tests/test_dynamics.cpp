@@ -693,3 +693,34 @@ TEST(Simulator, MeasureAndTraceColumnsAreTheFullValues) {
     }
   }
 }
+
+// A posture event (SimulatorOptions::posture_events) stops where the same function as a full event
+// stops, to the bit, and is numbered after the full events.
+TEST(Simulator, PostureEventIsTheFullEventWithoutVelocities) {
+  const VecX theta0 = initialTheta(4);
+  const double target = theta0(0) + 0.05;
+  auto g = [target](const RefVecConst& psi) { return (psi(0) - psi(1)) - target; };
+  SimulatorOptions full, posture;
+  full.events.push_back([g](double, const RefVecConst& psi, const RefVecConst&, const FloatingData&) { return g(psi); });
+  posture.events.push_back([](double t, const RefVecConst&, const RefVecConst&, const FloatingData&) { return t - 100.0; });
+  posture.posture_events.push_back([g](double, const RefVecConst& psi) { return g(psi); });
+  Simulator a(table1(), full), b(table1(), posture);
+  const VecX cmd = VecX::Constant(3, 0.02);
+  a.resetFromJoints(0.0, theta0, cmd);
+  b.resetFromJoints(0.0, theta0, cmd);
+  StepStatus sa, sb;
+  do {
+    sa = a.advance(0.4, cmd);
+    sb = b.advance(0.4, cmd);
+  } while (sa.status == SimStatus::Reached && sb.status == SimStatus::Reached);
+  ASSERT_EQ(sa.status, SimStatus::Event);
+  ASSERT_EQ(sb.status, SimStatus::Event);
+  EXPECT_EQ(sa.event, 0);
+  EXPECT_EQ(sb.event, 1);  // after the one full event
+  EXPECT_EQ(sa.t, sb.t);
+  EXPECT_EQ(a.state(), b.state());
+  EXPECT_NEAR(sa.t, 0.05 / 0.02, 1e-8);
+  SimulatorOptions empty;
+  empty.posture_events.push_back({});
+  EXPECT_THROW(Simulator(table1(), empty), std::invalid_argument);
+}
