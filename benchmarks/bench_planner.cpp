@@ -6,11 +6,14 @@
 // rr_time_s (its capture or stop time) and rr_clearance_m (its certified minimum clearance; < 0:
 // it collides). Also the validated contact speed vn_flown_mps (inside the user's window when planned)
 // and the window re-plans; soft-docking rows narrow target.capture_speed to [v_min, v_max].
+#include "kinematics/symmetric_model.hpp"
+#include "planner/bound/time_bound.hpp"
 #include "planner/plan.hpp"
 #include "problems/problem.hpp"
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <string>
 
 using namespace symdock;
@@ -146,8 +149,66 @@ void BM_PlanScaling(benchmark::State& state) {
   if (r.lowerBound() && r.optimization) state.counters["gap_pct"] = 100.0 * (r.optimization->duration / *r.lowerBound() - 1.0);
 }
 
+/// The shipped long chains stage by stage: chain_41_link (state.range(0) = 41) or chain_101_link
+/// (101), time objective, the whole `symdock plan` pipeline (the resolved-rate comparison flights
+/// included, timed as rr_s: the total less the stages). Wall time per stage (s), Ipopt iterations,
+/// the NLP size and the active clearance rows' share of the Jacobian.
+void BM_PlanLongChainStages(benchmark::State& state) {
+  const DockingProblem problem =
+      loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/chain_" + std::to_string(state.range(0)) + "_link.yaml");
+  IpoptSolver solver(IpoptOptions{});
+  PlanOptions options;
+  options.solver = &solver;
+  options.objective = PlanningSpec::Objective::Time;
+  PlanResult r;
+  double total = 0.0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    r = plan(problem, options);
+    total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    benchmark::DoNotOptimize(r.total_time);
+  }
+  state.counters["planned"] = r.status == PlanStatus::Planned ? 1.0 : 0.0;
+  double stages = 0.0;
+  if (r.sampling) state.counters["sampling_s"] = r.sampling->time, stages += r.sampling->time;
+  if (r.bound) {
+    state.counters["bound_s"] = r.bound->time, stages += r.bound->time;
+    state.counters["bound_boxes"] = static_cast<double>(r.bound->boxes);
+  }
+  if (r.optimization) {
+    const OptimizationResult& o = *r.optimization;
+    state.counters["optimization_s"] = o.time, stages += o.time;
+    state.counters["ipopt_iter"] = o.iterations;
+    state.counters["variables"] = o.variables;
+    state.counters["rows"] = o.constraints;
+    state.counters["jac_nnz"] = o.jacobian_nonzeros;
+    state.counters["hess_nnz"] = o.hessian_nonzeros;
+    state.counters["T_s"] = o.duration;
+  }
+  state.counters["rest_s"] = total - stages;
+}
+
+/// The certified bound stage alone on a shipped long chain (state.range(0) = 41 or 101), with
+/// the plan's default budgets (counted in boxes: the same work on any machine).
+void BM_BoundLongChain(benchmark::State& state) {
+  const DockingProblem problem =
+      loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/chain_" + std::to_string(state.range(0)) + "_link.yaml");
+  VecX q(halfCount(problem.chain.numLinks()));
+  symmetricJoints(problem.chain.numLinks(), problem.initial.joints, q);
+  DockingTimeBoundOptions options;
+  options.search = PlanOptions{}.bound;
+  for (auto _ : state) {
+    const DockingTimeBound b = dockingTimeBound(problem, q, options);
+    benchmark::DoNotOptimize(b.value);
+    state.counters["bound_s"] = b.value;
+    state.counters["boxes"] = static_cast<double>(b.boxes);
+  }
+}
+
 }  // namespace
 
+BENCHMARK(BM_BoundLongChain)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanLongChainStages)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PlanScaling)->Arg(2)->Arg(6)->Arg(10)->Arg(20)->Arg(35)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PlanTable1Time)->Unit(benchmark::kMillisecond)->Iterations(5);
 BENCHMARK(BM_PlanTable1Impact)->Unit(benchmark::kMillisecond)->Iterations(3);

@@ -16,7 +16,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <optional>
 #include <random>
 #include <vector>
@@ -125,6 +127,56 @@ TEST(LowerBoundInterval, ContractTermKeepsEveryFeasibleValue) {
   }
   EXPECT_GT(narrowed, 500);
   EXPECT_GT(empty, 100);
+}
+
+// contractTermFrom's early return (no division when neither end can move) gives bit for bit the
+// ends of the divisions it skips, at the edge of moving too: the slack is placed within a few ulps
+// of the term's width, over many magnitudes, both signs of a and ranges near zero.
+TEST(LowerBoundInterval, ContractTermEarlyReturnMatchesTheDivisions) {
+  const auto divided = [](double a, double Slo, double Shi, double Tlo, double Thi, double margin, double& ylo,
+                          double& yhi) {
+    const double t1 = std::min(a * ylo, a * yhi), t2 = std::max(a * ylo, a * yhi);
+    const double zlo = Tlo - (Shi - t2) - margin, zhi = Thi - (Slo - t1) + margin;
+    double nlo = (a > 0.0 ? zlo : zhi) / a, nhi = (a > 0.0 ? zhi : zlo) / a;
+    nlo -= 4.0 * kEps * std::abs(nlo);
+    nhi += 4.0 * kEps * std::abs(nhi);
+    if (nlo > ylo) ylo = nlo;
+    if (nhi < yhi) yhi = nhi;
+    return ylo <= yhi;
+  };
+  std::mt19937_64 rng(29);
+  int early = 0, moved = 0;
+  for (int c = 0; c < 200000; ++c) {
+    const double scale = std::pow(10.0, uniform(rng, -8.0, 3.0));
+    const double a = scale * uniform(rng, 0.01, 3.0) * (c % 2 ? -1.0 : 1.0);
+    double ylo = c % 7 == 0 ? 0.0 : uniform(rng, -2.0, 0.0), yhi = c % 11 == 0 ? 0.0 : uniform(rng, 0.0, 2.0);
+    const double t1 = std::min(a * ylo, a * yhi), t2 = std::max(a * ylo, a * yhi);
+    const double rlo = scale * uniform(rng, -1.0, 0.0), rhi = scale * uniform(rng, 0.0, 1.0);
+    const double Slo = rlo + t1, Shi = rhi + t2;
+    // Tlo near Shi - (t2 - t1): the lower end at the edge of moving (and the upper one likewise).
+    const int ulps = static_cast<int>(uniform(rng, -8.0, 8.0));
+    double Tlo = Shi - (t2 - t1), Thi = Slo + (t2 - t1);
+    for (int k = 0; k < std::abs(ulps); ++k) Tlo = std::nextafter(Tlo, ulps > 0 ? kInf : -kInf);
+    if (c % 3 == 0) Tlo = uniform(rng, Slo - scale, Shi);
+    if (c % 5 == 0) Thi = uniform(rng, std::max(Tlo, Slo), Shi + scale);
+    if (!(Thi >= Tlo)) Thi = Tlo;
+    const double margin = c % 4 == 0 ? 0.0 : 1e-11 * scale;
+    double lo1 = ylo, hi1 = yhi, lo2 = ylo, hi2 = yhi;
+    const bool ok1 = contractTermFrom(a, t1, t2, Slo, Shi, Tlo, Thi, margin, lo1, hi1);
+    const bool ok2 = divided(a, Slo, Shi, Tlo, Thi, margin, lo2, hi2);
+    ASSERT_EQ(ok1, ok2) << c;
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(lo1), std::bit_cast<std::uint64_t>(lo2)) << c;
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(hi1), std::bit_cast<std::uint64_t>(hi2)) << c;
+    double lo3 = ylo, hi3 = yhi;
+    ASSERT_EQ(contractTerm(a, Slo, Shi, Tlo, Thi, margin, lo3, hi3), ok2) << c;
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(lo3), std::bit_cast<std::uint64_t>(lo2)) << c;
+    ASSERT_EQ(std::bit_cast<std::uint64_t>(hi3), std::bit_cast<std::uint64_t>(hi2)) << c;
+    const bool stays = lo2 == ylo && hi2 == yhi;
+    moved += stays ? 0 : 1;
+    early += stays ? 1 : 0;
+  }
+  EXPECT_GT(moved, 10000);  // the edge cases are exercised on both sides
+  EXPECT_GT(early, 10000);
 }
 
 TEST(LowerBoundInterval, AxisSlabs) {

@@ -270,6 +270,19 @@ double ContactBox::smoothMargin(double t, const Vec2& w, int k0) {
       taum += std::abs(sbeta_[i]) * bc.radius[i];
     }
   }
+  // Without the rotation (every beta_i = 0) the sum over i of |G_ji| r_i below is c_j times the
+  // prefix sum of |s'_i| r_i, i <= j, in the same rounding: c_j is 1 or 1/2 (Eq. 9), a power of two,
+  // which commutes with every rounding in the normal range (checked), and the terms i > j add zeros.
+  bool prefix = !rot;
+  double lin_prefix = 0.0;
+  for (std::size_t i = 0; prefix && i < n; ++i) {
+    const double y = std::abs(sP_[i]) * bc.radius[i];
+    prefix = std::isfinite(sb_[i]) && (sP_[i] == 0.0 || y >= 1e-290);
+  }
+  for (std::size_t j = 0; prefix && j < n; ++j) {
+    const double cj = model.c(static_cast<int>(j));
+    prefix = cj == 1.0 || cj == 0.5;
+  }
   double K0 = 0.0, R = 0.0, mag = 0.0;
   double e2 = 0.0, e1 = 0.0;  // prefix sums over the links i <= j
   for (std::size_t j = 0; j < n; ++j) {
@@ -277,11 +290,18 @@ double ContactBox::smoothMargin(double t, const Vec2& w, int k0) {
     const double cj = model.c(jj);
     e2 += sE2_[j];
     e1 += sE1_[j];
-    // Linear coefficients G_ji = [i <= j] c_j s'_i + beta_i b_j.
+    // Linear coefficients G_ji = [i <= j] c_j s'_i + beta_i b_j: zero for i > max(j, k0).
     double lin = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const double G = (i <= j ? cj * sP_[i] : 0.0) + sbeta_[i] * sb_[j];
-      lin += std::abs(G) * bc.radius[i];
+    if (prefix) {
+      lin_prefix += std::abs(sP_[j]) * bc.radius[j];
+      lin = cj * lin_prefix;
+    } else {
+      const std::size_t last =
+          !std::isfinite(sb_[j]) ? n - 1 : (rot ? std::max(j, static_cast<std::size_t>(k0)) : j);
+      for (std::size_t i = 0; i <= last; ++i) {
+        const double G = (i <= j ? cj * sP_[i] : 0.0) + sbeta_[i] * sb_[j];
+        lin += std::abs(G) * bc.radius[i];
+      }
     }
     const double e = cj * e2 + taum * cj * e1;
     const double a = sa_[j];

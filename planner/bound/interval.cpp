@@ -67,14 +67,7 @@ void trigRanges(double a, double b, double ca, double sa, double cb, double sb, 
 
 bool contractTerm(double a, double Slo, double Shi, double Tlo, double Thi, double margin, double& ylo, double& yhi) {
   const double t1 = std::min(a * ylo, a * yhi), t2 = std::max(a * ylo, a * yhi);
-  const double rest_lo = Slo - t1, rest_hi = Shi - t2;
-  const double zlo = Tlo - rest_hi - margin, zhi = Thi - rest_lo + margin;
-  double nlo = (a > 0.0 ? zlo : zhi) / a, nhi = (a > 0.0 ? zhi : zlo) / a;
-  nlo -= 4.0 * kEps * std::abs(nlo);
-  nhi += 4.0 * kEps * std::abs(nhi);
-  if (nlo > ylo) ylo = nlo;
-  if (nhi < yhi) yhi = nhi;
-  return ylo <= yhi;
+  return contractTermFrom(a, t1, t2, Slo, Shi, Tlo, Thi, margin, ylo, yhi);
 }
 
 bool axisSlabs(double lo, double hi, double alpha, double tol, double& kmin, double& kmax) {

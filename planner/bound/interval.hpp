@@ -34,6 +34,29 @@ void trigRanges(double a, double b, double ca, double sa, double cb, double sb, 
 /// 4 eps relative; false when it becomes empty (or NaN).
 bool contractTerm(double a, double Slo, double Shi, double Tlo, double Thi, double margin, double& ylo, double& yhi);
 
+/// contractTerm() given the term's own range [t1, t2] = [min, max](a ylo, a yhi), as the caller
+/// computed it for the sums. The same result. When neither end can move it returns before the two
+/// divisions: the new ends are (z_lo, z_hi) / a, rounded outward, and for either sign of a the lower
+/// end stays when z_lo <= min(a ylo, a yhi) and the upper one when z_hi >= max(a ylo, a yhi) (real
+/// numbers; the quotient is then on the outer side of y, and rounding is monotone). t1, t2 are the
+/// products rounded, so the tests take them 4 eps relative further (beyond their rounding), and not
+/// below 1e-290, where a rounded product has no relative accuracy.
+inline bool contractTermFrom(double a, double t1, double t2, double Slo, double Shi, double Tlo, double Thi,
+                             double margin, double& ylo, double& yhi) {
+  const double rest_lo = Slo - t1, rest_hi = Shi - t2;
+  const double zlo = Tlo - rest_hi - margin, zhi = Thi - rest_lo + margin;
+  if (std::abs(t1) >= 1e-290 && std::abs(t2) >= 1e-290 && zlo < t1 - 4.0 * kEps * std::abs(t1) &&
+      zhi > t2 + 4.0 * kEps * std::abs(t2)) {
+    return ylo <= yhi;
+  }
+  double nlo = (a > 0.0 ? zlo : zhi) / a, nhi = (a > 0.0 ? zhi : zlo) / a;
+  nlo -= 4.0 * kEps * std::abs(nlo);
+  nhi += 4.0 * kEps * std::abs(nhi);
+  if (nlo > ylo) ylo = nlo;
+  if (nhi < yhi) yhi = nhi;
+  return ylo <= yhi;
+}
+
 /// The slabs alpha + 2 pi k + [-tol, tol] (k integer) meeting [lo, hi]: k in [kmin, kmax] (exact
 /// floor/ceil; the caller pads lo, hi outward). False when none does.
 bool axisSlabs(double lo, double hi, double alpha, double tol, double& kmin, double& kmax);

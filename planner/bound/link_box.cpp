@@ -1,7 +1,9 @@
 #include "planner/bound/link_box.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace symdock::lb {
 
@@ -24,6 +26,20 @@ bool intervalEndAMeets(const SymmetricModel& model, const std::vector<double>& c
   }
   const double hx = std::abs(s.x()) + pad, hy = std::abs(s.y()) + pad;
   return !(xlo > p_mid.x() + hx || xhi < p_mid.x() - hx || ylo > p_mid.y() + hy || yhi < p_mid.y() - hy);
+}
+
+/// The terms of one direction of the centred linear form (LinkBox::position()): a_i = -u0 l_i
+/// sin c_i + u1 M_i l_i cos c_i and [min, max](a_i ylo_i, a_i yhi_i). Element-wise (vectorised).
+void directionTerms(int N, double mu0, double u1, const double* __restrict l, const double* __restrict Ml,
+                    const double* __restrict sc, const double* __restrict cc, const double* __restrict yl,
+                    const double* __restrict yh, double* __restrict ta, double* __restrict tl, double* __restrict th) {
+  for (int i = 0; i < N; ++i) {
+    const double a = mu0 * l[i] * sc[i] + u1 * Ml[i] * cc[i];
+    const double p = a * yl[i], q = a * yh[i];
+    ta[i] = a;
+    tl[i] = std::min(p, q);
+    th[i] = std::max(p, q);
+  }
 }
 
 }  // namespace
@@ -64,6 +80,12 @@ LinkBox::LinkBox(const SymmetricModel& model, const VecX& q0, const GoalTarget& 
                   &cos_lo_, &cos_hi_, &c.D_mid, &c.D_rad, &cos_a_, &sin_a_, &cos_b_, &sin_b_}) {
     v->assign(n, 0.0);
   }
+  term_a_.assign(n, 0.0);
+  term_lo_.assign(n, 0.0);
+  term_hi_.assign(n, 0.0);
+  trig_key_c_.assign(n, 0);
+  trig_key_r_.assign(n, 0);
+  trig_valid_.assign(n, 0);
   dirs_.reserve(n + 3);
 }
 
@@ -184,14 +206,23 @@ void LinkBox::setUp() {
     centre_.phi[ii] = flo_[ii] + 0.5 * (fhi_[ii] - flo_[ii]);
     centre_.radius[ii] =
         0.5 * (fhi_[ii] - flo_[ii]) * (1.0 + 1e-12) + kPhiInflation * (1.0 + std::abs(flo_[ii]) + std::abs(fhi_[ii]));
-    centre_.cos_c[ii] = std::cos(centre_.phi[ii]);
-    centre_.sin_c[ii] = std::sin(centre_.phi[ii]);
-    const double a = centre_.phi[ii] - centre_.radius[ii], b = centre_.phi[ii] + centre_.radius[ii];
-    cos_a_[ii] = std::cos(a);
-    sin_a_[ii] = std::sin(a);
-    cos_b_[ii] = std::cos(b);
-    sin_b_[ii] = std::sin(b);
-    trigRanges(a, b, cos_a_[ii], sin_a_[ii], cos_b_[ii], sin_b_[ii], cos_lo_[ii], cos_hi_[ii], sin_lo_[ii], sin_hi_[ii]);
+    // The trigonometry is a function of (centre, radius): kept per link while both are bitwise
+    // the same (the links a split or a contraction did not touch).
+    const std::uint64_t key_c = std::bit_cast<std::uint64_t>(centre_.phi[ii]);
+    const std::uint64_t key_r = std::bit_cast<std::uint64_t>(centre_.radius[ii]);
+    if (!trig_valid_[ii] || key_c != trig_key_c_[ii] || key_r != trig_key_r_[ii]) {
+      centre_.cos_c[ii] = std::cos(centre_.phi[ii]);
+      centre_.sin_c[ii] = std::sin(centre_.phi[ii]);
+      const double a = centre_.phi[ii] - centre_.radius[ii], b = centre_.phi[ii] + centre_.radius[ii];
+      cos_a_[ii] = std::cos(a);
+      sin_a_[ii] = std::sin(a);
+      cos_b_[ii] = std::cos(b);
+      sin_b_[ii] = std::sin(b);
+      trigRanges(a, b, cos_a_[ii], sin_a_[ii], cos_b_[ii], sin_b_[ii], cos_lo_[ii], cos_hi_[ii], sin_lo_[ii], sin_hi_[ii]);
+      trig_key_c_[ii] = key_c;
+      trig_key_r_[ii] = key_r;
+      trig_valid_[ii] = 1;
+    }
     const double lk = model_.l(i), Mk = model_.Ml(i), ck = model_.c(i);
     X += lk * centre_.cos_c[ii];
     Y += Mk * centre_.sin_c[ii];
@@ -319,24 +350,51 @@ bool LinkBox::position() {
     ylo_[static_cast<std::size_t>(i)] = -centre_.radius[static_cast<std::size_t>(i)];
     yhi_[static_cast<std::size_t>(i)] = centre_.radius[static_cast<std::size_t>(i)];
   }
+  // Per direction: the terms a_i y_i, y_i in [ylo_i, yhi_i], and their sums; then each term is
+  // contracted against the others (once per direction, after the sums: its own range is still the
+  // one summed, and no term's contraction reads another's range, so the terms are independent).
+  // A term can only move an end of y_i when its width t2 - t1 reaches the slack of the sum,
+  // min(Shi - Tlo, Thi - Slo) + margin: with z_lo = Tlo - (Shi - t2) - margin, the lower end stays
+  // when z_lo <= min(a ylo, a yhi), i.e. t2 - t1 <= Shi - Tlo + margin, and the upper one likewise
+  // (contractTermFrom). Those within `round` of it (32 eps x the magnitudes, far beyond the few
+  // roundings of z, the products and the slack, and 1e-290 for products near the underflow) go to
+  // contractTermFrom(); every other term would leave [ylo, yhi] as it is. The loops run over plain
+  // arrays.
+  const double* l = model_.l.data();
+  const double* Ml = model_.Ml.data();
+  const double* sc = centre_.sin_c.data();
+  const double* cc = centre_.cos_c.data();
+  double* ta = term_a_.data();
+  double* tl = term_lo_.data();
+  double* th = term_hi_.data();
+  double* yl = ylo_.data();
+  double* yh = yhi_.data();
+  const double small = 1e-12 * scale_;
+  // |a_i y_i| <= (l_i + |M_i l_i|) r_i (unit directions, |y_i| <= r_i: the ranges only narrow).
+  double rmax = 0.0;
+  for (int i = 0; i < N; ++i) rmax = std::max(rmax, centre_.radius[static_cast<std::size_t>(i)]);
+  const double term_bound = 1.01 * scale_ * rmax;
   for (const auto& u : dirs_) {
     const double ue = u[0] * e0.x() + u[1] * e0.y();
     const double h = std::abs(u[0]) * (ex + target_.tolerance() + margin) + std::abs(u[1]) * (ey + target_.tolerance() + margin) +
                      std::abs(u[0] * target_.half().x() + u[1] * target_.half().y());
     const double Tlo = -ue - h, Thi = -ue + h;
+    directionTerms(N, -u[0], u[1], l, Ml, sc, cc, yl, yh, ta, tl, th);
     double Slo = 0.0, Shi = 0.0;
     for (int i = 0; i < N; ++i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      const double a = -u[0] * model_.l(i) * centre_.sin_c[ii] + u[1] * model_.Ml(i) * centre_.cos_c[ii];
-      Slo += std::min(a * ylo_[ii], a * yhi_[ii]);
-      Shi += std::max(a * ylo_[ii], a * yhi_[ii]);
+      Slo += tl[i];
+      Shi += th[i];
     }
     if (Slo > Thi || Shi < Tlo) return false;
+    const double slack = std::min(Shi - Tlo, Thi - Slo) + margin;
+    const double round =
+        32.0 * kEps * (std::abs(Tlo) + std::abs(Thi) + std::abs(Slo) + std::abs(Shi) + margin + 2.0 * term_bound) + 1e-290;
+    const double reach = slack - round;  // a term at least this wide may move an end
     for (int i = 0; i < N; ++i) {
-      const std::size_t ii = static_cast<std::size_t>(i);
-      const double a = -u[0] * model_.l(i) * centre_.sin_c[ii] + u[1] * model_.Ml(i) * centre_.cos_c[ii];
-      if (!(std::abs(a) > 1e-12 * scale_)) continue;
-      if (!contractTerm(a, Slo, Shi, Tlo, Thi, margin, ylo_[ii], yhi_[ii])) return false;
+      if (!(th[i] - tl[i] < reach) && std::abs(ta[i]) > small &&
+          !contractTermFrom(ta[i], tl[i], th[i], Slo, Shi, Tlo, Thi, margin, yl[i], yh[i])) {
+        return false;
+      }
     }
   }
   for (int i = 0; i < N; ++i) {

@@ -14,6 +14,7 @@
 #include "planner/bound/interval.hpp"
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <vector>
 
@@ -139,6 +140,10 @@ class LinkBox {
   std::vector<double> smid_, srad_, cmid_, crad_;
   std::vector<double> w_old_, ylo_, yhi_;
   std::vector<std::array<double, 3>> dirs_;  ///< directions of the centred linear form
+  std::vector<double> term_a_, term_lo_, term_hi_;  ///< position(): one direction's terms a_i, [min, max] a_i y_i
+  // setUp(): the bits of (centre, radius) the trigonometry of each link was computed for.
+  std::vector<std::uint64_t> trig_key_c_, trig_key_r_;
+  std::vector<unsigned char> trig_valid_;
 };
 
 }  // namespace symdock::lb
