@@ -15,7 +15,13 @@ target_include_directories(symdock_ompl SYSTEM INTERFACE ${_ompl_inc})
 target_link_libraries(symdock_ompl INTERFACE ${OMPL_LIBRARIES} Boost::serialization Boost::filesystem Boost::system)
 install(TARGETS symdock_ompl EXPORT symdockTargets)
 
-symdock_add_library(NAME planner DEPS symdock::dynamics symdock::problems PRIVATE PkgConfig::IPOPT fmt::fmt ${CMAKE_DL_LIBS})
+# SCOTCH: the KKT ordering Ipopt's MUMPS uses; ipopt_solver.cpp resets its random state per solve.
+# AMD (SuiteSparse) and LAPACK: the small-system KKT solver's ordering and dense remainder
+# (kkt_solver.cpp).
+find_library(SCOTCH_LIBRARY NAMES scotch REQUIRED)
+find_library(AMD_LIBRARY NAMES amd REQUIRED)
+find_package(LAPACK REQUIRED)
+symdock_add_library(NAME planner DEPS symdock::dynamics symdock::problems PRIVATE PkgConfig::IPOPT ${SCOTCH_LIBRARY} ${AMD_LIBRARY} LAPACK::LAPACK fmt::fmt ${CMAKE_DL_LIBS})
 # The C tracker's bridges: flight_tracker.cpp to the flight build (symdock::flight, at most 50
 # joints), flight_tracker_wide.cpp to the wide host build (docs/flight.md §5.1), whose definitions
 # are set on that one source.

@@ -1,12 +1,18 @@
 // The only file that includes Ipopt (ipopt_solver.hpp: the transcription does not know its solver).
 #include "planner/ipopt_solver.hpp"
 
+#include "planner/kkt_solver.hpp"
+
+#include <HSLLoader.h>
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 
+extern "C" void SCOTCH_randomReset(void);  // libscotch (scotch.h): the ordering's random state
+
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <mutex>
 #include <stdexcept>
@@ -66,6 +72,29 @@ void copyPattern(const std::vector<int>& rows, const std::vector<int>& cols, Ipo
 std::mutex& mumpsMutex() {
   static std::mutex mutex;
   return mutex;
+}
+
+/// Debian's SCOTCH 7 orders with a pool of threads (pinned with sched_setaffinity) unless
+/// SCOTCH_PTHREAD_NUMBER says otherwise. A KKT ordering is far too small to gain from them, and on a
+/// loaded machine the hand-offs between them cost more wall time than the ordering itself; the
+/// campaign threads (docs/architecture.md "Threads and determinism") must not be pinned either. So
+/// the first IpoptSolver sets it to 1, unless the user's environment already sets it.
+void useOneScotchThread() {
+  static const bool once = [] {
+    ::setenv("SCOTCH_PTHREAD_NUMBER", "1", /*overwrite=*/0);
+    return true;
+  }();
+  (void)once;
+}
+
+/// Ipopt's `linear_solver ma27` calls the MA27 routines through the pointers of its HSL loader; they
+/// are set to the small-system KKT solver's (planner/kkt_solver.hpp) once, so no libhsl is looked for.
+void registerSmallKktSolver() {
+  static const bool once = [] {
+    LSL_setMA27(&kkt::symdock_ma27ad, &kkt::symdock_ma27bd, &kkt::symdock_ma27cd, &kkt::symdock_ma27id);
+    return true;
+  }();
+  (void)once;
 }
 
 /// TNLP over a CollocationProblem. Callbacks forward; the final point is kept for the result.
@@ -181,6 +210,11 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   // Ipopt 3.11 creates no MUMPS instance here (OptimizeTNLP does); the lock keeps the set-up
   // serialised with every MUMPS call anyway, whatever a linear-solver or option registration does.
   const std::lock_guard<std::mutex> lock(mumpsMutex());
+  useOneScotchThread();
+  registerSmallKktSolver();
+  if (options_.kkt_solver != "auto" && options_.kkt_solver != "mumps" && options_.kkt_solver != "small") {
+    throw std::runtime_error("IpoptSolver: kkt_solver must be auto, mumps or small, not " + options_.kkt_solver);
+  }
   impl_->app = IpoptApplicationFactory();
   Ipopt::OptionsList& o = *impl_->app->Options();
   bool ok = true;
@@ -199,6 +233,15 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   ok &= o.SetStringValue("linear_solver", "mumps");
   ok &= o.SetIntegerValue("mumps_mem_percent", options_.mumps_mem_percent);
   ok &= o.SetIntegerValue("min_refinement_steps", options_.min_refinement_steps);
+  // MC19 (HSL) is not there to scale the small solver's systems; MUMPS scales its own.
+  ok &= o.SetStringValue("linear_system_scaling", "none");
+  ok &= o.SetNumericValue("ma27_pivtol", options_.small_kkt_pivtol);
+  ok &= o.SetNumericValue("ma27_pivtolmax", options_.small_kkt_pivtolmax);
+  // MA27AD's storage estimate has its own margin (kkt_solver.cpp); a factorization that needs more
+  // asks for exactly that.
+  ok &= o.SetNumericValue("ma27_la_init_factor", 1.0);
+  ok &= o.SetNumericValue("ma27_liw_init_factor", 1.0);
+  ok &= o.SetNumericValue("ma27_meminc_factor", 1.5);
   if (options_.derivative_test) {
     ok &= o.SetStringValue("derivative_test", "first-order");
     ok &= o.SetNumericValue("derivative_test_tol", options_.derivative_test_tol);
@@ -224,10 +267,20 @@ OptimizationResult IpoptSolver::solve(CollocationProblem& problem, const Deadlin
   Ipopt::SmartPtr<CollocationTNLP> tnlp = new CollocationTNLP(problem, options_.exact_hessian, deadline);
   const auto t0 = std::chrono::steady_clock::now();
   Ipopt::ApplicationReturnStatus st = Ipopt::Internal_Error;
+  const bool small = options_.kkt_solver == "small" ||
+                     (options_.kkt_solver == "auto" &&
+                      problem.numVariables() + problem.numConstraints() <= options_.small_kkt_max);
+  last_kkt_solver_ = small ? "small" : "mumps";
+  if (!impl_->app->Options()->SetStringValue("linear_solver", small ? "ma27" : "mumps")) {
+    throw std::runtime_error("IpoptSolver: Ipopt rejected the linear solver");
+  }
   try {
     // OptimizeTNLP builds a new algorithm (a new MUMPS instance: JOB = -1), releases the previous
     // one (JOB = -2) and factorizes and solves with MUMPS: one at a time per process.
     const std::lock_guard<std::mutex> lock(mumpsMutex());
+    // SCOTCH's orderings draw from one process-wide random stream: reset, every solve orders the
+    // KKT as the first solve of a process does, so plans do not depend on what was solved before.
+    SCOTCH_randomReset();
     st = impl_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   } catch (const std::exception& e) {
     result.message = std::string("exception in Ipopt: ") + e.what();

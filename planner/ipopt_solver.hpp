@@ -10,8 +10,10 @@
 //
 // Hessian: hessian_approximation = exact by default, from CollocationProblem::hessianValues()
 // (planner/collocation_hessian.cpp); limited-memory (L-BFGS) with IpoptOptions::exact_hessian = false.
-// Barrier: with the exact Hessian, mu_strategy monotone from mu_init = 1e-3, and MUMPS's PORD ordering
-// (mumps_pivot_order 4).
+// Barrier: with the exact Hessian, mu_strategy monotone from mu_init = 1e-3. KKT systems: the
+// small-system solver (planner/kkt_solver.hpp, as Ipopt's ma27) up to small_kkt_max variables plus
+// rows, else MUMPS with SCOTCH's ordering (mumps_pivot_order 3) on one SCOTCH thread
+// (docs/physics.md §10 "Solver", "The small-system KKT solver").
 //
 // Status mapping (Ipopt ApplicationReturnStatus -> OptimizationStatus):
 //   Solve_Succeeded, Solved_To_Acceptable_Level            -> Converged (then re-checked: the
@@ -55,7 +57,19 @@ struct IpoptOptions {
   bool exact_hessian = true;
   std::string mu_strategy = "monotone";  ///< Ipopt "mu_strategy" (file comment)
   double mu_init = 1e-3;                 ///< Ipopt "mu_init"
-  int mumps_pivot_order = 4;             ///< Ipopt "mumps_pivot_order" (4: PORD; 7: MUMPS chooses)
+  /// Ipopt "mumps_pivot_order" (3: SCOTCH; 0: AMD; 4: PORD; 7: MUMPS chooses). SCOTCH's nested
+  /// dissection gives MUMPS few, larger fronts (Table 1's KKT: 26 against PORD's 285), whose
+  /// per-front cost dominates these small systems (docs/benchmarks.md "Where the planner's time went").
+  int mumps_pivot_order = 3;
+  /// The KKT solver: "auto" (the default: the small-system solver, planner/kkt_solver.hpp, when the
+  /// NLP has at most `small_kkt_max` variables plus rows, else MUMPS), "mumps" or "small" (always the
+  /// small-system solver). docs/physics.md §10 "The small-system KKT solver".
+  std::string kkt_solver = "auto";
+  int small_kkt_max = 1500;
+  /// The small-system solver's threshold u (Ipopt's ma27_pivtol) and the largest u Ipopt may raise
+  /// it to when a solve is not accurate enough (ma27_pivtolmax).
+  double small_kkt_pivtol = 1e-6;
+  double small_kkt_pivtolmax = 0.1;
   /// Ipopt "mumps_mem_percent": MUMPS's workspace beyond its own estimate [%] (Ipopt's default
   /// 1000 allocates 10x the estimate at every factorization; when a factorization runs out, Ipopt
   /// raises it and refactors). 100 avoids paying page faults for the oversized workspace on long
@@ -94,12 +108,15 @@ class IpoptSolver {
   OptimizationResult solve(CollocationProblem& problem, const Deadline& deadline = {});
   const IpoptOptions& options() const { return options_; }
   int solves() const { return solves_; }  ///< number of solve() calls on this application
+  /// The KKT solver the last solve() used: "small" or "mumps" ("" before the first).
+  const std::string& lastKktSolver() const { return last_kkt_solver_; }
 
  private:
   struct Impl;
   IpoptOptions options_;
   std::unique_ptr<Impl> impl_;
   int solves_ = 0;
+  std::string last_kkt_solver_;
 };
 
 /// Convenience: warm start from a waypoint path (start .. goal, e.g. the OMPL stage's output),

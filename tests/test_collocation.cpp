@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 #include <random>
 #include <set>
@@ -487,6 +488,30 @@ TEST(CollocationSolve, Deterministic) {
     EXPECT_TRUE(r->trajectory.knotPositions() == r1.trajectory.knotPositions());
     EXPECT_TRUE(r->trajectory.knotVelocities() == r1.trajectory.knotVelocities());
     EXPECT_TRUE(r->trajectory.knotAccelerations() == r1.trajectory.knotAccelerations());
+  }
+}
+
+// The fill-reducing ordering of the KKT factorization changes only the rounding of each step: the
+// same iterations and T to 1e-9 with SCOTCH (the default), PORD and AMD, on a time and an impact
+// problem (docs/physics.md §10 "Solver"). The first solver has set SCOTCH to one thread.
+TEST(CollocationSolve, KktOrderingsAgree) {
+  for (const char* name : {"matunaga_four_link", "five_link_odd"}) {
+    DockingProblem p = loadProblem(problemPath(name));
+    if (std::string(name) == "five_link_odd") p.planning.objective = PlanningSpec::Objective::Impact;
+    IpoptSolver scotch;
+    ASSERT_EQ(scotch.options().mumps_pivot_order, 3);
+    ASSERT_NE(std::getenv("SCOTCH_PTHREAD_NUMBER"), nullptr);
+    const OptimizationResult ref = solveProblem(p, scotch);
+    ASSERT_EQ(ref.status, OptimizationStatus::Converged) << name;
+    for (const int order : {4, 0}) {
+      IpoptOptions io;
+      io.mumps_pivot_order = order;
+      IpoptSolver other(io);
+      const OptimizationResult r = solveProblem(p, other);
+      ASSERT_EQ(r.status, OptimizationStatus::Converged) << name << " order " << order;
+      EXPECT_EQ(r.iterations, ref.iterations) << name << " order " << order;
+      EXPECT_NEAR(r.duration, ref.duration, 1e-9 * ref.duration) << name << " order " << order;
+    }
   }
 }
 
