@@ -163,6 +163,25 @@ void pushColumn(Scratch& s, int k, int kind, double diag, double offdiag, const 
   s.colptr.push_back(static_cast<int>(s.rowidx.size()));
 }
 
+/// Schur update of the rows' lower triangle by a rank-1 or rank-2 term: column by column, with the
+/// rows sorted (so that row a >= row b and position (a, b) is col_start[b] + a - b); new positions
+/// become structural (the fill).
+void schurUpdate(Scratch& s, const std::vector<int>& rows, const double* l, const double* w, const double* l2,
+                 const double* w2) {
+  const std::size_t count = rows.size();
+  for (std::size_t b = 0; b < count; ++b) {
+    const int j = rows[b];
+    const std::size_t base = s.col_start[static_cast<std::size_t>(j)] - static_cast<std::size_t>(j);
+    const double wb = w[b], w2b = w2 ? w2[b] : 0.0;
+    for (std::size_t a = b; a < count; ++a) {
+      const int i = rows[a];
+      const std::size_t p = base + static_cast<std::size_t>(i);
+      if (!s.structural[p]) s.touch(i, j);
+      s.m[p] -= w2 ? l[a] * wb + l2[a] * w2b : l[a] * wb;
+    }
+  }
+}
+
 /// The 2x2 pivot of k with a partner j among its largest off-diagonals, when it passes MA27's
 /// stability test |P^-1| (max_i |a_ik|, max_i |a_ij|) <= 1/u over the other rows.
 bool tryPivot2(Scratch& s, int k, double u, int& negative) {
@@ -198,6 +217,7 @@ bool tryPivot2(Scratch& s, int k, double u, int& negative) {
     }
   }
   for (const int i : s.rows) s.mark[static_cast<std::size_t>(i)] = 0;
+  std::sort(s.rows.begin(), s.rows.end());
   const std::size_t count = s.rows.size();
   const double p11 = ajj / det, p12 = -akj / det, p22 = akk / det;  // P^-1
   s.w.resize(count);
@@ -216,10 +236,7 @@ bool tryPivot2(Scratch& s, int k, double u, int& negative) {
   pushColumn(s, k, 1, akk, akj, s.rows, s.l);
   pushColumn(s, j, 2, ajj, 0.0, s.rows, s.l2);
   negative += det < 0.0 ? 1 : (akk + ajj < 0.0 ? 2 : 0);
-  for (std::size_t a = 0; a < count; ++a) {
-    const int i = s.rows[a];
-    for (std::size_t b = 0; b <= a; ++b) s.m[s.touch(i, s.rows[b])] -= s.l[a] * s.w[b] + s.l2[a] * s.w2[b];
-  }
+  schurUpdate(s, s.rows, s.l.data(), s.w.data(), s.l2.data(), s.w2.data());
   s.eliminated.push_back(j);
   return true;
 }
@@ -230,6 +247,7 @@ bool tryPivot2(Scratch& s, int k, double u, int& negative) {
 bool tryPivot(Scratch& s, int k, double u, int& negative) {
   s.eliminated.assign(1, k);
   const double colmax = remainingNeighbours(s, k, -1, s.nbr);
+  std::sort(s.nbr.begin(), s.nbr.end());
   const double d = s.m[s.pos(k, k)];
   if (!(std::abs(d) > 0.0) || std::abs(d) < u * colmax) {
     // First deferred (a constraint row passes once one of its variables is eliminated); a pivot
@@ -247,10 +265,7 @@ bool tryPivot(Scratch& s, int k, double u, int& negative) {
   }
   pushColumn(s, k, 0, d, 0.0, s.nbr, s.l);
   // Schur update of the remaining neighbours: a_ij -= a_ik a_jk / d (the fill becomes structural).
-  for (std::size_t a = 0; a < count; ++a) {
-    const int i = s.nbr[a];
-    for (std::size_t b = 0; b <= a; ++b) s.m[s.touch(i, s.nbr[b])] -= s.l[a] * s.w[b];
-  }
+  schurUpdate(s, s.nbr, s.l.data(), s.w.data(), nullptr, nullptr);
   return true;
 }
 
