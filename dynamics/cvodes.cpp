@@ -8,7 +8,6 @@
 #include <sundials/sundials_context.h>
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
-#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -117,7 +116,7 @@ CvodesIntegrator::CvodesIntegrator(int size, RhsFunction rhs, const Options& opt
       checkLinFlag(CVodeSetLinearSolver(mem_, static_cast<SUNLinearSolver>(LS_), static_cast<SUNMatrix>(A_)),
                    "CVodeSetLinearSolver", last_message_);
     } else {
-      NLS_ = SUNNonlinSol_FixedPoint(nv(nv_y_), 0, ctx);
+      NLS_ = makeFixedPointSolver(nv(nv_y_), ctx);  // SUNNonlinSol_FixedPoint(y, 0), cvodes_vector.hpp
       checkNotNull(NLS_, "SUNNonlinSol_FixedPoint");
       checkFlag(CVodeSetNonlinearSolver(mem_, static_cast<SUNNonlinearSolver>(NLS_)), "CVodeSetNonlinearSolver",
                 last_message_);

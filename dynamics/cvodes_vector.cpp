@@ -2,8 +2,10 @@
 #include "dynamics/cvodes_vector.hpp"
 
 #include <nvector/nvector_serial.h>
+#include <sundials/sundials_nonlinearsolver.h>
 
 #include <cmath>
+#include <new>
 
 namespace symdock {
 
@@ -238,7 +240,139 @@ int wrmsNormArray(int nvec, N_Vector* X, N_Vector* W, double* norms) {
   return 0;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Fixed-point iteration (SUNNonlinSol_FixedPoint with m = 0).
+
+struct FixedPoint {
+  SUNNonlinSolSysFn sys = nullptr;
+  SUNNonlinSolConvTestFn ctest = nullptr;
+  void* ctest_data = nullptr;
+  int curiter = 0, maxiters = 3;
+  long niters = 0, nconvfails = 0;  // of the last solve
+  N_Vector yprev = nullptr, gy = nullptr, delta = nullptr;
+};
+
+FixedPoint* content(SUNNonlinearSolver nls) { return static_cast<FixedPoint*>(nls->content); }
+
+SUNNonlinearSolver_Type fpType(SUNNonlinearSolver) { return SUNNONLINEARSOLVER_FIXEDPOINT; }
+
+int fpInitialize(SUNNonlinearSolver nls) {
+  FixedPoint* fp = content(nls);
+  if (!fp->sys || !fp->ctest) return SUN_NLS_MEM_NULL;
+  fp->niters = 0;
+  fp->nconvfails = 0;
+  return SUN_NLS_SUCCESS;
+}
+
+void copy(N_Vector from, N_Vector to) {  // N_VScale(1, from, to)
+  const sunindextype n = len(from);
+  const double* f = data(from);
+  double* t = data(to);
+  for (sunindextype i = 0; i < n; ++i) t[i] = f[i];
+}
+
+int fpSolve(SUNNonlinearSolver nls, N_Vector y0, N_Vector ycor, N_Vector w, double tol, booleantype, void* mem) {
+  FixedPoint* fp = content(nls);
+  if (!y0 || !ycor || !w || !mem || !fp->sys || !fp->ctest) return SUN_NLS_MEM_NULL;
+  fp->niters = 0;
+  fp->nconvfails = 0;
+  for (fp->curiter = 0; fp->curiter < fp->maxiters; ++fp->curiter) {
+    copy(ycor, fp->yprev);
+    int retval = fp->sys(ycor, fp->gy, mem);
+    if (retval != SUN_NLS_SUCCESS) break;  // as SUNNonlinSol_FixedPoint: reported as a convergence failure
+    copy(fp->gy, ycor);
+    ++fp->niters;
+    const sunindextype n = len(ycor);  // delta = ycor - yprev (N_VLinearSum(1, ycor, -1, yprev, delta))
+    const double *c = data(ycor), *p = data(fp->yprev);
+    double* d = data(fp->delta);
+    for (sunindextype i = 0; i < n; ++i) d[i] = c[i] - p[i];
+    retval = fp->ctest(nls, ycor, fp->delta, tol, w, fp->ctest_data);
+    if (retval == SUN_NLS_SUCCESS) return SUN_NLS_SUCCESS;
+    if (retval != SUN_NLS_CONTINUE) {
+      ++fp->nconvfails;
+      return retval;
+    }
+  }
+  ++fp->nconvfails;
+  return SUN_NLS_CONV_RECVR;
+}
+
+int fpFree(SUNNonlinearSolver nls) {
+  if (!nls) return SUN_NLS_SUCCESS;
+  if (FixedPoint* fp = content(nls)) {
+    for (N_Vector v : {fp->yprev, fp->gy, fp->delta}) {
+      if (v) N_VDestroy(v);
+    }
+    delete fp;
+    nls->content = nullptr;
+  }
+  SUNNonlinSolFreeEmpty(nls);
+  return SUN_NLS_SUCCESS;
+}
+
+int fpSetSys(SUNNonlinearSolver nls, SUNNonlinSolSysFn f) {
+  if (!f) return SUN_NLS_ILL_INPUT;
+  content(nls)->sys = f;
+  return SUN_NLS_SUCCESS;
+}
+
+int fpSetConvTest(SUNNonlinearSolver nls, SUNNonlinSolConvTestFn f, void* data) {
+  if (!f) return SUN_NLS_ILL_INPUT;
+  content(nls)->ctest = f;
+  content(nls)->ctest_data = data;
+  return SUN_NLS_SUCCESS;
+}
+
+int fpSetMaxIters(SUNNonlinearSolver nls, int maxiters) {
+  if (maxiters < 1) return SUN_NLS_ILL_INPUT;
+  content(nls)->maxiters = maxiters;
+  return SUN_NLS_SUCCESS;
+}
+
+int fpNumIters(SUNNonlinearSolver nls, long* n) {
+  *n = content(nls)->niters;
+  return SUN_NLS_SUCCESS;
+}
+
+int fpCurIter(SUNNonlinearSolver nls, int* i) {
+  *i = content(nls)->curiter;
+  return SUN_NLS_SUCCESS;
+}
+
+int fpNumConvFails(SUNNonlinearSolver nls, long* n) {
+  *n = content(nls)->nconvfails;
+  return SUN_NLS_SUCCESS;
+}
+
 }  // namespace
+
+SUNNonlinearSolver makeFixedPointSolver(N_Vector y, SUNContext ctx) {
+  if (!y) return nullptr;
+  SUNNonlinearSolver nls = SUNNonlinSolNewEmpty(ctx);
+  if (!nls) return nullptr;
+  nls->ops->gettype = fpType;
+  nls->ops->initialize = fpInitialize;
+  nls->ops->solve = fpSolve;
+  nls->ops->free = fpFree;
+  nls->ops->setsysfn = fpSetSys;
+  nls->ops->setctestfn = fpSetConvTest;
+  nls->ops->setmaxiters = fpSetMaxIters;
+  nls->ops->getnumiters = fpNumIters;
+  nls->ops->getcuriter = fpCurIter;
+  nls->ops->getnumconvfails = fpNumConvFails;
+  FixedPoint* fp = new (std::nothrow) FixedPoint;
+  nls->content = fp;
+  if (fp) {
+    fp->yprev = N_VClone(y);
+    fp->gy = N_VClone(y);
+    fp->delta = N_VClone(y);
+  }
+  if (!fp || !fp->yprev || !fp->gy || !fp->delta) {
+    fpFree(nls);
+    return nullptr;
+  }
+  return nls;
+}
 
 void installSerialVectorOps(N_Vector v) {
   N_Vector_Ops ops = v->ops;

@@ -10,13 +10,24 @@
 // operations do what CVODES' generic fallbacks do when a vector has none: the same sequence of
 // scalings and linear sums, vector by vector. Clones (N_VClone) copy the table, so CVODES' own work
 // vectors get the same operations.
+//
+// makeFixedPointSolver() is the fixed-point (functional) iteration of the Adams method without
+// acceleration, SUNNonlinSol_FixedPoint(y, 0) step for step: the same iterates, the same
+// convergence tests (CVODES' own, through SetConvTestFn), counters and return codes, with its copies
+// and differences done in place rather than through the vector interface.
 #pragma once
 
 struct _generic_N_Vector;
+struct _generic_SUNNonlinearSolver;
+struct _SUNContext;
 
 namespace symdock {
 
 /// Replaces the arithmetic entries of a serial N_Vector's operation table (see the file comment).
 void installSerialVectorOps(_generic_N_Vector* v);
+
+/// A fixed-point nonlinear solver for vectors like `y` (see the file comment); nullptr when out of
+/// memory. Freed by SUNNonlinSolFree.
+_generic_SUNNonlinearSolver* makeFixedPointSolver(_generic_N_Vector* y, _SUNContext* ctx);
 
 }  // namespace symdock

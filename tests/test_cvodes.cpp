@@ -251,7 +251,8 @@ namespace {
 /// The same flight by plain CVODES on the serial vector's own operations: what CvodesIntegrator
 /// sets up (cvodes.cpp), integrating to each of `outputs` with tstop = tout, with one restart
 /// (CVodeReInit) in the middle and a root function; returns y at every output, flattened.
-std::vector<double> plainCvodes(CvodesMethod method, const std::vector<double>& outputs, double restart) {
+std::vector<double> plainCvodes(CvodesMethod method, const std::vector<double>& outputs, double restart,
+                                std::array<long, 4>& counts) {
   Context c;
   const int n = 2;
   N_Vector y = N_VNew_Serial(n, c.ctx);
@@ -294,6 +295,10 @@ std::vector<double> plainCvodes(CvodesMethod method, const std::vector<double>& 
     out.push_back(NV_Ith_S(y, 0));
     out.push_back(NV_Ith_S(y, 1));
   }
+  CVodeGetNumSteps(mem, &counts[0]);
+  CVodeGetNumRhsEvals(mem, &counts[1]);
+  CVodeGetNumNonlinSolvIters(mem, &counts[2]);
+  CVodeGetNumNonlinSolvConvFails(mem, &counts[3]);
   CVodeFree(&mem);
   if (NLS) SUNNonlinSolFree(NLS);
   if (LS) SUNLinSolFree(LS);
@@ -310,7 +315,8 @@ TEST(Cvodes, FlightEqualsPlainCvodesBitForBit) {
   const std::vector<double> outputs = {0.05, 0.4, 1.0, 1.7, 2.5, 4.0, 6.5};
   const double restart = 1.7;
   for (CvodesMethod method : {CvodesMethod::Adams, CvodesMethod::Bdf}) {
-    const std::vector<double> ref = plainCvodes(method, outputs, restart);
+    std::array<long, 4> counts{};
+    const std::vector<double> ref = plainCvodes(method, outputs, restart, counts);
     CvodesIntegrator integ(2, [](double, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> ydot) {
       ydot(0) = y(1);
       ydot(1) = -std::sin(y(0)) - 0.1 * y(1);
@@ -331,5 +337,23 @@ TEST(Cvodes, FlightEqualsPlainCvodesBitForBit) {
     ASSERT_EQ(got.size(), ref.size());
     EXPECT_TRUE(sameBits(got.data(), ref.data(), got.size())) << (method == CvodesMethod::Bdf ? "BDF" : "Adams");
     EXPECT_NE(got[0], got[got.size() - 2]);
+    // The same steps and iterations (the fixed-point solver is cvodes_vector.hpp's for Adams).
+    const CvodesIntegrator::Stats st = integ.stats();
+    EXPECT_EQ(st.steps, counts[0]);
+    EXPECT_EQ(st.rhs_evals, counts[1]);
+    EXPECT_EQ(st.nonlin_iters, counts[2]);
+    EXPECT_EQ(st.nonlin_conv_fails, counts[3]);
+    EXPECT_GT(st.nonlin_iters, st.steps);
   }
+}
+
+TEST(Cvodes, AdamsRhsExceptionPropagates) {
+  // Through the fixed-point solver (which reports a failed function as a convergence failure, as
+  // SUNNonlinSol_FixedPoint does): CVODES gives up and integrate() rethrows the exception.
+  CvodesIntegrator integ(1, [](double t, const Eigen::Ref<const VecX>&, Eigen::Ref<VecX> ydot) {
+    if (t > 0.5) throw std::domain_error("rhs refused");
+    ydot(0) = 1.0;
+  }, CvodesOptions{CvodesMethod::Adams, 1e-8, 1e-10, 1000, 0.0, false});
+  integ.reset(0.0, VecX::Zero(1));
+  EXPECT_THROW(integ.integrate(1.0, 1.0), std::domain_error);
 }
