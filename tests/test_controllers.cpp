@@ -204,6 +204,36 @@ TEST(Controllers, StepAndGuardDoNotAllocate) {
 #endif
 }
 
+// A hold of the true dynamics allocates nothing: the restart at a new command (CVodeReInit), the
+// right-hand side, the singularity guard's posture event and the trace-free advance. The kinematic
+// drive (what the campaigns fly by default): the torque drive's BDF steps evaluate CVODES'
+// difference-quotient Jacobian, which clones a vector header (three small allocations) each time.
+TEST(Controllers, SimulatorHoldsDoNotAllocate) {
+#ifndef SYMDOCK_COUNT_MALLOC
+  GTEST_SKIP() << "malloc counting needs glibc without AddressSanitizer";
+#else
+  const DockingProblem& p = table1Problem();
+  DockingController ctl(p.chain, {});
+  for (Drive drive : {Drive::Kinematic}) {
+    SimulatorOptions so = driveOptions(drive);
+    so.posture_events.push_back([&ctl](double, const RefVecConst& psi) { return ctl.sigmaMin(psi) - 1e-6; });
+    Simulator sim(p.chain, so);
+    sim.resetFromJoints(0.0, p.initial.joints, VecX::Zero(3));
+    VecX cmd = VecX::Constant(3, 0.01);
+    sim.advance(0.4, cmd);  // warm-up
+    g_mallocs = 0;
+    g_count_mallocs = true;
+    for (int k = 0; k < 5; ++k) {
+      cmd(k % 3) += 0.002;  // a new command: the integrator restarts
+      for (int sub = 0; sub < 4; ++sub) sim.advance(0.1, cmd);
+    }
+    g_count_mallocs = false;
+    EXPECT_EQ(g_mallocs.load(), 0) << toString(drive);
+    EXPECT_NEAR(sim.t(), 2.4, 1e-12);
+  }
+#endif
+}
+
 TEST(Controllers, InitialFrameIsTheInertialFrame) {
   const ChainModel chain = symdock::testing::table1Chain();
   VecX theta(3);
