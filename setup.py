@@ -26,7 +26,7 @@ from setuptools.command.build_ext import build_ext
 
 ROOT = Path(__file__).resolve().parent
 # The run-time modules the wheel carries beside symdock._core (docs/architecture.md "The run-time modules").
-MODULES = ("libsymdock_ompl.so", "libsymdock_hdf5.so")
+MODULES = ("libsymdock_ompl.so", "libsymdock_ipopt.so", "libsymdock_hdf5.so")
 
 
 def project_version():

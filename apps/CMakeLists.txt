@@ -10,9 +10,12 @@ add_executable(symdock main.cpp)
 target_link_libraries(symdock PRIVATE symdock_cli)
 install(TARGETS symdock RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# symdock-mpi (optional: OpenMPI's libopenmpi-dev). MPI comes FIRST on the link line: Debian's
-# sequential MUMPS (libdmumps_seq, linked through Ipopt's pkg-config) exports stub MPI_Init and
-# MPI_Comm_rank, and whichever library comes first in the executable's DT_NEEDED order wins.
+# symdock-mpi (optional: OpenMPI's libopenmpi-dev). Debian's sequential MUMPS (libdmumps_seq,
+# libmumps_common_seq) exports stub MPI_Init, MPI_Comm_rank, MPI_Finalize and MPI_Wtime; it is not
+# linked here but loaded with the Ipopt module (RTLD_LOCAL, at the first optimisation, after
+# MPI_Init), so the program's MPI calls bind to OpenMPI's libmpi at start-up whatever the link
+# order (LD_DEBUG=bindings: MPI_Init_thread, MPI_Comm_rank, MPI_Finalize -> libmpi.so.40). MUMPS
+# itself calls the Fortran stubs (mpi_comm_rank_, ...), which the C library libmpi does not define.
 set(MPI_CXX_SKIP_MPICXX TRUE)  # the C API only (no deprecated C++ bindings)
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)

@@ -1,6 +1,7 @@
 # Planner: OMPL (sampling) + Ipopt (trajectory optimisation) on top of kinematics and dynamics.
-# OMPL is not linked into the core: the sampling stage's OMPL code is the OMPL module below, which
-# planner/sampling.cpp loads on first use (docs/architecture.md "The run-time modules").
+# Neither is linked into the core: the sampling stage's OMPL code and the Ipopt adapter are the OMPL
+# and Ipopt modules below, which planner/sampling.cpp and planner/ipopt_client.cpp load on first use
+# (docs/architecture.md "The run-time modules").
 include(${PROJECT_SOURCE_DIR}/cmake/SymdockModule.cmake)
 find_package(ompl 1.5 REQUIRED)  # variables only (no imported target): wrap them
 find_package(Boost 1.74 REQUIRED COMPONENTS serialization filesystem system)
@@ -21,7 +22,11 @@ install(TARGETS symdock_ompl EXPORT symdockTargets)
 find_library(SCOTCH_LIBRARY NAMES scotch REQUIRED)
 find_library(AMD_LIBRARY NAMES amd REQUIRED)
 find_package(LAPACK REQUIRED)
-symdock_add_library(NAME planner DEPS symdock::dynamics symdock::problems PRIVATE PkgConfig::IPOPT ${SCOTCH_LIBRARY} ${AMD_LIBRARY} LAPACK::LAPACK fmt::fmt ${CMAKE_DL_LIBS})
+symdock_add_library(NAME planner DEPS symdock::dynamics symdock::problems PRIVATE ${AMD_LIBRARY} LAPACK::LAPACK fmt::fmt ${CMAKE_DL_LIBS})
+# ipopt_solver.cpp is the Ipopt module's, not the core's (below).
+get_target_property(_planner_src symdock_planner SOURCES)
+list(REMOVE_ITEM _planner_src ${CMAKE_CURRENT_SOURCE_DIR}/ipopt_solver.cpp)
+set_property(TARGET symdock_planner PROPERTY SOURCES ${_planner_src})
 # The C tracker's bridges: flight_tracker.cpp to the flight build (symdock::flight, at most 50
 # joints), flight_tracker_wide.cpp to the wide host build (docs/flight.md §5.1), whose definitions
 # are set on that one source.
@@ -54,5 +59,14 @@ file(GLOB _ompl_src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ompl/*.cpp)
 symdock_add_module(TARGET symdock_ompl_module FILE symdock_ompl SOURCES ${_ompl_src})
 target_compile_features(symdock_ompl_module PRIVATE cxx_std_20)
 target_link_libraries(symdock_ompl_module PRIVATE symdock_ompl Eigen3::Eigen)  # OMPL's headers include Eigen
+
+# The Ipopt module libsymdock_ipopt.so (planner/ipopt_module_detail.hpp): the only code that links
+# Ipopt and its MUMPS and SCOTCH. The small-system KKT solver it registers with Ipopt
+# (planner/kkt_solver.cpp: pure code, its scratch per thread) is compiled into it as well as into
+# the core (SparseLdl).
+symdock_add_module(TARGET symdock_ipopt_module FILE symdock_ipopt SOURCES ipopt_solver.cpp kkt_solver.cpp)
+target_compile_features(symdock_ipopt_module PRIVATE cxx_std_20)
+target_link_libraries(symdock_ipopt_module PRIVATE PkgConfig::IPOPT ${SCOTCH_LIBRARY} ${AMD_LIBRARY} LAPACK::LAPACK
+                                                   Eigen3::Eigen)  # Eigen: ipopt_solver.hpp's types
 # Everything that links the planner finds the modules built.
-add_dependencies(symdock_planner symdock_ompl_module)
+add_dependencies(symdock_planner symdock_ompl_module symdock_ipopt_module)

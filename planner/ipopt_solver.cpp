@@ -1,5 +1,9 @@
-// The only file that includes Ipopt (ipopt_solver.hpp: the transcription does not know its solver).
-#include "planner/ipopt_solver.hpp"
+// symdock — the Ipopt module libsymdock_ipopt.so (planner/ipopt_module_detail.hpp, docs/architecture.md
+// "The run-time modules"): the only file that includes Ipopt (ipopt_solver.hpp: the transcription
+// does not know its solver). The IpoptApplication and its options, the TNLP over the core's
+// IpoptNlp, the solve under the MUMPS lock, and the module's exported function. Uses no symbol of
+// the core (the core's IpoptSolver is planner/ipopt_client.cpp).
+#include "planner/ipopt_module_detail.hpp"
 
 #include "planner/kkt_solver.hpp"
 
@@ -16,6 +20,8 @@ extern "C" void SCOTCH_randomReset(void);  // libscotch (scotch.h): the ordering
 #include <exception>
 #include <mutex>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 namespace symdock {
 
@@ -55,12 +61,19 @@ const char* statusName(Ipopt::ApplicationReturnStatus s) {
   return "Unknown";
 }
 
-/// A sparsity pattern (row and column of every nonzero) into Ipopt's index arrays.
-void copyPattern(const std::vector<int>& rows, const std::vector<int>& cols, Ipopt::Index n, Ipopt::Index* iRow,
-                 Ipopt::Index* jCol) {
-  for (Ipopt::Index i = 0; i < n; ++i) {
-    iRow[i] = rows[static_cast<std::size_t>(i)];
-    jCol[i] = cols[static_cast<std::size_t>(i)];
+/// Ipopt's status as the core maps it (ipopt_module_detail.hpp).
+ipopt_module::IpoptOutcome outcomeOf(Ipopt::ApplicationReturnStatus s) {
+  using ipopt_module::IpoptOutcome;
+  using namespace Ipopt;
+  switch (s) {
+    case Solve_Succeeded: return IpoptOutcome::Succeeded;
+    case Solved_To_Acceptable_Level: return IpoptOutcome::Acceptable;
+    case Infeasible_Problem_Detected: return IpoptOutcome::Infeasible;
+    case Restoration_Failed: return IpoptOutcome::RestorationFailed;
+    case Search_Direction_Becomes_Too_Small: return IpoptOutcome::SearchDirectionTooSmall;
+    case Maximum_Iterations_Exceeded:
+    case Maximum_CpuTime_Exceeded: return IpoptOutcome::IterationLimit;
+    default: return IpoptOutcome::Other;
   }
 }
 
@@ -97,45 +110,40 @@ void registerSmallKktSolver() {
   (void)once;
 }
 
-/// TNLP over a CollocationProblem. Callbacks forward; the final point is kept for the result.
+/// TNLP over the core's IpoptNlp (a CollocationProblem). Callbacks forward; the final point is
+/// kept for the result.
 class CollocationTNLP : public Ipopt::TNLP {
  public:
-  CollocationTNLP(CollocationProblem& p, bool exact_hessian, const Deadline& deadline)
-      : p_(p), exact_hessian_(exact_hessian), deadline_(deadline), x_final_(p.initialGuess()) {}
+  CollocationTNLP(ipopt_module::IpoptNlp& p, bool exact_hessian) : p_(p), exact_hessian_(exact_hessian) {}
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
-    n = p_.numVariables();
-    m = p_.numConstraints();
-    nnz_jac_g = p_.numJacobianNonzeros();
-    nnz_h_lag = exact_hessian_ ? p_.numHessianNonzeros() : 0;  // 0: limited-memory
+    n = p_.variables();
+    m = p_.constraints();
+    nnz_jac_g = p_.jacobianNonzeros();
+    nnz_h_lag = exact_hessian_ ? p_.hessianNonzeros() : 0;  // 0: limited-memory
     index_style = C_STYLE;
     return true;
   }
 
   bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m, Ipopt::Number* g_l,
                        Ipopt::Number* g_u) override {
-    VecX lo(n), hi(n), glo(m), ghi(m);
-    p_.variableBounds(lo, hi);
-    p_.constraintBounds(glo, ghi);
+    p_.bounds(x_l, x_u, g_l, g_u);
     for (Ipopt::Index i = 0; i < n; ++i) {
-      x_l[i] = toIpopt(lo(i));
-      x_u[i] = toIpopt(hi(i));
+      x_l[i] = toIpopt(x_l[i]);
+      x_u[i] = toIpopt(x_u[i]);
     }
     for (Ipopt::Index i = 0; i < m; ++i) {
-      g_l[i] = toIpopt(glo(i));
-      g_u[i] = toIpopt(ghi(i));
+      g_l[i] = toIpopt(g_l[i]);
+      g_u[i] = toIpopt(g_u[i]);
     }
     return true;
   }
 
-  bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
+  bool get_starting_point(Ipopt::Index, bool init_x, Ipopt::Number* x, bool init_z, Ipopt::Number*, Ipopt::Number*,
                           Ipopt::Index, bool init_lambda, Ipopt::Number*) override {
     if (init_z || init_lambda) return false;  // no multiplier warm start (warm_start_init_point = no)
-    if (init_x) {
-      const VecX& x0 = p_.initialGuess();
-      for (Ipopt::Index i = 0; i < n; ++i) x[i] = x0(i);
-    }
+    if (init_x) p_.startingPoint(x);
     return true;
   }
 
@@ -149,31 +157,31 @@ class CollocationTNLP : public Ipopt::TNLP {
   // the iteration's factorizations and line search to reach intermediate_callback. The values at
   // trial points (eval_f, eval_g) are left alone: the line search would cut its step on an error.
   bool eval_grad_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number* grad_f) override {
-    if (deadline_.expired()) return false;
+    if (p_.stopRequested()) return false;
     p_.objectiveGradient(x, grad_f);
     return true;
   }
   bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
-    p_.constraints(x, g);
+    p_.constraintValues(x, g);
     return true;
   }
-  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index nele_jac, Ipopt::Index* iRow,
+  bool eval_jac_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index, Ipopt::Index* iRow,
                   Ipopt::Index* jCol, Ipopt::Number* values) override {
     if (values == nullptr) {
-      copyPattern(p_.jacobianRows(), p_.jacobianCols(), nele_jac, iRow, jCol);
+      p_.jacobianPattern(iRow, jCol);
     } else {
-      if (deadline_.expired()) return false;
+      if (p_.stopRequested()) return false;
       p_.jacobianValues(x, values);
     }
     return true;
   }
   bool eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number obj_factor, Ipopt::Index,
-              const Ipopt::Number* lambda, bool, Ipopt::Index nele_hess, Ipopt::Index* iRow, Ipopt::Index* jCol,
+              const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* iRow, Ipopt::Index* jCol,
               Ipopt::Number* values) override {
     if (values == nullptr) {
-      copyPattern(p_.hessianRows(), p_.hessianCols(), nele_hess, iRow, jCol);
+      p_.hessianPattern(iRow, jCol);
     } else {
-      if (deadline_.expired()) return false;
+      if (p_.stopRequested()) return false;
       p_.hessianValues(x, obj_factor, lambda, values);
     }
     return true;
@@ -181,32 +189,40 @@ class CollocationTNLP : public Ipopt::TNLP {
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
                          const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    x_final_ = Eigen::Map<const VecX>(x, n);
+    x_final_.assign(x, x + n);
   }
 
   /// Once per iteration: false stops the solve (User_Requested_Stop) when the deadline has expired.
   bool intermediate_callback(Ipopt::AlgorithmMode, Ipopt::Index, Ipopt::Number, Ipopt::Number, Ipopt::Number,
                              Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Number, Ipopt::Index,
                              const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    return !deadline_.expired();
+    return !p_.stopRequested();
   }
 
-  const VecX& finalPoint() const { return x_final_; }
+  /// The final point (empty when Ipopt reached no finalize_solution).
+  std::vector<double>& finalPoint() { return x_final_; }
 
  private:
-  CollocationProblem& p_;
+  ipopt_module::IpoptNlp& p_;
   bool exact_hessian_;
-  const Deadline& deadline_;
-  VecX x_final_;
+  std::vector<double> x_final_;
 };
 
-}  // namespace
+/// One IpoptApplication (ipopt_module_detail.hpp IpoptModuleSolver).
+class ModuleSolver final : public ipopt_module::IpoptModuleSolver {
+ public:
+  explicit ModuleSolver(const IpoptOptions& options);
+  ~ModuleSolver() override;
+  ModuleSolver(const ModuleSolver&) = delete;
+  ModuleSolver& operator=(const ModuleSolver&) = delete;
+  ipopt_module::IpoptSolve solve(ipopt_module::IpoptNlp& nlp) override;
 
-struct IpoptSolver::Impl {
-  Ipopt::SmartPtr<Ipopt::IpoptApplication> app;
+ private:
+  IpoptOptions options_;
+  Ipopt::SmartPtr<Ipopt::IpoptApplication> app_;
 };
 
-IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {
+ModuleSolver::ModuleSolver(const IpoptOptions& options) : options_(options) {
   // Ipopt 3.11 creates no MUMPS instance here (OptimizeTNLP does); the lock keeps the set-up
   // serialised with every MUMPS call anyway, whatever a linear-solver or option registration does.
   const std::lock_guard<std::mutex> lock(mumpsMutex());
@@ -215,8 +231,8 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   if (options_.kkt_solver != "auto" && options_.kkt_solver != "mumps" && options_.kkt_solver != "small") {
     throw std::runtime_error("IpoptSolver: kkt_solver must be auto, mumps or small, not " + options_.kkt_solver);
   }
-  impl_->app = IpoptApplicationFactory();
-  Ipopt::OptionsList& o = *impl_->app->Options();
+  app_ = IpoptApplicationFactory();
+  Ipopt::OptionsList& o = *app_->Options();
   bool ok = true;
   ok &= o.SetStringValue("sb", "yes");
   ok &= o.SetIntegerValue("print_level", options_.print_level);
@@ -248,30 +264,28 @@ IpoptSolver::IpoptSolver(const IpoptOptions& options) : options_(options), impl_
   }
   if (!ok) throw std::runtime_error("IpoptSolver: Ipopt rejected an option");
   // An empty options-file name: no stray "ipopt.opt" in the working directory changes a plan.
-  const Ipopt::ApplicationReturnStatus st = impl_->app->Initialize(options_.options_file);
+  const Ipopt::ApplicationReturnStatus st = app_->Initialize(options_.options_file);
   if (st != Ipopt::Solve_Succeeded) {
     throw std::runtime_error(std::string("IpoptSolver: Initialize failed: ") + statusName(st));
   }
 }
 
-IpoptSolver::~IpoptSolver() {
+ModuleSolver::~ModuleSolver() {
   // The application still owns the algorithm of the last solve, whose MUMPS instance is terminated
   // (JOB = -2) when it is released: under the lock, like every other MUMPS call.
   const std::lock_guard<std::mutex> lock(mumpsMutex());
-  impl_.reset();
+  app_ = nullptr;
 }
 
-OptimizationResult IpoptSolver::solve(CollocationProblem& problem, const Deadline& deadline) {
-  ++solves_;
-  OptimizationResult result;
-  Ipopt::SmartPtr<CollocationTNLP> tnlp = new CollocationTNLP(problem, options_.exact_hessian, deadline);
+ipopt_module::IpoptSolve ModuleSolver::solve(ipopt_module::IpoptNlp& nlp) {
+  ipopt_module::IpoptSolve result;
+  Ipopt::SmartPtr<CollocationTNLP> tnlp = new CollocationTNLP(nlp, options_.exact_hessian);
   const auto t0 = std::chrono::steady_clock::now();
   Ipopt::ApplicationReturnStatus st = Ipopt::Internal_Error;
   const bool small = options_.kkt_solver == "small" ||
-                     (options_.kkt_solver == "auto" &&
-                      problem.numVariables() + problem.numConstraints() <= options_.small_kkt_max);
-  last_kkt_solver_ = small ? "small" : "mumps";
-  if (!impl_->app->Options()->SetStringValue("linear_solver", small ? "ma27" : "mumps")) {
+                     (options_.kkt_solver == "auto" && nlp.variables() + nlp.constraints() <= options_.small_kkt_max);
+  result.kkt_solver = small ? "small" : "mumps";
+  if (!app_->Options()->SetStringValue("linear_solver", small ? "ma27" : "mumps")) {
     throw std::runtime_error("IpoptSolver: Ipopt rejected the linear solver");
   }
   try {
@@ -281,7 +295,7 @@ OptimizationResult IpoptSolver::solve(CollocationProblem& problem, const Deadlin
     // SCOTCH's orderings draw from one process-wide random stream: reset, every solve orders the
     // KKT as the first solve of a process does, so plans do not depend on what was solved before.
     SCOTCH_randomReset();
-    st = impl_->app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
+    st = app_->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(tnlp)));
   } catch (const std::exception& e) {
     result.message = std::string("exception in Ipopt: ") + e.what();
     st = Ipopt::NonIpopt_Exception_Thrown;
@@ -290,62 +304,27 @@ OptimizationResult IpoptSolver::solve(CollocationProblem& problem, const Deadlin
     st = Ipopt::Unrecoverable_Exception;
   }
   result.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  result.ipopt_status = statusName(st);
-  const Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = impl_->app->Statistics();
+  result.status = statusName(st);
+  result.outcome = outcomeOf(st);
+  const Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app_->Statistics();
   result.iterations = IsValid(stats) ? stats->IterationCount() : 0;
-  if (deadline.expired()) {
-    // Stopped by the deadline: the caller throws (plan.cpp); the result's measurements (fine
-    // resolution clearance, peaks) are not worth their time.
-    result.status = OptimizationStatus::Failed;
-    result.message = "stopped: the deadline expired";
-    return result;
-  }
-
-  const VecX x = tnlp->finalPoint();
-  const double violation = problem.maxViolation(x.data());
-  using namespace Ipopt;
-  switch (st) {
-    case Solve_Succeeded:
-    case Solved_To_Acceptable_Level:
-      if (violation <= options_.max_violation) {
-        result.status = OptimizationStatus::Converged;
-        if (st == Solved_To_Acceptable_Level) result.message = "solved to the acceptable level";
-      } else {
-        result.status = OptimizationStatus::Failed;
-        result.message = "Ipopt reported success but the constraint violation " + std::to_string(violation) +
-                         " exceeds " + std::to_string(options_.max_violation);
-      }
-      break;
-    case Infeasible_Problem_Detected:
-      result.status = OptimizationStatus::Infeasible;
-      result.message = "Ipopt converged to a point of local infeasibility";
-      break;
-    case Restoration_Failed:
-    case Search_Direction_Becomes_Too_Small:
-      result.status = violation > options_.max_violation ? OptimizationStatus::Infeasible : OptimizationStatus::Failed;
-      result.message = std::string(statusName(st)) + " at constraint violation " + std::to_string(violation);
-      break;
-    case Maximum_Iterations_Exceeded:
-    case Maximum_CpuTime_Exceeded:
-      result.status = OptimizationStatus::IterationLimit;
-      result.message = statusName(st);
-      break;
-    default:
-      result.status = OptimizationStatus::Failed;
-      if (result.message.empty()) result.message = statusName(st);
-      break;
-  }
-  problem.fillResult(x.data(), result);
+  result.x = std::move(tnlp->finalPoint());
   return result;
 }
 
-OptimizationResult optimizeTrajectory(const DockingProblem& problem, const std::vector<VecX>& waypoints,
-                                      const CollocationOptions& options, IpoptSolver& solver) {
-  const SymmetricModel model = makeSymmetricModel(problem.chain);
-  const PathProfile profile(waypoints, VecX::Constant(model.N, problem.joints.max_rate),
-                            VecX::Constant(model.N, problem.joints.max_accel));
-  CollocationProblem nlp(problem, options, profile.sample(options.nodes, options.min_duration));
-  return solver.solve(nlp);
-}
+class Module final : public ipopt_module::IpoptModule {
+ public:
+  int abi() const override { return ipopt_module::kAbi; }
+  std::unique_ptr<ipopt_module::IpoptModuleSolver> makeSolver(const IpoptOptions& options) const override {
+    return std::make_unique<ModuleSolver>(options);
+  }
+};
+
+}  // namespace
 
 }  // namespace symdock
+
+extern "C" const symdock::ipopt_module::IpoptModule* symdock_ipopt_module_api() {
+  static const symdock::Module module;
+  return &module;
+}

@@ -1,6 +1,8 @@
 // symdock — the thin Ipopt adapter of the collocation transcription, which knows no solver.
-// This is the only place that knows Ipopt; the Ipopt headers stay in ipopt_solver.cpp (pimpl), so
-// callers link symdock::planner without Ipopt's include path. The solver's settings and why:
+// Only ipopt_solver.cpp knows Ipopt, and it is the Ipopt module libsymdock_ipopt.so
+// (planner/ipopt_module_detail.hpp, docs/architecture.md "The run-time modules"), which the first
+// IpoptSolver loads: the core (planner/ipopt_client.cpp) and its callers link no Ipopt, MUMPS or
+// SCOTCH and need no Ipopt include path. The solver's settings and why:
 // docs/physics.md §10 "Solver"; their measured effect: docs/benchmarks.md "Where the planner's time went".
 //
 // One IpoptApplication is created and initialised once per IpoptSolver and reused for every
@@ -94,7 +96,8 @@ struct IpoptOptions {
 class IpoptSolver {
  public:
   /// Creates and initialises the one IpoptApplication. Throws std::runtime_error if Ipopt rejects
-  /// an option or fails to initialise.
+  /// an option or fails to initialise, module_detail::ModuleError (exit 20) when the Ipopt module
+  /// cannot be loaded.
   explicit IpoptSolver(const IpoptOptions& options = {});
   ~IpoptSolver();
   IpoptSolver(const IpoptSolver&) = delete;

@@ -51,4 +51,27 @@ class ModuleError : public Error {
   explicit ModuleError(std::string_view message) : Error(kExitModule, message) {}
 };
 
+/// A C++ module (OMPL, Ipopt): its exported function returns a `const Api*` whose abi() must be
+/// `abi`. `api` is null when it could not be loaded, and `error` says why (loadModule, abiMismatch).
+template <class Api>
+struct CxxModule {
+  const Api* api = nullptr;
+  std::string error;
+};
+
+template <class Api>
+CxxModule<Api> loadCxxModule(const char* file, const char* symbol, std::string_view what, int abi) {
+  CxxModule<Api> m;
+  const LoadedModule loaded = loadModule(file, symbol, what);
+  m.error = loaded.error;
+  if (loaded.entry == nullptr) return m;
+  const Api* api = reinterpret_cast<const Api* (*)()>(loaded.entry)();
+  if (api == nullptr || api->abi() != abi) {
+    m.error = abiMismatch(what, loaded.path, api ? api->abi() : 0, abi);
+    return m;
+  }
+  m.api = api;
+  return m;
+}
+
 }  // namespace symdock::module_detail

@@ -291,25 +291,9 @@ bool setGlobalSeed(std::uint64_t seed) {
 namespace ompl_module {
 
 const OmplModule& omplModule() {
-  struct Loaded {
-    const OmplModule* module = nullptr;
-    std::string error;
-  };
-  static const Loaded loaded = [] {
-    Loaded l;
-    const module_detail::LoadedModule m = module_detail::loadModule(kFile, kSymbol, "OMPL");
-    l.error = m.error;
-    if (m.entry == nullptr) return l;
-    const OmplModule* api = reinterpret_cast<const OmplModule* (*)()>(m.entry)();
-    if (api == nullptr || api->abi() != kAbi) {
-      l.error = module_detail::abiMismatch("OMPL", m.path, api ? api->abi() : 0, kAbi);
-      return l;
-    }
-    l.module = api;
-    return l;
-  }();
-  if (loaded.module == nullptr) throw module_detail::ModuleError(loaded.error);
-  return *loaded.module;
+  static const module_detail::CxxModule<OmplModule> m = module_detail::loadCxxModule<OmplModule>(kFile, kSymbol, "OMPL", kAbi);
+  if (m.api == nullptr) throw module_detail::ModuleError(m.error);
+  return *m.api;
 }
 
 }  // namespace ompl_module

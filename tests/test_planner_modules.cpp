@@ -1,12 +1,15 @@
 // The planner's run-time modules (docs/architecture.md "The run-time modules"): no symdock binary
-// links OMPL (libsymdock_ompl.so does), and the module needs no symbol of the core; a process maps
-// OMPL only once it plans, and loads the module once; a binary copied where the module is not (or
-// is broken) refuses to plan with one line naming the module's path and dlerror(), exit 20, and
-// nothing written, while the commands that do not plan work; the module is found beside the binary
+// links OMPL or Ipopt (libsymdock_ompl.so and libsymdock_ipopt.so do), and the modules need no
+// symbol of the core; a process maps OMPL only once it plans and Ipopt only once it makes an
+// IpoptSolver, and loads each module once; a binary copied where a module is not (or is broken)
+// refuses to plan with one line naming the module's path and dlerror(), exit 20, and nothing
+// written, while the commands that do not plan work; the modules are found beside the binary
 // (../lib/symdock), never through LD_LIBRARY_PATH.
 #include "cli_runner.hpp"
 #include "collocation_fixtures.hpp"
 
+#include "planner/ipopt_module_detail.hpp"
+#include "planner/ipopt_solver.hpp"
 #include "planner/module_loader_detail.hpp"
 #include "planner/ompl_module_detail.hpp"
 #include "planner/sampling.hpp"
@@ -41,6 +44,8 @@ struct Module {
   const char* symbol;
 };
 const Module kOmpl{"OMPL", symdock::ompl_module::kFile, "libompl", symdock::ompl_module::kSymbol};
+const Module kIpopt{"Ipopt", symdock::ipopt_module::kFile, "libipopt", symdock::ipopt_module::kSymbol};
+const Module kModules[] = {kOmpl, kIpopt};
 
 /// Runs a shell command: exit code, stdout, stderr.
 RunResult shell(const std::string& cmd) {
@@ -108,26 +113,31 @@ int loadedCount(const std::string& name) {
 /// Whether a file whose name starts with `library` is mapped into this process.
 bool mapped(const std::string& library) { return readFile("/proc/self/maps").find("/" + library) != std::string::npos; }
 
-TEST(PlannerModules, NoSymdockBinaryLinksOmplButItsModuleDoesWithoutCoreSymbols) {
+TEST(PlannerModules, NoSymdockBinaryLinksOmplOrIpoptButTheirModulesDoWithoutCoreSymbols) {
   for (const fs::path& b : coreBinaries()) {
     const RunResult ldd = shell("ldd '" + b.string() + "'");  // nor through another library
     EXPECT_EQ(ldd.code, 0) << ldd.err;
-    EXPECT_EQ(ldd.out.find(kOmpl.library), std::string::npos) << b << ":\n" << ldd.out;
+    for (const char* library : {"libompl", "libipopt", "libdmumps", "libscotch", "libgfortran"}) {
+      EXPECT_EQ(ldd.out.find(library), std::string::npos) << b << " loads " << library << ":\n" << ldd.out;
+    }
     EXPECT_NE(needed(b).find("libc.so"), std::string::npos) << b;  // the check reads NEEDED at all
   }
-  const fs::path module = moduleFolder() / kOmpl.file;
-  EXPECT_NE(needed(module).find(std::string(kOmpl.library) + ".so"), std::string::npos) << needed(module);
-  const RunResult symbols = shell("nm -D --defined-only '" + module.string() + "' | grep -c ' T '");
-  EXPECT_EQ(symbols.out, "1\n") << "the module exports one function";
-  const RunResult exported = shell("nm -D --defined-only '" + module.string() + "' | grep ' T '");
-  EXPECT_NE(exported.out.find(kOmpl.symbol), std::string::npos) << exported.out;
-  // Every symbol it uses comes from its libraries: none of the core's (static, not in the module).
-  const RunResult undefined = shell("nm -DC --undefined-only '" + module.string() + "'");
-  EXPECT_EQ(undefined.code, 0) << undefined.err;
-  EXPECT_EQ(undefined.out.find("symdock"), std::string::npos) << undefined.out;
+  for (const Module& m : kModules) {
+    SCOPED_TRACE(m.what);
+    const fs::path module = moduleFolder() / m.file;
+    EXPECT_NE(needed(module).find(std::string(m.library) + ".so"), std::string::npos) << needed(module);
+    const RunResult symbols = shell("nm -D --defined-only '" + module.string() + "' | grep -c ' T '");
+    EXPECT_EQ(symbols.out, "1\n") << "the module exports one function";
+    const RunResult exported = shell("nm -D --defined-only '" + module.string() + "' | grep ' T '");
+    EXPECT_NE(exported.out.find(m.symbol), std::string::npos) << exported.out;
+    // Every symbol it uses comes from its libraries: none of the core's (static, not in the module).
+    const RunResult undefined = shell("nm -DC --undefined-only '" + module.string() + "'");
+    EXPECT_EQ(undefined.code, 0) << undefined.err;
+    EXPECT_EQ(undefined.out.find("symdock"), std::string::npos) << undefined.out;
+  }
 }
 
-TEST(PlannerModules, OmplIsLoadedOnTheFirstPlanOnlyAndOnce) {
+TEST(PlannerModules, EachIsLoadedOnItsFirstUseOnlyAndOnce) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");  // a fresh process, which has loaded nothing yet
   EXPECT_EXIT(
       {
@@ -140,15 +150,24 @@ TEST(PlannerModules, OmplIsLoadedOnTheFirstPlanOnlyAndOnce) {
         const SamplingResult b = planJointPath(problem, q0);
         const bool once = loadedCount(kOmpl.file) == 1 && first == &ompl_module::omplModule();
         const bool same = a.status == SamplingResult::Status::Solved && a.path == b.path;
-        std::exit(mapped(kOmpl.library) && once && same ? 0 : 2);
+        if (!mapped(kOmpl.library) || !once || !same) std::exit(2);
+        // Sampling loads no Ipopt; the first IpoptSolver does, once.
+        if (mapped(kIpopt.library) || loadedCount(kIpopt.file) != 0) std::exit(3);
+        { const IpoptSolver solver; }
+        const ipopt_module::IpoptModule* ipopt = &ipopt_module::ipoptModule();
+        const IpoptSolver again;
+        const bool ipopt_once = loadedCount(kIpopt.file) == 1 && ipopt == &ipopt_module::ipoptModule();
+        std::exit(mapped(kIpopt.library) && ipopt_once ? 0 : 4);
       },
       ::testing::ExitedWithCode(0), "");
 }
 
-class PlannerModuleCopy : public ::testing::Test {
+/// A copy of symdock with every module but GetParam() beside it.
+class PlannerModuleCopy : public ::testing::TestWithParam<Module> {
  protected:
   void SetUp() override {
-    dir_ = symdock::testing::scratchDir("planner_modules", ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    const std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    dir_ = symdock::testing::scratchDir("planner_modules", name.substr(0, name.find('/')) + "_" + GetParam().what);
     bin_ = dir_ / "bin" / "symdock";
     lib_ = dir_ / "lib" / "symdock";
     fs::create_directories(dir_ / "bin");
@@ -156,7 +175,7 @@ class PlannerModuleCopy : public ::testing::Test {
     fs::copy_file(kBinary, bin_);
     // Every module but the one under test beside the copy.
     for (const auto& e : fs::directory_iterator(moduleFolder())) {
-      if (e.path().filename() != kOmpl.file) fs::copy_file(e.path(), lib_ / e.path().filename());
+      if (e.path().filename() != GetParam().file) fs::copy_file(e.path(), lib_ / e.path().filename());
     }
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -168,7 +187,7 @@ class PlannerModuleCopy : public ::testing::Test {
     EXPECT_EQ(r.code, symdock::kExitModule) << r.err;
     const std::string line = lastLine(r.err);
     EXPECT_EQ(line.rfind("symdock: error: ", 0), 0u) << r.err;
-    EXPECT_NE(line.find(std::string("the ") + kOmpl.what + " module " + module.string() + " cannot be loaded: "), std::string::npos)
+    EXPECT_NE(line.find(std::string("the ") + GetParam().what + " module " + module.string() + " cannot be loaded: "), std::string::npos)
         << r.err;
     EXPECT_NE(line.find(cause), std::string::npos) << r.err;
     EXPECT_EQ(lineCount(r.err.substr(r.err.find("symdock: error: "))), 1) << r.err;
@@ -177,8 +196,8 @@ class PlannerModuleCopy : public ::testing::Test {
   fs::path dir_, bin_, lib_;
 };
 
-TEST_F(PlannerModuleCopy, WithoutTheModulePlanIsOneLineWithExit20AndTheOtherCommandsWork) {
-  const fs::path module = lib_ / kOmpl.file, out = dir_ / "plan";
+TEST_P(PlannerModuleCopy, WithoutTheModulePlanIsOneLineWithExit20AndTheOtherCommandsWork) {
+  const fs::path module = lib_ / GetParam().file, out = dir_ / "plan";
   const std::string cause = module.string() + ": cannot open shared object file: No such file or directory";
   const RunResult p = run("plan '" + kTable1.string() + "' --out '" + out.string() + "'");
   expectModuleError(p, module, cause);
@@ -197,19 +216,19 @@ TEST_F(PlannerModuleCopy, WithoutTheModulePlanIsOneLineWithExit20AndTheOtherComm
   EXPECT_EQ(run("simulate '" + kTable1.string() + "'").code, 0);
 }
 
-TEST_F(PlannerModuleCopy, ABrokenModuleIsNamedWithDlerror) {
-  const fs::path module = lib_ / kOmpl.file;
+TEST_P(PlannerModuleCopy, ABrokenModuleIsNamedWithDlerror) {
+  const fs::path module = lib_ / GetParam().file;
   std::ofstream(module) << std::string(200, 'x');  // longer than an ELF header
   expectModuleError(run("plan '" + kTable1.string() + "'"), module, module.string() + ": invalid ELF header");
   // A shared object without the module's function.
   fs::remove(module);
   const RunResult libm = shell("ldd '" + kBinary.string() + "' | awk '/libm\\.so/ {print $3}'");
   fs::copy_file(libm.out.substr(0, libm.out.find('\n')), module);
-  expectModuleError(run("plan '" + kTable1.string() + "'"), module, std::string("undefined symbol: ") + kOmpl.symbol);
+  expectModuleError(run("plan '" + kTable1.string() + "'"), module, std::string("undefined symbol: ") + GetParam().symbol);
 }
 
-TEST_F(PlannerModuleCopy, TheModuleBesideTheCopiedBinaryPlansAsTheBuildTreesDoes) {
-  fs::copy_file(moduleFolder() / kOmpl.file, lib_ / kOmpl.file);
+TEST_P(PlannerModuleCopy, TheModuleBesideTheCopiedBinaryPlansAsTheBuildTreesDoes) {
+  fs::copy_file(moduleFolder() / GetParam().file, lib_ / GetParam().file);
   const RunResult mine = run("plan '" + kTable1.string() + "' --json", "env -u LD_LIBRARY_PATH");
   ASSERT_EQ(mine.code, 0) << mine.err;
   const RunResult theirs = shell("'" + kBinary.string() + "' plan '" + kTable1.string() + "' --json");
@@ -218,6 +237,10 @@ TEST_F(PlannerModuleCopy, TheModuleBesideTheCopiedBinaryPlansAsTheBuildTreesDoes
   EXPECT_EQ(a["duration"], b["duration"]);
   EXPECT_EQ(a["stages"]["sampling"]["path_length"], b["stages"]["sampling"]["path_length"]);
   EXPECT_EQ(a["stages"]["sampling"]["waypoints"], b["stages"]["sampling"]["waypoints"]);
+  EXPECT_EQ(a["stages"]["optimization"]["iterations"], b["stages"]["optimization"]["iterations"]);
 }
+
+INSTANTIATE_TEST_SUITE_P(Each, PlannerModuleCopy, ::testing::ValuesIn(kModules),
+                         [](const ::testing::TestParamInfo<Module>& i) { return std::string(i.param.what); });
 
 }  // namespace

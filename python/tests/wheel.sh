@@ -70,7 +70,7 @@ package = os.path.dirname(symdock.__file__)
 assert package.startswith(os.path.realpath(venv) + os.sep) or package.startswith(venv + os.sep), package
 assert cli_version == "symdock " + symdock.__version__, (cli_version, symdock.__version__)
 assert importlib.metadata.version("symdock") == symdock.__version__, importlib.metadata.version("symdock")
-for f in ("py.typed", "_core.pyi", "__init__.py", "libsymdock_ompl.so", "libsymdock_hdf5.so"):
+for f in ("py.typed", "_core.pyi", "__init__.py", "libsymdock_ompl.so", "libsymdock_ipopt.so", "libsymdock_hdf5.so"):
     assert os.path.isfile(os.path.join(package, f)), f"{f} is not in the installed package {package}"
 assert list(inspect.signature(symdock.plan).parameters)[:4] == ["problem", "objective", "planner", "seed"]
 r = symdock.plan(symdock.load_problem(problem), objective="time", seed=1)
