@@ -8,6 +8,7 @@
 // and the window re-plans; soft-docking rows narrow target.capture_speed to [v_min, v_max].
 #include "kinematics/symmetric_model.hpp"
 #include "planner/bound/time_bound.hpp"
+#include "planner/collision.hpp"
 #include "planner/plan.hpp"
 #include "problems/problem.hpp"
 
@@ -205,8 +206,36 @@ void BM_BoundLongChain(benchmark::State& state) {
   }
 }
 
+/// The smallest clearances of a posture (StructureChecker::certifiedRadius, the sampling stage's
+/// check) on the homogeneous 2N-link arch of BM_PlanScaling (N = state.range(0)) at 64 postures
+/// along a straight motion from its start, with the broad phase and (state.range(1) = 1) with
+/// every pair (CollisionModel::restrictedTo): time per posture, pairs, pairs evaluated per posture.
+void BM_ClearanceSummary(benchmark::State& state) {
+  const DockingProblem problem = homogeneousChain(static_cast<int>(state.range(0)));
+  const CollisionModel full(problem);
+  std::vector<int> every(static_cast<std::size_t>(full.numPairs()));
+  for (int p = 0; p < full.numPairs(); ++p) every[static_cast<std::size_t>(p)] = p;
+  const CollisionModel cm = state.range(1) == 1 ? full.restrictedTo(every) : full;
+  CollisionData data(cm);
+  VecX q(cm.model.N), dq(cm.model.N);
+  symmetricJoints(problem.chain.numLinks(), problem.initial.joints, q);
+  for (int j = 0; j < cm.model.N; ++j) dq(j) = 0.002 * ((j * 7919) % 13 - 6) / 6.0;
+  long long postures = 0;
+  for (auto _ : state) {
+    for (int s = 0; s < 64; ++s) {
+      const ClearanceSummary c = clearanceSummary(cm, data, q + s * dq);
+      benchmark::DoNotOptimize(c.self);
+    }
+    postures += 64;
+  }
+  state.SetItemsProcessed(postures);
+  state.counters["pairs"] = cm.numPairs();
+  state.counters["evaluated_per_posture"] = static_cast<double>(data.exact_pair_evaluations) / static_cast<double>(postures);
+}
+
 }  // namespace
 
+BENCHMARK(BM_ClearanceSummary)->ArgsProduct({{5, 10, 20, 50, 100, 200}, {0, 1}});
 BENCHMARK(BM_BoundLongChain)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PlanLongChainStages)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->Iterations(1);
 BENCHMARK(BM_PlanScaling)->Arg(2)->Arg(6)->Arg(10)->Arg(20)->Arg(35)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);

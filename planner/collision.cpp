@@ -248,15 +248,18 @@ void checkObstacle(const Obstacle& ob, std::size_t index) {
 /// Above the rounding of the boxes' gaps and of the exact distances of chains of a few metres.
 constexpr double kBroadPhaseSlack = 1e-9;  // [m]
 
+/// Links per leaf of the tree, at most: inside two leaves the link pairs are looped over (with
+/// their own boxes), cheaper than descending further.
+constexpr int kLeafLinks = 4;
+
 /// Appends the subtree of the links [lo, hi) in pre-order; returns its root's index.
 int buildLinkTree(CollisionModel& cm, int lo, int hi) {
-  const int n = cm.model.n_links;
   const int index = static_cast<int>(cm.tree.size());
   cm.tree.push_back({lo, hi, -1, -1, 0.0});
   double r = 0.0;
-  for (int k = lo; k < hi; ++k) r = std::max({r, cm.radius(k), cm.radius(n - 1 - k)});
+  for (int k = lo; k < hi; ++k) r = std::max(r, cm.link_radius[static_cast<std::size_t>(k)]);
   cm.tree[static_cast<std::size_t>(index)].radius = r;
-  if (hi - lo > 1) {
+  if (hi - lo > kLeafLinks) {
     const int mid = lo + (hi - lo) / 2;
     const int left = buildLinkTree(cm, lo, mid);
     const int right = buildLinkTree(cm, mid, hi);
@@ -266,18 +269,26 @@ int buildLinkTree(CollisionModel& cm, int lo, int hi) {
   return index;
 }
 
-/// data.boxes of data.points: leaves from their segments, parents as the union (children follow
-/// their parent in pre-order, so a reverse sweep sees them first).
-void computeBoxes(const CollisionModel& cm, const Points2& P, std::vector<BoundingBox2>& boxes) {
+BoundingBox2 unite(const BoundingBox2& a, const BoundingBox2& b) {
+  return {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+}
+
+/// data.link_boxes and data.boxes of the points P: every link's segment, then the nodes as unions
+/// (children follow their parent in pre-order, so a reverse sweep sees them first).
+void computeBoxes(const CollisionModel& cm, const Points2& P, CollisionData& data) {
+  const int n = cm.model.n_links;
+  for (int k = 0; k < n; ++k) {
+    const double ax = P(0, k), ay = P(1, k), bx = P(0, k + 1), by = P(1, k + 1);
+    data.link_boxes[static_cast<std::size_t>(k)] = {std::min(ax, bx), std::min(ay, by), std::max(ax, bx), std::max(ay, by)};
+  }
   for (std::size_t i = cm.tree.size(); i-- > 0;) {
     const LinkTreeNode& node = cm.tree[i];
     if (node.left < 0) {
-      const double ax = P(0, node.lo), ay = P(1, node.lo), bx = P(0, node.lo + 1), by = P(1, node.lo + 1);
-      boxes[i] = {std::min(ax, bx), std::min(ay, by), std::max(ax, bx), std::max(ay, by)};
+      BoundingBox2 b = data.link_boxes[static_cast<std::size_t>(node.lo)];
+      for (int k = node.lo + 1; k < node.hi; ++k) b = unite(b, data.link_boxes[static_cast<std::size_t>(k)]);
+      data.boxes[i] = b;
     } else {
-      const BoundingBox2& a = boxes[static_cast<std::size_t>(node.left)];
-      const BoundingBox2& b = boxes[static_cast<std::size_t>(node.right)];
-      boxes[i] = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+      data.boxes[i] = unite(data.boxes[static_cast<std::size_t>(node.left)], data.boxes[static_cast<std::size_t>(node.right)]);
     }
   }
 }
@@ -315,7 +326,7 @@ int selfPairIndex(const CollisionModel& cm, int k, int k2) {
 template <class Leaf>
 struct SelfTraversal {
   const CollisionModel& cm;
-  const std::vector<BoundingBox2>& boxes;
+  const CollisionData& data;
   bool kept_only;
   Leaf& leaf;
   Smallest& best;
@@ -325,11 +336,26 @@ struct SelfTraversal {
     return !kept_only || A.lo + std::max(B.lo, A.lo + 2) <= cm.model.n_links - 1;
   }
   const LinkTreeNode& node(int i) const { return cm.tree[static_cast<std::size_t>(i)]; }
-  double gap(int a, int b) const { return gap2(boxes[static_cast<std::size_t>(a)], boxes[static_cast<std::size_t>(b)]); }
+  double gap(int a, int b) const {
+    return gap2(data.boxes[static_cast<std::size_t>(a)], data.boxes[static_cast<std::size_t>(b)]);
+  }
+  /// The link pair (k, k2), k2 >= k + 2 given, unless the layout drops it or its boxes skip it.
+  void linkPair(int k, int k2) {
+    if (kept_only && k + k2 > cm.model.n_links - 1) return;
+    const double g2 = gap2(data.link_boxes[static_cast<std::size_t>(k)], data.link_boxes[static_cast<std::size_t>(k2)]);
+    const double rsum = cm.link_radius[static_cast<std::size_t>(k)] + cm.link_radius[static_cast<std::size_t>(k2)];
+    if (!skippable(g2, rsum, best.value)) leaf(k, k2, best);
+  }
 
   void within(int a) {  // the pairs inside node a
     const LinkTreeNode& A = node(a);
-    if (A.left < 0 || !hasPairs(A, A)) return;
+    if (!hasPairs(A, A)) return;
+    if (A.left < 0) {
+      for (int k = A.lo; k < A.hi; ++k) {
+        for (int k2 = k + 2; k2 < A.hi; ++k2) linkPair(k, k2);
+      }
+      return;
+    }
     within(A.left);
     between(A.left, A.right, gap(A.left, A.right));
     within(A.right);
@@ -339,7 +365,9 @@ struct SelfTraversal {
     const LinkTreeNode& B = node(b);
     if (!hasPairs(A, B) || skippable(g2, A.radius + B.radius, best.value)) return;
     if (A.left < 0 && B.left < 0) {
-      if (B.lo >= A.lo + 2 && (!kept_only || A.lo + B.lo <= cm.model.n_links - 1)) leaf(A.lo, B.lo, best);
+      for (int k = A.lo; k < A.hi; ++k) {
+        for (int k2 = std::max(B.lo, k + 2); k2 < B.hi; ++k2) linkPair(k, k2);
+      }
       return;
     }
     const bool split_a = B.left < 0 || (A.left >= 0 && A.hi - A.lo >= B.hi - B.lo);
@@ -360,22 +388,27 @@ struct SelfTraversal {
 
 /// Traversal of the tree against obstacle o's core box; leaf(k, best) evaluates one pair.
 template <class Leaf>
-void obstacleTraversal(const CollisionModel& cm, const std::vector<BoundingBox2>& boxes, int o, int a, double g2,
-                       Leaf& leaf, Smallest& best) {
+void obstacleTraversal(const CollisionModel& cm, const CollisionData& data, int o, int a, double g2, Leaf& leaf,
+                       Smallest& best) {
   const LinkTreeNode& A = cm.tree[static_cast<std::size_t>(a)];
-  if (skippable(g2, A.radius + cm.obstacle_extra_radius[static_cast<std::size_t>(o)], best.value)) return;
+  const double extra = cm.obstacle_extra_radius[static_cast<std::size_t>(o)];
+  if (skippable(g2, A.radius + extra, best.value)) return;
+  const BoundingBox2& ob = cm.obstacle_box[static_cast<std::size_t>(o)];
   if (A.left < 0) {
-    leaf(A.lo, best);
+    for (int k = A.lo; k < A.hi; ++k) {
+      const double gk = gap2(data.link_boxes[static_cast<std::size_t>(k)], ob);
+      if (!skippable(gk, cm.link_radius[static_cast<std::size_t>(k)] + extra, best.value)) leaf(k, best);
+    }
     return;
   }
-  const BoundingBox2& ob = cm.obstacle_box[static_cast<std::size_t>(o)];
-  const double gl = gap2(boxes[static_cast<std::size_t>(A.left)], ob), gr = gap2(boxes[static_cast<std::size_t>(A.right)], ob);
+  const double gl = gap2(data.boxes[static_cast<std::size_t>(A.left)], ob);
+  const double gr = gap2(data.boxes[static_cast<std::size_t>(A.right)], ob);
   if (gl <= gr) {
-    obstacleTraversal(cm, boxes, o, A.left, gl, leaf, best);
-    obstacleTraversal(cm, boxes, o, A.right, gr, leaf, best);
+    obstacleTraversal(cm, data, o, A.left, gl, leaf, best);
+    obstacleTraversal(cm, data, o, A.right, gr, leaf, best);
   } else {
-    obstacleTraversal(cm, boxes, o, A.right, gr, leaf, best);
-    obstacleTraversal(cm, boxes, o, A.left, gl, leaf, best);
+    obstacleTraversal(cm, data, o, A.right, gr, leaf, best);
+    obstacleTraversal(cm, data, o, A.left, gl, leaf, best);
   }
 }
 
@@ -390,7 +423,7 @@ Smallest smallestObstacleClearance(const CollisionModel& cm, CollisionData& data
       const int p = k * n_obs + o;
       if (p != hint) b.offer(evaluatePair(cm, data, cm.pairs[static_cast<std::size_t>(p)]).value, p);
     };
-    obstacleTraversal(cm, data.boxes, o, 0, gap2(data.boxes[0], cm.obstacle_box[static_cast<std::size_t>(o)]), leaf, best);
+    obstacleTraversal(cm, data, o, 0, gap2(data.boxes[0], cm.obstacle_box[static_cast<std::size_t>(o)]), leaf, best);
   }
   data.hint_obstacle_pair = best.pair;
   return best;
@@ -434,6 +467,8 @@ CollisionModel::CollisionModel(const ChainModel& chain, std::vector<Obstacle> ob
     self_row_begin[static_cast<std::size_t>(k)] = row;
     row += std::max(0, n - 1 - k - (k + 2) + 1);
   }
+  link_radius.resize(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) link_radius[static_cast<std::size_t>(k)] = std::max(radius(k), radius(n - 1 - k));
   buildLinkTree(*this, 0, n);
   for (const Obstacle& ob : obstacles) {
     if (ob.kind == Obstacle::Kind::Circle) {
@@ -460,7 +495,10 @@ CollisionData::CollisionData(const CollisionModel& cm)
       point_jacobian(MatX::Zero(2 * (cm.model.n_links + 1), cm.model.N)),
       phi(VecX::Zero(cm.model.N)),
       values(VecX::Zero(cm.numPairs())),
-      boxes(cm.tree.size()) {}
+      boxes(cm.tree.size()),
+      link_boxes(static_cast<std::size_t>(cm.model.n_links)),
+      cos_phi(VecX::Zero(cm.model.N)),
+      sin_phi(VecX::Zero(cm.model.N)) {}
 
 CollisionModel CollisionModel::restrictedTo(const std::vector<int>& pair_indices) const {
   CollisionModel out = *this;
@@ -489,14 +527,18 @@ void computeChainGeometry(const CollisionModel& cm, CollisionData& data, const R
     acc += m.c(i) * q(i);
     data.phi(i) = acc;
   }
+  for (int i = 0; i < N; ++i) {
+    data.cos_phi(i) = std::cos(data.phi(i));
+    data.sin_phi(i) = std::sin(data.phi(i));
+  }
   double X = m.l_star, Y = 0.0;
   for (int i = 0; i < N; ++i) {  // Eq. 2
-    X += m.l(i) * std::cos(data.phi(i));
-    Y += m.Ml(i) * std::sin(data.phi(i));
+    X += m.l(i) * data.cos_phi(i);
+    Y += m.Ml(i) * data.sin_phi(i);
   }
   data.points.col(0) = Vec2(X, Y);
   for (int i = 0; i < N; ++i) {
-    data.points.col(i + 1) = data.points.col(i) - m.l(i) * Vec2(std::cos(data.phi(i)), std::sin(data.phi(i)));
+    data.points.col(i + 1) = data.points.col(i) - m.l(i) * Vec2(data.cos_phi(i), data.sin_phi(i));
   }
   for (int i = 0; i <= N; ++i) data.points.col(n - i) = Vec2(-data.points(0, i), data.points(1, i));
 
@@ -504,13 +546,13 @@ void computeChainGeometry(const CollisionModel& cm, CollisionData& data, const R
   MatX& J = data.point_jacobian;
   double sx = 0.0, sy = 0.0;
   for (int j = 0; j < N; ++j) {  // J_0 = J_v, Eq. 11
-    sx += m.l(j) * std::sin(data.phi(j));
-    sy += m.Ml(j) * std::cos(data.phi(j));
+    sx += m.l(j) * data.sin_phi(j);
+    sy += m.Ml(j) * data.cos_phi(j);
     J(0, j) = -m.c(j) * sx;
     J(1, j) = m.c(j) * sy;
   }
   for (int i = 0; i < N; ++i) {  // P_{i+1} = P_i - l_i e(phi_i), dphi_i/dq_j = c_j [j >= i]
-    const double s = std::sin(data.phi(i)), c = std::cos(data.phi(i));
+    const double s = data.sin_phi(i), c = data.cos_phi(i);
     for (int j = 0; j < N; ++j) {
       double dx = J(2 * i, j), dy = J(2 * i + 1, j);
       if (j >= i) {
@@ -567,7 +609,7 @@ ClearanceSummary allPairsSummary(const CollisionModel& cm, CollisionData& data) 
 /// The symmetric geometry's summary at data.points.
 ClearanceSummary symmetricSummary(const CollisionModel& cm, CollisionData& data) {
   if (!cm.hasBroadPhase()) return allPairsSummary(cm, data);
-  computeBoxes(cm, data.points, data.boxes);
+  computeBoxes(cm, data.points, data);
   const Smallest obstacle = smallestObstacleClearance(cm, data);
   Smallest self;
   const int hint = data.hint_self_pair;
@@ -578,7 +620,7 @@ ClearanceSummary symmetricSummary(const CollisionModel& cm, CollisionData& data)
     const int p = selfPairIndex(cm, k, k2);
     if (p != hint) b.offer(evaluatePair(cm, data, cm.pairs[static_cast<std::size_t>(p)]).value, p);
   };
-  SelfTraversal<decltype(leaf)>{cm, data.boxes, true, leaf, self}.within(0);
+  SelfTraversal<decltype(leaf)>{cm, data, true, leaf, self}.within(0);
   data.hint_self_pair = self.pair;
   return {obstacle.value, self.value, obstacle.pair, self.pair};
 }
@@ -631,7 +673,7 @@ ClearanceSummary pointClearances(const CollisionModel& cm, CollisionData& data, 
   }
   // Broad phase over every link pair of the whole chain; (k, k2) belongs to the layout's pair of
   // itself or of its mirror image (n - 1 - k2, n - 1 - k), whose value is the smaller of the two.
-  computeBoxes(cm, data.points, data.boxes);
+  computeBoxes(cm, data.points, data);
   const Smallest obstacle = smallestObstacleClearance(cm, data);
   const auto layoutPair = [&](int k, int k2) {
     return k + k2 <= n - 1 ? selfPairIndex(cm, k, k2) : selfPairIndex(cm, n - 1 - k2, n - 1 - k);
@@ -649,7 +691,7 @@ ClearanceSummary pointClearances(const CollisionModel& cm, CollisionData& data, 
     if ((k == hk && k2 == hk2) || (k == n - 1 - hk2 && k2 == n - 1 - hk)) return;
     b.offer(self(k, k2), layoutPair(k, k2));
   };
-  SelfTraversal<decltype(leaf)>{cm, data.boxes, false, leaf, best}.within(0);
+  SelfTraversal<decltype(leaf)>{cm, data, false, leaf, best}.within(0);
   data.hint_self_pair = best.pair;
   return {obstacle.value, best.value, obstacle.pair, best.pair};
 }

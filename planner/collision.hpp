@@ -43,19 +43,19 @@
 // 2 Lambda(dq).
 //
 // Broad phase (postureClearance, clearanceSummary, pointClearances: the smallest clearances, not
-// every pair's): a balanced binary tree over runs of consecutive links, each node with the
-// axis-aligned bounding box of its links' core segments in the current posture (a leaf: one link;
-// a parent: the union of its children's boxes, exact in floating point) and the largest capsule
-// radius of its links and their mirror links. A node pair (or a node and an obstacle's core box)
-// is skipped when its boxes are disjoint and their gap, less the largest radius sum of its pairs
-// and a slack of 1e-9 m (far above the rounding of the boxes and of the exact distances), exceeds
-// the smallest clearance found so far: every pair under it then has a larger clearance (the box
-// gap is a lower bound of the core distance, and disjoint boxes mean disjoint cores, so no pair
-// under it penetrates). Every other pair is evaluated exactly. The result is the one of the
-// all-pairs loop, value and pair: ties go to the lower pair index, the first in the fixed order.
-// The last minimising pairs are kept in CollisionData and evaluated first (along a motion they
-// change rarely, and a small first bound skips the most). A model restricted to some pairs
-// (restrictedTo) has no tree and loops over its pairs.
+// every pair's): a balanced binary tree over runs of consecutive links whose leaves hold up to 4
+// links, each node with the axis-aligned bounding box of its links' core segments in the current
+// posture (the union of its links' boxes, exact in floating point) and the largest capsule radius
+// of its links and their mirror links. A node pair (or a node and an obstacle's core box), and
+// inside two leaves a link pair, is skipped when its boxes are disjoint and their gap, less the
+// largest radius sum of its pairs and a slack of 1e-9 m (far above the rounding of the boxes and
+// of the exact distances), exceeds the smallest clearance found so far: every pair under it then
+// has a larger clearance (the box gap is a lower bound of the core distance, and disjoint boxes
+// mean disjoint cores, so no pair under it penetrates). Every other pair is evaluated exactly. The
+// result is the one of the all-pairs loop, value and pair: ties go to the lower pair index, the
+// first in the fixed order. The last minimising pairs are kept in CollisionData and evaluated
+// first (along a motion they change rarely, and a small first bound skips the most). A model
+// restricted to some pairs (restrictedTo) has no tree and loops over its pairs.
 //
 // Hot paths (pairClearances, postureClearance, clearanceSummary) do not allocate: the workspace is
 // CollisionData (one per thread or knot); the gradient matrix must have the right size (it is
@@ -86,7 +86,8 @@ struct BoundingBox2 {
   double x0 = 0.0, y0 = 0.0, x1 = 0.0, y1 = 0.0;
 };
 
-/// A node of the broad phase's tree: the links [lo, hi) (file comment "Broad phase").
+/// A node of the broad phase's tree: the links [lo, hi) (file comment "Broad phase"); a leaf holds
+/// up to 4 links.
 struct LinkTreeNode {
   int lo = 0, hi = 0;
   int left = -1, right = -1;  ///< children (nodes after this one in CollisionModel::tree), -1: a leaf
@@ -115,6 +116,7 @@ struct CollisionModel {
   /// self pairs start: pair (k, k') is number num_obstacle_pairs + self_row_begin[k] + k' - k - 2
   /// (the layout keeps (k, k') with k' >= k + 2 and k + k' <= n - 1).
   std::vector<LinkTreeNode> tree;
+  std::vector<double> link_radius;  ///< per link: the larger of its radius and its mirror link's [m]
   std::vector<BoundingBox2> obstacle_box;
   std::vector<double> obstacle_extra_radius;
   std::vector<int> self_row_begin;
@@ -141,7 +143,9 @@ struct CollisionData {
   MatX point_jacobian;  ///< 2(n+1) x N: rows 2k, 2k+1 = dP_k/dq [m/rad] (filled when gradients are asked)
   VecX phi;             ///< phi_i (size N)
   VecX values;          ///< numPairs scratch for postureClearance()
-  std::vector<BoundingBox2> boxes;  ///< per tree node, of the last posture (broad phase)
+  std::vector<BoundingBox2> boxes;       ///< per tree node, of the last posture (broad phase)
+  std::vector<BoundingBox2> link_boxes;  ///< per link, of the last posture (broad phase)
+  VecX cos_phi, sin_phi;                 ///< cos, sin of phi (size N), computeChainGeometry()
   int hint_obstacle_pair = -1;      ///< the last minimising pairs, evaluated first (broad phase)
   int hint_self_pair = -1;
   long long exact_pair_evaluations = 0;  ///< pairs evaluated exactly by the functions below, in total
