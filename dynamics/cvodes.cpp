@@ -129,6 +129,34 @@ CvodesIntegrator::CvodesIntegrator(int size, RhsFunction rhs, const Options& opt
 
 CvodesIntegrator::~CvodesIntegrator() { release(); }
 
+bool CvodesIntegrator::canRebind(int size, const Options& options) const {
+  const bool linear = [](const Options& o) { return o.method == Method::Bdf || o.newton_for_adams; }(options);
+  return size == this->size() && options.method == options_.method && linear == (LS_ != nullptr);
+}
+
+void CvodesIntegrator::rebind(RhsFunction rhs, const Options& options) {
+  if (!canRebind(size(), options)) throw std::logic_error("CvodesIntegrator::rebind: another size, method or iteration");
+  if (!rhs) throw std::invalid_argument("CvodesIntegrator: empty right-hand side");
+  rhs_ = std::move(rhs);
+  pending_ = nullptr;
+  last_message_.clear();
+  if (LS_) setJacobian({});  // CVODES' difference-quotient Jacobian, as a new integrator's
+  setRootFunctions(0, {});
+  setTolerances(options.rtol, options.atol);
+  setMaxSteps(options.max_steps);
+  setMaxStepSize(options.max_step);
+  options_ = options;
+}
+
+void CvodesIntegrator::unbind() {
+  rhs_ = [](double, const Eigen::Ref<const VecX>&, Eigen::Ref<VecX>) {
+    throw std::logic_error("CvodesIntegrator: integrate() after unbind()");
+  };
+  if (LS_) setJacobian({});
+  setRootFunctions(0, {});
+  pending_ = nullptr;
+}
+
 void CvodesIntegrator::release() noexcept {
   if (mem_) CVodeFree(&mem_);
   if (NLS_) SUNNonlinSolFree(static_cast<SUNNonlinearSolver>(NLS_));

@@ -90,6 +90,17 @@ class CvodesIntegrator {
   int size() const { return static_cast<int>(y_.size()); }
   Method method() const { return options_.method; }
 
+  /// Whether rebind() can take `size` and `options`: the same size, method and iteration.
+  bool canRebind(int size, const Options& options) const;
+  /// Reuses this integrator for another right-hand side and options (the pool of integrators a
+  /// thread's simulators share, simulation.cpp): the tolerances and step limits of `options`, no
+  /// root functions, no Jacobian. Call reset() before integrate(): CVodeReInit starts CVODES as a
+  /// new integrator's first reset() does, so the flight is a new integrator's, bit for bit.
+  /// Throws std::logic_error when !canRebind(size(), options).
+  void rebind(RhsFunction rhs, const Options& options);
+  /// Drops the callbacks and their captures; the integrator is idle until rebind().
+  void unbind();
+
   void setTolerances(double rtol, double atol);        ///< CVodeSStolerances
   void setMaxSteps(long max_steps);                    ///< CVodeSetMaxNumSteps
   void setMaxStepSize(double max_step);                ///< CVodeSetMaxStep (0: unlimited)

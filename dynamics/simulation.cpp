@@ -21,6 +21,29 @@ void differences(const In& x, Out&& out) {
   for (Eigen::Index j = 0; j + 1 < x.size(); ++j) out(j) = x(j) - x(j + 1);
 }
 
+/// The integrators of this thread's finished simulators, for its next simulators of the same state
+/// size and method (CvodesIntegrator::rebind): a campaign flies thousands of flights, and creating
+/// and freeing CVODES' memory and solvers was ~2 % of each.
+constexpr std::size_t kPooledIntegrators = 4;
+
+std::vector<std::unique_ptr<CvodesIntegrator>>& integratorPool() {
+  thread_local std::vector<std::unique_ptr<CvodesIntegrator>> pool;
+  return pool;
+}
+
+std::unique_ptr<CvodesIntegrator> takeIntegrator(int size, CvodesIntegrator::RhsFunction rhs, const CvodesOptions& options) {
+  auto& pool = integratorPool();
+  for (auto it = pool.begin(); it != pool.end(); ++it) {
+    if ((*it)->canRebind(size, options)) {
+      std::unique_ptr<CvodesIntegrator> integrator = std::move(*it);
+      pool.erase(it);
+      integrator->rebind(std::move(rhs), options);
+      return integrator;
+    }
+  }
+  return std::make_unique<CvodesIntegrator>(size, std::move(rhs), options);
+}
+
 }  // namespace
 
 const char* toString(Drive drive) {
@@ -116,10 +139,21 @@ Simulator::Simulator(const ChainModel& chain, SimulatorOptions options)
   io.max_steps = options_.max_steps;
   io.max_step = options_.max_step;
   y_ = VecX::Zero(torque ? 3 * n : n);
-  integrator_ = std::make_unique<CvodesIntegrator>(
+  integrator_ = takeIntegrator(
       static_cast<int>(y_.size()), [this](double t, const RefVecConst& y, RefVec ydot) { rhs(t, y, ydot); }, io);
   installEvents();
   reset(VecX::Zero(n), VecX::Zero(n));
+}
+
+Simulator::~Simulator() {
+  if (!integrator_) return;
+  try {
+    integrator_->unbind();
+    auto& pool = integratorPool();
+    if (pool.size() < kPooledIntegrators) pool.push_back(std::move(integrator_));
+  } catch (...) {
+    // not pooled: freed with the simulator
+  }
 }
 
 void Simulator::installEvents() {

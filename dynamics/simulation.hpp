@@ -146,6 +146,8 @@ struct StateMeasure {
 class Simulator {
  public:
   explicit Simulator(const ChainModel& chain, SimulatorOptions options = {});
+  /// Leaves its integrator to the thread's next simulator of the same state size and method.
+  ~Simulator();
   Simulator(const Simulator&) = delete;  // the integrator's callbacks hold `this`
   Simulator& operator=(const Simulator&) = delete;
   Simulator(Simulator&&) = delete;

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <numbers>
 #include <random>
+#include <thread>
 #include <tuple>
 
 using namespace symdock;
@@ -232,6 +233,34 @@ TEST(Controllers, SimulatorHoldsDoNotAllocate) {
     EXPECT_NEAR(sim.t(), 2.4, 1e-12);
   }
 #endif
+}
+
+// The simulators of a thread share their integrators (CvodesIntegrator::rebind): a flight after
+// other flights on this thread (other chains, drives, guards) equals the same flight on a new
+// thread, whose integrators are new, to the bit.
+TEST(Controllers, FlightWithAPooledIntegratorEqualsANewOne) {
+  const DockingProblem& p = table1Problem();
+  DockingTask task = dockingTask(p);
+  task.noise.std = 0.0005;
+  for (Drive drive : {Drive::Kinematic, Drive::Torque}) {
+    DockingResult fresh;
+    std::thread([&] { fresh = simulateDocking(p.chain, {}, task, driveOptions(drive)); }).join();
+    // Dirty this thread's pool: another chain of the same size, the other drive, the conventional law.
+    ChainModel other = p.chain;
+    other.links[1].mass *= 1.3;
+    simulateDocking(other, controllerOf(ControllerKind::Conventional), task, driveOptions(Drive::Kinematic));
+    simulateDocking(other, {}, task, driveOptions(Drive::Torque));
+    const DockingResult pooled = simulateDocking(p.chain, {}, task, driveOptions(drive));
+    ASSERT_EQ(fresh.status, DockingStatus::Captured) << fresh.message;
+    EXPECT_EQ(pooled.status, fresh.status);
+    EXPECT_EQ(pooled.time, fresh.time);
+    EXPECT_EQ(pooled.final_error, fresh.final_error);
+    EXPECT_EQ(pooled.final_joints, fresh.final_joints);
+    EXPECT_EQ(pooled.final_end_a_velocity, fresh.final_end_a_velocity);
+    ASSERT_EQ(pooled.trace.size(), fresh.trace.size());
+    for (std::size_t i = 0; i < fresh.trace.size(); ++i) ASSERT_EQ(pooled.trace.psi[i], fresh.trace.psi[i]) << i;
+    EXPECT_EQ(pooled.trace.W, fresh.trace.W);
+  }
 }
 
 TEST(Controllers, InitialFrameIsTheInertialFrame) {

@@ -357,3 +357,42 @@ TEST(Cvodes, AdamsRhsExceptionPropagates) {
   integ.reset(0.0, VecX::Zero(1));
   EXPECT_THROW(integ.integrate(1.0, 1.0), std::domain_error);
 }
+
+TEST(Cvodes, ReboundIntegratorEqualsANewOne) {
+  // An integrator that flew another problem (other right-hand side, tolerances, root functions),
+  // rebound and reset, flies the next problem as a new integrator does, to the bit.
+  auto pendulum = [](double, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> ydot) {
+    ydot(0) = y(1);
+    ydot(1) = -std::sin(y(0)) - 0.1 * y(1);
+  };
+  for (CvodesMethod method : {CvodesMethod::Adams, CvodesMethod::Bdf}) {
+    const CvodesOptions first{method, 1e-6, 1e-8, 5000, 0.3, false}, second{method, 1e-10, 1e-12, 100000, 0.0, false};
+    CvodesIntegrator reused(2, oscillator(), first);
+    reused.setRootFunctions(1, [](double, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> g) { g(0) = y(0) - 0.5; });
+    reused.reset(0.0, (VecX(2) << 0.0, 1.0).finished());
+    ASSERT_EQ(reused.integrate(5.0, 5.0), CvodesIntegrator::Return::Root);
+    EXPECT_TRUE(reused.canRebind(2, second));
+    EXPECT_FALSE(reused.canRebind(3, second));
+    EXPECT_FALSE(reused.canRebind(2, CvodesOptions{method == CvodesMethod::Bdf ? CvodesMethod::Adams : CvodesMethod::Bdf}));
+    reused.rebind(pendulum, second);
+    CvodesIntegrator fresh(2, pendulum, second);
+    for (CvodesIntegrator* integ : {&reused, &fresh}) {
+      integ->setRootFunctions(1, [](double, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> g) { g(0) = y(0) - 2.0; });
+      integ->reset(0.25, (VecX(2) << 0.3, 1.1).finished());
+    }
+    for (double tout : {0.5, 1.3, 2.0, 4.5}) {
+      reused.integrate(tout, tout);
+      fresh.integrate(tout, tout);
+      ASSERT_TRUE(sameBits(reused.y().data(), fresh.y().data(), 2)) << tout;
+    }
+    const CvodesIntegrator::Stats a = reused.stats(), b = fresh.stats();
+    EXPECT_EQ(a.steps, b.steps);
+    EXPECT_EQ(a.rhs_evals, b.rhs_evals);
+    EXPECT_EQ(a.nonlin_iters, b.nonlin_iters);
+    EXPECT_EQ(a.jac_evals, b.jac_evals);
+    EXPECT_EQ(a.root_evals, b.root_evals);
+    if (method == CvodesMethod::Adams) {  // Newton iteration needs the linear solver this one has not
+      EXPECT_THROW(reused.rebind(pendulum, CvodesOptions{method, 1e-8, 1e-10, 100, 0.0, true}), std::logic_error);
+    }
+  }
+}
