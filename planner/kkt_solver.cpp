@@ -358,7 +358,8 @@ void symdock_ma27ad(int* n, int* nz, const int* irn, const int* icn, int* /*iw*/
     ++s.amd_p[static_cast<std::size_t>(j) + 1];
   }
   for (int j = 0; j < size; ++j) s.amd_p[static_cast<std::size_t>(j) + 1] += s.amd_p[static_cast<std::size_t>(j)];
-  s.amd_i.resize(static_cast<std::size_t>(s.amd_p[static_cast<std::size_t>(size)]));
+  // At least one element: AMD refuses a null index array, even when there is no off-diagonal entry.
+  s.amd_i.resize(std::max<std::size_t>(1, static_cast<std::size_t>(s.amd_p[static_cast<std::size_t>(size)])));
   std::vector<int> next(s.amd_p.begin(), s.amd_p.end() - 1);
   for (int t = 0; t < count; ++t) {
     const int i = irn[t] - 1, j = icn[t] - 1;
