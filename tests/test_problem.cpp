@@ -1101,7 +1101,7 @@ TEST(ExitCodes, TheTableIsInOrderWithOneNameEachAndTheKnownPythonClasses) {
     EXPECT_EQ(std::string(e.description).find('\n'), std::string::npos);
     if (*e.python_class) classes[e.code] = e.python_class;
   }
-  EXPECT_EQ(std::size(kExitCodes), static_cast<std::size_t>(kExitPil) + 1);
+  EXPECT_EQ(std::size(kExitCodes), static_cast<std::size_t>(kExitModule) + 1);  // 0 .. the last code
   // The Python module's classes (a contract, docs/python.md "Errors").
   const std::map<int, std::string> python = {{1, "InternalError"},   {2, "UsageError"},   {3, "ProblemError"},
                                              {4, "OutputError"},     {11, "SolverError"}, {12, "CorruptError"},
