@@ -122,7 +122,10 @@ LoadedModule loadModule(const char* file, const char* symbol, std::string_view w
   }
   m.path = path.string();
   dlerror();
-  void* handle = dlopen(m.path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  // RTLD_LAZY: the module's libraries bind their functions on first call, as a linked program's do;
+  // RTLD_NOW would resolve every PLT slot of OMPL's, Ipopt's and MUMPS's libraries up front (7 % of
+  // the instructions of a Table 1 plan). RTLD_LOCAL: their symbols stay out of the global scope.
+  void* handle = dlopen(m.path.c_str(), RTLD_LAZY | RTLD_LOCAL);
   if (handle == nullptr) {
     const char* why = dlerror();
     m.error = fmt::format("the {} module {} cannot be loaded: {} (searched {})", what, m.path, why ? why : "dlopen failed", searched);

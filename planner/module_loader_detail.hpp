@@ -34,7 +34,7 @@ std::vector<std::filesystem::path> moduleFolders();
 
 /// Loads the module `file` (e.g. "libsymdock_ompl.so") from the first of moduleFolders() that has
 /// it (else the one it belongs in: the library folder for a program, the extension's own folder for
-/// a shared object), dlopen(RTLD_NOW | RTLD_LOCAL), and looks up `symbol`. `what` names the module
+/// a shared object), dlopen(RTLD_LAZY | RTLD_LOCAL), and looks up `symbol`. `what` names the module
 /// in the error ("OMPL"). Never throws; never unloads (a module stays mapped for the process). The
 /// callers keep the result in a function-local static: one load per module and process, a failure
 /// kept and not retried.
