@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -63,6 +64,34 @@ inline std::vector<std::string> cells(const std::string& line) {
   while (std::getline(ss, c, ',')) out.push_back(c);
   if (!line.empty() && line.back() == ',') out.emplace_back();
   return out;
+}
+
+/// Runs a shell command: exit code, stdout, stderr.
+inline RunResult shell(const std::string& cmd) {
+  static int counter = 0;
+  const std::filesystem::path base = std::filesystem::temp_directory_path() /
+                                     ("symdock_sh_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+  const int status = std::system(("(" + cmd + ") >'" + base.string() + ".out' 2>'" + base.string() + ".err'").c_str());
+  RunResult r;
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = readFile(base.string() + ".out");
+  r.err = readFile(base.string() + ".err");
+  std::filesystem::remove(base.string() + ".out");
+  std::filesystem::remove(base.string() + ".err");
+  return r;
+}
+
+/// The DT_NEEDED entries of an ELF file (readelf -d), one a line.
+inline std::string needed(const std::filesystem::path& file) {
+  const RunResult r = shell("readelf -d '" + file.string() + "' | grep NEEDED");
+  EXPECT_EQ(r.code, 0) << file << ": " << r.err;
+  return r.out;
+}
+
+/// The last stderr line (the earlier ones are progress).
+inline std::string lastLine(const std::string& err) {
+  const std::vector<std::string> l = lines(err);
+  return l.empty() ? std::string() : l.back();
 }
 
 inline int lineCount(const std::string& s) {

@@ -32,32 +32,9 @@ using symdock::testing::RunResult;
 const fs::path kBinary = SYMDOCK_BINARY;
 const fs::path kTable1 = fs::path(SYMDOCK_PROBLEMS_DIR) / "matunaga_four_link.yaml";
 
-/// Runs a shell command: exit code, stdout, stderr.
-RunResult shell(const std::string& cmd) {
-  static int counter = 0;
-  const fs::path base = fs::temp_directory_path() / ("symdock_h5_sh_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  const int status = std::system(("(" + cmd + ") >'" + base.string() + ".out' 2>'" + base.string() + ".err'").c_str());
-  RunResult r;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = readFile(base.string() + ".out");
-  r.err = readFile(base.string() + ".err");
-  fs::remove(base.string() + ".out");
-  fs::remove(base.string() + ".err");
-  return r;
-}
-
-/// The DT_NEEDED entries of an ELF file (readelf -d), one a line.
-std::string needed(const fs::path& file) {
-  const RunResult r = shell("readelf -d '" + file.string() + "' | grep NEEDED");
-  EXPECT_EQ(r.code, 0) << file << ": " << r.err;
-  return r.out;
-}
-
-/// The last stderr line (the earlier ones are progress).
-std::string lastLine(const std::string& err) {
-  const std::vector<std::string> l = symdock::testing::lines(err);
-  return l.empty() ? std::string() : l.back();
-}
+using symdock::testing::lastLine;
+using symdock::testing::needed;
+using symdock::testing::shell;
 
 /// The one error line of a refused hdf5 export or verify: it names `module` and dlerror's cause.
 void expectModuleError(const RunResult& r, int code, const fs::path& module, const std::string& cause) {
