@@ -3,13 +3,15 @@
 // "Solver", "The small-system KKT solver").
 //
 // Method. MA27AD orders the pattern with AMD (SuiteSparse) and stores the order in IKEEP. MA27BD
-// eliminates in that order on a dense scratch copy of the lower triangle, with threshold pivoting:
-// a 1x1 pivot d is taken when |d| >= u max_j |a_jk| (u = CNTL(1)); one that fails (a constraint row
-// with its zero diagonal, before any of its variables) is deferred and tried again whenever one of
-// its neighbours has been eliminated. Pivots that never pass form the remainder, whose Schur
-// complement is factorized densely by LAPACK's Bunch-Kaufman (dsytrf). The inertia is the count of
-// negative pivots plus the remainder's (its 1x1 and 2x2 blocks); an exactly zero remainder pivot
-// makes the matrix singular. MA27CD solves with the sparse columns and the remainder's factor.
+// equilibrates the matrix symmetrically (three Ruiz sweeps) and eliminates in that order on a dense
+// scratch copy of the lower triangle, with threshold pivoting: a 1x1 pivot d is taken when
+// |d| >= u max_j |a_jk| (u = CNTL(1)); one that fails (a constraint row with its zero diagonal,
+// before any of its variables) is deferred and tried again whenever one of its neighbours has been
+// eliminated; one that fails again is paired into a 2x2 pivot under MA27's stability test. Pivots
+// that pass neither form the remainder, whose Schur complement is factorized densely by LAPACK's
+// Bunch-Kaufman (dsytrf). The inertia is the count of negative pivots (a 2x2 pivot's by its
+// determinant and trace) plus the remainder's; an exactly zero remainder pivot makes the matrix
+// singular. MA27CD solves with the sparse columns, the 2x2 blocks and the remainder's factor.
 //
 // Contract (as MA27's, the parts Ipopt reads). Entries are 1-based (IRN, ICN), either triangle,
 // duplicates summed; an index out of range: INFO(1) = 1 (Ipopt stops). MA27BD: INFO(1) = 0 and
