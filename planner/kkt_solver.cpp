@@ -24,8 +24,7 @@ namespace symdock::kkt {
 namespace {
 
 // IW's header after MA27BD: the sizes and the offsets of the factor's arrays in IW and A.
-constexpr int kMagic = 0x5D1D;
-enum Header { kTag, kN, kPivots, kRemainder, kLnz, kOffD, kOffL, kOffR, kNegative, kOffS, kHeaderSize = 16 };
+enum Header { kN, kPivots, kRemainder, kLnz, kOffD, kOffL, kOffR, kOffS, kHeaderSize = 16 };
 
 /// Per-thread scratch of a factorization. Between calls `m` and `structural` are all zero (every
 /// position a factorization touches is listed in `touched` and cleared before it returns).
@@ -183,12 +182,11 @@ void schurUpdate(Scratch& s, const std::vector<int>& rows, const double* l, cons
 }
 
 /// The 2x2 pivot of k with a partner j among its largest off-diagonals, when it passes MA27's
-/// stability test |P^-1| (max_i |a_ik|, max_i |a_ij|) <= 1/u over the other rows.
-bool tryPivot2(Scratch& s, int k, double u, int& negative) {
+/// stability test |P^-1| (max_i |a_ik|, max_i |a_ij|) <= 1/u over the other rows. s.nbr and colmax
+/// are k's remaining neighbours and its largest |a_jk| (tryPivot's).
+bool tryPivot2(Scratch& s, int k, double colmax, double u, int& negative) {
   // The partner: among the neighbours whose |a_jk| is within a factor 10 of the largest, the one
   // with the fewest neighbours (a dense row, such as T's, paired early would fill everything).
-  double colmax = 0.0;
-  for (const int i : s.nbr) colmax = std::max(colmax, std::abs(s.m[s.pos(i, k)]));
   int j = -1;
   std::size_t fewest = 0;
   for (const int i : s.nbr) {
@@ -252,7 +250,7 @@ bool tryPivot(Scratch& s, int k, double u, int& negative) {
   if (!(std::abs(d) > 0.0) || std::abs(d) < u * colmax) {
     // First deferred (a constraint row passes once one of its variables is eliminated); a pivot
     // that fails again is paired.
-    return s.pending[static_cast<std::size_t>(k)] && tryPivot2(s, k, u, negative);
+    return s.pending[static_cast<std::size_t>(k)] && tryPivot2(s, k, colmax, u, negative);
   }
   s.remaining[static_cast<std::size_t>(k)] = 0;
   if (d < 0.0) ++negative;
@@ -456,7 +454,6 @@ void symdock_ma27bd(int* n, int* nz, const int* irn, const int* icn, double* a, 
     info[1] = static_cast<int>(need_a);
     return;
   }
-  iw[kTag] = kMagic;
   iw[kN] = size;
   iw[kPivots] = static_cast<int>(pivots);
   iw[kRemainder] = static_cast<int>(r);
@@ -464,7 +461,6 @@ void symdock_ma27bd(int* n, int* nz, const int* irn, const int* icn, double* a, 
   iw[kOffD] = static_cast<int>(off_d);
   iw[kOffL] = static_cast<int>(off_l);
   iw[kOffR] = static_cast<int>(off_r);
-  iw[kNegative] = negative;
   iw[kOffS] = static_cast<int>(off_s);
   int* out = iw + kHeaderSize;
   out = std::copy(s.seq.begin(), s.seq.end(), out);
