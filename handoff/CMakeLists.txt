@@ -1,10 +1,12 @@
 # handoff: what symdock hands to others. The plan directory, the JSON reports of the commands, the
 # sample table, limits, CRC-32 and SHA-256, the export formats' writers and readers, verification,
-# and atomic output files. The public interface shows nlohmann::json and fmt; OpenSSL's libcrypto
-# (EVP SHA-256), yaml-cpp and libdl are used inside. HDF5 is not linked: the hdf5 format loads the
+# and atomic output files. The public interface shows nlohmann::json and fmt; yaml-cpp and libdl are
+# used inside. OpenSSL's libcrypto (EVP SHA-256) is not linked: handoff/checksum.cpp dlopens it by
+# its soname on the first SHA-256, so only its headers are needed here. HDF5 is not linked: the hdf5 format loads the
 # HDF5 module below on first use (handoff/hdf5_module_detail.hpp).
 symdock_add_library(NAME handoff DEPS symdock::planner fmt::fmt nlohmann_json::nlohmann_json
-                    PRIVATE OpenSSL::Crypto yaml-cpp ${CMAKE_DL_LIBS})
+                    PRIVATE yaml-cpp ${CMAKE_DL_LIBS})
+target_include_directories(symdock_handoff PRIVATE ${OPENSSL_INCLUDE_DIR})
 
 # The HDF5 module libsymdock_hdf5.so (docs/architecture.md "The run-time modules"): the only code
 # that links libhdf5 (C and its high-level H5LT API), C with one exported function, loaded by

@@ -21,7 +21,8 @@ std::uint32_t crc32Doubles(const std::vector<double>& values);
 /// "0x%08x", the spelling of every CRC in symdock's files and reports.
 std::string crcHex(std::uint32_t crc);
 
-/// The lowercase hex SHA-256 of `bytes` (OpenSSL EVP). Throws InternalError if OpenSSL fails.
+/// The lowercase hex SHA-256 of `bytes` (OpenSSL EVP, from libcrypto loaded on the first call).
+/// Throws Error(kExitModule) if libcrypto cannot be loaded, InternalError if OpenSSL fails.
 std::string sha256Hex(std::string_view bytes);
 
 /// The bytes of the file at `path`; throws Error(code) naming it when it cannot be read.

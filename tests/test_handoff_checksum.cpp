@@ -1,13 +1,17 @@
 // The hand-off's checksums and times: CRC-32/ISO-HDLC (boost::crc_32_type) against its check value,
-// SHA-256 (OpenSSL EVP) against FIPS 180-2's examples, ISO 8601 round trips and rejections.
+// SHA-256 (OpenSSL EVP) against FIPS 180-2's examples, libcrypto loaded on the first SHA-256 only
+// and linked by no binary, ISO 8601 round trips and rejections.
 #include "handoff/checksum.hpp"
 #include "handoff/iso8601.hpp"
+#include "cli_runner.hpp"
 
 #include <gtest/gtest.h>
 
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -34,6 +38,37 @@ TEST(HandoffChecksum, Crc32DoublesIsTheCrcOfTheLittleEndianBytes) {
   // 1.0 = 0x3FF0000000000000: little-endian 00 00 00 00 00 00 F0 3F.
   EXPECT_EQ(crc32Doubles({1.0}), crc32(std::string("\0\0\0\0\0\0\xF0\x3F", 8)));
   EXPECT_NE(crc32Doubles({1.0}), crc32Doubles(std::vector<double>{std::nextafter(1.0, 2.0)}));
+}
+
+/// Whether libcrypto is mapped into this process.
+bool libcryptoMapped() {
+  return symdock::testing::readFile("/proc/self/maps").find("/libcrypto.so") != std::string::npos;
+}
+
+TEST(HandoffChecksum, LibcryptoIsLoadedOnTheFirstSha256Only) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // a fresh process, which has loaded nothing yet
+  EXPECT_EXIT(
+      {
+        if (libcryptoMapped()) std::exit(1);
+        if (crc32("123456789") != 0xCBF43926u || libcryptoMapped()) std::exit(2);
+        const bool right = sha256Hex("abc") == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad";
+        std::exit(right && libcryptoMapped() ? 0 : 3);
+      },
+      ::testing::ExitedWithCode(0), "");
+}
+
+TEST(HandoffChecksum, NoSymdockBinaryLinksLibcrypto) {
+  const std::filesystem::path binary = SYMDOCK_BINARY;
+  std::vector<std::filesystem::path> binaries{binary};
+  if (std::filesystem::exists(binary.parent_path() / "symdock-mpi")) binaries.push_back(binary.parent_path() / "symdock-mpi");
+  for (const auto& b : binaries) {
+    const std::string needed = symdock::testing::needed(b);
+    EXPECT_NE(needed.find("libc.so"), std::string::npos) << b;  // the check reads NEEDED at all
+    EXPECT_EQ(needed.find("libcrypto"), std::string::npos) << b << " links libcrypto:\n" << needed;
+    const symdock::testing::RunResult ldd = symdock::testing::shell("ldd '" + b.string() + "'");  // nor through another
+    EXPECT_EQ(ldd.code, 0) << ldd.err;
+    EXPECT_EQ(ldd.out.find("libcrypto"), std::string::npos) << b << ":\n" << ldd.out;
+  }
 }
 
 TEST(HandoffChecksum, Sha256FipsExamples) {
