@@ -1,4 +1,4 @@
-// `symdock plan PROBLEM [--objective time|impact] [--planner NAME] [--seed S] [--nodes K]
+// `symdock plan PROBLEM [--objective time|impact] [--planner NAME] [--no-straight-first] [--seed S] [--nodes K]
 //   [--target X,Y] [--capture-speed MIN,MAX] [--drive kinematic|torque] [--max-seconds S] [--out DIR] [--json]`: the three-stage planner
 // (planner/plan.hpp): OMPL sampling, Ipopt collocation, validation on the true free-floating
 // dynamics. Prints a summary (or planJson(), handoff/plan_directory.hpp, with --json) and, for a
@@ -49,6 +49,7 @@ struct PlanCliOptions {
   std::string planner = plannerNames().front();
   std::uint64_t seed = 1;
   int nodes = 31;
+  bool no_straight_first = false;
   std::string target;
   std::string capture_speed;  // "MIN,MAX" [mm/s]; empty: the problem's target.capture_speed
   std::string drive = toString(Drive::Kinematic);
@@ -99,7 +100,8 @@ void printHuman(const DockingProblem& problem, const PlanCliOptions& opt, const 
   std::cout << fmt::format("  objective    {}\n", toString(r.objective));
   if (r.sampling) {
     const SamplingResult& s = *r.sampling;
-    std::cout << fmt::format("  sampling     {} {}: {:.1f} ms, path length {:.3f} rad, {} goal states\n", s.planner,
+    std::cout << fmt::format("  sampling     {} {}: {:.1f} ms, path length {:.3f} rad, {} goal states\n",
+                             s.path_source == SamplingResult::PathSource::StraightFirst ? "straight motion" : s.planner,
                              toString(s.status), 1e3 * s.time, s.path_length, s.goal_states);
   }
   if (r.bound) {
@@ -191,7 +193,7 @@ int runPlan(const PlanCliOptions& opt, bool json) {
   std::optional<OutputSet> out;
   if (!opt.out.empty()) out = planDirectoryOutput(opt.out);
 
-  PlanOptions po = planOptions(problem, PlanRequest{objective, opt.planner, opt.seed, opt.nodes, drive});
+  PlanOptions po = planOptions(problem, PlanRequest{objective, opt.planner, opt.seed, opt.nodes, drive, !opt.no_straight_first});
   po.on_stage = [](int stage, const std::string& line) { progress(fmt::format("[{}/3] {}", stage, line)); };
   if (opt.max_seconds) po.max_seconds = *opt.max_seconds;
   const std::optional<RobustOptions> robust = robustOptionsOf(problem, opt);
@@ -229,6 +231,9 @@ void addPlanCommand(CLI::App& app, Command& command) {
       ->check(oneOf({toString(PlanningSpec::Objective::Time), toString(PlanningSpec::Objective::Impact)}));
   sub->add_option("--planner", opt->planner, "Sampling planner: RRTConnect (default), RRT, RRTstar, BITstar, PRM, PRMstar")
       ->check(oneOf(plannerNames()));
+  sub->add_flag("--no-straight-first", opt->no_straight_first,
+                "Run the sampling planner even where the straight joint motion to a goal configuration is certified "
+                "(by default that motion is the path and no planner runs)");
   sub->add_option("--seed", opt->seed, "Seed of the sampling stage (default 1)")->transform(decimalUnsigned());
   sub->add_option("--nodes", opt->nodes, fmt::format("Collocation nodes K in [3, {}] (default 31)", kMaxPlanNodes))
       ->transform(decimalUnsigned())

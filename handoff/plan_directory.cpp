@@ -127,6 +127,7 @@ Json planJson(const DockingProblem& problem, const PlanResult& r, Drive drive) {
     const SamplingResult& s = *r.sampling;
     stages["sampling"] = {{"status", toString(s.status)},
                           {"planner", s.planner},
+                          {"path", toString(s.path_source)},
                           {"time", numOrNull(s.time)},
                           {"path_length", numOrNull(s.path_length)},
                           {"waypoints", s.path.size()},
@@ -357,6 +358,7 @@ PlanOptions planOptions(const DockingProblem& problem, const PlanRequest& reques
   po.objective = request.objective.value_or(problem.planning.objective);
   po.sampling.planner = request.planner;
   po.sampling.seed = request.seed;
+  po.sampling.straight_first = request.straight_first;
   po.collocation.nodes = request.nodes;
   po.validation.simulator = simulatorOptions(problem, request.drive);
   return po;

@@ -49,6 +49,7 @@ struct PlanRequest {
   std::uint64_t seed = 1;                            ///< the sampling seed
   int nodes = 31;                                    ///< collocation nodes K, in [3, kMaxPlanNodes]
   Drive drive = Drive::Kinematic;                    ///< the validation and comparison drive
+  bool straight_first = true;                        ///< SamplingOptions::straight_first
 };
 inline constexpr int kMaxPlanNodes = 1000;
 

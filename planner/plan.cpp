@@ -68,8 +68,10 @@ std::optional<std::pair<PlanStatus, std::string>> samplingStage(const DockingPro
   switch (sr.status) {
     case SamplingResult::Status::Solved:
       report(1, strf("sampling: %s in %.1f ms, path length %.3f rad, %zu waypoints",
-                     sr.straight_motion ? ("the straight motion (" + sr.planner + " found no path)").c_str()
-                                        : (sr.planner + " solved").c_str(),
+                     sr.path_source == SamplingResult::PathSource::StraightFirst ? "the certified straight motion"
+                     : sr.path_source == SamplingResult::PathSource::StraightFallback
+                         ? ("the straight motion (" + sr.planner + " found no path)").c_str()
+                         : (sr.planner + " solved").c_str(),
                      1e3 * sr.time, sr.path_length, sr.path.size()));
       return std::nullopt;
     case SamplingResult::Status::InfeasibleTarget:

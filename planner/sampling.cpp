@@ -99,6 +99,58 @@ const char* toString(SamplingResult::Status status) {
   return "unknown";
 }
 
+const char* toString(SamplingResult::PathSource source) {
+  switch (source) {
+    case SamplingResult::PathSource::StraightFirst: return "straight";
+    case SamplingResult::PathSource::Planner: return "planner";
+    case SamplingResult::PathSource::StraightFallback: return "straight_fallback";
+  }
+  return "unknown";
+}
+
+namespace {
+
+/// The Solved result through `vertices` (start..goal, each segment certified): the waypoints,
+/// interpolated at options.resolution on the segments, the length and the message.
+SamplingResult finishPath(const VecX& q_start, const std::vector<VecX>& vertices, const SamplingOptions& options,
+                          const std::string& moving_note, std::chrono::steady_clock::time_point t0,
+                          SamplingResult& result) {
+  result.path.push_back(q_start);
+  for (std::size_t k = 1; k < vertices.size(); ++k) {
+    const VecX a = result.path.back(), b = vertices[k];
+    int pieces = 1;
+    if (options.resolution > 0.0) {
+      pieces = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / options.resolution)));
+    }
+    for (int i = 1; i < pieces; ++i) result.path.push_back(a + (b - a) * (static_cast<double>(i) / pieces));
+    result.path.push_back(b);
+  }
+  for (std::size_t k = 1; k < result.path.size(); ++k) result.path_length += (result.path[k] - result.path[k - 1]).norm();
+  result.goal = result.path.back();
+  std::ostringstream os;
+  switch (result.path_source) {
+    case SamplingResult::PathSource::StraightFirst:
+      os << "the certified straight motion to the nearest such goal (no planner run): ";
+      break;
+    case SamplingResult::PathSource::StraightFallback:
+      os << "the straight motion (" << result.planner << " found no path within its limit): " << result.planner << ": ";
+      break;
+    case SamplingResult::PathSource::Planner:
+      os << result.planner << ": ";
+      break;
+  }
+  os << result.path.size() << " waypoints, joint path length " << result.path_length << " rad, "
+     << result.goal_states << " goal configurations";
+  if (result.path_source != SamplingResult::PathSource::StraightFirst) os << ", planner " << result.planning_time << " s";
+  if (!moving_note.empty()) os << "; " << moving_note;
+  result.status = SamplingResult::Status::Solved;
+  result.message = os.str();
+  result.time = elapsed(t0);
+  return result;
+}
+
+}  // namespace
+
 SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start, const SamplingOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const int N = halfCount(problem.chain.numLinks());
@@ -203,6 +255,17 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   result.goal_states = goals.size();
 
   const Deadline* deadline = options.deadline && options.deadline->watched() ? options.deadline : nullptr;
+  // Straight first (file comment): the nearest goal whose straight motion certifies is the path, and
+  // the planner is not run.
+  if (options.straight_first) {
+    for (const VecX& g : goals) {
+      if (deadline && deadline->expired()) break;
+      if (checker->checkMotion(q_start, g)) {
+        result.path_source = SamplingResult::PathSource::StraightFirst;
+        return finishPath(q_start, {q_start, g}, options, moving_note, t0, result);
+      }
+    }
+  }
   ompl_module::OmplRequest request;
   request.dimension = N;
   request.lower.assign(checker->lower().data(), checker->lower().data() + N);
@@ -233,7 +296,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   // When the planner finds nothing, the straight joint motion to the nearest goal whose motion is
   // certified (high-dimensional chains, where the sampler's steps rarely connect).
   const VecX* straight = nullptr;
-  if (!answer.exact && !(deadline && deadline->expired())) {
+  if (!answer.exact && !options.straight_first && !(deadline && deadline->expired())) {  // else tried above
     for (const VecX& g : goals) {
       if (checker->checkMotion(q_start, g)) {
         straight = &g;
@@ -255,31 +318,14 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   std::vector<VecX> vertices;
   if (straight) {
     vertices = {q_start, *straight};
-    result.straight_motion = true;
+    result.path_source = SamplingResult::PathSource::StraightFallback;
   } else {
+    result.path_source = SamplingResult::PathSource::Planner;
     for (std::size_t k = 0; k * static_cast<std::size_t>(N) < answer.path.size(); ++k) {
       vertices.emplace_back(Eigen::Map<const VecX>(answer.path.data() + k * static_cast<std::size_t>(N), N));
     }
   }
-  // Waypoints, interpolated on the certified segments (sub-segments of certified motions).
-  result.path.push_back(q_start);
-  for (std::size_t k = 1; k < vertices.size(); ++k) {
-    const VecX a = result.path.back(), b = vertices[k];
-    int pieces = 1;
-    if (options.resolution > 0.0) {
-      pieces = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / options.resolution)));
-    }
-    for (int i = 1; i < pieces; ++i) result.path.push_back(a + (b - a) * (static_cast<double>(i) / pieces));
-    result.path.push_back(b);
-  }
-  for (std::size_t k = 1; k < result.path.size(); ++k) result.path_length += (result.path[k] - result.path[k - 1]).norm();
-  result.goal = result.path.back();
-  std::ostringstream os;
-  if (straight) os << "the straight motion (" << result.planner << " found no path within its limit): ";
-  os << result.planner << ": " << result.path.size() << " waypoints, joint path length " << result.path_length
-     << " rad, " << goals.size() << " goal configurations, planner " << result.planning_time << " s";
-  if (!moving_note.empty()) os << "; " << moving_note;
-  return finish(SamplingResult::Status::Solved, os.str());
+  return finishPath(q_start, vertices, options, moving_note, t0, result);
 }
 
 bool setGlobalSeed(std::uint64_t seed) {

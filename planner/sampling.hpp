@@ -10,9 +10,14 @@
 // planner as an ompl::base::GoalStates. A target outside the symmetric workspace (insideWorkspace)
 // is rejected before any inverse kinematics or sampling; no valid goal configuration ->
 // InfeasibleTarget as well.
-// When the planner ends without a path (its time limit, or max_iterations), the straight joint
-// motion from q_start to the nearest goal configuration whose continuous motion certifies
-// (StructureChecker::checkMotion) is the path (straight_motion; not simplified): in 100
+// Straight first (SamplingOptions::straight_first, the default): the goal configurations, nearest
+// first, are tried for a certified straight joint motion from q_start before any planner runs; the
+// first that certifies is the path (PathSource::StraightFirst; the shortest joint path to that goal),
+// and neither the planner nor the OMPL module is loaded or run.
+// The planner runs only when no straight motion certifies, or when straight_first is off.
+// When the planner ends without a path (its time limit, or max_iterations) and straight_first is
+// off, the straight joint motion from q_start to the nearest goal configuration whose continuous
+// motion certifies (StructureChecker::checkMotion) is the path (PathSource::StraightFallback; not simplified): in 100
 // dimensions the sampler's steps rarely connect even where the direct motion is free. NoPath only
 // when no such motion exists either.
 //
@@ -100,6 +105,10 @@ struct SamplingOptions {
   /// silenced while any quiet call runs (a counted scope, safe on any number of threads), and the
   /// handler found by the first of them is restored when the last ends.
   bool quiet = true;
+  /// Try the straight joint motion first (file comment, "Straight first"): when the motion from
+  /// q_start to a goal configuration certifies, the nearest such goal's straight motion is the
+  /// path and the planner (and the OMPL module) is not run.
+  bool straight_first = true;
 };
 
 struct SamplingResult {
@@ -112,9 +121,11 @@ struct SamplingResult {
   double path_length = 0.0;  ///< Euclidean joint-space length of `path` [rad]
   std::string planner;       ///< the planner's name as OMPL reports it (BITstar: "kBITstar")
   VecX goal;                 ///< the goal configuration reached (Solved), size N
-  /// The planner found no path and the path is the certified straight joint motion to the nearest
-  /// goal configuration whose motion is valid (file comment).
-  bool straight_motion = false;
+  /// Where the path comes from (file comment): the certified straight joint motion to the nearest
+  /// goal configuration whose motion certifies, before any planner (StraightFirst) or after the
+  /// planner found none (StraightFallback), or the planner's simplified path (Planner).
+  enum class PathSource { StraightFirst, Planner, StraightFallback };
+  PathSource path_source = PathSource::Planner;
   std::size_t goal_states = 0;  ///< number of valid goal configurations
   /// Time [s] at which the goal region's target position is predicted (file comment, "Moving target"):
   /// the estimated arrival time; 0 for a static target (and before the goal region is built).
@@ -124,6 +135,8 @@ struct SamplingResult {
 };
 
 const char* toString(SamplingResult::Status status);
+/// "straight" (StraightFirst), "planner", "straight_fallback": `plan --json`'s stages.sampling.path.
+const char* toString(SamplingResult::PathSource source);
 /// The names SamplingOptions::planner accepts, the default first.
 const std::vector<std::string>& plannerNames();
 

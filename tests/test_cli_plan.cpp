@@ -53,7 +53,8 @@ TEST(CliPlan, JsonContract) {
   expectNumber(j, "total_time");
   const json& s = j["stages"];
   ASSERT_TRUE(s["sampling"].is_object());
-  EXPECT_TRUE(s["sampling"]["planner"].is_string());
+  EXPECT_EQ(s["sampling"]["planner"], "RRTConnect");
+  EXPECT_EQ(s["sampling"]["path"], "straight");  // Table 1's straight motion certifies: no planner ran
   expectNumber(s["sampling"], "time");
   expectNumber(s["sampling"], "path_length");
   ASSERT_TRUE(s["optimization"].is_object());
@@ -180,6 +181,7 @@ TEST(CliPlan, BlockedProblemComparisonAndTorqueDrive) {
   const json j = json::parse(r.out);
   EXPECT_EQ(j["status"], "planned");
   EXPECT_EQ(j["drive"], "torque");
+  EXPECT_EQ(j["stages"]["sampling"]["path"], "planner");  // the straight line runs through the obstacle
   EXPECT_GE(j["stages"]["validation"]["min_clearance"].get<double>(), 0.0);
   EXPECT_LT(j["resolved_rate"]["min_clearance"].get<double>(), 0.0);
   expectNumber(j["resolved_rate"], "first_unsafe_time");

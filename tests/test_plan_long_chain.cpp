@@ -47,24 +47,32 @@ TEST(LongChain, GoalPosturesFromTheStartWhenTheDefaultBranchesCollide) {
 
 // A sampler stopped after one iteration finds no path in 100 dimensions; the straight motion to
 // the nearest goal is certified collision-free and becomes the path, from the start to that goal.
+// With straight first (the default) it is the path before any planner runs.
 TEST(LongChain, StraightMotionWhenTheSamplerFindsNoPath) {
   const DockingProblem p = chain(201);
   const StructureChecker checker(p);
   const VecX q0 = startPosture(p);
   SamplingOptions o;
   o.max_iterations = 1;
+  const SamplingResult first = planJointPath(p, q0, o);
+  ASSERT_EQ(first.status, SamplingResult::Status::Solved) << first.message;
+  EXPECT_EQ(first.path_source, SamplingResult::PathSource::StraightFirst);
+  o.straight_first = false;
   const SamplingResult r = planJointPath(p, q0, o);
   ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
-  EXPECT_TRUE(r.straight_motion);
+  EXPECT_EQ(r.path_source, SamplingResult::PathSource::StraightFallback);
+  EXPECT_EQ(r.path, first.path);  // the same goal, the same waypoints
   EXPECT_LE((r.path.front() - q0).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_EQ(whyNotGoalConfiguration(p, checker, r.goal), "");
   for (std::size_t k = 1; k < r.path.size(); ++k) EXPECT_TRUE(checker.checkMotion(r.path[k - 1], r.path[k]));
   EXPECT_NE(r.message.find("the straight motion"), std::string::npos) << r.message;
   // A chain the sampler solves keeps the sampler's path.
   const DockingProblem small = chain(12);
-  const SamplingResult s = planJointPath(small, startPosture(small), SamplingOptions{});
+  SamplingOptions planner;
+  planner.straight_first = false;
+  const SamplingResult s = planJointPath(small, startPosture(small), planner);
   ASSERT_EQ(s.status, SamplingResult::Status::Solved) << s.message;
-  EXPECT_FALSE(s.straight_motion);
+  EXPECT_EQ(s.path_source, SamplingResult::PathSource::Planner);
 }
 
 // Beyond the flight build's SDF_MAX_JOINTS the wide host build flies the plan (docs/flight.md §5.1):

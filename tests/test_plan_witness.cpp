@@ -72,6 +72,7 @@ TEST(PlanWitnessStart, LongChainReplannedFromTheWitness) {
   const DockingProblem p = load("chain_41_link");
   PlanOptions o;
   o.compare_resolved_rate = false;
+  o.sampling.straight_first = false;  // RRTConnect's path, to another goal than the nearest
   const PlanResult with = plan(p, o);
   ASSERT_EQ(with.status, PlanStatus::Planned) << with.message;
   ASSERT_TRUE(with.bound.has_value());
@@ -91,6 +92,28 @@ TEST(PlanWitnessStart, LongChainReplannedFromTheWitness) {
 
   o.witness_start_gap = -1.0;
   EXPECT_THROW(plan(p, o), std::invalid_argument);
+}
+
+// chain_41_link with straight first (the default): the nearest goal's branch is the witness's, so
+// the first solve lands within the gap and no second solve is made; the same T as the witness
+// start above.
+TEST(PlanWitnessStart, TheStraightMotionsBranchNeedsNoWitnessStart) {
+  const DockingProblem p = load("chain_41_link");
+  PlanOptions o;
+  o.compare_resolved_rate = false;
+  const PlanResult r = plan(p, o);
+  ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
+  ASSERT_TRUE(r.bound.has_value());
+  ASSERT_EQ(r.sampling->path_source, SamplingResult::PathSource::StraightFirst);
+  EXPECT_FALSE(r.witness_start);
+  EXPECT_GE(r.optimization->duration, r.bound->value);
+  EXPECT_LE(r.optimization->duration, (1.0 + o.witness_start_gap) * r.bound->witness_time);
+  o.sampling.straight_first = false;
+  const PlanResult sampled = plan(p, o);
+  ASSERT_EQ(sampled.status, PlanStatus::Planned) << sampled.message;
+  EXPECT_TRUE(sampled.witness_start);
+  EXPECT_NEAR(r.optimization->duration, sampled.optimization->duration, 1e-9 * r.optimization->duration);
+  EXPECT_LT(r.optimization->iterations, sampled.optimization->iterations);
 }
 
 // A plan already within the gap of its witness is not re-planned (homogeneous_12_link: ~0.05 %).

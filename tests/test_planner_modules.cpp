@@ -42,9 +42,13 @@ struct Module {
   const char* file;
   const char* library;  ///< the start of the linked library's file name
   const char* symbol;
+  const char* problem;  ///< a shipped problem whose plan needs the module
 };
-const Module kOmpl{"OMPL", symdock::ompl_module::kFile, "libompl", symdock::ompl_module::kSymbol};
-const Module kIpopt{"Ipopt", symdock::ipopt_module::kFile, "libipopt", symdock::ipopt_module::kSymbol};
+// Table 1's straight joint motion certifies, so its plan runs no sampling planner (sampling.hpp,
+// "Straight first"); blocked_four_link's does not.
+const Module kOmpl{"OMPL", symdock::ompl_module::kFile, "libompl", symdock::ompl_module::kSymbol, "blocked_four_link.yaml"};
+const Module kIpopt{"Ipopt", symdock::ipopt_module::kFile, "libipopt", symdock::ipopt_module::kSymbol,
+                    "matunaga_four_link.yaml"};
 const Module kModules[] = {kOmpl, kIpopt};
 
 using symdock::testing::lastLine;
@@ -122,9 +126,16 @@ TEST(PlannerModules, EachIsLoadedOnItsFirstUseOnlyAndOnce) {
         const DockingProblem problem = loadProblem(kTable1.string());
         if (mapped(kOmpl.library) || loadedCount(kOmpl.file) != 0) std::exit(1);
         const VecX q0 = testing_fixtures::startPosture(problem);
-        const SamplingResult a = planJointPath(problem, q0);
+        // The certified straight motion first: no planner, no OMPL.
+        const SamplingResult straight = planJointPath(problem, q0);
+        if (straight.status != SamplingResult::Status::Solved || mapped(kOmpl.library) || loadedCount(kOmpl.file) != 0) {
+          std::exit(5);
+        }
+        SamplingOptions planner;
+        planner.straight_first = false;
+        const SamplingResult a = planJointPath(problem, q0, planner);
         const ompl_module::OmplModule* first = &ompl_module::omplModule();
-        const SamplingResult b = planJointPath(problem, q0);
+        const SamplingResult b = planJointPath(problem, q0, planner);
         const bool once = loadedCount(kOmpl.file) == 1 && first == &ompl_module::omplModule();
         const bool same = a.status == SamplingResult::Status::Solved && a.path == b.path;
         if (!mapped(kOmpl.library) || !once || !same) std::exit(2);
@@ -156,6 +167,8 @@ class PlannerModuleCopy : public ::testing::TestWithParam<Module> {
     }
   }
   void TearDown() override { fs::remove_all(dir_); }
+  /// The problem whose plan needs the module under test.
+  static fs::path problem() { return fs::path(SYMDOCK_PROBLEMS_DIR) / GetParam().problem; }
   RunResult run(const std::string& args, const std::string& env = "") const {
     return shell(env + " '" + bin_.string() + "' " + args);
   }
@@ -176,39 +189,43 @@ class PlannerModuleCopy : public ::testing::TestWithParam<Module> {
 TEST_P(PlannerModuleCopy, WithoutTheModulePlanIsOneLineWithExit20AndTheOtherCommandsWork) {
   const fs::path module = lib_ / GetParam().file, out = dir_ / "plan";
   const std::string cause = module.string() + ": cannot open shared object file: No such file or directory";
-  const RunResult p = run("plan '" + kTable1.string() + "' --out '" + out.string() + "'");
+  const RunResult p = run("plan '" + problem().string() + "' --out '" + out.string() + "'");
   expectModuleError(p, module, cause);
   EXPECT_NE(p.err.find("(searched " + (dir_ / "bin").string() + ", " + lib_.string() + ")"), std::string::npos) << p.err;
   EXPECT_FALSE(fs::exists(out));
-  const RunResult j = run("plan '" + kTable1.string() + "' --json");
+  const RunResult j = run("plan '" + problem().string() + "' --json");
   EXPECT_EQ(j.code, symdock::kExitModule);
   const nlohmann::json error = nlohmann::json::parse(j.out);  // the one error object (docs/exit-codes.md)
   EXPECT_EQ(error["status"], "error");
   EXPECT_EQ(error["exit_code"], symdock::kExitModule);
   EXPECT_EQ("symdock: error: " + error["error"].get<std::string>(), lastLine(j.err));
   // Never through LD_LIBRARY_PATH: the build tree's module there is not used.
-  expectModuleError(run("plan '" + kTable1.string() + "'", "LD_LIBRARY_PATH='" + moduleFolder().string() + "'"), module, cause);
+  expectModuleError(run("plan '" + problem().string() + "'", "LD_LIBRARY_PATH='" + moduleFolder().string() + "'"), module, cause);
   EXPECT_EQ(run("--version").code, 0);
-  EXPECT_EQ(run("workspace '" + kTable1.string() + "'").code, 0);
-  EXPECT_EQ(run("simulate '" + kTable1.string() + "'").code, 0);
+  EXPECT_EQ(run("workspace '" + problem().string() + "'").code, 0);
+  EXPECT_EQ(run("simulate '" + problem().string() + "'").code, 0);
+  if (GetParam().file == kOmpl.file) {  // a plan whose straight motion certifies needs no OMPL
+    const RunResult t1 = run("plan '" + kTable1.string() + "' --json");
+    EXPECT_EQ(t1.code, 0) << t1.err;
+  }
 }
 
 TEST_P(PlannerModuleCopy, ABrokenModuleIsNamedWithDlerror) {
   const fs::path module = lib_ / GetParam().file;
   std::ofstream(module) << std::string(200, 'x');  // longer than an ELF header
-  expectModuleError(run("plan '" + kTable1.string() + "'"), module, module.string() + ": invalid ELF header");
+  expectModuleError(run("plan '" + problem().string() + "'"), module, module.string() + ": invalid ELF header");
   // A shared object without the module's function.
   fs::remove(module);
   const RunResult libm = shell("ldd '" + kBinary.string() + "' | awk '/libm\\.so/ {print $3}'");
   fs::copy_file(libm.out.substr(0, libm.out.find('\n')), module);
-  expectModuleError(run("plan '" + kTable1.string() + "'"), module, std::string("undefined symbol: ") + GetParam().symbol);
+  expectModuleError(run("plan '" + problem().string() + "'"), module, std::string("undefined symbol: ") + GetParam().symbol);
 }
 
 TEST_P(PlannerModuleCopy, TheModuleBesideTheCopiedBinaryPlansAsTheBuildTreesDoes) {
   fs::copy_file(moduleFolder() / GetParam().file, lib_ / GetParam().file);
-  const RunResult mine = run("plan '" + kTable1.string() + "' --json", "env -u LD_LIBRARY_PATH");
+  const RunResult mine = run("plan '" + problem().string() + "' --json", "env -u LD_LIBRARY_PATH");
   ASSERT_EQ(mine.code, 0) << mine.err;
-  const RunResult theirs = shell("'" + kBinary.string() + "' plan '" + kTable1.string() + "' --json");
+  const RunResult theirs = shell("'" + kBinary.string() + "' plan '" + problem().string() + "' --json");
   ASSERT_EQ(theirs.code, 0) << theirs.err;
   const nlohmann::json a = nlohmann::json::parse(mine.out), b = nlohmann::json::parse(theirs.out);
   EXPECT_EQ(a["duration"], b["duration"]);

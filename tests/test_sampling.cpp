@@ -270,6 +270,7 @@ TEST(Sampling, ShippedProblemsSolvedCollisionFree) {
   for (const char* name : {"matunaga_four_link.yaml", "obstacles_12_link.yaml"}) {
     const DockingProblem p = load(name);
     SamplingOptions o;
+    o.straight_first = false;  // the planner's path
     o.max_iterations = 20000;  // an iteration budget, not the clock (time_limit does not bind)
     o.time_limit = 600.0;
     const SamplingResult r = planJointPath(p, startPosture(p), o);
@@ -285,7 +286,51 @@ TEST(Sampling, ShippedProblemsSolvedCollisionFree) {
       EXPECT_LE((r.path[k] - r.path[k - 1]).cwiseAbs().maxCoeff(), o.resolution + 1e-12);
     }
     EXPECT_EQ(r.planner, "RRTConnect");
+    EXPECT_EQ(r.path_source, SamplingResult::PathSource::Planner);
   }
+}
+
+// Straight first (sampling.hpp): where the straight motion to a goal configuration certifies, the
+// path is the straight motion to the nearest such goal, interpolated at the resolution, and no
+// planner runs; where none certifies, the planner's path.
+TEST(Sampling, StraightFirstIsTheCertifiedStraightMotionToTheNearestSuchGoal) {
+  for (const char* name : {"matunaga_four_link.yaml", "obstacles_12_link.yaml", "homogeneous_12_link.yaml"}) {
+    const DockingProblem p = load(name);
+    const VecX q0 = startPosture(p);
+    const StructureChecker checker(p);
+    const std::vector<VecX> goals = goalConfigurations(p, checker, q0);
+    ASSERT_FALSE(goals.empty()) << name;
+    const VecX* nearest = nullptr;  // the nearest goal whose straight motion certifies
+    for (const VecX& g : goals) {
+      if (checker.checkMotion(q0, g) && (!nearest || (g - q0).norm() < (*nearest - q0).norm())) nearest = &g;
+    }
+    ASSERT_NE(nearest, nullptr) << name;
+    const SamplingResult r = planJointPath(p, q0, SamplingOptions{});
+    ASSERT_EQ(r.status, SamplingResult::Status::Solved) << name << ": " << r.message;
+    EXPECT_EQ(r.path_source, SamplingResult::PathSource::StraightFirst) << name;
+    EXPECT_EQ(r.planning_time, 0.0) << name;
+    EXPECT_EQ(r.goal, *nearest) << name;
+    EXPECT_EQ(r.path.front(), q0) << name;
+    EXPECT_NEAR(r.path_length, (*nearest - q0).norm(), 1e-12 * (1.0 + r.path_length)) << name;
+    expectAtGoal(p, r);
+    expectPathValid(checker, r.path);
+    const double steps = std::ceil((*nearest - q0).cwiseAbs().maxCoeff() / SamplingOptions{}.resolution);
+    EXPECT_EQ(r.path.size(), static_cast<std::size_t>(steps) + 1) << name;
+    for (std::size_t k = 1; k < r.path.size(); ++k) {  // on the segment, evenly
+      const VecX expected = q0 + (*nearest - q0) * (static_cast<double>(k) / steps);
+      EXPECT_LE((r.path[k] - expected).cwiseAbs().maxCoeff(), 1e-12) << name << " waypoint " << k;
+    }
+    EXPECT_NE(r.message.find("no planner run"), std::string::npos) << r.message;
+  }
+  // Blocked: no straight motion certifies, the planner runs.
+  const DockingProblem b = blockedStraightLine();
+  SamplingOptions o;
+  o.max_iterations = 3000;
+  o.time_limit = 60.0;  // not binding
+  const SamplingResult r = planJointPath(b, startPosture(b), o);
+  ASSERT_EQ(r.status, SamplingResult::Status::Solved) << r.message;
+  EXPECT_EQ(r.path_source, SamplingResult::PathSource::Planner);
+  EXPECT_EQ(r.planner, "RRTConnect");
 }
 
 TEST(Sampling, EveryPlannerNameWorks) {
@@ -294,6 +339,7 @@ TEST(Sampling, EveryPlannerNameWorks) {
   for (const char* planner : {"RRTConnect", "RRT", "RRTstar", "BITstar", "PRM", "PRMstar"}) {
     SamplingOptions o;
     o.planner = planner;
+    o.straight_first = false;  // the planner's path
     o.max_iterations = 20000;  // the optimal planners stop at their cost threshold within it
     o.time_limit = 600.0;      // not binding
     const SamplingResult r = planJointPath(p, startPosture(p), o);
@@ -321,6 +367,7 @@ TEST(Sampling, ObstacleProblemWithOptimalPlanners) {
   for (const char* planner : {"RRTstar", "BITstar"}) {
     SamplingOptions o;
     o.planner = planner;
+    o.straight_first = false;  // the planner's path
     o.max_iterations = 20000;
     o.time_limit = 600.0;  // not binding
     const SamplingResult r = planJointPath(p, startPosture(p), o);

@@ -120,7 +120,7 @@ Simulation simulatePy(const Problem& p, const std::string& controller, const std
 Plan planPy(const Problem& p, const std::string& objective, const std::string& planner, std::uint64_t seed,
             std::optional<int> nodes, const std::string& drive, const py::object& target,
             std::optional<double> max_seconds, std::optional<double> robust, std::optional<double> confidence,
-            const py::object& dispersions, std::optional<std::uint64_t> robust_seed, int jobs) {
+            const py::object& dispersions, std::optional<std::uint64_t> robust_seed, int jobs, bool straight_first) {
   if (max_seconds) deadlineOf(max_seconds);  // checks the value
   std::atomic<bool> stop{false};
   const std::optional<PlanningSpec::Objective> obj = parseObjective(objective);
@@ -130,7 +130,7 @@ Plan planPy(const Problem& p, const std::string& objective, const std::string& p
   out.yaml = p.yaml;
   out.problem.target.position = pointOf(target, p.problem.target.position);
   out.drive = driveOf(drive);
-  PlanOptions options = planOptions(out.problem, PlanRequest{*obj, planner, seed, nodes.value_or(31), out.drive});
+  PlanOptions options = planOptions(out.problem, PlanRequest{*obj, planner, seed, nodes.value_or(31), out.drive, straight_first});
   if (max_seconds) options.max_seconds = *max_seconds;
   options.stop = &stop;
   options.validation.record_joints = true;  // PlanResult.validation_trace
@@ -264,10 +264,13 @@ void bindReports(py::module_& m) {
         py::arg("seed") = 1, py::arg("nodes") = py::none(), py::arg("drive") = "kinematic", py::arg("target") = py::none(),
         py::arg("max_seconds") = py::none(), py::arg("robust") = py::none(), py::arg("confidence") = py::none(),
         py::arg("dispersions") = py::none(), py::arg("robust_seed") = py::none(), py::arg("jobs") = 1,
+        py::arg("straight_first") = true,
         "Plans and validates a docking (`symdock plan`); `target` (X, Y) overrides the problem's target; "
         "`max_seconds` is the pipeline's wall-clock budget (symdock.BudgetError when it ends first); `robust` P "
         "(with `confidence`, `dispersions` a file path or dict, `robust_seed`, `jobs`) plans the robust docking "
-        "certified to dock with probability >= P (`plan --robust`; status not_certified when it cannot).");
+        "certified to dock with probability >= P (`plan --robust`; status not_certified when it cannot); "
+        "`straight_first=False` runs the sampling planner even where the straight joint motion is certified "
+        "(`plan --no-straight-first`).");
 
   m.def("export", [](const std::filesystem::path& plan_dir, const std::string& format, double rate,
                      const std::optional<std::filesystem::path>& out, const std::optional<std::string>& real) {

@@ -70,7 +70,8 @@ def simulate(problem: Problem, controller: str = "symmetric", drive: str = "kine
 def plan(problem: Problem, objective: str = "time", planner: str = "RRTConnect", seed: int = 1,
          nodes: int | None = None, drive: str = "kinematic", target: Sequence[float] | None = None,
          max_seconds: float | None = None, robust: float | None = None, confidence: float | None = None,
-         dispersions: _Dispersions = None, robust_seed: int | None = None, jobs: int = 1) -> PlanResult:
+         dispersions: _Dispersions = None, robust_seed: int | None = None, jobs: int = 1,
+         straight_first: bool = True) -> PlanResult:
     """Plans and validates a docking, as `symdock plan`.
 
     `objective`: "time" or "impact"; `planner`: "RRTConnect", "RRT", "RRTstar", "BITstar", "PRM" or
@@ -78,8 +79,9 @@ def plan(problem: Problem, objective: str = "time", planner: str = "RRTConnect",
     flight's drive; `target`: an (X, Y) pair [m] overriding the problem's target; `max_seconds`: the
     pipeline's wall-clock budget (symdock.BudgetError when it ends first). `robust` P, with `confidence`,
     `dispersions` (a dispersion file's path or a dict of its fields), `robust_seed` and `jobs`: the plan
-    certified to dock with probability >= P (`plan --robust`; status not_certified when it cannot). Ctrl-C stops
-    the running stage: symdock.InterruptedError."""
+    certified to dock with probability >= P (`plan --robust`; status not_certified when it cannot).
+    `straight_first=False`: run the sampling planner even where the straight joint motion to a goal configuration is
+    certified (`plan --no-straight-first`). Ctrl-C stops the running stage: symdock.InterruptedError."""
     f = "plan"
     return _core.plan(problem, objective=_args.text(f, "objective", objective), planner=_args.text(f, "planner", planner),
                       seed=_args.integer(f, "seed", seed, minimum=0), nodes=_args.integer(f, "nodes", nodes, optional=True),
@@ -88,7 +90,8 @@ def plan(problem: Problem, objective: str = "time", planner: str = "RRTConnect",
                       robust=_args.number(f, "robust", robust, optional=True),
                       confidence=_args.number(f, "confidence", confidence, optional=True), dispersions=dispersions,
                       robust_seed=_args.integer(f, "robust_seed", robust_seed, minimum=0, optional=True),
-                      jobs=_args.integer(f, "jobs", jobs))
+                      jobs=_args.integer(f, "jobs", jobs),
+                      straight_first=_args.boolean(f, "straight_first", straight_first))
 
 
 def export(plan_dir: _Path, format: str, rate: float = 50.0, out: _Path | None = None,  # noqa: A002

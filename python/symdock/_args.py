@@ -51,6 +51,13 @@ def pair(func, name, value, optional=True):
     return (number(func, f"{name}[0]", value[0]), number(func, f"{name}[1]", value[1]))
 
 
+def boolean(func, name, value):
+    """A bool."""
+    if not isinstance(value, bool):
+        raise _usage(f"{func}: {name} must be a bool, got {type(value).__name__}")
+    return value
+
+
 def text(func, name, value, optional=False):
     """A str (None when optional)."""
     if value is None and optional:

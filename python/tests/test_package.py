@@ -154,6 +154,7 @@ def test_wrong_types_are_usage_errors_naming_the_argument(tmp_path):
         (lambda: symdock.plan(p, seed=-1), "plan: seed must be >= 0, got -1"),
         (lambda: symdock.plan(p, seed=1.5), "plan: seed must be an integer, got float"),
         (lambda: symdock.plan(p, max_seconds="1"), "plan: max_seconds must be a number, got str"),
+        (lambda: symdock.plan(p, straight_first=1), "plan: straight_first must be a bool, got int"),
         (lambda: symdock.montecarlo(p, runs=-5), "montecarlo: runs must be >= 1, got -5"),
         (lambda: symdock.montecarlo(p, runs=True), "montecarlo: runs must be an integer, got bool"),
         (lambda: symdock.workspace(p, target=[1.0]), "workspace: target must be an (X, Y) pair"),

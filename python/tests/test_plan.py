@@ -147,6 +147,21 @@ def test_the_gil_is_released_while_planning():
     assert ticks > 1000
 
 
+def test_straight_first_off_is_the_clis_no_straight_first():
+    """Table 1's straight motion certifies: by default it is the path and no planner runs; with
+    straight_first=False RRTConnect's path, which here is the same straight motion, gives the same plan."""
+    path = problem_path("matunaga_four_link")
+    p = symdock.load_problem(path)
+    straight = symdock.plan(p)
+    sampled = symdock.plan(p, straight_first=False)
+    code, cli, _ = run_cli("plan", path, "--no-straight-first", "--json")
+    assert code == 0
+    assert straight.json["stages"]["sampling"]["path"] == "straight"
+    assert sampled.json["stages"]["sampling"]["path"] == cli["stages"]["sampling"]["path"] == "planner"
+    assert strip_timings(sampled.json) == strip_timings(cli)
+    assert sampled.duration == straight.duration
+
+
 def test_plan_rejects_an_unknown_planner_with_the_cli_code():
     p = symdock.load_problem(problem_path("matunaga_four_link"))
     with pytest.raises(symdock.UsageError) as e:
