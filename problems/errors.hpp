@@ -45,7 +45,7 @@ namespace symdock {
     "plan --robust: no plan within the budget proved the required docked rate") \
   X(19, kExitPil, "pil", "", "verify --pil: the processor-in-the-loop flight could not run (tool, build, emulator)") \
   X(20, kExitModule, "module", "", \
-    "a run-time module of symdock (the OMPL or Ipopt module) could not be loaded: a broken installation")
+    "a run-time module of symdock (the OMPL or Ipopt module) or libcrypto could not be loaded: a broken installation")
 
 /// The exit codes of every symdock command, 0 only on success (SYMDOCK_EXIT_CODES).
 enum ExitCode : int {
