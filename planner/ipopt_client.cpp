@@ -136,7 +136,7 @@ namespace ipopt_module {
 
 const IpoptModule& ipoptModule() {
   static const module_detail::CxxModule<IpoptModule> m =
-      module_detail::loadCxxModule<IpoptModule>(kFile, kSymbol, "Ipopt", kAbi);
+      module_detail::loadCxxModule<IpoptModule>(kFile, kSymbol, "Ipopt", kAbi, {kBlasSoname});
   if (m.api == nullptr) throw module_detail::ModuleError(m.error);
   return *m.api;
 }

@@ -23,6 +23,9 @@ namespace symdock::ipopt_module {
 inline constexpr int kAbi = 1;
 inline constexpr const char* kFile = "libsymdock_ipopt.so";
 inline constexpr const char* kSymbol = "symdock_ipopt_module_api";
+/// The BLAS that Ipopt and MUMPS link, by its soname (the library Debian's alternatives select):
+/// preloaded before the module (module_loader_detail.hpp loadModule's `preload`).
+inline constexpr const char* kBlasSoname = "libblas.so.3";
 
 /// The NLP as Ipopt's TNLP asks for it (the core's adapter over CollocationProblem). Arrays are
 /// Ipopt's (0-based indices); bounds may be +-infinity (the module maps them to Ipopt's).

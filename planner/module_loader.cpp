@@ -100,7 +100,8 @@ std::vector<fs::path> moduleFolders() {
   return v;
 }
 
-LoadedModule loadModule(const char* file, const char* symbol, std::string_view what) {
+LoadedModule loadModule(const char* file, const char* symbol, std::string_view what,
+                        std::initializer_list<const char*> preload) {
   LoadedModule m;
   const std::vector<fs::path> dirs = moduleFolders();
   std::string searched;
@@ -121,6 +122,7 @@ LoadedModule loadModule(const char* file, const char* symbol, std::string_view w
     }
   }
   m.path = path.string();
+  for (const char* soname : preload) dlopen(soname, RTLD_LAZY | RTLD_LOCAL);  // kept open, as the module
   dlerror();
   // RTLD_LAZY: the module's libraries bind their functions on first call, as a linked program's do;
   // RTLD_NOW would resolve every PLT slot of OMPL's, Ipopt's and MUMPS's libraries up front (7 % of

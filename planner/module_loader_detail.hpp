@@ -8,6 +8,7 @@
 #include "problems/errors.hpp"
 
 #include <filesystem>
+#include <initializer_list>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -38,7 +39,16 @@ std::vector<std::filesystem::path> moduleFolders();
 /// in the error ("OMPL"). Never throws; never unloads (a module stays mapped for the process). The
 /// callers keep the result in a function-local static: one load per module and process, a failure
 /// kept and not retried.
-LoadedModule loadModule(const char* file, const char* symbol, std::string_view what);
+///
+/// `preload`: system libraries the module depends on, dlopen'ed by soname (RTLD_LAZY | RTLD_LOCAL,
+/// the system's library search) in that order before the module, each with its own dependencies
+/// only. The dynamic loader looks each symbol relocation of a library up in the scope it is loaded
+/// with, object by object; a library with many references to its own symbols (OpenBLAS: 13,085)
+/// loaded as a deep dependency of the module searches some twenty objects before itself for each.
+/// The module's dlopen then finds the preloaded library by its soname, already relocated. A
+/// preload that fails is skipped: the module's own dlopen names what is missing.
+LoadedModule loadModule(const char* file, const char* symbol, std::string_view what,
+                        std::initializer_list<const char*> preload = {});
 
 /// The error of a module whose interface version is not this core's: "the <what> module <path>
 /// cannot be loaded: its interface version is <found>, this symdock needs <needed>".
@@ -60,9 +70,10 @@ struct CxxModule {
 };
 
 template <class Api>
-CxxModule<Api> loadCxxModule(const char* file, const char* symbol, std::string_view what, int abi) {
+CxxModule<Api> loadCxxModule(const char* file, const char* symbol, std::string_view what, int abi,
+                             std::initializer_list<const char*> preload = {}) {
   CxxModule<Api> m;
-  const LoadedModule loaded = loadModule(file, symbol, what);
+  const LoadedModule loaded = loadModule(file, symbol, what, preload);
   m.error = loaded.error;
   if (loaded.entry == nullptr) return m;
   const Api* api = reinterpret_cast<const Api* (*)()>(loaded.entry)();

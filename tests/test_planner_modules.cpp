@@ -91,6 +91,24 @@ int loadedCount(const std::string& name) {
   return count.n;
 }
 
+/// The position of the file `name` in this process's list of loaded objects (dl_iterate_phdr: in
+/// the order they were loaded), -1 when it is not loaded.
+int loadPosition(const std::string& name) {
+  struct Find {
+    std::string name;
+    int i = 0, at = -1;
+  } find{name};
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* data) {
+        auto* f = static_cast<Find*>(data);
+        if (f->at < 0 && info->dlpi_name != nullptr && fs::path(info->dlpi_name).filename() == f->name) f->at = f->i;
+        ++f->i;
+        return 0;
+      },
+      &find);
+  return find.at;
+}
+
 /// Whether a file whose name starts with `library` is mapped into this process.
 bool mapped(const std::string& library) { return readFile("/proc/self/maps").find("/" + library) != std::string::npos; }
 
@@ -145,7 +163,22 @@ TEST(PlannerModules, EachIsLoadedOnItsFirstUseOnlyAndOnce) {
         const ipopt_module::IpoptModule* ipopt = &ipopt_module::ipoptModule();
         const IpoptSolver again;
         const bool ipopt_once = loadedCount(kIpopt.file) == 1 && ipopt == &ipopt_module::ipoptModule();
-        std::exit(mapped(kIpopt.library) && ipopt_once ? 0 : 4);
+        // The BLAS was preloaded (module_loader_detail.hpp): loaded before the module, and once.
+        const bool preloaded = loadedCount(ipopt_module::kBlasSoname) == 1 &&
+                               loadPosition(ipopt_module::kBlasSoname) < loadPosition(kIpopt.file);
+        std::exit(mapped(kIpopt.library) && ipopt_once && preloaded ? 0 : 4);
+      },
+      ::testing::ExitedWithCode(0), "");
+}
+
+// A preload that cannot be loaded is skipped; the module loads.
+TEST(PlannerModules, AMissingPreloadIsSkipped) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        const symdock::module_detail::LoadedModule m = symdock::module_detail::loadModule(
+            kOmpl.file, kOmpl.symbol, kOmpl.what, {"libsymdock_no_such_library.so.7"});
+        std::exit(m.entry != nullptr && m.error.empty() ? 0 : 1);
       },
       ::testing::ExitedWithCode(0), "");
 }
