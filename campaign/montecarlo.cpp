@@ -52,7 +52,7 @@ namespace {
 MonteCarloCampaign savedPlanCampaign(const MonteCarloOptions& options) {
   const fs::path dir(options.plan);
   PlanDirectory pd = readPlanDirectory(dir);
-  MonteCarloCampaign c{options, std::move(pd.problem), {}, sha256Hex(pd.problem_bytes), {}, dir.string(), nullptr};
+  MonteCarloCampaign c{options, std::move(pd.problem), {}, sha256Hex(pd.problem_bytes), {}, dir.string(), nullptr, {}};
   const Json report = [&] {
     try {
       return Json::parse(readBytes(dir / kPlanJsonFile, kExitProblem));
@@ -92,7 +92,7 @@ MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options) {
 
 MonteCarloCampaign prepareMontecarlo(const MonteCarloOptions& options, DockingProblem nominal) {
   checkOptions(options);
-  MonteCarloCampaign c{options, std::move(nominal), {}, {}, {}, {}, nullptr};
+  MonteCarloCampaign c{options, std::move(nominal), {}, {}, {}, {}, nullptr, {}};
   PlanOptions po;
   po.objective = c.nominal.planning.objective;
   po.validation.simulator = simulatorOptions(c.nominal, options.dispersions.drive);

@@ -99,7 +99,7 @@ TEST_F(HandoffFlightC, FolderCarriesTheTrackerSourcesByteForByteAndTheManifest) 
     EXPECT_EQ(slurp(dir_ / "fc" / name), slurp(kFlightDir / name)) << name;
     EXPECT_EQ(std::string(bytes), slurp(kFlightDir / name)) << name;
   }
-  for (const fs::path sub : {fs::path(), fs::path("example")}) {
+  for (const fs::path& sub : {fs::path(), fs::path("example")}) {
     for (const auto& e : fs::directory_iterator(kFlightDir / sub)) {
       const std::string ext = e.path().extension().string();
       if (e.is_regular_file() && (ext == ".c" || ext == ".h" || ext == ".ld")) {
