@@ -94,6 +94,23 @@ TEST(PlanWitnessStart, LongChainReplannedFromTheWitness) {
   EXPECT_THROW(plan(p, o), std::invalid_argument);
 }
 
+namespace {
+
+/// The default plan of `p`, which must land within the witness start's gap of the bound's witness
+/// time without a witness start.
+PlanResult planWithinTheGap(const DockingProblem& p, const PlanOptions& o) {
+  PlanResult r = plan(p, o);
+  EXPECT_EQ(r.status, PlanStatus::Planned) << r.message;
+  EXPECT_TRUE(r.bound.has_value() && std::isfinite(r.bound->witness_time) && r.optimization);
+  if (!r.bound || !r.optimization) return r;
+  EXPECT_FALSE(r.witness_start);
+  EXPECT_GE(r.optimization->duration, r.bound->value);
+  EXPECT_LE(r.optimization->duration, (1.0 + o.witness_start_gap) * r.bound->witness_time);
+  return r;
+}
+
+}  // namespace
+
 // chain_41_link with straight first (the default): the nearest goal's branch is the witness's, so
 // the first solve lands within the gap and no second solve is made; the same T as the witness
 // start above.
@@ -101,13 +118,9 @@ TEST(PlanWitnessStart, TheStraightMotionsBranchNeedsNoWitnessStart) {
   const DockingProblem p = load("chain_41_link");
   PlanOptions o;
   o.compare_resolved_rate = false;
-  const PlanResult r = plan(p, o);
-  ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
-  ASSERT_TRUE(r.bound.has_value());
-  ASSERT_EQ(r.sampling->path_source, SamplingResult::PathSource::StraightFirst);
-  EXPECT_FALSE(r.witness_start);
-  EXPECT_GE(r.optimization->duration, r.bound->value);
-  EXPECT_LE(r.optimization->duration, (1.0 + o.witness_start_gap) * r.bound->witness_time);
+  const PlanResult r = planWithinTheGap(p, o);
+  ASSERT_TRUE(r.optimization && r.sampling);
+  EXPECT_EQ(r.sampling->path_source, SamplingResult::PathSource::StraightFirst);
   o.sampling.straight_first = false;
   const PlanResult sampled = plan(p, o);
   ASSERT_EQ(sampled.status, PlanStatus::Planned) << sampled.message;
@@ -118,15 +131,9 @@ TEST(PlanWitnessStart, TheStraightMotionsBranchNeedsNoWitnessStart) {
 
 // A plan already within the gap of its witness is not re-planned (homogeneous_12_link: ~0.05 %).
 TEST(PlanWitnessStart, NotTriedCloseToTheWitness) {
-  const DockingProblem p = load("homogeneous_12_link");
   PlanOptions o;
   o.compare_resolved_rate = false;
-  const PlanResult r = plan(p, o);
-  ASSERT_EQ(r.status, PlanStatus::Planned) << r.message;
-  ASSERT_TRUE(r.bound.has_value());
-  EXPECT_FALSE(r.witness_start);
-  ASSERT_TRUE(std::isfinite(r.bound->witness_time));
-  EXPECT_LE(r.optimization->duration, (1.0 + o.witness_start_gap) * r.bound->witness_time);
+  planWithinTheGap(load("homogeneous_12_link"), o);
 }
 
 // A moving target: the bound has a witness posture, but a path to one posture is for static targets
