@@ -422,8 +422,9 @@ std::string omplLog(const std::vector<BenchRecord>& t, const std::string& proble
   s += fmt::format("Experiment {}\n", problem);
   s += fmt::format("1 experiment properties\nlinks INTEGER = {}\n", rows.empty() ? std::size_t{0} : rows.front()->links);
   s += fmt::format("Running on {}\nStarting at {}\n", host, date);
-  s += "<<<|\nsymdock bench: the sampling stage of symdock plan (RRTConnect in the symmetric joint space, certified "
-       "motions, simplified and interpolated path), one run per sampling seed\n|>>>\n";
+  s += "<<<|\nsymdock bench: the sampling stage of symdock plan (the certified straight joint motion to the nearest "
+       "goal where one certifies, else RRTConnect in the symmetric joint space, certified motions, simplified path; "
+       "interpolated), one run per sampling seed\n|>>>\n";
   s += fmt::format("{} is the random seed\n", rows.empty() ? std::uint64_t{1} : rows.front()->seed);
   s += fmt::format("{} seconds per run\n0 MB per run\n{} runs per planner\n", SamplingOptions{}.time_limit, rows.size());
   s += fmt::format("{:.6f} seconds spent to collect the data\n", total);
