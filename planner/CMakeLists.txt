@@ -68,13 +68,5 @@ symdock_add_module(TARGET symdock_ipopt_module FILE symdock_ipopt SOURCES ipopt_
 target_compile_features(symdock_ipopt_module PRIVATE cxx_std_20)
 target_link_libraries(symdock_ipopt_module PRIVATE PkgConfig::IPOPT ${SCOTCH_LIBRARY} ${AMD_LIBRARY} LAPACK::LAPACK
                                                    Eigen3::Eigen)  # Eigen: ipopt_solver.hpp's types
-# TLS descriptors: the KKT solver's thread_local scratch, in a dlopen'ed object, is reached without
-# a __tls_get_addr call per access (GCC's clones of its helpers re-derive the address each call:
-# 5 % of a Table 1 plan's instructions with the default dialect).
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag(-mtls-dialect=gnu2 SYMDOCK_HAVE_TLSDESC)
-if(SYMDOCK_HAVE_TLSDESC)
-  target_compile_options(symdock_ipopt_module PRIVATE -mtls-dialect=gnu2)
-endif()
 # Everything that links the planner finds the modules built.
 add_dependencies(symdock_planner symdock_ompl_module symdock_ipopt_module)

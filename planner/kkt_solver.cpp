@@ -100,7 +100,7 @@ struct Scratch {
 
 /// This thread's scratch. Not inlined: the helpers then take it as the reference they are given,
 /// where GCC's constant propagation would otherwise turn their parameter into the thread_local's
-/// address and compute it anew (a TLS-descriptor call, in the dlopen'ed Ipopt module) at each use.
+/// address and compute it anew (a __tls_get_addr call, in the dlopen'ed Ipopt module) at each use.
 [[gnu::noinline]] Scratch& scratch() {
   thread_local Scratch s;
   return s;
