@@ -33,6 +33,13 @@ if(SYMDOCK_SANITIZE OR SYMDOCK_FUZZ)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(SYMDOCK_SANITIZE)
+  # Debian's g++ links with --as-needed unless -fsanitize is given (its specs); the sanitizer build
+  # links as the Release build does, so that its binaries need only what they use (no OMPL or
+  # Ipopt: tests/test_planner_modules.cpp). The sanitizer runtimes stay needed (the driver links
+  # them with --no-as-needed).
+  add_link_options(-Wl,--as-needed)
+endif()
 
 include(GNUInstallDirs)
 include(cmake/SymdockLibrary.cmake)
