@@ -2,8 +2,8 @@
 # sample table, limits, CRC-32 and SHA-256, the export formats' writers and readers, verification,
 # and atomic output files. The public interface shows nlohmann::json and fmt; yaml-cpp and libdl are
 # used inside. OpenSSL's libcrypto (EVP SHA-256) is not linked: handoff/checksum.cpp dlopens it by
-# its soname on the first SHA-256, so only its headers are needed here. HDF5 is not linked: the hdf5 format loads the
-# HDF5 module below on first use (handoff/hdf5_module_detail.hpp).
+# its soname on the first SHA-256, so only its headers are needed here. HDF5 is not linked: the
+# hdf5 format loads the HDF5 module below on first use (handoff/hdf5_module_detail.hpp).
 symdock_add_library(NAME handoff DEPS symdock::planner fmt::fmt nlohmann_json::nlohmann_json
                     PRIVATE yaml-cpp ${CMAKE_DL_LIBS})
 target_include_directories(symdock_handoff PRIVATE ${OPENSSL_INCLUDE_DIR})

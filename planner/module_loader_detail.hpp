@@ -43,8 +43,9 @@ std::vector<std::filesystem::path> moduleFolders();
 /// `preload`: system libraries the module depends on, dlopen'ed by soname (RTLD_LAZY | RTLD_LOCAL,
 /// the system's library search) in that order before the module, each with its own dependencies
 /// only. The dynamic loader looks each symbol relocation of a library up in the scope it is loaded
-/// with, object by object; a library with many references to its own symbols (OpenBLAS: 13,085)
-/// loaded as a deep dependency of the module searches some twenty objects before itself for each.
+/// with, object by object; a library with many references to its own symbols (OpenBLAS's kernel
+/// tables) loaded as a deep dependency of the module searches every library ahead of it in the
+/// module's dependency list for each (docs/benchmarks.md "Start-up").
 /// The module's dlopen then finds the preloaded library by its soname, already relocated. A
 /// preload that fails is skipped: the module's own dlopen names what is missing.
 LoadedModule loadModule(const char* file, const char* symbol, std::string_view what,

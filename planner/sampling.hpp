@@ -17,9 +17,9 @@
 // The planner runs only when no straight motion certifies, or when straight_first is off.
 // When the planner ends without a path (its time limit, or max_iterations) and straight_first is
 // off, the straight joint motion from q_start to the nearest goal configuration whose continuous
-// motion certifies (StructureChecker::checkMotion) is the path (PathSource::StraightFallback; not simplified): in 100
-// dimensions the sampler's steps rarely connect even where the direct motion is free. NoPath only
-// when no such motion exists either.
+// motion certifies (StructureChecker::checkMotion) is the path (PathSource::StraightFallback; not
+// simplified): in 100 dimensions the sampler's steps rarely connect even where the direct motion is
+// free. NoPath only when no such motion exists either.
 //
 // Moving target (target.velocity != 0). Its position in that frame is p(t) = target.position +
 // target.velocity * t, so the goal region is built at p(t_arr), the predicted position at an estimated
