@@ -1,7 +1,8 @@
 // The planner's run-time modules (docs/architecture.md "The run-time modules"): no symdock binary
 // links OMPL or Ipopt (libsymdock_ompl.so and libsymdock_ipopt.so do), and the modules need no
-// symbol of the core; a process maps OMPL only once it plans and Ipopt only once it makes an
-// IpoptSolver, and loads each module once; a binary copied where a module is not (or is broken)
+// symbol of the core; a process maps OMPL only once it runs a sampling planner (not for a certified
+// straight motion) and Ipopt only once it makes an IpoptSolver (its BLAS preloaded), and loads each
+// module once; a binary copied where a module is not (or is broken)
 // refuses to plan with one line naming the module's path and dlerror(), exit 20, and nothing
 // written, while the commands that do not plan work; the modules are found beside the binary
 // (../lib/symdock), never through LD_LIBRARY_PATH.
