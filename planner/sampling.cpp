@@ -13,6 +13,7 @@
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace symdock {
 
@@ -110,11 +111,22 @@ const char* toString(SamplingResult::PathSource source) {
 
 namespace {
 
+/// The first of `goals` (nearest first) whose straight joint motion from q_start certifies, or null
+/// (also once the deadline has expired: every motion check then fails).
+const VecX* nearestStraightGoal(const StructureChecker& checker, const VecX& q_start, const std::vector<VecX>& goals,
+                                const Deadline* deadline) {
+  for (const VecX& g : goals) {
+    if (deadline && deadline->expired()) return nullptr;
+    if (checker.checkMotion(q_start, g)) return &g;
+  }
+  return nullptr;
+}
+
 /// The Solved result through `vertices` (start..goal, each segment certified): the waypoints,
 /// interpolated at options.resolution on the segments, the length and the message.
 SamplingResult finishPath(const VecX& q_start, const std::vector<VecX>& vertices, const SamplingOptions& options,
                           const std::string& moving_note, std::chrono::steady_clock::time_point t0,
-                          SamplingResult& result) {
+                          SamplingResult result) {
   result.path.push_back(q_start);
   for (std::size_t k = 1; k < vertices.size(); ++k) {
     const VecX a = result.path.back(), b = vertices[k];
@@ -258,12 +270,9 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   // Straight first (file comment): the nearest goal whose straight motion certifies is the path, and
   // the planner is not run.
   if (options.straight_first) {
-    for (const VecX& g : goals) {
-      if (deadline && deadline->expired()) break;
-      if (checker->checkMotion(q_start, g)) {
-        result.path_source = SamplingResult::PathSource::StraightFirst;
-        return finishPath(q_start, {q_start, g}, options, moving_note, t0, result);
-      }
+    if (const VecX* g = nearestStraightGoal(*checker, q_start, goals, deadline)) {
+      result.path_source = SamplingResult::PathSource::StraightFirst;
+      return finishPath(q_start, {q_start, *g}, options, moving_note, t0, std::move(result));
     }
   }
   ompl_module::OmplRequest request;
@@ -295,15 +304,9 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
   result.planning_time = answer.planning_time;
   // When the planner finds nothing, the straight joint motion to the nearest goal whose motion is
   // certified (high-dimensional chains, where the sampler's steps rarely connect).
-  const VecX* straight = nullptr;
-  if (!answer.exact && !options.straight_first && !(deadline && deadline->expired())) {  // else tried above
-    for (const VecX& g : goals) {
-      if (checker->checkMotion(q_start, g)) {
-        straight = &g;
-        break;
-      }
-    }
-  }
+  const VecX* straight = !answer.exact && !options.straight_first  // else tried above
+                             ? nearestStraightGoal(*checker, q_start, goals, deadline)
+                             : nullptr;
   if (!answer.exact && !straight) {
     std::ostringstream os;
     os << result.planner << " found no path within " << options.time_limit << " s";
@@ -325,7 +328,7 @@ SamplingResult planJointPath(const DockingProblem& problem, const VecX& q_start,
       vertices.emplace_back(Eigen::Map<const VecX>(answer.path.data() + k * static_cast<std::size_t>(N), N));
     }
   }
-  return finishPath(q_start, vertices, options, moving_note, t0, result);
+  return finishPath(q_start, vertices, options, moving_note, t0, std::move(result));
 }
 
 bool setGlobalSeed(std::uint64_t seed) {
