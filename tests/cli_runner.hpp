@@ -88,6 +88,39 @@ inline std::string needed(const std::filesystem::path& file) {
   return r.out;
 }
 
+/// The binaries that hold symdock's core, beside the executable `binary`: it, symdock-mpi and the
+/// Python extension (python/symdock/_core*.so) when they are built.
+inline std::vector<std::filesystem::path> coreBinaries(const std::filesystem::path& binary) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> binaries{binary};
+  if (fs::exists(binary.parent_path() / "symdock-mpi")) binaries.push_back(binary.parent_path() / "symdock-mpi");
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(binary.parent_path() / ".." / "python" / "symdock", ec)) {
+    if (e.path().filename().string().rfind("_core", 0) == 0 && e.path().extension() == ".so") binaries.push_back(e.path());
+  }
+  return binaries;
+}
+
+/// No core binary (coreBinaries) loads a library whose file name contains one of `libraries`:
+/// neither by its own NEEDED entries nor through another library (ldd).
+inline void expectNoCoreBinaryLoads(const std::filesystem::path& binary, const std::vector<std::string>& libraries) {
+  for (const std::filesystem::path& b : coreBinaries(binary)) {
+    const std::string own = needed(b);
+    EXPECT_NE(own.find("libc.so"), std::string::npos) << b;  // the check reads NEEDED at all
+    const RunResult ldd = shell("ldd '" + b.string() + "'");
+    EXPECT_EQ(ldd.code, 0) << ldd.err;
+    for (const std::string& library : libraries) {
+      EXPECT_EQ(own.find(library), std::string::npos) << b << " links " << library << ":\n" << own;
+      EXPECT_EQ(ldd.out.find(library), std::string::npos) << b << " loads " << library << ":\n" << ldd.out;
+    }
+  }
+}
+
+/// Whether a file whose name starts with `library` ("libhdf5") is mapped into this process.
+inline bool mapped(const std::string& library) {
+  return readFile("/proc/self/maps").find("/" + library) != std::string::npos;
+}
+
 /// The last stderr line (the earlier ones are progress).
 inline std::string lastLine(const std::string& err) {
   const std::vector<std::string> l = lines(err);

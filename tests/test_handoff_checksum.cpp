@@ -41,9 +41,7 @@ TEST(HandoffChecksum, Crc32DoublesIsTheCrcOfTheLittleEndianBytes) {
 }
 
 /// Whether libcrypto is mapped into this process.
-bool libcryptoMapped() {
-  return symdock::testing::readFile("/proc/self/maps").find("/libcrypto.so") != std::string::npos;
-}
+bool libcryptoMapped() { return symdock::testing::mapped("libcrypto.so"); }
 
 TEST(HandoffChecksum, LibcryptoIsLoadedOnTheFirstSha256Only) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");  // a fresh process, which has loaded nothing yet
@@ -58,17 +56,7 @@ TEST(HandoffChecksum, LibcryptoIsLoadedOnTheFirstSha256Only) {
 }
 
 TEST(HandoffChecksum, NoSymdockBinaryLinksLibcrypto) {
-  const std::filesystem::path binary = SYMDOCK_BINARY;
-  std::vector<std::filesystem::path> binaries{binary};
-  if (std::filesystem::exists(binary.parent_path() / "symdock-mpi")) binaries.push_back(binary.parent_path() / "symdock-mpi");
-  for (const auto& b : binaries) {
-    const std::string needed = symdock::testing::needed(b);
-    EXPECT_NE(needed.find("libc.so"), std::string::npos) << b;  // the check reads NEEDED at all
-    EXPECT_EQ(needed.find("libcrypto"), std::string::npos) << b << " links libcrypto:\n" << needed;
-    const symdock::testing::RunResult ldd = symdock::testing::shell("ldd '" + b.string() + "'");  // nor through another
-    EXPECT_EQ(ldd.code, 0) << ldd.err;
-    EXPECT_EQ(ldd.out.find("libcrypto"), std::string::npos) << b << ":\n" << ldd.out;
-  }
+  symdock::testing::expectNoCoreBinaryLoads(SYMDOCK_BINARY, {"libcrypto"});
 }
 
 TEST(HandoffChecksum, Sha256FipsExamples) {

@@ -47,19 +47,7 @@ void expectModuleError(const RunResult& r, int code, const fs::path& module, con
 }
 
 TEST(H5Module, NoSymdockBinaryLinksHdf5ButTheModuleDoes) {
-  std::vector<fs::path> binaries{kBinary};
-  if (fs::exists(kBinary.parent_path() / "symdock-mpi")) binaries.push_back(kBinary.parent_path() / "symdock-mpi");
-  std::error_code ec;  // the Python extension, when it is built
-  for (const auto& e : fs::directory_iterator(kBinary.parent_path() / ".." / "python" / "symdock", ec)) {
-    if (e.path().filename().string().rfind("_core", 0) == 0 && e.path().extension() == ".so") binaries.push_back(e.path());
-  }
-  for (const fs::path& b : binaries) {
-    EXPECT_EQ(needed(b).find("libhdf5"), std::string::npos) << b << " links HDF5:\n" << needed(b);
-    const RunResult ldd = shell("ldd '" + b.string() + "'");  // nor through another library
-    EXPECT_EQ(ldd.code, 0) << ldd.err;
-    EXPECT_EQ(ldd.out.find("libhdf5"), std::string::npos) << b << ":\n" << ldd.out;
-    EXPECT_NE(needed(b).find("libc.so"), std::string::npos) << b;  // the check reads NEEDED at all
-  }
+  symdock::testing::expectNoCoreBinaryLoads(kBinary, {"libhdf5"});
   const std::string module = symdock::export_detail::hdf5Module().path;
   ASSERT_TRUE(fs::exists(module)) << module;
   EXPECT_NE(needed(module).find("libhdf5_serial.so"), std::string::npos) << needed(module);
@@ -68,7 +56,7 @@ TEST(H5Module, NoSymdockBinaryLinksHdf5ButTheModuleDoes) {
 }
 
 /// Whether libhdf5 is mapped into this process.
-bool hdf5Mapped() { return readFile("/proc/self/maps").find("libhdf5") != std::string::npos; }
+bool hdf5Mapped() { return symdock::testing::mapped("libhdf5"); }
 
 TEST(H5Module, LoadedOnTheFirstHdf5WriteOnly) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");  // a fresh process, which has loaded nothing yet

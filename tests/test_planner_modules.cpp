@@ -21,6 +21,7 @@
 #include <link.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -56,17 +57,6 @@ using symdock::testing::lastLine;
 using symdock::testing::needed;
 using symdock::testing::shell;
 
-/// The binaries that hold the core: symdock, symdock-mpi and the Python extension when built.
-std::vector<fs::path> coreBinaries() {
-  std::vector<fs::path> binaries{kBinary};
-  if (fs::exists(kBinary.parent_path() / "symdock-mpi")) binaries.push_back(kBinary.parent_path() / "symdock-mpi");
-  std::error_code ec;
-  for (const auto& e : fs::directory_iterator(kBinary.parent_path() / ".." / "python" / "symdock", ec)) {
-    if (e.path().filename().string().rfind("_core", 0) == 0 && e.path().extension() == ".so") binaries.push_back(e.path());
-  }
-  return binaries;
-}
-
 /// The build tree's module folder (build/lib/symdock), as the loader of this test program finds it.
 fs::path moduleFolder() {
   for (const fs::path& d : symdock::module_detail::moduleFolders()) {
@@ -76,52 +66,36 @@ fs::path moduleFolder() {
   return {};
 }
 
-/// How many loaded objects of this process are the file `name` (dl_iterate_phdr).
+/// The file names of this process's loaded objects, in the order they were loaded (dl_iterate_phdr).
+std::vector<std::string> loadedObjects() {
+  std::vector<std::string> names;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, std::size_t, void* data) {
+        static_cast<std::vector<std::string>*>(data)->push_back(
+            info->dlpi_name != nullptr ? fs::path(info->dlpi_name).filename().string() : std::string());
+        return 0;
+      },
+      &names);
+  return names;
+}
+
+/// How many loaded objects of this process are the file `name`.
 int loadedCount(const std::string& name) {
-  struct Count {
-    std::string name;
-    int n = 0;
-  } count{name};
-  dl_iterate_phdr(
-      [](dl_phdr_info* info, std::size_t, void* data) {
-        auto* c = static_cast<Count*>(data);
-        if (info->dlpi_name != nullptr && fs::path(info->dlpi_name).filename() == c->name) ++c->n;
-        return 0;
-      },
-      &count);
-  return count.n;
+  const std::vector<std::string> names = loadedObjects();
+  return static_cast<int>(std::count(names.begin(), names.end(), name));
 }
 
-/// The position of the file `name` in this process's list of loaded objects (dl_iterate_phdr: in
-/// the order they were loaded), -1 when it is not loaded.
+/// The position of the file `name` among this process's loaded objects, -1 when it is not loaded.
 int loadPosition(const std::string& name) {
-  struct Find {
-    std::string name;
-    int i = 0, at = -1;
-  } find{name};
-  dl_iterate_phdr(
-      [](dl_phdr_info* info, std::size_t, void* data) {
-        auto* f = static_cast<Find*>(data);
-        if (f->at < 0 && info->dlpi_name != nullptr && fs::path(info->dlpi_name).filename() == f->name) f->at = f->i;
-        ++f->i;
-        return 0;
-      },
-      &find);
-  return find.at;
+  const std::vector<std::string> names = loadedObjects();
+  const auto it = std::find(names.begin(), names.end(), name);
+  return it == names.end() ? -1 : static_cast<int>(it - names.begin());
 }
 
-/// Whether a file whose name starts with `library` is mapped into this process.
-bool mapped(const std::string& library) { return readFile("/proc/self/maps").find("/" + library) != std::string::npos; }
+using symdock::testing::mapped;
 
 TEST(PlannerModules, NoSymdockBinaryLinksOmplOrIpoptButTheirModulesDoWithoutCoreSymbols) {
-  for (const fs::path& b : coreBinaries()) {
-    const RunResult ldd = shell("ldd '" + b.string() + "'");  // nor through another library
-    EXPECT_EQ(ldd.code, 0) << ldd.err;
-    for (const char* library : {"libompl", "libipopt", "libdmumps", "libscotch", "libgfortran"}) {
-      EXPECT_EQ(ldd.out.find(library), std::string::npos) << b << " loads " << library << ":\n" << ldd.out;
-    }
-    EXPECT_NE(needed(b).find("libc.so"), std::string::npos) << b;  // the check reads NEEDED at all
-  }
+  symdock::testing::expectNoCoreBinaryLoads(kBinary, {"libompl", "libipopt", "libdmumps", "libscotch", "libgfortran"});
   for (const Module& m : kModules) {
     SCOPED_TRACE(m.what);
     const fs::path module = moduleFolder() / m.file;
