@@ -235,6 +235,22 @@ TEST(Controllers, SimulatorHoldsDoNotAllocate) {
 #endif
 }
 
+namespace {
+
+/// `b` is the flight `a` (captured) to the bit: its outcome, final state and summary figures.
+void expectSameFlight(const DockingResult& a, const DockingResult& b) {
+  ASSERT_EQ(a.status, DockingStatus::Captured) << a.message;
+  EXPECT_EQ(b.status, a.status);
+  EXPECT_EQ(b.time, a.time);
+  EXPECT_EQ(b.final_error, a.final_error);
+  EXPECT_EQ(b.frame_rotation, a.frame_rotation);
+  EXPECT_EQ(b.final_joints, a.final_joints);
+  EXPECT_EQ(b.peak_rate_change, a.peak_rate_change);
+  EXPECT_EQ(b.final_end_a_velocity, a.final_end_a_velocity);
+}
+
+}  // namespace
+
 // The simulators of a thread share their integrators (CvodesIntegrator::rebind): a flight after
 // other flights on this thread (other chains, drives, guards) equals the same flight on a new
 // thread, whose integrators are new, to the bit.
@@ -251,12 +267,7 @@ TEST(Controllers, FlightWithAPooledIntegratorEqualsANewOne) {
     simulateDocking(other, controllerOf(ControllerKind::Conventional), task, driveOptions(Drive::Kinematic));
     simulateDocking(other, {}, task, driveOptions(Drive::Torque));
     const DockingResult pooled = simulateDocking(p.chain, {}, task, driveOptions(drive));
-    ASSERT_EQ(fresh.status, DockingStatus::Captured) << fresh.message;
-    EXPECT_EQ(pooled.status, fresh.status);
-    EXPECT_EQ(pooled.time, fresh.time);
-    EXPECT_EQ(pooled.final_error, fresh.final_error);
-    EXPECT_EQ(pooled.final_joints, fresh.final_joints);
-    EXPECT_EQ(pooled.final_end_a_velocity, fresh.final_end_a_velocity);
+    ASSERT_NO_FATAL_FAILURE(expectSameFlight(fresh, pooled));
     ASSERT_EQ(pooled.trace.size(), fresh.trace.size());
     for (std::size_t i = 0; i < fresh.trace.size(); ++i) ASSERT_EQ(pooled.trace.psi[i], fresh.trace.psi[i]) << i;
     EXPECT_EQ(pooled.trace.W, fresh.trace.W);
@@ -541,15 +552,8 @@ TEST(Controllers, GeometryTraceIsTheFullTracesGeometry) {
     const DockingResult full = simulateDocking(p.chain, {}, task, driveOptions(drive));
     task.trace = TraceContent::Geometry;
     const DockingResult geo = simulateDocking(p.chain, {}, task, driveOptions(drive));
-    ASSERT_EQ(full.status, DockingStatus::Captured) << full.message;
-    EXPECT_EQ(geo.status, full.status);
-    EXPECT_EQ(geo.time, full.time);
-    EXPECT_EQ(geo.final_error, full.final_error);
-    EXPECT_EQ(geo.frame_rotation, full.frame_rotation);
-    EXPECT_EQ(geo.final_joints, full.final_joints);
-    EXPECT_EQ(geo.peak_rate_change, full.peak_rate_change);
+    ASSERT_NO_FATAL_FAILURE(expectSameFlight(full, geo));
     EXPECT_EQ(full.final_end_a_velocity, full.trace.v_a.back());
-    EXPECT_EQ(geo.final_end_a_velocity, full.final_end_a_velocity);
     EXPECT_GT(full.final_end_a_velocity.norm(), 0.0);
     ASSERT_EQ(geo.trace.size(), full.trace.size());
     EXPECT_EQ(geo.trace.t, full.trace.t);
