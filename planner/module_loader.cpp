@@ -20,6 +20,18 @@ namespace {
 
 namespace fs = std::filesystem;
 
+/// How a preloaded system library is opened. RTLD_DEEPBIND puts the library's own dependency list
+/// ahead of the global scope for its relocations: OpenBLAS's ~13,000 references to its own kernel
+/// symbols are then found in the first objects searched, not after every library of the program
+/// (docs/benchmarks.md "Start-up"). The preloads are C libraries that interpose nothing and rely
+/// on no interposition but the C library's own; AddressSanitizer, whose allocator must interpose,
+/// refuses RTLD_DEEPBIND, so the sanitizer builds open them in the global-first order.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kPreloadMode = RTLD_LAZY | RTLD_LOCAL;
+#else
+constexpr int kPreloadMode = RTLD_LAZY | RTLD_LOCAL | RTLD_DEEPBIND;
+#endif
+
 /// A function of the core: its address tells which loaded object holds the core.
 void anchor() {}
 
@@ -122,7 +134,7 @@ LoadedModule loadModule(const char* file, const char* symbol, std::string_view w
     }
   }
   m.path = path.string();
-  for (const char* soname : preload) dlopen(soname, RTLD_LAZY | RTLD_LOCAL);  // kept open, as the module
+  for (const char* soname : preload) dlopen(soname, kPreloadMode);  // kept open, as the module
   dlerror();
   // RTLD_LAZY: the module's libraries bind their functions on first call, as a linked program's do;
   // RTLD_NOW would resolve every PLT slot of OMPL's, Ipopt's and MUMPS's libraries up front (7 % of
