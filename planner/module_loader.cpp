@@ -26,7 +26,14 @@ namespace fs = std::filesystem;
 /// (docs/benchmarks.md "Start-up"). The preloads are C libraries that interpose nothing and rely
 /// on no interposition but the C library's own; AddressSanitizer, whose allocator must interpose,
 /// refuses RTLD_DEEPBIND, so the sanitizer builds open them in the global-first order.
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__)  // GCC's
+#define SYMDOCK_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)  // Clang's
+#define SYMDOCK_ASAN 1
+#endif
+#endif
+#ifdef SYMDOCK_ASAN
 constexpr int kPreloadMode = RTLD_LAZY | RTLD_LOCAL;
 #else
 constexpr int kPreloadMode = RTLD_LAZY | RTLD_LOCAL | RTLD_DEEPBIND;
