@@ -49,7 +49,7 @@ find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(fmt REQUIRED CONFIG)
 find_package(Boost 1.74 REQUIRED CONFIG)  # header-only Boost.Math quadrature in kinematics
-find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvodes nvecserial sunmatrixdense sunlinsoldense)
+find_package(SUNDIALS 6.4 REQUIRED CONFIG COMPONENTS cvodes arkode nvecserial sunmatrixdense sunlinsoldense)
 # symdock export / verify: HDF5 (serial, with the high-level H5LT API) and OpenSSL's libcrypto (SHA-256).
 enable_language(C)  # FindHDF5 test-compiles a C program
 set(HDF5_PREFER_PARALLEL OFF)

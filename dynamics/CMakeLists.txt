@@ -1,1 +1,1 @@
-symdock_add_library(NAME dynamics DEPS symdock::kinematics symdock::problems SUNDIALS::cvodes_static SUNDIALS::nvecserial_static SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static)
+symdock_add_library(NAME dynamics DEPS symdock::kinematics symdock::problems SUNDIALS::cvodes_static SUNDIALS::arkode_static SUNDIALS::nvecserial_static SUNDIALS::sunmatrixdense_static SUNDIALS::sunlinsoldense_static)

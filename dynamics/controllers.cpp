@@ -362,7 +362,7 @@ DockingResult simulateDocking(const ChainModel& chain, const ControllerOptions& 
     r.sample_log.push_back(s);
     for (int k = 1; k <= task.trace_substeps; ++k) {
       const double t_next = t + hold * static_cast<double>(k) / static_cast<double>(task.trace_substeps);
-      const StepStatus st = sim.advance(std::max(t_next - sim.t(), 1e-15), thetadot);
+      const StepStatus st = sim.advance(std::max(t_next - sim.t(), 1e-15), thetadot, t + hold);
       record(sim, chain, targetAt(sim.t()), task.trace, measured, q_trace, r.trace);
       if (st.status == SimStatus::Event) {
         r.status = DockingStatus::Singular;
@@ -435,7 +435,7 @@ DockingResult simulateOpenLoop(const ChainModel& chain, const OpenLoopTask& task
   r.message = "open-loop replay completed";
   for (long k = 1; k <= steps; ++k) {
     const double t_next = std::min(task.duration, static_cast<double>(k) * task.output_interval);
-    const StepStatus st = sim.advance(std::max(t_next - sim.t(), 1e-15), task.rates);
+    const StepStatus st = sim.advance(std::max(t_next - sim.t(), 1e-15), task.rates, task.duration);
     record(sim, chain, targetAt(sim.t()), TraceContent::Full, measured, q_trace, r.trace);
     if (st.status == SimStatus::Failure) {
       r.status = DockingStatus::SolverFailure;

@@ -1,4 +1,5 @@
-// symdock — the one RAII wrapper around SUNDIALS CVODES (6.4).  docs/physics.md §7.
+// symdock — the one RAII wrapper around SUNDIALS CVODES (6.4), an OdeIntegrator (integrator.hpp).
+// docs/physics.md §7.
 //
 // CVODES only, never CVODE: the two export the same symbols, and a binary linking both crashes. The state lives in Eigen storage owned by the
 // wrapper, wrapped as a serial N_Vector (N_VMake_Serial) whose arithmetic operations are
@@ -8,8 +9,7 @@
 // checkFlag(), which throws CvodesError naming the call, the flag and CVODES' own message.
 #pragma once
 
-#include "kinematics/types.hpp"
-#include "problems/errors.hpp"
+#include "dynamics/integrator.hpp"
 
 #include <exception>
 #include <functional>
@@ -19,17 +19,8 @@
 
 namespace symdock {
 
-/// A failed SUNDIALS call: what() = "<call> failed: <FLAG_NAME> (<flag>)[: <CVODES message>]".
-class CvodesError : public SolverError {
- public:
-  CvodesError(const std::string& call, int flag, const std::string& what) : SolverError(what), call_(call), flag_(flag) {}
-  const std::string& call() const { return call_; }
-  int flag() const { return flag_; }
-
- private:
-  std::string call_;
-  int flag_;
-};
+/// A failed CVODES call (integrator.hpp's SundialsError).
+using CvodesError = SundialsError;
 
 /// Throws CvodesError when flag < 0 (a CVODES/CV_* flag; the name from CVodeGetReturnFlagName).
 /// `detail` (optional) is appended, e.g. the message CVODES reported.
@@ -51,14 +42,9 @@ struct CvodesOptions {
   bool newton_for_adams = false;
 };
 
-class CvodesIntegrator {
+class CvodesIntegrator final : public OdeIntegrator {
  public:
   using Method = CvodesMethod;
-  /// ydot = f(t, y). Must not allocate; may throw (the exception is carried through CVODES and
-  /// rethrown from integrate()).
-  using RhsFunction = std::function<void(double t, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> ydot)>;
-  /// g(t, y), one entry per root function (CVodeRootInit).
-  using RootFunction = std::function<void(double t, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> g)>;
   /// Dense Jacobian df/dy (column-major over SUNDenseMatrix_Data). Optional: without it CVODES uses
   /// its difference-quotient dense Jacobian.
   using JacobianFunction = std::function<void(double t, const Eigen::Ref<const VecX>& y,
@@ -66,28 +52,16 @@ class CvodesIntegrator {
 
   using Options = CvodesOptions;
 
-  struct Stats {
-    long steps = 0, rhs_evals = 0, jac_evals = 0, lin_setups = 0, error_test_fails = 0;
-    long nonlin_iters = 0, nonlin_conv_fails = 0, root_evals = 0, rhs_evals_jac = 0;
-    double last_step = 0.0;
-  };
-
-  enum class Return {
-    Reached,   ///< tout reached (also when tout == tstop: CVODES then lands exactly on tout)
-    StopTime,  ///< the stop time was reached before tout
-    Root,      ///< a root function changed sign; see rootsFound()
-  };
-
   /// Creates the context, CVODES memory (CVodeCreate + CVodeInit at t = 0, y = 0), tolerances and
   /// solvers. Call reset() with the real initial condition before integrate().
   CvodesIntegrator(int size, RhsFunction rhs, const Options& options = {});
-  ~CvodesIntegrator();
+  ~CvodesIntegrator() override;
   CvodesIntegrator(const CvodesIntegrator&) = delete;
   CvodesIntegrator& operator=(const CvodesIntegrator&) = delete;
   CvodesIntegrator(CvodesIntegrator&&) = delete;
   CvodesIntegrator& operator=(CvodesIntegrator&&) = delete;
 
-  int size() const { return static_cast<int>(y_.size()); }
+  int size() const override { return static_cast<int>(y_.size()); }
   Method method() const { return options_.method; }
 
   /// Whether rebind() can take `size` and `options`: the same size, method and iteration.
@@ -99,32 +73,32 @@ class CvodesIntegrator {
   /// Throws std::logic_error when !canRebind(size(), options).
   void rebind(RhsFunction rhs, const Options& options);
   /// Drops the callbacks and their captures; the integrator is idle until rebind().
-  void unbind();
+  void unbind() override;
 
   void setTolerances(double rtol, double atol);        ///< CVodeSStolerances
   void setMaxSteps(long max_steps);                    ///< CVodeSetMaxNumSteps
   void setMaxStepSize(double max_step);                ///< CVodeSetMaxStep (0: unlimited)
   void setJacobian(JacobianFunction jac);              ///< CVodeSetJacFn (BDF / Newton only)
   /// CVodeRootInit with `count` functions (count = 0 removes them).
-  void setRootFunctions(int count, RootFunction g);
+  void setRootFunctions(int count, RootFunction g) override;
 
   /// (Re)starts at (t0, y0): CVodeReInit, e.g. for zero-order-hold restarts after a command change.
-  void reset(double t0, const RefVecConst& y0);
+  void reset(double t0, const RefVecConst& y0) override;
   /// Integrates towards tout (CV_NORMAL), never past tstop (CVodeSetStopTime) when tstop is given
   /// (pass tstop = tout to land exactly). Throws CvodesError on failure (e.g. CV_TOO_MUCH_WORK).
-  Return integrate(double tout, double tstop);
+  Return integrate(double tout, double tstop) override;
   /// The same without setting a new stop time (CVODES keeps any earlier one that is still active).
   Return integrate(double tout);
 
-  double t() const { return t_; }
-  const VecX& y() const { return y_; }
+  double t() const override { return t_; }
+  const VecX& y() const override { return y_; }
   /// After Return::Root: rootsFound()[i] = +1/-1 when g_i crossed upwards/downwards, else 0.
-  const std::vector<int>& rootsFound() const { return roots_found_; }
+  const std::vector<int>& rootsFound() const override { return roots_found_; }
   /// Interpolated k-th derivative of y at t within the last step (CVodeGetDky).
   void dky(double t, int k, RefVec out) const;
-  Stats stats() const;
+  Stats stats() const override;
   /// The last message CVODES reported through its error handler (empty if none).
-  const std::string& lastMessage() const { return last_message_; }
+  const std::string& lastMessage() const override { return last_message_; }
 
  private:
   struct Callbacks;  // C trampolines (cvodes.cpp)

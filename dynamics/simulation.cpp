@@ -22,26 +22,43 @@ void differences(const In& x, Out&& out) {
 }
 
 /// The integrators of this thread's finished simulators, for its next simulators of the same state
-/// size and method (CvodesIntegrator::rebind): a campaign flies thousands of flights, and creating
-/// and freeing CVODES' memory and solvers was ~2 % of each.
+/// size and integrator (CvodesIntegrator::rebind, ErkIntegrator::rebind): a campaign flies thousands
+/// of flights, and creating and freeing SUNDIALS' memory and solvers was ~2 % of each.
 constexpr std::size_t kPooledIntegrators = 4;
 
-std::vector<std::unique_ptr<CvodesIntegrator>>& integratorPool() {
-  thread_local std::vector<std::unique_ptr<CvodesIntegrator>> pool;
+std::vector<std::unique_ptr<OdeIntegrator>>& integratorPool() {
+  thread_local std::vector<std::unique_ptr<OdeIntegrator>> pool;
   return pool;
 }
 
-std::unique_ptr<CvodesIntegrator> takeIntegrator(int size, CvodesIntegrator::RhsFunction rhs, const CvodesOptions& options) {
+/// A pooled integrator of this kind (Integrator), rebound by `canTake` and `rebind`, else a new one.
+template <class Integrator, class CanTake, class Rebind>
+std::unique_ptr<OdeIntegrator> fromPool(CanTake canTake, Rebind rebind) {
   auto& pool = integratorPool();
   for (auto it = pool.begin(); it != pool.end(); ++it) {
-    if ((*it)->canRebind(size, options)) {
-      std::unique_ptr<CvodesIntegrator> integrator = std::move(*it);
+    auto* candidate = dynamic_cast<Integrator*>(it->get());
+    if (candidate != nullptr && canTake(*candidate)) {
+      std::unique_ptr<OdeIntegrator> integrator = std::move(*it);
       pool.erase(it);
-      integrator->rebind(std::move(rhs), options);
+      rebind(*candidate);
       return integrator;
     }
   }
-  return std::make_unique<CvodesIntegrator>(size, std::move(rhs), options);
+  return nullptr;
+}
+
+std::unique_ptr<OdeIntegrator> takeIntegrator(int size, OdeIntegrator::RhsFunction rhs, IntegrationMethod method,
+                                              const CvodesOptions& options) {
+  if (method == IntegrationMethod::RungeKutta) {
+    const ErkOptions eo{options.rtol, options.atol, options.max_steps, options.max_step};
+    std::unique_ptr<OdeIntegrator> pooled = fromPool<ErkIntegrator>(
+        [&](const ErkIntegrator& i) { return i.size() == size; }, [&](ErkIntegrator& i) { i.rebind(std::move(rhs), eo); });
+    return pooled ? std::move(pooled) : std::make_unique<ErkIntegrator>(size, std::move(rhs), eo);
+  }
+  std::unique_ptr<OdeIntegrator> pooled =
+      fromPool<CvodesIntegrator>([&](const CvodesIntegrator& i) { return i.canRebind(size, options); },
+                                 [&](CvodesIntegrator& i) { i.rebind(std::move(rhs), options); });
+  return pooled ? std::move(pooled) : std::make_unique<CvodesIntegrator>(size, std::move(rhs), options);
 }
 
 }  // namespace
@@ -105,8 +122,8 @@ Simulator::Simulator(const ChainModel& chain, SimulatorOptions options)
       tau_buf_(VecX::Zero(model_.n - 1)),
       psidot_buf_(VecX::Zero(model_.n)),
       measure_rates_(VecX::Zero(model_.n - 1)) {
-  checkFinitePositive("SimulatorOptions.rtol", options_.rtol);
-  checkFinitePositive("SimulatorOptions.atol", options_.atol);
+  if (options_.rtol) checkFinitePositive("SimulatorOptions.rtol", *options_.rtol);
+  if (options_.atol) checkFinitePositive("SimulatorOptions.atol", *options_.atol);
   if (options_.max_steps <= 0) throw std::invalid_argument("SimulatorOptions.max_steps: must be > 0");
   if (!(options_.max_step >= 0.0)) throw std::invalid_argument("SimulatorOptions.max_step: must be >= 0");
   const int n = model_.n;
@@ -129,18 +146,19 @@ Simulator::Simulator(const ChainModel& chain, SimulatorOptions options)
     }
     if (s.max_torque) checkFinitePositive("ServoOptions.max_torque", *s.max_torque);
   }
+  const IntegrationMethod method = options_.method != IntegrationMethod::Auto ? options_.method
+                                   : torque                                   ? IntegrationMethod::Bdf
+                                                                              : IntegrationMethod::RungeKutta;
   CvodesIntegrator::Options io;
-  io.method = options_.method == IntegrationMethod::Adams  ? CvodesIntegrator::Method::Adams
-              : options_.method == IntegrationMethod::Bdf  ? CvodesIntegrator::Method::Bdf
-              : torque                                     ? CvodesIntegrator::Method::Bdf
-                                                           : CvodesIntegrator::Method::Adams;
-  io.rtol = options_.rtol;
-  io.atol = options_.atol;
+  io.method = method == IntegrationMethod::Adams ? CvodesIntegrator::Method::Adams : CvodesIntegrator::Method::Bdf;
+  const bool rk = method == IntegrationMethod::RungeKutta;
+  io.rtol = options_.rtol.value_or(rk ? kRungeKuttaRtol : kCvodesRtol);
+  io.atol = options_.atol.value_or(rk ? kRungeKuttaAtol : kCvodesAtol);
   io.max_steps = options_.max_steps;
   io.max_step = options_.max_step;
   y_ = VecX::Zero(torque ? 3 * n : n);
   integrator_ = takeIntegrator(
-      static_cast<int>(y_.size()), [this](double t, const RefVecConst& y, RefVec ydot) { rhs(t, y, ydot); }, io);
+      static_cast<int>(y_.size()), [this](double t, const RefVecConst& y, RefVec ydot) { rhs(t, y, ydot); }, method, io);
   installEvents();
   reset(VecX::Zero(n), VecX::Zero(n));
 }
@@ -210,8 +228,8 @@ void Simulator::resetFromJoints(double psi1, const RefVecConst& theta0, const Re
 void Simulator::currentRates(double t, RefVec thetadot_ref) const {
   if (schedule_) {
     // Inside the segment [segment_lo_, segment_hi_) between breakpoints: the schedule's left limit
-    // at the segment end, so that CVODES' evaluation at the breakpoint itself does not see the next
-    // segment (the integrator restarts there).
+    // at the segment end, so that the integrator's evaluation at the breakpoint itself does not see
+    // the next segment (the integrator restarts there).
     schedule_(std::clamp(t, segment_lo_, segment_hi_), thetadot_ref);
   } else {
     thetadot_ref = command_;
@@ -279,20 +297,22 @@ void Simulator::roots(double t, const RefVecConst& y, RefVec g) {
 
 void Simulator::restart() {
   integrator_->reset(t_, y_);
+  step_stop_ = t_;
   needs_restart_ = false;
 }
 
-StepStatus Simulator::integrateTo(double t_target) {
+StepStatus Simulator::integrateTo(double t_target, double t_stop) {
   StepStatus st;
   if (t_target - t_ <= timeEps(t_)) {
     st.t = t_;
     return st;
   }
   try {
-    const CvodesIntegrator::Return r = integrator_->integrate(t_target, t_target);
+    step_stop_ = std::max(t_stop, t_target);
+    const OdeIntegrator::Return r = integrator_->integrate(t_target, step_stop_);
     y_ = integrator_->y();
-    t_ = (r == CvodesIntegrator::Return::Root) ? integrator_->t() : t_target;
-    if (r == CvodesIntegrator::Return::Root) {
+    t_ = (r == OdeIntegrator::Return::Root) ? integrator_->t() : t_target;
+    if (r == OdeIntegrator::Return::Root) {
       st.status = SimStatus::Event;
       const auto& found = integrator_->rootsFound();
       for (std::size_t i = 0; i < found.size(); ++i) {
@@ -303,7 +323,7 @@ StepStatus Simulator::integrateTo(double t_target) {
       }
       st.message = "event " + std::to_string(st.event) + " at t = " + std::to_string(t_);
     }
-  } catch (const CvodesError& e) {
+  } catch (const SundialsError& e) {
     y_ = integrator_->y();
     t_ = integrator_->t();
     needs_restart_ = true;
@@ -315,6 +335,10 @@ StepStatus Simulator::integrateTo(double t_target) {
 }
 
 StepStatus Simulator::advance(double dt, const RefVecConst& thetadot_command) {
+  return advance(dt, thetadot_command, t_ + dt);
+}
+
+StepStatus Simulator::advance(double dt, const RefVecConst& thetadot_command, double hold_end) {
   checkSize("Simulator::advance: thetadot_command", thetadot_command.size(), model_.n - 1);
   checkFinitePositive("Simulator::advance: dt", dt);
   if (!thetadot_command.allFinite()) throw std::invalid_argument("Simulator::advance: non-finite command");
@@ -329,14 +353,17 @@ StepStatus Simulator::advance(double dt, const RefVecConst& thetadot_command) {
     schedule_ = nullptr;
     needs_restart_ = true;
   }
-  if (thetadot_command != command_) {  // zero-order hold: the RHS jumps, restart CVODES (CVodeReInit)
+  if (thetadot_command != command_) {  // zero-order hold: the RHS jumps, restart the integrator
     command_ = thetadot_command;
     needs_restart_ = true;
   }
-  if (needs_restart_) restart();
   const double wanted = t_ + dt;
   const double target = std::min(wanted, options_.time_limit);
-  st = integrateTo(target);
+  const double stop = std::min(std::max(hold_end, wanted), options_.time_limit);
+  // The integrator's steps may have gone as far as the last stop time: an earlier one restarts it.
+  if (stop < step_stop_ - timeEps(step_stop_)) needs_restart_ = true;
+  if (needs_restart_) restart();
+  st = integrateTo(target, stop);
   if (st.status == SimStatus::Reached && target < wanted) {
     st.status = SimStatus::TimeLimit;
     st.message = "time limit reached";
@@ -371,7 +398,7 @@ Trace Simulator::replay(const RateSchedule& thetadot, double duration, double ou
     if (std::abs(next_bp - next_out) <= timeEps(next_out)) next_bp = next_out;
     setSegment(t_, next_bp);
     const double target = std::min({next_out, next_bp, t_stop});
-    const StepStatus st = integrateTo(target);
+    const StepStatus st = integrateTo(target, std::min(next_bp, t_stop));
     if (st.status != SimStatus::Reached) {
       setSegment(t_, std::numeric_limits<double>::infinity());
       record(trace, columns);

@@ -2,19 +2,21 @@
 //
 // Kinematic drive: the joints follow the commanded rates exactly; the attitude follows from the
 //   conservation of angular momentum, psidot = 1 w - S thetadot with 1^T H psidot = L0 (L0 = 0
-//   normally). State y = psi (n). Default integrator: Adams (non-stiff), rtol 1e-10.
+//   normally). State y = psi (n). Default integrator: ARKODE's explicit Runge-Kutta (Dormand-Prince
+//   5(4), non-stiff), rtol 1e-10.
 // Torque drive: Lagrange's equations H psiddot + c = Q(tau) with joint servos. State
 //   y = [psi (n), psidot (n), theta_ref (n-1), W (1)], size 3n: theta_ref integrates the commanded
 //   rates (the position servo's reference), W = integral of tau . thetadot (the work of the joint
-//   torques, so that T(t) - T(0) = W(t)). Default integrator: BDF (stiff servos), rtol 1e-10.
+//   torques, so that T(t) - T(0) = W(t)). Default integrator: CVODES' BDF (stiff servos), rtol 1e-10.
 //
 // Commands are joint rates thetadot_ref (size n-1, rad/s): held constant between samples by
-// advance() (zero-order hold: CVODES is re-initialised at every change of the command), or a
+// advance() (zero-order hold: the integrator is restarted at every change of the command), or a
 // smooth schedule thetadot(t) replayed by replay(). Events are scalar functions g whose sign changes
-// are located by CVODES root finding; the simulation stops there.
+// are located by the integrator's root finding; the simulation stops there.
 #pragma once
 
 #include "dynamics/cvodes.hpp"
+#include "dynamics/erk.hpp"
 #include "dynamics/multibody.hpp"
 #include "kinematics/chain.hpp"
 #include "kinematics/types.hpp"
@@ -38,7 +40,9 @@ enum class ServoMode {
   Rate,      ///< tau = kp (thetadot_ref - thetadot)                                   kp [N m s/rad]
   Position,  ///< tau = kp (theta_ref - theta) + kd (thetadot_ref - thetadot)     kp [N m/rad], kd [N m s/rad]
 };
-enum class IntegrationMethod { Auto, Adams, Bdf };  ///< Auto: Adams (kinematic), BDF (torque)
+/// Auto: RungeKutta (kinematic), BDF (torque). RungeKutta: ARKODE's explicit Dormand-Prince 5(4)
+/// (erk.hpp; non-stiff drives only); Adams, Bdf: CVODES' (cvodes.hpp).
+enum class IntegrationMethod { Auto, Adams, Bdf, RungeKutta };
 
 /// Default servo time constant tau_s [s]. The default gains are scaled with the posture-independent
 /// inertia scale J = FloatingChain::inertia_scale = trace(H) (>= lambda_max(H)):
@@ -87,12 +91,19 @@ struct JointTrajectory {
   std::vector<double> breakpoints;  ///< times where thetadot is discontinuous (integrator restarts)
 };
 
+/// The default tolerances. CVODES' Adams and BDF: rtol 1e-10, atol 1e-12. The explicit Runge-Kutta
+/// pair: rtol 1e-12, atol 1e-14, which makes its kinematic flights at least as accurate as Adams'
+/// at 1e-10 on every Monte Carlo output (docs/physics.md §7 "Integration") at fewer steps.
+inline constexpr double kCvodesRtol = 1e-10, kCvodesAtol = 1e-12;
+inline constexpr double kRungeKuttaRtol = 1e-12, kRungeKuttaAtol = 1e-14;
+
 struct SimulatorOptions {
   Drive drive = Drive::Kinematic;
   IntegrationMethod method = IntegrationMethod::Auto;
-  double rtol = 1e-10;
-  double atol = 1e-12;          ///< on angles [rad], rates [rad/s] and W [J]
-  long max_steps = 1000000;     ///< CVODES steps per integration call
+  /// Tolerances; unset: the integrator's (kRungeKuttaRtol / kRungeKuttaAtol, kCvodesRtol / kCvodesAtol).
+  std::optional<double> rtol;
+  std::optional<double> atol;   ///< on angles [rad], rates [rad/s] and W [J]
+  long max_steps = 1000000;     ///< integrator steps per integration call
   double max_step = 0.0;        ///< 0: unlimited [s]
   ServoOptions servo;           ///< torque drive only
   double time_limit = std::numeric_limits<double>::infinity();  ///< [s] absolute simulation time
@@ -165,14 +176,21 @@ class Simulator {
   void reset(const RefVecConst& psi0, const RefVecConst& psidot0, double t0 = 0.0);
   /// Starts at rest-momentum (L = 0) from the first link's angle, joint angles and joint rates.
   void resetFromJoints(double psi1, const RefVecConst& theta0, const RefVecConst& thetadot0, double t0 = 0.0);
-  /// Replaces the event functions (CVodeRootInit); the posture events stay.
+  /// Replaces the event functions (the integrator's root functions); the posture events stay.
   void setEvents(std::vector<EventFunction> events);
 
   /// Holds thetadot_command (n-1) for dt seconds (zero-order hold) or until an event / the time limit.
+  /// The integrator's last step ends at t + dt.
   StepStatus advance(double dt, const RefVecConst& thetadot_command);
+  /// The same when the caller holds the command at least until the absolute time hold_end
+  /// (>= t + dt): the integrator steps on towards hold_end and the state at t + dt is its dense
+  /// output, so that outputs within one hold cost no steps of their own (docs/physics.md §7
+  /// "Integration"). A call with another command restarts from that state.
+  StepStatus advance(double dt, const RefVecConst& thetadot_command, double hold_end);
   /// Replays the schedule thetadot(t) for `duration` seconds from now, recording a trace every
-  /// output_interval seconds (and at the end, and at an event). Breakpoints (absolute times) mark
-  /// discontinuities of the schedule: the integrator restarts there.
+  /// output_interval seconds (and at the end, and at an event), each the integrator's dense output.
+  /// Breakpoints (absolute times) mark discontinuities of the schedule: steps end there and the
+  /// integrator restarts.
   Trace replay(const RateSchedule& thetadot, double duration, double output_interval,
                const std::vector<double>& breakpoints = {}, TraceColumns columns = TraceColumns::All);
   Trace replay(const PiecewiseConstantRates& schedule, double duration, double output_interval);
@@ -202,7 +220,7 @@ class Simulator {
   void measure(StateMeasure& m) const;
   /// Only m.psi, m.theta and m.points (the posture; psidot is not evaluated, the rest unchanged).
   void measurePosture(StateMeasure& m) const;
-  CvodesIntegrator::Stats stats() const { return integrator_->stats(); }
+  OdeIntegrator::Stats stats() const { return integrator_->stats(); }
 
  private:
   void rhs(double t, const RefVecConst& y, RefVec ydot);
@@ -211,7 +229,8 @@ class Simulator {
                    const RefVecConst& thetadot_ref, RefVec tau) const;
   void currentRates(double t, RefVec thetadot_ref) const;
   void psidotOf(double t, const RefVecConst& y, RefVec psidot) const;
-  StepStatus integrateTo(double t_target);
+  /// Integrates to t_target, steps never past t_stop (>= t_target).
+  StepStatus integrateTo(double t_target, double t_stop);
   void restart();
   void record(Trace& trace, TraceColumns columns = TraceColumns::All) const;
   void installEvents();
@@ -230,7 +249,8 @@ class Simulator {
   mutable VecX rate_buf_, theta_buf_, thetadot_buf_, tau_buf_, psidot_buf_, measure_rates_;
   mutable StateMeasure record_measure_;  // record()'s
   bool needs_restart_ = true;
-  std::unique_ptr<CvodesIntegrator> integrator_;
+  double step_stop_ = -std::numeric_limits<double>::infinity();  // the last stop time given to the integrator
+  std::unique_ptr<OdeIntegrator> integrator_;
 };
 
 }  // namespace symdock

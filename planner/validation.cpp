@@ -98,6 +98,12 @@ ValidationResult validatePlanWith(const DockingProblem& problem, const FlightPla
   so.events.clear();
   so.posture_events.clear();
   so.time_limit = std::numeric_limits<double>::infinity();
+  // A single-precision tracker's rates carry its rounding (~6e-8 relative) as noise in t, below
+  // which a one-step method's error estimate keeps cutting the step; the multistep Adams method
+  // integrates through it (docs/physics.md §7 "Integration").
+  if (so.method == IntegrationMethod::Auto && so.drive == Drive::Kinematic && tracker.real() == FlightReal::Float) {
+    so.method = IntegrationMethod::Adams;
+  }
   Simulator sim(chain, so);
   const VecX& theta0 = problem.initial.joints;
   sim.resetFromJoints(initialBaseAngle(chain, theta0, 0.0), theta0, VecX::Zero(n - 1));

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
+
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
@@ -614,13 +616,65 @@ TEST(Simulator, DefaultGainsFollowTheInertiaScale) {
 }
 
 TEST(Simulator, IntegratorFailureIsAStatus) {
-  SimulatorOptions opt;
-  opt.max_steps = 3;
-  Simulator sim(table1(), opt);
-  sim.resetFromJoints(0.0, initialTheta(4), VecX::Constant(3, 0.1));
-  const StepStatus st = sim.advance(100.0, VecX::Constant(3, 0.1));
-  EXPECT_EQ(st.status, SimStatus::Failure);
-  EXPECT_NE(st.message.find("CV_TOO_MUCH_WORK"), std::string::npos) << st.message;
+  // The kinematic drive's default integrator (ARKODE) and CVODES' Adams alike.
+  for (const auto& [method, flag] : {std::pair{IntegrationMethod::Auto, "ARK_TOO_MUCH_WORK"},
+                                     std::pair{IntegrationMethod::Adams, "CV_TOO_MUCH_WORK"}}) {
+    SimulatorOptions opt;
+    opt.max_steps = 3;
+    opt.method = method;
+    Simulator sim(table1(), opt);
+    sim.resetFromJoints(0.0, initialTheta(4), VecX::Constant(3, 0.1));
+    const StepStatus st = sim.advance(100.0, VecX::Constant(3, 0.1));
+    EXPECT_EQ(st.status, SimStatus::Failure);
+    EXPECT_NE(st.message.find(flag), std::string::npos) << st.message;
+  }
+}
+
+TEST(Simulator, HeldCommandsWithDenseOutputsAgreeWithATightReference) {
+  // A resolved-rate-like flight: 24 holds of 0.4 s, each with its own command, traced every 0.05 s.
+  // The default kinematic integrator (Runge-Kutta) with the trace points as dense output
+  // (advance(..., hold_end)) and with a step ending at each, and CVODES' Adams at rtol 1e-10 (a step
+  // ending at each), against Adams at rtol 1e-13: the attitude and every traced angle agree, and
+  // the dense flight takes fewer steps.
+  auto fly = [](IntegrationMethod method, std::optional<double> rtol, bool dense, long* steps) {
+    SimulatorOptions opt;
+    opt.method = method;
+    opt.rtol = rtol;
+    if (rtol) opt.atol = *rtol * 1e-2;
+    Simulator sim(table1(), opt);
+    sim.resetFromJoints(0.2, initialTheta(4), VecX::Zero(3));
+    std::vector<VecX> trace;
+    long total = 0;
+    for (int k = 0; k < 24; ++k) {
+      const VecX command = (VecX(3) << 0.3 * std::sin(0.7 * k), -0.4 * std::cos(0.3 * k), 0.25 * std::sin(1.1 * k + 0.5)).finished();
+      const double t0 = sim.t(), hold = 0.4;
+      for (int j = 1; j <= 8; ++j) {
+        const double t_next = t0 + hold * j / 8.0;
+        const StepStatus st = dense ? sim.advance(t_next - sim.t(), command, t0 + hold) : sim.advance(t_next - sim.t(), command);
+        EXPECT_EQ(st.status, SimStatus::Reached);
+        trace.push_back(sim.psi());
+      }
+      total += sim.stats().steps;  // counted from the hold's restart
+    }
+    if (steps) *steps = total;
+    return trace;
+  };
+  const std::vector<VecX> reference = fly(IntegrationMethod::Adams, 1e-13, false, nullptr);
+  long dense_steps = 0, landed_steps = 0, adams_steps = 0;
+  const std::vector<VecX> dense = fly(IntegrationMethod::Auto, std::nullopt, true, &dense_steps);
+  const std::vector<VecX> landed = fly(IntegrationMethod::Auto, std::nullopt, false, &landed_steps);
+  const std::vector<VecX> adams = fly(IntegrationMethod::Adams, std::nullopt, false, &adams_steps);
+  double dense_error = 0.0, landed_error = 0.0, adams_error = 0.0;
+  for (std::size_t i = 0; i < reference.size(); ++i) {
+    dense_error = std::max(dense_error, (dense[i] - reference[i]).cwiseAbs().maxCoeff());
+    landed_error = std::max(landed_error, (landed[i] - reference[i]).cwiseAbs().maxCoeff());
+    adams_error = std::max(adams_error, (adams[i] - reference[i]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(dense_error, 1e-10);
+  EXPECT_LT(landed_error, 1e-10);
+  EXPECT_LE(dense_error, adams_error);
+  EXPECT_LT(dense_steps, landed_steps * 2 / 3);  // 8 landed steps a hold, 2 to 9 dense ones
+  EXPECT_LT(dense_steps, adams_steps / 2);
 }
 
 TEST(Simulator, JointTrajectoryReplayFollowsTheTrajectory) {
