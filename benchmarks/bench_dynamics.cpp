@@ -149,7 +149,7 @@ void BM_Simulate60s(benchmark::State& state) {
     benchmark::DoNotOptimize(trace.t.back());
     steps = sim.stats().steps;
   }
-  state.counters["cvodes_steps"] = static_cast<double>(steps);
+  state.counters["steps"] = static_cast<double>(steps);
 }
 
 }  // namespace
