@@ -1,6 +1,7 @@
 #include "dynamics/erk.hpp"
 
 #include "dynamics/cvodes_vector.hpp"
+#include "dynamics/sundials_callbacks.hpp"
 
 #include <arkode/arkode.h>
 #include <arkode/arkode_erkstep.h>
@@ -35,32 +36,14 @@ void checkNotNull(const void* p, const char* call) {
 struct ErkIntegrator::Callbacks {
   static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<ErkIntegrator*>(user_data);
-    const sunindextype n = N_VGetLength_Serial(y);
-    try {
-      const Eigen::Map<const VecX> y_map(N_VGetArrayPointer(y), n);
-      Eigen::Map<VecX> ydot_map(N_VGetArrayPointer(ydot), n);
-      self->rhs_(t, y_map, ydot_map);
-    } catch (...) {
-      self->pending_ = std::current_exception();
-      return -1;  // unrecoverable: ERKStepEvolve returns ARK_RHSFUNC_FAIL, integrate() rethrows
-    }
-    return 0;
+    return sundials_detail::rhs(self->rhs_, self->pending_, t, y, ydot);
   }
   static int root(sunrealtype t, N_Vector y, sunrealtype* gout, void* user_data) {
     auto* self = static_cast<ErkIntegrator*>(user_data);
-    try {
-      const Eigen::Map<const VecX> y_map(N_VGetArrayPointer(y), N_VGetLength_Serial(y));
-      Eigen::Map<VecX> g_map(gout, self->n_roots_);
-      self->roots_(t, y_map, g_map);
-    } catch (...) {
-      self->pending_ = std::current_exception();
-      return -1;
-    }
-    return 0;
+    return sundials_detail::roots(self->roots_, self->n_roots_, self->pending_, t, y, gout);
   }
   static void error(int, const char* module, const char* function, char* msg, void* user_data) {
-    auto* self = static_cast<ErkIntegrator*>(user_data);
-    self->last_message_ = std::string(module ? module : "") + "::" + (function ? function : "") + ": " + (msg ? msg : "");
+    static_cast<ErkIntegrator*>(user_data)->last_message_ = sundials_detail::message(module, function, msg);
   }
 };
 
