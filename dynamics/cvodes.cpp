@@ -178,8 +178,7 @@ void CvodesIntegrator::setJacobian(JacobianFunction jac) {
 }
 
 void CvodesIntegrator::setRootFunctions(int count, RootFunction g) {
-  if (count < 0) throw std::invalid_argument("setRootFunctions: count must be >= 0, got " + std::to_string(count));
-  if (count > 0 && !g) throw std::invalid_argument("setRootFunctions: empty root function");
+  sundials_detail::checkRootFunctions(count, g);
   roots_ = std::move(g);
   n_roots_ = count;
   roots_found_.assign(static_cast<std::size_t>(count), 0);
@@ -194,14 +193,6 @@ void CvodesIntegrator::reset(double t0, const RefVecConst& y0) {
   checkFlag(CVodeReInit(mem_, t0, nv(nv_y_)), "CVodeReInit", last_message_);
 }
 
-void CvodesIntegrator::rethrowPending() {
-  if (pending_) {
-    std::exception_ptr e = pending_;
-    pending_ = nullptr;
-    std::rethrow_exception(e);
-  }
-}
-
 CvodesIntegrator::Return CvodesIntegrator::integrate(double tout, double tstop) {
   last_message_.clear();
   checkFlag(CVodeSetStopTime(mem_, tstop), "CVodeSetStopTime", last_message_);
@@ -212,7 +203,7 @@ CvodesIntegrator::Return CvodesIntegrator::integrate(double tout) {
   sunrealtype t_reached = t_;
   const int flag = CVode(mem_, tout, nv(nv_y_), &t_reached, CV_NORMAL);
   t_ = t_reached;
-  rethrowPending();
+  sundials_detail::rethrowPending(pending_);
   checkFlag(flag, "CVode", last_message_);
   if (flag == CV_ROOT_RETURN) {
     if (n_roots_ > 0) checkFlag(CVodeGetRootInfo(mem_, roots_found_.data()), "CVodeGetRootInfo");

@@ -103,7 +103,6 @@ class CvodesIntegrator final : public OdeIntegrator {
  private:
   struct Callbacks;  // C trampolines (cvodes.cpp)
   friend struct Callbacks;
-  void rethrowPending();
   void release() noexcept;
 
   Options options_;

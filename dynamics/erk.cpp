@@ -126,8 +126,7 @@ void ErkIntegrator::setMaxStepSize(double max_step) {
 }
 
 void ErkIntegrator::setRootFunctions(int count, RootFunction g) {
-  if (count < 0) throw std::invalid_argument("setRootFunctions: count must be >= 0, got " + std::to_string(count));
-  if (count > 0 && !g) throw std::invalid_argument("setRootFunctions: empty root function");
+  sundials_detail::checkRootFunctions(count, g);
   roots_ = std::move(g);
   n_roots_ = count;
   roots_found_.assign(static_cast<std::size_t>(count), 0);
@@ -144,21 +143,13 @@ void ErkIntegrator::reset(double t0, const RefVecConst& y0) {
   base_ = stats();
 }
 
-void ErkIntegrator::rethrowPending() {
-  if (pending_) {
-    std::exception_ptr e = pending_;
-    pending_ = nullptr;
-    std::rethrow_exception(e);
-  }
-}
-
 ErkIntegrator::Return ErkIntegrator::integrate(double tout, double tstop) {
   last_message_.clear();
   check(ERKStepSetStopTime(mem_, tstop), "ERKStepSetStopTime", last_message_);
   sunrealtype t_reached = t_;
   const int flag = ERKStepEvolve(mem_, tout, nv(nv_y_), &t_reached, ARK_NORMAL);
   t_ = t_reached;
-  rethrowPending();
+  sundials_detail::rethrowPending(pending_);
   check(flag, "ERKStepEvolve", last_message_);
   if (flag == ARK_ROOT_RETURN) {
     if (n_roots_ > 0) check(ERKStepGetRootInfo(mem_, roots_found_.data()), "ERKStepGetRootInfo");

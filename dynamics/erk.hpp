@@ -65,7 +65,6 @@ class ErkIntegrator final : public OdeIntegrator {
   struct Callbacks;  // C trampolines (erk.cpp)
   friend struct Callbacks;
   void configure(const Options& options);
-  void rethrowPending();
   void release() noexcept;
 
   Options options_;

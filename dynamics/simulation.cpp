@@ -47,18 +47,24 @@ std::unique_ptr<OdeIntegrator> fromPool(CanTake canTake, Rebind rebind) {
   return nullptr;
 }
 
+/// The integrator of `method` (not Auto) with `options`' tolerances (else the method's defaults)
+/// and step limits: a pooled one rebound, else a new one.
 std::unique_ptr<OdeIntegrator> takeIntegrator(int size, OdeIntegrator::RhsFunction rhs, IntegrationMethod method,
-                                              const CvodesOptions& options) {
+                                              const SimulatorOptions& options) {
   if (method == IntegrationMethod::RungeKutta) {
-    const ErkOptions eo{options.rtol, options.atol, options.max_steps, options.max_step};
+    const ErkOptions eo{options.rtol.value_or(kRungeKuttaRtol), options.atol.value_or(kRungeKuttaAtol),
+                        options.max_steps, options.max_step};
     std::unique_ptr<OdeIntegrator> pooled = fromPool<ErkIntegrator>(
         [&](const ErkIntegrator& i) { return i.size() == size; }, [&](ErkIntegrator& i) { i.rebind(std::move(rhs), eo); });
     return pooled ? std::move(pooled) : std::make_unique<ErkIntegrator>(size, std::move(rhs), eo);
   }
+  const CvodesOptions co{method == IntegrationMethod::Adams ? CvodesMethod::Adams : CvodesMethod::Bdf,
+                         options.rtol.value_or(kCvodesRtol), options.atol.value_or(kCvodesAtol), options.max_steps,
+                         options.max_step, false};
   std::unique_ptr<OdeIntegrator> pooled =
-      fromPool<CvodesIntegrator>([&](const CvodesIntegrator& i) { return i.canRebind(size, options); },
-                                 [&](CvodesIntegrator& i) { i.rebind(std::move(rhs), options); });
-  return pooled ? std::move(pooled) : std::make_unique<CvodesIntegrator>(size, std::move(rhs), options);
+      fromPool<CvodesIntegrator>([&](const CvodesIntegrator& i) { return i.canRebind(size, co); },
+                                 [&](CvodesIntegrator& i) { i.rebind(std::move(rhs), co); });
+  return pooled ? std::move(pooled) : std::make_unique<CvodesIntegrator>(size, std::move(rhs), co);
 }
 
 }  // namespace
@@ -149,16 +155,10 @@ Simulator::Simulator(const ChainModel& chain, SimulatorOptions options)
   const IntegrationMethod method = options_.method != IntegrationMethod::Auto ? options_.method
                                    : torque                                   ? IntegrationMethod::Bdf
                                                                               : IntegrationMethod::RungeKutta;
-  CvodesIntegrator::Options io;
-  io.method = method == IntegrationMethod::Adams ? CvodesIntegrator::Method::Adams : CvodesIntegrator::Method::Bdf;
-  const bool rk = method == IntegrationMethod::RungeKutta;
-  io.rtol = options_.rtol.value_or(rk ? kRungeKuttaRtol : kCvodesRtol);
-  io.atol = options_.atol.value_or(rk ? kRungeKuttaAtol : kCvodesAtol);
-  io.max_steps = options_.max_steps;
-  io.max_step = options_.max_step;
   y_ = VecX::Zero(torque ? 3 * n : n);
   integrator_ = takeIntegrator(
-      static_cast<int>(y_.size()), [this](double t, const RefVecConst& y, RefVec ydot) { rhs(t, y, ydot); }, method, io);
+      static_cast<int>(y_.size()), [this](double t, const RefVecConst& y, RefVec ydot) { rhs(t, y, ydot); }, method,
+      options_);
   installEvents();
   reset(VecX::Zero(n), VecX::Zero(n));
 }

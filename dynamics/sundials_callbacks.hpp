@@ -1,6 +1,7 @@
-// symdock — the bodies of the C callbacks that CVODES and ARKODE call (cvodes.cpp, erk.cpp): Eigen
-// views of the serial vectors, and an exception of the user's function kept for integrate() to
-// rethrow (the callback then reports an unrecoverable failure, -1).
+// symdock — what the CVODES and ARKODE wrappers share (cvodes.cpp, erk.cpp): the bodies of the C
+// callbacks (Eigen views of the serial vectors, and an exception of the user's function kept for
+// integrate() to rethrow; the callback then reports an unrecoverable failure, -1), and the checks of
+// setRootFunctions().
 #pragma once
 
 #include "dynamics/integrator.hpp"
@@ -8,6 +9,7 @@
 #include <nvector/nvector_serial.h>
 
 #include <exception>
+#include <stdexcept>
 #include <string>
 
 namespace symdock::sundials_detail {
@@ -38,6 +40,21 @@ inline int roots(const OdeIntegrator::RootFunction& g, int count, std::exception
     return -1;
   }
   return 0;
+}
+
+/// Rethrows (and clears) the exception a callback kept.
+inline void rethrowPending(std::exception_ptr& pending) {
+  if (pending) {
+    std::exception_ptr e = pending;
+    pending = nullptr;
+    std::rethrow_exception(e);
+  }
+}
+
+/// setRootFunctions' arguments: count >= 0, and a function when count > 0.
+inline void checkRootFunctions(int count, const OdeIntegrator::RootFunction& g) {
+  if (count < 0) throw std::invalid_argument("setRootFunctions: count must be >= 0, got " + std::to_string(count));
+  if (count > 0 && !g) throw std::invalid_argument("setRootFunctions: empty root function");
 }
 
 /// "<module>::<function>: <message>", as the error handlers keep it.

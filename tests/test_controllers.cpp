@@ -251,7 +251,8 @@ void expectSameFlight(const DockingResult& a, const DockingResult& b) {
 
 }  // namespace
 
-// The simulators of a thread share their integrators (CvodesIntegrator::rebind): a flight after
+// The simulators of a thread share their integrators (CvodesIntegrator::rebind,
+// ErkIntegrator::rebind): a flight after
 // other flights on this thread (other chains, drives, guards) equals the same flight on a new
 // thread, whose integrators are new, to the bit.
 TEST(Controllers, FlightWithAPooledIntegratorEqualsANewOne) {
