@@ -204,9 +204,42 @@ booleantype invTest(N_Vector x, N_Vector z) {
 // Fused and vector-array operations: CVODES' generic fallbacks (a scaling, then linear sums
 // accumulating into the result), vector by vector, so that aliased arguments behave the same.
 
+/// z_i = c_0 x_0i + c_1 x_1i + ... + c_{K-1} x_{K-1,i}, summed left to right, K fixed.
+template <int K>
+void combine(const double* c, const double* const* x, double* z, sunindextype n) {
+  for (sunindextype i = 0; i < n; ++i) {
+    double sum = c[0] * x[0][i];
+    for (int k = 1; k < K; ++k) sum += c[k] * x[k][i];
+    z[i] = sum;
+  }
+}
+
 int linearCombination(int nvec, double* c, N_Vector* X, N_Vector z) {
-  scale(c[0], X[0], z);
-  for (int i = 1; i < nvec; ++i) linearSum(c[i], X[i], 1.0, z, z);
+  // The fallback's expression, element by element: z_i = c_0 x_0i, then z_i += c_k x_ki for
+  // k = 1, 2, ... (a c_k of +-1 rounds as linearSum's sum or difference: 1 x and -1 x are exact).
+  // One pass unless an x_k (k >= 1) is z, whose later reads must see the partial sums.
+  constexpr int kMaxFused = 8;
+  bool aliased = nvec > kMaxFused;
+  for (int k = 1; k < nvec && !aliased; ++k) aliased = X[k] == z;
+  if (aliased) {
+    scale(c[0], X[0], z);
+    for (int k = 1; k < nvec; ++k) linearSum(c[k], X[k], 1.0, z, z);
+    return 0;
+  }
+  const double* x[kMaxFused];
+  for (int k = 0; k < nvec; ++k) x[k] = data(X[k]);
+  const sunindextype n = len(z);
+  double* zd = data(z);
+  switch (nvec) {
+    case 1: combine<1>(c, x, zd, n); break;
+    case 2: combine<2>(c, x, zd, n); break;
+    case 3: combine<3>(c, x, zd, n); break;
+    case 4: combine<4>(c, x, zd, n); break;
+    case 5: combine<5>(c, x, zd, n); break;
+    case 6: combine<6>(c, x, zd, n); break;
+    case 7: combine<7>(c, x, zd, n); break;
+    default: combine<8>(c, x, zd, n); break;
+  }
   return 0;
 }
 

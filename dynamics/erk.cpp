@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 namespace symdock {
@@ -34,9 +35,27 @@ void checkNotNull(const void* p, const char* call) {
 }  // namespace
 
 struct ErkIntegrator::Callbacks {
+  // f(t, y), or its last result when (t, y) is its last argument, bit for bit (erk.hpp).
   static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<ErkIntegrator*>(user_data);
-    return sundials_detail::rhs(self->rhs_, self->pending_, t, y, ydot);
+    const std::size_t bytes = static_cast<std::size_t>(N_VGetLength_Serial(y)) * sizeof(double);
+    const double* yd = N_VGetArrayPointer(y);
+    double* fd = N_VGetArrayPointer(ydot);
+    if (self->has_last_ && std::memcmp(&t, &self->last_t_, sizeof t) == 0 &&
+        std::memcmp(yd, self->last_y_.data(), bytes) == 0) {
+      std::memcpy(fd, self->last_f_.data(), bytes);
+      ++self->reused_;
+      return 0;
+    }
+    self->has_last_ = false;
+    const int flag = sundials_detail::rhs(self->rhs_, self->pending_, t, y, ydot);
+    if (flag == 0 && self->options_.reuse_last_evaluation) {
+      self->last_t_ = t;
+      std::memcpy(self->last_y_.data(), yd, bytes);
+      std::memcpy(self->last_f_.data(), fd, bytes);
+      self->has_last_ = true;
+    }
+    return flag;
   }
   static int root(sunrealtype t, N_Vector y, sunrealtype* gout, void* user_data) {
     auto* self = static_cast<ErkIntegrator*>(user_data);
@@ -48,7 +67,11 @@ struct ErkIntegrator::Callbacks {
 };
 
 ErkIntegrator::ErkIntegrator(int size, RhsFunction rhs, const Options& options)
-    : options_(options), rhs_(std::move(rhs)), y_(VecX::Zero(size > 0 ? size : 1)) {
+    : options_(options),
+      rhs_(std::move(rhs)),
+      y_(VecX::Zero(size > 0 ? size : 1)),
+      last_y_(VecX::Zero(y_.size())),
+      last_f_(VecX::Zero(y_.size())) {
   if (size <= 0) throw std::invalid_argument("ErkIntegrator: size must be > 0, got " + std::to_string(size));
   if (!rhs_) throw std::invalid_argument("ErkIntegrator: empty right-hand side");
   try {
@@ -76,17 +99,21 @@ void ErkIntegrator::configure(const Options& options) {
   setTolerances(options.rtol, options.atol);
   setMaxSteps(options.max_steps);
   setMaxStepSize(options.max_step);
+  options_.reuse_last_evaluation = options.reuse_last_evaluation;
+  has_last_ = false;
 }
 
 void ErkIntegrator::rebind(RhsFunction rhs, const Options& options) {
   if (!rhs) throw std::invalid_argument("ErkIntegrator: empty right-hand side");
   rhs_ = std::move(rhs);
+  has_last_ = false;
   pending_ = nullptr;
   last_message_.clear();
   setRootFunctions(0, {});
   y_.setZero();
   t_ = 0.0;
   base_ = Stats{};
+  reused_ = 0;
   check(ERKStepReInit(mem_, &Callbacks::rhs, 0.0, nv(nv_y_)), "ERKStepReInit", last_message_);
   configure(options);
 }
@@ -95,6 +122,7 @@ void ErkIntegrator::unbind() {
   rhs_ = [](double, const Eigen::Ref<const VecX>&, Eigen::Ref<VecX>) {
     throw std::logic_error("ErkIntegrator: integrate() after unbind()");
   };
+  has_last_ = false;
   setRootFunctions(0, {});
   pending_ = nullptr;
 }
@@ -138,8 +166,10 @@ void ErkIntegrator::reset(double t0, const RefVecConst& y0) {
   checkSize("ErkIntegrator::reset: y0", y0.size(), y_.size());
   y_ = y0;  // y_ keeps its storage: the N_Vector still points at it
   t_ = t0;
+  has_last_ = false;
   check(ERKStepReset(mem_, t0, nv(nv_y_)), "ERKStepReset", last_message_);
   base_ = Stats{};  // ERKStepReset keeps ARKODE's counters: stats() counts from here
+  reused_ = 0;
   base_ = stats();
 }
 
@@ -168,7 +198,7 @@ ErkIntegrator::Stats ErkIntegrator::stats() const {
   if (n_roots_ > 0) check(ERKStepGetNumGEvals(mem_, &s.root_evals), "ERKStepGetNumGEvals");
   check(ERKStepGetLastStep(mem_, &s.last_step), "ERKStepGetLastStep");
   s.steps -= base_.steps;
-  s.rhs_evals -= base_.rhs_evals;
+  s.rhs_evals -= base_.rhs_evals + reused_;
   s.error_test_fails -= base_.error_test_fails;
   return s;
 }

@@ -6,6 +6,12 @@
 // is why the kinematic drive's flights, whose commands change at every sample, take it (a
 // multistep method restarts at order 1 with a small step each time). The state is a serial
 // N_Vector over Eigen storage with dynamics/cvodes_vector.hpp's arithmetic, as CVODES' is.
+//
+// The dense output is ARKODE's degree-4 Hermite interpolant, which evaluates f at t_n - h/3 (on the
+// cubic interpolant) at every output and root check inside a step: the same (t, y) each time. The
+// wrapper keeps f's last argument and result, and answers a call with the same (t, y), bit for bit,
+// from them. That assumes f is a function of (t, y) alone between two reset()s, which is the
+// OdeIntegrator contract (integrator.hpp); reset(), rebind() and unbind() forget the result.
 #pragma once
 
 #include "dynamics/integrator.hpp"
@@ -21,6 +27,9 @@ struct ErkOptions {
   double atol = 1e-10;
   long max_steps = 100000;  ///< per integrate() call (ERKStepSetMaxNumSteps)
   double max_step = 0.0;    ///< 0: unlimited (ERKStepSetMaxStep)
+  /// Answer a call of f at the (t, y) of the previous call, bit for bit, with its result instead
+  /// of evaluating f again (see ErkIntegrator: the dense output's repeated evaluation).
+  bool reuse_last_evaluation = true;
 };
 
 class ErkIntegrator final : public OdeIntegrator {
@@ -77,6 +86,10 @@ class ErkIntegrator final : public OdeIntegrator {
   std::string last_message_;
   std::exception_ptr pending_;
   Stats base_;  // ARKODE's counters at the last reset()
+  VecX last_y_, last_f_;  // f's last argument and result (valid with has_last_; Callbacks::rhs)
+  double last_t_ = 0.0;
+  bool has_last_ = false;
+  long reused_ = 0;  // calls answered from them since the last reset()
 
   void* ctx_ = nullptr;   // SUNContext
   void* mem_ = nullptr;   // ARKODE (ERKStep) memory

@@ -29,13 +29,15 @@ class SundialsError : public SolverError {
 
 class OdeIntegrator {
  public:
-  /// ydot = f(t, y). Must not allocate; may throw.
+  /// ydot = f(t, y): a function of (t, y) alone between two reset()s (an integrator may answer a
+  /// repeated (t, y) with its previous result). Must not allocate; may throw.
   using RhsFunction = std::function<void(double t, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> ydot)>;
   /// g(t, y), one entry per root function.
   using RootFunction = std::function<void(double t, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> g)>;
 
   /// Counters since the last reset() (CVODES and ARKODE both count from their re-initialisation);
   /// the Jacobian, linear-solver and nonlinear-iteration ones are CVODES' (0 for ARKODE).
+  /// rhs_evals counts the evaluations of f made, not the ones answered from a previous result.
   struct Stats {
     long steps = 0, rhs_evals = 0, jac_evals = 0, lin_setups = 0, error_test_fails = 0;
     long nonlin_iters = 0, nonlin_conv_fails = 0, root_evals = 0, rhs_evals_jac = 0;

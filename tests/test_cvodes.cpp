@@ -207,6 +207,12 @@ TEST(Cvodes, SerialVectorOpsEqualTheSerialVectorBitForBit) {
       N_Vector rx[3] = {ref[0], ref[1], ref[3]}, fx[3] = {fast[0], fast[1], fast[3]};
       N_VLinearCombination(3, ca, rx, ref[3]);  // the result aliases the last term
       N_VLinearCombination(3, ca, fx, fast[3]);
+      double c5[5] = {b, a, -1.0, 1.0, 0.7};
+      N_Vector r5[5] = {ref[0], ref[1], ref[2], ref[1], ref[2]}, f5[5] = {fast[0], fast[1], fast[2], fast[1], fast[2]};
+      N_VLinearCombination(5, c5, r5, ref[3]);  // no aliasing: the one-pass form
+      N_VLinearCombination(5, c5, f5, fast[3]);
+      N_VLinearCombination(5, c5, r5, ref[0]);  // the result is the first term
+      N_VLinearCombination(5, c5, f5, fast[0]);
       N_Vector ry[2] = {ref[1], ref[2]}, fy[2] = {fast[1], fast[2]};
       N_VScaleAddMulti(2, ca, ref[0], ry, ry);
       N_VScaleAddMulti(2, ca, fast[0], fy, fy);

@@ -64,6 +64,46 @@ TEST(Erk, DenseOutputBetweenStopTimesTakesNoStepsOfItsOwn) {
   EXPECT_LT(dense_steps, landed_steps / 2);
 }
 
+TEST(Erk, RepeatedEvaluationsAreAnsweredWithTheSameBits) {
+  // The degree-4 Hermite dense output evaluates f at t_n - h/3 at every output and root check in
+  // a step: answered from the last result, the outputs and the roots are the same to the bit, for
+  // fewer evaluations of f, and stats() counts the evaluations made.
+  struct Flight {
+    std::vector<VecX> outputs;
+    long evaluations = 0, counted = 0, steps = 0;
+  };
+  auto fly = [](bool reuse) {
+    Flight f;
+    ErkOptions o{1e-12, 1e-14, 100000, 0.0};
+    o.reuse_last_evaluation = reuse;
+    ErkIntegrator integ(2, [&f](double, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> ydot) {
+      ++f.evaluations;
+      ydot(0) = y(1);
+      ydot(1) = -y(0);
+    }, o);
+    integ.setRootFunctions(1, [](double, const Eigen::Ref<const VecX>& y, Eigen::Ref<VecX> g) { g(0) = y(0) - 0.25; });
+    integ.reset(0.0, (VecX(2) << 0.0, 1.0).finished());
+    for (int k = 1; k <= 1000; ++k) {
+      const double tout = 0.002 * k;
+      while (integ.integrate(tout, 1.0 + 0.5 * (k / 250)) == OdeIntegrator::Return::Root) {
+        f.outputs.push_back((VecX(3) << integ.t(), integ.y()).finished());
+      }
+      f.outputs.push_back((VecX(3) << integ.t(), integ.y()).finished());
+    }
+    f.counted = integ.stats().rhs_evals;
+    f.steps = integ.stats().steps;
+    return f;
+  };
+  const Flight fresh = fly(false), reused = fly(true);
+  ASSERT_EQ(fresh.outputs.size(), reused.outputs.size());
+  ASSERT_GT(fresh.outputs.size(), 1000u);  // the outputs and the root at sin t = 0.25
+  for (std::size_t i = 0; i < fresh.outputs.size(); ++i) EXPECT_TRUE(sameBits(fresh.outputs[i], reused.outputs[i])) << i;
+  EXPECT_EQ(fresh.steps, reused.steps);
+  EXPECT_EQ(fresh.counted, fresh.evaluations);
+  EXPECT_EQ(reused.counted, reused.evaluations);
+  EXPECT_LT(reused.evaluations, fresh.evaluations - 500);  // ~1000 outputs over far fewer steps
+}
+
 TEST(Erk, RootStopsAtTheKnownCrossing) {
   // y = sin t: g0 = y crosses zero downwards at t = pi; g1 = y - 0.5 crosses upwards at pi/6 and
   // downwards at 5 pi/6.
