@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <functional>
+#include <future>
 #include <optional>
 #include <cmath>
 #include <limits>
@@ -85,19 +86,16 @@ std::optional<std::pair<PlanStatus, std::string>> samplingStage(const DockingPro
   return std::nullopt;
 }
 
-/// The bound stage (time objective, once per plan, for the user's window).
-void boundStage(const DockingProblem& problem, const PlanOptions& options, const Deadline& deadline, PlanResult& r,
-                const StageReport& report) {
+/// The bound stage's proof (time objective, once per plan, for the user's window).
+DockingTimeBound computeBound(const DockingProblem& problem, const VecX& q_start, const PlanOptions& options,
+                              const Deadline& deadline) {
   DockingTimeBoundOptions bo;
   bo.search = options.bound;
   bo.search.max_seconds = deadline.cap(bo.search.max_seconds);
   bo.search.stop = options.stop;
   bo.terminal_rest = options.collocation.terminal_rest;
   bo.terminal_posture = options.collocation.terminal_posture;
-  r.bound = dockingTimeBound(problem, r.q_start, bo);
-  if (deadline.expired()) throwExpired(deadline, "the bound");
-  report(2, strf("bound: T >= %.4f s (%s), %zu boxes, %.3f s", r.bound->value, toString(r.bound->status), r.bound->boxes,
-                 r.bound->time));
+  return dockingTimeBound(problem, q_start, bo);
 }
 
 }  // namespace
@@ -136,7 +134,30 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   so.time_limit = deadline.cap(so.time_limit);
   so.deadline = &deadline;
   if (const auto failed = samplingStage(problem, model, so, deadline, r, report)) return finish(failed->first, failed->second);
-  if (options.objective == PlanningSpec::Objective::Time) boundStage(problem, options, deadline, r, report);
+  // The bound stage (time objective). Concurrently (PlanOptions::concurrent_bound) it runs on a thread
+  // of its own, reading only `problem`, r.q_start, `options` and `deadline`, while stage 2 starts; it
+  // is awaited where its result is first read: the witness start's test, or the end of the first
+  // attempt. Its result is the same either way.
+  std::future<DockingTimeBound> pending_bound;
+  const auto boundDone = [&](DockingTimeBound b) {
+    r.bound = std::move(b);
+    if (deadline.expired()) throwExpired(deadline, "the bound");
+    report(2, strf("bound: T >= %.4f s (%s), %zu boxes, %.3f s", r.bound->value, toString(r.bound->status),
+                   r.bound->boxes, r.bound->time));
+  };
+  if (options.objective == PlanningSpec::Objective::Time) {
+    if (options.concurrent_bound) {
+      pending_bound = std::async(std::launch::async, [&problem, &r, &options, &deadline] {
+        return computeBound(problem, r.q_start, options, deadline);
+      });
+    } else {
+      boundDone(computeBound(problem, r.q_start, options, deadline));
+    }
+  }
+  const std::function<const DockingTimeBound*()> awaitBound = [&]() -> const DockingTimeBound* {
+    if (pending_bound.valid()) boundDone(pending_bound.get());
+    return r.bound ? &*r.bound : nullptr;
+  };
 
   // Stages 2 and 3, re-planned by replanAfterFlight and by the retiming (plan.hpp "Retiming": after a
   // retimed v_n left the planned window, the optimiser's window is narrowed by 1.1 times that shift).
@@ -165,7 +186,9 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   };
   // The witness start (plan.hpp): the first attempt of a time plan to a static target only.
   std::optional<WitnessStartInputs> witness;
-  if (tg.velocity.isZero() && r.bound) witness = WitnessStartInputs{&*r.bound, so, r.q_start, options.witness_start_gap, profileOf};
+  if (tg.velocity.isZero() && (r.bound || pending_bound.valid())) {
+    witness = WitnessStartInputs{awaitBound, so, r.q_start, options.witness_start_gap, profileOf};
+  }
   for (int attempt = 0;; ++attempt) {
     const Vec2 window(tg.capture_speed_min + margins.lo, tg.capture_speed_max - margins.hi);
     r.planned_window = window;
@@ -175,6 +198,7 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
     copt.capture_window = Vec2(window.x() + retime_lo, window.y() - retime_hi);
     AttemptOptimization a = optimizeAttempt(problem, nlp_problem, copt, warmStartOf, solver, deadline,
                                             attempt == 0 && witness ? &*witness : nullptr, report);
+    awaitBound();
     r.resolved_all_pairs = r.resolved_all_pairs || a.resolved_all_pairs;
     r.resolved_torque_rows = r.resolved_torque_rows || a.resolved_torque_rows;
     r.witness_start = r.witness_start || a.witness_start;

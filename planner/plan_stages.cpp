@@ -70,12 +70,12 @@ namespace {
 /// The witness start of a converged first plan `a` (plan.hpp "Witness start"), when it is far enough
 /// above the witness time; keeps the faster plan in `a`.
 void tryWitnessStart(const DockingProblem& problem, const DockingProblem& nlp_problem, const CollocationOptions& copt,
-                     IpoptSolver& solver, const Deadline& deadline, const WitnessStartInputs& w, const StageReport& report,
-                     AttemptOptimization& a) {
+                     IpoptSolver& solver, const Deadline& deadline, const WitnessStartInputs& w,
+                     const DockingTimeBound& bound, const StageReport& report, AttemptOptimization& a) {
   OptimizationResult& opt = a.opt;
   checkBudget(deadline, "the witness start");
   SamplingOptions wso = w.sampling;
-  wso.goal_posture = w.bound->witness;
+  wso.goal_posture = bound.witness;
   const SamplingResult ws = planJointPath(problem, w.q_start, wso);
   checkBudget(deadline, "the witness start");
   if (ws.status != SamplingResult::Status::Solved) {
@@ -92,7 +92,7 @@ void tryWitnessStart(const DockingProblem& problem, const DockingProblem& nlp_pr
   if (wo.status == OptimizationStatus::Converged && wo.trajectory.duration() < t_first) {
     report(2, strf("witness start: T = %.4f s from the bound's witness posture (relaxation %.4f s), against "
                    "%.4f s from the sampled path; kept",
-                   wo.trajectory.duration(), w.bound->witness_time, t_first));
+                   wo.trajectory.duration(), bound.witness_time, t_first));
     a.nlp = std::move(wnlp);
     opt = std::move(wo);
     a.witness_start = true;
@@ -143,10 +143,12 @@ AttemptOptimization optimizeAttempt(const DockingProblem& problem, const Docking
     opt.time += first_time;
     opt.iterations += first_iterations;
   }
-  if (witness && opt.status == OptimizationStatus::Converged && witness->bound &&
-      witness->bound->witness.size() == witness->q_start.size() &&
-      opt.trajectory.duration() > (1.0 + witness->gap) * witness->bound->witness_time) {
-    tryWitnessStart(problem, nlp_problem, copt, solver, deadline, *witness, report, a);
+  if (witness && opt.status == OptimizationStatus::Converged) {
+    const DockingTimeBound* bound = witness->bound ? witness->bound() : nullptr;
+    if (bound && bound->witness.size() == witness->q_start.size() &&
+        opt.trajectory.duration() > (1.0 + witness->gap) * bound->witness_time) {
+      tryWitnessStart(problem, nlp_problem, copt, solver, deadline, *witness, *bound, report, a);
+    }
   }
   return a;
 }

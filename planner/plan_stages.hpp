@@ -43,7 +43,9 @@ WindowMargins plannedWindowMargins(const TargetSpec& target, const PlanOptions& 
 /// The witness start's inputs (plan.hpp "Witness start"): the bound with its witness, the sampling
 /// options of the first path, the start, and the gap above the witness time that triggers it.
 struct WitnessStartInputs {
-  const DockingTimeBound* bound = nullptr;
+  /// The bound (waiting for it when it is computed concurrently, PlanOptions::concurrent_bound); null
+  /// when there is none.
+  std::function<const DockingTimeBound*()> bound;
   SamplingOptions sampling;
   VecX q_start;
   double gap = 0.0;

@@ -106,12 +106,19 @@ TEST(Plan, MatunagaFourLinkEndToEnd) {
 TEST(Plan, AStopRequestEndsTheRunningStageWithInterruptedError) {
   const DockingProblem p = load("matunaga_four_link");
   struct Case {
-    int after_stage;  // 0: set before plan()
+    bool concurrent;  // PlanOptions::concurrent_bound
+    int after_stage;  // 0: set before plan(); else at the stage's first line
     const char* stage;
   };
-  for (const Case c : {Case{0, "sampling"}, Case{1, "the bound"}, Case{2, "optimization"}}) {
+  // With the bound first, each stage in turn. With the bound beside the first solve, the stage the
+  // calling thread runs is named (the bound's thread stops at its next box too), and the bound's line
+  // comes after the first solve, so a stop there is seen by the validation flight.
+  const Case cases[] = {{false, 0, "sampling"}, {false, 1, "the bound"},   {false, 2, "optimization"},
+                        {true, 0, "sampling"},  {true, 1, "optimization"}, {true, 2, "the validation flight at t = 0.000 s"}};
+  for (const Case c : cases) {
     std::atomic<bool> stop{c.after_stage == 0};
     PlanOptions o = options(PlanningSpec::Objective::Time);
+    o.concurrent_bound = c.concurrent;
     o.stop = &stop;
     o.on_stage = [&](int stage, const std::string&) {
       if (stage == c.after_stage) stop.store(true);

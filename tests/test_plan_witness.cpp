@@ -152,3 +152,43 @@ TEST(PlanWitnessStart, NotTriedForAMovingTarget) {
   EXPECT_FALSE(r.witness_start);
   EXPECT_EQ(r.status, PlanStatus::Planned) << r.message;
 }
+
+// The bound proved on a thread of its own while the first solve runs (PlanOptions::concurrent_bound,
+// the default) gives the plan of the bound proved first: the witness start waits for it (chain_41_link
+// from RRTConnect's path), and so does the end of the first attempt when no witness start is tried
+// (the moving target). The stage lines keep their order: the bound's before the optimisation's.
+TEST(PlanWitnessStart, TheConcurrentBoundPlansAsTheSequentialOne) {
+  const DockingProblem chain41 = load("chain_41_link");
+  const DockingProblem moving = loadProblem(std::string(SYMDOCK_PROBLEMS_DIR) + "/suite/chain21_moving.yaml");
+  for (const DockingProblem* p : {&chain41, &moving}) {
+    PlanOptions o;
+    o.compare_resolved_rate = false;
+    o.sampling.straight_first = false;
+    std::vector<std::string> lines;
+    o.on_stage = [&lines](int, const std::string& line) { lines.push_back(line); };
+    o.concurrent_bound = false;
+    const PlanResult sequential = plan(*p, o);
+    const std::vector<std::string> sequential_lines = lines;
+    lines.clear();
+    o.concurrent_bound = true;
+    const PlanResult concurrent = plan(*p, o);
+    ASSERT_EQ(sequential.status, PlanStatus::Planned) << sequential.message;
+    ASSERT_EQ(concurrent.status, PlanStatus::Planned) << concurrent.message;
+    ASSERT_TRUE(sequential.bound && concurrent.bound && sequential.optimization && concurrent.optimization);
+    EXPECT_EQ(concurrent.bound->value, sequential.bound->value);
+    EXPECT_EQ(concurrent.bound->boxes, sequential.bound->boxes);
+    EXPECT_EQ(concurrent.bound->witness_time, sequential.bound->witness_time);
+    EXPECT_EQ(concurrent.witness_start, sequential.witness_start);
+    EXPECT_EQ(concurrent.optimization->duration, sequential.optimization->duration);
+    EXPECT_EQ(concurrent.optimization->iterations, sequential.optimization->iterations);
+    EXPECT_EQ(concurrent.window_replans, sequential.window_replans);
+    EXPECT_EQ(concurrent.optimization->trajectory.times(), sequential.optimization->trajectory.times());
+    EXPECT_EQ(concurrent.optimization->trajectory.knotPositions(), sequential.optimization->trajectory.knotPositions());
+    ASSERT_EQ(lines.size(), sequential_lines.size());
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      EXPECT_EQ(lines[i].substr(0, lines[i].find(' ')), sequential_lines[i].substr(0, sequential_lines[i].find(' ')))
+          << i << ": " << lines[i];
+    }
+  }
+  EXPECT_TRUE(chain41.target.velocity.isZero() && !moving.target.velocity.isZero());
+}
