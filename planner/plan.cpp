@@ -86,16 +86,15 @@ std::optional<std::pair<PlanStatus, std::string>> samplingStage(const DockingPro
   return std::nullopt;
 }
 
-/// The bound stage's proof (time objective, once per plan, for the user's window).
-DockingTimeBound computeBound(const DockingProblem& problem, const VecX& q_start, const PlanOptions& options,
-                              const Deadline& deadline) {
+/// The bound stage's options (time objective, once per plan, for the user's window).
+DockingTimeBoundOptions boundOptions(const PlanOptions& options, const Deadline& deadline) {
   DockingTimeBoundOptions bo;
   bo.search = options.bound;
   bo.search.max_seconds = deadline.cap(bo.search.max_seconds);
   bo.search.stop = options.stop;
   bo.terminal_rest = options.collocation.terminal_rest;
   bo.terminal_posture = options.collocation.terminal_posture;
-  return dockingTimeBound(problem, q_start, bo);
+  return bo;
 }
 
 }  // namespace
@@ -134,10 +133,11 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   so.time_limit = deadline.cap(so.time_limit);
   so.deadline = &deadline;
   if (const auto failed = samplingStage(problem, model, so, deadline, r, report)) return finish(failed->first, failed->second);
-  // The bound stage (time objective). Concurrently (PlanOptions::concurrent_bound) it runs on a thread
-  // of its own, reading only `problem`, r.q_start, `options` and `deadline`, while stage 2 starts; it
-  // is awaited where its result is first read: the witness start's test, or the end of the first
-  // attempt. Its result is the same either way.
+  // The bound stage (time objective). A branch-and-bound proof runs concurrently
+  // (PlanOptions::concurrent_bound) on a thread of its own, reading only `problem`, r.q_start and
+  // its options, while stage 2 starts; it is awaited where its result is first read: the witness
+  // start's test, or the end of the first attempt. Its result is the same either way. A closed
+  // form (boundNeedsProof false: microseconds) is not worth a thread.
   std::future<DockingTimeBound> pending_bound;
   const auto boundDone = [&](DockingTimeBound b) {
     r.bound = std::move(b);
@@ -146,12 +146,11 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
                    r.bound->boxes, r.bound->time));
   };
   if (options.objective == PlanningSpec::Objective::Time) {
-    if (options.concurrent_bound) {
-      pending_bound = std::async(std::launch::async, [&problem, &r, &options, &deadline] {
-        return computeBound(problem, r.q_start, options, deadline);
-      });
+    const DockingTimeBoundOptions bo = boundOptions(options, deadline);
+    if (options.concurrent_bound && boundNeedsProof(problem, bo)) {
+      pending_bound = std::async(std::launch::async, [&problem, &r, bo] { return dockingTimeBound(problem, r.q_start, bo); });
     } else {
-      boundDone(computeBound(problem, r.q_start, options, deadline));
+      boundDone(dockingTimeBound(problem, r.q_start, bo));
     }
   }
   const std::function<const DockingTimeBound*()> awaitBound = [&]() -> const DockingTimeBound* {

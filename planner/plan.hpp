@@ -116,11 +116,12 @@ struct PlanOptions {
     b.contact_stall_boxes = 10'000;
     return b;
   }();
-  /// Prove the bound (time objective) on a thread of its own while the optimisation starts, and wait
-  /// for it where its result is first needed (the witness start's test, or the end of the first
-  /// attempt); false: before the optimisation, on the calling thread. The plan is the same either
-  /// way; concurrently its wall time is about max(bound, first solve) instead of their sum, for the
-  /// CPU time of both (docs/architecture.md "Threads and determinism").
+  /// Prove the bound (time objective, when it is a branch-and-bound proof: boundNeedsProof) on a
+  /// thread of its own while the optimisation starts, and wait for it where its result is first
+  /// needed (the witness start's test, or the end of the first attempt); false: before the
+  /// optimisation, on the calling thread. The plan is the same either way; concurrently its wall
+  /// time is about max(bound, first solve) instead of their sum, for the CPU time of both
+  /// (docs/architecture.md "Threads and determinism").
   bool concurrent_bound = true;
   /// An Ipopt application to reuse across plans (its own options apply); null: one per plan().
   IpoptSolver* solver = nullptr;

@@ -427,6 +427,24 @@ TEST(ChebyshevBound, FourLinkReport) {
   EXPECT_TRUE(b.certified) << b.message;
 }
 
+// boundNeedsProof names the cases dockingTimeBound proves by branch and bound (its boxes), and
+// the closed forms it does not (no boxes): N <= 2 to a static target, or a terminal posture.
+TEST(ChebyshevBound, TheProofIsNeededBeyondTwoJointsOrForAMovingTarget) {
+  for (const char* name : {"matunaga_four_link", "five_link_odd", "homogeneous_12_link"}) {
+    const Loaded L = loadShipped(name);
+    const bool proof = boundNeedsProof(L.problem);
+    EXPECT_EQ(proof, L.model.N > 2) << name;
+    const DockingTimeBound b = dockingTimeBound(L.problem, L.q0);
+    EXPECT_EQ(b.boxes > 0, proof) << name << ": " << b.scope;
+    DockingProblem moving = L.problem;
+    moving.target.velocity = Vec2(0.001, 0.0);
+    EXPECT_TRUE(boundNeedsProof(moving)) << name;
+    DockingTimeBoundOptions fixed;
+    fixed.terminal_posture = L.q0;
+    EXPECT_FALSE(boundNeedsProof(moving, fixed)) << name;
+  }
+}
+
 // Invalid arguments.
 TEST(ChebyshevBound, Throws) {
   const SymmetricModel model = makeSymmetricModel(tc::makeChain(6, tc::Dist::Homogeneous, 1));

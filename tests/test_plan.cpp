@@ -104,18 +104,28 @@ TEST(Plan, MatunagaFourLinkEndToEnd) {
 // throws InterruptedError naming it. The flag is set when a stage reports (on_stage), so the stage
 // named is the next one, whatever the machine; with the records of the validation flight.
 TEST(Plan, AStopRequestEndsTheRunningStageWithInterruptedError) {
-  const DockingProblem p = load("matunaga_four_link");
+  const DockingProblem table1 = load("matunaga_four_link");  // N = 2: the bound's closed form, inline
+  const DockingProblem homogeneous = load("homogeneous_12_link");  // N = 6: its proof
   struct Case {
+    const DockingProblem* problem;
     bool concurrent;  // PlanOptions::concurrent_bound
     int after_stage;  // 0: set before plan(); else at the stage's first line
     const char* stage;
   };
-  // With the bound first, each stage in turn. With the bound beside the first solve, the stage the
-  // calling thread runs is named (the bound's thread stops at its next box too), and the bound's line
-  // comes after the first solve, so a stop there is seen by the validation flight.
-  const Case cases[] = {{false, 0, "sampling"}, {false, 1, "the bound"},   {false, 2, "optimization"},
-                        {true, 0, "sampling"},  {true, 1, "optimization"}, {true, 2, "the validation flight at t = 0.000 s"}};
+  // With the bound first, each stage in turn. With the proof beside the first solve, the stage the
+  // calling thread runs is named (the proof's thread stops at its next box too), and the bound's line
+  // comes after the first solve, so a stop there is seen by the validation flight. A closed form
+  // runs inline whatever the option.
+  const Case cases[] = {{&table1, false, 0, "sampling"},
+                        {&table1, false, 1, "the bound"},
+                        {&table1, false, 2, "optimization"},
+                        {&table1, true, 1, "the bound"},
+                        {&homogeneous, false, 1, "the bound"},
+                        {&homogeneous, true, 0, "sampling"},
+                        {&homogeneous, true, 1, "optimization"},
+                        {&homogeneous, true, 2, "the validation flight at t = 0.000 s"}};
   for (const Case c : cases) {
+    const DockingProblem& p = *c.problem;
     std::atomic<bool> stop{c.after_stage == 0};
     PlanOptions o = options(PlanningSpec::Objective::Time);
     o.concurrent_bound = c.concurrent;
@@ -132,6 +142,7 @@ TEST(Plan, AStopRequestEndsTheRunningStageWithInterruptedError) {
     }
   }
   // A flag that is never set changes nothing.
+  const DockingProblem& p = table1;
   std::atomic<bool> never{false};
   PlanOptions o = options(PlanningSpec::Objective::Time);
   const PlanResult a = plan(p, o);

@@ -64,6 +64,10 @@ const char* toString(DockingTimeBound::Status s) {
   return "unknown";
 }
 
+bool boundNeedsProof(const DockingProblem& problem, const DockingTimeBoundOptions& options) {
+  return !options.terminal_posture && (halfCount(problem.chain.numLinks()) > 2 || problem.target.velocity.norm() != 0.0);
+}
+
 DockingTimeBound dockingTimeBound(const DockingProblem& problem, const VecX& q_start, const DockingTimeBoundOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   const SymmetricModel model = makeSymmetricModel(problem.chain);
@@ -84,7 +88,7 @@ DockingTimeBound dockingTimeBound(const DockingProblem& problem, const VecX& q_s
     return finish(enumeratedBound(problem, model, q_start, {*options.terminal_posture}, options.terminal_rest),
                   DockingTimeBound::Status::Certified, "the terminal posture");
   }
-  if (N <= 2 && tg.velocity.norm() == 0.0) {
+  if (!boundNeedsProof(problem, options)) {
     IkOptions ik;
     ik.lower = VecX::Constant(N, js.limit_min);
     ik.upper = VecX::Constant(N, js.limit_max);

@@ -62,6 +62,10 @@ struct DockingTimeBound {
 /// "certified", "budget_exhausted", "no_goal_posture".
 const char* toString(DockingTimeBound::Status s);
 
+/// Whether dockingTimeBound runs the branch-and-bound proof (N > 2 or a moving target, and no
+/// terminal posture), rather than a closed form over a finite goal set (microseconds).
+bool boundNeedsProof(const DockingProblem& problem, const DockingTimeBoundOptions& options = {});
+
 /// The stage (see above). q_start: the symmetric start posture (size N). Throws
 /// std::invalid_argument on size mismatches and like the lower_bound.hpp functions.
 DockingTimeBound dockingTimeBound(const DockingProblem& problem, const VecX& q_start,
