@@ -520,8 +520,12 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
   // re-plans reuse it.
   std::optional<ResolvedRateComparison> comparison, comparison_limited;
   bool compared = false;
+  // The bound depends on the problem and the bound options alone (not on the margins): the nominal
+  // plan proves it and the re-plans reuse it (PlanOptions::known_bound).
+  std::optional<DockingTimeBound> proved;
   const auto planWith = [&](const RobustMargins& m) {
     PlanOptions po = options;
+    if (proved) po.known_bound = &*proved;
     po.validation = validationWith(m);
     po.speed_margin_lo += m.speed_lo;
     po.speed_margin_hi += m.speed_hi;
@@ -533,6 +537,7 @@ PlanResult planRobust(const DockingProblem& problem, const PlanOptions& options,
     const bool first = !compared;
     if (!first) po.compare_resolved_rate = false;
     PlanResult r = plan(problem, po);
+    if (!proved && r.bound) proved = r.bound;
     if (first) {
       compared = true;
       comparison = r.resolved_rate;

@@ -139,22 +139,29 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   // start's test, or the end of the first attempt. Its result is the same either way. A closed
   // form (boundNeedsProof false: microseconds) is not worth a thread.
   std::future<DockingTimeBound> pending_bound;
-  const auto boundDone = [&](DockingTimeBound b) {
+  const auto boundDone = [&](DockingTimeBound b, const char* whose) {
     r.bound = std::move(b);
     if (deadline.expired()) throwExpired(deadline, "the bound");
-    report(2, strf("bound: T >= %.4f s (%s), %zu boxes, %.3f s", r.bound->value, toString(r.bound->status),
-                   r.bound->boxes, r.bound->time));
+    report(2, strf("bound: T >= %.4f s (%s), %zu boxes, %.3f s%s", r.bound->value, toString(r.bound->status),
+                   r.bound->boxes, r.bound->time, whose));
   };
   if (options.objective == PlanningSpec::Objective::Time) {
     const DockingTimeBoundOptions bo = boundOptions(options, deadline);
-    if (options.concurrent_bound && boundNeedsProof(problem, bo)) {
+    if (options.known_bound) {
+      const Eigen::Index w = options.known_bound->witness.size();
+      if (w != 0 && w != model.N) {
+        throw std::invalid_argument(strf("PlanOptions.known_bound: a bound of another problem (a witness of %d joints, "
+                                         "this problem has %d)", static_cast<int>(w), model.N));
+      }
+      boundDone(*options.known_bound, " (an earlier plan's proof)");
+    } else if (options.concurrent_bound && boundNeedsProof(problem, bo)) {
       pending_bound = std::async(std::launch::async, [&problem, &r, bo] { return dockingTimeBound(problem, r.q_start, bo); });
     } else {
-      boundDone(dockingTimeBound(problem, r.q_start, bo));
+      boundDone(dockingTimeBound(problem, r.q_start, bo), "");
     }
   }
   const std::function<const DockingTimeBound*()> awaitBound = [&]() -> const DockingTimeBound* {
-    if (pending_bound.valid()) boundDone(pending_bound.get());
+    if (pending_bound.valid()) boundDone(pending_bound.get(), "");
     return r.bound ? &*r.bound : nullptr;
   };
 

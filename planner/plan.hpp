@@ -123,6 +123,11 @@ struct PlanOptions {
   /// time is about max(bound, first solve) instead of their sum, for the CPU time of both
   /// (docs/architecture.md "Threads and determinism").
   bool concurrent_bound = true;
+  /// The bound of an earlier plan of the same problem with the same bound options (`bound`,
+  /// collocation.terminal_rest / terminal_posture), used instead of proving it again: the robust
+  /// planner's re-plans (campaign/robust.hpp) take the nominal plan's. Its stage line says so. Null:
+  /// proved by this plan (time objective). The caller keeps it alive during the call.
+  const DockingTimeBound* known_bound = nullptr;
   /// An Ipopt application to reuse across plans (its own options apply); null: one per plan().
   IpoptSolver* solver = nullptr;
   ValidationOptions validation;

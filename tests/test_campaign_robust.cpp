@@ -259,6 +259,35 @@ TEST(RobustPlan, TheSameCertificateOnOneAndTwoThreads) {
   EXPECT_EQ(one.optimization->trajectory.duration(), two.optimization->trajectory.duration());
 }
 
+// The re-plans take the nominal plan's bound (PlanOptions::known_bound) instead of proving it again:
+// homogeneous_12_link's proof (some 37,000 boxes) runs once, and the plan keeps its value.
+TEST(RobustPlan, TheReplansReuseTheNominalPlansBound) {
+  RobustOptions ro;
+  ro.docked = 0.9;
+  ro.runs = 48;
+  ro.sizing_runs = 40;
+  ro.model_draws = 128;
+  PlanOptions po = quiet();
+  std::vector<std::string> bound_lines;
+  po.on_stage = [&bound_lines](int, const std::string& line) {
+    if (line.rfind("bound:", 0) == 0) bound_lines.push_back(line);
+  };
+  const DockingProblem p = loadProblem(SYMDOCK_PROBLEMS_DIR "/homogeneous_12_link.yaml");
+  const PlanResult r = planRobust(p, po, ro);
+  ASSERT_TRUE(r.robust && r.bound) << r.message;
+  ASSERT_GE(r.robust->rounds.size(), 1u);  // at least one re-plan
+  ASSERT_EQ(bound_lines.size(), 1u + r.robust->rounds.size());
+  EXPECT_EQ(bound_lines.front().find("earlier plan"), std::string::npos) << bound_lines.front();
+  for (std::size_t i = 1; i < bound_lines.size(); ++i) {
+    EXPECT_NE(bound_lines[i].find("(an earlier plan's proof)"), std::string::npos) << bound_lines[i];
+  }
+  PlanOptions nominal = quiet();
+  const PlanResult fresh = plan(p, nominal);
+  ASSERT_TRUE(fresh.bound);
+  EXPECT_EQ(r.bound->value, fresh.bound->value);
+  EXPECT_EQ(r.bound->boxes, fresh.bound->boxes);
+}
+
 TEST(RobustProblemFile, PlanningRobustAndItsInlineDispersions) {
   const std::string head = [] {
     std::ifstream f(SYMDOCK_PROBLEMS_DIR "/matunaga_four_link.yaml");

@@ -192,3 +192,39 @@ TEST(PlanWitnessStart, TheConcurrentBoundPlansAsTheSequentialOne) {
   }
   EXPECT_TRUE(chain41.target.velocity.isZero() && !moving.target.velocity.isZero());
 }
+
+// PlanOptions::known_bound: an earlier plan's bound of the same problem is used as proved, and the
+// plan is the one that proves it itself (the robust planner's re-plans); the bound of another
+// problem (its witness of another size) is refused by name.
+TEST(PlanWitnessStart, AKnownBoundGivesThePlanThatProvesIt) {
+  const DockingProblem p = load("homogeneous_12_link");
+  PlanOptions o;
+  o.compare_resolved_rate = false;
+  const PlanResult proved = plan(p, o);
+  ASSERT_EQ(proved.status, PlanStatus::Planned) << proved.message;
+  ASSERT_TRUE(proved.bound && proved.optimization);
+  ASSERT_GT(proved.bound->boxes, 0u);
+  std::vector<std::string> lines;
+  o.on_stage = [&lines](int, const std::string& line) { lines.push_back(line); };
+  o.known_bound = &*proved.bound;
+  const PlanResult reused = plan(p, o);
+  ASSERT_EQ(reused.status, PlanStatus::Planned) << reused.message;
+  ASSERT_TRUE(reused.bound && reused.optimization);
+  EXPECT_EQ(reused.bound->value, proved.bound->value);
+  EXPECT_EQ(reused.bound->witness, proved.bound->witness);
+  EXPECT_EQ(reused.optimization->duration, proved.optimization->duration);
+  EXPECT_EQ(reused.optimization->iterations, proved.optimization->iterations);
+  EXPECT_EQ(reused.witness_start, proved.witness_start);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_NE(lines[1].find("(an earlier plan's proof)"), std::string::npos) << lines[1];
+
+  DockingTimeBound other = *proved.bound;
+  other.witness = VecX::Zero(proved.bound->witness.size() + 1);
+  o.known_bound = &other;
+  try {
+    plan(p, o);
+    ADD_FAILURE() << "the bound of another problem was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("PlanOptions.known_bound"), std::string::npos) << e.what();
+  }
+}
