@@ -112,6 +112,10 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   r.q_start = VecX(model.N);
   symmetricJoints(model.n_links, problem.initial.joints, r.q_start);
   checkPlanOptions(options);
+  if (options.known_bound && options.known_bound->witness.size() != 0 && options.known_bound->witness.size() != model.N) {
+    throw std::invalid_argument(strf("PlanOptions.known_bound: a bound of another problem (a witness of %d joints, this "
+                                     "problem has %d)", static_cast<int>(options.known_bound->witness.size()), model.N));
+  }
   // The budget (plan.hpp PlanOptions::max_seconds): each stage stops by its own limit capped by the
   // time left, and the deadline is checked between the stages.
   const Deadline deadline(options.max_seconds, options.stop);
@@ -148,11 +152,6 @@ PlanResult plan(const DockingProblem& problem_in, const PlanOptions& options) {
   if (options.objective == PlanningSpec::Objective::Time) {
     const DockingTimeBoundOptions bo = boundOptions(options, deadline);
     if (options.known_bound) {
-      const Eigen::Index w = options.known_bound->witness.size();
-      if (w != 0 && w != model.N) {
-        throw std::invalid_argument(strf("PlanOptions.known_bound: a bound of another problem (a witness of %d joints, "
-                                         "this problem has %d)", static_cast<int>(w), model.N));
-      }
       boundDone(*options.known_bound, " (an earlier plan's proof)");
     } else if (options.concurrent_bound && boundNeedsProof(problem, bo)) {
       pending_bound = std::async(std::launch::async, [&problem, &r, bo] { return dockingTimeBound(problem, r.q_start, bo); });
