@@ -1,5 +1,6 @@
-// Scenario benchmarks of the three-stage planner (docs/physics.md §9): wall time end to end on one core (the
-// resolved-rate comparison is not timed), with the plan's quality as counters: planned (1/0), T [s],
+// Scenario benchmarks of the three-stage planner (docs/physics.md §9): wall time end to end, and the
+// process's CPU time, which includes the bound's thread (PlanOptions::concurrent_bound; the resolved-rate
+// comparison is not timed), with the plan's quality as counters: planned (1/0), T [s],
 // the certified lower bound and the gap to it (time objective), Ipopt iterations, the validated
 // final error [m], contact impulse [N s] and peak joint torque [N m]; and the scenario comparison
 // against resolved-rate control (Eq. 43) flown on the same true dynamics: rr_captured (1/0),
@@ -237,21 +238,21 @@ void BM_ClearanceSummary(benchmark::State& state) {
 
 BENCHMARK(BM_ClearanceSummary)->ArgsProduct({{5, 10, 20, 50, 100, 200}, {0, 1}});
 BENCHMARK(BM_BoundLongChain)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_PlanLongChainStages)->Arg(41)->Arg(101)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_PlanScaling)->Arg(2)->Arg(6)->Arg(10)->Arg(20)->Arg(35)->Arg(50)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_PlanTable1Time)->Unit(benchmark::kMillisecond)->Iterations(5);
-BENCHMARK(BM_PlanTable1Impact)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_PlanFiveLinkTime)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_PlanObstacles12Time)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_PlanObstacles12Impact)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_PlanHomogeneous12Time)->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK(BM_PlanHomogeneous12Impact)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_PlanBlockedTime)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_PlanTable1HalfTorque)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_PlanFoldCrossingTime)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_PlanTable1Soft1mmTime)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_PlanTable1Soft1mmImpact)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_PlanFoldSoftNarrowTime)->Unit(benchmark::kMillisecond)->Iterations(3);
-BENCHMARK(BM_PlanChain41Time)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_PlanChain41Impact)->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_PlanChain101Time)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanLongChainStages)->Arg(41)->Arg(101)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanScaling)->Arg(2)->Arg(6)->Arg(10)->Arg(20)->Arg(35)->Arg(50)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanTable1Time)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(5);
+BENCHMARK(BM_PlanTable1Impact)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanFiveLinkTime)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanObstacles12Time)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_PlanObstacles12Impact)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanHomogeneous12Time)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(2);
+BENCHMARK(BM_PlanHomogeneous12Impact)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanBlockedTime)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanTable1HalfTorque)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanFoldCrossingTime)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanTable1Soft1mmTime)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanTable1Soft1mmImpact)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanFoldSoftNarrowTime)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_PlanChain41Time)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanChain41Impact)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_PlanChain101Time)->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond)->Iterations(1);
