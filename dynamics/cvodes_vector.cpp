@@ -217,11 +217,12 @@ void combine(const double* c, const double* const* x, double* z, sunindextype n)
 int linearCombination(int nvec, double* c, N_Vector* X, N_Vector z) {
   // The fallback's expression, element by element: z_i = c_0 x_0i, then z_i += c_k x_ki for
   // k = 1, 2, ... (a c_k of +-1 rounds as linearSum's sum or difference: 1 x and -1 x are exact).
-  // One pass unless an x_k (k >= 1) is z, whose later reads must see the partial sums.
+  // One pass unless an x_k (k >= 1) is z, whose later reads must see the partial sums, or there are
+  // more than kMaxFused terms.
   constexpr int kMaxFused = 8;
-  bool aliased = nvec > kMaxFused;
-  for (int k = 1; k < nvec && !aliased; ++k) aliased = X[k] == z;
-  if (aliased) {
+  bool fallback = nvec > kMaxFused;
+  for (int k = 1; k < nvec && !fallback; ++k) fallback = X[k] == z;
+  if (fallback) {
     scale(c[0], X[0], z);
     for (int k = 1; k < nvec; ++k) linearSum(c[k], X[k], 1.0, z, z);
     return 0;

@@ -100,7 +100,6 @@ void ErkIntegrator::configure(const Options& options) {
   setMaxSteps(options.max_steps);
   setMaxStepSize(options.max_step);
   options_.reuse_last_evaluation = options.reuse_last_evaluation;
-  has_last_ = false;
 }
 
 void ErkIntegrator::rebind(RhsFunction rhs, const Options& options) {

@@ -3,7 +3,7 @@
 // Kinematic drive: the joints follow the commanded rates exactly; the attitude follows from the
 //   conservation of angular momentum, psidot = 1 w - S thetadot with 1^T H psidot = L0 (L0 = 0
 //   normally). State y = psi (n). Default integrator: ARKODE's explicit Runge-Kutta (Dormand-Prince
-//   5(4), non-stiff), rtol 1e-10.
+//   5(4), non-stiff), rtol 1e-12.
 // Torque drive: Lagrange's equations H psiddot + c = Q(tau) with joint servos. State
 //   y = [psi (n), psidot (n), theta_ref (n-1), W (1)], size 3n: theta_ref integrates the commanded
 //   rates (the position servo's reference), W = integral of tau . thetadot (the work of the joint

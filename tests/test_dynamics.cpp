@@ -514,8 +514,8 @@ TEST_P(DynamicsTest, TorqueDriveEnergyBalanceAndMomenta) {
       EXPECT_LT(max_p, 1e-12);  // structural: zero to round-off
       std::printf("[ %s ] torque drive (%s servo, kp = %.3g, rtol %.0e): max|T - T0 - W| / T_max = %.2e, "
                   "max|L| = %.2e, max|p| = %.2e, steps = %ld\n",
-                  c_.name.c_str(), mode == ServoMode::Rate ? "rate" : "position", sim.kp(), opt.rtol, rel[tight],
-                  max_L, max_p, sim.stats().steps);
+                  c_.name.c_str(), mode == ServoMode::Rate ? "rate" : "position", sim.kp(),
+                  opt.rtol.value_or(kCvodesRtol), rel[tight], max_L, max_p, sim.stats().steps);
     }
     EXPECT_LT(rel[1], rel[0]);
   }
