@@ -3,11 +3,14 @@
 #include "planner/kkt_solver.hpp"
 
 #include <suitesparse/amd.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
+#include <new>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -26,12 +29,53 @@ namespace {
 // IW's header after MA27BD: the sizes and the offsets of the factor's arrays in IW and A.
 enum Header { kN, kPivots, kRemainder, kLnz, kOffD, kOffL, kOffR, kOffS, kHeaderSize = 16 };
 
+/// Zero-filled memory in 2 MiB-aligned mappings that the kernel may back with transparent huge pages
+/// (MADV_HUGEPAGE): a first touch then faults once per 2 MiB where 4 KiB pages fault 512 times
+/// (Table 1's triangle, 0.8 MB, is 200 of them). Growing maps afresh, which is zero again.
+class ZeroedPages {
+ public:
+  static constexpr std::size_t kAlign = std::size_t{2} << 20;
+  ZeroedPages() = default;
+  ZeroedPages(const ZeroedPages&) = delete;
+  ZeroedPages& operator=(const ZeroedPages&) = delete;
+  ~ZeroedPages() { release(); }
+  /// At least `bytes` of zeroes when it has to grow (the old contents are dropped); else unchanged.
+  void reserve(std::size_t bytes) {
+    if (bytes <= size_) return;
+    release();
+    const std::size_t size = (bytes + kAlign - 1) / kAlign * kAlign;
+    void* map = mmap(nullptr, size + kAlign, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (map == MAP_FAILED) throw std::bad_alloc();
+    auto* raw = static_cast<unsigned char*>(map);
+    const std::size_t head = (kAlign - reinterpret_cast<std::uintptr_t>(raw) % kAlign) % kAlign;
+    if (head > 0) munmap(raw, head);
+    munmap(raw + head + size, kAlign - head);
+    base_ = raw + head;
+    size_ = size;
+#ifdef MADV_HUGEPAGE
+    madvise(base_, size_, MADV_HUGEPAGE);  // a hint: without it the pages are 4 KiB, and as zero
+#endif
+  }
+  unsigned char* data() const { return base_; }
+
+ private:
+  void release() {
+    if (base_ != nullptr) munmap(base_, size_);
+    base_ = nullptr;
+    size_ = 0;
+  }
+  unsigned char* base_ = nullptr;
+  std::size_t size_ = 0;
+};
+
 /// Per-thread scratch of a factorization. Between calls `m` and `structural` are all zero (every
 /// position a factorization touches is listed in `touched` and cleared before it returns).
 struct Scratch {
   int n = -1;
-  std::vector<double> m;                 // packed lower triangle, column by column
-  std::vector<unsigned char> structural; // the same positions: an entry of the pattern or its fill
+  ZeroedPages pages;                     // m, then structural
+  std::size_t capacity = 0;              // positions in m and structural
+  double* m = nullptr;                   // packed lower triangle, column by column
+  unsigned char* structural = nullptr;   // the same positions: an entry of the pattern or its fill
   std::vector<std::size_t> col_start;
   std::vector<std::size_t> touched;
   std::vector<std::vector<int>> adj;     // neighbours, both ways (eliminated ones are skipped)
@@ -51,9 +95,11 @@ struct Scratch {
         col_start[static_cast<std::size_t>(j)] = s;
         s += static_cast<std::size_t>(n - j);
       }
-      if (m.size() < s) {
-        m.resize(s, 0.0);
-        structural.resize(s, 0);
+      if (capacity < s) {  // all zero before (the invariant) and after (fresh pages)
+        pages.reserve(s * (sizeof(double) + 1));
+        m = reinterpret_cast<double*>(pages.data());
+        structural = pages.data() + s * sizeof(double);
+        capacity = s;
       }
       if (adj.size() < static_cast<std::size_t>(n)) adj.resize(static_cast<std::size_t>(n));
     }

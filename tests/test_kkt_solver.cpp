@@ -237,3 +237,33 @@ TEST(KktSolver, AsksForTheStorageItNeeds) {
   symdock_ma27cd(&n, a.data(), &la, iw.data(), &liw, w.data(), &maxfrt, x.data(), iw1c.data(), &nsteps, icntl, cntl);
   EXPECT_LT(relativeResidual(dense, x, b), 1e-12);
 }
+
+// The scratch of a thread is reused from one system to the next, and is remapped when a larger one
+// needs more than it has (the triangle of 700 rows is 2.2 MB, of 1,008 rows 4.6 MB): a small system
+// factorized before, between and after them gives the same bits, and each large one solves with
+// H positive definite's inertia, m negative eigenvalues.
+TEST(KktSolver, TheScratchIsTheSameAcrossSizesAndRemaps) {
+  const Triplets small = randomKkt(30, 10, -2.5, 3);
+  const auto solveSmall = [&]() {
+    SparseLdl ldl(small.n, small.rows, small.cols);
+    EXPECT_EQ(ldl.factor(small.values), LdlStatus::Ok);
+    std::vector<double> x(static_cast<std::size_t>(small.n), 1.0);
+    ldl.solve(x);
+    return x;
+  };
+  const std::vector<double> first = solveSmall();
+  for (const int nx : {500, 720}) {
+    const int m = nx * 2 / 5;
+    const Triplets k = randomKkt(nx, m, 0.0, static_cast<unsigned>(nx));
+    SparseLdl ldl(k.n, k.rows, k.cols);
+    ASSERT_EQ(ldl.factor(k.values), LdlStatus::Ok) << nx;
+    EXPECT_EQ(ldl.negativeEigenvalues(), m) << nx;
+    const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(k.n, -1.0, 1.0);
+    std::vector<double> x(b.data(), b.data() + k.n);
+    ldl.solve(x);
+    EXPECT_LT(relativeResidual(k.dense(), x, b), 1e-12) << nx;
+    const std::vector<double> again = solveSmall();
+    ASSERT_EQ(again.size(), first.size());
+    for (std::size_t i = 0; i < first.size(); ++i) EXPECT_EQ(again[i], first[i]) << nx << " entry " << i;
+  }
+}
