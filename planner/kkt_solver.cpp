@@ -32,6 +32,7 @@ enum Header { kN, kPivots, kRemainder, kLnz, kOffD, kOffL, kOffR, kOffS, kHeader
 /// Zero-filled memory in 2 MiB-aligned mappings that the kernel may back with transparent huge pages
 /// (MADV_HUGEPAGE): a first touch then faults once per 2 MiB where 4 KiB pages fault 512 times
 /// (Table 1's triangle, 0.8 MB, is 200 of them). Growing maps afresh, which is zero again.
+/// docs/benchmarks.md "Page faults: the small KKT solver's scratch on huge pages".
 class ZeroedPages {
  public:
   static constexpr std::size_t kAlign = std::size_t{2} << 20;
