@@ -2,6 +2,7 @@
 // §10 "The small-system KKT solver").
 #include "planner/kkt_solver.hpp"
 
+#include <sanitizer/asan_interface.h>
 #include <suitesparse/amd.h>
 #include <sys/mman.h>
 
@@ -58,10 +59,13 @@ class ZeroedPages {
 #endif
   }
   unsigned char* data() const { return base_; }
+  std::size_t size() const { return size_; }
 
  private:
   void release() {
-    if (base_ != nullptr) munmap(base_, size_);
+    if (base_ == nullptr) return;
+    ASAN_UNPOISON_MEMORY_REGION(base_, size_);  // the address range may be mapped again
+    munmap(base_, size_);
     base_ = nullptr;
     size_ = 0;
   }
@@ -73,7 +77,7 @@ class ZeroedPages {
 /// position a factorization touches is listed in `touched` and cleared before it returns).
 struct Scratch {
   int n = -1;
-  ZeroedPages pages;                     // m, then structural
+  ZeroedPages pages;                     // m, a gap, then structural
   std::size_t capacity = 0;              // positions in m and structural
   double* m = nullptr;                   // packed lower triangle, column by column
   unsigned char* structural = nullptr;   // the same positions: an entry of the pattern or its fill
@@ -97,10 +101,15 @@ struct Scratch {
         s += static_cast<std::size_t>(n - j);
       }
       if (capacity < s) {  // all zero before (the invariant) and after (fresh pages)
-        pages.reserve(s * (sizeof(double) + 1));
+        // m, a gap, then structural. Under AddressSanitizer the gap and the mapping's rest are
+        // poisoned, so an index past either array is reported as it would be past a vector's end.
+        const std::size_t m_bytes = s * sizeof(double), gap = 64;
+        pages.reserve(m_bytes + gap + s);
         m = reinterpret_cast<double*>(pages.data());
-        structural = pages.data() + s * sizeof(double);
+        structural = pages.data() + m_bytes + gap;
         capacity = s;
+        ASAN_POISON_MEMORY_REGION(pages.data() + m_bytes, gap);
+        ASAN_POISON_MEMORY_REGION(structural + s, pages.size() - (m_bytes + gap + s));
       }
       if (adj.size() < static_cast<std::size_t>(n)) adj.resize(static_cast<std::size_t>(n));
     }
