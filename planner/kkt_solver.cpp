@@ -102,12 +102,14 @@ struct Scratch {
       }
       if (capacity < s) {  // all zero before (the invariant) and after (fresh pages)
         // m, a gap, then structural. Under AddressSanitizer the gap and the mapping's rest are
-        // poisoned, so an index past either array is reported as it would be past a vector's end.
+        // poisoned, so an index past either array is reported as it would be past a vector's end
+        // (a mapping kept for a larger triangle is unpoisoned first: the old gap is now m's).
         const std::size_t m_bytes = s * sizeof(double), gap = 64;
         pages.reserve(m_bytes + gap + s);
         m = reinterpret_cast<double*>(pages.data());
         structural = pages.data() + m_bytes + gap;
         capacity = s;
+        ASAN_UNPOISON_MEMORY_REGION(pages.data(), pages.size());
         ASAN_POISON_MEMORY_REGION(pages.data() + m_bytes, gap);
         ASAN_POISON_MEMORY_REGION(structural + s, pages.size() - (m_bytes + gap + s));
       }
